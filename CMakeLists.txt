@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+project(hjc VERSION 0.1.0 DESCRIPTION "Compiler from timed STL to Hamilton-Jacobi reachability value functions" LANGUAGES C CXX)
+
+# Tests and install are on by default only when hjc is the top-level project
+# (a consumer that add_subdirectory()s hjc gets just the targets).
+string(COMPARE EQUAL "${CMAKE_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}" HJC_IS_TOP_LEVEL)
+option(HJC_BUILD_TESTS "Build the hjc test suite" ${HJC_IS_TOP_LEVEL})
+option(HJC_BUILD_BENCH "Build the hjc benchmarks (Google Benchmark)" ${HJC_IS_TOP_LEVEL})
+option(HJC_INSTALL "Generate install and export rules" ${HJC_IS_TOP_LEVEL})
+option(HJC_NATIVE "Tune the numerical kernels for this machine (-march=native)" ON)
+option(HJC_SANITIZE "Build with AddressSanitizer and UBSan (robustness runs)" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(HjcWarnings)
+include(GNUInstallDirs)
+
+find_package(Threads REQUIRED)
+find_package(fmt 9 REQUIRED)          # formatting of messages, printers
+find_package(pegtl 3.2 REQUIRED)      # the spec-language grammar
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)  # small dense vectors/matrices in the API
+find_package(CLI11 REQUIRED)          # command-line parsing of `hjc`
+find_package(nlohmann_json 3 REQUIRED) # plan JSON, `hjc eval --json`
+find_package(HDF5 REQUIRED COMPONENTS C)  # value-function output files
+
+if(HJC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(grammar)
+add_subdirectory(runtime)
+add_subdirectory(compiler)
+
+if(HJC_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+if(HJC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(HJC_INSTALL)
+  include(HjcInstall)
+endif()

@@ -1,0 +1,1 @@
+# hjc benchmarks (Google Benchmark); see README.md in this folder.

@@ -1,0 +1,21 @@
+#pragma once
+// One `hjc` subcommand. Each command lives in its own file (cmd_<name>.cpp)
+// and registers itself with the CLI11 app; the callback returns the process
+// exit code: 0 success, 1 diagnostics (bad input), 2 usage error.
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace hjc::cli {
+
+/// The exit code a subcommand callback stores for main() to return.
+struct ExitCode {
+  int value = 0;
+};
+
+/// Registration functions, one per subcommand file. Each adds a subcommand to
+/// `app` whose callback writes its exit code to `code`.
+void add_check_command(CLI::App& app, ExitCode& code);
+
+}  // namespace hjc::cli

@@ -1,0 +1,36 @@
+// `hjc`: the command-line driver. A thin client of the library: every
+// subcommand is a cmd_<name>.cpp that calls the public API.
+
+#include "compiler/cli/command.hpp"
+#include "compiler/version.hpp"
+
+#include <fmt/core.h>
+
+#include <exception>
+
+int main(int argc, char** argv) {
+  CLI::App app{"hjc: compile timed STL specifications into Hamilton-Jacobi reachability value functions"};
+  app.name("hjc");
+  app.set_version_flag("--version", std::string("hjc ") + hjc::version_string());
+  app.require_subcommand(1);
+
+  hjc::cli::ExitCode code;
+  hjc::cli::add_check_command(app, code);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;  // usage error
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "hjc: internal error: {}\n", e.what());
+    return 3;
+  }
+  return code.value;
+}

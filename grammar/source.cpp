@@ -1,0 +1,113 @@
+#include "grammar/source.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+namespace hjc {
+
+SourceFile::SourceFile(std::string name, std::string text)
+    : name_(std::move(name)), text_(std::move(text)) {
+  line_starts_.push_back(0);
+  for (std::size_t i = 0; i < text_.size(); ++i) {
+    if (text_[i] == '\n') line_starts_.push_back(i + 1);
+  }
+}
+
+std::shared_ptr<const SourceFile> SourceFile::read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(fmt::format("cannot open '{}' for reading", path));
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) throw std::runtime_error(fmt::format("error while reading '{}'", path));
+  return std::make_shared<const SourceFile>(path, buffer.str());
+}
+
+std::size_t SourceFile::line_of(std::size_t offset) const noexcept {
+  auto it = std::upper_bound(line_starts_.begin(), line_starts_.end(), offset);
+  return static_cast<std::size_t>(it - line_starts_.begin());
+}
+
+std::size_t SourceFile::column_of(std::size_t offset) const noexcept {
+  return offset - line_starts_[line_of(offset) - 1] + 1;
+}
+
+std::string_view SourceFile::line_text(std::size_t line) const noexcept {
+  if (line == 0 || line > line_starts_.size()) return {};
+  std::size_t begin = line_starts_[line - 1];
+  std::size_t end = line < line_starts_.size() ? line_starts_[line] - 1 : text_.size();
+  std::string_view view(text_.data() + begin, end - begin);
+  if (!view.empty() && view.back() == '\r') view.remove_suffix(1);
+  return view;
+}
+
+SourceSpan SourceSpan::merge(const SourceSpan& a, const SourceSpan& b) noexcept {
+  if (!a.valid()) return b;
+  if (!b.valid()) return a;
+  const SourceSpan& first = a.begin <= b.begin ? a : b;
+  SourceSpan out = first;
+  out.end = std::max(a.end, b.end);
+  return out;
+}
+
+namespace {
+
+const char* severity_name(Severity s) {
+  switch (s) {
+    case Severity::error: return "error";
+    case Severity::warning: return "warning";
+    case Severity::note: return "note";
+  }
+  return "error";
+}
+
+void render_one(std::string& out, const std::string& file, const SourceSpan& span,
+                Severity severity, const std::string& message, const SourceFile* source) {
+  if (span.valid()) {
+    out += fmt::format("{}:{}:{}: {}: {}\n", file, span.line, span.column, severity_name(severity), message);
+  } else {
+    out += fmt::format("{}: {}: {}\n", file, severity_name(severity), message);
+  }
+  if (source == nullptr || !span.valid()) return;
+  std::string_view line = source->line_text(span.line);
+  // Tabs are kept so that the caret lines up under them.
+  out += "  ";
+  out += line;
+  out += "\n  ";
+  std::size_t col = span.column == 0 ? 0 : span.column - 1;
+  for (std::size_t i = 0; i < col && i < line.size(); ++i) out += line[i] == '\t' ? '\t' : ' ';
+  out += '^';
+  // Underline the rest of the span on this line.
+  std::size_t width = span.end > span.begin ? span.end - span.begin : 1;
+  std::size_t room = line.size() > col ? line.size() - col : 1;
+  for (std::size_t i = 1; i < std::min(width, room); ++i) out += '~';
+  out += '\n';
+}
+
+}  // namespace
+
+std::string render(const Diagnostic& d, const SourceFile* source) {
+  std::string out;
+  render_one(out, d.file, d.span, d.severity, d.message, source);
+  for (const auto& note : d.notes) render_one(out, d.file, note.span, Severity::note, note.message, source);
+  return out;
+}
+
+std::string render(const std::vector<Diagnostic>& ds, const SourceFile* source) {
+  std::string out;
+  for (const auto& d : ds) out += render(d, source);
+  return out;
+}
+
+namespace {
+std::string first_message(const std::vector<Diagnostic>& ds) {
+  return ds.empty() ? std::string("(no diagnostics)") : ds.front().message;
+}
+}  // namespace
+
+DiagnosticError::DiagnosticError(std::vector<Diagnostic> diagnostics)
+    : std::runtime_error(first_message(diagnostics)), diagnostics_(std::move(diagnostics)) {}
+
+}  // namespace hjc

@@ -1,0 +1,12 @@
+# hjc::runtime: numerical stage problems -> value functions. Never includes
+# grammar/ or compiler/.
+add_library(hjc_runtime
+  memory.cpp
+)
+add_library(hjc::runtime ALIAS hjc_runtime)
+target_include_directories(hjc_runtime PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hjc>)
+target_link_libraries(hjc_runtime PUBLIC fmt::fmt Threads::Threads)
+hjc_set_warnings(hjc_runtime)
+hjc_set_numeric_flags(hjc_runtime)
