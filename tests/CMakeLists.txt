@@ -10,7 +10,9 @@ function(hjc_add_gtest name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     HJC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    HJC_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    HJC_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    HJC_EXE="$<TARGET_FILE:hjc>")
+  add_dependencies(${name} hjc)
   hjc_set_warnings(${name})
   gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()
