@@ -1,0 +1,129 @@
+#pragma once
+// The runtime's input: one GRA stage (or a lockstep group of stages) as the
+// compiler lowers it. Everything here is data over a Grid; the runtime never
+// sees expressions.
+//
+// Sign conventions (the whole runtime):
+//   * V(x, t) > 0 is good: from x at time t the controller can guarantee the
+//     task; V < 0: the disturbance can make it fail.
+//   * The control u maximizes, the disturbance d minimizes:
+//       H(x, t, p) = max_{u in U} min_{d in D} p . f(x, u, d, t)
+//                  = p . f0 + sigma_U(G^T p) - sigma_D(-D^T p).
+//   * Time runs BACKWARD: a stage is solved from its terminal time t1 down to
+//     t0. The PDE is  v_t + H(x, t, grad v) = 0  (projected, see Stage).
+//   * Arrays over the grid are flat, row-major, axis 0 outermost, the last
+//     axis unit-stride (Grid::flat), one double per node.
+
+#include "runtime/grid.hpp"
+#include "runtime/input_set.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace hjc::rt {
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Fills `out` (Grid::size() values, flat layout) with a field at time t.
+/// Called by the runtime once per evaluation time, over the whole grid; it
+/// must be deterministic and may be called from the solver's thread only.
+using FieldCallback = std::function<void(double t, std::span<double> out)>;
+
+/// A coefficient of the dynamics or a tube of a stage: where its values come
+/// from. The compiler constant-folds and classifies; the runtime exploits it:
+///   constant     one number (may be +-inf for tubes; 0 coefficients are
+///                skipped entirely in the Hamiltonian)
+///   field        one array for the whole stage (independent of t)
+///   time_field   a callback evaluated over the whole grid at each time the
+///                solver needs (coefficients: every Runge-Kutta stage time;
+///                tubes: every step's new time and t1)
+///   stage_value  tubes only: the value V_k(., t) of stage k of the same
+///                lockstep group at the same t (k must come earlier in the
+///                group; the two advance together on one time grid)
+struct Source {
+  enum class Kind { constant, field, time_field, stage_value };
+  Kind kind = Kind::constant;
+  double value = 0.0;                              ///< constant
+  std::shared_ptr<const std::vector<double>> data; ///< field (Grid::size() values)
+  FieldCallback callback;                          ///< time_field
+  std::size_t stage = 0;                           ///< stage_value: index in the group
+
+  static Source constant(double v);
+  static Source field(std::vector<double> values);
+  static Source field(std::shared_ptr<const std::vector<double>> values);
+  static Source time_field(FieldCallback f);
+  static Source stage_value(std::size_t stage_index_in_group);
+
+  bool is_constant() const { return kind == Kind::constant; }
+  bool is_zero() const { return kind == Kind::constant && value == 0.0; }
+};
+
+/// Control- and disturbance-affine dynamics  x' = f0(x,t) + G(x,t) u + D(x,t) d,
+/// u in U (maximizer), d in D (minimizer). Sizes: f0 has n sources, G has
+/// n * nu (row-major: G[i * nu + j] multiplies u_j in x_i'), D has n * nd.
+/// n must equal the grid's dims(); U.dim() == nu, Dset.dim() == nd.
+struct Dynamics {
+  std::size_t n = 0, nu = 0, nd = 0;
+  std::vector<Source> f0;  ///< n
+  std::vector<Source> G;   ///< n * nu, row-major
+  std::vector<Source> D;   ///< n * nd, row-major
+  InputSet U;              ///< control set (dimension nu)
+  InputSet Dset;           ///< disturbance set (dimension nd)
+
+  /// n zero drifts, zero G (n x nu) and D (n x nd); fill in what is nonzero.
+  static Dynamics zeros(std::size_t n, std::size_t nu, std::size_t nd);
+  Source& g(std::size_t i, std::size_t j) { return G[i * nu + j]; }
+  Source& dcoef(std::size_t i, std::size_t k) { return D[i * nd + k]; }
+};
+
+/// One GRA instance (r, q, l; t1) on the time slice [t0, t1]:
+///   J(x, t) = max{ max_{s in [t,t1]} min{ r(x(s),s), min_{tau in [t,s]} q(x(tau),tau) },
+///                  min{ l(x(t1)), min_{tau in [t,t1]} q(x(tau),tau) } }
+/// solved backward from  v(., t1) = min(q(., t1), max(r(., t1), l))  by
+/// explicit steps of v_t + H = 0 from t to t - dt, each followed by the
+/// projection  v <- min(q(., t - dt), max(r(., t - dt), v)).
+/// Infinite tubes are fine (r = -inf: no target, q = +inf: no constraint);
+/// the terminal value min(q, max(r, l)) must be finite at every node.
+struct Stage {
+  std::string name;                        ///< for messages and progress
+  double t0 = 0.0, t1 = 0.0;               ///< slice, t0 < t1
+  std::shared_ptr<const Dynamics> dynamics;
+  Source target = Source::constant(-kInf);     ///< r(x, t)
+  Source constraint = Source::constant(kInf);  ///< q(x, t)
+  Source terminal = Source::constant(-kInf);   ///< l(x): constant or field only
+  /// Times in [t0, t1] at which to keep a snapshot of V (any order,
+  /// duplicates ignored); the time steps land on each exactly. t0 is always
+  /// returned (StageResult::value_t0) and need not be listed.
+  std::vector<double> output_times;
+};
+
+enum class Scheme { upwind1, eno2, eno3, weno5 };
+enum class Dissipation {
+  global_lf,  ///< alpha_i = max over the grid of the bound on |f_i| (once per coefficient time)
+  local_lf,   ///< alpha_i = the bound on |f_i| at the node
+};
+
+/// Numerical settings; the defaults are the established solvers' defaults.
+struct SolverSettings {
+  Scheme scheme = Scheme::weno5;
+  Dissipation dissipation = Dissipation::global_lf;
+  int rk_order = 3;          ///< TVD Runge-Kutta order: 1, 2 or 3 (Shu-Osher)
+  double cfl = 0.75;         ///< dt * sum_i alpha_i / dx_i <= cfl
+  int threads = 1;           ///< worker threads (results are bitwise identical for any count)
+  std::uint64_t max_memory_bytes = 0;  ///< 0: the machine's physical memory
+  /// Called after every time step of the group: (stage index in the group,
+  /// new time t, steps taken so far). Cheap; called from the solver's thread.
+  std::function<void(std::size_t stage, double t, std::size_t steps)> progress;
+};
+
+/// Parses "upwind1" | "eno2" | "eno3" | "weno5"; throws std::invalid_argument.
+Scheme parse_scheme(const std::string& name);
+const char* to_string(Scheme s);
+
+}  // namespace hjc::rt
