@@ -41,6 +41,15 @@ add_subdirectory(grammar)
 add_subdirectory(runtime)
 add_subdirectory(compiler)
 
+# hjc::hjc: the whole library, what an embedding program links (through
+# find_package(hjc) or add_subdirectory). One public header, hjc/hjc.hpp.
+add_library(hjc_hjc INTERFACE)
+add_library(hjc::hjc ALIAS hjc_hjc)
+target_include_directories(hjc_hjc INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(hjc_hjc INTERFACE hjc::compiler hjc::runtime hjc::grammar Eigen3::Eigen)
+
 if(HJC_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

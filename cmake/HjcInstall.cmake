@@ -1,2 +1,58 @@
-# Install and export rules (find_package(hjc) -> hjc::hjc). Filled in by the
-# library/packaging work; kept separate so the top-level file stays readable.
+# Install and export rules: `find_package(hjc)` then `target_link_libraries(app
+# PRIVATE hjc::hjc)`.
+#
+# Layout under the prefix:
+#   include/hjc/hjc.hpp                 the public header
+#   include/hjc/{grammar,compiler,runtime}/*.hpp   the headers it includes
+#   lib/libhjc_{grammar,compiler,runtime}.a
+#   lib/cmake/hjc/hjcConfig.cmake, hjcConfigVersion.cmake, hjcTargets.cmake
+#   bin/hjc
+# Installed targets: hjc::grammar, hjc::compiler, hjc::runtime and the umbrella
+# hjc::hjc over them (INSTALL_INTERFACE include dirs: include and include/hjc,
+# so the sources' "runtime/grid.hpp" style includes work unchanged).
+include(CMakePackageConfigHelpers)
+
+set(HJC_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/hjc" CACHE STRING
+    "Where hjcConfig.cmake is installed, relative to the prefix")
+
+set_target_properties(hjc_grammar PROPERTIES EXPORT_NAME grammar)
+set_target_properties(hjc_compiler PROPERTIES EXPORT_NAME compiler)
+set_target_properties(hjc_runtime PROPERTIES EXPORT_NAME runtime)
+set_target_properties(hjc_hjc PROPERTIES EXPORT_NAME hjc)
+
+install(TARGETS hjc_grammar hjc_runtime hjc_compiler hjc_hjc
+  EXPORT hjcTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS hjc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Headers keep their folder: include/hjc/<folder>/<file>.hpp. The CLI's
+# private headers are not part of the library.
+foreach(dir grammar compiler runtime)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/
+    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hjc/${dir}
+    FILES_MATCHING PATTERN "*.hpp"
+    PATTERN "cli" EXCLUDE)
+endforeach()
+install(FILES ${PROJECT_SOURCE_DIR}/include/hjc/hjc.hpp
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hjc)
+
+install(EXPORT hjcTargets
+  NAMESPACE hjc::
+  DESTINATION ${HJC_INSTALL_CMAKEDIR})
+
+configure_package_config_file(
+  ${PROJECT_SOURCE_DIR}/cmake/hjcConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/hjcConfig.cmake
+  INSTALL_DESTINATION ${HJC_INSTALL_CMAKEDIR})
+# 0.x: a minor release may change the API, so only the same minor matches.
+write_basic_package_version_file(
+  ${PROJECT_BINARY_DIR}/hjcConfigVersion.cmake
+  VERSION ${PROJECT_VERSION}
+  COMPATIBILITY SameMinorVersion)
+install(FILES
+  ${PROJECT_BINARY_DIR}/hjcConfig.cmake
+  ${PROJECT_BINARY_DIR}/hjcConfigVersion.cmake
+  DESTINATION ${HJC_INSTALL_CMAKEDIR})

@@ -1,6 +1,8 @@
 # hjc::runtime: numerical stage problems -> value functions. Never includes
 # grammar/ or compiler/.
 add_library(hjc_runtime
+  interpolate.cpp
+  io_hdf5.cpp
   memory.cpp
 )
 add_library(hjc::runtime ALIAS hjc_runtime)
@@ -8,5 +10,7 @@ target_include_directories(hjc_runtime PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hjc>)
 target_link_libraries(hjc_runtime PUBLIC fmt::fmt Threads::Threads)
+# HDF5 (C API) only inside io_hdf5.cpp; its headers are not part of the API.
+target_link_libraries(hjc_runtime PRIVATE HDF5::HDF5)
 hjc_set_warnings(hjc_runtime)
 hjc_set_numeric_flags(hjc_runtime)

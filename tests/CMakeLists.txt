@@ -18,3 +18,4 @@ function(hjc_add_gtest name)
 endfunction()
 
 add_subdirectory(unit)
+add_subdirectory(package)

@@ -1,0 +1,490 @@
+#include "runtime/io_hdf5.hpp"
+
+#include <hdf5.h>
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <unistd.h>
+#include <fcntl.h>
+
+namespace hjc::rt {
+
+const char* const value_file_axis_order =
+    "row-major (C order): axis 0 slowest, the last axis unit-stride; h5py gives V[i_0, ..., i_{d-1}] with i_k "
+    "indexing /grid/points/<names[k]>. MATLAB h5read reverses the dimensions: use permute(V, ndims(V):-1:1).";
+
+std::vector<double> ValueFile::times() const {
+  std::vector<double> ts;
+  for (const auto& st : stages)
+    for (const auto& sn : st.snapshots) ts.push_back(sn.time);
+  std::sort(ts.begin(), ts.end());
+  ts.erase(std::unique(ts.begin(), ts.end(), [](double a, double b) { return std::abs(a - b) <= 1e-9; }), ts.end());
+  return ts;
+}
+
+const std::vector<double>* ValueFile::values_at(double t) const {
+  constexpr double tol = 1e-9;
+  if (std::abs(t - answer.time) <= tol && !answer.values.empty()) return &answer.values;
+  for (const auto& st : stages) {
+    if (!st.answer_chain) continue;
+    for (const auto& sn : st.snapshots)
+      if (std::abs(sn.time - t) <= tol) return &sn.values;
+  }
+  return nullptr;
+}
+
+namespace {
+
+/// An HDF5 identifier closed on destruction.
+class H5Id {
+ public:
+  H5Id() = default;
+  H5Id(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  H5Id(const H5Id&) = delete;
+  H5Id& operator=(const H5Id&) = delete;
+  H5Id(H5Id&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = H5I_INVALID_HID; }
+  H5Id& operator=(H5Id&& o) noexcept {
+    std::swap(id_, o.id_);
+    std::swap(close_, o.close_);
+    return *this;
+  }
+  ~H5Id() { reset(); }
+  void reset() {
+    if (id_ >= 0 && close_) close_(id_);
+    id_ = H5I_INVALID_HID;
+  }
+  hid_t get() const noexcept { return id_; }
+  /// Gives up ownership (the caller closes it).
+  hid_t release() noexcept {
+    hid_t id = id_;
+    id_ = H5I_INVALID_HID;
+    return id;
+  }
+  operator hid_t() const noexcept { return id_; }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+  herr_t (*close_)(hid_t) = nullptr;
+};
+
+/// Turns HDF5's automatic error printing off for the scope (hjc reports its own).
+class QuietHdf5 {
+ public:
+  QuietHdf5() {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+  QuietHdf5(const QuietHdf5&) = delete;
+  QuietHdf5& operator=(const QuietHdf5&) = delete;
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+/// The innermost HDF5 error message of the current stack ("" when none).
+std::string hdf5_detail() {
+  std::string msg;
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_DOWNWARD,
+      [](unsigned n, const H5E_error2_t* e, void* out) -> herr_t {
+        if (n == 0 && e->desc) *static_cast<std::string*>(out) = e->desc;
+        return 0;
+      },
+      &msg);
+  return msg;
+}
+
+struct Context {
+  std::string path;  // the file named to the user
+  [[noreturn]] void fail(const std::string& what) const {
+    std::string detail = hdf5_detail();
+    throw ValueFileError(detail.empty() ? fmt::format("{}: {}", path, what)
+                                        : fmt::format("{}: {} ({})", path, what, detail));
+  }
+  hid_t check(hid_t id, const std::string& what) const {
+    if (id < 0) fail(what);
+    return id;
+  }
+  void check(herr_t rc, const char* what, const std::string& name) const {
+    if (rc < 0) fail(fmt::format("{} '{}' failed", what, name));
+  }
+};
+
+H5Id string_type(const Context& cx) {
+  H5Id t(cx.check(H5Tcopy(H5T_C_S1), "H5Tcopy"), H5Tclose);
+  cx.check(H5Tset_size(t, H5T_VARIABLE), "H5Tset_size", "string");
+  cx.check(H5Tset_cset(t, H5T_CSET_UTF8), "H5Tset_cset", "string");
+  return t;
+}
+
+// ---- writing ---------------------------------------------------------------
+
+void write_attr(const Context& cx, hid_t obj, const char* name, const std::string& value) {
+  H5Id type = string_type(cx);
+  H5Id space(cx.check(H5Screate(H5S_SCALAR), "H5Screate"), H5Sclose);
+  H5Id attr(cx.check(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), fmt::format("cannot create attribute '{}'", name)), H5Aclose);
+  const char* p = value.c_str();
+  cx.check(H5Awrite(attr, type, &p), "writing attribute", name);
+}
+
+template <class T>
+void write_attr_num(const Context& cx, hid_t obj, const char* name, T value) {
+  hid_t file_type = std::is_floating_point_v<T> ? H5T_IEEE_F64LE : H5T_STD_I64LE;
+  hid_t mem_type = std::is_floating_point_v<T> ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT64;
+  H5Id space(cx.check(H5Screate(H5S_SCALAR), "H5Screate"), H5Sclose);
+  H5Id attr(cx.check(H5Acreate2(obj, name, file_type, space, H5P_DEFAULT, H5P_DEFAULT), fmt::format("cannot create attribute '{}'", name)), H5Aclose);
+  if constexpr (std::is_floating_point_v<T>) {
+    double v = value;
+    cx.check(H5Awrite(attr, mem_type, &v), "writing attribute", name);
+  } else {
+    std::int64_t v = static_cast<std::int64_t>(value);
+    cx.check(H5Awrite(attr, mem_type, &v), "writing attribute", name);
+  }
+}
+
+H5Id make_group(const Context& cx, hid_t parent, const std::string& name) {
+  return H5Id(cx.check(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                       fmt::format("cannot create group '{}'", name)),
+              H5Gclose);
+}
+
+/// A dataset of the given shape; `file_type`/`mem_type` describe the elements.
+H5Id make_dataset(const Context& cx, hid_t parent, const std::string& name, hid_t file_type,
+                  const std::vector<hsize_t>& dims) {
+  H5Id space(cx.check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), "H5Screate_simple"),
+             H5Sclose);
+  return H5Id(cx.check(H5Dcreate2(parent, name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                       fmt::format("cannot create dataset '{}'", name)),
+              H5Dclose);
+}
+
+void write_doubles(const Context& cx, hid_t parent, const std::string& name, const std::vector<hsize_t>& dims,
+                   const double* data) {
+  H5Id ds = make_dataset(cx, parent, name, H5T_IEEE_F64LE, dims);
+  cx.check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "writing dataset", name);
+}
+
+void write_file_contents(const Context& cx, hid_t f, const ValueFile& vf) {
+  const std::size_t d = vf.axes.size();
+  const std::size_t n = node_count(vf.axes);
+
+  write_attr(cx, f, "format", "hjc-value-function");
+  write_attr_num(cx, f, "format_version", 1);
+  write_attr(cx, f, "hjc_version", vf.hjc_version);
+  write_attr(cx, f, "spec_name", vf.spec_name);
+  write_attr(cx, f, "spec_source", vf.spec_source);
+  write_attr(cx, f, "spec_text", vf.spec_text);
+  write_attr(cx, f, "plan_json", vf.plan_json);
+  write_attr(cx, f, "settings_json", vf.settings_json);
+  write_attr_num(cx, f, "any_bound", vf.any_bound ? 1 : 0);
+  write_attr(cx, f, "bound_note", vf.bound_note);
+  write_attr(cx, f, "axis_order", value_file_axis_order);
+
+  {
+    H5Id grid = make_group(cx, f, "grid");
+    std::vector<const char*> names;
+    std::vector<double> lower, upper;
+    std::vector<std::int64_t> nodes;
+    std::vector<std::int8_t> periodic;
+    for (const auto& a : vf.axes) {
+      names.push_back(a.name.c_str());
+      lower.push_back(a.lower);
+      upper.push_back(a.upper);
+      nodes.push_back(static_cast<std::int64_t>(a.nodes));
+      periodic.push_back(a.periodic ? 1 : 0);
+    }
+    const std::vector<hsize_t> dd{d};
+    {
+      H5Id type = string_type(cx);
+      H5Id ds = make_dataset(cx, grid, "names", type, dd);
+      cx.check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, names.data()), "writing dataset", "grid/names");
+    }
+    write_doubles(cx, grid, "lower", dd, lower.data());
+    write_doubles(cx, grid, "upper", dd, upper.data());
+    {
+      H5Id ds = make_dataset(cx, grid, "nodes", H5T_STD_I64LE, dd);
+      cx.check(H5Dwrite(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, nodes.data()), "writing dataset",
+               "grid/nodes");
+    }
+    {
+      H5Id ds = make_dataset(cx, grid, "periodic", H5T_STD_I8LE, dd);
+      cx.check(H5Dwrite(ds, H5T_NATIVE_INT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, periodic.data()), "writing dataset",
+               "grid/periodic");
+    }
+    H5Id points = make_group(cx, grid, "points");
+    for (const auto& a : vf.axes) {
+      std::vector<double> x(a.nodes);
+      for (std::size_t i = 0; i < a.nodes; ++i) x[i] = a.node(i);
+      write_doubles(cx, points, a.name, {a.nodes}, x.data());
+    }
+  }
+
+  std::vector<hsize_t> grid_dims;
+  for (const auto& a : vf.axes) grid_dims.push_back(a.nodes);
+  {
+    H5Id ds = make_dataset(cx, f, "value", H5T_IEEE_F64LE, grid_dims);
+    cx.check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.answer.values.data()),
+             "writing dataset", "value");
+    write_attr_num(cx, ds, "time", vf.answer.time);
+  }
+  const auto times = vf.times();
+  write_doubles(cx, f, "times", {times.size()}, times.data());
+  write_doubles(cx, f, "output_times", {vf.output_times.size()}, vf.output_times.data());
+
+  H5Id stages = make_group(cx, f, "stages");
+  write_attr_num(cx, stages, "count", vf.stages.size());
+  for (std::size_t i = 0; i < vf.stages.size(); ++i) {
+    const auto& st = vf.stages[i];
+    H5Id g = make_group(cx, stages, std::to_string(i));
+    write_attr(cx, g, "name", st.name);
+    write_attr(cx, g, "description", st.description);
+    write_attr_num(cx, g, "t0", st.t0);
+    write_attr_num(cx, g, "t1", st.t1);
+    write_attr_num(cx, g, "bound", st.bound ? 1 : 0);
+    write_attr_num(cx, g, "answer_chain", st.answer_chain ? 1 : 0);
+    std::vector<double> ts;
+    for (const auto& sn : st.snapshots) ts.push_back(sn.time);
+    write_doubles(cx, g, "times", {ts.size()}, ts.data());
+
+    std::vector<hsize_t> dims{st.snapshots.size()};
+    dims.insert(dims.end(), grid_dims.begin(), grid_dims.end());
+    H5Id ds = make_dataset(cx, g, "values", H5T_IEEE_F64LE, dims);
+    H5Id file_space(cx.check(H5Dget_space(ds), "H5Dget_space"), H5Sclose);
+    std::vector<hsize_t> count(dims.size(), 1), start(dims.size(), 0);
+    std::copy(grid_dims.begin(), grid_dims.end(), count.begin() + 1);
+    H5Id mem_space(cx.check(H5Screate_simple(static_cast<int>(grid_dims.size()), grid_dims.data(), nullptr),
+                            "H5Screate_simple"),
+                   H5Sclose);
+    for (std::size_t k = 0; k < st.snapshots.size(); ++k) {
+      start[0] = k;
+      cx.check(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+               "selecting snapshot of", "values");
+      cx.check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, mem_space, file_space, H5P_DEFAULT, st.snapshots[k].values.data()),
+               "writing dataset", fmt::format("stages/{}/values", i));
+    }
+  }
+  (void)n;
+}
+
+void validate(const std::string& path, const ValueFile& vf) {
+  auto bad = [&](const std::string& why) { throw ValueFileError(fmt::format("{}: not written: {}", path, why)); };
+  if (vf.axes.empty()) bad("the grid has no axes");
+  for (const auto& a : vf.axes) {
+    if (a.name.empty() || a.name.find('/') != std::string::npos || a.name == "." )
+      bad(fmt::format("axis name '{}' is not usable as an HDF5 name", a.name));
+    if (!std::isfinite(a.lower) || !std::isfinite(a.upper) || !(a.lower < a.upper))
+      bad(fmt::format("axis {} has bounds [{}, {}]", a.name, a.lower, a.upper));
+    if (a.nodes == 0) bad(fmt::format("axis {} has no nodes", a.name));
+  }
+  const std::size_t n = node_count(vf.axes);
+  if (vf.answer.values.size() != n)
+    bad(fmt::format("the answer has {} values, the grid {} nodes", vf.answer.values.size(), n));
+  for (const auto& st : vf.stages)
+    for (const auto& sn : st.snapshots)
+      if (sn.values.size() != n)
+        bad(fmt::format("stage {} at t = {} has {} values, the grid {} nodes", st.name, sn.time, sn.values.size(), n));
+}
+
+// ---- reading ---------------------------------------------------------------
+
+bool has_attr(hid_t obj, const char* name) { return H5Aexists(obj, name) > 0; }
+
+std::string read_attr_string(const Context& cx, hid_t obj, const char* name) {
+  if (!has_attr(obj, name)) return {};
+  H5Id attr(cx.check(H5Aopen(obj, name, H5P_DEFAULT), fmt::format("cannot open attribute '{}'", name)), H5Aclose);
+  H5Id ftype(cx.check(H5Aget_type(attr), "H5Aget_type"), H5Tclose);
+  if (H5Tget_class(ftype) != H5T_STRING) cx.fail(fmt::format("attribute '{}' is not a string", name));
+  if (H5Tis_variable_str(ftype) > 0) {
+    H5Id type = string_type(cx);
+    char* p = nullptr;
+    cx.check(H5Aread(attr, type, &p), "reading attribute", name);
+    std::string s = p ? p : "";
+    if (p) H5free_memory(p);
+    return s;
+  }
+  const std::size_t size = H5Tget_size(ftype);
+  std::string s(size, '\0');
+  cx.check(H5Aread(attr, ftype, s.data()), "reading attribute", name);
+  s.resize(std::strlen(s.c_str()));
+  return s;
+}
+
+double read_attr_double(const Context& cx, hid_t obj, const char* name, double fallback = 0.0) {
+  if (!has_attr(obj, name)) return fallback;
+  H5Id attr(cx.check(H5Aopen(obj, name, H5P_DEFAULT), fmt::format("cannot open attribute '{}'", name)), H5Aclose);
+  double v = fallback;
+  cx.check(H5Aread(attr, H5T_NATIVE_DOUBLE, &v), "reading attribute", name);
+  return v;
+}
+
+std::vector<hsize_t> dataset_dims(const Context& cx, hid_t ds, const std::string& name) {
+  H5Id space(cx.check(H5Dget_space(ds), "H5Dget_space"), H5Sclose);
+  int rank = H5Sget_simple_extent_ndims(space);
+  if (rank < 0) cx.fail(fmt::format("cannot read the shape of '{}'", name));
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+  return dims;
+}
+
+H5Id open_dataset(const Context& cx, hid_t parent, const std::string& name) {
+  if (H5Lexists(parent, name.c_str(), H5P_DEFAULT) <= 0) cx.fail(fmt::format("no dataset '{}'", name));
+  return H5Id(cx.check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), fmt::format("cannot open dataset '{}'", name)),
+              H5Dclose);
+}
+
+template <class T>
+std::vector<T> read_vector(const Context& cx, hid_t parent, const std::string& name, hid_t mem_type) {
+  H5Id ds = open_dataset(cx, parent, name);
+  std::size_t count = 1;
+  for (auto n : dataset_dims(cx, ds, name)) count *= n;
+  std::vector<T> v(count);
+  if (count > 0) cx.check(H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "reading dataset", name);
+  return v;
+}
+
+}  // namespace
+
+void write_value_file(const std::string& path, const ValueFile& file, const std::function<bool()>& stop_requested) {
+  validate(path, file);
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  fs::path dir = target.parent_path();
+  if (dir.empty()) dir = ".";
+  if (target.filename().empty()) throw ValueFileError(fmt::format("{}: not a file name", path));
+  const fs::path tmp = dir / fmt::format(".{}.tmp-{}", target.filename().string(), ::getpid());
+
+  // Create the temporary file ourselves first: a clear message ("Permission
+  // denied", "No such file or directory") when the directory is unusable.
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+  if (fd < 0) {
+    int err = errno;
+    throw ValueFileError(fmt::format("{}: cannot write in {}: {}", path, dir.string(), std::strerror(err)));
+  }
+  ::close(fd);
+
+  const Context cx{path};
+  QuietHdf5 quiet;
+  try {
+    {
+      H5Id f(cx.check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "cannot create the file"),
+             H5Fclose);
+      write_file_contents(cx, f, file);
+      if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) cx.fail("cannot flush the file");
+      hid_t id = f.release();  // closed here, where a failure (disk full) is seen
+      if (H5Fclose(id) < 0) cx.fail("cannot close the file (disk full?)");
+    }
+    if (stop_requested && stop_requested()) throw ValueFileError(fmt::format("{}: interrupted; not written", path));
+    std::error_code ec;
+    fs::rename(tmp, target, ec);
+    if (ec) throw ValueFileError(fmt::format("{}: cannot rename the finished file into place: {}", path, ec.message()));
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+}
+
+ValueFile read_value_file(const std::string& path, bool with_stages) {
+  const Context cx{path};
+  QuietHdf5 quiet;
+  {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw ValueFileError(fmt::format("{}: no such file", path));
+  }
+  if (H5Fis_hdf5(path.c_str()) <= 0) throw ValueFileError(fmt::format("{}: not an HDF5 file", path));
+  H5Id f(cx.check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "cannot open the file"), H5Fclose);
+  if (read_attr_string(cx, f, "format") != "hjc-value-function")
+    throw ValueFileError(fmt::format("{}: not an hjc value-function file (no format = \"hjc-value-function\")", path));
+
+  ValueFile vf;
+  vf.hjc_version = read_attr_string(cx, f, "hjc_version");
+  vf.spec_name = read_attr_string(cx, f, "spec_name");
+  vf.spec_source = read_attr_string(cx, f, "spec_source");
+  vf.spec_text = read_attr_string(cx, f, "spec_text");
+  vf.plan_json = read_attr_string(cx, f, "plan_json");
+  vf.settings_json = read_attr_string(cx, f, "settings_json");
+  vf.any_bound = read_attr_double(cx, f, "any_bound") != 0.0;
+  vf.bound_note = read_attr_string(cx, f, "bound_note");
+
+  {
+    H5Id grid(cx.check(H5Gopen2(f, "grid", H5P_DEFAULT), "no group 'grid'"), H5Gclose);
+    auto lower = read_vector<double>(cx, grid, "lower", H5T_NATIVE_DOUBLE);
+    auto upper = read_vector<double>(cx, grid, "upper", H5T_NATIVE_DOUBLE);
+    auto nodes = read_vector<std::int64_t>(cx, grid, "nodes", H5T_NATIVE_INT64);
+    auto periodic = read_vector<std::int8_t>(cx, grid, "periodic", H5T_NATIVE_INT8);
+    std::vector<std::string> names;
+    {
+      H5Id ds = open_dataset(cx, grid, "names");
+      std::size_t count = 1;
+      for (auto n : dataset_dims(cx, ds, "grid/names")) count *= n;
+      H5Id type = string_type(cx);
+      std::vector<char*> raw(count, nullptr);
+      cx.check(H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()), "reading dataset", "grid/names");
+      for (char* p : raw) {
+        names.emplace_back(p ? p : "");
+        if (p) H5free_memory(p);
+      }
+    }
+    const std::size_t d = names.size();
+    if (lower.size() != d || upper.size() != d || nodes.size() != d || periodic.size() != d)
+      cx.fail("the grid datasets disagree on the number of axes");
+    for (std::size_t k = 0; k < d; ++k) {
+      if (nodes[k] <= 0) cx.fail(fmt::format("axis {} has {} nodes", names[k], nodes[k]));
+      vf.axes.push_back({names[k], lower[k], upper[k], static_cast<std::size_t>(nodes[k]), periodic[k] != 0});
+    }
+  }
+  const std::size_t n = node_count(vf.axes);
+
+  {
+    H5Id ds = open_dataset(cx, f, "value");
+    auto dims = dataset_dims(cx, ds, "value");
+    if (dims.size() != vf.axes.size()) cx.fail("dataset 'value' does not have one dimension per axis");
+    for (std::size_t k = 0; k < dims.size(); ++k)
+      if (dims[k] != vf.axes[k].nodes) cx.fail(fmt::format("dataset 'value' has {} entries along axis {}, the grid {}", dims[k], vf.axes[k].name, vf.axes[k].nodes));
+    vf.answer.time = read_attr_double(cx, ds, "time");
+    vf.answer.values.resize(n);
+    cx.check(H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.answer.values.data()), "reading dataset",
+             "value");
+  }
+  if (H5Lexists(f, "output_times", H5P_DEFAULT) > 0)
+    vf.output_times = read_vector<double>(cx, f, "output_times", H5T_NATIVE_DOUBLE);
+
+  if (H5Lexists(f, "stages", H5P_DEFAULT) > 0) {
+    H5Id stages(cx.check(H5Gopen2(f, "stages", H5P_DEFAULT), "cannot open group 'stages'"), H5Gclose);
+    const auto count = static_cast<std::size_t>(read_attr_double(cx, stages, "count"));
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::string gname = std::to_string(i);
+      H5Id g(cx.check(H5Gopen2(stages, gname.c_str(), H5P_DEFAULT), fmt::format("no group 'stages/{}'", i)), H5Gclose);
+      ValueStage st;
+      st.name = read_attr_string(cx, g, "name");
+      st.description = read_attr_string(cx, g, "description");
+      st.t0 = read_attr_double(cx, g, "t0");
+      st.t1 = read_attr_double(cx, g, "t1");
+      st.bound = read_attr_double(cx, g, "bound") != 0.0;
+      st.answer_chain = read_attr_double(cx, g, "answer_chain") != 0.0;
+      auto ts = read_vector<double>(cx, g, "times", H5T_NATIVE_DOUBLE);
+      std::vector<double> all;
+      if (with_stages) {
+        all = read_vector<double>(cx, g, "values", H5T_NATIVE_DOUBLE);
+        if (all.size() != ts.size() * n) cx.fail(fmt::format("stages/{}/values does not hold {} snapshots of the grid", i, ts.size()));
+      }
+      for (std::size_t k = 0; k < ts.size(); ++k) {
+        ValueSnapshot sn{ts[k], {}};
+        if (with_stages) sn.values.assign(all.begin() + static_cast<std::ptrdiff_t>(k * n), all.begin() + static_cast<std::ptrdiff_t>((k + 1) * n));
+        st.snapshots.push_back(std::move(sn));
+      }
+      vf.stages.push_back(std::move(st));
+    }
+  }
+  return vf;
+}
+
+}  // namespace hjc::rt

@@ -1,0 +1,118 @@
+#pragma once
+// Value-function files (.h5): what `hjc compile` writes and `hjc eval` reads.
+//
+// A ValueFile is plain data (no compiler types), so the runtime can write it
+// and any program can read it back. Layout of the file (HDF5, readable with
+// h5py and MATLAB's h5read/h5readatt):
+//
+//   /                      attributes (variable-length UTF-8 strings unless noted):
+//     format               "hjc-value-function"
+//     format_version       int, 1
+//     hjc_version          "0.1.0"
+//     spec_name            the compiled spec (`spec NAME = ...`)
+//     spec_source          path of the spec file ("<string>" for strings)
+//     spec_text            the whole spec file
+//     plan_json            the plan, JSON (docs/plan-schema)
+//     settings_json        solver settings, JSON (scheme, rk, cfl, threads, nodes)
+//     any_bound            int 0/1: 1 when some stage is a sound bound rather than exact
+//     bound_note           why and which way (empty when exact)
+//     axis_order           how the value arrays are laid out (the text below)
+//   /grid/names            string[d]   axis (state) names, in axis order
+//   /grid/lower, upper     double[d]   axis bounds
+//   /grid/nodes            int64[d]    nodes per axis
+//   /grid/periodic         int8[d]     1 for a periodic axis (upper node not stored)
+//   /grid/points/<name>    double[n_k] node coordinates of axis <name>
+//   /value                 double[n_0, ..., n_{d-1}]  the answer V(., t) at t = attribute `time` (0)
+//   /times                 double[m]   every time at which some stage has a snapshot
+//   /output_times          double[k]   the output times that were asked for
+//   /stages                attribute count (int); one group per stage, named 0, 1, ...
+//   /stages/<i>            attributes name, t0, t1 (slice), bound (int 0/1),
+//                          answer_chain (int 0/1: its values are the answer's V(., t)
+//                          on [t0, t1]), description
+//   /stages/<i>/times      double[m_i] snapshot times (ascending; t0 included)
+//   /stages/<i>/values     double[m_i, n_0, ..., n_{d-1}]
+//
+// Axis order: arrays are row-major (C order), axis 0 slowest and the last
+// axis unit-stride, so h5py gives V[i_0, ..., i_{d-1}] with i_k indexing
+// /grid/points/<names[k]>. MATLAB (column-major) reverses the dimensions:
+// h5read gives an array of size [n_{d-1} ... n_0]; use
+// permute(V, ndims(V):-1:1) to index it as V(i_0, ..., i_{d-1}) (1-based).
+//
+// Writing is all or nothing: the file is written under a temporary name in
+// the same directory and renamed over `path` only when complete.
+
+#include "runtime/interpolate.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hjc::rt {
+
+/// The axis-order note stored in every file (attribute axis_order).
+extern const char* const value_file_axis_order;
+
+/// One value array at one time.
+struct ValueSnapshot {
+  double time = 0.0;
+  std::vector<double> values;  // node_count(axes) entries, row-major
+};
+
+/// One plan stage's stored values.
+struct ValueStage {
+  std::string name;
+  std::string description;
+  double t0 = 0.0;
+  double t1 = 0.0;
+  bool bound = false;         // a sound bound, not the exact value
+  bool answer_chain = false;  // its V(., t) is the answer's on [t0, t1]
+  std::vector<ValueSnapshot> snapshots;  // ascending time; the first at t0
+};
+
+/// Everything a value-function file holds.
+struct ValueFile {
+  std::vector<UniformAxis> axes;
+  ValueSnapshot answer;  // V(., 0) of the compiled spec
+  std::vector<ValueStage> stages;
+  std::vector<double> output_times;
+
+  std::string spec_name;
+  std::string spec_source;
+  std::string spec_text;
+  std::string plan_json;
+  std::string settings_json;
+  std::string hjc_version;
+  bool any_bound = false;
+  std::string bound_note;
+
+  /// Every snapshot time of every stage, ascending, without duplicates.
+  std::vector<double> times() const;
+  /// The answer's value array at time t: `answer` at its time, else the
+  /// snapshot at t (within 1e-9) of an answer_chain stage; nullptr if none.
+  const std::vector<double>* values_at(double t) const;
+};
+
+/// An HDF5 file that cannot be written or read, or is not an hjc file;
+/// what() says which file and why.
+class ValueFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Writes `file` to `path` atomically (temporary file + rename). Throws
+/// ValueFileError (nothing is left behind) when the directory is not
+/// writable, the data is inconsistent (array sizes vs grid, non-finite
+/// coordinates) or HDF5 fails. `stop_requested` (e.g. a SIGINT flag) is asked
+/// before the rename: when it says true, the temporary file is removed and
+/// ValueFileError("interrupted") is thrown.
+void write_value_file(const std::string& path, const ValueFile& file,
+                      const std::function<bool()>& stop_requested = {});
+
+/// Reads a file written by write_value_file. `with_stages` = false skips the
+/// stage snapshots (grid, answer and attributes only).
+ValueFile read_value_file(const std::string& path, bool with_stages = true);
+
+}  // namespace hjc::rt

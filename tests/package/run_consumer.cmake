@@ -1,0 +1,28 @@
+# Configures, builds and runs tests/package/consumer. Called by CTest:
+#   cmake -DSOURCE=<consumer dir> -DBUILD=<build dir> -DGENERATOR=<gen>
+#         [-DPREFIX=<hjc install prefix>] [-DHJC_SOURCE=<hjc tree>] -P run_consumer.cmake
+# PREFIX: find_package(hjc) from an installed hjc; HJC_SOURCE: add_subdirectory.
+file(REMOVE_RECURSE "${BUILD}")
+set(args -S "${SOURCE}" -B "${BUILD}" -G "${GENERATOR}" -DCMAKE_BUILD_TYPE=Release)
+if(PREFIX)
+  list(APPEND args "-DCMAKE_PREFIX_PATH=${PREFIX}")
+endif()
+if(HJC_SOURCE)
+  list(APPEND args "-DHJC_CONSUMER_SOURCE=${HJC_SOURCE}")
+endif()
+
+foreach(step configure build run)
+  if(step STREQUAL "configure")
+    set(cmd "${CMAKE_COMMAND}" ${args})
+  elseif(step STREQUAL "build")
+    set(cmd "${CMAKE_COMMAND}" --build "${BUILD}")
+  else()
+    set(cmd "${BUILD}/consumer")
+  endif()
+  execute_process(COMMAND ${cmd} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "consumer ${step} failed (${rc}):\n${out}\n${err}")
+  endif()
+  message(STATUS "consumer ${step}: ok")
+endforeach()
+message(STATUS "${out}")

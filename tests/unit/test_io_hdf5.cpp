@@ -1,0 +1,134 @@
+// runtime/io_hdf5: value files round-trip, are readable from h5py, and are
+// written all or nothing.
+#include "runtime/io_hdf5.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace fs = std::filesystem;
+using namespace hjc::rt;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  fs::path dir = fs::path(HJC_BINARY_DIR) / "tests" / "scratch" / "io_hdf5" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::vector<double> field(double offset) {
+  std::vector<double> v;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 4; ++j) v.push_back(offset + 10 * i + j);
+  return v;
+}
+
+ValueFile example() {
+  ValueFile vf;
+  vf.axes = {{"x", -1.0, 1.0, 5, false}, {"psi", 0.0, 2.0, 4, true}};
+  vf.answer = {0.0, field(0)};
+  ValueStage late{"until_late", "GRA(r=R2, q=Sq) on [2, 3]", 2.0, 3.0, true, true,
+                  {{2.0, field(500)}, {3.0, field(1000)}}};
+  ValueStage early{"until_early", "GRA(r=max(R1,R2), q=Sq, l=V1(., 2)) on [0, 2]", 0.0, 2.0, false, true,
+                   {{0.0, field(0)}}};
+  vf.stages = {early, late};
+  vf.output_times = {3.0};
+  vf.spec_name = "gra";
+  vf.spec_source = "specs/line.stl";
+  vf.spec_text = "spec gra = F[0,4] target | F[4,4] terminal\n";
+  vf.plan_json = R"({"stages": 2})";
+  vf.settings_json = R"({"scheme": "weno5", "rk": 3, "cfl": 0.75})";
+  vf.hjc_version = "9.9.9";
+  vf.any_bound = true;
+  vf.bound_note = "stage until_late is an under-approximation";
+  return vf;
+}
+
+}  // namespace
+
+TEST(ValueFile, RoundTrips) {
+  auto path = (scratch("roundtrip") / "out.h5").string();
+  write_value_file(path, example());
+  ValueFile back = read_value_file(path);
+  ASSERT_EQ(back.axes.size(), 2u);
+  EXPECT_EQ(back.axes[1].name, "psi");
+  EXPECT_TRUE(back.axes[1].periodic);
+  EXPECT_EQ(back.axes[0].nodes, 5u);
+  EXPECT_EQ(back.answer.values, field(0));
+  ASSERT_EQ(back.stages.size(), 2u);
+  EXPECT_EQ(back.stages[1].name, "until_late");
+  EXPECT_TRUE(back.stages[1].bound);
+  ASSERT_EQ(back.stages[1].snapshots.size(), 2u);
+  EXPECT_EQ(back.stages[1].snapshots[1].values, field(1000));
+  EXPECT_EQ(back.spec_text, example().spec_text);
+  EXPECT_EQ(back.plan_json, example().plan_json);
+  EXPECT_EQ(back.bound_note, example().bound_note);
+  EXPECT_TRUE(back.any_bound);
+  EXPECT_EQ(back.output_times, std::vector<double>{3.0});
+  ASSERT_NE(back.values_at(3.0), nullptr);
+  EXPECT_EQ(*back.values_at(3.0), field(1000));
+  EXPECT_EQ(back.values_at(1.5), nullptr);
+
+  ValueFile header = read_value_file(path, /*with_stages=*/false);
+  EXPECT_EQ(header.answer.values, field(0));
+  EXPECT_TRUE(header.stages[1].snapshots[0].values.empty());
+  // Nothing but the file itself is left in the directory.
+  EXPECT_EQ(std::distance(fs::directory_iterator(fs::path(path).parent_path()), fs::directory_iterator{}), 1);
+}
+
+TEST(ValueFile, ReadableFromPythonH5py) {
+  auto path = (scratch("python") / "out.h5").string();
+  write_value_file(path, example());
+  // The Debian interpreter, which python3-h5py serves (a pyenv shim may shadow it on PATH).
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  std::string cmd = python + " " + std::string(HJC_SOURCE_DIR) + "/tests/unit/check_value_file.py " + path;
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+}
+
+TEST(ValueFile, InconsistentDataLeavesNothing) {
+  auto dir = scratch("bad");
+  auto vf = example();
+  vf.stages[0].snapshots[0].values.pop_back();
+  auto path = (dir / "out.h5").string();
+  try {
+    write_value_file(path, vf);
+    FAIL() << "no error";
+  } catch (const ValueFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("stage until_early"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+TEST(ValueFile, InterruptedWriteLeavesNothingAndKeepsTheOldFile) {
+  auto dir = scratch("interrupted");
+  auto path = (dir / "out.h5").string();
+  { std::ofstream(path) << "old"; }
+  EXPECT_THROW(write_value_file(path, example(), [] { return true; }), ValueFileError);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 1);
+  std::ifstream in(path);
+  std::string s;
+  in >> s;
+  EXPECT_EQ(s, "old");
+}
+
+TEST(ValueFile, UnwritableDirectoryIsAClearError) {
+  try {
+    write_value_file("/nonexistent-dir/out.h5", example());
+    FAIL() << "no error";
+  } catch (const ValueFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot write in /nonexistent-dir"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ValueFile, ReadingSomethingElseIsAClearError) {
+  auto dir = scratch("notours");
+  auto path = (dir / "x.h5").string();
+  { std::ofstream(path) << "not hdf5"; }
+  EXPECT_THROW(read_value_file(path), ValueFileError);
+  EXPECT_THROW(read_value_file((dir / "missing.h5").string()), ValueFileError);
+}
