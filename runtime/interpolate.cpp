@@ -7,18 +7,19 @@
 
 namespace hjc::rt {
 
-double UniformAxis::spacing() const noexcept {
-  if (periodic) return nodes == 0 ? 0.0 : (upper - lower) / static_cast<double>(nodes);
-  return nodes < 2 ? 0.0 : (upper - lower) / static_cast<double>(nodes - 1);
-}
-
-std::size_t node_count(std::span<const UniformAxis> axes) noexcept {
+std::size_t node_count(std::span<const Axis> axes) noexcept {
   std::size_t n = 1;
   for (const auto& a : axes) n *= a.nodes;
   return n;
 }
 
 namespace {
+
+/// Axis::spacing, also for a one-node axis (0), without needing the Grid's checks.
+double spacing_of(const Axis& a) {
+  if (a.periodic) return a.nodes == 0 ? 0.0 : (a.hi - a.lo) / static_cast<double>(a.nodes);
+  return a.nodes < 2 ? 0.0 : (a.hi - a.lo) / static_cast<double>(a.nodes - 1);
+}
 
 /// Where x falls on one axis: the two neighbouring nodes and the weight of the upper one.
 struct Bracket {
@@ -27,17 +28,17 @@ struct Bracket {
   double w = 0.0;  // weight of `hi`; 1 - w of `lo`
 };
 
-Bracket bracket(const UniformAxis& a, double x) {
+Bracket bracket(const Axis& a, double x) {
   if (!std::isfinite(x))
     throw OutsideGrid(fmt::format("{} = {} is not a finite number", a.name.empty() ? "coordinate" : a.name, x));
-  const double h = a.spacing();
+  const double h = spacing_of(a);
   if (a.nodes < 2 || h <= 0.0) {
-    if (!a.periodic && std::abs(x - a.lower) > 1e-9 * std::max(1.0, std::abs(a.lower)))
+    if (!a.periodic && std::abs(x - a.lo) > 1e-9 * std::max(1.0, std::abs(a.lo)))
       throw OutsideGrid(fmt::format("{} = {} is outside the grid: the axis has the single node {}",
-                                    a.name, x, a.lower));
+                                    a.name, x, a.lo));
     return {};
   }
-  double s = (x - a.lower) / h;
+  double s = (x - a.lo) / h;
   const double n = static_cast<double>(a.nodes);
   if (a.periodic) {
     s = std::fmod(s, n);
@@ -49,7 +50,7 @@ Bracket bracket(const UniformAxis& a, double x) {
   constexpr double tol = 1e-9;
   if (s < -tol || s > n - 1 + tol)
     throw OutsideGrid(fmt::format("{} = {} is outside the grid: {} ranges over [{}, {}]", a.name, x, a.name,
-                                  a.lower, a.upper));
+                                  a.lo, a.hi));
   s = std::clamp(s, 0.0, n - 1);
   auto lo = static_cast<std::size_t>(std::floor(s));
   if (lo > a.nodes - 2) lo = a.nodes - 2;
@@ -57,13 +58,13 @@ Bracket bracket(const UniformAxis& a, double x) {
 }
 
 /// Row-major strides.
-std::vector<std::size_t> strides_of(std::span<const UniformAxis> axes) {
+std::vector<std::size_t> strides_of(std::span<const Axis> axes) {
   std::vector<std::size_t> st(axes.size(), 1);
   for (std::size_t k = axes.size(); k-- > 1;) st[k - 1] = st[k] * axes[k].nodes;
   return st;
 }
 
-void check_sizes(std::span<const UniformAxis> axes, std::span<const double> values, std::span<const double> x) {
+void check_sizes(std::span<const Axis> axes, std::span<const double> values, std::span<const double> x) {
   if (x.size() != axes.size())
     throw std::invalid_argument(
         fmt::format("a point needs {} coordinates (one per axis), got {}", axes.size(), x.size()));
@@ -95,7 +96,7 @@ double over_corners(const std::vector<Bracket>& br, const std::vector<std::size_
 
 }  // namespace
 
-double interpolate(std::span<const UniformAxis> axes, std::span<const double> values, std::span<const double> x) {
+double interpolate(std::span<const Axis> axes, std::span<const double> values, std::span<const double> x) {
   check_sizes(axes, values, x);
   std::vector<Bracket> br(axes.size());
   for (std::size_t k = 0; k < axes.size(); ++k) br[k] = bracket(axes[k], x[k]);
@@ -103,7 +104,7 @@ double interpolate(std::span<const UniformAxis> axes, std::span<const double> va
   return over_corners(br, st, [&](std::size_t flat, const std::vector<std::size_t>&) { return values[flat]; });
 }
 
-std::vector<double> interpolate_gradient(std::span<const UniformAxis> axes, std::span<const double> values,
+std::vector<double> interpolate_gradient(std::span<const Axis> axes, std::span<const double> values,
                                          std::span<const double> x) {
   check_sizes(axes, values, x);
   const std::size_t d = axes.size();
@@ -113,7 +114,7 @@ std::vector<double> interpolate_gradient(std::span<const UniformAxis> axes, std:
   std::vector<double> grad(d, 0.0);
   for (std::size_t a = 0; a < d; ++a) {
     const auto& ax = axes[a];
-    const double h = ax.spacing();
+    const double h = spacing_of(ax);
     if (ax.nodes < 2 || h <= 0.0) continue;
     grad[a] = over_corners(br, st, [&](std::size_t flat, const std::vector<std::size_t>& idx) {
       const std::size_t i = idx[a];

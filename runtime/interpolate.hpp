@@ -11,8 +11,10 @@
 // gradient: central differences at the nodes (one-sided at non-periodic ends,
 // wrapped on periodic axes), interpolated multilinearly the same way; this is
 // continuous, unlike the derivative of the multilinear interpolant.
-// Periodic axes wrap any coordinate; a coordinate outside [lower, upper] of a
+// Periodic axes wrap any coordinate; a coordinate outside [lo, hi] of a
 // non-periodic axis (beyond a rounding tolerance of 1e-9 h) is an error.
+
+#include "runtime/grid.hpp"
 
 #include <cstddef>
 #include <span>
@@ -22,20 +24,6 @@
 
 namespace hjc::rt {
 
-/// One uniform axis as interpolation sees it (the grid's axis description).
-struct UniformAxis {
-  std::string name;
-  double lower = 0.0;
-  double upper = 0.0;
-  std::size_t nodes = 0;
-  bool periodic = false;
-
-  /// Distance between neighbouring nodes (0 for a one-node axis).
-  double spacing() const noexcept;
-  /// Coordinate of node i.
-  double node(std::size_t i) const noexcept { return lower + static_cast<double>(i) * spacing(); }
-};
-
 /// A point outside the grid (or not a number); what() names the axis, the
 /// coordinate and the axis range.
 class OutsideGrid : public std::out_of_range {
@@ -44,16 +32,16 @@ class OutsideGrid : public std::out_of_range {
 };
 
 /// Number of nodes of a grid with these axes (product of the node counts).
-std::size_t node_count(std::span<const UniformAxis> axes) noexcept;
+std::size_t node_count(std::span<const Axis> axes) noexcept;
 
 /// V(x) by multilinear interpolation. `values` holds node_count(axes) numbers,
 /// row-major; `x` one coordinate per axis. Throws OutsideGrid, and
 /// std::invalid_argument when the sizes do not match.
-double interpolate(std::span<const UniformAxis> axes, std::span<const double> values,
+double interpolate(std::span<const Axis> axes, std::span<const double> values,
                    std::span<const double> x);
 
 /// grad V(x), one component per axis (see the header comment).
-std::vector<double> interpolate_gradient(std::span<const UniformAxis> axes,
+std::vector<double> interpolate_gradient(std::span<const Axis> axes,
                                          std::span<const double> values,
                                          std::span<const double> x);
 

@@ -196,8 +196,8 @@ void write_file_contents(const Context& cx, hid_t f, const ValueFile& vf) {
     std::vector<std::int8_t> periodic;
     for (const auto& a : vf.axes) {
       names.push_back(a.name.c_str());
-      lower.push_back(a.lower);
-      upper.push_back(a.upper);
+      lower.push_back(a.lo);
+      upper.push_back(a.hi);
       nodes.push_back(static_cast<std::int64_t>(a.nodes));
       periodic.push_back(a.periodic ? 1 : 0);
     }
@@ -222,7 +222,7 @@ void write_file_contents(const Context& cx, hid_t f, const ValueFile& vf) {
     H5Id points = make_group(cx, grid, "points");
     for (const auto& a : vf.axes) {
       std::vector<double> x(a.nodes);
-      for (std::size_t i = 0; i < a.nodes; ++i) x[i] = a.node(i);
+      for (std::size_t i = 0; i < a.nodes; ++i) x[i] = a.lo + static_cast<double>(i) * (a.periodic ? (a.hi - a.lo) / static_cast<double>(a.nodes) : (a.nodes > 1 ? (a.hi - a.lo) / static_cast<double>(a.nodes - 1) : 0.0));
       write_doubles(cx, points, a.name, {a.nodes}, x.data());
     }
   }
@@ -280,8 +280,8 @@ void validate(const std::string& path, const ValueFile& vf) {
   for (const auto& a : vf.axes) {
     if (a.name.empty() || a.name.find('/') != std::string::npos || a.name == "." )
       bad(fmt::format("axis name '{}' is not usable as an HDF5 name", a.name));
-    if (!std::isfinite(a.lower) || !std::isfinite(a.upper) || !(a.lower < a.upper))
-      bad(fmt::format("axis {} has bounds [{}, {}]", a.name, a.lower, a.upper));
+    if (!std::isfinite(a.lo) || !std::isfinite(a.hi) || !(a.lo < a.hi))
+      bad(fmt::format("axis {} has bounds [{}, {}]", a.name, a.lo, a.hi));
     if (a.nodes == 0) bad(fmt::format("axis {} has no nodes", a.name));
   }
   const std::size_t n = node_count(vf.axes);

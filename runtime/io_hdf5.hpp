@@ -41,6 +41,7 @@
 // Writing is all or nothing: the file is written under a temporary name in
 // the same directory and renamed over `path` only when complete.
 
+#include "runtime/grid.hpp"
 #include "runtime/interpolate.hpp"
 
 #include <cstdint>
@@ -74,7 +75,7 @@ struct ValueStage {
 
 /// Everything a value-function file holds.
 struct ValueFile {
-  std::vector<UniformAxis> axes;
+  std::vector<Axis> axes;
   ValueSnapshot answer;  // V(., 0) of the compiled spec
   std::vector<ValueStage> stages;
   std::vector<double> output_times;

@@ -7,21 +7,26 @@
 #include <numbers>
 #include <vector>
 
-using hjc::rt::UniformAxis;
+using hjc::rt::Axis;
 
 namespace {
 
-std::vector<double> sample(const std::vector<UniformAxis>& axes, double (*f)(double, double)) {
+double coord(const Axis& a, std::size_t i) {
+  const double h = a.periodic ? (a.hi - a.lo) / static_cast<double>(a.nodes) : (a.hi - a.lo) / static_cast<double>(a.nodes - 1);
+  return a.lo + static_cast<double>(i) * h;
+}
+
+std::vector<double> sample(const std::vector<Axis>& axes, double (*f)(double, double)) {
   std::vector<double> v;
   for (std::size_t i = 0; i < axes[0].nodes; ++i)
-    for (std::size_t j = 0; j < axes[1].nodes; ++j) v.push_back(f(axes[0].node(i), axes[1].node(j)));
+    for (std::size_t j = 0; j < axes[1].nodes; ++j) v.push_back(f(coord(axes[0], i), coord(axes[1], j)));
   return v;
 }
 
 }  // namespace
 
 TEST(Interpolate, ExactOnBilinearFunctions) {
-  std::vector<UniformAxis> axes{{"x", -1, 1, 5, false}, {"y", 0, 3, 4, false}};
+  std::vector<Axis> axes{{"x", -1, 1, 5, false}, {"y", 0, 3, 4, false}};
   auto f = [](double x, double y) { return 2 * x - 3 * y + 0.5 * x * y + 1; };
   auto v = sample(axes, +f);
   for (double x : {-1.0, -0.3, 0.0, 0.77, 1.0})
@@ -32,7 +37,7 @@ TEST(Interpolate, ExactOnBilinearFunctions) {
 }
 
 TEST(Interpolate, GradientOfLinearFunctionIsExact) {
-  std::vector<UniformAxis> axes{{"x", -1, 1, 5, false}, {"y", 0, 3, 4, false}};
+  std::vector<Axis> axes{{"x", -1, 1, 5, false}, {"y", 0, 3, 4, false}};
   auto f = [](double x, double y) { return 2 * x - 3 * y + 1; };
   auto v = sample(axes, +f);
   for (double x : {-1.0, -0.3, 1.0}) {
@@ -47,7 +52,7 @@ TEST(Interpolate, GradientOfLinearFunctionIsExact) {
 TEST(Interpolate, GradientConvergesOnSmoothFunctions) {
   double err_coarse = 0, err_fine = 0;
   for (std::size_t n : {21u, 41u}) {
-    std::vector<UniformAxis> axes{{"x", 0, 2, n, false}, {"y", 0, 2, n, false}};
+    std::vector<Axis> axes{{"x", 0, 2, n, false}, {"y", 0, 2, n, false}};
     auto v = sample(axes, [](double x, double y) { return std::sin(x) * std::cos(y); });
     std::vector<double> p{0.73, 1.21};
     auto g = hjc::rt::interpolate_gradient(axes, v, p);
@@ -59,10 +64,9 @@ TEST(Interpolate, GradientConvergesOnSmoothFunctions) {
 
 TEST(Interpolate, PeriodicAxisWraps) {
   const double two_pi = 2 * std::numbers::pi;
-  std::vector<UniformAxis> axes{{"psi", 0, two_pi, 64, true}};
-  EXPECT_NEAR(axes[0].spacing(), two_pi / 64, 1e-15);
+  std::vector<Axis> axes{{"psi", 0, two_pi, 64, true}};
   std::vector<double> v;
-  for (std::size_t i = 0; i < 64; ++i) v.push_back(std::cos(axes[0].node(i)));
+  for (std::size_t i = 0; i < 64; ++i) v.push_back(std::cos(coord(axes[0], i)));
   for (double x : {0.1, two_pi - 0.05, two_pi, 7.0, -0.4, 3 * two_pi + 1.0}) {
     std::vector<double> p{x};
     EXPECT_NEAR(hjc::rt::interpolate(axes, v, p), std::cos(x), 2e-3) << x;
@@ -71,7 +75,7 @@ TEST(Interpolate, PeriodicAxisWraps) {
 }
 
 TEST(Interpolate, OutsideTheGridIsAnErrorNamingTheAxis) {
-  std::vector<UniformAxis> axes{{"x", -6, 6, 13, false}};
+  std::vector<Axis> axes{{"x", -6, 6, 13, false}};
   std::vector<double> v(13, 1.0);
   std::vector<double> p{6.5};
   try {
@@ -90,7 +94,7 @@ TEST(Interpolate, OutsideTheGridIsAnErrorNamingTheAxis) {
 }
 
 TEST(Interpolate, InfiniteValuesAtUnusedCornersDoNotPoison) {
-  std::vector<UniformAxis> axes{{"x", 0, 2, 3, false}};
+  std::vector<Axis> axes{{"x", 0, 2, 3, false}};
   std::vector<double> v{1.0, 2.0, INFINITY};
   std::vector<double> p{1.0};
   EXPECT_DOUBLE_EQ(hjc::rt::interpolate(axes, v, p), 2.0);
