@@ -1,9 +1,17 @@
 # hjc::runtime: numerical stage problems -> value functions. Never includes
 # grammar/ or compiler/.
 add_library(hjc_runtime
+  boundary.cpp
+  derivatives/derivatives.cpp
+  grid.cpp
+  hamiltonian.cpp
+  input_set.cpp
   interpolate.cpp
   io_hdf5.cpp
   memory.cpp
+  parallel.cpp
+  problem.cpp
+  stage_solver.cpp
 )
 add_library(hjc::runtime ALIAS hjc_runtime)
 target_include_directories(hjc_runtime PUBLIC

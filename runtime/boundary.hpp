@@ -1,0 +1,25 @@
+#pragma once
+// Ghost layers of width kGhostWidth (3) beyond each end of an axis:
+//   extrapolate: v[-k] = v[0] + k (v[0] - v[1]),  v[n-1+k] = v[n-1] + k (v[n-1] - v[n-2])
+//   periodic:    v[-k] = v[n-k],                  v[n-1+k] = v[k-1]
+// (a periodic axis stores no duplicate node at hi, so this is plain wrap-around).
+
+#include "runtime/derivatives/stencil.hpp"
+#include "runtime/grid.hpp"
+
+#include <cstddef>
+
+namespace hjc::rt {
+
+/// Copies the n values src[0], src[stride], ... into line[3 .. n+3) and fills
+/// line[0..3) and line[n+3 .. n+6) with ghosts. line has n + 6 entries.
+void fill_ghosted_line(const double* src, std::size_t n, std::size_t stride, AxisBoundary b, double* line);
+
+/// The seven stencil rows around index i (0 <= i < n) along an axis of n
+/// nodes and stride `stride`, rows of `len` values starting at `row0` (the
+/// row of index i). Rows outside [0, n) are wrap-around pointers (periodic) or
+/// extrapolated into `scratch` (6 * len values; only used near the ends).
+StencilRows stencil_rows_along(const double* row0, std::size_t i, std::size_t n, std::size_t stride,
+                               std::size_t len, AxisBoundary b, double* scratch);
+
+}  // namespace hjc::rt

@@ -1,0 +1,129 @@
+// The derivative kernels. Each loop body is plain indexing over restrict
+// pointers (no lambdas, no calls that GCC cannot inline) so that it
+// vectorizes along the row with -fno-math-errno.
+
+#include "runtime/derivatives/eno2.hpp"
+#include "runtime/derivatives/eno3.hpp"
+#include "runtime/derivatives/upwind1.hpp"
+#include "runtime/derivatives/weno5.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace hjc::rt {
+
+void upwind1_row(const StencilRows& s, std::size_t n, double inv_dx, double* __restrict left,
+                 double* __restrict right) {
+  const double* __restrict a = s.row[2];
+  const double* __restrict b = s.row[3];
+  const double* __restrict c = s.row[4];
+  for (std::size_t j = 0; j < n; ++j) {
+    left[j] = (b[j] - a[j]) * inv_dx;
+    right[j] = (c[j] - b[j]) * inv_dx;
+  }
+}
+
+void eno2_row(const StencilRows& s, std::size_t n, double inv_dx, double* __restrict left,
+              double* __restrict right) {
+  const double* __restrict pm2 = s.row[1];
+  const double* __restrict pm1 = s.row[2];
+  const double* __restrict p0 = s.row[3];
+  const double* __restrict pp1 = s.row[4];
+  const double* __restrict pp2 = s.row[5];
+  for (std::size_t j = 0; j < n; ++j) {
+    const double dm = pm2[j] - 2.0 * pm1[j] + p0[j];  // D2_{i-1}
+    const double d0 = pm1[j] - 2.0 * p0[j] + pp1[j];  // D2_i
+    const double dp = p0[j] - 2.0 * pp1[j] + pp2[j];  // D2_{i+1}
+    const double cl = std::fabs(dm) <= std::fabs(d0) ? dm : d0;
+    const double cr = std::fabs(d0) <= std::fabs(dp) ? d0 : dp;
+    left[j] = (p0[j] - pm1[j] + 0.5 * cl) * inv_dx;
+    right[j] = (pp1[j] - p0[j] - 0.5 * cr) * inv_dx;
+  }
+}
+
+void eno3_row(const StencilRows& s, std::size_t n, double inv_dx, double* __restrict left,
+              double* __restrict right) {
+  const double* __restrict pm3 = s.row[0];
+  const double* __restrict pm2 = s.row[1];
+  const double* __restrict pm1 = s.row[2];
+  const double* __restrict p0 = s.row[3];
+  const double* __restrict pp1 = s.row[4];
+  const double* __restrict pp2 = s.row[5];
+  const double* __restrict pp3 = s.row[6];
+  constexpr double third = 1.0 / 3.0, sixth = 1.0 / 6.0;
+  for (std::size_t j = 0; j < n; ++j) {
+    // undivided second differences D2 at i-2..i+2
+    const double e2m = pm3[j] - 2.0 * pm2[j] + pm1[j];
+    const double e1m = pm2[j] - 2.0 * pm1[j] + p0[j];
+    const double e0 = pm1[j] - 2.0 * p0[j] + pp1[j];
+    const double e1p = p0[j] - 2.0 * pp1[j] + pp2[j];
+    const double e2p = pp1[j] - 2.0 * pp2[j] + pp3[j];
+    // undivided third differences at i-3/2, i-1/2, i+1/2, i+3/2
+    const double t3m = e1m - e2m;
+    const double t1m = e0 - e1m;
+    const double t1p = e1p - e0;
+    const double t3p = e2p - e1p;
+    // left: k = i-1
+    const bool lk = std::fabs(e1m) <= std::fabs(e0);  // chose D2_{i-1}: k* = i-2
+    const double lc2 = lk ? e1m : e0;
+    const double la = lk ? t3m : t1m;
+    const double lb = lk ? t1m : t1p;
+    const double lc3 = std::fabs(la) <= std::fabs(lb) ? la : lb;
+    const double lf = lk ? third : -sixth;
+    left[j] = (p0[j] - pm1[j] + 0.5 * lc2 + lf * lc3) * inv_dx;
+    // right: k = i
+    const bool rk = std::fabs(e0) <= std::fabs(e1p);  // chose D2_i: k* = i-1
+    const double rc2 = rk ? e0 : e1p;
+    const double ra = rk ? t1m : t1p;
+    const double rb = rk ? t1p : t3p;
+    const double rc3 = std::fabs(ra) <= std::fabs(rb) ? ra : rb;
+    const double rf = rk ? -sixth : third;
+    right[j] = (pp1[j] - p0[j] - 0.5 * rc2 + rf * rc3) * inv_dx;
+  }
+}
+
+namespace {
+
+inline double weno5_one(double v1, double v2, double v3, double v4, double v5) {
+  const double phi1 = v1 * (1.0 / 3.0) - v2 * (7.0 / 6.0) + v3 * (11.0 / 6.0);
+  const double phi2 = v2 * (-1.0 / 6.0) + v3 * (5.0 / 6.0) + v4 * (1.0 / 3.0);
+  const double phi3 = v3 * (1.0 / 3.0) + v4 * (5.0 / 6.0) - v5 * (1.0 / 6.0);
+  const double a1 = v1 - 2.0 * v2 + v3, b1 = v1 - 4.0 * v2 + 3.0 * v3;
+  const double a2 = v2 - 2.0 * v3 + v4, b2 = v2 - v4;
+  const double a3 = v3 - 2.0 * v4 + v5, b3 = 3.0 * v3 - 4.0 * v4 + v5;
+  const double s1 = (13.0 / 12.0) * a1 * a1 + 0.25 * b1 * b1;
+  const double s2 = (13.0 / 12.0) * a2 * a2 + 0.25 * b2 * b2;
+  const double s3 = (13.0 / 12.0) * a3 * a3 + 0.25 * b3 * b3;
+  const double m = std::max(std::max(std::max(v1 * v1, v2 * v2), std::max(v3 * v3, v4 * v4)), v5 * v5);
+  const double eps = kWenoEpsilon * m + 1e-99;
+  const double q1 = s1 + eps, q2 = s2 + eps, q3 = s3 + eps;
+  const double al1 = 0.1 / (q1 * q1);
+  const double al2 = 0.6 / (q2 * q2);
+  const double al3 = 0.3 / (q3 * q3);
+  return (al1 * phi1 + al2 * phi2 + al3 * phi3) / (al1 + al2 + al3);
+}
+
+}  // namespace
+
+void weno5_row(const StencilRows& s, std::size_t n, double inv_dx, double* __restrict left,
+               double* __restrict right) {
+  const double* __restrict r0 = s.row[0];
+  const double* __restrict r1 = s.row[1];
+  const double* __restrict r2 = s.row[2];
+  const double* __restrict r3 = s.row[3];
+  const double* __restrict r4 = s.row[4];
+  const double* __restrict r5 = s.row[5];
+  const double* __restrict r6 = s.row[6];
+  for (std::size_t j = 0; j < n; ++j) {
+    const double d1 = (r1[j] - r0[j]) * inv_dx;
+    const double d2 = (r2[j] - r1[j]) * inv_dx;
+    const double d3 = (r3[j] - r2[j]) * inv_dx;
+    const double d4 = (r4[j] - r3[j]) * inv_dx;
+    const double d5 = (r5[j] - r4[j]) * inv_dx;
+    const double d6 = (r6[j] - r5[j]) * inv_dx;
+    left[j] = weno5_one(d1, d2, d3, d4, d5);
+    right[j] = weno5_one(d6, d5, d4, d3, d2);
+  }
+}
+
+}  // namespace hjc::rt

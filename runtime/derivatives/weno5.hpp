@@ -1,0 +1,22 @@
+#pragma once
+// Fifth-order WENO (Jiang-Shu weights; Osher-Fedkiw, "Level Set Methods",
+// sec. 3.4). With the one-sided differences d_k = (v_{i-3+k} - v_{i-4+k}) / dx,
+// k = 1..6:
+//   D- v_i = weno(d1, d2, d3, d4, d5),   D+ v_i = weno(d6, d5, d4, d3, d2),
+//   weno(v1..v5) = w1 (v1/3 - 7 v2/6 + 11 v3/6) + w2 (-v2/6 + 5 v3/6 + v4/3)
+//                + w3 (v3/3 + 5 v4/6 - v5/6),
+//   S1 = 13/12 (v1 - 2v2 + v3)^2 + 1/4 (v1 - 4v2 + 3v3)^2
+//   S2 = 13/12 (v2 - 2v3 + v4)^2 + 1/4 (v2 - v4)^2
+//   S3 = 13/12 (v3 - 2v4 + v5)^2 + 1/4 (3v3 - 4v4 + v5)^2
+//   a_k = (0.1, 0.6, 0.3)_k / (S_k + eps)^2,  w_k = a_k / (a1 + a2 + a3),
+//   eps = 1e-6 max(v1^2, ..., v5^2) + 1e-99  (ToolboxLS "maxOverNeighbor").
+
+#include "runtime/derivatives/stencil.hpp"
+
+namespace hjc::rt {
+
+inline constexpr double kWenoEpsilon = 1e-6;
+
+void weno5_row(const StencilRows& s, std::size_t n, double inv_dx, double* left, double* right);
+
+}  // namespace hjc::rt

@@ -1,0 +1,182 @@
+#include "runtime/hamiltonian.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace hjc::rt {
+namespace {
+
+// out = c * x
+void set_mul(double* __restrict out, const CoefView& c, std::size_t off, const double* __restrict x, std::size_t n) {
+  if (c.data != nullptr) {
+    const double* __restrict a = c.data + off;
+    for (std::size_t j = 0; j < n; ++j) out[j] = a[j] * x[j];
+  } else {
+    const double v = c.value;
+    for (std::size_t j = 0; j < n; ++j) out[j] = v * x[j];
+  }
+}
+
+// out += c * x
+void add_mul(double* __restrict out, const CoefView& c, std::size_t off, const double* __restrict x, std::size_t n) {
+  if (c.data != nullptr) {
+    const double* __restrict a = c.data + off;
+    for (std::size_t j = 0; j < n; ++j) out[j] += a[j] * x[j];
+  } else {
+    const double v = c.value;
+    for (std::size_t j = 0; j < n; ++j) out[j] += v * x[j];
+  }
+}
+
+// s = sum over the terms of c * p_dim; false when there are no terms (s = 0)
+bool column_dot(double* __restrict s, const std::vector<CoefTerm>& col, std::size_t off, const double* const* p,
+                std::size_t n) {
+  if (col.empty()) return false;
+  set_mul(s, col[0].c, off, p[col[0].dim], n);
+  for (std::size_t k = 1; k < col.size(); ++k) add_mul(s, col[k].c, off, p[col[k].dim], n);
+  return true;
+}
+
+// H += (maximize ? max : min) over the factor of s . u
+void add_factor(const FactorTerms& f, bool maximize, std::size_t off, std::size_t n, const double* const* p,
+                double* __restrict out, const HamiltonianScratch& sc) {
+  double* __restrict s = sc.s;
+  if (f.set.kind == SetFactor::Kind::box) {
+    for (std::size_t c = 0; c < f.columns.size(); ++c) {
+      if (!column_dot(s, f.columns[c], off, p, n)) continue;
+      const double lo = f.set.lo[c], hi = f.set.hi[c];
+      if (maximize) {
+        for (std::size_t j = 0; j < n; ++j) out[j] += std::max(s[j] * lo, s[j] * hi);
+      } else {
+        for (std::size_t j = 0; j < n; ++j) out[j] += std::min(s[j] * lo, s[j] * hi);
+      }
+    }
+    return;
+  }
+  double* __restrict dot = sc.dot;
+  double* __restrict nn = sc.nn;
+  bool any = false;
+  for (std::size_t c = 0; c < f.columns.size(); ++c) {
+    if (!column_dot(s, f.columns[c], off, p, n)) continue;
+    const double m = f.set.center[c];
+    if (!any) {
+      for (std::size_t j = 0; j < n; ++j) {
+        dot[j] = s[j] * m;
+        nn[j] = s[j] * s[j];
+      }
+      any = true;
+    } else {
+      for (std::size_t j = 0; j < n; ++j) {
+        dot[j] += s[j] * m;
+        nn[j] += s[j] * s[j];
+      }
+    }
+  }
+  if (!any) return;
+  const double rho = maximize ? f.set.radius : -f.set.radius;
+  for (std::size_t j = 0; j < n; ++j) out[j] += dot[j] + rho * std::sqrt(nn[j]);
+}
+
+// out += max_{s in factor} |g . s| with g the row i of the factor's columns
+void add_factor_bound(const FactorTerms& f, int i, std::size_t off, std::size_t n, double* __restrict out,
+                      const HamiltonianScratch& sc) {
+  // gather the components whose column has a term in dimension i
+  const CoefView* g[64];
+  std::size_t comp[64];
+  std::size_t m = 0;
+  for (std::size_t c = 0; c < f.columns.size() && m < 64; ++c)
+    for (const CoefTerm& t : f.columns[c])
+      if (t.dim == i) {
+        g[m] = &t.c;
+        comp[m] = c;
+        ++m;
+      }
+  if (m == 0) return;
+  if (f.set.kind == SetFactor::Kind::box) {
+    if (m == 1) {
+      const double e = std::max(std::fabs(f.set.lo[comp[0]]), std::fabs(f.set.hi[comp[0]]));
+      if (g[0]->data != nullptr) {
+        const double* __restrict a = g[0]->data + off;
+        for (std::size_t j = 0; j < n; ++j) out[j] += std::fabs(a[j]) * e;
+      } else {
+        const double v = std::fabs(g[0]->value) * e;
+        for (std::size_t j = 0; j < n; ++j) out[j] += v;
+      }
+      return;
+    }
+    double* __restrict sp = sc.sp;
+    double* __restrict sm = sc.sm;
+    std::fill(sp, sp + n, 0.0);
+    std::fill(sm, sm + n, 0.0);
+    for (std::size_t k = 0; k < m; ++k) {
+      const double lo = f.set.lo[comp[k]], hi = f.set.hi[comp[k]];
+      if (g[k]->data != nullptr) {
+        const double* __restrict a = g[k]->data + off;
+        for (std::size_t j = 0; j < n; ++j) {
+          sp[j] += std::max(a[j] * lo, a[j] * hi);
+          sm[j] += std::min(a[j] * lo, a[j] * hi);
+        }
+      } else {
+        const double v = g[k]->value;
+        const double up = std::max(v * lo, v * hi), dn = std::min(v * lo, v * hi);
+        for (std::size_t j = 0; j < n; ++j) {
+          sp[j] += up;
+          sm[j] += dn;
+        }
+      }
+    }
+    for (std::size_t j = 0; j < n; ++j) out[j] += std::max(sp[j], -sm[j]);
+    return;
+  }
+  double* __restrict dot = sc.dot;
+  double* __restrict nn = sc.nn;
+  std::fill(dot, dot + n, 0.0);
+  std::fill(nn, nn + n, 0.0);
+  for (std::size_t k = 0; k < m; ++k) {
+    const double mc = f.set.center[comp[k]];
+    if (g[k]->data != nullptr) {
+      const double* __restrict a = g[k]->data + off;
+      for (std::size_t j = 0; j < n; ++j) {
+        dot[j] += a[j] * mc;
+        nn[j] += a[j] * a[j];
+      }
+    } else {
+      const double v = g[k]->value;
+      for (std::size_t j = 0; j < n; ++j) {
+        dot[j] += v * mc;
+        nn[j] += v * v;
+      }
+    }
+  }
+  const double rho = f.set.radius;
+  for (std::size_t j = 0; j < n; ++j) out[j] += std::fabs(dot[j]) + rho * std::sqrt(nn[j]);
+}
+
+}  // namespace
+
+void hamiltonian_row(const RowHamiltonian& h, std::size_t off, std::size_t n, const double* const* p,
+                     double* __restrict out, const HamiltonianScratch& scratch) {
+  std::fill(out, out + n, 0.0);
+  for (const CoefTerm& t : h.drift) add_mul(out, t.c, off, p[t.dim], n);
+  for (const FactorTerms& f : h.control) add_factor(f, /*maximize=*/true, off, n, p, out, scratch);
+  for (const FactorTerms& f : h.disturbance) add_factor(f, /*maximize=*/false, off, n, p, out, scratch);
+}
+
+void alpha_row(const RowHamiltonian& h, int i, std::size_t off, std::size_t n, double* __restrict out,
+               const HamiltonianScratch& scratch) {
+  std::fill(out, out + n, 0.0);
+  for (const CoefTerm& t : h.drift) {
+    if (t.dim != i) continue;
+    if (t.c.data != nullptr) {
+      const double* __restrict a = t.c.data + off;
+      for (std::size_t j = 0; j < n; ++j) out[j] += std::fabs(a[j]);
+    } else {
+      const double v = std::fabs(t.c.value);
+      for (std::size_t j = 0; j < n; ++j) out[j] += v;
+    }
+  }
+  for (const FactorTerms& f : h.control) add_factor_bound(f, i, off, n, out, scratch);
+  for (const FactorTerms& f : h.disturbance) add_factor_bound(f, i, off, n, out, scratch);
+}
+
+}  // namespace hjc::rt

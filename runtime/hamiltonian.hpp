@@ -1,0 +1,66 @@
+#pragma once
+// The Hamiltonian of control- and disturbance-affine dynamics, evaluated a
+// row at a time (a row: consecutive nodes along the last axis).
+//
+//   H(x, t, p) = max_{u in U} min_{d in D} p . (f0 + G u + D d)
+//              = p . f0 + sigma_U(G^T p) + sum over D's factors of min_{d_F} (D_F^T p) . d_F
+//   alpha_i(x, t) = |f0_i| + max_{u in U} |(G u)_i| + max_{d in D} |(D d)_i|  >= max |dH/dp_i|
+//
+// The control maximizes, the disturbance minimizes, V > 0 is good.
+// Coefficients arrive constant-folded: a term exists only for a nonzero
+// coefficient; a coefficient is a scalar or a field (read at the row's
+// offset). Nothing here allocates or dispatches per node; each pass is one
+// plain loop over the row.
+
+#include "runtime/input_set.hpp"
+
+#include <cstddef>
+#include <vector>
+
+namespace hjc::rt {
+
+/// A coefficient as a row kernel sees it: field values (data[off + j]) or a scalar.
+struct CoefView {
+  const double* data = nullptr;  ///< nullptr: the scalar `value`
+  double value = 0.0;
+};
+
+/// One nonzero coefficient multiplying p_dim.
+struct CoefTerm {
+  int dim = 0;
+  CoefView c;
+};
+
+/// One factor of U or D, with the nonzero entries of its columns of G (or D).
+struct FactorTerms {
+  SetFactor set;                               ///< offset, box lo/hi or ball center/radius
+  std::vector<std::vector<CoefTerm>> columns;  ///< per component of the factor: nonzero (i, G_i,offset+c)
+};
+
+/// The constant-folded Hamiltonian of one stage (built by the stage solver).
+struct RowHamiltonian {
+  int dims = 0;
+  std::vector<CoefTerm> drift;            ///< nonzero f0_i
+  std::vector<FactorTerms> control;       ///< factors of U (maximized)
+  std::vector<FactorTerms> disturbance;   ///< factors of D (minimized)
+};
+
+/// Scratch rows for the kernels below (each of length >= the row length).
+struct HamiltonianScratch {
+  double* s = nullptr;
+  double* dot = nullptr;
+  double* nn = nullptr;
+  double* sp = nullptr;
+  double* sm = nullptr;
+};
+
+/// out[j] = H(x_j, t, p_j) for the n nodes of the row at flat offset `off`,
+/// p_j = (p[0][j], ..., p[dims-1][j]).
+void hamiltonian_row(const RowHamiltonian& h, std::size_t off, std::size_t n, const double* const* p, double* out,
+                     const HamiltonianScratch& scratch);
+
+/// out[j] = alpha_i(x_j, t) for the row at offset `off` (dimension i).
+void alpha_row(const RowHamiltonian& h, int i, std::size_t off, std::size_t n, double* out,
+               const HamiltonianScratch& scratch);
+
+}  // namespace hjc::rt

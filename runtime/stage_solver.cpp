@@ -1,0 +1,700 @@
+// The driver: owns the loops over rows, the slabs and threads, the time grid,
+// the evaluation of sources, the projection and the error checks. The
+// numerics are the pure row kernels of derivatives/, hamiltonian,
+// lax_friedrichs and tvd_rk.
+
+#include "runtime/stage_solver.hpp"
+
+#include "runtime/boundary.hpp"
+#include "runtime/derivatives/eno2.hpp"
+#include "runtime/derivatives/eno3.hpp"
+#include "runtime/derivatives/upwind1.hpp"
+#include "runtime/derivatives/weno5.hpp"
+#include "runtime/hamiltonian.hpp"
+#include "runtime/lax_friedrichs.hpp"
+#include "runtime/memory.hpp"
+#include "runtime/parallel.hpp"
+#include "runtime/tvd_rk.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+namespace hjc::rt {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+DerivativeRowKernel kernel_for(Scheme s) {
+  switch (s) {
+    case Scheme::upwind1: return &upwind1_row;
+    case Scheme::eno2: return &eno2_row;
+    case Scheme::eno3: return &eno3_row;
+    case Scheme::weno5: return &weno5_row;
+  }
+  return &weno5_row;
+}
+
+std::string where(const Grid& grid, std::size_t node) {
+  std::vector<double> x(static_cast<std::size_t>(grid.dims()));
+  grid.point(node, x);
+  std::string s = "(";
+  for (int k = 0; k < grid.dims(); ++k) {
+    if (k > 0) s += ", ";
+    s += fmt::format("{}={:.6g}", grid.axis(k).name.empty() ? fmt::format("x{}", k) : grid.axis(k).name,
+                     x[static_cast<std::size_t>(k)]);
+  }
+  return s + ")";
+}
+
+/// A source compiled for the solver: where its values are right now.
+struct Compiled {
+  Source::Kind kind = Source::Kind::constant;
+  double value = 0.0;
+  const double* data = nullptr;  // field, or the buffer of a time field
+  std::vector<double> buffer;    // time field
+  FieldCallback callback;
+  std::size_t stage = 0;
+  double evaluated_at = kNaN;
+  std::string name;
+  bool coefficient = false;  // coefficients must be finite; tubes may be +-inf
+
+  bool constant() const { return kind == Source::Kind::constant; }
+};
+
+/// What one thread needs to process one row.
+struct RowScratch {
+  std::vector<double> mem;
+  double* left[kMaxDims]{};
+  double* right[kMaxDims]{};
+  double* p[kMaxDims]{};
+  double* hhat = nullptr;
+  double* alpha = nullptr;
+  double* line = nullptr;
+  double* ghosts = nullptr;
+  HamiltonianScratch ham;
+
+  static std::size_t doubles(int d, std::size_t len) { return (3 * static_cast<std::size_t>(d) + 7 + 6) * len + len + 6; }
+
+  RowScratch(int d, std::size_t len) : mem(doubles(d, len), 0.0) {
+    double* m = mem.data();
+    auto take = [&](std::size_t k) {
+      double* r = m;
+      m += k;
+      return r;
+    };
+    for (int k = 0; k < d; ++k) {
+      left[k] = take(len);
+      right[k] = take(len);
+      p[k] = take(len);
+    }
+    hhat = take(len);
+    alpha = take(len);
+    ham.s = take(len);
+    ham.dot = take(len);
+    ham.nn = take(len);
+    ham.sp = take(len);
+    ham.sm = take(len);
+    ghosts = take(6 * len);
+    line = take(len + 6);
+  }
+};
+
+struct StageState {
+  std::size_t index = 0;
+  const Stage* stage = nullptr;
+  const Dynamics* dyn = nullptr;
+  std::vector<Compiled> f0, G, D;
+  Compiled r, q;
+  bool coef_time_dependent = false;
+  RowHamiltonian ham;
+  std::vector<double> v, w1, w2;
+  double alpha_max[kMaxDims]{};  // global alpha per axis at alpha_time
+  double rate = 0.0;             // CFL rate at alpha_time
+  double alpha_time = kNaN;
+  std::vector<double> output_times;  // decreasing
+  std::vector<Snapshot> outputs;
+};
+
+class GroupSolver {
+ public:
+  GroupSolver(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings)
+      : grid_(grid), group_(group), settings_(settings) {}
+
+  GroupResult solve();
+
+ private:
+  void validate();
+  void compile_stage(StageState& s, std::size_t index);
+  Compiled compile(const Source& src, std::size_t stage, std::string name, bool coefficient);
+  void evaluate(Compiled& c, double t, std::size_t stage);
+  void evaluate_coefficients(StageState& s, double t);
+  void build_hamiltonian(StageState& s);
+  void update_alpha(StageState& s, double t);
+  const double* tube_values(Compiled& c, double t, std::size_t stage);
+  void terminal(StageState& s);
+  void rk_stage(StageState& s, const double* in, double* out, double a, double b, double dt, double t);
+  void step(StageState& s, double t, double dt);
+  void project(StageState& s, double t_new);
+  template <class F>
+  void for_slabs(F&& f);
+
+  const Grid& grid_;
+  std::span<const Stage> group_;
+  const SolverSettings& settings_;
+  std::vector<StageState> states_;
+  std::optional<ThreadPool> pool_;
+  std::vector<Slab> slabs_;
+  std::vector<RowScratch> scratch_;
+  std::size_t len_ = 0;          // row length (last axis)
+  std::size_t rows_per_layer_ = 0;
+  std::size_t layers_ = 0;
+  DerivativeRowKernel kernel_ = nullptr;
+};
+
+template <class F>
+void GroupSolver::for_slabs(F&& f) {
+  const std::function<void(std::size_t, std::size_t)> job = [&](std::size_t k, std::size_t w) { f(slabs_[k], w); };
+  pool_->run(slabs_.size(), job);
+}
+
+void GroupSolver::validate() {
+  if (group_.empty()) throw SolveError(0, "empty stage group");
+  if (!(settings_.cfl > 0.0 && std::isfinite(settings_.cfl)))
+    throw SolveError(0, fmt::format("CFL number must be positive, got {}", settings_.cfl));
+  if (settings_.rk_order < 1 || settings_.rk_order > 3)
+    throw SolveError(0, fmt::format("Runge-Kutta order must be 1, 2 or 3, got {}", settings_.rk_order));
+  if (settings_.threads < 1) throw SolveError(0, fmt::format("threads must be >= 1, got {}", settings_.threads));
+  const double t0 = group_[0].t0, t1 = group_[0].t1;
+  for (std::size_t k = 0; k < group_.size(); ++k) {
+    const Stage& st = group_[k];
+    const std::string who = fmt::format("stage {} ('{}')", k, st.name);
+    if (!(std::isfinite(st.t0) && std::isfinite(st.t1) && st.t0 < st.t1))
+      throw SolveError(k, fmt::format("{}: time slice [{}, {}] needs finite t0 < t1", who, st.t0, st.t1));
+    if (st.t0 != t0 || st.t1 != t1)
+      throw SolveError(k, fmt::format("{}: lockstep stages share one time slice; [{}, {}] differs from [{}, {}]", who,
+                                      st.t0, st.t1, t0, t1));
+    if (!st.dynamics) throw SolveError(k, who + ": no dynamics");
+    const Dynamics& d = *st.dynamics;
+    if (d.n != static_cast<std::size_t>(grid_.dims()))
+      throw SolveError(k, fmt::format("{}: dynamics have {} states but the grid has {} axes", who, d.n, grid_.dims()));
+    if (d.f0.size() != d.n || d.G.size() != d.n * d.nu || d.D.size() != d.n * d.nd)
+      throw SolveError(k, fmt::format("{}: dynamics need {} f0, {} G and {} D sources, got {}, {}, {}", who, d.n,
+                                      d.n * d.nu, d.n * d.nd, d.f0.size(), d.G.size(), d.D.size()));
+    if (d.U.dim() != d.nu)
+      throw SolveError(k, fmt::format("{}: control set has dimension {}, the dynamics {} controls", who, d.U.dim(), d.nu));
+    if (d.Dset.dim() != d.nd)
+      throw SolveError(k, fmt::format("{}: disturbance set has dimension {}, the dynamics {} disturbances", who,
+                                      d.Dset.dim(), d.nd));
+    if (auto e = d.U.validate(); !e.empty()) throw SolveError(k, who + ": control set: " + e);
+    if (auto e = d.Dset.validate(); !e.empty()) throw SolveError(k, who + ": disturbance set: " + e);
+    for (double to : st.output_times)
+      if (!(to >= st.t0 && to <= st.t1))
+        throw SolveError(k, fmt::format("{}: output time {} is outside [{}, {}]", who, to, st.t0, st.t1));
+    for (const Source* s : {&st.target, &st.constraint})
+      if (s->kind == Source::Kind::stage_value && s->stage >= k)
+        throw SolveError(k, fmt::format("{}: a tube may read only an earlier stage of the group, not stage {}", who,
+                                        s->stage));
+    if (st.terminal.kind != Source::Kind::constant && st.terminal.kind != Source::Kind::field)
+      throw SolveError(k, who + ": the terminal function must be a constant or a field");
+  }
+}
+
+Compiled GroupSolver::compile(const Source& src, std::size_t stage, std::string name, bool coefficient) {
+  Compiled c;
+  c.kind = src.kind;
+  c.value = src.value;
+  c.stage = src.stage;
+  c.name = std::move(name);
+  c.coefficient = coefficient;
+  const std::size_t n = grid_.size();
+  switch (src.kind) {
+    case Source::Kind::constant:
+      if (std::isnan(src.value) || (coefficient && !std::isfinite(src.value)))
+        throw SolveError(stage, fmt::format("stage {}: {} is the constant {}", stage, c.name, src.value));
+      break;
+    case Source::Kind::field: {
+      if (!src.data || src.data->size() != n)
+        throw SolveError(stage, fmt::format("stage {}: {} has {} values, the grid {} nodes", stage, c.name,
+                                            src.data ? src.data->size() : 0, n));
+      c.data = src.data->data();
+      for (std::size_t i = 0; i < n; ++i) {
+        const double x = c.data[i];
+        if (std::isnan(x) || (coefficient && !std::isfinite(x)))
+          throw SolveError(stage, fmt::format("stage {}: {} is {} at node {} {}", stage, c.name, x, i, where(grid_, i)));
+      }
+      break;
+    }
+    case Source::Kind::time_field:
+      if (!src.callback) throw SolveError(stage, fmt::format("stage {}: {} has no callback", stage, c.name));
+      c.callback = src.callback;
+      c.buffer.assign(n, 0.0);
+      c.data = c.buffer.data();
+      break;
+    case Source::Kind::stage_value:
+      if (coefficient) throw SolveError(stage, fmt::format("stage {}: {} cannot be a stage value", stage, c.name));
+      break;
+  }
+  return c;
+}
+
+void GroupSolver::evaluate(Compiled& c, double t, std::size_t stage) {
+  if (c.kind != Source::Kind::time_field || c.evaluated_at == t) return;
+  c.callback(t, std::span<double>(c.buffer));
+  c.evaluated_at = t;
+  const std::size_t n = c.buffer.size();
+  const double* x = c.buffer.data();
+  int bad = 0;
+  if (c.coefficient) {
+    for (std::size_t i = 0; i < n; ++i) bad |= static_cast<int>(!(std::fabs(x[i]) <= std::numeric_limits<double>::max()));
+  } else {
+    for (std::size_t i = 0; i < n; ++i) bad |= static_cast<int>(x[i] != x[i]);
+  }
+  if (bad) {
+    for (std::size_t i = 0; i < n; ++i)
+      if (std::isnan(x[i]) || (c.coefficient && !std::isfinite(x[i])))
+        throw SolveError(stage, fmt::format("stage {}: {} is {} at t={} at node {} {}", stage, c.name, x[i], t, i,
+                                            where(grid_, i)));
+  }
+}
+
+void GroupSolver::evaluate_coefficients(StageState& s, double t) {
+  if (!s.coef_time_dependent) return;
+  for (auto& c : s.f0) evaluate(c, t, s.index);
+  for (auto& c : s.G) evaluate(c, t, s.index);
+  for (auto& c : s.D) evaluate(c, t, s.index);
+}
+
+void GroupSolver::compile_stage(StageState& s, std::size_t index) {
+  const Stage& st = group_[index];
+  const Dynamics& d = *st.dynamics;
+  s.index = index;
+  s.stage = &st;
+  s.dyn = &d;
+  for (std::size_t i = 0; i < d.n; ++i) s.f0.push_back(compile(d.f0[i], index, fmt::format("f0[{}]", i), true));
+  for (std::size_t i = 0; i < d.n; ++i)
+    for (std::size_t j = 0; j < d.nu; ++j)
+      s.G.push_back(compile(d.G[i * d.nu + j], index, fmt::format("G[{}][{}]", i, j), true));
+  for (std::size_t i = 0; i < d.n; ++i)
+    for (std::size_t j = 0; j < d.nd; ++j)
+      s.D.push_back(compile(d.D[i * d.nd + j], index, fmt::format("D[{}][{}]", i, j), true));
+  s.r = compile(st.target, index, "target r", false);
+  s.q = compile(st.constraint, index, "constraint q", false);
+  for (const auto* v : {&s.f0, &s.G, &s.D})
+    for (const auto& c : *v) s.coef_time_dependent |= c.kind == Source::Kind::time_field;
+  build_hamiltonian(s);
+
+  const std::size_t n = grid_.size();
+  s.v.assign(n, 0.0);
+  s.w1.assign(n, 0.0);
+  if (settings_.rk_order >= 2) s.w2.assign(n, 0.0);
+
+  s.output_times = st.output_times;
+  std::sort(s.output_times.begin(), s.output_times.end(), std::greater<>());
+  s.output_times.erase(std::unique(s.output_times.begin(), s.output_times.end()), s.output_times.end());
+}
+
+void GroupSolver::build_hamiltonian(StageState& s) {
+  const Dynamics& d = *s.dyn;
+  RowHamiltonian& h = s.ham;
+  h.dims = grid_.dims();
+  auto view = [](const Compiled& c) {
+    CoefView v;
+    v.data = c.constant() ? nullptr : c.data;
+    v.value = c.value;
+    return v;
+  };
+  auto nonzero = [](const Compiled& c) { return !(c.constant() && c.value == 0.0); };
+  for (std::size_t i = 0; i < d.n; ++i)
+    if (nonzero(s.f0[i])) h.drift.push_back({static_cast<int>(i), view(s.f0[i])});
+  auto factors = [&](const InputSet& set, const std::vector<Compiled>& coef, std::size_t m,
+                     std::vector<FactorTerms>& out) {
+    for (const SetFactor& f : set.factors) {
+      FactorTerms ft;
+      ft.set = f;
+      ft.columns.resize(f.dim());
+      for (std::size_t c = 0; c < f.dim(); ++c)
+        for (std::size_t i = 0; i < d.n; ++i) {
+          const Compiled& g = coef[i * m + f.offset + c];
+          if (nonzero(g)) ft.columns[c].push_back({static_cast<int>(i), view(g)});
+        }
+      out.push_back(std::move(ft));
+    }
+  };
+  factors(d.U, s.G, d.nu, h.control);
+  factors(d.Dset, s.D, d.nd, h.disturbance);
+}
+
+// Global alpha per axis and the CFL rate max_x sum_i alpha_i(x) / dx_i, from
+// the coefficients at time t (once per stage when they do not depend on t).
+void GroupSolver::update_alpha(StageState& s, double t) {
+  if (!s.coef_time_dependent && !std::isnan(s.alpha_time)) return;
+  if (s.coef_time_dependent && s.alpha_time == t) return;
+  evaluate_coefficients(s, t);
+  const int d = grid_.dims();
+  struct Partial {
+    double amax[kMaxDims]{};
+    double rate = 0.0;
+  };
+  std::vector<Partial> part(slabs_.size());
+  for_slabs([&](const Slab& slab, std::size_t w) {
+    RowScratch& sc = scratch_[w];
+    Partial& pt = part[static_cast<std::size_t>(&slab - slabs_.data())];
+    double* sum = sc.hhat;
+    for (std::size_t row = slab.begin * rows_per_layer_; row < slab.end * rows_per_layer_; ++row) {
+      const std::size_t off = row * len_;
+      std::fill(sum, sum + len_, 0.0);
+      for (int k = 0; k < d; ++k) {
+        alpha_row(s.ham, k, off, len_, sc.alpha, sc.ham);
+        const double inv = 1.0 / grid_.spacing(k);
+        double m = pt.amax[k];
+        for (std::size_t j = 0; j < len_; ++j) {
+          m = std::max(m, sc.alpha[j]);
+          sum[j] += sc.alpha[j] * inv;
+        }
+        pt.amax[k] = m;
+      }
+      double r = pt.rate;
+      for (std::size_t j = 0; j < len_; ++j) r = std::max(r, sum[j]);
+      pt.rate = r;
+    }
+  });
+  for (int k = 0; k < d; ++k) s.alpha_max[k] = 0.0;
+  double local_rate = 0.0;
+  for (const Partial& pt : part) {
+    for (int k = 0; k < d; ++k) s.alpha_max[k] = std::max(s.alpha_max[k], pt.amax[k]);
+    local_rate = std::max(local_rate, pt.rate);
+  }
+  if (settings_.dissipation == Dissipation::global_lf) {
+    double rate = 0.0;
+    for (int k = 0; k < d; ++k) rate += s.alpha_max[k] / grid_.spacing(k);
+    s.rate = rate;
+  } else {
+    s.rate = local_rate;
+  }
+  s.alpha_time = t;
+}
+
+const double* GroupSolver::tube_values(Compiled& c, double t, std::size_t stage) {
+  switch (c.kind) {
+    case Source::Kind::constant: return nullptr;
+    case Source::Kind::field: return c.data;
+    case Source::Kind::time_field: evaluate(c, t, stage); return c.data;
+    case Source::Kind::stage_value: return states_[c.stage].v.data();
+  }
+  return nullptr;
+}
+
+void GroupSolver::terminal(StageState& s) {
+  const Stage& st = *s.stage;
+  const double t1 = st.t1;
+  const std::size_t n = grid_.size();
+  const double* r = tube_values(s.r, t1, s.index);
+  const double* q = tube_values(s.q, t1, s.index);
+  Compiled l = compile(st.terminal, s.index, "terminal l", false);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double li = l.constant() ? l.value : l.data[i];
+    const double ri = r ? r[i] : s.r.value;
+    const double qi = q ? q[i] : s.q.value;
+    s.v[i] = std::min(qi, std::max(ri, li));
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(s.v[i]))
+      throw SolveError(s.index,
+                       fmt::format("stage {} ('{}'): the terminal value min(q, max(r, l)) is {} at node {} {}: the "
+                                   "value must be finite everywhere (at least one of l, r, q finite there)",
+                                   s.index, st.name, s.v[i], i, where(grid_, i)));
+}
+
+// out = a v + b (in + dt Hhat(in, t)) over the whole grid.
+void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double a, double b, double dt, double t) {
+  evaluate_coefficients(s, t);
+  const int d = grid_.dims();
+  const int last = d - 1;
+  const bool local = settings_.dissipation == Dissipation::local_lf;
+  const double* v0 = s.v.data();
+  double inv_dx[kMaxDims];
+  for (int k = 0; k < d; ++k) inv_dx[k] = 1.0 / grid_.spacing(k);
+  for_slabs([&](const Slab& slab, std::size_t w) {
+    RowScratch& sc = scratch_[w];
+    for (std::size_t row = slab.begin * rows_per_layer_; row < slab.end * rows_per_layer_; ++row) {
+      const std::size_t off = row * len_;
+      const MultiIndex m = grid_.multi(off);
+      const double* vin = in + off;
+      for (int k = 0; k < last; ++k) {
+        const StencilRows rows = stencil_rows_along(vin, m[static_cast<std::size_t>(k)], grid_.extent(k),
+                                                    grid_.stride(k), len_, grid_.boundary(k), sc.ghosts);
+        kernel_(rows, len_, inv_dx[k], sc.left[k], sc.right[k]);
+      }
+      fill_ghosted_line(vin, len_, 1, grid_.boundary(last), sc.line);
+      StencilRows rows{};
+      for (int r = 0; r < 7; ++r) rows.row[r] = sc.line + r;
+      kernel_(rows, len_, inv_dx[last], sc.left[last], sc.right[last]);
+      for (int k = 0; k < d; ++k) central_costate(sc.p[k], sc.left[k], sc.right[k], len_);
+      hamiltonian_row(s.ham, off, len_, sc.p, sc.hhat, sc.ham);
+      for (int k = 0; k < d; ++k) {
+        if (local) {
+          alpha_row(s.ham, k, off, len_, sc.alpha, sc.ham);
+          lax_friedrichs_add_local(sc.hhat, sc.alpha, sc.left[k], sc.right[k], len_);
+        } else if (s.alpha_max[k] != 0.0) {
+          lax_friedrichs_add_global(sc.hhat, s.alpha_max[k], sc.left[k], sc.right[k], len_);
+        }
+      }
+      rk_combine(out + off, a, v0 + off, b, vin, dt, sc.hhat, len_);
+    }
+  });
+}
+
+void GroupSolver::step(StageState& s, double t, double dt) {
+  const RkScheme rk = tvd_rk(settings_.rk_order);
+  // buffers: stage 1 v -> w1, stage 2 w1 -> w2, stage 3 w2 -> w1; the result
+  // is swapped into v.
+  double* bufs[2] = {s.w1.data(), s.w2.empty() ? nullptr : s.w2.data()};
+  const double* in = s.v.data();
+  int outbuf = 0;
+  for (int k = 0; k < rk.stages; ++k) {
+    const RkStage& st = rk.stage[k];
+    double* out = bufs[outbuf];
+    rk_stage(s, in, out, st.a, st.b, dt, t - st.c * dt);
+    in = out;
+    outbuf ^= 1;
+  }
+  // `in` holds the result
+  if (in == s.w1.data()) {
+    s.v.swap(s.w1);
+  } else {
+    s.v.swap(s.w2);
+  }
+}
+
+void GroupSolver::project(StageState& s, double t_new) {
+  const double* r = tube_values(s.r, t_new, s.index);
+  const double* q = tube_values(s.q, t_new, s.index);
+  const bool r_on = r != nullptr || s.r.value != -kInf;
+  const bool q_on = q != nullptr || s.q.value != kInf;
+  const double rc = s.r.value, qc = s.q.value;
+  std::vector<int> bad(slabs_.size(), 0);
+  double* v = s.v.data();
+  for_slabs([&](const Slab& slab, std::size_t) {
+    const std::size_t b = slab.begin * rows_per_layer_ * len_, e = slab.end * rows_per_layer_ * len_;
+    int nan = 0;
+    for (std::size_t i = b; i < e; ++i) nan |= static_cast<int>(v[i] != v[i]);
+    bad[static_cast<std::size_t>(&slab - slabs_.data())] = nan;
+    if (r_on) {
+      if (r) {
+        for (std::size_t i = b; i < e; ++i) v[i] = std::max(r[i], v[i]);
+      } else {
+        for (std::size_t i = b; i < e; ++i) v[i] = std::max(rc, v[i]);
+      }
+    }
+    if (q_on) {
+      if (q) {
+        for (std::size_t i = b; i < e; ++i) v[i] = std::min(q[i], v[i]);
+      } else {
+        for (std::size_t i = b; i < e; ++i) v[i] = std::min(qc, v[i]);
+      }
+    }
+  });
+  for (int nan : bad)
+    if (nan) {
+      // find the first bad node for the message (the values before projection are gone; report where now)
+      std::size_t at = 0;
+      for (std::size_t i = 0; i < s.v.size(); ++i)
+        if (std::isnan(s.v[i]) || !std::isfinite(s.v[i])) {
+          at = i;
+          break;
+        }
+      throw SolveError(s.index, fmt::format("stage {} ('{}'): the value became NaN at t={} (first bad node near {} {}); "
+                                            "check the coefficients and the CFL number",
+                                            s.index, s.stage->name, t_new, at, where(grid_, at)));
+    }
+}
+
+GroupResult GroupSolver::solve() {
+  const auto start = std::chrono::steady_clock::now();
+  validate();
+  const std::uint64_t need = estimate_memory_bytes(grid_, group_, settings_);
+  std::uint64_t limit = settings_.max_memory_bytes;
+  if (limit == 0) limit = physical_memory_bytes();
+  if (limit != 0 && need > limit)
+    throw SolveError(0, fmt::format("the solve needs about {} ({} bytes) of memory, over the limit of {} ({} bytes) "
+                                    "on {} nodes; use a coarser grid or raise the limit",
+                                    format_bytes(need), need, format_bytes(limit), limit, grid_.size()));
+
+  const int d = grid_.dims();
+  len_ = grid_.extent(d - 1);
+  layers_ = d == 1 ? 1 : grid_.extent(0);
+  rows_per_layer_ = grid_.size() / (len_ * layers_);
+  kernel_ = kernel_for(settings_.scheme);
+  const auto threads = static_cast<std::size_t>(settings_.threads);
+  pool_.emplace(threads);
+  slabs_ = make_slabs(layers_, threads, kGhostWidth);
+  scratch_.reserve(pool_->size());
+  for (std::size_t w = 0; w < pool_->size(); ++w) scratch_.emplace_back(d, len_);
+
+  states_.resize(group_.size());
+  for (std::size_t k = 0; k < group_.size(); ++k) compile_stage(states_[k], k);
+
+  const double t0 = group_[0].t0, t1 = group_[0].t1;
+  // landmarks: every output time below t1, and t0; decreasing
+  std::vector<double> marks{t0};
+  for (const auto& s : states_)
+    for (double to : s.output_times)
+      if (to < t1) marks.push_back(to);
+  std::sort(marks.begin(), marks.end(), std::greater<>());
+  marks.erase(std::unique(marks.begin(), marks.end()), marks.end());
+
+  auto snapshot = [&](StageState& s, double t) {
+    if (std::find(s.output_times.begin(), s.output_times.end(), t) != s.output_times.end())
+      s.outputs.push_back(Snapshot{t, s.v});
+  };
+
+  for (auto& s : states_) {
+    terminal(s);
+    snapshot(s, t1);
+  }
+
+  double t = t1;
+  std::size_t steps = 0;
+  std::size_t mark = 0;
+  while (t > t0) {
+    while (marks[mark] >= t) ++mark;
+    const double next = marks[mark];
+    double dt_cfl = std::numeric_limits<double>::infinity();
+    for (auto& s : states_) {
+      update_alpha(s, t);
+      dt_cfl = std::min(dt_cfl, cfl_step(settings_.cfl, s.rate));
+    }
+    const double remaining = t - next;
+    double dt, t_new;
+    if (remaining <= dt_cfl * (1.0 + 1e-9)) {
+      dt = remaining;
+      t_new = next;
+    } else {
+      dt = dt_cfl;
+      t_new = t - dt;
+    }
+    for (auto& s : states_) {
+      step(s, t, dt);
+      project(s, t_new);
+    }
+    t = t_new;
+    ++steps;
+    for (auto& s : states_) {
+      snapshot(s, t);
+      if (settings_.progress) settings_.progress(s.index, t, steps);
+    }
+  }
+
+  GroupResult res;
+  res.steps = steps;
+  res.rk_stages = static_cast<std::size_t>(settings_.rk_order);
+  res.memory_bytes = need;
+  for (auto& s : states_) {
+    StageResult sr;
+    sr.steps = steps;
+    sr.outputs = std::move(s.outputs);
+    sr.value_t0 = std::move(s.v);
+    res.stages.push_back(std::move(sr));
+  }
+  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return res;
+}
+
+double source_at(const Source& s, const Grid& grid, std::size_t node, double t) {
+  switch (s.kind) {
+    case Source::Kind::constant: return s.value;
+    case Source::Kind::field: return (*s.data)[node];
+    case Source::Kind::time_field: {
+      std::vector<double> buf(grid.size());
+      s.callback(t, buf);
+      return buf[node];
+    }
+    case Source::Kind::stage_value: break;
+  }
+  throw std::invalid_argument("a stage value is not a coefficient");
+}
+
+}  // namespace
+
+std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {
+  const std::uint64_t n = grid.size();
+  const std::uint64_t arr = n * sizeof(double);
+  std::uint64_t total = 0;
+  auto source = [&](const Source& s) {
+    if (s.kind == Source::Kind::field || s.kind == Source::Kind::time_field) total += arr;
+  };
+  for (const Stage& st : group) {
+    total += arr * (settings.rk_order >= 2 ? 3 : 2);  // v and the Runge-Kutta buffers
+    if (st.dynamics) {
+      for (const auto& s : st.dynamics->f0) source(s);
+      for (const auto& s : st.dynamics->G) source(s);
+      for (const auto& s : st.dynamics->D) source(s);
+    }
+    source(st.target);
+    source(st.constraint);
+    source(st.terminal);
+    std::vector<double> outs = st.output_times;
+    std::sort(outs.begin(), outs.end());
+    outs.erase(std::unique(outs.begin(), outs.end()), outs.end());
+    total += arr * outs.size();
+  }
+  const int d = grid.dims();
+  if (d > 0) {
+    const std::size_t len = grid.extent(d - 1);
+    total += static_cast<std::uint64_t>(std::max(settings.threads, 1)) * RowScratch::doubles(d, len) * sizeof(double);
+  }
+  return total;
+}
+
+GroupResult solve_group(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {
+  GroupSolver solver(grid, group, settings);
+  return solver.solve();
+}
+
+GroupResult solve_stage(const Grid& grid, const Stage& stage, const SolverSettings& settings) {
+  return solve_group(grid, std::span<const Stage>(&stage, 1), settings);
+}
+
+AffineCoefficients coefficients_at(const Dynamics& dyn, const Grid& grid, std::size_t node, double t) {
+  AffineCoefficients c;
+  for (const auto& s : dyn.f0) c.f0.push_back(source_at(s, grid, node, t));
+  for (const auto& s : dyn.G) c.G.push_back(source_at(s, grid, node, t));
+  for (const auto& s : dyn.D) c.D.push_back(source_at(s, grid, node, t));
+  return c;
+}
+
+namespace {
+std::vector<double> transpose_times(const std::vector<double>& M, std::size_t n, std::size_t m,
+                                    std::span<const double> p) {
+  std::vector<double> c(m, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < m; ++j) c[j] += M[i * m + j] * p[i];
+  return c;
+}
+}  // namespace
+
+double hamiltonian(const Dynamics& dyn, const AffineCoefficients& c, std::span<const double> p) {
+  double h = 0.0;
+  for (std::size_t i = 0; i < dyn.n; ++i) h += p[i] * c.f0[i];
+  h += support(dyn.U, transpose_times(c.G, dyn.n, dyn.nu, p));
+  std::vector<double> dp = transpose_times(c.D, dyn.n, dyn.nd, p);
+  for (double& x : dp) x = -x;
+  h -= support(dyn.Dset, dp);
+  return h;
+}
+
+std::vector<double> optimal_control(const Dynamics& dyn, const AffineCoefficients& c, std::span<const double> grad) {
+  return argmax(dyn.U, transpose_times(c.G, dyn.n, dyn.nu, grad));
+}
+
+std::vector<double> worst_disturbance(const Dynamics& dyn, const AffineCoefficients& c,
+                                      std::span<const double> grad) {
+  return argmin(dyn.Dset, transpose_times(c.D, dyn.n, dyn.nd, grad));
+}
+
+}  // namespace hjc::rt

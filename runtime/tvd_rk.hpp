@@ -1,0 +1,54 @@
+#pragma once
+// TVD Runge-Kutta time stepping (Shu-Osher) in s = t1 - t (backward time),
+// and the CFL step size.
+//
+// With L(v, t) = Hhat(v) at time t, one step from t to t - dt:
+//   RK1: v' = v + dt L(v, t)
+//   RK2: v1 = v + dt L(v, t);      v' = 1/2 v + 1/2 (v1 + dt L(v1, t - dt))
+//   RK3: v1 = v + dt L(v, t);      v2 = 3/4 v + 1/4 (v1 + dt L(v1, t - dt))
+//        v' = 1/3 v + 2/3 (v2 + dt L(v2, t - dt/2))
+// Every stage is  out = a v + b (in + dt L(in, t - c dt)).
+
+#include <cstddef>
+#include <limits>
+#include <stdexcept>
+
+namespace hjc::rt {
+
+struct RkStage {
+  double a;  ///< weight of the step's initial value v
+  double b;  ///< weight of (in + dt L(in))
+  double c;  ///< the stage is evaluated at t - c dt
+};
+
+struct RkScheme {
+  int stages;
+  RkStage stage[3];
+};
+
+inline RkScheme tvd_rk(int order) {
+  switch (order) {
+    case 1: return {1, {{0.0, 1.0, 0.0}, {}, {}}};
+    case 2: return {2, {{0.0, 1.0, 0.0}, {0.5, 0.5, 1.0}, {}}};
+    case 3: return {3, {{0.0, 1.0, 0.0}, {0.75, 0.25, 1.0}, {1.0 / 3.0, 2.0 / 3.0, 0.5}}};
+    default: throw std::invalid_argument("TVD Runge-Kutta order must be 1, 2 or 3");
+  }
+}
+
+/// out[j] = a v[j] + b (in[j] + dt hhat[j])  (a == 0: out = in + dt hhat exactly).
+inline void rk_combine(double* __restrict out, double a, const double* __restrict v, double b,
+                       const double* __restrict in, double dt, const double* __restrict hhat, std::size_t n) {
+  if (a == 0.0) {
+    for (std::size_t j = 0; j < n; ++j) out[j] = in[j] + dt * hhat[j];
+  } else {
+    for (std::size_t j = 0; j < n; ++j) out[j] = a * v[j] + b * (in[j] + dt * hhat[j]);
+  }
+}
+
+/// The CFL step: cfl / rate with rate = max over nodes of sum_i alpha_i / dx_i
+/// (infinite when rate == 0: nothing moves).
+inline double cfl_step(double cfl, double rate) {
+  return rate > 0.0 ? cfl / rate : std::numeric_limits<double>::infinity();
+}
+
+}  // namespace hjc::rt
