@@ -4,16 +4,20 @@ configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 
 add_library(hjc_compiler
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  solution.cpp
+  solution_control.cpp
 )
 add_library(hjc::compiler ALIAS hjc_compiler)
 target_include_directories(hjc_compiler PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hjc>)
 target_link_libraries(hjc_compiler PUBLIC hjc::grammar hjc::runtime fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(hjc_compiler PUBLIC Eigen3::Eigen)  # Solution::gradient/control
 hjc_set_warnings(hjc_compiler)
 
 add_executable(hjc
   cli/cmd_check.cpp
+  cli/cmd_eval.cpp
   cli/main.cpp
 )
 target_link_libraries(hjc PRIVATE hjc::compiler CLI11::CLI11)
