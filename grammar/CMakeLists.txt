@@ -1,5 +1,8 @@
 # hjc::grammar: spec text -> ast::SpecFile (PEGTL grammar, AST, diagnostics).
 add_library(hjc_grammar
+  build_ast.cpp
+  parse.cpp
+  printer.cpp
   source.cpp
 )
 add_library(hjc::grammar ALIAS hjc_grammar)

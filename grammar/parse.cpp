@@ -1,0 +1,213 @@
+// parse(): the one file that instantiates the grammar. Runs it one statement
+// at a time so that after a syntax error it can skip to the next top-level
+// statement and report further errors in the same run.
+#include "grammar/parse.hpp"
+
+#include "grammar/detail/tree.hpp"
+#include "grammar/errors.hpp"
+#include "grammar/rules.hpp"
+
+#include <fmt/core.h>
+#include <tao/pegtl.hpp>
+#include <tao/pegtl/contrib/parse_tree.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <utility>
+
+namespace hjc {
+
+namespace pegtl = tao::pegtl;
+using grammar::detail::AstBuilder;
+using grammar::detail::BuildError;
+using grammar::detail::Node;
+
+namespace {
+
+/// Limits bracket nesting: `primary` is the grammar's only recursion point,
+/// so bounding its depth bounds the parser's stack use for any input.
+template <typename Rule>
+struct action : pegtl::nothing<Rule> {};
+
+template <>
+struct action<grammar::rules::primary> : pegtl::maybe_nothing {
+  template <typename Rule, pegtl::apply_mode A, pegtl::rewind_mode M, template <typename...> class Action,
+            template <typename...> class Control, typename ParseInput, typename... States>
+  static bool match(ParseInput& in, States&&... st) {
+    struct Guard {
+      std::size_t& depth;
+      explicit Guard(std::size_t& d) : depth(d) { ++depth; }
+      ~Guard() { --depth; }
+      Guard(const Guard&) = delete;
+      Guard& operator=(const Guard&) = delete;
+    } guard(in.private_depth);
+    if (in.private_depth > grammar::detail::kMaxNesting) {
+      throw pegtl::parse_error(
+          fmt::format("nesting too deep: more than {} levels of brackets", grammar::detail::kMaxNesting), in);
+    }
+    return pegtl::match<Rule, A, M, Action, Control>(in, st...);
+  }
+};
+
+template <typename Rule>
+std::unique_ptr<Node> parse_tree(pegtl::memory_input<>& in) {
+  return pegtl::parse_tree::parse<Rule, grammar::detail::selector, action, grammar::control>(in);
+}
+
+Diagnostic error_at(const SourceFile& source, std::size_t offset, std::string message) {
+  Diagnostic d;
+  d.file = source.name();
+  offset = std::min(offset, source.text().size());
+  d.span.begin = offset;
+  d.span.end = std::min(offset + 1, source.text().size());
+  d.span.line = source.line_of(offset);
+  d.span.column = source.column_of(offset);
+  d.message = std::move(message);
+  return d;
+}
+
+Diagnostic error_at(const SourceFile& source, const SourceSpan& span, std::string message) {
+  Diagnostic d;
+  d.file = source.name();
+  d.span = span;
+  d.message = std::move(message);
+  return d;
+}
+
+bool is_ident_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_'; }
+
+/// The start of the first line after `offset` that begins (after blanks) with
+/// a top-level keyword; npos when there is none.
+std::size_t recovery_point(const std::string& text, std::size_t offset) {
+  static constexpr std::string_view kStarts[] = {"system", "let", "pred", "spec", "solve"};
+  std::size_t pos = text.find('\n', offset);
+  while (pos != std::string::npos) {
+    std::size_t line = pos + 1;
+    std::size_t p = line;
+    while (p < text.size() && (text[p] == ' ' || text[p] == '\t' || text[p] == '\r')) ++p;
+    for (auto kw : kStarts) {
+      if (text.compare(p, kw.size(), kw) == 0 && (p + kw.size() == text.size() || !is_ident_char(text[p + kw.size()]))) {
+        return line;
+      }
+    }
+    pos = text.find('\n', line);
+  }
+  return std::string::npos;
+}
+
+/// Parses statements from `start` until the end or the first error; returns
+/// the offset of the error, or npos at a clean end.
+std::size_t parse_from(const SourceFile& source, std::size_t start, ast::SpecFile& out,
+                       std::vector<Diagnostic>& diagnostics) {
+  const std::string& text = source.text();
+  pegtl::memory_input<> in(text.data() + start, text.data() + text.size(), source.name(), start,
+                           source.line_of(start), source.column_of(start));
+  AstBuilder builder(out);
+  try {
+    for (;;) {
+      (void)pegtl::parse<grammar::rules::sep>(in);
+      if (in.empty()) return std::string::npos;
+      std::unique_ptr<Node> root = parse_tree<grammar::rules::one_statement>(in);
+      if (!root || root->children.empty()) {  // cannot happen: a statement either matches or raises
+        diagnostics.push_back(error_at(source, in.byte(), "internal error: statement not recognised"));
+        return in.byte();
+      }
+      try {
+        builder.statement(*root->children.front());
+      } catch (const BuildError& e) {
+        diagnostics.push_back(error_at(source, e.span, e.message));
+      }
+    }
+  } catch (const pegtl::parse_error& e) {
+    std::size_t offset = e.positions().empty() ? in.byte() : e.positions().front().byte;
+    diagnostics.push_back(error_at(source, offset, std::string(e.message())));
+    return offset;
+  }
+}
+
+}  // namespace
+
+ast::SpecFile ParseResult::take() && {
+  if (!file) throw DiagnosticError(std::move(diagnostics));
+  return std::move(*file);
+}
+
+ParseResult parse(std::shared_ptr<const SourceFile> source) {
+  ParseResult result;
+  result.source = source;
+  ast::SpecFile file;
+  file.source = source;
+  std::size_t start = 0;
+  for (;;) {
+    std::size_t error = parse_from(*source, start, file, result.diagnostics);
+    if (error == std::string::npos) break;
+    start = recovery_point(source->text(), error);
+    if (start == std::string::npos) break;
+  }
+  bool has_error = std::any_of(result.diagnostics.begin(), result.diagnostics.end(),
+                               [](const Diagnostic& d) { return d.severity == Severity::error; });
+  if (!has_error) result.file = std::move(file);
+  return result;
+}
+
+ParseResult parse_string(std::string_view text, std::string name) {
+  return parse(std::make_shared<const SourceFile>(std::move(name), std::string(text)));
+}
+
+ParseResult parse_file(const std::string& path) {
+  std::shared_ptr<const SourceFile> source;
+  try {
+    source = SourceFile::read(path);
+  } catch (const std::exception& e) {
+    ParseResult result;
+    result.source = std::make_shared<const SourceFile>(path, std::string());
+    Diagnostic d;
+    d.file = path;
+    d.message = e.what();
+    result.diagnostics.push_back(std::move(d));
+    return result;
+  }
+  return parse(std::move(source));
+}
+
+namespace {
+
+template <typename Result, typename Convert>
+Result parse_fragment(std::string_view text, std::string name, Convert convert) {
+  Result result;
+  result.source = std::make_shared<const SourceFile>(std::move(name), std::string(text));
+  const SourceFile& source = *result.source;
+  pegtl::memory_input<> in(source.text(), source.name());
+  try {
+    std::unique_ptr<Node> root = parse_tree<grammar::rules::formula_only>(in);
+    if (!root || root->children.empty()) {
+      result.diagnostics.push_back(error_at(source, in.byte(), "expected a formula"));
+      return result;
+    }
+    convert(result, *root->children.front());
+  } catch (const pegtl::parse_error& e) {
+    std::size_t offset = e.positions().empty() ? in.byte() : e.positions().front().byte;
+    result.diagnostics.push_back(error_at(source, offset, std::string(e.message())));
+  } catch (const BuildError& e) {
+    result.diagnostics.push_back(error_at(source, e.span, e.message));
+  }
+  return result;
+}
+
+}  // namespace
+
+FormulaParseResult parse_formula(std::string_view text, std::string name) {
+  return parse_fragment<FormulaParseResult>(text, std::move(name), [](FormulaParseResult& r, const Node& n) {
+    ast::SpecFile scratch;
+    r.formula = AstBuilder(scratch).formula(n);
+  });
+}
+
+ExprParseResult parse_expr(std::string_view text, std::string name) {
+  return parse_fragment<ExprParseResult>(text, std::move(name), [](ExprParseResult& r, const Node& n) {
+    ast::SpecFile scratch;
+    r.expr = AstBuilder(scratch).expr(n);
+  });
+}
+
+}  // namespace hjc
