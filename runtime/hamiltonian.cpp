@@ -77,79 +77,90 @@ void add_factor(const FactorTerms& f, bool maximize, std::size_t off, std::size_
   for (std::size_t j = 0; j < n; ++j) out[j] += dot[j] + rho * std::sqrt(nn[j]);
 }
 
-// out += max_{s in factor} |g . s| with g the row i of the factor's columns
-void add_factor_bound(const FactorTerms& f, int i, std::size_t off, std::size_t n, double* __restrict out,
-                      const HamiltonianScratch& sc) {
-  // gather the components whose column has a term in dimension i
-  const CoefView* g[64];
-  std::size_t comp[64];
+// out += max_{s in S} |g . s| for the set S (all factors), g the row i of
+// the set's columns: max(sum_F sigma_F(g_F), sum_F sigma_F(-g_F)), exact over
+// the product.
+void add_set_bound(const std::vector<FactorTerms>& set, int i, std::size_t off, std::size_t n,
+                   double* __restrict out, const HamiltonianScratch& sc) {
+  // the components whose column has a term in dimension i
+  struct Entry {
+    const FactorTerms* f;
+    std::size_t comp;
+    const CoefView* g;
+  };
+  Entry e[64];
   std::size_t m = 0;
-  for (std::size_t c = 0; c < f.columns.size() && m < 64; ++c)
-    for (const CoefTerm& t : f.columns[c])
-      if (t.dim == i) {
-        g[m] = &t.c;
-        comp[m] = c;
-        ++m;
-      }
+  for (const FactorTerms& f : set)
+    for (std::size_t c = 0; c < f.columns.size(); ++c)
+      for (const CoefTerm& t : f.columns[c])
+        if (t.dim == i && m < 64) e[m++] = {&f, c, &t.c};
   if (m == 0) return;
-  if (f.set.kind == SetFactor::Kind::box) {
-    if (m == 1) {
-      const double e = std::max(std::fabs(f.set.lo[comp[0]]), std::fabs(f.set.hi[comp[0]]));
-      if (g[0]->data != nullptr) {
-        const double* __restrict a = g[0]->data + off;
-        for (std::size_t j = 0; j < n; ++j) out[j] += std::fabs(a[j]) * e;
-      } else {
-        const double v = std::fabs(g[0]->value) * e;
-        for (std::size_t j = 0; j < n; ++j) out[j] += v;
-      }
-      return;
+  if (m == 1 && e[0].f->set.kind == SetFactor::Kind::box) {  // the common case: |g| max(|lo|, |hi|)
+    const double b = std::max(std::fabs(e[0].f->set.lo[e[0].comp]), std::fabs(e[0].f->set.hi[e[0].comp]));
+    if (e[0].g->data != nullptr) {
+      const double* __restrict a = e[0].g->data + off;
+      for (std::size_t j = 0; j < n; ++j) out[j] += std::fabs(a[j]) * b;
+    } else {
+      const double v = std::fabs(e[0].g->value) * b;
+      for (std::size_t j = 0; j < n; ++j) out[j] += v;
     }
-    double* __restrict sp = sc.sp;
-    double* __restrict sm = sc.sm;
-    std::fill(sp, sp + n, 0.0);
-    std::fill(sm, sm + n, 0.0);
-    for (std::size_t k = 0; k < m; ++k) {
-      const double lo = f.set.lo[comp[k]], hi = f.set.hi[comp[k]];
-      if (g[k]->data != nullptr) {
-        const double* __restrict a = g[k]->data + off;
+    return;
+  }
+  double* __restrict sp = sc.sp;  // sum of sigma(g)
+  double* __restrict sm = sc.sm;  // sum of sigma(-g)
+  double* __restrict dot = sc.dot;
+  double* __restrict nn = sc.nn;
+  std::fill(sp, sp + n, 0.0);
+  std::fill(sm, sm + n, 0.0);
+  std::size_t k = 0;
+  while (k < m) {
+    const FactorTerms& f = *e[k].f;
+    if (f.set.kind == SetFactor::Kind::box) {
+      const double lo = f.set.lo[e[k].comp], hi = f.set.hi[e[k].comp];
+      if (e[k].g->data != nullptr) {
+        const double* __restrict a = e[k].g->data + off;
         for (std::size_t j = 0; j < n; ++j) {
           sp[j] += std::max(a[j] * lo, a[j] * hi);
-          sm[j] += std::min(a[j] * lo, a[j] * hi);
+          sm[j] -= std::min(a[j] * lo, a[j] * hi);
         }
       } else {
-        const double v = g[k]->value;
-        const double up = std::max(v * lo, v * hi), dn = std::min(v * lo, v * hi);
+        const double v = e[k].g->value;
+        const double up = std::max(v * lo, v * hi), dn = -std::min(v * lo, v * hi);
         for (std::size_t j = 0; j < n; ++j) {
           sp[j] += up;
           sm[j] += dn;
         }
       }
+      ++k;
+      continue;
     }
-    for (std::size_t j = 0; j < n; ++j) out[j] += std::max(sp[j], -sm[j]);
-    return;
-  }
-  double* __restrict dot = sc.dot;
-  double* __restrict nn = sc.nn;
-  std::fill(dot, dot + n, 0.0);
-  std::fill(nn, nn + n, 0.0);
-  for (std::size_t k = 0; k < m; ++k) {
-    const double mc = f.set.center[comp[k]];
-    if (g[k]->data != nullptr) {
-      const double* __restrict a = g[k]->data + off;
-      for (std::size_t j = 0; j < n; ++j) {
-        dot[j] += a[j] * mc;
-        nn[j] += a[j] * a[j];
-      }
-    } else {
-      const double v = g[k]->value;
-      for (std::size_t j = 0; j < n; ++j) {
-        dot[j] += v * mc;
-        nn[j] += v * v;
+    // a ball factor: all its entries together
+    std::fill(dot, dot + n, 0.0);
+    std::fill(nn, nn + n, 0.0);
+    for (; k < m && e[k].f == &f; ++k) {
+      const double mc = f.set.center[e[k].comp];
+      if (e[k].g->data != nullptr) {
+        const double* __restrict a = e[k].g->data + off;
+        for (std::size_t j = 0; j < n; ++j) {
+          dot[j] += a[j] * mc;
+          nn[j] += a[j] * a[j];
+        }
+      } else {
+        const double v = e[k].g->value;
+        for (std::size_t j = 0; j < n; ++j) {
+          dot[j] += v * mc;
+          nn[j] += v * v;
+        }
       }
     }
+    const double rho = f.set.radius;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double r = rho * std::sqrt(nn[j]);
+      sp[j] += dot[j] + r;
+      sm[j] += r - dot[j];
+    }
   }
-  const double rho = f.set.radius;
-  for (std::size_t j = 0; j < n; ++j) out[j] += std::fabs(dot[j]) + rho * std::sqrt(nn[j]);
+  for (std::size_t j = 0; j < n; ++j) out[j] += std::max(sp[j], sm[j]);
 }
 
 }  // namespace
@@ -175,8 +186,8 @@ void alpha_row(const RowHamiltonian& h, int i, std::size_t off, std::size_t n, d
       for (std::size_t j = 0; j < n; ++j) out[j] += v;
     }
   }
-  for (const FactorTerms& f : h.control) add_factor_bound(f, i, off, n, out, scratch);
-  for (const FactorTerms& f : h.disturbance) add_factor_bound(f, i, off, n, out, scratch);
+  add_set_bound(h.control, i, off, n, out, scratch);
+  add_set_bound(h.disturbance, i, off, n, out, scratch);
 }
 
 }  // namespace hjc::rt

@@ -19,3 +19,5 @@ endfunction()
 
 add_subdirectory(unit)
 add_subdirectory(package)
+add_subdirectory(runtime)
+add_subdirectory(e2e)

@@ -1,0 +1,140 @@
+// Derivative kernels: each against its literal twin (literal.hpp), on lines
+// and along an outer axis, with both boundary kinds; and the observed order
+// of accuracy on a smooth periodic function.
+
+#include "literal.hpp"
+#include "runtime/boundary.hpp"
+#include "runtime/derivatives/eno2.hpp"
+#include "runtime/derivatives/eno3.hpp"
+#include "runtime/derivatives/upwind1.hpp"
+#include "runtime/derivatives/weno5.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+#include <vector>
+
+using namespace hjc::rt;
+using hjc::test::derivative_literal;
+using hjc::test::Line;
+
+namespace {
+
+constexpr const char* kNames[] = {"upwind1", "eno2", "eno3", "weno5"};
+constexpr DerivativeRowKernel kKernels[] = {&upwind1_row, &eno2_row, &eno3_row, &weno5_row};
+
+// Extension of a line of n nodes by the boundary rule of boundary.hpp.
+Line extend(const std::vector<double>& v, AxisBoundary b) {
+  return [&v, b](long k) {
+    const long n = static_cast<long>(v.size());
+    if (k >= 0 && k < n) return v[static_cast<std::size_t>(k)];
+    if (b == AxisBoundary::periodic) return v[static_cast<std::size_t>(((k % n) + n) % n)];
+    if (k < 0) return v[0] + static_cast<double>(-k) * (v[0] - v[1]);
+    return v[static_cast<std::size_t>(n - 1)] + static_cast<double>(k - n + 1) * (v[n - 1] - v[n - 2]);
+  };
+}
+
+void line_derivative(int scheme, const std::vector<double>& v, double dx, AxisBoundary b, std::vector<double>& L,
+                     std::vector<double>& R) {
+  const std::size_t n = v.size();
+  std::vector<double> line(n + 6);
+  fill_ghosted_line(v.data(), n, 1, b, line.data());
+  StencilRows rows{};
+  for (int r = 0; r < 7; ++r) rows.row[r] = line.data() + r;
+  L.assign(n, 0.0);
+  R.assign(n, 0.0);
+  kKernels[scheme](rows, n, 1.0 / dx, L.data(), R.data());
+}
+
+class Twin : public ::testing::TestWithParam<int> {};
+
+TEST_P(Twin, LineMatchesLiteralTranscription) {
+  const int scheme = GetParam();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (AxisBoundary b : {AxisBoundary::extrapolate, AxisBoundary::periodic}) {
+    // rough data (exercises every stencil choice) and smooth data
+    for (int kind = 0; kind < 2; ++kind) {
+      const std::size_t n = 37;
+      const double dx = 0.13;
+      std::vector<double> v(n);
+      for (std::size_t i = 0; i < n; ++i)
+        v[i] = kind == 0 ? U(rng) : std::sin(0.3 * static_cast<double>(i)) + 0.01 * static_cast<double>(i * i);
+      std::vector<double> L, R;
+      line_derivative(scheme, v, dx, b, L, R);
+      const Line phi = extend(v, b);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double l = derivative_literal(scheme, phi, static_cast<long>(i), dx, true);
+        const double r = derivative_literal(scheme, phi, static_cast<long>(i), dx, false);
+        EXPECT_NEAR(L[i], l, 1e-11 * (1 + std::fabs(l))) << kNames[scheme] << " left at " << i << " kind " << kind;
+        EXPECT_NEAR(R[i], r, 1e-11 * (1 + std::fabs(r))) << kNames[scheme] << " right at " << i << " kind " << kind;
+      }
+    }
+  }
+}
+
+// Along axis 0 of a 2-D array: rows gathered by stencil_rows_along (ghost rows
+// extrapolated or wrapped) must give the same as the line kernel per column.
+TEST_P(Twin, OuterAxisMatchesLiteralTranscription) {
+  const int scheme = GetParam();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  const std::size_t n0 = 9, n1 = 13;
+  const double dx = 0.25;
+  std::vector<double> a(n0 * n1);
+  for (double& x : a) x = U(rng);
+  for (AxisBoundary b : {AxisBoundary::extrapolate, AxisBoundary::periodic}) {
+    std::vector<double> scratch(6 * n1), L(n1), R(n1);
+    for (std::size_t i = 0; i < n0; ++i) {
+      const StencilRows rows = stencil_rows_along(a.data() + i * n1, i, n0, n1, n1, b, scratch.data());
+      kKernels[scheme](rows, n1, 1.0 / dx, L.data(), R.data());
+      for (std::size_t j = 0; j < n1; ++j) {
+        std::vector<double> col(n0);
+        for (std::size_t k = 0; k < n0; ++k) col[k] = a[k * n1 + j];
+        const Line phi = extend(col, b);
+        const double l = derivative_literal(scheme, phi, static_cast<long>(i), dx, true);
+        const double r = derivative_literal(scheme, phi, static_cast<long>(i), dx, false);
+        EXPECT_NEAR(L[j], l, 1e-11 * (1 + std::fabs(l))) << kNames[scheme] << " (" << i << "," << j << ")";
+        EXPECT_NEAR(R[j], r, 1e-11 * (1 + std::fabs(r))) << kNames[scheme] << " (" << i << "," << j << ")";
+      }
+    }
+  }
+}
+
+// Observed order of accuracy: L-infinity error of D- and D+ for
+// f = sin(x) + cos(2x)/2 (periodic on [0, 2 pi)) under halving of dx.
+TEST_P(Twin, ObservedOrder) {
+  const int scheme = GetParam();
+  const double bars[] = {0.9, 1.8, 2.8, 4.5};
+  const std::size_t sizes[] = {32, 64, 128, 256};
+  double err[4];
+  for (int s = 0; s < 4; ++s) {
+    const std::size_t n = sizes[s];
+    const double dx = 2 * std::numbers::pi / static_cast<double>(n);
+    std::vector<double> v(n), exact(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = dx * static_cast<double>(i);
+      v[i] = std::sin(x) + 0.5 * std::cos(2 * x);
+      exact[i] = std::cos(x) - std::sin(2 * x);
+    }
+    std::vector<double> L, R;
+    line_derivative(scheme, v, dx, AxisBoundary::periodic, L, R);
+    double e = 0;
+    for (std::size_t i = 0; i < n; ++i) e = std::max({e, std::fabs(L[i] - exact[i]), std::fabs(R[i] - exact[i])});
+    err[s] = e;
+  }
+  for (int s = 1; s < 4; ++s) {
+    const double order = std::log2(err[s - 1] / err[s]);
+    std::printf("[ order ] %-7s n=%4zu err=%.3e order=%.2f\n", kNames[scheme], sizes[s], err[s], order);
+  }
+  const double last = std::log2(err[2] / err[3]);
+  EXPECT_GE(last, bars[scheme]) << kNames[scheme];
+}
+
+INSTANTIATE_TEST_SUITE_P(Schemes, Twin, ::testing::Values(0, 1, 2, 3),
+                         [](const ::testing::TestParamInfo<int>& i) { return std::string(kNames[i.param]); });
+
+}  // namespace

@@ -1,0 +1,259 @@
+// The closed-form Hamiltonian (support functions) and the dissipation bound,
+// row kernels and the point-wise API, against brute-force max-min over dense
+// samples of U and D: boxes, balls (2-D and 3-D), products, state-dependent
+// G and D. Also the optimal control / worst disturbance.
+
+#include "runtime/hamiltonian.hpp"
+#include "runtime/input_set.hpp"
+#include "runtime/stage_solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+using namespace hjc::rt;
+
+namespace {
+
+// Dense samples of one factor: a box's full tensor grid (vertices included);
+// a ball's boundary (where linear functions attain their extrema) plus center.
+std::vector<std::vector<double>> factor_samples(const SetFactor& f) {
+  std::vector<std::vector<double>> out;
+  const std::size_t m = f.dim();
+  if (f.kind == SetFactor::Kind::box) {
+    const int k = m == 1 ? 21 : m == 2 ? 11 : 5;  // vertices included: exact for linear objectives
+    std::vector<int> idx(m, 0);
+    for (;;) {
+      std::vector<double> s(m);
+      for (std::size_t i = 0; i < m; ++i) s[i] = f.lo[i] + (f.hi[i] - f.lo[i]) * idx[i] / (k - 1);
+      out.push_back(s);
+      std::size_t i = 0;
+      while (i < m && ++idx[i] == k) idx[i++] = 0;
+      if (i == m) break;
+    }
+    return out;
+  }
+  out.push_back(f.center);
+  if (m == 1) {
+    out.push_back({f.center[0] - f.radius});
+    out.push_back({f.center[0] + f.radius});
+  } else if (m == 2) {
+    for (int a = 0; a < 720; ++a) {
+      const double th = 2 * std::numbers::pi * a / 720;
+      out.push_back({f.center[0] + f.radius * std::cos(th), f.center[1] + f.radius * std::sin(th)});
+    }
+  } else {
+    const int N = 5000;  // Fibonacci sphere
+    for (int a = 0; a < N; ++a) {
+      const double z = 1 - 2 * (a + 0.5) / N, r = std::sqrt(1 - z * z), ph = a * std::numbers::pi * (3 - std::sqrt(5.0));
+      out.push_back({f.center[0] + f.radius * r * std::cos(ph), f.center[1] + f.radius * r * std::sin(ph),
+                     f.center[2] + f.radius * z});
+    }
+  }
+  return out;
+}
+
+// Samples of a product set: since the objective is separable over factors,
+// max-min over the product = sum over factors; but we brute-force the product
+// literally for small sets, and per factor otherwise (documented per call).
+std::vector<std::vector<double>> product_samples(const InputSet& s) {
+  std::vector<std::vector<double>> acc{{}};
+  for (const SetFactor& f : s.factors) {
+    const auto fs = factor_samples(f);
+    std::vector<std::vector<double>> next;
+    for (const auto& a : acc)
+      for (const auto& b : fs) {
+        auto c = a;
+        c.insert(c.end(), b.begin(), b.end());
+        next.push_back(std::move(c));
+      }
+    acc = std::move(next);
+  }
+  return acc;
+}
+
+struct SetCase {
+  const char* name;
+  InputSet U, D;
+  double tol;
+};
+
+std::vector<SetCase> setups() {
+  std::vector<SetCase> s;
+  {
+    SetCase a{"box_box", {}, {}, 1e-12};
+    a.U.factors = {SetFactor::box(0, {-1.0, 0.5}, {2.0, 1.5})};
+    a.D.factors = {SetFactor::box(0, {-0.3}, {0.7})};
+    s.push_back(a);
+  }
+  {
+    SetCase a{"ball_ball", {}, {}, 1e-4};
+    a.U.factors = {SetFactor::ball(0, {0.2, -0.1}, 1.3)};
+    a.D.factors = {SetFactor::ball(0, {0.0, 0.4}, 0.6)};
+    s.push_back(a);
+  }
+  {
+    SetCase a{"product", {}, {}, 1e-4};
+    a.U.factors = {SetFactor::box(0, {0.0}, {1.0}), SetFactor::ball(1, {0.0, 0.0}, 0.5)};
+    a.D.factors = {SetFactor::ball(0, {0.1}, 0.2), SetFactor::box(1, {-1.0}, {-0.5})};
+    s.push_back(a);
+  }
+  {
+    SetCase a{"ball3", {}, {}, 2e-3};
+    a.U.factors = {SetFactor::ball(0, {0.0, 0.0, 0.0}, 1.0)};
+    a.D.factors = {SetFactor::box(0, {-1.0, -1.0}, {1.0, 1.0})};
+    s.push_back(a);
+  }
+  return s;
+}
+
+class Brute : public ::testing::TestWithParam<int> {};
+
+TEST_P(Brute, ClosedFormMatchesMaxMinOverSamples) {
+  SetCase su = setups()[static_cast<std::size_t>(GetParam())];
+  const std::size_t n = 3, nu = su.U.dim(), nd = su.D.dim(), N = 16;  // 3 states, a row of 16 nodes
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> Ud(-1.5, 1.5);
+  // state-dependent coefficients: each a field over the row (some zero, some constant)
+  std::vector<std::vector<double>> f0(n, std::vector<double>(N)), G(n * nu, std::vector<double>(N)),
+      D(n * nd, std::vector<double>(N));
+  for (auto* M : {&f0, &G, &D})
+    for (auto& c : *M)
+      for (double& x : c) x = Ud(rng);
+  for (double& x : G[1]) x = 0.0;   // a zero coefficient
+  for (double& x : D[0]) x = 0.75;  // a constant one
+  Dynamics dyn = Dynamics::zeros(n, nu, nd);
+  dyn.U = su.U;
+  dyn.Dset = su.D;
+
+  // the row kernel's view of the same coefficients
+  RowHamiltonian h;
+  h.dims = static_cast<int>(n);
+  for (std::size_t i = 0; i < n; ++i) h.drift.push_back({static_cast<int>(i), CoefView{f0[i].data(), 0.0}});
+  auto build = [&](const InputSet& set, std::vector<std::vector<double>>& M, std::size_t m,
+                   std::vector<FactorTerms>& out) {
+    for (const SetFactor& f : set.factors) {
+      FactorTerms ft;
+      ft.set = f;
+      ft.columns.resize(f.dim());
+      for (std::size_t c = 0; c < f.dim(); ++c)
+        for (std::size_t i = 0; i < n; ++i) {
+          auto& col = M[i * m + f.offset + c];
+          if (&col == &G[1]) continue;  // zero: skipped as the solver does
+          if (&col == &D[0]) {
+            ft.columns[c].push_back({static_cast<int>(i), CoefView{nullptr, 0.75}});
+            continue;
+          }
+          ft.columns[c].push_back({static_cast<int>(i), CoefView{col.data(), 0.0}});
+        }
+      out.push_back(std::move(ft));
+    }
+  };
+  build(su.U, G, nu, h.control);
+  build(su.D, D, nd, h.disturbance);
+
+  std::vector<std::vector<double>> p(n, std::vector<double>(N));
+  for (auto& r : p)
+    for (double& x : r) x = Ud(rng);
+  const double* pp[3] = {p[0].data(), p[1].data(), p[2].data()};
+  std::vector<double> H(N), A(N), s1(N), s2(N), s3(N), s4(N), s5(N);
+  const HamiltonianScratch sc{s1.data(), s2.data(), s3.data(), s4.data(), s5.data()};
+  hamiltonian_row(h, 0, N, pp, H.data(), sc);
+
+  const auto us = product_samples(su.U), ds = product_samples(su.D);
+  for (std::size_t j = 0; j < N; ++j) {
+    AffineCoefficients c;
+    for (std::size_t i = 0; i < n; ++i) c.f0.push_back(f0[i][j]);
+    for (auto& col : G) c.G.push_back(col[j]);
+    for (auto& col : D) c.D.push_back(col[j]);
+    const double pj[3] = {p[0][j], p[1][j], p[2][j]};
+    // brute force: max over u of min over d of p . f
+    double best = -INFINITY;
+    std::vector<double> fmax(n, 0.0);
+    for (const auto& u : us) {
+      double worst = INFINITY;
+      for (const auto& d : ds) {
+        double v = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          double fi = c.f0[i];
+          for (std::size_t a = 0; a < nu; ++a) fi += c.G[i * nu + a] * u[a];
+          for (std::size_t b = 0; b < nd; ++b) fi += c.D[i * nd + b] * d[b];
+          v += pj[i] * fi;
+        }
+        worst = std::min(worst, v);
+      }
+      best = std::max(best, worst);
+    }
+    EXPECT_NEAR(H[j], best, su.tol * (1 + std::fabs(best))) << su.name << " node " << j;
+    EXPECT_NEAR(hamiltonian(dyn, c, pj), H[j], 1e-12 * (1 + std::fabs(best))) << su.name << " point-wise API";
+
+    // alpha_i = |f0_i| + max_u |(G u)_i| + max_d |(D d)_i| by brute force
+    for (std::size_t i = 0; i < n; ++i) {
+      double gu = 0, dd = 0;
+      for (const auto& u : us) {
+        double v = 0;
+        for (std::size_t a = 0; a < nu; ++a) v += c.G[i * nu + a] * u[a];
+        gu = std::max(gu, std::fabs(v));
+      }
+      for (const auto& d : ds) {
+        double v = 0;
+        for (std::size_t b = 0; b < nd; ++b) v += c.D[i * nd + b] * d[b];
+        dd = std::max(dd, std::fabs(v));
+      }
+      alpha_row(h, static_cast<int>(i), 0, N, A.data(), sc);
+      const double want = std::fabs(c.f0[i]) + gu + dd;
+      EXPECT_GE(A[j], want - 1e-12) << su.name << " alpha must bound |f_i|";
+      EXPECT_NEAR(A[j], want, su.tol * (1 + want)) << su.name << " alpha dim " << i;
+    }
+
+    // optimal control and worst disturbance attain the max-min
+    const auto u = optimal_control(dyn, c, pj);
+    const auto d = worst_disturbance(dyn, c, pj);
+    double v = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      double fi = c.f0[i];
+      for (std::size_t a = 0; a < nu; ++a) fi += c.G[i * nu + a] * u[a];
+      for (std::size_t b = 0; b < nd; ++b) fi += c.D[i * nd + b] * d[b];
+      v += pj[i] * fi;
+    }
+    EXPECT_NEAR(v, H[j], 1e-12 * (1 + std::fabs(v))) << su.name << " p . f(u*, d*) = H";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Sets, Brute, ::testing::Values(0, 1, 2, 3), [](const ::testing::TestParamInfo<int>& i) {
+  return std::string(setups()[static_cast<std::size_t>(i.param)].name);
+});
+
+TEST(InputSet, Validate) {
+  InputSet s;
+  s.factors = {SetFactor::box(0, {0.0}, {1.0}), SetFactor::ball(2, {0.0}, 1.0)};
+  EXPECT_NE(s.validate(), "");
+  s.factors = {SetFactor::box(0, {1.0}, {0.0})};
+  EXPECT_NE(s.validate(), "");
+  s.factors = {SetFactor::ball(0, {0.0, 0.0}, -1.0)};
+  EXPECT_NE(s.validate(), "");
+  s.factors = {SetFactor::box(0, {0.0}, {1.0}), SetFactor::ball(1, {0.0, 0.0}, 1.0)};
+  EXPECT_EQ(s.validate(), "");
+  EXPECT_EQ(s.dim(), 3u);
+}
+
+TEST(InputSet, SupportAndArgmax) {
+  InputSet s;
+  s.factors = {SetFactor::box(0, {-1.0, 2.0}, {3.0, 4.0}), SetFactor::ball(2, {1.0, 1.0}, 2.0)};
+  const double c[4] = {1.0, -2.0, 3.0, 4.0};
+  EXPECT_DOUBLE_EQ(support(s, c), 3.0 - 4.0 + (3.0 + 4.0) + 2.0 * 5.0);
+  const auto u = argmax(s, c);
+  EXPECT_DOUBLE_EQ(u[0], 3.0);
+  EXPECT_DOUBLE_EQ(u[1], 2.0);
+  EXPECT_DOUBLE_EQ(u[2], 1.0 + 2.0 * 3.0 / 5.0);
+  EXPECT_DOUBLE_EQ(u[3], 1.0 + 2.0 * 4.0 / 5.0);
+  const auto d = argmin(s, c);
+  EXPECT_DOUBLE_EQ(d[0], -1.0);
+  EXPECT_DOUBLE_EQ(d[1], 4.0);
+  EXPECT_DOUBLE_EQ(max_abs_dot(s, c), std::max(support(s, c), -(-3.0 + -8.0 + 7.0 - 10.0)));
+}
+
+}  // namespace
