@@ -1,0 +1,112 @@
+#pragma once
+// A slow, direct solver of the five canonical HJ terminal value problems of
+// the paper's Table 2 (terminal, reach, avoid, constrained terminal,
+// reach-avoid) on a 2-D grid, written node by node from the textbook
+// formulas: literal WENO5 (literal.hpp) with linear extrapolation, global
+// Lax-Friedrichs, TVD-RK3, the task's own terminal condition and projection.
+// It shares no code with the runtime's solver; Observation 1 tests compare.
+//
+// Dynamics: x' = f0(x) + u + d, u in ball(0, a), d in box([-b,-b],[b,b]):
+//   H(x, p) = p . f0(x) + a |p| - b (|p_0| + |p_1|),  alpha_i = max|f0_i| + a + b.
+
+#include "literal.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <vector>
+
+namespace hjc::test {
+
+enum class Task { terminal, reach, avoid, constrained_terminal, reach_avoid };
+
+struct ReferenceProblem {
+  std::size_t n = 31;
+  double lo = -1, hi = 1;
+  double a = 1.0, b = 0.25;
+  std::function<double(double, double)> f0x, f0y;                 // drift
+  std::function<double(double, double, double)> r, q;             // tubes (x, y, t)
+  std::function<double(double, double)> l;                        // terminal
+  double t0 = 0, t1 = 0.5, cfl = 0.75;
+};
+
+inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task) {
+  const std::size_t n = P.n;
+  const double dx = (P.hi - P.lo) / static_cast<double>(n - 1);
+  auto X = [&](std::size_t i) { return P.lo + static_cast<double>(i) * dx; };
+  std::vector<double> v(n * n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j) {
+      const double x = X(i), y = X(j);
+      double val = 0;
+      switch (task) {
+        case Task::terminal: val = P.l(x, y); break;
+        case Task::reach: val = P.r(x, y, P.t1); break;
+        case Task::avoid: val = P.q(x, y, P.t1); break;
+        case Task::constrained_terminal: val = std::min(P.q(x, y, P.t1), P.l(x, y)); break;
+        case Task::reach_avoid: val = std::min(P.q(x, y, P.t1), P.r(x, y, P.t1)); break;
+      }
+      v[i * n + j] = val;
+    }
+  double ax = 0, ay = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j) {
+      ax = std::max(ax, std::fabs(P.f0x(X(i), X(j))) + P.a + P.b);
+      ay = std::max(ay, std::fabs(P.f0y(X(i), X(j))) + P.a + P.b);
+    }
+  const double dt_cfl = P.cfl / (ax / dx + ay / dx);
+
+  auto L = [&](const std::vector<double>& w) {
+    std::vector<double> out(n * n);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j) {
+        auto ext = [&](long k, bool along_x) {  // linear extrapolation beyond the ends
+          auto at = [&](long m) { return along_x ? w[static_cast<std::size_t>(m) * n + j] : w[i * n + static_cast<std::size_t>(m)]; };
+          const long N = static_cast<long>(n);
+          if (k < 0) return at(0) + static_cast<double>(-k) * (at(0) - at(1));
+          if (k >= N) return at(N - 1) + static_cast<double>(k - N + 1) * (at(N - 1) - at(N - 2));
+          return at(k);
+        };
+        const Line lx = [&](long k) { return ext(k, true); };
+        const Line ly = [&](long k) { return ext(k, false); };
+        const double pxm = weno5_literal(lx, static_cast<long>(i), dx, true);
+        const double pxp = weno5_literal(lx, static_cast<long>(i), dx, false);
+        const double pym = weno5_literal(ly, static_cast<long>(j), dx, true);
+        const double pyp = weno5_literal(ly, static_cast<long>(j), dx, false);
+        const double px = (pxm + pxp) / 2, py = (pym + pyp) / 2;
+        const double H = px * P.f0x(X(i), X(j)) + py * P.f0y(X(i), X(j)) + P.a * std::hypot(px, py) -
+                         P.b * (std::fabs(px) + std::fabs(py));
+        out[i * n + j] = H + ax * (pxp - pxm) / 2 + ay * (pyp - pym) / 2;  // backward-time LF
+      }
+    return out;
+  };
+
+  double t = P.t1;
+  while (t > P.t0) {
+    double dt = dt_cfl, tn = t - dt;
+    if (t - P.t0 <= dt_cfl * (1 + 1e-9)) {
+      dt = t - P.t0;
+      tn = P.t0;
+    }
+    const auto k1 = L(v);
+    std::vector<double> v1(n * n), v2(n * n), v3(n * n);
+    for (std::size_t k = 0; k < n * n; ++k) v1[k] = v[k] + dt * k1[k];
+    const auto k2 = L(v1);
+    for (std::size_t k = 0; k < n * n; ++k) v2[k] = 0.75 * v[k] + 0.25 * (v1[k] + dt * k2[k]);
+    const auto k3 = L(v2);
+    for (std::size_t k = 0; k < n * n; ++k) v3[k] = v[k] / 3 + 2.0 / 3 * (v2[k] + dt * k3[k]);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j) {
+        double& w = v3[i * n + j];
+        const double x = X(i), y = X(j);
+        if (task == Task::reach || task == Task::reach_avoid) w = std::max(P.r(x, y, tn), w);
+        if (task == Task::avoid || task == Task::constrained_terminal || task == Task::reach_avoid)
+          w = std::min(P.q(x, y, tn), w);
+      }
+    v = v3;
+    t = tn;
+  }
+  return v;
+}
+
+}  // namespace hjc::test

@@ -1,0 +1,427 @@
+// The GRA stage solver against the paper: Counter-Example 1, Observation 1
+// (special-case data = direct solves of the canonical tasks), Corollary 1
+// (dynamic programming across a split), lockstep groups, determinism across
+// thread counts, and the errors it reports.
+
+#include "problems.hpp"
+#include "reference.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstring>
+#include <numbers>
+
+using namespace hjc::test;
+
+namespace {
+
+// ---- Counter-Example 1: x' = u + d, u in [0,1], d in [-1,1], T = 4 ----------
+
+struct Line1D {
+  Grid grid{{Axis{"x", -6, 6, 1201, false}}};
+  std::shared_ptr<Dynamics> dyn;
+  Line1D() {
+    dyn = std::make_shared<Dynamics>(Dynamics::zeros(1, 1, 1));
+    dyn->g(0, 0) = Source::constant(1.0);
+    dyn->dcoef(0, 0) = Source::constant(1.0);
+    dyn->U.factors = {SetFactor::box(0, {0.0}, {1.0})};
+    dyn->Dset.factors = {SetFactor::box(0, {-1.0}, {1.0})};
+  }
+  double at(const std::vector<double>& v, double x) const {
+    return v[static_cast<std::size_t>(std::lround((x + 6) / grid.spacing(0)))];
+  }
+};
+
+TEST(CounterExample1, GraBeatsItsParts) {
+  Line1D P;
+  const auto target = Source::field(sample(P.grid, [](auto x) { return 1 - std::fabs(x[0]); }));
+  const auto terminal = Source::field(sample(P.grid, [](auto x) { return 1 - x[0]; }));
+  Stage gra{"gra", 0, 4, P.dyn, target, Source::constant(kInf), terminal, {}};
+  Stage reach{"reach", 0, 4, P.dyn, target, Source::constant(kInf), Source::constant(-kInf), {}};
+  Stage term{"terminal", 0, 4, P.dyn, Source::constant(-kInf), Source::constant(kInf), terminal, {}};
+  const double vg = P.at(solve_stage(P.grid, gra).stages[0].value_t0, -2);
+  const double vr = P.at(solve_stage(P.grid, reach).stages[0].value_t0, -2);
+  const double vt = P.at(solve_stage(P.grid, term).stages[0].value_t0, -2);
+  std::printf("[ CE1 ] V_GRA(-2,0) = %.5f  V_reach = %.5f  V_terminal = %.5f\n", vg, vr, vt);
+  EXPECT_NEAR(vg, 1.0, 0.02);
+  EXPECT_NEAR(vr, -1.0, 0.02);
+  EXPECT_NEAR(vt, -1.0, 0.02);
+}
+
+// ---- Observation 1 -----------------------------------------------------------
+
+ReferenceProblem reference_problem() {
+  ReferenceProblem P;
+  P.f0x = [](double, double y) { return -0.5 * y; };
+  P.f0y = [](double x, double) { return 0.5 * x; };
+  P.r = [](double x, double y, double) { return 0.3 - std::hypot(x - 0.4, y); };
+  P.q = [](double x, double y, double t) {
+    return std::hypot(x + 0.2 - 0.3 * std::cos(t), y - 0.3 * std::sin(t)) - 0.25;
+  };
+  P.l = [](double x, double y) { return 0.5 - std::hypot(x + 0.5, y + 0.3); };
+  return P;
+}
+
+Stage gra_stage(const Grid& g, const ReferenceProblem& P, Task task) {
+  auto dyn = std::make_shared<Dynamics>(Dynamics::zeros(2, 2, 2));
+  dyn->f0[0] = Source::field(sample(g, [&](auto x) { return P.f0x(x[0], x[1]); }));
+  dyn->f0[1] = Source::field(sample(g, [&](auto x) { return P.f0y(x[0], x[1]); }));
+  dyn->g(0, 0) = dyn->g(1, 1) = Source::constant(1.0);
+  dyn->dcoef(0, 0) = dyn->dcoef(1, 1) = Source::constant(1.0);
+  dyn->U.factors = {SetFactor::ball(0, {0.0, 0.0}, P.a)};
+  dyn->Dset.factors = {SetFactor::box(0, {-P.b, -P.b}, {P.b, P.b})};
+  Stage st;
+  st.t0 = P.t0;
+  st.t1 = P.t1;
+  st.dynamics = dyn;
+  const auto r = Source::field(sample(g, [&](auto x) { return P.r(x[0], x[1], 0.0); }));
+  const auto rl = Source::field(sample(g, [&](auto x) { return P.r(x[0], x[1], 0.0) - 1.0; }));  // l <= r
+  const auto q = Source::time_field([&g, P](double t, std::span<double> out) {
+    std::vector<double> x(2);
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      g.point(i, x);
+      out[i] = P.q(x[0], x[1], t);
+    }
+  });
+  const auto l = Source::field(sample(g, [&](auto x) { return P.l(x[0], x[1]); }));
+  switch (task) {
+    case Task::terminal: st.terminal = l; break;                                    // r = -inf, q = +inf
+    case Task::reach: st.target = r; st.terminal = rl; break;                       // q = +inf, l <= r(T)
+    case Task::avoid: st.constraint = q; st.terminal = Source::constant(kInf); break;  // r = -inf, l >= q(T)
+    case Task::constrained_terminal: st.constraint = q; st.terminal = l; break;     // r = -inf
+    case Task::reach_avoid: st.target = r; st.constraint = q; st.terminal = Source::constant(-kInf); break;
+  }
+  return st;
+}
+
+class Observation1 : public ::testing::TestWithParam<Task> {};
+
+TEST_P(Observation1, SpecialCaseDataReproducesTheDirectSolve) {
+  const ReferenceProblem P = reference_problem();
+  const Grid g = square_grid(P.n, 1.0);
+  const Stage st = gra_stage(g, P, GetParam());
+  const auto got = solve_stage(g, st).stages[0].value_t0;
+  const auto want = reference_solve(P, GetParam());
+  double scale = 0;
+  for (double w : want) scale = std::max(scale, std::fabs(w));
+  const double diff = max_abs_diff(got, want);
+  std::printf("[ Obs1 ] task %d: max |GRA - direct| = %.3e (values up to %.2f)\n", static_cast<int>(GetParam()), diff,
+              scale);
+  EXPECT_LT(diff, 1e-12 * scale);
+}
+
+std::string task_name(const ::testing::TestParamInfo<Task>& info) {
+  static const char* const names[] = {"terminal", "reach", "avoid", "constrained_terminal", "reach_avoid"};
+  return names[static_cast<int>(info.param)];
+}
+
+INSTANTIATE_TEST_SUITE_P(Tasks, Observation1,
+                         ::testing::Values(Task::terminal, Task::reach, Task::avoid, Task::constrained_terminal,
+                                           Task::reach_avoid),
+                         task_name);
+
+// ---- Corollary 1 -------------------------------------------------------------
+
+TEST(Corollary1, SplittingAtAStepBoundaryChangesNothing) {
+  const ReferenceProblem P = reference_problem();
+  const Grid g = square_grid(41, 1.0);
+  Stage full = gra_stage(g, P, Task::reach_avoid);
+  full.terminal = Source::field(sample(g, [&](auto x) { return P.l(x[0], x[1]); }));  // a real GRA: r, q and l
+  full.t0 = 0.0;
+  full.t1 = 0.8;
+  const double S = 0.3;
+  full.output_times = {S};
+  const GroupResult whole = solve_stage(g, full);
+  ASSERT_EQ(whole.stages[0].outputs.size(), 1u);
+
+  Stage late = full;
+  late.t0 = S;
+  late.output_times = {};
+  const GroupResult a = solve_stage(g, late);
+  Stage early = full;
+  early.t1 = S;
+  early.output_times = {};
+  early.terminal = Source::field(a.stages[0].value_t0);
+  const GroupResult b = solve_stage(g, early);
+
+  const double d_mid = max_abs_diff(a.stages[0].value_t0, whole.stages[0].outputs[0].values);
+  const double d0 = max_abs_diff(b.stages[0].value_t0, whole.stages[0].value_t0);
+  std::printf("[ Cor1 ] |V(S) split - whole| = %.3e, |V(0) split - whole| = %.3e, steps %zu = %zu + %zu\n", d_mid, d0,
+              whole.steps, a.steps, b.steps);
+  EXPECT_LE(d_mid, 1e-13);
+  EXPECT_LE(d0, 1e-13);
+  EXPECT_EQ(whole.steps, a.steps + b.steps);
+}
+
+// ---- lockstep groups -------------------------------------------------------
+
+// Stage 1 reaches stage 0's value tube: r1(x, s) = V0(x, s). For a reach
+// stage 0, V1 = V0 exactly (DPP), step by step and bit for bit.
+TEST(Lockstep, TubeReadsTheOtherStageAtTheSameTime) {
+  const Grid g = square_grid(41, 2.0);
+  Stage s0;
+  s0.name = "inner";
+  s0.t0 = 0;
+  s0.t1 = 0.5;
+  s0.dynamics = single_integrator(2, 1.0, 0.3);
+  s0.target = Source::field(sample(g, [](auto x) { return 0.5 - std::hypot(x[0], x[1]); }));
+  Stage s1 = s0;
+  s1.name = "outer";
+  s1.target = Source::stage_value(0);
+  s1.output_times = {0.25};
+  s0.output_times = {0.1};
+  std::vector<Stage> group{s0, s1};
+  const GroupResult res = solve_group(g, group);
+  ASSERT_EQ(res.stages.size(), 2u);
+  EXPECT_EQ(res.stages[0].value_t0, res.stages[1].value_t0);
+  ASSERT_EQ(res.stages[0].outputs.size(), 1u);
+  ASSERT_EQ(res.stages[1].outputs.size(), 1u);
+  EXPECT_EQ(res.stages[0].outputs[0].t, 0.1);
+  EXPECT_EQ(res.stages[1].outputs[0].t, 0.25);
+  // the group's time grid lands on both output times
+  const GroupResult alone = solve_stage(g, s0);
+  EXPECT_GE(res.steps, alone.steps);
+}
+
+TEST(Lockstep, ATubeMayOnlyReadAnEarlierStage) {
+  const Grid g = square_grid(11, 1.0);
+  Stage s0;
+  s0.t0 = 0;
+  s0.t1 = 0.1;
+  s0.dynamics = single_integrator(2, 1.0, 0.0);
+  s0.terminal = Source::constant(0.0);
+  s0.target = Source::stage_value(0);
+  std::vector<Stage> group{s0};
+  try {
+    solve_group(g, group);
+    FAIL() << "expected a SolveError";
+  } catch (const SolveError& e) {
+    EXPECT_EQ(e.stage(), 0u);
+    EXPECT_NE(std::string(e.what()).find("earlier stage"), std::string::npos) << e.what();
+  }
+}
+
+// ---- determinism -------------------------------------------------------------
+
+Grid air3d_grid(std::size_t nx, std::size_t ny, std::size_t npsi) {
+  return Grid({Axis{"x", -6, 20, nx, false}, Axis{"y", -10, 10, ny, false},
+               Axis{"psi", 0, 2 * std::numbers::pi, npsi, true}});
+}
+
+// Air3D: x' = -ve + vp cos psi + w y, y' = vp sin psi - w x, psi' = v - w;
+// control w in [-1, 1] (maximizes), disturbance v in [-1, 1].
+Stage air3d_stage(const Grid& g, double T) {
+  auto dyn = std::make_shared<Dynamics>(Dynamics::zeros(3, 1, 1));
+  dyn->f0[0] = Source::field(sample(g, [](auto x) { return -5.0 + 5.0 * std::cos(x[2]); }));
+  dyn->f0[1] = Source::field(sample(g, [](auto x) { return 5.0 * std::sin(x[2]); }));
+  dyn->g(0, 0) = Source::field(sample(g, [](auto x) { return x[1]; }));
+  dyn->g(1, 0) = Source::field(sample(g, [](auto x) { return -x[0]; }));
+  dyn->g(2, 0) = Source::constant(-1.0);
+  dyn->dcoef(2, 0) = Source::constant(1.0);
+  dyn->U.factors = {SetFactor::box(0, {-1.0}, {1.0})};
+  dyn->Dset.factors = {SetFactor::box(0, {-1.0}, {1.0})};
+  Stage st;
+  st.name = "air3d";
+  st.t0 = 0;
+  st.t1 = T;
+  st.dynamics = dyn;
+  st.constraint = Source::field(sample(g, [](auto x) { return std::hypot(x[0], x[1]) - 5.0; }));
+  st.terminal = Source::constant(kInf);
+  return st;
+}
+
+TEST(Determinism, OneAndTwoThreadsAreBitwiseEqual) {
+  const Grid g = air3d_grid(21, 16, 12);
+  const Stage st = air3d_stage(g, 0.5);
+  for (Dissipation dis : {Dissipation::global_lf, Dissipation::local_lf}) {
+    SolverSettings s1, s2, s3;
+    s1.dissipation = s2.dissipation = s3.dissipation = dis;
+    s2.threads = 2;
+    s3.threads = 3;
+    const auto a = solve_stage(g, st, s1).stages[0].value_t0;
+    const auto b = solve_stage(g, st, s2).stages[0].value_t0;
+    const auto c = solve_stage(g, st, s3).stages[0].value_t0;
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double)));
+    EXPECT_EQ(0, std::memcmp(a.data(), c.data(), a.size() * sizeof(double)));
+  }
+}
+
+TEST(Air3D, AvoidSetShapeIsPlausible) {
+  // The capture set grows backward in time: V(., 0) <= V(., T) = q, and the
+  // node straight ahead of a head-on pursuer (x = 6, y = 0, psi = pi) is
+  // captured, one far behind (x = 20) is safe.
+  const Grid g = air3d_grid(27, 21, 16);
+  const Stage st = air3d_stage(g, 1.0);
+  const auto v = solve_stage(g, st).stages[0].value_t0;
+  const auto q = *st.constraint.data;
+  for (std::size_t i = 0; i < v.size(); ++i) ASSERT_LE(v[i], q[i] + 1e-12);
+  const std::size_t ix_near = 12, ix_far = 26, iy = 10, ipsi = 8;  // x = 6, 20; y = 0; psi = pi
+  EXPECT_LT(v[g.flat({ix_near, iy, ipsi})], 0.0);
+  EXPECT_GT(v[g.flat({ix_far, iy, ipsi})], 0.0);
+}
+
+// ---- errors ------------------------------------------------------------------
+
+TEST(Errors, MemoryOverTheLimitIsRefusedWithTheFigure) {
+  const Grid g = square_grid(101, 1.0);
+  Stage st;
+  st.t0 = 0;
+  st.t1 = 1;
+  st.dynamics = single_integrator(2, 1.0, 0.0);
+  st.terminal = Source::constant(0.0);
+  SolverSettings set;
+  set.max_memory_bytes = 100000;
+  const std::uint64_t need = estimate_memory_bytes(g, std::span<const Stage>(&st, 1), set);
+  EXPECT_GE(need, 3u * 101 * 101 * 8);
+  try {
+    solve_stage(g, st, set);
+    FAIL() << "expected a SolveError";
+  } catch (const SolveError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("memory"), std::string::npos) << m;
+    EXPECT_NE(m.find(std::to_string(need)), std::string::npos) << m;
+  }
+}
+
+TEST(Errors, NaNInACoefficientNamesTheStage) {
+  const Grid g = square_grid(11, 1.0);
+  Stage ok;
+  ok.t0 = 0;
+  ok.t1 = 0.1;
+  ok.dynamics = single_integrator(2, 1.0, 0.0);
+  ok.terminal = Source::constant(1.0);
+  Stage bad = ok;
+  auto dyn = std::make_shared<Dynamics>(*ok.dynamics);
+  auto f = sample(g, [](auto) { return 0.0; });
+  f[17] = std::nan("");
+  dyn->f0[1] = Source::field(f);
+  bad.dynamics = dyn;
+  std::vector<Stage> group{ok, bad};
+  try {
+    solve_group(g, group);
+    FAIL() << "expected a SolveError";
+  } catch (const SolveError& e) {
+    EXPECT_EQ(e.stage(), 1u);
+    EXPECT_NE(std::string(e.what()).find("f0[1]"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Errors, NaNFromATimeFieldIsCaughtWhenItAppears) {
+  const Grid g = square_grid(11, 1.0);
+  Stage st;
+  st.t0 = 0;
+  st.t1 = 1.0;
+  st.dynamics = single_integrator(2, 1.0, 0.0);
+  st.terminal = Source::constant(1.0);
+  st.target = Source::time_field([](double t, std::span<double> out) {
+    for (double& x : out) x = t < 0.5 ? std::nan("") : -1.0;
+  });
+  try {
+    solve_stage(g, st);
+    FAIL() << "expected a SolveError";
+  } catch (const SolveError& e) {
+    EXPECT_NE(std::string(e.what()).find("target"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Errors, InfiniteTerminalValueIsRefused) {
+  const Grid g = square_grid(11, 1.0);
+  Stage st;
+  st.t0 = 0;
+  st.t1 = 1.0;
+  st.dynamics = single_integrator(2, 1.0, 0.0);
+  st.terminal = Source::constant(kInf);  // with r = -inf and q = +inf: V = +inf
+  EXPECT_THROW(solve_stage(g, st), SolveError);
+}
+
+TEST(Errors, BlowUpFromAHugeCflIsANaNError) {
+  const Grid g = square_grid(21, 1.0);
+  Stage st;
+  st.t0 = 0;
+  st.t1 = 5000.0;
+  st.dynamics = single_integrator(2, 1.0, 0.0);
+  st.terminal = Source::field(sample(g, [](auto x) { return std::sin(7 * x[0]) * std::cos(9 * x[1]); }));
+  SolverSettings set;
+  set.cfl = 40.0;
+  set.rk_order = 1;
+  set.dissipation = Dissipation::local_lf;
+  try {
+    solve_stage(g, st, set);
+    FAIL() << "expected a SolveError";
+  } catch (const SolveError& e) {
+    EXPECT_NE(std::string(e.what()).find("NaN"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Errors, MalformedInputs) {
+  const Grid g = square_grid(11, 1.0);
+  Stage st;
+  st.t0 = 0;
+  st.t1 = 1.0;
+  st.dynamics = single_integrator(2, 1.0, 0.0);
+  st.terminal = Source::constant(0.0);
+  Stage s = st;
+  s.t1 = 0.0;
+  EXPECT_THROW(solve_stage(g, s), SolveError);
+  s = st;
+  s.output_times = {2.0};
+  EXPECT_THROW(solve_stage(g, s), SolveError);
+  s = st;
+  s.terminal = Source::field(std::vector<double>(5, 0.0));
+  EXPECT_THROW(solve_stage(g, s), SolveError);
+  SolverSettings set;
+  set.rk_order = 4;
+  EXPECT_THROW(solve_stage(g, st, set), SolveError);
+  EXPECT_THROW(Grid({Axis{"x", 1, 0, 10, false}}), std::invalid_argument);
+  EXPECT_THROW(Grid(std::vector<Axis>(7, Axis{"x", 0, 1, 3, false})), std::invalid_argument);
+}
+
+// ---- output times, settings ----------------------------------------------------
+
+TEST(Outputs, StepsLandOnEveryOutputTime) {
+  const Grid g = square_grid(21, 2.0);
+  Stage st;
+  st.t0 = 0;
+  st.t1 = 1.0;
+  st.dynamics = single_integrator(2, 1.0, 0.0);
+  st.target = Source::field(sample(g, [](auto x) { return 0.5 - std::hypot(x[0], x[1]); }));
+  st.output_times = {0.33, 1.0, 0.0, 0.7071, 0.33};
+  std::vector<double> seen;
+  SolverSettings set;
+  set.progress = [&](std::size_t, double t, std::size_t) { seen.push_back(t); };
+  const GroupResult res = solve_stage(g, st, set);
+  const auto& out = res.stages[0].outputs;
+  ASSERT_EQ(out.size(), 4u);
+  EXPECT_EQ(out[0].t, 1.0);
+  EXPECT_EQ(out[1].t, 0.7071);
+  EXPECT_EQ(out[2].t, 0.33);
+  EXPECT_EQ(out[3].t, 0.0);
+  EXPECT_EQ(out[3].values, res.stages[0].value_t0);
+  EXPECT_EQ(seen.size(), res.steps);
+  EXPECT_EQ(seen.back(), 0.0);
+  for (double t : {0.7071, 0.33}) EXPECT_NE(std::find(seen.begin(), seen.end(), t), seen.end());
+}
+
+TEST(Settings, EveryCombinationRunsAndAgrees) {
+  const Grid g = square_grid(41, 2.0);
+  Stage st;
+  st.t0 = 0;
+  st.t1 = 0.5;
+  st.dynamics = single_integrator(2, 1.0, 0.0);
+  st.target = Source::field(sample(g, [](auto x) { return 0.5 - std::hypot(x[0], x[1]); }));
+  const auto ref = solve_stage(g, st).stages[0].value_t0;
+  for (int rk = 1; rk <= 3; ++rk)
+    for (Dissipation d : {Dissipation::global_lf, Dissipation::local_lf})
+      for (Scheme s : {Scheme::upwind1, Scheme::eno2, Scheme::eno3, Scheme::weno5}) {
+        SolverSettings set;
+        set.rk_order = rk;
+        set.dissipation = d;
+        set.scheme = s;
+        const auto v = solve_stage(g, st, set).stages[0].value_t0;
+        EXPECT_LT(max_abs_diff(v, ref), 0.15) << "rk" << rk << " " << to_string(s);
+      }
+}
+
+}  // namespace
