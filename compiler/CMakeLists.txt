@@ -6,6 +6,7 @@ add_library(hjc_compiler
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   solution.cpp
   solution_control.cpp
+  validate.cpp
 )
 add_library(hjc::compiler ALIAS hjc_compiler)
 target_include_directories(hjc_compiler PUBLIC

@@ -1,31 +1,87 @@
-// `hjc check FILE...`: parse and check spec files, print a summary or the
-// diagnostics. (Front-end work fills in the checks.)
+// `hjc check FILE... [--emit ast]`: parse and validate spec files.
+//
+// Exit 0 with one summary line per file when every file is clean (warnings
+// are printed but do not fail), 1 when any file has errors (all of them are
+// printed, rendered with file:line:col, the line and a caret), 2 for usage
+// errors (CLI11). `--emit ast` prints the syntax tree of each file that
+// parses (what the golden tests compare).
 #include "compiler/cli/command.hpp"
-#include "grammar/source.hpp"
+#include "compiler/validate.hpp"
+#include "grammar/parse.hpp"
+#include "grammar/printer.hpp"
 
 #include <fmt/core.h>
 
+#include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace hjc::cli {
 
+namespace {
+
+std::string plural(std::size_t n, const char* word) {
+  return fmt::format("{} {}{}", n, word, n == 1 ? "" : "s");
+}
+
+template <typename T>
+std::string names(const std::vector<T>& items) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : ", ") + item.name;
+  return out;
+}
+
+/// `file: system NAME, N-D (x, y), K predicates, M specs (a, b)`
+std::string summary(const std::string& path, const ast::SpecFile& file) {
+  std::string out = path + ": ";
+  if (file.system) {
+    const auto& sys = *file.system;
+    out += fmt::format("system {}, {}-D ({})", sys.name, sys.states.size(), names(sys.states));
+  } else {
+    out += "no system";
+  }
+  out += ", " + plural(file.preds.size(), "predicate");
+  out += ", " + plural(file.specs.size(), "spec");
+  if (!file.specs.empty()) out += " (" + names(file.specs) + ")";
+  return out;
+}
+
+/// Checks one file; prints its diagnostics to stderr and its summary (or AST)
+/// to stdout. Returns true when it has no errors.
+bool check_one(const std::string& path, bool emit_ast) {
+  ParseResult parsed = parse_file(path);
+  std::fputs(render(parsed.diagnostics, parsed.source.get()).c_str(), stderr);
+  if (!parsed.ok()) return false;
+  if (emit_ast) std::fputs(ast::dump(*parsed.file).c_str(), stdout);
+  std::vector<Diagnostic> problems = validate(*parsed.file);
+  std::fputs(render(problems, parsed.source.get()).c_str(), stderr);
+  if (has_errors(problems)) return false;
+  if (!emit_ast) fmt::print("{}\n", summary(path, *parsed.file));
+  return true;
+}
+
+}  // namespace
+
 void add_check_command(CLI::App& app, ExitCode& code) {
   auto* cmd = app.add_subcommand("check", "Parse and check spec files; print a summary per file");
   auto files = std::make_shared<std::vector<std::string>>();
+  auto emit = std::make_shared<std::string>();
   cmd->add_option("files", *files, "Spec files")->required();
-  cmd->callback([files, &code] {
-    int status = 0;
+  cmd->add_option("--emit", *emit, "Print an intermediate form instead of the summary: ast")
+      ->check(CLI::IsMember({"ast"}));
+  cmd->callback([files, emit, &code] {
+    bool ok = true;
     for (const auto& path : *files) {
       try {
-        auto source = SourceFile::read(path);
-        fmt::print("{}: read {} bytes\n", path, source->text().size());
-      } catch (const std::exception& e) {
-        fmt::print(stderr, "{}: error: {}\n", path, e.what());
-        status = 1;
+        ok = check_one(path, *emit == "ast") && ok;
+      } catch (const std::exception& e) {  // a bug in hjc, not in the spec: say so, do not crash
+        fmt::print(stderr, "{}: internal error: {}\n", path, e.what());
+        ok = false;
       }
     }
-    code.value = status;
+    std::fflush(stdout);
+    code.value = ok ? 0 : 1;
   });
 }
 

@@ -1,0 +1,957 @@
+// validate(): semantic checks over the syntax tree (see validate.hpp).
+// One Validator walks the file once; expression checks return a small Type so
+// that an error is reported once, where it happens, and not again by every
+// enclosing node (Type::error silences the enclosing checks).
+#include "compiler/validate.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <string>
+
+namespace hjc {
+
+const std::vector<std::string_view>& keywords() {
+  static const std::vector<std::string_view> k = {
+      "system", "state", "param", "control", "disturbance", "dynamics", "let", "pred", "spec", "solve",
+      "in", "nodes", "periodic", "piecewise", "on", "true", "false", "not", "and", "or", "implies",
+      "always", "eventually", "until", "release", "G", "F", "U", "R", "X", "inf", "once", "historically",
+      "since", "next", "prev", "rise", "fall", "output", "at", "scheme", "cfl"};
+  return k;
+}
+
+namespace {
+
+struct Signature {
+  std::string_view name;
+  int min_args;
+  int max_args;  // -1: any number
+};
+
+// Built-in functions and shapes with their arities.
+constexpr Signature kFunctions[] = {
+    {"abs", 1, 1},  {"sqrt", 1, 1},      {"exp", 1, 1},   {"log", 1, 1},     {"sin", 1, 1},
+    {"cos", 1, 1},  {"tan", 1, 1},       {"atan2", 2, 2}, {"min", 2, -1},    {"max", 2, -1},
+    {"norm", 1, -1}, {"hill", 3, 3},     {"sdf", 1, 1},   {"box", 2, 2},     {"ball", 2, 2},
+    {"halfspace", 2, 2}, {"polygon", 1, 1}, {"union", 2, -1}, {"intersect", 2, -1}, {"complement", 1, 1},
+};
+
+const Signature* find_function(std::string_view name) {
+  for (const auto& s : kFunctions) {
+    if (s.name == name) return &s;
+  }
+  return nullptr;
+}
+
+bool is_shape_function(std::string_view n) {
+  return n == "box" || n == "ball" || n == "halfspace" || n == "polygon" || n == "union" || n == "intersect" ||
+         n == "complement";
+}
+
+}  // namespace
+
+const std::vector<std::string_view>& builtins() {
+  static const std::vector<std::string_view> b = [] {
+    std::vector<std::string_view> v = {"t", "pi"};
+    for (const auto& s : kFunctions) v.push_back(s.name);
+    return v;
+  }();
+  return b;
+}
+
+bool has_errors(const std::vector<Diagnostic>& diagnostics) {
+  return std::any_of(diagnostics.begin(), diagnostics.end(),
+                     [](const Diagnostic& d) { return d.severity == Severity::error; });
+}
+
+namespace {
+
+using ast::Expr;
+using ast::Formula;
+
+enum class SymbolKind { state, constant_param, function_param, control, disturbance, let, pred };
+
+struct Symbol {
+  SymbolKind kind;
+  std::string name;
+  SourceSpan span;                 // of the declaring name
+  std::size_t order = 0;           // byte offset of the definition (define-before-use)
+  std::int64_t size = 0;           // inputs: vector size, 0 for a scalar
+  std::size_t arity = 0;           // function params
+  const Expr* value = nullptr;     // params, lets: their value (for constants)
+  bool is_shape = false;           // lets holding a shape
+  bool is_vector = false;          // lets holding a vector
+  std::size_t vector_size = 0;
+};
+
+const char* describe(SymbolKind k) {
+  switch (k) {
+    case SymbolKind::state: return "a state";
+    case SymbolKind::constant_param: return "a parameter";
+    case SymbolKind::function_param: return "a parameter function";
+    case SymbolKind::control: return "a control input";
+    case SymbolKind::disturbance: return "a disturbance input";
+    case SymbolKind::let: return "a 'let' definition";
+    case SymbolKind::pred: return "a predicate";
+  }
+  return "a name";
+}
+
+/// What an expression is, as far as validation cares.
+struct Type {
+  enum class Kind { scalar, vector, points, shape, compare, error };
+  Kind kind = Kind::scalar;
+  std::size_t size = 0;  // vector: length; points: number of points
+  bool constant = false;
+  static Type scalar(bool c = false) { return {Kind::scalar, 0, c}; }
+  static Type error() { return {Kind::error, 0, false}; }
+};
+
+/// Where an expression appears: which names it may use.
+struct Context;
+Context constant_context(const char* where);
+
+struct Context {
+  const char* where;           // "in a state bound", ...
+  bool constant = false;       // only numbers, pi, constant params / lets
+  bool time = false;           // may use t
+  bool states = false;         // may use states
+  bool inputs = false;         // may use u, d
+  bool definitions = false;    // may use lets / preds
+  bool preds = false;          // may use preds
+  bool piecewise = false;      // may contain piecewise
+  std::size_t before = std::numeric_limits<std::size_t>::max();  // lets/preds must be defined before this offset
+};
+
+Context constant_context(const char* where) {
+  Context c{where};
+  c.constant = true;
+  c.definitions = true;
+  return c;
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+class Validator {
+ public:
+  explicit Validator(const ast::SpecFile& file) : file_(file) {
+    name_ = file.source ? file.source->name() : std::string("<spec>");
+  }
+
+  std::vector<Diagnostic> run() {
+    declare_all();
+    horizon_ = spec_horizon();
+    if (file_.system) {
+      system(*file_.system);
+    } else {
+      error({}, "a spec file needs a 'system' block (states, inputs and dynamics)");
+    }
+    for (const auto& d : file_.lets) let(d);
+    for (const auto& d : file_.preds) pred(d);
+    for (const auto& s : file_.specs) spec(s);
+    for (const auto& s : file_.solves) solve(s);
+    std::stable_sort(out_.begin(), out_.end(), [](const Diagnostic& a, const Diagnostic& b) {
+      bool av = a.span.valid(), bv = b.span.valid();
+      if (av != bv) return !av;  // file-level messages first
+      return a.span.begin < b.span.begin;
+    });
+    return std::move(out_);
+  }
+
+ private:
+  const ast::SpecFile& file_;
+  std::string name_;
+  std::vector<Diagnostic> out_;
+  std::map<std::string, Symbol, std::less<>> symbols_;
+  std::map<std::string, SourceSpan, std::less<>> spec_names_;
+  std::optional<double> horizon_;  // largest interval bound over all specs
+
+  // ---- reporting
+  Diagnostic& error(const SourceSpan& span, std::string message) {
+    Diagnostic d;
+    d.file = name_;
+    d.span = span;
+    d.message = std::move(message);
+    out_.push_back(std::move(d));
+    return out_.back();
+  }
+  void warning(const SourceSpan& span, std::string message) {
+    error(span, std::move(message)).severity = Severity::warning;
+  }
+
+  // ---- declarations
+  bool check_declared_name(const std::string& name, const SourceSpan& span) {
+    if (std::find(keywords().begin(), keywords().end(), name) != keywords().end()) {
+      error(span, fmt::format("'{}' is a keyword and cannot be used as a name", name));
+      return false;
+    }
+    if (std::find(builtins().begin(), builtins().end(), name) != builtins().end()) {
+      error(span, fmt::format("'{}' is predefined and cannot be redefined", name));
+      return false;
+    }
+    return true;
+  }
+
+  void declare(Symbol s) {
+    if (!check_declared_name(s.name, s.span)) return;
+    auto it = symbols_.find(s.name);
+    if (it != symbols_.end()) {
+      auto& d = error(s.span, fmt::format("duplicate name '{}': already {}", s.name, describe(it->second.kind)));
+      d.notes.push_back({it->second.span, fmt::format("'{}' is first defined here", s.name)});
+      return;
+    }
+    auto sit = spec_names_.find(s.name);
+    if (sit != spec_names_.end()) {
+      auto& d = error(s.span, fmt::format("duplicate name '{}': already a spec", s.name));
+      d.notes.push_back({sit->second, "the spec is defined here"});
+      return;
+    }
+    symbols_.emplace(s.name, std::move(s));
+  }
+
+  void declare_all() {
+    if (file_.system) {
+      const auto& sys = *file_.system;
+      check_declared_name(sys.name, sys.name_span);
+      for (const auto& a : sys.states) declare({SymbolKind::state, a.name, a.name_span, 0});
+      for (const auto& p : sys.params) {
+        Symbol s{p.params.empty() ? SymbolKind::constant_param : SymbolKind::function_param, p.name, p.name_span,
+                 p.span.begin};
+        s.arity = p.params.size();
+        s.value = &p.value;
+        declare(std::move(s));
+      }
+      for (const auto& in : sys.inputs) {
+        Symbol s{in.role == ast::InputRole::control ? SymbolKind::control : SymbolKind::disturbance, in.name,
+                 in.name_span, 0};
+        s.size = in.size.value_or(0);
+        declare(std::move(s));
+      }
+    }
+    for (const auto& d : file_.lets) {
+      Symbol s{SymbolKind::let, d.name, d.name_span, d.span.begin};
+      s.value = &d.value;
+      s.is_shape = d.value.kind == Expr::Kind::call && is_shape_function(d.value.name);
+      s.is_vector = d.value.kind == Expr::Kind::vector;
+      s.vector_size = d.value.args.size();
+      declare(std::move(s));
+    }
+    for (const auto& d : file_.preds) declare({SymbolKind::pred, d.name, d.name_span, d.span.begin});
+    for (const auto& s : file_.specs) {
+      if (!check_declared_name(s.name, s.name_span)) continue;
+      auto it = symbols_.find(s.name);
+      auto sit = spec_names_.find(s.name);
+      if (it != symbols_.end() || sit != spec_names_.end()) {
+        auto& d = error(s.name_span, fmt::format("duplicate name '{}': already {}", s.name,
+                                                 it != symbols_.end() ? describe(it->second.kind) : "a spec"));
+        d.notes.push_back({it != symbols_.end() ? it->second.span : sit->second,
+                           fmt::format("'{}' is first defined here", s.name)});
+        continue;
+      }
+      spec_names_.emplace(s.name, s.name_span);
+    }
+  }
+
+  std::string suggestion(std::string_view name) const {
+    std::string best;
+    std::size_t best_d = name.size() <= 3 ? 1 : 2;
+    auto consider = [&](std::string_view cand) {
+      std::size_t d = edit_distance(name, cand);
+      if (d <= best_d && cand != name) {
+        if (best.empty() || d < best_d) best = std::string(cand);
+        best_d = d;
+      }
+    };
+    for (const auto& [n, s] : symbols_) consider(n);
+    for (auto b : builtins()) consider(b);
+    return best.empty() ? std::string() : fmt::format(" (did you mean '{}'?)", best);
+  }
+
+  // ---- constants
+  std::optional<double> constant(const Expr& e, int depth = 0) const {
+    if (depth > 64) return std::nullopt;
+    switch (e.kind) {
+      case Expr::Kind::number: return e.number;
+      case Expr::Kind::name: {
+        if (e.name == "pi") return 3.14159265358979323846;
+        auto it = symbols_.find(e.name);
+        if (it == symbols_.end() || it->second.value == nullptr) return std::nullopt;
+        if (it->second.kind != SymbolKind::constant_param && it->second.kind != SymbolKind::let) return std::nullopt;
+        return constant(*it->second.value, depth + 1);
+      }
+      case Expr::Kind::unary: {
+        auto a = constant(e.args[0], depth + 1);
+        return a ? std::optional<double>(-*a) : std::nullopt;
+      }
+      case Expr::Kind::binary: {
+        auto a = constant(e.args[0], depth + 1);
+        auto b = constant(e.args[1], depth + 1);
+        if (!a || !b) return std::nullopt;
+        switch (e.binary_op) {
+          case ast::BinaryOp::add: return *a + *b;
+          case ast::BinaryOp::sub: return *a - *b;
+          case ast::BinaryOp::mul: return *a * *b;
+          case ast::BinaryOp::div: return *a / *b;
+          case ast::BinaryOp::pow: return std::pow(*a, *b);
+        }
+        return std::nullopt;
+      }
+      case Expr::Kind::call: {
+        std::vector<double> v;
+        for (const auto& a : e.args) {
+          auto x = constant(a, depth + 1);
+          if (!x) return std::nullopt;
+          v.push_back(*x);
+        }
+        const std::string& f = e.name;
+        if (v.size() == 1) {
+          if (f == "abs") return std::abs(v[0]);
+          if (f == "sqrt") return std::sqrt(v[0]);
+          if (f == "exp") return std::exp(v[0]);
+          if (f == "log") return std::log(v[0]);
+          if (f == "sin") return std::sin(v[0]);
+          if (f == "cos") return std::cos(v[0]);
+          if (f == "tan") return std::tan(v[0]);
+        }
+        if (v.size() == 2 && f == "atan2") return std::atan2(v[0], v[1]);
+        if (!v.empty() && f == "min") return *std::min_element(v.begin(), v.end());
+        if (!v.empty() && f == "max") return *std::max_element(v.begin(), v.end());
+        return std::nullopt;
+      }
+      default: return std::nullopt;
+    }
+  }
+
+  /// Checks `e` in `ctx` and returns its constant value; reports when it is
+  /// not a finite constant.
+  std::optional<double> require_constant(const Expr& e, const Context& ctx) {
+    Type t = check(e, ctx);
+    if (t.kind == Type::Kind::error) return std::nullopt;
+    if (t.kind != Type::Kind::scalar) {
+      error(e.span, fmt::format("expected a number {}", ctx.where));
+      return std::nullopt;
+    }
+    auto v = constant(e);
+    if (!v) {
+      error(e.span, fmt::format("expected a constant {} (numbers, pi and constant parameters)", ctx.where));
+      return std::nullopt;
+    }
+    if (!std::isfinite(*v)) {
+      error(e.span, fmt::format("{} {} is not a finite number", ctx.where, *v));
+      return std::nullopt;
+    }
+    return v;
+  }
+
+  // ---- expressions
+  Type scalar_operand(const Expr& e, const Context& ctx, const char* what) {
+    Type t = check(e, ctx);
+    switch (t.kind) {
+      case Type::Kind::scalar:
+      case Type::Kind::error: return t;
+      case Type::Kind::compare:
+        error(e.span, fmt::format("a comparison is a predicate, not a number: it cannot be used {}", what));
+        return Type::error();
+      case Type::Kind::shape:
+        error(e.span, fmt::format("a shape cannot be used {}; use sdf(shape) for its signed distance", what));
+        return Type::error();
+      default:
+        if (e.kind == Expr::Kind::name) {
+          error(e.span, fmt::format("'{}' is a {}-vector: use its components {}[0] .. {}[{}] {}", e.name, t.size,
+                                    e.name, e.name, t.size == 0 ? 0 : t.size - 1, what));
+        } else {
+          error(e.span, fmt::format("expected a number {}, found a vector", what));
+        }
+        return Type::error();
+    }
+  }
+
+  Type name(const Expr& e, const Context& ctx) {
+    if (e.name == "pi") return Type::scalar(true);
+    if (e.name == "t") {
+      if (!ctx.time) {
+        error(e.span, fmt::format("time 't' cannot be used {}", ctx.where));
+        return Type::error();
+      }
+      return Type::scalar();
+    }
+    auto it = symbols_.find(e.name);
+    if (it == symbols_.end()) {
+      if (find_function(e.name)) {
+        error(e.span, fmt::format("'{}' is a function: call it as {}(...)", e.name, e.name));
+      } else if (spec_names_.count(e.name)) {
+        error(e.span, fmt::format("'{}' is a spec; a formula can refer to predicates, not to other specs", e.name));
+      } else {
+        error(e.span, fmt::format("undefined name '{}'{}", e.name, suggestion(e.name)));
+      }
+      return Type::error();
+    }
+    const Symbol& s = it->second;
+    switch (s.kind) {
+      case SymbolKind::state:
+        if (!ctx.states) {
+          error(e.span, fmt::format("state '{}' cannot be used {}", e.name, ctx.where));
+          return Type::error();
+        }
+        return Type::scalar();
+      case SymbolKind::constant_param: return Type::scalar(true);
+      case SymbolKind::function_param:
+        error(e.span, fmt::format("'{}' is a function of t: write {}(t)", e.name, e.name));
+        return Type::error();
+      case SymbolKind::control:
+      case SymbolKind::disturbance:
+        if (!ctx.inputs) {
+          error(e.span, fmt::format("{} '{}' cannot be used {}: inputs appear only in dynamics",
+                                    s.kind == SymbolKind::control ? "control" : "disturbance", e.name, ctx.where));
+          return Type::error();
+        }
+        if (s.size > 0) return Type{Type::Kind::vector, static_cast<std::size_t>(s.size), false};
+        return Type::scalar();
+      case SymbolKind::let:
+      case SymbolKind::pred: {
+        bool is_pred = s.kind == SymbolKind::pred;
+        if (!ctx.definitions || (is_pred && !ctx.preds)) {
+          error(e.span, fmt::format("{} '{}' cannot be used {}", is_pred ? "predicate" : "definition", e.name,
+                                    ctx.where));
+          return Type::error();
+        }
+        if (s.order >= ctx.before) {
+          auto& d = error(e.span, fmt::format("'{}' is used before its definition", e.name));
+          d.notes.push_back({s.span, "defined here"});
+          return Type::error();
+        }
+        if (s.is_shape) return Type{Type::Kind::shape, 0, false};
+        if (s.is_vector) return Type{Type::Kind::vector, s.vector_size, constant(*s.value).has_value()};
+        bool c = !is_pred && constant(*s.value).has_value();
+        if (ctx.constant && !c) {
+          error(e.span, fmt::format("'{}' is not a constant; expected a constant {}", e.name, ctx.where));
+          return Type::error();
+        }
+        return Type::scalar(c);
+      }
+    }
+    return Type::error();
+  }
+
+  Type index(const Expr& e, const Context& ctx) {
+    auto it = symbols_.find(e.name);
+    if (it == symbols_.end()) {
+      error(e.name_span, fmt::format("undefined name '{}'{}", e.name, suggestion(e.name)));
+      return Type::error();
+    }
+    const Symbol& s = it->second;
+    if (s.kind != SymbolKind::control && s.kind != SymbolKind::disturbance) {
+      error(e.name_span, fmt::format("'{}' is {}; only control and disturbance vectors can be indexed", e.name,
+                                     describe(s.kind)));
+      return Type::error();
+    }
+    if (!ctx.inputs) {
+      error(e.span, fmt::format("input '{}' cannot be used {}: inputs appear only in dynamics", e.name, ctx.where));
+      return Type::error();
+    }
+    if (s.size == 0) {
+      error(e.span, fmt::format("'{}' is a scalar input; it cannot be indexed (write {})", e.name, e.name));
+      return Type::error();
+    }
+    const Expr& ix = e.args.at(0);
+    auto v = constant(ix);
+    if (ix.kind != Expr::Kind::number || !v || *v != std::floor(*v)) {
+      error(ix.span, fmt::format("an index of '{}' must be an integer literal 0..{}", e.name, s.size - 1));
+      return Type::error();
+    }
+    if (*v < 0 || *v >= static_cast<double>(s.size)) {
+      error(ix.span, fmt::format("index {} is out of range: '{}' is a {}-vector (valid indices 0..{})", *v, e.name,
+                                 s.size, s.size - 1));
+      return Type::error();
+    }
+    return Type::scalar();
+  }
+
+  Type shape_arg(const Expr& e, const Context& ctx, const std::string& fn) {
+    Type t = check(e, ctx);
+    if (t.kind == Type::Kind::error || t.kind == Type::Kind::shape) return t;
+    error(e.span, fmt::format("'{}' takes shapes (box, ball, halfspace, polygon, union, ...) as arguments", fn));
+    return Type::error();
+  }
+
+  Type vector_or_scalar(const Expr& e, const Context& ctx, const char* what) {
+    Type t = check(e, ctx);
+    if (t.kind == Type::Kind::error || t.kind == Type::Kind::scalar || t.kind == Type::Kind::vector) return t;
+    error(e.span, fmt::format("expected a number or a vector {}", what));
+    return Type::error();
+  }
+
+  Type call(const Expr& e, const Context& ctx) {
+    for (std::size_t i = 0; i < e.arg_names.size(); ++i) {
+      if (!e.arg_names[i].empty()) {
+        error(e.args[i].span, fmt::format("named arguments are for sets (box(lo = .., hi = ..), ball(center = .., "
+                                          "radius = ..)), not for '{}'",
+                                          e.name));
+        return Type::error();
+      }
+    }
+    auto sit = symbols_.find(e.name);
+    if (sit != symbols_.end()) {
+      const Symbol& s = sit->second;
+      if (s.kind != SymbolKind::function_param) {
+        error(e.name_span, fmt::format("'{}' is {}, not a function", e.name, describe(s.kind)));
+        return Type::error();
+      }
+      if (e.args.size() != s.arity) {
+        error(e.span, fmt::format("'{}' takes {} argument{}, not {}", e.name, s.arity, s.arity == 1 ? "" : "s",
+                                  e.args.size()));
+        return Type::error();
+      }
+      if (ctx.constant) {
+        error(e.span, fmt::format("'{}' is a function of time; expected a constant {}", e.name, ctx.where));
+        return Type::error();
+      }
+      bool bad = false;
+      for (const auto& a : e.args) bad |= scalar_operand(a, ctx, "as an argument").kind == Type::Kind::error;
+      return bad ? Type::error() : Type::scalar();
+    }
+    const Signature* sig = find_function(e.name);
+    if (sig == nullptr) {
+      error(e.name_span, fmt::format("unknown function '{}'{}", e.name, suggestion(e.name)));
+      return Type::error();
+    }
+    int n = static_cast<int>(e.args.size());
+    if (n < sig->min_args || (sig->max_args >= 0 && n > sig->max_args)) {
+      std::string expected = sig->max_args < 0 ? fmt::format("at least {}", sig->min_args)
+                             : sig->min_args == sig->max_args ? fmt::format("{}", sig->min_args)
+                                                               : fmt::format("{} to {}", sig->min_args, sig->max_args);
+      error(e.span, fmt::format("'{}' takes {} argument{}, not {}", e.name, expected,
+                                sig->max_args == 1 ? "" : "s", n));
+      return Type::error();
+    }
+    const std::string& f = e.name;
+    bool bad = false;
+    auto ok = [&](const Type& t) { bad |= t.kind == Type::Kind::error; return t; };
+    if (f == "sdf") {
+      ok(shape_arg(e.args[0], ctx, f));
+      return bad ? Type::error() : Type::scalar();
+    }
+    if (f == "union" || f == "intersect" || f == "complement") {
+      for (const auto& a : e.args) ok(shape_arg(a, ctx, f));
+      return bad ? Type::error() : Type{Type::Kind::shape, 0, false};
+    }
+    if (f == "box" || f == "ball" || f == "halfspace") {
+      Type a = ok(vector_or_scalar(e.args[0], ctx, fmt::format("as the first argument of '{}'", f).c_str()));
+      Type b = f == "box" ? ok(vector_or_scalar(e.args[1], ctx, "as the second argument of 'box'"))
+                          : ok(scalar_operand(e.args[1], ctx, fmt::format("as the second argument of '{}'", f).c_str()));
+      if (!bad && f == "box" && a.kind == Type::Kind::vector && b.kind == Type::Kind::vector && a.size != b.size) {
+        error(e.span, fmt::format("box corners have different sizes ({} and {})", a.size, b.size));
+        return Type::error();
+      }
+      return bad ? Type::error() : Type{Type::Kind::shape, 0, false};
+    }
+    if (f == "polygon") {
+      Type a = ok(check(e.args[0], ctx));
+      if (!bad && a.kind != Type::Kind::points) {
+        error(e.args[0].span, "polygon takes a list of 2-D points: polygon([[x0, y0], [x1, y1], [x2, y2], ...])");
+        return Type::error();
+      }
+      if (!bad && a.size < 3) {
+        error(e.args[0].span, fmt::format("a polygon needs at least 3 vertices, not {}", a.size));
+        return Type::error();
+      }
+      return bad ? Type::error() : Type{Type::Kind::shape, 0, false};
+    }
+    if (f == "norm") {
+      for (const auto& a : e.args) ok(vector_or_scalar(a, ctx, "as an argument of 'norm'"));
+      return bad ? Type::error() : Type::scalar();
+    }
+    bool all_constant = true;
+    for (const auto& a : e.args) {
+      Type t = ok(scalar_operand(a, ctx, fmt::format("as an argument of '{}'", f).c_str()));
+      all_constant &= t.constant;
+    }
+    return bad ? Type::error() : Type::scalar(all_constant);
+  }
+
+  Type vector(const Expr& e, const Context& ctx) {
+    if (e.args.empty()) {
+      error(e.span, "an empty vector '[]' has no meaning here");
+      return Type::error();
+    }
+    bool any_vector = false, any_scalar = false, bad = false;
+    std::size_t inner = 0;
+    for (const auto& a : e.args) {
+      Type t = check(a, ctx);
+      if (t.kind == Type::Kind::error) bad = true;
+      else if (t.kind == Type::Kind::scalar) any_scalar = true;
+      else if (t.kind == Type::Kind::vector) {
+        if (any_vector && t.size != inner) {
+          error(a.span, fmt::format("points of different sizes ({} and {})", inner, t.size));
+          return Type::error();
+        }
+        any_vector = true;
+        inner = t.size;
+      } else {
+        error(a.span, "a vector's elements are numbers (or points of a polygon)");
+        bad = true;
+      }
+    }
+    if (bad) return Type::error();
+    if (any_vector && any_scalar) {
+      error(e.span, "a vector mixes numbers and points");
+      return Type::error();
+    }
+    if (any_vector) return Type{Type::Kind::points, e.args.size(), false};
+    return Type{Type::Kind::vector, e.args.size(), false};
+  }
+
+  void piecewise_pieces(const Expr& e, const Context& ctx) {
+    const auto& ps = e.pieces;
+    if (ps.empty()) {
+      error(e.span, "a piecewise function needs at least one piece 'value on [a, b)'");
+      return;
+    }
+    Context bound_ctx = constant_context("as a piece's bound");
+    std::vector<std::optional<double>> lo(ps.size()), hi(ps.size());
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      scalar_operand(ps[i].value, ctx, "as a piece's value");
+      lo[i] = require_constant(ps[i].lo, bound_ctx);
+      hi[i] = require_constant(ps[i].hi, bound_ctx);
+      if (lo[i] && hi[i] && !(*lo[i] < *hi[i])) {
+        error(ps[i].span, fmt::format("empty piece: its range needs lo < hi, got [{}, {}]", *lo[i], *hi[i]));
+        lo[i].reset();
+      }
+    }
+    for (std::size_t i = 0; i + 1 < ps.size(); ++i) {
+      if (!lo[i] || !hi[i] || !lo[i + 1] || !hi[i + 1]) continue;
+      double end = *hi[i], next = *lo[i + 1];
+      if (next < end || (next == end && ps[i].hi_closed && ps[i + 1].lo_closed)) {
+        auto& d = error(ps[i + 1].span, fmt::format("pieces overlap at t = {}: write the earlier piece's range "
+                                                    "open ')' or this one's open '('",
+                                                    next < end ? next : end));
+        d.notes.push_back({ps[i].span, "the earlier piece"});
+      } else if (next > end || (!ps[i].hi_closed && !ps[i + 1].lo_closed)) {
+        auto& d = error(ps[i + 1].span,
+                        next > end ? fmt::format("gap between pieces: nothing covers ({}, {})", end, next)
+                                   : fmt::format("gap between pieces: t = {} is in neither range", end));
+        d.notes.push_back({ps[i].span, "the earlier piece"});
+      }
+    }
+    // The whole time horizon of the specs must be covered.
+    if (horizon_ && lo.front() && hi.back()) {
+      double first = *lo.front(), last = *hi.back();
+      if (first > 0 || (first == 0 && !ps.front().lo_closed)) {
+        error(ps.front().span, fmt::format("the pieces do not cover t = 0 (the first range starts at {}{})",
+                                           ps.front().lo_closed ? "[" : "(", first));
+      }
+      if (last < *horizon_ || (last == *horizon_ && !ps.back().hi_closed && *horizon_ > first)) {
+        error(ps.back().span, fmt::format("the pieces end at t = {} but the specs run to t = {}", last, *horizon_));
+      }
+    }
+  }
+
+  Type check(const Expr& e, const Context& ctx) {
+    switch (e.kind) {
+      case Expr::Kind::number: return Type::scalar(true);
+      case Expr::Kind::name: return name(e, ctx);
+      case Expr::Kind::index: return index(e, ctx);
+      case Expr::Kind::call: return call(e, ctx);
+      case Expr::Kind::unary: {
+        Type t = scalar_operand(e.args[0], ctx, "after unary '-'");
+        return t;
+      }
+      case Expr::Kind::binary: {
+        const char* what = "in arithmetic";
+        Type a = scalar_operand(e.args[0], ctx, what);
+        Type b = scalar_operand(e.args[1], ctx, what);
+        if (a.kind == Type::Kind::error || b.kind == Type::Kind::error) return Type::error();
+        return Type::scalar(a.constant && b.constant);
+      }
+      case Expr::Kind::compare:
+        error(e.span, fmt::format("a comparison can only be a whole predicate, not part of an expression {}",
+                                  ctx.where));
+        return Type::error();
+      case Expr::Kind::vector: return vector(e, ctx);
+      case Expr::Kind::piecewise:
+        if (!ctx.piecewise) {
+          error(e.span, "piecewise is a function of time: define it as 'param name(t) = piecewise { ... }'");
+          return Type::error();
+        }
+        piecewise_pieces(e, ctx);
+        return Type::scalar();
+    }
+    return Type::error();
+  }
+
+  /// A predicate body: a comparison (at the top only) or a number.
+  void predicate_body(const Expr& e, const Context& ctx) {
+    if (e.kind == Expr::Kind::compare) {
+      scalar_operand(e.args[0], ctx, "in a comparison");
+      scalar_operand(e.args[1], ctx, "in a comparison");
+      return;
+    }
+    scalar_operand(e, ctx, ctx.where);
+  }
+
+  // ---- the system
+  void system(const ast::System& sys) {
+    if (sys.states.empty()) error(sys.name_span, fmt::format("system '{}' has no states: add 'state {{ x in [lo, hi] nodes n }}'", sys.name));
+    Context bound = constant_context("as a bound");
+    for (const auto& a : sys.states) {
+      auto lo = require_constant(a.lo, bound);
+      auto hi = require_constant(a.hi, bound);
+      if (lo && hi && !(*lo < *hi)) {
+        error(a.span, fmt::format("empty range for state '{}': needs lo < hi, got [{}, {}]", a.name, *lo, *hi));
+      }
+      std::int64_t min_nodes = a.periodic ? 3 : 2;
+      if (a.nodes < min_nodes) {
+        error(a.nodes_span, fmt::format("state '{}' needs at least {} nodes{}, not {}", a.name, min_nodes,
+                                        a.periodic ? " on a periodic axis" : "", a.nodes));
+      }
+    }
+    for (const auto& p : sys.params) {
+      if (!p.params.empty()) {
+        bool ok = p.params.size() == 1 && p.params[0] == "t";
+        if (!ok) {
+          error(p.param_spans.empty() ? p.name_span : p.param_spans[0],
+                fmt::format("a parameter can be a function of time only: write 'param {}(t) = ...'", p.name));
+          continue;
+        }
+        Context fn{"in a parameter function", false, true, false, false, true};
+        fn.piecewise = true;
+        scalar_operand(p.value, fn, "as a parameter's value");
+      } else {
+        Context c = constant_context("as a parameter's value");
+        c.before = p.span.begin;
+        // Constant params may use earlier ones (and pi); reject forward references.
+        forward_param_refs(p.value, p.span.begin);
+        require_constant(p.value, c);
+      }
+    }
+    for (const auto& in : sys.inputs) input(in);
+    // Dynamics: every state exactly once.
+    std::map<std::string, const ast::Equation*, std::less<>> seen;
+    Context dyn{"in the dynamics", false, true, true, true, true};
+    for (const auto& eq : sys.dynamics) {
+      auto it = symbols_.find(eq.state);
+      if (it == symbols_.end() || it->second.kind != SymbolKind::state) {
+        error(eq.state_span, fmt::format("'{}' is not a state of system '{}'{}", eq.state, sys.name,
+                                         it == symbols_.end() ? suggestion(eq.state) : ""));
+      } else if (auto prev = seen.find(eq.state); prev != seen.end()) {
+        auto& d = error(eq.state_span, fmt::format("second equation for state '{}': each state has exactly one", eq.state));
+        d.notes.push_back({prev->second->span, "the first equation"});
+      } else {
+        seen.emplace(eq.state, &eq);
+      }
+      Type t = check(eq.rhs, dyn);
+      if (t.kind == Type::Kind::vector || t.kind == Type::Kind::points || t.kind == Type::Kind::shape) {
+        error(eq.rhs.span, fmt::format("the right-hand side of {}' must be a number", eq.state));
+      }
+    }
+    for (const auto& a : sys.states) {
+      if (!seen.count(a.name) && symbols_.count(a.name) && symbols_.at(a.name).kind == SymbolKind::state) {
+        error(a.name_span, fmt::format("no dynamics for state '{}': add \"{}' = ...\" to 'dynamics'", a.name, a.name));
+      }
+    }
+  }
+
+  void forward_param_refs(const Expr& e, std::size_t at) {
+    if (e.kind == Expr::Kind::name) {
+      auto it = symbols_.find(e.name);
+      if (it != symbols_.end() && it->second.kind == SymbolKind::constant_param && it->second.order >= at) {
+        auto& d = error(e.span, fmt::format("parameter '{}' is used before its definition", e.name));
+        d.notes.push_back({it->second.span, "defined here"});
+      }
+    }
+    for (const auto& a : e.args) forward_param_refs(a, at);
+  }
+
+  void set_bound(const Expr& e, const ast::Input& in, const char* what) {
+    Context c = constant_context("in a set");
+    Type t = check(e, c);
+    if (t.kind == Type::Kind::error) return;
+    std::int64_t n = in.size.value_or(0);
+    if (t.kind == Type::Kind::vector) {
+      if (n == 0 && t.size != 1) {
+        error(e.span, fmt::format("'{}' is a scalar but its set's {} is a {}-vector", in.name, what, t.size));
+      } else if (n > 0 && static_cast<std::int64_t>(t.size) != n) {
+        error(e.span, fmt::format("'{}' is a {}-vector but its set's {} has {} component{}", in.name, n, what,
+                                  t.size, t.size == 1 ? "" : "s"));
+      }
+      for (const auto& a : e.args) {
+        if (!constant(a)) error(a.span, "expected a constant in a set");
+      }
+      return;
+    }
+    if (t.kind != Type::Kind::scalar) {
+      error(e.span, fmt::format("expected a number or a vector as the set's {}", what));
+      return;
+    }
+    if (!constant(e)) error(e.span, "expected a constant in a set (numbers, pi and constant parameters)");
+  }
+
+  std::vector<double> components(const Expr& e, std::size_t n) const {
+    std::vector<double> v;
+    if (e.kind == Expr::Kind::vector) {
+      for (const auto& a : e.args) v.push_back(constant(a).value_or(std::nan("")));
+    } else {
+      v.assign(std::max<std::size_t>(n, 1), constant(e).value_or(std::nan("")));
+    }
+    return v;
+  }
+
+  void input(const ast::Input& in) {
+    if (in.size && *in.size < 1) {
+      error(in.size_span, fmt::format("'{}' needs a size of at least 1, not {}", in.name, *in.size));
+      return;
+    }
+    std::size_t n = static_cast<std::size_t>(in.size.value_or(1));
+    const auto& s = in.set;
+    switch (s.kind) {
+      case ast::InputSet::Kind::interval:
+        if (in.size && *in.size != 1) {
+          error(s.span, fmt::format("an interval [lo, hi] is a 1-D set, but '{}' is a {}-vector: use box(lo, hi)",
+                                    in.name, *in.size));
+          return;
+        }
+        [[fallthrough]];
+      case ast::InputSet::Kind::box: {
+        std::size_t before = out_.size();
+        set_bound(s.lo, in, "lower bound");
+        set_bound(s.hi, in, "upper bound");
+        if (out_.size() != before) return;
+        auto lo = components(s.lo, n), hi = components(s.hi, n);
+        for (std::size_t i = 0; i < std::min(lo.size(), hi.size()); ++i) {
+          if (lo[i] > hi[i]) {
+            error(s.span, fmt::format("empty set for '{}': lower bound {} exceeds upper bound {}", in.name, lo[i], hi[i]));
+            return;
+          }
+        }
+        return;
+      }
+      case ast::InputSet::Kind::ball: {
+        std::size_t before = out_.size();
+        set_bound(s.center, in, "center");
+        Context c = constant_context("as a radius");
+        auto r = require_constant(s.radius, c);
+        if (out_.size() != before) return;
+        if (r && *r < 0) error(s.radius.span, fmt::format("a ball's radius cannot be negative ({})", *r));
+        return;
+      }
+    }
+  }
+
+  // ---- definitions
+  void let(const ast::Definition& d) {
+    Context c{"in a 'let'", false, true, true, false, true};
+    c.before = d.span.begin;
+    Type t = check(d.value, c);
+    (void)t;
+  }
+
+  void pred(const ast::Definition& d) {
+    Context c{"in a predicate", false, true, true, false, true, true};
+    c.before = d.span.begin;
+    predicate_body(d.value, c);
+  }
+
+  // ---- specs
+  std::optional<double> spec_horizon() const {
+    std::optional<double> h;
+    std::function<void(const Formula&, double)> walk = [&](const Formula& f, double offset) {
+      double here = offset;
+      if (f.kind == Formula::Kind::until || f.kind == Formula::Kind::release || f.kind == Formula::Kind::eventually ||
+          f.kind == Formula::Kind::always) {
+        auto b = constant(f.interval.hi);
+        if (!b || !std::isfinite(*b)) return;
+        here = offset + *b;
+        h = std::max(h.value_or(0.0), here);
+      }
+      for (const auto& a : f.args) walk(a, here);
+    };
+    for (const auto& s : file_.specs) walk(s.formula, 0.0);
+    return h;
+  }
+
+  void interval(const ast::Interval& iv) {
+    Context c = constant_context("as an interval bound");
+    auto a = require_constant(iv.lo, c);
+    auto b = require_constant(iv.hi, c);
+    if (!a || !b) return;
+    if (*a < 0) error(iv.lo.span, fmt::format("an interval starts at a time >= 0, not {}", *a));
+    else if (*a > *b) error(iv.span, fmt::format("empty interval [{}, {}]: needs a <= b", *a, *b));
+  }
+
+  void formula(const Formula& f, const Context& c) {
+    switch (f.kind) {
+      case Formula::Kind::atom: predicate_body(f.atom, c); return;
+      case Formula::Kind::constant: return;
+      case Formula::Kind::until:
+      case Formula::Kind::release:
+      case Formula::Kind::eventually:
+      case Formula::Kind::always: interval(f.interval); break;
+      default: break;
+    }
+    for (const auto& a : f.args) formula(a, c);
+  }
+
+  void spec(const ast::Spec& s) {
+    Context c{"in a spec", false, true, true, false, true, true};
+    formula(s.formula, c);
+  }
+
+  // ---- solve
+  void solve(const ast::Solve& s) {
+    if (!s.spec.empty() && !spec_names_.count(s.spec)) {
+      error(s.spec_span, fmt::format("'solve {}': no spec named '{}'{}", s.spec, s.spec,
+                                     suggestion(s.spec)));
+    }
+    static const std::vector<std::string_view> kSchemes = {"weno5", "eno3", "eno2", "upwind1"};
+    static const std::vector<std::string_view> kIntegrators = {"rk1", "rk2", "rk3", "euler"};
+    if (!s.scheme.empty() && std::find(kSchemes.begin(), kSchemes.end(), s.scheme) == kSchemes.end()) {
+      error(s.scheme_span, fmt::format("unknown scheme '{}': expected weno5, eno3, eno2 or upwind1", s.scheme));
+    }
+    if (!s.integrator.empty() &&
+        std::find(kIntegrators.begin(), kIntegrators.end(), s.integrator) == kIntegrators.end()) {
+      error(s.integrator_span, fmt::format("unknown time integrator '{}': expected rk1, rk2 or rk3", s.integrator));
+    }
+    if (s.cfl && !(*s.cfl > 0 && *s.cfl <= 1)) {
+      error(s.cfl_span, fmt::format("cfl {} is outside (0, 1]", *s.cfl));
+    }
+    Context c = constant_context("as an output time");
+    for (const auto& o : s.outputs) {
+      if (o.path.empty()) error(o.path_span.valid() ? o.path_span : o.span, "an output needs a file name");
+      for (const auto& t : o.times) {
+        auto v = require_constant(t, c);
+        if (v && *v < 0) error(t.span, fmt::format("an output time is >= 0, not {}", *v));
+      }
+    }
+    static const std::vector<std::string_view> kSettings = {"threads", "dissipation", "rk", "scheme"};
+    for (const auto& st : s.settings) {
+      if (std::find(kSettings.begin(), kSettings.end(), st.key) == kSettings.end()) {
+        warning(st.key_span, fmt::format("unknown solve setting '{}' is ignored (known: scheme, cfl, output, "
+                                         "threads, dissipation, rk)",
+                                         st.key));
+      }
+    }
+  }
+};
+
+}  // namespace
+
+std::vector<Diagnostic> validate(const ast::SpecFile& file) { return Validator(file).run(); }
+
+}  // namespace hjc
