@@ -4,6 +4,12 @@ configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 
 add_library(hjc_compiler
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  check.cpp
+  fragment.cpp
+  model.cpp
+  plan.cpp
+  planner.cpp
+  simplify.cpp
   solution.cpp
   solution_control.cpp
   validate.cpp
@@ -19,6 +25,7 @@ hjc_set_warnings(hjc_compiler)
 add_executable(hjc
   cli/cmd_check.cpp
   cli/cmd_eval.cpp
+  cli/cmd_plan.cpp
   cli/main.cpp
 )
 target_link_libraries(hjc PRIVATE hjc::compiler CLI11::CLI11)

@@ -18,5 +18,6 @@ struct ExitCode {
 /// `app` whose callback writes its exit code to `code`.
 void add_check_command(CLI::App& app, ExitCode& code);
 void add_eval_command(CLI::App& app, ExitCode& code);
+void add_plan_command(CLI::App& app, ExitCode& code);
 
 }  // namespace hjc::cli

@@ -1,0 +1,66 @@
+// `hjc plan FILE [--spec NAME] [--format text|dot|json] [--bound under]`:
+// parse, check and plan; print the stages in solve order (backward in time),
+// each with its slice, r / q / l, the rule and the paper result it rests on,
+// and the answer. Exit 0 planned, 1 diagnostics (syntax, check, or "not
+// exactly decomposable"), 2 usage.
+#include "compiler/check.hpp"
+#include "compiler/cli/command.hpp"
+#include "compiler/planner.hpp"
+#include "grammar/parse.hpp"
+
+#include <fmt/core.h>
+
+#include <memory>
+#include <string>
+
+namespace hjc::cli {
+
+void add_plan_command(CLI::App& app, ExitCode& code) {
+  auto* cmd = app.add_subcommand("plan", "Plan a spec: the chain of GRA stages its value is computed with");
+  struct Args {
+    std::string file, spec, format = "text", bound;
+  };
+  auto args = std::make_shared<Args>();
+  cmd->add_option("file", args->file, "Spec file")->required();
+  cmd->add_option("--spec", args->spec, "The spec to plan (default: every spec in the file)");
+  cmd->add_option("--format", args->format, "Output format")->check(CLI::IsMember({"text", "dot", "json"}));
+  cmd->add_option("--bound", args->bound,
+                  "`under`: plan disjunctions that are not exactly decomposable as the sound under-approximation "
+                  "max(V1, V2), marked as a bound")
+      ->check(CLI::IsMember({"under"}));
+  cmd->callback([args, &code] {
+    auto parsed = parse_file(args->file);
+    if (!parsed.ok()) {
+      fmt::print(stderr, "{}", render(parsed.diagnostics, parsed.source.get()));
+      code.value = 1;
+      return;
+    }
+    try {
+      Model model = check(*parsed.file);
+      PlanOptions options;
+      options.bound_under = args->bound == "under";
+      std::vector<std::string> names;
+      if (!args->spec.empty())
+        names.push_back(args->spec);
+      else
+        for (auto& s : model.specs) names.push_back(s.name);
+      nlohmann::json all = nlohmann::json::array();
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        Plan p = plan(model, names[i], options);
+        if (args->format == "json")
+          all.push_back(to_json(p));
+        else if (args->format == "dot")
+          fmt::print("{}", to_dot(p));
+        else
+          fmt::print("{}{}", i ? "\n" : "", to_text(p));
+      }
+      if (args->format == "json") fmt::print("{}\n", (all.size() == 1 ? all[0] : all).dump(2));
+      code.value = 0;
+    } catch (const DiagnosticError& e) {
+      fmt::print(stderr, "{}", render(e.diagnostics(), parsed.source.get()));
+      code.value = 1;
+    }
+  });
+}
+
+}  // namespace hjc::cli

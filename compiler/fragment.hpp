@@ -1,0 +1,59 @@
+#pragma once
+// fragment: which decomposition rule applies to a formula, or why none does.
+//
+// The planner asks these questions at every node; when the answer is "no
+// rule", the NotExact value becomes the one diagnostic of `hjc plan`: it
+// points at the subformula, names the rule that was tried, says why it does
+// not apply, and suggests a rewrite (or `--bound under`) where one exists.
+
+#include "compiler/model.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hjc {
+
+/// A formula outside the exactly-decomposable fragment.
+struct NotExact {
+  Formula where;                         // the subformula (its span is reported)
+  std::string rule;                      // the rule that was tried, e.g. "always: G[a,b] S"
+  std::string why;                       // why it does not apply
+  std::vector<std::string> suggestions;  // rewrites / options, each one line
+  bool boundable = false;                // `--bound under` would plan it as max(V1, V2)
+};
+
+/// The diagnostic `hjc plan` reports for `n` (source text of the subformula
+/// quoted from `source` when available).
+Diagnostic to_diagnostic(const NotExact& n, const SourceFile* source);
+
+/// The subformula as the user wrote it (source text), or as printed.
+std::string quote(const Formula& f, const SourceFile* source);
+
+/// Rule names and the paper results they rest on (for plan printers).
+namespace rules {
+inline constexpr const char* state = "state formula: V = S(x, t), no stage";
+inline constexpr const char* until = "until: S1 U[a,b] S2";
+inline constexpr const char* eventually = "eventually: F[a,b] S = true U[a,b] S";
+inline constexpr const char* always = "always: G[a,b] S";
+inline constexpr const char* release = "release: S1 R[a,b] S2 = !(!S1 U[a,b] !S2)";
+inline constexpr const char* gra = "GRA form: (S1 U[0,b] S2) | G[0,b] S1";
+inline constexpr const char* disjunction = "disjunction of untils sharing their constraint";
+inline constexpr const char* nested = "nested target: S1 U[a,b] Phi, Phi temporal";
+inline constexpr const char* reach_always_avoid = "reach-always-avoid: G S & (S1 U S2)";
+inline constexpr const char* bound = "under-approximation: max(V1, V2) <= V[J1 | J2] (--bound under)";
+}  // namespace rules
+
+/// Reasons, one per pattern (used by the planner; tests match their text).
+namespace reasons {
+NotExact always_of_temporal(const Formula& g);
+NotExact until_constraint_temporal(const Formula& u);
+NotExact release_temporal(const Formula& r);
+NotExact disjunction_different_constraints(const Formula& disj, const Formula& a, const Formula& b);
+NotExact disjunction_not_reach(const Formula& disj, const Formula& member);
+NotExact conjunction_of_reaches(const Formula& conj, const Formula& a, const Formula& b);
+NotExact conjunction_member(const Formula& conj, const Formula& member);
+NotExact nested_time_varying(const Formula& outer, const Formula& inner, const std::string& cause);
+}  // namespace reasons
+
+}  // namespace hjc

@@ -1,0 +1,194 @@
+// Plan printers (text, DOT, JSON) and the plan verifier.
+#include "compiler/plan.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace hjc {
+
+namespace {
+
+std::string num(double v) { return fmt::format("{}", v); }
+
+std::string on_reach(const Stage& s) {
+  if (s.target.is_constant(-kInfinity)) return "no target on this slice";
+  if (s.handover.empty()) return "success";
+  std::vector<std::string> ks;
+  for (auto k : s.handover) ks.push_back(fmt::format("stage {}", k + 1));
+  return fmt::format("hand over to {}", fmt::join(ks, ", "));
+}
+
+}  // namespace
+
+std::string to_text(const Plan& p) {
+  std::string out = fmt::format("plan for spec `{}` = {}\n", p.spec, p.formula);
+  if (p.bound) out += "  UNDER-APPROXIMATION (--bound under): V here <= the value of the spec\n";
+  for (auto& n : p.notes) out += fmt::format("  note: {}\n", n);
+  if (!p.jump_times.empty()) out += fmt::format("  split at the jumps in t: {}\n", fmt::join(p.jump_times, ", "));
+  if (p.stages.empty()) {
+    out += "no stages: a state formula, no game\n";
+  } else {
+    out += fmt::format("{} stage{}, in solve order (backward in time):\n", p.stages.size(),
+                       p.stages.size() == 1 ? "" : "s");
+  }
+  for (auto& s : p.stages) {
+    out += fmt::format("  stage {}  t in [{}, {}]{}{}{}\n", s.id + 1, num(s.t0), num(s.t1),
+                       s.solve_once ? "  (relative time, solved once)" : "",
+                       s.group ? fmt::format("  lockstep group {}", *s.group + 1) : "", s.bound ? "  BOUND" : "");
+    out += fmt::format("    rule    {}\n", s.rule);
+    out += fmt::format("    result  {}\n", s.result);
+    out += fmt::format("    for     {}\n", s.formula);
+    out += fmt::format("    r = {}\n", to_string(s.target));
+    out += fmt::format("    q = {}\n", to_string(s.constraint));
+    out += fmt::format("    l = {}\n", to_string(s.terminal));
+    out += fmt::format("    on reaching the target: {}\n", on_reach(s));
+  }
+  if (p.answer_stage && p.answer->op == Op::stage_value)
+    out += fmt::format("answer: stage {} at t = 0: V(x, 0) = {}\n", *p.answer_stage + 1, to_string(p.answer));
+  else
+    out += fmt::format("answer: V(x, 0) = {}{}\n", to_string(p.answer),
+                       p.answer_stage ? fmt::format("  (main stage {})", *p.answer_stage + 1) : std::string());
+  if (!p.predicates.empty()) {
+    out += "predicates:\n";
+    for (auto& [n, d] : p.predicates) out += fmt::format("  {} = {}\n", n, d);
+  }
+  return out;
+}
+
+std::string to_dot(const Plan& p) {
+  std::string out = fmt::format("digraph \"{}\" {{\n  rankdir=RL;\n  node [shape=box, fontname=\"monospace\"];\n", p.spec);
+  auto esc = [](std::string s) {
+    std::string o;
+    for (char c : s) {
+      if (c == '"' || c == '\\') o += '\\';
+      o += c;
+    }
+    return o;
+  };
+  for (auto& s : p.stages)
+    out += fmt::format("  s{} [label=\"stage {}  [{}, {}]{}\\nr = {}\\nq = {}\\nl = {}\\n{}\"{}];\n", s.id + 1, s.id + 1,
+                       num(s.t0), num(s.t1), s.bound ? "  BOUND" : "", esc(to_string(s.target)),
+                       esc(to_string(s.constraint)), esc(to_string(s.terminal)), esc(s.rule),
+                       s.bound ? ", style=dashed" : "");
+  for (auto& s : p.stages) {
+    for (auto k : s.reads) {
+      const char* label = "target";
+      if (s.downstream && *s.downstream == k) label = "terminal";
+      else if (s.group && p.stages[k].group == s.group) label = "lockstep";
+      out += fmt::format("  s{} -> s{} [label=\"{}\"];\n", k + 1, s.id + 1, label);
+    }
+  }
+  out += fmt::format("  answer [shape=ellipse, label=\"V(x, 0) = {}\"];\n", esc(to_string(p.answer)));
+  for (auto k : deps(p.answer).stages) out += fmt::format("  s{} -> answer;\n", k + 1);
+  for (std::size_t g = 0; g < p.groups.size(); ++g) {
+    out += fmt::format("  subgraph cluster_g{} {{ label=\"lockstep {}\"; style=dotted;", g + 1, g + 1);
+    for (auto k : p.groups[g].stages) out += fmt::format(" s{};", k + 1);
+    out += " }\n";
+  }
+  return out + "}\n";
+}
+
+nlohmann::json to_json(const Plan& p) {
+  using nlohmann::json;
+  auto opt = [](const std::optional<std::size_t>& k) -> json { return k ? json(*k + 1) : json(nullptr); };
+  auto span = [](const SourceSpan& s) -> json {
+    if (!s.valid()) return nullptr;
+    return json{{"line", s.line}, {"column", s.column}, {"begin", s.begin}, {"end", s.end}};
+  };
+  json stages = json::array();
+  for (auto& s : p.stages) {
+    json reads = json::array(), hand = json::array();
+    for (auto k : s.reads) reads.push_back(k + 1);
+    for (auto k : s.handover) hand.push_back(k + 1);
+    stages.push_back(json{
+        {"id", s.id + 1},
+        {"t0", s.t0},
+        {"t1", s.t1},
+        {"target", to_string(s.target)},
+        {"constraint", to_string(s.constraint)},
+        {"terminal", to_string(s.terminal)},
+        {"downstream", opt(s.downstream)},
+        {"reads", reads},
+        {"group", opt(s.group)},
+        {"rule", s.rule},
+        {"result", s.result},
+        {"formula", s.formula},
+        {"span", span(s.span)},
+        {"on_reach", json{{"kind", s.handover.empty() ? "success" : "handover"}, {"stages", hand}}},
+        {"bound", s.bound},
+        {"solve_once", s.solve_once},
+    });
+  }
+  json groups = json::array();
+  for (std::size_t g = 0; g < p.groups.size(); ++g) {
+    json ks = json::array();
+    for (auto k : p.groups[g].stages) ks.push_back(k + 1);
+    groups.push_back(json{{"id", g + 1}, {"stages", ks}, {"t0", p.groups[g].t0}, {"t1", p.groups[g].t1}});
+  }
+  json preds = json::object();
+  for (auto& [n, d] : p.predicates) preds[n] = d;
+  return json{{"format", "hjc-plan"},
+              {"version", 1},
+              {"spec", p.spec},
+              {"formula", p.formula},
+              {"span", span(p.span)},
+              {"bound", p.bound},
+              {"notes", p.notes},
+              {"jump_times", p.jump_times},
+              {"stages", stages},
+              {"groups", groups},
+              {"answer", json{{"expr", to_string(p.answer)}, {"stage", opt(p.answer_stage)}}},
+              {"predicates", preds}};
+}
+
+std::vector<std::string> verify(const Plan& p) {
+  std::vector<std::string> errs;
+  auto err = [&](std::string s) { errs.push_back(std::move(s)); };
+  for (std::size_t i = 0; i < p.stages.size(); ++i) {
+    const Stage& s = p.stages[i];
+    if (s.id != i) err(fmt::format("stage {}: id {} != index", i + 1, s.id + 1));
+    if (!(s.t0 < s.t1) || !std::isfinite(s.t0) || !std::isfinite(s.t1))
+      err(fmt::format("stage {}: empty or infinite slice [{}, {}]", i + 1, s.t0, s.t1));
+    auto check_refs = [&](const Expr& e, const char* what, bool lockstep_ok) {
+      auto d = deps(e);
+      if (d.control || d.disturbance) err(fmt::format("stage {}: {} mentions an input", i + 1, what));
+      std::function<void(const Expr&)> walk = [&](const Expr& x) {
+        if (x->op == Op::stage_value) {
+          if (x->index >= i) err(fmt::format("stage {}: {} reads stage {}, not solved before", i + 1, what, x->index + 1));
+          else if (x->at) {
+            if (*x->at != p.stages[x->index].t0)
+              err(fmt::format("stage {}: {} reads stage {} at t = {}, not at its t0 = {}", i + 1, what, x->index + 1,
+                              *x->at, p.stages[x->index].t0));
+          } else {
+            const Stage& k = p.stages[x->index];
+            if (!lockstep_ok) err(fmt::format("stage {}: {} reads stage {} in lockstep", i + 1, what, x->index + 1));
+            else if (!s.group || k.group != s.group || k.t0 != s.t0 || k.t1 != s.t1)
+              err(fmt::format("stage {}: lockstep read of stage {} outside one group / slice", i + 1, x->index + 1));
+          }
+        }
+        for (auto& a : x->args) walk(a);
+      };
+      walk(e);
+    };
+    check_refs(s.target, "r", true);
+    check_refs(s.constraint, "q", false);
+    check_refs(s.terminal, "l", false);
+    if (s.downstream && *s.downstream >= i) err(fmt::format("stage {}: downstream is not earlier", i + 1));
+    if (s.downstream && p.stages[*s.downstream].t0 != s.t1 && !s.solve_once)
+      err(fmt::format("stage {}: downstream stage {} does not start at t1 = {}", i + 1, *s.downstream + 1, s.t1));
+  }
+  for (std::size_t g = 0; g < p.groups.size(); ++g)
+    for (auto k : p.groups[g].stages) {
+      if (k >= p.stages.size()) { err(fmt::format("group {}: no stage {}", g + 1, k + 1)); continue; }
+      if (p.stages[k].t0 != p.groups[g].t0 || p.stages[k].t1 != p.groups[g].t1)
+        err(fmt::format("group {}: stage {} is on another slice", g + 1, k + 1));
+    }
+  auto d = deps(p.answer);
+  if (d.control || d.disturbance || d.stage_lockstep) err("answer mentions inputs or lockstep values");
+  for (auto k : d.stages)
+    if (k >= p.stages.size()) err(fmt::format("answer reads missing stage {}", k + 1));
+  return errs;
+}
+
+}  // namespace hjc

@@ -1,0 +1,536 @@
+// plan: Model -> Plan by the decomposition rules of MATH.md (see planner.hpp).
+#include "compiler/planner.hpp"
+
+#include "compiler/fragment.hpp"
+#include "compiler/simplify.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+namespace hjc {
+
+namespace {
+
+/// A compiled formula: its value at the start time as an expression over
+/// states, t (meaning the start time) and stage values.
+struct Value {
+  Expr expr;
+  bool bound = false;
+};
+
+/// absolute: the formula starts at t = 0 of the spec (stage times absolute,
+/// split at jump times); nested: a target formula of a time-invariant
+/// problem, solved once in its own time (read at its start).
+enum class Frame { absolute, nested };
+
+struct Branch {
+  double a = 0, b = 0;
+  Formula target;
+};
+
+/// A disjunction of untils that share the constraint q (F: q = true,
+/// G[0,b] q: the point window [b, b] with target q).
+struct ReachGroup {
+  Expr q = Expr::inf();
+  std::string key;
+  std::vector<Branch> branches;
+  std::vector<Formula> members;
+};
+
+/// G[a,b] s, a conjunct.
+struct GTerm {
+  double a = 0, b = 0;
+  Expr s;
+};
+
+class Planner {
+ public:
+  Planner(const Model& m, const PlanOptions& o) : m_(m), opt_(o) {}
+
+  Plan run(const Formula& f0, const std::string& name, SourceSpan span) {
+    Formula f = opt_.simplify ? simplify(f0) : f0;
+    p_.spec = name;
+    p_.formula = to_string(f);
+    p_.span = span;
+    std::set<double> js(m_.system.jump_times.begin(), m_.system.jump_times.end());
+    collect_pred_jumps(f, js);
+    jumps_.assign(js.begin(), js.end());
+    Value v = compile(f, Frame::absolute);
+    p_.answer = v.expr;
+    p_.bound = v.bound;
+    auto d = deps(v.expr);
+    if (v.expr->op == Op::stage_value)
+      p_.answer_stage = v.expr->index;
+    else if (!d.stages.empty())
+      p_.answer_stage = d.stages.back();
+    p_.jump_times.assign(used_jumps_.begin(), used_jumps_.end());
+    std::sort(p_.jump_times.begin(), p_.jump_times.end());
+    p_.jump_times.erase(std::unique(p_.jump_times.begin(), p_.jump_times.end()), p_.jump_times.end());
+    for (auto& pr : m_.preds) p_.predicates.emplace_back(pr.name, to_string(pr.body));
+    return std::move(p_);
+  }
+
+ private:
+  const Model& m_;
+  PlanOptions opt_;
+  Plan p_;
+  std::vector<double> jumps_;
+  std::map<std::string, Value> nested_cache_;
+  std::set<double> used_jumps_;  // jump times some stage was split at
+
+  [[noreturn]] void fail(const NotExact& n) {
+    throw DiagnosticError({to_diagnostic(n, m_.source.get())});
+  }
+
+  static void collect_pred_jumps(const Formula& f, std::set<double>& out) {
+    if (f->kind == FormulaKind::pred)
+      for (double j : jump_times(f->pred)) out.insert(j);
+    for (auto& a : f->args) collect_pred_jumps(a, out);
+  }
+
+  static bool depends_on_time(const Formula& f) {
+    if (f->kind == FormulaKind::pred) {
+      if (deps(f->pred).time) return true;
+    }
+    for (auto& a : f->args)
+      if (depends_on_time(a)) return true;
+    return false;
+  }
+
+  /// Why `inner` cannot be a nested target solved once ("" when it can).
+  std::string time_variance(const Formula& inner) const {
+    if (!m_.system.jump_times.empty())
+      return fmt::format("the dynamics jump in t (at {})", fmt::join(m_.system.jump_times, ", "));
+    if (m_.system.time_varying) return "the dynamics depend on t";
+    if (depends_on_time(inner)) return "its predicates depend on t";
+    return "";
+  }
+
+  // ---- the rules ---------------------------------------------------------
+
+  Value compile(const Formula& f, Frame fr) {
+    if (is_state_formula(f)) return {state_expr(f)};
+    std::string key;
+    if (fr == Frame::nested) {
+      key = structural_key(f);
+      if (auto it = nested_cache_.find(key); it != nested_cache_.end()) return it->second;  // share: solve once
+    }
+    Value v;
+    switch (f->kind) {
+      case FormulaKind::and_: v = compile_and(f, fr); break;
+      case FormulaKind::or_: v = compile_or(f, fr); break;
+      case FormulaKind::until:
+      case FormulaKind::eventually: {
+        if (f->kind == FormulaKind::until && !is_state_formula(f->args[0])) fail(reasons::until_constraint_temporal(f));
+        auto rg = as_reach(f);
+        v = compile_reach(rg, {}, fr, f);
+        break;
+      }
+      case FormulaKind::always:
+        if (!is_state_formula(f->args[0])) fail(reasons::always_of_temporal(f));
+        v = compile_reach(std::nullopt, {GTerm{f->interval.lo, f->interval.hi, state_expr(f->args[0])}}, fr, f);
+        break;
+      case FormulaKind::release: v = compile_release(f, fr); break;
+      default: v = {state_expr(f)};
+    }
+    if (fr == Frame::nested) nested_cache_[key] = v;
+    return v;
+  }
+
+  std::optional<ReachGroup> as_reach(const Formula& f) {
+    ReachGroup g;
+    switch (f->kind) {
+      case FormulaKind::until:
+        if (!is_state_formula(f->args[0])) fail(reasons::until_constraint_temporal(f));
+        g.q = state_expr(f->args[0]);
+        g.branches.push_back({f->interval.lo, f->interval.hi, f->args[1]});
+        break;
+      case FormulaKind::eventually:
+        g.branches.push_back({f->interval.lo, f->interval.hi, f->args[0]});
+        break;
+      case FormulaKind::always:
+        if (f->interval.lo != 0 || !is_state_formula(f->args[0])) return std::nullopt;
+        g.q = state_expr(f->args[0]);
+        g.branches.push_back({f->interval.hi, f->interval.hi, f->args[0]});
+        break;
+      case FormulaKind::or_: {
+        std::optional<ReachGroup> merged;
+        for (auto& a : f->args) {
+          auto r = as_reach(a);
+          if (!r || (merged && merged->key != r->key)) return std::nullopt;
+          if (!merged)
+            merged = r;
+          else {
+            merged->branches.insert(merged->branches.end(), r->branches.begin(), r->branches.end());
+            merged->members.insert(merged->members.end(), r->members.begin(), r->members.end());
+          }
+        }
+        return merged;
+      }
+      default: return std::nullopt;
+    }
+    g.key = structural_key(strip_names(g.q));
+    g.members.push_back(f);
+    return g;
+  }
+
+  Value compile_or(const Formula& f, Frame fr) {
+    std::vector<Expr> state;
+    std::vector<Formula> temporal;
+    for (auto& a : f->args) {
+      if (is_state_formula(a))
+        state.push_back(state_expr(a));
+      else
+        temporal.push_back(a);
+    }
+    Value v;
+    if (temporal.size() == 1) {
+      v = compile(temporal[0], fr);
+    } else {
+      std::optional<NotExact> why;
+      std::optional<ReachGroup> merged;
+      for (auto& t : temporal) {
+        if (t->kind == FormulaKind::until && !is_state_formula(t->args[0])) fail(reasons::until_constraint_temporal(t));
+        auto rg = as_reach(t);
+        if (!rg) {
+          why = reasons::disjunction_not_reach(f, t);
+          break;
+        }
+        if (merged && merged->key != rg->key) {
+          why = reasons::disjunction_different_constraints(f, merged->members[0], t);
+          break;
+        }
+        if (!merged)
+          merged = rg;
+        else {
+          merged->branches.insert(merged->branches.end(), rg->branches.begin(), rg->branches.end());
+          merged->members.insert(merged->members.end(), rg->members.begin(), rg->members.end());
+        }
+      }
+      if (why) {
+        if (!(opt_.bound_under && why->boundable)) fail(*why);
+        // sound under-approximation: max of the values of the disjuncts
+        std::size_t first = p_.stages.size();
+        std::vector<Expr> vs;
+        for (auto& t : temporal) vs.push_back(compile(t, fr).expr);
+        for (std::size_t i = first; i < p_.stages.size(); ++i) p_.stages[i].bound = true;
+        v = {max(vs), true};
+        p_.notes.push_back(fmt::format("`{}` is planned as the under-approximation max of its disjuncts' values "
+                                       "(--bound under): {}",
+                                       quote(f, m_.source.get()), why->why));
+      } else {
+        Formula tf = temporal.size() == f->args.size() ? f : formula::disj(temporal, f->span);
+        v = compile_reach(merged, {}, fr, tf);
+      }
+    }
+    if (!state.empty()) {
+      state.push_back(v.expr);
+      v.expr = max(state);
+    }
+    return v;
+  }
+
+  Value compile_and(const Formula& f, Frame fr) {
+    std::vector<Expr> state;
+    std::vector<Formula> temporal;
+    for (auto& a : f->args) {
+      if (is_state_formula(a))
+        state.push_back(state_expr(a));
+      else
+        temporal.push_back(a);
+    }
+    Value v;
+    if (temporal.size() == 1) {
+      v = compile(temporal[0], fr);
+    } else {
+      std::vector<GTerm> gs;
+      std::optional<ReachGroup> reach;
+      Formula reach_f;
+      for (auto& t : temporal) {
+        switch (t->kind) {
+          case FormulaKind::always:
+            if (!is_state_formula(t->args[0])) fail(reasons::always_of_temporal(t));
+            gs.push_back({t->interval.lo, t->interval.hi, state_expr(t->args[0])});
+            break;
+          case FormulaKind::until:
+          case FormulaKind::eventually:
+          case FormulaKind::or_: {
+            if (t->kind == FormulaKind::until && !is_state_formula(t->args[0]))
+              fail(reasons::until_constraint_temporal(t));
+            auto rg = as_reach(t);
+            if (!rg) fail(reasons::conjunction_member(f, t));
+            if (reach) fail(reasons::conjunction_of_reaches(f, reach_f, t));
+            reach = rg;
+            reach_f = t;
+            break;
+          }
+          default: fail(reasons::conjunction_member(f, t));
+        }
+      }
+      Formula tf = temporal.size() == f->args.size() ? f : formula::conj(temporal, f->span);
+      v = compile_reach(reach, gs, fr, tf);
+    }
+    if (!state.empty()) {
+      state.push_back(v.expr);
+      v.expr = min(state);
+    }
+    return v;
+  }
+
+  std::vector<double> breakpoints(std::vector<double> bps, double end, Frame fr) {
+    bps.push_back(0);
+    if (fr == Frame::absolute)
+      for (double j : jumps_)
+        if (j > 0 && j < end) {
+          bps.push_back(j);
+          used_jumps_.insert(j);
+        }
+    std::sort(bps.begin(), bps.end());
+    bps.erase(std::unique(bps.begin(), bps.end()), bps.end());
+    return bps;
+  }
+
+  bool is_jump(double t, const std::vector<double>& formula_bps) const {
+    return std::find(jumps_.begin(), jumps_.end(), t) != jumps_.end() &&
+           std::find(formula_bps.begin(), formula_bps.end(), t) == formula_bps.end();
+  }
+
+  std::string result_text(const Stage& s, bool jump, const char* base) const {
+    std::string r = base ? std::string(base) + ", " : std::string();
+    if (s.downstream) {
+      if (jump)
+        r += fmt::format("Corollary 1 (Algorithm 1: split at the jump t = {}), downstream = stage {}", s.t1,
+                         *s.downstream + 1);
+      else
+        r += fmt::format("Theorem 1, downstream = stage {}", *s.downstream + 1);
+    } else {
+      r += "Theorem 2 (GRA value, last slice)";
+    }
+    return r;
+  }
+
+  std::size_t add_stage(Stage s, Frame fr) {
+    s.id = p_.stages.size();
+    s.solve_once = fr == Frame::nested;
+    std::set<std::size_t> reads;
+    for (const Expr* e : {&s.target, &s.constraint, &s.terminal})
+      for (auto k : deps(*e).stages) reads.insert(k);
+    s.reads.assign(reads.begin(), reads.end());
+    for (auto k : s.reads)
+      if (p_.stages[k].bound) s.bound = true;
+    p_.stages.push_back(std::move(s));
+    return p_.stages.back().id;
+  }
+
+  Value compile_reach(const std::optional<ReachGroup>& rg, const std::vector<GTerm>& gs, Frame fr,
+                      const Formula& src) {
+    std::vector<double> formula_bps;
+    double B = 0, E = 0;
+    if (rg)
+      for (auto& br : rg->branches) {
+        formula_bps.push_back(br.a);
+        formula_bps.push_back(br.b);
+        B = std::max(B, br.b);
+      }
+    for (auto& g : gs) {
+      formula_bps.push_back(g.a);
+      formula_bps.push_back(g.b);
+      E = std::max(E, g.b);
+    }
+    formula_bps.push_back(0);
+    const double end = std::max(B, E);
+    auto bps = breakpoints(formula_bps, end, fr);
+    const std::string text = to_string(src);
+    bool bound = false;
+
+    // targets: state formulas, or nested temporal formulas solved once
+    std::vector<Expr> targets;
+    std::vector<std::vector<std::size_t>> handovers;
+    if (rg) {
+      for (auto& br : rg->branches) {
+        if (is_state_formula(br.target)) {
+          targets.push_back(state_expr(br.target));
+          handovers.emplace_back();
+          continue;
+        }
+        if (auto cause = time_variance(br.target); !cause.empty())
+          fail(reasons::nested_time_varying(src, br.target, cause));
+        Value w = compile(br.target, Frame::nested);
+        bound = bound || w.bound;
+        targets.push_back(w.expr);
+        handovers.push_back(deps(w.expr).stages);
+      }
+    }
+    auto g_active = [&](double t0, double t1) {
+      std::vector<Expr> qs;
+      for (auto& g : gs)
+        if (g.a <= t0 && t1 <= g.b && g.a < g.b) qs.push_back(g.s);
+      return min(qs);
+    };
+
+    // the avoid chain W of the G conjuncts, over [0, E]
+    std::map<double, std::size_t> w_at;
+    if (!gs.empty()) {
+      std::optional<std::size_t> next;
+      for (std::size_t k = bps.size() - 1; k-- > 0;) {
+        double t0 = bps[k], t1 = bps[k + 1];
+        if (t1 > E) continue;
+        Stage s;
+        s.t0 = t0;
+        s.t1 = t1;
+        s.constraint = g_active(t0, t1);
+        // terminal: +inf at E (the constraint at E is applied by the projection)
+        s.terminal = next ? Expr::stage_value(*next, t1) : Expr::inf();
+        s.downstream = next;
+        s.rule = s.constraint.is_constant(kInfinity) ? std::string(rules::always) + " (terminal-only slice before the window)"
+                                                      : std::string(rules::always) + " (avoid slice)";
+        if (rg) s.rule += "; the W of reach-always-avoid";
+        s.formula = text;
+        s.span = src->span;
+        s.result = result_text(s, is_jump(t1, formula_bps), nullptr);
+        next = add_stage(std::move(s), fr);
+        w_at[t0] = *next;
+      }
+      if (!rg) return {Expr::stage_value(w_at.at(0.0), 0.0), bound};
+    }
+
+    // the reach chain over [0, B]
+    const char* rule = rules::until;
+    if (src->kind == FormulaKind::eventually) rule = rules::eventually;
+    if (src->kind == FormulaKind::or_) {
+      bool has_g = std::any_of(rg->members.begin(), rg->members.end(),
+                               [](const Formula& m) { return m->kind == FormulaKind::always; });
+      rule = has_g && rg->members.size() == 2 ? rules::gra : rules::disjunction;
+    }
+    if (!gs.empty()) rule = rules::reach_always_avoid;
+    if (src->kind == FormulaKind::and_ && gs.empty()) rule = rules::disjunction;
+
+    auto point_targets = [&](double t) {
+      std::vector<Expr> ps;
+      std::vector<std::size_t> hs;
+      for (std::size_t i = 0; i < rg->branches.size(); ++i)
+        if (rg->branches[i].a == t && rg->branches[i].b == t) {
+          ps.push_back(targets[i]);
+          hs.insert(hs.end(), handovers[i].begin(), handovers[i].end());
+        }
+      return std::make_pair(max(ps), hs);
+    };
+
+    std::optional<std::size_t> next;
+    for (std::size_t k = bps.size() - 1; k-- > 0;) {
+      double t0 = bps[k], t1 = bps[k + 1];
+      if (t1 > B) continue;
+      Stage s;
+      s.t0 = t0;
+      s.t1 = t1;
+      std::vector<Expr> rs;
+      std::set<std::size_t> hand;
+      bool nested_target = false;
+      for (std::size_t i = 0; i < rg->branches.size(); ++i) {
+        auto& br = rg->branches[i];
+        if (br.a <= t0 && t1 <= br.b && br.a < br.b) {
+          rs.push_back(targets[i]);
+          hand.insert(handovers[i].begin(), handovers[i].end());
+          nested_target = nested_target || !handovers[i].empty();
+        }
+      }
+      Expr R = max(rs);
+      std::optional<std::size_t> w_here;
+      if (!gs.empty() && t1 <= E) w_here = w_at.at(t0);
+      if (w_here && !R.is_constant(-kInfinity)) {
+        s.target = min(R, Expr::stage_value(*w_here, std::nullopt));
+        hand.insert(*w_here);
+      } else {
+        s.target = R;
+      }
+      s.constraint = min(rg->q, g_active(t0, t1));
+      auto [P, ph] = point_targets(t1);
+      hand.insert(ph.begin(), ph.end());
+      Expr l_own = P;
+      if (!P.is_constant(-kInfinity) && !gs.empty() && t1 < E) l_own = min(P, Expr::stage_value(w_at.at(t1), t1));
+      s.terminal = next ? max(l_own, Expr::stage_value(*next, t1)) : l_own;
+      s.downstream = next;
+      s.handover.assign(hand.begin(), hand.end());
+      s.rule = rule;
+      if (s.target.is_constant(-kInfinity)) s.rule += " (constrained terminal slice before the window)";
+      s.formula = text;
+      s.span = src->span;
+      s.bound = bound;
+      std::string base;
+      if (rule == rules::gra) base = "definition of the GRA (paper Example 1)";
+      if (nested_target) base = "nested reach: dynamic programming at the reach time";
+      if (s.target->op == Op::min && w_here) base = "reach-always-avoid: dynamic programming at the reach time, W in lockstep";
+      s.result = result_text(s, is_jump(t1, formula_bps), base.empty() ? nullptr : base.c_str());
+      std::size_t id = add_stage(std::move(s), fr);
+      if (w_here && deps(p_.stages[id].target).stage_lockstep) {
+        p_.groups.push_back({{*w_here, id}, t0, t1});
+        p_.stages[*w_here].group = p_.groups.size() - 1;
+        p_.stages[id].group = p_.groups.size() - 1;
+      }
+      next = id;
+    }
+    if (!next) {
+      // every window is the point [0, 0]: no game, the value is the target now
+      auto [P, ph] = point_targets(0);
+      Expr w0 = gs.empty() ? Expr::inf() : Expr::stage_value(w_at.at(0.0), 0.0);
+      return {min({rg->q, P, w0}), bound};
+    }
+    return {Expr::stage_value(*next, 0.0), bound};
+  }
+
+  Value compile_release(const Formula& f, Frame fr) {
+    if (!is_state_formula(f->args[0]) || !is_state_formula(f->args[1])) fail(reasons::release_temporal(f));
+    const Expr s1 = state_expr(f->args[0]), s2 = state_expr(f->args[1]);
+    const double a = f->interval.lo, b = f->interval.hi;
+    std::vector<double> formula_bps{0, a, b};
+    auto bps = breakpoints(formula_bps, b, fr);
+    // the dual: (!S1) U[a,b] (!S2); every slice negated by Lemma 2:
+    //   r~ = -q, q~ = -min(q, r), l~ = max(-q(T), min(-r(T), -l_own, V~_next(T)))
+    std::optional<std::size_t> next;
+    for (std::size_t k = bps.size() - 1; k-- > 0;) {
+      double t0 = bps[k], t1 = bps[k + 1];
+      Expr qd = -s1;
+      Expr rd = (a <= t0 && t1 <= b && a < b) ? -s2 : Expr::neg_inf();
+      Expr ld = (a == b && b == t1) ? -s2 : Expr::neg_inf();
+      Stage s;
+      s.t0 = t0;
+      s.t1 = t1;
+      s.target = -qd;
+      s.constraint = -min(qd, rd);
+      s.terminal = max(-qd, min({-rd, -ld, next ? Expr::stage_value(*next, t1) : Expr::inf()}));
+      s.downstream = next;
+      s.rule = rules::release;
+      s.formula = to_string(f);
+      s.span = f->span;
+      s.result = result_text(s, is_jump(t1, formula_bps), "Lemma 2 (negation of the dual until's GRA, pathwise)");
+      next = add_stage(std::move(s), fr);
+    }
+    return {Expr::stage_value(*next, 0.0)};
+  }
+};
+
+}  // namespace
+
+Plan plan_formula(const Model& model, const Formula& formula, const std::string& name, const PlanOptions& options) {
+  Planner p(model, options);
+  return p.run(formula, name, formula->span);
+}
+
+Plan plan(const Model& model, const std::string& spec_name, const PlanOptions& options) {
+  const SpecIR* spec = model.find_spec(spec_name);
+  if (!spec) {
+    Diagnostic d;
+    d.file = model.source ? model.source->name() : "";
+    std::vector<std::string> names;
+    for (auto& s : model.specs) names.push_back(s.name);
+    d.message = fmt::format("no spec named `{}` (the file has: {})", spec_name, fmt::join(names, ", "));
+    throw DiagnosticError({d});
+  }
+  Planner p(model, options);
+  return p.run(spec->formula, spec->name, spec->span);
+}
+
+}  // namespace hjc

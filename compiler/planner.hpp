@@ -1,0 +1,46 @@
+#pragma once
+// plan: Model -> Plan. Rewrites a spec's formula (NNF) into a backward-ordered
+// chain of GRA stages by the decomposition rules of MATH.md:
+//   S                                    no stage: V = S(x, 0)
+//   S1 U[a,b] S2, F[a,b] S               slice [a,b] reach-avoid, slice [0,a] constrained terminal (Theorem 1)
+//   G[a,b] S (and conjunctions of G)     avoid on [a,b], terminal-only on [0,a] (Theorem 1)
+//   S1 R[a,b] S2                         the dual until, each slice negated by Lemma 2
+//   (S1 U[0,b] S2) | G[0,b] S1           one GRA with l = S1 (paper Example 1)
+//   (Sq U[a1,b1] R1) | (Sq U[a2,b2] R2)  slices at every window end, r = max of the open windows (Example 2)
+//   S1 U[a,b] Phi                        nested target: Phi's chain solved once (time-invariant problems only)
+//   G[..] S & (S1 U[..] S2)              reach-always-avoid: r = min(S2, W), W = avoid value in lockstep
+//   S & Phi, S | Phi                     min / max with S(x, 0)
+//   jumps in t                           every stage split there (Algorithm 1, Corollary 1)
+// Invariant established: the returned Plan satisfies verify(plan) (plan.hpp)
+// and its answer equals V_spec(x, 0) exactly (up to the grid solver), except
+// where `--bound under` planned a disjunction as max(V1, V2): those stages
+// and the plan are marked `bound`.
+//
+// Formulas outside the rules throw DiagnosticError with one diagnostic that
+// points at the subformula, names the rule that does not apply and why, and
+// suggests a rewrite where one exists (see fragment.hpp).
+
+#include "compiler/model.hpp"
+#include "compiler/plan.hpp"
+
+#include <string>
+#include <vector>
+
+namespace hjc {
+
+struct PlanOptions {
+  /// Plan disjunctions that are not exactly decomposable as the sound
+  /// under-approximation max(V1, V2) (marked as a bound) instead of failing.
+  bool bound_under = false;
+  /// Run simplify() on the formula first (see simplify.hpp).
+  bool simplify = true;
+};
+
+/// Plans spec `spec_name` of `model` (throws DiagnosticError when the spec does
+/// not exist or is not exactly decomposable).
+Plan plan(const Model& model, const std::string& spec_name, const PlanOptions& options = {});
+/// Plans an NNF formula against `model`'s system (for tests and tools).
+Plan plan_formula(const Model& model, const Formula& formula, const std::string& name,
+                  const PlanOptions& options = {});
+
+}  // namespace hjc
