@@ -1,0 +1,92 @@
+// hjc-bench: fixed GRA stage solves in 2-D, 3-D (Air3D) and 4-D, for 1 and 2
+// threads. Counters:
+//   node_updates/s  nodes x steps x RK stages / wall seconds (the figure every
+//                   performance change is judged by; NUMERICS.md)
+//   ms/rk_stage     wall time of one Runge-Kutta stage over the whole grid
+//   steps           time steps of one solve
+// Run: build/bench/hjc-bench  (--benchmark_filter=air3d etc.)
+
+#include "bench/problems.hpp"
+#include "runtime/stage_solver.hpp"
+
+#include "runtime/derivatives/eno3.hpp"
+#include "runtime/derivatives/upwind1.hpp"
+#include "runtime/derivatives/weno5.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+using namespace hjc::bench;
+
+namespace {
+
+void run(benchmark::State& state, const BenchProblem& p, Scheme scheme) {
+  SolverSettings set;
+  set.threads = static_cast<int>(state.range(0));
+  set.scheme = scheme;
+  double updates = 0, stages = 0, wall = 0;
+  std::size_t steps = 0;
+  for (auto _ : state) {
+    const GroupResult r = solve_stage(p.grid, p.stage, set);
+    benchmark::DoNotOptimize(r.stages[0].value_t0.data());
+    updates += static_cast<double>(p.grid.size()) * static_cast<double>(r.steps * r.rk_stages);
+    stages += static_cast<double>(r.steps * r.rk_stages);
+    wall += r.wall_seconds;
+    steps = r.steps;
+  }
+  state.counters["node_updates/s"] = benchmark::Counter(updates / wall);
+  state.counters["ms/rk_stage"] = benchmark::Counter(1e3 * wall / stages);
+  state.counters["steps"] = benchmark::Counter(static_cast<double>(steps));
+  state.counters["nodes"] = benchmark::Counter(static_cast<double>(p.grid.size()));
+  state.counters["threads"] = benchmark::Counter(static_cast<double>(set.threads));
+}
+
+void BM_drone2d_weno5(benchmark::State& s) {
+  static const BenchProblem p = drone2d();
+  run(s, p, Scheme::weno5);
+}
+void BM_drone2d_eno3(benchmark::State& s) {
+  static const BenchProblem p = drone2d();
+  run(s, p, Scheme::eno3);
+}
+void BM_air3d_weno5(benchmark::State& s) {
+  static const BenchProblem p = air3d();
+  run(s, p, Scheme::weno5);
+}
+void BM_robots4d_weno5(benchmark::State& s) {
+  static const BenchProblem p = robots4d();
+  run(s, p, Scheme::weno5);
+}
+
+// One derivative kernel on a row of 201 values (both sides): ns per node.
+void kernel(benchmark::State& state, DerivativeRowKernel k) {
+  const std::size_t n = 201;
+  std::vector<double> line(n + 6), L(n), R(n);
+  for (std::size_t i = 0; i < line.size(); ++i) line[i] = std::sin(0.05 * static_cast<double>(i));
+  StencilRows rows{};
+  for (int r = 0; r < 7; ++r) rows.row[r] = line.data() + r;
+  for (auto _ : state) {
+    k(rows, n, 10.0, L.data(), R.data());
+    benchmark::DoNotOptimize(L.data());
+    benchmark::DoNotOptimize(R.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["nodes/s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
+}
+void BM_kernel_weno5(benchmark::State& s) { kernel(s, &weno5_row); }
+void BM_kernel_eno3(benchmark::State& s) { kernel(s, &eno3_row); }
+void BM_kernel_upwind1(benchmark::State& s) { kernel(s, &upwind1_row); }
+
+}  // namespace
+
+BENCHMARK(BM_kernel_weno5);
+BENCHMARK(BM_kernel_eno3);
+BENCHMARK(BM_kernel_upwind1);
+
+BENCHMARK(BM_drone2d_weno5)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_drone2d_eno3)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_air3d_weno5)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_robots4d_weno5)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+
+BENCHMARK_MAIN();
