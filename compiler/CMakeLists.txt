@@ -6,6 +6,7 @@ add_library(hjc_compiler
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   check.cpp
   fragment.cpp
+  lower.cpp
   model.cpp
   plan.cpp
   planner.cpp

@@ -1,15 +1,7 @@
 // check: ast::SpecFile -> Model (see check.hpp).
 #include "compiler/check.hpp"
 
-#if __has_include("compiler/validate.hpp")
 #include "compiler/validate.hpp"
-#define HJC_CHECK_HAS_VALIDATE 1
-namespace hjc {
-// Weak until compiler/validate.cpp is part of every build: check() runs it
-// when it is linked in. TODO(compiler): make this a plain call.
-std::vector<Diagnostic> validate(const ast::SpecFile& file) __attribute__((weak));
-}  // namespace hjc
-#endif
 
 #include <fmt/format.h>
 
@@ -57,15 +49,10 @@ class Checker {
 
   Model run() {
     m_.source = f_.source;
-#if HJC_CHECK_HAS_VALIDATE
-    if (&validate != nullptr) {
+    {
       auto ds = validate(f_);
-      bool bad = false;
-      for (auto& d : ds)
-        if (d.severity == Severity::error) bad = true;
-      if (bad) throw DiagnosticError(std::move(ds));
+      if (has_errors(ds)) throw DiagnosticError(std::move(ds));
     }
-#endif
     if (!f_.system) {
       error({}, "the file has no `system` block");
       throw DiagnosticError(std::move(diags_));

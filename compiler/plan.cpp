@@ -178,12 +178,16 @@ std::vector<std::string> verify(const Plan& p) {
     if (s.downstream && p.stages[*s.downstream].t0 != s.t1 && !s.solve_once)
       err(fmt::format("stage {}: downstream stage {} does not start at t1 = {}", i + 1, *s.downstream + 1, s.t1));
   }
-  for (std::size_t g = 0; g < p.groups.size(); ++g)
-    for (auto k : p.groups[g].stages) {
+  for (std::size_t g = 0; g < p.groups.size(); ++g) {
+    const auto& ks = p.groups[g].stages;
+    for (std::size_t j = 1; j < ks.size(); ++j)
+      if (ks[j] != ks[j - 1] + 1) err(fmt::format("group {}: stages are not consecutive in solve order", g + 1));
+    for (auto k : ks) {
       if (k >= p.stages.size()) { err(fmt::format("group {}: no stage {}", g + 1, k + 1)); continue; }
       if (p.stages[k].t0 != p.groups[g].t0 || p.stages[k].t1 != p.groups[g].t1)
         err(fmt::format("group {}: stage {} is on another slice", g + 1, k + 1));
     }
+  }
   auto d = deps(p.answer);
   if (d.control || d.disturbance || d.stage_lockstep) err("answer mentions inputs or lockstep values");
   for (auto k : d.stages)

@@ -371,42 +371,17 @@ class Planner {
       return min(qs);
     };
 
-    // the avoid chain W of the G conjuncts, over [0, E]
-    std::map<double, std::size_t> w_at;
-    if (!gs.empty()) {
-      std::optional<std::size_t> next;
-      for (std::size_t k = bps.size() - 1; k-- > 0;) {
-        double t0 = bps[k], t1 = bps[k + 1];
-        if (t1 > E) continue;
-        Stage s;
-        s.t0 = t0;
-        s.t1 = t1;
-        s.constraint = g_active(t0, t1);
-        // terminal: +inf at E (the constraint at E is applied by the projection)
-        s.terminal = next ? Expr::stage_value(*next, t1) : Expr::inf();
-        s.downstream = next;
-        s.rule = s.constraint.is_constant(kInfinity) ? std::string(rules::always) + " (terminal-only slice before the window)"
-                                                      : std::string(rules::always) + " (avoid slice)";
-        if (rg) s.rule += "; the W of reach-always-avoid";
-        s.formula = text;
-        s.span = src->span;
-        s.result = result_text(s, is_jump(t1, formula_bps), nullptr);
-        next = add_stage(std::move(s), fr);
-        w_at[t0] = *next;
-      }
-      if (!rg) return {Expr::stage_value(w_at.at(0.0), 0.0), bound};
-    }
-
-    // the reach chain over [0, B]
+    // The avoid chain W of the G conjuncts over [0, E] and the reach chain
+    // over [0, B], built slice by slice backward: on a slice where the reach
+    // target reads W in lockstep, W's slice comes right before (one group).
     const char* rule = rules::until;
     if (src->kind == FormulaKind::eventually) rule = rules::eventually;
-    if (src->kind == FormulaKind::or_) {
+    if (rg && src->kind == FormulaKind::or_) {
       bool has_g = std::any_of(rg->members.begin(), rg->members.end(),
                                [](const Formula& m) { return m->kind == FormulaKind::always; });
       rule = has_g && rg->members.size() == 2 ? rules::gra : rules::disjunction;
     }
     if (!gs.empty()) rule = rules::reach_always_avoid;
-    if (src->kind == FormulaKind::and_ && gs.empty()) rule = rules::disjunction;
 
     auto point_targets = [&](double t) {
       std::vector<Expr> ps;
@@ -419,10 +394,30 @@ class Planner {
       return std::make_pair(max(ps), hs);
     };
 
-    std::optional<std::size_t> next;
+    std::map<double, std::size_t> w_at;
+    std::optional<std::size_t> w_next, next;
     for (std::size_t k = bps.size() - 1; k-- > 0;) {
-      double t0 = bps[k], t1 = bps[k + 1];
-      if (t1 > B) continue;
+      const double t0 = bps[k], t1 = bps[k + 1];
+      const bool jump = is_jump(t1, formula_bps);
+      if (!gs.empty() && t1 <= E) {
+        Stage s;
+        s.t0 = t0;
+        s.t1 = t1;
+        s.constraint = g_active(t0, t1);
+        // terminal: +inf at E (the constraint at E is applied by the projection)
+        s.terminal = w_next ? Expr::stage_value(*w_next, t1) : Expr::inf();
+        s.downstream = w_next;
+        s.rule = s.constraint.is_constant(kInfinity)
+                     ? std::string(rules::always) + " (terminal-only slice before the window)"
+                     : std::string(rules::always) + " (avoid slice)";
+        if (rg) s.rule += "; the W of reach-always-avoid";
+        s.formula = text;
+        s.span = src->span;
+        s.result = result_text(s, jump, nullptr);
+        w_next = add_stage(std::move(s), fr);
+        w_at[t0] = *w_next;
+      }
+      if (!rg || t1 > B) continue;
       Stage s;
       s.t0 = t0;
       s.t1 = t1;
@@ -462,8 +457,9 @@ class Planner {
       std::string base;
       if (rule == rules::gra) base = "definition of the GRA (paper Example 1)";
       if (nested_target) base = "nested reach: dynamic programming at the reach time";
-      if (s.target->op == Op::min && w_here) base = "reach-always-avoid: dynamic programming at the reach time, W in lockstep";
-      s.result = result_text(s, is_jump(t1, formula_bps), base.empty() ? nullptr : base.c_str());
+      if (w_here && deps(s.target).stage_lockstep)
+        base = "reach-always-avoid: dynamic programming at the reach time, W in lockstep";
+      s.result = result_text(s, jump, base.empty() ? nullptr : base.c_str());
       std::size_t id = add_stage(std::move(s), fr);
       if (w_here && deps(p_.stages[id].target).stage_lockstep) {
         p_.groups.push_back({{*w_here, id}, t0, t1});
@@ -472,6 +468,7 @@ class Planner {
       }
       next = id;
     }
+    if (!rg) return {Expr::stage_value(w_at.at(0.0), 0.0), bound};
     if (!next) {
       // every window is the point [0, 0]: no game, the value is the target now
       auto [P, ph] = point_targets(0);
