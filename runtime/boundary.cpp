@@ -1,5 +1,7 @@
 #include "runtime/boundary.hpp"
 
+#include <algorithm>
+
 namespace hjc::rt {
 
 void fill_ghosted_line(const double* src, std::size_t n, std::size_t stride, AxisBoundary b, double* line) {
@@ -22,6 +24,34 @@ void fill_ghosted_line(const double* src, std::size_t n, std::size_t stride, Axi
       const double kk = static_cast<double>(k);
       v[-static_cast<std::ptrdiff_t>(k)] = v[0] + kk * dl;
       v[n - 1 + k] = v[n - 1] + kk * du;
+    }
+  }
+}
+
+void fill_padded_axis(const double* src, std::size_t outer, std::size_t n, std::size_t inner, AxisBoundary b,
+                      double* dst) {
+  constexpr std::size_t g = kGhostWidth;
+  for (std::size_t o = 0; o < outer; ++o) {
+    const double* __restrict s = src + o * n * inner;
+    double* __restrict d = dst + o * (n + 2 * g) * inner + g * inner;  // node 0 of the chunk
+    std::copy(s, s + n * inner, d);
+    for (std::size_t k = 1; k <= g; ++k) {
+      double* __restrict lo = d - k * inner;
+      double* __restrict hi = d + (n - 1 + k) * inner;
+      if (b == AxisBoundary::periodic) {
+        std::copy(s + (n - k) * inner, s + (n - k + 1) * inner, lo);
+        std::copy(s + (k - 1) * inner, s + k * inner, hi);
+      } else {
+        const double kk = static_cast<double>(k);
+        const double* __restrict a0 = s;
+        const double* __restrict a1 = s + inner;
+        const double* __restrict z0 = s + (n - 1) * inner;
+        const double* __restrict z1 = s + (n - 2) * inner;
+        for (std::size_t j = 0; j < inner; ++j) {
+          lo[j] = a0[j] + kk * (a0[j] - a1[j]);
+          hi[j] = z0[j] + kk * (z0[j] - z1[j]);
+        }
+      }
     }
   }
 }

@@ -15,6 +15,14 @@ namespace hjc::rt {
 /// line[0..3) and line[n+3 .. n+6) with ghosts. line has n + 6 entries.
 void fill_ghosted_line(const double* src, std::size_t n, std::size_t stride, AxisBoundary b, double* line);
 
+/// The same for a block of a field along an inner axis: `outer` chunks, chunk
+/// o holding n x inner values at src + o n inner (n nodes of the axis, each a
+/// run of `inner` contiguous values), are copied to dst + o (n + 6) inner + 3 inner
+/// with 3 ghost runs before and after each chunk. dst has outer (n + 6) inner
+/// entries; a kernel then reads the axis at stride `inner` as one long row.
+void fill_padded_axis(const double* src, std::size_t outer, std::size_t n, std::size_t inner, AxisBoundary b,
+                      double* dst);
+
 /// The seven stencil rows around index i (0 <= i < n) along an axis of n
 /// nodes and stride `stride`, rows of `len` values starting at `row0` (the
 /// row of index i). Rows outside [0, n) are wrap-around pointers (periodic) or

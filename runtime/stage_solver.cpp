@@ -66,27 +66,73 @@ struct Compiled {
   bool constant() const { return kind == Source::Kind::constant; }
 };
 
-/// What one thread needs to process one row.
-struct RowScratch {
+/// How a slab is cut into blocks of contiguous nodes: a block fixes the
+/// indices i_0..i_m (len = stride(m) nodes; 1-D: the whole line). Derivatives
+/// along axes k <= m read whole blocks at offsets +-r stride(k) (ghost blocks
+/// near the ends); along axes k > m the block is copied with ghost runs
+/// (fill_padded_axis) so that one kernel call covers it. m is the smallest
+/// axis whose stride is at most kBlockTarget nodes (but m <= d - 2): long
+/// enough rows for full-width vectors, short enough to stay in L2.
+struct BlockPlan {
+  static constexpr std::size_t kBlockTarget = 4096;
+  int m = -1;
+  std::size_t len = 0;        // nodes per block
+  std::size_t per_layer = 0;  // blocks per layer of axis 0
+  std::size_t pad = 0;        // largest padded copy over the axes k > m
+  std::size_t outer[kMaxDims]{};  // per axis k > m: chunks of the padded copy
+
+  BlockPlan() = default;
+  explicit BlockPlan(const Grid& g) {
+    const int d = g.dims();
+    if (d == 1) {
+      m = -1;
+      len = g.size();
+      per_layer = 1;
+    } else {
+      m = d - 2;
+      for (int k = 0; k <= d - 2; ++k)
+        if (g.stride(k) <= kBlockTarget) {
+          m = k;
+          break;
+        }
+      len = g.stride(m);
+      per_layer = g.stride(0) / len;
+    }
+    for (int k = m + 1; k < d; ++k) {
+      std::size_t o = 1;
+      for (int a = m + 1; a < k; ++a) o *= g.extent(a);
+      outer[k] = o;
+      pad = std::max(pad, o * (g.extent(k) + 2 * kGhostWidth) * g.stride(k));
+    }
+  }
+};
+
+/// What one thread needs to process one block.
+struct BlockScratch {
   std::vector<double> mem;
   double* left[kMaxDims]{};
   double* right[kMaxDims]{};
   double* p[kMaxDims]{};
   double* hhat = nullptr;
   double* alpha = nullptr;
-  double* line = nullptr;
   double* ghosts = nullptr;
+  double* pad_in = nullptr;
+  double* pad_left = nullptr;
+  double* pad_right = nullptr;
   HamiltonianScratch ham;
 
-  static std::size_t doubles(int d, std::size_t len) { return (3 * static_cast<std::size_t>(d) + 7 + 6) * len + len + 6; }
+  static std::size_t doubles(int d, const BlockPlan& b) {
+    return (3 * static_cast<std::size_t>(d) + 7 + 6) * b.len + 3 * b.pad;
+  }
 
-  RowScratch(int d, std::size_t len) : mem(doubles(d, len), 0.0) {
+  BlockScratch(int d, const BlockPlan& b) : mem(doubles(d, b), 0.0) {
     double* m = mem.data();
     auto take = [&](std::size_t k) {
       double* r = m;
       m += k;
       return r;
     };
+    const std::size_t len = b.len;
     for (int k = 0; k < d; ++k) {
       left[k] = take(len);
       right[k] = take(len);
@@ -100,7 +146,9 @@ struct RowScratch {
     ham.sp = take(len);
     ham.sm = take(len);
     ghosts = take(6 * len);
-    line = take(len + 6);
+    pad_in = take(b.pad);
+    pad_left = take(b.pad);
+    pad_right = take(b.pad);
   }
 };
 
@@ -149,9 +197,8 @@ class GroupSolver {
   std::vector<StageState> states_;
   std::optional<ThreadPool> pool_;
   std::vector<Slab> slabs_;
-  std::vector<RowScratch> scratch_;
-  std::size_t len_ = 0;          // row length (last axis)
-  std::size_t rows_per_layer_ = 0;
+  std::vector<BlockScratch> scratch_;
+  BlockPlan blocks_;
   std::size_t layers_ = 0;
   DerivativeRowKernel kernel_ = nullptr;
 };
@@ -342,24 +389,25 @@ void GroupSolver::update_alpha(StageState& s, double t) {
   };
   std::vector<Partial> part(slabs_.size());
   for_slabs([&](const Slab& slab, std::size_t w) {
-    RowScratch& sc = scratch_[w];
+    BlockScratch& sc = scratch_[w];
     Partial& pt = part[static_cast<std::size_t>(&slab - slabs_.data())];
     double* sum = sc.hhat;
-    for (std::size_t row = slab.begin * rows_per_layer_; row < slab.end * rows_per_layer_; ++row) {
-      const std::size_t off = row * len_;
-      std::fill(sum, sum + len_, 0.0);
+    const std::size_t len = blocks_.len;
+    for (std::size_t blk = slab.begin * blocks_.per_layer; blk < slab.end * blocks_.per_layer; ++blk) {
+      const std::size_t off = blk * len;
+      std::fill(sum, sum + len, 0.0);
       for (int k = 0; k < d; ++k) {
-        alpha_row(s.ham, k, off, len_, sc.alpha, sc.ham);
+        alpha_row(s.ham, k, off, len, sc.alpha, sc.ham);
         const double inv = 1.0 / grid_.spacing(k);
         double m = pt.amax[k];
-        for (std::size_t j = 0; j < len_; ++j) {
+        for (std::size_t j = 0; j < len; ++j) {
           m = std::max(m, sc.alpha[j]);
           sum[j] += sc.alpha[j] * inv;
         }
         pt.amax[k] = m;
       }
       double r = pt.rate;
-      for (std::size_t j = 0; j < len_; ++j) r = std::max(r, sum[j]);
+      for (std::size_t j = 0; j < len; ++j) r = std::max(r, sum[j]);
       pt.rate = r;
     }
   });
@@ -414,37 +462,48 @@ void GroupSolver::terminal(StageState& s) {
 void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double a, double b, double dt, double t) {
   evaluate_coefficients(s, t);
   const int d = grid_.dims();
-  const int last = d - 1;
   const bool local = settings_.dissipation == Dissipation::local_lf;
   const double* v0 = s.v.data();
   double inv_dx[kMaxDims];
   for (int k = 0; k < d; ++k) inv_dx[k] = 1.0 / grid_.spacing(k);
   for_slabs([&](const Slab& slab, std::size_t w) {
-    RowScratch& sc = scratch_[w];
-    for (std::size_t row = slab.begin * rows_per_layer_; row < slab.end * rows_per_layer_; ++row) {
-      const std::size_t off = row * len_;
+    BlockScratch& sc = scratch_[w];
+    const std::size_t len = blocks_.len;
+    for (std::size_t blk = slab.begin * blocks_.per_layer; blk < slab.end * blocks_.per_layer; ++blk) {
+      const std::size_t off = blk * len;
       const MultiIndex m = grid_.multi(off);
       const double* vin = in + off;
-      for (int k = 0; k < last; ++k) {
+      // axes k <= m: whole blocks at offsets +-r stride(k)
+      for (int k = 0; k <= blocks_.m; ++k) {
         const StencilRows rows = stencil_rows_along(vin, m[static_cast<std::size_t>(k)], grid_.extent(k),
-                                                    grid_.stride(k), len_, grid_.boundary(k), sc.ghosts);
-        kernel_(rows, len_, inv_dx[k], sc.left[k], sc.right[k]);
+                                                    grid_.stride(k), len, grid_.boundary(k), sc.ghosts);
+        kernel_(rows, len, inv_dx[k], sc.left[k], sc.right[k]);
       }
-      fill_ghosted_line(vin, len_, 1, grid_.boundary(last), sc.line);
-      StencilRows rows{};
-      for (int r = 0; r < 7; ++r) rows.row[r] = sc.line + r;
-      kernel_(rows, len_, inv_dx[last], sc.left[last], sc.right[last]);
-      for (int k = 0; k < d; ++k) central_costate(sc.p[k], sc.left[k], sc.right[k], len_);
-      hamiltonian_row(s.ham, off, len_, sc.p, sc.hhat, sc.ham);
-      for (int k = 0; k < d; ++k) {
-        if (local) {
-          alpha_row(s.ham, k, off, len_, sc.alpha, sc.ham);
-          lax_friedrichs_add_local(sc.hhat, sc.alpha, sc.left[k], sc.right[k], len_);
-        } else if (s.alpha_max[k] != 0.0) {
-          lax_friedrichs_add_global(sc.hhat, s.alpha_max[k], sc.left[k], sc.right[k], len_);
+      // axes k > m: a padded copy of the block, one kernel call, compaction
+      for (int k = blocks_.m + 1; k < d; ++k) {
+        const std::size_t outer = blocks_.outer[k], nk = grid_.extent(k), inner = grid_.stride(k);
+        const std::size_t chunk = nk * inner, pchunk = (nk + 2 * kGhostWidth) * inner;
+        fill_padded_axis(vin, outer, nk, inner, grid_.boundary(k), sc.pad_in);
+        StencilRows rows{};
+        for (int r = 0; r < 7; ++r) rows.row[r] = sc.pad_in + static_cast<std::size_t>(r) * inner;
+        const std::size_t n = outer * pchunk - 2 * kGhostWidth * inner;
+        kernel_(rows, n, inv_dx[k], sc.pad_left, sc.pad_right);
+        for (std::size_t o = 0; o < outer; ++o) {
+          std::copy(sc.pad_left + o * pchunk, sc.pad_left + o * pchunk + chunk, sc.left[k] + o * chunk);
+          std::copy(sc.pad_right + o * pchunk, sc.pad_right + o * pchunk + chunk, sc.right[k] + o * chunk);
         }
       }
-      rk_combine(out + off, a, v0 + off, b, vin, dt, sc.hhat, len_);
+      for (int k = 0; k < d; ++k) central_costate(sc.p[k], sc.left[k], sc.right[k], len);
+      hamiltonian_row(s.ham, off, len, sc.p, sc.hhat, sc.ham);
+      for (int k = 0; k < d; ++k) {
+        if (local) {
+          alpha_row(s.ham, k, off, len, sc.alpha, sc.ham);
+          lax_friedrichs_add_local(sc.hhat, sc.alpha, sc.left[k], sc.right[k], len);
+        } else if (s.alpha_max[k] != 0.0) {
+          lax_friedrichs_add_global(sc.hhat, s.alpha_max[k], sc.left[k], sc.right[k], len);
+        }
+      }
+      rk_combine(out + off, a, v0 + off, b, vin, dt, sc.hhat, len);
     }
   });
 }
@@ -480,7 +539,7 @@ void GroupSolver::project(StageState& s, double t_new) {
   std::vector<int> bad(slabs_.size(), 0);
   double* v = s.v.data();
   for_slabs([&](const Slab& slab, std::size_t) {
-    const std::size_t b = slab.begin * rows_per_layer_ * len_, e = slab.end * rows_per_layer_ * len_;
+    const std::size_t b = slab.begin * blocks_.per_layer * blocks_.len, e = slab.end * blocks_.per_layer * blocks_.len;
     int nan = 0;
     for (std::size_t i = b; i < e; ++i) nan |= static_cast<int>(v[i] != v[i]);
     bad[static_cast<std::size_t>(&slab - slabs_.data())] = nan;
@@ -526,15 +585,14 @@ GroupResult GroupSolver::solve() {
                                     format_bytes(need), need, format_bytes(limit), limit, grid_.size()));
 
   const int d = grid_.dims();
-  len_ = grid_.extent(d - 1);
+  blocks_ = BlockPlan(grid_);
   layers_ = d == 1 ? 1 : grid_.extent(0);
-  rows_per_layer_ = grid_.size() / (len_ * layers_);
   kernel_ = kernel_for(settings_.scheme);
   const auto threads = static_cast<std::size_t>(settings_.threads);
   pool_.emplace(threads);
   slabs_ = make_slabs(layers_, threads, kGhostWidth);
   scratch_.reserve(pool_->size());
-  for (std::size_t w = 0; w < pool_->size(); ++w) scratch_.emplace_back(d, len_);
+  for (std::size_t w = 0; w < pool_->size(); ++w) scratch_.emplace_back(d, blocks_);
 
   states_.resize(group_.size());
   for (std::size_t k = 0; k < group_.size(); ++k) compile_stage(states_[k], k);
@@ -645,8 +703,8 @@ std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> gro
   }
   const int d = grid.dims();
   if (d > 0) {
-    const std::size_t len = grid.extent(d - 1);
-    total += static_cast<std::uint64_t>(std::max(settings.threads, 1)) * RowScratch::doubles(d, len) * sizeof(double);
+    total += static_cast<std::uint64_t>(std::max(settings.threads, 1)) * BlockScratch::doubles(d, BlockPlan(grid)) *
+             sizeof(double);
   }
   return total;
 }
