@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
 #include <cstring>
 #include <numbers>
@@ -260,6 +261,73 @@ TEST(Air3D, AvoidSetShapeIsPlausible) {
   const std::size_t ix_near = 12, ix_far = 26, iy = 10, ipsi = 8;  // x = 6, 20; y = 0; psi = pi
   EXPECT_LT(v[g.flat({ix_near, iy, ipsi})], 0.0);
   EXPECT_GT(v[g.flat({ix_far, iy, ipsi})], 0.0);
+}
+
+// ---- block layouts ----------------------------------------------------------
+
+// The solver cuts slabs into contiguous blocks (all axes after m in one block,
+// padded copies along the inner axes). The same 4-D problem on two axis
+// orders that give different block plans (m = 1 for 11x21x21x11, m = 0 for
+// 21x11x11x21) must give the same values, node for node, to rounding.
+TEST(Layout, AxisPermutationGivesThePermutedValue) {
+  const Axis ax[4] = {Axis{"a", -1, 1, 11, false}, Axis{"b", -2, 2, 21, false}, Axis{"c", 0, 3, 21, false},
+                      Axis{"d", 0, 2 * std::numbers::pi, 11, true}};
+  const int perm[4] = {1, 0, 3, 2};  // axis k of B is axis perm[k] of A
+  const double lo[4] = {-1.0, -0.5, -0.2, -1.0}, hi[4] = {1.0, 0.7, 0.4, 0.5};
+  auto make = [&](bool permuted) {
+    std::vector<Axis> axes;
+    for (int k = 0; k < 4; ++k) axes.push_back(ax[permuted ? perm[k] : k]);
+    Grid g(axes);
+    // the A-coordinates of a node of this grid
+    auto A = [permuted, perm](std::span<const double> x) {
+      std::array<double, 4> a{};
+      for (int k = 0; k < 4; ++k) a[static_cast<std::size_t>(permuted ? perm[k] : k)] = x[static_cast<std::size_t>(k)];
+      return a;
+    };
+    auto dyn = std::make_shared<Dynamics>(Dynamics::zeros(4, 4, 4));
+    std::vector<double> ulo, uhi;
+    for (int k = 0; k < 4; ++k) {
+      const int a = permuted ? perm[k] : k;
+      dyn->f0[static_cast<std::size_t>(k)] = Source::field(sample(g, [&](auto x) {
+        const auto y = A(x);
+        return 0.3 * std::sin(y[0] + 2 * y[1] + static_cast<double>(a)) + 0.2 * std::cos(y[3] - y[2]);
+      }));
+      dyn->g(static_cast<std::size_t>(k), static_cast<std::size_t>(k)) = Source::constant(1.0);
+      dyn->dcoef(static_cast<std::size_t>(k), static_cast<std::size_t>(k)) = Source::constant(1.0);
+      ulo.push_back(lo[a]);
+      uhi.push_back(hi[a]);
+    }
+    dyn->U.factors = {SetFactor::box(0, ulo, uhi)};
+    dyn->Dset.factors = {SetFactor::ball(0, {0.0, 0.0, 0.0, 0.0}, 0.3)};
+    Stage st;
+    st.t0 = 0;
+    st.t1 = 0.3;
+    st.dynamics = dyn;
+    st.terminal = Source::field(sample(g, [&](auto x) {
+      const auto y = A(x);
+      return std::sin(2 * y[0]) * std::cos(y[1]) + 0.3 * y[2] + 0.2 * std::sin(y[3]);
+    }));
+    st.target = Source::field(sample(g, [&](auto x) {
+      const auto y = A(x);
+      return 0.4 - std::hypot(y[0] - 0.2, y[1] + 0.5, y[2] - 1.5);
+    }));
+    return std::make_pair(g, st);
+  };
+  const auto [ga, sa] = make(false);
+  const auto [gb, sb] = make(true);
+  SolverSettings set;
+  set.dissipation = Dissipation::local_lf;
+  const auto va = solve_stage(ga, sa, set).stages[0].value_t0;
+  const auto vb = solve_stage(gb, sb, set).stages[0].value_t0;
+  double diff = 0;
+  for (std::size_t i = 0; i < ga.size(); ++i) {
+    const MultiIndex ia = ga.multi(i);
+    MultiIndex ib{};
+    for (int k = 0; k < 4; ++k) ib[static_cast<std::size_t>(k)] = ia[static_cast<std::size_t>(perm[k])];
+    diff = std::max(diff, std::fabs(va[i] - vb[gb.flat(ib)]));
+  }
+  std::printf("[ layout ] max |V_A - V_B o perm| = %.3e\n", diff);
+  EXPECT_LT(diff, 1e-12);
 }
 
 // ---- errors ------------------------------------------------------------------
