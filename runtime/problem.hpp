@@ -41,8 +41,9 @@ using FieldCallback = std::function<void(double t, std::span<double> out)>;
 ///                skipped entirely in the Hamiltonian)
 ///   field        one array for the whole stage (independent of t)
 ///   time_field   a callback evaluated over the whole grid at each time the
-///                solver needs (coefficients: every Runge-Kutta stage time;
-///                tubes: every step's new time and t1)
+///                solver needs (coefficients: every Runge-Kutta stage time,
+///                and t - dt/2, t - dt for the CFL bound over the step: up to
+///                6 calls per step; tubes: every step's new time and t1)
 ///   stage_value  tubes only: the value V_k(., t) of stage k of the same
 ///                lockstep group at the same t (k must come earlier in the
 ///                group; the two advance together on one time grid)

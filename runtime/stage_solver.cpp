@@ -163,6 +163,7 @@ struct StageState {
   std::vector<double> v, w1, w2;
   double alpha_max[kMaxDims]{};  // global alpha per axis at alpha_time
   double rate = 0.0;             // CFL rate at alpha_time
+  double local_rate = 0.0;       // max_x sum_i alpha_i(x) / dx_i
   double alpha_time = kNaN;
   std::vector<double> output_times;  // decreasing
   std::vector<Snapshot> outputs;
@@ -182,7 +183,7 @@ class GroupSolver {
   void evaluate(Compiled& c, double t, std::size_t stage);
   void evaluate_coefficients(StageState& s, double t);
   void build_hamiltonian(StageState& s);
-  void update_alpha(StageState& s, double t);
+  void update_alpha(StageState& s, double t, bool merge = false);
   const double* tube_values(Compiled& c, double t, std::size_t stage);
   void terminal(StageState& s);
   void rk_stage(StageState& s, const double* in, double* out, double a, double b, double dt, double t);
@@ -378,9 +379,11 @@ void GroupSolver::build_hamiltonian(StageState& s) {
 
 // Global alpha per axis and the CFL rate max_x sum_i alpha_i(x) / dx_i, from
 // the coefficients at time t (once per stage when they do not depend on t).
-void GroupSolver::update_alpha(StageState& s, double t) {
-  if (!s.coef_time_dependent && !std::isnan(s.alpha_time)) return;
-  if (s.coef_time_dependent && s.alpha_time == t) return;
+// merge: take the maximum with what is there (probes of a step's interval
+// for time-dependent coefficients).
+void GroupSolver::update_alpha(StageState& s, double t, bool merge) {
+  if (!merge && !s.coef_time_dependent && !std::isnan(s.alpha_time)) return;
+  if (!merge && s.coef_time_dependent && s.alpha_time == t) return;
   evaluate_coefficients(s, t);
   const int d = grid_.dims();
   struct Partial {
@@ -411,20 +414,22 @@ void GroupSolver::update_alpha(StageState& s, double t) {
       pt.rate = r;
     }
   });
-  for (int k = 0; k < d; ++k) s.alpha_max[k] = 0.0;
-  double local_rate = 0.0;
+  if (!merge) {
+    for (int k = 0; k < d; ++k) s.alpha_max[k] = 0.0;
+    s.local_rate = 0.0;
+    s.alpha_time = t;
+  }
   for (const Partial& pt : part) {
     for (int k = 0; k < d; ++k) s.alpha_max[k] = std::max(s.alpha_max[k], pt.amax[k]);
-    local_rate = std::max(local_rate, pt.rate);
+    s.local_rate = std::max(s.local_rate, pt.rate);
   }
   if (settings_.dissipation == Dissipation::global_lf) {
     double rate = 0.0;
     for (int k = 0; k < d; ++k) rate += s.alpha_max[k] / grid_.spacing(k);
     s.rate = rate;
   } else {
-    s.rate = local_rate;
+    s.rate = s.local_rate;
   }
-  s.alpha_time = t;
 }
 
 const double* GroupSolver::tube_values(Compiled& c, double t, std::size_t stage) {
@@ -626,6 +631,21 @@ GroupResult GroupSolver::solve() {
     for (auto& s : states_) {
       update_alpha(s, t);
       dt_cfl = std::min(dt_cfl, cfl_step(settings_.cfl, s.rate));
+    }
+    // Time-dependent coefficients: the bounds must hold over the whole step,
+    // so probe its middle and end too and take the maxima (the step can only
+    // shrink, so the probed interval covers it).
+    bool probed = false;
+    for (auto& s : states_)
+      if (s.coef_time_dependent) {
+        const double probe = std::min(dt_cfl, t - marks[mark]);
+        update_alpha(s, t - 0.5 * probe, true);
+        update_alpha(s, t - probe, true);
+        probed = true;
+      }
+    if (probed) {
+      dt_cfl = std::numeric_limits<double>::infinity();
+      for (auto& s : states_) dt_cfl = std::min(dt_cfl, cfl_step(settings_.cfl, s.rate));
     }
     const double remaining = t - next;
     double dt, t_new;

@@ -330,6 +330,60 @@ TEST(Layout, AxisPermutationGivesThePermutedValue) {
   EXPECT_LT(diff, 1e-12);
 }
 
+// ---- time-dependent sources, infinite tube entries ---------------------------
+
+// x' = cos(t) (a time field), terminal-only: V(x, 0) = l(x + sin T). The
+// coefficient is evaluated at every Runge-Kutta stage time, so the time
+// discretization stays third order, and the CFL bound is taken over the
+// whole step (here |f| grows from cos(1.5) = 0.07 to 1 as t decreases: a
+// bound from the step's start alone would allow steps 14 times too long).
+TEST(TimeDependence, DriftCallbackIsEvaluatedPerRungeKuttaStage) {
+  const Grid g({Axis{"theta", 0, 2 * std::numbers::pi, 128, true}});
+  auto dyn = std::make_shared<Dynamics>(Dynamics::zeros(1, 0, 0));
+  std::size_t calls = 0;
+  dyn->f0[0] = Source::time_field([&calls](double t, std::span<double> out) {
+    ++calls;
+    for (double& x : out) x = std::cos(t);
+  });
+  Stage st;
+  st.t0 = 0;
+  st.t1 = 1.5;
+  st.dynamics = dyn;
+  st.terminal = Source::field(sample(g, [](auto x) { return std::sin(x[0]); }));
+  const GroupResult res = solve_stage(g, st);
+  const auto want = sample(g, [](auto x) { return std::sin(x[0] + std::sin(1.5)); });
+  const double err = max_abs_diff(res.stages[0].value_t0, want);
+  std::printf("[ time ] %zu steps, %zu callback calls, Linf %.3e\n", res.steps, calls, err);
+  EXPECT_LT(err, 5e-5);
+  // per step: the CFL bound at t, t - dt/2, t - dt, and the three RK stages
+  EXPECT_LE(calls, 6 * res.steps + 1);
+  EXPECT_GE(calls, 3 * res.steps);
+}
+
+// Tubes may hold +-inf at some nodes (a target only inside a region): no NaN,
+// and the value equals the solve with a very negative finite stand-in.
+TEST(InfiniteTubes, InfiniteEntriesStayClean) {
+  const Grid g = square_grid(41, 2.0);
+  auto r_with = [&](double outside) {
+    return Source::field(sample(g, [outside](auto x) {
+      const double d = 0.5 - std::hypot(x[0], x[1]);
+      return d > -0.5 ? d : outside;
+    }));
+  };
+  Stage st;
+  st.t0 = 0;
+  st.t1 = 0.5;
+  st.dynamics = single_integrator(2, 1.0, 0.2);
+  st.terminal = Source::field(sample(g, [](auto x) { return -1.0 - 0.1 * x[0]; }));
+  st.target = r_with(-kInf);
+  st.constraint = Source::field(sample(g, [](auto x) { return x[1] > 1.5 ? kInf : 3.0 - x[1]; }));
+  const auto a = solve_stage(g, st).stages[0].value_t0;
+  st.target = r_with(-1e300);
+  const auto b = solve_stage(g, st).stages[0].value_t0;
+  for (double v : a) ASSERT_TRUE(std::isfinite(v));
+  EXPECT_EQ(a, b);
+}
+
 // ---- errors ------------------------------------------------------------------
 
 TEST(Errors, MemoryOverTheLimitIsRefusedWithTheFigure) {
