@@ -88,12 +88,12 @@ void add_set_bound(const std::vector<FactorTerms>& set, int i, std::size_t off, 
     std::size_t comp;
     const CoefView* g;
   };
-  Entry e[64];
+  Entry e[kMaxBoundTerms];
   std::size_t m = 0;
   for (const FactorTerms& f : set)
     for (std::size_t c = 0; c < f.columns.size(); ++c)
       for (const CoefTerm& t : f.columns[c])
-        if (t.dim == i && m < 64) e[m++] = {&f, c, &t.c};
+        if (t.dim == i && m < kMaxBoundTerms) e[m++] = {&f, c, &t.c};  // the solver checks the count
   if (m == 0) return;
   if (m == 1 && e[0].f->set.kind == SetFactor::Kind::box) {  // the common case: |g| max(|lo|, |hi|)
     const double b = std::max(std::fabs(e[0].f->set.lo[e[0].comp]), std::fabs(e[0].f->set.hi[e[0].comp]));

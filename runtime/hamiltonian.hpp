@@ -25,6 +25,9 @@ struct CoefView {
   double value = 0.0;
 };
 
+/// Most nonzero entries of one state's row of G (or D) within one input set.
+inline constexpr std::size_t kMaxBoundTerms = 64;
+
 /// One nonzero coefficient multiplying p_dim.
 struct CoefTerm {
   int dim = 0;

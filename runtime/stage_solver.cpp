@@ -375,6 +375,18 @@ void GroupSolver::build_hamiltonian(StageState& s) {
   };
   factors(d.U, s.G, d.nu, h.control);
   factors(d.Dset, s.D, d.nd, h.disturbance);
+  // the dissipation bound gathers at most kMaxBoundTerms entries per state and set
+  for (const auto* set : {&h.control, &h.disturbance})
+    for (int i = 0; i < h.dims; ++i) {
+      std::size_t m = 0;
+      for (const FactorTerms& f : *set)
+        for (const auto& col : f.columns)
+          for (const CoefTerm& t : col) m += t.dim == i ? 1 : 0;
+      if (m > kMaxBoundTerms)
+        throw SolveError(s.index, fmt::format("stage {}: state {} has {} nonzero input coefficients in one set; at "
+                                              "most {} are supported",
+                                              s.index, i, m, kMaxBoundTerms));
+    }
 }
 
 // Global alpha per axis and the CFL rate max_x sum_i alpha_i(x) / dx_i, from

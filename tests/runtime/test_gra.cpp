@@ -384,6 +384,38 @@ TEST(InfiniteTubes, InfiniteEntriesStayClean) {
   EXPECT_EQ(a, b);
 }
 
+// ---- dimensions ----------------------------------------------------------------
+
+// 1-D to 6-D: a reach problem under x' = u + d runs, the value only grows
+// backward in time (reach), and 1 and 2 threads agree bit for bit.
+TEST(Dimensions, OneToSixRunAndAreDeterministic) {
+  const std::size_t nodes[] = {0, 41, 21, 13, 9, 7, 5};
+  for (std::size_t n = 1; n <= 6; ++n) {
+    std::vector<Axis> axes;
+    for (std::size_t k = 0; k < n; ++k)
+      axes.push_back(Axis{std::string(1, static_cast<char>('a' + k)), -1, 1, nodes[n] + (k == n - 1 ? 1 : 0), k == 1});
+    const Grid g(axes);
+    Stage st;
+    st.t0 = 0;
+    st.t1 = 0.2;
+    st.dynamics = single_integrator(n, 1.0, 0.2);
+    st.target = Source::field(sample(g, [](auto x) {
+      double r = 0;
+      for (double c : x) r += c * c;
+      return 0.5 - std::sqrt(r);
+    }));
+    SolverSettings s1, s2;
+    s2.threads = 2;
+    const auto a = solve_stage(g, st, s1);
+    const auto b = solve_stage(g, st, s2);
+    const auto& v = a.stages[0].value_t0;
+    const auto& r = *st.target.data;
+    for (std::size_t i = 0; i < g.size(); ++i) ASSERT_GE(v[i], r[i]) << n << "-D node " << i;
+    EXPECT_GT(max_abs_diff(v, r), 0.1) << n << "-D: the value must have moved";
+    EXPECT_EQ(0, std::memcmp(v.data(), b.stages[0].value_t0.data(), v.size() * sizeof(double))) << n << "-D";
+  }
+}
+
 // ---- errors ------------------------------------------------------------------
 
 TEST(Errors, MemoryOverTheLimitIsRefusedWithTheFigure) {
