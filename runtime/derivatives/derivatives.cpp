@@ -84,19 +84,22 @@ void eno3_row(const StencilRows& s, std::size_t n, double inv_dx, double* __rest
 
 namespace {
 
-inline double weno5_one(double v1, double v2, double v3, double v4, double v5) {
-  const double phi1 = v1 * (1.0 / 3.0) - v2 * (7.0 / 6.0) + v3 * (11.0 / 6.0);
-  const double phi2 = v2 * (-1.0 / 6.0) + v3 * (5.0 / 6.0) + v4 * (1.0 / 3.0);
-  const double phi3 = v3 * (1.0 / 3.0) + v4 * (5.0 / 6.0) - v5 * (1.0 / 6.0);
+// WENO5 of undivided differences v1..v5 (v = dx * the divided ones), with
+// the smoothness indicators scaled by 12 (13 a^2 + 3 b^2) and eps scaled
+// alike, so that the weights equal the textbook ones (weno5.hpp) up to
+// rounding; returns 6 dx times the derivative. m = max v_k^2, floor = the
+// scaled floor 12 * 1e-99 * dx^2.
+inline double weno5_undivided(double v1, double v2, double v3, double v4, double v5, double m, double floor) {
+  const double phi1 = 2.0 * v1 - 7.0 * v2 + 11.0 * v3;
+  const double phi2 = -v2 + 5.0 * v3 + 2.0 * v4;
+  const double phi3 = 2.0 * v3 + 5.0 * v4 - v5;
   const double a1 = v1 - 2.0 * v2 + v3, b1 = v1 - 4.0 * v2 + 3.0 * v3;
   const double a2 = v2 - 2.0 * v3 + v4, b2 = v2 - v4;
   const double a3 = v3 - 2.0 * v4 + v5, b3 = 3.0 * v3 - 4.0 * v4 + v5;
-  const double s1 = (13.0 / 12.0) * a1 * a1 + 0.25 * b1 * b1;
-  const double s2 = (13.0 / 12.0) * a2 * a2 + 0.25 * b2 * b2;
-  const double s3 = (13.0 / 12.0) * a3 * a3 + 0.25 * b3 * b3;
-  const double m = std::max(std::max(std::max(v1 * v1, v2 * v2), std::max(v3 * v3, v4 * v4)), v5 * v5);
-  const double eps = kWenoEpsilon * m + 1e-99;
-  const double q1 = s1 + eps, q2 = s2 + eps, q3 = s3 + eps;
+  const double eps = (12.0 * kWenoEpsilon) * m + floor;
+  const double q1 = 13.0 * a1 * a1 + 3.0 * b1 * b1 + eps;
+  const double q2 = 13.0 * a2 * a2 + 3.0 * b2 * b2 + eps;
+  const double q3 = 13.0 * a3 * a3 + 3.0 * b3 * b3 + eps;
   const double al1 = 0.1 / (q1 * q1);
   const double al2 = 0.6 / (q2 * q2);
   const double al3 = 0.3 / (q3 * q3);
@@ -114,15 +117,20 @@ void weno5_row(const StencilRows& s, std::size_t n, double inv_dx, double* __res
   const double* __restrict r4 = s.row[4];
   const double* __restrict r5 = s.row[5];
   const double* __restrict r6 = s.row[6];
+  const double scale = inv_dx / 6.0;
+  const double floor = 12.0 * 1e-99 / (inv_dx * inv_dx);
   for (std::size_t j = 0; j < n; ++j) {
-    const double d1 = (r1[j] - r0[j]) * inv_dx;
-    const double d2 = (r2[j] - r1[j]) * inv_dx;
-    const double d3 = (r3[j] - r2[j]) * inv_dx;
-    const double d4 = (r4[j] - r3[j]) * inv_dx;
-    const double d5 = (r5[j] - r4[j]) * inv_dx;
-    const double d6 = (r6[j] - r5[j]) * inv_dx;
-    left[j] = weno5_one(d1, d2, d3, d4, d5);
-    right[j] = weno5_one(d6, d5, d4, d3, d2);
+    const double d1 = r1[j] - r0[j];
+    const double d2 = r2[j] - r1[j];
+    const double d3 = r3[j] - r2[j];
+    const double d4 = r4[j] - r3[j];
+    const double d5 = r5[j] - r4[j];
+    const double d6 = r6[j] - r5[j];
+    const double mid = std::max(std::max(d2 * d2, d3 * d3), std::max(d4 * d4, d5 * d5));
+    const double ml = std::max(mid, d1 * d1);
+    const double mr = std::max(mid, d6 * d6);
+    left[j] = scale * weno5_undivided(d1, d2, d3, d4, d5, ml, floor);
+    right[j] = scale * weno5_undivided(d6, d5, d4, d3, d2, mr, floor);
   }
 }
 

@@ -10,6 +10,8 @@
 //   S3 = 13/12 (v3 - 2v4 + v5)^2 + 1/4 (3v3 - 4v4 + v5)^2
 //   a_k = (0.1, 0.6, 0.3)_k / (S_k + eps)^2,  w_k = a_k / (a1 + a2 + a3),
 //   eps = 1e-6 max(v1^2, ..., v5^2) + 1e-99  (ToolboxLS "maxOverNeighbor").
+// The kernel works on undivided differences with S and eps scaled by
+// 12 dx^2 (13 a^2 + 3 b^2): the same weights up to rounding, fewer products.
 
 #include "runtime/derivatives/stencil.hpp"
 

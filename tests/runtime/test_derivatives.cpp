@@ -56,13 +56,16 @@ TEST_P(Twin, LineMatchesLiteralTranscription) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   for (AxisBoundary b : {AxisBoundary::extrapolate, AxisBoundary::periodic}) {
-    // rough data (exercises every stencil choice) and smooth data
-    for (int kind = 0; kind < 2; ++kind) {
+    // rough data (exercises every stencil choice), smooth data, flat data
+    // (WENO weights from the epsilon floor alone: must give 0, not NaN)
+    for (int kind = 0; kind < 3; ++kind) {
       const std::size_t n = 37;
       const double dx = 0.13;
       std::vector<double> v(n);
       for (std::size_t i = 0; i < n; ++i)
-        v[i] = kind == 0 ? U(rng) : std::sin(0.3 * static_cast<double>(i)) + 0.01 * static_cast<double>(i * i);
+        v[i] = kind == 0   ? U(rng)
+               : kind == 1 ? std::sin(0.3 * static_cast<double>(i)) + 0.01 * static_cast<double>(i * i)
+                           : 2.5;
       std::vector<double> L, R;
       line_derivative(scheme, v, dx, b, L, R);
       const Line phi = extend(v, b);
