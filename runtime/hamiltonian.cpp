@@ -37,19 +37,72 @@ bool column_dot(double* __restrict s, const std::vector<CoefTerm>& col, std::siz
   return true;
 }
 
+// The values of a column's dot product G_c . p over the row: a column with a
+// single constant entry g is p_dim scaled by g (no pass); otherwise it is
+// summed into `s`. nullptr when the column is empty.
+const double* column_values(double* __restrict s, const std::vector<CoefTerm>& col, std::size_t off,
+                            const double* const* p, std::size_t n, double& scale) {
+  if (col.empty()) return nullptr;
+  if (col.size() == 1 && col[0].c.data == nullptr) {
+    scale = col[0].c.value;
+    return p[col[0].dim];
+  }
+  scale = 1.0;
+  column_dot(s, col, off, p, n);
+  return s;
+}
+
 // H += (maximize ? max : min) over the factor of s . u
 void add_factor(const FactorTerms& f, bool maximize, std::size_t off, std::size_t n, const double* const* p,
                 double* __restrict out, const HamiltonianScratch& sc) {
-  double* __restrict s = sc.s;
   if (f.set.kind == SetFactor::Kind::box) {
     for (std::size_t c = 0; c < f.columns.size(); ++c) {
-      if (!column_dot(s, f.columns[c], off, p, n)) continue;
-      const double lo = f.set.lo[c], hi = f.set.hi[c];
+      double g = 1.0;
+      const double* __restrict x = column_values(sc.s, f.columns[c], off, p, n, g);
+      if (x == nullptr) continue;
+      const double lo = g * f.set.lo[c], hi = g * f.set.hi[c];
       if (maximize) {
-        for (std::size_t j = 0; j < n; ++j) out[j] += std::max(s[j] * lo, s[j] * hi);
+        for (std::size_t j = 0; j < n; ++j) out[j] += std::max(x[j] * lo, x[j] * hi);
       } else {
-        for (std::size_t j = 0; j < n; ++j) out[j] += std::min(s[j] * lo, s[j] * hi);
+        for (std::size_t j = 0; j < n; ++j) out[j] += std::min(x[j] * lo, x[j] * hi);
       }
+    }
+    return;
+  }
+  // ball: out += s . m +- rho |s|, s_c = g_c x_c
+  const double rho = maximize ? f.set.radius : -f.set.radius;
+  const double* x[2] = {nullptr, nullptr};
+  double k[2] = {0, 0}, q[2] = {0, 0};
+  std::size_t used = 0;
+  bool simple = f.columns.size() <= 2;
+  for (std::size_t c = 0; c < f.columns.size() && simple; ++c) {
+    double g = 1.0;
+    if (f.columns[c].empty()) continue;
+    if (f.columns[c].size() != 1 || f.columns[c][0].c.data != nullptr) {
+      simple = false;
+      break;
+    }
+    g = f.columns[c][0].c.value;
+    x[used] = p[f.columns[c][0].dim];
+    k[used] = g * f.set.center[c];
+    q[used] = g * g;
+    ++used;
+  }
+  if (simple) {  // the common case: each component enters one state with a constant gain; one pass
+    if (used == 0) return;
+    const double* __restrict x0 = x[0];
+    if (used == 1) {
+      const double k0 = k[0], r0 = rho * std::sqrt(q[0]);
+      for (std::size_t j = 0; j < n; ++j) out[j] += k0 * x0[j] + r0 * std::fabs(x0[j]);
+      return;
+    }
+    const double* __restrict x1 = x[1];
+    const double k0 = k[0], k1 = k[1], q0 = q[0], q1 = q[1];
+    if (k0 == 0.0 && k1 == 0.0) {
+      for (std::size_t j = 0; j < n; ++j) out[j] += rho * std::sqrt(q0 * x0[j] * x0[j] + q1 * x1[j] * x1[j]);
+    } else {
+      for (std::size_t j = 0; j < n; ++j)
+        out[j] += k0 * x0[j] + k1 * x1[j] + rho * std::sqrt(q0 * x0[j] * x0[j] + q1 * x1[j] * x1[j]);
     }
     return;
   }
@@ -57,23 +110,24 @@ void add_factor(const FactorTerms& f, bool maximize, std::size_t off, std::size_
   double* __restrict nn = sc.nn;
   bool any = false;
   for (std::size_t c = 0; c < f.columns.size(); ++c) {
-    if (!column_dot(s, f.columns[c], off, p, n)) continue;
-    const double m = f.set.center[c];
+    double g = 1.0;
+    const double* __restrict v = column_values(sc.s, f.columns[c], off, p, n, g);
+    if (v == nullptr) continue;
+    const double m = g * f.set.center[c], g2 = g * g;
     if (!any) {
       for (std::size_t j = 0; j < n; ++j) {
-        dot[j] = s[j] * m;
-        nn[j] = s[j] * s[j];
+        dot[j] = v[j] * m;
+        nn[j] = g2 * v[j] * v[j];
       }
       any = true;
     } else {
       for (std::size_t j = 0; j < n; ++j) {
-        dot[j] += s[j] * m;
-        nn[j] += s[j] * s[j];
+        dot[j] += v[j] * m;
+        nn[j] += g2 * v[j] * v[j];
       }
     }
   }
   if (!any) return;
-  const double rho = maximize ? f.set.radius : -f.set.radius;
   for (std::size_t j = 0; j < n; ++j) out[j] += dot[j] + rho * std::sqrt(nn[j]);
 }
 

@@ -79,6 +79,7 @@ struct SetCase {
   const char* name;
   InputSet U, D;
   double tol;
+  bool sparse_constant = false;  // G, D: one constant entry per column (the solver's one-pass path)
 };
 
 std::vector<SetCase> setups() {
@@ -99,6 +100,12 @@ std::vector<SetCase> setups() {
     SetCase a{"product", {}, {}, 1e-4};
     a.U.factors = {SetFactor::box(0, {0.0}, {1.0}), SetFactor::ball(1, {0.0, 0.0}, 0.5)};
     a.D.factors = {SetFactor::ball(0, {0.1}, 0.2), SetFactor::box(1, {-1.0}, {-0.5})};
+    s.push_back(a);
+  }
+  {
+    SetCase a{"ball_constant_gains", {}, {}, 1e-4, true};
+    a.U.factors = {SetFactor::ball(0, {0.3, -0.2}, 0.8)};
+    a.D.factors = {SetFactor::ball(0, {0.1}, 0.4), SetFactor::ball(1, {0.0, 0.0}, 0.5)};
     s.push_back(a);
   }
   {
@@ -125,6 +132,20 @@ TEST_P(Brute, ClosedFormMatchesMaxMinOverSamples) {
       for (double& x : c) x = Ud(rng);
   for (double& x : G[1]) x = 0.0;   // a zero coefficient
   for (double& x : D[0]) x = 0.75;  // a constant one
+  std::vector<bool> constant_g(n * nu, false), constant_d(n * nd, false);
+  if (su.sparse_constant) {
+    auto sparsify = [&](std::vector<std::vector<double>>& M, std::size_t m, std::vector<bool>& isc) {
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t c = 0; c < m; ++c) {
+          auto& col = M[i * m + c];
+          const double v = i == c % n ? (c % 2 ? -1.5 : 2.0) : 0.0;
+          for (double& x : col) x = v;
+          isc[i * m + c] = v != 0.0;
+        }
+    };
+    sparsify(G, nu, constant_g);
+    sparsify(D, nd, constant_d);
+  }
   Dynamics dyn = Dynamics::zeros(n, nu, nd);
   dyn.U = su.U;
   dyn.Dset = su.D;
@@ -142,6 +163,11 @@ TEST_P(Brute, ClosedFormMatchesMaxMinOverSamples) {
       for (std::size_t c = 0; c < f.dim(); ++c)
         for (std::size_t i = 0; i < n; ++i) {
           auto& col = M[i * m + f.offset + c];
+          if (su.sparse_constant) {
+            const auto& isc = &M == &G ? constant_g : constant_d;
+            if (isc[i * m + f.offset + c]) ft.columns[c].push_back({static_cast<int>(i), CoefView{nullptr, col[0]}});
+            continue;
+          }
           if (&col == &G[1]) continue;  // zero: skipped as the solver does
           if (&col == &D[0]) {
             ft.columns[c].push_back({static_cast<int>(i), CoefView{nullptr, 0.75}});
@@ -223,7 +249,7 @@ TEST_P(Brute, ClosedFormMatchesMaxMinOverSamples) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Sets, Brute, ::testing::Values(0, 1, 2, 3), [](const ::testing::TestParamInfo<int>& i) {
+INSTANTIATE_TEST_SUITE_P(Sets, Brute, ::testing::Values(0, 1, 2, 3, 4), [](const ::testing::TestParamInfo<int>& i) {
   return std::string(setups()[static_cast<std::size_t>(i.param)].name);
 });
 
