@@ -16,3 +16,4 @@ hjc_add_runtime_test(test_rt_derivatives LABELS numerics unit SOURCES test_deriv
 hjc_add_runtime_test(test_rt_exact LABELS numerics SOURCES test_exact.cpp)
 hjc_add_runtime_test(test_rt_hamiltonian LABELS numerics unit SOURCES test_hamiltonian.cpp)
 hjc_add_runtime_test(test_rt_gra LABELS numerics SOURCES test_gra.cpp)
+hjc_add_runtime_test(test_rt_grid LABELS unit SOURCES test_grid.cpp)

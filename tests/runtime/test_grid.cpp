@@ -1,0 +1,85 @@
+// Grid index/physical space, ghost filling (padded copies vs the literal
+// extension rule), slabs and the thread pool.
+
+#include "runtime/boundary.hpp"
+#include "runtime/grid.hpp"
+#include "runtime/parallel.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <numbers>
+#include <vector>
+
+using namespace hjc::rt;
+
+TEST(Grid, SpacingCoordinatesAndIndices) {
+  const Grid g({Axis{"x", -1, 1, 5, false}, Axis{"y", 0, 3, 4, false}, Axis{"th", 0, 2 * std::numbers::pi, 8, true}});
+  EXPECT_EQ(g.dims(), 3);
+  EXPECT_EQ(g.size(), 5u * 4 * 8);
+  EXPECT_DOUBLE_EQ(g.spacing(0), 0.5);
+  EXPECT_DOUBLE_EQ(g.spacing(1), 1.0);
+  EXPECT_DOUBLE_EQ(g.spacing(2), std::numbers::pi / 4);  // periodic: (hi - lo) / n
+  EXPECT_EQ(g.stride(2), 1u);
+  EXPECT_EQ(g.stride(1), 8u);
+  EXPECT_EQ(g.stride(0), 32u);
+  EXPECT_EQ(g.boundary(2), AxisBoundary::periodic);
+  EXPECT_EQ(g.boundary(0), AxisBoundary::extrapolate);
+  const auto c = g.coords(0);
+  ASSERT_EQ(c.size(), 5u);
+  EXPECT_DOUBLE_EQ(c.front(), -1.0);
+  EXPECT_DOUBLE_EQ(c.back(), 1.0);
+  EXPECT_LT(g.coords(2).back(), 2 * std::numbers::pi);  // no duplicate node at hi
+  for (std::size_t f = 0; f < g.size(); ++f) EXPECT_EQ(g.flat(g.multi(f)), f);
+  const MultiIndex m{2, 3, 5};
+  std::vector<double> x(3);
+  g.point(g.flat(m), x);
+  EXPECT_DOUBLE_EQ(x[0], 0.0);
+  EXPECT_DOUBLE_EQ(x[1], 3.0);
+  EXPECT_DOUBLE_EQ(x[2], 5 * std::numbers::pi / 4);
+}
+
+TEST(Boundary, PaddedCopyFollowsTheGhostRule) {
+  const std::size_t outer = 2, n = 5, inner = 3;
+  std::vector<double> src(outer * n * inner);
+  for (std::size_t i = 0; i < src.size(); ++i) src[i] = static_cast<double>(i * i % 17) - 0.5 * static_cast<double>(i);
+  for (AxisBoundary b : {AxisBoundary::extrapolate, AxisBoundary::periodic}) {
+    std::vector<double> dst(outer * (n + 6) * inner, -99.0);
+    fill_padded_axis(src.data(), outer, n, inner, b, dst.data());
+    for (std::size_t o = 0; o < outer; ++o)
+      for (std::size_t j = 0; j < inner; ++j) {
+        auto v = [&](long k) { return src[o * n * inner + static_cast<std::size_t>(k) * inner + j]; };
+        const long N = static_cast<long>(n);
+        for (long k = -3; k < N + 3; ++k) {
+          double want;
+          if (k >= 0 && k < N) want = v(k);
+          else if (b == AxisBoundary::periodic) want = v((k + N) % N);
+          else if (k < 0) want = v(0) + static_cast<double>(-k) * (v(0) - v(1));
+          else want = v(N - 1) + static_cast<double>(k - N + 1) * (v(N - 1) - v(N - 2));
+          const double got = dst[o * (n + 6) * inner + static_cast<std::size_t>(k + 3) * inner + j];
+          EXPECT_DOUBLE_EQ(got, want) << "o=" << o << " j=" << j << " k=" << k;
+        }
+      }
+  }
+}
+
+TEST(Parallel, SlabsCoverTheLayersAndThePoolRunsEveryTask) {
+  for (std::size_t n0 : {1u, 2u, 7u, 100u})
+    for (std::size_t parts : {1u, 2u, 3u, 16u}) {
+      const auto slabs = make_slabs(n0, parts, 3);
+      ASSERT_FALSE(slabs.empty());
+      EXPECT_EQ(slabs.front().begin, 0u);
+      EXPECT_EQ(slabs.back().end, n0);
+      for (std::size_t k = 1; k < slabs.size(); ++k) EXPECT_EQ(slabs[k].begin, slabs[k - 1].end);
+      for (const Slab& s : slabs) EXPECT_LT(s.begin, s.end);
+    }
+  ThreadPool pool(3);
+  for (int round = 0; round < 50; ++round) {
+    std::vector<std::atomic<int>> hits(17);
+    pool.run(hits.size(), [&](std::size_t t, std::size_t w) {
+      EXPECT_LT(w, pool.size());
+      hits[t]++;
+    });
+    for (auto& h : hits) EXPECT_EQ(h.load(), 1);
+  }
+}
