@@ -11,6 +11,7 @@
 #include "runtime/derivatives/upwind1.hpp"
 #include "runtime/derivatives/weno5.hpp"
 #include "runtime/hamiltonian.hpp"
+#include "runtime/interpolate.hpp"
 #include "runtime/lax_friedrichs.hpp"
 #include "runtime/memory.hpp"
 #include "runtime/parallel.hpp"
@@ -759,6 +760,30 @@ AffineCoefficients coefficients_at(const Dynamics& dyn, const Grid& grid, std::s
 }
 
 namespace {
+double source_at_point(const Source& s, const Grid& grid, std::span<const double> x, double t) {
+  switch (s.kind) {
+    case Source::Kind::constant: return s.value;
+    case Source::Kind::field: return interpolate(grid.axes(), *s.data, x);
+    case Source::Kind::time_field: {
+      std::vector<double> buf(grid.size());
+      s.callback(t, buf);
+      return interpolate(grid.axes(), buf, x);
+    }
+    case Source::Kind::stage_value: break;
+  }
+  throw std::invalid_argument("a stage value is not a coefficient");
+}
+}  // namespace
+
+AffineCoefficients coefficients_at_point(const Dynamics& dyn, const Grid& grid, std::span<const double> x, double t) {
+  AffineCoefficients c;
+  for (const auto& s : dyn.f0) c.f0.push_back(source_at_point(s, grid, x, t));
+  for (const auto& s : dyn.G) c.G.push_back(source_at_point(s, grid, x, t));
+  for (const auto& s : dyn.D) c.D.push_back(source_at_point(s, grid, x, t));
+  return c;
+}
+
+namespace {
 std::vector<double> transpose_times(const std::vector<double>& M, std::size_t n, std::size_t m,
                                     std::span<const double> p) {
   std::vector<double> c(m, 0.0);
@@ -785,6 +810,16 @@ std::vector<double> optimal_control(const Dynamics& dyn, const AffineCoefficient
 std::vector<double> worst_disturbance(const Dynamics& dyn, const AffineCoefficients& c,
                                       std::span<const double> grad) {
   return argmin(dyn.Dset, transpose_times(c.D, dyn.n, dyn.nd, grad));
+}
+
+std::vector<double> optimal_control(const Dynamics& dyn, const Grid& grid, std::span<const double> grad,
+                                    std::span<const double> x, double t) {
+  return optimal_control(dyn, coefficients_at_point(dyn, grid, x, t), grad);
+}
+
+std::vector<double> worst_disturbance(const Dynamics& dyn, const Grid& grid, std::span<const double> grad,
+                                      std::span<const double> x, double t) {
+  return worst_disturbance(dyn, coefficients_at_point(dyn, grid, x, t), grad);
 }
 
 }  // namespace hjc::rt

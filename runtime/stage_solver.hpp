@@ -84,6 +84,11 @@ struct AffineCoefficients {
 };
 AffineCoefficients coefficients_at(const Dynamics& dyn, const Grid& grid, std::size_t node, double t);
 
+/// The same at any point x of the grid's box: field sources interpolated
+/// multilinearly between the nodes (interpolate.hpp), time fields evaluated at
+/// t over the grid and then interpolated. Throws OutsideGrid.
+AffineCoefficients coefficients_at_point(const Dynamics& dyn, const Grid& grid, std::span<const double> x, double t);
+
 /// H(x, t, p) = p . f0 + sigma_U(G^T p) - sigma_D(-D^T p) at one point.
 double hamiltonian(const Dynamics& dyn, const AffineCoefficients& c, std::span<const double> p);
 
@@ -93,5 +98,13 @@ std::vector<double> optimal_control(const Dynamics& dyn, const AffineCoefficient
 /// The disturbance that minimizes p . D d over the disturbance set.
 std::vector<double> worst_disturbance(const Dynamics& dyn, const AffineCoefficients& c,
                                       std::span<const double> grad);
+
+/// optimal_control / worst_disturbance at a point x and time t, with the
+/// coefficients of coefficients_at_point (grad = grad V(x, t), e.g. from
+/// interpolate_gradient).
+std::vector<double> optimal_control(const Dynamics& dyn, const Grid& grid, std::span<const double> grad,
+                                    std::span<const double> x, double t);
+std::vector<double> worst_disturbance(const Dynamics& dyn, const Grid& grid, std::span<const double> grad,
+                                      std::span<const double> x, double t);
 
 }  // namespace hjc::rt

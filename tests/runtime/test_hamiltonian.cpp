@@ -283,3 +283,28 @@ TEST(InputSet, SupportAndArgmax) {
 }
 
 }  // namespace
+
+// Off-grid: fields interpolated multilinearly (exact for affine fields), and
+// the control that maximizes p . G(x) u.
+TEST(OptimalControl, AtAPointBetweenNodes) {
+  const Grid g({Axis{"x", -1, 1, 11, false}, Axis{"y", -1, 1, 11, false}});
+  Dynamics dyn = Dynamics::zeros(2, 1, 1);
+  std::vector<double> gy(g.size());
+  std::vector<double> x(2);
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    g.point(i, x);
+    gy[i] = 2.0 * x[0] - x[1];
+  }
+  dyn.g(1, 0) = Source::field(gy);  // y' = (2x - y) u
+  dyn.dcoef(0, 0) = Source::constant(1.0);
+  dyn.U.factors = {SetFactor::box(0, {-1.0}, {0.5})};
+  dyn.Dset.factors = {SetFactor::ball(0, {0.0}, 0.3)};
+  const double pt[2] = {0.33, -0.71}, grad[2] = {0.4, 1.0};
+  const auto c = coefficients_at_point(dyn, g, pt, 0.0);
+  EXPECT_NEAR(c.G[1], 2 * 0.33 + 0.71, 1e-12);
+  const auto u = optimal_control(dyn, g, grad, pt, 0.0);
+  ASSERT_EQ(u.size(), 1u);
+  EXPECT_EQ(u[0], 0.5);  // p . G = 1.0 * 1.37 > 0: the upper bound
+  const auto d = worst_disturbance(dyn, g, grad, pt, 0.0);
+  EXPECT_DOUBLE_EQ(d[0], -0.3);  // p_x > 0: the disturbance pushes x down
+}
