@@ -712,15 +712,25 @@ double source_at(const Source& s, const Grid& grid, std::size_t node, double t) 
 
 }  // namespace
 
-std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {
-  const std::uint64_t n = grid.size();
-  const std::uint64_t arr = n * sizeof(double);
+std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts, const SolverSettings& settings) {
+  const std::uint64_t arr = static_cast<std::uint64_t>(grid.size()) * sizeof(double);
   std::uint64_t total = 0;
+  total += arr * counts.stages * (settings.rk_order >= 2 ? 3 : 2);  // v and the Runge-Kutta buffers
+  total += arr * counts.fields;
+  total += arr * counts.snapshots;
+  if (grid.dims() > 0)
+    total += static_cast<std::uint64_t>(std::max(settings.threads, 1)) *
+             BlockScratch::doubles(grid.dims(), BlockPlan(grid)) * sizeof(double);
+  return total;
+}
+
+std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {
+  MemoryCounts c;
+  c.stages = group.size();
   auto source = [&](const Source& s) {
-    if (s.kind == Source::Kind::field || s.kind == Source::Kind::time_field) total += arr;
+    if (s.kind == Source::Kind::field || s.kind == Source::Kind::time_field) ++c.fields;
   };
   for (const Stage& st : group) {
-    total += arr * (settings.rk_order >= 2 ? 3 : 2);  // v and the Runge-Kutta buffers
     if (st.dynamics) {
       for (const auto& s : st.dynamics->f0) source(s);
       for (const auto& s : st.dynamics->G) source(s);
@@ -732,14 +742,9 @@ std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> gro
     std::vector<double> outs = st.output_times;
     std::sort(outs.begin(), outs.end());
     outs.erase(std::unique(outs.begin(), outs.end()), outs.end());
-    total += arr * outs.size();
+    c.snapshots += outs.size();
   }
-  const int d = grid.dims();
-  if (d > 0) {
-    total += static_cast<std::uint64_t>(std::max(settings.threads, 1)) * BlockScratch::doubles(d, BlockPlan(grid)) *
-             sizeof(double);
-  }
-  return total;
+  return estimate_memory_bytes(grid, c, settings);
 }
 
 GroupResult solve_group(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {

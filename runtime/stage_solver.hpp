@@ -66,6 +66,15 @@ struct GroupResult {
 std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> group,
                                     const SolverSettings& settings);
 
+/// The same from counts alone, before any field is built (the compiler can
+/// refuse a plan before evaluating expressions over a huge grid).
+struct MemoryCounts {
+  std::size_t stages = 1;       ///< stages solved together (a lockstep group)
+  std::size_t fields = 0;       ///< field and time_field sources (coefficients, tubes, terminal), all stages
+  std::size_t snapshots = 0;    ///< distinct output times, summed over the stages
+};
+std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts, const SolverSettings& settings);
+
 /// Solves a lockstep group: all stages share [t0, t1] (throws SolveError
 /// otherwise) and one time grid. Checks the memory estimate first and refuses
 /// (SolveError with the figure and the limit) when it exceeds

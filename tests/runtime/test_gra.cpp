@@ -429,6 +429,10 @@ TEST(Errors, MemoryOverTheLimitIsRefusedWithTheFigure) {
   set.max_memory_bytes = 100000;
   const std::uint64_t need = estimate_memory_bytes(g, std::span<const Stage>(&st, 1), set);
   EXPECT_GE(need, 3u * 101 * 101 * 8);
+  MemoryCounts counts;  // the same from counts: one stage, no fields, no snapshots
+  EXPECT_EQ(estimate_memory_bytes(g, counts, set), need);
+  counts.fields = 2;
+  EXPECT_EQ(estimate_memory_bytes(g, counts, set), need + 2u * 101 * 101 * 8);
   try {
     solve_stage(g, st, set);
     FAIL() << "expected a SolveError";
