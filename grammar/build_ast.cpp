@@ -68,7 +68,7 @@ Term make_formula(Formula f, int depth) {
 
 Expr take_expr(Term&& t, const char* context) {
   if (t.expr) return std::move(*t.expr);
-  fail(t.formula->span, fmt::format("expected an arithmetic expression {}, found a formula "
+  fail(t.formula->span, fmt::format("a formula cannot be used {}: expected an arithmetic expression "
                                     "(logical and temporal operators belong in 'spec')",
                                     context));
 }
@@ -164,6 +164,7 @@ Term Converter::term(const Node& n) {
     f.value = n.is_type<r::true_literal>();
     return make_formula(std::move(f), 1);
   }
+  if (n.is_type<r::expect_primary>()) return term(*n.children.at(0));
   if (n.is_type<r::paren>()) {
     // Parentheses are dropped; what is inside keeps its own span.
     return term(*n.children.at(0));
@@ -593,8 +594,9 @@ ast::Solve solve(Converter& cv, const Node& n) {
     } else if (item.is_type<r::output_item>()) {
       ast::Output out;
       out.span = span_of(item);
-      out.path = c.at(0)->string();
-      out.path_span = span_of(*c[0]);
+      const Node& path = *c.at(0);  // expect_string: '"' string_body '"'
+      out.path = path.children.empty() ? std::string() : path.children[0]->string();
+      out.path_span = span_of(path);
       if (c.size() > 1) {
         for (const auto& t : c[1]->children) out.times.push_back(cv.expr(*t, "as an output time"));
       }

@@ -32,8 +32,8 @@ HJC_ERROR(err_iff, "'<->' (equivalence) is not supported: write (a -> b) & (b ->
 HJC_ERROR(err_chained_comparison, "chained comparisons are not supported: write (a < x) & (x < b)");
 HJC_ERROR(err_expected_statement, "expected a statement: 'system', 'let', 'pred', 'spec' or 'solve'");
 
-HJC_ERROR(expect_comment_end, "unterminated comment: expected '*/' closing this '/*'");
-HJC_ERROR(expect_string_end, "unterminated string: expected '\"' before the end of the line");
+HJC_ERROR(err_unterminated_comment, "unterminated comment: expected '*/' closing this '/*'");
+HJC_ERROR(err_unterminated_string, "unterminated string: expected a closing '\"' on the same line");
 HJC_ERROR(expect_formula, "expected an expression or formula");
 HJC_ERROR(expect_expr, "expected an arithmetic expression");
 HJC_ERROR(expect_rparen, "expected ')'");

@@ -29,8 +29,7 @@ namespace {
 template <typename Rule>
 struct action : pegtl::nothing<Rule> {};
 
-template <>
-struct action<grammar::rules::primary> : pegtl::maybe_nothing {
+struct nesting_guard : pegtl::maybe_nothing {
   template <typename Rule, pegtl::apply_mode A, pegtl::rewind_mode M, template <typename...> class Action,
             template <typename...> class Control, typename ParseInput, typename... States>
   static bool match(ParseInput& in, States&&... st) {
@@ -49,15 +48,47 @@ struct action<grammar::rules::primary> : pegtl::maybe_nothing {
   }
 };
 
+template <>
+struct action<grammar::rules::primary> : nesting_guard {};
+template <>
+struct action<grammar::rules::expect_primary> : nesting_guard {};
+
 template <typename Rule>
 std::unique_ptr<Node> parse_tree(pegtl::memory_input<>& in) {
   return pegtl::parse_tree::parse<Rule, grammar::detail::selector, action, grammar::control>(in);
 }
 
+bool is_ident_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_'; }
+
+/// Whether a top-level keyword (system, let, pred, spec, solve) starts at `p`.
+bool starts_statement(const std::string& text, std::size_t p) {
+  static constexpr std::string_view kStarts[] = {"system", "let", "pred", "spec", "solve"};
+  for (auto kw : kStarts) {
+    if (text.compare(p, kw.size(), kw) == 0 && (p + kw.size() == text.size() || !is_ident_char(text[p + kw.size()]))) {
+      return true;
+    }
+  }
+  return false;
+}
+
 Diagnostic error_at(const SourceFile& source, std::size_t offset, std::string message) {
   Diagnostic d;
   d.file = source.name();
-  offset = std::min(offset, source.text().size());
+  const std::string& text = source.text();
+  offset = std::min(offset, text.size());
+  // An error at the end of the input ("expected ...") points just after the
+  // last thing written, not at an empty line below it.
+  // Likewise when the error is at a top-level keyword on a later line: the
+  // statement above was cut short.
+  if (offset == text.size() || starts_statement(text, offset)) {
+    std::size_t back = offset;
+    bool newline = offset == text.size();
+    while (back > 0 && std::isspace(static_cast<unsigned char>(text[back - 1])) != 0) {
+      newline |= text[back - 1] == '\n';
+      --back;
+    }
+    if (newline && back > 0) offset = back;
+  }
   d.span.begin = offset;
   d.span.end = std::min(offset + 1, source.text().size());
   d.span.line = source.line_of(offset);
@@ -74,22 +105,15 @@ Diagnostic error_at(const SourceFile& source, const SourceSpan& span, std::strin
   return d;
 }
 
-bool is_ident_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_'; }
-
 /// The start of the first line after `offset` that begins (after blanks) with
 /// a top-level keyword; npos when there is none.
 std::size_t recovery_point(const std::string& text, std::size_t offset) {
-  static constexpr std::string_view kStarts[] = {"system", "let", "pred", "spec", "solve"};
   std::size_t pos = text.find('\n', offset);
   while (pos != std::string::npos) {
     std::size_t line = pos + 1;
     std::size_t p = line;
     while (p < text.size() && (text[p] == ' ' || text[p] == '\t' || text[p] == '\r')) ++p;
-    for (auto kw : kStarts) {
-      if (text.compare(p, kw.size(), kw) == 0 && (p + kw.size() == text.size() || !is_ident_char(text[p + kw.size()]))) {
-        return line;
-      }
-    }
+    if (starts_statement(text, p)) return line;
     pos = text.find('\n', line);
   }
   return std::string::npos;
@@ -141,7 +165,9 @@ ParseResult parse(std::shared_ptr<const SourceFile> source) {
   for (;;) {
     std::size_t error = parse_from(*source, start, file, result.diagnostics);
     if (error == std::string::npos) break;
-    start = recovery_point(source->text(), error);
+    // Resume at the statement the error ran into, or at the next line that
+    // starts one.
+    start = error > start && starts_statement(source->text(), error) ? error : recovery_point(source->text(), error);
     if (start == std::string::npos) break;
   }
   bool has_error = std::any_of(result.diagnostics.begin(), result.diagnostics.end(),

@@ -43,8 +43,9 @@ struct err_expected_statement : failure {};
 
 // ---- white space and comments; a newline is ordinary white space
 struct line_comment : seq< sor< one< '#' >, string< '/', '/' > >, until< eolf > > {};
-struct expect_comment_end : until< string< '*', '/' > > {};
-struct block_comment : seq< string< '/', '*' >, expect_comment_end > {};
+struct err_unterminated_comment : failure {};
+struct block_comment : sor< seq< string< '/', '*' >, until< string< '*', '/' > > >,
+                            seq< at< string< '/', '*' > >, raise< err_unterminated_comment > > > {};
 struct ws_item : sor< plus< space >, line_comment, block_comment > {};
 struct ws : star< ws_item > {};
 /// between the items of a block: white space and any number of ';'
@@ -117,8 +118,9 @@ struct number : seq< sor< seq< plus< digit >, opt< one< '.' >, star< digit > > >
                      opt< exponent >, not_at< ident_first > > {};
 struct integer : seq< plus< digit >, not_at< sor< one< '.' >, ident_first > > > {};
 struct string_body : star< not_one< '"', '\n', '\r' > > {};
-struct expect_string_end : one< '"' > {};
-struct string_literal : seq< one< '"' >, string_body, expect_string_end > {};
+struct err_unterminated_string : failure {};
+struct string_literal : sor< seq< one< '"' >, string_body, one< '"' > >,
+                             seq< at< one< '"' > >, raise< err_unterminated_string > > > {};
 
 /// a name declared by a statement (keywords are caught by validate(), which
 /// can say which keyword it is)

@@ -20,6 +20,10 @@ namespace hjc::grammar::detail {
 
 using Node = tao::pegtl::parse_tree::node;
 
+// Note: every rule with an error message (errors.hpp) that has selected rules
+// below it must itself be selected: parse_tree skips the control's failure()
+// of unselected inner rules, and with it must_if's raise.
+
 /// Deepest AST allowed (operator chains count: `!!!!x` is 5 deep).
 inline constexpr int kMaxTreeDepth = 256;
 /// Deepest bracket nesting allowed ((, [, calls, piecewise).
@@ -41,7 +45,7 @@ using selector = pt::selector<Rule, pt::store_content::on<
     r::expect_param_name, r::paren, r::vector_literal, r::vector_element, r::expect_vector_element,
     r::call_arg, r::expect_call_arg, r::call_args, r::index_arg, r::name_ref,
     r::expect_range_open, r::expect_range_close, r::piece, r::piecewise,
-    r::minus, r::pow_op, r::exponent_operand, r::power, r::signed_power, r::expect_signed_power,
+    r::expect_primary, r::expect_string, r::minus, r::pow_op, r::exponent_operand, r::power, r::signed_power, r::expect_signed_power,
     r::mul_op, r::multiplicative, r::expect_multiplicative, r::add_op, r::additive, r::expect_expr,
     r::expect_set, r::output_time, r::expect_output_time,
     r::cmp_op, r::comparison, r::expect_operand,

@@ -1,0 +1,101 @@
+// `hjc check` as a user runs it: exit codes 0 / 1 / 2, summaries, rendered
+// diagnostics with file:line:col and a caret, --emit ast.
+#include "helpers.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+namespace hjc {
+namespace {
+
+using test::run_hjc;
+
+std::string temp_spec(const std::string& name, const std::string& text) {
+  auto path = std::filesystem::temp_directory_path() / ("hjc_check_" + name);
+  std::ofstream(path, std::ios::binary) << text;
+  return path.string();
+}
+
+TEST(CheckCli, ExamplesAreCleanWithOneSummaryLineEach) {
+  std::string args = "check";
+  for (const auto& name : test::spec_files()) args += " \"" + test::spec_path(name) + "\"";
+  auto r = run_hjc(args);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("line.stl: system line, 1-D (x), 2 predicates, 3 specs (gra, reach, terminal_only)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("system air3d, 3-D (x, y, psi), 1 predicate, 1 spec (avoid)"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 5) << r.output;
+}
+
+TEST(CheckCli, SyntaxErrorExitsOneWithCaret) {
+  std::string path = temp_spec("syntax.stl", "pred p = x +\nspec s = F p\n");
+  auto r = run_hjc("check \"" + path + "\"");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find(path + ":1:13: error: expected an operand after '+' or '-'\n  pred p = x +\n              ^"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find(path + ":2:12: error: expected a time interval"), std::string::npos) << r.output;
+}
+
+TEST(CheckCli, SemanticErrorsAllReported) {
+  std::string path = temp_spec("semantic.stl", "system s {\n  state { x in [1, 0] nodes 1 }\n}\npred p = y\n");
+  auto r = run_hjc("check \"" + path + "\"");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find(":2:11: error: empty range for state 'x'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("2:29: error: state 'x' needs at least 2 nodes"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(":2:11: error: no dynamics for state 'x'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(":4:10: error: undefined name 'y'"), std::string::npos) << r.output;
+}
+
+TEST(CheckCli, OneBadFileAmongGoodOnesFailsButChecksAll) {
+  std::string bad = temp_spec("bad.stl", "nonsense\n");
+  auto r = run_hjc("check \"" + test::spec_path("line") + "\" \"" + bad + "\" \"" + test::spec_path("drone") + "\"");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("system line"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("system drone"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bad.stl:1:1: error: expected a statement"), std::string::npos) << r.output;
+}
+
+TEST(CheckCli, MissingFileIsADiagnosticNotACrash) {
+  auto r = run_hjc("check /nonexistent/spec.stl");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("/nonexistent/spec.stl: error: cannot open"), std::string::npos) << r.output;
+}
+
+TEST(CheckCli, UsageErrorsExitTwo) {
+  EXPECT_EQ(run_hjc("check").exit_code, 2);
+  EXPECT_EQ(run_hjc("check --emit nonsense \"" + test::spec_path("line") + "\"").exit_code, 2);
+  EXPECT_EQ(run_hjc("check --no-such-flag x.stl").exit_code, 2);
+}
+
+TEST(CheckCli, EmitAstPrintsTheTree) {
+  auto r = run_hjc("check --emit ast \"" + test::spec_path("line") + "\"");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("  System line @3:1\n    State x nodes 1201 @4:11\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Spec gra"), std::string::npos) << r.output;
+}
+
+TEST(CheckCli, HelpAndVersion) {
+  auto h = run_hjc("check --help");
+  EXPECT_EQ(h.exit_code, 0);
+  EXPECT_NE(h.output.find("--emit"), std::string::npos) << h.output;
+  auto v = run_hjc("--version");
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_NE(v.output.find("hjc "), std::string::npos) << v.output;
+}
+
+TEST(CheckCli, WarningsDoNotFail) {
+  std::string text = test::read_text(test::spec_path("line")) + "solve { colour blue }\n";
+  auto r = run_hjc("check \"" + temp_spec("warn.stl", text) + "\"");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: unknown solve setting 'colour'"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace hjc
