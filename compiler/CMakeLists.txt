@@ -4,6 +4,7 @@ configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 
 add_library(hjc_compiler
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  api.cpp
   check.cpp
   fragment.cpp
   lower.cpp
@@ -25,6 +26,7 @@ hjc_set_warnings(hjc_compiler)
 
 add_executable(hjc
   cli/cmd_check.cpp
+  cli/cmd_compile.cpp
   cli/cmd_eval.cpp
   cli/cmd_plan.cpp
   cli/main.cpp

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -63,9 +64,11 @@ class Solution {
   /// The control that maximizes grad V . G u over U at (x, t) (needs the
   /// dynamics: available on a Solution from solve(), or after attach_dynamics()).
   Eigen::VectorXd control(const std::vector<double>& x, double t = 0.0) const;
-  bool has_dynamics() const { return dynamics_ != nullptr; }
+  bool has_dynamics() const { return dynamics_ != nullptr || make_dynamics_ != nullptr; }
   /// Gives the solution the lowered dynamics (for control()).
   void attach_dynamics(std::shared_ptr<const rt::Dynamics> dynamics);
+  /// Lowers the dynamics on first use of control() (solve() sets this).
+  void set_dynamics_factory(std::function<std::shared_ptr<const rt::Dynamics>()> make);
 
   /// A point from "name -> coordinate" (every axis exactly once); throws
   /// std::invalid_argument naming unknown or missing axes.
@@ -79,7 +82,8 @@ class Solution {
   const std::vector<double>& values_at(double t) const;
 
   rt::ValueFile data_;
-  std::shared_ptr<const rt::Dynamics> dynamics_;
+  mutable std::shared_ptr<const rt::Dynamics> dynamics_;
+  std::function<std::shared_ptr<const rt::Dynamics>()> make_dynamics_;
 };
 
 }  // namespace hjc

@@ -12,7 +12,13 @@ namespace hjc {
 
 void Solution::attach_dynamics(std::shared_ptr<const rt::Dynamics> dynamics) { dynamics_ = std::move(dynamics); }
 
+void Solution::set_dynamics_factory(std::function<std::shared_ptr<const rt::Dynamics>()> make) {
+  make_dynamics_ = std::move(make);
+  dynamics_.reset();
+}
+
 Eigen::VectorXd Solution::control(const std::vector<double>& x, double t) const {
+  if (!dynamics_ && make_dynamics_) dynamics_ = make_dynamics_();
   if (!dynamics_)
     throw std::logic_error("control() needs the dynamics: use the Solution that solve() returns");
   auto g = rt::interpolate_gradient(data_.axes, values_at(t), x);

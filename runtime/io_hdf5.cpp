@@ -31,12 +31,19 @@ std::vector<double> ValueFile::times() const {
 const std::vector<double>* ValueFile::values_at(double t) const {
   constexpr double tol = 1e-9;
   if (std::abs(t - answer.time) <= tol && !answer.values.empty()) return &answer.values;
+  // At a slice boundary two chain stages hold t (one at its t1, the next at
+  // its t0): the earlier slice's value is the answer's there.
+  const std::vector<double>* best = nullptr;
+  double best_t0 = 0;
   for (const auto& st : stages) {
     if (!st.answer_chain) continue;
     for (const auto& sn : st.snapshots)
-      if (std::abs(sn.time - t) <= tol) return &sn.values;
+      if (std::abs(sn.time - t) <= tol && !sn.values.empty() && (!best || st.t0 < best_t0)) {
+        best = &sn.values;
+        best_t0 = st.t0;
+      }
   }
-  return nullptr;
+  return best;
 }
 
 namespace {

@@ -92,7 +92,8 @@ struct ValueFile {
   /// Every snapshot time of every stage, ascending, without duplicates.
   std::vector<double> times() const;
   /// The answer's value array at time t: `answer` at its time, else the
-  /// snapshot at t (within 1e-9) of an answer_chain stage; nullptr if none.
+  /// snapshot at t (within 1e-9) of an answer_chain stage (the one with the
+  /// smallest t0 at a slice boundary); nullptr if none.
   const std::vector<double>* values_at(double t) const;
 };
 

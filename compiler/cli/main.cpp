@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
 
   hjc::cli::ExitCode code;
   hjc::cli::add_check_command(app, code);
+  hjc::cli::add_compile_command(app, code);
   hjc::cli::add_eval_command(app, code);
   hjc::cli::add_plan_command(app, code);
 

@@ -3,15 +3,31 @@
 // hjc::hjc). Everything the `hjc` command line does goes through what this
 // header declares:
 //
-//   hjc::SpecFile ast   = hjc::parse_file("specs/drone.stl");   // or parse_string
-//   hjc::Model    model = hjc::check(ast);                      // throws DiagnosticError
+//   hjc::SpecFile ast   = hjc::parse_file("specs/drone.stl").take();  // or parse_string(text)
+//   hjc::Model    model = hjc::check(ast);                            // throws DiagnosticError
 //   hjc::Plan     plan  = hjc::plan(model, "comm_or_land");
-//   hjc::Solution sol   = hjc::solve(plan, hjc::SolveOptions{.threads = 2});
-//   double v = sol.value({-5.0, 0.0}, /*t=*/0.0);
+//   hjc::Solution sol   = hjc::solve(model, plan, hjc::SolveOptions{.threads = 2});
+//   double v = sol.value({-5.0, 0.0}, /*t=*/0.0);      // > 0: the spec can be guaranteed
+//   Eigen::VectorXd g = sol.gradient({-5.0, 0.0});
+//   Eigen::VectorXd u = sol.control({-5.0, 0.0});      // optimal control there
+//   sol.save("drone.h5");  /  hjc::Solution::load("drone.h5")
+//
+// Errors: hjc::DiagnosticError (spec text; render() prints file:line:col with
+// a caret), hjc::SolveFailure (memory, NaN, interrupted), rt::ValueFileError
+// (files), rt::OutsideGrid (a point outside the grid).
 //
 // The headers below are installed under include/hjc/<folder>/ and are part of
-// the API only through the names this header's functions use.
+// the API through the names these functions use.
 
+#include "compiler/api.hpp"
+#include "compiler/check.hpp"
+#include "compiler/model.hpp"
+#include "compiler/plan.hpp"
+#include "compiler/planner.hpp"
+#include "compiler/solution.hpp"
 #include "compiler/version.hpp"
+#include "grammar/ast.hpp"
+#include "grammar/parse.hpp"
 #include "grammar/source.hpp"
+#include "runtime/io_hdf5.hpp"
 #include "runtime/memory.hpp"

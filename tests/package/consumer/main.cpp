@@ -1,10 +1,37 @@
-// A user's program: includes the one public header and checks a value.
+// A user's program: includes the one public header, compiles a spec given as
+// a string (the paper's Counter-Example 1 on a coarse grid) and checks the
+// value at x = -2 (exactly 1).
 #include <hjc/hjc.hpp>
 
+#include <cmath>
 #include <cstdio>
-#include <string>
+#include <exception>
+
+constexpr const char* kSpec = R"(
+system line {
+  state { x in [-6, 6] nodes 241 }
+  control     u in [0, 1]
+  disturbance d in [-1, 1]
+  dynamics { x' = u + d }
+}
+pred target   = 1 - abs(x)
+pred terminal = 1 - x
+spec gra = F[0,4] target | F[4,4] terminal
+)";
 
 int main() {
-  std::printf("hjc %s\n", hjc::version_string());
-  return std::string(hjc::version_string()).empty() ? 1 : 0;
+  try {
+    hjc::SpecFile ast = hjc::parse_string(kSpec, "consumer.stl").take();
+    hjc::Model model = hjc::check(ast);
+    hjc::Plan plan = hjc::plan(model, "gra");
+    hjc::Solution sol = hjc::solve(model, plan, hjc::SolveOptions{.threads = 2});
+    const double v = sol.value({-2.0}, 0.0);
+    std::printf("hjc %s: V(-2, 0) = %.4f (%zu stages)\n", hjc::version_string(), v, plan.stages.size());
+    return std::abs(v - 1.0) < 0.05 ? 0 : 1;
+  } catch (const hjc::DiagnosticError& e) {
+    std::fprintf(stderr, "%s", hjc::render(e.diagnostics(), nullptr).c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+  }
+  return 1;
 }

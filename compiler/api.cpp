@@ -1,0 +1,373 @@
+#include "compiler/api.hpp"
+
+#include "compiler/lower.hpp"
+#include "compiler/version.hpp"
+#include "runtime/memory.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+namespace hjc {
+
+namespace {
+
+Diagnostic error_at(const Model& model, SourceSpan span, std::string message) {
+  Diagnostic d;
+  d.file = model.source ? model.source->name() : std::string("<spec>");
+  d.span = span;
+  d.message = std::move(message);
+  return d;
+}
+
+/// A constant expression of a `solve` block (output times): numbers, pi,
+/// + - * / ^ and unary minus. nullopt for anything else.
+std::optional<double> constant_value(const ast::Expr& e) {
+  using K = ast::Expr::Kind;
+  switch (e.kind) {
+    case K::number:
+      return e.number;
+    case K::name:
+      if (e.name == "pi") return std::numbers::pi;
+      return std::nullopt;
+    case K::unary: {
+      auto a = constant_value(e.args.at(0));
+      if (!a) return std::nullopt;
+      return -*a;
+    }
+    case K::binary: {
+      auto a = constant_value(e.args.at(0)), b = constant_value(e.args.at(1));
+      if (!a || !b) return std::nullopt;
+      switch (e.binary_op) {
+        case ast::BinaryOp::add: return *a + *b;
+        case ast::BinaryOp::sub: return *a - *b;
+        case ast::BinaryOp::mul: return *a * *b;
+        case ast::BinaryOp::div: return *a / *b;
+        case ast::BinaryOp::pow: return std::pow(*a, *b);
+      }
+      return std::nullopt;
+    }
+    default:
+      return std::nullopt;
+  }
+}
+
+rt::Scheme scheme_from(const std::string& text, const Model& model, SourceSpan span) {
+  try {
+    return rt::parse_scheme(text);
+  } catch (const std::invalid_argument&) {
+    throw DiagnosticError({error_at(model, span,
+                                    fmt::format("unknown scheme '{}': expected weno5, eno3, eno2 or upwind1", text))});
+  }
+}
+
+int rk_from(const std::string& text, const Model& model, SourceSpan span) {
+  if (text == "rk1" || text == "euler") return 1;
+  if (text == "rk2") return 2;
+  if (text == "rk3") return 3;
+  throw DiagnosticError({error_at(model, span, fmt::format("unknown time integrator '{}': expected rk1, rk2 or rk3", text))});
+}
+
+}  // namespace
+
+ResolvedSettings resolve_settings(const Model& model, const std::string& spec, const SolveOptions& options) {
+  ResolvedSettings r;
+  // The solve blocks live in the syntax tree; the model keeps the source, so
+  // read them from there (blocks for this spec win over unnamed ones).
+  std::vector<ast::Solve> blocks;
+  if (model.source) {
+    auto parsed = parse(model.source);
+    if (parsed.ok())
+      for (const auto& b : parsed.file->solves)
+        if (b.spec.empty() || b.spec == spec) blocks.push_back(b);
+    std::stable_partition(blocks.begin(), blocks.end(), [](const ast::Solve& b) { return b.spec.empty(); });
+  }
+  int threads = 1;
+  std::optional<std::vector<double>> times;
+  for (const auto& b : blocks) {
+    if (!b.scheme.empty()) r.solver.scheme = scheme_from(b.scheme, model, b.scheme_span);
+    if (!b.integrator.empty()) r.solver.rk_order = rk_from(b.integrator, model, b.integrator_span);
+    if (b.cfl) {
+      if (!(*b.cfl > 0 && *b.cfl <= 1))
+        throw DiagnosticError({error_at(model, b.cfl_span, fmt::format("cfl {} is outside (0, 1]", *b.cfl))});
+      r.solver.cfl = *b.cfl;
+    }
+    for (const auto& out : b.outputs) {
+      if (!out.path.empty()) r.output_path = out.path;
+      if (!out.times.empty()) times.emplace();
+      for (const auto& te : out.times) {
+        auto v = constant_value(te);
+        if (!v || !std::isfinite(*v))
+          throw DiagnosticError({error_at(model, te.span, "an output time must be a constant number")});
+        times->push_back(*v);
+      }
+    }
+    for (const auto& s : b.settings) {
+      if (s.key == "threads") {
+        try {
+          threads = std::stoi(s.value);
+        } catch (...) {
+          threads = 0;
+        }
+        if (threads < 1)
+          throw DiagnosticError({error_at(model, s.value_span, fmt::format("threads must be a positive integer, not '{}'", s.value))});
+      } else if (s.key == "dissipation") {
+        if (s.value == "local" || s.value == "local_lf") r.solver.dissipation = rt::Dissipation::local_lf;
+        else if (s.value == "global" || s.value == "global_lf") r.solver.dissipation = rt::Dissipation::global_lf;
+        else
+          throw DiagnosticError({error_at(model, s.value_span, fmt::format("dissipation is 'global' or 'local', not '{}'", s.value))});
+      } else if (s.key == "rk") {
+        r.solver.rk_order = rk_from("rk" + s.value, model, s.value_span);
+      } else if (s.key == "scheme") {
+        r.solver.scheme = scheme_from(s.value, model, s.value_span);
+      }
+      // other keys are the grammar's business (validate warns about unknown ones)
+    }
+  }
+
+  if (options.threads < 0) throw std::invalid_argument("threads must be positive");
+  r.solver.threads = options.threads > 0 ? options.threads : threads;
+  if (options.scheme) r.solver.scheme = *options.scheme;
+  if (options.rk_order) {
+    if (*options.rk_order < 1 || *options.rk_order > 3)
+      throw std::invalid_argument(fmt::format("rk order must be 1, 2 or 3, not {}", *options.rk_order));
+    r.solver.rk_order = *options.rk_order;
+  }
+  if (options.cfl) {
+    if (!(*options.cfl > 0 && *options.cfl <= 1))
+      throw std::invalid_argument(fmt::format("cfl {} is outside (0, 1]", *options.cfl));
+    r.solver.cfl = *options.cfl;
+  }
+  r.solver.max_memory_bytes = options.max_memory_bytes;
+  if (options.output_times) times = options.output_times;
+
+  for (const auto& s : model.system.states) r.axes.push_back({s.name, s.lo, s.hi, s.nodes, s.periodic});
+  for (auto& a : r.axes) {
+    if (options.nodes) a.nodes = *options.nodes;
+    if (auto it = options.axis_nodes.find(a.name); it != options.axis_nodes.end()) a.nodes = it->second;
+  }
+  for (const auto& [name, n] : options.axis_nodes) {
+    if (std::none_of(r.axes.begin(), r.axes.end(), [&](const rt::Axis& a) { return a.name == name; })) {
+      std::vector<std::string> names;
+      for (const auto& a : r.axes) names.push_back(a.name);
+      throw std::invalid_argument(fmt::format("--nodes: unknown state '{}'; the states are {}", name, fmt::join(names, ", ")));
+    }
+    (void)n;
+  }
+  for (const auto& a : r.axes) {
+    const std::size_t least = a.periodic ? 4 : 2;
+    if (a.nodes < least)
+      throw std::invalid_argument(fmt::format("axis {} needs at least {} nodes, not {}", a.name, least, a.nodes));
+  }
+  if (times) {
+    std::sort(times->begin(), times->end());
+    times->erase(std::unique(times->begin(), times->end()), times->end());
+    for (double t : *times)
+      if (t < 0) throw std::invalid_argument(fmt::format("output time {} is negative", t));
+    r.output_times = *times;
+  }
+  return r;
+}
+
+std::string settings_json(const ResolvedSettings& s) {
+  nlohmann::json j;
+  j["scheme"] = rt::to_string(s.solver.scheme);
+  j["rk"] = s.solver.rk_order;
+  j["cfl"] = s.solver.cfl;
+  j["dissipation"] = s.solver.dissipation == rt::Dissipation::local_lf ? "local_lf" : "global_lf";
+  j["threads"] = s.solver.threads;
+  j["nodes"] = nlohmann::json::object();
+  for (const auto& a : s.axes) j["nodes"][a.name] = a.nodes;
+  j["output_times"] = s.output_times;
+  if (s.solver.max_memory_bytes) j["max_memory_bytes"] = s.solver.max_memory_bytes;
+  return j.dump();
+}
+
+std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings) {
+  // In long double: a 6-D grid of large axes must not overflow before we refuse it.
+  long double nodes = 1;
+  for (const auto& a : settings.axes) nodes *= static_cast<long double>(a.nodes);
+  const long double bytes_per_array = nodes * sizeof(double);
+  // Kept for the file: V(., 0) and, per stage, V(., t0) plus the output times in its slice.
+  long double kept = 1;
+  for (const auto& st : plan.stages) {
+    kept += 1;
+    for (double t : settings.output_times)
+      if (t >= st.t0 && t <= st.t1 && t != st.t0) kept += 1;
+  }
+  // Working set of the largest group: per stage value + RK stages + derivative
+  // scratch and its tubes (r, q); at least one stage.
+  std::size_t group = 1;
+  for (const auto& g : plan.groups) group = std::max(group, g.stages.size());
+  const long double working = static_cast<long double>(group) * (2 + settings.solver.rk_order + 2);
+  const long double total = bytes_per_array * (kept + working);
+  if (total > static_cast<long double>(UINT64_MAX)) return UINT64_MAX;
+  return static_cast<std::uint64_t>(total);
+}
+
+namespace {
+
+/// Thrown from the progress callback to stop the solver between steps.
+struct StopRequested {};
+
+/// The stages whose V(., t) is the answer's on their slice: the answer stage
+/// (when the answer is exactly V_k(x, 0)) and the stages its terminal port
+/// reads, transitively.
+std::vector<bool> answer_chain(const Plan& plan) {
+  std::vector<bool> chain(plan.stages.size(), false);
+  if (!plan.answer_stage) return chain;
+  const auto& a = *plan.answer.ref();
+  if (a.op != Op::stage_value || a.index != *plan.answer_stage) return chain;
+  std::optional<std::size_t> k = plan.answer_stage;
+  while (k && *k < chain.size() && !chain[*k] && !plan.stages[*k].solve_once) {
+    chain[*k] = true;
+    k = plan.stages[*k].downstream;
+  }
+  return chain;
+}
+
+}  // namespace
+
+Solution solve(const Model& model, const Plan& plan, const SolveOptions& options) {
+  ResolvedSettings settings = resolve_settings(model, plan.spec, options);
+  {
+    const std::uint64_t need = estimate_solve_bytes(plan, settings);
+    const std::uint64_t limit = settings.solver.max_memory_bytes ? settings.solver.max_memory_bytes
+                                                                 : rt::physical_memory_bytes();
+    if (limit && need > limit) {
+      std::vector<std::string> dims;
+      for (const auto& a : settings.axes) dims.push_back(fmt::to_string(a.nodes));
+      throw SolveFailure(fmt::format("{} needs about {} on a {} grid ({} stage{}), more than the {} of {}",
+                                     plan.spec, rt::format_bytes(need), fmt::join(dims, " x "), plan.stages.size(), plan.stages.size() == 1 ? "" : "s",
+                                     settings.solver.max_memory_bytes ? "limit" : "physical memory",
+                                     rt::format_bytes(limit)));
+    }
+  }
+
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  std::size_t nodes = 1;
+  for (const auto& a : settings.axes) nodes *= a.nodes;
+
+  SolveStats stats;
+  stats.stages = plan.stages.size();
+  std::size_t steps_before_unit = 0;
+  SolvePlanOptions po;
+  po.solver = settings.solver;
+  po.output_times = settings.output_times;
+  po.progress = [&](std::size_t id, double t, std::size_t steps) {
+    if (options.stop_requested && options.stop_requested()) throw StopRequested{};
+    if (!options.progress) return;
+    SolveProgress p;
+    p.stage = id;
+    p.stages = plan.stages.size();
+    p.group_size = 1;
+    if (plan.stages[id].group) p.group_size = plan.groups[*plan.stages[id].group].stages.size();
+    p.t = t;
+    p.t0 = plan.stages[id].t0;
+    p.t1 = plan.stages[id].t1;
+    p.steps = steps;
+    p.total_steps = steps_before_unit + steps;
+    p.elapsed_seconds = elapsed();
+    p.nodes = nodes;
+    options.progress(p);
+  };
+  po.unit_done = [&](const std::vector<std::size_t>& ids, const rt::GroupResult& gr) {
+    steps_before_unit += gr.steps;
+    stats.steps += gr.steps;
+    stats.node_updates += static_cast<std::uint64_t>(nodes) * gr.steps * gr.rk_stages * ids.size();
+    stats.wall_seconds += gr.wall_seconds;
+    stats.peak_memory_bytes = std::max(stats.peak_memory_bytes, gr.memory_bytes);
+    if (options.stop_requested && options.stop_requested()) throw StopRequested{};
+    if (!options.progress) return;
+    SolveProgress p;
+    p.stage = ids.front();
+    p.stages = plan.stages.size();
+    p.group_size = ids.size();
+    p.t = p.t0 = plan.stages[ids.front()].t0;
+    p.t1 = plan.stages[ids.front()].t1;
+    p.steps = gr.steps;
+    p.total_steps = steps_before_unit;
+    p.elapsed_seconds = elapsed();
+    p.nodes = nodes;
+    p.stage_done = true;
+    p.stage_seconds = gr.wall_seconds;
+    options.progress(p);
+  };
+
+  PlanSolution ps;
+  try {
+    ps = solve_plan(model, plan, po, settings.axes);
+  } catch (const StopRequested&) {
+    SolveFailure f("interrupted");
+    f.interrupted = true;
+    throw f;
+  } catch (const rt::SolveError& e) {
+    const std::size_t k = e.stage();
+    // The runtime names the stage by its index in the group ("stage 0: ..."); we name it by the plan's.
+    std::string what = e.what();
+    if (what.rfind("stage ", 0) == 0)
+      if (auto colon = what.find(": "); colon != std::string::npos && colon < 12) what = what.substr(colon + 2);
+    throw SolveFailure(k < plan.stages.size() ? fmt::format("stage {} (t in [{:g}, {:g}], {}): {}", k + 1,
+                                                            plan.stages[k].t0, plan.stages[k].t1,
+                                                            plan.stages[k].formula, what)
+                                              : what);
+  } catch (const std::bad_alloc&) {
+    throw SolveFailure("out of memory while solving (try --nodes for a coarser grid or --max-memory)");
+  }
+
+  // ---- assemble what the file holds ----
+  rt::ValueFile vf;
+  vf.axes = ps.grid.axes();
+  vf.answer = {0.0, std::move(ps.answer)};
+  for (double v : vf.answer.values)
+    if (std::isnan(v)) throw SolveFailure("the value V(., 0) has NaN entries (a predicate is undefined on part of the grid?)");
+  const auto chain = answer_chain(plan);
+  auto requested = [&](double t) {
+    return std::any_of(settings.output_times.begin(), settings.output_times.end(),
+                       [&](double o) { return std::abs(o - t) <= 1e-9; });
+  };
+  for (const auto& st : plan.stages) {
+    rt::ValueStage vs;
+    vs.name = fmt::format("stage {}", st.id + 1);
+    vs.description = fmt::format("{} on [{:g}, {:g}]: {} ({}){}", st.rule, st.t0, st.t1, st.formula, st.result,
+                                 st.solve_once ? "; times relative to its start (solved once)" : "");
+    vs.t0 = st.t0;
+    vs.t1 = st.t1;
+    vs.bound = st.bound;
+    vs.answer_chain = chain[st.id];
+    auto& res = ps.stages.at(st.id);
+    vs.snapshots.push_back({st.t0, std::move(res.value_t0)});
+    for (auto& out : res.outputs)
+      if (std::abs(out.t - st.t0) > 1e-9 && requested(out.t)) vs.snapshots.push_back({out.t, std::move(out.values)});
+    std::sort(vs.snapshots.begin(), vs.snapshots.end(),
+              [](const rt::ValueSnapshot& a, const rt::ValueSnapshot& b) { return a.time < b.time; });
+    vf.stages.push_back(std::move(vs));
+  }
+  vf.output_times = settings.output_times;
+  vf.spec_name = plan.spec;
+  vf.spec_source = model.source ? model.source->name() : "";
+  vf.spec_text = model.source ? model.source->text() : "";
+  vf.plan_json = to_json(plan).dump();
+  vf.settings_json = settings_json(settings);
+  vf.hjc_version = version_string();
+  vf.any_bound = plan.bound;
+  {
+    std::string note;
+    for (const auto& n : plan.notes) note += (note.empty() ? "" : "; ") + n;
+    vf.bound_note = plan.bound ? note : "";
+  }
+
+  Solution sol(std::move(vf));
+  sol.stats = stats;
+  const System system = model.system;
+  const rt::Grid grid = ps.grid;
+  sol.set_dynamics_factory([system, grid] { return lower_dynamics(system, grid); });
+  return sol;
+}
+
+}  // namespace hjc

@@ -1,0 +1,103 @@
+#pragma once
+// The library's entry points: spec text -> SpecFile -> Model -> Plan ->
+// Solution. The `hjc` CLI is a thin client of exactly these functions.
+//
+//   hjc::SpecFile ast   = hjc::parse_file("specs/drone.stl").take();  // throws DiagnosticError
+//   hjc::Model    model = hjc::check(ast);
+//   hjc::Plan     plan  = hjc::plan(model, "comm_or_land");
+//   hjc::Solution sol   = hjc::solve(model, plan, hjc::SolveOptions{.threads = 2});
+//   double v = sol.value({-5.0, 0.0}, /*t=*/0.0);
+//
+// parse_file / parse_string (grammar/parse.hpp) return a ParseResult;
+// `.take()` gives the SpecFile or throws DiagnosticError. check and plan
+// throw DiagnosticError (render() prints them with carets); solve throws
+// SolveFailure for resource and numerical errors (memory over the limit,
+// NaN in a field, interrupted).
+
+#include "compiler/check.hpp"
+#include "compiler/model.hpp"
+#include "compiler/plan.hpp"
+#include "compiler/planner.hpp"
+#include "compiler/solution.hpp"
+#include "grammar/ast.hpp"
+#include "grammar/parse.hpp"
+#include "grammar/source.hpp"
+#include "runtime/problem.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hjc {
+
+using SpecFile = ast::SpecFile;
+
+/// What solve() reports while it runs (after every time step).
+struct SolveProgress {
+  std::size_t stage = 0;         // 0-based index of the running stage in the plan
+  std::size_t stages = 0;        // stages in the plan
+  std::size_t group_size = 1;    // stages integrated in lockstep with it
+  double t = 0, t0 = 0, t1 = 0;  // current time and the slice (t runs from t1 down to t0)
+  std::size_t steps = 0;         // steps of this stage (group) so far
+  std::size_t total_steps = 0;   // steps of the whole solve so far
+  double elapsed_seconds = 0;    // since solve() started
+  std::size_t nodes = 0;         // grid nodes
+  bool stage_done = false;       // the stage (group) just finished (one call per stage)
+  double stage_seconds = 0;      // wall time of the finished stage (group)
+};
+
+/// Solver settings for solve(). Unset fields come from the spec's `solve`
+/// block for this spec, then from the defaults (WENO5, TVD-RK3, CFL 0.75).
+struct SolveOptions {
+  int threads = 0;                       // 0: the spec's `threads` setting, else 1
+  std::optional<rt::Scheme> scheme;
+  std::optional<int> rk_order;           // 1, 2, 3
+  std::optional<double> cfl;
+  std::optional<std::size_t> nodes;      // every axis
+  std::map<std::string, std::size_t> axis_nodes;  // per axis (wins over `nodes`)
+  std::uint64_t max_memory_bytes = 0;    // 0: the machine's physical memory
+  std::optional<std::vector<double>> output_times;  // else the spec's `output ... at`
+  std::function<void(const SolveProgress&)> progress;
+  /// Asked between time steps; true stops the solve (SolveFailure "interrupted").
+  std::function<bool()> stop_requested;
+};
+
+/// A resource or numerical failure of solve(): the message names the stage
+/// (1-based, as `hjc plan` prints it) and the figure where memory is concerned.
+class SolveFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+  bool interrupted = false;
+};
+
+/// What a spec's `solve` block (and the CLI's defaults) say, after merging
+/// with SolveOptions: the settings solve() uses and writes into the file.
+struct ResolvedSettings {
+  rt::SolverSettings solver;
+  std::vector<double> output_times;        // absolute times, ascending
+  std::vector<rt::Axis> axes;              // the grid, node overrides applied
+  std::string output_path;                 // the solve block's `output "path"` ("" if none)
+};
+
+/// Merges `options` over the spec's `solve` block for `spec` (throws
+/// DiagnosticError for a bad setting in the block, std::invalid_argument for
+/// a bad option, e.g. an unknown axis in axis_nodes).
+ResolvedSettings resolve_settings(const Model& model, const std::string& spec, const SolveOptions& options);
+
+/// Bytes a solve of `plan` at these settings needs at least (value arrays,
+/// working buffers, snapshots kept for the file), computed without allocating.
+std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings);
+
+/// Solves every stage of `plan` in order (lockstep groups together) and
+/// assembles the Solution: V(., 0), each stage's value at its t0 and at the
+/// output times, metadata for the file (spec text, plan JSON, settings).
+Solution solve(const Model& model, const Plan& plan, const SolveOptions& options = {});
+
+/// The settings as JSON (what the file's settings_json attribute holds).
+std::string settings_json(const ResolvedSettings& s);
+
+}  // namespace hjc

@@ -1,0 +1,240 @@
+// End to end through the `hjc` executable: compile, eval, the .h5 file, and
+// failures that must leave no file behind.
+// GCC 12 warns (-Wrestrict) about its own inlined std::string concatenation
+// here, a known false positive (GCC PR 105651).
+#pragma GCC diagnostic ignored "-Wrestrict"
+
+#include "run.hpp"
+
+#include "hjc/hjc.hpp"
+
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <chrono>
+#include <thread>
+#include <unistd.h>
+
+using namespace hjc::test;
+
+namespace {
+
+/// Compiles specs/line.stl once per spec name for the whole test program.
+fs::path compiled_line(const std::string& spec) {
+  static std::map<std::string, fs::path> done;
+  if (auto it = done.find(spec); it != done.end()) return it->second;
+  auto dir = scratch_dir("line_" + spec);
+  auto out = dir / (spec + ".h5");
+  auto r = run_hjc("compile '" + spec_path("line.stl") + "' --spec " + spec + " -o '" + out.string() + "' --threads 2",
+                   dir);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out)) << r.err;
+  done[spec] = out;
+  return out;
+}
+
+}  // namespace
+
+// Paper Counter-Example 1 (MATH.md): V_GRA(-2, 0) = 1, V_reach = V_terminal = -1.
+TEST(CliCounterExample1, GraIsOne) {
+  auto j = eval_json(compiled_line("gra"), "x=-2", scratch_dir("ce1_gra_eval"));
+  EXPECT_NEAR(j["value"].get<double>(), 1.0, 0.02);
+  EXPECT_TRUE(j["satisfiable"].get<bool>());
+  EXPECT_EQ(j["time"].get<double>(), 0.0);
+  EXPECT_EQ(j["point"]["x"].get<double>(), -2.0);
+}
+
+TEST(CliCounterExample1, ReachIsMinusOne) {
+  auto j = eval_json(compiled_line("reach"), "x=-2", scratch_dir("ce1_reach_eval"));
+  EXPECT_NEAR(j["value"].get<double>(), -1.0, 0.02);
+  EXPECT_FALSE(j["satisfiable"].get<bool>());
+}
+
+TEST(CliCounterExample1, TerminalOnlyIsMinusOne) {
+  auto j = eval_json(compiled_line("terminal_only"), "x=-2", scratch_dir("ce1_terminal_eval"));
+  EXPECT_NEAR(j["value"].get<double>(), -1.0, 0.02);
+  EXPECT_FALSE(j["satisfiable"].get<bool>());
+}
+
+TEST(CliEval, TextOutputGivesValueVerdictAndGradient) {
+  auto dir = scratch_dir("eval_text");
+  auto r = run_hjc("eval '" + compiled_line("gra").string() + "' --at x=-2", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("V = "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("satisfiable"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("dV/dx"), std::string::npos) << r.out;
+}
+
+TEST(CliEval, ClearErrorsOutsideTheGridAndForUnknownNames) {
+  auto dir = scratch_dir("eval_errors");
+  const std::string f = "'" + compiled_line("gra").string() + "'";
+  auto r = run_hjc("eval " + f + " --at x=7", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("x = 7 is outside the grid"), std::string::npos) << r.err;
+  r = run_hjc("eval " + f + " --at y=0", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("unknown state 'y'"), std::string::npos) << r.err;
+  r = run_hjc("eval " + f + " --at x=abc", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("not a finite number"), std::string::npos) << r.err;
+  r = run_hjc("eval '" + (dir / "missing.h5").string() + "' --at x=0", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("no such file"), std::string::npos) << r.err;
+}
+
+// The file holds what the issue lists, read back in C++ and with h5py.
+TEST(CliValueFile, HoldsGridAnswerStagesAndMetadata) {
+  auto file = compiled_line("gra");
+  auto vf = hjc::rt::read_value_file(file.string());
+  ASSERT_EQ(vf.axes.size(), 1u);
+  EXPECT_EQ(vf.axes[0].name, "x");
+  EXPECT_EQ(vf.axes[0].nodes, 1201u);
+  EXPECT_DOUBLE_EQ(vf.axes[0].lo, -6.0);
+  EXPECT_DOUBLE_EQ(vf.axes[0].hi, 6.0);
+  EXPECT_EQ(vf.answer.values.size(), 1201u);
+  EXPECT_EQ(vf.spec_name, "gra");
+  EXPECT_EQ(vf.spec_text, slurp(spec_path("line.stl")));
+  EXPECT_EQ(vf.hjc_version, hjc::version_string());
+  auto plan = nlohmann::json::parse(vf.plan_json);
+  EXPECT_TRUE(plan.contains("stages")) << vf.plan_json;
+  auto settings = nlohmann::json::parse(vf.settings_json);
+  EXPECT_EQ(settings["scheme"], "weno5");
+  EXPECT_EQ(settings["rk"], 3);
+  EXPECT_EQ(settings["threads"], 2);
+  EXPECT_FALSE(vf.any_bound);
+  ASSERT_FALSE(vf.stages.empty());
+  for (const auto& st : vf.stages) {
+    ASSERT_FALSE(st.snapshots.empty()) << st.name;
+    EXPECT_DOUBLE_EQ(st.snapshots.front().time, st.t0) << st.name;
+    for (const auto& sn : st.snapshots) EXPECT_EQ(sn.values.size(), 1201u);
+  }
+  auto dir = scratch_dir("value_file_python");
+  std::string cmd = python3() + " '" + std::string(HJC_SOURCE_DIR) + "/tests/e2e/check_compiled.py' '" +
+                    file.string() + "' >'" + (dir / "py.txt").string() + "' 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << slurp(dir / "py.txt");
+}
+
+TEST(CliCompile, DefaultOutputGoesNextToTheSpec) {
+  auto dir = scratch_dir("default_output");
+  fs::copy_file(spec_path("line.stl"), dir / "line.stl");
+  auto r = run_hjc("compile '" + (dir / "line.stl").string() + "' --spec reach --nodes 301 --quiet", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "line.h5"));
+  EXPECT_NE(r.out.find("line.h5"), std::string::npos) << r.out;
+}
+
+TEST(CliCompile, SeveralSpecsNeedSpec) {
+  auto dir = scratch_dir("needs_spec");
+  auto r = run_hjc("compile '" + spec_path("line.stl") + "' -o '" + (dir / "x.h5").string() + "'", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("--spec"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "x.h5"));
+}
+
+TEST(CliCompile, MaxMemoryRefusesBeforeAllocatingAndNamesTheFigure) {
+  auto dir = scratch_dir("max_memory");
+  const auto start = std::chrono::steady_clock::now();
+  // 100000 x 100000 doubles is 80 GB per array: refused at once, not after trying.
+  auto r = run_hjc("compile '" + spec_path("drone.stl") + "' --nodes 100000 --max-memory 512M -o '" +
+                       (dir / "big.h5").string() + "'",
+                   dir);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("needs about"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("GiB"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("512.00 MiB"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--max-memory"), std::string::npos) << r.err;
+  EXPECT_LT(secs, 5.0);
+  EXPECT_FALSE(fs::exists(dir / "big.h5"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 2);  // stdout.txt, stderr.txt
+}
+
+TEST(CliCompile, UnwritableOutputIsAClearErrorBeforeSolving) {
+  auto dir = scratch_dir("unwritable");
+  auto r = run_hjc("compile '" + spec_path("line.stl") + "' --spec gra -o /nonexistent-hjc-dir/x.h5", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("/nonexistent-hjc-dir"), std::string::npos) << r.err;
+}
+
+TEST(CliCompile, BadOptionsAreUsageOrInputErrors) {
+  auto dir = scratch_dir("bad_options");
+  const std::string spec = "'" + spec_path("line.stl") + "' --spec gra -o '" + (dir / "x.h5").string() + "' ";
+  EXPECT_EQ(run_hjc("compile " + spec + "--scheme weno7", dir).rc, 2);
+  EXPECT_EQ(run_hjc("compile " + spec + "--rk 4", dir).rc, 2);
+  auto r = run_hjc("compile " + spec + "--nodes q=10", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("unknown state 'q'"), std::string::npos) << r.err;
+  r = run_hjc("compile " + spec + "--max-memory lots", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("--max-memory"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "x.h5"));
+}
+
+TEST(CliCompile, NumericalFailureLeavesNoFile) {
+  auto dir = scratch_dir("nan_failure");
+  // log of a negative number: the target is NaN on half the grid.
+  std::ofstream(dir / "bad.stl") << "system s {\n  state { x in [-1, 1] nodes 51 }\n  control u in [-1, 1]\n"
+                                    "  disturbance d in [0, 0]\n  dynamics { x' = u + d }\n}\n"
+                                    "pred p = log(x)\nspec s = F[0,1] p\n";
+  auto r = run_hjc("compile '" + (dir / "bad.stl").string() + "' -o '" + (dir / "bad.h5").string() + "'", dir);
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("not written"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "bad.h5"));
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".bad.h5.tmp"), std::string::npos) << e.path();
+}
+
+TEST(CliCompile, CtrlCStopsCleanlyAndLeavesNoFile) {
+  auto dir = scratch_dir("sigint");
+  const auto out = dir / "drone.h5";
+  pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::freopen((dir / "stderr.txt").c_str(), "w", stderr);
+    std::freopen((dir / "stdout.txt").c_str(), "w", stdout);
+    execl(HJC_EXE, HJC_EXE, "compile", spec_path("drone.stl").c_str(), "--nodes", "301", "-o", out.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal instead of stopping cleanly";
+  EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(dir / "stderr.txt");
+  EXPECT_NE(slurp(dir / "stderr.txt").find("interrupted"), std::string::npos) << slurp(dir / "stderr.txt");
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+// The drone example at a coarse grid: `hjc eval` agrees with the library.
+TEST(CliDrone, EvalAgreesWithTheLibrary) {
+  auto dir = scratch_dir("drone");
+  const auto out = dir / "drone.h5";
+  auto r = run_hjc("compile '" + spec_path("drone.stl") + "' --nodes 41 --threads 2 -o '" + out.string() + "'", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("node updates/s"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("V > 0 on"), std::string::npos) << r.err;
+
+  auto model = hjc::check(hjc::parse_file(spec_path("drone.stl")).take());
+  auto plan = hjc::plan(model, "comm_or_land");
+  hjc::SolveOptions opts;
+  opts.threads = 1;  // a different thread count: results must not depend on it
+  opts.nodes = 41;
+  auto sol = hjc::solve(model, plan, opts);
+  auto loaded = hjc::Solution::load(out.string());
+  for (auto [px, py] : std::vector<std::pair<double, double>>{{-5, 0}, {0, 0}, {3.3, 4.1}, {7, -2}, {-11.9, 11.9}}) {
+    const std::string point = "px=" + std::to_string(px) + ",py=" + std::to_string(py);
+    auto j = eval_json(out, point, dir);
+    const double lib = sol.value({px, py}, 0.0);
+    EXPECT_NEAR(j["value"].get<double>(), lib, 1e-12) << point;
+    EXPECT_NEAR(loaded.value({px, py}), lib, 1e-12) << point;
+    EXPECT_EQ(j["satisfiable"].get<bool>(), lib > 0) << point;
+    auto g = sol.gradient({px, py});
+    EXPECT_NEAR(j["gradient"]["px"].get<double>(), g[0], 1e-9) << point;
+    // The output times of the solve block are stored and readable.
+    auto j5 = eval_json(out, point, dir, "--time 5");
+    EXPECT_NEAR(j5["value"].get<double>(), sol.value({px, py}, 5.0), 1e-12) << point;
+  }
+}
