@@ -5,9 +5,47 @@
 
 namespace hjc {
 
+SourceSpan balanced_span(const SourceSpan& span, const SourceFile* source) {
+  // The parser drops the outer parentheses of a parenthesised operand, so the
+  // span of `(a) | (b)` runs from inside the first to inside the last: widen
+  // it to the enclosing parentheses until they balance.
+  if (!source || !span.valid() || span.end > source->text().size()) return span;
+  const std::string& t = source->text();
+  std::size_t b = span.begin, e = span.end;
+  for (int guard = 0; guard < 64; ++guard) {
+    int depth = 0, lowest = 0;
+    for (std::size_t i = b; i < e; ++i) {
+      if (t[i] == '(') ++depth;
+      if (t[i] == ')') lowest = std::min(lowest, --depth);
+    }
+    if (lowest < 0) {  // a ')' closes something opened before: extend left
+      std::size_t k = b;
+      while (k > 0 && t[k - 1] != '(') --k;
+      if (k == 0) break;
+      b = k - 1;
+      continue;
+    }
+    if (depth > 0) {  // an open '(' : extend right
+      std::size_t k = e;
+      while (k < t.size() && t[k] != ')') ++k;
+      if (k == t.size()) break;
+      e = k + 1;
+      continue;
+    }
+    break;
+  }
+  SourceSpan out = span;
+  out.begin = b;
+  out.end = e;
+  out.line = source->line_of(b);
+  out.column = source->column_of(b);
+  return out;
+}
+
 std::string quote(const Formula& f, const SourceFile* source) {
-  if (source && f->span.valid() && f->span.end > f->span.begin && f->span.end <= source->text().size()) {
-    std::string s = source->text().substr(f->span.begin, f->span.end - f->span.begin);
+  SourceSpan span = balanced_span(f->span, source);
+  if (source && span.valid() && span.end > span.begin && span.end <= source->text().size()) {
+    std::string s = source->text().substr(span.begin, span.end - span.begin);
     // one line, single spaces
     std::string out;
     bool space = false;
@@ -29,7 +67,7 @@ Diagnostic to_diagnostic(const NotExact& n, const SourceFile* source) {
   Diagnostic d;
   d.severity = Severity::error;
   d.file = source ? source->name() : std::string("<formula>");
-  d.span = n.where->span;
+  d.span = balanced_span(n.where->span, source);
   d.message = fmt::format("`{}` is not exactly decomposable into GRA stages: {}", quote(n.where, source), n.why);
   d.notes.push_back({{}, fmt::format("rule tried: {}", n.rule)});
   for (auto& s : n.suggestions) d.notes.push_back({{}, s});

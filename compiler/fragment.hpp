@@ -27,6 +27,9 @@ struct NotExact {
 /// quoted from `source` when available).
 Diagnostic to_diagnostic(const NotExact& n, const SourceFile* source);
 
+/// `span` widened to balanced parentheses (parsers drop the outer ones of operands).
+SourceSpan balanced_span(const SourceSpan& span, const SourceFile* source);
+
 /// The subformula as the user wrote it (source text), or as printed.
 std::string quote(const Formula& f, const SourceFile* source);
 

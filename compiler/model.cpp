@@ -121,6 +121,12 @@ double apply_binary(Op op, double a, double b) {
 Expr Expr::unary(Op op, Expr a, SourceSpan span) {
   if (auto c = a.constant()) return number(apply_unary(op, *c), span);
   if (op == Op::neg && a->op == Op::neg) return a->args[0];
+  if (op == Op::neg && (a->op == Op::min || a->op == Op::max)) {
+    // -(min(a, b)) = max(-a, -b): keeps negated tubes readable (Lemma 2)
+    std::vector<Expr> xs;
+    for (auto& x : a->args) xs.push_back(unary(Op::neg, x, x.span()));
+    return nary(a->op == Op::min ? Op::max : Op::min, std::move(xs), span);
+  }
   ExprNode n;
   n.op = op;
   n.args = {std::move(a)};
@@ -283,11 +289,16 @@ namespace {
 void collect_jumps(const Expr& e, std::vector<double>& out) {
   if (e->op == Op::piecewise && deps(e->args[0]).time) {
     // only when the variable is t itself do the boundaries map to times
-    if (e->args[0]->op == Op::time) {
+    if (e->args[0]->op == Op::time && !e->pieces.empty()) {
+      // interior piece boundaries (the ends of the covered range are no jumps)
+      double lo = kInfinity, hi = -kInfinity;
       for (auto& p : e->pieces) {
-        out.push_back(p.lo);
-        out.push_back(p.hi);
+        lo = std::min(lo, p.lo);
+        hi = std::max(hi, p.hi);
       }
+      for (auto& p : e->pieces)
+        for (double b : {p.lo, p.hi})
+          if (b != lo && b != hi) out.push_back(b);
     }
   }
   for (auto& a : e->args) collect_jumps(a, out);

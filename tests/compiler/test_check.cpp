@@ -1,0 +1,103 @@
+// check(): the model of a spec file: affine split by differentiation, jump
+// times, negation normal form, shapes, inlining.
+#include "compiler/check.hpp"
+#include "compiler/simplify.hpp"
+#include "helpers.hpp"
+
+#include <cmath>
+
+namespace hjc::test {
+namespace {
+
+TEST(Check, PatientAffineSplitAndJumps) {
+  Model m = model_of_file(source_dir() + "/specs/patient.stl");
+  const System& s = m.system;
+  ASSERT_EQ(s.dims(), 4u);
+  EXPECT_EQ(s.nu, 2u);
+  EXPECT_EQ(s.nd, 2u);
+  EXPECT_EQ(s.jump_times, (std::vector<double>{2, 4, 6, 8}));
+  EXPECT_TRUE(s.time_varying);
+  // D1' = omega(t) * u[0] - a1 * (1 + d[0]) * D1
+  EXPECT_TRUE(deps(s.g(0, 0)).time);
+  EXPECT_TRUE(s.g(0, 1).is_constant(0));
+  EXPECT_FALSE(s.dcoef(0, 0).is_constant(0));
+  EXPECT_TRUE(s.dcoef(0, 1).is_constant(0));
+  // the split is exact: f0 + G u + D d == rhs at random points
+  for (int k = 0; k < 20; ++k) {
+    std::vector<double> x{0.1 * k, 0.2, 0.05 * k, 1.0}, u{0.3, 0.7}, d{-0.05, 0.08};
+    double t = 0.45 * k;
+    for (std::size_t i = 0; i < 4; ++i) {
+      double lhs = evaluate(s.rhs[i], x, t, u, d);
+      double rhs = evaluate(s.f0[i], x, t);
+      for (std::size_t j = 0; j < 2; ++j) rhs += evaluate(s.g(i, j), x, t) * u[j] + evaluate(s.dcoef(i, j), x, t) * d[j];
+      EXPECT_NEAR(lhs, rhs, 1e-12) << "equation " << i << " at t = " << t;
+    }
+  }
+}
+
+TEST(Check, Air3dIsTimeInvariantWithPeriodicAxis) {
+  Model m = model_of_file(source_dir() + "/specs/air3d.stl");
+  EXPECT_FALSE(m.system.time_varying);
+  EXPECT_TRUE(m.system.jump_times.empty());
+  EXPECT_TRUE(m.system.states[2].periodic);
+  // x' = -ve + vp cos(psi) + w y: G[x][w] = y
+  EXPECT_EQ(to_string(m.system.g(0, 0)), "y");
+  EXPECT_EQ(to_string(m.system.f0[0]), "-5 + 5 * cos(psi)");
+}
+
+TEST(Check, WarehouseProductOfBalls) {
+  Model m = model_of_file(source_dir() + "/specs/warehouse.stl");
+  ASSERT_EQ(m.system.controls.size(), 2u);
+  EXPECT_EQ(m.system.controls[1].offset, 2u);
+  EXPECT_EQ(m.system.nu, 4u);
+  EXPECT_EQ(m.system.nd, 4u);
+}
+
+TEST(Check, DroneShapeSignedDistance) {
+  Model m = model_of_file(source_dir() + "/specs/drone.stl");
+  const Expr* pad = nullptr;
+  for (auto& p : m.preds)
+    if (p.name == "pad") pad = &p.body;
+  ASSERT_NE(pad, nullptr);
+  // the L: box([-1,5],[6,6]) union box([5,-1],[6,6]); positive inside
+  EXPECT_NEAR(evaluate(*pad, {2, 5.5}, 0), 0.5, 1e-12);
+  EXPECT_NEAR(evaluate(*pad, {5.5, 0}, 0), 0.5, 1e-12);
+  EXPECT_NEAR(evaluate(*pad, {0, 0}, 0), -5, 1e-12);  // 5 below box 1, 5 left of box 2
+  EXPECT_NEAR(evaluate(*pad, {8, 8}, 0), -std::sqrt(8.0), 1e-12);  // outside the corner (6, 6)
+}
+
+TEST(Check, NegationNormalForm) {
+  const std::string sys = "system s { state { x in [-1, 1] nodes 11 } control u in [-1, 1] dynamics { x' = u } }\n"
+                          "pred a = x\npred b = 1 - x\n";
+  Model m = model_of(sys + "spec s1 = !(a U[0,1] b)\nspec s2 = !F[0,2] a\nspec s3 = !(a & G[0,1] b)\n"
+                           "spec s4 = a -> F[0,1] b\nspec s5 = !(a -> b)\nspec s6 = !!a | x > 0.5\n");
+  auto f = [&](const char* n) { return to_string(m.find_spec(n)->formula); };
+  EXPECT_EQ(f("s1"), "!a R[0,1] !b");
+  EXPECT_EQ(f("s2"), "G[0,2] !a");
+  EXPECT_EQ(f("s3"), "!a | F[0,1] !b");
+  EXPECT_EQ(f("s4"), "!a | F[0,1] b");
+  EXPECT_EQ(f("s5"), "a & !b");
+  EXPECT_EQ(f("s6"), "a | (x - 0.5 > 0)");
+}
+
+TEST(Check, SimplifyMergesAndFolds) {
+  const std::string sys = "system s { state { x in [-1, 1] nodes 11 } control u in [-1, 1] dynamics { x' = u } }\n"
+                          "pred a = x\npred b = 1 - x\n";
+  Model m = model_of(sys + "spec s1 = G[0,1] a & G[0,1] b & true\nspec s2 = F[0,1] a | F[0,1] b | false\n"
+                           "spec s3 = (a U[0,2] b) | (a U[0,2] b)\nspec s4 = F[0,3] true & a\n");
+  auto f = [&](const char* n) { return to_string(simplify(m.find_spec(n)->formula)); };
+  EXPECT_EQ(f("s1"), "G[0,1] (a & b)");
+  EXPECT_EQ(f("s2"), "F[0,1] (a | b)");
+  EXPECT_EQ(f("s3"), "a U[0,2] b");
+  EXPECT_EQ(f("s4"), "a");
+}
+
+TEST(Check, ModelPrinter) {
+  Model m = model_of_file(source_dir() + "/specs/line.stl");
+  std::string s = to_string(m);
+  EXPECT_NE(s.find("x' = u + d"), std::string::npos) << s;
+  EXPECT_NE(s.find("spec gra = F[0,4] target | F[4,4] terminal"), std::string::npos) << s;
+}
+
+}  // namespace
+}  // namespace hjc::test
