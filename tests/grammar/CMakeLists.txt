@@ -1,25 +1,47 @@
 # Front-end tests: grammar tables, files, golden ASTs and round trips,
 # semantic validation, the `hjc check` command, robustness.
-hjc_add_gtest(test_grammar_cases LABELS unit grammar
-  SOURCES test_grammar_cases.cpp LIBS hjc::grammar taocpp::pegtl)
-hjc_add_gtest(test_grammar_files LABELS unit error grammar
-  SOURCES test_grammar_files.cpp LIBS hjc::grammar)
-hjc_add_gtest(test_grammar_golden LABELS golden grammar
-  SOURCES test_grammar_golden.cpp LIBS hjc::grammar)
-hjc_add_gtest(test_validate LABELS error grammar
-  SOURCES test_validate.cpp LIBS hjc::compiler)
-hjc_add_gtest(test_check_cli LABELS e2e grammar
-  SOURCES test_check_cli.cpp LIBS hjc::grammar)
+#
+# grammar_gtest() is hjc_add_gtest() with several labels per test: every test
+# here is also labelled `grammar` (ctest -L grammar runs them all).
+# gtest_discover_tests() splits a list given in PROPERTIES, so the labels are
+# set by a ctest include script that runs after discovery.
+function(grammar_gtest name)
+  cmake_parse_arguments(ARG "" "FILTER;SUFFIX" "LABELS;SOURCES;LIBS;PROPERTIES" ${ARGN})
+  if(NOT TARGET ${name})
+    add_executable(${name} ${ARG_SOURCES})
+    target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+    target_compile_definitions(${name} PRIVATE
+      HJC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      HJC_BINARY_DIR="${PROJECT_BINARY_DIR}"
+      HJC_EXE="$<TARGET_FILE:hjc>")
+    add_dependencies(${name} hjc)
+    hjc_set_warnings(${name})
+  endif()
+  set(list_var "${name}${ARG_SUFFIX}_TESTS")
+  set(filter_args)
+  if(ARG_FILTER)
+    set(filter_args TEST_FILTER "${ARG_FILTER}")
+  endif()
+  if(ARG_SUFFIX)
+    list(APPEND filter_args TEST_SUFFIX "${ARG_SUFFIX}")
+  endif()
+  gtest_discover_tests(${name} ${filter_args} TEST_LIST ${list_var} DISCOVERY_TIMEOUT 60
+    PROPERTIES ${ARG_PROPERTIES})
+  set(script "${CMAKE_CURRENT_BINARY_DIR}/${name}${ARG_SUFFIX}_labels.cmake")
+  file(WRITE "${script}" "if(DEFINED ${list_var})\n  set_tests_properties(\${${list_var}} PROPERTIES LABELS \"${ARG_LABELS};grammar\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${script}")
+endfunction()
+
+grammar_gtest(test_grammar_cases LABELS unit SOURCES test_grammar_cases.cpp LIBS hjc::grammar taocpp::pegtl)
+grammar_gtest(test_grammar_files LABELS unit error SOURCES test_grammar_files.cpp LIBS hjc::grammar)
+grammar_gtest(test_grammar_golden LABELS golden SOURCES test_grammar_golden.cpp LIBS hjc::grammar)
+grammar_gtest(test_validate LABELS error SOURCES test_validate.cpp LIBS hjc::compiler)
+grammar_gtest(test_check_cli LABELS e2e SOURCES test_check_cli.cpp LIBS hjc::grammar)
 
 # Robustness: the fast part runs by default; GrammarRobustnessSlow.* is
-# labelled `slow` (scripts/sanitize.sh runs it under ASan + UBSan).
-add_executable(test_grammar_robustness test_grammar_robustness.cpp)
-target_link_libraries(test_grammar_robustness PRIVATE hjc::compiler GTest::gtest GTest::gtest_main)
-target_compile_definitions(test_grammar_robustness PRIVATE
-  HJC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" HJC_BINARY_DIR="${PROJECT_BINARY_DIR}" HJC_EXE="$<TARGET_FILE:hjc>")
-add_dependencies(test_grammar_robustness hjc)
-hjc_set_warnings(test_grammar_robustness)
-gtest_discover_tests(test_grammar_robustness TEST_FILTER "GrammarRobustness.*"
-  PROPERTIES LABELS "robustness;grammar" DISCOVERY_TIMEOUT 60)
-gtest_discover_tests(test_grammar_robustness TEST_FILTER "GrammarRobustnessSlow.*" TEST_SUFFIX ".slow"
-  PROPERTIES LABELS "slow;robustness;grammar" TIMEOUT 3600 DISCOVERY_TIMEOUT 60)
+# labelled `slow` (excluded by default; scripts/sanitize.sh runs it under
+# AddressSanitizer + UBSan).
+grammar_gtest(test_grammar_robustness LABELS robustness FILTER "GrammarRobustness.*"
+  SOURCES test_grammar_robustness.cpp LIBS hjc::compiler)
+grammar_gtest(test_grammar_robustness LABELS slow robustness FILTER "GrammarRobustnessSlow.*" SUFFIX ".slow"
+  PROPERTIES TIMEOUT 3600)
