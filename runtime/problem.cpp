@@ -1,5 +1,6 @@
 #include "runtime/problem.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace hjc::rt {
@@ -35,6 +36,35 @@ Source Source::stage_value(std::size_t stage_index_in_group) {
   s.stage = stage_index_in_group;
   return s;
 }
+
+namespace {
+Source fold(std::vector<Source> ops, bool is_min) {
+  if (ops.empty()) throw std::invalid_argument("min_of / max_of needs at least one operand");
+  // fold the constant operands into one
+  bool have_const = false;
+  double c = 0.0;
+  std::vector<Source> rest;
+  for (Source& o : ops) {
+    if (o.kind == Source::Kind::constant) {
+      c = !have_const ? o.value : is_min ? std::min(c, o.value) : std::max(c, o.value);
+      have_const = true;
+    } else {
+      rest.push_back(std::move(o));
+    }
+  }
+  if (rest.empty()) return Source::constant(c);
+  // +inf under min and -inf under max are neutral
+  if (have_const && !(is_min ? c == kInf : c == -kInf)) rest.push_back(Source::constant(c));
+  if (rest.size() == 1) return rest[0];
+  Source s;
+  s.kind = is_min ? Source::Kind::min_of : Source::Kind::max_of;
+  s.args = std::make_shared<const std::vector<Source>>(std::move(rest));
+  return s;
+}
+}  // namespace
+
+Source Source::min_of(std::vector<Source> operands) { return fold(std::move(operands), true); }
+Source Source::max_of(std::vector<Source> operands) { return fold(std::move(operands), false); }
 
 Dynamics Dynamics::zeros(std::size_t n, std::size_t nu, std::size_t nd) {
   Dynamics d;

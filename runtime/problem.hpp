@@ -44,22 +44,30 @@ using FieldCallback = std::function<void(double t, std::span<double> out)>;
 ///                solver needs (coefficients: every Runge-Kutta stage time,
 ///                and t - dt/2, t - dt for the CFL bound over the step: up to
 ///                6 calls per step; tubes: every step's new time and t1)
-///   stage_value  tubes only: the value V_k(., t) of stage k of the same
-///                lockstep group at the same t (k must come earlier in the
-///                group; the two advance together on one time grid)
+///   stage_value  tubes and terminal only: the value V_k(., t) of stage k of
+///                the same lockstep group at the same t (k must come earlier
+///                in the group; the two advance together on one time grid)
+///   min_of, max_of  tubes and terminal only: the node-wise min / max of
+///                other sources at the same t (e.g. the reach-always-avoid
+///                target r = min(S2(x, t), W(x, t)) with W a stage value);
+///                evaluated once per step over the whole grid
 struct Source {
-  enum class Kind { constant, field, time_field, stage_value };
+  enum class Kind { constant, field, time_field, stage_value, min_of, max_of };
   Kind kind = Kind::constant;
   double value = 0.0;                              ///< constant
   std::shared_ptr<const std::vector<double>> data; ///< field (Grid::size() values)
   FieldCallback callback;                          ///< time_field
   std::size_t stage = 0;                           ///< stage_value: index in the group
+  std::shared_ptr<const std::vector<Source>> args; ///< min_of / max_of: the operands
 
   static Source constant(double v);
   static Source field(std::vector<double> values);
   static Source field(std::shared_ptr<const std::vector<double>> values);
   static Source time_field(FieldCallback f);
   static Source stage_value(std::size_t stage_index_in_group);
+  /// Node-wise min / max; constant operands are folded (all constant: a constant).
+  static Source min_of(std::vector<Source> operands);
+  static Source max_of(std::vector<Source> operands);
 
   bool is_constant() const { return kind == Kind::constant; }
   bool is_zero() const { return kind == Kind::constant && value == 0.0; }
@@ -97,7 +105,7 @@ struct Stage {
   std::shared_ptr<const Dynamics> dynamics;
   Source target = Source::constant(-kInf);     ///< r(x, t)
   Source constraint = Source::constant(kInf);  ///< q(x, t)
-  Source terminal = Source::constant(-kInf);   ///< l(x): constant or field only
+  Source terminal = Source::constant(-kInf);   ///< l(x): any source, evaluated at t1
   /// Times in [t0, t1] at which to keep a snapshot of V (any order,
   /// duplicates ignored); the time steps land on each exactly. t0 is always
   /// returned (StageResult::value_t0) and need not be listed.

@@ -63,6 +63,7 @@ struct Compiled {
   double evaluated_at = kNaN;
   std::string name;
   bool coefficient = false;  // coefficients must be finite; tubes may be +-inf
+  std::vector<Compiled> args;  // min_of / max_of
 
   bool constant() const { return kind == Source::Kind::constant; }
 };
@@ -205,6 +206,16 @@ class GroupSolver {
   DerivativeRowKernel kernel_ = nullptr;
 };
 
+// The largest stage index a source reads (stage_value leaves), if any.
+std::optional<std::size_t> latest_stage_read(const Source& s) {
+  if (s.kind == Source::Kind::stage_value) return s.stage;
+  std::optional<std::size_t> m;
+  if ((s.kind == Source::Kind::min_of || s.kind == Source::Kind::max_of) && s.args)
+    for (const Source& a : *s.args)
+      if (const auto r = latest_stage_read(a); r && (!m || *r > *m)) m = r;
+  return m;
+}
+
 template <class F>
 void GroupSolver::for_slabs(F&& f) {
   const std::function<void(std::size_t, std::size_t)> job = [&](std::size_t k, std::size_t w) { f(slabs_[k], w); };
@@ -244,12 +255,10 @@ void GroupSolver::validate() {
     for (double to : st.output_times)
       if (!(to >= st.t0 && to <= st.t1))
         throw SolveError(k, fmt::format("{}: output time {} is outside [{}, {}]", who, to, st.t0, st.t1));
-    for (const Source* s : {&st.target, &st.constraint})
-      if (s->kind == Source::Kind::stage_value && s->stage >= k)
+    for (const Source* s : {&st.target, &st.constraint, &st.terminal})
+      if (const auto bad = latest_stage_read(*s); bad && *bad >= k)
         throw SolveError(k, fmt::format("{}: a tube may read only an earlier stage of the group, not stage {}", who,
-                                        s->stage));
-    if (st.terminal.kind != Source::Kind::constant && st.terminal.kind != Source::Kind::field)
-      throw SolveError(k, who + ": the terminal function must be a constant or a field");
+                                        *bad));
   }
 }
 
@@ -286,6 +295,16 @@ Compiled GroupSolver::compile(const Source& src, std::size_t stage, std::string 
       break;
     case Source::Kind::stage_value:
       if (coefficient) throw SolveError(stage, fmt::format("stage {}: {} cannot be a stage value", stage, c.name));
+      break;
+    case Source::Kind::min_of:
+    case Source::Kind::max_of:
+      if (coefficient) throw SolveError(stage, fmt::format("stage {}: {} cannot be a min/max of sources", stage, c.name));
+      if (!src.args || src.args->empty())
+        throw SolveError(stage, fmt::format("stage {}: {} is a min/max of nothing", stage, c.name));
+      for (std::size_t k = 0; k < src.args->size(); ++k)
+        c.args.push_back(compile((*src.args)[k], stage, fmt::format("{} operand {}", c.name, k), false));
+      c.buffer.assign(n, 0.0);
+      c.data = c.buffer.data();
       break;
   }
   return c;
@@ -445,12 +464,35 @@ void GroupSolver::update_alpha(StageState& s, double t, bool merge) {
   }
 }
 
+// The values of a tube (or terminal) source at time t over the grid;
+// nullptr for a constant (its value is c.value).
 const double* GroupSolver::tube_values(Compiled& c, double t, std::size_t stage) {
   switch (c.kind) {
     case Source::Kind::constant: return nullptr;
     case Source::Kind::field: return c.data;
     case Source::Kind::time_field: evaluate(c, t, stage); return c.data;
     case Source::Kind::stage_value: return states_[c.stage].v.data();
+    case Source::Kind::min_of:
+    case Source::Kind::max_of: {
+      const bool is_min = c.kind == Source::Kind::min_of;
+      const std::size_t n = c.buffer.size();
+      double* __restrict out = c.buffer.data();
+      for (std::size_t k = 0; k < c.args.size(); ++k) {
+        const double* __restrict a = tube_values(c.args[k], t, stage);
+        const double v = c.args[k].value;
+        if (k == 0) {
+          if (a) std::copy(a, a + n, out);
+          else std::fill(out, out + n, v);
+        } else if (is_min) {
+          if (a) for (std::size_t i = 0; i < n; ++i) out[i] = std::min(out[i], a[i]);
+          else for (std::size_t i = 0; i < n; ++i) out[i] = std::min(out[i], v);
+        } else {
+          if (a) for (std::size_t i = 0; i < n; ++i) out[i] = std::max(out[i], a[i]);
+          else for (std::size_t i = 0; i < n; ++i) out[i] = std::max(out[i], v);
+        }
+      }
+      return out;
+    }
   }
   return nullptr;
 }
@@ -462,8 +504,9 @@ void GroupSolver::terminal(StageState& s) {
   const double* r = tube_values(s.r, t1, s.index);
   const double* q = tube_values(s.q, t1, s.index);
   Compiled l = compile(st.terminal, s.index, "terminal l", false);
+  const double* lv = tube_values(l, t1, s.index);
   for (std::size_t i = 0; i < n; ++i) {
-    const double li = l.constant() ? l.value : l.data[i];
+    const double li = lv ? lv[i] : l.value;
     const double ri = r ? r[i] : s.r.value;
     const double qi = q ? q[i] : s.q.value;
     s.v[i] = std::min(qi, std::max(ri, li));
@@ -705,9 +748,11 @@ double source_at(const Source& s, const Grid& grid, std::size_t node, double t) 
       s.callback(t, buf);
       return buf[node];
     }
-    case Source::Kind::stage_value: break;
+    case Source::Kind::stage_value:
+    case Source::Kind::min_of:
+    case Source::Kind::max_of: break;
   }
-  throw std::invalid_argument("a stage value is not a coefficient");
+  throw std::invalid_argument("a stage value or min/max is not a coefficient");
 }
 
 }  // namespace
@@ -727,8 +772,10 @@ std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts
 std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {
   MemoryCounts c;
   c.stages = group.size();
-  auto source = [&](const Source& s) {
-    if (s.kind == Source::Kind::field || s.kind == Source::Kind::time_field) ++c.fields;
+  std::function<void(const Source&)> source = [&](const Source& s) {
+    if (s.kind != Source::Kind::constant && s.kind != Source::Kind::stage_value) ++c.fields;
+    if (s.args)
+      for (const Source& a : *s.args) source(a);
   };
   for (const Stage& st : group) {
     if (st.dynamics) {
@@ -774,9 +821,11 @@ double source_at_point(const Source& s, const Grid& grid, std::span<const double
       s.callback(t, buf);
       return interpolate(grid.axes(), buf, x);
     }
-    case Source::Kind::stage_value: break;
+    case Source::Kind::stage_value:
+    case Source::Kind::min_of:
+    case Source::Kind::max_of: break;
   }
-  throw std::invalid_argument("a stage value is not a coefficient");
+  throw std::invalid_argument("a stage value or min/max is not a coefficient");
 }
 }  // namespace
 

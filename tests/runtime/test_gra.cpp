@@ -185,6 +185,57 @@ TEST(Lockstep, TubeReadsTheOtherStageAtTheSameTime) {
   EXPECT_GE(res.steps, alone.steps);
 }
 
+// Composite tubes: r1 = max(V0, r0) with V0 a reach value of target r0, so
+// r1 = V0 (V0 >= r0) and V1 = V0 again, bit for bit; and r2 = min(S2, V0) as
+// the reach-always-avoid rule needs it, which can only lower the value.
+TEST(Lockstep, MinMaxOfAStageValueAndAField) {
+  const Grid g = square_grid(41, 2.0);
+  Stage s0;
+  s0.t0 = 0;
+  s0.t1 = 0.5;
+  s0.dynamics = single_integrator(2, 1.0, 0.3);
+  s0.target = Source::field(sample(g, [](auto x) { return 0.5 - std::hypot(x[0], x[1]); }));
+  Stage s1 = s0;
+  s1.target = Source::max_of({Source::stage_value(0), s0.target});
+  Stage s2 = s0;
+  const auto s2field = Source::field(sample(g, [](auto x) { return 0.2 - 0.3 * x[0]; }));
+  s2.target = Source::min_of({s2field, Source::stage_value(0)});
+  std::vector<Stage> group{s0, s1, s2};
+  const GroupResult res = solve_group(g, group);
+  EXPECT_EQ(res.stages[0].value_t0, res.stages[1].value_t0);
+  const auto& v0 = res.stages[0].value_t0;
+  const auto& v2 = res.stages[2].value_t0;
+  // (up to the non-monotone wiggle of WENO5: the scheme is not monotone)
+  double above = 0;
+  for (std::size_t i = 0; i < v0.size(); ++i) above = std::max(above, v2[i] - v0[i]);
+  std::printf("[ lockstep ] max(V_min - V0) = %.3e, max |V_min - V0| = %.3e\n", above, max_abs_diff(v0, v2));
+  EXPECT_LE(above, 1e-3);
+  EXPECT_GT(max_abs_diff(v0, v2), 0.1);
+}
+
+TEST(Sources, MinMaxFoldConstantsAndTerminalsMayBeComposite) {
+  EXPECT_EQ(Source::min_of({Source::constant(1.0), Source::constant(2.0)}).value, 1.0);
+  EXPECT_TRUE(Source::max_of({Source::constant(1.0), Source::constant(-3.0)}).is_constant());
+  const auto f = Source::field(std::vector<double>{1.0, 2.0});
+  const auto m = Source::min_of({f, Source::constant(kInf)});  // +inf is neutral under min
+  EXPECT_EQ(m.kind, Source::Kind::field);
+  EXPECT_EQ(Source::max_of({f, Source::constant(0.5)}).kind, Source::Kind::max_of);
+
+  const Grid g = square_grid(21, 1.0);
+  const auto l1 = sample(g, [](auto x) { return 0.3 - std::hypot(x[0], x[1]); });
+  const auto l2 = sample(g, [](auto x) { return 0.2 - std::hypot(x[0] - 0.4, x[1]); });
+  std::vector<double> lmax(l1.size());
+  for (std::size_t i = 0; i < l1.size(); ++i) lmax[i] = std::max(l1[i], l2[i]);
+  Stage a;
+  a.t0 = 0;
+  a.t1 = 0.3;
+  a.dynamics = single_integrator(2, 1.0, 0.2);
+  a.terminal = Source::max_of({Source::field(l1), Source::field(l2)});
+  Stage b = a;
+  b.terminal = Source::field(lmax);
+  EXPECT_EQ(solve_stage(g, a).stages[0].value_t0, solve_stage(g, b).stages[0].value_t0);
+}
+
 TEST(Lockstep, ATubeMayOnlyReadAnEarlierStage) {
   const Grid g = square_grid(11, 1.0);
   Stage s0;
