@@ -63,6 +63,14 @@ Source fold(std::vector<Source> ops, bool is_min) {
 }
 }  // namespace
 
+Source Source::stage_field(std::vector<std::size_t> reads, StageFieldCallback f) {
+  Source s;
+  s.kind = Kind::stage_field;
+  s.reads = std::move(reads);
+  s.stage_callback = std::move(f);
+  return s;
+}
+
 Source Source::min_of(std::vector<Source> operands) { return fold(std::move(operands), true); }
 Source Source::max_of(std::vector<Source> operands) { return fold(std::move(operands), false); }
 

@@ -35,6 +35,12 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
 /// must be deterministic and may be called from the solver's thread only.
 using FieldCallback = std::function<void(double t, std::span<double> out)>;
 
+/// Like FieldCallback, for a tube that also reads other stages of its
+/// lockstep group: stage_values[i] is V_{reads[i]}(., t) (Grid::size()
+/// values each) at the same t.
+using StageFieldCallback = std::function<void(double t, std::span<const std::span<const double>> stage_values,
+                                              std::span<double> out)>;
+
 /// A coefficient of the dynamics or a tube of a stage: where its values come
 /// from. The compiler constant-folds and classifies; the runtime exploits it:
 ///   constant     one number (may be +-inf for tubes; 0 coefficients are
@@ -51,14 +57,19 @@ using FieldCallback = std::function<void(double t, std::span<double> out)>;
 ///                other sources at the same t (e.g. the reach-always-avoid
 ///                target r = min(S2(x, t), W(x, t)) with W a stage value);
 ///                evaluated once per step over the whole grid
+///   stage_field  tubes and terminal only: a callback that reads the values of
+///                earlier stages of the group at the same t (any expression of
+///                them, e.g. a composite lockstep target), once per step
 struct Source {
-  enum class Kind { constant, field, time_field, stage_value, min_of, max_of };
+  enum class Kind { constant, field, time_field, stage_value, min_of, max_of, stage_field };
   Kind kind = Kind::constant;
   double value = 0.0;                              ///< constant
   std::shared_ptr<const std::vector<double>> data; ///< field (Grid::size() values)
   FieldCallback callback;                          ///< time_field
   std::size_t stage = 0;                           ///< stage_value: index in the group
   std::shared_ptr<const std::vector<Source>> args; ///< min_of / max_of: the operands
+  std::vector<std::size_t> reads;                  ///< stage_field: the stages it reads (group indices)
+  StageFieldCallback stage_callback;               ///< stage_field
 
   static Source constant(double v);
   static Source field(std::vector<double> values);
@@ -68,6 +79,7 @@ struct Source {
   /// Node-wise min / max; constant operands are folded (all constant: a constant).
   static Source min_of(std::vector<Source> operands);
   static Source max_of(std::vector<Source> operands);
+  static Source stage_field(std::vector<std::size_t> reads, StageFieldCallback f);
 
   bool is_constant() const { return kind == Kind::constant; }
   bool is_zero() const { return kind == Kind::constant && value == 0.0; }

@@ -64,6 +64,8 @@ struct Compiled {
   std::string name;
   bool coefficient = false;  // coefficients must be finite; tubes may be +-inf
   std::vector<Compiled> args;  // min_of / max_of
+  std::vector<std::size_t> reads;  // stage_field
+  StageFieldCallback stage_callback;
 
   bool constant() const { return kind == Source::Kind::constant; }
 };
@@ -210,6 +212,9 @@ class GroupSolver {
 std::optional<std::size_t> latest_stage_read(const Source& s) {
   if (s.kind == Source::Kind::stage_value) return s.stage;
   std::optional<std::size_t> m;
+  if (s.kind == Source::Kind::stage_field)
+    for (std::size_t r : s.reads)
+      if (!m || r > *m) m = r;
   if ((s.kind == Source::Kind::min_of || s.kind == Source::Kind::max_of) && s.args)
     for (const Source& a : *s.args)
       if (const auto r = latest_stage_read(a); r && (!m || *r > *m)) m = r;
@@ -303,6 +308,14 @@ Compiled GroupSolver::compile(const Source& src, std::size_t stage, std::string 
         throw SolveError(stage, fmt::format("stage {}: {} is a min/max of nothing", stage, c.name));
       for (std::size_t k = 0; k < src.args->size(); ++k)
         c.args.push_back(compile((*src.args)[k], stage, fmt::format("{} operand {}", c.name, k), false));
+      c.buffer.assign(n, 0.0);
+      c.data = c.buffer.data();
+      break;
+    case Source::Kind::stage_field:
+      if (coefficient) throw SolveError(stage, fmt::format("stage {}: {} cannot read stage values", stage, c.name));
+      if (!src.stage_callback) throw SolveError(stage, fmt::format("stage {}: {} has no callback", stage, c.name));
+      c.reads = src.reads;
+      c.stage_callback = src.stage_callback;
       c.buffer.assign(n, 0.0);
       c.data = c.buffer.data();
       break;
@@ -492,6 +505,16 @@ const double* GroupSolver::tube_values(Compiled& c, double t, std::size_t stage)
         }
       }
       return out;
+    }
+    case Source::Kind::stage_field: {
+      std::vector<std::span<const double>> vals;
+      for (std::size_t r : c.reads) vals.emplace_back(states_[r].v);
+      c.stage_callback(t, vals, c.buffer);
+      for (std::size_t i = 0; i < c.buffer.size(); ++i)
+        if (std::isnan(c.buffer[i]))
+          throw SolveError(stage, fmt::format("stage {}: {} is NaN at t={} at node {} {}", stage, c.name, t, i,
+                                              where(grid_, i)));
+      return c.data;
     }
   }
   return nullptr;
@@ -750,7 +773,8 @@ double source_at(const Source& s, const Grid& grid, std::size_t node, double t) 
     }
     case Source::Kind::stage_value:
     case Source::Kind::min_of:
-    case Source::Kind::max_of: break;
+    case Source::Kind::max_of:
+    case Source::Kind::stage_field: break;
   }
   throw std::invalid_argument("a stage value or min/max is not a coefficient");
 }
@@ -823,7 +847,8 @@ double source_at_point(const Source& s, const Grid& grid, std::span<const double
     }
     case Source::Kind::stage_value:
     case Source::Kind::min_of:
-    case Source::Kind::max_of: break;
+    case Source::Kind::max_of:
+    case Source::Kind::stage_field: break;
   }
   throw std::invalid_argument("a stage value or min/max is not a coefficient");
 }

@@ -200,9 +200,15 @@ TEST(Lockstep, MinMaxOfAStageValueAndAField) {
   Stage s2 = s0;
   const auto s2field = Source::field(sample(g, [](auto x) { return 0.2 - 0.3 * x[0]; }));
   s2.target = Source::min_of({s2field, Source::stage_value(0)});
-  std::vector<Stage> group{s0, s1, s2};
+  Stage s3 = s0;  // the same min(S2, V0) through a callback that reads stage 0
+  const auto s2v = *s2field.data;
+  s3.target = Source::stage_field({0}, [s2v](double, std::span<const std::span<const double>> v, std::span<double> out) {
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = std::min(s2v[i], v[0][i]);
+  });
+  std::vector<Stage> group{s0, s1, s2, s3};
   const GroupResult res = solve_group(g, group);
   EXPECT_EQ(res.stages[0].value_t0, res.stages[1].value_t0);
+  EXPECT_EQ(res.stages[2].value_t0, res.stages[3].value_t0);
   const auto& v0 = res.stages[0].value_t0;
   const auto& v2 = res.stages[2].value_t0;
   // (up to the non-monotone wiggle of WENO5: the scheme is not monotone)
