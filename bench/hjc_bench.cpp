@@ -3,6 +3,8 @@
 //   node_updates/s  nodes x steps x RK stages / wall seconds (the figure every
 //                   performance change is judged by; NUMERICS.md)
 //   ms/rk_stage     wall time of one Runge-Kutta stage over the whole grid
+//   updates/cpu_s   the same per CPU second of all threads (per-thread
+//                   throughput; robust to other jobs on a shared machine)
 //   steps           time steps of one solve
 // Run: build/bench/hjc-bench  (--benchmark_filter=air3d etc.)
 
@@ -16,6 +18,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <ctime>
 
 using namespace hjc::bench;
 
@@ -27,6 +30,7 @@ void run(benchmark::State& state, const BenchProblem& p, Scheme scheme) {
   set.scheme = scheme;
   double updates = 0, stages = 0, wall = 0;
   std::size_t steps = 0;
+  const std::clock_t cpu0 = std::clock();
   for (auto _ : state) {
     const GroupResult r = solve_stage(p.grid, p.stage, set);
     benchmark::DoNotOptimize(r.stages[0].value_t0.data());
@@ -35,7 +39,11 @@ void run(benchmark::State& state, const BenchProblem& p, Scheme scheme) {
     wall += r.wall_seconds;
     steps = r.steps;
   }
+  const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;  // all threads of the process
   state.counters["node_updates/s"] = benchmark::Counter(updates / wall);
+  // per CPU-second of all threads: what one thread does when it has a core
+  // to itself (robust to other load on a shared machine)
+  state.counters["updates/cpu_s"] = benchmark::Counter(updates / cpu);
   state.counters["ms/rk_stage"] = benchmark::Counter(1e3 * wall / stages);
   state.counters["steps"] = benchmark::Counter(static_cast<double>(steps));
   state.counters["nodes"] = benchmark::Counter(static_cast<double>(p.grid.size()));
