@@ -31,7 +31,7 @@ double exact(const Case& c, double r) {
   return std::max(r - c.rd * kT, 0.0) - kR;
 }
 
-double solve_error(const Case& c, std::size_t n, Scheme scheme, double* out_dx = nullptr) {
+double solve_error(const Case& c, std::size_t n, Scheme scheme, double* out_dx = nullptr, double* out_smooth = nullptr) {
   const Grid g = square_grid(n, kHalf);
   Stage st;
   st.name = c.name;
@@ -50,15 +50,19 @@ double solve_error(const Case& c, std::size_t n, Scheme scheme, double* out_dx =
   set.scheme = scheme;
   const GroupResult res = solve_stage(g, st, set);
   const std::vector<double>& v = res.stages[0].value_t0;
-  double err = 0;
+  double err = 0, smooth = 0;
+  const double kink = c.avoid ? c.rd * kT : (c.ru - c.rd) * kT;  // where V(., 0) has its kink
   std::vector<double> x(2);
   for (std::size_t i = 0; i < g.size(); ++i) {
     g.point(i, x);
     const double r = std::hypot(x[0], x[1]);
     if (r > 1.5) continue;  // away from the artificial boundary
-    err = std::max(err, std::fabs(v[i] - exact(c, r)));
+    const double e = std::fabs(v[i] - exact(c, r));
+    err = std::max(err, e);
+    if (r > 0.1 && std::fabs(r - kink) > 0.2) smooth = std::max(smooth, e);
   }
   if (out_dx) *out_dx = g.spacing(0);
+  if (out_smooth) *out_smooth = smooth;
   return err;
 }
 
@@ -67,11 +71,13 @@ class Exact : public ::testing::TestWithParam<Case> {};
 TEST_P(Exact, ErrorShrinksUnderRefinement) {
   const Case c = GetParam();
   const std::size_t sizes[] = {41, 81, 161};
-  double err[3], dx[3];
-  for (int k = 0; k < 3; ++k) err[k] = solve_error(c, sizes[k], Scheme::weno5, &dx[k]);
+  double err[3], dx[3], sm[3];
+  for (int k = 0; k < 3; ++k) err[k] = solve_error(c, sizes[k], Scheme::weno5, &dx[k], &sm[k]);
   for (int k = 0; k < 3; ++k) {
     const double order = k == 0 ? 0.0 : std::log(err[k - 1] / err[k]) / std::log(dx[k - 1] / dx[k]);
-    std::printf("[ exact ] %-14s n=%3zu dx=%.4f Linf=%.3e order=%.2f\n", c.name, sizes[k], dx[k], err[k], order);
+    const double sorder = k == 0 ? 0.0 : std::log(sm[k - 1] / sm[k]) / std::log(dx[k - 1] / dx[k]);
+    std::printf("[ exact ] %-15s n=%3zu dx=%.4f Linf=%.3e order=%.2f | away from the kink %.3e order=%.2f\n",
+                c.name, sizes[k], dx[k], err[k], order, sm[k], sorder);
   }
   EXPECT_LT(err[1], err[0]);
   EXPECT_LT(err[2], err[1]);
