@@ -508,7 +508,10 @@ class Checker {
     }
     if (f == "sdf") {
       need(1, 1);
-      return sv(sdf(shape_of(e.args[0])), e.span);
+      Expr d = sdf(shape_of(e.args[0]));
+      if (e.args[0].kind == ast::Expr::Kind::name)  // sdf(pad_shape): keep the let's name for printing
+        d = Expr::named(fmt::format("sdf({})", e.args[0].name), d, e.span);
+      return sv(d, e.span);
     }
     if (f == "box") {
       auto a = args_of(e, {"lo", "hi"});

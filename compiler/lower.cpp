@@ -295,7 +295,10 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const SolvePlanOpt
       const Stage& s0 = plan.stages[unit.front()];
       double dt = estimate_dt(model.system, sol.grid, s0.t1, options.solver.cfl);
       std::size_t n = std::isfinite(dt) ? static_cast<std::size_t>(std::ceil((s0.t1 - s0.t0) / dt)) : 1;
-      n = std::clamp<std::size_t>(n, 16, 100000);
+      // at most ~512 MiB of snapshots: beyond, W is sampled more coarsely
+      // (linear interpolation in t between samples)
+      const std::size_t budget = (std::size_t{512} << 20) / (sizeof(double) * std::max<std::size_t>(grid->size(), 1));
+      n = std::clamp<std::size_t>(n, 16, std::max<std::size_t>(16, std::min<std::size_t>(budget, 100000)));
       for (std::size_t k = 0; k <= n; ++k) snaps.push_back(s0.t0 + (s0.t1 - s0.t0) * static_cast<double>(k) / n);
     }
     auto lower_stage = [&](std::size_t id, const std::vector<std::size_t>& group) {
