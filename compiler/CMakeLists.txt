@@ -25,6 +25,7 @@ target_link_libraries(hjc_compiler PUBLIC Eigen3::Eigen)  # Solution::gradient/c
 hjc_set_warnings(hjc_compiler)
 
 add_executable(hjc
+  cli/cmd_bench.cpp
   cli/cmd_check.cpp
   cli/cmd_compile.cpp
   cli/cmd_eval.cpp

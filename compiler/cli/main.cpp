@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   hjc::cli::ExitCode code;
+  hjc::cli::add_bench_command(app, code);
   hjc::cli::add_check_command(app, code);
   hjc::cli::add_compile_command(app, code);
   hjc::cli::add_eval_command(app, code);
