@@ -136,7 +136,7 @@ struct SolverSettings {
   Dissipation dissipation = Dissipation::global_lf;
   int rk_order = 3;          ///< TVD Runge-Kutta order: 1, 2 or 3 (Shu-Osher)
   double cfl = 0.75;         ///< dt * sum_i alpha_i / dx_i <= cfl
-  int threads = 1;           ///< worker threads (results are bitwise identical for any count)
+  int threads = 1;           ///< worker threads, 0: one per hardware thread (results are bitwise identical for any count)
   std::uint64_t max_memory_bytes = 0;  ///< 0: the machine's physical memory
   /// Called after every time step of the group: (stage index in the group,
   /// new time t, steps taken so far). Cheap; called from the solver's thread.

@@ -24,6 +24,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <thread>
 
 namespace hjc::rt {
 namespace {
@@ -233,7 +234,7 @@ void GroupSolver::validate() {
     throw SolveError(0, fmt::format("CFL number must be positive, got {}", settings_.cfl));
   if (settings_.rk_order < 1 || settings_.rk_order > 3)
     throw SolveError(0, fmt::format("Runge-Kutta order must be 1, 2 or 3, got {}", settings_.rk_order));
-  if (settings_.threads < 1) throw SolveError(0, fmt::format("threads must be >= 1, got {}", settings_.threads));
+  if (settings_.threads < 0) throw SolveError(0, fmt::format("threads must be >= 0, got {}", settings_.threads));
   const double t0 = group_[0].t0, t1 = group_[0].t1;
   for (std::size_t k = 0; k < group_.size(); ++k) {
     const Stage& st = group_[k];
@@ -672,7 +673,8 @@ GroupResult GroupSolver::solve() {
   blocks_ = BlockPlan(grid_);
   layers_ = d == 1 ? 1 : grid_.extent(0);
   kernel_ = kernel_for(settings_.scheme);
-  const auto threads = static_cast<std::size_t>(settings_.threads);
+  const auto threads = settings_.threads > 0 ? static_cast<std::size_t>(settings_.threads)
+                                             : std::max<std::size_t>(1, std::thread::hardware_concurrency());
   pool_.emplace(threads);
   slabs_ = make_slabs(layers_, threads, kGhostWidth);
   scratch_.reserve(pool_->size());
