@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <thread>
 
 namespace hjc {
 
@@ -86,7 +87,7 @@ ResolvedSettings resolve_settings(const Model& model, const std::string& spec, c
         if (b.spec.empty() || b.spec == spec) blocks.push_back(b);
     std::stable_partition(blocks.begin(), blocks.end(), [](const ast::Solve& b) { return b.spec.empty(); });
   }
-  int threads = 1;
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::optional<std::vector<double>> times;
   for (const auto& b : blocks) {
     if (!b.scheme.empty()) r.solver.scheme = scheme_from(b.scheme, model, b.scheme_span);

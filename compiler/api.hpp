@@ -53,7 +53,7 @@ struct SolveProgress {
 /// Solver settings for solve(). Unset fields come from the spec's `solve`
 /// block for this spec, then from the defaults (WENO5, TVD-RK3, CFL 0.75).
 struct SolveOptions {
-  int threads = 0;                       // 0: the spec's `threads` setting, else 1
+  int threads = 0;                       // 0: the spec's `threads` setting, else every hardware thread
   std::optional<rt::Scheme> scheme;
   std::optional<int> rk_order;           // 1, 2, 3
   std::optional<double> cfl;

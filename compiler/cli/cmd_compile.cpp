@@ -312,8 +312,8 @@ void add_compile_command(CLI::App& app, ExitCode& code) {
   auto* cmd = app.add_subcommand("compile", "Compile a spec into its value function (.h5)");
   cmd->add_option("file", args->file, "Spec file")->required();
   cmd->add_option("--spec", args->spec, "Which spec of the file (needed when it has several)");
-  cmd->add_option("-o,--output", args->output, "Output file (default: next to the spec, drone.stl -> drone.h5)");
-  cmd->add_option("--threads", args->threads, "Worker threads (results do not depend on it)");
+  cmd->add_option("-o,--output", args->output, "Output file (default: the spec's `output` file, else next to the spec: drone.stl -> drone.h5)");
+  cmd->add_option("--threads", args->threads, "Worker threads (default: the spec's `threads`, else all cores; results do not depend on it)");
   cmd->add_option("--scheme", args->scheme, "Spatial scheme")->check(CLI::IsMember({"weno5", "eno3", "eno2", "upwind1"}));
   cmd->add_option("--rk", args->rk, "TVD Runge-Kutta order")->check(CLI::IsMember({1, 2, 3}));
   cmd->add_option("--cfl", args->cfl, "CFL number in (0, 1]")->check(CLI::Range(1e-6, 1.0));

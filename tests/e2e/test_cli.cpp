@@ -238,3 +238,27 @@ TEST(CliDrone, EvalAgreesWithTheLibrary) {
     EXPECT_NEAR(j5["value"].get<double>(), sol.value({px, py}, 5.0), 1e-12) << point;
   }
 }
+
+// A spec outside the exact rules: refused with the reason, or planned as a
+// sound under-approximation on request and labelled so in the file and by eval.
+TEST(CliCompile, BoundUnderIsOfferedOnlyOnRequestAndLabelled) {
+  auto dir = scratch_dir("bound");
+  std::ofstream(dir / "bound.stl") << "system line {\n  state { x in [-6, 6] nodes 241 }\n  control u in [-1, 1]\n"
+                                      "  disturbance d in [-0.5, 0.5]\n  dynamics { x' = u + d }\n}\n"
+                                      "pred q1 = 5 - x\npred q2 = x + 5\npred r1 = 0.5 - abs(x - 3)\n"
+                                      "pred r2 = 0.5 - abs(x + 3)\nspec two_ways = (q1 U[0,4] r1) | (q2 U[0,3] r2)\n";
+  const auto out = dir / "bound.h5";
+  auto r = run_hjc("compile '" + (dir / "bound.stl").string() + "' -o '" + out.string() + "'", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("not exactly decomposable"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bound.stl:11:"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  r = run_hjc("compile '" + (dir / "bound.stl").string() + "' -o '" + out.string() + "' --bound under", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("under-approximation"), std::string::npos) << r.err;
+  auto vf = hjc::rt::read_value_file(out.string());
+  EXPECT_TRUE(vf.any_bound);
+  auto j = eval_json(out, "x=0", dir);
+  EXPECT_TRUE(j["bound"].get<bool>());
+  if (j["value"].get<double>() <= 0) EXPECT_EQ(j["verdict"], "unknown");
+}

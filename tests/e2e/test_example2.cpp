@@ -115,3 +115,22 @@ TEST(Example2Shape, PlanEqualsOneStageWithATimeVaryingTarget) {
   RecordProperty("max_gain_over_bound", std::to_string(gain));
   std::printf("max |V_plan - V_direct| = %.3g, max (V - max(V1, V2)) = %.3g\n", worst, gain);
 }
+
+// Solution::control: the maximizer of grad V . G u over the control set.
+TEST(LibraryControl, PointsTowardsTheGoal) {
+  auto model = hjc::check(hjc::parse_string(kSpec, "example2.stl").take());
+  auto sol = hjc::solve(model, hjc::plan(model, "either"), hjc::SolveOptions{.threads = 2});
+  ASSERT_TRUE(sol.has_dynamics());
+  // Just west of the near goal R1 (centre (1.5, 0)): full speed east.
+  auto u = sol.control({0.5, 0.0});
+  ASSERT_EQ(u.size(), 2);
+  EXPECT_NEAR(u.norm(), 1.0, 1e-6);
+  EXPECT_GT(u[0], 0.95);
+  // A loaded file has no dynamics: control() says so instead of guessing.
+  auto dir = hjc::test::scratch_dir("control");
+  sol.save((dir / "e.h5").string());
+  auto loaded = hjc::Solution::load((dir / "e.h5").string());
+  EXPECT_FALSE(loaded.has_dynamics());
+  EXPECT_THROW((void)loaded.control({0.5, 0.0}), std::logic_error);
+  EXPECT_NEAR(loaded.value({0.5, 0.0}), sol.value({0.5, 0.0}), 0.0);
+}
