@@ -89,8 +89,8 @@ inline BenchProblem air3d(double T = 2.8) {
 
 /// 4-D: two robots (LANGUAGE.md Example 2 dynamics): x' = (uA, uB) + d,
 /// uA in ball(0, 1), uB in ball(0, 0.5), d in ball(0, 0.2) (4-D);
-/// reach-avoid q U rA on 41 x 21 x 41 x 21 nodes, T = 0.5.
-inline BenchProblem robots4d(double T = 0.5) {
+/// reach-avoid q U rA on 41 x 21 x 41 x 21 nodes, T = 1 (18 steps: setup amortized).
+inline BenchProblem robots4d(double T = 1.0) {
   BenchProblem p{"robots4d", Grid({Axis{"ax", 0, 20, 41, false}, Axis{"ay", 0, 4, 21, false},
                                    Axis{"bx", 0, 20, 41, false}, Axis{"by", 0, 4, 21, false}}),
                  {}};
