@@ -83,12 +83,40 @@ void kernel(benchmark::State& state, DerivativeRowKernel k) {
   state.counters["nodes/s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
 }
 void BM_kernel_weno5(benchmark::State& s) { kernel(s, &weno5_row); }
+// The strided WENO5 on a padded block: 40 rows of 50 (Air3D's inner axes), stride 50.
+void BM_kernel_weno5_strided(benchmark::State& state) {
+  const std::size_t stride = 50, n = 40 * stride;
+  std::vector<double> buf(n + 6 * stride), L(n), R(n), work(3 * (n + stride));
+  for (std::size_t i = 0; i < buf.size(); ++i) buf[i] = std::sin(0.001 * static_cast<double>(i));
+  for (auto _ : state) {
+    weno5_strided(buf.data() + 3 * stride, n, stride, 10.0, L.data(), R.data(), work.data());
+    benchmark::DoNotOptimize(L.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["nodes/s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
+}
+// weno5_row on the same block, for comparison.
+void BM_kernel_weno5_rows_block(benchmark::State& state) {
+  const std::size_t stride = 50, n = 40 * stride;
+  std::vector<double> buf(n + 6 * stride), L(n), R(n);
+  for (std::size_t i = 0; i < buf.size(); ++i) buf[i] = std::sin(0.001 * static_cast<double>(i));
+  StencilRows rows{};
+  for (int r = 0; r < 7; ++r) rows.row[r] = buf.data() + static_cast<std::size_t>(r) * stride;
+  for (auto _ : state) {
+    weno5_row(rows, n, 10.0, L.data(), R.data());
+    benchmark::DoNotOptimize(L.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["nodes/s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
+}
 void BM_kernel_eno3(benchmark::State& s) { kernel(s, &eno3_row); }
 void BM_kernel_upwind1(benchmark::State& s) { kernel(s, &upwind1_row); }
 
 }  // namespace
 
 BENCHMARK(BM_kernel_weno5);
+BENCHMARK(BM_kernel_weno5_strided);
+BENCHMARK(BM_kernel_weno5_rows_block);
 BENCHMARK(BM_kernel_eno3);
 BENCHMARK(BM_kernel_upwind1);
 

@@ -124,10 +124,11 @@ struct BlockScratch {
   double* pad_in = nullptr;
   double* pad_left = nullptr;
   double* pad_right = nullptr;
+  double* weno = nullptr;  // weno5_strided's work: 3 (n + stride) <= 3 pad
   HamiltonianScratch ham;
 
   static std::size_t doubles(int d, const BlockPlan& b) {
-    return (3 * static_cast<std::size_t>(d) + 7 + 6) * b.len + 3 * b.pad;
+    return (3 * static_cast<std::size_t>(d) + 7 + 6) * b.len + 6 * b.pad;
   }
 
   BlockScratch(int d, const BlockPlan& b) : mem(doubles(d, b), 0.0) {
@@ -154,6 +155,7 @@ struct BlockScratch {
     pad_in = take(b.pad);
     pad_left = take(b.pad);
     pad_right = take(b.pad);
+    weno = take(3 * b.pad);
   }
 };
 
@@ -569,10 +571,14 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
         const std::size_t outer = blocks_.outer[k], nk = grid_.extent(k), inner = grid_.stride(k);
         const std::size_t chunk = nk * inner, pchunk = (nk + 2 * kGhostWidth) * inner;
         fill_padded_axis(vin, outer, nk, inner, grid_.boundary(k), sc.pad_in);
-        StencilRows rows{};
-        for (int r = 0; r < 7; ++r) rows.row[r] = sc.pad_in + static_cast<std::size_t>(r) * inner;
         const std::size_t n = outer * pchunk - 2 * kGhostWidth * inner;
-        kernel_(rows, n, inv_dx[k], sc.pad_left, sc.pad_right);
+        if (settings_.scheme == Scheme::weno5) {
+          weno5_strided(sc.pad_in + kGhostWidth * inner, n, inner, inv_dx[k], sc.pad_left, sc.pad_right, sc.weno);
+        } else {
+          StencilRows rows{};
+          for (int r = 0; r < 7; ++r) rows.row[r] = sc.pad_in + static_cast<std::size_t>(r) * inner;
+          kernel_(rows, n, inv_dx[k], sc.pad_left, sc.pad_right);
+        }
         for (std::size_t o = 0; o < outer; ++o) {
           std::copy(sc.pad_left + o * pchunk, sc.pad_left + o * pchunk + chunk, sc.left[k] + o * chunk);
           std::copy(sc.pad_right + o * pchunk, sc.pad_right + o * pchunk + chunk, sc.right[k] + o * chunk);

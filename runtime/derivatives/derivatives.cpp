@@ -134,4 +134,63 @@ void weno5_row(const StencilRows& s, std::size_t n, double inv_dx, double* __res
   }
 }
 
+void weno5_strided(const double* c, std::size_t n, std::size_t stride, double inv_dx, double* __restrict left,
+                   double* __restrict right, double* __restrict work) {
+  const std::size_t m = n + stride;  // positions whose left-side weights are needed
+  double* __restrict b1 = work;
+  double* __restrict b2 = work + m;
+  double* __restrict b3 = work + 2 * m;
+  const double floor = 12.0 * 1e-99 / (inv_dx * inv_dx);
+  const double* __restrict r0 = c - 3 * stride;
+  const double* __restrict r1 = c - 2 * stride;
+  const double* __restrict r2 = c - stride;
+  const double* __restrict r3 = c;
+  const double* __restrict r4 = c + stride;
+  const double* __restrict r5 = c + 2 * stride;
+  // pass 1: beta_k = 1 / (S_k + eps)^2 of the left-biased stencil at q
+  for (std::size_t q = 0; q < m; ++q) {
+    const double v1 = r1[q] - r0[q];
+    const double v2 = r2[q] - r1[q];
+    const double v3 = r3[q] - r2[q];
+    const double v4 = r4[q] - r3[q];
+    const double v5 = r5[q] - r4[q];
+    const double mx = std::max(std::max(std::max(v1 * v1, v2 * v2), std::max(v3 * v3, v4 * v4)), v5 * v5);
+    const double eps = (12.0 * kWenoEpsilon) * mx + floor;
+    const double a1 = v1 - 2.0 * v2 + v3, c1 = v1 - 4.0 * v2 + 3.0 * v3;
+    const double a2 = v2 - 2.0 * v3 + v4, c2 = v2 - v4;
+    const double a3 = v3 - 2.0 * v4 + v5, c3 = 3.0 * v3 - 4.0 * v4 + v5;
+    const double q1 = 13.0 * a1 * a1 + 3.0 * c1 * c1 + eps;
+    const double q2 = 13.0 * a2 * a2 + 3.0 * c2 * c2 + eps;
+    const double q3 = 13.0 * a3 * a3 + 3.0 * c3 * c3 + eps;
+    b1[q] = 1.0 / (q1 * q1);
+    b2[q] = 1.0 / (q2 * q2);
+    b3[q] = 1.0 / (q3 * q3);
+  }
+  // pass 2: D- at q with the betas of q; D+ at q with those of q + stride,
+  // mirrored (its stencils are the left stencils of q + stride reversed)
+  const double* __restrict r6 = c + 3 * stride;
+  const double* __restrict e1 = b1 + stride;
+  const double* __restrict e2 = b2 + stride;
+  const double* __restrict e3 = b3 + stride;
+  const double scale = inv_dx / 6.0;
+  for (std::size_t q = 0; q < n; ++q) {
+    const double d1 = r1[q] - r0[q];
+    const double d2 = r2[q] - r1[q];
+    const double d3 = r3[q] - r2[q];
+    const double d4 = r4[q] - r3[q];
+    const double d5 = r5[q] - r4[q];
+    const double d6 = r6[q] - r5[q];
+    const double l1 = 2.0 * d1 - 7.0 * d2 + 11.0 * d3;
+    const double l2 = -d2 + 5.0 * d3 + 2.0 * d4;
+    const double l3 = 2.0 * d3 + 5.0 * d4 - d5;
+    const double p1 = 2.0 * d6 - 7.0 * d5 + 11.0 * d4;
+    const double p2 = -d5 + 5.0 * d4 + 2.0 * d3;
+    const double p3 = 2.0 * d4 + 5.0 * d3 - d2;
+    const double al1 = 0.1 * b1[q], al2 = 0.6 * b2[q], al3 = 0.3 * b3[q];
+    const double ar1 = 0.1 * e3[q], ar2 = 0.6 * e2[q], ar3 = 0.3 * e1[q];
+    left[q] = scale * (al1 * l1 + al2 * l2 + al3 * l3) / (al1 + al2 + al3);
+    right[q] = scale * (ar1 * p1 + ar2 * p2 + ar3 * p3) / (ar1 + ar2 + ar3);
+  }
+}
+
 }  // namespace hjc::rt

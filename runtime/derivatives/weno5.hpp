@@ -21,4 +21,12 @@ inline constexpr double kWenoEpsilon = 1e-6;
 
 void weno5_row(const StencilRows& s, std::size_t n, double inv_dx, double* left, double* right);
 
+/// The same for n positions c[0], c[1], ... of an axis sampled at `stride`
+/// in one buffer (c[q + k stride] is the neighbour k along the axis, valid
+/// for k in -3..3 at every q < n). D+ at q uses the left-biased stencils of
+/// q + stride mirrored, so the smoothness indicators and their weights are
+/// computed once per position instead of twice. `work`: 3 (n + stride) doubles.
+void weno5_strided(const double* c, std::size_t n, std::size_t stride, double inv_dx, double* left, double* right,
+                   double* work);
+
 }  // namespace hjc::rt
