@@ -518,8 +518,12 @@ std::string print(const Expr& e, bool expand) {
       return e->at ? fmt::format("V{}(x, {})", e->index + 1, num(*e->at)) : fmt::format("V{}(x, t)", e->index + 1);
     case Op::named: return expand ? print(a[0], expand) : e->name;
     case Op::neg: return "-" + wrap(a[0], 4, expand);
-    case Op::add: return print(a[0], expand) + " + " + wrap(a[1], 2, expand);
-    case Op::sub: return print(a[0], expand) + " - " + wrap(a[1], 2, expand);
+    case Op::add:
+      if (a[1].is_constant() && *a[1].constant() < 0) return print(a[0], expand) + " - " + num(-*a[1].constant());
+      return print(a[0], expand) + " + " + wrap(a[1], 2, expand);
+    case Op::sub:
+      if (a[1].is_constant() && *a[1].constant() < 0) return print(a[0], expand) + " + " + num(-*a[1].constant());
+      return print(a[0], expand) + " - " + wrap(a[1], 2, expand);
     case Op::mul: return wrap(a[0], 2, expand) + " * " + wrap(a[1], 3, expand);
     case Op::div: return wrap(a[0], 2, expand) + " / " + wrap(a[1], 3, expand);
     case Op::pow: return wrap(a[0], 5, expand) + "^" + wrap(a[1], 5, expand);

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <map>
 #include <set>
+#include <stdexcept>
 
 namespace hjc {
 
@@ -511,9 +512,19 @@ class Planner {
 
 }  // namespace
 
+namespace {
+Plan verified(Plan p) {
+  auto errors = verify(p);
+  if (!errors.empty())
+    throw std::logic_error(fmt::format("internal error: the plan of `{}` violates its invariants: {}", p.spec,
+                                       fmt::join(errors, "; ")));
+  return p;
+}
+}  // namespace
+
 Plan plan_formula(const Model& model, const Formula& formula, const std::string& name, const PlanOptions& options) {
   Planner p(model, options);
-  return p.run(formula, name, formula->span);
+  return verified(p.run(formula, name, formula->span));
 }
 
 Plan plan(const Model& model, const std::string& spec_name, const PlanOptions& options) {
@@ -527,7 +538,7 @@ Plan plan(const Model& model, const std::string& spec_name, const PlanOptions& o
     throw DiagnosticError({d});
   }
   Planner p(model, options);
-  return p.run(spec->formula, spec->name, spec->span);
+  return verified(p.run(spec->formula, spec->name, spec->span));
 }
 
 }  // namespace hjc

@@ -5,3 +5,6 @@ hjc_add_gtest(test_compiler_check LABELS unit SOURCES test_check.cpp LIBS hjc::c
 hjc_add_gtest(test_compiler_golden LABELS golden SOURCES test_plan_golden.cpp LIBS hjc::compiler)
 hjc_add_gtest(test_compiler_errors LABELS error SOURCES test_plan_errors.cpp LIBS hjc::compiler)
 hjc_add_gtest(test_compiler_exact LABELS numerics SOURCES test_exact_rules.cpp LIBS hjc::compiler)
+# the same file, its slow cases (three bookkeeping coordinates)
+hjc_add_gtest(test_compiler_exact_slow LABELS numerics slow SOURCES test_exact_rules.cpp LIBS hjc::compiler)
+target_compile_definitions(test_compiler_exact_slow PRIVATE HJC_EXACT_SLOW=1)

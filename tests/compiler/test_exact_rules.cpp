@@ -30,66 +30,91 @@ constexpr double kYlo = -2, kYhi = 2;
 constexpr int kNy = 41;
 constexpr double kLow = -1e9;  // "-inf" of a running max (clamped to kYlo on the aux grid)
 
-using Y = std::array<double, 2>;
-
-struct Bookkeeping {
-  std::function<Y(double x)> init;                      // at t = 0
+template <std::size_t K>
+struct BookkeepingK {
+  using Y = std::array<double, K>;
+  std::function<Y(double x)> init;                        // at t = 0
   std::function<Y(const Y& y, double x, double t)> step;  // after arriving at x at time t
-  std::function<double(const Y& y, double x)> payoff;   // at T
+  std::function<double(const Y& y, double x)> payoff;     // at T
   std::function<double(double t)> w = [](double) { return 1.0; };  // x' = w(t) u + d
   double T = 1;
+  int ny = kNy;  // nodes per bookkeeping axis on [kYlo, kYhi]
+  // the DP's control and disturbance samples (speeds w u + d in multiples of 0.5)
+  std::vector<double> us{-1, 0, 1}, ds{-0.5, 0, 0.5};
 };
+using Bookkeeping = BookkeepingK<2>;
+using Y = Bookkeeping::Y;
 
 double xs(int i) { return kXlo + i * kDx; }
-double ys(int j) { return kYlo + j * (kYhi - kYlo) / (kNy - 1); }
 
-/// V(x_i, 0) of the augmented discrete-time game, for every node i.
-std::vector<double> augmented_dp(const Bookkeeping& b) {
+/// V(x_i, 0) of the augmented discrete-time game, for every node i; K
+/// bookkeeping coordinates, each on ny nodes over [kYlo, kYhi] (multilinear
+/// interpolation).
+template <std::size_t K>
+std::vector<double> augmented_dp(const BookkeepingK<K>& b) {
+  using YK = typename BookkeepingK<K>::Y;
+  const int ny = b.ny;
+  auto ys = [&](int j) { return kYlo + j * (kYhi - kYlo) / (ny - 1); };
   const int steps = static_cast<int>(std::lround(b.T / kH));
   EXPECT_NEAR(steps * kH, b.T, 1e-9);
-  const std::size_t plane = kNy * kNy;
+  std::size_t plane = 1;
+  for (std::size_t k = 0; k < K; ++k) plane *= static_cast<std::size_t>(ny);
   std::vector<double> W(kNx * plane), Wn(kNx * plane);
-  auto at = [&](std::vector<double>& A, int i, int j1, int j2) -> double& {
-    return A[static_cast<std::size_t>(i) * plane + static_cast<std::size_t>(j1) * kNy + static_cast<std::size_t>(j2)];
-  };
-  auto interp = [&](std::vector<double>& A, int i, const Y& y) {
-    double f[2];
-    int j[2];
-    for (int k = 0; k < 2; ++k) {
-      double s = (std::clamp(y[k], kYlo, kYhi) - kYlo) / (kYhi - kYlo) * (kNy - 1);
-      j[k] = std::min(static_cast<int>(s), kNy - 2);
+  auto interp = [&](const std::vector<double>& A, int i, const YK& y) {
+    std::array<int, K> j{};
+    std::array<double, K> f{};
+    for (std::size_t k = 0; k < K; ++k) {
+      double s = (std::clamp(y[k], kYlo, kYhi) - kYlo) / (kYhi - kYlo) * (ny - 1);
+      j[k] = std::min(static_cast<int>(s), ny - 2);
       f[k] = s - j[k];
     }
-    return (1 - f[0]) * (1 - f[1]) * at(A, i, j[0], j[1]) + f[0] * (1 - f[1]) * at(A, i, j[0] + 1, j[1]) +
-           (1 - f[0]) * f[1] * at(A, i, j[0], j[1] + 1) + f[0] * f[1] * at(A, i, j[0] + 1, j[1] + 1);
+    double v = 0;
+    for (unsigned corner = 0; corner < (1u << K); ++corner) {
+      double wgt = 1;
+      std::size_t idx = 0;
+      for (std::size_t k = 0; k < K; ++k) {
+        bool up = (corner >> k) & 1u;
+        wgt *= up ? f[k] : 1 - f[k];
+        idx = idx * static_cast<std::size_t>(ny) + static_cast<std::size_t>(j[k] + (up ? 1 : 0));
+      }
+      if (wgt != 0) v += wgt * A[static_cast<std::size_t>(i) * plane + idx];
+    }
+    return v;
+  };
+  auto aux_of = [&](std::size_t idx) {
+    YK y{};
+    for (std::size_t k = K; k-- > 0;) {
+      y[k] = ys(static_cast<int>(idx % static_cast<std::size_t>(ny)));
+      idx /= static_cast<std::size_t>(ny);
+    }
+    return y;
   };
   for (int i = 0; i < kNx; ++i)
-    for (int j1 = 0; j1 < kNy; ++j1)
-      for (int j2 = 0; j2 < kNy; ++j2) at(W, i, j1, j2) = b.payoff({ys(j1), ys(j2)}, xs(i));
-  const double us[] = {-1, 0, 1}, ds[] = {-0.5, 0, 0.5};
+    for (std::size_t a = 0; a < plane; ++a) W[static_cast<std::size_t>(i) * plane + a] = b.payoff(aux_of(a), xs(i));
+  const auto& us = b.us;
+  const auto& ds = b.ds;
   for (int k = steps - 1; k >= 0; --k) {
     const double t = k * kH, t1 = (k + 1) * kH;
     const double w = b.w(t);
     for (int i = 0; i < kNx; ++i)
-      for (int j1 = 0; j1 < kNy; ++j1)
-        for (int j2 = 0; j2 < kNy; ++j2) {
-          const Y y{ys(j1), ys(j2)};
-          double best = -1e300;
-          for (double u : us) {
-            double worst = 1e300;
-            for (double d : ds) {
-              int disp = static_cast<int>(std::lround((w * u + d) * kH / kDx));
-              int i1 = std::clamp(i + disp, 0, kNx - 1);
-              worst = std::min(worst, interp(W, i1, b.step(y, xs(i1), t1)));
-            }
-            best = std::max(best, worst);
+      for (std::size_t a = 0; a < plane; ++a) {
+        const YK y = aux_of(a);
+        double best = -1e300;
+        for (double u : us) {
+          double worst = 1e300;
+          for (double d : ds) {
+            int disp = static_cast<int>(std::lround((w * u + d) * kH / kDx));
+            int i1 = std::clamp(i + disp, 0, kNx - 1);
+            worst = std::min(worst, interp(W, i1, b.step(y, xs(i1), t1)));
           }
-          at(Wn, i, j1, j2) = best;
+          best = std::max(best, worst);
         }
+        Wn[static_cast<std::size_t>(i) * plane + a] = best;
+      }
     std::swap(W, Wn);
   }
   std::vector<double> v(kNx);
-  for (int i = 0; i < kNx; ++i) v[i] = interp(W, i, b.init(xs(i)));
+  for (int i = 0; i < kNx; ++i) v[static_cast<std::size_t>(i)] = interp(W, i, b.init(xs(i)));
   return v;
 }
 
@@ -106,10 +131,10 @@ pred r = 0.5 - abs(x + 1)
 pred g = 0.3 - abs(x)
 )";
 
-double P(double x) { return 0.5 - std::fabs(x - 1); }
-double C(double x) { return 1.5 - std::fabs(x); }
-double R(double x) { return 0.5 - std::fabs(x + 1); }
-double Gs(double x) { return 0.3 - std::fabs(x); }
+[[maybe_unused]] double P(double x) { return 0.5 - std::fabs(x - 1); }
+[[maybe_unused]] double C(double x) { return 1.5 - std::fabs(x); }
+[[maybe_unused]] double R(double x) { return 0.5 - std::fabs(x + 1); }
+[[maybe_unused]] double Gs(double x) { return 0.3 - std::fabs(x); }
 
 struct Result {
   double max_err = 0;
@@ -117,7 +142,8 @@ struct Result {
   std::string report;
 };
 
-Result compare(const std::string& system, const std::string& spec, const Bookkeeping& b,
+template <std::size_t K>
+Result compare(const std::string& system, const std::string& spec, const BookkeepingK<K>& b,
                std::size_t expect_stages) {
   Model m = model_of(system + "spec s = " + spec + "\n");
   Plan pl = plan(m, "s");
@@ -135,6 +161,7 @@ Result compare(const std::string& system, const std::string& spec, const Bookkee
     if (err > 0.05 || mismatch)
       res.report += fmt::format("  x = {:6.3f}: plan {:8.4f}  dp {:8.4f}{}\n", xs(i), a, e, mismatch ? "  SIGN" : "");
   }
+  fmt::print("  {}: max |V_plan - V_dp| = {:.4f} over {} points\n", spec, res.max_err, (kNx - 40) / 4 + 1);
   return res;
 }
 
@@ -146,6 +173,7 @@ void expect_exact(const Result& r, double tol = 0.1) {
   EXPECT_EQ(r.sign_mismatch, 0) << r.report;
 }
 
+#ifndef HJC_EXACT_SLOW
 // Until with a > 0:  c U[1,2.5] p.  y = (running min c, running max over s >= 1 of min(p, m)).
 TEST(ExactRules, UntilWithDelayedWindow) {
   Bookkeeping b;
@@ -184,6 +212,48 @@ TEST(ExactRules, GraForm) {
   };
   b.payoff = [](const Y& y, double) { return std::max(y[1], y[0]); };
   expect_exact(compare(kSystem, "(c U[0,2] p) | G[0,2] c", b, 1));
+}
+
+// The check has teeth: in a Counter-Example-1 geometry (the disturbance
+// overpowers the control), the DP's value of F[0,2] r | F[2,2] l at x = -1 is
+// clearly positive and the planned GRA agrees with it, while the naive
+// max(V_reach, V_terminal) is clearly negative there.
+TEST(ExactRules, NaiveMaxOfValuesIsNotTheGraValue) {
+  const std::string sys = R"(
+system line {
+  state { x in [-2.5, 2.5] nodes 201 }
+  control     u in [0, 1]
+  disturbance d in [-1, 1]
+  dynamics { x' = u + d }
+}
+pred r = 0.5 - abs(x)
+pred l = 0.5 - x
+spec gra = F[0,2] r | F[2,2] l
+spec reach = F[0,2] r
+spec terminal = F[2,2] l
+)";
+  auto r = [](double x) { return 0.5 - std::fabs(x); };
+  BookkeepingK<1> b;
+  b.T = 2;
+  b.ny = 81;
+  b.us = {0, 0.5, 1};
+  b.ds = {-1, -0.5, 0, 0.5, 1};
+  b.init = [&](double x) { return BookkeepingK<1>::Y{r(x)}; };
+  b.step = [&](const BookkeepingK<1>::Y& y, double x, double) { return BookkeepingK<1>::Y{std::max(y[0], r(x))}; };
+  b.payoff = [](const BookkeepingK<1>::Y& y, double x) { return std::max(y[0], 0.5 - x); };
+  auto dp = augmented_dp(b);
+  Model m = model_of(sys);
+  auto solve = [&](const char* n) { return solve_plan(m, plan(m, n)).answer; };
+  auto gra = solve("gra"), reach = solve("reach"), terminal = solve("terminal");
+  const std::size_t i0 = 60;  // x = -1
+  ASSERT_NEAR(xs(static_cast<int>(i0)), -1, 1e-12);
+  fmt::print("  x = -1: DP {:.4f}, planned GRA {:.4f}, max(V_reach, V_terminal) = max({:.4f}, {:.4f})\n", dp[i0],
+             gra[i0], reach[i0], terminal[i0]);
+  EXPECT_GT(dp[i0], 0.3);
+  EXPECT_NEAR(gra[i0], dp[i0], 0.1);
+  EXPECT_LT(std::max(reach[i0], terminal[i0]), -0.3);
+  for (std::size_t i = 0; i < gra.size(); ++i)
+    EXPECT_GE(gra[i], std::max(reach[i], terminal[i]) - 1e-3) << "minimax inequality at node " << i;
 }
 
 // Disjunction of untils sharing c with different horizons: (c U[0,2.5] p) | (c U[0,1] r).
@@ -268,6 +338,29 @@ TEST(ExactRules, CounterExample1) {
   EXPECT_NEAR(value_at("reach", -2), -1, 0.05);
   EXPECT_NEAR(value_at("terminal_only", -2), -1, 0.05);
 }
+
+#else
+// Reach-always-avoid in the table's form, with an until constraint:
+// G[0,2.5] c & (g2 U[0,2] p), g2 = 1.2 - |x - 0.5|: three bookkeeping
+// coordinates (running min c, running min g2, running max of min(p, m_g2)).
+TEST(ExactRulesSlow, ReachAlwaysAvoidWithUntilConstraint) {
+  const std::string sys = std::string(kSystem) + "pred g2 = 1.2 - abs(x - 0.5)\n";
+  auto G2 = [](double x) { return 1.2 - std::fabs(x - 0.5); };
+  BookkeepingK<3> b;
+  b.T = 2.5;
+  b.ny = 21;
+  b.init = [&](double x) { return BookkeepingK<3>::Y{C(x), G2(x), std::min(P(x), G2(x))}; };
+  b.step = [&](const BookkeepingK<3>::Y& y, double x, double t) {
+    double mc = std::min(y[0], C(x)), mg = std::min(y[1], G2(x));
+    double z = t <= 2 + 1e-9 ? std::max(y[2], std::min(P(x), mg)) : y[2];
+    return BookkeepingK<3>::Y{mc, mg, z};
+  };
+  b.payoff = [](const BookkeepingK<3>::Y& y, double) { return std::min(y[0], y[2]); };
+  // coarser bookkeeping axes (21 nodes): interpolation error up to ~0.05 more
+  expect_exact(compare(sys, "G[0,2.5] c & (g2 U[0,2] p)", b, 3), 0.15);
+}
+
+#endif
 
 }  // namespace
 }  // namespace hjc::test
