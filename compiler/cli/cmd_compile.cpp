@@ -14,6 +14,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -214,6 +215,16 @@ int run_compile(const CompileArgs& args) {
     return 1;
   } catch (const std::exception& e) {
     return fail(e.what());
+  }
+
+  {
+    double horizon = 0;
+    for (const auto& st : plan.stages)
+      if (!st.solve_once) horizon = std::max(horizon, st.t1);
+    for (double t : settings.output_times)
+      if (t > horizon + 1e-9)
+        fmt::print(stderr, "hjc compile: warning: output time {:g} is after the end of {} (t = {:g}); nothing is stored there\n",
+                   t, spec_name, horizon);
   }
 
   // ---- where the file goes: -o, else the solve block's output (next to the spec), else spec.h5 ----
