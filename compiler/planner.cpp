@@ -60,6 +60,7 @@ class Planner {
     collect_pred_jumps(f, js);
     jumps_.assign(js.begin(), js.end());
     Value v = compile(f, Frame::absolute);
+    v.expr = drop_unread_stages(v.expr);
     p_.answer = v.expr;
     p_.bound = v.bound;
     auto d = deps(v.expr);
@@ -81,6 +82,53 @@ class Planner {
   std::vector<double> jumps_;
   std::map<std::string, Value> nested_cache_;
   std::set<double> used_jumps_;  // jump times some stage was split at
+
+  /// Removes the stages nothing reads (e.g. the W slices before a reach
+  /// window, whose value no target needs) and renumbers the rest; returns the
+  /// answer with its references renumbered.
+  Expr drop_unread_stages(const Expr& answer) {
+    const std::size_t n = p_.stages.size();
+    std::vector<bool> live(n, false);
+    for (auto k : deps(answer).stages) live[k] = true;
+    for (std::size_t i = n; i-- > 0;) {
+      if (!live[i]) continue;
+      for (auto k : p_.stages[i].reads) live[k] = true;
+      if (p_.stages[i].group)
+        for (auto k : p_.groups[*p_.stages[i].group].stages) live[k] = true;
+    }
+    if (std::all_of(live.begin(), live.end(), [](bool b) { return b; })) return answer;
+    std::vector<std::size_t> to(n, 0);
+    std::size_t next = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (live[i]) to[i] = next++;
+    auto remap = [&](const Expr& e) {
+      return map_stage_refs(e, [&](std::size_t k, std::optional<double> at) { return Expr::stage_value(to[k], at); });
+    };
+    auto remap_all = [&](std::vector<std::size_t> ks) {
+      for (auto& k : ks) k = to[k];
+      return ks;
+    };
+    std::vector<Stage> kept;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!live[i]) continue;
+      Stage s = p_.stages[i];
+      s.id = to[i];
+      s.target = remap(s.target);
+      s.constraint = remap(s.constraint);
+      s.terminal = remap(s.terminal);
+      if (s.downstream) {
+        s.downstream = to[*s.downstream];
+        auto pos = s.result.rfind("downstream = stage ");
+        if (pos != std::string::npos) s.result = s.result.substr(0, pos) + fmt::format("downstream = stage {}", *s.downstream + 1);
+      }
+      s.reads = remap_all(s.reads);
+      s.handover = remap_all(s.handover);
+      kept.push_back(std::move(s));
+    }
+    for (auto& g : p_.groups) g.stages = remap_all(g.stages);
+    p_.stages = std::move(kept);
+    return remap(answer);
+  }
 
   [[noreturn]] void fail(const NotExact& n) {
     throw DiagnosticError({to_diagnostic(n, m_.source.get())});

@@ -66,9 +66,13 @@ Formula simplify(const Formula& f) {
     case K::or_: return junction(f->kind, f, std::move(args));
     case K::eventually:
       if (is_true(args[0]) || is_false(args[0])) return args[0];
+      if (f->interval.hi == 0) return args[0];  // F[0,0] a = a
       return formula::eventually(args[0], f->interval, f->span, f->op_span);
     case K::always:
       if (is_true(args[0]) || is_false(args[0])) return args[0];
+      if (f->interval.hi == 0) return args[0];  // G[0,0] a = a
+      if (f->interval.lo == f->interval.hi)     // G[a,a] a = F[a,a] a: a point window
+        return formula::eventually(args[0], f->interval, f->span, f->op_span);
       return formula::always(args[0], f->interval, f->span, f->op_span);
     case K::until:
       // closed semantics: the constraint holds on [t, s] including the reach time
@@ -78,10 +82,12 @@ Formula simplify(const Formula& f) {
         if (f->interval.lo == 0) return args[0];  // S holds at t
         return formula::always(args[0], Interval{0, f->interval.lo, f->interval.span}, f->span, f->op_span);
       }
+      if (f->interval.hi == 0) return simplify(formula::conj({args[0], args[1]}, f->span));  // a U[0,0] b = a & b
       return formula::until(args[0], args[1], f->interval, f->span, f->op_span);
     case K::release:
       if (is_true(args[1]) || is_true(args[0])) return formula::constant(true, f->span);
       if (is_false(args[0])) return simplify(formula::always(args[1], f->interval, f->span, f->op_span));
+      if (f->interval.hi == 0) return simplify(formula::disj({args[0], args[1]}, f->span));  // a R[0,0] b = a | b
       return formula::release(args[0], args[1], f->interval, f->span, f->op_span);
   }
   return f;
