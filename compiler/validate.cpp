@@ -498,15 +498,55 @@ class Validator {
     return Type::error();
   }
 
-  Type call(const Expr& e, const Context& ctx) {
-    for (std::size_t i = 0; i < e.arg_names.size(); ++i) {
-      if (!e.arg_names[i].empty()) {
-        error(e.args[i].span, fmt::format("named arguments are for sets (box(lo = .., hi = ..), ball(center = .., "
-                                          "radius = ..)), not for '{}'",
-                                          e.name));
-        return Type::error();
+  /// Named arguments are for the shapes that double as sets: box(lo, hi),
+  /// ball(center, radius), halfspace(normal, offset). Returns the arguments
+  /// in positional order, or nullopt after reporting a bad name.
+  std::optional<std::vector<const Expr*>> ordered_args(const Expr& e) {
+    std::vector<const Expr*> out;
+    for (const auto& a : e.args) out.push_back(&a);
+    bool named = std::any_of(e.arg_names.begin(), e.arg_names.end(), [](const std::string& n) { return !n.empty(); });
+    if (!named) return out;
+    static const std::map<std::string, std::pair<std::string, std::string>, std::less<>> kNames = {
+        {"box", {"lo", "hi"}}, {"ball", {"center", "radius"}}, {"halfspace", {"normal", "offset"}}};
+    auto it = kNames.find(e.name);
+    if (it == kNames.end()) {
+      for (std::size_t i = 0; i < e.args.size(); ++i) {
+        if (!e.arg_names[i].empty()) {
+          error(e.args[i].span, fmt::format("named arguments are for box(lo = .., hi = ..), ball(center = .., "
+                                            "radius = ..) and halfspace(normal = .., offset = ..), not for '{}'",
+                                            e.name));
+          return std::nullopt;
+        }
       }
+      return std::nullopt;
     }
+    const auto& [first, second] = it->second;
+    std::vector<const Expr*> slots(2, nullptr);
+    for (std::size_t i = 0; i < e.args.size(); ++i) {
+      const std::string& n = e.arg_names[i];
+      std::size_t slot = n.empty() ? i : n == first ? 0 : n == second ? 1 : 2;
+      if (slot >= 2) {
+        error(e.args[i].span, n.empty() ? fmt::format("'{}' takes two arguments: {}({}, {})", e.name, e.name, first, second)
+                                        : fmt::format("'{}' has no argument '{}' (expected {} and {})", e.name, n, first, second));
+        return std::nullopt;
+      }
+      if (slots[slot] != nullptr) {
+        error(e.args[i].span, fmt::format("'{}' is given twice", slot == 0 ? first : second));
+        return std::nullopt;
+      }
+      slots[slot] = &e.args[i];
+    }
+    if (slots[0] == nullptr || slots[1] == nullptr) {
+      error(e.span, fmt::format("'{}' takes two arguments: {}({}, {})", e.name, e.name, first, second));
+      return std::nullopt;
+    }
+    return slots;
+  }
+
+  Type call(const Expr& e, const Context& ctx) {
+    auto ordered = ordered_args(e);
+    if (!ordered) return Type::error();
+    const std::vector<const Expr*>& args = *ordered;
     auto sit = symbols_.find(e.name);
     if (sit != symbols_.end()) {
       const Symbol& s = sit->second;
@@ -553,9 +593,9 @@ class Validator {
       return bad ? Type::error() : Type{Type::Kind::shape, 0, false};
     }
     if (f == "box" || f == "ball" || f == "halfspace") {
-      Type a = ok(vector_or_scalar(e.args[0], ctx, fmt::format("as the first argument of '{}'", f).c_str()));
-      Type b = f == "box" ? ok(vector_or_scalar(e.args[1], ctx, "as the second argument of 'box'"))
-                          : ok(scalar_operand(e.args[1], ctx, fmt::format("as the second argument of '{}'", f).c_str()));
+      Type a = ok(vector_or_scalar(*args[0], ctx, fmt::format("as the first argument of '{}'", f).c_str()));
+      Type b = f == "box" ? ok(vector_or_scalar(*args[1], ctx, "as the second argument of 'box'"))
+                          : ok(scalar_operand(*args[1], ctx, fmt::format("as the second argument of '{}'", f).c_str()));
       if (!bad && f == "box" && a.kind == Type::Kind::vector && b.kind == Type::Kind::vector && a.size != b.size) {
         error(e.span, fmt::format("box corners have different sizes ({} and {})", a.size, b.size));
         return Type::error();

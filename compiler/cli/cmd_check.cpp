@@ -1,10 +1,13 @@
 // `hjc check FILE... [--emit ast]`: parse and validate spec files.
 //
-// Exit 0 with one summary line per file when every file is clean (warnings
+// Runs parse(), validate() and check() (the typed model: affine dynamics,
+// shapes, time breakpoints). Exit 0 with one summary line per file when
+// every file is clean (warnings
 // are printed but do not fail), 1 when any file has errors (all of them are
 // printed, rendered with file:line:col, the line and a caret), 2 for usage
 // errors (CLI11). `--emit ast` prints the syntax tree of each file that
 // parses (what the golden tests compare).
+#include "compiler/check.hpp"
 #include "compiler/cli/command.hpp"
 #include "compiler/validate.hpp"
 #include "grammar/parse.hpp"
@@ -57,6 +60,18 @@ bool check_one(const std::string& path, bool emit_ast) {
   std::vector<Diagnostic> problems = validate(*parsed.file);
   std::fputs(render(problems, parsed.source.get()).c_str(), stderr);
   if (has_errors(problems)) return false;
+  // The typed model: what needs more than the tree (dynamics affine in u
+  // and d, shapes, time breakpoints).
+  try {
+    (void)check(*parsed.file);
+  } catch (const DiagnosticError& e) {
+    std::vector<Diagnostic> errors;
+    for (const auto& d : e.diagnostics()) {  // validate() already printed its own warnings
+      if (d.severity == Severity::error) errors.push_back(d);
+    }
+    std::fputs(render(errors, parsed.source.get()).c_str(), stderr);
+    if (has_errors(errors)) return false;
+  }
   if (!emit_ast) fmt::print("{}\n", summary(path, *parsed.file));
   return true;
 }

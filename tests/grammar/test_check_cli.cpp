@@ -90,6 +90,15 @@ TEST(CheckCli, HelpAndVersion) {
   EXPECT_NE(v.output.find("hjc "), std::string::npos) << v.output;
 }
 
+TEST(CheckCli, NonAffineDynamicsAreReportedByTheModelCheck) {
+  std::string path = temp_spec("affine.stl",
+                               "system s {\n  state { x in [0, 1] nodes 3 }\n  control u in [0, 1]\n"
+                               "  disturbance d in [0, 1]\n  dynamics { x' = u * d }\n}\n");
+  auto r = run_hjc("check \"" + path + "\"");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find(path + ":5:"), std::string::npos) << r.output;
+}
+
 TEST(CheckCli, WarningsDoNotFail) {
   std::string text = test::read_text(test::spec_path("line")) + "solve { colour blue }\n";
   auto r = run_hjc("check \"" + temp_spec("warn.stl", text) + "\"");

@@ -8,6 +8,7 @@
 // The default run does a few thousand inputs; the `slow` test (and
 // scripts/sanitize.sh, under AddressSanitizer and UBSan) does many more.
 // HJC_FUZZ_ITERATIONS overrides the count.
+#include "compiler/check.hpp"
 #include "compiler/validate.hpp"
 #include "grammar/parse.hpp"
 #include "grammar/printer.hpp"
@@ -73,6 +74,16 @@ void check_input(const std::string& text, const std::string& label) {
   if (r.ok()) {
     std::vector<Diagnostic> ds = validate(*r.file);
     rendered += render(ds, r.source.get());
+    if (!has_errors(ds)) {
+      // The typed model must take whatever validate() lets through: a
+      // result or diagnostics, never another exception.
+      try {
+        (void)check(*r.file);
+      } catch (const DiagnosticError&) {
+      } catch (const std::exception& e) {
+        FAIL() << label << ": check() threw " << e.what() << "\n--- input\n" << text;
+      }
+    }
     std::string printed = ast::to_source(*r.file);
     ParseResult again = parse_string(printed, "printed.stl");
     ASSERT_TRUE(again.ok()) << label << ": printed text does not parse\n--- input\n"

@@ -143,7 +143,9 @@ std::vector<Case> cases() {
       {base(sys, "pred p = sdf(x)\n"), 7, 14, "'sdf' takes shapes"},
       {base(sys, "pred p = sdf(box([0, 0], [1, 1, 1]))\n"), 7, 14, "box corners have different sizes (2 and 3)"},
       {base(sys, "pred p = sdf(polygon([[0, 0], [1, 0]]))\n"), 7, 22, "a polygon needs at least 3 vertices"},
-      {base(sys, "pred p = norm(x, y, lo = 1)\n"), 7, 26, "named arguments are for sets"},
+      {base(sys, "pred p = norm(x, y, lo = 1)\n"), 7, 26, "named arguments are for box"},
+      {base(sys, "pred p = sdf(ball(radius = 1, center = [0, 0]))\npred q = sdf(ball(centre = 0, radius = 1))\n"), 8, 28,
+       "'ball' has no argument 'centre'"},
       // solve
       {base(sys, "solve nope { cfl 0.5 }\n"), 7, 7, "no spec named 'nope'"},
       {base(sys, "solve { scheme weno7 }\n"), 7, 16, "unknown scheme 'weno7'"},
