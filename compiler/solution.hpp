@@ -61,10 +61,12 @@ class Solution {
   /// V > 0: the controller can guarantee the spec from (x, t).
   bool satisfiable(const std::vector<double>& x, double t = 0.0) const { return value(x, t) > 0.0; }
 
-  /// The control that maximizes grad V . G u over U at (x, t) (needs the
-  /// dynamics: available on a Solution from solve(), or after attach_dynamics()).
+  /// The control that maximizes grad V . G u over U at (x, t), with the
+  /// coefficients at the nearest grid node. Needs the dynamics: a Solution
+  /// from solve() has them, a loaded one rebuilds them from the spec text
+  /// stored in the file; attach_dynamics() supplies others.
   Eigen::VectorXd control(const std::vector<double>& x, double t = 0.0) const;
-  bool has_dynamics() const { return dynamics_ != nullptr || make_dynamics_ != nullptr; }
+  bool has_dynamics() const { return dynamics_ || make_dynamics_ || !data_.spec_text.empty(); }
   /// Gives the solution the lowered dynamics (for control()).
   void attach_dynamics(std::shared_ptr<const rt::Dynamics> dynamics);
   /// Lowers the dynamics on first use of control() (solve() sets this).

@@ -2,6 +2,9 @@
 // file so that programs which only read values do not link the solver.
 #include "compiler/solution.hpp"
 
+#include "compiler/check.hpp"
+#include "compiler/lower.hpp"
+#include "grammar/parse.hpp"
 #include "runtime/stage_solver.hpp"
 
 #include <algorithm>
@@ -19,8 +22,13 @@ void Solution::set_dynamics_factory(std::function<std::shared_ptr<const rt::Dyna
 
 Eigen::VectorXd Solution::control(const std::vector<double>& x, double t) const {
   if (!dynamics_ && make_dynamics_) dynamics_ = make_dynamics_();
+  if (!dynamics_ && !data_.spec_text.empty()) {
+    // A loaded file: the dynamics come from the spec text it stores, on its grid.
+    Model model = check(parse_string(data_.spec_text, data_.spec_source.empty() ? "<file>" : data_.spec_source).take());
+    dynamics_ = lower_dynamics(model.system, rt::Grid(data_.axes));
+  }
   if (!dynamics_)
-    throw std::logic_error("control() needs the dynamics: use the Solution that solve() returns");
+    throw std::logic_error("control() needs the dynamics: this solution has neither them nor a spec text");
   auto g = rt::interpolate_gradient(data_.axes, values_at(t), x);
   // The coefficients at the nearest node (they are evaluated on the grid).
   rt::Grid grid(data_.axes);

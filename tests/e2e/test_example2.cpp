@@ -126,11 +126,17 @@ TEST(LibraryControl, PointsTowardsTheGoal) {
   ASSERT_EQ(u.size(), 2);
   EXPECT_NEAR(u.norm(), 1.0, 1e-6);
   EXPECT_GT(u[0], 0.95);
-  // A loaded file has no dynamics: control() says so instead of guessing.
+  // A loaded file rebuilds the dynamics from the spec text it stores.
   auto dir = hjc::test::scratch_dir("control");
   sol.save((dir / "e.h5").string());
   auto loaded = hjc::Solution::load((dir / "e.h5").string());
-  EXPECT_FALSE(loaded.has_dynamics());
-  EXPECT_THROW((void)loaded.control({0.5, 0.0}), std::logic_error);
+  EXPECT_TRUE(loaded.has_dynamics());
+  EXPECT_NEAR((loaded.control({0.5, 0.0}) - u).norm(), 0.0, 1e-12);
   EXPECT_NEAR(loaded.value({0.5, 0.0}), sol.value({0.5, 0.0}), 0.0);
+  // Without them control() says so instead of guessing.
+  hjc::rt::ValueFile bare = loaded.data();
+  bare.spec_text.clear();
+  hjc::Solution none(bare);
+  EXPECT_FALSE(none.has_dynamics());
+  EXPECT_THROW((void)none.control({0.5, 0.0}), std::logic_error);
 }
