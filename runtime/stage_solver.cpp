@@ -796,7 +796,8 @@ std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts
   total += arr * counts.fields;
   total += arr * counts.snapshots;
   if (grid.dims() > 0)
-    total += static_cast<std::uint64_t>(std::max(settings.threads, 1)) *
+    total += static_cast<std::uint64_t>(settings.threads > 0 ? static_cast<unsigned>(settings.threads)
+                                                             : std::max(1u, std::thread::hardware_concurrency())) *
              BlockScratch::doubles(grid.dims(), BlockPlan(grid)) * sizeof(double);
   return total;
 }
