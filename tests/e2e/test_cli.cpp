@@ -192,14 +192,18 @@ TEST(CliCompile, CtrlCStopsCleanlyAndLeavesNoFile) {
   if (pid == 0) {
     std::freopen((dir / "stderr.txt").c_str(), "w", stderr);
     std::freopen((dir / "stdout.txt").c_str(), "w", stdout);
-    execl(HJC_EXE, HJC_EXE, "compile", spec_path("drone.stl").c_str(), "--nodes", "301", "-o", out.c_str(),
-          static_cast<char*>(nullptr));
+    // 601^2 nodes on one thread: several seconds even on a fast machine, so the
+    // signal arrives mid-solve.
+    execl(HJC_EXE, HJC_EXE, "compile", spec_path("drone.stl").c_str(), "--nodes", "601", "--threads", "1", "-o",
+          out.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  const auto sent = std::chrono::steady_clock::now();
   kill(pid, SIGINT);
   int status = 0;
   waitpid(pid, &status, 0);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count(), 5.0);
   ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal instead of stopping cleanly";
   EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(dir / "stderr.txt");
   EXPECT_NE(slurp(dir / "stderr.txt").find("interrupted"), std::string::npos) << slurp(dir / "stderr.txt");
