@@ -89,7 +89,7 @@ void BM_kernel_weno5_strided(benchmark::State& state) {
   std::vector<double> buf(n + 6 * stride), L(n), R(n), work(3 * (n + stride));
   for (std::size_t i = 0; i < buf.size(); ++i) buf[i] = std::sin(0.001 * static_cast<double>(i));
   for (auto _ : state) {
-    weno5_strided(buf.data() + 3 * stride, n, stride, 10.0, L.data(), R.data(), work.data());
+    weno5_strided(buf.data() + 3 * stride, 1, n, n + 6 * stride, stride, 10.0, L.data(), R.data(), work.data());
     benchmark::DoNotOptimize(L.data());
     benchmark::ClobberMemory();
   }

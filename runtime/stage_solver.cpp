@@ -571,14 +571,15 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
         const std::size_t outer = blocks_.outer[k], nk = grid_.extent(k), inner = grid_.stride(k);
         const std::size_t chunk = nk * inner, pchunk = (nk + 2 * kGhostWidth) * inner;
         fill_padded_axis(vin, outer, nk, inner, grid_.boundary(k), sc.pad_in);
-        const std::size_t n = outer * pchunk - 2 * kGhostWidth * inner;
-        if (settings_.scheme == Scheme::weno5) {
-          weno5_strided(sc.pad_in + kGhostWidth * inner, n, inner, inv_dx[k], sc.pad_left, sc.pad_right, sc.weno);
-        } else {
-          StencilRows rows{};
-          for (int r = 0; r < 7; ++r) rows.row[r] = sc.pad_in + static_cast<std::size_t>(r) * inner;
-          kernel_(rows, n, inv_dx[k], sc.pad_left, sc.pad_right);
+        if (settings_.scheme == Scheme::weno5) {  // writes the compact layout itself
+          weno5_strided(sc.pad_in + kGhostWidth * inner, outer, chunk, pchunk, inner, inv_dx[k], sc.left[k],
+                        sc.right[k], sc.weno);
+          continue;
         }
+        const std::size_t n = outer * pchunk - 2 * kGhostWidth * inner;
+        StencilRows rows{};
+        for (int r = 0; r < 7; ++r) rows.row[r] = sc.pad_in + static_cast<std::size_t>(r) * inner;
+        kernel_(rows, n, inv_dx[k], sc.pad_left, sc.pad_right);
         for (std::size_t o = 0; o < outer; ++o) {
           std::copy(sc.pad_left + o * pchunk, sc.pad_left + o * pchunk + chunk, sc.left[k] + o * chunk);
           std::copy(sc.pad_right + o * pchunk, sc.pad_right + o * pchunk + chunk, sc.right[k] + o * chunk);

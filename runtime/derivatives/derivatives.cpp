@@ -134,9 +134,10 @@ void weno5_row(const StencilRows& s, std::size_t n, double inv_dx, double* __res
   }
 }
 
-void weno5_strided(const double* c, std::size_t n, std::size_t stride, double inv_dx, double* __restrict left,
-                   double* __restrict right, double* __restrict work) {
-  const std::size_t m = n + stride;  // positions whose left-side weights are needed
+void weno5_strided(const double* c, std::size_t outer, std::size_t chunk, std::size_t pchunk, std::size_t stride,
+                   double inv_dx, double* __restrict left, double* __restrict right, double* __restrict work) {
+  const std::size_t n = (outer - 1) * pchunk + chunk;  // positions from the first to the last output
+  const std::size_t m = n + stride;                    // positions whose left-side weights are needed
   double* __restrict b1 = work;
   double* __restrict b2 = work + m;
   double* __restrict b3 = work + 2 * m;
@@ -173,23 +174,42 @@ void weno5_strided(const double* c, std::size_t n, std::size_t stride, double in
   const double* __restrict e2 = b2 + stride;
   const double* __restrict e3 = b3 + stride;
   const double scale = inv_dx / 6.0;
-  for (std::size_t q = 0; q < n; ++q) {
-    const double d1 = r1[q] - r0[q];
-    const double d2 = r2[q] - r1[q];
-    const double d3 = r3[q] - r2[q];
-    const double d4 = r4[q] - r3[q];
-    const double d5 = r5[q] - r4[q];
-    const double d6 = r6[q] - r5[q];
-    const double l1 = 2.0 * d1 - 7.0 * d2 + 11.0 * d3;
-    const double l2 = -d2 + 5.0 * d3 + 2.0 * d4;
-    const double l3 = 2.0 * d3 + 5.0 * d4 - d5;
-    const double p1 = 2.0 * d6 - 7.0 * d5 + 11.0 * d4;
-    const double p2 = -d5 + 5.0 * d4 + 2.0 * d3;
-    const double p3 = 2.0 * d4 + 5.0 * d3 - d2;
-    const double al1 = 0.1 * b1[q], al2 = 0.6 * b2[q], al3 = 0.3 * b3[q];
-    const double ar1 = 0.1 * e3[q], ar2 = 0.6 * e2[q], ar3 = 0.3 * e1[q];
-    left[q] = scale * (al1 * l1 + al2 * l2 + al3 * l3) / (al1 + al2 + al3);
-    right[q] = scale * (ar1 * p1 + ar2 * p2 + ar3 * p3) / (ar1 + ar2 + ar3);
+  for (std::size_t o = 0; o < outer; ++o) {
+    // chunk o: positions q0 + j, j < chunk; compact outputs at o * chunk + j
+    const std::size_t q0 = o * pchunk;
+    const double* __restrict x0 = r0 + q0;
+    const double* __restrict x1 = r1 + q0;
+    const double* __restrict x2 = r2 + q0;
+    const double* __restrict x3 = r3 + q0;
+    const double* __restrict x4 = r4 + q0;
+    const double* __restrict x5 = r5 + q0;
+    const double* __restrict x6 = r6 + q0;
+    const double* __restrict g1 = b1 + q0;
+    const double* __restrict g2 = b2 + q0;
+    const double* __restrict g3 = b3 + q0;
+    const double* __restrict h1 = e1 + q0;
+    const double* __restrict h2 = e2 + q0;
+    const double* __restrict h3 = e3 + q0;
+    double* __restrict lo = left + o * chunk;
+    double* __restrict ro = right + o * chunk;
+    for (std::size_t j = 0; j < chunk; ++j) {
+      const double d1 = x1[j] - x0[j];
+      const double d2 = x2[j] - x1[j];
+      const double d3 = x3[j] - x2[j];
+      const double d4 = x4[j] - x3[j];
+      const double d5 = x5[j] - x4[j];
+      const double d6 = x6[j] - x5[j];
+      const double l1 = 2.0 * d1 - 7.0 * d2 + 11.0 * d3;
+      const double l2 = -d2 + 5.0 * d3 + 2.0 * d4;
+      const double l3 = 2.0 * d3 + 5.0 * d4 - d5;
+      const double p1 = 2.0 * d6 - 7.0 * d5 + 11.0 * d4;
+      const double p2 = -d5 + 5.0 * d4 + 2.0 * d3;
+      const double p3 = 2.0 * d4 + 5.0 * d3 - d2;
+      const double al1 = 0.1 * g1[j], al2 = 0.6 * g2[j], al3 = 0.3 * g3[j];
+      const double ar1 = 0.1 * h3[j], ar2 = 0.6 * h2[j], ar3 = 0.3 * h1[j];
+      lo[j] = scale * (al1 * l1 + al2 * l2 + al3 * l3) / (al1 + al2 + al3);
+      ro[j] = scale * (ar1 * p1 + ar2 * p2 + ar3 * p3) / (ar1 + ar2 + ar3);
+    }
   }
 }
 

@@ -21,12 +21,15 @@ inline constexpr double kWenoEpsilon = 1e-6;
 
 void weno5_row(const StencilRows& s, std::size_t n, double inv_dx, double* left, double* right);
 
-/// The same for n positions c[0], c[1], ... of an axis sampled at `stride`
-/// in one buffer (c[q + k stride] is the neighbour k along the axis, valid
-/// for k in -3..3 at every q < n). D+ at q uses the left-biased stencils of
-/// q + stride mirrored, so the smoothness indicators and their weights are
-/// computed once per position instead of twice. `work`: 3 (n + stride) doubles.
-void weno5_strided(const double* c, std::size_t n, std::size_t stride, double inv_dx, double* left, double* right,
-                   double* work);
+/// The same along an axis sampled at `stride` in one padded buffer (the
+/// layout of fill_padded_axis): `outer` chunks of `chunk` output positions,
+/// chunk o starting at c + o * pchunk; c[q + k stride] is the neighbour k of
+/// position q (valid for k in -3..3). Outputs are compact: chunk o's
+/// derivatives go to left/right + o * chunk. D+ at q uses the left-biased
+/// stencils of q + stride mirrored, so the smoothness indicators and their
+/// weights are computed once per position instead of twice.
+/// `work`: 3 ((outer - 1) pchunk + chunk + stride) doubles.
+void weno5_strided(const double* c, std::size_t outer, std::size_t chunk, std::size_t pchunk, std::size_t stride,
+                   double inv_dx, double* left, double* right, double* work);
 
 }  // namespace hjc::rt

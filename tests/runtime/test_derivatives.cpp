@@ -120,24 +120,30 @@ TEST(Weno5Strided, MatchesLiteralTranscription) {
       std::vector<double> a(n0 * n1);
       for (std::size_t i = 0; i < a.size(); ++i)
         a[i] = kind == 0 ? U(rng) : kind == 1 ? std::cos(0.2 * static_cast<double>(i)) : -1.0;
-      // padded copy along axis 0: chunk of n0 rows of n1 values, 3 ghost rows each side
-      std::vector<double> pad((n0 + 6) * n1), work(3 * ((n0 + 6) * n1)), L(n0 * n1), R(n0 * n1);
-      fill_padded_axis(a.data(), 1, n0, n1, b, pad.data());
-      weno5_strided(pad.data() + 3 * n1, n0 * n1, n1, 1.0 / dx, L.data(), R.data(), work.data());
-      for (std::size_t i = 0; i < n0; ++i)
-        for (std::size_t j = 0; j < n1; ++j) {
-          std::vector<double> col(n0);
-          for (std::size_t k = 0; k < n0; ++k) col[k] = a[k * n1 + j];
-          const Line phi = extend(col, b);
-          const double l = derivative_literal(3, phi, static_cast<long>(i), dx, true);
-          const double r = derivative_literal(3, phi, static_cast<long>(i), dx, false);
-          EXPECT_NEAR(L[i * n1 + j], l, 1e-11 * (1 + std::fabs(l))) << i << "," << j << " kind " << kind;
-          EXPECT_NEAR(R[i * n1 + j], r, 1e-11 * (1 + std::fabs(r))) << i << "," << j << " kind " << kind;
-        }
+      // padded copy along axis 0 of two stacked blocks (outer = 2): chunks of
+      // n0 rows of n1 values, 3 ghost rows each side; compact outputs
+      std::vector<double> two(a);
+      for (std::size_t i = 0; i < a.size(); ++i) two.push_back(0.5 * a[a.size() - 1 - i] - 0.1);
+      const std::size_t chunk = n0 * n1, pchunk = (n0 + 6) * n1;
+      std::vector<double> pad(2 * pchunk), work(3 * (pchunk + chunk + n1)), L(2 * chunk), R(2 * chunk);
+      fill_padded_axis(two.data(), 2, n0, n1, b, pad.data());
+      weno5_strided(pad.data() + 3 * n1, 2, chunk, pchunk, n1, 1.0 / dx, L.data(), R.data(), work.data());
+      for (std::size_t o = 0; o < 2; ++o)
+        for (std::size_t i = 0; i < n0; ++i)
+          for (std::size_t j = 0; j < n1; ++j) {
+            std::vector<double> col(n0);
+            for (std::size_t k = 0; k < n0; ++k) col[k] = two[o * chunk + k * n1 + j];
+            const Line phi = extend(col, b);
+            const double l = derivative_literal(3, phi, static_cast<long>(i), dx, true);
+            const double r = derivative_literal(3, phi, static_cast<long>(i), dx, false);
+            const std::size_t at = o * chunk + i * n1 + j;
+            EXPECT_NEAR(L[at], l, 1e-11 * (1 + std::fabs(l))) << o << ":" << i << "," << j << " kind " << kind;
+            EXPECT_NEAR(R[at], r, 1e-11 * (1 + std::fabs(r))) << o << ":" << i << "," << j << " kind " << kind;
+          }
       // and as a line (stride 1), against weno5_row on the same data
       std::vector<double> line(n0 + 6), L1(n0), R1(n0), L2(n0), R2(n0), w(3 * (n0 + 1));
       fill_ghosted_line(a.data(), n0, n1, b, line.data());
-      weno5_strided(line.data() + 3, n0, 1, 1.0 / dx, L1.data(), R1.data(), w.data());
+      weno5_strided(line.data() + 3, 1, n0, n0 + 6, 1, 1.0 / dx, L1.data(), R1.data(), w.data());
       StencilRows rows{};
       for (int r = 0; r < 7; ++r) rows.row[r] = line.data() + r;
       weno5_row(rows, n0, 1.0 / dx, L2.data(), R2.data());
