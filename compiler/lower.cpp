@@ -395,6 +395,16 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const SolvePlanOpt
         if (read_later) st.output_times.insert(st.output_times.end(), snaps.begin(), snaps.end());
         run({id}, {std::move(st)});
       }
+      // the W samples served the unit; keep only the requested output times
+      for (auto id : unit) {
+        auto& outs = values.results[id].outputs;
+        outs.erase(std::remove_if(outs.begin(), outs.end(),
+                                  [&](const rt::Snapshot& o) {
+                                    return std::none_of(options.output_times.begin(), options.output_times.end(),
+                                                        [&](double t) { return std::fabs(t - o.t) <= 1e-9; });
+                                  }),
+                   outs.end());
+      }
     }
   }
   sol.answer = answer_field(plan, sol.grid, values);
