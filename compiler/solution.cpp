@@ -7,7 +7,9 @@
 
 namespace hjc {
 
-Solution Solution::load(const std::string& path) { return Solution(rt::read_value_file(path)); }
+Solution Solution::load(const std::string& path, bool with_stages) {
+  return Solution(rt::read_value_file(path, with_stages));
+}
 
 void Solution::save(const std::string& path, const std::function<bool()>& stop_requested) const {
   rt::write_value_file(path, data_, stop_requested);

@@ -40,7 +40,8 @@ class Solution {
   explicit Solution(rt::ValueFile data) : data_(std::move(data)) {}
 
   /// Reads a file written by save() / `hjc compile`; throws rt::ValueFileError.
-  static Solution load(const std::string& path);
+  /// `with_stages` = false reads V(., 0) only (values at other times are then absent).
+  static Solution load(const std::string& path, bool with_stages = true);
   /// Writes the .h5 file atomically (see rt::write_value_file).
   void save(const std::string& path, const std::function<bool()>& stop_requested = {}) const;
 

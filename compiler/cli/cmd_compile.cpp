@@ -244,6 +244,8 @@ int run_compile(const CompileArgs& args) {
     if (::access(dir.c_str(), W_OK) != 0)
       return fail(fmt::format("cannot write {}: no permission to write in {}", out.string(), dir.string()));
     if (fs::is_directory(out, ec)) return fail(fmt::format("cannot write {}: it is a directory", out.string()));
+    if (fs::exists(out, ec) && fs::equivalent(out, args.file, ec))
+      return fail(fmt::format("-o {} is the spec file itself; choose another output", out.string()));
   }
 
   // ---- memory: refuse before allocating anything big ----

@@ -76,7 +76,7 @@ std::string verdict_of(double v, bool bound) {
 int run_eval(const EvalArgs& args) {
   Solution sol;
   try {
-    sol = Solution::load(args.file);
+    sol = Solution::load(args.file, /*with_stages=*/args.time != 0.0);  // V(., 0) alone for t = 0
   } catch (const std::exception& e) {
     fmt::print(stderr, "hjc eval: error: {}\n", e.what());
     return 1;
