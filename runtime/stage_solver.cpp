@@ -15,6 +15,7 @@
 #include "runtime/lax_friedrichs.hpp"
 #include "runtime/memory.hpp"
 #include "runtime/parallel.hpp"
+#include "runtime/projection.hpp"
 #include "runtime/tvd_rk.hpp"
 
 #include <fmt/core.h>
@@ -193,9 +194,13 @@ class GroupSolver {
   void update_alpha(StageState& s, double t, bool merge = false);
   const double* tube_values(Compiled& c, double t, std::size_t stage);
   void terminal(StageState& s);
-  void rk_stage(StageState& s, const double* in, double* out, double a, double b, double dt, double t);
-  void step(StageState& s, double t, double dt);
-  void project(StageState& s, double t_new);
+  struct Projection {
+    TubeView r, q;
+    std::vector<std::size_t> first_nan;  // per slab: first NaN node before projecting, or npos
+  };
+  void rk_stage(StageState& s, const double* in, double* out, double a, double b, double dt, double t,
+                Projection* proj = nullptr);
+  void step(StageState& s, double t, double dt, double t_new);
   template <class F>
   void for_slabs(F&& f);
 
@@ -546,7 +551,10 @@ void GroupSolver::terminal(StageState& s) {
 }
 
 // out = a v + b (in + dt Hhat(in, t)) over the whole grid.
-void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double a, double b, double dt, double t) {
+// With `proj` (the last RK stage of a step), each block is NaN-checked and
+// projected right after it is computed, while it is still in cache.
+void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double a, double b, double dt, double t,
+                           Projection* proj) {
   evaluate_coefficients(s, t);
   const int d = grid_.dims();
   const bool local = settings_.dissipation == Dissipation::local_lf;
@@ -596,21 +604,45 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
         }
       }
       rk_combine(out + off, a, v0 + off, b, vin, dt, sc.hhat, len);
+      if (proj != nullptr) {
+        double* o = out + off;
+        std::size_t& first = proj->first_nan[static_cast<std::size_t>(&slab - slabs_.data())];
+        if (any_nan(o, len) && first == static_cast<std::size_t>(-1))
+          for (std::size_t j = 0; j < len; ++j)
+            if (std::isnan(o[j])) {
+              first = off + j;
+              break;
+            }
+        TubeView r = proj->r, q = proj->q;
+        if (r.values) r.values += off;
+        if (q.values) q.values += off;
+        gra_project(o, len, r, q);
+      }
     }
   });
 }
 
-void GroupSolver::step(StageState& s, double t, double dt) {
+// One time step t -> t_new = t - dt of stage s: the RK stages, the last one
+// fused with the NaN check and the projection with r, q at t_new (tubes that
+// read earlier stages of the group see them already at t_new).
+void GroupSolver::step(StageState& s, double t, double dt, double t_new) {
   const RkScheme rk = tvd_rk(settings_.rk_order);
   // buffers: stage 1 v -> w1, stage 2 w1 -> w2, stage 3 w2 -> w1; the result
   // is swapped into v.
   double* bufs[2] = {s.w1.data(), s.w2.empty() ? nullptr : s.w2.data()};
   const double* in = s.v.data();
   int outbuf = 0;
+  Projection proj;
   for (int k = 0; k < rk.stages; ++k) {
     const RkStage& st = rk.stage[k];
     double* out = bufs[outbuf];
-    rk_stage(s, in, out, st.a, st.b, dt, t - st.c * dt);
+    const bool last = k + 1 == rk.stages;
+    if (last) {
+      proj.r = TubeView{tube_values(s.r, t_new, s.index), s.r.value};
+      proj.q = TubeView{tube_values(s.q, t_new, s.index), s.q.value};
+      proj.first_nan.assign(slabs_.size(), static_cast<std::size_t>(-1));
+    }
+    rk_stage(s, in, out, st.a, st.b, dt, t - st.c * dt, last ? &proj : nullptr);
     in = out;
     outbuf ^= 1;
   }
@@ -620,49 +652,11 @@ void GroupSolver::step(StageState& s, double t, double dt) {
   } else {
     s.v.swap(s.w2);
   }
-}
-
-void GroupSolver::project(StageState& s, double t_new) {
-  const double* r = tube_values(s.r, t_new, s.index);
-  const double* q = tube_values(s.q, t_new, s.index);
-  const bool r_on = r != nullptr || s.r.value != -kInf;
-  const bool q_on = q != nullptr || s.q.value != kInf;
-  const double rc = s.r.value, qc = s.q.value;
-  std::vector<int> bad(slabs_.size(), 0);
-  double* v = s.v.data();
-  for_slabs([&](const Slab& slab, std::size_t) {
-    const std::size_t b = slab.begin * blocks_.per_layer * blocks_.len, e = slab.end * blocks_.per_layer * blocks_.len;
-    int nan = 0;
-    for (std::size_t i = b; i < e; ++i) nan |= static_cast<int>(v[i] != v[i]);
-    bad[static_cast<std::size_t>(&slab - slabs_.data())] = nan;
-    if (r_on) {
-      if (r) {
-        for (std::size_t i = b; i < e; ++i) v[i] = std::max(r[i], v[i]);
-      } else {
-        for (std::size_t i = b; i < e; ++i) v[i] = std::max(rc, v[i]);
-      }
-    }
-    if (q_on) {
-      if (q) {
-        for (std::size_t i = b; i < e; ++i) v[i] = std::min(q[i], v[i]);
-      } else {
-        for (std::size_t i = b; i < e; ++i) v[i] = std::min(qc, v[i]);
-      }
-    }
-  });
-  for (int nan : bad)
-    if (nan) {
-      // find the first bad node for the message (the values before projection are gone; report where now)
-      std::size_t at = 0;
-      for (std::size_t i = 0; i < s.v.size(); ++i)
-        if (std::isnan(s.v[i]) || !std::isfinite(s.v[i])) {
-          at = i;
-          break;
-        }
-      throw SolveError(s.index, fmt::format("stage {} ('{}'): the value became NaN at t={} (first bad node near {} {}); "
+  for (std::size_t at : proj.first_nan)
+    if (at != static_cast<std::size_t>(-1))
+      throw SolveError(s.index, fmt::format("stage {} ('{}'): the value became NaN at t={} (first at node {} {}); "
                                             "check the coefficients and the CFL number",
                                             s.index, s.stage->name, t_new, at, where(grid_, at)));
-    }
 }
 
 GroupResult GroupSolver::solve() {
@@ -745,8 +739,7 @@ GroupResult GroupSolver::solve() {
       t_new = t - dt;
     }
     for (auto& s : states_) {
-      step(s, t, dt);
-      project(s, t_new);
+      step(s, t, dt, t_new);
     }
     t = t_new;
     ++steps;
