@@ -23,6 +23,20 @@ struct NotExact {
   bool boundable = false;                // `--bound under` would plan it as max(V1, V2)
 };
 
+/// Where a formula stands: exactly decomposable (the rule at its top and
+/// the number of stages its plan has), or not (why).
+struct Classification {
+  bool exact = false;
+  std::string rule;                // exact: the rule at the top of the formula
+  std::size_t stages = 0;          // exact: stages of the plan
+  std::optional<NotExact> reason;  // !exact
+};
+
+/// Thrown inside the planner; plan() turns it into a DiagnosticError.
+struct NotExactError {
+  NotExact reason;
+};
+
 /// The diagnostic `hjc plan` reports for `n` (source text of the subformula
 /// quoted from `source` when available).
 Diagnostic to_diagnostic(const NotExact& n, const SourceFile* source);

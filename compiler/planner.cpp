@@ -130,9 +130,7 @@ class Planner {
     return remap(answer);
   }
 
-  [[noreturn]] void fail(const NotExact& n) {
-    throw DiagnosticError({to_diagnostic(n, m_.source.get())});
-  }
+  [[noreturn]] void fail(const NotExact& n) { throw NotExactError{n}; }
 
   static void collect_pred_jumps(const Formula& f, std::set<double>& out) {
     if (f->kind == FormulaKind::pred)
@@ -572,7 +570,27 @@ Plan verified(Plan p) {
 
 Plan plan_formula(const Model& model, const Formula& formula, const std::string& name, const PlanOptions& options) {
   Planner p(model, options);
-  return verified(p.run(formula, name, formula->span));
+  try {
+    return verified(p.run(formula, name, formula->span));
+  } catch (const NotExactError& e) {
+    throw DiagnosticError({to_diagnostic(e.reason, model.source.get())});
+  }
+}
+
+Classification classify(const Model& model, const std::string& spec_name, const PlanOptions& options) {
+  Classification c;
+  const SpecIR* spec = model.find_spec(spec_name);
+  if (!spec) throw std::invalid_argument(fmt::format("no spec named `{}`", spec_name));
+  try {
+    Planner p(model, options);
+    Plan pl = p.run(spec->formula, spec->name, spec->span);
+    c.exact = !pl.bound;
+    c.stages = pl.stages.size();
+    c.rule = pl.answer_stage ? pl.stages[*pl.answer_stage].rule : std::string(rules::state);
+  } catch (const NotExactError& e) {
+    c.reason = e.reason;
+  }
+  return c;
 }
 
 Plan plan(const Model& model, const std::string& spec_name, const PlanOptions& options) {
@@ -586,7 +604,11 @@ Plan plan(const Model& model, const std::string& spec_name, const PlanOptions& o
     throw DiagnosticError({d});
   }
   Planner p(model, options);
-  return verified(p.run(spec->formula, spec->name, spec->span));
+  try {
+    return verified(p.run(spec->formula, spec->name, spec->span));
+  } catch (const NotExactError& e) {
+    throw DiagnosticError({to_diagnostic(e.reason, model.source.get())});
+  }
 }
 
 }  // namespace hjc

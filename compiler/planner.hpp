@@ -39,6 +39,11 @@ struct PlanOptions {
 /// Plans spec `spec_name` of `model` (throws DiagnosticError when the spec does
 /// not exist or is not exactly decomposable).
 Plan plan(const Model& model, const std::string& spec_name, const PlanOptions& options = {});
+/// Whether spec `spec_name` compiles exactly (and by which rule), or why not,
+/// without throwing for a formula outside the fragment (fragment.hpp).
+struct Classification;
+Classification classify(const Model& model, const std::string& spec_name, const PlanOptions& options = {});
+
 /// Plans an NNF formula against `model`'s system (for tests and tools).
 Plan plan_formula(const Model& model, const Formula& formula, const std::string& name,
                   const PlanOptions& options = {});

@@ -2,6 +2,7 @@
 // message at the expected line:column, naming the rule and why, with the
 // suggestion where there is one; and the checker's affinity diagnostics.
 #include "compiler/check.hpp"
+#include "compiler/fragment.hpp"
 #include "helpers.hpp"
 
 namespace hjc::test {
@@ -161,6 +162,25 @@ TEST(Affine, SquareOfControl) { expect_check_error("2 * x + u^2", 27, "u^2"); }
 TEST(Affine, SineOfDisturbance) { expect_check_error("u + sin(d)", 23, "sin(d)"); }
 TEST(Affine, AbsOfControl) { expect_check_error("abs(u) - x", 19, "abs(u)"); }
 TEST(Affine, DivisionByControl) { expect_check_error("x / (1 + u)", 19, "x / (1 + u)"); }
+
+}  // namespace
+}  // namespace hjc::test
+
+namespace hjc::test {
+namespace {
+
+TEST(Classify, ExactOrWhyNot) {
+  Model m = model_of(std::string(kPrelude) + "spec ok = (c U[0,2] p) | G[0,2] c\nspec bad = G[0,10] F[0,1] p\n");
+  Classification ok = classify(m, "ok");
+  EXPECT_TRUE(ok.exact);
+  EXPECT_EQ(ok.stages, 1u);
+  EXPECT_EQ(ok.rule, rules::gra);
+  Classification bad = classify(m, "bad");
+  EXPECT_FALSE(bad.exact);
+  ASSERT_TRUE(bad.reason.has_value());
+  EXPECT_EQ(bad.reason->rule, rules::always);
+  EXPECT_EQ(bad.reason->where->span.column, 12u);
+}
 
 }  // namespace
 }  // namespace hjc::test
