@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -46,6 +47,12 @@ struct GTerm {
   double a = 0, b = 0;
   Expr s;
 };
+
+/// Window ends and jump times closer than this (relative) are one time:
+/// 0.1 + 0.2 and 0.3 must not make a slice of 5e-17.
+bool same_time(double a, double b) {
+  return std::fabs(a - b) <= 1e-9 * std::max({1.0, std::fabs(a), std::fabs(b)});
+}
 
 class Planner {
  public:
@@ -336,13 +343,21 @@ class Planner {
           used_jumps_.insert(j);
         }
     std::sort(bps.begin(), bps.end());
-    bps.erase(std::unique(bps.begin(), bps.end()), bps.end());
+    bps.erase(std::unique(bps.begin(), bps.end(), same_time), bps.end());
     return bps;
   }
 
+  static double snap(double x, const std::vector<double>& bps) {
+    for (double b : bps)
+      if (same_time(x, b)) return b;
+    return x;
+  }
+
   bool is_jump(double t, const std::vector<double>& formula_bps) const {
-    return std::find(jumps_.begin(), jumps_.end(), t) != jumps_.end() &&
-           std::find(formula_bps.begin(), formula_bps.end(), t) == formula_bps.end();
+    auto has = [t](const std::vector<double>& v) {
+      return std::any_of(v.begin(), v.end(), [t](double x) { return same_time(x, t); });
+    };
+    return has(jumps_) && !has(formula_bps);
   }
 
   std::string result_text(const Stage& s, bool jump, const char* base) const {
@@ -390,6 +405,25 @@ class Planner {
     formula_bps.push_back(0);
     const double end = std::max(B, E);
     auto bps = breakpoints(formula_bps, end, fr);
+    // window ends as breakpoints (so that the comparisons below are exact)
+    std::optional<ReachGroup> rg_snapped = rg;
+    std::vector<GTerm> gs_snapped = gs;
+    if (rg_snapped)
+      for (auto& br : rg_snapped->branches) {
+        br.a = snap(br.a, bps);
+        br.b = snap(br.b, bps);
+      }
+    for (auto& g : gs_snapped) {
+      g.a = snap(g.a, bps);
+      g.b = snap(g.b, bps);
+    }
+    B = snap(B, bps);
+    E = snap(E, bps);
+    return reach_chain(rg_snapped, gs_snapped, fr, src, bps, formula_bps, B, E);
+  }
+
+  Value reach_chain(const std::optional<ReachGroup>& rg, const std::vector<GTerm>& gs, Frame fr, const Formula& src,
+                    const std::vector<double>& bps, const std::vector<double>& formula_bps, double B, double E) {
     const std::string text = to_string(src);
     bool bound = false;
 
@@ -528,9 +562,9 @@ class Planner {
   Value compile_release(const Formula& f, Frame fr) {
     if (!is_state_formula(f->args[0]) || !is_state_formula(f->args[1])) fail(reasons::release_temporal(f));
     const Expr s1 = state_expr(f->args[0]), s2 = state_expr(f->args[1]);
-    const double a = f->interval.lo, b = f->interval.hi;
-    std::vector<double> formula_bps{0, a, b};
-    auto bps = breakpoints(formula_bps, b, fr);
+    std::vector<double> formula_bps{0, f->interval.lo, f->interval.hi};
+    auto bps = breakpoints(formula_bps, f->interval.hi, fr);
+    const double a = snap(f->interval.lo, bps), b = snap(f->interval.hi, bps);
     // the dual: (!S1) U[a,b] (!S2); every slice negated by Lemma 2:
     //   r~ = -q, q~ = -min(q, r), l~ = max(-q(T), min(-r(T), -l_own, V~_next(T)))
     std::optional<std::size_t> next;
