@@ -256,6 +256,27 @@ spec terminal = F[2,2] l
     EXPECT_GE(gra[i], std::max(reach[i], terminal[i]) - 1e-3) << "minimax inequality at node " << i;
 }
 
+// --bound under: G[0,2] c | F[0,2] p is not exactly decomposable (the
+// disjuncts' constraints differ); max(V1, V2) must stay below the value.
+TEST(ExactRules, BoundUnderIsSound) {
+  Model m = model_of(std::string(kSystem) + "spec s = G[0,2] c | F[0,2] p\n");
+  PlanOptions o;
+  o.bound_under = true;
+  Plan pl = plan(m, "s", o);
+  ASSERT_TRUE(pl.bound);
+  auto bound = solve_plan(m, pl).answer;
+  Bookkeeping b;
+  b.T = 2;
+  b.init = [](double x) { return Y{C(x), P(x)}; };
+  b.step = [](const Y& y, double x, double) { return Y{std::min(y[0], C(x)), std::max(y[1], P(x))}; };
+  b.payoff = [](const Y& y, double) { return std::max(y[0], y[1]); };
+  auto dp = augmented_dp(b);
+  double worst = -1e9;
+  for (int i = 20; i <= kNx - 21; ++i) worst = std::max(worst, bound[static_cast<std::size_t>(i)] - dp[static_cast<std::size_t>(i)]);
+  fmt::print("  max(V1, V2) - V_dp <= {:.4f}\n", worst);
+  EXPECT_LE(worst, 0.1);  // below the value, up to the DP's discretization error
+}
+
 // Disjunction of untils sharing c with different horizons: (c U[0,2.5] p) | (c U[0,1] r).
 TEST(ExactRules, DisjunctionDifferentHorizons) {
   Bookkeeping b;
