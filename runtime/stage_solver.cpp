@@ -126,10 +126,13 @@ struct BlockScratch {
   double* pad_left = nullptr;
   double* pad_right = nullptr;
   double* weno = nullptr;  // weno5_strided's work: 3 (n + stride) <= 3 pad
+  double* beta_cur[3]{};   // WENO5 along axis m: left weights of the current block's row
+  double* beta_next[3]{};  // ... and of the next row, kept for the next block
+  std::size_t beta_for = static_cast<std::size_t>(-1);  // block whose row beta_next belongs to
   HamiltonianScratch ham;
 
   static std::size_t doubles(int d, const BlockPlan& b) {
-    return (3 * static_cast<std::size_t>(d) + 7 + 6) * b.len + 6 * b.pad;
+    return (3 * static_cast<std::size_t>(d) + 7 + 6 + 6) * b.len + 6 * b.pad;
   }
 
   BlockScratch(int d, const BlockPlan& b) : mem(doubles(d, b), 0.0) {
@@ -157,6 +160,10 @@ struct BlockScratch {
     pad_left = take(b.pad);
     pad_right = take(b.pad);
     weno = take(3 * b.pad);
+    for (int k = 0; k < 3; ++k) {
+      beta_cur[k] = take(len);
+      beta_next[k] = take(len);
+    }
   }
 };
 
@@ -561,8 +568,10 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
   const double* v0 = s.v.data();
   double inv_dx[kMaxDims];
   for (int k = 0; k < d; ++k) inv_dx[k] = 1.0 / grid_.spacing(k);
+  const bool weno = settings_.scheme == Scheme::weno5;
   for_slabs([&](const Slab& slab, std::size_t w) {
     BlockScratch& sc = scratch_[w];
+    sc.beta_for = static_cast<std::size_t>(-1);  // kept weights never cross a slab or an RK stage
     const std::size_t len = blocks_.len;
     for (std::size_t blk = slab.begin * blocks_.per_layer; blk < slab.end * blocks_.per_layer; ++blk) {
       const std::size_t off = blk * len;
@@ -570,8 +579,22 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
       const double* vin = in + off;
       // axes k <= m: whole blocks at offsets +-r stride(k)
       for (int k = 0; k <= blocks_.m; ++k) {
-        const StencilRows rows = stencil_rows_along(vin, m[static_cast<std::size_t>(k)], grid_.extent(k),
-                                                    grid_.stride(k), len, grid_.boundary(k), sc.ghosts);
+        const std::size_t ik = m[static_cast<std::size_t>(k)];
+        const StencilRows rows =
+            stencil_rows_along(vin, ik, grid_.extent(k), grid_.stride(k), len, grid_.boundary(k), sc.ghosts);
+        if (k == blocks_.m && weno) {
+          // consecutive blocks are consecutive rows of axis m: D+ here and D-
+          // in the next block share the left weights of the next row
+          if (sc.beta_for == blk) {
+            for (int c = 0; c < 3; ++c) std::swap(sc.beta_cur[c], sc.beta_next[c]);
+          } else {
+            weno5_left_betas(rows, 0, len, inv_dx[k], sc.beta_cur[0], sc.beta_cur[1], sc.beta_cur[2]);
+          }
+          weno5_left_betas(rows, 1, len, inv_dx[k], sc.beta_next[0], sc.beta_next[1], sc.beta_next[2]);
+          weno5_from_betas(rows, len, inv_dx[k], sc.beta_cur, sc.beta_next, sc.left[k], sc.right[k]);
+          sc.beta_for = ik + 1 < grid_.extent(k) ? blk + 1 : static_cast<std::size_t>(-1);
+          continue;
+        }
         kernel_(rows, len, inv_dx[k], sc.left[k], sc.right[k]);
       }
       // axes k > m: a padded copy of the block, one kernel call, compaction

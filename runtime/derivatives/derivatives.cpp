@@ -134,6 +134,71 @@ void weno5_row(const StencilRows& s, std::size_t n, double inv_dx, double* __res
   }
 }
 
+void weno5_left_betas(const StencilRows& s, int first, std::size_t n, double inv_dx, double* __restrict b1,
+                      double* __restrict b2, double* __restrict b3) {
+  const double* __restrict r0 = s.row[first];
+  const double* __restrict r1 = s.row[first + 1];
+  const double* __restrict r2 = s.row[first + 2];
+  const double* __restrict r3 = s.row[first + 3];
+  const double* __restrict r4 = s.row[first + 4];
+  const double* __restrict r5 = s.row[first + 5];
+  const double floor = 12.0 * 1e-99 / (inv_dx * inv_dx);
+  for (std::size_t q = 0; q < n; ++q) {
+    const double v1 = r1[q] - r0[q];
+    const double v2 = r2[q] - r1[q];
+    const double v3 = r3[q] - r2[q];
+    const double v4 = r4[q] - r3[q];
+    const double v5 = r5[q] - r4[q];
+    const double mx = std::max(std::max(std::max(v1 * v1, v2 * v2), std::max(v3 * v3, v4 * v4)), v5 * v5);
+    const double eps = (12.0 * kWenoEpsilon) * mx + floor;
+    const double a1 = v1 - 2.0 * v2 + v3, c1 = v1 - 4.0 * v2 + 3.0 * v3;
+    const double a2 = v2 - 2.0 * v3 + v4, c2 = v2 - v4;
+    const double a3 = v3 - 2.0 * v4 + v5, c3 = 3.0 * v3 - 4.0 * v4 + v5;
+    const double q1 = 13.0 * a1 * a1 + 3.0 * c1 * c1 + eps;
+    const double q2 = 13.0 * a2 * a2 + 3.0 * c2 * c2 + eps;
+    const double q3 = 13.0 * a3 * a3 + 3.0 * c3 * c3 + eps;
+    b1[q] = 1.0 / (q1 * q1);
+    b2[q] = 1.0 / (q2 * q2);
+    b3[q] = 1.0 / (q3 * q3);
+  }
+}
+
+void weno5_from_betas(const StencilRows& s, std::size_t n, double inv_dx, const double* const* bc,
+                      const double* const* bn, double* __restrict left, double* __restrict right) {
+  const double* __restrict x0 = s.row[0];
+  const double* __restrict x1 = s.row[1];
+  const double* __restrict x2 = s.row[2];
+  const double* __restrict x3 = s.row[3];
+  const double* __restrict x4 = s.row[4];
+  const double* __restrict x5 = s.row[5];
+  const double* __restrict x6 = s.row[6];
+  const double* __restrict g1 = bc[0];
+  const double* __restrict g2 = bc[1];
+  const double* __restrict g3 = bc[2];
+  const double* __restrict h1 = bn[0];
+  const double* __restrict h2 = bn[1];
+  const double* __restrict h3 = bn[2];
+  const double scale = inv_dx / 6.0;
+  for (std::size_t j = 0; j < n; ++j) {
+    const double d1 = x1[j] - x0[j];
+    const double d2 = x2[j] - x1[j];
+    const double d3 = x3[j] - x2[j];
+    const double d4 = x4[j] - x3[j];
+    const double d5 = x5[j] - x4[j];
+    const double d6 = x6[j] - x5[j];
+    const double l1 = 2.0 * d1 - 7.0 * d2 + 11.0 * d3;
+    const double l2 = -d2 + 5.0 * d3 + 2.0 * d4;
+    const double l3 = 2.0 * d3 + 5.0 * d4 - d5;
+    const double p1 = 2.0 * d6 - 7.0 * d5 + 11.0 * d4;
+    const double p2 = -d5 + 5.0 * d4 + 2.0 * d3;
+    const double p3 = 2.0 * d4 + 5.0 * d3 - d2;
+    const double al1 = 0.1 * g1[j], al2 = 0.6 * g2[j], al3 = 0.3 * g3[j];
+    const double ar1 = 0.1 * h3[j], ar2 = 0.6 * h2[j], ar3 = 0.3 * h1[j];
+    left[j] = scale * (al1 * l1 + al2 * l2 + al3 * l3) / (al1 + al2 + al3);
+    right[j] = scale * (ar1 * p1 + ar2 * p2 + ar3 * p3) / (ar1 + ar2 + ar3);
+  }
+}
+
 void weno5_strided(const double* c, std::size_t outer, std::size_t chunk, std::size_t pchunk, std::size_t stride,
                    double inv_dx, double* __restrict left, double* __restrict right, double* __restrict work) {
   const std::size_t n = (outer - 1) * pchunk + chunk;  // positions from the first to the last output

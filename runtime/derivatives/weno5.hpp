@@ -21,6 +21,18 @@ inline constexpr double kWenoEpsilon = 1e-6;
 
 void weno5_row(const StencilRows& s, std::size_t n, double inv_dx, double* left, double* right);
 
+/// The two halves of weno5_row for a driver that walks an axis row by row
+/// and keeps the weights of one row for the next (D+ at row i uses the
+/// left-biased weights of row i + 1, mirrored):
+/// weno5_left_betas: beta_k = 1 / (S_k + eps)^2 (scaled as in the kernel) of
+/// the left-biased stencils of the row whose offsets -3..+2 are
+/// s.row[first .. first + 5] (first = 0: row i; first = 1: row i + 1).
+void weno5_left_betas(const StencilRows& s, int first, std::size_t n, double inv_dx, double* b1, double* b2,
+                      double* b3);
+/// D-, D+ at row i from its 7 rows, its betas bc[0..2] and those of row i + 1, bn[0..2].
+void weno5_from_betas(const StencilRows& s, std::size_t n, double inv_dx, const double* const* bc,
+                      const double* const* bn, double* left, double* right);
+
 /// The same along an axis sampled at `stride` in one padded buffer (the
 /// layout of fill_padded_axis): `outer` chunks of `chunk` output positions,
 /// chunk o starting at c + o * pchunk; c[q + k stride] is the neighbour k of

@@ -154,6 +154,40 @@ TEST(Weno5Strided, MatchesLiteralTranscription) {
     }
 }
 
+// The split WENO5 (left weights per row, kept for the next row) along axis 0
+// of a 2-D array, walking the rows in order as the solver does, against the
+// literal twin.
+TEST(Weno5Rolling, MatchesLiteralTranscription) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  const std::size_t n0 = 10, n1 = 7;
+  const double dx = 0.3;
+  std::vector<double> a(n0 * n1);
+  for (double& x : a) x = U(rng);
+  for (AxisBoundary b : {AxisBoundary::extrapolate, AxisBoundary::periodic}) {
+    std::vector<double> scratch(6 * n1), L(n1), R(n1);
+    std::vector<double> cur(3 * n1), next(3 * n1);
+    for (std::size_t i = 0; i < n0; ++i) {
+      const StencilRows rows = stencil_rows_along(a.data() + i * n1, i, n0, n1, n1, b, scratch.data());
+      if (i == 0) weno5_left_betas(rows, 0, n1, 1.0 / dx, cur.data(), cur.data() + n1, cur.data() + 2 * n1);
+      weno5_left_betas(rows, 1, n1, 1.0 / dx, next.data(), next.data() + n1, next.data() + 2 * n1);
+      const double* bc[3] = {cur.data(), cur.data() + n1, cur.data() + 2 * n1};
+      const double* bn[3] = {next.data(), next.data() + n1, next.data() + 2 * n1};
+      weno5_from_betas(rows, n1, 1.0 / dx, bc, bn, L.data(), R.data());
+      for (std::size_t j = 0; j < n1; ++j) {
+        std::vector<double> col(n0);
+        for (std::size_t k = 0; k < n0; ++k) col[k] = a[k * n1 + j];
+        const Line phi = extend(col, b);
+        const double l = derivative_literal(3, phi, static_cast<long>(i), dx, true);
+        const double r = derivative_literal(3, phi, static_cast<long>(i), dx, false);
+        EXPECT_NEAR(L[j], l, 1e-11 * (1 + std::fabs(l))) << "(" << i << "," << j << ")";
+        EXPECT_NEAR(R[j], r, 1e-11 * (1 + std::fabs(r))) << "(" << i << "," << j << ")";
+      }
+      std::swap(cur, next);
+    }
+  }
+}
+
 // Observed order of accuracy: L-infinity error of D- and D+ for
 // f = sin(x) + cos(2x)/2 (periodic on [0, 2 pi)) under halving of dx.
 TEST_P(Twin, ObservedOrder) {
