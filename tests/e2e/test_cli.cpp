@@ -13,6 +13,7 @@
 #include <csignal>
 #include <chrono>
 #include <thread>
+#include <pty.h>
 #include <unistd.h>
 
 using namespace hjc::test;
@@ -265,4 +266,35 @@ TEST(CliCompile, BoundUnderIsOfferedOnlyOnRequestAndLabelled) {
   auto j = eval_json(out, "x=0", dir);
   EXPECT_TRUE(j["bound"].get<bool>());
   if (j["value"].get<double>() <= 0) EXPECT_EQ(j["verdict"], "unknown");
+}
+
+// On a terminal, stderr gets a redrawn progress bar (stage k/n, time, steps,
+// rate, ETA); elsewhere (the tests above) one line per stage.
+TEST(CliCompile, ProgressBarOnATerminal) {
+  auto dir = scratch_dir("tty");
+  const auto out = dir / "drone.h5";
+  int master = -1;
+  pid_t pid = forkpty(&master, nullptr, nullptr, nullptr);
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl(HJC_EXE, HJC_EXE, "compile", spec_path("drone.stl").c_str(), "--nodes", "161", "--threads", "1", "-o",
+          out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::string text;
+  char buf[4096];
+  for (;;) {
+    ssize_t n = read(master, buf, sizeof buf);
+    if (n <= 0) break;  // EIO once the child has exited
+    text.append(buf, static_cast<std::size_t>(n));
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  close(master);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << text;
+  EXPECT_NE(text.find("\r\033[Kstage 1/1 ["), std::string::npos) << text;
+  EXPECT_NE(text.find("ETA"), std::string::npos) << text;
+  EXPECT_NE(text.find("node updates/s"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(out));
 }
