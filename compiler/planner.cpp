@@ -89,6 +89,7 @@ class Planner {
   std::vector<double> jumps_;
   std::map<std::string, Value> nested_cache_;
   std::set<double> used_jumps_;  // jump times some stage was split at
+  bool in_negation_ = false;     // planning !f for through_negation()
 
   /// Removes the stages nothing reads (e.g. the W slices before a reach
   /// window, whose value no target needs) and renumbers the rest; returns the
@@ -173,6 +174,84 @@ class Planner {
       if (auto it = nested_cache_.find(key); it != nested_cache_.end()) return it->second;  // share: solve once
     }
     Value v;
+    try {
+      v = compile_direct(f, fr);
+    } catch (const NotExactError&) {
+      // a conjunction (disjunction) that NNF made from a negated disjunction
+      // (conjunction) may be the negation of a chain: Lemma 2
+      if (in_negation_ || (f->kind != FormulaKind::and_ && f->kind != FormulaKind::or_)) throw;
+      auto n = through_negation(f, fr);
+      if (!n) throw;
+      v = *n;
+    }
+    if (fr == Frame::nested) nested_cache_[key] = v;
+    return v;
+  }
+
+  /// Plans f as the negation of the chain of !f, each stage negated by
+  /// Lemma 2: r~ = -q, q~ = -min(q, r), l~ = max(-q(T), min(-r(T), -l_own, V~_next(T))).
+  /// Only for chains whose tubes are state expressions (no nested target,
+  /// no lockstep); nullopt (nothing planned) otherwise.
+  std::optional<Value> through_negation(const Formula& f, Frame fr) {
+    const std::size_t first = p_.stages.size(), groups0 = p_.groups.size();
+    const auto cache0 = nested_cache_;
+    const bool bound0 = opt_.bound_under;
+    auto rollback = [&] {
+      p_.stages.resize(first);
+      p_.groups.resize(groups0);
+      nested_cache_ = cache0;
+    };
+    Value w;
+    in_negation_ = true;
+    opt_.bound_under = false;  // -max(V1, V2) is no bound of anything
+    try {
+      w = compile_direct(simplify(negate(f)), fr);
+    } catch (const NotExactError&) {
+      in_negation_ = false;
+      opt_.bound_under = bound0;
+      rollback();
+      return std::nullopt;
+    }
+    in_negation_ = false;
+    opt_.bound_under = bound0;
+    const std::size_t end = p_.stages.size();
+    bool chain = end > first && w.expr->op == Op::stage_value && w.expr->at && w.expr->index + 1 == end;
+    for (std::size_t i = first; chain && i < end; ++i) {
+      const Stage& s = p_.stages[i];
+      chain = !s.group && deps(s.target).stages.empty() && deps(s.constraint).stages.empty();
+      auto ts = deps(s.terminal).stages;
+      chain = chain && ts.size() <= 1 && (ts.empty() || (s.downstream && ts[0] == *s.downstream && ts[0] >= first));
+    }
+    if (!chain) {
+      rollback();
+      return std::nullopt;
+    }
+    for (std::size_t i = first; i < end; ++i) {
+      Stage& s = p_.stages[i];
+      Expr l_own = s.terminal;
+      if (s.downstream) {
+        std::vector<Expr> rest;
+        if (s.terminal->op == Op::max)
+          for (auto& a : s.terminal->args)
+            if (a->op != Op::stage_value) rest.push_back(a);
+        l_own = max(rest);
+      }
+      Expr next = s.downstream ? Expr::stage_value(*s.downstream, s.t1) : Expr::inf();
+      Expr r = s.target, q = s.constraint;
+      s.target = -q;
+      s.constraint = -min(q, r);
+      s.terminal = max(-q, min({-r, -l_own, next}));
+      s.rule = "negation through Lemma 2 of the chain of " + s.formula + " (" + s.rule + ")";
+      s.result = "Lemma 2 (pathwise), " + s.result;
+      s.formula = to_string(f);
+      s.span = f->span;
+      s.handover.clear();
+    }
+    return w;
+  }
+
+  Value compile_direct(const Formula& f, Frame fr) {
+    Value v;
     switch (f->kind) {
       case FormulaKind::and_: v = compile_and(f, fr); break;
       case FormulaKind::or_: v = compile_or(f, fr); break;
@@ -190,7 +269,6 @@ class Planner {
       case FormulaKind::release: v = compile_release(f, fr); break;
       default: v = {state_expr(f)};
     }
-    if (fr == Frame::nested) nested_cache_[key] = v;
     return v;
   }
 

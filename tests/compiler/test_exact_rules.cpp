@@ -144,7 +144,7 @@ struct Result {
 
 template <std::size_t K>
 Result compare(const std::string& system, const std::string& spec, const BookkeepingK<K>& b,
-               std::size_t expect_stages) {
+               std::size_t expect_stages, double xmax = 2) {
   Model m = model_of(system + "spec s = " + spec + "\n");
   Plan pl = plan(m, "s");
   EXPECT_TRUE(verify(pl).empty());
@@ -152,7 +152,10 @@ Result compare(const std::string& system, const std::string& spec, const Bookkee
   PlanSolution sol = solve_plan(m, pl);
   std::vector<double> dp = augmented_dp(b);
   Result res;
+  int points = 0;
   for (int i = 20; i <= kNx - 21; i += 4) {  // |x| <= 2
+    if (std::fabs(xs(i)) > xmax + 1e-9) continue;
+    ++points;
     double a = sol.answer[static_cast<std::size_t>(i)], e = dp[static_cast<std::size_t>(i)];
     double err = std::fabs(a - e);
     res.max_err = std::max(res.max_err, err);
@@ -161,7 +164,7 @@ Result compare(const std::string& system, const std::string& spec, const Bookkee
     if (err > 0.05 || mismatch)
       res.report += fmt::format("  x = {:6.3f}: plan {:8.4f}  dp {:8.4f}{}\n", xs(i), a, e, mismatch ? "  SIGN" : "");
   }
-  fmt::print("  {}: max |V_plan - V_dp| = {:.4f} over {} points\n", spec, res.max_err, (kNx - 40) / 4 + 1);
+  fmt::print("  {}: max |V_plan - V_dp| = {:.4f} over {} points\n", spec, res.max_err, points);
   return res;
 }
 
@@ -275,6 +278,23 @@ TEST(ExactRules, BoundUnderIsSound) {
   for (int i = 20; i <= kNx - 21; ++i) worst = std::max(worst, bound[static_cast<std::size_t>(i)] - dp[static_cast<std::size_t>(i)]);
   fmt::print("  max(V1, V2) - V_dp <= {:.4f}\n", worst);
   EXPECT_LE(worst, 0.1);  // below the value, up to the DP's discretization error
+}
+
+// Negation through Lemma 2: !((c U[0,2] p) | G[0,2] c) is, in NNF, a
+// conjunction of a release and an eventually; it is planned as the Lemma-2
+// negation of the GRA chain. The DP: the GRA's bookkeeping, payoff negated.
+TEST(ExactRules, NegatedGraThroughLemma2) {
+  Bookkeeping b;
+  b.T = 2;
+  b.init = [](double x) { return Y{C(x), std::min(P(x), C(x))}; };
+  b.step = [](const Y& y, double x, double) {
+    double m = std::min(y[0], C(x));
+    return Y{m, std::max(y[1], std::min(P(x), m))};
+  };
+  b.payoff = [](const Y& y, double) { return -std::max(y[1], y[0]); };
+  // the negated task rewards leaving the grid to the left, where the DP
+  // (clamped) and the PDE (extrapolated) differ: compare away from it
+  expect_exact(compare(kSystem, "!((c U[0,2] p) | G[0,2] c)", b, 1, 1.2));
 }
 
 // Disjunction of untils sharing c with different horizons: (c U[0,2.5] p) | (c U[0,1] r).
