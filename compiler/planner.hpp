@@ -11,6 +11,7 @@
 //   G[..] S & (S1 U[..] S2)              reach-always-avoid: r = min(S2, W), W = avoid value in lockstep
 //   S & Phi, S | Phi                     min / max with S(x, 0)
 //   jumps in t                           every stage split there (Algorithm 1, Corollary 1)
+//   Phi whose negation is a chain        the chain of !Phi, each stage negated (Lemma 2)
 // Invariant established: the returned Plan satisfies verify(plan) (plan.hpp)
 // and its answer equals V_spec(x, 0) exactly (up to the grid solver), except
 // where `--bound under` planned a disjunction as max(V1, V2): those stages
