@@ -20,11 +20,14 @@ using namespace hjc::test;
 
 namespace {
 
-/// Compiles specs/line.stl once per spec name for the whole test program.
+/// Compiles specs/line.stl once per spec name and test program run. CTest
+/// runs every test in its own process, in parallel: the directory is the
+/// test's own.
 fs::path compiled_line(const std::string& spec) {
   static std::map<std::string, fs::path> done;
   if (auto it = done.find(spec); it != done.end()) return it->second;
-  auto dir = scratch_dir("line_" + spec);
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  auto dir = scratch_dir("line_" + spec + "_" + info->test_suite_name() + "_" + info->name());
   auto out = dir / (spec + ".h5");
   auto r = run_hjc("compile '" + spec_path("line.stl") + "' --spec " + spec + " -o '" + out.string() + "' --threads 2",
                    dir);
