@@ -44,18 +44,27 @@ void add_plan_command(CLI::App& app, ExitCode& code) {
         names.push_back(args->spec);
       else
         for (auto& s : model.specs) names.push_back(s.name);
+      // every spec is planned; the ones that fail report their diagnostics
       nlohmann::json all = nlohmann::json::array();
-      for (std::size_t i = 0; i < names.size(); ++i) {
-        Plan p = plan(model, names[i], options);
-        if (args->format == "json")
-          all.push_back(to_json(p));
-        else if (args->format == "dot")
-          fmt::print("{}", to_dot(p));
-        else
-          fmt::print("{}{}", i ? "\n" : "", to_text(p));
+      std::vector<Diagnostic> failed;
+      std::size_t printed = 0;
+      for (const auto& name : names) {
+        try {
+          Plan p = plan(model, name, options);
+          if (args->format == "json")
+            all.push_back(to_json(p));
+          else if (args->format == "dot")
+            fmt::print("{}", to_dot(p));
+          else
+            fmt::print("{}{}", printed ? "\n" : "", to_text(p));
+          ++printed;
+        } catch (const DiagnosticError& e) {
+          failed.insert(failed.end(), e.diagnostics().begin(), e.diagnostics().end());
+        }
       }
-      if (args->format == "json") fmt::print("{}\n", (all.size() == 1 ? all[0] : all).dump(2));
-      code.value = 0;
+      if (args->format == "json" && printed) fmt::print("{}\n", (all.size() == 1 ? all[0] : all).dump(2));
+      if (!failed.empty()) fmt::print(stderr, "{}", render(failed, parsed.source.get()));
+      code.value = failed.empty() ? 0 : 1;
     } catch (const DiagnosticError& e) {
       fmt::print(stderr, "{}", render(e.diagnostics(), parsed.source.get()));
       code.value = 1;
