@@ -142,6 +142,15 @@ void parse_nodes(const std::string& text, SolveOptions& opts) {
   }
 }
 
+/// User + system CPU time of this process (all threads): on a shared machine
+/// the honest companion of the wall time.
+double cpu_seconds() {
+  rusage ru{};
+  if (getrusage(RUSAGE_SELF, &ru) != 0) return 0;
+  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
 std::uint64_t peak_rss_bytes() {
   rusage ru{};
   if (getrusage(RUSAGE_SELF, &ru) != 0) return 0;
@@ -306,8 +315,9 @@ int run_compile(const CompileArgs& args) {
   }
   if (!args.quiet) {
     const auto& st = sol.stats;
-    fmt::print(stderr, "{}: {} stage{}, {} steps, {} ({} solving), {} node updates/s, peak memory {}\n", spec_name,
-               st.stages, st.stages == 1 ? "" : "s", st.steps, format_seconds(wall), format_seconds(st.wall_seconds),
+    fmt::print(stderr, "{}: {} stage{}, {} steps, {} ({} solving, {} CPU), {} node updates/s, peak memory {}\n",
+               spec_name, st.stages, st.stages == 1 ? "" : "s", st.steps, format_seconds(wall),
+               format_seconds(st.wall_seconds), format_seconds(cpu_seconds()),
                format_rate(st.wall_seconds > 0 ? static_cast<double>(st.node_updates) / st.wall_seconds : 0.0),
                rt::format_bytes(peak_rss_bytes()));
     fmt::print(stderr, "V(., 0) in [{:.4g}, {:.4g}], V > 0 on {:.1f}% of the grid{}\n", vmin, vmax,
