@@ -256,6 +256,10 @@ Solution solve(const Model& model, const Plan& plan, const SolveOptions& options
 
   SolveStats stats;
   stats.stages = plan.stages.size();
+  // Progress by simulated time: every stage weighs its slice length.
+  double total_span = 0, done_span = 0;
+  for (const auto& st : plan.stages) total_span += st.t1 - st.t0;
+  auto fraction = [&](double extra) { return total_span > 0 ? std::min(1.0, (done_span + extra) / total_span) : 1.0; };
   std::size_t steps_before_unit = 0;
   SolvePlanOptions po;
   po.solver = settings.solver;
@@ -275,11 +279,13 @@ Solution solve(const Model& model, const Plan& plan, const SolveOptions& options
     p.total_steps = steps_before_unit + steps;
     p.elapsed_seconds = elapsed();
     p.nodes = nodes;
+    p.fraction_done = fraction((p.t1 - t) * static_cast<double>(p.group_size));
     options.progress(p);
   };
   po.unit_done = [&](const std::vector<std::size_t>& ids, const rt::GroupResult& gr) {
     steps_before_unit += gr.steps;
     stats.steps += gr.steps;
+    for (auto id : ids) done_span += plan.stages[id].t1 - plan.stages[id].t0;
     stats.node_updates += static_cast<std::uint64_t>(nodes) * gr.steps * gr.rk_stages * ids.size();
     stats.wall_seconds += gr.wall_seconds;
     stats.peak_memory_bytes = std::max(stats.peak_memory_bytes, gr.memory_bytes);
@@ -296,6 +302,7 @@ Solution solve(const Model& model, const Plan& plan, const SolveOptions& options
     p.elapsed_seconds = elapsed();
     p.nodes = nodes;
     p.stage_done = true;
+    p.fraction_done = fraction(0);
     p.stage_seconds = gr.wall_seconds;
     options.progress(p);
   };

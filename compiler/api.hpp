@@ -46,6 +46,7 @@ struct SolveProgress {
   std::size_t total_steps = 0;   // steps of the whole solve so far
   double elapsed_seconds = 0;    // since solve() started
   std::size_t nodes = 0;         // grid nodes
+  double fraction_done = 0;      // of the whole solve, by simulated time (slice lengths)
   bool stage_done = false;       // the stage (group) just finished (one call per stage)
   double stage_seconds = 0;      // wall time of the finished stage (group)
 };

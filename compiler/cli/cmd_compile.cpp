@@ -88,7 +88,8 @@ class ProgressPrinter {
     last_draw_ = p.elapsed_seconds;
     const double frac = span > 0 ? std::clamp((p.t1 - p.t) / span, 0.0, 1.0) : 1.0;
     const double in_stage = p.elapsed_seconds - stage_start_;
-    const double eta = frac > 0 ? in_stage * (1 - frac) / frac : NAN;
+    // Time left for the whole solve, from the fraction of all stages' simulated time done.
+    const double eta = p.fraction_done > 0 ? p.elapsed_seconds * (1 - p.fraction_done) / p.fraction_done : NAN;
     const double rate = in_stage > 0 ? static_cast<double>(p.nodes) * static_cast<double>(p.steps) *
                                            static_cast<double>(rk_) * static_cast<double>(p.group_size) / in_stage
                                      : 0.0;
