@@ -182,6 +182,7 @@ class Validator {
   std::map<std::string, Symbol, std::less<>> symbols_;
   std::map<std::string, SourceSpan, std::less<>> spec_names_;
   std::optional<double> horizon_;  // largest interval bound over all specs
+  int suggestions_ = 0;            // "did you mean" lookups so far
 
   // ---- reporting
   Diagnostic& error(const SourceSpan& span, std::string message) {
@@ -269,10 +270,14 @@ class Validator {
     }
   }
 
-  std::string suggestion(std::string_view name) const {
+  std::string suggestion(std::string_view name) {
+    // Bounded work: a file with thousands of undefined names stays fast.
+    if (++suggestions_ > 100) return {};
     std::string best;
     std::size_t best_d = name.size() <= 3 ? 1 : 2;
     auto consider = [&](std::string_view cand) {
+      std::size_t gap = cand.size() > name.size() ? cand.size() - name.size() : name.size() - cand.size();
+      if (gap > best_d) return;
       std::size_t d = edit_distance(name, cand);
       if (d <= best_d && cand != name) {
         if (best.empty() || d < best_d) best = std::string(cand);

@@ -135,7 +135,23 @@ ast::Interval Converter::interval(const Node& n) {
   return iv;
 }
 
-Term Converter::term(const Node& n) {
+/// Nodes that are only their child when they have one (a chain without
+/// operators, a paren): skipped in a loop, so that each bracket level costs a
+/// few stack frames, not one per precedence level.
+bool is_passthrough(const Node& n) {
+  if (n.children.size() != 1) return false;
+  return is_any<r::implies_chain, r::formula, r::expect_formula, r::vector_element, r::expect_vector_element,
+                r::or_chain, r::expect_or_chain, r::and_chain, r::expect_and_chain, r::until_chain,
+                r::expect_until_chain, r::unary_formula, r::expect_unary_formula, r::comparison, r::expect_operand,
+                r::additive, r::expect_expr, r::expect_set, r::output_time, r::expect_output_time,
+                r::multiplicative, r::expect_multiplicative, r::signed_power, r::expect_signed_power,
+                r::exponent_operand, r::power, r::expect_primary, r::paren>(n);
+}
+
+Term Converter::term(const Node& node) {
+  const Node* p = &node;
+  while (is_passthrough(*p)) p = p->children.front().get();
+  const Node& n = *p;
   if (is_any<r::implies_chain, r::formula, r::expect_formula, r::vector_element, r::expect_vector_element>(n)) {
     return chain_right_implies(n);
   }
