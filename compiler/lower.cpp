@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <stdexcept>
 
 namespace hjc {
@@ -29,7 +28,7 @@ struct Field {
   double at(std::size_t i) const { return uniform ? v : a[i]; }
 };
 
-using Lockstep = std::function<const std::vector<double>&(std::size_t, double)>;
+using Lockstep = std::function<std::span<const double>(std::size_t, double)>;
 
 struct Evaluator {
   const rt::Grid& grid;
@@ -80,7 +79,8 @@ struct Evaluator {
           return array(values.results[e->index].value_t0);
         }
         if (!lockstep) throw std::logic_error("evaluate_field: a lockstep value outside its group");
-        return array((*lockstep)(e->index, t));
+        auto v = (*lockstep)(e->index, t);
+        return array(std::vector<double>(v.begin(), v.end()));
       }
       case Op::named: return eval(a[0]);
       case Op::neg: return map1(eval(a[0]), [](double x) { return -x; });
@@ -236,46 +236,6 @@ std::vector<double> answer_field(const Plan& plan, const rt::Grid& grid, const S
   return out;
 }
 
-namespace {
-
-bool composite_lockstep(const Expr& e) { return deps(e).stage_lockstep && e->op != Op::stage_value; }
-
-/// An estimate of the solver's time step (CFL over the coefficients at t1),
-/// used to sample W finely enough for composite lockstep targets.
-double estimate_dt(const System& sys, const rt::Grid& grid, double t, double cfl) {
-  StageValues none;
-  std::vector<double> f(grid.size());
-  double rate = 0;
-  for (std::size_t i = 0; i < sys.dims(); ++i) {
-    double a = 0;
-    evaluate_field(sys.f0[i], grid, t, none, f);
-    for (double v : f) a = std::max(a, std::fabs(v));
-    auto bound = [&](const std::vector<InputIR>& ins, auto coef, std::size_t m) {
-      double b = 0;
-      for (std::size_t j = 0; j < m; ++j) {
-        evaluate_field(coef(j), grid, t, none, f);
-        double c = 0;
-        for (double v : f) c = std::max(c, std::fabs(v));
-        double r = 0;
-        for (auto& in : ins)
-          if (j >= in.offset && j < in.offset + in.size) {
-            std::size_t k = j - in.offset;
-            r = in.set == InputIR::SetKind::box ? std::max(std::fabs(in.lo[k]), std::fabs(in.hi[k]))
-                                                : std::fabs(in.center[k]) + in.radius;
-          }
-        b += c * r;
-      }
-      return b;
-    };
-    a += bound(sys.controls, [&](std::size_t j) { return sys.g(i, j); }, sys.nu);
-    a += bound(sys.disturbances, [&](std::size_t k) { return sys.dcoef(i, k); }, sys.nd);
-    rate += a / grid.spacing(static_cast<int>(i));
-  }
-  return rate > 0 ? cfl / rate : kInfinity;
-}
-
-}  // namespace
-
 PlanSolution solve_plan(const Model& model, const Plan& plan, const SolvePlanOptions& options,
                         std::optional<std::vector<rt::Axis>> axes) {
   auto t_start = std::chrono::steady_clock::now();
@@ -287,20 +247,6 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const SolvePlanOpt
   values.results.resize(plan.stages.size());
 
   for (const auto& unit : solve_units(plan)) {
-    bool composite = false;
-    for (auto id : unit) composite = composite || composite_lockstep(plan.stages[id].target);
-    // snapshot times for W stages read through composite lockstep targets
-    std::vector<double> snaps;
-    if (composite) {
-      const Stage& s0 = plan.stages[unit.front()];
-      double dt = estimate_dt(model.system, sol.grid, s0.t1, options.solver.cfl);
-      std::size_t n = std::isfinite(dt) ? static_cast<std::size_t>(std::ceil((s0.t1 - s0.t0) / dt)) : 1;
-      // at most ~512 MiB of snapshots: beyond, W is sampled more coarsely
-      // (linear interpolation in t between samples)
-      const std::size_t budget = (std::size_t{512} << 20) / (sizeof(double) * std::max<std::size_t>(grid->size(), 1));
-      n = std::clamp<std::size_t>(n, 16, std::max<std::size_t>(16, std::min<std::size_t>(budget, 100000)));
-      for (std::size_t k = 0; k <= n; ++k) snaps.push_back(s0.t0 + (s0.t1 - s0.t0) * static_cast<double>(k) / n);
-    }
     auto lower_stage = [&](std::size_t id, const std::vector<std::size_t>& group) {
       const Stage& s = plan.stages[id];
       rt::Stage st;
@@ -314,38 +260,31 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const SolvePlanOpt
           if (it == group.end()) throw std::logic_error("lockstep reference outside its group");
           return rt::Source::stage_value(static_cast<std::size_t>(it - group.begin()));
         }
-        if (composite_lockstep(e)) {
-          // W solved before with snapshots: interpolate linearly in t
+        if (deps(e).stage_lockstep) {
+          // a composite lockstep tube (e.g. min(S2, V_W(x, t))): evaluated by
+          // the runtime at every step from the group's values at that same t
+          std::vector<std::size_t> reads;
+          std::vector<std::size_t> ids;
+          for (auto k : deps(e).stages) {
+            auto it = std::find(group.begin(), group.end(), k);
+            if (it == group.end()) continue;  // a fixed-time reference, read from `values`
+            reads.push_back(static_cast<std::size_t>(it - group.begin()));
+            ids.push_back(k);
+          }
           auto snapshot = std::make_shared<StageValues>();
           snapshot->results.resize(values.results.size());
-          for (auto k : deps(e).stages) snapshot->results[k] = values.results[k];
-          auto buffer = std::make_shared<std::vector<double>>(grid->size());
-          // per referenced stage: (t, V(., t)) ascending, V(., t0) first
-          using Series = std::vector<std::pair<double, const std::vector<double>*>>;
-          auto series = std::make_shared<std::map<std::size_t, Series>>();
-          for (auto k : deps(e).stages) {
-            Series sr{{plan.stages[k].t0, &snapshot->results[k].value_t0}};
-            const auto& outs = snapshot->results[k].outputs;
-            for (auto it = outs.rbegin(); it != outs.rend(); ++it)
-              if (it->t > sr.back().first) sr.emplace_back(it->t, &it->values);
-            (*series)[k] = std::move(sr);
-          }
-          Lockstep read = [series, buffer](std::size_t k, double t) -> const std::vector<double>& {
-            const Series& sr = series->at(k);
-            if (t <= sr.front().first) return *sr.front().second;
-            if (t >= sr.back().first) return *sr.back().second;
-            auto hi = std::lower_bound(sr.begin(), sr.end(), t,
-                                       [](const auto& p, double x) { return p.first < x; });
-            if (hi->first == t) return *hi->second;
-            auto lo = hi - 1;
-            double w = (t - lo->first) / (hi->first - lo->first);
-            const auto &A = *lo->second, &B = *hi->second;
-            for (std::size_t i = 0; i < buffer->size(); ++i) (*buffer)[i] = (1 - w) * A[i] + w * B[i];
-            return *buffer;
-          };
-          return rt::Source::time_field([e, grid, snapshot, read](double t, std::span<double> out) {
-            evaluate_field(e, *grid, t, *snapshot, out, &read);
-          });
+          for (auto k : deps(e).stages)
+            if (k < values.results.size()) snapshot->results[k].value_t0 = values.results[k].value_t0;
+          return rt::Source::stage_field(
+              reads, [e, grid, snapshot, ids](double t, std::span<const std::span<const double>> stage_values,
+                                             std::span<double> out) {
+                Lockstep read = [&](std::size_t k, double) -> std::span<const double> {
+                  auto it = std::find(ids.begin(), ids.end(), k);
+                  if (it == ids.end()) throw std::logic_error("lockstep reference outside its group");
+                  return stage_values[static_cast<std::size_t>(it - ids.begin())];
+                };
+                evaluate_field(e, *grid, t, *snapshot, out, &read);
+              });
         }
         return plain_source(e, grid, values, s.t1);
       };
@@ -381,31 +320,9 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const SolvePlanOpt
       for (std::size_t k = 0; k < ids.size(); ++k) values.results[ids[k]] = gr.stages[k];
       if (options.unit_done) options.unit_done(ids, gr);
     };
-    if (!composite) {
-      std::vector<rt::Stage> stages;
-      for (auto id : unit) stages.push_back(lower_stage(id, unit));
-      run(unit, std::move(stages));
-    } else {
-      for (auto id : unit) {
-        rt::Stage st = lower_stage(id, {id});
-        bool read_later = false;
-        for (auto other : unit)
-          if (other != id && composite_lockstep(plan.stages[other].target))
-            for (auto k : deps(plan.stages[other].target).stages) read_later = read_later || k == id;
-        if (read_later) st.output_times.insert(st.output_times.end(), snaps.begin(), snaps.end());
-        run({id}, {std::move(st)});
-      }
-      // the W samples served the unit; keep only the requested output times
-      for (auto id : unit) {
-        auto& outs = values.results[id].outputs;
-        outs.erase(std::remove_if(outs.begin(), outs.end(),
-                                  [&](const rt::Snapshot& o) {
-                                    return std::none_of(options.output_times.begin(), options.output_times.end(),
-                                                        [&](double t) { return std::fabs(t - o.t) <= 1e-9; });
-                                  }),
-                   outs.end());
-      }
-    }
+    std::vector<rt::Stage> stages;
+    for (auto id : unit) stages.push_back(lower_stage(id, unit));
+    run(unit, std::move(stages));
   }
   sol.answer = answer_field(plan, sol.grid, values);
   sol.stages = std::move(values.results);

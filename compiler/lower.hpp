@@ -16,11 +16,11 @@
 //    stage k: the Theorem 1 port, or a nested target solved once) reads
 //    results[k].value_t0, so every unit needs the results of the units
 //    before it;
-//  - a lockstep target that is a bare V_k(x, t) is integrated natively in one
-//    runtime group; a composite one (reach-always-avoid: min(S2, V_W(x, t)))
-//    is realized by solving W first with snapshots on a time grid at least as
-//    fine as the solver's steps and reading them, linearly interpolated in t,
-//    through a time_field (memory: one array per snapshot);
+//  - a lockstep group is integrated by the runtime as one group on one time
+//    grid: a tube that is a bare V_k(x, t) becomes Source::stage_value, a
+//    composite one (reach-always-avoid: min(S2, V_W(x, t))) a
+//    Source::stage_field evaluated at every step from the group's values at
+//    that same t (no snapshots, no interpolation in t);
 //  - the spec's value V(., 0) is plan.answer evaluated over the grid at t = 0
 //    from the stage results (answer_field()).
 
@@ -42,7 +42,7 @@ namespace hjc {
 std::vector<rt::Axis> grid_axes(const System& system);
 
 /// What a stage reads: results of earlier stages (index = Stage::id; empty
-/// value_t0 = not solved yet), and the W snapshots of composite lockstep reads.
+/// value_t0 = not solved yet).
 struct StageValues {
   std::vector<rt::StageResult> results;
 };
@@ -51,7 +51,7 @@ struct StageValues {
 /// values). Fixed-time stage references read `values`; a lockstep reference
 /// V_k(x, t) reads `lockstep(k, t)` (may be null: then it is an error).
 void evaluate_field(const Expr& e, const rt::Grid& grid, double t, const StageValues& values, std::span<double> out,
-                    const std::function<const std::vector<double>&(std::size_t, double)>* lockstep = nullptr);
+                    const std::function<std::span<const double>(std::size_t, double)>* lockstep = nullptr);
 
 /// The dynamics f0 + G u + D d as runtime sources over `grid`.
 std::shared_ptr<const rt::Dynamics> lower_dynamics(const System& system, const rt::Grid& grid);
