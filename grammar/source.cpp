@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -17,6 +18,10 @@ SourceFile::SourceFile(std::string name, std::string text)
 }
 
 std::shared_ptr<const SourceFile> SourceFile::read(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw std::runtime_error(fmt::format("'{}' is a directory, not a spec file", path));
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(fmt::format("cannot open '{}' for reading", path));
   std::ostringstream buffer;
@@ -72,11 +77,26 @@ void render_one(std::string& out, const std::string& file, const SourceSpan& spa
   }
   if (source == nullptr || !span.valid()) return;
   std::string_view line = source->line_text(span.line);
-  // Tabs are kept so that the caret lines up under them.
-  out += "  ";
-  out += line;
-  out += "\n  ";
   std::size_t col = span.column == 0 ? 0 : span.column - 1;
+  // A very long line shows a window around the column, marked with "...".
+  constexpr std::size_t kWindow = 80;
+  std::string prefix = "  ";
+  if (line.size() > 2 * kWindow) {
+    std::size_t from = std::min(col > kWindow ? col - kWindow : 0, line.size());
+    std::size_t to = std::max(from, std::min(line.size(), col + kWindow));
+    if (from > 0) prefix += "...";
+    col -= from;
+    line = line.substr(from, to - from);
+  }
+  // Tabs are kept so that the caret lines up under them; other control bytes
+  // (a binary file given as a spec) print as '?', one column each.
+  out += prefix;
+  for (char c : line) {
+    auto u = static_cast<unsigned char>(c);
+    out += (u < 0x20 && c != '\t') || u == 0x7f ? '?' : c;
+  }
+  out += '\n';
+  out.append(prefix.size(), ' ');
   for (std::size_t i = 0; i < col && i < line.size(); ++i) out += line[i] == '\t' ? '\t' : ' ';
   out += '^';
   // Underline the rest of the span on this line.

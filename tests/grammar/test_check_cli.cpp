@@ -68,6 +68,16 @@ TEST(CheckCli, MissingFileIsADiagnosticNotACrash) {
   EXPECT_NE(r.output.find("/nonexistent/spec.stl: error: cannot open"), std::string::npos) << r.output;
 }
 
+TEST(CheckCli, DirectoryAndBinaryFilesAreDiagnostics) {
+  auto dir = run_hjc("check \"" + std::string(HJC_SOURCE_DIR) + "/specs\"");
+  EXPECT_EQ(dir.exit_code, 1) << dir.output;
+  EXPECT_NE(dir.output.find("is a directory"), std::string::npos) << dir.output;
+  auto bin = run_hjc("check \"" + std::string(HJC_EXE) + "\"");
+  EXPECT_EQ(bin.exit_code, 1) << bin.output.substr(0, 500);
+  EXPECT_NE(bin.output.find(":1:1: error: expected a statement"), std::string::npos) << bin.output.substr(0, 500);
+  for (char c : bin.output) EXPECT_FALSE(static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t');
+}
+
 TEST(CheckCli, UsageErrorsExitTwo) {
   EXPECT_EQ(run_hjc("check").exit_code, 2);
   EXPECT_EQ(run_hjc("check --emit nonsense \"" + test::spec_path("line") + "\"").exit_code, 2);

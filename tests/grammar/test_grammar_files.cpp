@@ -203,6 +203,19 @@ TEST(GrammarFiles, RenderedDiagnosticHasCaretUnderTheSpot) {
   EXPECT_EQ(text, "caret.stl:1:13: error: expected an operand after '+' or '-'\n  pred p = x +\n              ^\n");
 }
 
+TEST(GrammarFiles, LongLinesAndControlBytesRenderReadably) {
+  std::string text = "pred p = " + std::string(300, 'x') + " +";
+  auto r = parse_string(text, "long.stl");
+  ASSERT_FALSE(r.ok());
+  std::string out = render(r.diagnostics, r.source.get());
+  EXPECT_EQ(out, "long.stl:1:312: error: expected an operand after '+' or '-'\n  ..." + std::string(78, 'x') + " +\n" +
+                     std::string(2 + 3 + 80, ' ') + "^\n");
+  auto bin = parse_string(std::string("\x01\x02 pred", 7), "bin.stl");
+  ASSERT_FALSE(bin.ok());
+  EXPECT_EQ(render(bin.diagnostics, bin.source.get()),
+            "bin.stl:1:1: error: expected a statement: 'system', 'let', 'pred', 'spec' or 'solve'\n  ?? pred\n  ^\n");
+}
+
 TEST(GrammarFiles, TakeThrowsDiagnosticError) {
   auto r = parse_string("oops", "t.stl");
   EXPECT_THROW((void)std::move(r).take(), DiagnosticError);
