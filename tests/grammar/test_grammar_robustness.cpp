@@ -27,9 +27,11 @@ namespace hjc {
 namespace {
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_UNDEFINED__)
-constexpr double kSecondsPerInput = 10.0;  // sanitized code is 10-20x slower
+// A hang detector, not a performance bound: generous enough for a loaded
+// 2-core CI machine running tests in parallel.
+constexpr double kSecondsPerInput = 60.0;  // sanitized code is 10-20x slower
 #else
-constexpr double kSecondsPerInput = 2.0;
+constexpr double kSecondsPerInput = 10.0;
 #endif
 
 std::vector<std::string> seeds() {
