@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 namespace hjc {
@@ -198,16 +199,19 @@ rt::InputSet input_set(const std::vector<InputIR>& ins) {
 
 }  // namespace
 
-std::shared_ptr<const rt::Dynamics> lower_dynamics(const System& system, const rt::Grid& grid_in) {
+std::shared_ptr<const rt::Dynamics> lower_dynamics(const System& system, const rt::Grid& grid_in,
+                                                   std::optional<std::pair<double, double>> slice) {
   auto grid = std::make_shared<const rt::Grid>(grid_in);
   const std::size_t n = system.dims();
   auto dyn = std::make_shared<rt::Dynamics>(rt::Dynamics::zeros(n, system.nu, system.nd));
   StageValues none;
   for (std::size_t i = 0; i < n; ++i) {
-    dyn->f0[i] = plain_source(system.f0[i], grid, none, 0.0);
-    for (std::size_t j = 0; j < system.nu; ++j) dyn->G[i * system.nu + j] = plain_source(system.g(i, j), grid, none, 0.0);
-    for (std::size_t k = 0; k < system.nd; ++k)
-      dyn->D[i * system.nd + k] = plain_source(system.dcoef(i, k), grid, none, 0.0);
+    auto source = [&](const Expr& e) {
+      return plain_source(slice ? restrict_to_slice(e, slice->first, slice->second) : e, grid, none, 0.0);
+    };
+    dyn->f0[i] = source(system.f0[i]);
+    for (std::size_t j = 0; j < system.nu; ++j) dyn->G[i * system.nu + j] = source(system.g(i, j));
+    for (std::size_t k = 0; k < system.nd; ++k) dyn->D[i * system.nd + k] = source(system.dcoef(i, k));
   }
   dyn->U = input_set(system.controls);
   dyn->Dset = input_set(system.disturbances);
@@ -242,18 +246,25 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const SolvePlanOpt
   PlanSolution sol;
   sol.grid = rt::Grid(axes ? *axes : grid_axes(model.system));
   auto grid = std::make_shared<const rt::Grid>(sol.grid);
-  auto dyn = lower_dynamics(model.system, sol.grid);
   StageValues values;
   values.results.resize(plan.stages.size());
 
   for (const auto& unit : solve_units(plan)) {
+    // the dynamics restricted to the unit's time slice (the stages of a
+    // lockstep group share it); released with the unit
+    std::map<std::pair<double, double>, std::shared_ptr<const rt::Dynamics>> dynamics;
+    auto dynamics_on = [&](double t0, double t1) {
+      auto& d = dynamics[{t0, t1}];
+      if (!d) d = lower_dynamics(model.system, sol.grid, std::pair{t0, t1});
+      return d;
+    };
     auto lower_stage = [&](std::size_t id, const std::vector<std::size_t>& group) {
       const Stage& s = plan.stages[id];
       rt::Stage st;
       st.name = fmt::format("stage {}", id + 1);
       st.t0 = s.t0;
       st.t1 = s.t1;
-      st.dynamics = dyn;
+      st.dynamics = dynamics_on(s.t0, s.t1);
       auto tube = [&](const Expr& e) -> rt::Source {
         if (e->op == Op::stage_value && !e->at) {
           auto it = std::find(group.begin(), group.end(), e->index);

@@ -34,6 +34,7 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace hjc {
@@ -53,8 +54,11 @@ struct StageValues {
 void evaluate_field(const Expr& e, const rt::Grid& grid, double t, const StageValues& values, std::span<double> out,
                     const std::function<std::span<const double>(std::size_t, double)>* lockstep = nullptr);
 
-/// The dynamics f0 + G u + D d as runtime sources over `grid`.
-std::shared_ptr<const rt::Dynamics> lower_dynamics(const System& system, const rt::Grid& grid);
+/// The dynamics f0 + G u + D d as runtime sources over `grid`; with a time
+/// slice, each coefficient restricted to it first (restrict_to_slice), so a
+/// piecewise-constant-in-t coefficient becomes a constant or a field there.
+std::shared_ptr<const rt::Dynamics> lower_dynamics(const System& system, const rt::Grid& grid,
+                                                   std::optional<std::pair<double, double>> slice = std::nullopt);
 
 /// The units of a plan in solve order: each a list of stage ids (one stage or
 /// one lockstep group).

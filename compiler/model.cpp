@@ -455,6 +455,19 @@ Expr strip_names(const Expr& e) {
   });
 }
 
+Expr restrict_to_slice(const Expr& e, double t0, double t1) {
+  return transform(e, [&](const Expr& x) -> std::optional<Expr> {
+    if (x->op != Op::piecewise || x->args[0]->op != Op::time) return std::nullopt;
+    // the piece whose range holds the open slice (t0, t1): on the slice the
+    // function is that piece (the ends do not matter: the solver reads
+    // coefficients inside the slice, and tubes at its ends are continuous
+    // there after Algorithm 1's split)
+    for (auto& p : x->pieces)
+      if (p.lo <= t0 && t1 <= p.hi) return restrict_to_slice(p.value, t0, t1);
+    return std::nullopt;
+  });
+}
+
 Expr map_stage_refs(const Expr& e, const std::function<Expr(std::size_t, std::optional<double>)>& to) {
   return transform(e, [&](const Expr& x) -> std::optional<Expr> {
     if (x->op == Op::stage_value) return to(x->index, x->at);

@@ -144,6 +144,12 @@ Expr zero_inputs(const Expr& e);
 /// e with every `named` wrapper removed (structural comparison ignores them).
 Expr strip_names(const Expr& e);
 
+/// e on the time slice (t0, t1): every piecewise function of t whose range
+/// holds the slice replaced by that piece, constants refolded. After the
+/// planner splits stages at jump times (Algorithm 1) this turns coefficients
+/// such as `omega(t) * u[0]` into constants or fields on each slice.
+Expr restrict_to_slice(const Expr& e, double t0, double t1);
+
 /// e with every stage reference `from` -> `to(from, at)` (used when splitting
 /// stages at jump times).
 Expr map_stage_refs(const Expr& e, const std::function<Expr(std::size_t, std::optional<double>)>& to);

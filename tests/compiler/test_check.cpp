@@ -35,6 +35,24 @@ TEST(Check, PatientAffineSplitAndJumps) {
   }
 }
 
+TEST(Check, PiecewiseCoefficientsAreConstantOnEachSlice) {
+  // omega(t) = 1 on [0,2), 0 on [2,4), ...: on each slice between jump times
+  // G[D1][u0] = omega(t) is a constant (0 coefficients are skipped by the
+  // runtime); on a slice across a jump it stays a function of t.
+  Model m = model_of_file(source_dir() + "/specs/patient.stl");
+  const Expr& g = m.system.g(0, 0);
+  ASSERT_TRUE(deps(g).time);
+  EXPECT_TRUE(restrict_to_slice(g, 0, 2).is_constant(1));
+  EXPECT_TRUE(restrict_to_slice(g, 2, 4).is_constant(0));
+  EXPECT_TRUE(restrict_to_slice(g, 8, 10).is_constant(1));
+  EXPECT_TRUE(restrict_to_slice(g, 2.5, 3).is_constant(0));
+  EXPECT_TRUE(deps(restrict_to_slice(g, 1, 3)).time);
+  // the piece's value at a slice end is that piece's, not the neighbour's
+  // (plain evaluation at t = 4 reads the next piece)
+  EXPECT_EQ(evaluate(g, {0, 0, 0, 0}, 4.0), 1.0);
+  EXPECT_EQ(evaluate(restrict_to_slice(g, 2, 4), {0, 0, 0, 0}, 4.0), 0.0);
+}
+
 TEST(Check, Air3dIsTimeInvariantWithPeriodicAxis) {
   Model m = model_of_file(source_dir() + "/specs/air3d.stl");
   EXPECT_FALSE(m.system.time_varying);
