@@ -53,18 +53,20 @@ struct SolveProgress {
 
 /// Solver settings for solve(). Unset fields come from the spec's `solve`
 /// block for this spec, then from the defaults (WENO5, TVD-RK3, CFL 0.75).
+/// Members all have defaults, so designated initializers such as
+/// `SolveOptions{.threads = 2}` compile without -Wmissing-field-initializers.
 struct SolveOptions {
   int threads = 0;                       // 0: the spec's `threads` setting, else every hardware thread
-  std::optional<rt::Scheme> scheme;
-  std::optional<int> rk_order;           // 1, 2, 3
-  std::optional<double> cfl;
-  std::optional<std::size_t> nodes;      // every axis
-  std::map<std::string, std::size_t> axis_nodes;  // per axis (wins over `nodes`)
+  std::optional<rt::Scheme> scheme{};
+  std::optional<int> rk_order{};         // 1, 2, 3
+  std::optional<double> cfl{};
+  std::optional<std::size_t> nodes{};    // every axis
+  std::map<std::string, std::size_t> axis_nodes{};  // per axis (wins over `nodes`)
   std::uint64_t max_memory_bytes = 0;    // 0: the machine's physical memory
-  std::optional<std::vector<double>> output_times;  // else the spec's `output ... at`
-  std::function<void(const SolveProgress&)> progress;
+  std::optional<std::vector<double>> output_times{};  // else the spec's `output ... at`
+  std::function<void(const SolveProgress&)> progress{};
   /// Asked between time steps; true stops the solve (SolveFailure "interrupted").
-  std::function<bool()> stop_requested;
+  std::function<bool()> stop_requested{};
 };
 
 /// A resource or numerical failure of solve(): the message names the stage

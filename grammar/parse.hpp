@@ -26,6 +26,9 @@ struct ParseResult {
   bool ok() const noexcept { return file.has_value(); }
   /// The SpecFile; throws DiagnosticError carrying `diagnostics` when !ok().
   ast::SpecFile take() &&;
+  /// The same as take(), so that `SpecFile f = parse_file(path);` reads as
+  /// the library's tour writes it (throws DiagnosticError on errors).
+  operator ast::SpecFile() && { return std::move(*this).take(); }  // NOLINT(google-explicit-constructor)
 };
 
 /// Parses the whole text of `source`.

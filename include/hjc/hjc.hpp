@@ -3,7 +3,7 @@
 // hjc::hjc). Everything the `hjc` command line does goes through what this
 // header declares:
 //
-//   hjc::SpecFile ast   = hjc::parse_file("specs/drone.stl").take();  // or parse_string(text)
+//   hjc::SpecFile ast   = hjc::parse_file("specs/drone.stl");  // or parse_string(text)
 //   hjc::Model    model = hjc::check(ast);                            // throws DiagnosticError
 //   hjc::Plan     plan  = hjc::plan(model, "comm_or_land");
 //   hjc::Solution sol   = hjc::solve(model, plan, hjc::SolveOptions{.threads = 2});

@@ -268,7 +268,9 @@ TEST(CliCompile, BoundUnderIsOfferedOnlyOnRequestAndLabelled) {
   EXPECT_TRUE(vf.any_bound);
   auto j = eval_json(out, "x=0", dir);
   EXPECT_TRUE(j["bound"].get<bool>());
-  if (j["value"].get<double>() <= 0) EXPECT_EQ(j["verdict"], "unknown");
+  if (j["value"].get<double>() <= 0) {
+    EXPECT_EQ(j["verdict"], "unknown");
+  }
 }
 
 // On a terminal, stderr gets a redrawn progress bar (stage k/n, time, steps,

@@ -31,6 +31,19 @@ TEST(GrammarFiles, MinimalSystemOnOneLine) {
   EXPECT_EQ(f.system->dynamics[0].state, "x");
 }
 
+TEST(GrammarFiles, ResultConvertsToSpecFileOrThrowsItsDiagnostics) {
+  ast::SpecFile f = parse_string(kMinimal, "test.stl");
+  EXPECT_EQ(f.system->name, "s");
+  try {
+    ast::SpecFile g = parse_string("system s {", "bad.stl");
+    FAIL() << "no exception for a syntax error";
+  } catch (const DiagnosticError& e) {
+    ASSERT_FALSE(e.diagnostics().empty());
+    EXPECT_EQ(e.diagnostics().front().file, "bad.stl");
+    EXPECT_EQ(e.diagnostics().front().span.line, 1u);
+  }
+}
+
 TEST(GrammarFiles, StateAxesSeparatedBySemicolonsOrNewlines) {
   auto f = parse_ok("system s {\n state { a in [0,1] nodes 3; b in [0:2] nodes 4 periodic\n c in [-1, 1] nodes 5 ;; }\n}");
   ASSERT_EQ(f.system->states.size(), 3u);
