@@ -8,7 +8,7 @@ bash scripts/install-deps.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j "$(nproc)"
 ./build/compiler/hjc check specs/*.stl
-# The drone over water (paper Example 1) on an 801 x 801 grid: about a minute
+# The drone over water (paper Example 1) on an 801 x 801 grid: about 15 s
 # on two cores. Writes specs/drone.h5 (the spec's `output` file).
 ./build/compiler/hjc compile specs/drone.stl --nodes 801
 # Carried into the L by the gusts: satisfiable. At the origin: not.
