@@ -18,12 +18,10 @@ void fill_ghosted_line(const double* src, std::size_t n, std::size_t stride, Axi
       v[n - 1 + k] = v[k - 1];
     }
   } else {
-    const double dl = v[0] - v[1];
-    const double du = v[n - 1] - v[n - 2];
     for (std::size_t k = 1; k <= g; ++k) {
       const double kk = static_cast<double>(k);
-      v[-static_cast<std::ptrdiff_t>(k)] = v[0] + kk * dl;
-      v[n - 1 + k] = v[n - 1] + kk * du;
+      v[-static_cast<std::ptrdiff_t>(k)] = extrapolated_ghost(v[0], v[1], kk);
+      v[n - 1 + k] = extrapolated_ghost(v[n - 1], v[n - 2], kk);
     }
   }
 }
@@ -48,8 +46,8 @@ void fill_padded_axis(const double* src, std::size_t outer, std::size_t n, std::
         const double* __restrict z0 = s + (n - 1) * inner;
         const double* __restrict z1 = s + (n - 2) * inner;
         for (std::size_t j = 0; j < inner; ++j) {
-          lo[j] = a0[j] + kk * (a0[j] - a1[j]);
-          hi[j] = z0[j] + kk * (z0[j] - z1[j]);
+          lo[j] = extrapolated_ghost(a0[j], a1[j], kk);
+          hi[j] = extrapolated_ghost(z0[j], z1[j], kk);
         }
       }
     }
@@ -71,14 +69,14 @@ StencilRows stencil_rows_along(const double* row0, std::size_t i, std::size_t n,
       const std::ptrdiff_t w = k < 0 ? k + sn : k - sn;
       s.row[r + 3] = row0 + (w - si) * ss;
     } else {
-      // extrapolate from the two nodes at the nearer end
+      // extrapolate from the two nodes at the nearer end (boundary.hpp's rule)
       const std::ptrdiff_t e = k < 0 ? 0 : sn - 1;
       const std::ptrdiff_t e2 = k < 0 ? 1 : sn - 2;
       const double dist = static_cast<double>(k < 0 ? -k : k - (sn - 1));
       const double* __restrict pe = row0 + (e - si) * ss;
       const double* __restrict pe2 = row0 + (e2 - si) * ss;
       double* __restrict out = scratch + used * len;
-      for (std::size_t j = 0; j < len; ++j) out[j] = pe[j] + dist * (pe[j] - pe2[j]);
+      for (std::size_t j = 0; j < len; ++j) out[j] = extrapolated_ghost(pe[j], pe2[j], dist);
       s.row[r + 3] = out;
       ++used;
     }

@@ -1,6 +1,15 @@
 #pragma once
 // Ghost layers of width kGhostWidth (3) beyond each end of an axis:
-//   extrapolate: v[-k] = v[0] + k (v[0] - v[1]),  v[n-1+k] = v[n-1] + k (v[n-1] - v[n-2])
+//   extrapolate: v[-k] = v[0] + k min(v[0] - v[1], 0),
+//                v[n-1+k] = v[n-1] + k min(v[n-1] - v[n-2], 0)
+//     linear extrapolation where V falls toward the edge, constant where it
+//     rises: a ghost is never above the edge value. Plain linear
+//     extrapolation makes D- = D+ at the edge node (no Lax-Friedrichs
+//     dissipation there), and where V peaks at the edge the maximizer's
+//     growth fed itself (a 2-D reach value grew to 11x its target's maximum;
+//     runtime/README.md). Lower ghosts can only lower the result of a
+//     monotone scheme, so the clamp errs on the side of V too low, i.e. of
+//     not claiming satisfiability.
 //   periodic:    v[-k] = v[n-k],                  v[n-1+k] = v[k-1]
 // (a periodic axis stores no duplicate node at hi, so this is plain wrap-around).
 
@@ -10,6 +19,13 @@
 #include <cstddef>
 
 namespace hjc::rt {
+
+/// The ghost value k cells beyond an edge whose value is `edge` and whose
+/// inner neighbour is `next` (the rule above).
+inline double extrapolated_ghost(double edge, double next, double k) {
+  const double slope = edge - next;
+  return edge + k * (slope < 0.0 ? slope : 0.0);
+}
 
 /// Copies the n values src[0], src[stride], ... into line[3 .. n+3) and fills
 /// line[0..3) and line[n+3 .. n+6) with ghosts. line has n + 6 entries.

@@ -7,8 +7,8 @@
 //   either with B parked                       < 0  (only if B moves aside)
 // The file's comments derive the exact values (-7, 0.4, -0.4); the test
 // asserts the signs, with margins, not the grid's numbers (the grid's
-// `either` overshoots the exact 0.4: about 1.55 here, 1.78 on the default
-// grid; see specs/README.md).
+// `either` overshoots the exact 0.4: 1.55 here, 1.04 on the default grid;
+// see specs/README.md).
 // GCC 12 warns (-Wrestrict) about its own inlined std::string concatenation
 // here, a known false positive (GCC PR 105651).
 #pragma GCC diagnostic ignored "-Wrestrict"

@@ -60,11 +60,11 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
     std::vector<double> out(n * n);
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t j = 0; j < n; ++j) {
-        auto ext = [&](long k, bool along_x) {  // linear extrapolation beyond the ends
+        auto ext = [&](long k, bool along_x) {  // ghosts: linear where V falls toward the edge, else constant
           auto at = [&](long m) { return along_x ? w[static_cast<std::size_t>(m) * n + j] : w[i * n + static_cast<std::size_t>(m)]; };
           const long N = static_cast<long>(n);
-          if (k < 0) return at(0) + static_cast<double>(-k) * (at(0) - at(1));
-          if (k >= N) return at(N - 1) + static_cast<double>(k - N + 1) * (at(N - 1) - at(N - 2));
+          if (k < 0) return at(0) + static_cast<double>(-k) * std::min(at(0) - at(1), 0.0);
+          if (k >= N) return at(N - 1) + static_cast<double>(k - N + 1) * std::min(at(N - 1) - at(N - 2), 0.0);
           return at(k);
         };
         const Line lx = [&](long k) { return ext(k, true); };

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -32,8 +33,9 @@ Line extend(const std::vector<double>& v, AxisBoundary b) {
     const long n = static_cast<long>(v.size());
     if (k >= 0 && k < n) return v[static_cast<std::size_t>(k)];
     if (b == AxisBoundary::periodic) return v[static_cast<std::size_t>(((k % n) + n) % n)];
-    if (k < 0) return v[0] + static_cast<double>(-k) * (v[0] - v[1]);
-    return v[static_cast<std::size_t>(n - 1)] + static_cast<double>(k - n + 1) * (v[n - 1] - v[n - 2]);
+    // linear where v falls toward the edge, constant where it rises
+    if (k < 0) return v[0] + static_cast<double>(-k) * std::min(v[0] - v[1], 0.0);
+    return v[static_cast<std::size_t>(n - 1)] + static_cast<double>(k - n + 1) * std::min(v[n - 1] - v[n - 2], 0.0);
   };
 }
 

@@ -5,6 +5,7 @@
 #include "runtime/grid.hpp"
 #include "runtime/parallel.hpp"
 
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -54,8 +55,8 @@ TEST(Boundary, PaddedCopyFollowsTheGhostRule) {
           double want;
           if (k >= 0 && k < N) want = v(k);
           else if (b == AxisBoundary::periodic) want = v((k + N) % N);
-          else if (k < 0) want = v(0) + static_cast<double>(-k) * (v(0) - v(1));
-          else want = v(N - 1) + static_cast<double>(k - N + 1) * (v(N - 1) - v(N - 2));
+          else if (k < 0) want = v(0) + static_cast<double>(-k) * std::min(v(0) - v(1), 0.0);
+          else want = v(N - 1) + static_cast<double>(k - N + 1) * std::min(v(N - 1) - v(N - 2), 0.0);
           const double got = dst[o * (n + 6) * inner + static_cast<std::size_t>(k + 3) * inner + j];
           EXPECT_DOUBLE_EQ(got, want) << "o=" << o << " j=" << j << " k=" << k;
         }
