@@ -106,6 +106,36 @@ inline double weno5_undivided(double v1, double v2, double v3, double v4, double
   return (al1 * phi1 + al2 * phi2 + al3 * phi3) / (al1 + al2 + al3);
 }
 
+// The two halves of weno5_undivided for the kernels that share smoothness
+// weights between the sides of neighbouring nodes: the inverse squared
+// (scaled) smoothness indicators 1 / (S_k + eps)^2 of the left-biased
+// stencil of undivided differences v1..v5, and the weighted combination of
+// the three candidate stencils given those inverses (the textbook weights
+// 0.1, 0.6, 0.3). Same operations, in the same order, as weno5_undivided.
+[[gnu::always_inline]] inline void weno5_inverse_betas(double v1, double v2, double v3, double v4, double v5,
+                                                       double floor, double& b1, double& b2, double& b3) {
+  const double mx = std::max(std::max(std::max(v1 * v1, v2 * v2), std::max(v3 * v3, v4 * v4)), v5 * v5);
+  const double eps = (12.0 * kWenoEpsilon) * mx + floor;
+  const double a1 = v1 - 2.0 * v2 + v3, c1 = v1 - 4.0 * v2 + 3.0 * v3;
+  const double a2 = v2 - 2.0 * v3 + v4, c2 = v2 - v4;
+  const double a3 = v3 - 2.0 * v4 + v5, c3 = 3.0 * v3 - 4.0 * v4 + v5;
+  const double q1 = 13.0 * a1 * a1 + 3.0 * c1 * c1 + eps;
+  const double q2 = 13.0 * a2 * a2 + 3.0 * c2 * c2 + eps;
+  const double q3 = 13.0 * a3 * a3 + 3.0 * c3 * c3 + eps;
+  b1 = 1.0 / (q1 * q1);
+  b2 = 1.0 / (q2 * q2);
+  b3 = 1.0 / (q3 * q3);
+}
+
+[[gnu::always_inline]] inline double weno5_combine(double v1, double v2, double v3, double v4, double v5,
+                                                   double ib1, double ib2, double ib3) {
+  const double phi1 = 2.0 * v1 - 7.0 * v2 + 11.0 * v3;
+  const double phi2 = -v2 + 5.0 * v3 + 2.0 * v4;
+  const double phi3 = 2.0 * v3 + 5.0 * v4 - v5;
+  const double w1 = 0.1 * ib1, w2 = 0.6 * ib2, w3 = 0.3 * ib3;
+  return (w1 * phi1 + w2 * phi2 + w3 * phi3) / (w1 + w2 + w3);
+}
+
 }  // namespace
 
 void weno5_row(const StencilRows& s, std::size_t n, double inv_dx, double* __restrict left,
@@ -144,22 +174,8 @@ void weno5_left_betas(const StencilRows& s, int first, std::size_t n, double inv
   const double* __restrict r5 = s.row[first + 5];
   const double floor = 12.0 * 1e-99 / (inv_dx * inv_dx);
   for (std::size_t q = 0; q < n; ++q) {
-    const double v1 = r1[q] - r0[q];
-    const double v2 = r2[q] - r1[q];
-    const double v3 = r3[q] - r2[q];
-    const double v4 = r4[q] - r3[q];
-    const double v5 = r5[q] - r4[q];
-    const double mx = std::max(std::max(std::max(v1 * v1, v2 * v2), std::max(v3 * v3, v4 * v4)), v5 * v5);
-    const double eps = (12.0 * kWenoEpsilon) * mx + floor;
-    const double a1 = v1 - 2.0 * v2 + v3, c1 = v1 - 4.0 * v2 + 3.0 * v3;
-    const double a2 = v2 - 2.0 * v3 + v4, c2 = v2 - v4;
-    const double a3 = v3 - 2.0 * v4 + v5, c3 = 3.0 * v3 - 4.0 * v4 + v5;
-    const double q1 = 13.0 * a1 * a1 + 3.0 * c1 * c1 + eps;
-    const double q2 = 13.0 * a2 * a2 + 3.0 * c2 * c2 + eps;
-    const double q3 = 13.0 * a3 * a3 + 3.0 * c3 * c3 + eps;
-    b1[q] = 1.0 / (q1 * q1);
-    b2[q] = 1.0 / (q2 * q2);
-    b3[q] = 1.0 / (q3 * q3);
+    weno5_inverse_betas(r1[q] - r0[q], r2[q] - r1[q], r3[q] - r2[q], r4[q] - r3[q], r5[q] - r4[q], floor, b1[q],
+                        b2[q], b3[q]);
   }
 }
 
@@ -186,16 +202,8 @@ void weno5_from_betas(const StencilRows& s, std::size_t n, double inv_dx, const 
     const double d4 = x4[j] - x3[j];
     const double d5 = x5[j] - x4[j];
     const double d6 = x6[j] - x5[j];
-    const double l1 = 2.0 * d1 - 7.0 * d2 + 11.0 * d3;
-    const double l2 = -d2 + 5.0 * d3 + 2.0 * d4;
-    const double l3 = 2.0 * d3 + 5.0 * d4 - d5;
-    const double p1 = 2.0 * d6 - 7.0 * d5 + 11.0 * d4;
-    const double p2 = -d5 + 5.0 * d4 + 2.0 * d3;
-    const double p3 = 2.0 * d4 + 5.0 * d3 - d2;
-    const double al1 = 0.1 * g1[j], al2 = 0.6 * g2[j], al3 = 0.3 * g3[j];
-    const double ar1 = 0.1 * h3[j], ar2 = 0.6 * h2[j], ar3 = 0.3 * h1[j];
-    left[j] = scale * (al1 * l1 + al2 * l2 + al3 * l3) / (al1 + al2 + al3);
-    right[j] = scale * (ar1 * p1 + ar2 * p2 + ar3 * p3) / (ar1 + ar2 + ar3);
+    left[j] = scale * weno5_combine(d1, d2, d3, d4, d5, g1[j], g2[j], g3[j]);
+    right[j] = scale * weno5_combine(d6, d5, d4, d3, d2, h3[j], h2[j], h1[j]);
   }
 }
 
@@ -215,22 +223,8 @@ void weno5_strided(const double* c, std::size_t outer, std::size_t chunk, std::s
   const double* __restrict r5 = c + 2 * stride;
   // pass 1: beta_k = 1 / (S_k + eps)^2 of the left-biased stencil at q
   for (std::size_t q = 0; q < m; ++q) {
-    const double v1 = r1[q] - r0[q];
-    const double v2 = r2[q] - r1[q];
-    const double v3 = r3[q] - r2[q];
-    const double v4 = r4[q] - r3[q];
-    const double v5 = r5[q] - r4[q];
-    const double mx = std::max(std::max(std::max(v1 * v1, v2 * v2), std::max(v3 * v3, v4 * v4)), v5 * v5);
-    const double eps = (12.0 * kWenoEpsilon) * mx + floor;
-    const double a1 = v1 - 2.0 * v2 + v3, c1 = v1 - 4.0 * v2 + 3.0 * v3;
-    const double a2 = v2 - 2.0 * v3 + v4, c2 = v2 - v4;
-    const double a3 = v3 - 2.0 * v4 + v5, c3 = 3.0 * v3 - 4.0 * v4 + v5;
-    const double q1 = 13.0 * a1 * a1 + 3.0 * c1 * c1 + eps;
-    const double q2 = 13.0 * a2 * a2 + 3.0 * c2 * c2 + eps;
-    const double q3 = 13.0 * a3 * a3 + 3.0 * c3 * c3 + eps;
-    b1[q] = 1.0 / (q1 * q1);
-    b2[q] = 1.0 / (q2 * q2);
-    b3[q] = 1.0 / (q3 * q3);
+    weno5_inverse_betas(r1[q] - r0[q], r2[q] - r1[q], r3[q] - r2[q], r4[q] - r3[q], r5[q] - r4[q], floor, b1[q],
+                        b2[q], b3[q]);
   }
   // pass 2: D- at q with the betas of q; D+ at q with those of q + stride,
   // mirrored (its stencils are the left stencils of q + stride reversed)
@@ -264,16 +258,8 @@ void weno5_strided(const double* c, std::size_t outer, std::size_t chunk, std::s
       const double d4 = x4[j] - x3[j];
       const double d5 = x5[j] - x4[j];
       const double d6 = x6[j] - x5[j];
-      const double l1 = 2.0 * d1 - 7.0 * d2 + 11.0 * d3;
-      const double l2 = -d2 + 5.0 * d3 + 2.0 * d4;
-      const double l3 = 2.0 * d3 + 5.0 * d4 - d5;
-      const double p1 = 2.0 * d6 - 7.0 * d5 + 11.0 * d4;
-      const double p2 = -d5 + 5.0 * d4 + 2.0 * d3;
-      const double p3 = 2.0 * d4 + 5.0 * d3 - d2;
-      const double al1 = 0.1 * g1[j], al2 = 0.6 * g2[j], al3 = 0.3 * g3[j];
-      const double ar1 = 0.1 * h3[j], ar2 = 0.6 * h2[j], ar3 = 0.3 * h1[j];
-      lo[j] = scale * (al1 * l1 + al2 * l2 + al3 * l3) / (al1 + al2 + al3);
-      ro[j] = scale * (ar1 * p1 + ar2 * p2 + ar3 * p3) / (ar1 + ar2 + ar3);
+      lo[j] = scale * weno5_combine(d1, d2, d3, d4, d5, g1[j], g2[j], g3[j]);
+      ro[j] = scale * weno5_combine(d6, d5, d4, d3, d2, h3[j], h2[j], h1[j]);
     }
   }
 }
