@@ -309,7 +309,9 @@ class Planner {
     return g;
   }
 
-  Value compile_or(const Formula& f, Frame fr) {
+  /// The operands of an n-ary and/or: the state formulas (as robustness
+  /// expressions) and the temporal ones, each in order.
+  std::pair<std::vector<Expr>, std::vector<Formula>> split_state_temporal(const Formula& f) {
     std::vector<Expr> state;
     std::vector<Formula> temporal;
     for (auto& a : f->args) {
@@ -318,6 +320,11 @@ class Planner {
       else
         temporal.push_back(a);
     }
+    return {std::move(state), std::move(temporal)};
+  }
+
+  Value compile_or(const Formula& f, Frame fr) {
+    auto [state, temporal] = split_state_temporal(f);
     Value v;
     if (temporal.size() == 1) {
       v = compile(temporal[0], fr);
@@ -366,14 +373,7 @@ class Planner {
   }
 
   Value compile_and(const Formula& f, Frame fr) {
-    std::vector<Expr> state;
-    std::vector<Formula> temporal;
-    for (auto& a : f->args) {
-      if (is_state_formula(a))
-        state.push_back(state_expr(a));
-      else
-        temporal.push_back(a);
-    }
+    auto [state, temporal] = split_state_temporal(f);
     Value v;
     if (temporal.size() == 1) {
       v = compile(temporal[0], fr);
