@@ -2,6 +2,7 @@
 # grammar/ or compiler/.
 add_library(hjc_runtime
   boundary.cpp
+  edge_bounds.cpp
   derivatives/derivatives.cpp
   grid.cpp
   hamiltonian.cpp

@@ -1,15 +1,22 @@
 #pragma once
-// Ghost layers of width kGhostWidth (3) beyond each end of an axis:
-//   extrapolate: v[-k] = v[0] + k min(v[0] - v[1], 0),
-//                v[n-1+k] = v[n-1] + k min(v[n-1] - v[n-2], 0)
-//     linear extrapolation where V falls toward the edge, constant where it
-//     rises: a ghost is never above the edge value. Plain linear
-//     extrapolation makes D- = D+ at the edge node (no Lax-Friedrichs
-//     dissipation there), and where V peaks at the edge the maximizer's
-//     growth fed itself (a 2-D reach value grew to 11x its target's maximum;
-//     runtime/README.md). Lower ghosts can only lower the result of a
-//     monotone scheme, so the clamp errs on the side of V too low, i.e. of
-//     not claiming satisfiability.
+// Ghost layers of width kGhostWidth (3) beyond each end of an axis.
+//
+//   extrapolate: v[-k] = min(v[0] + k (v[0] - v[1]), cap_k),
+//                cap_k = max(v[0] + k max(s, 0), u + k s),
+//     alike at the upper end: linear extrapolation of V, capped by what the
+//     stage's sources allow beyond that edge node. u is the largest value
+//     the stage can claim at the edge node (edge_bounds.hpp) and s its
+//     outward slope per cell (u_edge - u_next), so u + k s is that value
+//     extrapolated. The cap lets V rise beyond the edge as fast as the
+//     claimable values do (a target that grows outward: V = x + 1 for
+//     `F[0,2] x` keeps its slope), or up to them (an avoid value below its
+//     constraint q, e.g. an evader flying away). Where V falls toward the
+//     edge this is plain linear extrapolation. A rise that nothing backs is
+//     what made V grow by itself at an edge: with linear ghosts the edge
+//     node gets no Lax-Friedrichs dissipation, outgrew its neighbour, and
+//     the ghosts then fed the ramp; there the ghost is held at the edge
+//     value. runtime/README.md, "Grid edges", has the measurements that
+//     chose this rule.
 //   periodic:    v[-k] = v[n-k],                  v[n-1+k] = v[k-1]
 // (a periodic axis stores no duplicate node at hi, so this is plain wrap-around).
 
@@ -21,29 +28,50 @@
 namespace hjc::rt {
 
 /// The ghost value k cells beyond an edge whose value is `edge` and whose
-/// inner neighbour is `next` (the rule above).
-inline double extrapolated_ghost(double edge, double next, double k) {
-  const double slope = edge - next;
-  return edge + k * (slope < 0.0 ? slope : 0.0);
+/// inner neighbour is `next`, under the sources' level u and outward slope s
+/// there (the rule above; u = +inf: plain linear extrapolation; u = -inf,
+/// s = 0: never above the edge value). s is never NaN.
+inline double extrapolated_ghost(double edge, double next, double u, double s, double k) {
+  const double lin = edge + k * (edge - next);
+  const double rise = edge + k * (s > 0.0 ? s : 0.0);
+  const double own = u + k * s;
+  const double cap = rise > own ? rise : own;
+  return lin < cap ? lin : cap;  // a NaN lin (inf - inf) gives the cap
 }
 
+/// The sources' level and slope at one end, per node of the run being
+/// extended (layout at each function); null: no cap (linear extrapolation).
+struct EdgeCeiling {
+  const double* level = nullptr;
+  const double* slope = nullptr;
+};
+
+/// The ceilings of both ends of one axis.
+struct EdgeRise {
+  EdgeCeiling lo, hi;
+};
+
 /// Copies the n values src[0], src[stride], ... into line[3 .. n+3) and fills
-/// line[0..3) and line[n+3 .. n+6) with ghosts. line has n + 6 entries.
-void fill_ghosted_line(const double* src, std::size_t n, std::size_t stride, AxisBoundary b, double* line);
+/// line[0..3) and line[n+3 .. n+6) with ghosts (rise: one value per end).
+/// line has n + 6 entries.
+void fill_ghosted_line(const double* src, std::size_t n, std::size_t stride, AxisBoundary b, double* line,
+                       EdgeRise rise = {});
 
 /// The same for a block of a field along an inner axis: `outer` chunks, chunk
 /// o holding n x inner values at src + o n inner (n nodes of the axis, each a
 /// run of `inner` contiguous values), are copied to dst + o (n + 6) inner + 3 inner
 /// with 3 ghost runs before and after each chunk. dst has outer (n + 6) inner
 /// entries; a kernel then reads the axis at stride `inner` as one long row.
+/// rise.lo / rise.hi hold outer x inner values (chunk o, position j at o inner + j).
 void fill_padded_axis(const double* src, std::size_t outer, std::size_t n, std::size_t inner, AxisBoundary b,
-                      double* dst);
+                      double* dst, EdgeRise rise = {});
 
 /// The seven stencil rows around index i (0 <= i < n) along an axis of n
 /// nodes and stride `stride`, rows of `len` values starting at `row0` (the
 /// row of index i). Rows outside [0, n) are wrap-around pointers (periodic) or
 /// extrapolated into `scratch` (6 * len values; only used near the ends).
+/// rise.lo / rise.hi hold len values, one per position of the row.
 StencilRows stencil_rows_along(const double* row0, std::size_t i, std::size_t n, std::size_t stride,
-                               std::size_t len, AxisBoundary b, double* scratch);
+                               std::size_t len, AxisBoundary b, double* scratch, EdgeRise rise = {});
 
 }  // namespace hjc::rt

@@ -10,6 +10,7 @@
 #include "runtime/derivatives/eno3.hpp"
 #include "runtime/derivatives/upwind1.hpp"
 #include "runtime/derivatives/weno5.hpp"
+#include "runtime/edge_bounds.hpp"
 #include "runtime/hamiltonian.hpp"
 #include "runtime/interpolate.hpp"
 #include "runtime/lax_friedrichs.hpp"
@@ -31,6 +32,7 @@ namespace hjc::rt {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 DerivativeRowKernel kernel_for(Scheme s) {
   switch (s) {
@@ -176,6 +178,7 @@ struct StageState {
   bool coef_time_dependent = false;
   RowHamiltonian ham;
   std::vector<double> v, w1, w2;
+  EdgeBounds edges;  // the sources' outward trend at the grid's ends (ghost rule)
   double alpha_max[kMaxDims]{};  // global alpha per axis at alpha_time
   double rate = 0.0;             // CFL rate at alpha_time
   double local_rate = 0.0;       // max_x sum_i alpha_i(x) / dx_i
@@ -388,6 +391,7 @@ void GroupSolver::compile_stage(StageState& s, std::size_t index) {
   s.v.assign(n, 0.0);
   s.w1.assign(n, 0.0);
   if (settings_.rk_order >= 2) s.w2.assign(n, 0.0);
+  s.edges = EdgeBounds(grid_);
 
   s.output_times = st.output_times;
   std::sort(s.output_times.begin(), s.output_times.end(), std::greater<>());
@@ -549,6 +553,7 @@ void GroupSolver::terminal(StageState& s) {
     const double qi = q ? q[i] : s.q.value;
     s.v[i] = std::min(qi, std::max(ri, li));
   }
+  s.edges.absorb(grid_, TubeView{s.v.data(), 0.0}, TubeView{nullptr, kInfinity});
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(s.v[i]))
       throw SolveError(s.index,
@@ -581,7 +586,8 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
       for (int k = 0; k <= blocks_.m; ++k) {
         const std::size_t ik = m[static_cast<std::size_t>(k)];
         const StencilRows rows =
-            stencil_rows_along(vin, ik, grid_.extent(k), grid_.stride(k), len, grid_.boundary(k), sc.ghosts);
+            stencil_rows_along(vin, ik, grid_.extent(k), grid_.stride(k), len, grid_.boundary(k), sc.ghosts,
+                               s.edges.rise(k, face_index(grid_, k, off)));
         if (k == blocks_.m && weno) {
           // consecutive blocks are consecutive rows of axis m: D+ here and D-
           // in the next block share the left weights of the next row
@@ -601,7 +607,7 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
       for (int k = blocks_.m + 1; k < d; ++k) {
         const std::size_t outer = blocks_.outer[k], nk = grid_.extent(k), inner = grid_.stride(k);
         const std::size_t chunk = nk * inner, pchunk = (nk + 2 * kGhostWidth) * inner;
-        fill_padded_axis(vin, outer, nk, inner, grid_.boundary(k), sc.pad_in);
+        fill_padded_axis(vin, outer, nk, inner, grid_.boundary(k), sc.pad_in, s.edges.rise(k, face_index(grid_, k, off)));
         if (settings_.scheme == Scheme::weno5) {  // writes the compact layout itself
           weno5_strided(sc.pad_in + kGhostWidth * inner, outer, chunk, pchunk, inner, inv_dx[k], sc.left[k],
                         sc.right[k], sc.weno);
@@ -675,6 +681,7 @@ void GroupSolver::step(StageState& s, double t, double dt, double t_new) {
   } else {
     s.v.swap(s.w2);
   }
+  s.edges.absorb(grid_, proj.r, proj.q);
   for (std::size_t at : proj.first_nan)
     if (at != static_cast<std::size_t>(-1))
       throw SolveError(s.index, fmt::format("stage {} ('{}'): the value became NaN at t={} (first at node {} {}); "
@@ -811,6 +818,7 @@ std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts
   std::uint64_t total = 0;
   total += arr * counts.stages * (settings.rk_order >= 2 ? 3 : 2);  // v and the Runge-Kutta buffers
   total += arr * counts.fields;
+  total += static_cast<std::uint64_t>(counts.stages) * edge_bounds_doubles(grid) * sizeof(double);
   total += arr * counts.snapshots;
   if (grid.dims() > 0)
     total += static_cast<std::uint64_t>(settings.threads > 0 ? static_cast<unsigned>(settings.threads)

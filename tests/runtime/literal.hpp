@@ -14,6 +14,19 @@ namespace hjc::test {
 /// phi(k) for any integer k (ghosts included): the caller's extension.
 using Line = std::function<double(long)>;
 
+/// The ghost k >= 1 cells beyond an edge (boundary.hpp's rule, read off its
+/// comment): V extended linearly from the edge value and its inner
+/// neighbour, but never above the larger of the edge value rising at the
+/// sources' outward slope s (when s > 0) and the sources' level u carried
+/// on with slope s. No ceiling: u = +inf.
+inline double ghost_literal(double edge, double next, double u, double s, long k) {
+  const double kk = static_cast<double>(k);
+  const double linear = edge + kk * (edge - next);
+  const double rising = edge + kk * std::max(s, 0.0);
+  const double level = u + kk * s;
+  return std::min(linear, std::max(rising, level));
+}
+
 /// ENO of order 1, 2 or 3 (O-F 3.3): D- (left) or D+ (right) at node i.
 inline double eno_literal(const Line& phi, long i, double dx, int order, bool left) {
   auto D1 = [&](long j) { return (phi(j + 1) - phi(j)) / dx; };            // D1 at j+1/2

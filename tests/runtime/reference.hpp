@@ -2,8 +2,10 @@
 // A slow, direct solver of the five canonical HJ terminal value problems of
 // the paper's Table 2 (terminal, reach, avoid, constrained terminal,
 // reach-avoid) on a 2-D grid, written node by node from the textbook
-// formulas: literal WENO5 (literal.hpp) with linear extrapolation, global
-// Lax-Friedrichs, TVD-RK3, the task's own terminal condition and projection.
+// formulas: literal WENO5 (literal.hpp) with the ghost rule of boundary.hpp
+// (ghost_literal; the running maximum of the claimable values at the edges
+// kept here by hand), global Lax-Friedrichs, TVD-RK3, the task's own
+// terminal condition and projection.
 // It shares no code with the runtime's solver; Observation 1 tests compare.
 //
 // Dynamics: x' = f0(x) + u + d, u in ball(0, a), d in box([-b,-b],[b,b]):
@@ -14,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <vector>
 
 namespace hjc::test {
@@ -56,15 +59,49 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
     }
   const double dt_cfl = P.cfl / (ax / dx + ay / dx);
 
+  // Claimable values at the ends of every line: U[axis][end][line][0: edge
+  // node, 1: its neighbour], the running max of v(t1) and min(r, q) at the
+  // step times.
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> U[2][2];
+  for (auto& a : U)
+    for (auto& e : a) e.assign(2 * n, -inf);
+  auto node = [&](int axis, std::size_t line, std::size_t k) { return axis == 0 ? k * n + line : line * n + k; };
+  auto absorb = [&](const std::function<double(std::size_t)>& claim) {
+    for (int axis = 0; axis < 2; ++axis)
+      for (std::size_t line = 0; line < n; ++line)
+        for (int end = 0; end < 2; ++end)
+          for (std::size_t m = 0; m < 2; ++m) {
+            const std::size_t k = end == 0 ? m : n - 1 - m;
+            double& u = U[axis][end][2 * line + m];
+            u = std::max(u, claim(node(axis, line, k)));
+          }
+  };
+  absorb([&](std::size_t i) { return v[i]; });
+
   auto L = [&](const std::vector<double>& w) {
     std::vector<double> out(n * n);
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t j = 0; j < n; ++j) {
-        auto ext = [&](long k, bool along_x) {  // ghosts: linear where V falls toward the edge, else constant
+        auto ext = [&](long k, bool along_x) {  // ghosts: boundary.hpp's rule
           auto at = [&](long m) { return along_x ? w[static_cast<std::size_t>(m) * n + j] : w[i * n + static_cast<std::size_t>(m)]; };
           const long N = static_cast<long>(n);
-          if (k < 0) return at(0) + static_cast<double>(-k) * std::min(at(0) - at(1), 0.0);
-          if (k >= N) return at(N - 1) + static_cast<double>(k - N + 1) * std::min(at(N - 1) - at(N - 2), 0.0);
+          const std::size_t line = along_x ? j : i;
+          auto ceiling = [&](int end, double& u, double& s) {
+            const auto& a = U[along_x ? 0 : 1][end];
+            u = a[2 * line];
+            s = a[2 * line] - a[2 * line + 1];
+            if (std::isnan(s)) s = 0.0;
+          };
+          double u, s;
+          if (k < 0) {
+            ceiling(0, u, s);
+            return ghost_literal(at(0), at(1), u, s, -k);
+          }
+          if (k >= N) {
+            ceiling(1, u, s);
+            return ghost_literal(at(N - 1), at(N - 2), u, s, k - N + 1);
+          }
           return at(k);
         };
         const Line lx = [&](long k) { return ext(k, true); };
@@ -105,6 +142,12 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
       }
     v = v3;
     t = tn;
+    absorb([&](std::size_t k) {
+      const double x = X(k / n), y = X(k % n);
+      const bool reach = task == Task::reach || task == Task::reach_avoid;
+      const bool con = task == Task::avoid || task == Task::constrained_terminal || task == Task::reach_avoid;
+      return std::min(reach ? P.r(x, y, tn) : -inf, con ? P.q(x, y, tn) : inf);
+    });
   }
   return v;
 }

@@ -14,12 +14,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <vector>
 
 using namespace hjc::rt;
 using hjc::test::derivative_literal;
+using hjc::test::ghost_literal;
 using hjc::test::Line;
 
 namespace {
@@ -27,23 +29,51 @@ namespace {
 constexpr const char* kNames[] = {"upwind1", "eno2", "eno3", "weno5"};
 constexpr DerivativeRowKernel kKernels[] = {&upwind1_row, &eno2_row, &eno3_row, &weno5_row};
 
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A ceiling for one end (boundary.hpp): the sources' level and slope there.
+struct Ceil {
+  double u = kInf, s = 0.0;
+};
+
 // Extension of a line of n nodes by the boundary rule of boundary.hpp.
-Line extend(const std::vector<double>& v, AxisBoundary b) {
-  return [&v, b](long k) {
+Line extend(const std::vector<double>& v, AxisBoundary b, Ceil lo = {}, Ceil hi = {}) {
+  return [&v, b, lo, hi](long k) {
     const long n = static_cast<long>(v.size());
     if (k >= 0 && k < n) return v[static_cast<std::size_t>(k)];
     if (b == AxisBoundary::periodic) return v[static_cast<std::size_t>(((k % n) + n) % n)];
-    // linear where v falls toward the edge, constant where it rises
-    if (k < 0) return v[0] + static_cast<double>(-k) * std::min(v[0] - v[1], 0.0);
-    return v[static_cast<std::size_t>(n - 1)] + static_cast<double>(k - n + 1) * std::min(v[n - 1] - v[n - 2], 0.0);
+    if (k < 0) return ghost_literal(v[0], v[1], lo.u, lo.s, -k);
+    const auto e = static_cast<std::size_t>(n - 1);
+    return ghost_literal(v[e], v[e - 1], hi.u, hi.s, k - n + 1);
   };
 }
 
+// Ceilings that cap some ghosts and leave others linear: for a column j,
+// the sources sit a little below or above the edge value, rising or falling.
+Ceil ceiling_for(double edge, std::size_t j) {
+  const double du[] = {-0.4, 0.0, 0.3, kInf};
+  const double ds[] = {0.2, -0.15, 0.0, 0.05};
+  const double u = du[j % 4] == kInf ? kInf : edge + du[j % 4];
+  return Ceil{u, ds[(j / 4) % 4]};
+}
+
+// The kernel's form of per-position ceilings.
+struct Ceilings {
+  std::vector<double> ulo, slo, uhi, shi;
+  EdgeRise rise() const { return EdgeRise{{ulo.data(), slo.data()}, {uhi.data(), shi.data()}}; }
+  void add(Ceil lo, Ceil hi) {
+    ulo.push_back(lo.u);
+    slo.push_back(lo.s);
+    uhi.push_back(hi.u);
+    shi.push_back(hi.s);
+  }
+};
+
 void line_derivative(int scheme, const std::vector<double>& v, double dx, AxisBoundary b, std::vector<double>& L,
-                     std::vector<double>& R) {
+                     std::vector<double>& R, EdgeRise rise = {}) {
   const std::size_t n = v.size();
   std::vector<double> line(n + 6);
-  fill_ghosted_line(v.data(), n, 1, b, line.data());
+  fill_ghosted_line(v.data(), n, 1, b, line.data(), rise);
   StencilRows rows{};
   for (int r = 0; r < 7; ++r) rows.row[r] = line.data() + r;
   L.assign(n, 0.0);
@@ -60,17 +90,21 @@ TEST_P(Twin, LineMatchesLiteralTranscription) {
   for (AxisBoundary b : {AxisBoundary::extrapolate, AxisBoundary::periodic}) {
     // rough data (exercises every stencil choice), smooth data, flat data
     // (WENO weights from the epsilon floor alone: must give 0, not NaN)
-    for (int kind = 0; kind < 3; ++kind) {
+    for (int kind = 0; kind < 3 * 17; ++kind) {
       const std::size_t n = 37;
       const double dx = 0.13;
       std::vector<double> v(n);
       for (std::size_t i = 0; i < n; ++i)
-        v[i] = kind == 0   ? U(rng)
-               : kind == 1 ? std::sin(0.3 * static_cast<double>(i)) + 0.01 * static_cast<double>(i * i)
-                           : 2.5;
+        v[i] = kind % 3 == 0   ? U(rng)
+               : kind % 3 == 1 ? std::sin(0.3 * static_cast<double>(i)) + 0.01 * static_cast<double>(i * i)
+                               : 2.5;
+      // kind / 3 == 0: no ceiling; else ceilings of every sort at both ends
+      Ceilings c;
+      const std::size_t cj = static_cast<std::size_t>(kind / 3);
+      if (cj > 0) c.add(ceiling_for(v[0], cj - 1), ceiling_for(v[n - 1], cj + 2));
       std::vector<double> L, R;
-      line_derivative(scheme, v, dx, b, L, R);
-      const Line phi = extend(v, b);
+      line_derivative(scheme, v, dx, b, L, R, cj > 0 ? c.rise() : EdgeRise{});
+      const Line phi = cj > 0 ? extend(v, b, Ceil{c.ulo[0], c.slo[0]}, Ceil{c.uhi[0], c.shi[0]}) : extend(v, b);
       for (std::size_t i = 0; i < n; ++i) {
         const double l = derivative_literal(scheme, phi, static_cast<long>(i), dx, true);
         const double r = derivative_literal(scheme, phi, static_cast<long>(i), dx, false);
@@ -93,13 +127,15 @@ TEST_P(Twin, OuterAxisMatchesLiteralTranscription) {
   for (double& x : a) x = U(rng);
   for (AxisBoundary b : {AxisBoundary::extrapolate, AxisBoundary::periodic}) {
     std::vector<double> scratch(6 * n1), L(n1), R(n1);
+    Ceilings c;
+    for (std::size_t j = 0; j < n1; ++j) c.add(ceiling_for(a[j], j), ceiling_for(a[(n0 - 1) * n1 + j], j + 5));
     for (std::size_t i = 0; i < n0; ++i) {
-      const StencilRows rows = stencil_rows_along(a.data() + i * n1, i, n0, n1, n1, b, scratch.data());
+      const StencilRows rows = stencil_rows_along(a.data() + i * n1, i, n0, n1, n1, b, scratch.data(), c.rise());
       kKernels[scheme](rows, n1, 1.0 / dx, L.data(), R.data());
       for (std::size_t j = 0; j < n1; ++j) {
         std::vector<double> col(n0);
         for (std::size_t k = 0; k < n0; ++k) col[k] = a[k * n1 + j];
-        const Line phi = extend(col, b);
+        const Line phi = extend(col, b, Ceil{c.ulo[j], c.slo[j]}, Ceil{c.uhi[j], c.shi[j]});
         const double l = derivative_literal(scheme, phi, static_cast<long>(i), dx, true);
         const double r = derivative_literal(scheme, phi, static_cast<long>(i), dx, false);
         EXPECT_NEAR(L[j], l, 1e-11 * (1 + std::fabs(l))) << kNames[scheme] << " (" << i << "," << j << ")";
@@ -128,14 +164,19 @@ TEST(Weno5Strided, MatchesLiteralTranscription) {
       for (std::size_t i = 0; i < a.size(); ++i) two.push_back(0.5 * a[a.size() - 1 - i] - 0.1);
       const std::size_t chunk = n0 * n1, pchunk = (n0 + 6) * n1;
       std::vector<double> pad(2 * pchunk), work(3 * (pchunk + chunk + n1)), L(2 * chunk), R(2 * chunk);
-      fill_padded_axis(two.data(), 2, n0, n1, b, pad.data());
+      Ceilings c;  // chunk o, position j at o n1 + j
+      for (std::size_t o = 0; o < 2; ++o)
+        for (std::size_t j = 0; j < n1; ++j)
+          c.add(ceiling_for(two[o * chunk + j], o * n1 + j), ceiling_for(two[o * chunk + (n0 - 1) * n1 + j], j + 3));
+      fill_padded_axis(two.data(), 2, n0, n1, b, pad.data(), c.rise());
       weno5_strided(pad.data() + 3 * n1, 2, chunk, pchunk, n1, 1.0 / dx, L.data(), R.data(), work.data());
       for (std::size_t o = 0; o < 2; ++o)
         for (std::size_t i = 0; i < n0; ++i)
           for (std::size_t j = 0; j < n1; ++j) {
             std::vector<double> col(n0);
             for (std::size_t k = 0; k < n0; ++k) col[k] = two[o * chunk + k * n1 + j];
-            const Line phi = extend(col, b);
+            const std::size_t cj = o * n1 + j;
+            const Line phi = extend(col, b, Ceil{c.ulo[cj], c.slo[cj]}, Ceil{c.uhi[cj], c.shi[cj]});
             const double l = derivative_literal(3, phi, static_cast<long>(i), dx, true);
             const double r = derivative_literal(3, phi, static_cast<long>(i), dx, false);
             const std::size_t at = o * chunk + i * n1 + j;
@@ -169,8 +210,10 @@ TEST(Weno5Rolling, MatchesLiteralTranscription) {
   for (AxisBoundary b : {AxisBoundary::extrapolate, AxisBoundary::periodic}) {
     std::vector<double> scratch(6 * n1), L(n1), R(n1);
     std::vector<double> cur(3 * n1), next(3 * n1);
+    Ceilings c;
+    for (std::size_t j = 0; j < n1; ++j) c.add(ceiling_for(a[j], j + 1), ceiling_for(a[(n0 - 1) * n1 + j], j + 2));
     for (std::size_t i = 0; i < n0; ++i) {
-      const StencilRows rows = stencil_rows_along(a.data() + i * n1, i, n0, n1, n1, b, scratch.data());
+      const StencilRows rows = stencil_rows_along(a.data() + i * n1, i, n0, n1, n1, b, scratch.data(), c.rise());
       if (i == 0) weno5_left_betas(rows, 0, n1, 1.0 / dx, cur.data(), cur.data() + n1, cur.data() + 2 * n1);
       weno5_left_betas(rows, 1, n1, 1.0 / dx, next.data(), next.data() + n1, next.data() + 2 * n1);
       const double* bc[3] = {cur.data(), cur.data() + n1, cur.data() + 2 * n1};
@@ -179,7 +222,7 @@ TEST(Weno5Rolling, MatchesLiteralTranscription) {
       for (std::size_t j = 0; j < n1; ++j) {
         std::vector<double> col(n0);
         for (std::size_t k = 0; k < n0; ++k) col[k] = a[k * n1 + j];
-        const Line phi = extend(col, b);
+        const Line phi = extend(col, b, Ceil{c.ulo[j], c.slo[j]}, Ceil{c.uhi[j], c.shi[j]});
         const double l = derivative_literal(3, phi, static_cast<long>(i), dx, true);
         const double r = derivative_literal(3, phi, static_cast<long>(i), dx, false);
         EXPECT_NEAR(L[j], l, 1e-11 * (1 + std::fabs(l))) << "(" << i << "," << j << ")";

@@ -1,6 +1,7 @@
 // Grid index/physical space, ghost filling (padded copies vs the literal
 // extension rule), slabs and the thread pool.
 
+#include "literal.hpp"
 #include "runtime/boundary.hpp"
 #include "runtime/grid.hpp"
 #include "runtime/parallel.hpp"
@@ -9,10 +10,16 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <limits>
 #include <numbers>
 #include <vector>
 
 using namespace hjc::rt;
+using hjc::test::ghost_literal;
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}
 
 TEST(Grid, SpacingCoordinatesAndIndices) {
   const Grid g({Axis{"x", -1, 1, 5, false}, Axis{"y", 0, 3, 4, false}, Axis{"th", 0, 2 * std::numbers::pi, 8, true}});
@@ -46,7 +53,17 @@ TEST(Boundary, PaddedCopyFollowsTheGhostRule) {
   for (std::size_t i = 0; i < src.size(); ++i) src[i] = static_cast<double>(i * i % 17) - 0.5 * static_cast<double>(i);
   for (AxisBoundary b : {AxisBoundary::extrapolate, AxisBoundary::periodic}) {
     std::vector<double> dst(outer * (n + 6) * inner, -99.0);
-    fill_padded_axis(src.data(), outer, n, inner, b, dst.data());
+    // ceilings (level, slope) per chunk position: some cap, some do not
+    std::vector<double> ulo, slo, uhi, shi;
+    for (std::size_t j = 0; j < outer * inner; ++j) {
+      const double jj = static_cast<double>(j);
+      ulo.push_back(j % 3 == 2 ? kInf : src[(j / inner) * n * inner + j % inner] + 0.5 - 0.4 * jj);
+      slo.push_back(0.3 - 0.2 * jj);
+      uhi.push_back(j % 4 == 3 ? kInf : 1.0 - jj);
+      shi.push_back(0.25 * jj - 0.5);
+    }
+    fill_padded_axis(src.data(), outer, n, inner, b, dst.data(),
+                     EdgeRise{{ulo.data(), slo.data()}, {uhi.data(), shi.data()}});
     for (std::size_t o = 0; o < outer; ++o)
       for (std::size_t j = 0; j < inner; ++j) {
         auto v = [&](long k) { return src[o * n * inner + static_cast<std::size_t>(k) * inner + j]; };
@@ -55,8 +72,8 @@ TEST(Boundary, PaddedCopyFollowsTheGhostRule) {
           double want;
           if (k >= 0 && k < N) want = v(k);
           else if (b == AxisBoundary::periodic) want = v((k + N) % N);
-          else if (k < 0) want = v(0) + static_cast<double>(-k) * std::min(v(0) - v(1), 0.0);
-          else want = v(N - 1) + static_cast<double>(k - N + 1) * std::min(v(N - 1) - v(N - 2), 0.0);
+          else if (k < 0) want = ghost_literal(v(0), v(1), ulo[o * inner + j], slo[o * inner + j], -k);
+          else want = ghost_literal(v(N - 1), v(N - 2), uhi[o * inner + j], shi[o * inner + j], k - N + 1);
           const double got = dst[o * (n + 6) * inner + static_cast<std::size_t>(k + 3) * inner + j];
           EXPECT_DOUBLE_EQ(got, want) << "o=" << o << " j=" << j << " k=" << k;
         }
