@@ -80,6 +80,33 @@ void EdgeBounds::absorb(const Grid& g, TubeView a, TubeView b) {
   }
 }
 
+void EdgeBounds::ghost_range(const Grid& g, const double* v, double& lo, double& hi) const {
+  for (int k = 0; k < g.dims(); ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    if (lo_[ku].slope.empty()) continue;
+    const std::size_t n = g.extent(k), s = g.stride(k), outer = g.size() / (n * s);
+    for (std::size_t o = 0; o < outer; ++o) {
+      const double* base = v + o * n * s;
+      for (int end = 0; end < 2; ++end) {
+        const Face& f = end == 0 ? lo_[ku] : hi_[ku];
+        const double* e = base + (end == 0 ? 0 : (n - 1) * s);
+        const double* x = base + (end == 0 ? 1 : n - 2) * s;
+        const double* u = f.u_edge.data() + o * s;
+        const double* sl = f.slope.data() + o * s;
+        double a = lo, b = hi;
+        for (std::size_t j = 0; j < s; ++j)
+          for (std::size_t c = 1; c <= kGhostWidth; ++c) {
+            const double gv = extrapolated_ghost(e[j], x[j], u[j], sl[j], static_cast<double>(c));
+            if (gv < e[j]) a = std::min(a, gv);
+            if (gv > e[j]) b = std::max(b, gv);
+          }
+        lo = a;
+        hi = b;
+      }
+    }
+  }
+}
+
 EdgeRise EdgeBounds::rise(int k, std::size_t face) const {
   const auto ku = static_cast<std::size_t>(k);
   if (ku >= lo_.size() || lo_[ku].slope.empty()) return {};

@@ -47,6 +47,11 @@ class EdgeBounds {
   /// the slopes anew (a, b: tubes over the whole grid, or constants).
   void absorb(const Grid& g, TubeView a, TubeView b);
 
+  /// Folds the ghost values of v (k = 1..3 cells beyond each end of each
+  /// non-periodic axis, by boundary.hpp's rule) into the range [lo, hi]:
+  /// those above their edge value into hi, those below it into lo.
+  void ghost_range(const Grid& g, const double* v, double& lo, double& hi) const;
+
   /// Ceilings of axis k for the nodes whose face indices start at `face`
   /// (contiguous); {} (no cap) on a periodic axis.
   EdgeRise rise(int k, std::size_t face) const;

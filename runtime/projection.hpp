@@ -22,6 +22,57 @@ inline int any_nan(const double* __restrict v, std::size_t n) {
   return bad;
 }
 
+/// v[i] <- min(hi, max(lo, v[i])) for i < n: the discrete maximum principle
+/// of one step before the projection (stage_solver.cpp, "Bounds").
+inline void clip_to_range(double* __restrict v, std::size_t n, double lo, double hi) {
+  for (std::size_t i = 0; i < n; ++i) v[i] = std::min(hi, std::max(lo, v[i]));
+}
+
+/// Folds v[0..n) into the running range [lo, hi].
+inline void extend_range(const double* __restrict v, std::size_t n, double& lo, double& hi) {
+  double a = lo, b = hi;
+  for (std::size_t i = 0; i < n; ++i) {
+    a = std::min(a, v[i]);
+    b = std::max(b, v[i]);
+  }
+  lo = a;
+  hi = b;
+}
+
+/// What the projection with r, q can bring into the range of V at these n
+/// nodes: hi <- max(hi, max_i min(r[i], q[i])) (a claim of the target
+/// under the constraint), lo <- min(lo, min_i q[i]) (the constraint's cut).
+inline void fold_claims(TubeView r, TubeView q, std::size_t n, double& lo, double& hi) {
+  constexpr double kInf = __builtin_inf();
+  double a = lo, b = hi;
+  if (q.values != nullptr) {
+    const double* __restrict qv = q.values;
+    for (std::size_t i = 0; i < n; ++i) a = std::min(a, qv[i]);
+  } else {
+    a = std::min(a, q.value);
+  }
+  if (r.values != nullptr) {
+    const double* __restrict rv = r.values;
+    if (q.values != nullptr) {
+      const double* __restrict qv = q.values;
+      for (std::size_t i = 0; i < n; ++i) b = std::max(b, std::min(rv[i], qv[i]));
+    } else {
+      const double qc = q.value;
+      for (std::size_t i = 0; i < n; ++i) b = std::max(b, std::min(rv[i], qc));
+    }
+  } else if (r.value != -kInf) {
+    if (q.values != nullptr) {
+      const double* __restrict qv = q.values;
+      const double rc = r.value;
+      for (std::size_t i = 0; i < n; ++i) b = std::max(b, std::min(rc, qv[i]));
+    } else {
+      b = std::max(b, std::min(r.value, q.value));
+    }
+  }
+  lo = a;
+  hi = b;
+}
+
 /// v[i] <- min(q[i], max(r[i], v[i])) for i < n; r and q read at the same
 /// offset as v (the caller offsets their pointers).
 inline void gra_project(double* __restrict v, std::size_t n, TubeView r, TubeView q) {

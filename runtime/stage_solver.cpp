@@ -179,6 +179,7 @@ struct StageState {
   RowHamiltonian ham;
   std::vector<double> v, w1, w2;
   EdgeBounds edges;  // the sources' outward trend at the grid's ends (ghost rule)
+  double bound_lo = kNaN, bound_hi = kNaN;  // the step bounds so far (see step())
   double alpha_max[kMaxDims]{};  // global alpha per axis at alpha_time
   double rate = 0.0;             // CFL rate at alpha_time
   double local_rate = 0.0;       // max_x sum_i alpha_i(x) / dx_i
@@ -206,7 +207,9 @@ class GroupSolver {
   void terminal(StageState& s);
   struct Projection {
     TubeView r, q;
+    double lo = -kInfinity, hi = kInfinity;  // the step's bounds (see "Bounds" below)
     std::vector<std::size_t> first_nan;  // per slab: first NaN node before projecting, or npos
+    std::vector<double> min, max;        // per slab: what this step's r, q bring into the bounds
   };
   void rk_stage(StageState& s, const double* in, double* out, double a, double b, double dt, double t,
                 Projection* proj = nullptr);
@@ -554,6 +557,9 @@ void GroupSolver::terminal(StageState& s) {
     s.v[i] = std::min(qi, std::max(ri, li));
   }
   s.edges.absorb(grid_, TubeView{s.v.data(), 0.0}, TubeView{nullptr, kInfinity});
+  s.bound_lo = kInfinity;
+  s.bound_hi = -kInfinity;
+  extend_range(s.v.data(), n, s.bound_lo, s.bound_hi);
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(s.v[i]))
       throw SolveError(s.index,
@@ -645,6 +651,9 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
         TubeView r = proj->r, q = proj->q;
         if (r.values) r.values += off;
         if (q.values) q.values += off;
+        clip_to_range(o, len, proj->lo, proj->hi);
+        const auto si = static_cast<std::size_t>(&slab - slabs_.data());
+        fold_claims(r, q, len, proj->min[si], proj->max[si]);
         gra_project(o, len, r, q);
       }
     }
@@ -662,6 +671,22 @@ void GroupSolver::step(StageState& s, double t, double dt, double t_new) {
   const double* in = s.v.data();
   int outbuf = 0;
   Projection proj;
+  // Bounds (the maximum principle). H(x, 0) = 0, so constants solve the
+  // equation and, by comparison, a step cannot take V above the supremum of
+  // its values nor below their infimum; the projection then moves V only to
+  // min(q, r) from above and to q from below. So V stays within
+  //   [min(v(t1), q so far, falling ghosts), max(v(t1), min(r, q) so far, rising ghosts)],
+  // the ghosts (boundary.hpp) standing for the values beyond the edges;
+  // a ghost counts only where it leaves its edge value, so the bounds come
+  // from the data and the edges, never from a node's own overshoot.
+  // WENO5 and ENO overshoot them near the projection's kinks; clipping to
+  // them can only bring a value closer to the exact one. A monotone scheme
+  // (upwind1 under the CFL condition) never leaves them.
+  s.edges.ghost_range(grid_, s.v.data(), s.bound_lo, s.bound_hi);
+  proj.lo = s.bound_lo;
+  proj.hi = s.bound_hi;
+  proj.min.assign(slabs_.size(), kInfinity);
+  proj.max.assign(slabs_.size(), -kInfinity);
   for (int k = 0; k < rk.stages; ++k) {
     const RkStage& st = rk.stage[k];
     double* out = bufs[outbuf];
@@ -682,6 +707,8 @@ void GroupSolver::step(StageState& s, double t, double dt, double t_new) {
     s.v.swap(s.w2);
   }
   s.edges.absorb(grid_, proj.r, proj.q);
+  s.bound_lo = std::min(s.bound_lo, *std::min_element(proj.min.begin(), proj.min.end()));
+  s.bound_hi = std::max(s.bound_hi, *std::max_element(proj.max.begin(), proj.max.end()));
   for (std::size_t at : proj.first_nan)
     if (at != static_cast<std::size_t>(-1))
       throw SolveError(s.index, fmt::format("stage {} ('{}'): the value became NaN at t={} (first at node {} {}); "

@@ -2,3 +2,8 @@
 hjc_add_gtest(test_e2e_cli LABELS e2e SOURCES test_cli.cpp LIBS hjc::hjc)
 hjc_add_gtest(test_e2e_example2 LABELS e2e SOURCES test_example2.cpp LIBS hjc::hjc)
 hjc_add_gtest(test_e2e_warehouse_story LABELS e2e SOURCES test_warehouse_story.cpp LIBS hjc::hjc)
+hjc_add_gtest(test_e2e_edges LABELS e2e numerics SOURCES test_edges_and_kinks.cpp LIBS hjc::hjc)
+# the same file with the full-size Air3D domain comparison (about a minute)
+hjc_add_gtest(test_e2e_edges_slow LABELS e2e numerics slow SOURCES test_edges_and_kinks.cpp LIBS hjc::hjc
+              FILTER "GridEdges.Air3DMatchesALargerDomain")
+target_compile_definitions(test_e2e_edges_slow PRIVATE HJC_EDGES_SLOW=1)

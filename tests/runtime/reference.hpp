@@ -4,8 +4,10 @@
 // reach-avoid) on a 2-D grid, written node by node from the textbook
 // formulas: literal WENO5 (literal.hpp) with the ghost rule of boundary.hpp
 // (ghost_literal; the running maximum of the claimable values at the edges
-// kept here by hand), global Lax-Friedrichs, TVD-RK3, the task's own
-// terminal condition and projection.
+// kept here by hand), global Lax-Friedrichs, TVD-RK3, the step bounds of
+// stage_solver.cpp (the maximum principle: the range of v(t1), of min(r, q)
+// and of q so far, and of the ghosts that leave their edge value), the
+// task's own terminal condition and projection.
 // It shares no code with the runtime's solver; Observation 1 tests compare.
 //
 // Dynamics: x' = f0(x) + u + d, u in ball(0, a), d in box([-b,-b],[b,b]):
@@ -78,6 +80,7 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
           }
   };
   absorb([&](std::size_t i) { return v[i]; });
+  double lo = *std::min_element(v.begin(), v.end()), hi = *std::max_element(v.begin(), v.end());
 
   auto L = [&](const std::vector<double>& w) {
     std::vector<double> out(n * n);
@@ -118,8 +121,27 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
     return out;
   };
 
+  // the ghosts k = 1..3 beyond both ends of every line, by the same rule
+  auto ghost_range = [&](const std::vector<double>& w) {
+    for (int axis = 0; axis < 2; ++axis)
+      for (std::size_t line = 0; line < n; ++line)
+        for (int end = 0; end < 2; ++end) {
+          const auto& a = U[axis][end];
+          double s = a[2 * line] - a[2 * line + 1];
+          if (std::isnan(s)) s = 0.0;
+          const double e = w[node(axis, line, end == 0 ? 0 : n - 1)];
+          const double x = w[node(axis, line, end == 0 ? 1 : n - 2)];
+          for (long k = 1; k <= 3; ++k) {
+            const double g = ghost_literal(e, x, a[2 * line], s, k);
+            if (g > e) hi = std::max(hi, g);
+            if (g < e) lo = std::min(lo, g);
+          }
+        }
+  };
+
   double t = P.t1;
   while (t > P.t0) {
+    ghost_range(v);
     double dt = dt_cfl, tn = t - dt;
     if (t - P.t0 <= dt_cfl * (1 + 1e-9)) {
       dt = t - P.t0;
@@ -136,9 +158,19 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
       for (std::size_t j = 0; j < n; ++j) {
         double& w = v3[i * n + j];
         const double x = X(i), y = X(j);
+        w = std::min(hi, std::max(lo, w));
         if (task == Task::reach || task == Task::reach_avoid) w = std::max(P.r(x, y, tn), w);
         if (task == Task::avoid || task == Task::constrained_terminal || task == Task::reach_avoid)
           w = std::min(P.q(x, y, tn), w);
+      }
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j) {
+        const double x = X(i), y = X(j);
+        const bool reach = task == Task::reach || task == Task::reach_avoid;
+        const bool con = task == Task::avoid || task == Task::constrained_terminal || task == Task::reach_avoid;
+        const double r = reach ? P.r(x, y, tn) : -inf, q = con ? P.q(x, y, tn) : inf;
+        hi = std::max(hi, std::min(r, q));
+        lo = std::min(lo, q);
       }
     v = v3;
     t = tn;
