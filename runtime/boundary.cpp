@@ -9,18 +9,45 @@ constexpr double kInf = __builtin_inf();
 
 // The ghost k cells out with the ceiling at position j (none: linear).
 inline double ghost_at(double edge, double next, EdgeCeiling c, std::size_t j, double k) {
-  return c.level ? extrapolated_ghost(edge, next, c.level[j], c.slope[j], k) : extrapolated_ghost(edge, next, kInf, 0.0, k);
+  return c.level ? extrapolated_ghost(edge, next, c.level[j], c.slope[j], k)
+                 : extrapolated_ghost(edge, next, kInf, 0.0, k);
 }
 
-// out[j] = the ghost k cells beyond edge[j] (inner neighbour next[j]) for j < n
-void ghost_run(const double* __restrict edge, const double* __restrict next, EdgeCeiling c, std::size_t at,
-               double k, double* __restrict out, std::size_t n) {
-  if (c.level) {
-    const double* __restrict u = c.level + at;
-    const double* __restrict s = c.slope + at;
-    for (std::size_t j = 0; j < n; ++j) out[j] = extrapolated_ghost(edge[j], next[j], u[j], s[j], k);
-  } else {
-    for (std::size_t j = 0; j < n; ++j) out[j] = extrapolated_ghost(edge[j], next[j], kInf, 0.0, k);
+// out[k - 1][j] = the ghost k cells beyond edge[j] (inner neighbour next[j])
+// for k = k0..k1 (1 <= k0 <= k1 <= 3) and j < n, the ceiling read at
+// position at + j: one pass over the edge rows for every ghost row.
+void ghost_rows(const double* __restrict edge, const double* __restrict next, EdgeCeiling c, std::size_t at, int k0,
+                int k1, double* const* out, std::size_t n) {
+  double* __restrict o1 = out[0];
+  double* __restrict o2 = out[1];
+  double* __restrict o3 = out[2];
+  const double* __restrict u = c.level ? c.level + at : nullptr;
+  const double* __restrict s = c.slope ? c.slope + at : nullptr;
+  if (k0 == 1 && k1 == 3) {  // the common case, branch-free inner loop
+    if (u) {
+      for (std::size_t j = 0; j < n; ++j) {
+        o1[j] = extrapolated_ghost(edge[j], next[j], u[j], s[j], 1.0);
+        o2[j] = extrapolated_ghost(edge[j], next[j], u[j], s[j], 2.0);
+        o3[j] = extrapolated_ghost(edge[j], next[j], u[j], s[j], 3.0);
+      }
+    } else {
+      for (std::size_t j = 0; j < n; ++j) {
+        const double d = edge[j] - next[j];
+        o1[j] = edge[j] + d;
+        o2[j] = edge[j] + 2.0 * d;
+        o3[j] = edge[j] + 3.0 * d;
+      }
+    }
+    return;
+  }
+  for (int k = k0; k <= k1; ++k) {
+    double* __restrict o = out[k - 1];
+    const double kk = static_cast<double>(k);
+    if (u) {
+      for (std::size_t j = 0; j < n; ++j) o[j] = extrapolated_ghost(edge[j], next[j], u[j], s[j], kk);
+    } else {
+      for (std::size_t j = 0; j < n; ++j) o[j] = extrapolated_ghost(edge[j], next[j], kInf, 0.0, kk);
+    }
   }
 }
 
@@ -57,21 +84,26 @@ void fill_padded_axis(const double* src, std::size_t outer, std::size_t n, std::
     const double* __restrict s = src + o * n * inner;
     double* __restrict d = dst + o * (n + 2 * g) * inner + g * inner;  // node 0 of the chunk
     std::copy(s, s + n * inner, d);
-    for (std::size_t k = 1; k <= g; ++k) {
-      double* __restrict lo = d - k * inner;
-      double* __restrict hi = d + (n - 1 + k) * inner;
-      if (b == AxisBoundary::periodic) {
-        std::copy(s + (n - k) * inner, s + (n - k + 1) * inner, lo);
-        std::copy(s + (k - 1) * inner, s + k * inner, hi);
-      } else {
-        const double kk = static_cast<double>(k);
-        const double* __restrict a0 = s;
-        const double* __restrict a1 = s + inner;
-        const double* __restrict z0 = s + (n - 1) * inner;
-        const double* __restrict z1 = s + (n - 2) * inner;
-        ghost_run(a0, a1, rise.lo, o * inner, kk, lo, inner);
-        ghost_run(z0, z1, rise.hi, o * inner, kk, hi, inner);
+    if (b == AxisBoundary::periodic) {
+      for (std::size_t k = 1; k <= g; ++k) {
+        std::copy(s + (n - k) * inner, s + (n - k + 1) * inner, d - k * inner);
+        std::copy(s + (k - 1) * inner, s + k * inner, d + (n - 1 + k) * inner);
       }
+    } else if (inner == 1) {  // the last axis: six scalar ghosts per chunk
+      const std::size_t at = o;
+      for (int end = 0; end < 2; ++end) {
+        const double e = end == 0 ? s[0] : s[n - 1], x = end == 0 ? s[1] : s[n - 2];
+        const EdgeCeiling c = end == 0 ? rise.lo : rise.hi;
+        const double u = c.level ? c.level[at] : kInf, sl = c.level ? c.slope[at] : 0.0;
+        double* base = end == 0 ? d : d + n - 1;
+        const std::ptrdiff_t dir = end == 0 ? -1 : 1;
+        for (int k = 1; k <= 3; ++k) base[dir * k] = extrapolated_ghost(e, x, u, sl, static_cast<double>(k));
+      }
+    } else {
+      double* const lo[3] = {d - inner, d - 2 * inner, d - 3 * inner};
+      double* const hi[3] = {d + n * inner, d + (n + 1) * inner, d + (n + 2) * inner};
+      ghost_rows(s, s + inner, rise.lo, o * inner, 1, 3, lo, inner);
+      ghost_rows(s + (n - 1) * inner, s + (n - 2) * inner, rise.hi, o * inner, 1, 3, hi, inner);
     }
   }
 }
@@ -82,7 +114,7 @@ StencilRows stencil_rows_along(const double* row0, std::size_t i, std::size_t n,
   const auto si = static_cast<std::ptrdiff_t>(i);
   const auto sn = static_cast<std::ptrdiff_t>(n);
   const auto ss = static_cast<std::ptrdiff_t>(stride);
-  std::size_t used = 0;
+  int below = 0, above = 0;  // ghost rows needed beyond each end
   for (std::ptrdiff_t r = -3; r <= 3; ++r) {
     const std::ptrdiff_t k = si + r;
     if (k >= 0 && k < sn) {
@@ -90,18 +122,24 @@ StencilRows stencil_rows_along(const double* row0, std::size_t i, std::size_t n,
     } else if (b == AxisBoundary::periodic) {
       const std::ptrdiff_t w = k < 0 ? k + sn : k - sn;
       s.row[r + 3] = row0 + (w - si) * ss;
+    } else if (k < 0) {
+      below = std::max(below, static_cast<int>(-k));
     } else {
-      // extrapolate from the two nodes at the nearer end (boundary.hpp's rule)
-      const std::ptrdiff_t e = k < 0 ? 0 : sn - 1;
-      const std::ptrdiff_t e2 = k < 0 ? 1 : sn - 2;
-      const double dist = static_cast<double>(k < 0 ? -k : k - (sn - 1));
-      const double* __restrict pe = row0 + (e - si) * ss;
-      const double* __restrict pe2 = row0 + (e2 - si) * ss;
-      double* __restrict out = scratch + used * len;
-      ghost_run(pe, pe2, k < 0 ? rise.lo : rise.hi, 0, dist, out, len);
-      s.row[r + 3] = out;
-      ++used;
+      above = std::max(above, static_cast<int>(k - (sn - 1)));
     }
+  }
+  // ghost rows k cells beyond an end go to scratch row k - 1 (below) or
+  // 3 + k - 1 (above); rows are extrapolated from the two nodes at that end
+  // (boundary.hpp's rule), all of one end in one pass
+  double* const lo[3] = {scratch, scratch + len, scratch + 2 * len};
+  double* const hi[3] = {scratch + 3 * len, scratch + 4 * len, scratch + 5 * len};
+  if (below > 0) {
+    ghost_rows(row0 - si * ss, row0 + (1 - si) * ss, rise.lo, 0, 1, below, lo, len);
+    for (int k = 1; k <= below; ++k) s.row[3 - si - k] = lo[k - 1];
+  }
+  if (above > 0) {
+    ghost_rows(row0 + (sn - 1 - si) * ss, row0 + (sn - 2 - si) * ss, rise.hi, 0, 1, above, hi, len);
+    for (int k = 1; k <= above; ++k) s.row[3 + (sn - 1 - si) + k] = hi[k - 1];
   }
   return s;
 }

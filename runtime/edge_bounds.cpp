@@ -80,28 +80,61 @@ void EdgeBounds::absorb(const Grid& g, TubeView a, TubeView b) {
   }
 }
 
-void EdgeBounds::ghost_range(const Grid& g, const double* v, double& lo, double& hi) const {
-  for (int k = 0; k < g.dims(); ++k) {
+namespace {
+
+// The range of the ghosts beyond `count` edge nodes e[j * step] (inner
+// neighbours x[j * step]) with ceilings u[j], sl[j]: ghosts above their edge
+// value into hi, below it into lo. Where V falls toward the edge (d < 0)
+// the ghosts are linear and below it, the lowest 3 cells out; where it
+// rises they are at or above it and the ceiling decides.
+void fold_ghosts(const double* __restrict e, const double* __restrict x, std::size_t step, const double* __restrict u,
+                 const double* __restrict sl, std::size_t count, double& lo, double& hi) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double a = lo, b = hi;
+  for (std::size_t j = 0; j < count; ++j) {
+    const double ej = e[j * step], d = ej - x[j * step];
+    const double fall = d < 0.0 ? ej + 3.0 * d : kInf;
+    a = fall < a ? fall : a;
+    if (d > 0.0) {
+      const double g1 = extrapolated_ghost(ej, x[j * step], u[j], sl[j], 1.0);
+      const double g2 = extrapolated_ghost(ej, x[j * step], u[j], sl[j], 2.0);
+      const double g3 = extrapolated_ghost(ej, x[j * step], u[j], sl[j], 3.0);
+      const double g = std::max(g1, std::max(g2, g3));
+      b = g > ej && g > b ? g : b;
+    }
+  }
+  lo = a;
+  hi = b;
+}
+
+}  // namespace
+
+void EdgeBounds::ghost_range(const Grid& g, const double* v, std::size_t layer0, std::size_t layer1, double& lo,
+                             double& hi) const {
+  const int d = g.dims();
+  for (int k = 0; k < d; ++k) {
     const auto ku = static_cast<std::size_t>(k);
     if (lo_[ku].slope.empty()) continue;
     const std::size_t n = g.extent(k), s = g.stride(k), outer = g.size() / (n * s);
-    for (std::size_t o = 0; o < outer; ++o) {
-      const double* base = v + o * n * s;
-      for (int end = 0; end < 2; ++end) {
-        const Face& f = end == 0 ? lo_[ku] : hi_[ku];
-        const double* e = base + (end == 0 ? 0 : (n - 1) * s);
-        const double* x = base + (end == 0 ? 1 : n - 2) * s;
-        const double* u = f.u_edge.data() + o * s;
-        const double* sl = f.slope.data() + o * s;
-        double a = lo, b = hi;
-        for (std::size_t j = 0; j < s; ++j)
-          for (std::size_t c = 1; c <= kGhostWidth; ++c) {
-            const double gv = extrapolated_ghost(e[j], x[j], u[j], sl[j], static_cast<double>(c));
-            if (gv < e[j]) a = std::min(a, gv);
-            if (gv > e[j]) b = std::max(b, gv);
-          }
-        lo = a;
-        hi = b;
+    // faces of axis k: outer index o = (i_0 .. i_{k-1}); the slab owns the
+    // o whose i_0 is in [layer0, layer1) (axis 0 itself: its ends, if owned)
+    std::size_t o0 = 0, o1 = outer;
+    if (k > 0) {
+      const std::size_t per_layer = outer / g.extent(0);
+      o0 = layer0 * per_layer;
+      o1 = layer1 * per_layer;
+    }
+    for (int end = 0; end < 2; ++end) {
+      if (k == 0 && d > 1 && !(end == 0 ? layer0 == 0 : layer1 == g.extent(0))) continue;
+      if (k == 0 && d == 1 && layer0 != 0) continue;
+      const Face& f = end == 0 ? lo_[ku] : hi_[ku];
+      const std::size_t ie = end == 0 ? 0 : n - 1, ix = end == 0 ? 1 : n - 2;
+      if (s == 1) {  // the last axis: one face node per outer index, at stride n
+        fold_ghosts(v + o0 * n + ie, v + o0 * n + ix, n, f.u_edge.data() + o0, f.slope.data() + o0, o1 - o0, lo, hi);
+      } else {
+        for (std::size_t o = o0; o < o1; ++o)
+          fold_ghosts(v + o * n * s + ie * s, v + o * n * s + ix * s, 1, f.u_edge.data() + o * s,
+                      f.slope.data() + o * s, s, lo, hi);
       }
     }
   }

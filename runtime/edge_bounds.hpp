@@ -49,8 +49,11 @@ class EdgeBounds {
 
   /// Folds the ghost values of v (k = 1..3 cells beyond each end of each
   /// non-periodic axis, by boundary.hpp's rule) into the range [lo, hi]:
-  /// those above their edge value into hi, those below it into lo.
-  void ghost_range(const Grid& g, const double* v, double& lo, double& hi) const;
+  /// those above their edge value into hi, those below it into lo. Only the
+  /// ghosts of the nodes in layers [layer0, layer1) of axis 0 (a slab; a
+  /// 1-D grid has the one layer 0), so that threads can share the work.
+  void ghost_range(const Grid& g, const double* v, std::size_t layer0, std::size_t layer1, double& lo,
+                   double& hi) const;
 
   /// Ceilings of axis k for the nodes whose face indices start at `face`
   /// (contiguous); {} (no cap) on a periodic axis.

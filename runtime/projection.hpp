@@ -43,7 +43,6 @@ inline void extend_range(const double* __restrict v, std::size_t n, double& lo, 
 /// nodes: hi <- max(hi, max_i min(r[i], q[i])) (a claim of the target
 /// under the constraint), lo <- min(lo, min_i q[i]) (the constraint's cut).
 inline void fold_claims(TubeView r, TubeView q, std::size_t n, double& lo, double& hi) {
-  constexpr double kInf = __builtin_inf();
   double a = lo, b = hi;
   if (q.values != nullptr) {
     const double* __restrict qv = q.values;
@@ -60,7 +59,7 @@ inline void fold_claims(TubeView r, TubeView q, std::size_t n, double& lo, doubl
       const double qc = q.value;
       for (std::size_t i = 0; i < n; ++i) b = std::max(b, std::min(rv[i], qc));
     }
-  } else if (r.value != -kInf) {
+  } else if (r.value != -__builtin_inf()) {
     if (q.values != nullptr) {
       const double* __restrict qv = q.values;
       const double rc = r.value;

@@ -180,6 +180,7 @@ struct StageState {
   std::vector<double> v, w1, w2;
   EdgeBounds edges;  // the sources' outward trend at the grid's ends (ghost rule)
   double bound_lo = kNaN, bound_hi = kNaN;  // the step bounds so far (see step())
+  bool tubes_static = false;                 // r and q constants or fixed fields: claims folded once
   double alpha_max[kMaxDims]{};  // global alpha per axis at alpha_time
   double rate = 0.0;             // CFL rate at alpha_time
   double local_rate = 0.0;       // max_x sum_i alpha_i(x) / dx_i
@@ -211,8 +212,12 @@ class GroupSolver {
     std::vector<std::size_t> first_nan;  // per slab: first NaN node before projecting, or npos
     std::vector<double> min, max;        // per slab: what this step's r, q bring into the bounds
   };
+  /// Ghost ranges per slab (EdgeBounds::ghost_range of the stage's input).
+  struct GhostRanges {
+    std::vector<double> lo, hi;
+  };
   void rk_stage(StageState& s, const double* in, double* out, double a, double b, double dt, double t,
-                Projection* proj = nullptr);
+                Projection* proj = nullptr, GhostRanges* ghosts = nullptr);
   void step(StageState& s, double t, double dt, double t_new);
   template <class F>
   void for_slabs(F&& f);
@@ -386,6 +391,8 @@ void GroupSolver::compile_stage(StageState& s, std::size_t index) {
       s.D.push_back(compile(d.D[i * d.nd + j], index, fmt::format("D[{}][{}]", i, j), true));
   s.r = compile(st.target, index, "target r", false);
   s.q = compile(st.constraint, index, "constraint q", false);
+  auto fixed = [](const Compiled& c) { return c.kind == Source::Kind::constant || c.kind == Source::Kind::field; };
+  s.tubes_static = fixed(s.r) && fixed(s.q);
   for (const auto* v : {&s.f0, &s.G, &s.D})
     for (const auto& c : *v) s.coef_time_dependent |= c.kind == Source::Kind::time_field;
   build_hamiltonian(s);
@@ -560,6 +567,11 @@ void GroupSolver::terminal(StageState& s) {
   s.bound_lo = kInfinity;
   s.bound_hi = -kInfinity;
   extend_range(s.v.data(), n, s.bound_lo, s.bound_hi);
+  if (s.tubes_static) {  // every step would claim the same: fold it once
+    const TubeView rv{r, s.r.value}, qv{q, s.q.value};
+    s.edges.absorb(grid_, rv, qv);
+    fold_claims(rv, qv, n, s.bound_lo, s.bound_hi);
+  }
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(s.v[i]))
       throw SolveError(s.index,
@@ -572,7 +584,7 @@ void GroupSolver::terminal(StageState& s) {
 // With `proj` (the last RK stage of a step), each block is NaN-checked and
 // projected right after it is computed, while it is still in cache.
 void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double a, double b, double dt, double t,
-                           Projection* proj) {
+                           Projection* proj, GhostRanges* ghosts) {
   evaluate_coefficients(s, t);
   const int d = grid_.dims();
   const bool local = settings_.dissipation == Dissipation::local_lf;
@@ -583,6 +595,10 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
   for_slabs([&](const Slab& slab, std::size_t w) {
     BlockScratch& sc = scratch_[w];
     sc.beta_for = static_cast<std::size_t>(-1);  // kept weights never cross a slab or an RK stage
+    if (ghosts) {
+      const auto si = static_cast<std::size_t>(&slab - slabs_.data());
+      s.edges.ghost_range(grid_, in, slab.begin, slab.end, ghosts->lo[si], ghosts->hi[si]);
+    }
     const std::size_t len = blocks_.len;
     for (std::size_t blk = slab.begin * blocks_.per_layer; blk < slab.end * blocks_.per_layer; ++blk) {
       const std::size_t off = blk * len;
@@ -652,8 +668,10 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
         if (r.values) r.values += off;
         if (q.values) q.values += off;
         clip_to_range(o, len, proj->lo, proj->hi);
-        const auto si = static_cast<std::size_t>(&slab - slabs_.data());
-        fold_claims(r, q, len, proj->min[si], proj->max[si]);
+        if (!s.tubes_static) {
+          const auto si = static_cast<std::size_t>(&slab - slabs_.data());
+          fold_claims(r, q, len, proj->min[si], proj->max[si]);
+        }
         gra_project(o, len, r, q);
       }
     }
@@ -682,9 +700,17 @@ void GroupSolver::step(StageState& s, double t, double dt, double t_new) {
   // WENO5 and ENO overshoot them near the projection's kinks; clipping to
   // them can only bring a value closer to the exact one. A monotone scheme
   // (upwind1 under the CFL condition) never leaves them.
-  s.edges.ghost_range(grid_, s.v.data(), s.bound_lo, s.bound_hi);
-  proj.lo = s.bound_lo;
-  proj.hi = s.bound_hi;
+  // The ghosts of v are found by the slabs during the first RK stage (no
+  // pass of their own), or here when that stage is also the last.
+  GhostRanges ghosts{std::vector<double>(slabs_.size(), kInfinity), std::vector<double>(slabs_.size(), -kInfinity)};
+  auto fold_ghost_ranges = [&] {
+    s.bound_lo = std::min(s.bound_lo, *std::min_element(ghosts.lo.begin(), ghosts.lo.end()));
+    s.bound_hi = std::max(s.bound_hi, *std::max_element(ghosts.hi.begin(), ghosts.hi.end()));
+  };
+  if (rk.stages == 1) {
+    s.edges.ghost_range(grid_, s.v.data(), 0, layers_, ghosts.lo[0], ghosts.hi[0]);
+    fold_ghost_ranges();
+  }
   proj.min.assign(slabs_.size(), kInfinity);
   proj.max.assign(slabs_.size(), -kInfinity);
   for (int k = 0; k < rk.stages; ++k) {
@@ -692,11 +718,15 @@ void GroupSolver::step(StageState& s, double t, double dt, double t_new) {
     double* out = bufs[outbuf];
     const bool last = k + 1 == rk.stages;
     if (last) {
+      proj.lo = s.bound_lo;
+      proj.hi = s.bound_hi;
       proj.r = TubeView{tube_values(s.r, t_new, s.index), s.r.value};
       proj.q = TubeView{tube_values(s.q, t_new, s.index), s.q.value};
       proj.first_nan.assign(slabs_.size(), static_cast<std::size_t>(-1));
     }
-    rk_stage(s, in, out, st.a, st.b, dt, t - st.c * dt, last ? &proj : nullptr);
+    const bool find_ghosts = k == 0 && !last;
+    rk_stage(s, in, out, st.a, st.b, dt, t - st.c * dt, last ? &proj : nullptr, find_ghosts ? &ghosts : nullptr);
+    if (find_ghosts) fold_ghost_ranges();
     in = out;
     outbuf ^= 1;
   }
@@ -706,9 +736,11 @@ void GroupSolver::step(StageState& s, double t, double dt, double t_new) {
   } else {
     s.v.swap(s.w2);
   }
-  s.edges.absorb(grid_, proj.r, proj.q);
-  s.bound_lo = std::min(s.bound_lo, *std::min_element(proj.min.begin(), proj.min.end()));
-  s.bound_hi = std::max(s.bound_hi, *std::max_element(proj.max.begin(), proj.max.end()));
+  if (!s.tubes_static) {
+    s.edges.absorb(grid_, proj.r, proj.q);
+    s.bound_lo = std::min(s.bound_lo, *std::min_element(proj.min.begin(), proj.min.end()));
+    s.bound_hi = std::max(s.bound_hi, *std::max_element(proj.max.begin(), proj.max.end()));
+  }
   for (std::size_t at : proj.first_nan)
     if (at != static_cast<std::size_t>(-1))
       throw SolveError(s.index, fmt::format("stage {} ('{}'): the value became NaN at t={} (first at node {} {}); "
