@@ -8,9 +8,9 @@ namespace {
 constexpr double kInf = __builtin_inf();
 
 // The ghost k cells out with the ceiling at position j (none: linear).
-inline double ghost_at(double edge, double next, EdgeCeiling c, std::size_t j, double k) {
-  return c.level ? extrapolated_ghost(edge, next, c.level[j], c.slope[j], k)
-                 : extrapolated_ghost(edge, next, kInf, 0.0, k);
+inline double ghost_at(double edge, double next, EdgeCeiling c, std::size_t j, int k) {
+  return c.cap[0] ? extrapolated_ghost(edge, next, c.cap[k - 1][j], c.rise[k - 1][j], static_cast<double>(k))
+                : extrapolated_ghost(edge, next, kInf, 0.0, static_cast<double>(k));
 }
 
 // out[k - 1][j] = the ghost k cells beyond edge[j] (inner neighbour next[j])
@@ -21,14 +21,19 @@ void ghost_rows(const double* __restrict edge, const double* __restrict next, Ed
   double* __restrict o1 = out[0];
   double* __restrict o2 = out[1];
   double* __restrict o3 = out[2];
-  const double* __restrict u = c.level ? c.level + at : nullptr;
-  const double* __restrict s = c.slope ? c.slope + at : nullptr;
+  const bool capped = c.cap[0] != nullptr;
   if (k0 == 1 && k1 == 3) {  // the common case, branch-free inner loop
-    if (u) {
+    if (capped) {
+      const double* __restrict c1 = c.cap[0] + at;
+      const double* __restrict c2 = c.cap[1] + at;
+      const double* __restrict c3 = c.cap[2] + at;
+      const double* __restrict a1 = c.rise[0] + at;
+      const double* __restrict a2 = c.rise[1] + at;
+      const double* __restrict a3 = c.rise[2] + at;
       for (std::size_t j = 0; j < n; ++j) {
-        o1[j] = extrapolated_ghost(edge[j], next[j], u[j], s[j], 1.0);
-        o2[j] = extrapolated_ghost(edge[j], next[j], u[j], s[j], 2.0);
-        o3[j] = extrapolated_ghost(edge[j], next[j], u[j], s[j], 3.0);
+        o1[j] = extrapolated_ghost(edge[j], next[j], c1[j], a1[j], 1.0);
+        o2[j] = extrapolated_ghost(edge[j], next[j], c2[j], a2[j], 2.0);
+        o3[j] = extrapolated_ghost(edge[j], next[j], c3[j], a3[j], 3.0);
       }
     } else {
       for (std::size_t j = 0; j < n; ++j) {
@@ -43,8 +48,10 @@ void ghost_rows(const double* __restrict edge, const double* __restrict next, Ed
   for (int k = k0; k <= k1; ++k) {
     double* __restrict o = out[k - 1];
     const double kk = static_cast<double>(k);
-    if (u) {
-      for (std::size_t j = 0; j < n; ++j) o[j] = extrapolated_ghost(edge[j], next[j], u[j], s[j], kk);
+    if (capped) {
+      const double* __restrict ck = c.cap[k - 1] + at;
+      const double* __restrict ak = c.rise[k - 1] + at;
+      for (std::size_t j = 0; j < n; ++j) o[j] = extrapolated_ghost(edge[j], next[j], ck[j], ak[j], kk);
     } else {
       for (std::size_t j = 0; j < n; ++j) o[j] = extrapolated_ghost(edge[j], next[j], kInf, 0.0, kk);
     }
@@ -70,9 +77,8 @@ void fill_ghosted_line(const double* src, std::size_t n, std::size_t stride, Axi
     }
   } else {
     for (std::size_t k = 1; k <= g; ++k) {
-      const double kk = static_cast<double>(k);
-      v[-static_cast<std::ptrdiff_t>(k)] = ghost_at(v[0], v[1], rise.lo, 0, kk);
-      v[n - 1 + k] = ghost_at(v[n - 1], v[n - 2], rise.hi, 0, kk);
+      v[-static_cast<std::ptrdiff_t>(k)] = ghost_at(v[0], v[1], rise.lo, 0, static_cast<int>(k));
+      v[n - 1 + k] = ghost_at(v[n - 1], v[n - 2], rise.hi, 0, static_cast<int>(k));
     }
   }
 }
@@ -94,10 +100,9 @@ void fill_padded_axis(const double* src, std::size_t outer, std::size_t n, std::
       for (int end = 0; end < 2; ++end) {
         const double e = end == 0 ? s[0] : s[n - 1], x = end == 0 ? s[1] : s[n - 2];
         const EdgeCeiling c = end == 0 ? rise.lo : rise.hi;
-        const double u = c.level ? c.level[at] : kInf, sl = c.level ? c.slope[at] : 0.0;
         double* base = end == 0 ? d : d + n - 1;
         const std::ptrdiff_t dir = end == 0 ? -1 : 1;
-        for (int k = 1; k <= 3; ++k) base[dir * k] = extrapolated_ghost(e, x, u, sl, static_cast<double>(k));
+        for (int k = 1; k <= 3; ++k) base[dir * k] = ghost_at(e, x, c, at, k);
       }
     } else {
       double* const lo[3] = {d - inner, d - 2 * inner, d - 3 * inner};

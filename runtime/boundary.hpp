@@ -1,22 +1,24 @@
 #pragma once
 // Ghost layers of width kGhostWidth (3) beyond each end of an axis.
 //
-//   extrapolate: v[-k] = min(v[0] + k (v[0] - v[1]), cap_k),
-//                cap_k = max(v[0] + k max(s, 0), u + k s),
+//   extrapolate: v[-k] = min(v[0] + k (v[0] - v[1]), max(v[0] + a_k, c_k)),
 //     alike at the upper end: linear extrapolation of V, capped by what the
-//     stage's sources allow beyond that edge node. u is the largest value
-//     the stage can claim at the edge node (edge_bounds.hpp) and s its
-//     outward slope per cell (u_edge - u_next), so u + k s is that value
-//     extrapolated. The cap lets V rise beyond the edge as fast as the
-//     claimable values do (a target that grows outward: V = x + 1 for
-//     `F[0,2] x` keeps its slope), or up to them (an avoid value below its
+//     stage's sources allow beyond that edge node. c_k is the largest value
+//     the stage could claim k cells out, min(Q, max(R, L)) of the target r,
+//     the constraint q and the terminal function l each extrapolated
+//     linearly from the edge (edge_bounds.hpp), and a_k = max(c_k - c_0, 0)
+//     its rise from the edge. The cap lets V rise beyond the edge as fast
+//     as the claimable value does (a target that grows outward: V = x + 1
+//     for `F[0,2] x` keeps its slope), or up to it (an avoid value below its
 //     constraint q, e.g. an evader flying away). Where V falls toward the
 //     edge this is plain linear extrapolation. A rise that nothing backs is
 //     what made V grow by itself at an edge: with linear ghosts the edge
 //     node gets no Lax-Friedrichs dissipation, outgrew its neighbour, and
 //     the ghosts then fed the ramp; there the ghost is held at the edge
-//     value. runtime/README.md, "Grid edges", has the measurements that
-//     chose this rule.
+//     value. The ingredients are extrapolated one by one because their
+//     min/max can have a kink at the edge node (q rising, r falling) that a
+//     linear extrapolation of the min would miss. runtime/README.md, "Grid
+//     edges", has the measurements that chose this rule.
 //   periodic:    v[-k] = v[n-k],                  v[n-1+k] = v[k-1]
 // (a periodic axis stores no duplicate node at hi, so this is plain wrap-around).
 
@@ -28,22 +30,22 @@
 namespace hjc::rt {
 
 /// The ghost value k cells beyond an edge whose value is `edge` and whose
-/// inner neighbour is `next`, under the sources' level u and outward slope s
-/// there (the rule above; u = +inf: plain linear extrapolation; u = -inf,
-/// s = 0: never above the edge value). s is never NaN.
-inline double extrapolated_ghost(double edge, double next, double u, double s, double k) {
+/// inner neighbour is `next`, under the claimable value c_k k cells out and
+/// its rise a_k >= 0 from the edge (the rule above; c_k = +inf: plain linear
+/// extrapolation; c_k = -inf, a_k = 0: never above the edge value).
+inline double extrapolated_ghost(double edge, double next, double c_k, double a_k, double k) {
   const double lin = edge + k * (edge - next);
-  const double rise = edge + k * (s > 0.0 ? s : 0.0);
-  const double own = u + k * s;
-  const double cap = rise > own ? rise : own;
+  const double rise = edge + a_k;
+  const double cap = rise > c_k ? rise : c_k;
   return lin < cap ? lin : cap;  // a NaN lin (inf - inf) gives the cap
 }
 
-/// The sources' level and slope at one end, per node of the run being
-/// extended (layout at each function); null: no cap (linear extrapolation).
+/// The claimable values 1, 2, 3 cells beyond one end and their rises, per
+/// node of the run being extended (layout at each function); null: no cap
+/// (plain linear extrapolation).
 struct EdgeCeiling {
-  const double* level = nullptr;
-  const double* slope = nullptr;
+  const double* cap[3] = {nullptr, nullptr, nullptr};
+  const double* rise[3] = {nullptr, nullptr, nullptr};
 };
 
 /// The ceilings of both ends of one axis.

@@ -1,120 +1,190 @@
 #include "runtime/edge_bounds.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace hjc::rt {
 
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// e extrapolated k cells out from the edge value e and inner neighbour n
+// (a non-finite slope, e.g. from an infinite tube, counts as 0)
+inline double extrapolate(double e, double n, double k) {
+  const double s = e - n;
+  return e + k * (std::isfinite(s) ? s : 0.0);
+}
+
+// u[j] <- max(u[j], src[j]) for j < n (a null array: its constant)
+void running_max(double* __restrict u, const double* __restrict src, double value, std::size_t n) {
+  if (src) {
+    for (std::size_t j = 0; j < n; ++j) u[j] = std::max(u[j], src[j]);
+  } else {
+    for (std::size_t j = 0; j < n; ++j) u[j] = std::max(u[j], value);
+  }
+}
+
+// u[j] <- src[j] for j < n (a null array: its constant)
+void copy_in(double* __restrict u, const double* __restrict src, double value, std::size_t n) {
+  if (src) {
+    std::copy(src, src + n, u);
+  } else {
+    std::fill(u, u + n, value);
+  }
+}
+
+// The range of the ghosts beyond `count` edge nodes e[j * step] (inner
+// neighbours x[j * step]) with ceilings c1..c3[j], a[j]: ghosts above their
+// edge value into hi, below it into lo. Where V falls toward the edge
+// (d < 0) the ghosts are linear and below it, the lowest 3 cells out; where
+// it rises they are at or above it and the ceiling decides.
+void fold_ghosts(const double* __restrict e, const double* __restrict x, std::size_t step, EdgeCeiling c,
+                 std::size_t count, double& lo, double& hi) {
+  const double* __restrict c1 = c.cap[0];
+  const double* __restrict c2 = c.cap[1];
+  const double* __restrict c3 = c.cap[2];
+  const double* __restrict a1 = c.rise[0];
+  const double* __restrict a2 = c.rise[1];
+  const double* __restrict a3 = c.rise[2];
+  double l = lo, h = hi;
+  for (std::size_t j = 0; j < count; ++j) {
+    const double ej = e[j * step], xj = x[j * step], d = ej - xj;
+    const double fall = d < 0.0 ? ej + 3.0 * d : kInf;
+    l = fall < l ? fall : l;
+    if (d > 0.0) {
+      const double g1 = extrapolated_ghost(ej, xj, c1[j], a1[j], 1.0);
+      const double g2 = extrapolated_ghost(ej, xj, c2[j], a2[j], 2.0);
+      const double g3 = extrapolated_ghost(ej, xj, c3[j], a3[j], 3.0);
+      const double g = std::max(g1, std::max(g2, g3));
+      h = g > ej && g > h ? g : h;
+    }
+  }
+  lo = l;
+  hi = h;
+}
+
+}  // namespace
+
 std::size_t edge_bounds_doubles(const Grid& g) {
   std::size_t n = 0;
   for (int k = 0; k < g.dims(); ++k)
-    if (g.boundary(k) != AxisBoundary::periodic) n += 2 * 3 * face_size(g, k);
+    if (g.boundary(k) != AxisBoundary::periodic) n += 2 * 14 * face_size(g, k);
   return n;
 }
 
 EdgeBounds::EdgeBounds(const Grid& g) : lo_(static_cast<std::size_t>(g.dims())), hi_(static_cast<std::size_t>(g.dims())) {
-  constexpr double kLow = -std::numeric_limits<double>::infinity();
   for (int k = 0; k < g.dims(); ++k) {
     if (g.boundary(k) == AxisBoundary::periodic) continue;
     const std::size_t m = face_size(g, k);
     for (Face* f : {&lo_[static_cast<std::size_t>(k)], &hi_[static_cast<std::size_t>(k)]}) {
-      f->u_edge.assign(m, kLow);
-      f->u_next.assign(m, kLow);
-      f->slope.assign(m, 0.0);
+      for (auto* v : {&f->r_e, &f->r_n, &f->q_e, &f->q_n, &f->l_e}) v->assign(m, -kInf);
+      for (auto& v : f->l_out) v.assign(m, -kInf);
+      for (auto& c : f->cap) c.assign(m, -kInf);
+      for (auto& a : f->rise) a.assign(m, 0.0);
+    }
+  }
+}
+
+void EdgeBounds::derive(Face& f) const {
+  const std::size_t m = f.rise[0].size();
+  for (std::size_t j = 0; j < m; ++j) {
+    const double c0 = std::min(f.q_e[j], std::max(f.r_e[j], f.l_e[j]));
+    for (int k = 0; k < 3; ++k) {
+      const double kk = static_cast<double>(k + 1);
+      f.cap[k][j] = std::min(extrapolate(f.q_e[j], f.q_n[j], kk),
+                             std::max(extrapolate(f.r_e[j], f.r_n[j], kk), f.l_out[k][j]));
+      const double a = f.cap[k][j] - c0;
+      f.rise[k][j] = a > 0.0 ? a : 0.0;  // NaN (inf - inf) -> 0
     }
   }
 }
 
 namespace {
 
-// u[j] <- max(u[j], min(a[j], b[j])) for j < n (a null array: its constant)
-void running_max(double* __restrict u, const double* __restrict a, double av, const double* __restrict b, double bv,
-                 std::size_t n) {
-  if (a && b) {
-    for (std::size_t j = 0; j < n; ++j) u[j] = std::max(u[j], std::min(a[j], b[j]));
-  } else if (a) {
-    for (std::size_t j = 0; j < n; ++j) u[j] = std::max(u[j], std::min(a[j], bv));
-  } else if (b) {
-    for (std::size_t j = 0; j < n; ++j) u[j] = std::max(u[j], std::min(av, b[j]));
-  } else {
-    const double c = std::min(av, bv);
-    for (std::size_t j = 0; j < n; ++j) u[j] = std::max(u[j], c);
-  }
-}
-
-void slopes(const std::vector<double>& edge, const std::vector<double>& next, std::vector<double>& slope) {
-  const std::size_t n = slope.size();
-  const double* __restrict e = edge.data();
-  const double* __restrict x = next.data();
-  double* __restrict a = slope.data();
-  for (std::size_t j = 0; j < n; ++j) {
-    const double d = e[j] - x[j];
-    a[j] = d == d ? d : 0.0;  // NaN (inf - inf) -> 0
-  }
+// Calls f(face, edge offset, neighbour offset, count) for every run of one
+// end face of axis k: face nodes [face, face + count) sit at flat offsets
+// edge + j, neighbour + j.
+template <class F>
+void for_face_runs(const Grid& g, int k, int end, F&& f) {
+  const std::size_t n = g.extent(k), s = g.stride(k), outer = g.size() / (n * s);
+  const std::size_t ie = end == 0 ? 0 : n - 1, ix = end == 0 ? 1 : n - 2;
+  for (std::size_t o = 0; o < outer; ++o) f(o * s, o * n * s + ie * s, o * n * s + ix * s, s);
 }
 
 }  // namespace
 
-void EdgeBounds::absorb(const Grid& g, TubeView a, TubeView b) {
-  constexpr double kLow = -std::numeric_limits<double>::infinity();
-  if ((!a.values && a.value == kLow) || (!b.values && b.value == kLow)) return;  // claims nothing
+void EdgeBounds::set_terminal(const Grid& g, TubeView l, const EdgeGhosts* ghosts) {
   for (int k = 0; k < g.dims(); ++k) {
     const auto ku = static_cast<std::size_t>(k);
-    if (lo_[ku].slope.empty()) continue;
-    const std::size_t n = g.extent(k), s = g.stride(k), outer = g.size() / (n * s);
-    for (std::size_t o = 0; o < outer; ++o) {
-      const std::size_t base = o * n * s;  // node (o, i_k = 0, j = 0)
-      const std::size_t fo = o * s;
-      auto take = [&](std::vector<double>& u, std::size_t i) {
-        const std::size_t at = base + i * s;
-        running_max(u.data() + fo, a.values ? a.values + at : nullptr, a.value, b.values ? b.values + at : nullptr,
-                    b.value, s);
-      };
-      take(lo_[ku].u_edge, 0);
-      take(lo_[ku].u_next, 1);
-      take(hi_[ku].u_edge, n - 1);
-      take(hi_[ku].u_next, n - 2);
+    if (lo_[ku].rise[0].empty()) continue;
+    for (int end = 0; end < 2; ++end) {
+      Face& f = end == 0 ? lo_[ku] : hi_[ku];
+      std::vector<double> next(f.l_e.size());
+      for_face_runs(g, k, end, [&](std::size_t at, std::size_t e, std::size_t x, std::size_t count) {
+        copy_in(f.l_e.data() + at, l.values ? l.values + e : nullptr, l.value, count);
+        copy_in(next.data() + at, l.values ? l.values + x : nullptr, l.value, count);
+      });
+      const auto* given = ghosts && !ghosts->empty() ? &(end == 0 ? ghosts->lo : ghosts->hi)[ku] : nullptr;
+      for (int c = 0; c < 3; ++c) {
+        if (given && (*given)[static_cast<std::size_t>(c)].size() == next.size()) {
+          f.l_out[c] = (*given)[static_cast<std::size_t>(c)];
+        } else {
+          for (std::size_t j = 0; j < next.size(); ++j)
+            f.l_out[c][j] = extrapolate(f.l_e[j], next[j], static_cast<double>(c + 1));
+        }
+      }
+      derive(f);
     }
-    slopes(lo_[ku].u_edge, lo_[ku].u_next, lo_[ku].slope);
-    slopes(hi_[ku].u_edge, hi_[ku].u_next, hi_[ku].slope);
   }
 }
 
-namespace {
-
-// The range of the ghosts beyond `count` edge nodes e[j * step] (inner
-// neighbours x[j * step]) with ceilings u[j], sl[j]: ghosts above their edge
-// value into hi, below it into lo. Where V falls toward the edge (d < 0)
-// the ghosts are linear and below it, the lowest 3 cells out; where it
-// rises they are at or above it and the ceiling decides.
-void fold_ghosts(const double* __restrict e, const double* __restrict x, std::size_t step, const double* __restrict u,
-                 const double* __restrict sl, std::size_t count, double& lo, double& hi) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  double a = lo, b = hi;
-  for (std::size_t j = 0; j < count; ++j) {
-    const double ej = e[j * step], d = ej - x[j * step];
-    const double fall = d < 0.0 ? ej + 3.0 * d : kInf;
-    a = fall < a ? fall : a;
-    if (d > 0.0) {
-      const double g1 = extrapolated_ghost(ej, x[j * step], u[j], sl[j], 1.0);
-      const double g2 = extrapolated_ghost(ej, x[j * step], u[j], sl[j], 2.0);
-      const double g3 = extrapolated_ghost(ej, x[j * step], u[j], sl[j], 3.0);
-      const double g = std::max(g1, std::max(g2, g3));
-      b = g > ej && g > b ? g : b;
+EdgeGhosts EdgeBounds::ghosts_of(const Grid& g, const double* v) const {
+  EdgeGhosts out;
+  out.lo.resize(lo_.size());
+  out.hi.resize(hi_.size());
+  for (int k = 0; k < g.dims(); ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    if (lo_[ku].rise[0].empty()) continue;
+    for (int end = 0; end < 2; ++end) {
+      const Face& f = end == 0 ? lo_[ku] : hi_[ku];
+      auto& dst = (end == 0 ? out.lo : out.hi)[ku];
+      for (auto& a : dst) a.assign(f.l_e.size(), 0.0);
+      for_face_runs(g, k, end, [&](std::size_t at, std::size_t e, std::size_t x, std::size_t count) {
+        for (std::size_t j = 0; j < count; ++j)
+          for (int c = 0; c < 3; ++c)
+            dst[static_cast<std::size_t>(c)][at + j] =
+                extrapolated_ghost(v[e + j], v[x + j], f.cap[c][at + j], f.rise[c][at + j], static_cast<double>(c + 1));
+      });
     }
   }
-  lo = a;
-  hi = b;
+  return out;
 }
 
-}  // namespace
+void EdgeBounds::absorb(const Grid& g, TubeView r, TubeView q) {
+  for (int k = 0; k < g.dims(); ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    if (lo_[ku].rise[0].empty()) continue;
+    for (int end = 0; end < 2; ++end) {
+      Face& f = end == 0 ? lo_[ku] : hi_[ku];
+      for_face_runs(g, k, end, [&](std::size_t at, std::size_t e, std::size_t x, std::size_t count) {
+        running_max(f.r_e.data() + at, r.values ? r.values + e : nullptr, r.value, count);
+        running_max(f.r_n.data() + at, r.values ? r.values + x : nullptr, r.value, count);
+        running_max(f.q_e.data() + at, q.values ? q.values + e : nullptr, q.value, count);
+        running_max(f.q_n.data() + at, q.values ? q.values + x : nullptr, q.value, count);
+      });
+      derive(f);
+    }
+  }
+}
 
 void EdgeBounds::ghost_range(const Grid& g, const double* v, std::size_t layer0, std::size_t layer1, double& lo,
                              double& hi) const {
   const int d = g.dims();
   for (int k = 0; k < d; ++k) {
     const auto ku = static_cast<std::size_t>(k);
-    if (lo_[ku].slope.empty()) continue;
+    if (lo_[ku].rise[0].empty()) continue;
     const std::size_t n = g.extent(k), s = g.stride(k), outer = g.size() / (n * s);
     // faces of axis k: outer index o = (i_0 .. i_{k-1}); the slab owns the
     // o whose i_0 is in [layer0, layer1) (axis 0 itself: its ends, if owned)
@@ -130,23 +200,24 @@ void EdgeBounds::ghost_range(const Grid& g, const double* v, std::size_t layer0,
       const Face& f = end == 0 ? lo_[ku] : hi_[ku];
       const std::size_t ie = end == 0 ? 0 : n - 1, ix = end == 0 ? 1 : n - 2;
       if (s == 1) {  // the last axis: one face node per outer index, at stride n
-        fold_ghosts(v + o0 * n + ie, v + o0 * n + ix, n, f.u_edge.data() + o0, f.slope.data() + o0, o1 - o0, lo, hi);
+        fold_ghosts(v + o0 * n + ie, v + o0 * n + ix, n, ceiling(f, o0), o1 - o0, lo, hi);
       } else {
         for (std::size_t o = o0; o < o1; ++o)
-          fold_ghosts(v + o * n * s + ie * s, v + o * n * s + ix * s, 1, f.u_edge.data() + o * s,
-                      f.slope.data() + o * s, s, lo, hi);
+          fold_ghosts(v + o * n * s + ie * s, v + o * n * s + ix * s, 1, ceiling(f, o * s), s, lo, hi);
       }
     }
   }
 }
 
+EdgeCeiling EdgeBounds::ceiling(const Face& f, std::size_t at) {
+  return EdgeCeiling{{f.cap[0].data() + at, f.cap[1].data() + at, f.cap[2].data() + at},
+                     {f.rise[0].data() + at, f.rise[1].data() + at, f.rise[2].data() + at}};
+}
+
 EdgeRise EdgeBounds::rise(int k, std::size_t face) const {
   const auto ku = static_cast<std::size_t>(k);
-  if (ku >= lo_.size() || lo_[ku].slope.empty()) return {};
-  const Face& l = lo_[ku];
-  const Face& h = hi_[ku];
-  return EdgeRise{EdgeCeiling{l.u_edge.data() + face, l.slope.data() + face},
-                  EdgeCeiling{h.u_edge.data() + face, h.slope.data() + face}};
+  if (ku >= lo_.size() || lo_[ku].rise[0].empty()) return {};
+  return EdgeRise{ceiling(lo_[ku], face), ceiling(hi_[ku], face)};
 }
 
 }  // namespace hjc::rt

@@ -1,15 +1,23 @@
 #pragma once
 // What the sources of a stage say about the region beyond the grid's edges,
-// for the ghost rule of boundary.hpp.
+// for the ghost rule of boundary.hpp and the step bounds of the driver.
 //
 // The GRA value is a max over claim times s of min(r, q) along the path (or
-// min(l, q) at the end), so V can be large only where one of the values the
-// stage can still claim is large: the terminal value min(q, max(r, l)) at
-// t1, or min(q(s), r(s)) at a time s still ahead in the backward solve. For
-// each node of each end face of every non-periodic axis, EdgeBounds keeps
-// the running maximum U of those values at the edge node and at its inner
-// neighbour; the ghost rule reads the level U_edge and the outward slope
-// U_edge - U_next per cell (NaN, from inf - inf, counts as 0).
+// min(l, q) at the end), so V can be large beyond an edge only where the
+// stage could claim a large value there. For each node of each end face of
+// every non-periodic axis, EdgeBounds keeps, at the edge node and at its
+// inner neighbour, the running maxima R of the target r and Q of the
+// constraint q over the times solved so far, and the terminal function L.
+// Each is extrapolated linearly beyond the edge (a non-finite slope counts
+// as 0), except a terminal function that is the value of a downstream stage:
+// it comes with that stage's own ghosts (EdgeGhosts), so that V1(x, 40) is
+// extended beyond the edge as stage 1 extended it, not as a free line. The
+// claimable value k cells out is
+//   c_k = min(Q_k, max(R_k, L_k)),
+// with its rise a_k = max(c_k - c_0, 0) from the edge (NaN counts as 0). The
+// ingredients are extrapolated one by one: their min/max may have a kink
+// at the edge node itself (q rising outward while r falls) that a linear
+// extrapolation of c_0 and c_1 would miss.
 //
 // Face layout: the node with flat index f has face index
 // (f / (n_k stride_k)) stride_k + f % stride_k on axis k (axis k removed,
@@ -19,6 +27,7 @@
 #include "runtime/grid.hpp"
 #include "runtime/projection.hpp"
 
+#include <array>
 #include <cstddef>
 #include <vector>
 
@@ -33,19 +42,30 @@ inline std::size_t face_index(const Grid& g, int k, std::size_t f) {
 /// Number of nodes of one end face of axis k.
 inline std::size_t face_size(const Grid& g, int k) { return g.size() / g.extent(k); }
 
+/// The ghost values of a field beyond the end faces, k = 1..3 cells out, as
+/// the stage that computed it extended it: lo[axis][k - 1][face node] (and
+/// hi alike); empty vectors on periodic axes.
+struct EdgeGhosts {
+  std::vector<std::array<std::vector<double>, 3>> lo, hi;
+  bool empty() const { return lo.empty(); }
+};
+
 /// Doubles EdgeBounds holds for a grid (for memory estimates).
 std::size_t edge_bounds_doubles(const Grid& g);
 
 class EdgeBounds {
  public:
   EdgeBounds() = default;
-  /// Every face starts with U = -inf (ghosts held at the edge value) until
-  /// something is absorbed.
+  /// Every face starts with nothing claimable (ghosts held at the edge
+  /// value) until the terminal function and tubes are absorbed.
   explicit EdgeBounds(const Grid& g);
 
-  /// U <- max(U, min(a, b)) at the edge nodes and their neighbours, then
-  /// the slopes anew (a, b: tubes over the whole grid, or constants).
-  void absorb(const Grid& g, TubeView a, TubeView b);
+  /// The terminal function l (values over the grid, or a constant) and, if
+  /// it is a downstream stage's value, that stage's ghosts of it.
+  void set_terminal(const Grid& g, TubeView l, const EdgeGhosts* ghosts = nullptr);
+  /// R <- max(R, r), Q <- max(Q, q) at the edge nodes and their
+  /// neighbours, then the ceilings anew.
+  void absorb(const Grid& g, TubeView r, TubeView q);
 
   /// Folds the ghost values of v (k = 1..3 cells beyond each end of each
   /// non-periodic axis, by boundary.hpp's rule) into the range [lo, hi]:
@@ -55,14 +75,22 @@ class EdgeBounds {
   void ghost_range(const Grid& g, const double* v, std::size_t layer0, std::size_t layer1, double& lo,
                    double& hi) const;
 
+  /// The ghosts of v by boundary.hpp's rule under the current ceilings.
+  EdgeGhosts ghosts_of(const Grid& g, const double* v) const;
+
   /// Ceilings of axis k for the nodes whose face indices start at `face`
   /// (contiguous); {} (no cap) on a periodic axis.
   EdgeRise rise(int k, std::size_t face) const;
 
  private:
   struct Face {
-    std::vector<double> u_edge, u_next, slope;  // per face node
+    // per face node, at the edge node (e) and its inner neighbour (n)
+    std::vector<double> r_e, r_n, q_e, q_n, l_e;
+    std::vector<double> l_out[3];  // l 1, 2, 3 cells out
+    std::vector<double> cap[3], rise[3];  // the ceilings derived from them
   };
+  void derive(Face& f) const;
+  static EdgeCeiling ceiling(const Face& f, std::size_t at);
   std::vector<Face> lo_, hi_;  // per axis; empty on periodic axes
 };
 

@@ -28,6 +28,8 @@
 
 namespace hjc::rt {
 
+struct EdgeGhosts;  // edge_bounds.hpp
+
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// Fills `out` (Grid::size() values, flat layout) with a field at time t.
@@ -122,6 +124,9 @@ struct Stage {
   /// duplicates ignored); the time steps land on each exactly. t0 is always
   /// returned (StageResult::value_t0) and need not be listed.
   std::vector<double> output_times;
+  /// When l is a downstream stage's value: that stage's ghosts of it
+  /// (StageResult::edge_ghosts), so the edges extend it as it was extended.
+  std::shared_ptr<const EdgeGhosts> terminal_ghosts{};
 };
 
 enum class Scheme { upwind1, eno2, eno3, weno5 };

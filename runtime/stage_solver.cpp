@@ -563,15 +563,13 @@ void GroupSolver::terminal(StageState& s) {
     const double qi = q ? q[i] : s.q.value;
     s.v[i] = std::min(qi, std::max(ri, li));
   }
-  s.edges.absorb(grid_, TubeView{s.v.data(), 0.0}, TubeView{nullptr, kInfinity});
+  const TubeView rv{r, s.r.value}, qv{q, s.q.value};
+  s.edges.set_terminal(grid_, TubeView{lv, l.value}, st.terminal_ghosts.get());
+  s.edges.absorb(grid_, rv, qv);
   s.bound_lo = kInfinity;
   s.bound_hi = -kInfinity;
   extend_range(s.v.data(), n, s.bound_lo, s.bound_hi);
-  if (s.tubes_static) {  // every step would claim the same: fold it once
-    const TubeView rv{r, s.r.value}, qv{q, s.q.value};
-    s.edges.absorb(grid_, rv, qv);
-    fold_claims(rv, qv, n, s.bound_lo, s.bound_hi);
-  }
+  if (s.tubes_static) fold_claims(rv, qv, n, s.bound_lo, s.bound_hi);  // every step would claim the same
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(s.v[i]))
       throw SolveError(s.index,
@@ -846,6 +844,7 @@ GroupResult GroupSolver::solve() {
     StageResult sr;
     sr.steps = steps;
     sr.outputs = std::move(s.outputs);
+    sr.edge_ghosts = s.edges.ghosts_of(grid_, s.v.data());
     sr.value_t0 = std::move(s.v);
     res.stages.push_back(std::move(sr));
   }

@@ -14,6 +14,7 @@
 // Work is split into slabs along axis 0 (parallel.hpp); the result does not
 // depend on the thread count, bit for bit.
 
+#include "runtime/edge_bounds.hpp"
 #include "runtime/grid.hpp"
 #include "runtime/input_set.hpp"
 #include "runtime/problem.hpp"
@@ -50,6 +51,7 @@ struct StageResult {
   std::vector<double> value_t0;    ///< V(., t0)
   std::vector<Snapshot> outputs;   ///< one per distinct output time, decreasing t
   std::size_t steps = 0;           ///< time steps taken (the group's)
+  EdgeGhosts edge_ghosts;          ///< value_t0's ghosts beyond the edges (for a stage that reads it as l)
 };
 
 struct GroupResult {

@@ -16,15 +16,12 @@ using Line = std::function<double(long)>;
 
 /// The ghost k >= 1 cells beyond an edge (boundary.hpp's rule, read off its
 /// comment): V extended linearly from the edge value and its inner
-/// neighbour, but never above the larger of the edge value rising at the
-/// sources' outward slope s (when s > 0) and the sources' level u carried
-/// on with slope s. No ceiling: u = +inf.
-inline double ghost_literal(double edge, double next, double u, double s, long k) {
-  const double kk = static_cast<double>(k);
-  const double linear = edge + kk * (edge - next);
-  const double rising = edge + kk * std::max(s, 0.0);
-  const double level = u + kk * s;
-  return std::min(linear, std::max(rising, level));
+/// neighbour, but never above the larger of the edge value raised by a_k
+/// (the claimable value's rise k cells out) and that claimable value c_k.
+/// No ceiling: c_k = +inf.
+inline double ghost_literal(double edge, double next, double c_k, double a_k, long k) {
+  const double linear = edge + static_cast<double>(k) * (edge - next);
+  return std::min(linear, std::max(edge + a_k, c_k));
 }
 
 /// ENO of order 1, 2 or 3 (O-F 3.3): D- (left) or D+ (right) at node i.

@@ -61,25 +61,52 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
     }
   const double dt_cfl = P.cfl / (ax / dx + ay / dx);
 
-  // Claimable values at the ends of every line: U[axis][end][line][0: edge
-  // node, 1: its neighbour], the running max of v(t1) and min(r, q) at the
-  // step times.
+  // What the task can claim beyond the ends of every line (edge_bounds.hpp):
+  // the running maxima R of r and Q of q and the terminal function Lt at
+  // the edge node and its neighbour, W[what][axis][end][2 line + m] (m = 0:
+  // edge node, 1: neighbour), each extrapolated linearly; the claimable
+  // value k cells out is min(Q_k, max(R_k, Lt_k)).
   const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> U[2][2];
-  for (auto& a : U)
-    for (auto& e : a) e.assign(2 * n, -inf);
+  const bool reach = task == Task::reach || task == Task::reach_avoid;
+  const bool con = task == Task::avoid || task == Task::constrained_terminal || task == Task::reach_avoid;
+  auto r_at = [&](std::size_t k, double tt) { return reach ? P.r(X(k / n), X(k % n), tt) : -inf; };
+  auto q_at = [&](std::size_t k, double tt) { return con ? P.q(X(k / n), X(k % n), tt) : inf; };
+  // the terminal function as the runtime stage of test_gra.cpp has it (for
+  // reach it is r - 1, which never decides max(R, Lt); for avoid +inf)
+  auto l_at = [&](std::size_t k) {
+    if (task == Task::terminal || task == Task::constrained_terminal) return P.l(X(k / n), X(k % n));
+    if (task == Task::avoid) return inf;
+    return -inf;
+  };
+  enum { kR, kQ, kL };
+  std::vector<double> W[3][2][2];
+  for (auto& w : W)
+    for (auto& a : w)
+      for (auto& e : a) e.assign(2 * n, -inf);
   auto node = [&](int axis, std::size_t line, std::size_t k) { return axis == 0 ? k * n + line : line * n + k; };
-  auto absorb = [&](const std::function<double(std::size_t)>& claim) {
+  auto absorb = [&](int what, const std::function<double(std::size_t)>& f) {
     for (int axis = 0; axis < 2; ++axis)
       for (std::size_t line = 0; line < n; ++line)
         for (int end = 0; end < 2; ++end)
           for (std::size_t m = 0; m < 2; ++m) {
-            const std::size_t k = end == 0 ? m : n - 1 - m;
-            double& u = U[axis][end][2 * line + m];
-            u = std::max(u, claim(node(axis, line, k)));
+            double& u = W[what][axis][end][2 * line + m];
+            u = std::max(u, f(node(axis, line, end == 0 ? m : n - 1 - m)));
           }
   };
-  absorb([&](std::size_t i) { return v[i]; });
+  absorb(kL, l_at);
+  absorb(kR, [&](std::size_t k) { return r_at(k, P.t1); });
+  absorb(kQ, [&](std::size_t k) { return q_at(k, P.t1); });
+  // c_k and a_k of one line end
+  auto ceiling = [&](int axis, int end, std::size_t line, long k, double& c, double& a) {
+    auto ext = [&](int what, double kk) {
+      const double e = W[what][axis][end][2 * line], x = W[what][axis][end][2 * line + 1];
+      return std::isfinite(e - x) ? e + kk * (e - x) : e;
+    };
+    const double kk = static_cast<double>(k);
+    c = std::min(ext(kQ, kk), std::max(ext(kR, kk), ext(kL, kk)));
+    const double c0 = std::min(ext(kQ, 0.0), std::max(ext(kR, 0.0), ext(kL, 0.0)));
+    a = c - c0 > 0.0 ? c - c0 : 0.0;
+  };
   double lo = *std::min_element(v.begin(), v.end()), hi = *std::max_element(v.begin(), v.end());
 
   auto L = [&](const std::vector<double>& w) {
@@ -90,20 +117,14 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
           auto at = [&](long m) { return along_x ? w[static_cast<std::size_t>(m) * n + j] : w[i * n + static_cast<std::size_t>(m)]; };
           const long N = static_cast<long>(n);
           const std::size_t line = along_x ? j : i;
-          auto ceiling = [&](int end, double& u, double& s) {
-            const auto& a = U[along_x ? 0 : 1][end];
-            u = a[2 * line];
-            s = a[2 * line] - a[2 * line + 1];
-            if (std::isnan(s)) s = 0.0;
-          };
-          double u, s;
+          double c, a;
           if (k < 0) {
-            ceiling(0, u, s);
-            return ghost_literal(at(0), at(1), u, s, -k);
+            ceiling(along_x ? 0 : 1, 0, line, -k, c, a);
+            return ghost_literal(at(0), at(1), c, a, -k);
           }
           if (k >= N) {
-            ceiling(1, u, s);
-            return ghost_literal(at(N - 1), at(N - 2), u, s, k - N + 1);
+            ceiling(along_x ? 0 : 1, 1, line, k - N + 1, c, a);
+            return ghost_literal(at(N - 1), at(N - 2), c, a, k - N + 1);
           }
           return at(k);
         };
@@ -126,13 +147,12 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
     for (int axis = 0; axis < 2; ++axis)
       for (std::size_t line = 0; line < n; ++line)
         for (int end = 0; end < 2; ++end) {
-          const auto& a = U[axis][end];
-          double s = a[2 * line] - a[2 * line + 1];
-          if (std::isnan(s)) s = 0.0;
           const double e = w[node(axis, line, end == 0 ? 0 : n - 1)];
           const double x = w[node(axis, line, end == 0 ? 1 : n - 2)];
           for (long k = 1; k <= 3; ++k) {
-            const double g = ghost_literal(e, x, a[2 * line], s, k);
+            double c, a;
+            ceiling(axis, end, line, k, c, a);
+            const double g = ghost_literal(e, x, c, a, k);
             if (g > e) hi = std::max(hi, g);
             if (g < e) lo = std::min(lo, g);
           }
@@ -163,23 +183,14 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
         if (task == Task::avoid || task == Task::constrained_terminal || task == Task::reach_avoid)
           w = std::min(P.q(x, y, tn), w);
       }
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = 0; j < n; ++j) {
-        const double x = X(i), y = X(j);
-        const bool reach = task == Task::reach || task == Task::reach_avoid;
-        const bool con = task == Task::avoid || task == Task::constrained_terminal || task == Task::reach_avoid;
-        const double r = reach ? P.r(x, y, tn) : -inf, q = con ? P.q(x, y, tn) : inf;
-        hi = std::max(hi, std::min(r, q));
-        lo = std::min(lo, q);
-      }
+    for (std::size_t k = 0; k < n * n; ++k) {
+      hi = std::max(hi, std::min(r_at(k, tn), q_at(k, tn)));
+      lo = std::min(lo, q_at(k, tn));
+    }
     v = v3;
     t = tn;
-    absorb([&](std::size_t k) {
-      const double x = X(k / n), y = X(k % n);
-      const bool reach = task == Task::reach || task == Task::reach_avoid;
-      const bool con = task == Task::avoid || task == Task::constrained_terminal || task == Task::reach_avoid;
-      return std::min(reach ? P.r(x, y, tn) : -inf, con ? P.q(x, y, tn) : inf);
-    });
+    absorb(kR, [&](std::size_t k) { return r_at(k, tn); });
+    absorb(kQ, [&](std::size_t k) { return q_at(k, tn); });
   }
   return v;
 }

@@ -31,9 +31,11 @@ constexpr DerivativeRowKernel kKernels[] = {&upwind1_row, &eno2_row, &eno3_row, 
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// A ceiling for one end (boundary.hpp): the sources' level and slope there.
+// A ceiling for one end (boundary.hpp): the claimable values c_k and their
+// rises a_k, k = 1..3 cells out.
 struct Ceil {
-  double u = kInf, s = 0.0;
+  double c[3] = {kInf, kInf, kInf};
+  double a[3] = {0.0, 0.0, 0.0};
 };
 
 // Extension of a line of n nodes by the boundary rule of boundary.hpp.
@@ -42,30 +44,47 @@ Line extend(const std::vector<double>& v, AxisBoundary b, Ceil lo = {}, Ceil hi 
     const long n = static_cast<long>(v.size());
     if (k >= 0 && k < n) return v[static_cast<std::size_t>(k)];
     if (b == AxisBoundary::periodic) return v[static_cast<std::size_t>(((k % n) + n) % n)];
-    if (k < 0) return ghost_literal(v[0], v[1], lo.u, lo.s, -k);
+    if (k < 0) return ghost_literal(v[0], v[1], lo.c[-k - 1], lo.a[-k - 1], -k);
     const auto e = static_cast<std::size_t>(n - 1);
-    return ghost_literal(v[e], v[e - 1], hi.u, hi.s, k - n + 1);
+    return ghost_literal(v[e], v[e - 1], hi.c[k - n], hi.a[k - n], k - n + 1);
   };
 }
 
 // Ceilings that cap some ghosts and leave others linear: for a column j,
-// the sources sit a little below or above the edge value, rising or falling.
+// the claimable values sit a little below or above the edge value, rising
+// or falling, straight or bent.
 Ceil ceiling_for(double edge, std::size_t j) {
   const double du[] = {-0.4, 0.0, 0.3, kInf};
   const double ds[] = {0.2, -0.15, 0.0, 0.05};
-  const double u = du[j % 4] == kInf ? kInf : edge + du[j % 4];
-  return Ceil{u, ds[(j / 4) % 4]};
+  Ceil c;
+  if (du[j % 4] == kInf) return c;
+  const double c0 = edge + du[j % 4], s = ds[(j / 4) % 4], bend = (j / 16) % 2 ? -0.1 : 0.0;
+  for (int k = 0; k < 3; ++k) {
+    c.c[k] = c0 + (k + 1) * s + k * bend;
+    c.a[k] = std::max(c.c[k] - c0, 0.0);
+  }
+  return c;
 }
 
 // The kernel's form of per-position ceilings.
 struct Ceilings {
-  std::vector<double> ulo, slo, uhi, shi;
-  EdgeRise rise() const { return EdgeRise{{ulo.data(), slo.data()}, {uhi.data(), shi.data()}}; }
-  void add(Ceil lo, Ceil hi) {
-    ulo.push_back(lo.u);
-    slo.push_back(lo.s);
-    uhi.push_back(hi.u);
-    shi.push_back(hi.s);
+  std::vector<double> c[2][3], a[2][3];  // [end][k - 1][position]
+  std::vector<Ceil> lo, hi;
+  EdgeRise rise() const {
+    auto side = [&](int e) {
+      return EdgeCeiling{{c[e][0].data(), c[e][1].data(), c[e][2].data()}, {a[e][0].data(), a[e][1].data(), a[e][2].data()}};
+    };
+    return EdgeRise{side(0), side(1)};
+  }
+  void add(Ceil l, Ceil h) {
+    for (int k = 0; k < 3; ++k) {
+      c[0][k].push_back(l.c[k]);
+      a[0][k].push_back(l.a[k]);
+      c[1][k].push_back(h.c[k]);
+      a[1][k].push_back(h.a[k]);
+    }
+    lo.push_back(l);
+    hi.push_back(h);
   }
 };
 
@@ -90,7 +109,7 @@ TEST_P(Twin, LineMatchesLiteralTranscription) {
   for (AxisBoundary b : {AxisBoundary::extrapolate, AxisBoundary::periodic}) {
     // rough data (exercises every stencil choice), smooth data, flat data
     // (WENO weights from the epsilon floor alone: must give 0, not NaN)
-    for (int kind = 0; kind < 3 * 17; ++kind) {
+    for (int kind = 0; kind < 3 * 33; ++kind) {
       const std::size_t n = 37;
       const double dx = 0.13;
       std::vector<double> v(n);
@@ -104,7 +123,7 @@ TEST_P(Twin, LineMatchesLiteralTranscription) {
       if (cj > 0) c.add(ceiling_for(v[0], cj - 1), ceiling_for(v[n - 1], cj + 2));
       std::vector<double> L, R;
       line_derivative(scheme, v, dx, b, L, R, cj > 0 ? c.rise() : EdgeRise{});
-      const Line phi = cj > 0 ? extend(v, b, Ceil{c.ulo[0], c.slo[0]}, Ceil{c.uhi[0], c.shi[0]}) : extend(v, b);
+      const Line phi = cj > 0 ? extend(v, b, c.lo[0], c.hi[0]) : extend(v, b);
       for (std::size_t i = 0; i < n; ++i) {
         const double l = derivative_literal(scheme, phi, static_cast<long>(i), dx, true);
         const double r = derivative_literal(scheme, phi, static_cast<long>(i), dx, false);
@@ -135,7 +154,7 @@ TEST_P(Twin, OuterAxisMatchesLiteralTranscription) {
       for (std::size_t j = 0; j < n1; ++j) {
         std::vector<double> col(n0);
         for (std::size_t k = 0; k < n0; ++k) col[k] = a[k * n1 + j];
-        const Line phi = extend(col, b, Ceil{c.ulo[j], c.slo[j]}, Ceil{c.uhi[j], c.shi[j]});
+        const Line phi = extend(col, b, c.lo[j], c.hi[j]);
         const double l = derivative_literal(scheme, phi, static_cast<long>(i), dx, true);
         const double r = derivative_literal(scheme, phi, static_cast<long>(i), dx, false);
         EXPECT_NEAR(L[j], l, 1e-11 * (1 + std::fabs(l))) << kNames[scheme] << " (" << i << "," << j << ")";
@@ -176,7 +195,7 @@ TEST(Weno5Strided, MatchesLiteralTranscription) {
             std::vector<double> col(n0);
             for (std::size_t k = 0; k < n0; ++k) col[k] = two[o * chunk + k * n1 + j];
             const std::size_t cj = o * n1 + j;
-            const Line phi = extend(col, b, Ceil{c.ulo[cj], c.slo[cj]}, Ceil{c.uhi[cj], c.shi[cj]});
+            const Line phi = extend(col, b, c.lo[cj], c.hi[cj]);
             const double l = derivative_literal(3, phi, static_cast<long>(i), dx, true);
             const double r = derivative_literal(3, phi, static_cast<long>(i), dx, false);
             const std::size_t at = o * chunk + i * n1 + j;
@@ -222,7 +241,7 @@ TEST(Weno5Rolling, MatchesLiteralTranscription) {
       for (std::size_t j = 0; j < n1; ++j) {
         std::vector<double> col(n0);
         for (std::size_t k = 0; k < n0; ++k) col[k] = a[k * n1 + j];
-        const Line phi = extend(col, b, Ceil{c.ulo[j], c.slo[j]}, Ceil{c.uhi[j], c.shi[j]});
+        const Line phi = extend(col, b, c.lo[j], c.hi[j]);
         const double l = derivative_literal(3, phi, static_cast<long>(i), dx, true);
         const double r = derivative_literal(3, phi, static_cast<long>(i), dx, false);
         EXPECT_NEAR(L[j], l, 1e-11 * (1 + std::fabs(l))) << "(" << i << "," << j << ")";

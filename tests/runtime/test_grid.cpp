@@ -53,17 +53,25 @@ TEST(Boundary, PaddedCopyFollowsTheGhostRule) {
   for (std::size_t i = 0; i < src.size(); ++i) src[i] = static_cast<double>(i * i % 17) - 0.5 * static_cast<double>(i);
   for (AxisBoundary b : {AxisBoundary::extrapolate, AxisBoundary::periodic}) {
     std::vector<double> dst(outer * (n + 6) * inner, -99.0);
-    // ceilings (level, slope) per chunk position: some cap, some do not
-    std::vector<double> ulo, slo, uhi, shi;
+    // ceilings (claimable values c_k, rises a_k) per chunk position and
+    // end: some cap, some do not
+    std::vector<double> c[2][3], a[2][3];
     for (std::size_t j = 0; j < outer * inner; ++j) {
       const double jj = static_cast<double>(j);
-      ulo.push_back(j % 3 == 2 ? kInf : src[(j / inner) * n * inner + j % inner] + 0.5 - 0.4 * jj);
-      slo.push_back(0.3 - 0.2 * jj);
-      uhi.push_back(j % 4 == 3 ? kInf : 1.0 - jj);
-      shi.push_back(0.25 * jj - 0.5);
+      for (int k = 0; k < 3; ++k) {
+        const double kk = static_cast<double>(k + 1);
+        const double lo = j % 3 == 2 ? kInf : src[(j / inner) * n * inner + j % inner] + 0.5 - 0.4 * jj + kk * (0.3 - 0.2 * jj);
+        const double hi = j % 4 == 3 ? kInf : 1.0 - jj + kk * (0.25 * jj - 0.5) - 0.1 * kk * kk;
+        c[0][k].push_back(lo);
+        c[1][k].push_back(hi);
+        a[0][k].push_back(std::max(0.0, kk * (0.3 - 0.2 * jj)));
+        a[1][k].push_back(std::max(0.0, kk * (0.25 * jj - 0.5)));
+      }
     }
-    fill_padded_axis(src.data(), outer, n, inner, b, dst.data(),
-                     EdgeRise{{ulo.data(), slo.data()}, {uhi.data(), shi.data()}});
+    auto side = [&](int e) {
+      return EdgeCeiling{{c[e][0].data(), c[e][1].data(), c[e][2].data()}, {a[e][0].data(), a[e][1].data(), a[e][2].data()}};
+    };
+    fill_padded_axis(src.data(), outer, n, inner, b, dst.data(), EdgeRise{side(0), side(1)});
     for (std::size_t o = 0; o < outer; ++o)
       for (std::size_t j = 0; j < inner; ++j) {
         auto v = [&](long k) { return src[o * n * inner + static_cast<std::size_t>(k) * inner + j]; };
@@ -72,8 +80,8 @@ TEST(Boundary, PaddedCopyFollowsTheGhostRule) {
           double want;
           if (k >= 0 && k < N) want = v(k);
           else if (b == AxisBoundary::periodic) want = v((k + N) % N);
-          else if (k < 0) want = ghost_literal(v(0), v(1), ulo[o * inner + j], slo[o * inner + j], -k);
-          else want = ghost_literal(v(N - 1), v(N - 2), uhi[o * inner + j], shi[o * inner + j], k - N + 1);
+          else if (k < 0) want = ghost_literal(v(0), v(1), c[0][-k - 1][o * inner + j], a[0][-k - 1][o * inner + j], -k);
+          else want = ghost_literal(v(N - 1), v(N - 2), c[1][k - N][o * inner + j], a[1][k - N][o * inner + j], k - N + 1);
           const double got = dst[o * (n + 6) * inner + static_cast<std::size_t>(k + 3) * inner + j];
           EXPECT_DOUBLE_EQ(got, want) << "o=" << o << " j=" << j << " k=" << k;
         }
