@@ -3,3 +3,8 @@
 add_executable(hjc-bench hjc_bench.cpp)
 target_link_libraries(hjc-bench PRIVATE hjc::runtime benchmark::benchmark)
 hjc_set_warnings(hjc-bench)
+# hjc-accuracy: the convergence study of docs/accuracy.md (scripts/accuracy_study.sh)
+add_executable(hjc-accuracy accuracy_study.cpp)
+target_link_libraries(hjc-accuracy PRIVATE hjc::hjc)
+target_compile_definitions(hjc-accuracy PRIVATE HJC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+hjc_set_warnings(hjc-accuracy)

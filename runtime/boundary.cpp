@@ -37,10 +37,9 @@ void ghost_rows(const double* __restrict edge, const double* __restrict next, Ed
       }
     } else {
       for (std::size_t j = 0; j < n; ++j) {
-        const double d = edge[j] - next[j];
-        o1[j] = edge[j] + d;
-        o2[j] = edge[j] + 2.0 * d;
-        o3[j] = edge[j] + 3.0 * d;
+        o1[j] = extrapolated_ghost(edge[j], next[j], kInf, 0.0, 1.0);
+        o2[j] = extrapolated_ghost(edge[j], next[j], kInf, 0.0, 2.0);
+        o3[j] = extrapolated_ghost(edge[j], next[j], kInf, 0.0, 3.0);
       }
     }
     return;
@@ -59,7 +58,6 @@ void ghost_rows(const double* __restrict edge, const double* __restrict next, Ed
 }
 
 }  // namespace
-
 
 void fill_ghosted_line(const double* src, std::size_t n, std::size_t stride, AxisBoundary b, double* line,
                        EdgeRise rise) {

@@ -178,7 +178,7 @@ struct StageState {
   bool coef_time_dependent = false;
   RowHamiltonian ham;
   std::vector<double> v, w1, w2;
-  EdgeBounds edges;  // the sources' outward trend at the grid's ends (ghost rule)
+  EdgeBounds edges;  // what the stage can claim beyond the grid's ends (ghost rule, bounds)
   double bound_lo = kNaN, bound_hi = kNaN;  // the step bounds so far (see step())
   bool tubes_static = false;                 // r and q constants or fixed fields: claims folded once
   double alpha_max[kMaxDims]{};  // global alpha per axis at alpha_time

@@ -7,16 +7,21 @@
 //   either with B parked                       < 0  (only if B moves aside)
 // The file's comments derive the exact values (-7, 0.4, -0.4); the test
 // asserts the signs, with margins, not the grid's numbers (the grid's
-// `either` overshoots the exact 0.4: 1.55 here, 1.04 on the default grid;
-// see specs/README.md).
+// `either` is 0.50 here, the largest nodal value of the shelf's target:
+// the passing margin is under-resolved; docs/accuracy.md has its
+// convergence), and that V never exceeds sup rA = sup rB = 1 anywhere (the
+// grid-edge rule and the step bounds of runtime/README.md).
 // GCC 12 warns (-Wrestrict) about its own inlined std::string concatenation
 // here, a known false positive (GCC PR 105651).
 #pragma GCC diagnostic ignored "-Wrestrict"
 
 #include "run.hpp"
 
+#include "hjc/hjc.hpp"
+
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -36,6 +41,9 @@ double value_at_x0(const std::string& file, const std::string& spec) {
                    dir);
   EXPECT_EQ(r.rc, 0) << r.err;
   if (r.rc != 0) return std::nan("");
+  const auto sol = hjc::Solution::load(out.string(), false);
+  const auto& v = sol.data().answer.values;
+  EXPECT_LE(*std::max_element(v.begin(), v.end()), 1.0 + 1e-3) << "V above the targets' supremum";
   auto j = eval_json(out, kX0, dir);
   EXPECT_EQ(j["satisfiable"].get<bool>(), j["value"].get<double>() > 0);
   std::printf("%s %s: V(x0, 0) = %.4g\n", file.c_str(), spec.c_str(), j["value"].get<double>());
