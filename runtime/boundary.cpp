@@ -9,7 +9,8 @@ constexpr double kInf = __builtin_inf();
 
 // The ghost k cells out with the ceiling at position j (none: linear).
 inline double ghost_at(double edge, double next, EdgeCeiling c, std::size_t j, int k) {
-  return c.cap[0] ? extrapolated_ghost(edge, next, c.cap[k - 1][j], c.rise[k - 1][j], static_cast<double>(k))
+  return c.cap[0] ? extrapolated_ghost(edge, next, c.cap[k - 1][j], ceiling_rise(c.cap[k - 1][j], c.base[j]),
+                                       static_cast<double>(k))
                 : extrapolated_ghost(edge, next, kInf, 0.0, static_cast<double>(k));
 }
 
@@ -27,13 +28,11 @@ void ghost_rows(const double* __restrict edge, const double* __restrict next, Ed
       const double* __restrict c1 = c.cap[0] + at;
       const double* __restrict c2 = c.cap[1] + at;
       const double* __restrict c3 = c.cap[2] + at;
-      const double* __restrict a1 = c.rise[0] + at;
-      const double* __restrict a2 = c.rise[1] + at;
-      const double* __restrict a3 = c.rise[2] + at;
+      const double* __restrict c0 = c.base + at;
       for (std::size_t j = 0; j < n; ++j) {
-        o1[j] = extrapolated_ghost(edge[j], next[j], c1[j], a1[j], 1.0);
-        o2[j] = extrapolated_ghost(edge[j], next[j], c2[j], a2[j], 2.0);
-        o3[j] = extrapolated_ghost(edge[j], next[j], c3[j], a3[j], 3.0);
+        o1[j] = extrapolated_ghost(edge[j], next[j], c1[j], ceiling_rise(c1[j], c0[j]), 1.0);
+        o2[j] = extrapolated_ghost(edge[j], next[j], c2[j], ceiling_rise(c2[j], c0[j]), 2.0);
+        o3[j] = extrapolated_ghost(edge[j], next[j], c3[j], ceiling_rise(c3[j], c0[j]), 3.0);
       }
     } else {
       for (std::size_t j = 0; j < n; ++j) {
@@ -49,8 +48,9 @@ void ghost_rows(const double* __restrict edge, const double* __restrict next, Ed
     const double kk = static_cast<double>(k);
     if (capped) {
       const double* __restrict ck = c.cap[k - 1] + at;
-      const double* __restrict ak = c.rise[k - 1] + at;
-      for (std::size_t j = 0; j < n; ++j) o[j] = extrapolated_ghost(edge[j], next[j], ck[j], ak[j], kk);
+      const double* __restrict c0 = c.base + at;
+      for (std::size_t j = 0; j < n; ++j)
+        o[j] = extrapolated_ghost(edge[j], next[j], ck[j], ceiling_rise(ck[j], c0[j]), kk);
     } else {
       for (std::size_t j = 0; j < n; ++j) o[j] = extrapolated_ghost(edge[j], next[j], kInf, 0.0, kk);
     }

@@ -40,13 +40,20 @@ inline double extrapolated_ghost(double edge, double next, double c_k, double a_
   return lin < cap ? lin : cap;  // a NaN lin (inf - inf) gives the cap
 }
 
-/// The claimable values 1, 2, 3 cells beyond one end and their rises, per
-/// node of the run being extended (layout at each function); null: no cap
-/// (plain linear extrapolation).
+/// The claimable values c_1, c_2, c_3 beyond one end and c_0 at the edge
+/// node itself (a_k = max(c_k - c_0, 0), NaN counting as 0), per node of the
+/// run being extended (layout at each function); null: no cap (plain linear
+/// extrapolation).
 struct EdgeCeiling {
   const double* cap[3] = {nullptr, nullptr, nullptr};
-  const double* rise[3] = {nullptr, nullptr, nullptr};
+  const double* base = nullptr;
 };
+
+/// a_k from c_k and c_0 (the rule above).
+inline double ceiling_rise(double c_k, double c_0) {
+  const double a = c_k - c_0;
+  return a > 0.0 ? a : 0.0;  // NaN (inf - inf) -> 0
+}
 
 /// The ceilings of both ends of one axis.
 struct EdgeRise {

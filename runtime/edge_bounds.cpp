@@ -26,15 +26,6 @@ void running_max(double* __restrict u, const double* __restrict src, double valu
   }
 }
 
-// u[j] <- src[j] for j < n (a null array: its constant)
-void copy_in(double* __restrict u, const double* __restrict src, double value, std::size_t n) {
-  if (src) {
-    std::copy(src, src + n, u);
-  } else {
-    std::fill(u, u + n, value);
-  }
-}
-
 // The range of the ghosts beyond `count` edge nodes e[j * step] (inner
 // neighbours x[j * step]) with ceilings c1..c3[j], a[j]: ghosts above their
 // edge value into hi, below it into lo. Where V falls toward the edge
@@ -45,18 +36,16 @@ void fold_ghosts(const double* __restrict e, const double* __restrict x, std::si
   const double* __restrict c1 = c.cap[0];
   const double* __restrict c2 = c.cap[1];
   const double* __restrict c3 = c.cap[2];
-  const double* __restrict a1 = c.rise[0];
-  const double* __restrict a2 = c.rise[1];
-  const double* __restrict a3 = c.rise[2];
+  const double* __restrict c0 = c.base;
   double l = lo, h = hi;
   for (std::size_t j = 0; j < count; ++j) {
     const double ej = e[j * step], xj = x[j * step], d = ej - xj;
     const double fall = d < 0.0 ? ej + 3.0 * d : kInf;
     l = fall < l ? fall : l;
     if (d > 0.0) {
-      const double g1 = extrapolated_ghost(ej, xj, c1[j], a1[j], 1.0);
-      const double g2 = extrapolated_ghost(ej, xj, c2[j], a2[j], 2.0);
-      const double g3 = extrapolated_ghost(ej, xj, c3[j], a3[j], 3.0);
+      const double g1 = extrapolated_ghost(ej, xj, c1[j], ceiling_rise(c1[j], c0[j]), 1.0);
+      const double g2 = extrapolated_ghost(ej, xj, c2[j], ceiling_rise(c2[j], c0[j]), 2.0);
+      const double g3 = extrapolated_ghost(ej, xj, c3[j], ceiling_rise(c3[j], c0[j]), 3.0);
       const double g = std::max(g1, std::max(g2, g3));
       h = g > ej && g > h ? g : h;
     }
@@ -70,34 +59,47 @@ void fold_ghosts(const double* __restrict e, const double* __restrict x, std::si
 std::size_t edge_bounds_doubles(const Grid& g) {
   std::size_t n = 0;
   for (int k = 0; k < g.dims(); ++k)
-    if (g.boundary(k) != AxisBoundary::periodic) n += 2 * 14 * face_size(g, k);
+    if (g.boundary(k) != AxisBoundary::periodic) n += 2 * (4 + 8) * face_size(g, k);  // 8: with changing tubes
   return n;
 }
 
-EdgeBounds::EdgeBounds(const Grid& g) : lo_(static_cast<std::size_t>(g.dims())), hi_(static_cast<std::size_t>(g.dims())) {
+EdgeBounds::EdgeBounds(const Grid& g, bool tubes_change)
+    : tubes_change_(tubes_change), lo_(static_cast<std::size_t>(g.dims())), hi_(static_cast<std::size_t>(g.dims())) {
   for (int k = 0; k < g.dims(); ++k) {
     if (g.boundary(k) == AxisBoundary::periodic) continue;
     const std::size_t m = face_size(g, k);
     for (Face* f : {&lo_[static_cast<std::size_t>(k)], &hi_[static_cast<std::size_t>(k)]}) {
+      for (auto& c : f->cap) c.assign(m, -kInf);
+      f->base.assign(m, -kInf);
+      if (!tubes_change) continue;
       for (auto* v : {&f->r_e, &f->r_n, &f->q_e, &f->q_n, &f->l_e}) v->assign(m, -kInf);
       for (auto& v : f->l_out) v.assign(m, -kInf);
-      for (auto& c : f->cap) c.assign(m, -kInf);
-      for (auto& a : f->rise) a.assign(m, 0.0);
     }
   }
 }
 
+namespace {
+
+// The ceilings of one face node from its ingredients: r, q at the edge node
+// and its neighbour, l at the edge node and 1..3 cells out.
+inline void ceilings(double re, double rn, double qe, double qn, double le, const double lk[3], double cap[3],
+                     double& base) {
+  base = std::min(qe, std::max(re, le));
+  for (int k = 0; k < 3; ++k) {
+    const double kk = static_cast<double>(k + 1);
+    cap[k] = std::min(extrapolate(qe, qn, kk), std::max(extrapolate(re, rn, kk), lk[k]));
+  }
+}
+
+}  // namespace
+
 void EdgeBounds::derive(Face& f) const {
-  const std::size_t m = f.rise[0].size();
+  const std::size_t m = f.base.size();
   for (std::size_t j = 0; j < m; ++j) {
-    const double c0 = std::min(f.q_e[j], std::max(f.r_e[j], f.l_e[j]));
-    for (int k = 0; k < 3; ++k) {
-      const double kk = static_cast<double>(k + 1);
-      f.cap[k][j] = std::min(extrapolate(f.q_e[j], f.q_n[j], kk),
-                             std::max(extrapolate(f.r_e[j], f.r_n[j], kk), f.l_out[k][j]));
-      const double a = f.cap[k][j] - c0;
-      f.rise[k][j] = a > 0.0 ? a : 0.0;  // NaN (inf - inf) -> 0
-    }
+    const double lk[3] = {f.l_out[0][j], f.l_out[1][j], f.l_out[2][j]};
+    double cap[3];
+    ceilings(f.r_e[j], f.r_n[j], f.q_e[j], f.q_n[j], f.l_e[j], lk, cap, f.base[j]);
+    for (int k = 0; k < 3; ++k) f.cap[k][j] = cap[k];
   }
 }
 
@@ -115,27 +117,35 @@ void for_face_runs(const Grid& g, int k, int end, F&& f) {
 
 }  // namespace
 
-void EdgeBounds::set_terminal(const Grid& g, TubeView l, const EdgeGhosts* ghosts) {
+void EdgeBounds::start(const Grid& g, TubeView l, const EdgeGhosts* l_ghosts, TubeView r, TubeView q) {
+  auto at = [](TubeView t, std::size_t i) { return t.values ? t.values[i] : t.value; };
   for (int k = 0; k < g.dims(); ++k) {
     const auto ku = static_cast<std::size_t>(k);
-    if (lo_[ku].rise[0].empty()) continue;
+    if (lo_[ku].base.empty()) continue;
     for (int end = 0; end < 2; ++end) {
       Face& f = end == 0 ? lo_[ku] : hi_[ku];
-      std::vector<double> next(f.l_e.size());
-      for_face_runs(g, k, end, [&](std::size_t at, std::size_t e, std::size_t x, std::size_t count) {
-        copy_in(f.l_e.data() + at, l.values ? l.values + e : nullptr, l.value, count);
-        copy_in(next.data() + at, l.values ? l.values + x : nullptr, l.value, count);
-      });
-      const auto* given = ghosts && !ghosts->empty() ? &(end == 0 ? ghosts->lo : ghosts->hi)[ku] : nullptr;
-      for (int c = 0; c < 3; ++c) {
-        if (given && (*given)[static_cast<std::size_t>(c)].size() == next.size()) {
-          f.l_out[c] = (*given)[static_cast<std::size_t>(c)];
-        } else {
-          for (std::size_t j = 0; j < next.size(); ++j)
-            f.l_out[c][j] = extrapolate(f.l_e[j], next[j], static_cast<double>(c + 1));
+      const auto* given = l_ghosts && !l_ghosts->empty() ? &(end == 0 ? l_ghosts->lo : l_ghosts->hi)[ku] : nullptr;
+      if (given && (*given)[0].size() != f.base.size()) given = nullptr;
+      for_face_runs(g, k, end, [&](std::size_t fa, std::size_t e, std::size_t x, std::size_t count) {
+        for (std::size_t j = 0; j < count; ++j) {
+          const double le = at(l, e + j), ln = at(l, x + j);
+          double lk[3];
+          for (int c = 0; c < 3; ++c)
+            lk[c] = given ? (*given)[static_cast<std::size_t>(c)][fa + j] : extrapolate(le, ln, static_cast<double>(c + 1));
+          const double re = at(r, e + j), rn = at(r, x + j), qe = at(q, e + j), qn = at(q, x + j);
+          double cap[3];
+          ceilings(re, rn, qe, qn, le, lk, cap, f.base[fa + j]);
+          for (int c = 0; c < 3; ++c) f.cap[c][fa + j] = cap[c];
+          if (tubes_change_) {
+            f.r_e[fa + j] = re;
+            f.r_n[fa + j] = rn;
+            f.q_e[fa + j] = qe;
+            f.q_n[fa + j] = qn;
+            f.l_e[fa + j] = le;
+            for (int c = 0; c < 3; ++c) f.l_out[c][fa + j] = lk[c];
+          }
         }
-      }
-      derive(f);
+      });
     }
   }
 }
@@ -146,16 +156,17 @@ EdgeGhosts EdgeBounds::ghosts_of(const Grid& g, const double* v) const {
   out.hi.resize(hi_.size());
   for (int k = 0; k < g.dims(); ++k) {
     const auto ku = static_cast<std::size_t>(k);
-    if (lo_[ku].rise[0].empty()) continue;
+    if (lo_[ku].base.empty()) continue;
     for (int end = 0; end < 2; ++end) {
       const Face& f = end == 0 ? lo_[ku] : hi_[ku];
       auto& dst = (end == 0 ? out.lo : out.hi)[ku];
-      for (auto& a : dst) a.assign(f.l_e.size(), 0.0);
+      for (auto& a : dst) a.assign(f.base.size(), 0.0);
       for_face_runs(g, k, end, [&](std::size_t at, std::size_t e, std::size_t x, std::size_t count) {
         for (std::size_t j = 0; j < count; ++j)
           for (int c = 0; c < 3; ++c)
             dst[static_cast<std::size_t>(c)][at + j] =
-                extrapolated_ghost(v[e + j], v[x + j], f.cap[c][at + j], f.rise[c][at + j], static_cast<double>(c + 1));
+                extrapolated_ghost(v[e + j], v[x + j], f.cap[c][at + j], ceiling_rise(f.cap[c][at + j], f.base[at + j]),
+                                   static_cast<double>(c + 1));
       });
     }
   }
@@ -163,9 +174,10 @@ EdgeGhosts EdgeBounds::ghosts_of(const Grid& g, const double* v) const {
 }
 
 void EdgeBounds::absorb(const Grid& g, TubeView r, TubeView q) {
+  if (!tubes_change_) return;
   for (int k = 0; k < g.dims(); ++k) {
     const auto ku = static_cast<std::size_t>(k);
-    if (lo_[ku].rise[0].empty()) continue;
+    if (lo_[ku].base.empty()) continue;
     for (int end = 0; end < 2; ++end) {
       Face& f = end == 0 ? lo_[ku] : hi_[ku];
       for_face_runs(g, k, end, [&](std::size_t at, std::size_t e, std::size_t x, std::size_t count) {
@@ -184,7 +196,7 @@ void EdgeBounds::ghost_range(const Grid& g, const double* v, std::size_t layer0,
   const int d = g.dims();
   for (int k = 0; k < d; ++k) {
     const auto ku = static_cast<std::size_t>(k);
-    if (lo_[ku].rise[0].empty()) continue;
+    if (lo_[ku].base.empty()) continue;
     const std::size_t n = g.extent(k), s = g.stride(k), outer = g.size() / (n * s);
     // faces of axis k: outer index o = (i_0 .. i_{k-1}); the slab owns the
     // o whose i_0 is in [layer0, layer1) (axis 0 itself: its ends, if owned)
@@ -210,13 +222,12 @@ void EdgeBounds::ghost_range(const Grid& g, const double* v, std::size_t layer0,
 }
 
 EdgeCeiling EdgeBounds::ceiling(const Face& f, std::size_t at) {
-  return EdgeCeiling{{f.cap[0].data() + at, f.cap[1].data() + at, f.cap[2].data() + at},
-                     {f.rise[0].data() + at, f.rise[1].data() + at, f.rise[2].data() + at}};
+  return EdgeCeiling{{f.cap[0].data() + at, f.cap[1].data() + at, f.cap[2].data() + at}, f.base.data() + at};
 }
 
 EdgeRise EdgeBounds::rise(int k, std::size_t face) const {
   const auto ku = static_cast<std::size_t>(k);
-  if (ku >= lo_.size() || lo_[ku].rise[0].empty()) return {};
+  if (ku >= lo_.size() || lo_[ku].base.empty()) return {};
   return EdgeRise{ceiling(lo_[ku], face), ceiling(hi_[ku], face)};
 }
 

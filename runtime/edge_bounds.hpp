@@ -57,14 +57,17 @@ class EdgeBounds {
  public:
   EdgeBounds() = default;
   /// Every face starts with nothing claimable (ghosts held at the edge
-  /// value) until the terminal function and tubes are absorbed.
-  explicit EdgeBounds(const Grid& g);
+  /// value). `tubes_change` keeps what absorb() needs (the tubes' running
+  /// maxima and the terminal function at the faces); without it the
+  /// ceilings are fixed by start().
+  EdgeBounds(const Grid& g, bool tubes_change);
 
-  /// The terminal function l (values over the grid, or a constant) and, if
-  /// it is a downstream stage's value, that stage's ghosts of it.
-  void set_terminal(const Grid& g, TubeView l, const EdgeGhosts* ghosts = nullptr);
+  /// The ceilings from the terminal function l (and, if it is a downstream
+  /// stage's value, that stage's ghosts of it) and the tubes r, q at t1
+  /// (values over the grid, or constants).
+  void start(const Grid& g, TubeView l, const EdgeGhosts* l_ghosts, TubeView r, TubeView q);
   /// R <- max(R, r), Q <- max(Q, q) at the edge nodes and their
-  /// neighbours, then the ceilings anew.
+  /// neighbours, then the ceilings anew (only with tubes_change).
   void absorb(const Grid& g, TubeView r, TubeView q);
 
   /// Folds the ghost values of v (k = 1..3 cells beyond each end of each
@@ -84,13 +87,14 @@ class EdgeBounds {
 
  private:
   struct Face {
-    // per face node, at the edge node (e) and its inner neighbour (n)
-    std::vector<double> r_e, r_n, q_e, q_n, l_e;
-    std::vector<double> l_out[3];  // l 1, 2, 3 cells out
-    std::vector<double> cap[3], rise[3];  // the ceilings derived from them
+    std::vector<double> cap[3], base;  // c_1..c_3 and c_0, per face node
+    // with tubes_change: the running maxima of r and q and the terminal l,
+    // at the edge node (e) and its inner neighbour (n); l 1..3 cells out
+    std::vector<double> r_e, r_n, q_e, q_n, l_e, l_out[3];
   };
   void derive(Face& f) const;
   static EdgeCeiling ceiling(const Face& f, std::size_t at);
+  bool tubes_change_ = false;
   std::vector<Face> lo_, hi_;  // per axis; empty on periodic axes
 };
 

@@ -401,7 +401,7 @@ void GroupSolver::compile_stage(StageState& s, std::size_t index) {
   s.v.assign(n, 0.0);
   s.w1.assign(n, 0.0);
   if (settings_.rk_order >= 2) s.w2.assign(n, 0.0);
-  s.edges = EdgeBounds(grid_);
+  s.edges = EdgeBounds(grid_, !s.tubes_static);
 
   s.output_times = st.output_times;
   std::sort(s.output_times.begin(), s.output_times.end(), std::greater<>());
@@ -564,8 +564,7 @@ void GroupSolver::terminal(StageState& s) {
     s.v[i] = std::min(qi, std::max(ri, li));
   }
   const TubeView rv{r, s.r.value}, qv{q, s.q.value};
-  s.edges.set_terminal(grid_, TubeView{lv, l.value}, st.terminal_ghosts.get());
-  s.edges.absorb(grid_, rv, qv);
+  s.edges.start(grid_, TubeView{lv, l.value}, st.terminal_ghosts.get(), rv, qv);
   s.bound_lo = kInfinity;
   s.bound_hi = -kInfinity;
   extend_range(s.v.data(), n, s.bound_lo, s.bound_hi);

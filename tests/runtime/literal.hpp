@@ -24,6 +24,12 @@ inline double ghost_literal(double edge, double next, double c_k, double a_k, lo
   return std::min(linear, std::max(edge + a_k, c_k));
 }
 
+/// a_k = max(c_k - c_0, 0), with 0 where the difference is undefined (inf - inf).
+inline double rise_literal(double c_k, double c_0) {
+  const double a = c_k - c_0;
+  return std::isnan(a) || a < 0.0 ? 0.0 : a;
+}
+
 /// ENO of order 1, 2 or 3 (O-F 3.3): D- (left) or D+ (right) at node i.
 inline double eno_literal(const Line& phi, long i, double dx, int order, bool left) {
   auto D1 = [&](long j) { return (phi(j + 1) - phi(j)) / dx; };            // D1 at j+1/2

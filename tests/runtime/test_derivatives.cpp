@@ -22,6 +22,7 @@
 using namespace hjc::rt;
 using hjc::test::derivative_literal;
 using hjc::test::ghost_literal;
+using hjc::test::rise_literal;
 using hjc::test::Line;
 
 namespace {
@@ -31,11 +32,11 @@ constexpr DerivativeRowKernel kKernels[] = {&upwind1_row, &eno2_row, &eno3_row, 
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// A ceiling for one end (boundary.hpp): the claimable values c_k and their
-// rises a_k, k = 1..3 cells out.
+// A ceiling for one end (boundary.hpp): the claimable values c_k, k = 1..3
+// cells out, and c_0 at the edge node.
 struct Ceil {
   double c[3] = {kInf, kInf, kInf};
-  double a[3] = {0.0, 0.0, 0.0};
+  double c0 = kInf;
 };
 
 // Extension of a line of n nodes by the boundary rule of boundary.hpp.
@@ -44,9 +45,9 @@ Line extend(const std::vector<double>& v, AxisBoundary b, Ceil lo = {}, Ceil hi 
     const long n = static_cast<long>(v.size());
     if (k >= 0 && k < n) return v[static_cast<std::size_t>(k)];
     if (b == AxisBoundary::periodic) return v[static_cast<std::size_t>(((k % n) + n) % n)];
-    if (k < 0) return ghost_literal(v[0], v[1], lo.c[-k - 1], lo.a[-k - 1], -k);
+    if (k < 0) return ghost_literal(v[0], v[1], lo.c[-k - 1], rise_literal(lo.c[-k - 1], lo.c0), -k);
     const auto e = static_cast<std::size_t>(n - 1);
-    return ghost_literal(v[e], v[e - 1], hi.c[k - n], hi.a[k - n], k - n + 1);
+    return ghost_literal(v[e], v[e - 1], hi.c[k - n], rise_literal(hi.c[k - n], hi.c0), k - n + 1);
   };
 }
 
@@ -59,30 +60,26 @@ Ceil ceiling_for(double edge, std::size_t j) {
   Ceil c;
   if (du[j % 4] == kInf) return c;
   const double c0 = edge + du[j % 4], s = ds[(j / 4) % 4], bend = (j / 16) % 2 ? -0.1 : 0.0;
-  for (int k = 0; k < 3; ++k) {
-    c.c[k] = c0 + (k + 1) * s + k * bend;
-    c.a[k] = std::max(c.c[k] - c0, 0.0);
-  }
+  c.c0 = c0;
+  for (int k = 0; k < 3; ++k) c.c[k] = c0 + (k + 1) * s + k * bend;
   return c;
 }
 
 // The kernel's form of per-position ceilings.
 struct Ceilings {
-  std::vector<double> c[2][3], a[2][3];  // [end][k - 1][position]
+  std::vector<double> c[2][3], c0[2];  // [end][k - 1][position], [end][position]
   std::vector<Ceil> lo, hi;
   EdgeRise rise() const {
-    auto side = [&](int e) {
-      return EdgeCeiling{{c[e][0].data(), c[e][1].data(), c[e][2].data()}, {a[e][0].data(), a[e][1].data(), a[e][2].data()}};
-    };
+    auto side = [&](int e) { return EdgeCeiling{{c[e][0].data(), c[e][1].data(), c[e][2].data()}, c0[e].data()}; };
     return EdgeRise{side(0), side(1)};
   }
   void add(Ceil l, Ceil h) {
     for (int k = 0; k < 3; ++k) {
       c[0][k].push_back(l.c[k]);
-      a[0][k].push_back(l.a[k]);
       c[1][k].push_back(h.c[k]);
-      a[1][k].push_back(h.a[k]);
     }
+    c0[0].push_back(l.c0);
+    c0[1].push_back(h.c0);
     lo.push_back(l);
     hi.push_back(h);
   }

@@ -16,6 +16,7 @@
 
 using namespace hjc::rt;
 using hjc::test::ghost_literal;
+using hjc::test::rise_literal;
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -53,24 +54,22 @@ TEST(Boundary, PaddedCopyFollowsTheGhostRule) {
   for (std::size_t i = 0; i < src.size(); ++i) src[i] = static_cast<double>(i * i % 17) - 0.5 * static_cast<double>(i);
   for (AxisBoundary b : {AxisBoundary::extrapolate, AxisBoundary::periodic}) {
     std::vector<double> dst(outer * (n + 6) * inner, -99.0);
-    // ceilings (claimable values c_k, rises a_k) per chunk position and
-    // end: some cap, some do not
-    std::vector<double> c[2][3], a[2][3];
+    // ceilings (claimable values c_k and c_0) per chunk position and end:
+    // some cap, some do not, some bend
+    std::vector<double> c[2][3], c0[2];
     for (std::size_t j = 0; j < outer * inner; ++j) {
       const double jj = static_cast<double>(j);
+      const double lo0 = j % 3 == 2 ? kInf : src[(j / inner) * n * inner + j % inner] + 0.5 - 0.4 * jj;
+      const double hi0 = j % 4 == 3 ? kInf : 1.0 - jj;
+      c0[0].push_back(lo0);
+      c0[1].push_back(hi0);
       for (int k = 0; k < 3; ++k) {
         const double kk = static_cast<double>(k + 1);
-        const double lo = j % 3 == 2 ? kInf : src[(j / inner) * n * inner + j % inner] + 0.5 - 0.4 * jj + kk * (0.3 - 0.2 * jj);
-        const double hi = j % 4 == 3 ? kInf : 1.0 - jj + kk * (0.25 * jj - 0.5) - 0.1 * kk * kk;
-        c[0][k].push_back(lo);
-        c[1][k].push_back(hi);
-        a[0][k].push_back(std::max(0.0, kk * (0.3 - 0.2 * jj)));
-        a[1][k].push_back(std::max(0.0, kk * (0.25 * jj - 0.5)));
+        c[0][k].push_back(lo0 + kk * (0.3 - 0.2 * jj));
+        c[1][k].push_back(hi0 + kk * (0.25 * jj - 0.5) - 0.1 * kk * kk);
       }
     }
-    auto side = [&](int e) {
-      return EdgeCeiling{{c[e][0].data(), c[e][1].data(), c[e][2].data()}, {a[e][0].data(), a[e][1].data(), a[e][2].data()}};
-    };
+    auto side = [&](int e) { return EdgeCeiling{{c[e][0].data(), c[e][1].data(), c[e][2].data()}, c0[e].data()}; };
     fill_padded_axis(src.data(), outer, n, inner, b, dst.data(), EdgeRise{side(0), side(1)});
     for (std::size_t o = 0; o < outer; ++o)
       for (std::size_t j = 0; j < inner; ++j) {
@@ -78,10 +77,11 @@ TEST(Boundary, PaddedCopyFollowsTheGhostRule) {
         const long N = static_cast<long>(n);
         for (long k = -3; k < N + 3; ++k) {
           double want;
+          const std::size_t at = o * inner + j;
           if (k >= 0 && k < N) want = v(k);
           else if (b == AxisBoundary::periodic) want = v((k + N) % N);
-          else if (k < 0) want = ghost_literal(v(0), v(1), c[0][-k - 1][o * inner + j], a[0][-k - 1][o * inner + j], -k);
-          else want = ghost_literal(v(N - 1), v(N - 2), c[1][k - N][o * inner + j], a[1][k - N][o * inner + j], k - N + 1);
+          else if (k < 0) want = ghost_literal(v(0), v(1), c[0][-k - 1][at], rise_literal(c[0][-k - 1][at], c0[0][at]), -k);
+          else want = ghost_literal(v(N - 1), v(N - 2), c[1][k - N][at], rise_literal(c[1][k - N][at], c0[1][at]), k - N + 1);
           const double got = dst[o * (n + 6) * inner + static_cast<std::size_t>(k + 3) * inner + j];
           EXPECT_DOUBLE_EQ(got, want) << "o=" << o << " j=" << j << " k=" << k;
         }
