@@ -5,7 +5,8 @@
 //   2. Counter-Example 1 (specs/line.stl): V_GRA(-2, 0) = 1 exactly;
 //   3. Air3D (specs/air3d.stl) against the same problem on a domain 2.5-3x
 //      larger with the same spacing;
-//   4. the warehouse story's `either` at x0 against its exact 0.4;
+//   4. the warehouse story's `either` at x0 against its exact 0.4, and its
+//      passing barrier in two dimensions (exact -0.5);
 //   5. the drone's V_GRA(2, 2) against ToolboxLS's +0.4501 at 201^2.
 // A benchmark, not a test: it takes minutes. Run it with
 // scripts/accuracy_study.sh (which builds it first).
@@ -202,6 +203,43 @@ void story(bool fine) {
   }
 }
 
+// 4b. The story's passing in two dimensions: A (speed 1) must get past B
+// (speed 0.1) on a line, |ax - bx| >= 0.5 being the constraint, to reach
+// the target at 20 within 30 s. From (3, 12) passing costs the constraint's
+// value on the diagonal, -0.5 (staying behind gives -4.5): exact V = -0.5.
+void passing() {
+  std::printf("\n### 4b. The passing barrier in two dimensions\n\n");
+  std::printf("`q U[0,30] r` with `q = |ax - bx| - 0.5`, `r = 1 - |ax - 20|`, `ax' = uA`, `|uA| <= 1`, `bx' = uB`, "
+              "`|uB| <= 0.1`, on [0, 30]^2. From (3, 12) A must pass B, and passing costs q on the diagonal: "
+              "exact V = -0.5.\n\n");
+  std::printf("| nodes | dx | V(3, 12) | error | order | error / dx |\n|---|---|---|---|---|---|\n");
+  const std::string text = R"(
+system pair {
+  state {
+    ax in [0, 30] nodes 121
+    bx in [0, 30] nodes 121
+  }
+  control uA in [-1, 1]
+  control uB in [-0.1, 0.1]
+  dynamics {
+    ax' = uA
+    bx' = uB
+  }
+}
+pred r = 1 - abs(ax - 20)
+pred q = abs(ax - bx) - 0.5
+spec pass = q U[0,30] r
+)";
+  double prev = 0;
+  for (std::size_t n : {61, 121, 241, 481}) {
+    const double v = compile(text, "pass", {{"ax", n}, {"bx", n}}).sol.value({3.0, 12.0});
+    const double e = std::fabs(v + 0.5), dx = 30.0 / static_cast<double>(n - 1);
+    std::printf("| %zu | %.4f | %.4f | %.4f | %s | %.2f |\n", n, dx, v, e,
+                num(prev > 0 ? order(prev, e, 2) : std::nan(""), 3).c_str(), e / dx);
+    prev = e;
+  }
+}
+
 // 5. The drone's V_GRA(2, 2) against ToolboxLS's +0.4501 (WENO5/RK3, 201^2).
 void drone() {
   std::printf("\n### 5. The drone against ToolboxLS\n\n");
@@ -229,7 +267,7 @@ int main(int argc, char** argv) {
     if (a == "--fine") fine = true;
     else if (a == "--threads" && i + 1 < argc) threads = std::stoi(argv[++i]);
     else if (a == "-h" || a == "--help") {
-      std::printf("usage: hjc-accuracy [--threads N] [--fine] [disk|counter|air3d|story|drone ...]\n"
+      std::printf("usage: hjc-accuracy [--threads N] [--fine] [disk|counter|air3d|story|passing|drone ...]\n"
                   "  --fine adds the 61x31x61x31 story grid (minutes)\n");
       return 0;
     } else only.push_back(a);
@@ -241,6 +279,7 @@ int main(int argc, char** argv) {
     if (want("counter")) counter_example();
     if (want("air3d")) air3d();
     if (want("story")) story(fine);
+    if (want("passing")) passing();
     if (want("drone")) drone();
   } catch (const hjc::DiagnosticError& e) {
     std::fprintf(stderr, "hjc-accuracy: %s\n", e.what());
