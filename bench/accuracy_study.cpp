@@ -6,7 +6,8 @@
 //   3. Air3D (specs/air3d.stl) against the same problem on a domain 2.5-3x
 //      larger with the same spacing;
 //   4. the warehouse story's `either` at x0 against its exact 0.4, and its
-//      passing barrier in two dimensions (exact -0.5);
+//      passing barrier in two dimensions (exact -0.5) and its lane around a
+//      parked robot (exact 0.2);
 //   5. the drone's V_GRA(2, 2) against ToolboxLS's +0.4501 at 201^2.
 // A benchmark, not a test: it takes minutes. Run it with
 // scripts/accuracy_study.sh (which builds it first).
@@ -240,6 +241,49 @@ spec pass = q U[0,30] r
   }
 }
 
+// 4c. The story's lane in two dimensions: A alone goes around a parked
+// robot (disk of radius 1.6 at (9, 2.5)) in the 5 m aisle (walls 0.5 in)
+// to the shelf. The lane beside the disk leaves at most 0.2 of margin:
+// exact V(3, 2.5) = 0.2.
+void lane() {
+  std::printf("\n### 4c. The lane around a parked robot in two dimensions\n\n");
+  std::printf("`q U[0,60] rA` with `q = min(ay - 0.5, 4.5 - ay, norm(ax - 9, ay - 2.5) - 1.6)`, `rA = 1 - norm(ax - 29, "
+              "ay - 2.5)`, `x' = u`, `|u| <= 1`, on [0, 30] x [0, 5]. The lanes beside the disk leave a margin of at "
+              "most 0.2: exact V(3, 2.5) = 0.2.\n\n");
+  std::printf("| nodes (ax, ay) | WENO5 | error | ENO2 | upwind1 | error |\n|---|---|---|---|---|---|\n");
+  const std::string text = R"(
+system lane {
+  state {
+    ax in [0, 30] nodes 61
+    ay in [0, 5]  nodes 31
+  }
+  control u[2] in ball(0, 1.0)
+  dynamics {
+    ax' = u[0]
+    ay' = u[1]
+  }
+}
+pred rA = 1.0 - norm(ax - 29, ay - 2.5)
+pred q  = min(ay - 0.5, 4.5 - ay, norm(ax - 9, ay - 2.5) - 1.6)
+spec pass = q U[0,60] rA
+)";
+  for (auto [nx, ny] : std::vector<std::pair<std::size_t, std::size_t>>{{61, 31}, {121, 61}, {241, 121}}) {
+    double v[3];
+    int k = 0;
+    for (hjc::rt::Scheme sc : {hjc::rt::Scheme::weno5, hjc::rt::Scheme::eno2, hjc::rt::Scheme::upwind1}) {
+      auto model = hjc::check(hjc::parse_string(text, "lane.stl").take());
+      auto plan = hjc::plan(model, "pass");
+      hjc::SolveOptions o;
+      o.threads = threads;
+      o.axis_nodes = {{"ax", nx}, {"ay", ny}};
+      o.scheme = sc;
+      if (sc == hjc::rt::Scheme::upwind1) o.rk_order = 1;
+      v[k++] = hjc::solve(model, plan, o).value({3.0, 2.5});
+    }
+    std::printf("| %zux%zu | %.4f | %+.4f | %.4f | %.4f | %+.4f |\n", nx, ny, v[0], v[0] - 0.2, v[1], v[2], v[2] - 0.2);
+  }
+}
+
 // 5. The drone's V_GRA(2, 2) against ToolboxLS's +0.4501 (WENO5/RK3, 201^2).
 void drone() {
   std::printf("\n### 5. The drone against ToolboxLS\n\n");
@@ -267,7 +311,7 @@ int main(int argc, char** argv) {
     if (a == "--fine") fine = true;
     else if (a == "--threads" && i + 1 < argc) threads = std::stoi(argv[++i]);
     else if (a == "-h" || a == "--help") {
-      std::printf("usage: hjc-accuracy [--threads N] [--fine] [disk|counter|air3d|story|passing|drone ...]\n"
+      std::printf("usage: hjc-accuracy [--threads N] [--fine] [disk|counter|air3d|story|passing|lane|drone ...]\n"
                   "  --fine adds the 61x31x61x31 story grid (minutes)\n");
       return 0;
     } else only.push_back(a);
@@ -280,6 +324,7 @@ int main(int argc, char** argv) {
     if (want("air3d")) air3d();
     if (want("story")) story(fine);
     if (want("passing")) passing();
+    if (want("lane")) lane();
     if (want("drone")) drone();
   } catch (const hjc::DiagnosticError& e) {
     std::fprintf(stderr, "hjc-accuracy: %s\n", e.what());
