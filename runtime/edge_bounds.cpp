@@ -27,7 +27,7 @@ void running_max(double* __restrict u, const double* __restrict src, double valu
 }
 
 // The range of the ghosts beyond `count` edge nodes e[j * step] (inner
-// neighbours x[j * step]) with ceilings c1..c3[j], a[j]: ghosts above their
+// neighbours x[j * step]) with ceilings c_1..c_3[j] and c_0[j]: ghosts above their
 // edge value into hi, below it into lo. Where V falls toward the edge
 // (d < 0) the ghosts are linear and below it, the lowest 3 cells out; where
 // it rises they are at or above it and the ceiling decides.
