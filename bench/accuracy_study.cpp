@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -46,11 +47,11 @@ struct Solved {
   double seconds = 0;
 };
 
-Solved compile(const std::string& text, const std::string& spec, const std::map<std::string, std::size_t>& nodes) {
+Solved compile(const std::string& text, const std::string& spec, const std::map<std::string, std::size_t>& nodes,
+               hjc::SolveOptions o = {}) {
   const auto start = std::chrono::steady_clock::now();
   auto model = hjc::check(hjc::parse_string(text, spec + ".stl").take());
   auto plan = hjc::plan(model, spec);
-  hjc::SolveOptions o;
   o.threads = threads;
   o.axis_nodes = nodes;
   Solved s{hjc::solve(model, plan, o)};
@@ -271,14 +272,10 @@ spec pass = q U[0,60] rA
     double v[3];
     int k = 0;
     for (hjc::rt::Scheme sc : {hjc::rt::Scheme::weno5, hjc::rt::Scheme::eno2, hjc::rt::Scheme::upwind1}) {
-      auto model = hjc::check(hjc::parse_string(text, "lane.stl").take());
-      auto plan = hjc::plan(model, "pass");
       hjc::SolveOptions o;
-      o.threads = threads;
-      o.axis_nodes = {{"ax", nx}, {"ay", ny}};
       o.scheme = sc;
       if (sc == hjc::rt::Scheme::upwind1) o.rk_order = 1;
-      v[k++] = hjc::solve(model, plan, o).value({3.0, 2.5});
+      v[k++] = compile(text, "pass", {{"ax", nx}, {"ay", ny}}, o).sol.value({3.0, 2.5});
     }
     std::printf("| %zux%zu | %.4f | %+.4f | %.4f | %.4f | %+.4f |\n", nx, ny, v[0], v[0] - 0.2, v[1], v[2], v[2] - 0.2);
   }
@@ -306,15 +303,32 @@ int main(int argc, char** argv) {
   source_dir = HJC_SOURCE_DIR;
   bool fine = false;
   std::vector<std::string> only;
+  const std::vector<std::string> parts{"disk", "counter", "air3d", "story", "passing", "lane", "drone"};
+  const char* usage =
+      "usage: hjc-accuracy [--threads N] [--fine] [disk|counter|air3d|story|passing|lane|drone ...]\n"
+      "  --fine adds the 61x31x61x31 story grid (minutes)\n";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--fine") fine = true;
-    else if (a == "--threads" && i + 1 < argc) threads = std::stoi(argv[++i]);
-    else if (a == "-h" || a == "--help") {
-      std::printf("usage: hjc-accuracy [--threads N] [--fine] [disk|counter|air3d|story|passing|lane|drone ...]\n"
-                  "  --fine adds the 61x31x61x31 story grid (minutes)\n");
+    if (a == "--fine") {
+      fine = true;
+    } else if (a == "--threads") {
+      char* end = nullptr;
+      const long n = i + 1 < argc ? std::strtol(argv[i + 1], &end, 10) : 0;
+      if (i + 1 >= argc || *end != '\0' || n < 1 || n > 1024) {
+        std::fprintf(stderr, "hjc-accuracy: --threads needs a whole number from 1 to 1024\n%s", usage);
+        return 2;
+      }
+      threads = static_cast<int>(n);
+      ++i;
+    } else if (a == "-h" || a == "--help") {
+      std::printf("%s", usage);
       return 0;
-    } else only.push_back(a);
+    } else if (std::find(parts.begin(), parts.end(), a) != parts.end()) {
+      only.push_back(a);
+    } else {
+      std::fprintf(stderr, "hjc-accuracy: unknown part or option '%s'\n%s", a.c_str(), usage);
+      return 2;
+    }
   }
   auto want = [&](const char* name) { return only.empty() || std::find(only.begin(), only.end(), name) != only.end(); };
   try {

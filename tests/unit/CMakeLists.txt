@@ -2,3 +2,13 @@ hjc_add_gtest(test_source LABELS unit SOURCES test_source.cpp LIBS hjc::grammar)
 hjc_add_gtest(test_memory LABELS unit SOURCES test_memory.cpp LIBS hjc::runtime)
 hjc_add_gtest(test_interpolate LABELS unit SOURCES test_interpolate.cpp LIBS hjc::runtime)
 hjc_add_gtest(test_io_hdf5 LABELS unit SOURCES test_io_hdf5.cpp LIBS hjc::runtime)
+# hjc-accuracy (bench/accuracy_study.cpp) refuses bad arguments with a message
+# and exit 2; the study itself is a benchmark and never runs in the tests
+if(TARGET hjc-accuracy)
+  add_test(NAME accuracy_study.RejectsUnknownPart COMMAND hjc-accuracy disc)
+  add_test(NAME accuracy_study.RejectsBadThreads COMMAND hjc-accuracy --threads two)
+  set_tests_properties(accuracy_study.RejectsUnknownPart PROPERTIES LABELS unit
+                       PASS_REGULAR_EXPRESSION "unknown part or option 'disc'")
+  set_tests_properties(accuracy_study.RejectsBadThreads PROPERTIES LABELS unit
+                       PASS_REGULAR_EXPRESSION "--threads needs a whole number")
+endif()
