@@ -6,6 +6,8 @@
 //   updates/cpu_s   the same per CPU second of all threads (per-thread
 //                   throughput; robust to other jobs on a shared machine)
 //   steps           time steps of one solve
+// The second argument, where given, is 0 to solve without the local bounds
+// (SolverSettings::local_bounds): their cost, measured in the same run.
 // Run: build/bench/hjc-bench  (--benchmark_filter=air3d etc.)
 
 #include "bench/problems.hpp"
@@ -28,6 +30,7 @@ void run(benchmark::State& state, const BenchProblem& p, Scheme scheme) {
   SolverSettings set;
   set.threads = static_cast<int>(state.range(0));
   set.scheme = scheme;
+  if (state.range(1) == 0) set.local_bounds = false;
   double updates = 0, stages = 0, wall = 0;
   std::size_t steps = 0;
   const std::clock_t cpu0 = std::clock();
@@ -48,6 +51,7 @@ void run(benchmark::State& state, const BenchProblem& p, Scheme scheme) {
   state.counters["steps"] = benchmark::Counter(static_cast<double>(steps));
   state.counters["nodes"] = benchmark::Counter(static_cast<double>(p.grid.size()));
   state.counters["threads"] = benchmark::Counter(static_cast<double>(set.threads));
+  state.counters["local"] = benchmark::Counter(set.local_bounds ? 1.0 : 0.0);
 }
 
 void BM_drone2d_weno5(benchmark::State& s) {
@@ -120,9 +124,10 @@ BENCHMARK(BM_kernel_weno5_rows_block);
 BENCHMARK(BM_kernel_eno3);
 BENCHMARK(BM_kernel_upwind1);
 
-BENCHMARK(BM_drone2d_weno5)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_drone2d_eno3)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_air3d_weno5)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK(BM_robots4d_weno5)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+// {threads, local bounds}
+BENCHMARK(BM_drone2d_weno5)->Args({1, 1})->Args({2, 1})->Args({1, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_drone2d_eno3)->Args({1, 1})->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_air3d_weno5)->Args({1, 1})->Args({2, 1})->Args({1, 0})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_robots4d_weno5)->Args({1, 1})->Args({2, 1})->Args({1, 0})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 
 BENCHMARK_MAIN();

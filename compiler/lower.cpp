@@ -309,9 +309,13 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const SolvePlanOpt
           evaluate_field(s.terminal, *grid, s.t1, values, l);
           st.terminal = rt::Source::field(std::move(l));
           // a downstream stage's value is extended beyond the edges as
-          // that stage extended it (runtime/edge_bounds.hpp)
-          if (s.terminal->op == Op::stage_value && s.terminal->at && s.terminal->index < values.results.size())
-            st.terminal_ghosts = std::make_shared<const rt::EdgeGhosts>(values.results[s.terminal->index].edge_ghosts);
+          // that stage extended it (runtime/edge_bounds.hpp), and its step
+          // bounds carry over
+          if (s.terminal->op == Op::stage_value && s.terminal->at && s.terminal->index < values.results.size()) {
+            const rt::StageResult& down = values.results[s.terminal->index];
+            st.terminal_ghosts = std::make_shared<const rt::EdgeGhosts>(down.edge_ghosts);
+            st.terminal_bounds = down.step_bounds;
+          }
         }
       }
       if (!s.solve_once)

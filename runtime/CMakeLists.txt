@@ -3,6 +3,7 @@
 add_library(hjc_runtime
   boundary.cpp
   edge_bounds.cpp
+  local_bounds.cpp
   derivatives/derivatives.cpp
   grid.cpp
   hamiltonian.cpp

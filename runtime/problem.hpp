@@ -22,6 +22,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -112,6 +113,12 @@ struct Dynamics {
 /// explicit steps of v_t + H = 0 from t to t - dt, each followed by the
 /// projection  v <- min(q(., t - dt), max(r(., t - dt), v)).
 /// Infinite tubes are fine (r = -inf: no target, q = +inf: no constraint);
+/// The step bounds a stage's solve ended with (stage_solver.cpp, "Bounds"):
+/// V stayed within [lo, hi] at every step.
+struct StepBounds {
+  double lo = 0.0, hi = 0.0;
+};
+
 /// the terminal value min(q, max(r, l)) must be finite at every node.
 struct Stage {
   std::string name;                        ///< for messages and progress
@@ -127,6 +134,9 @@ struct Stage {
   /// When l is a downstream stage's value: that stage's ghosts of it
   /// (StageResult::edge_ghosts), so the edges extend it as it was extended.
   std::shared_ptr<const EdgeGhosts> terminal_ghosts{};
+  /// ... and its step bounds (StageResult::step_bounds), which this stage's
+  /// bounds then include: a stage split in time solves as the whole did.
+  std::optional<StepBounds> terminal_bounds{};
 };
 
 enum class Scheme { upwind1, eno2, eno3, weno5 };
@@ -143,6 +153,10 @@ struct SolverSettings {
   double cfl = 0.75;         ///< dt * sum_i alpha_i / dx_i <= cfl
   int threads = 1;           ///< worker threads, 0: one per hardware thread (results are bitwise identical for any count)
   std::uint64_t max_memory_bytes = 0;  ///< 0: the machine's physical memory
+  /// Near the nodes the target or the constraint sets, a step keeps V within
+  /// the range of each node's neighbourhood (local_bounds.hpp). Off: for
+  /// comparisons only.
+  bool local_bounds = true;
   /// Called after every time step of the group: (stage index in the group,
   /// new time t, steps taken so far). Cheap; called from the solver's thread.
   std::function<void(std::size_t stage, double t, std::size_t steps)> progress;

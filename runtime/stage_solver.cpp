@@ -13,6 +13,7 @@
 #include "runtime/edge_bounds.hpp"
 #include "runtime/hamiltonian.hpp"
 #include "runtime/interpolate.hpp"
+#include "runtime/local_bounds.hpp"
 #include "runtime/lax_friedrichs.hpp"
 #include "runtime/memory.hpp"
 #include "runtime/parallel.hpp"
@@ -132,6 +133,7 @@ struct BlockScratch {
   double* beta_next[3]{};  // ... and of the next row, kept for the next block
   std::size_t beta_for = static_cast<std::size_t>(-1);  // block whose row beta_next belongs to
   HamiltonianScratch ham;
+  std::vector<std::uint8_t> layer_mask;  // local bounds: one layer of axis 0
 
   static std::size_t doubles(int d, const BlockPlan& b) {
     return (3 * static_cast<std::size_t>(d) + 7 + 6 + 6) * b.len + 6 * b.pad;
@@ -187,6 +189,10 @@ struct StageState {
   double alpha_time = kNaN;
   std::vector<double> output_times;  // decreasing
   std::vector<Snapshot> outputs;
+  // Local bounds (step()): the nodes the projection's bounds hold after the
+  // last step and the nodes near them
+  std::vector<std::uint8_t> binding, near;
+  bool near_any = false;  // some node is near a binding node this step
 };
 
 class GroupSolver {
@@ -569,6 +575,15 @@ void GroupSolver::terminal(StageState& s) {
   s.bound_hi = -kInfinity;
   extend_range(s.v.data(), n, s.bound_lo, s.bound_hi);
   if (s.tubes_static) fold_claims(rv, qv, n, s.bound_lo, s.bound_hi);  // every step would claim the same
+  if (st.terminal_bounds) {  // the step bounds of the stage whose value l is (Corollary 1: a split changes nothing)
+    s.bound_lo = std::min(s.bound_lo, st.terminal_bounds->lo);
+    s.bound_hi = std::max(s.bound_hi, st.terminal_bounds->hi);
+  }
+  if (settings_.local_bounds) {
+    s.binding.assign(n, 0);
+    s.near.assign(n, 0);
+    mark_binding(s.v.data(), n, rv, qv, s.binding.data());
+  }
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(s.v[i]))
       throw SolveError(s.index,
@@ -665,11 +680,13 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
         if (r.values) r.values += off;
         if (q.values) q.values += off;
         clip_to_range(o, len, proj->lo, proj->hi);
+        if (s.near_any) clip_near(grid_, v0, off, len, s.near.data() + off, o);
         if (!s.tubes_static) {
           const auto si = static_cast<std::size_t>(&slab - slabs_.data());
           fold_claims(r, q, len, proj->min[si], proj->max[si]);
         }
         gra_project(o, len, r, q);
+        if (!s.binding.empty()) mark_binding(o, len, r, q, s.binding.data() + off);
       }
     }
   });
@@ -710,6 +727,22 @@ void GroupSolver::step(StageState& s, double t, double dt, double t_new) {
   }
   proj.min.assign(slabs_.size(), kInfinity);
   proj.max.assign(slabs_.size(), -kInfinity);
+  // Local bounds (local_bounds.hpp). The step bounds are global: they do not
+  // see a new local maximum that a reconstruction across a kink of the
+  // projection creates below the global maximum (in a lane narrower than a
+  // stencil, V grew above every neighbour step after step). So within
+  // kLocalRadius nodes of a node that the target or the constraint set
+  // after the last step (v == r or v == q), the step keeps V within the
+  // range of the node and its axis neighbours (the exact step of a linear V
+  // does, under the CFL condition). Both masks depend only on the state.
+  if (!s.binding.empty()) {
+    std::vector<std::size_t> count(slabs_.size(), 0);
+    for_slabs([&](const Slab& slab, std::size_t w) {
+      count[static_cast<std::size_t>(&slab - slabs_.data())] = near_binding(
+          grid_, s.binding.data(), s.near.data(), kLocalRadius, slab.begin, slab.end, scratch_[w].layer_mask);
+    });
+    s.near_any = std::any_of(count.begin(), count.end(), [](std::size_t c) { return c != 0; });
+  }
   for (int k = 0; k < rk.stages; ++k) {
     const RkStage& st = rk.stage[k];
     double* out = bufs[outbuf];
@@ -844,6 +877,7 @@ GroupResult GroupSolver::solve() {
     sr.steps = steps;
     sr.outputs = std::move(s.outputs);
     sr.edge_ghosts = s.edges.ghosts_of(grid_, s.v.data());
+    sr.step_bounds = StepBounds{s.bound_lo, s.bound_hi};
     sr.value_t0 = std::move(s.v);
     res.stages.push_back(std::move(sr));
   }
@@ -877,6 +911,8 @@ std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts
   total += arr * counts.fields;
   total += static_cast<std::uint64_t>(counts.stages) * edge_bounds_doubles(grid) * sizeof(double);
   total += arr * counts.snapshots;
+  if (settings.local_bounds)  // the binding and near masks
+    total += static_cast<std::uint64_t>(counts.stages) * grid.size() * 2;
   if (grid.dims() > 0)
     total += static_cast<std::uint64_t>(settings.threads > 0 ? static_cast<unsigned>(settings.threads)
                                                              : std::max(1u, std::thread::hardware_concurrency())) *

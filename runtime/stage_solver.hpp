@@ -52,6 +52,7 @@ struct StageResult {
   std::vector<Snapshot> outputs;   ///< one per distinct output time, decreasing t
   std::size_t steps = 0;           ///< time steps taken (the group's)
   EdgeGhosts edge_ghosts;          ///< value_t0's ghosts beyond the edges (for a stage that reads it as l)
+  StepBounds step_bounds;          ///< the step bounds at t0 (likewise)
 };
 
 struct GroupResult {

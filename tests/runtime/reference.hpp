@@ -7,7 +7,9 @@
 // kept here by hand), global Lax-Friedrichs, TVD-RK3, the step bounds of
 // stage_solver.cpp (the maximum principle: the range of v(t1), of min(r, q)
 // and of q so far, and of the ghosts that leave their edge value), the
-// task's own terminal condition and projection.
+// local bounds (within 2 nodes of a node where v == r or v == q, away from
+// the edges, the range of the node and its 4 neighbours), the task's own terminal
+// condition and projection.
 // It shares no code with the runtime's solver; Observation 1 tests compare.
 //
 // Dynamics: x' = f0(x) + u + d, u in ball(0, a), d in box([-b,-b],[b,b]):
@@ -159,6 +161,31 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
         }
   };
 
+  // local bounds: the nodes the projection holds (v == r or v == q), and
+  // the step's bounds within 2 nodes of them
+  std::vector<char> binding(n * n);
+  auto mark = [&](double tt) {
+    for (std::size_t k = 0; k < n * n; ++k) binding[k] = v[k] == r_at(k, tt) || v[k] == q_at(k, tt);
+  };
+  mark(P.t1);
+  auto local_bound = [&](std::size_t i, std::size_t j, double w) {
+    if (i == 0 || j == 0 || i + 1 == n || j + 1 == n) return w;
+    bool near = false;
+    for (long a = -2; a <= 2; ++a)
+      for (long b = -2; b <= 2; ++b) {
+        const long ii = static_cast<long>(i) + a, jj = static_cast<long>(j) + b;
+        if (ii >= 0 && jj >= 0 && ii < static_cast<long>(n) && jj < static_cast<long>(n))
+          near = near || binding[static_cast<std::size_t>(ii) * n + static_cast<std::size_t>(jj)];
+      }
+    if (!near) return w;
+    double mn = inf, mx = -inf;
+    for (std::size_t k : {i * n + j, (i - 1) * n + j, (i + 1) * n + j, i * n + j - 1, i * n + j + 1}) {
+      mn = std::min(mn, v[k]);
+      mx = std::max(mx, v[k]);
+    }
+    return std::min(mx, std::max(mn, w));
+  };
+
   double t = P.t1;
   while (t > P.t0) {
     ghost_range(v);
@@ -179,6 +206,7 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
         double& w = v3[i * n + j];
         const double x = X(i), y = X(j);
         w = std::min(hi, std::max(lo, w));
+        w = local_bound(i, j, w);
         if (task == Task::reach || task == Task::reach_avoid) w = std::max(P.r(x, y, tn), w);
         if (task == Task::avoid || task == Task::constrained_terminal || task == Task::reach_avoid)
           w = std::min(P.q(x, y, tn), w);
@@ -189,6 +217,7 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
     }
     v = v3;
     t = tn;
+    mark(tn);
     absorb(kR, [&](std::size_t k) { return r_at(k, tn); });
     absorb(kQ, [&](std::size_t k) { return q_at(k, tn); });
   }

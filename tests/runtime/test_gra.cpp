@@ -144,6 +144,7 @@ TEST(Corollary1, SplittingAtAStepBoundaryChangesNothing) {
   early.t1 = S;
   early.output_times = {};
   early.terminal = Source::field(a.stages[0].value_t0);
+  early.terminal_bounds = a.stages[0].step_bounds;  // as lowering hands a stage's value over
   const GroupResult b = solve_stage(g, early);
 
   const double d_mid = max_abs_diff(a.stages[0].value_t0, whole.stages[0].outputs[0].values);
