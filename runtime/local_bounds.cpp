@@ -90,27 +90,60 @@ std::size_t near_binding(const Grid& g, const std::uint8_t* binding, std::uint8_
   return count;
 }
 
-void clip_near(const Grid& g, const double* v, std::size_t off, std::size_t len, const std::uint8_t* near,
-               double* o) {
-  const int d = g.dims();
-  MultiIndex idx = g.multi(off);
-  for (std::size_t j = 0; j < len; ++j) {
-    if (near[j]) {
-      const std::size_t i = off + j;
-      double lo = v[i], hi = v[i];
-      for (int k = 0; k < d; ++k) {
-        const std::size_t ik = idx[static_cast<std::size_t>(k)], n = g.extent(k), s = g.stride(k);
-        // near is never set on a non-periodic edge: both neighbours exist
-        const std::size_t down = ik > 0 ? i - s : i + (n - 1) * s;
-        const std::size_t up = ik + 1 < n ? i + s : i - (n - 1) * s;
-        lo = std::min(lo, std::min(v[down], v[up]));
-        hi = std::max(hi, std::max(v[down], v[up]));
-      }
-      o[j] = std::min(hi, std::max(lo, o[j]));
+void box_range(const Grid& g, int m, const double* v, std::size_t off, std::size_t len, double* lo, double* hi,
+               double* work_lo, double* work_hi) {
+  // axes 0..m: whole blocks at offsets +-stride(k), folded one axis at a time
+  // into lo / hi (a block on a non-periodic edge of such an axis has only
+  // one neighbour there)
+  const MultiIndex idx = g.multi(off);
+  std::copy(v + off, v + off + len, lo);
+  std::copy(v + off, v + off + len, hi);
+  // the offsets of the 3^(m+1) blocks, built axis by axis
+  std::size_t blocks[81];
+  int count = 1;
+  blocks[0] = off;
+  for (int k = 0; k <= m; ++k) {
+    const std::size_t n = g.extent(k), s = g.stride(k), ik = idx[static_cast<std::size_t>(k)];
+    const bool wrap = g.boundary(k) == AxisBoundary::periodic;
+    const int base = count;
+    for (int b = 0; b < base; ++b) {
+      if (ik > 0) blocks[count++] = blocks[b] - s;
+      else if (wrap) blocks[count++] = blocks[b] + (n - 1) * s;
+      if (ik + 1 < n) blocks[count++] = blocks[b] + s;
+      else if (wrap) blocks[count++] = blocks[b] - (n - 1) * s;
     }
-    for (int k = d - 1; k >= 0; --k) {  // the next node's multi-index
-      if (++idx[static_cast<std::size_t>(k)] < g.extent(k)) break;
-      idx[static_cast<std::size_t>(k)] = 0;
+  }
+  for (int b = 1; b < count; ++b) {
+    const double* w = v + blocks[b];
+    for (std::size_t j = 0; j < len; ++j) {
+      lo[j] = w[j] < lo[j] ? w[j] : lo[j];
+      hi[j] = w[j] > hi[j] ? w[j] : hi[j];
+    }
+  }
+  // axes after m: within the block, as within_layer does within a layer
+  double* wl = work_lo;
+  double* wh = work_hi;
+  for (int a = m + 1; a < g.dims(); ++a) {
+    const std::size_t n = g.extent(a), s = g.stride(a), chunk = n * s, outer = len / chunk;
+    const bool wrap = g.boundary(a) == AxisBoundary::periodic;
+    std::copy(lo, lo + len, wl);
+    std::copy(hi, hi + len, wh);
+    for (std::size_t o = 0; o < outer; ++o) {
+      const double* il = wl + o * chunk;
+      const double* ih = wh + o * chunk;
+      double* ol = lo + o * chunk;
+      double* oh = hi + o * chunk;
+      auto fold = [&](std::size_t c, std::size_t from) {
+        ol[c] = il[from] < ol[c] ? il[from] : ol[c];
+        oh[c] = ih[from] > oh[c] ? ih[from] : oh[c];
+      };
+      if (s >= chunk) continue;
+      for (std::size_t c = 0; c + s < chunk; ++c) fold(c, c + s);
+      for (std::size_t c = s; c < chunk; ++c) fold(c, c - s);
+      if (wrap) {
+        for (std::size_t c = chunk - s; c < chunk; ++c) fold(c, c + s - chunk);
+        for (std::size_t c = 0; c < s; ++c) fold(c, c + chunk - s);
+      }
     }
   }
 }

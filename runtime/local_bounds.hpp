@@ -13,7 +13,7 @@
 //
 // near_binding works on one slab (layers [begin, end) of axis 0): it reads
 // neighbouring layers of its input and writes only its own layers, so slabs
-// run in parallel. clip_near works on one block.
+// run in parallel. box_range works on one block, in the cache.
 
 #include <cstddef>
 #include <cstdint>
@@ -33,12 +33,20 @@ inline constexpr int kLocalRadius = 2;
 std::size_t near_binding(const Grid& g, const std::uint8_t* binding, std::uint8_t* near, int radius,
                          std::size_t begin, std::size_t end, std::vector<std::uint8_t>& work);
 
-/// For the len nodes of a block starting at flat index `off` (consecutive
-/// nodes; any layout): where near[j], o[j] <- o[j] clipped to the range of v
-/// over node off + j and its 2d axis neighbours (wrap-around on periodic
-/// axes; near is never set on a non-periodic edge). Returns nothing; reads v,
-/// writes o.
-void clip_near(const Grid& g, const double* v, std::size_t off, std::size_t len, const std::uint8_t* near,
-               double* o);
+/// lo / hi <- the min / max of v over the 3^d box around each node of a
+/// block: the len = stride(m) nodes at `off` whose indices on axes 0..m are
+/// fixed (m = -1: the whole grid). Wrap-around on periodic axes; truncated
+/// at the other edges. work_lo, work_hi: len values each.
+void box_range(const Grid& g, int m, const double* v, std::size_t off, std::size_t len, double* lo, double* hi,
+               double* work_lo, double* work_hi);
+
+/// o[i] <- min(hi[i], max(lo[i], o[i])) where near[i], for i < n.
+inline void clip_near(double* __restrict o, std::size_t n, const std::uint8_t* __restrict near,
+                      const double* __restrict lo, const double* __restrict hi) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double c = o[i] < lo[i] ? lo[i] : (o[i] > hi[i] ? hi[i] : o[i]);
+    o[i] = near[i] ? c : o[i];
+  }
+}
 
 }  // namespace hjc::rt

@@ -680,7 +680,14 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
         if (r.values) r.values += off;
         if (q.values) q.values += off;
         clip_to_range(o, len, proj->lo, proj->hi);
-        if (s.near_any) clip_near(grid_, v0, off, len, s.near.data() + off, o);
+        if (s.near_any) {
+          const std::uint8_t* near = s.near.data() + off;
+          if (std::any_of(near, near + len, [](std::uint8_t x) { return x != 0; })) {
+            // free by now: hhat (combined), p (H evaluated), left/right (dissipation added)
+            box_range(grid_, blocks_.m, v0, off, len, sc.hhat, sc.p[0], sc.left[0], sc.right[0]);
+            clip_near(o, len, near, sc.hhat, sc.p[0]);
+          }
+        }
         if (!s.tubes_static) {
           const auto si = static_cast<std::size_t>(&slab - slabs_.data());
           fold_claims(r, q, len, proj->min[si], proj->max[si]);
@@ -733,8 +740,8 @@ void GroupSolver::step(StageState& s, double t, double dt, double t_new) {
   // stencil, V grew above every neighbour step after step). So within
   // kLocalRadius nodes of a node that the target or the constraint set
   // after the last step (v == r or v == q), the step keeps V within the
-  // range of the node and its axis neighbours (the exact step of a linear V
-  // does, under the CFL condition). Both masks depend only on the state.
+  // range of V over the 3^d box of nodes around it (under the CFL condition
+  // the exact step reads V only there). Both masks depend only on the state.
   if (!s.binding.empty()) {
     std::vector<std::size_t> count(slabs_.size(), 0);
     for_slabs([&](const Slab& slab, std::size_t w) {

@@ -1,6 +1,7 @@
 // Accuracy where a truncated grid and the GRA projection make it hard: the
 // grid's edges (boundary.hpp's ghost rule) and the kinks of
-// min(q, max(r, v)) (the step bounds of stage_solver.cpp). Each test names
+// min(q, max(r, v)) (the step bounds and the local bounds of
+// stage_solver.cpp). Each test names
 // its reference: an exact value on the unbounded domain, the discrete
 // maximum principle (first-order upwind satisfies it; so must WENO5 and
 // ENO3), or the same problem on a larger domain with the same spacing.
@@ -167,6 +168,43 @@ spec s = q U[0,40] r
     std::printf("kinks: max V = %.6f (scheme %d)\n", m, static_cast<int>(sc));
     EXPECT_LE(m, 1.001) << "scheme " << static_cast<int>(sc);
     EXPECT_GE(m, 0.9) << "the plateau where A reaches the shelf must stay";
+  }
+}
+
+// A lane narrower than a stencil (the warehouse story's robot A going around
+// a parked robot, in two dimensions): walls at ay = 0.5 and 4.5 and a disk
+// of radius 1.6 at (9, 2.5) leave two lanes of width 0.4, so every path to
+// the shelf keeps a margin of at most 0.2: exact V(3, 2.5) = 0.2. WENO5
+// created new local maxima at the lane's kinks and moved away from 0.2
+// under refinement (0.44, 0.48, 0.56 on 61x31 .. 241x121) before the local
+// bounds. The error must stay within a quarter cell of ay and shrink.
+TEST(ProjectionKinks, TheLaneAroundAParkedRobotConverges) {
+  constexpr const char* kLane = R"(
+system lane {
+  state {
+    ax in [0, 30] nodes 61
+    ay in [0, 5]  nodes 31
+  }
+  control u[2] in ball(0, 1.0)
+  dynamics {
+    ax' = u[0]
+    ay' = u[1]
+  }
+}
+pred rA = 1.0 - norm(ax - 29, ay - 2.5)
+pred q  = min(ay - 0.5, 4.5 - ay, norm(ax - 9, ay - 2.5) - 1.6)
+spec pass = q U[0,60] rA
+)";
+  double previous = 1.0;
+  for (std::size_t nx : {61, 121}) {
+    hjc::SolveOptions o;
+    o.axis_nodes = {{"ax", nx}, {"ay", (nx + 1) / 2}};
+    const double dy = 5.0 / static_cast<double>((nx + 1) / 2 - 1);
+    const double v = compile(kLane, "pass", o).value({3.0, 2.5});
+    std::printf("lane %zu nodes: V(3, 2.5) = %.6f (exact 0.2, dy %.4f)\n", nx, v, dy);
+    EXPECT_NEAR(v, 0.2, dy / 4) << nx << " nodes";
+    EXPECT_LT(std::fabs(v - 0.2), previous) << "the error must shrink under refinement";
+    previous = std::fabs(v - 0.2);
   }
 }
 

@@ -8,7 +8,7 @@
 // stage_solver.cpp (the maximum principle: the range of v(t1), of min(r, q)
 // and of q so far, and of the ghosts that leave their edge value), the
 // local bounds (within 2 nodes of a node where v == r or v == q, away from
-// the edges, the range of the node and its 4 neighbours), the task's own terminal
+// the edges, the range of the 3x3 box around the node), the task's own terminal
 // condition and projection.
 // It shares no code with the runtime's solver; Observation 1 tests compare.
 //
@@ -179,10 +179,11 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
       }
     if (!near) return w;
     double mn = inf, mx = -inf;
-    for (std::size_t k : {i * n + j, (i - 1) * n + j, (i + 1) * n + j, i * n + j - 1, i * n + j + 1}) {
-      mn = std::min(mn, v[k]);
-      mx = std::max(mx, v[k]);
-    }
+    for (std::size_t ii = i - 1; ii <= i + 1; ++ii)
+      for (std::size_t jj = j - 1; jj <= j + 1; ++jj) {
+        mn = std::min(mn, v[ii * n + jj]);
+        mx = std::max(mx, v[ii * n + jj]);
+      }
     return std::min(mx, std::max(mn, w));
   };
 
