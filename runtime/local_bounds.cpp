@@ -5,53 +5,45 @@
 namespace hjc::rt {
 namespace {
 
-// Index j of a neighbour k steps from i on an axis of n nodes, or -1 past a
-// non-periodic edge.
-std::ptrdiff_t neighbour(std::ptrdiff_t i, std::ptrdiff_t k, std::ptrdiff_t n, bool wrap) {
-  std::ptrdiff_t j = i + k;
-  if (j >= 0 && j < n) return j;
-  if (!wrap) return -1;
-  return ((j % n) + n) % n;
-}
+constexpr int kMaxRadius = 8;  // near_binding's radius: at most this
 
-// dst layer <- op over the layers of src within `radius` along axis 0.
-template <class T, class Op>
-void across_layers(const Grid& g, const T* src, T* dst, std::size_t layer, int radius, Op op) {
+// dst layer <- the OR of the layers of src within `radius` along axis 0, in
+// one pass over up to 2 radius + 1 rows.
+void across_layers(const Grid& g, const std::uint8_t* src, std::uint8_t* dst, std::size_t layer, int radius) {
   const std::size_t s = g.stride(0);
   const auto n = static_cast<std::ptrdiff_t>(g.extent(0));
   const bool wrap = g.boundary(0) == AxisBoundary::periodic;
-  T* out = dst + layer * s;
-  std::copy(src + layer * s, src + (layer + 1) * s, out);
+  const std::uint8_t* rows[2 * kMaxRadius + 1]{};
+  int count = 0;
   for (std::ptrdiff_t k = -radius; k <= radius; ++k) {
-    const std::ptrdiff_t j = k == 0 ? -1 : neighbour(static_cast<std::ptrdiff_t>(layer), k, n, wrap);
-    if (j < 0) continue;
-    const T* in = src + static_cast<std::size_t>(j) * s;
-    for (std::size_t c = 0; c < s; ++c) out[c] = op(out[c], in[c]);
+    std::ptrdiff_t j = static_cast<std::ptrdiff_t>(layer) + k;
+    if (j < 0 || j >= n) {
+      if (!wrap) continue;
+      j = ((j % n) + n) % n;
+    }
+    rows[count++] = src + static_cast<std::size_t>(j) * s;
+  }
+  std::uint8_t* out = dst + layer * s;
+  std::copy(rows[0], rows[0] + s, out);
+  for (int r = 1; r < count; ++r) {
+    const std::uint8_t* in = rows[r];
+    for (std::size_t c = 0; c < s; ++c) out[c] = static_cast<std::uint8_t>(out[c] | in[c]);
   }
 }
 
-// In place along axis a >= 1 within one layer (a copy in `work`). For each
-// shift k the rows i whose neighbour i + k exists form one contiguous run of
-// (rows x stride) values, so every inner loop is unit-stride; a periodic
-// axis adds the wrapped rows.
-template <class T, class Op>
-void within_layer(const Grid& g, T* layer, int axis, int radius, std::vector<T>& work, Op op) {
+// out <- the OR of in over the rows within one along axis a >= 1 (rows of
+// stride(a) values; wrap-around on a periodic axis), for one layer.
+void dilate_once(const Grid& g, int axis, const std::uint8_t* in_layer, std::uint8_t* out_layer) {
   const std::size_t n = g.extent(axis), s = g.stride(axis), chunk = n * s, outer = g.stride(0) / chunk;
   const bool wrap = g.boundary(axis) == AxisBoundary::periodic;
-  work.assign(layer, layer + g.stride(0));
+  const std::size_t last = chunk - s;
   for (std::size_t o = 0; o < outer; ++o) {
-    const T* in = work.data() + o * chunk;
-    T* out = layer + o * chunk;
-    for (int k = 1; k <= radius; ++k) {
-      const std::size_t sh = static_cast<std::size_t>(k) * s;
-      if (sh >= chunk) break;
-      // out[i] with neighbour i + k (rows 0 .. n-1-k), then i - k (rows k .. n-1)
-      for (std::size_t c = 0; c + sh < chunk; ++c) out[c] = op(out[c], in[c + sh]);
-      for (std::size_t c = sh; c < chunk; ++c) out[c] = op(out[c], in[c - sh]);
-      if (wrap) {
-        for (std::size_t c = chunk - sh; c < chunk; ++c) out[c] = op(out[c], in[c + sh - chunk]);
-        for (std::size_t c = 0; c < sh; ++c) out[c] = op(out[c], in[c + chunk - sh]);
-      }
+    const std::uint8_t* in = in_layer + o * chunk;
+    std::uint8_t* out = out_layer + o * chunk;
+    for (std::size_t c = s; c < last; ++c) out[c] = static_cast<std::uint8_t>(in[c - s] | in[c] | in[c + s]);
+    for (std::size_t c = 0; c < s; ++c) {
+      out[c] = static_cast<std::uint8_t>(in[c] | in[c + s] | (wrap ? in[last + c] : 0));
+      out[last + c] = static_cast<std::uint8_t>(in[last + c] | in[last + c - s] | (wrap ? in[c] : 0));
     }
   }
 }
@@ -77,13 +69,22 @@ void clear_edges(const Grid& g, std::uint8_t* layer, std::size_t index) {
 
 std::size_t near_binding(const Grid& g, const std::uint8_t* binding, std::uint8_t* near, int radius,
                          std::size_t begin, std::size_t end, std::vector<std::uint8_t>& work) {
-  auto any = [](std::uint8_t a, std::uint8_t b) { return static_cast<std::uint8_t>(a | b); };
   const std::size_t s = g.stride(0);
+  work.resize(s);
+  radius = std::min(radius, kMaxRadius);
   std::size_t count = 0;
   for (std::size_t layer = begin; layer < end; ++layer) {
     std::uint8_t* out = near + layer * s;
-    across_layers(g, binding, near, layer, radius, any);
-    for (int a = 1; a < g.dims(); ++a) within_layer(g, out, a, radius, work, any);
+    across_layers(g, binding, near, layer, radius);
+    // radius passes of radius one along each further axis, alternating
+    // between the layer and `work` (an even number of passes ends in the layer)
+    for (int a = 1; a < g.dims(); ++a)
+      for (int r = 0; r < radius; ++r) {
+        const bool to_work = (((a - 1) * radius + r) % 2) == 0;
+        if (to_work) dilate_once(g, a, out, work.data());
+        else dilate_once(g, a, work.data(), out);
+      }
+    if (((g.dims() - 1) * radius) % 2 == 1) std::copy(work.begin(), work.end(), out);
     clear_edges(g, out, layer);
     for (std::size_t c = 0; c < s; ++c) count += out[c];
   }
@@ -92,13 +93,17 @@ std::size_t near_binding(const Grid& g, const std::uint8_t* binding, std::uint8_
 
 void box_range(const Grid& g, int m, const double* v, std::size_t off, std::size_t len, double* lo, double* hi,
                double* work_lo, double* work_hi) {
-  // axes 0..m: whole blocks at offsets +-stride(k), folded one axis at a time
-  // into lo / hi (a block on a non-periodic edge of such an axis has only
-  // one neighbour there)
+  // The passes alternate between (lo, hi) and (work_lo, work_hi), starting
+  // where an even number of passes is left, so that the last writes lo, hi.
+  const int inner = g.dims() - 1 - m;
+  double* al = inner % 2 == 0 ? lo : work_lo;
+  double* ah = inner % 2 == 0 ? hi : work_hi;
+  double* bl = inner % 2 == 0 ? work_lo : lo;
+  double* bh = inner % 2 == 0 ? work_hi : hi;
+  // axes 0..m: the block and its neighbours at offsets +-stride(k) (the
+  // 3^(m+1) blocks built axis by axis; on a non-periodic edge of such an
+  // axis a block has one neighbour there)
   const MultiIndex idx = g.multi(off);
-  std::copy(v + off, v + off + len, lo);
-  std::copy(v + off, v + off + len, hi);
-  // the offsets of the 3^(m+1) blocks, built axis by axis
   std::size_t blocks[81];
   int count = 1;
   blocks[0] = off;
@@ -113,38 +118,51 @@ void box_range(const Grid& g, int m, const double* v, std::size_t off, std::size
       else if (wrap) blocks[count++] = blocks[b] - (n - 1) * s;
     }
   }
+  {
+    const double* w0 = v + blocks[0];
+    for (std::size_t j = 0; j < len; ++j) al[j] = ah[j] = w0[j];
+  }
   for (int b = 1; b < count; ++b) {
     const double* w = v + blocks[b];
     for (std::size_t j = 0; j < len; ++j) {
-      lo[j] = w[j] < lo[j] ? w[j] : lo[j];
-      hi[j] = w[j] > hi[j] ? w[j] : hi[j];
+      al[j] = w[j] < al[j] ? w[j] : al[j];
+      ah[j] = w[j] > ah[j] ? w[j] : ah[j];
     }
   }
-  // axes after m: within the block, as within_layer does within a layer
-  double* wl = work_lo;
-  double* wh = work_hi;
+  // axes after m, within the block: out = op(in[i - 1], in[i], in[i + 1])
+  // along the axis, rows of `s` values at a time
   for (int a = m + 1; a < g.dims(); ++a) {
     const std::size_t n = g.extent(a), s = g.stride(a), chunk = n * s, outer = len / chunk;
     const bool wrap = g.boundary(a) == AxisBoundary::periodic;
-    std::copy(lo, lo + len, wl);
-    std::copy(hi, hi + len, wh);
     for (std::size_t o = 0; o < outer; ++o) {
-      const double* il = wl + o * chunk;
-      const double* ih = wh + o * chunk;
-      double* ol = lo + o * chunk;
-      double* oh = hi + o * chunk;
-      auto fold = [&](std::size_t c, std::size_t from) {
-        ol[c] = il[from] < ol[c] ? il[from] : ol[c];
-        oh[c] = ih[from] > oh[c] ? ih[from] : oh[c];
-      };
-      if (s >= chunk) continue;
-      for (std::size_t c = 0; c + s < chunk; ++c) fold(c, c + s);
-      for (std::size_t c = s; c < chunk; ++c) fold(c, c - s);
-      if (wrap) {
-        for (std::size_t c = chunk - s; c < chunk; ++c) fold(c, c + s - chunk);
-        for (std::size_t c = 0; c < s; ++c) fold(c, c + chunk - s);
+      const double* il = al + o * chunk;
+      const double* ih = ah + o * chunk;
+      double* ol = bl + o * chunk;
+      double* oh = bh + o * chunk;
+      for (std::size_t c = s; c + s < chunk; ++c) {
+        const double l3 = std::min(il[c - s], il[c + s]), h3 = std::max(ih[c - s], ih[c + s]);
+        ol[c] = l3 < il[c] ? l3 : il[c];
+        oh[c] = h3 > ih[c] ? h3 : ih[c];
+      }
+      // the first and the last row: one neighbour inside, one by wrap-around
+      const std::size_t last = chunk - s;
+      for (std::size_t c = 0; c < s; ++c) {
+        double l0 = std::min(il[c], il[c + s]), h0 = std::max(ih[c], ih[c + s]);
+        double l1 = std::min(il[last + c], il[last + c - s]), h1 = std::max(ih[last + c], ih[last + c - s]);
+        if (wrap) {
+          l0 = std::min(l0, il[last + c]);
+          h0 = std::max(h0, ih[last + c]);
+          l1 = std::min(l1, il[c]);
+          h1 = std::max(h1, ih[c]);
+        }
+        ol[c] = l0;
+        oh[c] = h0;
+        ol[last + c] = l1;
+        oh[last + c] = h1;
       }
     }
+    std::swap(al, bl);
+    std::swap(ah, bh);
   }
 }
 

@@ -26,7 +26,7 @@ namespace hjc::rt {
 /// Nodes around a binding node (v == r or v == q) whose steps are bounded.
 inline constexpr int kLocalRadius = 2;
 
-/// near <- 1 at the nodes of layers [begin, end) within `radius` nodes along
+/// near <- 1 at the nodes of layers [begin, end) within `radius` (<= 8) nodes along
 /// every axis of a node with binding 1, except nodes on a non-periodic edge
 /// (their neighbourhood misses the values beyond the edge, which the edge
 /// rule bounds). Returns the number of nodes set. `work` holds one layer.
