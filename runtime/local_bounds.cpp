@@ -91,79 +91,53 @@ std::size_t near_binding(const Grid& g, const std::uint8_t* binding, std::uint8_
   return count;
 }
 
-void box_range(const Grid& g, int m, const double* v, std::size_t off, std::size_t len, double* lo, double* hi,
-               double* work_lo, double* work_hi) {
-  // The passes alternate between (lo, hi) and (work_lo, work_hi), starting
-  // where an even number of passes is left, so that the last writes lo, hi.
-  const int inner = g.dims() - 1 - m;
-  double* al = inner % 2 == 0 ? lo : work_lo;
-  double* ah = inner % 2 == 0 ? hi : work_hi;
-  double* bl = inner % 2 == 0 ? work_lo : lo;
-  double* bh = inner % 2 == 0 ? work_hi : hi;
-  // axes 0..m: the block and its neighbours at offsets +-stride(k) (the
-  // 3^(m+1) blocks built axis by axis; on a non-periodic edge of such an
-  // axis a block has one neighbour there)
+namespace {
+
+// up[j] += c max(0, max(a[j], b[j]) - x[j]), down[j] += c max(0, x[j] - min(a[j], b[j])) for j < n
+void add_rise(const double* x, const double* a, const double* b, double c, std::size_t n, double* up, double* down) {
+  for (std::size_t j = 0; j < n; ++j) {
+    const double hi = std::max(a[j], b[j]) - x[j], lo = x[j] - std::min(a[j], b[j]);
+    up[j] += c * (hi > 0.0 ? hi : 0.0);
+    down[j] += c * (lo > 0.0 ? lo : 0.0);
+  }
+}
+
+}  // namespace
+
+void clip_to_reach(const Grid& g, int m, const double* v, std::size_t off, std::size_t len, const double* c,
+                   const std::uint8_t* near, double* o, double* up, double* down) {
+  std::fill(up, up + len, 0.0);
+  std::fill(down, down + len, 0.0);
+  const double* x = v + off;
   const MultiIndex idx = g.multi(off);
-  std::size_t blocks[81];
-  int count = 1;
-  blocks[0] = off;
+  // axes 0..m: the neighbouring blocks at -+stride(k); on a non-periodic edge
+  // the block itself stands in (near is 0 there, and it adds nothing)
   for (int k = 0; k <= m; ++k) {
     const std::size_t n = g.extent(k), s = g.stride(k), ik = idx[static_cast<std::size_t>(k)];
     const bool wrap = g.boundary(k) == AxisBoundary::periodic;
-    const int base = count;
-    for (int b = 0; b < base; ++b) {
-      if (ik > 0) blocks[count++] = blocks[b] - s;
-      else if (wrap) blocks[count++] = blocks[b] + (n - 1) * s;
-      if (ik + 1 < n) blocks[count++] = blocks[b] + s;
-      else if (wrap) blocks[count++] = blocks[b] - (n - 1) * s;
+    const double* a = ik > 0 ? x - s : (wrap ? x + (n - 1) * s : x);
+    const double* b = ik + 1 < n ? x + s : (wrap ? x - (n - 1) * s : x);
+    add_rise(x, a, b, c[k], len, up, down);
+  }
+  // axes after m: within the block; the first and last rows of each chunk
+  // take their outer neighbour by wrap-around, or themselves
+  for (int k = m + 1; k < g.dims(); ++k) {
+    const std::size_t n = g.extent(k), s = g.stride(k), chunk = n * s, outer = len / chunk, last = chunk - s;
+    const bool wrap = g.boundary(k) == AxisBoundary::periodic;
+    for (std::size_t ch = 0; ch < outer; ++ch) {
+      const std::size_t base = ch * chunk;
+      const double* xc = x + base;
+      add_rise(xc + s, xc, xc + 2 * s, c[k], last - s, up + base + s, down + base + s);
+      add_rise(xc, wrap ? xc + last : xc, xc + s, c[k], s, up + base, down + base);
+      add_rise(xc + last, xc + last - s, wrap ? xc : xc + last, c[k], s, up + base + last, down + base + last);
     }
   }
-  {
-    const double* w0 = v + blocks[0];
-    for (std::size_t j = 0; j < len; ++j) al[j] = ah[j] = w0[j];
-  }
-  for (int b = 1; b < count; ++b) {
-    const double* w = v + blocks[b];
-    for (std::size_t j = 0; j < len; ++j) {
-      al[j] = w[j] < al[j] ? w[j] : al[j];
-      ah[j] = w[j] > ah[j] ? w[j] : ah[j];
-    }
-  }
-  // axes after m, within the block: out = op(in[i - 1], in[i], in[i + 1])
-  // along the axis, rows of `s` values at a time
-  for (int a = m + 1; a < g.dims(); ++a) {
-    const std::size_t n = g.extent(a), s = g.stride(a), chunk = n * s, outer = len / chunk;
-    const bool wrap = g.boundary(a) == AxisBoundary::periodic;
-    for (std::size_t o = 0; o < outer; ++o) {
-      const double* il = al + o * chunk;
-      const double* ih = ah + o * chunk;
-      double* ol = bl + o * chunk;
-      double* oh = bh + o * chunk;
-      for (std::size_t c = s; c + s < chunk; ++c) {
-        const double l3 = std::min(il[c - s], il[c + s]), h3 = std::max(ih[c - s], ih[c + s]);
-        ol[c] = l3 < il[c] ? l3 : il[c];
-        oh[c] = h3 > ih[c] ? h3 : ih[c];
-      }
-      // the first and the last row: one neighbour inside, one by wrap-around
-      const std::size_t last = chunk - s;
-      for (std::size_t c = 0; c < s; ++c) {
-        double l0 = std::min(il[c], il[c + s]), h0 = std::max(ih[c], ih[c + s]);
-        double l1 = std::min(il[last + c], il[last + c - s]), h1 = std::max(ih[last + c], ih[last + c - s]);
-        if (wrap) {
-          l0 = std::min(l0, il[last + c]);
-          h0 = std::max(h0, ih[last + c]);
-          l1 = std::min(l1, il[c]);
-          h1 = std::max(h1, ih[c]);
-        }
-        ol[c] = l0;
-        oh[c] = h0;
-        ol[last + c] = l1;
-        oh[last + c] = h1;
-      }
-    }
-    std::swap(al, bl);
-    std::swap(ah, bh);
+  for (std::size_t j = 0; j < len; ++j) {
+    const double hi = x[j] + up[j], lo = x[j] - down[j];
+    const double clipped = o[j] > hi ? hi : (o[j] < lo ? lo : o[j]);
+    o[j] = near[j] ? clipped : o[j];
   }
 }
 
 }  // namespace hjc::rt
+

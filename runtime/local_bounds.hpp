@@ -5,15 +5,17 @@
 // projection leaves a kink, and WENO5/ENO reconstructions across it create
 // new local extrema: in a lane narrower than a stencil, V grew above every
 // neighbour step after step (runtime/README.md, "Local bounds"). Within
-// `kLocalRadius` nodes of such a node, a step may not take V outside the
-// range of its 3^d neighbourhood at the step's start: the exact evolution
-// over one step (CFL <= 1) reads V only within one cell, so it keeps V
-// within that range up to the error of linear interpolation, which at a
-// kink is already the scheme's own.
+// `kLocalRadius` nodes of such a node, a step may not move V further than
+// its reach: with alpha_k bounding |f_k|, the exact step moves V by at most
+// dt sum_k alpha_k |dV/dx_k|, and for V linear between nodes |dV/dx_k| dx_k
+// is the rise (fall) to the higher (lower) neighbour along axis k. So
+//   v - sum_k c_k fall_k  <=  v_new  <=  v + sum_k c_k rise_k,   c_k = alpha_k dt / dx_k.
+// Exact for linear V; on curved V it costs what linear interpolation misses
+// over one step, and at a kink the cell the scheme loses there anyway.
 //
 // near_binding works on one slab (layers [begin, end) of axis 0): it reads
 // neighbouring layers of its input and writes only its own layers, so slabs
-// run in parallel. box_range works on one block, in the cache.
+// run in parallel. clip_to_reach works on one block, in the cache.
 
 #include <cstddef>
 #include <cstdint>
@@ -33,20 +35,14 @@ inline constexpr int kLocalRadius = 2;
 std::size_t near_binding(const Grid& g, const std::uint8_t* binding, std::uint8_t* near, int radius,
                          std::size_t begin, std::size_t end, std::vector<std::uint8_t>& work);
 
-/// lo / hi <- the min / max of v over the 3^d box around each node of a
-/// block: the len = stride(m) nodes at `off` whose indices on axes 0..m are
-/// fixed (m = -1: the whole grid). Wrap-around on periodic axes; truncated
-/// at the other edges. work_lo, work_hi: len values each.
-void box_range(const Grid& g, int m, const double* v, std::size_t off, std::size_t len, double* lo, double* hi,
-               double* work_lo, double* work_hi);
-
-/// o[i] <- min(hi[i], max(lo[i], o[i])) where near[i], for i < n.
-inline void clip_near(double* __restrict o, std::size_t n, const std::uint8_t* __restrict near,
-                      const double* __restrict lo, const double* __restrict hi) {
-  for (std::size_t i = 0; i < n; ++i) {
-    const double c = o[i] < lo[i] ? lo[i] : (o[i] > hi[i] ? hi[i] : o[i]);
-    o[i] = near[i] ? c : o[i];
-  }
-}
+/// The local bound at the len nodes of a block (the len = stride(m) nodes at
+/// `off` whose indices on axes 0..m are fixed; m = -1: the whole grid):
+/// where near[j], o[j] <- o[j] clipped to
+///   [v - sum_k c_k max(0, v - min(v_k-, v_k+)), v + sum_k c_k max(0, max(v_k-, v_k+) - v)]
+/// at node off + j, v_k-+ its neighbours along axis k (wrap-around on a
+/// periodic axis; near is never set on a non-periodic edge) and
+/// c_k = alpha_k dt / dx_k. up, down: len values of scratch each.
+void clip_to_reach(const Grid& g, int m, const double* v, std::size_t off, std::size_t len, const double* c,
+                   const std::uint8_t* near, double* o, double* up, double* down);
 
 }  // namespace hjc::rt

@@ -683,9 +683,10 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
         if (s.near_any) {
           const std::uint8_t* near = s.near.data() + off;
           if (std::any_of(near, near + len, [](std::uint8_t x) { return x != 0; })) {
-            // free by now: hhat (combined), p (H evaluated), left/right (dissipation added)
-            box_range(grid_, blocks_.m, v0, off, len, sc.hhat, sc.p[0], sc.left[0], sc.right[0]);
-            clip_near(o, len, near, sc.hhat, sc.p[0]);
+            // scratch free by now: hhat (combined), p (H evaluated)
+            double c[kMaxDims];
+            for (int k = 0; k < d; ++k) c[k] = s.alpha_max[k] * dt * inv_dx[k];
+            clip_to_reach(grid_, blocks_.m, v0, off, len, c, near, o, sc.hhat, sc.p[0]);
           }
         }
         if (!s.tubes_static) {

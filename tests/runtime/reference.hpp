@@ -8,7 +8,8 @@
 // stage_solver.cpp (the maximum principle: the range of v(t1), of min(r, q)
 // and of q so far, and of the ghosts that leave their edge value), the
 // local bounds (within 2 nodes of a node where v == r or v == q, away from
-// the edges, the range of the 3x3 box around the node), the task's own terminal
+// the edges, the rise or fall to the higher or lower neighbour along each
+// axis, weighted by alpha_k dt / dx_k), the task's own terminal
 // condition and projection.
 // It shares no code with the runtime's solver; Observation 1 tests compare.
 //
@@ -168,7 +169,7 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
     for (std::size_t k = 0; k < n * n; ++k) binding[k] = v[k] == r_at(k, tt) || v[k] == q_at(k, tt);
   };
   mark(P.t1);
-  auto local_bound = [&](std::size_t i, std::size_t j, double w) {
+  auto local_bound = [&](std::size_t i, std::size_t j, double w, double dt) {
     if (i == 0 || j == 0 || i + 1 == n || j + 1 == n) return w;
     bool near = false;
     for (long a = -2; a <= 2; ++a)
@@ -178,13 +179,14 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
           near = near || binding[static_cast<std::size_t>(ii) * n + static_cast<std::size_t>(jj)];
       }
     if (!near) return w;
-    double mn = inf, mx = -inf;
-    for (std::size_t ii = i - 1; ii <= i + 1; ++ii)
-      for (std::size_t jj = j - 1; jj <= j + 1; ++jj) {
-        mn = std::min(mn, v[ii * n + jj]);
-        mx = std::max(mx, v[ii * n + jj]);
-      }
-    return std::min(mx, std::max(mn, w));
+    // V may rise (fall) by at most dt sum_k alpha_k / dx_k times the rise
+    // (fall) to its higher (lower) neighbour along axis k
+    const double c = v[i * n + j];
+    const double cx = ax * dt / dx, cy = ay * dt / dx;
+    const double vxm = v[(i - 1) * n + j], vxp = v[(i + 1) * n + j], vym = v[i * n + j - 1], vyp = v[i * n + j + 1];
+    const double up = cx * std::max(0.0, std::max(vxm, vxp) - c) + cy * std::max(0.0, std::max(vym, vyp) - c);
+    const double down = cx * std::max(0.0, c - std::min(vxm, vxp)) + cy * std::max(0.0, c - std::min(vym, vyp));
+    return std::min(c + up, std::max(c - down, w));
   };
 
   double t = P.t1;
@@ -207,7 +209,7 @@ inline std::vector<double> reference_solve(const ReferenceProblem& P, Task task)
         double& w = v3[i * n + j];
         const double x = X(i), y = X(j);
         w = std::min(hi, std::max(lo, w));
-        w = local_bound(i, j, w);
+        w = local_bound(i, j, w, dt);
         if (task == Task::reach || task == Task::reach_avoid) w = std::max(P.r(x, y, tn), w);
         if (task == Task::avoid || task == Task::constrained_terminal || task == Task::reach_avoid)
           w = std::min(P.q(x, y, tn), w);

@@ -59,22 +59,29 @@ std::uint8_t near_literal(const Grid& g, const std::vector<std::uint8_t>& bindin
   return 0;
 }
 
-// the range of v over the nodes within one index on every axis (wrapped on
-// periodic axes, truncated at the others)
-void box_literal(const Grid& g, const std::vector<double>& v, std::size_t i, double& lo, double& hi) {
+// v clipped to its reach: v -+ sum_k c_k (fall / rise to the lower / higher
+// neighbour along axis k), neighbours by wrap-around on periodic axes
+double reach_literal(const Grid& g, const std::vector<double>& v, std::size_t i, const double* c, double o) {
   const MultiIndex mi = g.multi(i);
-  lo = v[i];
-  hi = v[i];
-  for (std::size_t j = 0; j < g.size(); ++j) {
-    const MultiIndex mj = g.multi(j);
-    bool in = true;
-    for (int k = 0; k < g.dims(); ++k)
-      in = in && separation(g, k, mi[static_cast<std::size_t>(k)], mj[static_cast<std::size_t>(k)]) <= 1;
-    if (in) {
-      lo = std::min(lo, v[j]);
-      hi = std::max(hi, v[j]);
+  double up = 0, down = 0;
+  for (int k = 0; k < g.dims(); ++k) {
+    double hi = -1e300, lo = 1e300;
+    for (std::size_t j = 0; j < g.size(); ++j) {
+      const MultiIndex mj = g.multi(j);
+      bool neighbour = true;
+      for (int a = 0; a < g.dims(); ++a) {
+        const long sep = separation(g, a, mi[static_cast<std::size_t>(a)], mj[static_cast<std::size_t>(a)]);
+        neighbour = neighbour && (a == k ? sep == 1 : sep == 0);
+      }
+      if (neighbour) {
+        hi = std::max(hi, v[j]);
+        lo = std::min(lo, v[j]);
+      }
     }
+    up += c[k] * std::max(0.0, hi - v[i]);
+    down += c[k] * std::max(0.0, v[i] - lo);
   }
+  return std::min(v[i] + up, std::max(v[i] - down, o));
 }
 
 }  // namespace
@@ -103,9 +110,9 @@ TEST(LocalBounds, NearBindingMatchesTheLiteralDefinition) {
       }
 }
 
-TEST(LocalBounds, BoxRangeAndClipMatchTheLiteralDefinition) {
+TEST(LocalBounds, ClipToReachMatchesTheLiteralDefinition) {
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> val(-1.0, 1.0), wide(-3.0, 3.0);
+  std::uniform_real_distribution<double> val(-1.0, 1.0), wide(-3.0, 3.0), weight(0.0, 0.4);
   std::bernoulli_distribution bit(0.5);
   for (const Grid& g : grids()) {
     std::vector<double> v(g.size()), o(g.size());
@@ -113,26 +120,19 @@ TEST(LocalBounds, BoxRangeAndClipMatchTheLiteralDefinition) {
     for (std::size_t i = 0; i < g.size(); ++i) {
       v[i] = val(rng);
       o[i] = wide(rng);
-      near[i] = bit(rng);
+      near[i] = !on_edge(g, g.multi(i)) && bit(rng);
     }
+    double c[kMaxDims];
+    for (int k = 0; k < g.dims(); ++k) c[k] = weight(rng);
     // every block layout the solver can choose: axes 0..m fixed per block
     for (int m = -1; m <= g.dims() - 2; ++m) {
       const std::size_t len = m < 0 ? g.size() : g.stride(m);
-      std::vector<double> lo(len), hi(len), wl(len), wh(len), got = o;
-      for (std::size_t off = 0; off < g.size(); off += len) {
-        box_range(g, m, v.data(), off, len, lo.data(), hi.data(), wl.data(), wh.data());
-        for (std::size_t j = 0; j < len; ++j) {
-          double elo, ehi;
-          box_literal(g, v, off + j, elo, ehi);
-          ASSERT_EQ(lo[j], elo) << "node " << off + j << " of a " << g.dims() << "-D grid, m = " << m;
-          ASSERT_EQ(hi[j], ehi) << "node " << off + j << " of a " << g.dims() << "-D grid, m = " << m;
-        }
-        clip_near(got.data() + off, len, near.data() + off, lo.data(), hi.data());
-      }
+      std::vector<double> up(len), down(len), got = o;
+      for (std::size_t off = 0; off < g.size(); off += len)
+        clip_to_reach(g, m, v.data(), off, len, c, near.data() + off, got.data() + off, up.data(), down.data());
       for (std::size_t i = 0; i < g.size(); ++i) {
-        double elo, ehi;
-        box_literal(g, v, i, elo, ehi);
-        ASSERT_EQ(got[i], near[i] ? std::min(ehi, std::max(elo, o[i])) : o[i]) << "node " << i;
+        const double e = near[i] ? reach_literal(g, v, i, c, o[i]) : o[i];
+        ASSERT_NEAR(got[i], e, 1e-15) << "node " << i << " of a " << g.dims() << "-D grid, m = " << m;
       }
     }
   }
