@@ -93,21 +93,27 @@ std::size_t near_binding(const Grid& g, const std::uint8_t* binding, std::uint8_
 
 namespace {
 
-// up[j] += c max(0, max(a[j], b[j]) - x[j]), down[j] += c max(0, x[j] - min(a[j], b[j])) for j < n
+// up[j] (+)= c max(0, max(a[j], b[j]) - x[j]), down[j] (+)= c max(0, x[j] -
+// min(a[j], b[j])) for j < n; the first axis assigns
+template <bool kFirst>
 void add_rise(const double* x, const double* a, const double* b, double c, std::size_t n, double* up, double* down) {
   for (std::size_t j = 0; j < n; ++j) {
     const double hi = std::max(a[j], b[j]) - x[j], lo = x[j] - std::min(a[j], b[j]);
-    up[j] += c * (hi > 0.0 ? hi : 0.0);
-    down[j] += c * (lo > 0.0 ? lo : 0.0);
+    const double u = c * (hi > 0.0 ? hi : 0.0), w = c * (lo > 0.0 ? lo : 0.0);
+    up[j] = kFirst ? u : up[j] + u;
+    down[j] = kFirst ? w : down[j] + w;
   }
+}
+void add_rise(bool first, const double* x, const double* a, const double* b, double c, std::size_t n, double* up,
+              double* down) {
+  if (first) add_rise<true>(x, a, b, c, n, up, down);
+  else add_rise<false>(x, a, b, c, n, up, down);
 }
 
 }  // namespace
 
 void clip_to_reach(const Grid& g, int m, const double* v, std::size_t off, std::size_t len, const double* c,
                    const std::uint8_t* near, double* o, double* up, double* down) {
-  std::fill(up, up + len, 0.0);
-  std::fill(down, down + len, 0.0);
   const double* x = v + off;
   const MultiIndex idx = g.multi(off);
   // axes 0..m: the neighbouring blocks at -+stride(k); on a non-periodic edge
@@ -117,7 +123,7 @@ void clip_to_reach(const Grid& g, int m, const double* v, std::size_t off, std::
     const bool wrap = g.boundary(k) == AxisBoundary::periodic;
     const double* a = ik > 0 ? x - s : (wrap ? x + (n - 1) * s : x);
     const double* b = ik + 1 < n ? x + s : (wrap ? x - (n - 1) * s : x);
-    add_rise(x, a, b, c[k], len, up, down);
+    add_rise(k == 0, x, a, b, c[k], len, up, down);
   }
   // axes after m: within the block; the first and last rows of each chunk
   // take their outer neighbour by wrap-around, or themselves
@@ -127,9 +133,11 @@ void clip_to_reach(const Grid& g, int m, const double* v, std::size_t off, std::
     for (std::size_t ch = 0; ch < outer; ++ch) {
       const std::size_t base = ch * chunk;
       const double* xc = x + base;
-      add_rise(xc + s, xc, xc + 2 * s, c[k], last - s, up + base + s, down + base + s);
-      add_rise(xc, wrap ? xc + last : xc, xc + s, c[k], s, up + base, down + base);
-      add_rise(xc + last, xc + last - s, wrap ? xc : xc + last, c[k], s, up + base + last, down + base + last);
+      const bool first = k == 0;  // m = -1: axis 0 lies within the block
+      add_rise(first, xc + s, xc, xc + 2 * s, c[k], last - s, up + base + s, down + base + s);
+      add_rise(first, xc, wrap ? xc + last : xc, xc + s, c[k], s, up + base, down + base);
+      add_rise(first, xc + last, xc + last - s, wrap ? xc : xc + last, c[k], s, up + base + last,
+               down + base + last);
     }
   }
   for (std::size_t j = 0; j < len; ++j) {
