@@ -12,7 +12,9 @@ add_library(hjc_runtime
   io_hdf5.cpp
   memory.cpp
   parallel.cpp
+  pointwise.cpp
   problem.cpp
+  sources.cpp
   stage_solver.cpp
 )
 add_library(hjc::runtime ALIAS hjc_runtime)

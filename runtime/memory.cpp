@@ -1,10 +1,16 @@
 #include "runtime/memory.hpp"
 
+#include "runtime/blocks.hpp"
+#include "runtime/edge_bounds.hpp"
+
 #include <fmt/core.h>
 
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <algorithm>
+#include <functional>
+#include <thread>
 #include <unistd.h>
 
 namespace hjc::rt {
@@ -56,6 +62,57 @@ std::uint64_t physical_memory_bytes() {
   long page_size = sysconf(_SC_PAGE_SIZE);
   if (pages <= 0 || page_size <= 0) return 0;
   return static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page_size);
+}
+
+std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts, const SolverSettings& settings) {
+  const std::uint64_t arr = static_cast<std::uint64_t>(grid.size()) * sizeof(double);
+  std::uint64_t total = 0;
+  total += arr * counts.stages * (settings.rk_order >= 2 ? 3 : 2);  // v and the Runge-Kutta buffers
+  total += arr * counts.fields;
+  total += static_cast<std::uint64_t>(counts.stages) * edge_bounds_doubles(grid) * sizeof(double);
+  total += arr * counts.snapshots;
+  if (settings.local_bounds)  // the binding and near masks
+    total += static_cast<std::uint64_t>(counts.stages) * grid.size() * 2;
+  if (grid.dims() > 0)
+    total += static_cast<std::uint64_t>(settings.threads > 0 ? static_cast<unsigned>(settings.threads)
+                                                             : std::max(1u, std::thread::hardware_concurrency())) *
+             BlockScratch::doubles(grid.dims(), BlockPlan(grid)) * sizeof(double);
+  return total;
+}
+
+std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {
+  MemoryCounts c;
+  c.stages = group.size();
+  std::function<void(const Source&)> source = [&](const Source& s) {
+    if (s.kind != Source::Kind::constant && s.kind != Source::Kind::stage_value) ++c.fields;
+    if (s.args)
+      for (const Source& a : *s.args) source(a);
+  };
+  for (const Stage& st : group) {
+    if (st.dynamics) {
+      for (const auto& s : st.dynamics->f0) source(s);
+      for (const auto& s : st.dynamics->G) source(s);
+      for (const auto& s : st.dynamics->D) source(s);
+    }
+    source(st.target);
+    source(st.constraint);
+    source(st.terminal);
+    std::vector<double> outs = st.output_times;
+    std::sort(outs.begin(), outs.end());
+    outs.erase(std::unique(outs.begin(), outs.end()), outs.end());
+    c.snapshots += outs.size();
+  }
+  return estimate_memory_bytes(grid, c, settings);
+}
+
+std::uint64_t memory_limit(std::uint64_t max_memory_bytes) {
+  return max_memory_bytes != 0 ? max_memory_bytes : physical_memory_bytes();
+}
+
+std::string memory_refusal(std::uint64_t need, std::uint64_t limit, std::size_t nodes) {
+  return fmt::format("the solve needs about {} ({} bytes) of memory, over the limit of {} ({} bytes) on {} nodes; "
+                     "use a coarser grid or raise the limit",
+                     format_bytes(need), need, format_bytes(limit), limit, nodes);
 }
 
 }  // namespace hjc::rt

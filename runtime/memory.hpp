@@ -1,9 +1,14 @@
 #pragma once
 // Byte sizes as users write them ("512M", "8G", "1.5GiB") and as hjc prints
-// them, and the memory this machine has.
+// them, the memory this machine has, what a solve will need, and the one
+// message that refuses a solve over the limit.
+
+#include "runtime/grid.hpp"
+#include "runtime/problem.hpp"
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -19,5 +24,28 @@ std::string format_bytes(std::uint64_t bytes);
 
 /// Physical memory of this machine in bytes (0 when unknown).
 std::uint64_t physical_memory_bytes();
+
+/// Bytes the solver will hold for this group: value arrays and Runge-Kutta
+/// buffers, fields it is given and buffers for time-dependent sources,
+/// snapshots, per-thread scratch.
+std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> group,
+                                    const SolverSettings& settings);
+
+/// The same from counts alone, before any field is built (the compiler can
+/// refuse a plan before evaluating expressions over a huge grid).
+struct MemoryCounts {
+  std::size_t stages = 1;       ///< stages solved together (a lockstep group)
+  std::size_t fields = 0;       ///< field and time_field sources (coefficients, tubes, terminal), all stages
+  std::size_t snapshots = 0;    ///< distinct output times, summed over the stages
+};
+std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts, const SolverSettings& settings);
+
+/// The limit a solve is held to: `max_memory_bytes`, or physical memory when
+/// that is 0 (0: unknown, no limit).
+std::uint64_t memory_limit(std::uint64_t max_memory_bytes);
+
+/// The refusal of a solve that needs `need` bytes over `limit` on `nodes`
+/// grid nodes (one wording for the library, the CLI and the runtime).
+std::string memory_refusal(std::uint64_t need, std::uint64_t limit, std::size_t nodes);
 
 }  // namespace hjc::rt

@@ -5,6 +5,7 @@
 
 #include "runtime/stage_solver.hpp"
 
+#include "runtime/blocks.hpp"
 #include "runtime/boundary.hpp"
 #include "runtime/derivatives/eno2.hpp"
 #include "runtime/derivatives/eno3.hpp"
@@ -18,6 +19,7 @@
 #include "runtime/memory.hpp"
 #include "runtime/parallel.hpp"
 #include "runtime/projection.hpp"
+#include "runtime/sources.hpp"
 #include "runtime/tvd_rk.hpp"
 
 #include <fmt/core.h>
@@ -45,131 +47,8 @@ DerivativeRowKernel kernel_for(Scheme s) {
   return &weno5_row;
 }
 
-std::string where(const Grid& grid, std::size_t node) {
-  std::vector<double> x(static_cast<std::size_t>(grid.dims()));
-  grid.point(node, x);
-  std::string s = "(";
-  for (int k = 0; k < grid.dims(); ++k) {
-    if (k > 0) s += ", ";
-    s += fmt::format("{}={:.6g}", grid.axis(k).name.empty() ? fmt::format("x{}", k) : grid.axis(k).name,
-                     x[static_cast<std::size_t>(k)]);
-  }
-  return s + ")";
-}
 
-/// A source compiled for the solver: where its values are right now.
-struct Compiled {
-  Source::Kind kind = Source::Kind::constant;
-  double value = 0.0;
-  const double* data = nullptr;  // field, or the buffer of a time field
-  std::vector<double> buffer;    // time field
-  FieldCallback callback;
-  std::size_t stage = 0;
-  double evaluated_at = kNaN;
-  std::string name;
-  bool coefficient = false;  // coefficients must be finite; tubes may be +-inf
-  std::vector<Compiled> args;  // min_of / max_of
-  std::vector<std::size_t> reads;  // stage_field
-  StageFieldCallback stage_callback;
 
-  bool constant() const { return kind == Source::Kind::constant; }
-};
-
-/// How a slab is cut into blocks of contiguous nodes: a block fixes the
-/// indices i_0..i_m (len = stride(m) nodes; 1-D: the whole line). Derivatives
-/// along axes k <= m read whole blocks at offsets +-r stride(k) (ghost blocks
-/// near the ends); along axes k > m the block is copied with ghost runs
-/// (fill_padded_axis) so that one kernel call covers it. m is the smallest
-/// axis whose stride is at most kBlockTarget nodes (but m <= d - 2): long
-/// enough rows for full-width vectors, short enough to stay in L2.
-struct BlockPlan {
-  static constexpr std::size_t kBlockTarget = 4096;
-  int m = -1;
-  std::size_t len = 0;        // nodes per block
-  std::size_t per_layer = 0;  // blocks per layer of axis 0
-  std::size_t pad = 0;        // largest padded copy over the axes k > m
-  std::size_t outer[kMaxDims]{};  // per axis k > m: chunks of the padded copy
-
-  BlockPlan() = default;
-  explicit BlockPlan(const Grid& g) {
-    const int d = g.dims();
-    if (d == 1) {
-      m = -1;
-      len = g.size();
-      per_layer = 1;
-    } else {
-      m = d - 2;
-      for (int k = 0; k <= d - 2; ++k)
-        if (g.stride(k) <= kBlockTarget) {
-          m = k;
-          break;
-        }
-      len = g.stride(m);
-      per_layer = g.stride(0) / len;
-    }
-    for (int k = m + 1; k < d; ++k) {
-      std::size_t o = 1;
-      for (int a = m + 1; a < k; ++a) o *= g.extent(a);
-      outer[k] = o;
-      pad = std::max(pad, o * (g.extent(k) + 2 * kGhostWidth) * g.stride(k));
-    }
-  }
-};
-
-/// What one thread needs to process one block.
-struct BlockScratch {
-  std::vector<double> mem;
-  double* left[kMaxDims]{};
-  double* right[kMaxDims]{};
-  double* p[kMaxDims]{};
-  double* hhat = nullptr;
-  double* alpha = nullptr;
-  double* ghosts = nullptr;
-  double* pad_in = nullptr;
-  double* pad_left = nullptr;
-  double* pad_right = nullptr;
-  double* weno = nullptr;  // weno5_strided's work: 3 (n + stride) <= 3 pad
-  double* beta_cur[3]{};   // WENO5 along axis m: left weights of the current block's row
-  double* beta_next[3]{};  // ... and of the next row, kept for the next block
-  std::size_t beta_for = static_cast<std::size_t>(-1);  // block whose row beta_next belongs to
-  HamiltonianScratch ham;
-  std::vector<std::uint8_t> layer_mask;  // local bounds: one layer of axis 0
-
-  static std::size_t doubles(int d, const BlockPlan& b) {
-    return (3 * static_cast<std::size_t>(d) + 7 + 6 + 6) * b.len + 6 * b.pad;
-  }
-
-  BlockScratch(int d, const BlockPlan& b) : mem(doubles(d, b), 0.0) {
-    double* m = mem.data();
-    auto take = [&](std::size_t k) {
-      double* r = m;
-      m += k;
-      return r;
-    };
-    const std::size_t len = b.len;
-    for (int k = 0; k < d; ++k) {
-      left[k] = take(len);
-      right[k] = take(len);
-      p[k] = take(len);
-    }
-    hhat = take(len);
-    alpha = take(len);
-    ham.s = take(len);
-    ham.dot = take(len);
-    ham.nn = take(len);
-    ham.sp = take(len);
-    ham.sm = take(len);
-    ghosts = take(6 * len);
-    pad_in = take(b.pad);
-    pad_left = take(b.pad);
-    pad_right = take(b.pad);
-    weno = take(3 * b.pad);
-    for (int k = 0; k < 3; ++k) {
-      beta_cur[k] = take(len);
-      beta_next[k] = take(len);
-    }
-  }
-};
 
 struct StageState {
   std::size_t index = 0;
@@ -203,10 +82,7 @@ class GroupSolver {
   GroupResult solve();
 
  private:
-  void validate();
   void compile_stage(StageState& s, std::size_t index);
-  Compiled compile(const Source& src, std::size_t stage, std::string name, bool coefficient);
-  void evaluate(Compiled& c, double t, std::size_t stage);
   void evaluate_coefficients(StageState& s, double t);
   void build_hamiltonian(StageState& s);
   void update_alpha(StageState& s, double t, bool merge = false);
@@ -241,17 +117,6 @@ class GroupSolver {
 };
 
 // The largest stage index a source reads (stage_value leaves), if any.
-std::optional<std::size_t> latest_stage_read(const Source& s) {
-  if (s.kind == Source::Kind::stage_value) return s.stage;
-  std::optional<std::size_t> m;
-  if (s.kind == Source::Kind::stage_field)
-    for (std::size_t r : s.reads)
-      if (!m || r > *m) m = r;
-  if ((s.kind == Source::Kind::min_of || s.kind == Source::Kind::max_of) && s.args)
-    for (const Source& a : *s.args)
-      if (const auto r = latest_stage_read(a); r && (!m || *r > *m)) m = r;
-  return m;
-}
 
 template <class F>
 void GroupSolver::for_slabs(F&& f) {
@@ -259,127 +124,14 @@ void GroupSolver::for_slabs(F&& f) {
   pool_->run(slabs_.size(), job);
 }
 
-void GroupSolver::validate() {
-  if (group_.empty()) throw SolveError(0, "empty stage group");
-  if (!(settings_.cfl > 0.0 && std::isfinite(settings_.cfl)))
-    throw SolveError(0, fmt::format("CFL number must be positive, got {}", settings_.cfl));
-  if (settings_.rk_order < 1 || settings_.rk_order > 3)
-    throw SolveError(0, fmt::format("Runge-Kutta order must be 1, 2 or 3, got {}", settings_.rk_order));
-  if (settings_.threads < 0) throw SolveError(0, fmt::format("threads must be >= 0, got {}", settings_.threads));
-  const double t0 = group_[0].t0, t1 = group_[0].t1;
-  for (std::size_t k = 0; k < group_.size(); ++k) {
-    const Stage& st = group_[k];
-    const std::string who = fmt::format("stage {} ('{}')", k, st.name);
-    if (!(std::isfinite(st.t0) && std::isfinite(st.t1) && st.t0 < st.t1))
-      throw SolveError(k, fmt::format("{}: time slice [{}, {}] needs finite t0 < t1", who, st.t0, st.t1));
-    if (st.t0 != t0 || st.t1 != t1)
-      throw SolveError(k, fmt::format("{}: lockstep stages share one time slice; [{}, {}] differs from [{}, {}]", who,
-                                      st.t0, st.t1, t0, t1));
-    if (!st.dynamics) throw SolveError(k, who + ": no dynamics");
-    const Dynamics& d = *st.dynamics;
-    if (d.n != static_cast<std::size_t>(grid_.dims()))
-      throw SolveError(k, fmt::format("{}: dynamics have {} states but the grid has {} axes", who, d.n, grid_.dims()));
-    if (d.f0.size() != d.n || d.G.size() != d.n * d.nu || d.D.size() != d.n * d.nd)
-      throw SolveError(k, fmt::format("{}: dynamics need {} f0, {} G and {} D sources, got {}, {}, {}", who, d.n,
-                                      d.n * d.nu, d.n * d.nd, d.f0.size(), d.G.size(), d.D.size()));
-    if (d.U.dim() != d.nu)
-      throw SolveError(k, fmt::format("{}: control set has dimension {}, the dynamics {} controls", who, d.U.dim(), d.nu));
-    if (d.Dset.dim() != d.nd)
-      throw SolveError(k, fmt::format("{}: disturbance set has dimension {}, the dynamics {} disturbances", who,
-                                      d.Dset.dim(), d.nd));
-    if (auto e = d.U.validate(); !e.empty()) throw SolveError(k, who + ": control set: " + e);
-    if (auto e = d.Dset.validate(); !e.empty()) throw SolveError(k, who + ": disturbance set: " + e);
-    for (double to : st.output_times)
-      if (!(to >= st.t0 && to <= st.t1))
-        throw SolveError(k, fmt::format("{}: output time {} is outside [{}, {}]", who, to, st.t0, st.t1));
-    for (const Source* s : {&st.target, &st.constraint, &st.terminal})
-      if (const auto bad = latest_stage_read(*s); bad && *bad >= k)
-        throw SolveError(k, fmt::format("{}: a tube may read only an earlier stage of the group, not stage {}", who,
-                                        *bad));
-  }
-}
 
-Compiled GroupSolver::compile(const Source& src, std::size_t stage, std::string name, bool coefficient) {
-  Compiled c;
-  c.kind = src.kind;
-  c.value = src.value;
-  c.stage = src.stage;
-  c.name = std::move(name);
-  c.coefficient = coefficient;
-  const std::size_t n = grid_.size();
-  switch (src.kind) {
-    case Source::Kind::constant:
-      if (std::isnan(src.value) || (coefficient && !std::isfinite(src.value)))
-        throw SolveError(stage, fmt::format("stage {}: {} is the constant {}", stage, c.name, src.value));
-      break;
-    case Source::Kind::field: {
-      if (!src.data || src.data->size() != n)
-        throw SolveError(stage, fmt::format("stage {}: {} has {} values, the grid {} nodes", stage, c.name,
-                                            src.data ? src.data->size() : 0, n));
-      c.data = src.data->data();
-      for (std::size_t i = 0; i < n; ++i) {
-        const double x = c.data[i];
-        if (std::isnan(x) || (coefficient && !std::isfinite(x)))
-          throw SolveError(stage, fmt::format("stage {}: {} is {} at node {} {}", stage, c.name, x, i, where(grid_, i)));
-      }
-      break;
-    }
-    case Source::Kind::time_field:
-      if (!src.callback) throw SolveError(stage, fmt::format("stage {}: {} has no callback", stage, c.name));
-      c.callback = src.callback;
-      c.buffer.assign(n, 0.0);
-      c.data = c.buffer.data();
-      break;
-    case Source::Kind::stage_value:
-      if (coefficient) throw SolveError(stage, fmt::format("stage {}: {} cannot be a stage value", stage, c.name));
-      break;
-    case Source::Kind::min_of:
-    case Source::Kind::max_of:
-      if (coefficient) throw SolveError(stage, fmt::format("stage {}: {} cannot be a min/max of sources", stage, c.name));
-      if (!src.args || src.args->empty())
-        throw SolveError(stage, fmt::format("stage {}: {} is a min/max of nothing", stage, c.name));
-      for (std::size_t k = 0; k < src.args->size(); ++k)
-        c.args.push_back(compile((*src.args)[k], stage, fmt::format("{} operand {}", c.name, k), false));
-      c.buffer.assign(n, 0.0);
-      c.data = c.buffer.data();
-      break;
-    case Source::Kind::stage_field:
-      if (coefficient) throw SolveError(stage, fmt::format("stage {}: {} cannot read stage values", stage, c.name));
-      if (!src.stage_callback) throw SolveError(stage, fmt::format("stage {}: {} has no callback", stage, c.name));
-      c.reads = src.reads;
-      c.stage_callback = src.stage_callback;
-      c.buffer.assign(n, 0.0);
-      c.data = c.buffer.data();
-      break;
-  }
-  return c;
-}
 
-void GroupSolver::evaluate(Compiled& c, double t, std::size_t stage) {
-  if (c.kind != Source::Kind::time_field || c.evaluated_at == t) return;
-  c.callback(t, std::span<double>(c.buffer));
-  c.evaluated_at = t;
-  const std::size_t n = c.buffer.size();
-  const double* x = c.buffer.data();
-  int bad = 0;
-  if (c.coefficient) {
-    for (std::size_t i = 0; i < n; ++i) bad |= static_cast<int>(!(std::fabs(x[i]) <= std::numeric_limits<double>::max()));
-  } else {
-    for (std::size_t i = 0; i < n; ++i) bad |= static_cast<int>(x[i] != x[i]);
-  }
-  if (bad) {
-    for (std::size_t i = 0; i < n; ++i)
-      if (std::isnan(x[i]) || (c.coefficient && !std::isfinite(x[i])))
-        throw SolveError(stage, fmt::format("stage {}: {} is {} at t={} at node {} {}", stage, c.name, x[i], t, i,
-                                            where(grid_, i)));
-  }
-}
 
 void GroupSolver::evaluate_coefficients(StageState& s, double t) {
   if (!s.coef_time_dependent) return;
-  for (auto& c : s.f0) evaluate(c, t, s.index);
-  for (auto& c : s.G) evaluate(c, t, s.index);
-  for (auto& c : s.D) evaluate(c, t, s.index);
+  for (auto& c : s.f0) evaluate_source(c, grid_, t, s.index);
+  for (auto& c : s.G) evaluate_source(c, grid_, t, s.index);
+  for (auto& c : s.D) evaluate_source(c, grid_, t, s.index);
 }
 
 void GroupSolver::compile_stage(StageState& s, std::size_t index) {
@@ -388,15 +140,15 @@ void GroupSolver::compile_stage(StageState& s, std::size_t index) {
   s.index = index;
   s.stage = &st;
   s.dyn = &d;
-  for (std::size_t i = 0; i < d.n; ++i) s.f0.push_back(compile(d.f0[i], index, fmt::format("f0[{}]", i), true));
+  for (std::size_t i = 0; i < d.n; ++i) s.f0.push_back(compile_source(d.f0[i], grid_, index, fmt::format("f0[{}]", i), true));
   for (std::size_t i = 0; i < d.n; ++i)
     for (std::size_t j = 0; j < d.nu; ++j)
-      s.G.push_back(compile(d.G[i * d.nu + j], index, fmt::format("G[{}][{}]", i, j), true));
+      s.G.push_back(compile_source(d.G[i * d.nu + j], grid_, index, fmt::format("G[{}][{}]", i, j), true));
   for (std::size_t i = 0; i < d.n; ++i)
     for (std::size_t j = 0; j < d.nd; ++j)
-      s.D.push_back(compile(d.D[i * d.nd + j], index, fmt::format("D[{}][{}]", i, j), true));
-  s.r = compile(st.target, index, "target r", false);
-  s.q = compile(st.constraint, index, "constraint q", false);
+      s.D.push_back(compile_source(d.D[i * d.nd + j], grid_, index, fmt::format("D[{}][{}]", i, j), true));
+  s.r = compile_source(st.target, grid_, index, "target r", false);
+  s.q = compile_source(st.constraint, grid_, index, "constraint q", false);
   auto fixed = [](const Compiled& c) { return c.kind == Source::Kind::constant || c.kind == Source::Kind::field; };
   s.tubes_static = fixed(s.r) && fixed(s.q);
   for (const auto* v : {&s.f0, &s.G, &s.D})
@@ -518,7 +270,7 @@ const double* GroupSolver::tube_values(Compiled& c, double t, std::size_t stage)
   switch (c.kind) {
     case Source::Kind::constant: return nullptr;
     case Source::Kind::field: return c.data;
-    case Source::Kind::time_field: evaluate(c, t, stage); return c.data;
+    case Source::Kind::time_field: evaluate_source(c, grid_, t, stage); return c.data;
     case Source::Kind::stage_value: return states_[c.stage].v.data();
     case Source::Kind::min_of:
     case Source::Kind::max_of: {
@@ -561,7 +313,7 @@ void GroupSolver::terminal(StageState& s) {
   const std::size_t n = grid_.size();
   const double* r = tube_values(s.r, t1, s.index);
   const double* q = tube_values(s.q, t1, s.index);
-  Compiled l = compile(st.terminal, s.index, "terminal l", false);
+  Compiled l = compile_source(st.terminal, grid_, s.index, "terminal l", false);
   const double* lv = tube_values(l, t1, s.index);
   for (std::size_t i = 0; i < n; ++i) {
     const double li = lv ? lv[i] : l.value;
@@ -740,9 +492,10 @@ void GroupSolver::step(StageState& s, double t, double dt, double t_new) {
   // projection creates below the global maximum (in a lane narrower than a
   // stencil, V grew above every neighbour step after step). So within
   // kLocalRadius nodes of a node that the target or the constraint set
-  // after the last step (v == r or v == q), the step keeps V within the
-  // range of V over the 3^d box of nodes around it (under the CFL condition
-  // the exact step reads V only there). Both masks depend only on the state.
+  // after the last step (v == r or v == q), the step moves V no further
+  // than it can reach: sum_k alpha_k dt / dx_k times the rise (fall) to the
+  // neighbours along axis k (clip_to_reach, in the last RK stage). Both
+  // masks depend only on the state.
   if (!s.binding.empty()) {
     std::vector<std::size_t> count(slabs_.size(), 0);
     for_slabs([&](const Slab& slab, std::size_t w) {
@@ -788,14 +541,10 @@ void GroupSolver::step(StageState& s, double t, double dt, double t_new) {
 
 GroupResult GroupSolver::solve() {
   const auto start = std::chrono::steady_clock::now();
-  validate();
+  validate_group(grid_, group_, settings_);
   const std::uint64_t need = estimate_memory_bytes(grid_, group_, settings_);
-  std::uint64_t limit = settings_.max_memory_bytes;
-  if (limit == 0) limit = physical_memory_bytes();
-  if (limit != 0 && need > limit)
-    throw SolveError(0, fmt::format("the solve needs about {} ({} bytes) of memory, over the limit of {} ({} bytes) "
-                                    "on {} nodes; use a coarser grid or raise the limit",
-                                    format_bytes(need), need, format_bytes(limit), limit, grid_.size()));
+  const std::uint64_t limit = memory_limit(settings_.max_memory_bytes);
+  if (limit != 0 && need > limit) throw SolveError(0, memory_refusal(need, limit, grid_.size()));
 
   const int d = grid_.dims();
   blocks_ = BlockPlan(grid_);
@@ -893,65 +642,9 @@ GroupResult GroupSolver::solve() {
   return res;
 }
 
-double source_at(const Source& s, const Grid& grid, std::size_t node, double t) {
-  switch (s.kind) {
-    case Source::Kind::constant: return s.value;
-    case Source::Kind::field: return (*s.data)[node];
-    case Source::Kind::time_field: {
-      std::vector<double> buf(grid.size());
-      s.callback(t, buf);
-      return buf[node];
-    }
-    case Source::Kind::stage_value:
-    case Source::Kind::min_of:
-    case Source::Kind::max_of:
-    case Source::Kind::stage_field: break;
-  }
-  throw std::invalid_argument("a stage value or min/max is not a coefficient");
-}
 
 }  // namespace
 
-std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts, const SolverSettings& settings) {
-  const std::uint64_t arr = static_cast<std::uint64_t>(grid.size()) * sizeof(double);
-  std::uint64_t total = 0;
-  total += arr * counts.stages * (settings.rk_order >= 2 ? 3 : 2);  // v and the Runge-Kutta buffers
-  total += arr * counts.fields;
-  total += static_cast<std::uint64_t>(counts.stages) * edge_bounds_doubles(grid) * sizeof(double);
-  total += arr * counts.snapshots;
-  if (settings.local_bounds)  // the binding and near masks
-    total += static_cast<std::uint64_t>(counts.stages) * grid.size() * 2;
-  if (grid.dims() > 0)
-    total += static_cast<std::uint64_t>(settings.threads > 0 ? static_cast<unsigned>(settings.threads)
-                                                             : std::max(1u, std::thread::hardware_concurrency())) *
-             BlockScratch::doubles(grid.dims(), BlockPlan(grid)) * sizeof(double);
-  return total;
-}
-
-std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {
-  MemoryCounts c;
-  c.stages = group.size();
-  std::function<void(const Source&)> source = [&](const Source& s) {
-    if (s.kind != Source::Kind::constant && s.kind != Source::Kind::stage_value) ++c.fields;
-    if (s.args)
-      for (const Source& a : *s.args) source(a);
-  };
-  for (const Stage& st : group) {
-    if (st.dynamics) {
-      for (const auto& s : st.dynamics->f0) source(s);
-      for (const auto& s : st.dynamics->G) source(s);
-      for (const auto& s : st.dynamics->D) source(s);
-    }
-    source(st.target);
-    source(st.constraint);
-    source(st.terminal);
-    std::vector<double> outs = st.output_times;
-    std::sort(outs.begin(), outs.end());
-    outs.erase(std::unique(outs.begin(), outs.end()), outs.end());
-    c.snapshots += outs.size();
-  }
-  return estimate_memory_bytes(grid, c, settings);
-}
 
 GroupResult solve_group(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {
   GroupSolver solver(grid, group, settings);
@@ -962,78 +655,5 @@ GroupResult solve_stage(const Grid& grid, const Stage& stage, const SolverSettin
   return solve_group(grid, std::span<const Stage>(&stage, 1), settings);
 }
 
-AffineCoefficients coefficients_at(const Dynamics& dyn, const Grid& grid, std::size_t node, double t) {
-  AffineCoefficients c;
-  for (const auto& s : dyn.f0) c.f0.push_back(source_at(s, grid, node, t));
-  for (const auto& s : dyn.G) c.G.push_back(source_at(s, grid, node, t));
-  for (const auto& s : dyn.D) c.D.push_back(source_at(s, grid, node, t));
-  return c;
-}
-
-namespace {
-double source_at_point(const Source& s, const Grid& grid, std::span<const double> x, double t) {
-  switch (s.kind) {
-    case Source::Kind::constant: return s.value;
-    case Source::Kind::field: return interpolate(grid.axes(), *s.data, x);
-    case Source::Kind::time_field: {
-      std::vector<double> buf(grid.size());
-      s.callback(t, buf);
-      return interpolate(grid.axes(), buf, x);
-    }
-    case Source::Kind::stage_value:
-    case Source::Kind::min_of:
-    case Source::Kind::max_of:
-    case Source::Kind::stage_field: break;
-  }
-  throw std::invalid_argument("a stage value or min/max is not a coefficient");
-}
-}  // namespace
-
-AffineCoefficients coefficients_at_point(const Dynamics& dyn, const Grid& grid, std::span<const double> x, double t) {
-  AffineCoefficients c;
-  for (const auto& s : dyn.f0) c.f0.push_back(source_at_point(s, grid, x, t));
-  for (const auto& s : dyn.G) c.G.push_back(source_at_point(s, grid, x, t));
-  for (const auto& s : dyn.D) c.D.push_back(source_at_point(s, grid, x, t));
-  return c;
-}
-
-namespace {
-std::vector<double> transpose_times(const std::vector<double>& M, std::size_t n, std::size_t m,
-                                    std::span<const double> p) {
-  std::vector<double> c(m, 0.0);
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = 0; j < m; ++j) c[j] += M[i * m + j] * p[i];
-  return c;
-}
-}  // namespace
-
-double hamiltonian(const Dynamics& dyn, const AffineCoefficients& c, std::span<const double> p) {
-  double h = 0.0;
-  for (std::size_t i = 0; i < dyn.n; ++i) h += p[i] * c.f0[i];
-  h += support(dyn.U, transpose_times(c.G, dyn.n, dyn.nu, p));
-  std::vector<double> dp = transpose_times(c.D, dyn.n, dyn.nd, p);
-  for (double& x : dp) x = -x;
-  h -= support(dyn.Dset, dp);
-  return h;
-}
-
-std::vector<double> optimal_control(const Dynamics& dyn, const AffineCoefficients& c, std::span<const double> grad) {
-  return argmax(dyn.U, transpose_times(c.G, dyn.n, dyn.nu, grad));
-}
-
-std::vector<double> worst_disturbance(const Dynamics& dyn, const AffineCoefficients& c,
-                                      std::span<const double> grad) {
-  return argmin(dyn.Dset, transpose_times(c.D, dyn.n, dyn.nd, grad));
-}
-
-std::vector<double> optimal_control(const Dynamics& dyn, const Grid& grid, std::span<const double> grad,
-                                    std::span<const double> x, double t) {
-  return optimal_control(dyn, coefficients_at_point(dyn, grid, x, t), grad);
-}
-
-std::vector<double> worst_disturbance(const Dynamics& dyn, const Grid& grid, std::span<const double> grad,
-                                      std::span<const double> x, double t) {
-  return worst_disturbance(dyn, coefficients_at_point(dyn, grid, x, t), grad);
-}
 
 }  // namespace hjc::rt

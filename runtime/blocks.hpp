@@ -1,0 +1,112 @@
+#pragma once
+// How the solver cuts a slab into blocks of contiguous nodes, and the scratch
+// one thread needs to process a block (stage_solver.cpp; the memory estimate
+// counts it).
+
+#include "runtime/grid.hpp"
+#include "runtime/hamiltonian.hpp"
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace hjc::rt {
+
+/// How a slab is cut into blocks of contiguous nodes: a block fixes the
+/// indices i_0..i_m (len = stride(m) nodes; 1-D: the whole line). Derivatives
+/// along axes k <= m read whole blocks at offsets +-r stride(k) (ghost blocks
+/// near the ends); along axes k > m the block is copied with ghost runs
+/// (fill_padded_axis) so that one kernel call covers it. m is the smallest
+/// axis whose stride is at most kBlockTarget nodes (but m <= d - 2): long
+/// enough rows for full-width vectors, short enough to stay in L2.
+struct BlockPlan {
+  static constexpr std::size_t kBlockTarget = 4096;
+  int m = -1;
+  std::size_t len = 0;        // nodes per block
+  std::size_t per_layer = 0;  // blocks per layer of axis 0
+  std::size_t pad = 0;        // largest padded copy over the axes k > m
+  std::size_t outer[kMaxDims]{};  // per axis k > m: chunks of the padded copy
+
+  BlockPlan() = default;
+  explicit BlockPlan(const Grid& g) {
+    const int d = g.dims();
+    if (d == 1) {
+      m = -1;
+      len = g.size();
+      per_layer = 1;
+    } else {
+      m = d - 2;
+      for (int k = 0; k <= d - 2; ++k)
+        if (g.stride(k) <= kBlockTarget) {
+          m = k;
+          break;
+        }
+      len = g.stride(m);
+      per_layer = g.stride(0) / len;
+    }
+    for (int k = m + 1; k < d; ++k) {
+      std::size_t o = 1;
+      for (int a = m + 1; a < k; ++a) o *= g.extent(a);
+      outer[k] = o;
+      pad = std::max(pad, o * (g.extent(k) + 2 * kGhostWidth) * g.stride(k));
+    }
+  }
+};
+
+/// What one thread needs to process one block.
+struct BlockScratch {
+  std::vector<double> mem;
+  double* left[kMaxDims]{};
+  double* right[kMaxDims]{};
+  double* p[kMaxDims]{};
+  double* hhat = nullptr;
+  double* alpha = nullptr;
+  double* ghosts = nullptr;
+  double* pad_in = nullptr;
+  double* pad_left = nullptr;
+  double* pad_right = nullptr;
+  double* weno = nullptr;  // weno5_strided's work: 3 (n + stride) <= 3 pad
+  double* beta_cur[3]{};   // WENO5 along axis m: left weights of the current block's row
+  double* beta_next[3]{};  // ... and of the next row, kept for the next block
+  std::size_t beta_for = static_cast<std::size_t>(-1);  // block whose row beta_next belongs to
+  HamiltonianScratch ham;
+  std::vector<std::uint8_t> layer_mask;  // local bounds: one layer of axis 0
+
+  static std::size_t doubles(int d, const BlockPlan& b) {
+    return (3 * static_cast<std::size_t>(d) + 7 + 6 + 6) * b.len + 6 * b.pad;
+  }
+
+  BlockScratch(int d, const BlockPlan& b) : mem(doubles(d, b), 0.0) {
+    double* m = mem.data();
+    auto take = [&](std::size_t k) {
+      double* r = m;
+      m += k;
+      return r;
+    };
+    const std::size_t len = b.len;
+    for (int k = 0; k < d; ++k) {
+      left[k] = take(len);
+      right[k] = take(len);
+      p[k] = take(len);
+    }
+    hhat = take(len);
+    alpha = take(len);
+    ham.s = take(len);
+    ham.dot = take(len);
+    ham.nn = take(len);
+    ham.sp = take(len);
+    ham.sm = take(len);
+    ghosts = take(6 * len);
+    pad_in = take(b.pad);
+    pad_left = take(b.pad);
+    pad_right = take(b.pad);
+    weno = take(3 * b.pad);
+    for (int k = 0; k < 3; ++k) {
+      beta_cur[k] = take(len);
+      beta_next[k] = take(len);
+    }
+  }
+};
+
+}  // namespace hjc::rt

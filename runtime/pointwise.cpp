@@ -1,0 +1,104 @@
+#include "runtime/pointwise.hpp"
+
+#include "runtime/input_set.hpp"
+#include "runtime/interpolate.hpp"
+
+#include <stdexcept>
+
+namespace hjc::rt {
+namespace {
+
+double source_at(const Source& s, const Grid& grid, std::size_t node, double t) {
+  switch (s.kind) {
+    case Source::Kind::constant: return s.value;
+    case Source::Kind::field: return (*s.data)[node];
+    case Source::Kind::time_field: {
+      std::vector<double> buf(grid.size());
+      s.callback(t, buf);
+      return buf[node];
+    }
+    case Source::Kind::stage_value:
+    case Source::Kind::min_of:
+    case Source::Kind::max_of:
+    case Source::Kind::stage_field: break;
+  }
+  throw std::invalid_argument("a stage value or min/max is not a coefficient");
+}
+
+}  // namespace
+
+AffineCoefficients coefficients_at(const Dynamics& dyn, const Grid& grid, std::size_t node, double t) {
+  AffineCoefficients c;
+  for (const auto& s : dyn.f0) c.f0.push_back(source_at(s, grid, node, t));
+  for (const auto& s : dyn.G) c.G.push_back(source_at(s, grid, node, t));
+  for (const auto& s : dyn.D) c.D.push_back(source_at(s, grid, node, t));
+  return c;
+}
+
+namespace {
+double source_at_point(const Source& s, const Grid& grid, std::span<const double> x, double t) {
+  switch (s.kind) {
+    case Source::Kind::constant: return s.value;
+    case Source::Kind::field: return interpolate(grid.axes(), *s.data, x);
+    case Source::Kind::time_field: {
+      std::vector<double> buf(grid.size());
+      s.callback(t, buf);
+      return interpolate(grid.axes(), buf, x);
+    }
+    case Source::Kind::stage_value:
+    case Source::Kind::min_of:
+    case Source::Kind::max_of:
+    case Source::Kind::stage_field: break;
+  }
+  throw std::invalid_argument("a stage value or min/max is not a coefficient");
+}
+}  // namespace
+
+AffineCoefficients coefficients_at_point(const Dynamics& dyn, const Grid& grid, std::span<const double> x, double t) {
+  AffineCoefficients c;
+  for (const auto& s : dyn.f0) c.f0.push_back(source_at_point(s, grid, x, t));
+  for (const auto& s : dyn.G) c.G.push_back(source_at_point(s, grid, x, t));
+  for (const auto& s : dyn.D) c.D.push_back(source_at_point(s, grid, x, t));
+  return c;
+}
+
+namespace {
+std::vector<double> transpose_times(const std::vector<double>& M, std::size_t n, std::size_t m,
+                                    std::span<const double> p) {
+  std::vector<double> c(m, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < m; ++j) c[j] += M[i * m + j] * p[i];
+  return c;
+}
+}  // namespace
+
+double hamiltonian(const Dynamics& dyn, const AffineCoefficients& c, std::span<const double> p) {
+  double h = 0.0;
+  for (std::size_t i = 0; i < dyn.n; ++i) h += p[i] * c.f0[i];
+  h += support(dyn.U, transpose_times(c.G, dyn.n, dyn.nu, p));
+  std::vector<double> dp = transpose_times(c.D, dyn.n, dyn.nd, p);
+  for (double& x : dp) x = -x;
+  h -= support(dyn.Dset, dp);
+  return h;
+}
+
+std::vector<double> optimal_control(const Dynamics& dyn, const AffineCoefficients& c, std::span<const double> grad) {
+  return argmax(dyn.U, transpose_times(c.G, dyn.n, dyn.nu, grad));
+}
+
+std::vector<double> worst_disturbance(const Dynamics& dyn, const AffineCoefficients& c,
+                                      std::span<const double> grad) {
+  return argmin(dyn.Dset, transpose_times(c.D, dyn.n, dyn.nd, grad));
+}
+
+std::vector<double> optimal_control(const Dynamics& dyn, const Grid& grid, std::span<const double> grad,
+                                    std::span<const double> x, double t) {
+  return optimal_control(dyn, coefficients_at_point(dyn, grid, x, t), grad);
+}
+
+std::vector<double> worst_disturbance(const Dynamics& dyn, const Grid& grid, std::span<const double> grad,
+                                      std::span<const double> x, double t) {
+  return worst_disturbance(dyn, coefficients_at_point(dyn, grid, x, t), grad);
+}
+
+}  // namespace hjc::rt
