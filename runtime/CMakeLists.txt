@@ -15,6 +15,7 @@ add_library(hjc_runtime
   pointwise.cpp
   problem.cpp
   sources.cpp
+  group_setup.cpp
   stage_solver.cpp
 )
 add_library(hjc::runtime ALIAS hjc_runtime)

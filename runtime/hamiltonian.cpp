@@ -1,5 +1,9 @@
 #include "runtime/hamiltonian.hpp"
 
+#include <fmt/core.h>
+
+#include <stdexcept>
+
 #include <algorithm>
 #include <cmath>
 
@@ -242,6 +246,43 @@ void alpha_row(const RowHamiltonian& h, int i, std::size_t off, std::size_t n, d
   }
   add_set_bound(h.control, i, off, n, out, scratch);
   add_set_bound(h.disturbance, i, off, n, out, scratch);
+}
+
+RowHamiltonian build_row_hamiltonian(const Dynamics& d, int dims, std::span<const CoefView> f0,
+                                     std::span<const CoefView> G, std::span<const CoefView> D) {
+  RowHamiltonian h;
+  h.dims = dims;
+  auto nonzero = [](const CoefView& c) { return !(c.data == nullptr && c.value == 0.0); };
+  for (std::size_t i = 0; i < d.n; ++i)
+    if (nonzero(f0[i])) h.drift.push_back({static_cast<int>(i), f0[i]});
+  auto factors = [&](const InputSet& set, std::span<const CoefView> coef, std::size_t m,
+                     std::vector<FactorTerms>& out) {
+    for (const SetFactor& f : set.factors) {
+      FactorTerms ft;
+      ft.set = f;
+      ft.columns.resize(f.dim());
+      for (std::size_t c = 0; c < f.dim(); ++c)
+        for (std::size_t i = 0; i < d.n; ++i) {
+          const CoefView& g = coef[i * m + f.offset + c];
+          if (nonzero(g)) ft.columns[c].push_back({static_cast<int>(i), g});
+        }
+      out.push_back(std::move(ft));
+    }
+  };
+  factors(d.U, G, d.nu, h.control);
+  factors(d.Dset, D, d.nd, h.disturbance);
+  // the dissipation bound gathers at most kMaxBoundTerms entries per state and set
+  for (const auto* set : {&h.control, &h.disturbance})
+    for (int i = 0; i < h.dims; ++i) {
+      std::size_t m = 0;
+      for (const FactorTerms& f : *set)
+        for (const auto& col : f.columns)
+          for (const CoefTerm& t : col) m += t.dim == i ? 1 : 0;
+      if (m > kMaxBoundTerms)
+        throw std::invalid_argument(fmt::format(
+            "state {} has {} nonzero input coefficients in one set; at most {} are supported", i, m, kMaxBoundTerms));
+    }
+  return h;
 }
 
 }  // namespace hjc::rt

@@ -13,8 +13,10 @@
 // plain loop over the row.
 
 #include "runtime/input_set.hpp"
+#include "runtime/problem.hpp"
 
 #include <cstddef>
+#include <span>
 #include <vector>
 
 namespace hjc::rt {
@@ -56,6 +58,14 @@ struct HamiltonianScratch {
   double* sp = nullptr;
   double* sm = nullptr;
 };
+
+/// The Hamiltonian of affine dynamics d on a grid of `dims` axes, over views
+/// of its coefficients (f0: n, G: n x nu, D: n x nd, row-major): constant
+/// zeros dropped, one term list per factor of each input set. Throws
+/// std::invalid_argument when a state has more than kMaxBoundTerms nonzero
+/// coefficients within one set.
+RowHamiltonian build_row_hamiltonian(const Dynamics& d, int dims, std::span<const CoefView> f0,
+                                     std::span<const CoefView> G, std::span<const CoefView> D);
 
 /// out[j] = H(x_j, t, p_j) for the n nodes of the row at flat offset `off`,
 /// p_j = (p[0][j], ..., p[dims-1][j]).

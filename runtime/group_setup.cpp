@@ -1,0 +1,248 @@
+// The lockstep group solver, its setup: compiling the stages' sources and
+// Hamiltonians, the CFL bounds (alpha), the tubes at a time, the terminal
+// value, and the checks and allocation before the first step.
+
+#include "runtime/group_solver.hpp"
+
+#include "runtime/derivatives/eno2.hpp"
+#include "runtime/derivatives/eno3.hpp"
+#include "runtime/derivatives/upwind1.hpp"
+#include "runtime/derivatives/weno5.hpp"
+#include "runtime/local_bounds.hpp"
+#include "runtime/memory.hpp"
+#include "runtime/tvd_rk.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+namespace hjc::rt::detail {
+namespace {
+
+DerivativeRowKernel kernel_for(Scheme s) {
+  switch (s) {
+    case Scheme::upwind1: return &upwind1_row;
+    case Scheme::eno2: return &eno2_row;
+    case Scheme::eno3: return &eno3_row;
+    case Scheme::weno5: return &weno5_row;
+  }
+  return &weno5_row;
+}
+
+
+
+
+}  // namespace
+
+void GroupSolver::evaluate_coefficients(StageState& s, double t) {
+  if (!s.coef_time_dependent) return;
+  for (auto& c : s.f0) evaluate_source(c, grid_, t, s.index);
+  for (auto& c : s.G) evaluate_source(c, grid_, t, s.index);
+  for (auto& c : s.D) evaluate_source(c, grid_, t, s.index);
+}
+
+void GroupSolver::compile_stage(StageState& s, std::size_t index) {
+  const Stage& st = group_[index];
+  const Dynamics& d = *st.dynamics;
+  s.index = index;
+  s.stage = &st;
+  s.dyn = &d;
+  for (std::size_t i = 0; i < d.n; ++i) s.f0.push_back(compile_source(d.f0[i], grid_, index, fmt::format("f0[{}]", i), true));
+  for (std::size_t i = 0; i < d.n; ++i)
+    for (std::size_t j = 0; j < d.nu; ++j)
+      s.G.push_back(compile_source(d.G[i * d.nu + j], grid_, index, fmt::format("G[{}][{}]", i, j), true));
+  for (std::size_t i = 0; i < d.n; ++i)
+    for (std::size_t j = 0; j < d.nd; ++j)
+      s.D.push_back(compile_source(d.D[i * d.nd + j], grid_, index, fmt::format("D[{}][{}]", i, j), true));
+  s.r = compile_source(st.target, grid_, index, "target r", false);
+  s.q = compile_source(st.constraint, grid_, index, "constraint q", false);
+  auto fixed = [](const Compiled& c) { return c.kind == Source::Kind::constant || c.kind == Source::Kind::field; };
+  s.tubes_static = fixed(s.r) && fixed(s.q);
+  for (const auto* v : {&s.f0, &s.G, &s.D})
+    for (const auto& c : *v) s.coef_time_dependent |= c.kind == Source::Kind::time_field;
+  build_hamiltonian(s);
+
+  const std::size_t n = grid_.size();
+  s.v.assign(n, 0.0);
+  s.w1.assign(n, 0.0);
+  if (settings_.rk_order >= 2) s.w2.assign(n, 0.0);
+  s.edges = EdgeBounds(grid_, !s.tubes_static);
+
+  s.output_times = st.output_times;
+  std::sort(s.output_times.begin(), s.output_times.end(), std::greater<>());
+  s.output_times.erase(std::unique(s.output_times.begin(), s.output_times.end()), s.output_times.end());
+}
+
+void GroupSolver::build_hamiltonian(StageState& s) {
+  auto views = [](const std::vector<Compiled>& cs) {
+    std::vector<CoefView> out;
+    for (const Compiled& c : cs) out.push_back(CoefView{c.constant() ? nullptr : c.data, c.value});
+    return out;
+  };
+  try {
+    s.ham = build_row_hamiltonian(*s.dyn, grid_.dims(), views(s.f0), views(s.G), views(s.D));
+  } catch (const std::invalid_argument& e) {
+    throw SolveError(s.index, fmt::format("stage {}: {}", s.index, e.what()));
+  }
+}
+
+// Global alpha per axis and the CFL rate max_x sum_i alpha_i(x) / dx_i, from
+// the coefficients at time t (once per stage when they do not depend on t).
+// merge: take the maximum with what is there (probes of a step's interval
+// for time-dependent coefficients).
+void GroupSolver::update_alpha(StageState& s, double t, bool merge) {
+  if (!merge && !s.coef_time_dependent && !std::isnan(s.alpha_time)) return;
+  if (!merge && s.coef_time_dependent && s.alpha_time == t) return;
+  evaluate_coefficients(s, t);
+  const int d = grid_.dims();
+  struct Partial {
+    double amax[kMaxDims]{};
+    double rate = 0.0;
+  };
+  std::vector<Partial> part(slabs_.size());
+  for_slabs([&](const Slab& slab, std::size_t w) {
+    BlockScratch& sc = scratch_[w];
+    Partial& pt = part[static_cast<std::size_t>(&slab - slabs_.data())];
+    double* sum = sc.hhat;
+    const std::size_t len = blocks_.len;
+    for (std::size_t blk = slab.begin * blocks_.per_layer; blk < slab.end * blocks_.per_layer; ++blk) {
+      const std::size_t off = blk * len;
+      std::fill(sum, sum + len, 0.0);
+      for (int k = 0; k < d; ++k) {
+        alpha_row(s.ham, k, off, len, sc.alpha, sc.ham);
+        const double inv = 1.0 / grid_.spacing(k);
+        double m = pt.amax[k];
+        for (std::size_t j = 0; j < len; ++j) {
+          m = std::max(m, sc.alpha[j]);
+          sum[j] += sc.alpha[j] * inv;
+        }
+        pt.amax[k] = m;
+      }
+      double r = pt.rate;
+      for (std::size_t j = 0; j < len; ++j) r = std::max(r, sum[j]);
+      pt.rate = r;
+    }
+  });
+  if (!merge) {
+    for (int k = 0; k < d; ++k) s.alpha_max[k] = 0.0;
+    s.local_rate = 0.0;
+    s.alpha_time = t;
+  }
+  for (const Partial& pt : part) {
+    for (int k = 0; k < d; ++k) s.alpha_max[k] = std::max(s.alpha_max[k], pt.amax[k]);
+    s.local_rate = std::max(s.local_rate, pt.rate);
+  }
+  if (settings_.dissipation == Dissipation::global_lf) {
+    double rate = 0.0;
+    for (int k = 0; k < d; ++k) rate += s.alpha_max[k] / grid_.spacing(k);
+    s.rate = rate;
+  } else {
+    s.rate = s.local_rate;
+  }
+}
+
+// The values of a tube (or terminal) source at time t over the grid;
+// nullptr for a constant (its value is c.value).
+const double* GroupSolver::tube_values(Compiled& c, double t, std::size_t stage) {
+  switch (c.kind) {
+    case Source::Kind::constant: return nullptr;
+    case Source::Kind::field: return c.data;
+    case Source::Kind::time_field: evaluate_source(c, grid_, t, stage); return c.data;
+    case Source::Kind::stage_value: return states_[c.stage].v.data();
+    case Source::Kind::min_of:
+    case Source::Kind::max_of: {
+      const bool is_min = c.kind == Source::Kind::min_of;
+      const std::size_t n = c.buffer.size();
+      double* __restrict out = c.buffer.data();
+      for (std::size_t k = 0; k < c.args.size(); ++k) {
+        const double* __restrict a = tube_values(c.args[k], t, stage);
+        const double v = c.args[k].value;
+        if (k == 0) {
+          if (a) std::copy(a, a + n, out);
+          else std::fill(out, out + n, v);
+        } else if (is_min) {
+          if (a) for (std::size_t i = 0; i < n; ++i) out[i] = std::min(out[i], a[i]);
+          else for (std::size_t i = 0; i < n; ++i) out[i] = std::min(out[i], v);
+        } else {
+          if (a) for (std::size_t i = 0; i < n; ++i) out[i] = std::max(out[i], a[i]);
+          else for (std::size_t i = 0; i < n; ++i) out[i] = std::max(out[i], v);
+        }
+      }
+      return out;
+    }
+    case Source::Kind::stage_field: {
+      std::vector<std::span<const double>> vals;
+      for (std::size_t r : c.reads) vals.emplace_back(states_[r].v);
+      c.stage_callback(t, vals, c.buffer);
+      for (std::size_t i = 0; i < c.buffer.size(); ++i)
+        if (std::isnan(c.buffer[i]))
+          throw SolveError(stage, fmt::format("stage {}: {} is NaN at t={} at node {} {}", stage, c.name, t, i,
+                                              where(grid_, i)));
+      return c.data;
+    }
+  }
+  return nullptr;
+}
+
+void GroupSolver::terminal(StageState& s) {
+  const Stage& st = *s.stage;
+  const double t1 = st.t1;
+  const std::size_t n = grid_.size();
+  const double* r = tube_values(s.r, t1, s.index);
+  const double* q = tube_values(s.q, t1, s.index);
+  Compiled l = compile_source(st.terminal, grid_, s.index, "terminal l", false);
+  const double* lv = tube_values(l, t1, s.index);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double li = lv ? lv[i] : l.value;
+    const double ri = r ? r[i] : s.r.value;
+    const double qi = q ? q[i] : s.q.value;
+    s.v[i] = std::min(qi, std::max(ri, li));
+  }
+  const TubeView rv{r, s.r.value}, qv{q, s.q.value};
+  s.edges.start(grid_, TubeView{lv, l.value}, st.terminal_ghosts.get(), rv, qv);
+  s.bound_lo = kInfinity;
+  s.bound_hi = -kInfinity;
+  extend_range(s.v.data(), n, s.bound_lo, s.bound_hi);
+  if (s.tubes_static) fold_claims(rv, qv, n, s.bound_lo, s.bound_hi);  // every step would claim the same
+  if (st.terminal_bounds) {  // the step bounds of the stage whose value l is (Corollary 1: a split changes nothing)
+    s.bound_lo = std::min(s.bound_lo, st.terminal_bounds->lo);
+    s.bound_hi = std::max(s.bound_hi, st.terminal_bounds->hi);
+  }
+  if (settings_.local_bounds) {
+    s.binding.assign(n, 0);
+    s.near.assign(n, 0);
+    mark_binding(s.v.data(), n, rv, qv, s.binding.data());
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(s.v[i]))
+      throw SolveError(s.index,
+                       fmt::format("stage {} ('{}'): the terminal value min(q, max(r, l)) is {} at node {} {}: the "
+                                   "value must be finite everywhere (at least one of l, r, q finite there)",
+                                   s.index, st.name, s.v[i], i, where(grid_, i)));
+}
+
+// Checks the group and the memory, plans blocks and slabs, starts the
+// threads and compiles every stage. Returns the memory estimate.
+std::uint64_t GroupSolver::setup() {
+  validate_group(grid_, group_, settings_);
+  const std::uint64_t need = estimate_memory_bytes(grid_, group_, settings_);
+  const std::uint64_t limit = memory_limit(settings_.max_memory_bytes);
+  if (limit != 0 && need > limit) throw SolveError(0, memory_refusal(need, limit, grid_.size()));
+  const int d = grid_.dims();
+  blocks_ = BlockPlan(grid_);
+  layers_ = d == 1 ? 1 : grid_.extent(0);
+  kernel_ = kernel_for(settings_.scheme);
+  const auto threads = settings_.threads > 0 ? static_cast<std::size_t>(settings_.threads)
+                                             : std::max<std::size_t>(1, std::thread::hardware_concurrency());
+  pool_.emplace(threads);
+  slabs_ = make_slabs(layers_, threads, kGhostWidth);
+  scratch_.reserve(pool_->size());
+  for (std::size_t w = 0; w < pool_->size(); ++w) scratch_.emplace_back(d, blocks_);
+  states_.resize(group_.size());
+  for (std::size_t k = 0; k < group_.size(); ++k) compile_stage(states_[k], k);
+  return need;
+}
+
+}  // namespace hjc::rt::detail

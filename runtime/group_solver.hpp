@@ -1,0 +1,117 @@
+#pragma once
+// The lockstep group solver's state and its class, shared by the two files
+// that implement it: group_setup.cpp (checks, compiling the stages, the
+// Hamiltonian, the CFL bounds, tubes, the terminal value) and
+// stage_solver.cpp (the time loop: steps, RK stages, blocks). Internal to
+// the runtime: the API is solve_group() in stage_solver.hpp.
+
+#include "runtime/blocks.hpp"
+#include "runtime/derivatives/stencil.hpp"
+#include "runtime/edge_bounds.hpp"
+#include "runtime/hamiltonian.hpp"
+#include "runtime/parallel.hpp"
+#include "runtime/projection.hpp"
+#include "runtime/sources.hpp"
+#include "runtime/stage_solver.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <span>
+#include <utility>
+#include <vector>
+
+namespace hjc::rt::detail {
+
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+struct StageState {
+  std::size_t index = 0;
+  const Stage* stage = nullptr;
+  const Dynamics* dyn = nullptr;
+  std::vector<Compiled> f0, G, D;
+  Compiled r, q;
+  bool coef_time_dependent = false;
+  RowHamiltonian ham;
+  std::vector<double> v, w1, w2;
+  EdgeBounds edges;  // what the stage can claim beyond the grid's ends (ghost rule, bounds)
+  double bound_lo = kNaN, bound_hi = kNaN;  // the step bounds so far (see step())
+  bool tubes_static = false;                 // r and q constants or fixed fields: claims folded once
+  double alpha_max[kMaxDims]{};  // global alpha per axis at alpha_time
+  double rate = 0.0;             // CFL rate at alpha_time
+  double local_rate = 0.0;       // max_x sum_i alpha_i(x) / dx_i
+  double alpha_time = kNaN;
+  std::vector<double> output_times;  // decreasing
+  std::vector<Snapshot> outputs;
+  // Local bounds (step()): the nodes the projection's bounds hold after the
+  // last step and the nodes near them
+  std::vector<std::uint8_t> binding, near;
+  bool near_any = false;  // some node is near a binding node this step
+};
+
+class GroupSolver {
+ public:
+  GroupSolver(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings)
+      : grid_(grid), group_(group), settings_(settings) {}
+
+  GroupResult solve();
+
+ private:
+  std::uint64_t setup();
+  std::vector<double> landmarks() const;
+  std::pair<double, double> next_step(double t, double next);
+  GroupResult results(std::size_t steps, std::uint64_t need);
+  void prepare_local_bounds(StageState& s);
+  void compile_stage(StageState& s, std::size_t index);
+  void evaluate_coefficients(StageState& s, double t);
+  void build_hamiltonian(StageState& s);
+  void update_alpha(StageState& s, double t, bool merge = false);
+  const double* tube_values(Compiled& c, double t, std::size_t stage);
+  void terminal(StageState& s);
+  struct Projection {
+    TubeView r, q;
+    double lo = -kInfinity, hi = kInfinity;  // the step's bounds (see "Bounds" below)
+    std::vector<std::size_t> first_nan;  // per slab: first NaN node before projecting, or npos
+    std::vector<double> min, max;        // per slab: what this step's r, q bring into the bounds
+  };
+  /// Ghost ranges per slab (EdgeBounds::ghost_range of the stage's input).
+  struct GhostRanges {
+    std::vector<double> lo, hi;
+  };
+  void rk_stage(StageState& s, const double* in, double* out, double a, double b, double dt, double t,
+                Projection* proj = nullptr, GhostRanges* ghosts = nullptr);
+  void block_derivatives(StageState& s, BlockScratch& sc, const double* in, std::size_t blk, std::size_t off,
+                         const double* inv_dx);
+  void finish_block(StageState& s, BlockScratch& sc, Projection& proj, std::size_t si, std::size_t off, double* o,
+                    double dt, const double* inv_dx);
+  void step(StageState& s, double t, double dt, double t_new);
+  template <class F>
+  void for_slabs(F&& f);
+
+  const Grid& grid_;
+  std::span<const Stage> group_;
+  const SolverSettings& settings_;
+  std::vector<StageState> states_;
+  std::optional<ThreadPool> pool_;
+  std::vector<Slab> slabs_;
+  std::vector<BlockScratch> scratch_;
+  BlockPlan blocks_;
+  std::size_t layers_ = 0;
+  DerivativeRowKernel kernel_ = nullptr;
+};
+
+// The largest stage index a source reads (stage_value leaves), if any.
+
+template <class F>
+void GroupSolver::for_slabs(F&& f) {
+  const std::function<void(std::size_t, std::size_t)> job = [&](std::size_t k, std::size_t w) { f(slabs_[k], w); };
+  pool_->run(slabs_.size(), job);
+}
+
+
+
+
+}  // namespace hjc::rt::detail
