@@ -6,6 +6,7 @@ add_library(hjc_compiler
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   api.cpp
   check.cpp
+  constant.cpp
   fragment.cpp
   lower.cpp
   model.cpp
@@ -14,6 +15,7 @@ add_library(hjc_compiler
   simplify.cpp
   solution.cpp
   solution_control.cpp
+  solve_block.cpp
   validate.cpp
 )
 add_library(hjc::compiler ALIAS hjc_compiler)

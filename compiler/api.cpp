@@ -15,118 +15,26 @@
 
 namespace hjc {
 
-namespace {
-
-Diagnostic error_at(const Model& model, SourceSpan span, std::string message) {
-  Diagnostic d;
-  d.file = model.source ? model.source->name() : std::string("<spec>");
-  d.span = span;
-  d.message = std::move(message);
-  return d;
-}
-
-/// A constant expression of a `solve` block (output times): numbers, pi,
-/// + - * / ^ and unary minus. nullopt for anything else.
-std::optional<double> constant_value(const ast::Expr& e) {
-  using K = ast::Expr::Kind;
-  switch (e.kind) {
-    case K::number:
-      return e.number;
-    case K::name:
-      if (e.name == "pi") return std::numbers::pi;
-      return std::nullopt;
-    case K::unary: {
-      auto a = constant_value(e.args.at(0));
-      if (!a) return std::nullopt;
-      return -*a;
-    }
-    case K::binary: {
-      auto a = constant_value(e.args.at(0)), b = constant_value(e.args.at(1));
-      if (!a || !b) return std::nullopt;
-      switch (e.binary_op) {
-        case ast::BinaryOp::add: return *a + *b;
-        case ast::BinaryOp::sub: return *a - *b;
-        case ast::BinaryOp::mul: return *a * *b;
-        case ast::BinaryOp::div: return *a / *b;
-        case ast::BinaryOp::pow: return std::pow(*a, *b);
-      }
-      return std::nullopt;
-    }
-    default:
-      return std::nullopt;
-  }
-}
-
-rt::Scheme scheme_from(const std::string& text, const Model& model, SourceSpan span) {
-  try {
-    return rt::parse_scheme(text);
-  } catch (const std::invalid_argument&) {
-    throw DiagnosticError({error_at(model, span,
-                                    fmt::format("unknown scheme '{}': expected weno5, eno3, eno2 or upwind1", text))});
-  }
-}
-
-int rk_from(const std::string& text, const Model& model, SourceSpan span) {
-  if (text == "rk1" || text == "euler") return 1;
-  if (text == "rk2") return 2;
-  if (text == "rk3") return 3;
-  throw DiagnosticError({error_at(model, span, fmt::format("unknown time integrator '{}': expected rk1, rk2 or rk3", text))});
-}
-
-}  // namespace
-
 ResolvedSettings resolve_settings(const Model& model, const std::string& spec, const SolveOptions& options) {
   ResolvedSettings r;
-  // The solve blocks live in the syntax tree; the model keeps the source, so
-  // read them from there (blocks for this spec win over unnamed ones).
-  std::vector<ast::Solve> blocks;
-  if (model.source) {
-    auto parsed = parse(model.source);
-    if (parsed.ok())
-      for (const auto& b : parsed.file->solves)
-        if (b.spec.empty() || b.spec == spec) blocks.push_back(b);
-    std::stable_partition(blocks.begin(), blocks.end(), [](const ast::Solve& b) { return b.spec.empty(); });
-  }
+  // Blocks for this spec win over unnamed ones (later blocks over earlier).
+  std::vector<const SolveBlock*> blocks;
+  for (const auto& b : model.solve_blocks)
+    if (b.spec.empty()) blocks.push_back(&b);
+  for (const auto& b : model.solve_blocks)
+    if (!b.spec.empty() && b.spec == spec) blocks.push_back(&b);
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::optional<std::vector<double>> times;
-  for (const auto& b : blocks) {
-    if (!b.scheme.empty()) r.solver.scheme = scheme_from(b.scheme, model, b.scheme_span);
-    if (!b.integrator.empty()) r.solver.rk_order = rk_from(b.integrator, model, b.integrator_span);
-    if (b.cfl) {
-      if (!(*b.cfl > 0 && *b.cfl <= 1))
-        throw DiagnosticError({error_at(model, b.cfl_span, fmt::format("cfl {} is outside (0, 1]", *b.cfl))});
-      r.solver.cfl = *b.cfl;
-    }
-    for (const auto& out : b.outputs) {
-      if (!out.path.empty()) r.output_path = out.path;
-      if (!out.times.empty()) times.emplace();
-      for (const auto& te : out.times) {
-        auto v = constant_value(te);
-        if (!v || !std::isfinite(*v))
-          throw DiagnosticError({error_at(model, te.span, "an output time must be a constant number")});
-        times->push_back(*v);
-      }
-    }
-    for (const auto& s : b.settings) {
-      if (s.key == "threads") {
-        try {
-          threads = std::stoi(s.value);
-        } catch (...) {
-          threads = 0;
-        }
-        if (threads < 1)
-          throw DiagnosticError({error_at(model, s.value_span, fmt::format("threads must be a positive integer, not '{}'", s.value))});
-      } else if (s.key == "dissipation") {
-        if (s.value == "local" || s.value == "local_lf") r.solver.dissipation = rt::Dissipation::local_lf;
-        else if (s.value == "global" || s.value == "global_lf") r.solver.dissipation = rt::Dissipation::global_lf;
-        else
-          throw DiagnosticError({error_at(model, s.value_span, fmt::format("dissipation is 'global' or 'local', not '{}'", s.value))});
-      } else if (s.key == "rk") {
-        r.solver.rk_order = rk_from("rk" + s.value, model, s.value_span);
-      } else if (s.key == "scheme") {
-        r.solver.scheme = scheme_from(s.value, model, s.value_span);
-      }
-      // other keys are the grammar's business (validate warns about unknown ones)
+  for (const SolveBlock* b : blocks) {
+    if (b->scheme) r.solver.scheme = *b->scheme;
+    if (b->rk_order) r.solver.rk_order = *b->rk_order;
+    if (b->cfl) r.solver.cfl = *b->cfl;
+    if (b->dissipation) r.solver.dissipation = *b->dissipation;
+    if (b->threads) threads = *b->threads;
+    if (!b->output_path.empty()) r.output_path = b->output_path;
+    if (b->output_times) {
+      times.emplace();
+      for (const auto& o : *b->output_times) times->push_back(o.t);
     }
   }
 

@@ -74,6 +74,8 @@ class Checker {
     });
     try_item([&] { dynamics(sys); });
     for (auto& s : f_.specs) try_item([&] { m_.specs.push_back({s.name, formula(s.formula, false), s.span}); });
+    const ConstantLookup constants = constants_of(f_);
+    for (auto& s : f_.solves) m_.solve_blocks.push_back(build_solve_block(s, constants));
     if (!diags_.empty()) throw DiagnosticError(std::move(diags_));
     return std::move(m_);
   }

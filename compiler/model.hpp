@@ -16,6 +16,7 @@
 //  - every Expr and Formula node keeps the SourceSpan it came from (invalid
 //    for nodes the compiler made up, e.g. +-inf tubes).
 
+#include "compiler/solve_block.hpp"
 #include "grammar/source.hpp"
 
 #include <fmt/format.h>
@@ -271,6 +272,7 @@ struct Model {
   System system;
   std::vector<PredicateIR> preds;
   std::vector<SpecIR> specs;
+  std::vector<SolveBlock> solve_blocks;  // in file order
 
   const SpecIR* find_spec(const std::string& name) const;
 };

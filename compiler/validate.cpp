@@ -4,6 +4,9 @@
 // enclosing node (Type::error silences the enclosing checks).
 #include "compiler/validate.hpp"
 
+#include "compiler/constant.hpp"
+#include "compiler/solve_block.hpp"
+
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -290,58 +293,13 @@ class Validator {
   }
 
   // ---- constants
-  std::optional<double> constant(const Expr& e, int depth = 0) const {
-    if (depth > 64) return std::nullopt;
-    switch (e.kind) {
-      case Expr::Kind::number: return e.number;
-      case Expr::Kind::name: {
-        if (e.name == "pi") return 3.14159265358979323846;
-        auto it = symbols_.find(e.name);
-        if (it == symbols_.end() || it->second.value == nullptr) return std::nullopt;
-        if (it->second.kind != SymbolKind::constant_param && it->second.kind != SymbolKind::let) return std::nullopt;
-        return constant(*it->second.value, depth + 1);
-      }
-      case Expr::Kind::unary: {
-        auto a = constant(e.args[0], depth + 1);
-        return a ? std::optional<double>(-*a) : std::nullopt;
-      }
-      case Expr::Kind::binary: {
-        auto a = constant(e.args[0], depth + 1);
-        auto b = constant(e.args[1], depth + 1);
-        if (!a || !b) return std::nullopt;
-        switch (e.binary_op) {
-          case ast::BinaryOp::add: return *a + *b;
-          case ast::BinaryOp::sub: return *a - *b;
-          case ast::BinaryOp::mul: return *a * *b;
-          case ast::BinaryOp::div: return *a / *b;
-          case ast::BinaryOp::pow: return std::pow(*a, *b);
-        }
-        return std::nullopt;
-      }
-      case Expr::Kind::call: {
-        std::vector<double> v;
-        for (const auto& a : e.args) {
-          auto x = constant(a, depth + 1);
-          if (!x) return std::nullopt;
-          v.push_back(*x);
-        }
-        const std::string& f = e.name;
-        if (v.size() == 1) {
-          if (f == "abs") return std::abs(v[0]);
-          if (f == "sqrt") return std::sqrt(v[0]);
-          if (f == "exp") return std::exp(v[0]);
-          if (f == "log") return std::log(v[0]);
-          if (f == "sin") return std::sin(v[0]);
-          if (f == "cos") return std::cos(v[0]);
-          if (f == "tan") return std::tan(v[0]);
-        }
-        if (v.size() == 2 && f == "atan2") return std::atan2(v[0], v[1]);
-        if (!v.empty() && f == "min") return *std::min_element(v.begin(), v.end());
-        if (!v.empty() && f == "max") return *std::max_element(v.begin(), v.end());
-        return std::nullopt;
-      }
-      default: return std::nullopt;
-    }
+  std::optional<double> constant(const Expr& e) const {
+    return fold_constant(e, [this](std::string_view n) -> const Expr* {
+      auto it = symbols_.find(n);
+      if (it == symbols_.end()) return nullptr;
+      const Symbol& s = it->second;
+      return s.kind == SymbolKind::constant_param || s.kind == SymbolKind::let ? s.value : nullptr;
+    });
   }
 
   /// Checks `e` in `ctx` and returns its constant value; reports when it is
@@ -964,15 +922,8 @@ class Validator {
       error(s.spec_span, fmt::format("'solve {}': no spec named '{}'{}", s.spec, s.spec,
                                      suggestion(s.spec)));
     }
-    static const std::vector<std::string_view> kSchemes = {"weno5", "eno3", "eno2", "upwind1"};
-    static const std::vector<std::string_view> kIntegrators = {"rk1", "rk2", "rk3", "euler"};
-    if (!s.scheme.empty() && std::find(kSchemes.begin(), kSchemes.end(), s.scheme) == kSchemes.end()) {
-      error(s.scheme_span, fmt::format("unknown scheme '{}': expected weno5, eno3, eno2 or upwind1", s.scheme));
-    }
-    if (!s.integrator.empty() &&
-        std::find(kIntegrators.begin(), kIntegrators.end(), s.integrator) == kIntegrators.end()) {
-      error(s.integrator_span, fmt::format("unknown time integrator '{}': expected rk1, rk2 or rk3", s.integrator));
-    }
+    if (!s.scheme.empty() && !scheme_named(s.scheme)) unknown_scheme(s.scheme, s.scheme_span);
+    if (!s.integrator.empty() && !integrator_named(s.integrator)) unknown_integrator(s.integrator, s.integrator_span);
     if (s.cfl && !(*s.cfl > 0 && *s.cfl <= 1)) {
       error(s.cfl_span, fmt::format("cfl {} is outside (0, 1]", *s.cfl));
     }
@@ -984,13 +935,30 @@ class Validator {
         if (v && *v < 0) error(t.span, fmt::format("an output time is >= 0, not {}", *v));
       }
     }
-    static const std::vector<std::string_view> kSettings = {"threads", "dissipation", "rk", "scheme"};
-    for (const auto& st : s.settings) {
-      if (std::find(kSettings.begin(), kSettings.end(), st.key) == kSettings.end()) {
-        warning(st.key_span, fmt::format("unknown solve setting '{}' is ignored (known: scheme, cfl, output, "
-                                         "threads, dissipation, rk)",
-                                         st.key));
-      }
+    for (const auto& st : s.settings) setting(st);
+  }
+
+  void unknown_scheme(const std::string& name, const SourceSpan& span) {
+    error(span, fmt::format("unknown scheme '{}': expected weno5, eno3, eno2 or upwind1", name));
+  }
+  void unknown_integrator(const std::string& name, const SourceSpan& span) {
+    error(span, fmt::format("unknown time integrator '{}': expected rk1, rk2 or rk3", name));
+  }
+
+  void setting(const ast::Setting& st) {
+    const auto& keys = solve_setting_keys();
+    if (std::find(keys.begin(), keys.end(), st.key) == keys.end()) {
+      warning(st.key_span, fmt::format("unknown solve setting '{}' is ignored (known: scheme, cfl, output, "
+                                       "threads, dissipation, rk)",
+                                       st.key));
+    } else if (st.key == "threads" && !threads_from(st.value)) {
+      error(st.value_span, fmt::format("threads must be a positive integer, not '{}'", st.value));
+    } else if (st.key == "dissipation" && !dissipation_named(st.value)) {
+      error(st.value_span, fmt::format("dissipation is 'global' or 'local', not '{}'", st.value));
+    } else if (st.key == "rk" && !integrator_named("rk" + st.value)) {
+      unknown_integrator("rk" + st.value, st.value_span);
+    } else if (st.key == "scheme" && !scheme_named(st.value)) {
+      unknown_scheme(st.value, st.value_span);
     }
   }
 };

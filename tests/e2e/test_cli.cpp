@@ -127,6 +127,24 @@ TEST(CliCompile, DefaultOutputGoesNextToTheSpec) {
   EXPECT_NE(r.out.find("line.h5"), std::string::npos) << r.out;
 }
 
+// Regression: an output time naming a `param` passed `hjc check` but failed
+// `hjc compile` ("an output time must be a constant number") while the solve
+// block had a constant folder of its own.
+TEST(CliCompile, OutputTimeMayNameAParam) {
+  auto dir = scratch_dir("param_output_time");
+  std::ofstream(dir / "parm.stl") << "system line {\n  param T = 2\n  state { x in [-2, 2] nodes 41 }\n"
+                                     "  control u in [-1, 1]\n  dynamics { x' = u }\n}\n"
+                                     "pred p = 1 - abs(x)\nspec s = F[0,2] p\n"
+                                     "solve s {\n  output \"parm.h5\" at 0, T\n}\n";
+  const std::string spec = "'" + (dir / "parm.stl").string() + "'";
+  auto r = run_hjc("check " + spec, dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  r = run_hjc("compile " + spec + " --threads 2", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  auto sol = hjc::Solution::load((dir / "parm.h5").string());
+  EXPECT_EQ(sol.data().output_times, (std::vector<double>{0.0, 2.0}));
+}
+
 TEST(CliCompile, SeveralSpecsNeedSpec) {
   auto dir = scratch_dir("needs_spec");
   auto r = run_hjc("compile '" + spec_path("line.stl") + "' -o '" + (dir / "x.h5").string() + "'", dir);
