@@ -9,6 +9,7 @@ add_library(hjc_compiler
   constant.cpp
   fragment.cpp
   lower.cpp
+  memory_budget.cpp
   model.cpp
   plan.cpp
   planner.cpp

@@ -2,7 +2,6 @@
 
 #include "compiler/lower.hpp"
 #include "compiler/version.hpp"
-#include "runtime/memory.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -96,28 +95,6 @@ std::string settings_json(const ResolvedSettings& s) {
   return j.dump();
 }
 
-std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings) {
-  // In long double: a 6-D grid of large axes must not overflow before we refuse it.
-  long double nodes = 1;
-  for (const auto& a : settings.axes) nodes *= static_cast<long double>(a.nodes);
-  const long double bytes_per_array = nodes * sizeof(double);
-  // Kept for the file: V(., 0) and, per stage, V(., t0) plus the output times in its slice.
-  long double kept = 1;
-  for (const auto& st : plan.stages) {
-    kept += 1;
-    for (double t : settings.output_times)
-      if (t >= st.t0 && t <= st.t1 && t != st.t0) kept += 1;
-  }
-  // Working set of the largest group: per stage value + RK stages + derivative
-  // scratch and its tubes (r, q); at least one stage.
-  std::size_t group = 1;
-  for (const auto& g : plan.groups) group = std::max(group, g.stages.size());
-  const long double working = static_cast<long double>(group) * (2 + settings.solver.rk_order + 2);
-  const long double total = bytes_per_array * (kept + working);
-  if (total > static_cast<long double>(UINT64_MAX)) return UINT64_MAX;
-  return static_cast<std::uint64_t>(total);
-}
-
 namespace {
 
 /// Thrown from the progress callback to stop the solver between steps.
@@ -143,18 +120,10 @@ std::vector<bool> answer_chain(const Plan& plan) {
 
 Solution solve(const Model& model, const Plan& plan, const SolveOptions& options) {
   ResolvedSettings settings = resolve_settings(model, plan.spec, options);
-  {
-    const std::uint64_t need = estimate_solve_bytes(plan, settings);
-    const std::uint64_t limit = settings.solver.max_memory_bytes ? settings.solver.max_memory_bytes
-                                                                 : rt::physical_memory_bytes();
-    if (limit && need > limit) {
-      std::vector<std::string> dims;
-      for (const auto& a : settings.axes) dims.push_back(fmt::to_string(a.nodes));
-      throw SolveFailure(fmt::format("{} needs about {} on a {} grid ({} stage{}), more than the {} of {}",
-                                     plan.spec, rt::format_bytes(need), fmt::join(dims, " x "), plan.stages.size(), plan.stages.size() == 1 ? "" : "s",
-                                     settings.solver.max_memory_bytes ? "limit" : "physical memory",
-                                     rt::format_bytes(limit)));
-    }
+  if (auto why = memory_shortfall(plan, settings)) {
+    SolveFailure f(*why);
+    f.memory = true;
+    throw f;
   }
 
   const auto start = std::chrono::steady_clock::now();

@@ -15,6 +15,7 @@
 // NaN in a field, interrupted).
 
 #include "compiler/check.hpp"
+#include "compiler/memory_budget.hpp"
 #include "compiler/model.hpp"
 #include "compiler/plan.hpp"
 #include "compiler/planner.hpp"
@@ -75,6 +76,7 @@ class SolveFailure : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
   bool interrupted = false;
+  bool memory = false;  // refused before allocating: the message is memory_shortfall()'s
 };
 
 /// What a spec's `solve` block (and the CLI's defaults) say, after merging
@@ -90,10 +92,6 @@ struct ResolvedSettings {
 /// DiagnosticError for a bad setting in the block, std::invalid_argument for
 /// a bad option, e.g. an unknown axis in axis_nodes).
 ResolvedSettings resolve_settings(const Model& model, const std::string& spec, const SolveOptions& options);
-
-/// Bytes a solve of `plan` at these settings needs at least (value arrays,
-/// working buffers, snapshots kept for the file), computed without allocating.
-std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings);
 
 /// Solves every stage of `plan` in order (lockstep groups together) and
 /// assembles the Solution: V(., 0), each stage's value at its t0 and at the

@@ -63,7 +63,7 @@ std::string quote(const Formula& f, const SourceFile* source) {
   return to_string(f);
 }
 
-Diagnostic to_diagnostic(const NotExact& n, const SourceFile* source) {
+Diagnostic to_diagnostic(const NotExact& n, const SourceFile* source, bool bound_under_asked) {
   Diagnostic d;
   d.severity = Severity::error;
   d.file = source ? source->name() : std::string("<formula>");
@@ -71,6 +71,9 @@ Diagnostic to_diagnostic(const NotExact& n, const SourceFile* source) {
   d.message = fmt::format("`{}` is not exactly decomposable into GRA stages: {}", quote(n.where, source), n.why);
   d.notes.push_back({{}, fmt::format("rule tried: {}", n.rule)});
   for (auto& s : n.suggestions) d.notes.push_back({{}, s});
+  if (bound_under_asked && !n.boundable)
+    d.notes.push_back({{}, "--bound under does not apply here: it plans a disjunction of reach tasks as the "
+                           "under-approximation max(V1, V2), and what fails here is not such a disjunction"});
   return d;
 }
 

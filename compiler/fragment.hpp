@@ -38,8 +38,9 @@ struct NotExactError {
 };
 
 /// The diagnostic `hjc plan` reports for `n` (source text of the subformula
-/// quoted from `source` when available).
-Diagnostic to_diagnostic(const NotExact& n, const SourceFile* source);
+/// quoted from `source` when available); `bound_under_asked`: the caller
+/// passed `--bound under`, and a note says why it does not apply.
+Diagnostic to_diagnostic(const NotExact& n, const SourceFile* source, bool bound_under_asked = false);
 
 /// `span` widened to balanced parentheses (parsers drop the outer ones of operands).
 SourceSpan balanced_span(const SourceSpan& span, const SourceFile* source);

@@ -69,6 +69,7 @@ struct Plan {
   std::vector<double> jump_times;         // where stages were split (Algorithm 1)
   bool bound = false;                     // the answer is an under-approximation
   std::vector<std::string> notes;         // e.g. which disjunctions were bounded
+  std::vector<Diagnostic> warnings;       // about the request (not printed by to_text / to_json)
   std::vector<std::pair<std::string, std::string>> predicates;  // name -> definition text
 };
 

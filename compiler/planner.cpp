@@ -716,11 +716,22 @@ Plan plan(const Model& model, const std::string& spec_name, const PlanOptions& o
     throw DiagnosticError({d});
   }
   Planner p(model, options);
+  Plan result;
   try {
-    return verified(p.run(spec->formula, spec->name, spec->span));
+    result = verified(p.run(spec->formula, spec->name, spec->span));
   } catch (const NotExactError& e) {
-    throw DiagnosticError({to_diagnostic(e.reason, model.source.get())});
+    throw DiagnosticError({to_diagnostic(e.reason, model.source.get(), options.bound_under)});
   }
+  if (options.bound_under && !result.bound) {
+    Diagnostic d;
+    d.severity = Severity::warning;
+    d.file = model.source ? model.source->name() : "";
+    d.span = spec->span;
+    d.message = fmt::format("--bound under does not apply to '{}': it is exactly decomposable, so its plan is exact",
+                            spec->name);
+    result.warnings.push_back(std::move(d));
+  }
+  return result;
 }
 
 }  // namespace hjc

@@ -6,6 +6,7 @@
 
 #include "compiler/constant.hpp"
 #include "compiler/solve_block.hpp"
+#include "grammar/suggest.hpp"
 
 #include <fmt/core.h>
 
@@ -137,21 +138,6 @@ Context constant_context(const char* where) {
   return c;
 }
 
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
 class Validator {
  public:
   explicit Validator(const ast::SpecFile& file) : file_(file) {
@@ -276,20 +262,10 @@ class Validator {
   std::string suggestion(std::string_view name) {
     // Bounded work: a file with thousands of undefined names stays fast.
     if (++suggestions_ > 100) return {};
-    std::string best;
-    std::size_t best_d = name.size() <= 3 ? 1 : 2;
-    auto consider = [&](std::string_view cand) {
-      std::size_t gap = cand.size() > name.size() ? cand.size() - name.size() : name.size() - cand.size();
-      if (gap > best_d) return;
-      std::size_t d = edit_distance(name, cand);
-      if (d <= best_d && cand != name) {
-        if (best.empty() || d < best_d) best = std::string(cand);
-        best_d = d;
-      }
-    };
-    for (const auto& [n, s] : symbols_) consider(n);
-    for (auto b : builtins()) consider(b);
-    return best.empty() ? std::string() : fmt::format(" (did you mean '{}'?)", best);
+    std::vector<std::string_view> candidates;
+    for (const auto& [n, s] : symbols_) candidates.push_back(n);
+    for (auto b : builtins()) candidates.push_back(b);
+    return did_you_mean(name, candidates);
   }
 
   // ---- constants

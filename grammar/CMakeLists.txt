@@ -4,6 +4,7 @@ add_library(hjc_grammar
   parse.cpp
   printer.cpp
   source.cpp
+  suggest.cpp
 )
 add_library(hjc::grammar ALIAS hjc_grammar)
 target_include_directories(hjc_grammar PUBLIC

@@ -6,12 +6,16 @@
 #include "grammar/detail/tree.hpp"
 #include "grammar/errors.hpp"
 #include "grammar/rules.hpp"
+#include "grammar/suggest.hpp"
 
 #include <fmt/core.h>
 #include <tao/pegtl.hpp>
 #include <tao/pegtl/contrib/parse_tree.hpp>
 
 #include <algorithm>
+#include <optional>
+#include <string_view>
+#include <vector>
 #include <cctype>
 #include <utility>
 
@@ -105,6 +109,37 @@ Diagnostic error_at(const SourceFile& source, const SourceSpan& span, std::strin
   return d;
 }
 
+/// `Always[0, 2]`, `eventualy[0,2]`, `g[0,2]`: a name "indexed" by an
+/// interval was meant as a temporal operator. The grammar stops at the ','
+/// with "expected ']' closing the index"; say what was meant instead.
+std::optional<Diagnostic> mistyped_operator(const SourceFile& source, std::size_t offset, std::string_view message) {
+  if (message != grammar::error_message<grammar::rules::expect_index_close>) return std::nullopt;
+  const std::string& text = source.text();
+  if (offset >= text.size() || (text[offset] != ',' && text[offset] != ':')) return std::nullopt;
+  const std::size_t open = text.rfind('[', offset);
+  if (open == std::string::npos) return std::nullopt;
+  std::size_t begin = open;
+  while (begin > 0 && is_ident_char(text[begin - 1])) --begin;
+  if (begin == open) return std::nullopt;
+  const std::string word = text.substr(begin, open - begin);
+  static const std::vector<std::string_view> kOperators = {"always", "eventually", "until", "release",
+                                                           "G",      "F",          "U",     "R"};
+  const std::string best = closest(word, kOperators);
+  SourceSpan span{begin, open, source.line_of(begin), source.column_of(begin)};
+  return error_at(source, span,
+                  best.empty() ? fmt::format("'{}[' starts an index, which takes one number; a time interval "
+                                             "'[a, b]' follows a temporal operator (G, F, U, R, always, "
+                                             "eventually, until, release)",
+                                             word)
+                               : fmt::format("unknown temporal operator '{}' (did you mean '{}'?)", word, best));
+}
+
+/// The diagnostic of a syntax error at `offset`.
+Diagnostic syntax_error(const SourceFile& source, std::size_t offset, std::string message) {
+  if (auto d = mistyped_operator(source, offset, message)) return *d;
+  return error_at(source, offset, std::move(message));
+}
+
 /// The start of the first line after `offset` that begins (after blanks) with
 /// a top-level keyword; npos when there is none.
 std::size_t recovery_point(const std::string& text, std::size_t offset) {
@@ -144,7 +179,7 @@ std::size_t parse_from(const SourceFile& source, std::size_t start, ast::SpecFil
     }
   } catch (const pegtl::parse_error& e) {
     std::size_t offset = e.positions().empty() ? in.byte() : e.positions().front().byte;
-    diagnostics.push_back(error_at(source, offset, std::string(e.message())));
+    diagnostics.push_back(syntax_error(source, offset, std::string(e.message())));
     return offset;
   }
 }
@@ -213,7 +248,7 @@ Result parse_fragment(std::string_view text, std::string name, Convert convert) 
     convert(result, *root->children.front());
   } catch (const pegtl::parse_error& e) {
     std::size_t offset = e.positions().empty() ? in.byte() : e.positions().front().byte;
-    result.diagnostics.push_back(error_at(source, offset, std::string(e.message())));
+    result.diagnostics.push_back(syntax_error(source, offset, std::string(e.message())));
   } catch (const BuildError& e) {
     result.diagnostics.push_back(error_at(source, e.span, e.message));
   }

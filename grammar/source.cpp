@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string_view>
+#include <vector>
 
 namespace hjc {
 
@@ -68,12 +70,55 @@ const char* severity_name(Severity s) {
   return "error";
 }
 
+/// Text safe to print on a terminal, and how many columns each input byte
+/// takes there (0 for the continuation bytes of a UTF-8 character).
+struct Printable {
+  std::string text;
+  std::vector<std::size_t> width;
+};
+
+/// The length of the valid UTF-8 sequence starting at s[i] (0: not one).
+std::size_t utf8_length(std::string_view s, std::size_t i) {
+  const auto b = static_cast<unsigned char>(s[i]);
+  const std::size_t n = b >= 0xf0 && b <= 0xf4 ? 4 : b >= 0xe0 ? 3 : b >= 0xc2 && b < 0xe0 ? 2 : 0;
+  if (n == 0 || i + n > s.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k)
+    if ((static_cast<unsigned char>(s[i + k]) & 0xc0) != 0x80) return 0;
+  return n;
+}
+
+Printable printable(std::string_view s) {
+  Printable p;
+  p.width.assign(s.size(), 1);
+  for (std::size_t i = 0; i < s.size();) {
+    const auto b = static_cast<unsigned char>(s[i]);
+    if (b >= 0x80) {
+      if (std::size_t n = utf8_length(s, i)) {
+        p.text.append(s.substr(i, n));
+        for (std::size_t k = 1; k < n; ++k) p.width[i + k] = 0;
+        i += n;
+        continue;
+      }
+    }
+    if ((b < 0x20 && b != '\t') || b >= 0x7f) {
+      p.text += fmt::format("\\x{:02x}", b);
+      p.width[i] = 4;
+    } else {
+      p.text += s[i];
+    }
+    ++i;
+  }
+  return p;
+}
+
 void render_one(std::string& out, const std::string& file, const SourceSpan& span,
-                Severity severity, const std::string& message, const SourceFile* source) {
+                Severity severity, const std::string& raw_message, const SourceFile* source) {
+  const std::string message = printable(raw_message).text;
+  const std::string name = printable(file).text;
   if (span.valid()) {
-    out += fmt::format("{}:{}:{}: {}: {}\n", file, span.line, span.column, severity_name(severity), message);
+    out += fmt::format("{}:{}:{}: {}: {}\n", name, span.line, span.column, severity_name(severity), message);
   } else {
-    out += fmt::format("{}: {}: {}\n", file, severity_name(severity), message);
+    out += fmt::format("{}: {}: {}\n", name, severity_name(severity), message);
   }
   if (source == nullptr || !span.valid()) return;
   std::string_view line = source->line_text(span.line);
@@ -88,16 +133,14 @@ void render_one(std::string& out, const std::string& file, const SourceSpan& spa
     col -= from;
     line = line.substr(from, to - from);
   }
-  // Tabs are kept so that the caret lines up under them; other control bytes
-  // (a binary file given as a spec) print as '?', one column each.
-  out += prefix;
-  for (char c : line) {
-    auto u = static_cast<unsigned char>(c);
-    out += (u < 0x20 && c != '\t') || u == 0x7f ? '?' : c;
-  }
-  out += '\n';
+  // Tabs are kept so that the caret lines up under them; valid UTF-8 is
+  // kept; control bytes and bytes that are not UTF-8 (a binary file given
+  // as a spec) print as \xNN, and the caret moves with them.
+  const Printable shown = printable(line);
+  out += prefix + shown.text + '\n';
   out.append(prefix.size(), ' ');
-  for (std::size_t i = 0; i < col && i < line.size(); ++i) out += line[i] == '\t' ? '\t' : ' ';
+  for (std::size_t i = 0; i < col && i < line.size(); ++i)
+    out += line[i] == '\t' ? std::string("\t") : std::string(shown.width[i], ' ');
   out += '^';
   // Underline the rest of the span on this line.
   std::size_t width = span.end > span.begin ? span.end - span.begin : 1;

@@ -7,6 +7,7 @@
 // printed, rendered with file:line:col, the line and a caret), 2 for usage
 // errors (CLI11). `--emit ast` prints the syntax tree of each file that
 // parses (what the golden tests compare).
+#include "compiler/api.hpp"
 #include "compiler/check.hpp"
 #include "compiler/cli/command.hpp"
 #include "compiler/validate.hpp"
@@ -50,6 +51,19 @@ std::string summary(const std::string& path, const ast::SpecFile& file) {
   return out;
 }
 
+/// A warning for every spec whose plan would need more memory than this
+/// machine has (specs that do not plan are `hjc plan`'s business).
+std::vector<Diagnostic> memory_warnings(const Model& model) {
+  std::vector<Diagnostic> out;
+  for (const auto& spec : model.specs) {
+    try {
+      if (auto w = memory_warning(model, plan(model, spec.name))) out.push_back(*w);
+    } catch (const DiagnosticError&) {
+    }
+  }
+  return out;
+}
+
 /// Checks one file; prints its diagnostics to stderr and its summary (or AST)
 /// to stdout. Returns true when it has no errors.
 bool check_one(const std::string& path, bool emit_ast) {
@@ -63,7 +77,8 @@ bool check_one(const std::string& path, bool emit_ast) {
   // The typed model: what needs more than the tree (dynamics affine in u
   // and d, shapes, time breakpoints).
   try {
-    (void)check(*parsed.file);
+    const Model model = check(*parsed.file);
+    std::fputs(render(memory_warnings(model), parsed.source.get()).c_str(), stderr);
   } catch (const DiagnosticError& e) {
     std::vector<Diagnostic> errors;
     for (const auto& d : e.diagnostics()) {  // validate() already printed its own warnings

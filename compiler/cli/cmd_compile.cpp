@@ -212,6 +212,7 @@ int run_compile(const CompileArgs& args) {
       spec_name = model.specs.front().name;
     }
     plan = hjc::plan(model, spec_name, plan_opts);
+    fmt::print(stderr, "{}", render(plan.warnings, source.get()));
   } catch (const DiagnosticError& e) {
     fmt::print(stderr, "{}", render(e.diagnostics(), source.get()));
     return 1;
@@ -258,22 +259,6 @@ int run_compile(const CompileArgs& args) {
       return fail(fmt::format("-o {} is the spec file itself; choose another output", out.string()));
   }
 
-  // ---- memory: refuse before allocating anything big ----
-  {
-    const std::uint64_t need = estimate_solve_bytes(plan, settings);
-    const std::uint64_t machine = rt::physical_memory_bytes();
-    const std::uint64_t limit = opts.max_memory_bytes ? opts.max_memory_bytes : machine;
-    if (limit && need > limit) {
-      std::vector<std::string> dims;
-      for (const auto& a : settings.axes) dims.push_back(fmt::to_string(a.nodes));
-      return fail(fmt::format("{} needs about {} on a {} grid ({} stage{}), more than {} ({}); use --nodes for a "
-                              "coarser grid{}",
-                              spec_name, rt::format_bytes(need), fmt::join(dims, " x "), plan.stages.size(), plan.stages.size() == 1 ? "" : "s",
-                              opts.max_memory_bytes ? "--max-memory" : "this machine's memory",
-                              rt::format_bytes(limit), opts.max_memory_bytes ? " or raise --max-memory" : ""));
-    }
-  }
-
   // ---- solve ----
   ProgressPrinter printer(args.quiet, static_cast<std::size_t>(settings.solver.rk_order));
   opts.progress = [&printer](const SolveProgress& p) { printer(p); };
@@ -290,11 +275,14 @@ int run_compile(const CompileArgs& args) {
     sol = solve(model, plan, opts);
     sol.save(out.string(), [] { return g_interrupted.load(); });
   } catch (const SolveFailure& e) {
-    if (::isatty(2) && !args.quiet) fmt::print(stderr, "\n");
+    if (::isatty(2) && !args.quiet && !e.memory) fmt::print(stderr, "\n");
     if (e.interrupted || g_interrupted.load()) {
       fmt::print(stderr, "hjc compile: interrupted; {} was not written\n", out.string());
       return 130;
     }
+    if (e.memory)
+      return fail(fmt::format("{}; use --nodes for a coarser grid{}", e.what(),
+                              opts.max_memory_bytes ? " or raise --max-memory" : ""));
     return fail(fmt::format("{}; {} was not written", e.what(), out.string()));
   } catch (const std::exception& e) {
     if (g_interrupted.load()) {
@@ -325,7 +313,7 @@ int run_compile(const CompileArgs& args) {
                V.empty() ? 0.0 : 100.0 * static_cast<double>(positive) / static_cast<double>(V.size()),
                sol.is_bound() ? " (a sound under-approximation: --bound under)" : "");
   }
-  fmt::print("wrote {}\n", out.string());
+  if (!args.quiet) fmt::print("wrote {}\n", out.string());
   return 0;
 }
 
@@ -345,7 +333,7 @@ void add_compile_command(CLI::App& app, ExitCode& code) {
   cmd->add_option("--max-memory", args->max_memory, "Refuse plans that need more memory (e.g. 512M, 8G)");
   cmd->add_option("--bound", args->bound, "Allow a sound bound where no exact plan exists")
       ->check(CLI::IsMember({"under"}));
-  cmd->add_flag("-q,--quiet", args->quiet, "No progress or summary (errors still go to stderr)");
+  cmd->add_flag("-q,--quiet", args->quiet, "Print nothing but errors: no progress, summary or `wrote FILE` line");
   cmd->callback([args, &code] { code.value = run_compile(*args); });
 }
 

@@ -3,6 +3,7 @@
 // each with its slice, r / q / l, the rule and the paper result it rests on,
 // and the answer. Exit 0 planned, 1 diagnostics (syntax, check, or "not
 // exactly decomposable"), 2 usage.
+#include "compiler/api.hpp"
 #include "compiler/check.hpp"
 #include "compiler/cli/command.hpp"
 #include "compiler/planner.hpp"
@@ -51,6 +52,9 @@ void add_plan_command(CLI::App& app, ExitCode& code) {
       for (const auto& name : names) {
         try {
           Plan p = plan(model, name, options);
+          std::vector<Diagnostic> warnings = p.warnings;
+          if (auto w = memory_warning(model, p)) warnings.push_back(*w);
+          fmt::print(stderr, "{}", render(warnings, parsed.source.get()));
           if (args->format == "json")
             all.push_back(to_json(p));
           else if (args->format == "dot")

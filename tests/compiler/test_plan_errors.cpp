@@ -125,6 +125,25 @@ TEST(NotExact, BoundUnderDoesNotApplyToConjunctions) {
   expect_plan_error(kPrelude, "(c U[0,2] p) & (r U[0,3] p)", {10, 12, {"both reach tasks"}}, o);
 }
 
+// `--bound under` on a spec it cannot help says so, and why: a note on the
+// error where no bound exists, a warning where the plan is exact anyway.
+TEST(NotExact, BoundUnderSaysWhyItDoesNotApply) {
+  PlanOptions o;
+  o.bound_under = true;
+  expect_plan_error(kPrelude, "G[0,10] F[0,1] p",
+                    {10, 12, {"--bound under does not apply here", "not such a disjunction"}}, o);
+  Model m = model_of(std::string(kPrelude) + "spec ok = c U[0,2] p\n", "ok.stl");
+  Plan exact = plan(m, "ok", o);
+  EXPECT_FALSE(exact.bound);
+  ASSERT_EQ(exact.warnings.size(), 1u);
+  EXPECT_EQ(exact.warnings[0].severity, Severity::warning);
+  EXPECT_EQ(exact.warnings[0].span.line, 10u);
+  EXPECT_NE(exact.warnings[0].message.find("--bound under does not apply to 'ok': it is exactly decomposable"),
+            std::string::npos)
+      << exact.warnings[0].message;
+  EXPECT_TRUE(plan(m, "ok").warnings.empty());
+}
+
 TEST(NotExact, UnknownSpec) {
   Model m = model_of(std::string(kPrelude) + "spec s = F[0,1] p\n");
   try {

@@ -121,10 +121,21 @@ TEST(CliValueFile, HoldsGridAnswerStagesAndMetadata) {
 TEST(CliCompile, DefaultOutputGoesNextToTheSpec) {
   auto dir = scratch_dir("default_output");
   fs::copy_file(spec_path("line.stl"), dir / "line.stl");
-  auto r = run_hjc("compile '" + (dir / "line.stl").string() + "' --spec reach --nodes 301 --quiet", dir);
+  auto r = run_hjc("compile '" + (dir / "line.stl").string() + "' --spec reach --nodes 301", dir);
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_TRUE(fs::exists(dir / "line.h5"));
-  EXPECT_NE(r.out.find("line.h5"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("wrote " + (dir / "line.h5").string()), std::string::npos) << r.out;
+}
+
+TEST(CliCompile, QuietPrintsNothingButErrors) {
+  auto dir = scratch_dir("quiet");
+  auto r = run_hjc("compile '" + spec_path("line.stl") + "' --spec reach --nodes 101 -q -o '" +
+                       (dir / "q.h5").string() + "'",
+                   dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "q.h5"));
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "");
 }
 
 // Regression: an output time naming a `param` passed `hjc check` but failed

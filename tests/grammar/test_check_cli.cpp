@@ -78,6 +78,36 @@ TEST(CheckCli, DirectoryAndBinaryFilesAreDiagnostics) {
   for (char c : bin.output) EXPECT_FALSE(static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t');
 }
 
+// Bytes that are not printable (an escape sequence, bytes that are not
+// UTF-8) print as \xNN, never raw; the caret still points at the column.
+TEST(CheckCli, NonPrintableBytesAreEscaped) {
+  std::string path = temp_spec("bytes.stl", "spec s = \xff\xfe\x1b[31m red\n");
+  auto r = run_hjc("check \"" + path + "\"");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("  spec s = \\xff\\xfe\\x1b[31m red\n           ^"), std::string::npos) << r.output;
+  for (char c : r.output) {
+    auto u = static_cast<unsigned char>(c);
+    EXPECT_FALSE((u < 0x20 && c != '\n' && c != '\t') || u >= 0x7f) << "raw byte " << int(u);
+  }
+}
+
+// A grid too large for the machine is a warning with the estimate at check
+// and plan time, not a surprise at compile time.
+TEST(CheckCli, HugeGridWarnsWithTheMemoryEstimate) {
+  std::string path = temp_spec("huge.stl",
+                               "system s {\n  state {\n    x in [-1, 1] nodes 1000000\n    y in [-1, 1] nodes 1000000\n"
+                               "  }\n  control u in [-1, 1]\n  dynamics { x' = u\n y' = u }\n}\n"
+                               "pred p = 1 - abs(x)\nspec a = G[0,2] p\n");
+  for (const char* cmd : {"check", "plan"}) {
+    auto r = run_hjc(std::string(cmd) + " \"" + path + "\"");
+    EXPECT_EQ(r.exit_code, 0) << cmd << "\n" << r.output;
+    EXPECT_NE(r.output.find(":3:5: warning: spec 'a' needs about 65.48 TiB on a 1000000 x 1000000 grid (1 stage), "
+                            "more than this machine's memory"),
+              std::string::npos)
+        << cmd << "\n" << r.output;
+  }
+}
+
 TEST(CheckCli, UsageErrorsExitTwo) {
   EXPECT_EQ(run_hjc("check").exit_code, 2);
   EXPECT_EQ(run_hjc("check --emit nonsense \"" + test::spec_path("line") + "\"").exit_code, 2);

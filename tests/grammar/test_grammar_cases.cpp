@@ -168,6 +168,12 @@ const Reject kBadFormulas[] = {
     {"f(a, )", 1, 6, "expected a function argument after ','"},
     {"f(a b)", 1, 5, "expected ',' or ')' in the argument list"},
     {"u[0", 1, 4, "expected ']' closing the index"},
+    // a mistyped temporal operator reads as an index: say what was meant
+    {"Always[0,2] p", 1, 1, "unknown temporal operator 'Always' (did you mean 'always'?)"},
+    {"eventualy[0,2] p", 1, 1, "unknown temporal operator 'eventualy' (did you mean 'eventually'?)"},
+    {"g[0,2] p", 1, 1, "unknown temporal operator 'g' (did you mean 'G'?)"},
+    {"a & untill[0: 2] p", 1, 5, "unknown temporal operator 'untill' (did you mean 'until'?)"},
+    {"foo[0, 2] p", 1, 1, "'foo[' starts an index, which takes one number; a time interval"},
     {"[1, 2", 1, 6, "expected ']'"},
     {"2^", 1, 3, "expected a number, a name or a parenthesised expression"},
     {"a /* never closed", 1, 3, "unterminated comment"},

@@ -226,7 +226,7 @@ TEST(GrammarFiles, LongLinesAndControlBytesRenderReadably) {
   auto bin = parse_string(std::string("\x01\x02 pred", 7), "bin.stl");
   ASSERT_FALSE(bin.ok());
   EXPECT_EQ(render(bin.diagnostics, bin.source.get()),
-            "bin.stl:1:1: error: expected a statement: 'system', 'let', 'pred', 'spec' or 'solve'\n  ?? pred\n  ^\n");
+            "bin.stl:1:1: error: expected a statement: 'system', 'let', 'pred', 'spec' or 'solve'\n  \\x01\\x02 pred\n  ^\n");
 }
 
 TEST(GrammarFiles, TakeThrowsDiagnosticError) {
