@@ -50,7 +50,7 @@ struct Solved {
 Solved compile(const std::string& text, const std::string& spec, const std::map<std::string, std::size_t>& nodes,
                hjc::SolveOptions o = {}) {
   const auto start = std::chrono::steady_clock::now();
-  auto model = hjc::check(hjc::parse_string(text, spec + ".stl").take());
+  auto model = hjc::build_model(hjc::parse_string(text, spec + ".stl").take());
   auto plan = hjc::plan(model, spec);
   o.threads = threads;
   o.axis_nodes = nodes;

@@ -5,7 +5,7 @@ configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 add_library(hjc_compiler
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   api.cpp
-  check.cpp
+  build_model.cpp
   constant.cpp
   fragment.cpp
   lower.cpp

@@ -3,7 +3,7 @@
 // Solution. The `hjc` CLI is a thin client of exactly these functions.
 //
 //   hjc::SpecFile ast   = hjc::parse_file("specs/drone.stl").take();  // throws DiagnosticError
-//   hjc::Model    model = hjc::check(ast);
+//   hjc::Model    model = hjc::build_model(ast);
 //   hjc::Plan     plan  = hjc::plan(model, "comm_or_land");
 //   hjc::Solution sol   = hjc::solve(model, plan, hjc::SolveOptions{.threads = 2});
 //   double v = sol.value({-5.0, 0.0}, /*t=*/0.0);
@@ -14,7 +14,7 @@
 // SolveFailure for resource and numerical errors (memory over the limit,
 // NaN in a field, interrupted).
 
-#include "compiler/check.hpp"
+#include "compiler/build_model.hpp"
 #include "compiler/memory_budget.hpp"
 #include "compiler/model.hpp"
 #include "compiler/plan.hpp"

@@ -113,29 +113,11 @@ struct Evaluator {
       }
       case Op::piecewise: {
         Field var = eval(a[0]);
-        auto in = [](const ExprPiece& p, double v) {
-          return (p.lo_closed ? v >= p.lo : v > p.lo) && (p.hi_closed ? v <= p.hi : v < p.hi);
-        };
-        if (var.uniform) {
-          for (auto& p : e->pieces)
-            if (in(p, var.v)) return eval(p.value);
-          // outside every piece: the nearest piece (times at the ends of [0, T])
-          const ExprPiece* best = &e->pieces.front();
-          for (auto& p : e->pieces)
-            if (std::min(std::fabs(var.v - p.lo), std::fabs(var.v - p.hi)) <
-                std::min(std::fabs(var.v - best->lo), std::fabs(var.v - best->hi)))
-              best = &p;
-          return eval(best->value);
-        }
+        if (var.uniform) return eval(e->pieces[piece_at(e->pieces, var.v)].value);
         std::vector<Field> vals;
         for (auto& p : e->pieces) vals.push_back(eval(p.value));
-        std::vector<double> out(n, std::nan(""));
-        for (std::size_t i = 0; i < n; ++i)
-          for (std::size_t k = 0; k < e->pieces.size(); ++k)
-            if (in(e->pieces[k], var.a[i])) {
-              out[i] = vals[k].at(i);
-              break;
-            }
+        std::vector<double> out(n);
+        for (std::size_t i = 0; i < n; ++i) out[i] = vals[piece_at(e->pieces, var.a[i])].at(i);
         return array(std::move(out));
       }
       case Op::polygon_sdf: {

@@ -448,6 +448,19 @@ Expr zero_inputs(const Expr& e) {
   });
 }
 
+std::size_t piece_at(const std::vector<ExprPiece>& pieces, double v) {
+  auto inside = [v](const ExprPiece& p) {
+    return (p.lo_closed ? v >= p.lo : v > p.lo) && (p.hi_closed ? v <= p.hi : v < p.hi);
+  };
+  auto distance = [v](const ExprPiece& p) { return std::min(std::fabs(v - p.lo), std::fabs(v - p.hi)); };
+  std::size_t best = 0;
+  for (std::size_t k = 0; k < pieces.size(); ++k) {
+    if (inside(pieces[k])) return k;
+    if (distance(pieces[k]) < distance(pieces[best])) best = k;
+  }
+  return best;  // outside every piece (or NaN): the nearest piece
+}
+
 Expr strip_names(const Expr& e) {
   return transform(e, [](const Expr& x) -> std::optional<Expr> {
     if (x->op == Op::named) return strip_names(x->args[0]);
@@ -630,15 +643,7 @@ double evaluate(const Expr& e, const std::vector<double>& x, double t, const std
       }
       return std::sqrt(r);
     }
-    case Op::piecewise: {
-      double v = ev(a[0]);
-      for (auto& p : e->pieces) {
-        bool lo_ok = p.lo_closed ? v >= p.lo : v > p.lo;
-        bool hi_ok = p.hi_closed ? v <= p.hi : v < p.hi;
-        if (lo_ok && hi_ok) return ev(p.value);
-      }
-      return std::nan("");
-    }
+    case Op::piecewise: return ev(e->pieces[piece_at(e->pieces, ev(a[0]))].value);
     case Op::polygon_sdf: return polygon_sd(e->vertices, x.at(e->axes[0]), x.at(e->axes[1]));
   }
   return std::nan("");

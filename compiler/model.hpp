@@ -1,13 +1,13 @@
 #pragma once
-// The typed model of a spec file: what check() produces and the planner reads.
+// The typed model of a spec file: what build_model() produces and the planner reads.
 //
-// Invariants (established by check(), relied on by plan() and lower()):
+// Invariants (established by build_model(), relied on by plan() and lower()):
 //  - every name is resolved: an Expr contains only numbers, state axes (by
 //    index), t, control / disturbance components (by flat index), named
 //    wrappers (a `pred` or `let` name kept for printing) and, in plans only,
 //    references to stage values; parameters, lets and hill() are inlined and
 //    shapes are lowered to signed-distance expressions (positive inside);
-//  - every expression is scalar (vectors were flattened by check());
+//  - every expression is scalar (vectors were flattened by build_model());
 //  - the dynamics are split as x_i' = f0_i(x, t) + sum_j G_ij(x, t) u_j +
 //    sum_k D_ik(x, t) d_k, proved by symbolic differentiation: f0, G and D
 //    contain no input;
@@ -47,7 +47,7 @@ enum class Op {
   neg, abs, sqrt, exp, log, sin, cos, tan,  // unary
   add, sub, mul, div, pow, atan2,           // binary
   min, max, norm,                           // n-ary (norm: Euclidean norm of the args)
-  piecewise,    // pieces over args[0] (the variable, usually t); outside every piece: NaN
+  piecewise,    // pieces over args[0] (the variable, usually t); outside every piece: the nearest (piece_at)
   polygon_sdf,  // signed distance to the polygon `vertices` in the plane of states `axes`, > 0 inside
 };
 
@@ -120,6 +120,12 @@ Expr min(const Expr& a, const Expr& b);
 Expr max(const Expr& a, const Expr& b);
 Expr min(std::vector<Expr> args);
 Expr max(std::vector<Expr> args);
+
+/// The index of the piece that holds `v`: the first whose range contains
+/// it, else (v outside every range: beyond the horizon, or rounding at its
+/// ends) the nearest. The one rule of both evaluators (evaluate() here and
+/// the grid evaluator of lowering); docs/language.md states it.
+std::size_t piece_at(const std::vector<ExprPiece>& pieces, double v);
 
 /// What an expression depends on.
 struct ExprDeps {

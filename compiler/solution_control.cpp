@@ -2,7 +2,7 @@
 // file so that programs which only read values do not link the solver.
 #include "compiler/solution.hpp"
 
-#include "compiler/check.hpp"
+#include "compiler/build_model.hpp"
 #include "compiler/lower.hpp"
 #include "grammar/parse.hpp"
 #include "runtime/stage_solver.hpp"
@@ -24,7 +24,7 @@ Eigen::VectorXd Solution::control(const std::vector<double>& x, double t) const 
   if (!dynamics_ && make_dynamics_) dynamics_ = make_dynamics_();
   if (!dynamics_ && !data_.spec_text.empty()) {
     // A loaded file: the dynamics come from the spec text it stores, on its grid.
-    Model model = check(parse_string(data_.spec_text, data_.spec_source.empty() ? "<file>" : data_.spec_source).take());
+    Model model = build_model(parse_string(data_.spec_text, data_.spec_source.empty() ? "<file>" : data_.spec_source).take());
     dynamics_ = lower_dynamics(model.system, rt::Grid(data_.axes));
   }
   if (!dynamics_)

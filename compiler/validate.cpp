@@ -482,6 +482,30 @@ class Validator {
     return slots;
   }
 
+  /// The definition a let names (a list of points, say), else `e`.
+  const Expr& definition(const Expr& e) const {
+    if (e.kind != Expr::Kind::name) return e;
+    auto it = symbols_.find(e.name);
+    return it != symbols_.end() && it->second.kind == SymbolKind::let ? definition(*it->second.value) : e;
+  }
+
+  /// A polygon's vertices are constant 2-D points.
+  bool polygon_vertices(const Expr& list) {
+    for (const auto& v : definition(list).args) {
+      const Expr& point = definition(v);
+      if (point.args.size() != 2) {
+        error(v.span, fmt::format("a polygon's vertices are 2-D points [x, y], not {}-D", point.args.size()));
+        return false;
+      }
+      for (const auto& c : point.args)
+        if (!constant(c)) {
+          error(c.span, "a polygon's vertices are constant (numbers, pi and constant parameters)");
+          return false;
+        }
+    }
+    return true;
+  }
+
   Type call(const Expr& e, const Context& ctx) {
     auto ordered = ordered_args(e);
     if (!ordered) return Type::error();
@@ -551,6 +575,7 @@ class Validator {
         error(e.args[0].span, fmt::format("a polygon needs at least 3 vertices, not {}", a.size));
         return Type::error();
       }
+      if (!bad && !polygon_vertices(e.args[0])) return Type::error();
       return bad ? Type::error() : Type{Type::Kind::shape, 0, false};
     }
     if (f == "norm") {

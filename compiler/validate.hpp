@@ -18,7 +18,7 @@
 //  - specs: intervals 0 <= a <= b < inf with constant bounds;
 //  - solve blocks: known spec, scheme, integrator, cfl in (0, 1], output
 //    times constant in [0, T]; unknown settings are warnings.
-// An empty result (or warnings only) means check() may run.
+// An empty result (or warnings only) means build_model() may run.
 
 #include "grammar/ast.hpp"
 #include "grammar/source.hpp"

@@ -8,7 +8,7 @@
 // errors (CLI11). `--emit ast` prints the syntax tree of each file that
 // parses (what the golden tests compare).
 #include "compiler/api.hpp"
-#include "compiler/check.hpp"
+#include "compiler/build_model.hpp"
 #include "compiler/cli/command.hpp"
 #include "compiler/validate.hpp"
 #include "grammar/parse.hpp"
@@ -77,7 +77,7 @@ bool check_one(const std::string& path, bool emit_ast) {
   // The typed model: what needs more than the tree (dynamics affine in u
   // and d, shapes, time breakpoints).
   try {
-    const Model model = check(*parsed.file);
+    const Model model = build_model(*parsed.file);
     std::fputs(render(memory_warnings(model), parsed.source.get()).c_str(), stderr);
   } catch (const DiagnosticError& e) {
     std::vector<Diagnostic> errors;

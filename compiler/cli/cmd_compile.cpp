@@ -5,7 +5,7 @@
 // settings override the spec's `solve` block. The file appears only when
 // everything succeeded; Ctrl-C stops between time steps and leaves no file.
 #include "compiler/api.hpp"
-#include "compiler/check.hpp"
+#include "compiler/build_model.hpp"
 #include "compiler/cli/command.hpp"
 #include "runtime/memory.hpp"
 
@@ -199,7 +199,7 @@ int run_compile(const CompileArgs& args) {
     auto parsed = parse_file(args.file);
     source = parsed.source;
     SpecFile ast = std::move(parsed).take();
-    model = check(ast);
+    model = build_model(ast);
     if (spec_name.empty()) {
       if (model.specs.size() != 1) {
         std::vector<std::string> names;

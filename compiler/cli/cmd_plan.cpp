@@ -4,7 +4,7 @@
 // and the answer. Exit 0 planned, 1 diagnostics (syntax, check, or "not
 // exactly decomposable"), 2 usage.
 #include "compiler/api.hpp"
-#include "compiler/check.hpp"
+#include "compiler/build_model.hpp"
 #include "compiler/cli/command.hpp"
 #include "compiler/planner.hpp"
 #include "grammar/parse.hpp"
@@ -37,7 +37,7 @@ void add_plan_command(CLI::App& app, ExitCode& code) {
       return;
     }
     try {
-      Model model = check(*parsed.file);
+      Model model = build_model(*parsed.file);
       PlanOptions options;
       options.bound_under = args->bound == "under";
       std::vector<std::string> names;

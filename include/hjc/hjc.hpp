@@ -4,7 +4,7 @@
 // header declares:
 //
 //   hjc::SpecFile ast   = hjc::parse_file("specs/drone.stl");  // or parse_string(text)
-//   hjc::Model    model = hjc::check(ast);                            // throws DiagnosticError
+//   hjc::Model    model = hjc::build_model(ast);                            // throws DiagnosticError
 //   hjc::Plan     plan  = hjc::plan(model, "comm_or_land");
 //   hjc::Solution sol   = hjc::solve(model, plan, hjc::SolveOptions{.threads = 2});
 //   double v = sol.value({-5.0, 0.0}, /*t=*/0.0);      // > 0: the spec can be guaranteed
@@ -20,7 +20,7 @@
 // the API through the names these functions use.
 
 #include "compiler/api.hpp"
-#include "compiler/check.hpp"
+#include "compiler/build_model.hpp"
 #include "compiler/model.hpp"
 #include "compiler/plan.hpp"
 #include "compiler/planner.hpp"

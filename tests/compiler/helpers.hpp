@@ -1,6 +1,6 @@
 #pragma once
 // Shared helpers of the compiler tests: spec text -> Model -> Plan, golden files.
-#include "compiler/check.hpp"
+#include "compiler/build_model.hpp"
 #include "compiler/planner.hpp"
 #include "grammar/parse.hpp"
 
@@ -30,7 +30,7 @@ inline Model model_of(const std::string& text, const std::string& name = "<test>
     throw std::runtime_error("parse failed");
   }
   try {
-    return check(*parsed.file);
+    return build_model(*parsed.file);
   } catch (const DiagnosticError& e) {
     ADD_FAILURE() << render(e.diagnostics(), parsed.source.get());
     throw;
@@ -43,7 +43,7 @@ inline Model model_of_file(const std::string& path) {
     ADD_FAILURE() << render(parsed.diagnostics, parsed.source.get());
     throw std::runtime_error("parse failed");
   }
-  return check(*parsed.file);
+  return build_model(*parsed.file);
 }
 
 /// Compares `actual` with the golden file (relative to tests/compiler/golden);

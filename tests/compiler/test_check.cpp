@@ -1,6 +1,7 @@
 // check(): the model of a spec file: affine split by differentiation, jump
 // times, negation normal form, shapes, inlining.
-#include "compiler/check.hpp"
+#include "compiler/build_model.hpp"
+#include "compiler/lower.hpp"
 #include "compiler/simplify.hpp"
 #include "helpers.hpp"
 
@@ -51,6 +52,28 @@ TEST(Check, PiecewiseCoefficientsAreConstantOnEachSlice) {
   // (plain evaluation at t = 4 reads the next piece)
   EXPECT_EQ(evaluate(g, {0, 0, 0, 0}, 4.0), 1.0);
   EXPECT_EQ(evaluate(restrict_to_slice(g, 2, 4), {0, 0, 0, 0}, 4.0), 0.0);
+}
+
+// Outside every piece a piecewise function is its nearest piece, in the
+// point evaluator and in lowering's grid evaluator alike (docs/language.md).
+TEST(Check, PiecewiseOutsideItsPiecesIsTheNearestPieceInBothEvaluators) {
+  Model m = model_of("system s {\n  param w(t) = piecewise { 1 on [0,1); 2 on [1,2] }\n"
+                     "  state { x in [-1, 1] nodes 5 }\n  control u in [-1, 1]\n  dynamics { x' = w(t) * u }\n}\n"
+                     "pred p = 1 - abs(x)\nspec s = F[0,2] p\n");
+  const Expr& w = m.system.g(0, 0);
+  const rt::Grid grid(grid_axes(m.system));
+  for (auto [t, expected] : {std::pair{-0.5, 1.0}, {0.5, 1.0}, {1.5, 2.0}, {3.0, 2.0}}) {
+    EXPECT_EQ(evaluate(w, {0.0}, t), expected) << "t = " << t;
+    std::vector<double> field(grid.size());
+    evaluate_field(w, grid, t, StageValues{}, field);
+    for (double v : field) EXPECT_EQ(v, expected) << "t = " << t;
+  }
+  // a piecewise function of a state (varying over the grid) follows the same rule
+  const Expr over_x = Expr::piecewise(Expr::state(0, "x"), {{0, 0.5, true, false, Expr::number(7)}});
+  std::vector<double> field(grid.size());
+  evaluate_field(over_x, grid, 0, StageValues{}, field);
+  EXPECT_EQ(field, std::vector<double>(grid.size(), 7.0));
+  EXPECT_EQ(evaluate(over_x, {-1.0}, 0), 7.0);
 }
 
 TEST(Check, Air3dIsTimeInvariantWithPeriodicAxis) {

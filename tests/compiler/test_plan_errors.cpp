@@ -1,7 +1,7 @@
 // "Not exactly decomposable" diagnostics: each pattern gives the expected
 // message at the expected line:column, naming the rule and why, with the
 // suggestion where there is one; and the checker's affinity diagnostics.
-#include "compiler/check.hpp"
+#include "compiler/build_model.hpp"
 #include "compiler/fragment.hpp"
 #include "helpers.hpp"
 
@@ -163,7 +163,7 @@ void expect_check_error(const std::string& dynamics, std::size_t column, const s
   auto parsed = parse_string(text, "affine.stl");
   ASSERT_TRUE(parsed.ok()) << render(parsed.diagnostics, parsed.source.get());
   try {
-    check(*parsed.file);
+    build_model(*parsed.file);
     ADD_FAILURE() << "checked, expected a diagnostic for " << dynamics;
   } catch (const DiagnosticError& e) {
     const Diagnostic& d = e.diagnostics().at(0);

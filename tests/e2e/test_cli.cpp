@@ -254,7 +254,7 @@ TEST(CliDrone, EvalAgreesWithTheLibrary) {
   EXPECT_NE(r.err.find("node updates/s"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("V > 0 on"), std::string::npos) << r.err;
 
-  auto model = hjc::check(hjc::parse_file(spec_path("drone.stl")).take());
+  auto model = hjc::build_model(hjc::parse_file(spec_path("drone.stl")).take());
   auto plan = hjc::plan(model, "comm_or_land");
   hjc::SolveOptions opts;
   opts.threads = 1;  // a different thread count: results must not depend on it

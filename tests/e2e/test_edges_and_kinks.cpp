@@ -19,7 +19,7 @@
 namespace {
 
 hjc::Solution compile(const std::string& text, const std::string& spec, hjc::SolveOptions opts = {}) {
-  auto model = hjc::check(hjc::parse_string(text, "edges.stl").take());
+  auto model = hjc::build_model(hjc::parse_string(text, "edges.stl").take());
   auto plan = hjc::plan(model, spec);
   opts.threads = 2;
   return hjc::solve(model, plan, opts);

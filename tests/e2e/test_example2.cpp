@@ -46,7 +46,7 @@ double R2(double x, double y) { return 0.6 - std::hypot(x + 2.0, y - 1); }
 }  // namespace
 
 TEST(Example2Shape, PlanEqualsOneStageWithATimeVaryingTarget) {
-  auto model = hjc::check(hjc::parse_string(kSpec, "example2.stl").take());
+  auto model = hjc::build_model(hjc::parse_string(kSpec, "example2.stl").take());
   auto plan = hjc::plan(model, "either");
   EXPECT_GE(plan.stages.size(), 2u) << hjc::to_text(plan);
   EXPECT_FALSE(plan.bound);
@@ -99,7 +99,7 @@ TEST(Example2Shape, PlanEqualsOneStageWithATimeVaryingTarget) {
   // And the decomposition is not the (weaker) max of the two separate tasks
   // everywhere: somewhere the disjunction is worth strictly more.
   // (A sanity check that the test problem exercises the rule.)
-  auto model1 = hjc::check(hjc::parse_string(std::string(kSpec) + "spec one = q U[0,1] R1\nspec two = q U[0,3] R2\n",
+  auto model1 = hjc::build_model(hjc::parse_string(std::string(kSpec) + "spec one = q U[0,1] R1\nspec two = q U[0,3] R2\n",
                                              "example2b.stl")
                                .take());
   auto v1 = hjc::solve(model1, hjc::plan(model1, "one"), opts).data().answer.values;
@@ -118,7 +118,7 @@ TEST(Example2Shape, PlanEqualsOneStageWithATimeVaryingTarget) {
 
 // Solution::control: the maximizer of grad V . G u over the control set.
 TEST(LibraryControl, PointsTowardsTheGoal) {
-  auto model = hjc::check(hjc::parse_string(kSpec, "example2.stl").take());
+  auto model = hjc::build_model(hjc::parse_string(kSpec, "example2.stl").take());
   auto sol = hjc::solve(model, hjc::plan(model, "either"), hjc::SolveOptions{.threads = 2});
   ASSERT_TRUE(sol.has_dynamics());
   // Just west of the near goal R1 (centre (1.5, 0)): full speed east.

@@ -8,7 +8,7 @@
 // The default run does a few thousand inputs; the `slow` test (and
 // scripts/sanitize.sh, under AddressSanitizer and UBSan) does many more.
 // HJC_FUZZ_ITERATIONS overrides the count.
-#include "compiler/check.hpp"
+#include "compiler/build_model.hpp"
 #include "compiler/validate.hpp"
 #include "grammar/parse.hpp"
 #include "grammar/printer.hpp"
@@ -84,10 +84,10 @@ void check_input(const std::string& text, const std::string& label) {
       // The typed model must take whatever validate() lets through: a
       // result or diagnostics, never another exception.
       try {
-        (void)check(*r.file);
+        (void)build_model(*r.file);
       } catch (const DiagnosticError&) {
       } catch (const std::exception& e) {
-        FAIL() << label << ": check() threw " << e.what() << "\n--- input\n" << text;
+        FAIL() << label << ": build_model() threw " << e.what() << "\n--- input\n" << text;
       }
     }
     std::string printed = ast::to_source(*r.file);

@@ -22,7 +22,7 @@ spec gra = F[0,4] target | F[4,4] terminal
 int main() {
   try {
     hjc::SpecFile ast = hjc::parse_string(kSpec, "consumer.stl");
-    hjc::Model model = hjc::check(ast);
+    hjc::Model model = hjc::build_model(ast);
     hjc::Plan plan = hjc::plan(model, "gra");
     hjc::Solution sol = hjc::solve(model, plan, hjc::SolveOptions{.threads = 2});
     const double v = sol.value({-2.0}, 0.0);

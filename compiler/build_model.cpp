@@ -1,6 +1,7 @@
-// check: ast::SpecFile -> Model (see check.hpp).
-#include "compiler/check.hpp"
+// build_model: ast::SpecFile -> Model (see build_model.hpp).
+#include "compiler/build_model.hpp"
 
+#include "compiler/constant.hpp"
 #include "compiler/validate.hpp"
 
 #include <fmt/format.h>
@@ -10,6 +11,7 @@
 #include <map>
 #include <numbers>
 #include <set>
+#include <stdexcept>
 
 namespace hjc {
 
@@ -43,9 +45,9 @@ struct InputRef {
 
 struct Fatal {};  // an error already recorded; unwind the current item
 
-class Checker {
+class ModelBuilder {
  public:
-  explicit Checker(const ast::SpecFile& f) : f_(f) {}
+  explicit ModelBuilder(const ast::SpecFile& f) : f_(f) {}
 
   Model run() {
     m_.source = f_.source;
@@ -53,35 +55,34 @@ class Checker {
       auto ds = validate(f_);
       if (has_errors(ds)) throw DiagnosticError(std::move(ds));
     }
-    if (!f_.system) {
-      error({}, "the file has no `system` block");
-      throw DiagnosticError(std::move(diags_));
-    }
+    if (!f_.system) unreachable("a file without a system");
     const auto& sys = *f_.system;
     m_.system.name = sys.name;
     m_.system.span = sys.span;
-    for (auto& p : sys.params) try_item([&] { param(p); });
-    for (auto& a : sys.states) try_item([&] { state(a); });
-    for (auto& in : sys.inputs) try_item([&] { input(in); });
-    for (auto& l : f_.lets) try_item([&] {
-      if (!defined(l.name, l.name_span)) lets_[l.name] = eval(l.value);
-    });
-    for (auto& p : f_.preds) try_item([&] {
-      if (defined(p.name, p.name_span)) return;
-      Expr body = scalar(eval(p.value), p.value.span);
-      preds_[p.name] = body;
-      m_.preds.push_back({p.name, body, p.span});
-    });
+    for (auto& p : sys.params) param(p);
+    for (auto& a : sys.states) state(a);
+    for (auto& in : sys.inputs) input(in);
+    // A let or pred with an error of the builder's own (a shape of more
+    // dimensions than the system) is `failed_`: what uses it is not checked again.
+    for (auto& l : f_.lets)
+      if (!try_item([&] { lets_[l.name] = eval(l.value); })) failed_.insert(l.name);
+    for (auto& p : f_.preds)
+      if (!try_item([&] {
+            Expr body = scalar(eval(p.value), p.value.span);
+            preds_[p.name] = body;
+            m_.preds.push_back({p.name, body, p.span});
+          }))
+        failed_.insert(p.name);
     try_item([&] { dynamics(sys); });
     for (auto& s : f_.specs) try_item([&] { m_.specs.push_back({s.name, formula(s.formula, false), s.span}); });
-    const ConstantLookup constants = constants_of(f_);
-    for (auto& s : f_.solves) m_.solve_blocks.push_back(build_solve_block(s, constants));
+    for (auto& s : f_.solves) m_.solve_blocks.push_back(build_solve_block(s, constants_));
     if (!diags_.empty()) throw DiagnosticError(std::move(diags_));
     return std::move(m_);
   }
 
  private:
   const ast::SpecFile& f_;
+  const ConstantLookup constants_ = constants_of(f_);
   Model m_;
   std::vector<Diagnostic> diags_;
   std::map<std::string, std::size_t> states_;
@@ -91,11 +92,16 @@ class Checker {
   std::map<std::string, Expr> preds_;
   std::vector<std::map<std::string, Val>> locals_;  // arguments of parameter functions
 
+  std::set<std::string, std::less<>> failed_;      // lets and preds whose error is recorded
+
+  /// Runs f; false when it stopped at a recorded error.
   template <class F>
-  void try_item(F&& f) {
+  bool try_item(F&& f) {
     try {
       f();
+      return true;
     } catch (const Fatal&) {
+      return false;
     }
   }
 
@@ -112,40 +118,32 @@ class Checker {
     throw Fatal{};
   }
 
-  bool defined(const std::string& name, SourceSpan span) {
-    if (states_.count(name) || consts_.count(name) || fns_.count(name) || lets_.count(name) || preds_.count(name) ||
-        find_input(name) || name == "t" || name == "pi") {
-      error(span, fmt::format("`{}` is already defined", name));
-      return true;
-    }
-    return false;
+  /// validate() reports every user error that is not the builder's own
+  /// (affinity, shape dimensions): meeting one here is a bug of hjc.
+  [[noreturn]] static void unreachable(const char* what) {
+    throw std::logic_error(fmt::format("internal error: the model builder met {}, which validate() accepted", what));
   }
 
   // ---- declarations ------------------------------------------------------
 
-  double constant(const ast::Expr& e, const char* what) {
-    Val v = eval(e);
-    Expr s = scalar(v, e.span);
-    auto c = s.constant();
-    if (!c) fatal(e.span, fmt::format("{} must be a constant", what));
+  double constant(const ast::Expr& e) const {
+    auto c = fold_constant(e, constants_);
+    if (!c) unreachable("an expression that is not a constant where one is needed");
     return *c;
   }
 
-  std::vector<double> constants(const ast::Expr& e, std::size_t n, const char* what) {
-    Val v = eval(e);
-    std::vector<Expr> xs = v.kind == Val::Kind::vector ? v.v : std::vector<Expr>(n, scalar(v, e.span));
-    if (xs.size() != n) fatal(e.span, fmt::format("{} has {} components, expected {}", what, xs.size(), n));
+  /// A constant of n components: a vector, or a number for every component.
+  std::vector<double> constants(const ast::Expr& e, std::size_t n) const {
+    const ast::Expr* v = &e;  // a let naming a vector: its definition (defined before use: no cycle)
+    while (v->kind == ast::Expr::Kind::name && constants_(v->name)) v = constants_(v->name);
+    if (v->kind != ast::Expr::Kind::vector) return std::vector<double>(n, constant(*v));
+    if (v->args.size() != n) unreachable("a constant vector of the wrong size");
     std::vector<double> out;
-    for (auto& x : xs) {
-      auto c = x.constant();
-      if (!c) fatal(e.span, fmt::format("{} must be constant", what));
-      out.push_back(*c);
-    }
+    for (const auto& x : v->args) out.push_back(constant(x));
     return out;
   }
 
   void param(const ast::Param& p) {
-    if (defined(p.name, p.name_span)) return;
     if (!p.params.empty()) {
       fns_[p.name] = &p;
       return;
@@ -154,13 +152,11 @@ class Checker {
   }
 
   void state(const ast::StateAxis& a) {
-    if (defined(a.name, a.name_span)) return;
     StateAxisIR s;
     s.name = a.name;
-    s.lo = constant(a.lo, "a state bound");
-    s.hi = constant(a.hi, "a state bound");
-    if (!(s.lo < s.hi)) fatal(a.span, fmt::format("state `{}`: the lower bound must be below the upper bound", a.name));
-    if (a.nodes < 2) fatal(a.nodes_span, fmt::format("state `{}` needs at least 2 nodes", a.name));
+    s.lo = constant(a.lo);
+    s.hi = constant(a.hi);
+    if (!(s.lo < s.hi) || a.nodes < 2) unreachable("an empty state range or fewer than 2 nodes");
     s.nodes = static_cast<std::size_t>(a.nodes);
     s.periodic = a.periodic;
     s.span = a.span;
@@ -169,7 +165,6 @@ class Checker {
   }
 
   void input(const ast::Input& in) {
-    if (defined(in.name, in.name_span)) return;
     const bool control = in.role == ast::InputRole::control;
     auto& list = control ? m_.system.controls : m_.system.disturbances;
     auto& count = control ? m_.system.nu : m_.system.nd;
@@ -177,23 +172,23 @@ class Checker {
     ir.name = in.name;
     ir.scalar = !in.size.has_value();
     ir.size = in.size ? static_cast<std::size_t>(*in.size) : 1;
-    if (in.size && *in.size < 1) fatal(in.size_span, "an input needs at least one component");
+    if (in.size && *in.size < 1) unreachable("an input of no components");
     ir.offset = count;
     ir.span = in.span;
     switch (in.set.kind) {
       case ast::InputSet::Kind::box:
       case ast::InputSet::Kind::interval:
         ir.set = InputIR::SetKind::box;
-        ir.lo = constants(in.set.lo, ir.size, "the lower corner");
-        ir.hi = constants(in.set.hi, ir.size, "the upper corner");
+        ir.lo = constants(in.set.lo, ir.size);
+        ir.hi = constants(in.set.hi, ir.size);
         for (std::size_t i = 0; i < ir.size; ++i)
-          if (ir.lo[i] > ir.hi[i]) fatal(in.set.span, "the box's lower corner is above its upper corner");
+          if (ir.lo[i] > ir.hi[i]) unreachable("an empty box");
         break;
       case ast::InputSet::Kind::ball:
         ir.set = InputIR::SetKind::ball;
-        ir.center = constants(in.set.center, ir.size, "the center");
-        ir.radius = constant(in.set.radius, "the radius");
-        if (ir.radius < 0) fatal(in.set.radius.span, "the radius must be >= 0");
+        ir.center = constants(in.set.center, ir.size);
+        ir.radius = constant(in.set.radius);
+        if (ir.radius < 0) unreachable("a negative radius");
         break;
     }
     count += ir.size;
@@ -208,20 +203,12 @@ class Checker {
     std::vector<SourceSpan> spans(n);
     for (auto& eq : sys.dynamics) {
       auto it = states_.find(eq.state);
-      if (it == states_.end()) {
-        error(eq.state_span, fmt::format("`{}` is not a state", eq.state));
-        continue;
-      }
-      if (seen[it->second]) {
-        error(eq.span, fmt::format("state `{}` has two equations", eq.state));
-        continue;
-      }
+      if (it == states_.end() || seen[it->second]) unreachable("an equation of no state or a second one");
       seen[it->second] = true;
       spans[it->second] = eq.span;
       try_item([&] { S.rhs[it->second] = scalar(eval(eq.rhs), eq.rhs.span); });
     }
-    for (std::size_t i = 0; i < n; ++i)
-      if (!seen[i]) error(S.states[i].span, fmt::format("state `{}` has no equation in `dynamics`", S.states[i].name));
+    if (std::find(seen.begin(), seen.end(), false) != seen.end()) unreachable("a state without an equation");
     // split f0 + G u + D d; prove affinity
     S.f0.clear();
     S.G.assign(n * S.nu, Expr::number(0));
@@ -281,8 +268,8 @@ class Checker {
   Expr scalar(const Val& v, SourceSpan span) {
     if (v.kind == Val::Kind::scalar) return v.s;
     if (v.kind == Val::Kind::vector && v.v.size() == 1) return v.v[0];
-    fatal(span, v.kind == Val::Kind::shape ? "a shape is not a number here: use sdf(shape) for its signed distance"
-                                           : "a vector is not a number here");
+    (void)span;
+    unreachable(v.kind == Val::Kind::shape ? "a shape where a number belongs" : "a vector where a number belongs");
   }
 
   static Val sv(Expr e, SourceSpan span) {
@@ -295,7 +282,7 @@ class Checker {
 
   std::vector<Expr> vec(const Val& v, std::size_t n, SourceSpan span) {
     if (v.kind == Val::Kind::vector) {
-      if (n && v.v.size() != n) fatal(span, fmt::format("a vector of {} components, expected {}", v.v.size(), n));
+      if (n && v.v.size() != n) unreachable("vectors of different sizes");
       return v.v;
     }
     return std::vector<Expr>(n ? n : 1, scalar(v, span));
@@ -321,8 +308,8 @@ class Checker {
     }
     if (auto it = preds_.find(n); it != preds_.end()) return sv(Expr::named(n, it->second, e.span), e.span);
     if (auto it = find_input(n)) return input_val(*it, std::nullopt, e);
-    if (fns_.count(n)) fatal(e.span, fmt::format("`{}` is a function of t: write `{}(t)`", n, n));
-    fatal(e.span, fmt::format("unknown name `{}`", n));
+    if (failed_.count(n)) throw Fatal{};  // its error is recorded
+    unreachable("an undefined name or a parameter function used without (t)");
   }
 
   std::optional<InputRef> find_input(const std::string& n) const {
@@ -341,8 +328,7 @@ class Checker {
     };
     if (index) {
       if (*index >= r.input->size)
-        fatal(e.span, fmt::format("`{}` has {} components; index {} is out of range", r.input->name, r.input->size,
-                                  *index));
+        unreachable("an index out of range");
       return sv(comp(*index), e.span);
     }
     if (r.input->size == 1) return sv(comp(0), e.span);
@@ -361,7 +347,7 @@ class Checker {
       case K::index: {
         Expr ix = scalar(eval(e.args.at(0)), e.args.at(0).span);
         auto c = ix.constant();
-        if (!c || *c < 0 || std::floor(*c) != *c) fatal(e.args[0].span, "an index must be a constant integer >= 0");
+        if (!c || *c < 0 || std::floor(*c) != *c) unreachable("an index that is not a natural number");
         auto i = static_cast<std::size_t>(*c);
         if (auto r = find_input(e.name)) return input_val(*r, i, e);
         Val base;
@@ -372,9 +358,9 @@ class Checker {
         else if (auto it2 = consts_.find(e.name); it2 != consts_.end())
           base = it2->second;
         else
-          fatal(e.name_span, fmt::format("unknown vector `{}`", e.name));
+          unreachable("an index of something that is not a vector");
         if (base.kind != Val::Kind::vector || i >= base.v.size())
-          fatal(e.span, fmt::format("`{}` has no component {}", e.name, i));
+          unreachable("an index out of range");
         return sv(base.v[i], e.span);
       }
       case K::unary: {
@@ -425,7 +411,7 @@ class Checker {
       case K::piecewise: {
         std::vector<Expr::Piece> ps;
         for (auto& p : e.pieces) {
-          double lo = constant(p.lo, "a piece bound"), hi = constant(p.hi, "a piece bound");
+          double lo = constant(p.lo), hi = constant(p.hi);
           ps.push_back({lo, hi, p.lo_closed, p.hi_closed, scalar(eval(p.value), p.value.span)});
         }
         Expr var = Expr::time(e.span);
@@ -434,7 +420,7 @@ class Checker {
       }
       case K::call: return call(e);
     }
-    fatal(e.span, "unsupported expression");
+    unreachable("an expression of no known kind");
   }
 
   /// Positional arguments, with named ones (`ball(center = 0, radius = 1)`) put in place.
@@ -448,7 +434,7 @@ class Checker {
         continue;
       }
       auto it = std::find(names.begin(), names.end(), an);
-      if (it == names.end()) fatal(e.args[i].span, fmt::format("`{}` has no argument named `{}`", e.name, an));
+      if (it == names.end()) unreachable("an argument name the function does not have");
       out[static_cast<std::size_t>(it - names.begin())] = &e.args[i];
     }
     return out;
@@ -464,7 +450,7 @@ class Checker {
 
   Shape shape_of(const ast::Expr& e) {
     Val v = eval(e);
-    if (v.kind != Val::Kind::shape) fatal(e.span, "expected a shape (box, ball, halfspace, polygon, union, ...)");
+    if (v.kind != Val::Kind::shape) unreachable("a number where a shape belongs");
     return *v.shape;
   }
 
@@ -472,8 +458,7 @@ class Checker {
     const std::string& f = e.name;
     auto need = [&](std::size_t lo, std::size_t hi) {
       if (e.args.size() < lo || e.args.size() > hi)
-        fatal(e.span, lo == hi ? fmt::format("`{}` takes {} argument{}", f, lo, lo == 1 ? "" : "s")
-                               : fmt::format("`{}` takes {} to {} arguments", f, lo, hi));
+        unreachable("a call with the wrong number of arguments");
     };
     auto arg = [&](std::size_t i) { return scalar(eval(e.args.at(i)), e.args.at(i).span); };
     static const std::map<std::string, Op> unary{{"abs", Op::abs}, {"sqrt", Op::sqrt}, {"exp", Op::exp},
@@ -488,7 +473,7 @@ class Checker {
       return sv(Expr::binary(Op::atan2, arg(0), arg(1), e.span), e.span);
     }
     if (f == "min" || f == "max" || f == "norm") {
-      if (e.args.empty()) fatal(e.span, fmt::format("`{}` needs at least one argument", f));
+      if (e.args.empty()) unreachable("a call with the wrong number of arguments");
       std::vector<Expr> xs;
       for (auto& a : e.args) {
         Val v = eval(a);
@@ -517,7 +502,7 @@ class Checker {
     }
     if (f == "box") {
       auto a = args_of(e, {"lo", "hi"});
-      if (a.size() != 2 || !a[0] || !a[1]) fatal(e.span, "`box` takes lo and hi");
+      if (a.size() != 2 || !a[0] || !a[1]) unreachable("a call with the wrong number of arguments");
       Val lo = eval(*a[0]), hi = eval(*a[1]);
       std::size_t n = lo.kind == Val::Kind::vector ? lo.v.size() : hi.kind == Val::Kind::vector ? hi.v.size() : dims();
       Shape s;
@@ -530,7 +515,7 @@ class Checker {
     }
     if (f == "ball") {
       auto a = args_of(e, {"center", "radius"});
-      if (a.size() != 2 || !a[0] || !a[1]) fatal(e.span, "`ball` takes center and radius");
+      if (a.size() != 2 || !a[0] || !a[1]) unreachable("a call with the wrong number of arguments");
       Val c = eval(*a[0]);
       std::size_t n = c.kind == Val::Kind::vector ? c.v.size() : dims();
       Shape s;
@@ -543,7 +528,7 @@ class Checker {
     }
     if (f == "halfspace") {
       auto a = args_of(e, {"normal", "offset"});
-      if (a.size() != 2 || !a[0] || !a[1]) fatal(e.span, "`halfspace` takes normal and offset");
+      if (a.size() != 2 || !a[0] || !a[1]) unreachable("a call with the wrong number of arguments");
       Val nv = eval(*a[0]);
       Shape s;
       s.kind = Shape::Kind::halfspace;
@@ -559,9 +544,8 @@ class Checker {
       Shape s;
       s.kind = Shape::Kind::polygon;
       s.span = e.span;
-      if (list.kind != ast::Expr::Kind::vector) fatal(list.span, "`polygon` takes a list of vertices [[x, y], ...]");
-      for (auto& vtx : list.args) s.vertices.push_back(constants(vtx, 2, "a polygon vertex"));
-      if (s.vertices.size() < 3) fatal(list.span, "a polygon needs at least 3 vertices");
+      if (list.kind != ast::Expr::Kind::vector || list.args.size() < 3) unreachable("a polygon of fewer than 3 points");
+      for (auto& vtx : list.args) s.vertices.push_back(constants(vtx, 2));
       check_dims(2, e.span);
       return shape_val(std::move(s));
     }
@@ -569,7 +553,7 @@ class Checker {
       Shape s;
       s.kind = f == "union" ? Shape::Kind::union_ : f == "intersect" ? Shape::Kind::intersect : Shape::Kind::complement;
       if (f == "complement") need(1, 1);
-      else if (e.args.empty()) fatal(e.span, fmt::format("`{}` needs at least one shape", f));
+      else if (e.args.empty()) unreachable("a call with the wrong number of arguments");
       for (auto& a : e.args) s.kids.push_back(shape_of(a));
       s.span = e.span;
       return shape_val(std::move(s));
@@ -577,7 +561,7 @@ class Checker {
     if (auto it = fns_.find(f); it != fns_.end()) {
       const ast::Param& p = *it->second;
       if (e.args.size() != p.params.size())
-        fatal(e.span, fmt::format("`{}` takes {} argument{}", f, p.params.size(), p.params.size() == 1 ? "" : "s"));
+        unreachable("a call with the wrong number of arguments");
       std::map<std::string, Val> bind;
       for (std::size_t i = 0; i < p.params.size(); ++i) bind[p.params[i]] = eval(e.args[i]);
       locals_.push_back(std::move(bind));
@@ -586,7 +570,7 @@ class Checker {
       if (v.kind == Val::Kind::scalar) v.s = Expr::named(fmt::format("{}({})", f, to_string(arg(0))), v.s, e.span);
       return v;
     }
-    fatal(e.name_span.valid() ? e.name_span : e.span, fmt::format("unknown function `{}`", f));
+    unreachable("an unknown function");
   }
 
   std::size_t dims() const { return m_.system.dims(); }
@@ -642,11 +626,11 @@ class Checker {
 
   Interval interval(const ast::Interval& i) {
     Interval r;
-    r.lo = constant(i.lo, "an interval bound");
-    r.hi = constant(i.hi, "an interval bound");
+    r.lo = constant(i.lo);
+    r.hi = constant(i.hi);
     r.span = i.span;
     if (!(r.lo >= 0 && r.lo <= r.hi && std::isfinite(r.hi)))
-      fatal(i.span, fmt::format("the interval [{}, {}] must satisfy 0 <= a <= b < inf", r.lo, r.hi));
+      unreachable("an interval outside 0 <= a <= b < inf");
     return r;
   }
 
@@ -658,7 +642,7 @@ class Checker {
       case K::atom: {
         Expr e = scalar(eval(f.atom), f.atom.span);
         auto d = deps(e);
-        if (d.control || d.disturbance) fatal(f.atom.span, "a predicate may not depend on the control or disturbance");
+        if (d.control || d.disturbance) unreachable("a predicate of an input");
         return formula::pred(neg ? Expr::unary(Op::neg, e, f.span) : e, f.span);
       }
       case K::constant: return formula::constant(f.value != neg, f.span);
@@ -689,12 +673,12 @@ class Checker {
                   : formula::always(sub(0, neg), i, f.span, f.op_span);
       }
     }
-    fatal(f.span, "unsupported formula");
+    unreachable("a formula of no known kind");
   }
 };
 
 }  // namespace
 
-Model check(const ast::SpecFile& file) { return Checker(file).run(); }
+Model build_model(const ast::SpecFile& file) { return ModelBuilder(file).run(); }
 
 }  // namespace hjc
