@@ -6,6 +6,7 @@ add_library(hjc_compiler
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   api.cpp
   build_model.cpp
+  compile.cpp
   constant.cpp
   fragment.cpp
   lower.cpp

@@ -119,7 +119,10 @@ std::vector<bool> answer_chain(const Plan& plan) {
 }  // namespace
 
 Solution solve(const Model& model, const Plan& plan, const SolveOptions& options) {
-  ResolvedSettings settings = resolve_settings(model, plan.spec, options);
+  return solve(model, plan, resolve_settings(model, plan.spec, options), options);
+}
+
+Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& settings, const SolveOptions& options) {
   if (auto why = memory_shortfall(plan, settings)) {
     SolveFailure f(*why);
     f.memory = true;

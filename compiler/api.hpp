@@ -97,6 +97,9 @@ ResolvedSettings resolve_settings(const Model& model, const std::string& spec, c
 /// assembles the Solution: V(., 0), each stage's value at its t0 and at the
 /// output times, metadata for the file (spec text, plan JSON, settings).
 Solution solve(const Model& model, const Plan& plan, const SolveOptions& options = {});
+/// The same with the settings resolved already (resolve_settings of these
+/// options): `options` then gives only the callbacks.
+Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& settings, const SolveOptions& options);
 
 /// The settings as JSON (what the file's settings_json attribute holds).
 std::string settings_json(const ResolvedSettings& s);

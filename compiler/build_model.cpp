@@ -54,6 +54,7 @@ class ModelBuilder {
     {
       auto ds = validate(f_);
       if (has_errors(ds)) throw DiagnosticError(std::move(ds));
+      m_.warnings = std::move(ds);
     }
     if (!f_.system) unreachable("a file without a system");
     const auto& sys = *f_.system;

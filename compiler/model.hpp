@@ -279,6 +279,7 @@ struct Model {
   std::vector<PredicateIR> preds;
   std::vector<SpecIR> specs;
   std::vector<SolveBlock> solve_blocks;  // in file order
+  std::vector<Diagnostic> warnings;      // validate()'s (e.g. an unknown solve setting)
 
   const SpecIR* find_spec(const std::string& name) const;
 };

@@ -187,7 +187,7 @@ std::size_t parse_from(const SourceFile& source, std::size_t start, ast::SpecFil
 }  // namespace
 
 ast::SpecFile ParseResult::take() && {
-  if (!file) throw DiagnosticError(std::move(diagnostics));
+  if (!file) throw DiagnosticError(std::move(diagnostics), source);
   return std::move(*file);
 }
 

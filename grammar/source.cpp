@@ -170,7 +170,9 @@ std::string first_message(const std::vector<Diagnostic>& ds) {
 }
 }  // namespace
 
-DiagnosticError::DiagnosticError(std::vector<Diagnostic> diagnostics)
-    : std::runtime_error(first_message(diagnostics)), diagnostics_(std::move(diagnostics)) {}
+DiagnosticError::DiagnosticError(std::vector<Diagnostic> diagnostics, std::shared_ptr<const SourceFile> source)
+    : std::runtime_error(first_message(diagnostics)), diagnostics_(std::move(diagnostics)), source_(std::move(source)) {}
+
+std::string DiagnosticError::render() const { return hjc::render(diagnostics_, source_.get()); }
 
 }  // namespace hjc

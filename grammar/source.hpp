@@ -83,13 +83,19 @@ std::string render(const Diagnostic& d, const SourceFile* source);
 std::string render(const std::vector<Diagnostic>& ds, const SourceFile* source);
 
 /// Thrown by passes that stop at the first batch of user errors; carries them.
+/// `source`, when given, is the text the diagnostics point into (render()
+/// then shows the lines and carets).
 class DiagnosticError : public std::runtime_error {
  public:
-  explicit DiagnosticError(std::vector<Diagnostic> diagnostics);
+  explicit DiagnosticError(std::vector<Diagnostic> diagnostics, std::shared_ptr<const SourceFile> source = nullptr);
   const std::vector<Diagnostic>& diagnostics() const noexcept { return diagnostics_; }
+  const std::shared_ptr<const SourceFile>& source() const noexcept { return source_; }
+  /// Every diagnostic rendered against source() (see render()).
+  std::string render() const;
 
  private:
   std::vector<Diagnostic> diagnostics_;
+  std::shared_ptr<const SourceFile> source_;
 };
 
 }  // namespace hjc

@@ -1,7 +1,7 @@
 // `hjc check FILE... [--emit ast]`: parse and validate spec files.
 //
-// Runs parse(), validate() and check() (the typed model: affine dynamics,
-// shapes, time breakpoints). Exit 0 with one summary line per file when
+// Runs parse() and build_model() (validate() and the typed model: affine
+// dynamics, shapes, time breakpoints). Exit 0 with one summary line per file when
 // every file is clean (warnings
 // are printed but do not fail), 1 when any file has errors (all of them are
 // printed, rendered with file:line:col, the line and a caret), 2 for usage
@@ -10,7 +10,6 @@
 #include "compiler/api.hpp"
 #include "compiler/build_model.hpp"
 #include "compiler/cli/command.hpp"
-#include "compiler/validate.hpp"
 #include "grammar/parse.hpp"
 #include "grammar/printer.hpp"
 
@@ -71,21 +70,14 @@ bool check_one(const std::string& path, bool emit_ast) {
   std::fputs(render(parsed.diagnostics, parsed.source.get()).c_str(), stderr);
   if (!parsed.ok()) return false;
   if (emit_ast) std::fputs(ast::dump(*parsed.file).c_str(), stdout);
-  std::vector<Diagnostic> problems = validate(*parsed.file);
-  std::fputs(render(problems, parsed.source.get()).c_str(), stderr);
-  if (has_errors(problems)) return false;
-  // The typed model: what needs more than the tree (dynamics affine in u
-  // and d, shapes, time breakpoints).
   try {
-    const Model model = build_model(*parsed.file);
-    std::fputs(render(memory_warnings(model), parsed.source.get()).c_str(), stderr);
+    const Model model = build_model(*parsed.file);  // validate() and the builder's own checks
+    std::vector<Diagnostic> warnings = model.warnings;
+    for (auto& w : memory_warnings(model)) warnings.push_back(std::move(w));
+    std::fputs(render(warnings, parsed.source.get()).c_str(), stderr);
   } catch (const DiagnosticError& e) {
-    std::vector<Diagnostic> errors;
-    for (const auto& d : e.diagnostics()) {  // validate() already printed its own warnings
-      if (d.severity == Severity::error) errors.push_back(d);
-    }
-    std::fputs(render(errors, parsed.source.get()).c_str(), stderr);
-    if (has_errors(errors)) return false;
+    std::fputs(render(e.diagnostics(), parsed.source.get()).c_str(), stderr);
+    return false;
   }
   if (!emit_ast) fmt::print("{}\n", summary(path, *parsed.file));
   return true;

@@ -5,7 +5,7 @@
 // settings override the spec's `solve` block. The file appears only when
 // everything succeeded; Ctrl-C stops between time steps and leaves no file.
 #include "compiler/api.hpp"
-#include "compiler/build_model.hpp"
+#include "compiler/compile.hpp"
 #include "compiler/cli/command.hpp"
 #include "runtime/memory.hpp"
 
@@ -21,6 +21,7 @@
 #include <csignal>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -158,111 +159,65 @@ std::uint64_t peak_rss_bytes() {
   return static_cast<std::uint64_t>(ru.ru_maxrss) * 1024;  // Linux: KiB
 }
 
+/// The request from the arguments (before any work: a usage mistake costs nothing).
+CompileRequest request_from(const CompileArgs& args) {
+  CompileRequest r;
+  r.spec_file = args.file;
+  r.spec = args.spec;
+  r.output = args.output;
+  r.solve.threads = args.threads;
+  if (!args.scheme.empty()) r.solve.scheme = rt::parse_scheme(args.scheme);
+  if (args.rk != 0) r.solve.rk_order = args.rk;
+  if (args.cfl != 0) r.solve.cfl = args.cfl;
+  parse_nodes(args.nodes, r.solve);
+  if (!args.max_memory.empty()) {
+    auto b = rt::parse_byte_size(args.max_memory);
+    if (!b || *b == 0)
+      throw std::invalid_argument(fmt::format("--max-memory: '{}' is not a size (e.g. 512M, 8G)", args.max_memory));
+    r.solve.max_memory_bytes = *b;
+  }
+  r.plan.bound_under = args.bound == "under";
+  return r;
+}
+
+void print_summary(const Compiled& c, double wall) {
+  const auto& st = c.solution.stats;
+  fmt::print(stderr, "{}: {} stage{}, {} steps, {} ({} solving, {} CPU), {} node updates/s, peak memory {}\n",
+             c.plan.spec, st.stages, st.stages == 1 ? "" : "s", st.steps, format_seconds(wall),
+             format_seconds(st.wall_seconds), format_seconds(cpu_seconds()),
+             format_rate(st.wall_seconds > 0 ? static_cast<double>(st.node_updates) / st.wall_seconds : 0.0),
+             rt::format_bytes(peak_rss_bytes()));
+  fmt::print(stderr, "V(., 0) in [{:.4g}, {:.4g}], V > 0 on {:.1f}% of the grid{}\n", c.summary.v_min,
+             c.summary.v_max, 100.0 * c.summary.positive_share,
+             c.summary.bound ? " (a sound under-approximation: --bound under)" : "");
+}
+
+int interrupted(const std::string& out) {
+  fmt::print(stderr, "hjc compile: interrupted; {} was not written\n", out);
+  return 130;
+}
+
 int run_compile(const CompileArgs& args) {
-  namespace fs = std::filesystem;
   const auto wall_start = std::chrono::steady_clock::now();
   auto fail = [](const std::string& msg) {
     fmt::print(stderr, "hjc compile: error: {}\n", msg);
     return 1;
   };
-
-  // ---- options (before any work: a usage mistake costs nothing) ----
-  SolveOptions opts;
-  PlanOptions plan_opts;
+  CompileRequest request;
   try {
-    if (args.threads < 0) throw std::invalid_argument("--threads must be positive");
-    opts.threads = args.threads;
-    if (!args.scheme.empty()) opts.scheme = rt::parse_scheme(args.scheme);
-    if (args.rk != 0) opts.rk_order = args.rk;
-    if (args.cfl != 0) opts.cfl = args.cfl;
-    parse_nodes(args.nodes, opts);
-    if (!args.max_memory.empty()) {
-      auto b = rt::parse_byte_size(args.max_memory);
-      if (!b || *b == 0)
-        throw std::invalid_argument(fmt::format("--max-memory: '{}' is not a size (e.g. 512M, 8G)", args.max_memory));
-      opts.max_memory_bytes = *b;
-    }
-    if (!args.bound.empty()) {
-      if (args.bound != "under") throw std::invalid_argument(fmt::format("--bound: only 'under' is offered, not '{}'", args.bound));
-      plan_opts.bound_under = true;
-    }
+    request = request_from(args);
   } catch (const std::exception& e) {
     return fail(e.what());
   }
-
-  // ---- front half: every user error is a Diagnostic ----
-  std::shared_ptr<const SourceFile> source;
-  Model model;
-  Plan plan;
-  std::string spec_name = args.spec;
-  try {
-    auto parsed = parse_file(args.file);
-    source = parsed.source;
-    SpecFile ast = std::move(parsed).take();
-    model = build_model(ast);
-    if (spec_name.empty()) {
-      if (model.specs.size() != 1) {
-        std::vector<std::string> names;
-        for (const auto& s : model.specs) names.push_back(s.name);
-        return fail(model.specs.empty()
-                        ? fmt::format("{} defines no spec", args.file)
-                        : fmt::format("{} defines {} specs ({}); choose one with --spec NAME", args.file,
-                                      model.specs.size(), fmt::join(names, ", ")));
-      }
-      spec_name = model.specs.front().name;
-    }
-    plan = hjc::plan(model, spec_name, plan_opts);
-    fmt::print(stderr, "{}", render(plan.warnings, source.get()));
-  } catch (const DiagnosticError& e) {
-    fmt::print(stderr, "{}", render(e.diagnostics(), source.get()));
-    return 1;
-  }
-
-  ResolvedSettings settings;
-  try {
-    settings = resolve_settings(model, spec_name, opts);
-  } catch (const DiagnosticError& e) {
-    fmt::print(stderr, "{}", render(e.diagnostics(), source.get()));
-    return 1;
-  } catch (const std::exception& e) {
-    return fail(e.what());
-  }
-
-  {
-    double horizon = 0;
-    for (const auto& st : plan.stages)
-      if (!st.solve_once) horizon = std::max(horizon, st.t1);
-    for (double t : settings.output_times)
-      if (t > horizon + 1e-9)
-        fmt::print(stderr, "hjc compile: warning: output time {:g} is after the end of {} (t = {:g}); nothing is stored there\n",
-                   t, spec_name, horizon);
-  }
-
-  // ---- where the file goes: -o, else the solve block's output (next to the spec), else spec.h5 ----
-  fs::path out;
-  if (!args.output.empty()) {
-    out = args.output;
-  } else if (!settings.output_path.empty()) {
-    out = fs::path(settings.output_path).is_absolute() ? fs::path(settings.output_path)
-                                                       : fs::path(args.file).parent_path() / settings.output_path;
-  } else {
-    out = fs::path(args.file).replace_extension(".h5");
-  }
-  {
-    fs::path dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
-    std::error_code ec;
-    if (!fs::is_directory(dir, ec)) return fail(fmt::format("cannot write {}: {} is not a directory", out.string(), dir.string()));
-    if (::access(dir.c_str(), W_OK) != 0)
-      return fail(fmt::format("cannot write {}: no permission to write in {}", out.string(), dir.string()));
-    if (fs::is_directory(out, ec)) return fail(fmt::format("cannot write {}: it is a directory", out.string()));
-    if (fs::exists(out, ec) && fs::equivalent(out, args.file, ec))
-      return fail(fmt::format("-o {} is the spec file itself; choose another output", out.string()));
-  }
-
-  // ---- solve ----
-  ProgressPrinter printer(args.quiet, static_cast<std::size_t>(settings.solver.rk_order));
-  opts.progress = [&printer](const SolveProgress& p) { printer(p); };
-  opts.stop_requested = [] { return g_interrupted.load(); };
+  std::optional<ProgressPrinter> printer;
+  std::string out = args.output;  // where the file goes, once known
+  request.before_solve = [&](const Compiled& c) {
+    fmt::print(stderr, "{}", render(c.warnings, c.model.source.get()));
+    out = c.output_path;
+    printer.emplace(args.quiet, static_cast<std::size_t>(c.settings.solver.rk_order));
+  };
+  request.solve.progress = [&printer](const SolveProgress& p) { (*printer)(p); };
+  request.solve.stop_requested = [] { return g_interrupted.load(); };
   g_interrupted.store(false);
   auto old_handler = std::signal(SIGINT, on_sigint);
   struct RestoreSignal {
@@ -270,50 +225,25 @@ int run_compile(const CompileArgs& args) {
     ~RestoreSignal() { std::signal(SIGINT, h); }
   } restore{old_handler};
 
-  Solution sol;
+  Compiled c;
   try {
-    sol = solve(model, plan, opts);
-    sol.save(out.string(), [] { return g_interrupted.load(); });
+    c = compile(request);
+  } catch (const DiagnosticError& e) {
+    fmt::print(stderr, "{}", e.render());
+    return 1;
   } catch (const SolveFailure& e) {
     if (::isatty(2) && !args.quiet && !e.memory) fmt::print(stderr, "\n");
-    if (e.interrupted || g_interrupted.load()) {
-      fmt::print(stderr, "hjc compile: interrupted; {} was not written\n", out.string());
-      return 130;
-    }
+    if (e.interrupted || g_interrupted.load()) return interrupted(out);
     if (e.memory)
       return fail(fmt::format("{}; use --nodes for a coarser grid{}", e.what(),
-                              opts.max_memory_bytes ? " or raise --max-memory" : ""));
-    return fail(fmt::format("{}; {} was not written", e.what(), out.string()));
+                              request.solve.max_memory_bytes ? " or raise --max-memory" : ""));
+    return fail(fmt::format("{}; {} was not written", e.what(), out));
   } catch (const std::exception& e) {
-    if (g_interrupted.load()) {
-      fmt::print(stderr, "hjc compile: interrupted; {} was not written\n", out.string());
-      return 130;
-    }
-    return fail(fmt::format("{}; {} was not written", e.what(), out.string()));
+    if (g_interrupted.load()) return interrupted(out);
+    return fail(out.empty() || !printer ? e.what() : fmt::format("{}; {} was not written", e.what(), out));
   }
-
-  // ---- summary ----
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  const auto& V = sol.data().answer.values;
-  double vmin = INFINITY, vmax = -INFINITY;
-  std::size_t positive = 0;
-  for (double v : V) {
-    vmin = std::min(vmin, v);
-    vmax = std::max(vmax, v);
-    positive += v > 0;
-  }
-  if (!args.quiet) {
-    const auto& st = sol.stats;
-    fmt::print(stderr, "{}: {} stage{}, {} steps, {} ({} solving, {} CPU), {} node updates/s, peak memory {}\n",
-               spec_name, st.stages, st.stages == 1 ? "" : "s", st.steps, format_seconds(wall),
-               format_seconds(st.wall_seconds), format_seconds(cpu_seconds()),
-               format_rate(st.wall_seconds > 0 ? static_cast<double>(st.node_updates) / st.wall_seconds : 0.0),
-               rt::format_bytes(peak_rss_bytes()));
-    fmt::print(stderr, "V(., 0) in [{:.4g}, {:.4g}], V > 0 on {:.1f}% of the grid{}\n", vmin, vmax,
-               V.empty() ? 0.0 : 100.0 * static_cast<double>(positive) / static_cast<double>(V.size()),
-               sol.is_bound() ? " (a sound under-approximation: --bound under)" : "");
-  }
-  if (!args.quiet) fmt::print("wrote {}\n", out.string());
+  if (!args.quiet) print_summary(c, std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
+  if (!args.quiet) fmt::print("wrote {}\n", c.output_path);
   return 0;
 }
 

@@ -3,6 +3,7 @@
 // its sign as a verdict, and the gradient. Reads the file `hjc compile`
 // wrote, through hjc::Solution (the library's API).
 #include "compiler/cli/command.hpp"
+#include "compiler/compile.hpp"
 #include "compiler/solution.hpp"
 
 #include <fmt/format.h>
@@ -66,13 +67,6 @@ std::map<std::string, double> parse_point(const std::vector<std::string>& items)
   return coords;
 }
 
-std::string verdict_of(double v, bool bound) {
-  if (v > 0) return "satisfiable";
-  if (bound) return "unknown";
-  if (v < 0) return "unsatisfiable";
-  return "boundary";
-}
-
 int run_eval(const EvalArgs& args) {
   Solution sol;
   try {
@@ -93,7 +87,7 @@ int run_eval(const EvalArgs& args) {
     return 1;
   }
   const auto names = sol.axis_names();
-  const std::string verdict = verdict_of(v, sol.is_bound());
+  const std::string verdict = hjc::verdict(v, sol.is_bound());
 
   if (args.json) {
     nlohmann::json j;

@@ -21,6 +21,7 @@
 
 #include "compiler/api.hpp"
 #include "compiler/build_model.hpp"
+#include "compiler/compile.hpp"
 #include "compiler/model.hpp"
 #include "compiler/plan.hpp"
 #include "compiler/planner.hpp"

@@ -8,3 +8,11 @@ hjc_add_gtest(test_e2e_edges LABELS e2e numerics SOURCES test_edges_and_kinks.cp
 hjc_add_gtest(test_e2e_edges_slow LABELS e2e numerics slow SOURCES test_edges_and_kinks.cpp LIBS hjc::hjc
               FILTER "GridEdges.Air3DMatchesALargerDomain")
 target_compile_definitions(test_e2e_edges_slow PRIVATE HJC_EDGES_SLOW=1)
+
+# A program of under 30 lines that does what `hjc compile` does, through
+# <hjc/hjc.hpp> alone; test_cli.cpp runs it next to `hjc compile`.
+add_executable(mini_compile mini_compile.cpp)
+target_link_libraries(mini_compile PRIVATE hjc::hjc)
+hjc_set_warnings(mini_compile)
+add_dependencies(test_e2e_cli mini_compile)
+target_compile_definitions(test_e2e_cli PRIVATE MINI_COMPILE_EXE="$<TARGET_FILE:mini_compile>")

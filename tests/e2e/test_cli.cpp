@@ -156,6 +156,25 @@ TEST(CliCompile, OutputTimeMayNameAParam) {
   EXPECT_EQ(sol.data().output_times, (std::vector<double>{0.0, 2.0}));
 }
 
+// The library's compile() is the CLI's equal: a program of under 30 lines
+// with <hjc/hjc.hpp> alone (mini_compile.cpp) writes the same answer and
+// the same summary as `hjc compile`.
+TEST(CliCompile, ALibraryProgramDoesWhatHjcCompileDoes) {
+  auto dir = scratch_dir("mini_compile");
+  fs::copy_file(spec_path("line.stl"), dir / "line.stl");
+  const std::string spec = "'" + (dir / "line.stl").string() + "'";
+  auto cli = run_hjc("compile " + spec + " --spec gra --threads 2 -o '" + (dir / "cli.h5").string() + "'", dir);
+  ASSERT_EQ(cli.rc, 0) << cli.err;
+  const std::string cmd = std::string("'") + MINI_COMPILE_EXE + "' " + spec + " gra >'" + (dir / "mini.txt").string() +
+                          "' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir / "mini.txt");
+  const std::string mini = slurp(dir / "mini.txt");
+  const auto line = cli.err.substr(cli.err.find("V(., 0) in"));
+  EXPECT_EQ(mini, line.substr(0, line.find('\n') + 1) + "wrote " + (dir / "line.h5").string() + "\n");
+  auto a = hjc::Solution::load((dir / "cli.h5").string()), b = hjc::Solution::load((dir / "line.h5").string());
+  EXPECT_EQ(a.data().answer.values, b.data().answer.values);
+}
+
 TEST(CliCompile, SeveralSpecsNeedSpec) {
   auto dir = scratch_dir("needs_spec");
   auto r = run_hjc("compile '" + spec_path("line.stl") + "' -o '" + (dir / "x.h5").string() + "'", dir);

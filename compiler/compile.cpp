@@ -1,0 +1,115 @@
+// compile: the whole of `hjc compile` as a library call (see compile.hpp).
+#include "compiler/compile.hpp"
+
+#include "compiler/build_model.hpp"
+#include "grammar/parse.hpp"
+
+#include <fmt/format.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+namespace hjc {
+
+namespace fs = std::filesystem;
+
+std::string default_spec(const Model& model) {
+  const std::string file = model.source ? model.source->name() : std::string("the spec file");
+  if (model.specs.size() == 1) return model.specs.front().name;
+  if (model.specs.empty()) throw std::invalid_argument(fmt::format("{} defines no spec", file));
+  std::vector<std::string> names;
+  for (const auto& s : model.specs) names.push_back(s.name);
+  throw std::invalid_argument(fmt::format("{} defines {} specs ({}); choose one with --spec NAME", file,
+                                          model.specs.size(), fmt::join(names, ", ")));
+}
+
+std::string output_path(const std::string& spec_file, const std::string& block_output, const std::string& requested) {
+  if (!requested.empty()) return requested;
+  if (!block_output.empty())
+    return fs::path(block_output).is_absolute() ? block_output : (fs::path(spec_file).parent_path() / block_output).string();
+  return fs::path(spec_file).replace_extension(".h5").string();
+}
+
+void check_writable(const std::string& path, const std::string& spec_file) {
+  const fs::path out = path;
+  const fs::path dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw std::invalid_argument(fmt::format("cannot write {}: {} is not a directory", path, dir.string()));
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw std::invalid_argument(fmt::format("cannot write {}: no permission to write in {}", path, dir.string()));
+  if (fs::is_directory(out, ec)) throw std::invalid_argument(fmt::format("cannot write {}: it is a directory", path));
+  if (fs::exists(out, ec) && fs::equivalent(out, spec_file, ec))
+    throw std::invalid_argument(fmt::format("-o {} is the spec file itself; choose another output", path));
+}
+
+std::vector<Diagnostic> output_time_warnings(const Model& model, const Plan& plan, const ResolvedSettings& settings) {
+  double horizon = 0;
+  for (const auto& st : plan.stages)
+    if (!st.solve_once) horizon = std::max(horizon, st.t1);
+  std::vector<Diagnostic> out;
+  for (double t : settings.output_times) {
+    if (t <= horizon + 1e-9) continue;
+    Diagnostic d;
+    d.severity = Severity::warning;
+    d.file = model.source ? model.source->name() : std::string("<spec>");
+    for (const auto& b : model.solve_blocks)  // where the time is written, when a block says it
+      if ((b.spec.empty() || b.spec == plan.spec) && b.output_times)
+        for (const auto& o : *b.output_times)
+          if (o.t == t) d.span = o.span;
+    d.message = fmt::format("output time {:g} is after the end of {} (t = {:g}); nothing is stored there", t,
+                            plan.spec, horizon);
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+Summary summarize(const Solution& solution) {
+  Summary s;
+  const auto& V = solution.data().answer.values;
+  s.nodes = V.size();
+  s.bound = solution.is_bound();
+  if (V.empty()) return s;
+  s.v_min = *std::min_element(V.begin(), V.end());
+  s.v_max = *std::max_element(V.begin(), V.end());
+  const auto positive = std::count_if(V.begin(), V.end(), [](double v) { return v > 0; });
+  s.positive_share = static_cast<double>(positive) / static_cast<double>(V.size());
+  return s;
+}
+
+std::string verdict(double value, bool bound) {
+  if (value > 0) return "satisfiable";
+  if (bound) return "unknown";
+  if (value < 0) return "unsatisfiable";
+  return "boundary";
+}
+
+Compiled compile(const CompileRequest& request) {
+  Compiled c;
+  auto parsed = parse_file(request.spec_file);
+  const auto source = parsed.source;
+  try {
+    c.model = build_model(std::move(parsed).take());
+    c.plan = plan(c.model, request.spec.empty() ? default_spec(c.model) : request.spec, request.plan);
+  } catch (const DiagnosticError& e) {
+    throw DiagnosticError(e.diagnostics(), source);
+  }
+  c.settings = resolve_settings(c.model, c.plan.spec, request.solve);
+  c.warnings = c.model.warnings;
+  c.warnings.insert(c.warnings.end(), c.plan.warnings.begin(), c.plan.warnings.end());
+  const auto late = output_time_warnings(c.model, c.plan, c.settings);
+  c.warnings.insert(c.warnings.end(), late.begin(), late.end());
+  c.output_path = output_path(request.spec_file, c.settings.output_path, request.output);
+  check_writable(c.output_path, request.spec_file);
+  if (request.before_solve) request.before_solve(c);
+  c.solution = solve(c.model, c.plan, c.settings, request.solve);
+  c.solution.save(c.output_path, request.solve.stop_requested);
+  c.summary = summarize(c.solution);
+  return c;
+}
+
+}  // namespace hjc

@@ -1,0 +1,81 @@
+#pragma once
+// compile: what `hjc compile` does, as one library call, and the rules it
+// follows (which spec, where the file goes, what to warn about, how to sum
+// up the answer), each a function a library user can call alone.
+//
+//   hjc::CompileRequest request{.spec_file = "reach.stl"};
+//   hjc::Compiled c = hjc::compile(request);     // writes reach.h5
+//   c.summary.v_min, c.summary.v_max, c.summary.positive_share
+//
+// Errors: DiagnosticError (the spec text; render() shows carets),
+// std::invalid_argument (the request: options, spec choice, output path),
+// SolveFailure (memory, NaN, interrupted), rt::ValueFileError (writing).
+
+#include "compiler/api.hpp"
+#include "compiler/model.hpp"
+#include "compiler/plan.hpp"
+#include "compiler/planner.hpp"
+#include "compiler/solution.hpp"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace hjc {
+
+struct CompileRequest {
+  std::string spec_file;     // the .stl file
+  std::string spec;          // "": the file's only spec (default_spec)
+  std::string output;        // "": output_path's rule
+  PlanOptions plan{};
+  SolveOptions solve{};      // settings over the spec's `solve` blocks, progress, stop
+  /// Called once, before solving, with all but the solution and the summary
+  /// (a CLI prints the warnings then, and notes where the file will go).
+  std::function<void(const struct Compiled&)> before_solve{};
+};
+
+/// The answer V(., 0) in figures.
+struct Summary {
+  double v_min = 0, v_max = 0;
+  double positive_share = 0;  // of the grid nodes, V > 0
+  std::size_t nodes = 0;
+  bool bound = false;         // a sound under-approximation (--bound under)
+};
+
+struct Compiled {
+  Model model;
+  Plan plan;
+  ResolvedSettings settings;
+  Solution solution;
+  std::string output_path;            // the file written
+  Summary summary;
+  std::vector<Diagnostic> warnings;   // the spec's, the plan's and the settings'
+};
+
+/// Parses, builds, plans, solves `request.spec_file` and writes the value file.
+Compiled compile(const CompileRequest& request);
+
+/// The spec to compile when none is named: the file's only one (throws
+/// std::invalid_argument naming the choices when there are none or several).
+std::string default_spec(const Model& model);
+
+/// Where the value file goes: `requested` when given, else the solve block's
+/// `output` (relative to the spec file's folder), else the spec file with .h5.
+std::string output_path(const std::string& spec_file, const std::string& block_output, const std::string& requested);
+
+/// Throws std::invalid_argument when `path` cannot be written (no such
+/// folder, no permission, a folder, the spec file itself).
+void check_writable(const std::string& path, const std::string& spec_file);
+
+/// A warning at the `output ... at` clause for every output time after the
+/// end of the plan (nothing is stored there).
+std::vector<Diagnostic> output_time_warnings(const Model& model, const Plan& plan, const ResolvedSettings& settings);
+
+/// V's range and the share of the grid where V > 0.
+Summary summarize(const Solution& solution);
+
+/// The verdict of a value: "satisfiable" (V > 0), "unsatisfiable" (V < 0),
+/// "boundary" (V = 0), or "unknown" (V <= 0 of an under-approximation).
+std::string verdict(double value, bool bound);
+
+}  // namespace hjc
