@@ -1,7 +1,7 @@
 // hjc-bench: fixed GRA stage solves in 2-D, 3-D (Air3D) and 4-D, for 1 and 2
 // threads. Counters:
 //   node_updates/s  nodes x steps x RK stages / wall seconds (the figure every
-//                   performance change is judged by; NUMERICS.md)
+//                   performance change is judged by)
 //   ms/rk_stage     wall time of one Runge-Kutta stage over the whole grid
 //   updates/cpu_s   the same per CPU second of all threads (per-thread
 //                   throughput; robust to other jobs on a shared machine)

@@ -33,7 +33,7 @@ inline std::vector<double> sample(const Grid& g, const std::function<double(std:
   return out;
 }
 
-/// 2-D: the drone of LANGUAGE.md Example 1 (x' = u + d, u in ball(0, 1),
+/// 2-D: the drone of specs/drone.stl (Example 1) (x' = u + d, u in ball(0, 1),
 /// d in box([-1.1,-1.1],[2,2])), reach-avoid (in_range U pad) | G in_range,
 /// 201 x 201 nodes, T = 1 (a slice of the 10 s problem).
 inline BenchProblem drone2d(std::size_t n = 201, double T = 1.0) {
@@ -61,7 +61,7 @@ inline BenchProblem drone2d(std::size_t n = 201, double T = 1.0) {
   return p;
 }
 
-/// 3-D: Air3D of LANGUAGE.md, 51 x 40 x 50 nodes (psi periodic), T = 2.8,
+/// 3-D: Air3D of specs/air3d.stl, 51 x 40 x 50 nodes (psi periodic), T = 2.8,
 /// avoid: V = G[0, 2.8] far, i.e. q = norm(x, y) - 5, r = -inf, l = +inf.
 inline BenchProblem air3d(double T = 2.8) {
   BenchProblem p{"air3d", Grid({Axis{"x", -6, 20, 51, false}, Axis{"y", -10, 10, 40, false},
@@ -87,7 +87,7 @@ inline BenchProblem air3d(double T = 2.8) {
   return p;
 }
 
-/// 4-D: two robots (LANGUAGE.md Example 2 dynamics): x' = (uA, uB) + d,
+/// 4-D: two robots (specs/warehouse.stl, Example 2 dynamics): x' = (uA, uB) + d,
 /// uA in ball(0, 1), uB in ball(0, 0.5), d in ball(0, 0.2) (4-D);
 /// reach-avoid q U rA on 41 x 21 x 41 x 21 nodes, T = 1 (18 steps: setup amortized).
 inline BenchProblem robots4d(double T = 1.0) {

@@ -284,7 +284,7 @@ struct Model {
   const SpecIR* find_spec(const std::string& name) const;
 };
 
-/// Readable multi-line text of the model (`hjc check --emit model`).
+/// Readable multi-line text of the model (for tests and debugging).
 std::string to_string(const System& s);
 std::string to_string(const Model& m);
 

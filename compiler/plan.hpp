@@ -42,7 +42,7 @@ struct Stage {
   std::optional<std::size_t> downstream;  // the stage whose V(., t1) enters l (Theorem 1 / Corollary 1)
   std::vector<std::size_t> reads;         // every stage this one reads (sorted)
   std::optional<std::size_t> group;       // lockstep group (index in Plan::groups)
-  std::string rule;     // the decomposition rule (MATH.md table)
+  std::string rule;     // the decomposition rule (planner.hpp's table)
   std::string result;   // the paper result it rests on
   std::string formula;  // the subformula this stage computes (part of)
   SourceSpan span;      // of that subformula

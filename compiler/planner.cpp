@@ -1,4 +1,4 @@
-// plan: Model -> Plan by the decomposition rules of MATH.md (see planner.hpp).
+// plan: Model -> Plan by the decomposition rules of planner.hpp's table.
 #include "compiler/planner.hpp"
 
 #include "compiler/fragment.hpp"

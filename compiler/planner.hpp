@@ -1,6 +1,7 @@
 #pragma once
 // plan: Model -> Plan. Rewrites a spec's formula (NNF) into a backward-ordered
-// chain of GRA stages by the decomposition rules of MATH.md:
+// chain of GRA stages by these decomposition rules (compiler/README.md lists
+// the exactly decomposable fragment):
 //   S                                    no stage: V = S(x, 0)
 //   S1 U[a,b] S2, F[a,b] S               slice [a,b] reach-avoid, slice [0,a] constrained terminal (Theorem 1)
 //   G[a,b] S (and conjunctions of G)     avoid on [a,b], terminal-only on [0,a] (Theorem 1)

@@ -7,7 +7,7 @@
 //    span of what is inside the parentheses);
 //  - the tree is plain values: copying a SpecFile deep-copies it, and nodes
 //    own their children (std::vector), so no pointer needs fixing up;
-//  - nesting depth is bounded (grammar/limits.hpp), so recursive passes over
+//  - nesting depth is bounded (kMaxNesting, kMaxTreeDepth in grammar/detail/tree.hpp), so recursive passes over
 //    the tree cannot overflow the stack;
 //  - arithmetic and formulas are separate: an Expr never contains a Formula
 //    (a formula atom is an Expr: a name of a `pred`, a comparison, or a

@@ -7,7 +7,7 @@
 //   chained)  <  + -  <  * /  <  unary -  <  ^ (right-assoc)  <  call,
 //   index, primary.
 // Which nodes are formulas and which arithmetic is decided afterwards, when
-// the parse tree becomes an AST (parse_tree_to_ast.cpp), so `((0 + 0) + 0) >= 0`
+// the parse tree becomes an AST (build_ast.cpp), so `((0 + 0) + 0) >= 0`
 // and `(a | b)` both parse without backtracking.
 //
 // Chains (a + b + c, !!!a, a U b U c) are flat repetitions here; the only

@@ -1,7 +1,7 @@
 // `hjc bench [--problem drone2d|air3d|robots4d|all] [--threads 1,2] [--scheme weno5]`:
 // solves the fixed benchmark problems of bench/problems.hpp (the same ones as
 // the hjc-bench binary) and prints, per problem and thread count, the node
-// updates per second (nodes x steps x RK stages / wall seconds, NUMERICS.md),
+// updates per second (nodes x steps x RK stages / wall seconds),
 // the time per RK stage and the wall time. Exit 0, or 1 on a solver error.
 #include "bench/problems.hpp"
 #include "compiler/cli/command.hpp"

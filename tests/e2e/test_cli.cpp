@@ -39,7 +39,7 @@ fs::path compiled_line(const std::string& spec) {
 
 }  // namespace
 
-// Paper Counter-Example 1 (MATH.md): V_GRA(-2, 0) = 1, V_reach = V_terminal = -1.
+// Paper Counter-Example 1 (specs/line.stl): V_GRA(-2, 0) = 1, V_reach = V_terminal = -1.
 TEST(CliCounterExample1, GraIsOne) {
   auto j = eval_json(compiled_line("gra"), "x=-2", scratch_dir("ce1_gra_eval"));
   EXPECT_NEAR(j["value"].get<double>(), 1.0, 0.02);

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <regex>
 #include <cstdlib>
 #include <fstream>
 
@@ -68,24 +69,28 @@ TEST_P(SpecExample, EveryFormulaRoundTripsOnItsOwn) {
 
 INSTANTIATE_TEST_SUITE_P(Specs, SpecExample, ::testing::ValuesIn(test::spec_files()));
 
-TEST(GrammarSpecs, EveryExampleOfLanguageMdIsInSpecs) {
-  // LANGUAGE.md's code blocks are the stable core: each must be a spec file
-  // here, byte for byte (outside checks rely on it).
-  std::string doc = test::read_text(std::string(HJC_SOURCE_DIR) + "/../shared/design/LANGUAGE.md");
-  if (doc.empty()) GTEST_SKIP() << "LANGUAGE.md is not next to the checkout";
-  std::vector<std::string> blocks;
-  for (std::size_t at = doc.find("```\n"); at != std::string::npos;) {
-    std::size_t end = doc.find("```", at + 4);
-    if (end == std::string::npos) break;
-    blocks.push_back(doc.substr(at + 4, end - at - 4));
-    at = doc.find("```\n", end + 3);
+// The whole specs shown in the documentation (fenced blocks that start with
+// `system NAME {` line, after comments) are real: each parses without a diagnostic.
+TEST(GrammarSpecs, EveryWholeSpecInTheDocsParses) {
+  std::size_t checked = 0;
+  for (const char* doc_name : {"/docs/language.md", "/README.md"}) {
+    const std::string doc = test::read_text(std::string(HJC_SOURCE_DIR) + doc_name);
+    ASSERT_FALSE(doc.empty()) << doc_name;
+    for (std::size_t at = doc.find("```"); at != std::string::npos;) {
+      const std::size_t body = doc.find('\n', at) + 1, end = doc.find("\n```", body);
+      if (end == std::string::npos) break;
+      const std::string block = doc.substr(body, end + 1 - body);
+      at = doc.find("```", end + 4);
+      std::size_t first = 0;  // the first line that is not a comment
+      while (first < block.size() && block[first] == '#') first = block.find('\n', first) + 1;
+      static const std::regex whole_spec(R"(^system [A-Za-z_][A-Za-z0-9_]* \{\n)");
+      if (!std::regex_search(block.substr(first), whole_spec)) continue;  // a grammar or a list of words
+      auto r = parse_string(block, doc_name);
+      EXPECT_TRUE(r.ok()) << doc_name << ":\n" << block << render(r.diagnostics, r.source.get());
+      ++checked;
+    }
   }
-  ASSERT_EQ(blocks.size(), test::spec_files().size());
-  std::vector<std::string> specs;
-  for (const auto& name : test::spec_files()) specs.push_back(test::read_text(test::spec_path(name)));
-  for (const auto& block : blocks) {
-    EXPECT_NE(std::find(specs.begin(), specs.end(), block), specs.end()) << "not in specs/:\n" << block;
-  }
+  EXPECT_GE(checked, 2u);  // language.md's first example and README's reach.stl
 }
 
 }  // namespace
