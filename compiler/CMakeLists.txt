@@ -8,15 +8,20 @@ add_library(hjc_compiler
   build_model.cpp
   compile.cpp
   constant.cpp
+  field.cpp
   fragment.cpp
   lower.cpp
   memory_budget.cpp
   model.cpp
   plan.cpp
+  lemma2.cpp
+  plan_builder.cpp
   planner.cpp
+  slices.cpp
   simplify.cpp
   solution.cpp
   solution_control.cpp
+  solve_plan.cpp
   solve_block.cpp
   validate.cpp
 )

@@ -1,6 +1,6 @@
 #include "compiler/api.hpp"
 
-#include "compiler/lower.hpp"
+#include "compiler/solve_plan.hpp"
 #include "compiler/version.hpp"
 
 #include <fmt/format.h>
@@ -254,7 +254,7 @@ Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& set
   sol.stats = stats;
   const System system = model.system;
   const rt::Grid grid = ps.grid;
-  sol.set_dynamics_factory([system, grid] { return lower_dynamics(system, grid); });
+  sol.set_dynamics_factory([system, grid] { return runtime_dynamics(system, grid); });
   return sol;
 }
 

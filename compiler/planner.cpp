@@ -1,13 +1,17 @@
-// plan: Model -> Plan by the decomposition rules of planner.hpp's table.
+// plan: Model -> Plan, one function per rule of planner.hpp's table. Each
+// precondition of a rule is checked in one place: as_reach (the constraint
+// of U is a state formula), as_always (G of a state formula), release (both
+// sides state formulas), nested_target (time-invariant problem).
 #include "compiler/planner.hpp"
 
 #include "compiler/fragment.hpp"
+#include "compiler/lemma2.hpp"
+#include "compiler/plan_builder.hpp"
 #include "compiler/simplify.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cmath>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -16,42 +20,94 @@ namespace hjc {
 
 namespace {
 
-/// A compiled formula: its value at the start time as an expression over
-/// states, t (meaning the start time) and stage values.
-struct Value {
-  Expr expr;
-  bool bound = false;
-};
+using namespace planning;
 
-/// absolute: the formula starts at t = 0 of the spec (stage times absolute,
-/// split at jump times); nested: a target formula of a time-invariant
-/// problem, solved once in its own time (read at its start).
-enum class Frame { absolute, nested };
+[[noreturn]] void fail(const NotExact& n) { throw NotExactError{n}; }
 
-struct Branch {
-  double a = 0, b = 0;
-  Formula target;
-};
+void collect_pred_jumps(const Formula& f, std::set<double>& out) {
+  if (f->kind == FormulaKind::pred)
+    for (double j : jump_times(f->pred)) out.insert(j);
+  for (auto& a : f->args) collect_pred_jumps(a, out);
+}
 
-/// A disjunction of untils that share the constraint q (F: q = true,
-/// G[0,b] q: the point window [b, b] with target q).
-struct ReachGroup {
-  Expr q = Expr::inf();
-  std::string key;
-  std::vector<Branch> branches;
-  std::vector<Formula> members;
-};
+bool depends_on_time(const Formula& f) {
+  if (f->kind == FormulaKind::pred && deps(f->pred).time) return true;
+  return std::any_of(f->args.begin(), f->args.end(), depends_on_time);
+}
 
-/// G[a,b] s, a conjunct.
-struct GTerm {
-  double a = 0, b = 0;
-  Expr s;
-};
+/// The operands of an n-ary and/or: the state formulas (as robustness
+/// expressions) and the temporal ones, each in order.
+std::pair<std::vector<Expr>, std::vector<Formula>> split_state_temporal(const Formula& f) {
+  std::vector<Expr> state;
+  std::vector<Formula> temporal;
+  for (auto& a : f->args) {
+    if (is_state_formula(a))
+      state.push_back(state_expr(a));
+    else
+      temporal.push_back(a);
+  }
+  return {std::move(state), std::move(temporal)};
+}
 
-/// Window ends and jump times closer than this (relative) are one time:
-/// 0.1 + 0.2 and 0.3 must not make a slice of 5e-17.
-bool same_time(double a, double b) {
-  return std::fabs(a - b) <= 1e-9 * std::max({1.0, std::fabs(a), std::fabs(b)});
+/// Precondition of the always rule: G of a state formula.
+GTerm as_always(const Formula& g) {
+  if (!is_state_formula(g->args[0])) fail(reasons::always_of_temporal(g));
+  return {g->interval.lo, g->interval.hi, state_expr(g->args[0])};
+}
+
+std::optional<ReachGroup> as_reach(const Formula& f);
+
+/// Merges the reach groups of `members` (the disjuncts of `disj`) into `out`;
+/// the reason when one is no reach task or its constraint differs.
+std::optional<NotExact> merge_reaches(const Formula& disj, const std::vector<Formula>& members,
+                                      std::optional<ReachGroup>& out) {
+  for (auto& t : members) {
+    auto rg = as_reach(t);
+    if (!rg) return reasons::disjunction_not_reach(disj, t);
+    if (out && out->key != rg->key) return reasons::disjunction_different_constraints(disj, out->members[0], t);
+    if (!out) {
+      out = std::move(rg);
+      continue;
+    }
+    out->branches.insert(out->branches.end(), rg->branches.begin(), rg->branches.end());
+    out->members.insert(out->members.end(), rg->members.begin(), rg->members.end());
+  }
+  return std::nullopt;
+}
+
+/// `f` as a reach group: an until (precondition: its constraint is a state
+/// formula), an eventually, G[0,b] q, or a disjunction of those sharing q.
+std::optional<ReachGroup> as_reach(const Formula& f) {
+  ReachGroup g;
+  switch (f->kind) {
+    case FormulaKind::until:
+      if (!is_state_formula(f->args[0])) fail(reasons::until_constraint_temporal(f));
+      g.q = state_expr(f->args[0]);
+      g.branches.push_back({f->interval.lo, f->interval.hi, f->args[1]});
+      break;
+    case FormulaKind::eventually: g.branches.push_back({f->interval.lo, f->interval.hi, f->args[0]}); break;
+    case FormulaKind::always:
+      if (f->interval.lo != 0 || !is_state_formula(f->args[0])) return std::nullopt;
+      g.q = state_expr(f->args[0]);
+      g.branches.push_back({f->interval.hi, f->interval.hi, f->args[0]});
+      break;
+    case FormulaKind::or_: {
+      std::optional<ReachGroup> merged;
+      if (merge_reaches(f, f->args, merged)) return std::nullopt;
+      return merged;
+    }
+    default: return std::nullopt;
+  }
+  g.key = structural_key(strip_names(g.q));
+  g.members.push_back(f);
+  return g;
+}
+
+/// The GRA form: a disjunction of exactly an until / eventually and G[0,b] q.
+bool is_gra_form(const ReachGroup& rg) {
+  bool has_g = std::any_of(rg.members.begin(), rg.members.end(),
+                           [](const Formula& m) { return m->kind == FormulaKind::always; });
+  return has_g && rg.members.size() == 2;
 }
 
 class Planner {
@@ -60,122 +116,48 @@ class Planner {
 
   Plan run(const Formula& f0, const std::string& name, SourceSpan span) {
     Formula f = opt_.simplify ? simplify(f0) : f0;
-    p_.spec = name;
-    p_.formula = to_string(f);
-    p_.span = span;
+    Plan& p = b_.plan;
+    p.spec = name;
+    p.formula = to_string(f);
+    p.span = span;
     std::set<double> js(m_.system.jump_times.begin(), m_.system.jump_times.end());
     collect_pred_jumps(f, js);
-    jumps_.assign(js.begin(), js.end());
-    Value v = compile(f, Frame::absolute);
-    v.expr = drop_unread_stages(v.expr);
-    p_.answer = v.expr;
-    p_.bound = v.bound;
+    b_.jumps.assign(js.begin(), js.end());
+    Value v = plan(f, Frame::absolute);
+    v.expr = drop_unread_stages(b_, v.expr);
+    b_.cite_all();
+    p.answer = v.expr;
+    p.bound = v.bound;
     auto d = deps(v.expr);
     if (v.expr->op == Op::stage_value)
-      p_.answer_stage = v.expr->index;
+      p.answer_stage = v.expr->index;
     else if (!d.stages.empty())
-      p_.answer_stage = d.stages.back();
-    p_.jump_times.assign(used_jumps_.begin(), used_jumps_.end());
-    std::sort(p_.jump_times.begin(), p_.jump_times.end());
-    p_.jump_times.erase(std::unique(p_.jump_times.begin(), p_.jump_times.end()), p_.jump_times.end());
-    for (auto& pr : m_.preds) p_.predicates.emplace_back(pr.name, to_string(pr.body));
-    return std::move(p_);
+      p.answer_stage = d.stages.back();
+    p.jump_times.assign(b_.used_jumps.begin(), b_.used_jumps.end());  // a set: sorted, unique
+    for (auto& pr : m_.preds) p.predicates.emplace_back(pr.name, to_string(pr.body));
+    return std::move(p);
   }
 
  private:
   const Model& m_;
   PlanOptions opt_;
-  Plan p_;
-  std::vector<double> jumps_;
+  Builder b_;
   std::map<std::string, Value> nested_cache_;
-  std::set<double> used_jumps_;  // jump times some stage was split at
-  bool in_negation_ = false;     // planning !f for through_negation()
+  bool in_negation_ = false;  // planning !f for through_negation()
 
-  /// Removes the stages nothing reads (e.g. the W slices before a reach
-  /// window, whose value no target needs) and renumbers the rest; returns the
-  /// answer with its references renumbered.
-  Expr drop_unread_stages(const Expr& answer) {
-    const std::size_t n = p_.stages.size();
-    std::vector<bool> live(n, false);
-    for (auto k : deps(answer).stages) live[k] = true;
-    for (std::size_t i = n; i-- > 0;) {
-      if (!live[i]) continue;
-      for (auto k : p_.stages[i].reads) live[k] = true;
-      if (p_.stages[i].group)
-        for (auto k : p_.groups[*p_.stages[i].group].stages) live[k] = true;
-    }
-    if (std::all_of(live.begin(), live.end(), [](bool b) { return b; })) return answer;
-    std::vector<std::size_t> to(n, 0);
-    std::size_t next = 0;
-    for (std::size_t i = 0; i < n; ++i)
-      if (live[i]) to[i] = next++;
-    auto remap = [&](const Expr& e) {
-      return map_stage_refs(e, [&](std::size_t k, std::optional<double> at) { return Expr::stage_value(to[k], at); });
-    };
-    auto remap_all = [&](std::vector<std::size_t> ks) {
-      for (auto& k : ks) k = to[k];
-      return ks;
-    };
-    std::vector<Stage> kept;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!live[i]) continue;
-      Stage s = p_.stages[i];
-      s.id = to[i];
-      s.target = remap(s.target);
-      s.constraint = remap(s.constraint);
-      s.terminal = remap(s.terminal);
-      if (s.downstream) {
-        s.downstream = to[*s.downstream];
-        auto pos = s.result.rfind("downstream = stage ");
-        if (pos != std::string::npos) s.result = s.result.substr(0, pos) + fmt::format("downstream = stage {}", *s.downstream + 1);
-      }
-      s.reads = remap_all(s.reads);
-      s.handover = remap_all(s.handover);
-      kept.push_back(std::move(s));
-    }
-    for (auto& g : p_.groups) g.stages = remap_all(g.stages);
-    p_.stages = std::move(kept);
-    return remap(answer);
-  }
-
-  [[noreturn]] void fail(const NotExact& n) { throw NotExactError{n}; }
-
-  static void collect_pred_jumps(const Formula& f, std::set<double>& out) {
-    if (f->kind == FormulaKind::pred)
-      for (double j : jump_times(f->pred)) out.insert(j);
-    for (auto& a : f->args) collect_pred_jumps(a, out);
-  }
-
-  static bool depends_on_time(const Formula& f) {
-    if (f->kind == FormulaKind::pred) {
-      if (deps(f->pred).time) return true;
-    }
-    for (auto& a : f->args)
-      if (depends_on_time(a)) return true;
-    return false;
-  }
-
-  /// Why `inner` cannot be a nested target solved once ("" when it can).
-  std::string time_variance(const Formula& inner) const {
-    if (!m_.system.jump_times.empty())
-      return fmt::format("the dynamics jump in t (at {})", fmt::join(m_.system.jump_times, ", "));
-    if (m_.system.time_varying) return "the dynamics depend on t";
-    if (depends_on_time(inner)) return "its predicates depend on t";
-    return "";
-  }
-
-  // ---- the rules ---------------------------------------------------------
-
-  Value compile(const Formula& f, Frame fr) {
-    if (is_state_formula(f)) return {state_expr(f)};
+  /// Any formula: a state formula, a row of the table by its top operator,
+  /// or (when that fails for a conjunction / disjunction) the negation of
+  /// a chain. Nested formulas are shared: equal ones are solved once.
+  Value plan(const Formula& f, Frame fr) {
+    if (is_state_formula(f)) return {state_expr(f)};  // S: no stage
     std::string key;
     if (fr == Frame::nested) {
       key = structural_key(f);
-      if (auto it = nested_cache_.find(key); it != nested_cache_.end()) return it->second;  // share: solve once
+      if (auto it = nested_cache_.find(key); it != nested_cache_.end()) return it->second;
     }
     Value v;
     try {
-      v = compile_direct(f, fr);
+      v = by_operator(f, fr);
     } catch (const NotExactError&) {
       // a conjunction (disjunction) that NNF made from a negated disjunction
       // (conjunction) may be the negation of a chain: Lemma 2
@@ -188,181 +170,131 @@ class Planner {
     return v;
   }
 
-  /// Plans f as the negation of the chain of !f, each stage negated by
-  /// Lemma 2: r~ = -q, q~ = -min(q, r), l~ = max(-q(T), min(-r(T), -l_own, V~_next(T))).
-  /// Only for chains whose tubes are state expressions (no nested target,
-  /// no lockstep); nullopt (nothing planned) otherwise.
-  std::optional<Value> through_negation(const Formula& f, Frame fr) {
-    const std::size_t first = p_.stages.size(), groups0 = p_.groups.size();
-    const auto cache0 = nested_cache_;
-    const bool bound0 = opt_.bound_under;
-    auto rollback = [&] {
-      p_.stages.resize(first);
-      p_.groups.resize(groups0);
-      nested_cache_ = cache0;
-    };
-    Value w;
-    in_negation_ = true;
-    opt_.bound_under = false;  // -max(V1, V2) is no bound of anything
-    try {
-      w = compile_direct(simplify(negate(f)), fr);
-    } catch (const NotExactError&) {
-      in_negation_ = false;
-      opt_.bound_under = bound0;
-      rollback();
-      return std::nullopt;
+  Value by_operator(const Formula& f, Frame fr) {
+    switch (f->kind) {
+      case FormulaKind::and_: return conjunction(f, fr);
+      case FormulaKind::or_: return disjunction(f, fr);
+      case FormulaKind::until:
+      case FormulaKind::eventually: return until(f, fr);
+      case FormulaKind::always: return always({as_always(f)}, f, fr);
+      case FormulaKind::release: return release(f, fr);
+      default: return {state_expr(f)};
     }
-    in_negation_ = false;
-    opt_.bound_under = bound0;
-    const std::size_t end = p_.stages.size();
-    bool chain = end > first && w.expr->op == Op::stage_value && w.expr->at && w.expr->index + 1 == end;
-    for (std::size_t i = first; chain && i < end; ++i) {
-      const Stage& s = p_.stages[i];
-      chain = !s.group && deps(s.target).stages.empty() && deps(s.constraint).stages.empty();
-      auto ts = deps(s.terminal).stages;
-      chain = chain && ts.size() <= 1 && (ts.empty() || (s.downstream && ts[0] == *s.downstream && ts[0] >= first));
-    }
-    if (!chain) {
-      rollback();
-      return std::nullopt;
-    }
-    for (std::size_t i = first; i < end; ++i) {
-      Stage& s = p_.stages[i];
-      Expr l_own = s.terminal;
-      if (s.downstream) {
-        std::vector<Expr> rest;
-        if (s.terminal->op == Op::max)
-          for (auto& a : s.terminal->args)
-            if (a->op != Op::stage_value) rest.push_back(a);
-        l_own = max(rest);
-      }
-      Expr next = s.downstream ? Expr::stage_value(*s.downstream, s.t1) : Expr::inf();
-      Expr r = s.target, q = s.constraint;
-      s.target = -q;
-      s.constraint = -min(q, r);
-      s.terminal = max(-q, min({-r, -l_own, next}));
-      s.rule = "negation through Lemma 2 of the chain of " + s.formula + " (" + s.rule + ")";
-      s.result = "Lemma 2 (pathwise), " + s.result;
-      s.formula = to_string(f);
-      s.span = f->span;
-      s.handover.clear();
-    }
-    return w;
   }
 
-  Value compile_direct(const Formula& f, Frame fr) {
+  // ---- the rows of the table ---------------------------------------------
+
+  /// S1 U[a,b] S2, F[a,b] S: a slice per window end (Theorem 1).
+  Value until(const Formula& f, Frame fr) {
+    const char* rule = f->kind == FormulaKind::eventually ? rules::eventually : rules::until;
+    return reach(as_reach(f), {}, rule, nullptr, f, fr);
+  }
+
+  /// G[a,b] S and conjunctions of such G: a time-varying constraint tube.
+  Value always(std::vector<GTerm> gs, const Formula& src, Frame fr) {
+    return reach(std::nullopt, std::move(gs), rules::always, nullptr, src, fr);
+  }
+
+  /// (S1 U[0,b] S2) | G[0,b] S1 (Example 1), and disjunctions of untils
+  /// sharing their constraint (Example 2).
+  Value shared_constraint(const ReachGroup& rg, const Formula& src, Frame fr) {
+    if (is_gra_form(rg)) return reach(rg, {}, rules::gra, "definition of the GRA (paper Example 1)", src, fr);
+    return reach(rg, {}, rules::disjunction, nullptr, src, fr);
+  }
+
+  /// G[..] S & ... & (reach group): W in lockstep.
+  Value reach_always_avoid(const ReachGroup& rg, std::vector<GTerm> gs, const Formula& src, Frame fr) {
+    return reach(rg, std::move(gs), rules::reach_always_avoid, nullptr, src, fr);
+  }
+
+  /// S1 U[a,b] Phi, Phi temporal: Phi's chain solved once (precondition:
+  /// the dynamics and Phi's predicates do not depend on t).
+  Target nested_target(const Formula& outer, const Formula& inner, bool& bound) {
+    if (auto cause = time_variance(inner); !cause.empty()) fail(reasons::nested_time_varying(outer, inner, cause));
+    Value w = plan(inner, Frame::nested);
+    bound = bound || w.bound;
+    return {w.expr, deps(w.expr).stages};
+  }
+
+  /// S1 R[a,b] S2: the dual (!S1) U[a,b] (!S2), every slice negated by Lemma 2.
+  Value release(const Formula& f, Frame fr) {
+    if (!is_state_formula(f->args[0]) || !is_state_formula(f->args[1])) fail(reasons::release_temporal(f));
+    const Expr s1 = state_expr(f->args[0]), s2 = state_expr(f->args[1]);
+    std::vector<double> ends{0, f->interval.lo, f->interval.hi};
+    auto bps = b_.breakpoints(ends, f->interval.hi, fr);
+    const double a = snap(f->interval.lo, bps), b = snap(f->interval.hi, bps);
+    std::optional<std::size_t> next;
+    for (std::size_t k = bps.size() - 1; k-- > 0;) {
+      const double t0 = bps[k], t1 = bps[k + 1];
+      const Expr qd = -s1;
+      const Expr rd = (a <= t0 && t1 <= b && a < b) ? -s2 : Expr::neg_inf();
+      const Expr ld = (a == b && b == t1) ? -s2 : Expr::neg_inf();
+      Tubes n = negate_by_lemma2(rd, qd, ld, next ? Expr::stage_value(*next, t1) : Expr::inf());
+      Stage s;
+      s.t0 = t0;
+      s.t1 = t1;
+      s.target = n.target;
+      s.constraint = n.constraint;
+      s.terminal = n.terminal;
+      s.downstream = next;
+      s.rule = rules::release;
+      s.formula = to_string(f);
+      s.span = f->span;
+      next = b_.add_stage(std::move(s), {"Lemma 2 (negation of the dual until's GRA, pathwise)", b_.is_jump(t1, ends)},
+                          fr);
+    }
+    return {Expr::stage_value(*next, 0.0)};
+  }
+
+  /// S & Phi (min with S at the start time), and the conjunction rows: G
+  /// conjuncts alone, or with one reach task (reach-always-avoid).
+  Value conjunction(const Formula& f, Frame fr) {
+    auto [state, temporal] = split_state_temporal(f);
     Value v;
-    switch (f->kind) {
-      case FormulaKind::and_: v = compile_and(f, fr); break;
-      case FormulaKind::or_: v = compile_or(f, fr); break;
-      case FormulaKind::until:
-      case FormulaKind::eventually: {
-        if (f->kind == FormulaKind::until && !is_state_formula(f->args[0])) fail(reasons::until_constraint_temporal(f));
-        auto rg = as_reach(f);
-        v = compile_reach(rg, {}, fr, f);
-        break;
+    if (temporal.size() == 1) {
+      v = plan(temporal[0], fr);
+    } else {
+      std::vector<GTerm> gs;
+      std::optional<ReachGroup> rg;
+      Formula reach_f;
+      for (auto& t : temporal) {
+        if (t->kind == FormulaKind::always) {
+          gs.push_back(as_always(t));
+          continue;
+        }
+        auto r = t->kind == FormulaKind::until || t->kind == FormulaKind::eventually || t->kind == FormulaKind::or_
+                     ? as_reach(t)
+                     : std::nullopt;
+        if (!r) fail(reasons::conjunction_member(f, t));
+        if (rg) fail(reasons::conjunction_of_reaches(f, reach_f, t));
+        rg = std::move(r);
+        reach_f = t;
       }
-      case FormulaKind::always:
-        if (!is_state_formula(f->args[0])) fail(reasons::always_of_temporal(f));
-        v = compile_reach(std::nullopt, {GTerm{f->interval.lo, f->interval.hi, state_expr(f->args[0])}}, fr, f);
-        break;
-      case FormulaKind::release: v = compile_release(f, fr); break;
-      default: v = {state_expr(f)};
+      Formula tf = temporal.size() == f->args.size() ? f : formula::conj(temporal, f->span);
+      v = rg ? reach_always_avoid(*rg, std::move(gs), tf, fr) : always(std::move(gs), tf, fr);
+    }
+    if (!state.empty()) {
+      state.push_back(v.expr);
+      v.expr = min(state);
     }
     return v;
   }
 
-  std::optional<ReachGroup> as_reach(const Formula& f) {
-    ReachGroup g;
-    switch (f->kind) {
-      case FormulaKind::until:
-        if (!is_state_formula(f->args[0])) fail(reasons::until_constraint_temporal(f));
-        g.q = state_expr(f->args[0]);
-        g.branches.push_back({f->interval.lo, f->interval.hi, f->args[1]});
-        break;
-      case FormulaKind::eventually:
-        g.branches.push_back({f->interval.lo, f->interval.hi, f->args[0]});
-        break;
-      case FormulaKind::always:
-        if (f->interval.lo != 0 || !is_state_formula(f->args[0])) return std::nullopt;
-        g.q = state_expr(f->args[0]);
-        g.branches.push_back({f->interval.hi, f->interval.hi, f->args[0]});
-        break;
-      case FormulaKind::or_: {
-        std::optional<ReachGroup> merged;
-        for (auto& a : f->args) {
-          auto r = as_reach(a);
-          if (!r || (merged && merged->key != r->key)) return std::nullopt;
-          if (!merged)
-            merged = r;
-          else {
-            merged->branches.insert(merged->branches.end(), r->branches.begin(), r->branches.end());
-            merged->members.insert(merged->members.end(), r->members.begin(), r->members.end());
-          }
-        }
-        return merged;
-      }
-      default: return std::nullopt;
-    }
-    g.key = structural_key(strip_names(g.q));
-    g.members.push_back(f);
-    return g;
-  }
-
-  /// The operands of an n-ary and/or: the state formulas (as robustness
-  /// expressions) and the temporal ones, each in order.
-  std::pair<std::vector<Expr>, std::vector<Formula>> split_state_temporal(const Formula& f) {
-    std::vector<Expr> state;
-    std::vector<Formula> temporal;
-    for (auto& a : f->args) {
-      if (is_state_formula(a))
-        state.push_back(state_expr(a));
-      else
-        temporal.push_back(a);
-    }
-    return {std::move(state), std::move(temporal)};
-  }
-
-  Value compile_or(const Formula& f, Frame fr) {
+  /// S | Phi (max with S at the start time), and the disjunction rows:
+  /// reach tasks sharing a constraint, or (`--bound under`) max(V1, V2).
+  Value disjunction(const Formula& f, Frame fr) {
     auto [state, temporal] = split_state_temporal(f);
     Value v;
     if (temporal.size() == 1) {
-      v = compile(temporal[0], fr);
+      v = plan(temporal[0], fr);
     } else {
-      std::optional<NotExact> why;
       std::optional<ReachGroup> merged;
-      for (auto& t : temporal) {
-        if (t->kind == FormulaKind::until && !is_state_formula(t->args[0])) fail(reasons::until_constraint_temporal(t));
-        auto rg = as_reach(t);
-        if (!rg) {
-          why = reasons::disjunction_not_reach(f, t);
-          break;
-        }
-        if (merged && merged->key != rg->key) {
-          why = reasons::disjunction_different_constraints(f, merged->members[0], t);
-          break;
-        }
-        if (!merged)
-          merged = rg;
-        else {
-          merged->branches.insert(merged->branches.end(), rg->branches.begin(), rg->branches.end());
-          merged->members.insert(merged->members.end(), rg->members.begin(), rg->members.end());
-        }
-      }
-      if (why) {
+      if (auto why = merge_reaches(f, temporal, merged)) {
         if (!(opt_.bound_under && why->boundable)) fail(*why);
-        // sound under-approximation: max of the values of the disjuncts
-        std::size_t first = p_.stages.size();
-        std::vector<Expr> vs;
-        for (auto& t : temporal) vs.push_back(compile(t, fr).expr);
-        for (std::size_t i = first; i < p_.stages.size(); ++i) p_.stages[i].bound = true;
-        v = {max(vs), true};
-        p_.notes.push_back(fmt::format("`{}` is planned as the under-approximation max of its disjuncts' values "
-                                       "(--bound under): {}",
-                                       quote(f, m_.source.get()), why->why));
+        v = bounded(f, temporal, *why, fr);
       } else {
         Formula tf = temporal.size() == f->args.size() ? f : formula::disj(temporal, f->span);
-        v = compile_reach(merged, {}, fr, tf);
+        v = shared_constraint(*merged, tf, fr);
       }
     }
     if (!state.empty()) {
@@ -372,305 +304,118 @@ class Planner {
     return v;
   }
 
-  Value compile_and(const Formula& f, Frame fr) {
-    auto [state, temporal] = split_state_temporal(f);
-    Value v;
-    if (temporal.size() == 1) {
-      v = compile(temporal[0], fr);
-    } else {
-      std::vector<GTerm> gs;
-      std::optional<ReachGroup> reach;
-      Formula reach_f;
-      for (auto& t : temporal) {
-        switch (t->kind) {
-          case FormulaKind::always:
-            if (!is_state_formula(t->args[0])) fail(reasons::always_of_temporal(t));
-            gs.push_back({t->interval.lo, t->interval.hi, state_expr(t->args[0])});
-            break;
-          case FormulaKind::until:
-          case FormulaKind::eventually:
-          case FormulaKind::or_: {
-            if (t->kind == FormulaKind::until && !is_state_formula(t->args[0]))
-              fail(reasons::until_constraint_temporal(t));
-            auto rg = as_reach(t);
-            if (!rg) fail(reasons::conjunction_member(f, t));
-            if (reach) fail(reasons::conjunction_of_reaches(f, reach_f, t));
-            reach = rg;
-            reach_f = t;
-            break;
-          }
-          default: fail(reasons::conjunction_member(f, t));
-        }
-      }
-      Formula tf = temporal.size() == f->args.size() ? f : formula::conj(temporal, f->span);
-      v = compile_reach(reach, gs, fr, tf);
-    }
-    if (!state.empty()) {
-      state.push_back(v.expr);
-      v.expr = min(state);
-    }
-    return v;
+  /// `--bound under`: the sound under-approximation max of the disjuncts' values.
+  Value bounded(const Formula& f, const std::vector<Formula>& disjuncts, const NotExact& why, Frame fr) {
+    const std::size_t first = b_.plan.stages.size();
+    std::vector<Expr> vs;
+    for (auto& t : disjuncts) vs.push_back(plan(t, fr).expr);
+    for (std::size_t i = first; i < b_.plan.stages.size(); ++i) b_.plan.stages[i].bound = true;
+    b_.plan.notes.push_back(fmt::format("`{}` is planned as the under-approximation max of its disjuncts' values "
+                                        "(--bound under): {}",
+                                        quote(f, m_.source.get()), why.why));
+    return {max(vs), true};
   }
 
-  std::vector<double> breakpoints(std::vector<double> bps, double end, Frame fr) {
-    bps.push_back(0);
-    if (fr == Frame::absolute)
-      for (double j : jumps_)
-        if (j > 0 && j < end) {
-          bps.push_back(j);
-          used_jumps_.insert(j);
-        }
-    std::sort(bps.begin(), bps.end());
-    bps.erase(std::unique(bps.begin(), bps.end(), same_time), bps.end());
-    return bps;
-  }
-
-  static double snap(double x, const std::vector<double>& bps) {
-    for (double b : bps)
-      if (same_time(x, b)) return b;
-    return x;
-  }
-
-  bool is_jump(double t, const std::vector<double>& formula_bps) const {
-    auto has = [t](const std::vector<double>& v) {
-      return std::any_of(v.begin(), v.end(), [t](double x) { return same_time(x, t); });
+  /// Phi whose negation is a chain with state tubes only (no nested target,
+  /// no lockstep): that chain, each stage negated by Lemma 2; nullopt
+  /// (nothing planned) otherwise.
+  std::optional<Value> through_negation(const Formula& f, Frame fr) {
+    const auto mark = b_.mark();
+    const auto cache0 = nested_cache_;
+    const bool bound0 = opt_.bound_under;
+    auto rollback = [&] {
+      b_.rollback(mark);
+      nested_cache_ = cache0;
     };
-    return has(jumps_) && !has(formula_bps);
+    Value w;
+    in_negation_ = true;
+    opt_.bound_under = false;  // -max(V1, V2) is no bound of anything
+    try {
+      w = by_operator(simplify(negate(f)), fr);
+    } catch (const NotExactError&) {
+      in_negation_ = false;
+      opt_.bound_under = bound0;
+      rollback();
+      return std::nullopt;
+    }
+    in_negation_ = false;
+    opt_.bound_under = bound0;
+    if (!is_plain_chain(mark.stages, w)) {
+      rollback();
+      return std::nullopt;
+    }
+    for (std::size_t i = mark.stages; i < b_.plan.stages.size(); ++i) negate_stage(i, f);
+    return w;
   }
 
-  std::string result_text(const Stage& s, bool jump, const char* base) const {
-    std::string r = base ? std::string(base) + ", " : std::string();
+  /// Stages [first, end) form one chain read at its last stage, each with
+  /// state tubes and a terminal that reads at most its downstream stage.
+  bool is_plain_chain(std::size_t first, const Value& w) const {
+    const auto& st = b_.plan.stages;
+    const std::size_t end = st.size();
+    bool chain = end > first && w.expr->op == Op::stage_value && w.expr->at && w.expr->index + 1 == end;
+    for (std::size_t i = first; chain && i < end; ++i) {
+      const Stage& s = st[i];
+      chain = !s.group && deps(s.target).stages.empty() && deps(s.constraint).stages.empty();
+      auto ts = deps(s.terminal).stages;
+      chain = chain && ts.size() <= 1 && (ts.empty() || (s.downstream && ts[0] == *s.downstream && ts[0] >= first));
+    }
+    return chain;
+  }
+
+  /// Stage i of the chain of !f, negated by Lemma 2 into a stage of f.
+  void negate_stage(std::size_t i, const Formula& f) {
+    Stage& s = b_.plan.stages[i];
+    Expr l_own = s.terminal;
     if (s.downstream) {
-      if (jump)
-        r += fmt::format("Corollary 1 (Algorithm 1: split at the jump t = {}), downstream = stage {}", s.t1,
-                         *s.downstream + 1);
-      else
-        r += fmt::format("Theorem 1, downstream = stage {}", *s.downstream + 1);
-    } else {
-      r += "Theorem 2 (GRA value, last slice)";
+      std::vector<Expr> rest;
+      if (s.terminal->op == Op::max)
+        for (auto& a : s.terminal->args)
+          if (a->op != Op::stage_value) rest.push_back(a);
+      l_own = max(rest);
     }
-    return r;
+    Expr next = s.downstream ? Expr::stage_value(*s.downstream, s.t1) : Expr::inf();
+    Tubes n = negate_by_lemma2(s.target, s.constraint, l_own, next);
+    s.target = n.target;
+    s.constraint = n.constraint;
+    s.terminal = n.terminal;
+    s.rule = "negation through Lemma 2 of the chain of " + s.formula + " (" + s.rule + ")";
+    Citation& c = b_.cites[i];
+    c.base = c.base.empty() ? "Lemma 2 (pathwise)" : "Lemma 2 (pathwise), " + c.base;
+    s.formula = to_string(f);
+    s.span = f->span;
+    s.handover.clear();
   }
 
-  std::size_t add_stage(Stage s, Frame fr) {
-    s.id = p_.stages.size();
-    s.solve_once = fr == Frame::nested;
-    std::set<std::size_t> reads;
-    for (const Expr* e : {&s.target, &s.constraint, &s.terminal})
-      for (auto k : deps(*e).stages) reads.insert(k);
-    s.reads.assign(reads.begin(), reads.end());
-    for (auto k : s.reads)
-      if (p_.stages[k].bound) s.bound = true;
-    p_.stages.push_back(std::move(s));
-    return p_.stages.back().id;
-  }
+  // ---- shared by the reach / avoid rows ----------------------------------
 
-  Value compile_reach(const std::optional<ReachGroup>& rg, const std::vector<GTerm>& gs, Frame fr,
-                      const Formula& src) {
-    std::vector<double> formula_bps;
-    double B = 0, E = 0;
+  /// The chain of a reach group and / or G conjuncts under `rule`: targets
+  /// (state formulas, or nested targets solved once), then the slices.
+  Value reach(std::optional<ReachGroup> rg, std::vector<GTerm> gs, const char* rule, const char* base,
+              const Formula& src, Frame fr) {
+    Chain c;
+    c.rule = rule;
+    c.base = base;
+    c.avoid = std::move(gs);
+    c.src = src;
     if (rg)
-      for (auto& br : rg->branches) {
-        formula_bps.push_back(br.a);
-        formula_bps.push_back(br.b);
-        B = std::max(B, br.b);
-      }
-    for (auto& g : gs) {
-      formula_bps.push_back(g.a);
-      formula_bps.push_back(g.b);
-      E = std::max(E, g.b);
-    }
-    formula_bps.push_back(0);
-    const double end = std::max(B, E);
-    auto bps = breakpoints(formula_bps, end, fr);
-    // window ends as breakpoints (so that the comparisons below are exact)
-    std::optional<ReachGroup> rg_snapped = rg;
-    std::vector<GTerm> gs_snapped = gs;
-    if (rg_snapped)
-      for (auto& br : rg_snapped->branches) {
-        br.a = snap(br.a, bps);
-        br.b = snap(br.b, bps);
-      }
-    for (auto& g : gs_snapped) {
-      g.a = snap(g.a, bps);
-      g.b = snap(g.b, bps);
-    }
-    B = snap(B, bps);
-    E = snap(E, bps);
-    return reach_chain(rg_snapped, gs_snapped, fr, src, bps, formula_bps, B, E);
+      for (auto& br : rg->branches)
+        c.targets.push_back(is_state_formula(br.target) ? Target{state_expr(br.target), {}}
+                                                        : nested_target(src, br.target, c.bound));
+    c.reach = std::move(rg);
+    return slice_chain(b_, std::move(c), fr);
   }
 
-  Value reach_chain(const std::optional<ReachGroup>& rg, const std::vector<GTerm>& gs, Frame fr, const Formula& src,
-                    const std::vector<double>& bps, const std::vector<double>& formula_bps, double B, double E) {
-    const std::string text = to_string(src);
-    bool bound = false;
-
-    // targets: state formulas, or nested temporal formulas solved once
-    std::vector<Expr> targets;
-    std::vector<std::vector<std::size_t>> handovers;
-    if (rg) {
-      for (auto& br : rg->branches) {
-        if (is_state_formula(br.target)) {
-          targets.push_back(state_expr(br.target));
-          handovers.emplace_back();
-          continue;
-        }
-        if (auto cause = time_variance(br.target); !cause.empty())
-          fail(reasons::nested_time_varying(src, br.target, cause));
-        Value w = compile(br.target, Frame::nested);
-        bound = bound || w.bound;
-        targets.push_back(w.expr);
-        handovers.push_back(deps(w.expr).stages);
-      }
-    }
-    auto g_active = [&](double t0, double t1) {
-      std::vector<Expr> qs;
-      for (auto& g : gs)
-        if (g.a <= t0 && t1 <= g.b && g.a < g.b) qs.push_back(g.s);
-      return min(qs);
-    };
-
-    // The avoid chain W of the G conjuncts over [0, E] and the reach chain
-    // over [0, B], built slice by slice backward: on a slice where the reach
-    // target reads W in lockstep, W's slice comes right before (one group).
-    const char* rule = rules::until;
-    if (src->kind == FormulaKind::eventually) rule = rules::eventually;
-    if (rg && src->kind == FormulaKind::or_) {
-      bool has_g = std::any_of(rg->members.begin(), rg->members.end(),
-                               [](const Formula& m) { return m->kind == FormulaKind::always; });
-      rule = has_g && rg->members.size() == 2 ? rules::gra : rules::disjunction;
-    }
-    if (!gs.empty()) rule = rules::reach_always_avoid;
-
-    auto point_targets = [&](double t) {
-      std::vector<Expr> ps;
-      std::vector<std::size_t> hs;
-      for (std::size_t i = 0; i < rg->branches.size(); ++i)
-        if (rg->branches[i].a == t && rg->branches[i].b == t) {
-          ps.push_back(targets[i]);
-          hs.insert(hs.end(), handovers[i].begin(), handovers[i].end());
-        }
-      return std::make_pair(max(ps), hs);
-    };
-
-    std::map<double, std::size_t> w_at;
-    std::optional<std::size_t> w_next, next;
-    for (std::size_t k = bps.size() - 1; k-- > 0;) {
-      const double t0 = bps[k], t1 = bps[k + 1];
-      const bool jump = is_jump(t1, formula_bps);
-      if (!gs.empty() && t1 <= E) {
-        Stage s;
-        s.t0 = t0;
-        s.t1 = t1;
-        s.constraint = g_active(t0, t1);
-        // terminal: +inf at E (the constraint at E is applied by the projection)
-        s.terminal = w_next ? Expr::stage_value(*w_next, t1) : Expr::inf();
-        s.downstream = w_next;
-        s.rule = s.constraint.is_constant(kInfinity)
-                     ? std::string(rules::always) + " (terminal-only slice before the window)"
-                     : std::string(rules::always) + " (avoid slice)";
-        if (rg) s.rule += "; the W of reach-always-avoid";
-        s.formula = text;
-        s.span = src->span;
-        s.result = result_text(s, jump, nullptr);
-        w_next = add_stage(std::move(s), fr);
-        w_at[t0] = *w_next;
-      }
-      if (!rg || t1 > B) continue;
-      Stage s;
-      s.t0 = t0;
-      s.t1 = t1;
-      std::vector<Expr> rs;
-      std::set<std::size_t> hand;
-      bool nested_target = false;
-      for (std::size_t i = 0; i < rg->branches.size(); ++i) {
-        auto& br = rg->branches[i];
-        if (br.a <= t0 && t1 <= br.b && br.a < br.b) {
-          rs.push_back(targets[i]);
-          hand.insert(handovers[i].begin(), handovers[i].end());
-          nested_target = nested_target || !handovers[i].empty();
-        }
-      }
-      Expr R = max(rs);
-      std::optional<std::size_t> w_here;
-      if (!gs.empty() && t1 <= E) w_here = w_at.at(t0);
-      if (w_here && !R.is_constant(-kInfinity)) {
-        s.target = min(R, Expr::stage_value(*w_here, std::nullopt));
-        hand.insert(*w_here);
-      } else {
-        s.target = R;
-      }
-      s.constraint = min(rg->q, g_active(t0, t1));
-      auto [P, ph] = point_targets(t1);
-      hand.insert(ph.begin(), ph.end());
-      Expr l_own = P;
-      if (!P.is_constant(-kInfinity) && !gs.empty() && t1 < E) l_own = min(P, Expr::stage_value(w_at.at(t1), t1));
-      s.terminal = next ? max(l_own, Expr::stage_value(*next, t1)) : l_own;
-      s.downstream = next;
-      s.handover.assign(hand.begin(), hand.end());
-      s.rule = rule;
-      if (s.target.is_constant(-kInfinity)) s.rule += " (constrained terminal slice before the window)";
-      s.formula = text;
-      s.span = src->span;
-      s.bound = bound;
-      std::string base;
-      if (rule == rules::gra) base = "definition of the GRA (paper Example 1)";
-      if (nested_target) base = "nested reach: dynamic programming at the reach time";
-      if (w_here && deps(s.target).stage_lockstep)
-        base = "reach-always-avoid: dynamic programming at the reach time, W in lockstep";
-      s.result = result_text(s, jump, base.empty() ? nullptr : base.c_str());
-      std::size_t id = add_stage(std::move(s), fr);
-      if (w_here && deps(p_.stages[id].target).stage_lockstep) {
-        p_.groups.push_back({{*w_here, id}, t0, t1});
-        p_.stages[*w_here].group = p_.groups.size() - 1;
-        p_.stages[id].group = p_.groups.size() - 1;
-      }
-      next = id;
-    }
-    if (!rg) return {Expr::stage_value(w_at.at(0.0), 0.0), bound};
-    if (!next) {
-      // every window is the point [0, 0]: no game, the value is the target now
-      auto [P, ph] = point_targets(0);
-      Expr w0 = gs.empty() ? Expr::inf() : Expr::stage_value(w_at.at(0.0), 0.0);
-      return {min({rg->q, P, w0}), bound};
-    }
-    return {Expr::stage_value(*next, 0.0), bound};
-  }
-
-  Value compile_release(const Formula& f, Frame fr) {
-    if (!is_state_formula(f->args[0]) || !is_state_formula(f->args[1])) fail(reasons::release_temporal(f));
-    const Expr s1 = state_expr(f->args[0]), s2 = state_expr(f->args[1]);
-    std::vector<double> formula_bps{0, f->interval.lo, f->interval.hi};
-    auto bps = breakpoints(formula_bps, f->interval.hi, fr);
-    const double a = snap(f->interval.lo, bps), b = snap(f->interval.hi, bps);
-    // the dual: (!S1) U[a,b] (!S2); every slice negated by Lemma 2:
-    //   r~ = -q, q~ = -min(q, r), l~ = max(-q(T), min(-r(T), -l_own, V~_next(T)))
-    std::optional<std::size_t> next;
-    for (std::size_t k = bps.size() - 1; k-- > 0;) {
-      double t0 = bps[k], t1 = bps[k + 1];
-      Expr qd = -s1;
-      Expr rd = (a <= t0 && t1 <= b && a < b) ? -s2 : Expr::neg_inf();
-      Expr ld = (a == b && b == t1) ? -s2 : Expr::neg_inf();
-      Stage s;
-      s.t0 = t0;
-      s.t1 = t1;
-      s.target = -qd;
-      s.constraint = -min(qd, rd);
-      s.terminal = max(-qd, min({-rd, -ld, next ? Expr::stage_value(*next, t1) : Expr::inf()}));
-      s.downstream = next;
-      s.rule = rules::release;
-      s.formula = to_string(f);
-      s.span = f->span;
-      s.result = result_text(s, is_jump(t1, formula_bps), "Lemma 2 (negation of the dual until's GRA, pathwise)");
-      next = add_stage(std::move(s), fr);
-    }
-    return {Expr::stage_value(*next, 0.0)};
+  /// Why `inner` cannot be a nested target solved once ("" when it can).
+  std::string time_variance(const Formula& inner) const {
+    if (!m_.system.jump_times.empty())
+      return fmt::format("the dynamics jump in t (at {})", fmt::join(m_.system.jump_times, ", "));
+    if (m_.system.time_varying) return "the dynamics depend on t";
+    if (depends_on_time(inner)) return "its predicates depend on t";
+    return "";
   }
 };
 
-}  // namespace
-
-namespace {
 Plan verified(Plan p) {
   auto errors = verify(p);
   if (!errors.empty())
@@ -678,6 +423,7 @@ Plan verified(Plan p) {
                                        fmt::join(errors, "; ")));
   return p;
 }
+
 }  // namespace
 
 Plan plan_formula(const Model& model, const Formula& formula, const std::string& name, const PlanOptions& options) {

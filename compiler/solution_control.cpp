@@ -3,7 +3,7 @@
 #include "compiler/solution.hpp"
 
 #include "compiler/build_model.hpp"
-#include "compiler/lower.hpp"
+#include "compiler/solve_plan.hpp"
 #include "grammar/parse.hpp"
 #include "runtime/stage_solver.hpp"
 
@@ -25,7 +25,7 @@ Eigen::VectorXd Solution::control(const std::vector<double>& x, double t) const 
   if (!dynamics_ && !data_.spec_text.empty()) {
     // A loaded file: the dynamics come from the spec text it stores, on its grid.
     Model model = build_model(parse_string(data_.spec_text, data_.spec_source.empty() ? "<file>" : data_.spec_source).take());
-    dynamics_ = lower_dynamics(model.system, rt::Grid(data_.axes));
+    dynamics_ = runtime_dynamics(model.system, rt::Grid(data_.axes));
   }
   if (!dynamics_)
     throw std::logic_error("control() needs the dynamics: this solution has neither them nor a spec text");

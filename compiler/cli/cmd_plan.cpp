@@ -1,11 +1,14 @@
-// `hjc plan FILE [--spec NAME] [--format text|dot|json] [--bound under]`:
-// parse, check and plan; print the stages in solve order (backward in time),
-// each with its slice, r / q / l, the rule and the paper result it rests on,
-// and the answer. Exit 0 planned, 1 diagnostics (syntax, check, or "not
-// exactly decomposable"), 2 usage.
+// `hjc plan FILE [--spec NAME] [--format text|dot|json] [--bound under]
+// [--emit plan|lowered]`: parse, check and plan; print the stages in solve
+// order (backward in time), each with its slice, r / q / l, the rule and the
+// paper result it rests on, and the answer. `--emit lowered` prints the
+// lowered plan instead (lower.hpp: the runtime source of every tube, on the
+// grid of the spec's `solve` block). Exit 0 planned, 1 diagnostics (syntax,
+// check, or "not exactly decomposable"), 2 usage.
 #include "compiler/api.hpp"
 #include "compiler/build_model.hpp"
 #include "compiler/cli/command.hpp"
+#include "compiler/lower.hpp"
 #include "compiler/planner.hpp"
 #include "grammar/parse.hpp"
 
@@ -19,7 +22,7 @@ namespace hjc::cli {
 void add_plan_command(CLI::App& app, ExitCode& code) {
   auto* cmd = app.add_subcommand("plan", "Plan a spec: the chain of GRA stages its value is computed with");
   struct Args {
-    std::string file, spec, format = "text", bound;
+    std::string file, spec, format = "text", bound, emit = "plan";
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("file", args->file, "Spec file")->required();
@@ -29,7 +32,14 @@ void add_plan_command(CLI::App& app, ExitCode& code) {
                   "`under`: plan disjunctions that are not exactly decomposable as the sound under-approximation "
                   "max(V1, V2), marked as a bound")
       ->check(CLI::IsMember({"under"}));
+  cmd->add_option("--emit", args->emit, "What to print: the plan, or the lowered plan (text only)")
+      ->check(CLI::IsMember({"plan", "lowered"}));
   cmd->callback([args, &code] {
+    if (args->emit == "lowered" && args->format != "text") {
+      fmt::print(stderr, "error: --emit lowered has a text form only (drop --format {})\n", args->format);
+      code.value = 2;
+      return;
+    }
     auto parsed = parse_file(args->file);
     if (!parsed.ok()) {
       fmt::print(stderr, "{}", render(parsed.diagnostics, parsed.source.get()));
@@ -55,7 +65,10 @@ void add_plan_command(CLI::App& app, ExitCode& code) {
           std::vector<Diagnostic> warnings = p.warnings;
           if (auto w = memory_warning(model, p)) warnings.push_back(*w);
           fmt::print(stderr, "{}", render(warnings, parsed.source.get()));
-          if (args->format == "json")
+          if (args->emit == "lowered") {
+            const ResolvedSettings settings = resolve_settings(model, name, SolveOptions{});
+            fmt::print("{}{}", printed ? "\n" : "", to_text(lower(model, p, {settings.axes, settings.output_times})));
+          } else if (args->format == "json")
             all.push_back(to_json(p));
           else if (args->format == "dot")
             fmt::print("{}", to_dot(p));

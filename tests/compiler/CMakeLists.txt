@@ -1,8 +1,9 @@
-# Compiler tests: check (unit), plans (golden), not-exactly-decomposable
+# Compiler tests: check (unit), plans and lowered plans (golden), not-exactly-decomposable
 # diagnostics (error), and the exactness of the rules against the augmented
 # dynamic program (numerics).
 hjc_add_gtest(test_compiler_check LABELS unit SOURCES test_check.cpp LIBS hjc::compiler)
 hjc_add_gtest(test_compiler_golden LABELS golden SOURCES test_plan_golden.cpp LIBS hjc::compiler)
+hjc_add_gtest(test_compiler_lowered LABELS golden SOURCES test_lowered_golden.cpp LIBS hjc::compiler)
 hjc_add_gtest(test_compiler_errors LABELS error SOURCES test_plan_errors.cpp LIBS hjc::compiler)
 hjc_add_gtest(test_compiler_exact LABELS numerics SOURCES test_exact_rules.cpp LIBS hjc::compiler)
 # the same file, its slow cases (three bookkeeping coordinates)

@@ -1,7 +1,7 @@
 // check(): the model of a spec file: affine split by differentiation, jump
 // times, negation normal form, shapes, inlining.
 #include "compiler/build_model.hpp"
-#include "compiler/lower.hpp"
+#include "compiler/field.hpp"
 #include "compiler/simplify.hpp"
 #include "helpers.hpp"
 
