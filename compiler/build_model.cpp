@@ -1,5 +1,6 @@
 // build_model: ast::SpecFile -> Model (see build_model.hpp).
 #include "compiler/build_model.hpp"
+#include "grammar/messages.hpp"
 
 #include "compiler/constant.hpp"
 #include "compiler/validate.hpp"
@@ -122,7 +123,7 @@ class ModelBuilder {
   /// validate() reports every user error that is not the builder's own
   /// (affinity, shape dimensions): meeting one here is a bug of hjc.
   [[noreturn]] static void unreachable(const char* what) {
-    throw std::logic_error(fmt::format("internal error: the model builder met {}, which validate() accepted", what));
+    throw std::logic_error(say<msg::internal_error_model_builder>(what));
   }
 
   // ---- declarations ------------------------------------------------------
@@ -221,11 +222,8 @@ class ModelBuilder {
         Expr bad = culprit(e);
         SourceSpan where = bad.span().valid() ? bad.span() : spans[i];
         error(where,
-              fmt::format("the dynamics must be affine in the control and in the disturbance, but `{}` is not "
-                          "(in the equation of `{}`)",
-                          to_string(bad), S.states[i].name),
-              {{{}, "x' = f0(x, t) + G(x, t) u + D(x, t) d: each input enters linearly, with a coefficient that "
-                    "depends on no input (no u*d, u^2, sin(u), abs(d) terms)"}});
+              say<msg::dynamics_must_affine_control>(to_string(bad), S.states[i].name),
+              {{{}, say<msg::affine_form>()}});
         S.f0.push_back(Expr::number(0));
         continue;
       }
@@ -577,7 +575,7 @@ class ModelBuilder {
   std::size_t dims() const { return m_.system.dims(); }
   void check_dims(std::size_t n, SourceSpan span) {
     if (n > dims() || n == 0)
-      fatal(span, fmt::format("a shape of {} dimension{} in a system of {} state{}", n, n == 1 ? "" : "s", dims(),
+      fatal(span, say<msg::shape_dimension_system_state>(n, n == 1 ? "" : "s", dims(),
                               dims() == 1 ? "" : "s"));
   }
 

@@ -1,5 +1,6 @@
 // fragment: the "not exactly decomposable" reasons and their diagnostics.
 #include "compiler/fragment.hpp"
+#include "grammar/messages.hpp"
 
 #include <fmt/format.h>
 
@@ -68,12 +69,11 @@ Diagnostic to_diagnostic(const NotExact& n, const SourceFile* source, bool bound
   d.severity = Severity::error;
   d.file = source ? source->name() : std::string("<formula>");
   d.span = balanced_span(n.where->span, source);
-  d.message = fmt::format("`{}` is not exactly decomposable into GRA stages: {}", quote(n.where, source), n.why);
-  d.notes.push_back({{}, fmt::format("rule tried: {}", n.rule)});
+  d.message = say<msg::not_exactly_decomposable_into>(quote(n.where, source), n.why);
+  d.notes.push_back({{}, say<msg::rule_tried>(n.rule)});
   for (auto& s : n.suggestions) d.notes.push_back({{}, s});
   if (bound_under_asked && !n.boundable)
-    d.notes.push_back({{}, "--bound under does not apply here: it plans a disjunction of reach tasks as the "
-                           "under-approximation max(V1, V2), and what fails here is not such a disjunction"});
+    d.notes.push_back({{}, say<msg::bound_under_not_a_disjunction>()});
   return d;
 }
 
@@ -88,22 +88,16 @@ NotExact always_of_temporal(const Formula& g) {
   n.where = g;
   n.rule = rules::always;
   const Formula& body = g->args[0];
-  n.why = fmt::format(
-      "G needs a state formula inside, but `{}` is temporal: it must hold again from every start time in {}, "
-      "and the controller's strategy for it depends on when it started, which a value function on the original "
-      "state cannot remember",
-      to_string(body), iv(g->interval));
+  n.why = say<msg::always_of_temporal>(to_string(body), iv(g->interval));
   if (body->kind == FormulaKind::eventually && is_state_formula(body->args[0])) {
     const auto& a = g->interval;
     const auto& b = body->interval;
-    n.suggestions.push_back(fmt::format(
-        "suggestion: `G[{},{}] {}` is a stronger formula (it implies this one) that compiles exactly", a.lo + b.lo,
+    n.suggestions.push_back(say<msg::suggestion_g_stronger_formula>(a.lo + b.lo,
         a.hi + b.lo, to_string(body->args[0])));
   } else if (body->kind == FormulaKind::always && is_state_formula(body->args[0])) {
     const auto& a = g->interval;
     const auto& b = body->interval;
-    n.suggestions.push_back(fmt::format("suggestion: this is equivalent to `G[{},{}] {}`, which compiles exactly",
-                                        a.lo + b.lo, a.hi + b.hi, to_string(body->args[0])));
+    n.suggestions.push_back(say<msg::suggestion_equivalent_g_which>(a.lo + b.lo, a.hi + b.hi, to_string(body->args[0])));
   }
   return n;
 }
@@ -112,9 +106,7 @@ NotExact until_constraint_temporal(const Formula& u) {
   NotExact n;
   n.where = u;
   n.rule = rules::until;
-  n.why = fmt::format("the constraint (left of U) must be a state formula, but `{}` is temporal: a constraint tube "
-                      "must be a function of (x, t)",
-                      to_string(u->args[0]));
+  n.why = say<msg::until_constraint_temporal>(to_string(u->args[0]));
   return n;
 }
 
@@ -122,7 +114,7 @@ NotExact release_temporal(const Formula& r) {
   NotExact n;
   n.where = r;
   n.rule = rules::release;
-  n.why = "both sides of R must be state formulas (Lemma 2 negates a GRA whose tubes are functions of (x, t))";
+  n.why = say<msg::release_temporal>();
   return n;
 }
 
@@ -135,13 +127,9 @@ NotExact disjunction_different_constraints(const Formula& disj, const Formula& a
     if (f->kind == FormulaKind::always) return to_string(f->args[0]);
     return "true";
   };
-  n.why = fmt::format(
-      "`{}` has constraint `{}` but `{}` has constraint `{}`; the value of a disjunction is not the max of the "
-      "values (V[max(J1,J2)] >= max(V[J1],V[J2]), often strictly), and one GRA stage has one constraint tube",
-      to_string(a), constraint(a), to_string(b), constraint(b));
+  n.why = say<msg::disjuncts_differ_in_constraint>(to_string(a), constraint(a), to_string(b), constraint(b));
   n.suggestions.push_back(
-      "suggestion: give every until the same constraint, or pass `--bound under` to plan the sound "
-      "under-approximation max(V1, V2) (marked as a bound)");
+      say<msg::suggestion_give_every_until>());
   n.boundable = true;
   return n;
 }
@@ -150,12 +138,8 @@ NotExact disjunction_not_reach(const Formula& disj, const Formula& member) {
   NotExact n;
   n.where = disj;
   n.rule = rules::disjunction;
-  n.why = fmt::format(
-      "`{}` is not an until, eventually or G[0,b] that could share a constraint with the other disjuncts, and the "
-      "value of a disjunction is not the max of the values",
-      to_string(member));
-  n.suggestions.push_back("suggestion: pass `--bound under` to plan the sound under-approximation max(V1, V2) "
-                          "(marked as a bound)");
+  n.why = say<msg::disjunct_not_reach>(to_string(member));
+  n.suggestions.push_back(say<msg::suggestion_pass_bound_under>());
   n.boundable = true;
   return n;
 }
@@ -164,17 +148,10 @@ NotExact conjunction_of_reaches(const Formula& conj, const Formula& a, const For
   NotExact n;
   n.where = conj;
   n.rule = rules::reach_always_avoid;
-  n.why = fmt::format(
-      "a conjunction may hold G[..] S parts and at most one reach task, but `{}` and `{}` are both reach tasks: "
-      "satisfying both needs memory of which target was reached (an augmented state), and min(V1, V2) is not "
-      "the value (it over-approximates it)",
-      to_string(a), to_string(b));
+  n.why = say<msg::conjunction_of_reaches>(to_string(a), to_string(b));
   if (a->kind == FormulaKind::eventually && b->kind == FormulaKind::eventually && is_state_formula(a->args[0]) &&
       is_state_formula(b->args[0]))
-    n.suggestions.push_back(fmt::format(
-        "suggestion: if an order is acceptable, a sequenced spec such as `F{} ({} & F[0,{}] {})` compiles exactly "
-        "(nested target)",
-        iv(a->interval), to_string(a->args[0]), b->interval.hi, to_string(b->args[0])));
+    n.suggestions.push_back(say<msg::suggestion_if_order_acceptable>(iv(a->interval), to_string(a->args[0]), b->interval.hi, to_string(b->args[0])));
   return n;
 }
 
@@ -182,9 +159,7 @@ NotExact conjunction_member(const Formula& conj, const Formula& member) {
   NotExact n;
   n.where = conj;
   n.rule = rules::reach_always_avoid;
-  n.why = fmt::format("in a conjunction with other temporal formulas only G[a,b] S (S a state formula) and one "
-                      "until / eventually are exact, but `{}` is neither",
-                      to_string(member));
+  n.why = say<msg::conjunction_member>(to_string(member));
   return n;
 }
 
@@ -192,12 +167,8 @@ NotExact nested_time_varying(const Formula& outer, const Formula& inner, const s
   NotExact n;
   n.where = outer;
   n.rule = rules::nested;
-  n.why = fmt::format(
-      "the target `{}` is temporal and {}: its value W(x, s) is a different array for every start time s, so the "
-      "target tube needs one solve per start time",
-      to_string(inner), cause);
-  n.suggestions.push_back("suggestion: make the dynamics and the predicates of the inner formula time-invariant, "
-                          "or move the inner formula's time dependence into the outer constraint");
+  n.why = say<msg::nested_time_varying>(to_string(inner), cause);
+  n.suggestions.push_back(say<msg::suggestion_make_dynamics_predicates>());
   return n;
 }
 

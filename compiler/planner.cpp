@@ -3,6 +3,7 @@
 // of U is a state formula), as_always (G of a state formula), release (both
 // sides state formulas), nested_target (time-invariant problem).
 #include "compiler/planner.hpp"
+#include "grammar/messages.hpp"
 
 #include "compiler/fragment.hpp"
 #include "compiler/lemma2.hpp"
@@ -310,9 +311,7 @@ class Planner {
     std::vector<Expr> vs;
     for (auto& t : disjuncts) vs.push_back(plan(t, fr).expr);
     for (std::size_t i = first; i < b_.plan.stages.size(); ++i) b_.plan.stages[i].bound = true;
-    b_.plan.notes.push_back(fmt::format("`{}` is planned as the under-approximation max of its disjuncts' values "
-                                        "(--bound under): {}",
-                                        quote(f, m_.source.get()), why.why));
+    b_.plan.notes.push_back(say<msg::planned_under_approximation_max>(quote(f, m_.source.get()), why.why));
     return {max(vs), true};
   }
 
@@ -409,17 +408,26 @@ class Planner {
   /// Why `inner` cannot be a nested target solved once ("" when it can).
   std::string time_variance(const Formula& inner) const {
     if (!m_.system.jump_times.empty())
-      return fmt::format("the dynamics jump in t (at {})", fmt::join(m_.system.jump_times, ", "));
+      return say<msg::dynamics_jump_t>(fmt::join(m_.system.jump_times, ", "));
     if (m_.system.time_varying) return "the dynamics depend on t";
     if (depends_on_time(inner)) return "its predicates depend on t";
     return "";
   }
 };
 
+Diagnostic no_such_spec(const Model& model, const std::string& spec_name) {
+  Diagnostic d;
+  d.file = model.source ? model.source->name() : "";
+  std::vector<std::string> names;
+  for (auto& s : model.specs) names.push_back(s.name);
+  d.message = say<msg::no_spec_named_file>(spec_name, fmt::join(names, ", "));
+  return d;
+}
+
 Plan verified(Plan p) {
   auto errors = verify(p);
   if (!errors.empty())
-    throw std::logic_error(fmt::format("internal error: the plan of `{}` violates its invariants: {}", p.spec,
+    throw std::logic_error(say<msg::internal_error_plan_violates>(p.spec,
                                        fmt::join(errors, "; ")));
   return p;
 }
@@ -438,7 +446,7 @@ Plan plan_formula(const Model& model, const Formula& formula, const std::string&
 Classification classify(const Model& model, const std::string& spec_name, const PlanOptions& options) {
   Classification c;
   const SpecIR* spec = model.find_spec(spec_name);
-  if (!spec) throw std::invalid_argument(fmt::format("no spec named `{}`", spec_name));
+  if (!spec) throw std::invalid_argument(no_such_spec(model, spec_name).message);
   try {
     Planner p(model, options);
     Plan pl = p.run(spec->formula, spec->name, spec->span);
@@ -453,14 +461,7 @@ Classification classify(const Model& model, const std::string& spec_name, const 
 
 Plan plan(const Model& model, const std::string& spec_name, const PlanOptions& options) {
   const SpecIR* spec = model.find_spec(spec_name);
-  if (!spec) {
-    Diagnostic d;
-    d.file = model.source ? model.source->name() : "";
-    std::vector<std::string> names;
-    for (auto& s : model.specs) names.push_back(s.name);
-    d.message = fmt::format("no spec named `{}` (the file has: {})", spec_name, fmt::join(names, ", "));
-    throw DiagnosticError({d});
-  }
+  if (!spec) throw DiagnosticError({no_such_spec(model, spec_name)});
   Planner p(model, options);
   Plan result;
   try {
@@ -473,8 +474,7 @@ Plan plan(const Model& model, const std::string& spec_name, const PlanOptions& o
     d.severity = Severity::warning;
     d.file = model.source ? model.source->name() : "";
     d.span = spec->span;
-    d.message = fmt::format("--bound under does not apply to '{}': it is exactly decomposable, so its plan is exact",
-                            spec->name);
+    d.message = say<msg::bound_under_exact>(spec->name);
     result.warnings.push_back(std::move(d));
   }
   return result;

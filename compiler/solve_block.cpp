@@ -1,5 +1,6 @@
 // solve_block: the vocabulary of `solve` blocks and build_solve_block (see solve_block.hpp).
 #include "compiler/solve_block.hpp"
+#include "grammar/messages.hpp"
 
 #include <fmt/format.h>
 
@@ -47,7 +48,7 @@ namespace {
 
 template <class T>
 T known(std::optional<T> v, std::string_view what, std::string_view text) {
-  if (!v) throw std::logic_error(fmt::format("internal error: unvalidated {} '{}' in a solve block", what, text));
+  if (!v) throw std::logic_error(say<msg::internal_error_unvalidated_solve>(what, text));
   return *v;
 }
 

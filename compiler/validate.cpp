@@ -3,6 +3,8 @@
 // that an error is reported once, where it happens, and not again by every
 // enclosing node (Type::error silences the enclosing checks).
 #include "compiler/validate.hpp"
+#include "grammar/messages.hpp"
+#include "grammar/arguments.hpp"
 
 #include "compiler/constant.hpp"
 #include "compiler/solve_block.hpp"
@@ -150,7 +152,7 @@ class Validator {
     if (file_.system) {
       system(*file_.system);
     } else {
-      error({}, "a spec file needs a 'system' block (states, inputs and dynamics)");
+      error({}, say<msg::spec_file_needs_system>());
     }
     for (const auto& d : file_.lets) let(d);
     for (const auto& d : file_.preds) pred(d);
@@ -185,15 +187,33 @@ class Validator {
   void warning(const SourceSpan& span, std::string message) {
     error(span, std::move(message)).severity = Severity::warning;
   }
+  // the messages more than one check reports, each worded here once
+  void undefined(const SourceSpan& span, const std::string& name) {
+    error(span, say<msg::undefined_name>(name, suggestion(name)));
+  }
+  void duplicate(const SourceSpan& span, const std::string& name, const std::string& already, Diagnostic::Note note) {
+    error(span, say<msg::duplicate_name_already>(name, already)).notes.push_back(std::move(note));
+  }
+  Diagnostic::Note first_defined(const SourceSpan& span, const std::string& name) {
+    return {span, say<msg::first_defined_here>(name)};
+  }
+  void before_definition(Diagnostic& d, const SourceSpan& definition) {
+    d.notes.push_back({definition, say<msg::defined_here>()});
+  }
+  void wrong_arity(const SourceSpan& span, const std::string& name, const std::string& expected, bool one,
+                   std::size_t given) {
+    error(span, say<msg::takes_argument_not>(name, expected, one ? "" : "s", given));
+  }
+  void earlier_piece(Diagnostic& d, const SourceSpan& span) { d.notes.push_back({span, say<msg::earlier_piece>()}); }
 
   // ---- declarations
   bool check_declared_name(const std::string& name, const SourceSpan& span) {
     if (std::find(keywords().begin(), keywords().end(), name) != keywords().end()) {
-      error(span, fmt::format("'{}' is a keyword and cannot be used as a name", name));
+      error(span, say<msg::keyword_cannot_used_name>(name));
       return false;
     }
     if (std::find(builtins().begin(), builtins().end(), name) != builtins().end()) {
-      error(span, fmt::format("'{}' is predefined and cannot be redefined", name));
+      error(span, say<msg::predefined_cannot_redefined>(name));
       return false;
     }
     return true;
@@ -203,14 +223,12 @@ class Validator {
     if (!check_declared_name(s.name, s.span)) return;
     auto it = symbols_.find(s.name);
     if (it != symbols_.end()) {
-      auto& d = error(s.span, fmt::format("duplicate name '{}': already {}", s.name, describe(it->second.kind)));
-      d.notes.push_back({it->second.span, fmt::format("'{}' is first defined here", s.name)});
+      duplicate(s.span, s.name, describe(it->second.kind), first_defined(it->second.span, s.name));
       return;
     }
     auto sit = spec_names_.find(s.name);
     if (sit != spec_names_.end()) {
-      auto& d = error(s.span, fmt::format("duplicate name '{}': already a spec", s.name));
-      d.notes.push_back({sit->second, "the spec is defined here"});
+      duplicate(s.span, s.name, "a spec", {sit->second, say<msg::spec_defined_here>()});
       return;
     }
     symbols_.emplace(s.name, std::move(s));
@@ -249,10 +267,8 @@ class Validator {
       auto it = symbols_.find(s.name);
       auto sit = spec_names_.find(s.name);
       if (it != symbols_.end() || sit != spec_names_.end()) {
-        auto& d = error(s.name_span, fmt::format("duplicate name '{}': already {}", s.name,
-                                                 it != symbols_.end() ? describe(it->second.kind) : "a spec"));
-        d.notes.push_back({it != symbols_.end() ? it->second.span : sit->second,
-                           fmt::format("'{}' is first defined here", s.name)});
+        duplicate(s.name_span, s.name, it != symbols_.end() ? describe(it->second.kind) : "a spec",
+                  first_defined(it != symbols_.end() ? it->second.span : sit->second, s.name));
         continue;
       }
       spec_names_.emplace(s.name, s.name_span);
@@ -284,16 +300,16 @@ class Validator {
     Type t = check(e, ctx);
     if (t.kind == Type::Kind::error) return std::nullopt;
     if (t.kind != Type::Kind::scalar) {
-      error(e.span, fmt::format("expected a number {}", ctx.where));
+      error(e.span, say<msg::expected_number>(ctx.where));
       return std::nullopt;
     }
     auto v = constant(e);
     if (!v) {
-      error(e.span, fmt::format("expected a constant {} (numbers, pi and constant parameters)", ctx.where));
+      error(e.span, say<msg::expected_constant_numbers_pi>(ctx.where));
       return std::nullopt;
     }
     if (!std::isfinite(*v)) {
-      error(e.span, fmt::format("{} {} is not a finite number", ctx.where, *v));
+      error(e.span, say<msg::not_finite_number>(ctx.where, *v));
       return std::nullopt;
     }
     return v;
@@ -306,17 +322,17 @@ class Validator {
       case Type::Kind::scalar:
       case Type::Kind::error: return t;
       case Type::Kind::compare:
-        error(e.span, fmt::format("a comparison is a predicate, not a number: it cannot be used {}", what));
+        error(e.span, say<msg::comparison_predicate_not_number>(what));
         return Type::error();
       case Type::Kind::shape:
-        error(e.span, fmt::format("a shape cannot be used {}; use sdf(shape) for its signed distance", what));
+        error(e.span, say<msg::shape_cannot_used_use>(what));
         return Type::error();
       default:
         if (e.kind == Expr::Kind::name) {
-          error(e.span, fmt::format("'{}' is a {}-vector: use its components {}[0] .. {}[{}] {}", e.name, t.size,
+          error(e.span, say<msg::vector_use_components_0>(e.name, t.size,
                                     e.name, e.name, t.size == 0 ? 0 : t.size - 1, what));
         } else {
-          error(e.span, fmt::format("expected a number {}, found a vector", what));
+          error(e.span, say<msg::expected_number_found_vector>(what));
         }
         return Type::error();
     }
@@ -326,7 +342,7 @@ class Validator {
     if (e.name == "pi") return Type::scalar(true);
     if (e.name == "t") {
       if (!ctx.time) {
-        error(e.span, fmt::format("time 't' cannot be used {}", ctx.where));
+        error(e.span, say<msg::time_t_cannot_used>(ctx.where));
         return Type::error();
       }
       return Type::scalar();
@@ -334,11 +350,11 @@ class Validator {
     auto it = symbols_.find(e.name);
     if (it == symbols_.end()) {
       if (find_function(e.name)) {
-        error(e.span, fmt::format("'{}' is a function: call it as {}(...)", e.name, e.name));
+        error(e.span, say<msg::function_call>(e.name, e.name));
       } else if (spec_names_.count(e.name)) {
-        error(e.span, fmt::format("'{}' is a spec; a formula can refer to predicates, not to other specs", e.name));
+        error(e.span, say<msg::spec_formula_refer_predicates>(e.name));
       } else {
-        error(e.span, fmt::format("undefined name '{}'{}", e.name, suggestion(e.name)));
+        undefined(e.span, e.name);
       }
       return Type::error();
     }
@@ -346,19 +362,18 @@ class Validator {
     switch (s.kind) {
       case SymbolKind::state:
         if (!ctx.states) {
-          error(e.span, fmt::format("state '{}' cannot be used {}", e.name, ctx.where));
+          error(e.span, say<msg::state_cannot_used>(e.name, ctx.where));
           return Type::error();
         }
         return Type::scalar();
       case SymbolKind::constant_param: return Type::scalar(true);
       case SymbolKind::function_param:
-        error(e.span, fmt::format("'{}' is a function of t: write {}(t)", e.name, e.name));
+        error(e.span, say<msg::function_t_write_t>(e.name, e.name));
         return Type::error();
       case SymbolKind::control:
       case SymbolKind::disturbance:
         if (!ctx.inputs) {
-          error(e.span, fmt::format("{} '{}' cannot be used {}: inputs appear only in dynamics",
-                                    s.kind == SymbolKind::control ? "control" : "disturbance", e.name, ctx.where));
+          error(e.span, say<msg::cannot_used_inputs_appear>(s.kind == SymbolKind::control ? "control" : "disturbance", e.name, ctx.where));
           return Type::error();
         }
         if (s.size > 0) return Type{Type::Kind::vector, static_cast<std::size_t>(s.size), false};
@@ -367,20 +382,19 @@ class Validator {
       case SymbolKind::pred: {
         bool is_pred = s.kind == SymbolKind::pred;
         if (!ctx.definitions || (is_pred && !ctx.preds)) {
-          error(e.span, fmt::format("{} '{}' cannot be used {}", is_pred ? "predicate" : "definition", e.name,
+          error(e.span, say<msg::cannot_used>(is_pred ? "predicate" : "definition", e.name,
                                     ctx.where));
           return Type::error();
         }
         if (s.order >= ctx.before) {
-          auto& d = error(e.span, fmt::format("'{}' is used before its definition", e.name));
-          d.notes.push_back({s.span, "defined here"});
+          before_definition(error(e.span, say<msg::used_before_definition>(e.name)), s.span);
           return Type::error();
         }
         if (s.is_shape) return Type{Type::Kind::shape, 0, false};
         if (s.is_vector) return Type{Type::Kind::vector, s.vector_size, constant(*s.value).has_value()};
         bool c = !is_pred && constant(*s.value).has_value();
         if (ctx.constant && !c) {
-          error(e.span, fmt::format("'{}' is not a constant; expected a constant {}", e.name, ctx.where));
+          error(e.span, say<msg::not_constant_expected_constant>(e.name, ctx.where));
           return Type::error();
         }
         return Type::scalar(c);
@@ -392,31 +406,31 @@ class Validator {
   Type index(const Expr& e, const Context& ctx) {
     auto it = symbols_.find(e.name);
     if (it == symbols_.end()) {
-      error(e.name_span, fmt::format("undefined name '{}'{}", e.name, suggestion(e.name)));
+      undefined(e.name_span, e.name);
       return Type::error();
     }
     const Symbol& s = it->second;
     if (s.kind != SymbolKind::control && s.kind != SymbolKind::disturbance) {
-      error(e.name_span, fmt::format("'{}' is {}; only control and disturbance vectors can be indexed", e.name,
+      error(e.name_span, say<msg::only_control_disturbance_vectors>(e.name,
                                      describe(s.kind)));
       return Type::error();
     }
     if (!ctx.inputs) {
-      error(e.span, fmt::format("input '{}' cannot be used {}: inputs appear only in dynamics", e.name, ctx.where));
+      error(e.span, say<msg::input_cannot_used_inputs>(e.name, ctx.where));
       return Type::error();
     }
     if (s.size == 0) {
-      error(e.span, fmt::format("'{}' is a scalar input; it cannot be indexed (write {})", e.name, e.name));
+      error(e.span, say<msg::scalar_input_cannot_indexed>(e.name, e.name));
       return Type::error();
     }
     const Expr& ix = e.args.at(0);
     auto v = constant(ix);
     if (ix.kind != Expr::Kind::number || !v || *v != std::floor(*v)) {
-      error(ix.span, fmt::format("an index of '{}' must be an integer literal 0..{}", e.name, s.size - 1));
+      error(ix.span, say<msg::index_must_integer_literal>(e.name, s.size - 1));
       return Type::error();
     }
     if (*v < 0 || *v >= static_cast<double>(s.size)) {
-      error(ix.span, fmt::format("index {} is out of range: '{}' is a {}-vector (valid indices 0..{})", *v, e.name,
+      error(ix.span, say<msg::index_out_range_vector>(*v, e.name,
                                  s.size, s.size - 1));
       return Type::error();
     }
@@ -426,14 +440,14 @@ class Validator {
   Type shape_arg(const Expr& e, const Context& ctx, const std::string& fn) {
     Type t = check(e, ctx);
     if (t.kind == Type::Kind::error || t.kind == Type::Kind::shape) return t;
-    error(e.span, fmt::format("'{}' takes shapes (box, ball, halfspace, polygon, union, ...) as arguments", fn));
+    error(e.span, say<msg::takes_shapes_box_ball>(fn));
     return Type::error();
   }
 
   Type vector_or_scalar(const Expr& e, const Context& ctx, const char* what) {
     Type t = check(e, ctx);
     if (t.kind == Type::Kind::error || t.kind == Type::Kind::scalar || t.kind == Type::Kind::vector) return t;
-    error(e.span, fmt::format("expected a number or a vector {}", what));
+    error(e.span, say<msg::expected_number_vector>(what));
     return Type::error();
   }
 
@@ -445,38 +459,34 @@ class Validator {
     for (const auto& a : e.args) out.push_back(&a);
     bool named = std::any_of(e.arg_names.begin(), e.arg_names.end(), [](const std::string& n) { return !n.empty(); });
     if (!named) return out;
-    static const std::map<std::string, std::pair<std::string, std::string>, std::less<>> kNames = {
-        {"box", {"lo", "hi"}}, {"ball", {"center", "radius"}}, {"halfspace", {"normal", "offset"}}};
-    auto it = kNames.find(e.name);
-    if (it == kNames.end()) {
+    const auto names = grammar::argument_names(e.name);
+    if (!names) {
       for (std::size_t i = 0; i < e.args.size(); ++i) {
         if (!e.arg_names[i].empty()) {
-          error(e.args[i].span, fmt::format("named arguments are for box(lo = .., hi = ..), ball(center = .., "
-                                            "radius = ..) and halfspace(normal = .., offset = ..), not for '{}'",
-                                            e.name));
+          error(e.args[i].span, say<msg::named_arguments_box_lo>(e.name));
           return std::nullopt;
         }
       }
       return std::nullopt;
     }
-    const auto& [first, second] = it->second;
+    const auto& [first, second] = *names;
     std::vector<const Expr*> slots(2, nullptr);
     for (std::size_t i = 0; i < e.args.size(); ++i) {
       const std::string& n = e.arg_names[i];
       std::size_t slot = n.empty() ? i : n == first ? 0 : n == second ? 1 : 2;
       if (slot >= 2) {
-        error(e.args[i].span, n.empty() ? fmt::format("'{}' takes two arguments: {}({}, {})", e.name, e.name, first, second)
-                                        : fmt::format("'{}' has no argument '{}' (expected {} and {})", e.name, n, first, second));
+        error(e.args[i].span, n.empty() ? grammar::two_arguments_expected(e.name)
+                                        : grammar::no_such_argument(e.name, n));
         return std::nullopt;
       }
       if (slots[slot] != nullptr) {
-        error(e.args[i].span, fmt::format("'{}' is given twice", slot == 0 ? first : second));
+        error(e.args[i].span, say<msg::given_twice>(slot == 0 ? first : second));
         return std::nullopt;
       }
       slots[slot] = &e.args[i];
     }
     if (slots[0] == nullptr || slots[1] == nullptr) {
-      error(e.span, fmt::format("'{}' takes two arguments: {}({}, {})", e.name, e.name, first, second));
+      error(e.span, grammar::two_arguments_expected(e.name));
       return std::nullopt;
     }
     return slots;
@@ -494,12 +504,12 @@ class Validator {
     for (const auto& v : definition(list).args) {
       const Expr& point = definition(v);
       if (point.args.size() != 2) {
-        error(v.span, fmt::format("a polygon's vertices are 2-D points [x, y], not {}-D", point.args.size()));
+        error(v.span, say<msg::polygon_vertex_not_2d>(point.args.size()));
         return false;
       }
       for (const auto& c : point.args)
         if (!constant(c)) {
-          error(c.span, "a polygon's vertices are constant (numbers, pi and constant parameters)");
+          error(c.span, say<msg::polygon_vertices_constant>());
           return false;
         }
     }
@@ -514,16 +524,15 @@ class Validator {
     if (sit != symbols_.end()) {
       const Symbol& s = sit->second;
       if (s.kind != SymbolKind::function_param) {
-        error(e.name_span, fmt::format("'{}' is {}, not a function", e.name, describe(s.kind)));
+        error(e.name_span, say<msg::not_function>(e.name, describe(s.kind)));
         return Type::error();
       }
       if (e.args.size() != s.arity) {
-        error(e.span, fmt::format("'{}' takes {} argument{}, not {}", e.name, s.arity, s.arity == 1 ? "" : "s",
-                                  e.args.size()));
+        wrong_arity(e.span, e.name, fmt::format("{}", s.arity), s.arity == 1, e.args.size());
         return Type::error();
       }
       if (ctx.constant) {
-        error(e.span, fmt::format("'{}' is a function of time; expected a constant {}", e.name, ctx.where));
+        error(e.span, say<msg::function_time_expected_constant>(e.name, ctx.where));
         return Type::error();
       }
       bool bad = false;
@@ -532,16 +541,15 @@ class Validator {
     }
     const Signature* sig = find_function(e.name);
     if (sig == nullptr) {
-      error(e.name_span, fmt::format("unknown function '{}'{}", e.name, suggestion(e.name)));
+      error(e.name_span, say<msg::unknown_function>(e.name, suggestion(e.name)));
       return Type::error();
     }
     int n = static_cast<int>(e.args.size());
     if (n < sig->min_args || (sig->max_args >= 0 && n > sig->max_args)) {
-      std::string expected = sig->max_args < 0 ? fmt::format("at least {}", sig->min_args)
+      std::string expected = sig->max_args < 0 ? say<msg::arity_at_least>(sig->min_args)
                              : sig->min_args == sig->max_args ? fmt::format("{}", sig->min_args)
-                                                               : fmt::format("{} to {}", sig->min_args, sig->max_args);
-      error(e.span, fmt::format("'{}' takes {} argument{}, not {}", e.name, expected,
-                                sig->max_args == 1 ? "" : "s", n));
+                                                               : say<msg::arity_between>(sig->min_args, sig->max_args);
+      wrong_arity(e.span, e.name, expected, sig->max_args == 1, e.args.size());
       return Type::error();
     }
     const std::string& f = e.name;
@@ -560,7 +568,7 @@ class Validator {
       Type b = f == "box" ? ok(vector_or_scalar(*args[1], ctx, "as the second argument of 'box'"))
                           : ok(scalar_operand(*args[1], ctx, fmt::format("as the second argument of '{}'", f).c_str()));
       if (!bad && f == "box" && a.kind == Type::Kind::vector && b.kind == Type::Kind::vector && a.size != b.size) {
-        error(e.span, fmt::format("box corners have different sizes ({} and {})", a.size, b.size));
+        error(e.span, say<msg::box_corners_have_different>(a.size, b.size));
         return Type::error();
       }
       return bad ? Type::error() : Type{Type::Kind::shape, 0, false};
@@ -568,11 +576,11 @@ class Validator {
     if (f == "polygon") {
       Type a = ok(check(e.args[0], ctx));
       if (!bad && a.kind != Type::Kind::points) {
-        error(e.args[0].span, "polygon takes a list of 2-D points: polygon([[x0, y0], [x1, y1], [x2, y2], ...])");
+        error(e.args[0].span, say<msg::polygon_takes_list_2>());
         return Type::error();
       }
       if (!bad && a.size < 3) {
-        error(e.args[0].span, fmt::format("a polygon needs at least 3 vertices, not {}", a.size));
+        error(e.args[0].span, say<msg::polygon_needs_least_3>(a.size));
         return Type::error();
       }
       if (!bad && !polygon_vertices(e.args[0])) return Type::error();
@@ -592,7 +600,7 @@ class Validator {
 
   Type vector(const Expr& e, const Context& ctx) {
     if (e.args.empty()) {
-      error(e.span, "an empty vector '[]' has no meaning here");
+      error(e.span, say<msg::empty_vector_has_no>());
       return Type::error();
     }
     bool any_vector = false, any_scalar = false, bad = false;
@@ -603,19 +611,19 @@ class Validator {
       else if (t.kind == Type::Kind::scalar) any_scalar = true;
       else if (t.kind == Type::Kind::vector) {
         if (any_vector && t.size != inner) {
-          error(a.span, fmt::format("points of different sizes ({} and {})", inner, t.size));
+          error(a.span, say<msg::points_different_sizes>(inner, t.size));
           return Type::error();
         }
         any_vector = true;
         inner = t.size;
       } else {
-        error(a.span, "a vector's elements are numbers (or points of a polygon)");
+        error(a.span, say<msg::vector_elements_numbers>());
         bad = true;
       }
     }
     if (bad) return Type::error();
     if (any_vector && any_scalar) {
-      error(e.span, "a vector mixes numbers and points");
+      error(e.span, say<msg::vector_mixes_numbers_points>());
       return Type::error();
     }
     if (any_vector) return Type{Type::Kind::points, e.args.size(), false};
@@ -625,7 +633,7 @@ class Validator {
   void piecewise_pieces(const Expr& e, const Context& ctx) {
     const auto& ps = e.pieces;
     if (ps.empty()) {
-      error(e.span, "a piecewise function needs at least one piece 'value on [a, b)'");
+      error(e.span, say<msg::piecewise_function_needs_least>());
       return;
     }
     Context bound_ctx = constant_context("as a piece's bound");
@@ -635,7 +643,7 @@ class Validator {
       lo[i] = require_constant(ps[i].lo, bound_ctx);
       hi[i] = require_constant(ps[i].hi, bound_ctx);
       if (lo[i] && hi[i] && !(*lo[i] < *hi[i])) {
-        error(ps[i].span, fmt::format("empty piece: its range needs lo < hi, got [{}, {}]", *lo[i], *hi[i]));
+        error(ps[i].span, say<msg::empty_piece_range_needs>(*lo[i], *hi[i]));
         lo[i].reset();
       }
     }
@@ -643,26 +651,23 @@ class Validator {
       if (!lo[i] || !hi[i] || !lo[i + 1] || !hi[i + 1]) continue;
       double end = *hi[i], next = *lo[i + 1];
       if (next < end || (next == end && ps[i].hi_closed && ps[i + 1].lo_closed)) {
-        auto& d = error(ps[i + 1].span, fmt::format("pieces overlap at t = {}: write the earlier piece's range "
-                                                    "open ')' or this one's open '('",
-                                                    next < end ? next : end));
-        d.notes.push_back({ps[i].span, "the earlier piece"});
+        auto& d = error(ps[i + 1].span, say<msg::pieces_overlap_t_write>(next < end ? next : end));
+        earlier_piece(d, ps[i].span);
       } else if (next > end || (!ps[i].hi_closed && !ps[i + 1].lo_closed)) {
         auto& d = error(ps[i + 1].span,
-                        next > end ? fmt::format("gap between pieces: nothing covers ({}, {})", end, next)
-                                   : fmt::format("gap between pieces: t = {} is in neither range", end));
-        d.notes.push_back({ps[i].span, "the earlier piece"});
+                        next > end ? say<msg::gap_between_pieces_nothing>(end, next)
+                                   : say<msg::gap_between_pieces_t>(end));
+        earlier_piece(d, ps[i].span);
       }
     }
     // The whole time horizon of the specs must be covered.
     if (horizon_ && lo.front() && hi.back()) {
       double first = *lo.front(), last = *hi.back();
       if (first > 0 || (first == 0 && !ps.front().lo_closed)) {
-        error(ps.front().span, fmt::format("the pieces do not cover t = 0 (the first range starts at {}{})",
-                                           ps.front().lo_closed ? "[" : "(", first));
+        error(ps.front().span, say<msg::pieces_do_not_cover>(ps.front().lo_closed ? "[" : "(", first));
       }
       if (last < *horizon_ || (last == *horizon_ && !ps.back().hi_closed && *horizon_ > first)) {
-        error(ps.back().span, fmt::format("the pieces end at t = {} but the specs run to t = {}", last, *horizon_));
+        error(ps.back().span, say<msg::pieces_end_t_but>(last, *horizon_));
       }
     }
   }
@@ -685,13 +690,12 @@ class Validator {
         return Type::scalar(a.constant && b.constant);
       }
       case Expr::Kind::compare:
-        error(e.span, fmt::format("a comparison can only be a whole predicate, not part of an expression {}",
-                                  ctx.where));
+        error(e.span, say<msg::comparison_only_whole_predicate>(ctx.where));
         return Type::error();
       case Expr::Kind::vector: return vector(e, ctx);
       case Expr::Kind::piecewise:
         if (!ctx.piecewise) {
-          error(e.span, "piecewise is a function of time: define it as 'param name(t) = piecewise { ... }'");
+          error(e.span, say<msg::piecewise_function_time_define>());
           return Type::error();
         }
         piecewise_pieces(e, ctx);
@@ -712,18 +716,18 @@ class Validator {
 
   // ---- the system
   void system(const ast::System& sys) {
-    if (sys.states.empty()) error(sys.name_span, fmt::format("system '{}' has no states: add 'state {{ x in [lo, hi] nodes n }}'", sys.name));
+    if (sys.states.empty()) error(sys.name_span, say<msg::system_has_no_states>(sys.name));
     Context bound = constant_context("as a bound");
     for (const auto& a : sys.states) {
       auto lo = require_constant(a.lo, bound);
       auto hi = require_constant(a.hi, bound);
       if (lo && hi && !(*lo < *hi)) {
-        error(a.span, fmt::format("empty range for state '{}': needs lo < hi, got [{}, {}]", a.name, *lo, *hi));
+        error(a.span, say<msg::empty_range_state_needs>(a.name, *lo, *hi));
       }
       std::int64_t min_nodes = a.periodic ? 3 : 2;
       if (a.nodes < min_nodes) {
-        error(a.nodes_span, fmt::format("state '{}' needs at least {} nodes{}, not {}", a.name, min_nodes,
-                                        a.periodic ? " on a periodic axis" : "", a.nodes));
+        error(a.nodes_span, say<msg::state_needs_least_nodes>(a.name, min_nodes,
+                                        a.periodic ? say<msg::on_periodic_axis>() : "", a.nodes));
       }
     }
     for (const auto& p : sys.params) {
@@ -731,7 +735,7 @@ class Validator {
         bool ok = p.params.size() == 1 && p.params[0] == "t";
         if (!ok) {
           error(p.param_spans.empty() ? p.name_span : p.param_spans[0],
-                fmt::format("a parameter can be a function of time only: write 'param {}(t) = ...'", p.name));
+                say<msg::parameter_function_time_only>(p.name));
           continue;
         }
         Context fn{"in a parameter function", false, true, false, false, true};
@@ -752,22 +756,22 @@ class Validator {
     for (const auto& eq : sys.dynamics) {
       auto it = symbols_.find(eq.state);
       if (it == symbols_.end() || it->second.kind != SymbolKind::state) {
-        error(eq.state_span, fmt::format("'{}' is not a state of system '{}'{}", eq.state, sys.name,
+        error(eq.state_span, say<msg::not_state_system>(eq.state, sys.name,
                                          it == symbols_.end() ? suggestion(eq.state) : ""));
       } else if (auto prev = seen.find(eq.state); prev != seen.end()) {
-        auto& d = error(eq.state_span, fmt::format("second equation for state '{}': each state has exactly one", eq.state));
-        d.notes.push_back({prev->second->span, "the first equation"});
+        auto& d = error(eq.state_span, say<msg::second_equation_state_each>(eq.state));
+        d.notes.push_back({prev->second->span, say<msg::first_equation>()});
       } else {
         seen.emplace(eq.state, &eq);
       }
       Type t = check(eq.rhs, dyn);
       if (t.kind == Type::Kind::vector || t.kind == Type::Kind::points || t.kind == Type::Kind::shape) {
-        error(eq.rhs.span, fmt::format("the right-hand side of {}' must be a number", eq.state));
+        error(eq.rhs.span, say<msg::right_hand_side_must>(eq.state));
       }
     }
     for (const auto& a : sys.states) {
       if (!seen.count(a.name) && symbols_.count(a.name) && symbols_.at(a.name).kind == SymbolKind::state) {
-        error(a.name_span, fmt::format("no dynamics for state '{}': add \"{}' = ...\" to 'dynamics'", a.name, a.name));
+        error(a.name_span, say<msg::no_dynamics_state_add>(a.name, a.name));
       }
     }
   }
@@ -776,8 +780,7 @@ class Validator {
     if (e.kind == Expr::Kind::name) {
       auto it = symbols_.find(e.name);
       if (it != symbols_.end() && it->second.kind == SymbolKind::constant_param && it->second.order >= at) {
-        auto& d = error(e.span, fmt::format("parameter '{}' is used before its definition", e.name));
-        d.notes.push_back({it->second.span, "defined here"});
+        before_definition(error(e.span, say<msg::parameter_used_before_definition>(e.name)), it->second.span);
       }
     }
     for (const auto& a : e.args) forward_param_refs(a, at);
@@ -790,21 +793,21 @@ class Validator {
     std::int64_t n = in.size.value_or(0);
     if (t.kind == Type::Kind::vector) {
       if (n == 0 && t.size != 1) {
-        error(e.span, fmt::format("'{}' is a scalar but its set's {} is a {}-vector", in.name, what, t.size));
+        error(e.span, say<msg::scalar_input_vector_set>(in.name, what, t.size));
       } else if (n > 0 && static_cast<std::int64_t>(t.size) != n) {
-        error(e.span, fmt::format("'{}' is a {}-vector but its set's {} has {} component{}", in.name, n, what,
+        error(e.span, say<msg::vector_input_set_size>(in.name, n, what,
                                   t.size, t.size == 1 ? "" : "s"));
       }
       for (const auto& a : e.args) {
-        if (!constant(a)) error(a.span, "expected a constant in a set");
+        if (!constant(a)) error(a.span, say<msg::expected_constant_set>());
       }
       return;
     }
     if (t.kind != Type::Kind::scalar) {
-      error(e.span, fmt::format("expected a number or a vector as the set's {}", what));
+      error(e.span, say<msg::expected_number_vector_set>(what));
       return;
     }
-    if (!constant(e)) error(e.span, "expected a constant in a set (numbers, pi and constant parameters)");
+    if (!constant(e)) error(e.span, say<msg::expected_constant_set_numbers>());
   }
 
   std::vector<double> components(const Expr& e, std::size_t n) const {
@@ -819,7 +822,7 @@ class Validator {
 
   void input(const ast::Input& in) {
     if (in.size && *in.size < 1) {
-      error(in.size_span, fmt::format("'{}' needs a size of at least 1, not {}", in.name, *in.size));
+      error(in.size_span, say<msg::needs_size_least_1>(in.name, *in.size));
       return;
     }
     std::size_t n = static_cast<std::size_t>(in.size.value_or(1));
@@ -827,8 +830,7 @@ class Validator {
     switch (s.kind) {
       case ast::InputSet::Kind::interval:
         if (in.size && *in.size != 1) {
-          error(s.span, fmt::format("an interval [lo, hi] is a 1-D set, but '{}' is a {}-vector: use box(lo, hi)",
-                                    in.name, *in.size));
+          error(s.span, say<msg::interval_set_of_vector>(in.name, *in.size));
           return;
         }
         [[fallthrough]];
@@ -840,7 +842,7 @@ class Validator {
         auto lo = components(s.lo, n), hi = components(s.hi, n);
         for (std::size_t i = 0; i < std::min(lo.size(), hi.size()); ++i) {
           if (lo[i] > hi[i]) {
-            error(s.span, fmt::format("empty set for '{}': lower bound {} exceeds upper bound {}", in.name, lo[i], hi[i]));
+            error(s.span, say<msg::empty_set_lower_bound>(in.name, lo[i], hi[i]));
             return;
           }
         }
@@ -852,7 +854,7 @@ class Validator {
         Context c = constant_context("as a radius");
         auto r = require_constant(s.radius, c);
         if (out_.size() != before) return;
-        if (r && *r < 0) error(s.radius.span, fmt::format("a ball's radius cannot be negative ({})", *r));
+        if (r && *r < 0) error(s.radius.span, say<msg::ball_radius_negative>(*r));
         return;
       }
     }
@@ -895,8 +897,8 @@ class Validator {
     auto a = require_constant(iv.lo, c);
     auto b = require_constant(iv.hi, c);
     if (!a || !b) return;
-    if (*a < 0) error(iv.lo.span, fmt::format("an interval starts at a time >= 0, not {}", *a));
-    else if (*a > *b) error(iv.span, fmt::format("empty interval [{}, {}]: needs a <= b", *a, *b));
+    if (*a < 0) error(iv.lo.span, say<msg::interval_start_negative>(*a));
+    else if (*a > *b) error(iv.span, say<msg::empty_interval_needs_b>(*a, *b));
   }
 
   void formula(const Formula& f, const Context& c) {
@@ -920,42 +922,40 @@ class Validator {
   // ---- solve
   void solve(const ast::Solve& s) {
     if (!s.spec.empty() && !spec_names_.count(s.spec)) {
-      error(s.spec_span, fmt::format("'solve {}': no spec named '{}'{}", s.spec, s.spec,
+      error(s.spec_span, say<msg::solve_no_spec_named>(s.spec, s.spec,
                                      suggestion(s.spec)));
     }
     if (!s.scheme.empty() && !scheme_named(s.scheme)) unknown_scheme(s.scheme, s.scheme_span);
     if (!s.integrator.empty() && !integrator_named(s.integrator)) unknown_integrator(s.integrator, s.integrator_span);
     if (s.cfl && !(*s.cfl > 0 && *s.cfl <= 1)) {
-      error(s.cfl_span, fmt::format("cfl {} is outside (0, 1]", *s.cfl));
+      error(s.cfl_span, say<msg::cfl_outside_range>(*s.cfl));
     }
     Context c = constant_context("as an output time");
     for (const auto& o : s.outputs) {
-      if (o.path.empty()) error(o.path_span.valid() ? o.path_span : o.span, "an output needs a file name");
+      if (o.path.empty()) error(o.path_span.valid() ? o.path_span : o.span, say<msg::output_needs_file_name>());
       for (const auto& t : o.times) {
         auto v = require_constant(t, c);
-        if (v && *v < 0) error(t.span, fmt::format("an output time is >= 0, not {}", *v));
+        if (v && *v < 0) error(t.span, say<msg::output_time_negative>(*v));
       }
     }
     for (const auto& st : s.settings) setting(st);
   }
 
   void unknown_scheme(const std::string& name, const SourceSpan& span) {
-    error(span, fmt::format("unknown scheme '{}': expected weno5, eno3, eno2 or upwind1", name));
+    error(span, say<msg::unknown_scheme_expected_weno5>(name));
   }
   void unknown_integrator(const std::string& name, const SourceSpan& span) {
-    error(span, fmt::format("unknown time integrator '{}': expected rk1, rk2 or rk3", name));
+    error(span, say<msg::unknown_time_integrator_expected>(name));
   }
 
   void setting(const ast::Setting& st) {
     const auto& keys = solve_setting_keys();
     if (std::find(keys.begin(), keys.end(), st.key) == keys.end()) {
-      warning(st.key_span, fmt::format("unknown solve setting '{}' is ignored (known: scheme, cfl, output, "
-                                       "threads, dissipation, rk)",
-                                       st.key));
+      warning(st.key_span, say<msg::unknown_solve_setting_ignored>(st.key));
     } else if (st.key == "threads" && !threads_from(st.value)) {
-      error(st.value_span, fmt::format("threads must be a positive integer, not '{}'", st.value));
+      error(st.value_span, say<msg::threads_must_positive_integer>(st.value));
     } else if (st.key == "dissipation" && !dissipation_named(st.value)) {
-      error(st.value_span, fmt::format("dissipation is 'global' or 'local', not '{}'", st.value));
+      error(st.value_span, say<msg::dissipation_global_local_not>(st.value));
     } else if (st.key == "rk" && !integrator_named("rk" + st.value)) {
       unknown_integrator("rk" + st.value, st.value_span);
     } else if (st.key == "scheme" && !scheme_named(st.value)) {

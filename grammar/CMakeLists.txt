@@ -1,5 +1,6 @@
 # hjc::grammar: spec text -> ast::SpecFile (PEGTL grammar, AST, diagnostics).
 add_library(hjc_grammar
+  arguments.cpp
   build_ast.cpp
   parse.cpp
   printer.cpp

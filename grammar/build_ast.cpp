@@ -2,6 +2,9 @@
 // precedence grammar is converted by one function; a Term is either an
 // arithmetic Expr or a Formula until the context says which it must be.
 #include "grammar/detail/tree.hpp"
+#include "grammar/messages.hpp"
+#include "grammar/arguments.hpp"
+#include "grammar/errors.hpp"
 
 #include <fmt/core.h>
 
@@ -45,8 +48,7 @@ struct Term {
 
 void check_depth(int depth, const SourceSpan& span) {
   if (depth > kMaxTreeDepth) {
-    fail(span, fmt::format("expression nested too deeply (more than {} levels): split it with 'let' or 'pred'",
-                           kMaxTreeDepth));
+    fail(span, say<msg::expression_nested_too_deeply>(kMaxTreeDepth));
   }
 }
 
@@ -68,9 +70,7 @@ Term make_formula(Formula f, int depth) {
 
 Expr take_expr(Term&& t, const char* context) {
   if (t.expr) return std::move(*t.expr);
-  fail(t.formula->span, fmt::format("a formula cannot be used {}: expected an arithmetic expression "
-                                    "(logical and temporal operators belong in 'spec')",
-                                    context));
+  fail(t.formula->span, say<msg::formula_cannot_used_expected>(context));
 }
 
 Formula take_formula(Term&& t) {
@@ -87,7 +87,7 @@ double parse_number(const Node& n) {
   double value = 0;
   auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (ec != std::errc() || ptr != text.data() + text.size()) {
-    fail(span_of(n), fmt::format("number '{}' is out of range", text));
+    fail(span_of(n), say<msg::number_out_range>(text));
   }
   return value;
 }
@@ -97,7 +97,7 @@ std::int64_t parse_integer(const Node& n) {
   std::int64_t value = 0;
   auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (ec != std::errc() || ptr != text.data() + text.size()) {
-    fail(span_of(n), fmt::format("integer '{}' is out of range", text));
+    fail(span_of(n), say<msg::integer_out_range>(text));
   }
   return value;
 }
@@ -188,7 +188,7 @@ Term Converter::term(const Node& node) {
   if (n.is_type<r::name_ref>()) return name_ref(n);
   if (n.is_type<r::vector_literal>()) return vector(n);
   if (n.is_type<r::piecewise>()) return piecewise(n);
-  fail(span_of(n), fmt::format("internal error: unexpected parse-tree node '{}'", n.type));
+  fail(span_of(n), say<msg::internal_error_unexpected_parse>(n.type));
 }
 
 // implies_chain: or (-> or)*, right-associative.
@@ -384,7 +384,7 @@ Term Converter::name_ref(const Node& n) {
     e.kind = Expr::Kind::name;
     return make_expr(std::move(e), depth);
   }
-  if (++nesting_ > kMaxNesting) fail(e.span, "nesting too deep");
+  if (++nesting_ > kMaxNesting) fail(e.span, say<msg::nesting_too_deep_in_expression>());
   const Node& tail = *c[1];
   if (tail.is_type<r::index_arg>()) {
     e.kind = Expr::Kind::index;
@@ -464,7 +464,7 @@ ast::InputSet input_set(Expr e) {
   set.span = e.span;
   if (e.kind == Expr::Kind::vector) {
     if (e.args.size() != 2) {
-      fail(e.span, fmt::format("an interval set has two bounds [lo, hi], not {}", e.args.size()));
+      fail(e.span, say<msg::interval_set_has_two>(e.args.size()));
     }
     set.kind = ast::InputSet::Kind::interval;
     set.lo = std::move(e.args[0]);
@@ -478,20 +478,20 @@ ast::InputSet input_set(Expr e) {
     for (std::size_t i = 0; i < e.args.size(); ++i) {
       const std::string& an = e.arg_names[i];
       if (!an.empty() && an != first && an != second) {
-        fail(e.args[i].span, fmt::format("'{}' has no argument '{}' (expected {} and {})", e.name, an, first, second));
+        fail(e.args[i].span, no_such_argument(e.name, an));
       }
     }
     const Expr* a = find_arg(e, first, 0);
     const Expr* b = find_arg(e, second, 1);
     if (e.args.size() != 2 || a == nullptr || b == nullptr) {
-      fail(e.span, fmt::format("'{}' takes two arguments: {}({}, {})", e.name, e.name, first, second));
+      fail(e.span, two_arguments_expected(e.name));
     }
     set.kind = box ? ast::InputSet::Kind::box : ast::InputSet::Kind::ball;
     (box ? set.lo : set.center) = *a;
     (box ? set.hi : set.radius) = *b;
     return set;
   }
-  fail(e.span, "expected a set: box(lo, hi), ball(center, radius) or an interval [lo, hi]");
+  fail(e.span, grammar::error_message<grammar::rules::expect_set>);
 }
 
 ast::StateAxis state_axis(Converter& cv, const Node& n) {
@@ -637,8 +637,7 @@ void AstBuilder::statement(const Node& n) {
   if (n.is_type<r::system_stmt>()) {
     ast::System sys = system(cv, n);
     if (out_.system) {
-      fail(sys.name_span, fmt::format("a spec file describes one system; '{}' is already defined at line {}",
-                                      out_.system->name, out_.system->span.line));
+      fail(sys.name_span, say<msg::spec_file_describes_one>(out_.system->name, out_.system->span.line));
     }
     out_.system = std::move(sys);
   } else if (n.is_type<r::let_stmt>()) {
@@ -655,7 +654,7 @@ void AstBuilder::statement(const Node& n) {
   } else if (n.is_type<r::solve_stmt>()) {
     out_.solves.push_back(solve(cv, n));
   } else {
-    fail(span_of(n), fmt::format("internal error: unexpected statement node '{}'", n.type));
+    fail(span_of(n), say<msg::internal_error_unexpected_statement>(n.type));
   }
 }
 

@@ -2,6 +2,7 @@
 // at a time so that after a syntax error it can skip to the next top-level
 // statement and report further errors in the same run.
 #include "grammar/parse.hpp"
+#include "grammar/messages.hpp"
 
 #include "grammar/detail/tree.hpp"
 #include "grammar/errors.hpp"
@@ -46,7 +47,7 @@ struct nesting_guard : pegtl::maybe_nothing {
     } guard(in.private_depth);
     if (in.private_depth > grammar::detail::kMaxNesting) {
       throw pegtl::parse_error(
-          fmt::format("nesting too deep: more than {} levels of brackets", grammar::detail::kMaxNesting), in);
+          say<msg::nesting_too_deep_more>(grammar::detail::kMaxNesting), in);
     }
     return pegtl::match<Rule, A, M, Action, Control>(in, st...);
   }
@@ -127,11 +128,8 @@ std::optional<Diagnostic> mistyped_operator(const SourceFile& source, std::size_
   const std::string best = closest(word, kOperators);
   SourceSpan span{begin, open, source.line_of(begin), source.column_of(begin)};
   return error_at(source, span,
-                  best.empty() ? fmt::format("'{}[' starts an index, which takes one number; a time interval "
-                                             "'[a, b]' follows a temporal operator (G, F, U, R, always, "
-                                             "eventually, until, release)",
-                                             word)
-                               : fmt::format("unknown temporal operator '{}' (did you mean '{}'?)", word, best));
+                  best.empty() ? say<msg::index_not_interval>(word)
+                               : say<msg::unknown_temporal_operator_did>(word, best));
 }
 
 /// The diagnostic of a syntax error at `offset`.

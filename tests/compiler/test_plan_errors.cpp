@@ -150,7 +150,7 @@ TEST(NotExact, UnknownSpec) {
     plan(m, "nope");
     ADD_FAILURE();
   } catch (const DiagnosticError& e) {
-    EXPECT_NE(e.diagnostics()[0].message.find("no spec named `nope` (the file has: s)"), std::string::npos);
+    EXPECT_NE(e.diagnostics()[0].message.find("no spec named 'nope' (the file has: s)"), std::string::npos);
   }
 }
 
