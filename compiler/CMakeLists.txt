@@ -9,7 +9,7 @@ add_library(hjc_compiler
   compile.cpp
   constant.cpp
   field.cpp
-  fragment.cpp
+  reasons.cpp
   lower.cpp
   memory_budget.cpp
   model.cpp

@@ -141,7 +141,7 @@ Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& set
   for (const auto& st : plan.stages) total_span += st.t1 - st.t0;
   auto fraction = [&](double extra) { return total_span > 0 ? std::min(1.0, (done_span + extra) / total_span) : 1.0; };
   std::size_t steps_before_unit = 0;
-  SolvePlanOptions po;
+  DriverOptions po;
   po.solver = settings.solver;
   po.output_times = settings.output_times;
   po.progress = [&](std::size_t id, double t, std::size_t steps) {

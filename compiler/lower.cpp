@@ -65,7 +65,7 @@ LoweredSource terminal(const Expr& e, double t1) {
 std::vector<std::vector<std::size_t>> units_of(const Plan& plan) {
   std::vector<std::vector<std::size_t>> units;
   for (std::size_t i = 0; i < plan.stages.size();) {
-    const Stage& s = plan.stages[i];
+    const PlanStage& s = plan.stages[i];
     if (s.group) {
       units.push_back(plan.groups[*s.group].stages);
       i = units.back().back() + 1;
@@ -82,7 +82,7 @@ LoweredUnit lower_unit(const Model& model, const Plan& plan, const std::vector<s
   LoweredUnit u;
   std::vector<std::pair<double, double>> slices;
   for (auto id : ids) {
-    const Stage& s = plan.stages[id];
+    const PlanStage& s = plan.stages[id];
     LoweredStage ls;
     ls.id = id;
     ls.t0 = s.t0;

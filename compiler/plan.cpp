@@ -11,7 +11,7 @@ namespace {
 
 std::string num(double v) { return fmt::format("{}", v); }
 
-std::string on_reach(const Stage& s) {
+std::string on_reach(const PlanStage& s) {
   if (s.target.is_constant(-kInfinity)) return "no target on this slice";
   if (s.handover.empty()) return "success";
   std::vector<std::string> ks;
@@ -146,7 +146,7 @@ std::vector<std::string> verify(const Plan& p) {
   std::vector<std::string> errs;
   auto err = [&](std::string s) { errs.push_back(std::move(s)); };
   for (std::size_t i = 0; i < p.stages.size(); ++i) {
-    const Stage& s = p.stages[i];
+    const PlanStage& s = p.stages[i];
     if (s.id != i) err(fmt::format("stage {}: id {} != index", i + 1, s.id + 1));
     if (!(s.t0 < s.t1) || !std::isfinite(s.t0) || !std::isfinite(s.t1))
       err(fmt::format("stage {}: empty or infinite slice [{}, {}]", i + 1, s.t0, s.t1));
@@ -161,7 +161,7 @@ std::vector<std::string> verify(const Plan& p) {
               err(fmt::format("stage {}: {} reads stage {} at t = {}, not at its t0 = {}", i + 1, what, x->index + 1,
                               *x->at, p.stages[x->index].t0));
           } else {
-            const Stage& k = p.stages[x->index];
+            const PlanStage& k = p.stages[x->index];
             if (!lockstep_ok) err(fmt::format("stage {}: {} reads stage {} in lockstep", i + 1, what, x->index + 1));
             else if (!s.group || k.group != s.group || k.t0 != s.t0 || k.t1 != s.t1)
               err(fmt::format("stage {}: lockstep read of stage {} outside one group / slice", i + 1, x->index + 1));

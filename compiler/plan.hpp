@@ -33,7 +33,8 @@
 
 namespace hjc {
 
-struct Stage {
+/// One GRA stage of a plan (the compiler's; rt::Stage is the runtime problem it is lowered to).
+struct PlanStage {
   std::size_t id = 0;      // index in Plan::stages (printed 1-based: "stage 1")
   double t0 = 0, t1 = 0;   // the slice
   Expr target = Expr::neg_inf();    // r(x, t)
@@ -62,7 +63,7 @@ struct Plan {
   std::string spec;     // the spec's name
   std::string formula;  // NNF, after simplification
   SourceSpan span;
-  std::vector<Stage> stages;  // solve order
+  std::vector<PlanStage> stages;  // solve order
   std::vector<LockstepGroup> groups;
   Expr answer;                            // V_spec(x, 0)
   std::optional<std::size_t> answer_stage;  // the stage whose V(., 0) answers (none: a state formula)

@@ -8,7 +8,7 @@
 
 namespace hjc::planning {
 
-std::string result_text(const Citation& c, const Stage& s) {
+std::string result_text(const Citation& c, const PlanStage& s) {
   std::string r = c.base.empty() ? std::string() : c.base + ", ";
   if (!s.downstream) return r + "Theorem 2 (GRA value, last slice)";
   if (c.jump)
@@ -27,7 +27,7 @@ double snap(double x, const std::vector<double>& bps) {
   return x;
 }
 
-std::size_t Builder::add_stage(Stage s, Citation c, Frame fr) {
+std::size_t Builder::add_stage(PlanStage s, Citation c, Frame fr) {
   s.id = plan.stages.size();
   s.solve_once = fr == Frame::nested;
   std::set<std::size_t> reads;
@@ -105,11 +105,11 @@ Expr drop_unread_stages(Builder& b, const Expr& answer) {
     for (auto& k : ks) k = to[k];
     return ks;
   };
-  std::vector<Stage> kept;
+  std::vector<PlanStage> kept;
   std::vector<Citation> kept_cites;
   for (std::size_t i = 0; i < n; ++i) {
     if (!live[i]) continue;
-    Stage s = p.stages[i];
+    PlanStage s = p.stages[i];
     s.id = to[i];
     s.target = remap(s.target);
     s.constraint = remap(s.constraint);

@@ -37,7 +37,7 @@ struct Citation {
 
 /// The `result` text of stage `s` cited by `c`: base, then Theorem 1 /
 /// Corollary 1 with the downstream stage, or Theorem 2 on the last slice.
-std::string result_text(const Citation& c, const Stage& s);
+std::string result_text(const Citation& c, const PlanStage& s);
 
 /// Window ends and jump times closer than this (relative) are one time:
 /// 0.1 + 0.2 and 0.3 must not make a slice of 5e-17.
@@ -53,7 +53,7 @@ struct Builder {
   std::set<double> used_jumps;   // jump times some stage was split at
 
   /// Appends `s` (its id, reads, solve_once and bound filled in); returns its id.
-  std::size_t add_stage(Stage s, Citation c, Frame fr);
+  std::size_t add_stage(PlanStage s, Citation c, Frame fr);
   /// The slice ends of a formula with window ends `ends` over [0, end]:
   /// 0, the window ends, and (absolute frame) the jump times inside.
   std::vector<double> breakpoints(std::vector<double> ends, double end, Frame fr);

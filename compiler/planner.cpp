@@ -5,7 +5,7 @@
 #include "compiler/planner.hpp"
 #include "grammar/messages.hpp"
 
-#include "compiler/fragment.hpp"
+#include "compiler/reasons.hpp"
 #include "compiler/lemma2.hpp"
 #include "compiler/plan_builder.hpp"
 #include "compiler/simplify.hpp"
@@ -231,7 +231,7 @@ class Planner {
       const Expr rd = (a <= t0 && t1 <= b && a < b) ? -s2 : Expr::neg_inf();
       const Expr ld = (a == b && b == t1) ? -s2 : Expr::neg_inf();
       Tubes n = negate_by_lemma2(rd, qd, ld, next ? Expr::stage_value(*next, t1) : Expr::inf());
-      Stage s;
+      PlanStage s;
       s.t0 = t0;
       s.t1 = t1;
       s.target = n.target;
@@ -354,7 +354,7 @@ class Planner {
     const std::size_t end = st.size();
     bool chain = end > first && w.expr->op == Op::stage_value && w.expr->at && w.expr->index + 1 == end;
     for (std::size_t i = first; chain && i < end; ++i) {
-      const Stage& s = st[i];
+      const PlanStage& s = st[i];
       chain = !s.group && deps(s.target).stages.empty() && deps(s.constraint).stages.empty();
       auto ts = deps(s.terminal).stages;
       chain = chain && ts.size() <= 1 && (ts.empty() || (s.downstream && ts[0] == *s.downstream && ts[0] >= first));
@@ -364,7 +364,7 @@ class Planner {
 
   /// Stage i of the chain of !f, negated by Lemma 2 into a stage of f.
   void negate_stage(std::size_t i, const Formula& f) {
-    Stage& s = b_.plan.stages[i];
+    PlanStage& s = b_.plan.stages[i];
     Expr l_own = s.terminal;
     if (s.downstream) {
       std::vector<Expr> rest;

@@ -20,7 +20,7 @@
 //
 // Formulas outside the rules throw DiagnosticError with one diagnostic that
 // points at the subformula, names the rule that does not apply and why, and
-// suggests a rewrite where one exists (see fragment.hpp).
+// suggests a rewrite where one exists (see reasons.hpp).
 
 #include "compiler/model.hpp"
 #include "compiler/plan.hpp"
@@ -42,7 +42,7 @@ struct PlanOptions {
 /// not exist or is not exactly decomposable).
 Plan plan(const Model& model, const std::string& spec_name, const PlanOptions& options = {});
 /// Whether spec `spec_name` compiles exactly (and by which rule), or why not,
-/// without throwing for a formula outside the fragment (fragment.hpp).
+/// without throwing for a formula outside the fragment (reasons.hpp).
 struct Classification;
 Classification classify(const Model& model, const std::string& spec_name, const PlanOptions& options = {});
 

@@ -1,7 +1,7 @@
 // The slicing engine of the reach / avoid rules (plan_builder.hpp): Theorem 1
 // backward over the slices of a formula's windows, split at jumps.
 #include "compiler/plan_builder.hpp"
-#include "compiler/fragment.hpp"
+#include "compiler/reasons.hpp"
 
 #include <algorithm>
 #include <map>
@@ -46,7 +46,7 @@ struct Slicer {
   /// A slice of W, the avoid value of the G conjuncts; +inf at E (the
   /// constraint at E is applied by the projection).
   void avoid_slice(double t0, double t1, bool jump) {
-    Stage s;
+    PlanStage s;
     s.t0 = t0;
     s.t1 = t1;
     s.constraint = avoid_active(t0, t1);
@@ -65,7 +65,7 @@ struct Slicer {
   /// lockstep when G conjuncts cover the slice), the constraint, and the
   /// terminal port to the next slice.
   void reach_slice(double t0, double t1, bool jump) {
-    Stage s;
+    PlanStage s;
     s.t0 = t0;
     s.t1 = t1;
     std::vector<Expr> rs;

@@ -109,7 +109,7 @@ std::vector<double> answer_field(const Plan& plan, const rt::Grid& grid, const S
   return out;
 }
 
-PlanSolution solve_plan(const Model& model, const Plan& plan, const SolvePlanOptions& options,
+PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOptions& options,
                         std::optional<std::vector<rt::Axis>> axes) {
   auto t_start = std::chrono::steady_clock::now();
   const LoweredPlan lowered = lower(model, plan, {std::move(axes), options.output_times});

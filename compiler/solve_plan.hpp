@@ -37,8 +37,8 @@ std::shared_ptr<const rt::Dynamics> runtime_dynamics(const System& system, const
 rt::Stage materialize(const LoweredStage& s, std::shared_ptr<const rt::Dynamics> dynamics,
                       const std::shared_ptr<const rt::Grid>& grid, const StageValues& values);
 
-/// How solve_plan runs (the runtime's numerical settings and callbacks).
-struct SolvePlanOptions {
+/// How the solve_plan driver runs: the runtime's numerical settings, output times and callbacks.
+struct DriverOptions {
   rt::SolverSettings solver;
   /// Absolute times at which every stage whose slice contains them keeps a
   /// snapshot (StageResult::outputs); t0 of each stage is always kept.
@@ -60,7 +60,7 @@ struct PlanSolution {
 /// Lowers `plan` on the grid of `axes` (default: the model's) and solves
 /// every unit in order, then evaluates the answer. Throws rt::SolveError
 /// (stage index = the plan's stage id) for numerical / resource failures.
-PlanSolution solve_plan(const Model& model, const Plan& plan, const SolvePlanOptions& options = {},
+PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOptions& options = {},
                         std::optional<std::vector<rt::Axis>> axes = std::nullopt);
 
 /// plan.answer over the grid at t = 0 from solved stages.

@@ -2,7 +2,7 @@
 // message at the expected line:column, naming the rule and why, with the
 // suggestion where there is one; and the checker's affinity diagnostics.
 #include "compiler/build_model.hpp"
-#include "compiler/fragment.hpp"
+#include "compiler/reasons.hpp"
 #include "helpers.hpp"
 
 namespace hjc::test {

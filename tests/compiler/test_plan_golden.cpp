@@ -48,7 +48,7 @@ TEST(PaperExamples, Example1OneGraStageWithTerminalQ) {
   Model m = model_of_file(source_dir() + "/specs/drone.stl");
   Plan p = plan(m, "comm_or_land");
   ASSERT_EQ(p.stages.size(), 1u);
-  const Stage& s = p.stages[0];
+  const PlanStage& s = p.stages[0];
   EXPECT_EQ(s.t0, 0);
   EXPECT_EQ(s.t1, 10);
   EXPECT_EQ(to_string(s.target), "pad");

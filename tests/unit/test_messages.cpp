@@ -114,7 +114,7 @@ TEST(Messages, NoWordingBypassesTheTable) {
   static const std::regex report(
       R"re((\berror\(|\bwarning\(|\bfail\(|\bfatal\(|notes\.push_back\(|suggestions\.push_back\(|\.message = |\.why = |logic_error\(|runtime_error\(|invalid_argument\())re");
   static const std::regex literal(R"re("((?:[^"\\]|\\.)*)")re");
-  const std::set<std::string> front_end = {"validate.cpp", "build_model.cpp", "fragment.cpp", "planner.cpp",
+  const std::set<std::string> front_end = {"validate.cpp", "build_model.cpp", "reasons.cpp", "planner.cpp",
                                            "slices.cpp",   "plan_builder.cpp", "lemma2.cpp",  "solve_block.cpp",
                                            "constant.cpp", "simplify.cpp",     "build_ast.cpp", "parse.cpp"};
   for (const auto& p : sources()) {

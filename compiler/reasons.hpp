@@ -1,5 +1,6 @@
 #pragma once
-// fragment: which decomposition rule applies to a formula, or why none does.
+// reasons: why a formula is outside the exactly decomposable fragment (NotExact),
+// the rule names of planner.hpp's table, and where a spec stands (Classification).
 //
 // The planner asks these questions at every node; when the answer is "no
 // rule", the NotExact value becomes the one diagnostic of `hjc plan`: it

@@ -1,5 +1,5 @@
-// fragment: the "not exactly decomposable" reasons and their diagnostics.
-#include "compiler/fragment.hpp"
+// reasons: the "not exactly decomposable" reasons and their diagnostics.
+#include "compiler/reasons.hpp"
 #include "grammar/messages.hpp"
 
 #include <fmt/format.h>
