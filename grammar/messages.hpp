@@ -135,7 +135,7 @@ HJC_MESSAGE(dynamics_must_affine_control,
             "of `{}`)");
 HJC_MESSAGE(shape_dimension_system_state, "a shape of {} dimension{} in a system of {} state{}");
 
-// ---- the planner's reasons (compiler/fragment.cpp)
+// ---- the planner's reasons (compiler/reasons.cpp)
 HJC_MESSAGE(not_exactly_decomposable_into, "`{}` is not exactly decomposable into GRA stages: {}");
 HJC_MESSAGE(rule_tried, "rule tried: {}");
 HJC_MESSAGE(bound_under_not_a_disjunction,
