@@ -81,12 +81,18 @@ namespace reasons {
 
 namespace {
 std::string iv(const Interval& i) { return fmt::format("[{},{}]", i.lo, i.hi); }
+
+/// A reason about `where` from the rule tried (why and suggestions follow).
+NotExact reason(const Formula& where, const char* rule) {
+  NotExact n;
+  n.where = where;
+  n.rule = rule;
+  return n;
+}
 }  // namespace
 
 NotExact always_of_temporal(const Formula& g) {
-  NotExact n;
-  n.where = g;
-  n.rule = rules::always;
+  NotExact n = reason(g, rules::always);
   const Formula& body = g->args[0];
   n.why = say<msg::always_of_temporal>(to_string(body), iv(g->interval));
   if (body->kind == FormulaKind::eventually && is_state_formula(body->args[0])) {
@@ -103,41 +109,32 @@ NotExact always_of_temporal(const Formula& g) {
 }
 
 NotExact until_constraint_temporal(const Formula& u) {
-  NotExact n;
-  n.where = u;
-  n.rule = rules::until;
+  NotExact n = reason(u, rules::until);
   n.why = say<msg::until_constraint_temporal>(to_string(u->args[0]));
   return n;
 }
 
 NotExact release_temporal(const Formula& r) {
-  NotExact n;
-  n.where = r;
-  n.rule = rules::release;
+  NotExact n = reason(r, rules::release);
   n.why = say<msg::release_temporal>();
   return n;
 }
 
 NotExact disjunction_different_constraints(const Formula& disj, const Formula& a, const Formula& b) {
-  NotExact n;
-  n.where = disj;
-  n.rule = rules::disjunction;
+  NotExact n = reason(disj, rules::disjunction);
   auto constraint = [](const Formula& f) -> std::string {
     if (f->kind == FormulaKind::until) return to_string(f->args[0]);
     if (f->kind == FormulaKind::always) return to_string(f->args[0]);
     return "true";
   };
   n.why = say<msg::disjuncts_differ_in_constraint>(to_string(a), constraint(a), to_string(b), constraint(b));
-  n.suggestions.push_back(
-      say<msg::suggestion_give_every_until>());
+  n.suggestions.push_back(say<msg::suggestion_give_every_until>());
   n.boundable = true;
   return n;
 }
 
 NotExact disjunction_not_reach(const Formula& disj, const Formula& member) {
-  NotExact n;
-  n.where = disj;
-  n.rule = rules::disjunction;
+  NotExact n = reason(disj, rules::disjunction);
   n.why = say<msg::disjunct_not_reach>(to_string(member));
   n.suggestions.push_back(say<msg::suggestion_pass_bound_under>());
   n.boundable = true;
@@ -145,28 +142,23 @@ NotExact disjunction_not_reach(const Formula& disj, const Formula& member) {
 }
 
 NotExact conjunction_of_reaches(const Formula& conj, const Formula& a, const Formula& b) {
-  NotExact n;
-  n.where = conj;
-  n.rule = rules::reach_always_avoid;
+  NotExact n = reason(conj, rules::reach_always_avoid);
   n.why = say<msg::conjunction_of_reaches>(to_string(a), to_string(b));
   if (a->kind == FormulaKind::eventually && b->kind == FormulaKind::eventually && is_state_formula(a->args[0]) &&
       is_state_formula(b->args[0]))
-    n.suggestions.push_back(say<msg::suggestion_if_order_acceptable>(iv(a->interval), to_string(a->args[0]), b->interval.hi, to_string(b->args[0])));
+    n.suggestions.push_back(say<msg::suggestion_if_order_acceptable>(iv(a->interval), to_string(a->args[0]),
+                                                                     b->interval.hi, to_string(b->args[0])));
   return n;
 }
 
 NotExact conjunction_member(const Formula& conj, const Formula& member) {
-  NotExact n;
-  n.where = conj;
-  n.rule = rules::reach_always_avoid;
+  NotExact n = reason(conj, rules::reach_always_avoid);
   n.why = say<msg::conjunction_member>(to_string(member));
   return n;
 }
 
 NotExact nested_time_varying(const Formula& outer, const Formula& inner, const std::string& cause) {
-  NotExact n;
-  n.where = outer;
-  n.rule = rules::nested;
+  NotExact n = reason(outer, rules::nested);
   n.why = say<msg::nested_time_varying>(to_string(inner), cause);
   n.suggestions.push_back(say<msg::suggestion_make_dynamics_predicates>());
   return n;

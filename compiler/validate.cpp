@@ -373,7 +373,8 @@ class Validator {
       case SymbolKind::control:
       case SymbolKind::disturbance:
         if (!ctx.inputs) {
-          error(e.span, say<msg::cannot_used_inputs_appear>(s.kind == SymbolKind::control ? "control" : "disturbance", e.name, ctx.where));
+          error(e.span, say<msg::cannot_used_inputs_appear>(s.kind == SymbolKind::control ? "control" : "disturbance",
+                                                           e.name, ctx.where));
           return Type::error();
         }
         if (s.size > 0) return Type{Type::Kind::vector, static_cast<std::size_t>(s.size), false};

@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
+#include <sys/wait.h>
+#include <utility>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -57,6 +60,16 @@ inline void expect_golden(const std::string& name, const std::string& actual) {
   std::ifstream in(path);
   ASSERT_TRUE(in.good()) << "missing golden file " << path << " (run with HJC_UPDATE_GOLDEN=1)";
   EXPECT_EQ(read_text(path), actual) << "golden " << name << " differs (HJC_UPDATE_GOLDEN=1 rewrites it)";
+}
+
+/// Runs `cmd` (stderr into stdout): its exit status and output.
+inline std::pair<int, std::string> run_command(const std::string& cmd) {
+  std::string out;
+  FILE* f = popen((cmd + " 2>&1").c_str(), "r");
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof buf, f)) out.append(buf, n);
+  int rc = pclose(f);
+  return {WEXITSTATUS(rc), out};
 }
 
 }  // namespace hjc::test

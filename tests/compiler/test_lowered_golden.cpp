@@ -62,14 +62,7 @@ TEST(Lowered, InvariantsOnEveryRule) {
 TEST(LoweredCli, EmitLowered) {
   const std::string exe = HJC_EXE;
   const std::string spec = source_dir() + "/tests/compiler/specs/rules.stl";
-  auto run = [](const std::string& cmd) {
-    std::string out;
-    FILE* f = popen((cmd + " 2>&1").c_str(), "r");
-    char buf[4096];
-    while (std::size_t n = fread(buf, 1, sizeof buf, f)) out.append(buf, n);
-    int rc = pclose(f);
-    return std::make_pair(WEXITSTATUS(rc), out);
-  };
+  auto run = run_command;
   auto [rc1, out1] = run(exe + " plan " + spec + " --spec raa --emit lowered");
   EXPECT_EQ(rc1, 0) << out1;
   EXPECT_EQ(out1, read_text(source_dir() + "/tests/compiler/golden/lowered/rules.raa.txt"));

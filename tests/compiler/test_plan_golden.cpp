@@ -114,14 +114,7 @@ TEST(PlanJson, StableTopLevelFields) {
 TEST(PlanCli, TextJsonDotAndBound) {
   const std::string exe = HJC_EXE;
   const std::string spec = source_dir() + "/tests/compiler/specs/bound.stl";
-  auto run = [](const std::string& cmd) {
-    std::string out;
-    FILE* f = popen((cmd + " 2>&1").c_str(), "r");
-    char buf[4096];
-    while (std::size_t n = fread(buf, 1, sizeof buf, f)) out.append(buf, n);
-    int rc = pclose(f);
-    return std::make_pair(WEXITSTATUS(rc), out);
-  };
+  auto run = run_command;
   auto [rc1, out1] = run(exe + " plan " + spec + " --spec different_constraints");
   EXPECT_EQ(rc1, 1);
   EXPECT_NE(out1.find("bound.stl:13:30: error:"), std::string::npos) << out1;
