@@ -5,15 +5,24 @@ configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 add_library(hjc_compiler
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   api.cpp
-  check.cpp
-  fragment.cpp
+  build_model.cpp
+  compile.cpp
+  constant.cpp
+  field.cpp
+  reasons.cpp
   lower.cpp
+  memory_budget.cpp
   model.cpp
   plan.cpp
+  lemma2.cpp
+  plan_builder.cpp
   planner.cpp
+  slices.cpp
   simplify.cpp
   solution.cpp
   solution_control.cpp
+  solve_plan.cpp
+  solve_block.cpp
   validate.cpp
 )
 add_library(hjc::compiler ALIAS hjc_compiler)

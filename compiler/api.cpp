@@ -1,8 +1,7 @@
 #include "compiler/api.hpp"
 
-#include "compiler/lower.hpp"
+#include "compiler/solve_plan.hpp"
 #include "compiler/version.hpp"
-#include "runtime/memory.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -15,118 +14,26 @@
 
 namespace hjc {
 
-namespace {
-
-Diagnostic error_at(const Model& model, SourceSpan span, std::string message) {
-  Diagnostic d;
-  d.file = model.source ? model.source->name() : std::string("<spec>");
-  d.span = span;
-  d.message = std::move(message);
-  return d;
-}
-
-/// A constant expression of a `solve` block (output times): numbers, pi,
-/// + - * / ^ and unary minus. nullopt for anything else.
-std::optional<double> constant_value(const ast::Expr& e) {
-  using K = ast::Expr::Kind;
-  switch (e.kind) {
-    case K::number:
-      return e.number;
-    case K::name:
-      if (e.name == "pi") return std::numbers::pi;
-      return std::nullopt;
-    case K::unary: {
-      auto a = constant_value(e.args.at(0));
-      if (!a) return std::nullopt;
-      return -*a;
-    }
-    case K::binary: {
-      auto a = constant_value(e.args.at(0)), b = constant_value(e.args.at(1));
-      if (!a || !b) return std::nullopt;
-      switch (e.binary_op) {
-        case ast::BinaryOp::add: return *a + *b;
-        case ast::BinaryOp::sub: return *a - *b;
-        case ast::BinaryOp::mul: return *a * *b;
-        case ast::BinaryOp::div: return *a / *b;
-        case ast::BinaryOp::pow: return std::pow(*a, *b);
-      }
-      return std::nullopt;
-    }
-    default:
-      return std::nullopt;
-  }
-}
-
-rt::Scheme scheme_from(const std::string& text, const Model& model, SourceSpan span) {
-  try {
-    return rt::parse_scheme(text);
-  } catch (const std::invalid_argument&) {
-    throw DiagnosticError({error_at(model, span,
-                                    fmt::format("unknown scheme '{}': expected weno5, eno3, eno2 or upwind1", text))});
-  }
-}
-
-int rk_from(const std::string& text, const Model& model, SourceSpan span) {
-  if (text == "rk1" || text == "euler") return 1;
-  if (text == "rk2") return 2;
-  if (text == "rk3") return 3;
-  throw DiagnosticError({error_at(model, span, fmt::format("unknown time integrator '{}': expected rk1, rk2 or rk3", text))});
-}
-
-}  // namespace
-
 ResolvedSettings resolve_settings(const Model& model, const std::string& spec, const SolveOptions& options) {
   ResolvedSettings r;
-  // The solve blocks live in the syntax tree; the model keeps the source, so
-  // read them from there (blocks for this spec win over unnamed ones).
-  std::vector<ast::Solve> blocks;
-  if (model.source) {
-    auto parsed = parse(model.source);
-    if (parsed.ok())
-      for (const auto& b : parsed.file->solves)
-        if (b.spec.empty() || b.spec == spec) blocks.push_back(b);
-    std::stable_partition(blocks.begin(), blocks.end(), [](const ast::Solve& b) { return b.spec.empty(); });
-  }
+  // Blocks for this spec win over unnamed ones (later blocks over earlier).
+  std::vector<const SolveBlock*> blocks;
+  for (const auto& b : model.solve_blocks)
+    if (b.spec.empty()) blocks.push_back(&b);
+  for (const auto& b : model.solve_blocks)
+    if (!b.spec.empty() && b.spec == spec) blocks.push_back(&b);
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::optional<std::vector<double>> times;
-  for (const auto& b : blocks) {
-    if (!b.scheme.empty()) r.solver.scheme = scheme_from(b.scheme, model, b.scheme_span);
-    if (!b.integrator.empty()) r.solver.rk_order = rk_from(b.integrator, model, b.integrator_span);
-    if (b.cfl) {
-      if (!(*b.cfl > 0 && *b.cfl <= 1))
-        throw DiagnosticError({error_at(model, b.cfl_span, fmt::format("cfl {} is outside (0, 1]", *b.cfl))});
-      r.solver.cfl = *b.cfl;
-    }
-    for (const auto& out : b.outputs) {
-      if (!out.path.empty()) r.output_path = out.path;
-      if (!out.times.empty()) times.emplace();
-      for (const auto& te : out.times) {
-        auto v = constant_value(te);
-        if (!v || !std::isfinite(*v))
-          throw DiagnosticError({error_at(model, te.span, "an output time must be a constant number")});
-        times->push_back(*v);
-      }
-    }
-    for (const auto& s : b.settings) {
-      if (s.key == "threads") {
-        try {
-          threads = std::stoi(s.value);
-        } catch (...) {
-          threads = 0;
-        }
-        if (threads < 1)
-          throw DiagnosticError({error_at(model, s.value_span, fmt::format("threads must be a positive integer, not '{}'", s.value))});
-      } else if (s.key == "dissipation") {
-        if (s.value == "local" || s.value == "local_lf") r.solver.dissipation = rt::Dissipation::local_lf;
-        else if (s.value == "global" || s.value == "global_lf") r.solver.dissipation = rt::Dissipation::global_lf;
-        else
-          throw DiagnosticError({error_at(model, s.value_span, fmt::format("dissipation is 'global' or 'local', not '{}'", s.value))});
-      } else if (s.key == "rk") {
-        r.solver.rk_order = rk_from("rk" + s.value, model, s.value_span);
-      } else if (s.key == "scheme") {
-        r.solver.scheme = scheme_from(s.value, model, s.value_span);
-      }
-      // other keys are the grammar's business (validate warns about unknown ones)
+  for (const SolveBlock* b : blocks) {
+    if (b->scheme) r.solver.scheme = *b->scheme;
+    if (b->rk_order) r.solver.rk_order = *b->rk_order;
+    if (b->cfl) r.solver.cfl = *b->cfl;
+    if (b->dissipation) r.solver.dissipation = *b->dissipation;
+    if (b->threads) threads = *b->threads;
+    if (!b->output_path.empty()) r.output_path = b->output_path;
+    if (b->output_times) {
+      times.emplace();
+      for (const auto& o : *b->output_times) times->push_back(o.t);
     }
   }
 
@@ -188,28 +95,6 @@ std::string settings_json(const ResolvedSettings& s) {
   return j.dump();
 }
 
-std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings) {
-  // In long double: a 6-D grid of large axes must not overflow before we refuse it.
-  long double nodes = 1;
-  for (const auto& a : settings.axes) nodes *= static_cast<long double>(a.nodes);
-  const long double bytes_per_array = nodes * sizeof(double);
-  // Kept for the file: V(., 0) and, per stage, V(., t0) plus the output times in its slice.
-  long double kept = 1;
-  for (const auto& st : plan.stages) {
-    kept += 1;
-    for (double t : settings.output_times)
-      if (t >= st.t0 && t <= st.t1 && t != st.t0) kept += 1;
-  }
-  // Working set of the largest group: per stage value + RK stages + derivative
-  // scratch and its tubes (r, q); at least one stage.
-  std::size_t group = 1;
-  for (const auto& g : plan.groups) group = std::max(group, g.stages.size());
-  const long double working = static_cast<long double>(group) * (2 + settings.solver.rk_order + 2);
-  const long double total = bytes_per_array * (kept + working);
-  if (total > static_cast<long double>(UINT64_MAX)) return UINT64_MAX;
-  return static_cast<std::uint64_t>(total);
-}
-
 namespace {
 
 /// Thrown from the progress callback to stop the solver between steps.
@@ -234,19 +119,14 @@ std::vector<bool> answer_chain(const Plan& plan) {
 }  // namespace
 
 Solution solve(const Model& model, const Plan& plan, const SolveOptions& options) {
-  ResolvedSettings settings = resolve_settings(model, plan.spec, options);
-  {
-    const std::uint64_t need = estimate_solve_bytes(plan, settings);
-    const std::uint64_t limit = settings.solver.max_memory_bytes ? settings.solver.max_memory_bytes
-                                                                 : rt::physical_memory_bytes();
-    if (limit && need > limit) {
-      std::vector<std::string> dims;
-      for (const auto& a : settings.axes) dims.push_back(fmt::to_string(a.nodes));
-      throw SolveFailure(fmt::format("{} needs about {} on a {} grid ({} stage{}), more than the {} of {}",
-                                     plan.spec, rt::format_bytes(need), fmt::join(dims, " x "), plan.stages.size(), plan.stages.size() == 1 ? "" : "s",
-                                     settings.solver.max_memory_bytes ? "limit" : "physical memory",
-                                     rt::format_bytes(limit)));
-    }
+  return solve(model, plan, resolve_settings(model, plan.spec, options), options);
+}
+
+Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& settings, const SolveOptions& options) {
+  if (auto why = memory_shortfall(plan, settings)) {
+    SolveFailure f(*why);
+    f.memory = true;
+    throw f;
   }
 
   const auto start = std::chrono::steady_clock::now();
@@ -261,7 +141,7 @@ Solution solve(const Model& model, const Plan& plan, const SolveOptions& options
   for (const auto& st : plan.stages) total_span += st.t1 - st.t0;
   auto fraction = [&](double extra) { return total_span > 0 ? std::min(1.0, (done_span + extra) / total_span) : 1.0; };
   std::size_t steps_before_unit = 0;
-  SolvePlanOptions po;
+  DriverOptions po;
   po.solver = settings.solver;
   po.output_times = settings.output_times;
   po.progress = [&](std::size_t id, double t, std::size_t steps) {
@@ -374,7 +254,7 @@ Solution solve(const Model& model, const Plan& plan, const SolveOptions& options
   sol.stats = stats;
   const System system = model.system;
   const rt::Grid grid = ps.grid;
-  sol.set_dynamics_factory([system, grid] { return lower_dynamics(system, grid); });
+  sol.set_dynamics_factory([system, grid] { return runtime_dynamics(system, grid); });
   return sol;
 }
 

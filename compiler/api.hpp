@@ -3,7 +3,7 @@
 // Solution. The `hjc` CLI is a thin client of exactly these functions.
 //
 //   hjc::SpecFile ast   = hjc::parse_file("specs/drone.stl").take();  // throws DiagnosticError
-//   hjc::Model    model = hjc::check(ast);
+//   hjc::Model    model = hjc::build_model(ast);
 //   hjc::Plan     plan  = hjc::plan(model, "comm_or_land");
 //   hjc::Solution sol   = hjc::solve(model, plan, hjc::SolveOptions{.threads = 2});
 //   double v = sol.value({-5.0, 0.0}, /*t=*/0.0);
@@ -14,7 +14,8 @@
 // SolveFailure for resource and numerical errors (memory over the limit,
 // NaN in a field, interrupted).
 
-#include "compiler/check.hpp"
+#include "compiler/build_model.hpp"
+#include "compiler/memory_budget.hpp"
 #include "compiler/model.hpp"
 #include "compiler/plan.hpp"
 #include "compiler/planner.hpp"
@@ -75,6 +76,7 @@ class SolveFailure : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
   bool interrupted = false;
+  bool memory = false;  // refused before allocating: the message is memory_shortfall()'s
 };
 
 /// What a spec's `solve` block (and the CLI's defaults) say, after merging
@@ -91,14 +93,13 @@ struct ResolvedSettings {
 /// a bad option, e.g. an unknown axis in axis_nodes).
 ResolvedSettings resolve_settings(const Model& model, const std::string& spec, const SolveOptions& options);
 
-/// Bytes a solve of `plan` at these settings needs at least (value arrays,
-/// working buffers, snapshots kept for the file), computed without allocating.
-std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings);
-
 /// Solves every stage of `plan` in order (lockstep groups together) and
 /// assembles the Solution: V(., 0), each stage's value at its t0 and at the
 /// output times, metadata for the file (spec text, plan JSON, settings).
 Solution solve(const Model& model, const Plan& plan, const SolveOptions& options = {});
+/// The same with the settings resolved already (resolve_settings of these
+/// options): `options` then gives only the callbacks.
+Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& settings, const SolveOptions& options);
 
 /// The settings as JSON (what the file's settings_json attribute holds).
 std::string settings_json(const ResolvedSettings& s);

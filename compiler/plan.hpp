@@ -33,7 +33,8 @@
 
 namespace hjc {
 
-struct Stage {
+/// One GRA stage of a plan (the compiler's; rt::Stage is the runtime problem it is lowered to).
+struct PlanStage {
   std::size_t id = 0;      // index in Plan::stages (printed 1-based: "stage 1")
   double t0 = 0, t1 = 0;   // the slice
   Expr target = Expr::neg_inf();    // r(x, t)
@@ -42,7 +43,7 @@ struct Stage {
   std::optional<std::size_t> downstream;  // the stage whose V(., t1) enters l (Theorem 1 / Corollary 1)
   std::vector<std::size_t> reads;         // every stage this one reads (sorted)
   std::optional<std::size_t> group;       // lockstep group (index in Plan::groups)
-  std::string rule;     // the decomposition rule (MATH.md table)
+  std::string rule;     // the decomposition rule (planner.hpp's table)
   std::string result;   // the paper result it rests on
   std::string formula;  // the subformula this stage computes (part of)
   SourceSpan span;      // of that subformula
@@ -62,13 +63,14 @@ struct Plan {
   std::string spec;     // the spec's name
   std::string formula;  // NNF, after simplification
   SourceSpan span;
-  std::vector<Stage> stages;  // solve order
+  std::vector<PlanStage> stages;  // solve order
   std::vector<LockstepGroup> groups;
   Expr answer;                            // V_spec(x, 0)
   std::optional<std::size_t> answer_stage;  // the stage whose V(., 0) answers (none: a state formula)
   std::vector<double> jump_times;         // where stages were split (Algorithm 1)
   bool bound = false;                     // the answer is an under-approximation
   std::vector<std::string> notes;         // e.g. which disjunctions were bounded
+  std::vector<Diagnostic> warnings;       // about the request (not printed by to_text / to_json)
   std::vector<std::pair<std::string, std::string>> predicates;  // name -> definition text
 };
 

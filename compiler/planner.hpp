@@ -1,6 +1,7 @@
 #pragma once
 // plan: Model -> Plan. Rewrites a spec's formula (NNF) into a backward-ordered
-// chain of GRA stages by the decomposition rules of MATH.md:
+// chain of GRA stages by these decomposition rules (compiler/README.md lists
+// the exactly decomposable fragment):
 //   S                                    no stage: V = S(x, 0)
 //   S1 U[a,b] S2, F[a,b] S               slice [a,b] reach-avoid, slice [0,a] constrained terminal (Theorem 1)
 //   G[a,b] S (and conjunctions of G)     avoid on [a,b], terminal-only on [0,a] (Theorem 1)
@@ -19,7 +20,7 @@
 //
 // Formulas outside the rules throw DiagnosticError with one diagnostic that
 // points at the subformula, names the rule that does not apply and why, and
-// suggests a rewrite where one exists (see fragment.hpp).
+// suggests a rewrite where one exists (see reasons.hpp).
 
 #include "compiler/model.hpp"
 #include "compiler/plan.hpp"
@@ -41,7 +42,7 @@ struct PlanOptions {
 /// not exist or is not exactly decomposable).
 Plan plan(const Model& model, const std::string& spec_name, const PlanOptions& options = {});
 /// Whether spec `spec_name` compiles exactly (and by which rule), or why not,
-/// without throwing for a formula outside the fragment (fragment.hpp).
+/// without throwing for a formula outside the fragment (reasons.hpp).
 struct Classification;
 Classification classify(const Model& model, const std::string& spec_name, const PlanOptions& options = {});
 

@@ -1,9 +1,11 @@
 # hjc::grammar: spec text -> ast::SpecFile (PEGTL grammar, AST, diagnostics).
 add_library(hjc_grammar
+  arguments.cpp
   build_ast.cpp
   parse.cpp
   printer.cpp
   source.cpp
+  suggest.cpp
 )
 add_library(hjc::grammar ALIAS hjc_grammar)
 target_include_directories(hjc_grammar PUBLIC

@@ -2,16 +2,21 @@
 // at a time so that after a syntax error it can skip to the next top-level
 // statement and report further errors in the same run.
 #include "grammar/parse.hpp"
+#include "grammar/messages.hpp"
 
 #include "grammar/detail/tree.hpp"
 #include "grammar/errors.hpp"
 #include "grammar/rules.hpp"
+#include "grammar/suggest.hpp"
 
 #include <fmt/core.h>
 #include <tao/pegtl.hpp>
 #include <tao/pegtl/contrib/parse_tree.hpp>
 
 #include <algorithm>
+#include <optional>
+#include <string_view>
+#include <vector>
 #include <cctype>
 #include <utility>
 
@@ -42,7 +47,7 @@ struct nesting_guard : pegtl::maybe_nothing {
     } guard(in.private_depth);
     if (in.private_depth > grammar::detail::kMaxNesting) {
       throw pegtl::parse_error(
-          fmt::format("nesting too deep: more than {} levels of brackets", grammar::detail::kMaxNesting), in);
+          say<msg::nesting_too_deep_more>(grammar::detail::kMaxNesting), in);
     }
     return pegtl::match<Rule, A, M, Action, Control>(in, st...);
   }
@@ -105,6 +110,34 @@ Diagnostic error_at(const SourceFile& source, const SourceSpan& span, std::strin
   return d;
 }
 
+/// `Always[0, 2]`, `eventualy[0,2]`, `g[0,2]`: a name "indexed" by an
+/// interval was meant as a temporal operator. The grammar stops at the ','
+/// with "expected ']' closing the index"; say what was meant instead.
+std::optional<Diagnostic> mistyped_operator(const SourceFile& source, std::size_t offset, std::string_view message) {
+  if (message != grammar::error_message<grammar::rules::expect_index_close>) return std::nullopt;
+  const std::string& text = source.text();
+  if (offset >= text.size() || (text[offset] != ',' && text[offset] != ':')) return std::nullopt;
+  const std::size_t open = text.rfind('[', offset);
+  if (open == std::string::npos) return std::nullopt;
+  std::size_t begin = open;
+  while (begin > 0 && is_ident_char(text[begin - 1])) --begin;
+  if (begin == open) return std::nullopt;
+  const std::string word = text.substr(begin, open - begin);
+  static const std::vector<std::string_view> kOperators = {"always", "eventually", "until", "release",
+                                                           "G",      "F",          "U",     "R"};
+  const std::string best = closest(word, kOperators);
+  SourceSpan span{begin, open, source.line_of(begin), source.column_of(begin)};
+  return error_at(source, span,
+                  best.empty() ? say<msg::index_not_interval>(word)
+                               : say<msg::unknown_temporal_operator_did>(word, best));
+}
+
+/// The diagnostic of a syntax error at `offset`.
+Diagnostic syntax_error(const SourceFile& source, std::size_t offset, std::string message) {
+  if (auto d = mistyped_operator(source, offset, message)) return *d;
+  return error_at(source, offset, std::move(message));
+}
+
 /// The start of the first line after `offset` that begins (after blanks) with
 /// a top-level keyword; npos when there is none.
 std::size_t recovery_point(const std::string& text, std::size_t offset) {
@@ -144,7 +177,7 @@ std::size_t parse_from(const SourceFile& source, std::size_t start, ast::SpecFil
     }
   } catch (const pegtl::parse_error& e) {
     std::size_t offset = e.positions().empty() ? in.byte() : e.positions().front().byte;
-    diagnostics.push_back(error_at(source, offset, std::string(e.message())));
+    diagnostics.push_back(syntax_error(source, offset, std::string(e.message())));
     return offset;
   }
 }
@@ -152,7 +185,7 @@ std::size_t parse_from(const SourceFile& source, std::size_t start, ast::SpecFil
 }  // namespace
 
 ast::SpecFile ParseResult::take() && {
-  if (!file) throw DiagnosticError(std::move(diagnostics));
+  if (!file) throw DiagnosticError(std::move(diagnostics), source);
   return std::move(*file);
 }
 
@@ -213,7 +246,7 @@ Result parse_fragment(std::string_view text, std::string name, Convert convert) 
     convert(result, *root->children.front());
   } catch (const pegtl::parse_error& e) {
     std::size_t offset = e.positions().empty() ? in.byte() : e.positions().front().byte;
-    result.diagnostics.push_back(error_at(source, offset, std::string(e.message())));
+    result.diagnostics.push_back(syntax_error(source, offset, std::string(e.message())));
   } catch (const BuildError& e) {
     result.diagnostics.push_back(error_at(source, e.span, e.message));
   }

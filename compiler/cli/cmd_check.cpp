@@ -1,15 +1,15 @@
 // `hjc check FILE... [--emit ast]`: parse and validate spec files.
 //
-// Runs parse(), validate() and check() (the typed model: affine dynamics,
-// shapes, time breakpoints). Exit 0 with one summary line per file when
+// Runs parse() and build_model() (validate() and the typed model: affine
+// dynamics, shapes, time breakpoints). Exit 0 with one summary line per file when
 // every file is clean (warnings
 // are printed but do not fail), 1 when any file has errors (all of them are
 // printed, rendered with file:line:col, the line and a caret), 2 for usage
 // errors (CLI11). `--emit ast` prints the syntax tree of each file that
 // parses (what the golden tests compare).
-#include "compiler/check.hpp"
+#include "compiler/api.hpp"
+#include "compiler/build_model.hpp"
 #include "compiler/cli/command.hpp"
-#include "compiler/validate.hpp"
 #include "grammar/parse.hpp"
 #include "grammar/printer.hpp"
 
@@ -50,6 +50,19 @@ std::string summary(const std::string& path, const ast::SpecFile& file) {
   return out;
 }
 
+/// A warning for every spec whose plan would need more memory than this
+/// machine has (specs that do not plan are `hjc plan`'s business).
+std::vector<Diagnostic> memory_warnings(const Model& model) {
+  std::vector<Diagnostic> out;
+  for (const auto& spec : model.specs) {
+    try {
+      if (auto w = memory_warning(model, plan(model, spec.name))) out.push_back(*w);
+    } catch (const DiagnosticError&) {
+    }
+  }
+  return out;
+}
+
 /// Checks one file; prints its diagnostics to stderr and its summary (or AST)
 /// to stdout. Returns true when it has no errors.
 bool check_one(const std::string& path, bool emit_ast) {
@@ -57,20 +70,14 @@ bool check_one(const std::string& path, bool emit_ast) {
   std::fputs(render(parsed.diagnostics, parsed.source.get()).c_str(), stderr);
   if (!parsed.ok()) return false;
   if (emit_ast) std::fputs(ast::dump(*parsed.file).c_str(), stdout);
-  std::vector<Diagnostic> problems = validate(*parsed.file);
-  std::fputs(render(problems, parsed.source.get()).c_str(), stderr);
-  if (has_errors(problems)) return false;
-  // The typed model: what needs more than the tree (dynamics affine in u
-  // and d, shapes, time breakpoints).
   try {
-    (void)check(*parsed.file);
+    const Model model = build_model(*parsed.file);  // validate() and the builder's own checks
+    std::vector<Diagnostic> warnings = model.warnings;
+    for (auto& w : memory_warnings(model)) warnings.push_back(std::move(w));
+    std::fputs(render(warnings, parsed.source.get()).c_str(), stderr);
   } catch (const DiagnosticError& e) {
-    std::vector<Diagnostic> errors;
-    for (const auto& d : e.diagnostics()) {  // validate() already printed its own warnings
-      if (d.severity == Severity::error) errors.push_back(d);
-    }
-    std::fputs(render(errors, parsed.source.get()).c_str(), stderr);
-    if (has_errors(errors)) return false;
+    std::fputs(render(e.diagnostics(), parsed.source.get()).c_str(), stderr);
+    return false;
   }
   if (!emit_ast) fmt::print("{}\n", summary(path, *parsed.file));
   return true;

@@ -1,12 +1,15 @@
 #pragma once
 // Shared helpers of the compiler tests: spec text -> Model -> Plan, golden files.
-#include "compiler/check.hpp"
+#include "compiler/build_model.hpp"
 #include "compiler/planner.hpp"
 #include "grammar/parse.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
+#include <sys/wait.h>
+#include <utility>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -30,7 +33,7 @@ inline Model model_of(const std::string& text, const std::string& name = "<test>
     throw std::runtime_error("parse failed");
   }
   try {
-    return check(*parsed.file);
+    return build_model(*parsed.file);
   } catch (const DiagnosticError& e) {
     ADD_FAILURE() << render(e.diagnostics(), parsed.source.get());
     throw;
@@ -43,7 +46,7 @@ inline Model model_of_file(const std::string& path) {
     ADD_FAILURE() << render(parsed.diagnostics, parsed.source.get());
     throw std::runtime_error("parse failed");
   }
-  return check(*parsed.file);
+  return build_model(*parsed.file);
 }
 
 /// Compares `actual` with the golden file (relative to tests/compiler/golden);
@@ -57,6 +60,16 @@ inline void expect_golden(const std::string& name, const std::string& actual) {
   std::ifstream in(path);
   ASSERT_TRUE(in.good()) << "missing golden file " << path << " (run with HJC_UPDATE_GOLDEN=1)";
   EXPECT_EQ(read_text(path), actual) << "golden " << name << " differs (HJC_UPDATE_GOLDEN=1 rewrites it)";
+}
+
+/// Runs `cmd` (stderr into stdout): its exit status and output.
+inline std::pair<int, std::string> run_command(const std::string& cmd) {
+  std::string out;
+  FILE* f = popen((cmd + " 2>&1").c_str(), "r");
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof buf, f)) out.append(buf, n);
+  int rc = pclose(f);
+  return {WEXITSTATUS(rc), out};
 }
 
 }  // namespace hjc::test

@@ -1,8 +1,8 @@
 // "Not exactly decomposable" diagnostics: each pattern gives the expected
 // message at the expected line:column, naming the rule and why, with the
 // suggestion where there is one; and the checker's affinity diagnostics.
-#include "compiler/check.hpp"
-#include "compiler/fragment.hpp"
+#include "compiler/build_model.hpp"
+#include "compiler/reasons.hpp"
 #include "helpers.hpp"
 
 namespace hjc::test {
@@ -125,13 +125,32 @@ TEST(NotExact, BoundUnderDoesNotApplyToConjunctions) {
   expect_plan_error(kPrelude, "(c U[0,2] p) & (r U[0,3] p)", {10, 12, {"both reach tasks"}}, o);
 }
 
+// `--bound under` on a spec it cannot help says so, and why: a note on the
+// error where no bound exists, a warning where the plan is exact anyway.
+TEST(NotExact, BoundUnderSaysWhyItDoesNotApply) {
+  PlanOptions o;
+  o.bound_under = true;
+  expect_plan_error(kPrelude, "G[0,10] F[0,1] p",
+                    {10, 12, {"--bound under does not apply here", "not such a disjunction"}}, o);
+  Model m = model_of(std::string(kPrelude) + "spec ok = c U[0,2] p\n", "ok.stl");
+  Plan exact = plan(m, "ok", o);
+  EXPECT_FALSE(exact.bound);
+  ASSERT_EQ(exact.warnings.size(), 1u);
+  EXPECT_EQ(exact.warnings[0].severity, Severity::warning);
+  EXPECT_EQ(exact.warnings[0].span.line, 10u);
+  EXPECT_NE(exact.warnings[0].message.find("--bound under does not apply to 'ok': it is exactly decomposable"),
+            std::string::npos)
+      << exact.warnings[0].message;
+  EXPECT_TRUE(plan(m, "ok").warnings.empty());
+}
+
 TEST(NotExact, UnknownSpec) {
   Model m = model_of(std::string(kPrelude) + "spec s = F[0,1] p\n");
   try {
     plan(m, "nope");
     ADD_FAILURE();
   } catch (const DiagnosticError& e) {
-    EXPECT_NE(e.diagnostics()[0].message.find("no spec named `nope` (the file has: s)"), std::string::npos);
+    EXPECT_NE(e.diagnostics()[0].message.find("no spec named 'nope' (the file has: s)"), std::string::npos);
   }
 }
 
@@ -144,7 +163,7 @@ void expect_check_error(const std::string& dynamics, std::size_t column, const s
   auto parsed = parse_string(text, "affine.stl");
   ASSERT_TRUE(parsed.ok()) << render(parsed.diagnostics, parsed.source.get());
   try {
-    check(*parsed.file);
+    build_model(*parsed.file);
     ADD_FAILURE() << "checked, expected a diagnostic for " << dynamics;
   } catch (const DiagnosticError& e) {
     const Diagnostic& d = e.diagnostics().at(0);

@@ -39,7 +39,7 @@ fs::path compiled_line(const std::string& spec) {
 
 }  // namespace
 
-// Paper Counter-Example 1 (MATH.md): V_GRA(-2, 0) = 1, V_reach = V_terminal = -1.
+// Paper Counter-Example 1 (specs/line.stl): V_GRA(-2, 0) = 1, V_reach = V_terminal = -1.
 TEST(CliCounterExample1, GraIsOne) {
   auto j = eval_json(compiled_line("gra"), "x=-2", scratch_dir("ce1_gra_eval"));
   EXPECT_NEAR(j["value"].get<double>(), 1.0, 0.02);
@@ -121,10 +121,58 @@ TEST(CliValueFile, HoldsGridAnswerStagesAndMetadata) {
 TEST(CliCompile, DefaultOutputGoesNextToTheSpec) {
   auto dir = scratch_dir("default_output");
   fs::copy_file(spec_path("line.stl"), dir / "line.stl");
-  auto r = run_hjc("compile '" + (dir / "line.stl").string() + "' --spec reach --nodes 301 --quiet", dir);
+  auto r = run_hjc("compile '" + (dir / "line.stl").string() + "' --spec reach --nodes 301", dir);
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_TRUE(fs::exists(dir / "line.h5"));
-  EXPECT_NE(r.out.find("line.h5"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("wrote " + (dir / "line.h5").string()), std::string::npos) << r.out;
+}
+
+TEST(CliCompile, QuietPrintsNothingButErrors) {
+  auto dir = scratch_dir("quiet");
+  auto r = run_hjc("compile '" + spec_path("line.stl") + "' --spec reach --nodes 101 -q -o '" +
+                       (dir / "q.h5").string() + "'",
+                   dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "q.h5"));
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "");
+}
+
+// Regression: an output time naming a `param` passed `hjc check` but failed
+// `hjc compile` ("an output time must be a constant number") while the solve
+// block had a constant folder of its own.
+TEST(CliCompile, OutputTimeMayNameAParam) {
+  auto dir = scratch_dir("param_output_time");
+  std::ofstream(dir / "parm.stl") << "system line {\n  param T = 2\n  state { x in [-2, 2] nodes 41 }\n"
+                                     "  control u in [-1, 1]\n  dynamics { x' = u }\n}\n"
+                                     "pred p = 1 - abs(x)\nspec s = F[0,2] p\n"
+                                     "solve s {\n  output \"parm.h5\" at 0, T\n}\n";
+  const std::string spec = "'" + (dir / "parm.stl").string() + "'";
+  auto r = run_hjc("check " + spec, dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  r = run_hjc("compile " + spec + " --threads 2", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  auto sol = hjc::Solution::load((dir / "parm.h5").string());
+  EXPECT_EQ(sol.data().output_times, (std::vector<double>{0.0, 2.0}));
+}
+
+// The library's compile() is the CLI's equal: a program of under 30 lines
+// with <hjc/hjc.hpp> alone (mini_compile.cpp) writes the same answer and
+// the same summary as `hjc compile`.
+TEST(CliCompile, ALibraryProgramDoesWhatHjcCompileDoes) {
+  auto dir = scratch_dir("mini_compile");
+  fs::copy_file(spec_path("line.stl"), dir / "line.stl");
+  const std::string spec = "'" + (dir / "line.stl").string() + "'";
+  auto cli = run_hjc("compile " + spec + " --spec gra --threads 2 -o '" + (dir / "cli.h5").string() + "'", dir);
+  ASSERT_EQ(cli.rc, 0) << cli.err;
+  const std::string cmd = std::string("'") + MINI_COMPILE_EXE + "' " + spec + " gra >'" + (dir / "mini.txt").string() +
+                          "' 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir / "mini.txt");
+  const std::string mini = slurp(dir / "mini.txt");
+  const auto line = cli.err.substr(cli.err.find("V(., 0) in"));
+  EXPECT_EQ(mini, line.substr(0, line.find('\n') + 1) + "wrote " + (dir / "line.h5").string() + "\n");
+  auto a = hjc::Solution::load((dir / "cli.h5").string()), b = hjc::Solution::load((dir / "line.h5").string());
+  EXPECT_EQ(a.data().answer.values, b.data().answer.values);
 }
 
 TEST(CliCompile, SeveralSpecsNeedSpec) {
@@ -225,7 +273,7 @@ TEST(CliDrone, EvalAgreesWithTheLibrary) {
   EXPECT_NE(r.err.find("node updates/s"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("V > 0 on"), std::string::npos) << r.err;
 
-  auto model = hjc::check(hjc::parse_file(spec_path("drone.stl")).take());
+  auto model = hjc::build_model(hjc::parse_file(spec_path("drone.stl")).take());
   auto plan = hjc::plan(model, "comm_or_land");
   hjc::SolveOptions opts;
   opts.threads = 1;  // a different thread count: results must not depend on it

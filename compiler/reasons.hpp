@@ -1,5 +1,6 @@
 #pragma once
-// fragment: which decomposition rule applies to a formula, or why none does.
+// reasons: why a formula is outside the exactly decomposable fragment (NotExact),
+// the rule names of planner.hpp's table, and where a spec stands (Classification).
 //
 // The planner asks these questions at every node; when the answer is "no
 // rule", the NotExact value becomes the one diagnostic of `hjc plan`: it
@@ -38,8 +39,9 @@ struct NotExactError {
 };
 
 /// The diagnostic `hjc plan` reports for `n` (source text of the subformula
-/// quoted from `source` when available).
-Diagnostic to_diagnostic(const NotExact& n, const SourceFile* source);
+/// quoted from `source` when available); `bound_under_asked`: the caller
+/// passed `--bound under`, and a note says why it does not apply.
+Diagnostic to_diagnostic(const NotExact& n, const SourceFile* source, bool bound_under_asked = false);
 
 /// `span` widened to balanced parentheses (parsers drop the outer ones of operands).
 SourceSpan balanced_span(const SourceSpan& span, const SourceFile* source);
