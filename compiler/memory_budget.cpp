@@ -34,9 +34,7 @@ std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& set
   return static_cast<std::uint64_t>(total);
 }
 
-std::uint64_t memory_limit(std::uint64_t max_memory_bytes) {
-  return max_memory_bytes ? max_memory_bytes : rt::physical_memory_bytes();
-}
+std::uint64_t memory_limit(std::uint64_t max_memory_bytes) { return rt::memory_limit(max_memory_bytes); }
 
 std::optional<std::string> memory_shortfall(const Plan& plan, const ResolvedSettings& settings) {
   const std::uint64_t need = estimate_solve_bytes(plan, settings);
