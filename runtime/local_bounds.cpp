@@ -33,13 +33,13 @@ void across_layers(const Grid& g, const std::uint8_t* src, std::uint8_t* dst, st
 
 // out <- the OR of in over the rows within one along axis a >= 1 (rows of
 // stride(a) values; wrap-around on a periodic axis), for one layer.
-void dilate_once(const Grid& g, int axis, const std::uint8_t* in_layer, std::uint8_t* out_layer) {
+void dilate_once(const Grid& g, int axis, const std::uint8_t* __restrict in_layer, std::uint8_t* __restrict out_layer) {
   const std::size_t n = g.extent(axis), s = g.stride(axis), chunk = n * s, outer = g.stride(0) / chunk;
   const bool wrap = g.boundary(axis) == AxisBoundary::periodic;
   const std::size_t last = chunk - s;
   for (std::size_t o = 0; o < outer; ++o) {
-    const std::uint8_t* in = in_layer + o * chunk;
-    std::uint8_t* out = out_layer + o * chunk;
+    const std::uint8_t* __restrict in = in_layer + o * chunk;
+    std::uint8_t* __restrict out = out_layer + o * chunk;
     for (std::size_t c = s; c < last; ++c) out[c] = static_cast<std::uint8_t>(in[c - s] | in[c] | in[c + s]);
     for (std::size_t c = 0; c < s; ++c) {
       out[c] = static_cast<std::uint8_t>(in[c] | in[c + s] | (wrap ? in[last + c] : 0));
@@ -96,7 +96,8 @@ namespace {
 // up[j] (+)= c max(0, max(a[j], b[j]) - x[j]), down[j] (+)= c max(0, x[j] -
 // min(a[j], b[j])) for j < n; the first axis assigns
 template <bool kFirst>
-void add_rise(const double* x, const double* a, const double* b, double c, std::size_t n, double* up, double* down) {
+void add_rise(const double* __restrict x, const double* __restrict a, const double* __restrict b, double c,
+              std::size_t n, double* __restrict up, double* __restrict down) {
   for (std::size_t j = 0; j < n; ++j) {
     const double hi = std::max(a[j], b[j]) - x[j], lo = x[j] - std::min(a[j], b[j]);
     const double u = c * (hi > 0.0 ? hi : 0.0), w = c * (lo > 0.0 ? lo : 0.0);
