@@ -153,9 +153,9 @@ struct SolverSettings {
   double cfl = 0.75;         ///< dt * sum_i alpha_i / dx_i <= cfl
   int threads = 1;           ///< worker threads, 0: one per hardware thread (results are bitwise identical for any count)
   std::uint64_t max_memory_bytes = 0;  ///< 0: the machine's physical memory
-  /// Near the nodes the target or the constraint sets, a step keeps V within
-  /// the range of each node's neighbourhood (local_bounds.hpp). Off: for
-  /// comparisons only.
+  /// Near the nodes the target or the constraint sets, a step moves V no
+  /// further than the dynamics reach in one step (local_bounds.hpp). Off:
+  /// for comparisons only (hjc-bench measures its cost).
   bool local_bounds = true;
   /// Called after every time step of the group: (stage index in the group,
   /// new time t, steps taken so far). Cheap; called from the solver's thread.
