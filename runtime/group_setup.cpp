@@ -214,6 +214,7 @@ void GroupSolver::terminal(StageState& s) {
     s.binding.assign(n, 0);
     s.near.assign(n, 0);
     mark_binding(s.v.data(), n, rv, qv, s.binding.data());
+    s.binding_changed.assign(slabs_.size(), 1);
   }
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(s.v[i]))

@@ -50,6 +50,9 @@ struct StageState {
   // last step and the nodes near them
   std::vector<std::uint8_t> binding, near;
   bool near_any = false;  // some node is near a binding node this step
+  // per slab: the binding mask changed in the last step (near is then
+  // recomputed; otherwise it is still the function of binding it was)
+  std::vector<std::uint8_t> binding_changed;
 };
 
 class GroupSolver {

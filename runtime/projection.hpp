@@ -93,14 +93,19 @@ inline void gra_project(double* __restrict v, std::size_t n, TubeView r, TubeVie
 
 /// b[i] <- 1 where the projection's bounds hold v[i] (v[i] == q[i] or
 /// v[i] == r[i]): the nodes whose value the constraint or the target sets,
-/// where the projection's kinks lie (stage_solver.cpp, "Local bounds").
-inline void mark_binding(const double* __restrict v, std::size_t n, TubeView r, TubeView q,
+/// where the projection's kinks lie (local_bounds.hpp). Returns whether any
+/// b[i] changed.
+inline bool mark_binding(const double* __restrict v, std::size_t n, TubeView r, TubeView q,
                          unsigned char* __restrict b) {
+  unsigned char changed = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double ri = r.values != nullptr ? r.values[i] : r.value;
     const double qi = q.values != nullptr ? q.values[i] : q.value;
-    b[i] = static_cast<unsigned char>((v[i] == qi) | (v[i] == ri));
+    const auto m = static_cast<unsigned char>((v[i] == qi) | (v[i] == ri));
+    changed |= static_cast<unsigned char>(m ^ b[i]);
+    b[i] = m;
   }
+  return changed != 0;
 }
 
 }  // namespace hjc::rt

@@ -99,7 +99,7 @@ void GroupSolver::finish_block(StageState& s, BlockScratch& sc, Projection& proj
   }
   if (!s.tubes_static) fold_claims(r, q, len, proj.min[si], proj.max[si]);
   gra_project(o, len, r, q);
-  if (!s.binding.empty()) mark_binding(o, len, r, q, s.binding.data() + off);
+  if (!s.binding.empty() && mark_binding(o, len, r, q, s.binding.data() + off)) s.binding_changed[si] = 1;
 }
 
 // out = a v + b (in + dt Hhat(in, t)) over the whole grid.
@@ -149,12 +149,15 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
 // masks depend only on the state.
 void GroupSolver::prepare_local_bounds(StageState& s) {
   if (s.binding.empty()) return;
+  if (std::none_of(s.binding_changed.begin(), s.binding_changed.end(), [](std::uint8_t c) { return c != 0; }))
+    return;  // near is still what it was made from
   std::vector<std::size_t> count(slabs_.size(), 0);
   for_slabs([&](const Slab& slab, std::size_t w) {
     count[static_cast<std::size_t>(&slab - slabs_.data())] = near_binding(
         grid_, s.binding.data(), s.near.data(), kLocalRadius, slab.begin, slab.end, scratch_[w].layer_mask);
   });
   s.near_any = std::any_of(count.begin(), count.end(), [](std::size_t c) { return c != 0; });
+  std::fill(s.binding_changed.begin(), s.binding_changed.end(), std::uint8_t{0});
 }
 
 // One time step t -> t_new = t - dt of stage s: the RK stages, the last one
