@@ -24,6 +24,11 @@ add_library(hjc_compiler
   solve_plan.cpp
   solve_block.cpp
   validate.cpp
+  validate_expressions.cpp
+  validate_formulas.cpp
+  validate_names.cpp
+  validate_solve.cpp
+  validate_system.cpp
 )
 add_library(hjc::compiler ALIAS hjc_compiler)
 target_include_directories(hjc_compiler PUBLIC

@@ -116,7 +116,9 @@ TEST(Messages, NoWordingBypassesTheTable) {
   static const std::regex literal(R"re("((?:[^"\\]|\\.)*)")re");
   const std::set<std::string> front_end = {"validate.cpp", "build_model.cpp", "reasons.cpp", "planner.cpp",
                                            "slices.cpp",   "plan_builder.cpp", "lemma2.cpp",  "solve_block.cpp",
-                                           "constant.cpp", "simplify.cpp",     "build_ast.cpp", "parse.cpp"};
+                                           "constant.cpp", "simplify.cpp",     "build_ast.cpp", "parse.cpp",
+                                           "validate_internal.hpp", "validate_names.cpp", "validate_expressions.cpp",
+                                           "validate_system.cpp", "validate_formulas.cpp", "validate_solve.cpp"};
   for (const auto& p : sources()) {
     if (!front_end.count(p.filename().string())) continue;
     const std::string text = without_comments(read(p));
