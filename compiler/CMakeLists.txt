@@ -13,6 +13,9 @@ add_library(hjc_compiler
   lower.cpp
   memory_budget.cpp
   model.cpp
+  model_analysis.cpp
+  model_formula.cpp
+  model_print.cpp
   plan.cpp
   lemma2.cpp
   plan_builder.cpp
