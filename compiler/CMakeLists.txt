@@ -6,6 +6,9 @@ add_library(hjc_compiler
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   api.cpp
   build_model.cpp
+  build_model_expressions.cpp
+  build_model_formulas.cpp
+  build_model_shapes.cpp
   compile.cpp
   constant.cpp
   field.cpp

@@ -118,7 +118,9 @@ TEST(Messages, NoWordingBypassesTheTable) {
                                            "slices.cpp",   "plan_builder.cpp", "lemma2.cpp",  "solve_block.cpp",
                                            "constant.cpp", "simplify.cpp",     "build_ast.cpp", "parse.cpp",
                                            "validate_internal.hpp", "validate_names.cpp", "validate_expressions.cpp",
-                                           "validate_system.cpp", "validate_formulas.cpp", "validate_solve.cpp"};
+                                           "validate_system.cpp", "validate_formulas.cpp", "validate_solve.cpp",
+                                           "build_model_internal.hpp", "build_model_expressions.cpp",
+                                           "build_model_shapes.cpp", "build_model_formulas.cpp"};
   for (const auto& p : sources()) {
     if (!front_end.count(p.filename().string())) continue;
     const std::string text = without_comments(read(p));
