@@ -179,73 +179,49 @@ void write_doubles(const Context& cx, hid_t parent, const std::string& name, con
   cx.check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "writing dataset", name);
 }
 
-void write_file_contents(const Context& cx, hid_t f, const ValueFile& vf) {
+/// The group "grid": names, bounds, node counts, periodicity and the points of each axis.
+void write_grid(const Context& cx, hid_t f, const ValueFile& vf) {
   const std::size_t d = vf.axes.size();
-  const std::size_t n = node_count(vf.axes);
-
-  write_attr(cx, f, "format", "hjc-value-function");
-  write_attr_num(cx, f, "format_version", 1);
-  write_attr(cx, f, "hjc_version", vf.hjc_version);
-  write_attr(cx, f, "spec_name", vf.spec_name);
-  write_attr(cx, f, "spec_source", vf.spec_source);
-  write_attr(cx, f, "spec_text", vf.spec_text);
-  write_attr(cx, f, "plan_json", vf.plan_json);
-  write_attr(cx, f, "settings_json", vf.settings_json);
-  write_attr_num(cx, f, "any_bound", vf.any_bound ? 1 : 0);
-  write_attr(cx, f, "bound_note", vf.bound_note);
-  write_attr(cx, f, "axis_order", value_file_axis_order);
-
-  {
-    H5Id grid = make_group(cx, f, "grid");
-    std::vector<const char*> names;
-    std::vector<double> lower, upper;
-    std::vector<std::int64_t> nodes;
-    std::vector<std::int8_t> periodic;
-    for (const auto& a : vf.axes) {
-      names.push_back(a.name.c_str());
-      lower.push_back(a.lo);
-      upper.push_back(a.hi);
-      nodes.push_back(static_cast<std::int64_t>(a.nodes));
-      periodic.push_back(a.periodic ? 1 : 0);
-    }
-    const std::vector<hsize_t> dd{d};
-    {
-      H5Id type = string_type(cx);
-      H5Id ds = make_dataset(cx, grid, "names", type, dd);
-      cx.check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, names.data()), "writing dataset", "grid/names");
-    }
-    write_doubles(cx, grid, "lower", dd, lower.data());
-    write_doubles(cx, grid, "upper", dd, upper.data());
-    {
-      H5Id ds = make_dataset(cx, grid, "nodes", H5T_STD_I64LE, dd);
-      cx.check(H5Dwrite(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, nodes.data()), "writing dataset",
-               "grid/nodes");
-    }
-    {
-      H5Id ds = make_dataset(cx, grid, "periodic", H5T_STD_I8LE, dd);
-      cx.check(H5Dwrite(ds, H5T_NATIVE_INT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, periodic.data()), "writing dataset",
-               "grid/periodic");
-    }
-    H5Id points = make_group(cx, grid, "points");
-    for (const auto& a : vf.axes) {
-      std::vector<double> x(a.nodes);
-      for (std::size_t i = 0; i < a.nodes; ++i) x[i] = a.lo + static_cast<double>(i) * (a.periodic ? (a.hi - a.lo) / static_cast<double>(a.nodes) : (a.nodes > 1 ? (a.hi - a.lo) / static_cast<double>(a.nodes - 1) : 0.0));
-      write_doubles(cx, points, a.name, {a.nodes}, x.data());
-    }
+  H5Id grid = make_group(cx, f, "grid");
+  std::vector<const char*> names;
+  std::vector<double> lower, upper;
+  std::vector<std::int64_t> nodes;
+  std::vector<std::int8_t> periodic;
+  for (const auto& a : vf.axes) {
+    names.push_back(a.name.c_str());
+    lower.push_back(a.lo);
+    upper.push_back(a.hi);
+    nodes.push_back(static_cast<std::int64_t>(a.nodes));
+    periodic.push_back(a.periodic ? 1 : 0);
   }
-
-  std::vector<hsize_t> grid_dims;
-  for (const auto& a : vf.axes) grid_dims.push_back(a.nodes);
+  const std::vector<hsize_t> dd{d};
   {
-    H5Id ds = make_dataset(cx, f, "value", H5T_IEEE_F64LE, grid_dims);
-    cx.check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.answer.values.data()),
-             "writing dataset", "value");
-    write_attr_num(cx, ds, "time", vf.answer.time);
+    H5Id type = string_type(cx);
+    H5Id ds = make_dataset(cx, grid, "names", type, dd);
+    cx.check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, names.data()), "writing dataset", "grid/names");
   }
-  const auto times = vf.times();
-  write_doubles(cx, f, "times", {times.size()}, times.data());
-  write_doubles(cx, f, "output_times", {vf.output_times.size()}, vf.output_times.data());
+  write_doubles(cx, grid, "lower", dd, lower.data());
+  write_doubles(cx, grid, "upper", dd, upper.data());
+  {
+    H5Id ds = make_dataset(cx, grid, "nodes", H5T_STD_I64LE, dd);
+    cx.check(H5Dwrite(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, nodes.data()), "writing dataset",
+             "grid/nodes");
+  }
+  {
+    H5Id ds = make_dataset(cx, grid, "periodic", H5T_STD_I8LE, dd);
+    cx.check(H5Dwrite(ds, H5T_NATIVE_INT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, periodic.data()), "writing dataset",
+             "grid/periodic");
+  }
+  H5Id points = make_group(cx, grid, "points");
+  for (const auto& a : vf.axes) {
+    std::vector<double> x(a.nodes);
+    for (std::size_t i = 0; i < a.nodes; ++i) x[i] = a.lo + static_cast<double>(i) * (a.periodic ? (a.hi - a.lo) / static_cast<double>(a.nodes) : (a.nodes > 1 ? (a.hi - a.lo) / static_cast<double>(a.nodes - 1) : 0.0));
+    write_doubles(cx, points, a.name, {a.nodes}, x.data());
+  }
+}
 
+/// The group "stages": each stage's attributes, snapshot times and values (one hyperslab a snapshot).
+void write_stages(const Context& cx, hid_t f, const ValueFile& vf, const std::vector<hsize_t>& grid_dims) {
   H5Id stages = make_group(cx, f, "stages");
   write_attr_num(cx, stages, "count", vf.stages.size());
   for (std::size_t i = 0; i < vf.stages.size(); ++i) {
@@ -278,6 +254,38 @@ void write_file_contents(const Context& cx, hid_t f, const ValueFile& vf) {
                "writing dataset", fmt::format("stages/{}/values", i));
     }
   }
+}
+
+void write_file_contents(const Context& cx, hid_t f, const ValueFile& vf) {
+  const std::size_t n = node_count(vf.axes);
+
+  write_attr(cx, f, "format", "hjc-value-function");
+  write_attr_num(cx, f, "format_version", 1);
+  write_attr(cx, f, "hjc_version", vf.hjc_version);
+  write_attr(cx, f, "spec_name", vf.spec_name);
+  write_attr(cx, f, "spec_source", vf.spec_source);
+  write_attr(cx, f, "spec_text", vf.spec_text);
+  write_attr(cx, f, "plan_json", vf.plan_json);
+  write_attr(cx, f, "settings_json", vf.settings_json);
+  write_attr_num(cx, f, "any_bound", vf.any_bound ? 1 : 0);
+  write_attr(cx, f, "bound_note", vf.bound_note);
+  write_attr(cx, f, "axis_order", value_file_axis_order);
+
+  write_grid(cx, f, vf);
+
+  std::vector<hsize_t> grid_dims;
+  for (const auto& a : vf.axes) grid_dims.push_back(a.nodes);
+  {
+    H5Id ds = make_dataset(cx, f, "value", H5T_IEEE_F64LE, grid_dims);
+    cx.check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.answer.values.data()),
+             "writing dataset", "value");
+    write_attr_num(cx, ds, "time", vf.answer.time);
+  }
+  const auto times = vf.times();
+  write_doubles(cx, f, "times", {times.size()}, times.data());
+  write_doubles(cx, f, "output_times", {vf.output_times.size()}, vf.output_times.data());
+
+  write_stages(cx, f, vf, grid_dims);
   (void)n;
 }
 
@@ -399,6 +407,69 @@ void write_value_file(const std::string& path, const ValueFile& file, const std:
   }
 }
 
+namespace {
+
+/// The axes of the group "grid".
+void read_grid(const Context& cx, hid_t f, ValueFile& vf) {
+  H5Id grid(cx.check(H5Gopen2(f, "grid", H5P_DEFAULT), "no group 'grid'"), H5Gclose);
+  auto lower = read_vector<double>(cx, grid, "lower", H5T_NATIVE_DOUBLE);
+  auto upper = read_vector<double>(cx, grid, "upper", H5T_NATIVE_DOUBLE);
+  auto nodes = read_vector<std::int64_t>(cx, grid, "nodes", H5T_NATIVE_INT64);
+  auto periodic = read_vector<std::int8_t>(cx, grid, "periodic", H5T_NATIVE_INT8);
+  std::vector<std::string> names;
+  {
+    H5Id ds = open_dataset(cx, grid, "names");
+    std::size_t count = 1;
+    for (auto n : dataset_dims(cx, ds, "grid/names")) count *= n;
+    H5Id type = string_type(cx);
+    std::vector<char*> raw(count, nullptr);
+    cx.check(H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()), "reading dataset", "grid/names");
+    for (char* p : raw) {
+      names.emplace_back(p ? p : "");
+      if (p) H5free_memory(p);
+    }
+  }
+  const std::size_t d = names.size();
+  if (lower.size() != d || upper.size() != d || nodes.size() != d || periodic.size() != d)
+    cx.fail("the grid datasets disagree on the number of axes");
+  for (std::size_t k = 0; k < d; ++k) {
+    if (nodes[k] <= 0) cx.fail(fmt::format("axis {} has {} nodes", names[k], nodes[k]));
+    vf.axes.push_back({names[k], lower[k], upper[k], static_cast<std::size_t>(nodes[k]), periodic[k] != 0});
+  }
+}
+
+/// The group "stages" (values only `with_stages`); `n` nodes a snapshot.
+void read_stages(const Context& cx, hid_t f, std::size_t n, bool with_stages, ValueFile& vf) {
+  if (H5Lexists(f, "stages", H5P_DEFAULT) <= 0) return;
+  H5Id stages(cx.check(H5Gopen2(f, "stages", H5P_DEFAULT), "cannot open group 'stages'"), H5Gclose);
+  const auto count = static_cast<std::size_t>(read_attr_double(cx, stages, "count"));
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::string gname = std::to_string(i);
+    H5Id g(cx.check(H5Gopen2(stages, gname.c_str(), H5P_DEFAULT), fmt::format("no group 'stages/{}'", i)), H5Gclose);
+    ValueStage st;
+    st.name = read_attr_string(cx, g, "name");
+    st.description = read_attr_string(cx, g, "description");
+    st.t0 = read_attr_double(cx, g, "t0");
+    st.t1 = read_attr_double(cx, g, "t1");
+    st.bound = read_attr_double(cx, g, "bound") != 0.0;
+    st.answer_chain = read_attr_double(cx, g, "answer_chain") != 0.0;
+    auto ts = read_vector<double>(cx, g, "times", H5T_NATIVE_DOUBLE);
+    std::vector<double> all;
+    if (with_stages) {
+      all = read_vector<double>(cx, g, "values", H5T_NATIVE_DOUBLE);
+      if (all.size() != ts.size() * n) cx.fail(fmt::format("stages/{}/values does not hold {} snapshots of the grid", i, ts.size()));
+    }
+    for (std::size_t k = 0; k < ts.size(); ++k) {
+      ValueSnapshot sn{ts[k], {}};
+      if (with_stages) sn.values.assign(all.begin() + static_cast<std::ptrdiff_t>(k * n), all.begin() + static_cast<std::ptrdiff_t>((k + 1) * n));
+      st.snapshots.push_back(std::move(sn));
+    }
+    vf.stages.push_back(std::move(st));
+  }
+}
+
+}  // namespace
+
 ValueFile read_value_file(const std::string& path, bool with_stages) {
   const Context cx{path};
   QuietHdf5 quiet;
@@ -421,33 +492,7 @@ ValueFile read_value_file(const std::string& path, bool with_stages) {
   vf.any_bound = read_attr_double(cx, f, "any_bound") != 0.0;
   vf.bound_note = read_attr_string(cx, f, "bound_note");
 
-  {
-    H5Id grid(cx.check(H5Gopen2(f, "grid", H5P_DEFAULT), "no group 'grid'"), H5Gclose);
-    auto lower = read_vector<double>(cx, grid, "lower", H5T_NATIVE_DOUBLE);
-    auto upper = read_vector<double>(cx, grid, "upper", H5T_NATIVE_DOUBLE);
-    auto nodes = read_vector<std::int64_t>(cx, grid, "nodes", H5T_NATIVE_INT64);
-    auto periodic = read_vector<std::int8_t>(cx, grid, "periodic", H5T_NATIVE_INT8);
-    std::vector<std::string> names;
-    {
-      H5Id ds = open_dataset(cx, grid, "names");
-      std::size_t count = 1;
-      for (auto n : dataset_dims(cx, ds, "grid/names")) count *= n;
-      H5Id type = string_type(cx);
-      std::vector<char*> raw(count, nullptr);
-      cx.check(H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()), "reading dataset", "grid/names");
-      for (char* p : raw) {
-        names.emplace_back(p ? p : "");
-        if (p) H5free_memory(p);
-      }
-    }
-    const std::size_t d = names.size();
-    if (lower.size() != d || upper.size() != d || nodes.size() != d || periodic.size() != d)
-      cx.fail("the grid datasets disagree on the number of axes");
-    for (std::size_t k = 0; k < d; ++k) {
-      if (nodes[k] <= 0) cx.fail(fmt::format("axis {} has {} nodes", names[k], nodes[k]));
-      vf.axes.push_back({names[k], lower[k], upper[k], static_cast<std::size_t>(nodes[k]), periodic[k] != 0});
-    }
-  }
+  read_grid(cx, f, vf);
   const std::size_t n = node_count(vf.axes);
 
   {
@@ -464,33 +509,7 @@ ValueFile read_value_file(const std::string& path, bool with_stages) {
   if (H5Lexists(f, "output_times", H5P_DEFAULT) > 0)
     vf.output_times = read_vector<double>(cx, f, "output_times", H5T_NATIVE_DOUBLE);
 
-  if (H5Lexists(f, "stages", H5P_DEFAULT) > 0) {
-    H5Id stages(cx.check(H5Gopen2(f, "stages", H5P_DEFAULT), "cannot open group 'stages'"), H5Gclose);
-    const auto count = static_cast<std::size_t>(read_attr_double(cx, stages, "count"));
-    for (std::size_t i = 0; i < count; ++i) {
-      const std::string gname = std::to_string(i);
-      H5Id g(cx.check(H5Gopen2(stages, gname.c_str(), H5P_DEFAULT), fmt::format("no group 'stages/{}'", i)), H5Gclose);
-      ValueStage st;
-      st.name = read_attr_string(cx, g, "name");
-      st.description = read_attr_string(cx, g, "description");
-      st.t0 = read_attr_double(cx, g, "t0");
-      st.t1 = read_attr_double(cx, g, "t1");
-      st.bound = read_attr_double(cx, g, "bound") != 0.0;
-      st.answer_chain = read_attr_double(cx, g, "answer_chain") != 0.0;
-      auto ts = read_vector<double>(cx, g, "times", H5T_NATIVE_DOUBLE);
-      std::vector<double> all;
-      if (with_stages) {
-        all = read_vector<double>(cx, g, "values", H5T_NATIVE_DOUBLE);
-        if (all.size() != ts.size() * n) cx.fail(fmt::format("stages/{}/values does not hold {} snapshots of the grid", i, ts.size()));
-      }
-      for (std::size_t k = 0; k < ts.size(); ++k) {
-        ValueSnapshot sn{ts[k], {}};
-        if (with_stages) sn.values.assign(all.begin() + static_cast<std::ptrdiff_t>(k * n), all.begin() + static_cast<std::ptrdiff_t>((k + 1) * n));
-        st.snapshots.push_back(std::move(sn));
-      }
-      vf.stages.push_back(std::move(st));
-    }
-  }
+  read_stages(cx, f, n, with_stages, vf);
   return vf;
 }
 
