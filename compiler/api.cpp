@@ -122,6 +122,84 @@ Solution solve(const Model& model, const Plan& plan, const SolveOptions& options
   return solve(model, plan, resolve_settings(model, plan.spec, options), options);
 }
 
+namespace {
+
+/// A runtime error as a SolveFailure that names the stage by its plan number.
+SolveFailure solve_failure(const Plan& plan, const rt::SolveError& e) {
+  const std::size_t k = e.stage();
+  // The runtime names the stage by its index in the group ("stage 0: ..."); we name it by the plan's.
+  std::string what = e.what();
+  if (what.rfind("stage ", 0) == 0)
+    if (auto colon = what.find(": "); colon != std::string::npos && colon < 12) what = what.substr(colon + 2);
+  return SolveFailure(k < plan.stages.size() ? fmt::format("stage {} (t in [{:g}, {:g}], {}): {}", k + 1,
+                                                          plan.stages[k].t0, plan.stages[k].t1,
+                                                          plan.stages[k].formula, what)
+                                            : what);
+}
+
+/// solve_plan(), its failures as SolveFailures (interrupted, a stage's error, out of memory).
+PlanSolution run_plan(const Model& model, const Plan& plan, const DriverOptions& po, const ResolvedSettings& settings) {
+  try {
+    return solve_plan(model, plan, po, settings.axes);
+  } catch (const StopRequested&) {
+    SolveFailure f("interrupted");
+    f.interrupted = true;
+    throw f;
+  } catch (const rt::SolveError& e) {
+    throw solve_failure(plan, e);
+  } catch (const std::bad_alloc&) {
+    throw SolveFailure("out of memory while solving (try --nodes for a coarser grid or --max-memory)");
+  }
+}
+
+/// What the file holds: the grid, V(., 0), every stage's snapshots at the
+/// requested output times, and the spec, plan and settings they came from.
+rt::ValueFile value_file(const Model& model, const Plan& plan, const ResolvedSettings& settings, PlanSolution& ps) {
+  rt::ValueFile vf;
+  vf.axes = ps.grid.axes();
+  vf.answer = {0.0, std::move(ps.answer)};
+  for (double v : vf.answer.values)
+    if (std::isnan(v)) throw SolveFailure("the value V(., 0) has NaN entries (a predicate is undefined on part of the grid?)");
+  const auto chain = answer_chain(plan);
+  auto requested = [&](double t) {
+    return std::any_of(settings.output_times.begin(), settings.output_times.end(),
+                       [&](double o) { return std::abs(o - t) <= 1e-9; });
+  };
+  for (const auto& st : plan.stages) {
+    rt::ValueStage vs;
+    vs.name = fmt::format("stage {}", st.id + 1);
+    vs.description = fmt::format("{} on [{:g}, {:g}]: {} ({}){}", st.rule, st.t0, st.t1, st.formula, st.result,
+                                 st.solve_once ? "; times relative to its start (solved once)" : "");
+    vs.t0 = st.t0;
+    vs.t1 = st.t1;
+    vs.bound = st.bound;
+    vs.answer_chain = chain[st.id];
+    auto& res = ps.stages.at(st.id);
+    vs.snapshots.push_back({st.t0, std::move(res.value_t0)});
+    for (auto& out : res.outputs)
+      if (std::abs(out.t - st.t0) > 1e-9 && requested(out.t)) vs.snapshots.push_back({out.t, std::move(out.values)});
+    std::sort(vs.snapshots.begin(), vs.snapshots.end(),
+              [](const rt::ValueSnapshot& a, const rt::ValueSnapshot& b) { return a.time < b.time; });
+    vf.stages.push_back(std::move(vs));
+  }
+  vf.output_times = settings.output_times;
+  vf.spec_name = plan.spec;
+  vf.spec_source = model.source ? model.source->name() : "";
+  vf.spec_text = model.source ? model.source->text() : "";
+  vf.plan_json = to_json(plan).dump();
+  vf.settings_json = settings_json(settings);
+  vf.hjc_version = version_string();
+  vf.any_bound = plan.bound;
+  {
+    std::string note;
+    for (const auto& n : plan.notes) note += (note.empty() ? "" : "; ") + n;
+    vf.bound_note = plan.bound ? note : "";
+  }
+  return vf;
+}
+
+}  // namespace
+
 Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& settings, const SolveOptions& options) {
   if (auto why = memory_shortfall(plan, settings)) {
     SolveFailure f(*why);
@@ -187,68 +265,9 @@ Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& set
     options.progress(p);
   };
 
-  PlanSolution ps;
-  try {
-    ps = solve_plan(model, plan, po, settings.axes);
-  } catch (const StopRequested&) {
-    SolveFailure f("interrupted");
-    f.interrupted = true;
-    throw f;
-  } catch (const rt::SolveError& e) {
-    const std::size_t k = e.stage();
-    // The runtime names the stage by its index in the group ("stage 0: ..."); we name it by the plan's.
-    std::string what = e.what();
-    if (what.rfind("stage ", 0) == 0)
-      if (auto colon = what.find(": "); colon != std::string::npos && colon < 12) what = what.substr(colon + 2);
-    throw SolveFailure(k < plan.stages.size() ? fmt::format("stage {} (t in [{:g}, {:g}], {}): {}", k + 1,
-                                                            plan.stages[k].t0, plan.stages[k].t1,
-                                                            plan.stages[k].formula, what)
-                                              : what);
-  } catch (const std::bad_alloc&) {
-    throw SolveFailure("out of memory while solving (try --nodes for a coarser grid or --max-memory)");
-  }
+  PlanSolution ps = run_plan(model, plan, po, settings);
 
-  // ---- assemble what the file holds ----
-  rt::ValueFile vf;
-  vf.axes = ps.grid.axes();
-  vf.answer = {0.0, std::move(ps.answer)};
-  for (double v : vf.answer.values)
-    if (std::isnan(v)) throw SolveFailure("the value V(., 0) has NaN entries (a predicate is undefined on part of the grid?)");
-  const auto chain = answer_chain(plan);
-  auto requested = [&](double t) {
-    return std::any_of(settings.output_times.begin(), settings.output_times.end(),
-                       [&](double o) { return std::abs(o - t) <= 1e-9; });
-  };
-  for (const auto& st : plan.stages) {
-    rt::ValueStage vs;
-    vs.name = fmt::format("stage {}", st.id + 1);
-    vs.description = fmt::format("{} on [{:g}, {:g}]: {} ({}){}", st.rule, st.t0, st.t1, st.formula, st.result,
-                                 st.solve_once ? "; times relative to its start (solved once)" : "");
-    vs.t0 = st.t0;
-    vs.t1 = st.t1;
-    vs.bound = st.bound;
-    vs.answer_chain = chain[st.id];
-    auto& res = ps.stages.at(st.id);
-    vs.snapshots.push_back({st.t0, std::move(res.value_t0)});
-    for (auto& out : res.outputs)
-      if (std::abs(out.t - st.t0) > 1e-9 && requested(out.t)) vs.snapshots.push_back({out.t, std::move(out.values)});
-    std::sort(vs.snapshots.begin(), vs.snapshots.end(),
-              [](const rt::ValueSnapshot& a, const rt::ValueSnapshot& b) { return a.time < b.time; });
-    vf.stages.push_back(std::move(vs));
-  }
-  vf.output_times = settings.output_times;
-  vf.spec_name = plan.spec;
-  vf.spec_source = model.source ? model.source->name() : "";
-  vf.spec_text = model.source ? model.source->text() : "";
-  vf.plan_json = to_json(plan).dump();
-  vf.settings_json = settings_json(settings);
-  vf.hjc_version = version_string();
-  vf.any_bound = plan.bound;
-  {
-    std::string note;
-    for (const auto& n : plan.notes) note += (note.empty() ? "" : "; ") + n;
-    vf.bound_note = plan.bound ? note : "";
-  }
+  rt::ValueFile vf = value_file(model, plan, settings, ps);
 
   Solution sol(std::move(vf));
   sol.stats = stats;
