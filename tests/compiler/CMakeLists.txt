@@ -1,6 +1,9 @@
-# Compiler tests: check (unit), plans and lowered plans (golden), not-exactly-decomposable
+# Compiler tests: semantic validation (error), check (unit), plans and lowered plans
+# (golden), not-exactly-decomposable
 # diagnostics (error), and the exactness of the rules against the augmented
 # dynamic program (numerics).
+# labelled `grammar` too: scripts/sanitize.sh runs the front end by that label
+hjc_add_gtest(test_validate LABELS error grammar SOURCES test_validate.cpp LIBS hjc::compiler)
 hjc_add_gtest(test_compiler_check LABELS unit SOURCES test_check.cpp LIBS hjc::compiler)
 hjc_add_gtest(test_compiler_golden LABELS golden SOURCES test_plan_golden.cpp LIBS hjc::compiler)
 hjc_add_gtest(test_compiler_lowered LABELS golden SOURCES test_lowered_golden.cpp LIBS hjc::compiler)

@@ -2,7 +2,7 @@
 // message and line:column; several errors in one run; the examples are clean.
 #include "compiler/validate.hpp"
 #include "grammar/parse.hpp"
-#include "helpers.hpp"
+#include "tests/grammar/helpers.hpp"  // spec_files(), spec_path()
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 # Front-end tests: grammar tables, files, golden ASTs and round trips,
-# semantic validation, the `hjc check` command, robustness.
+# the `hjc check` command, robustness.
 #
 # grammar_gtest() is hjc_add_gtest() with every test here also labelled
 # `grammar` (ctest -L grammar runs them all).
@@ -17,7 +17,6 @@ endfunction()
 grammar_gtest(test_grammar_cases LABELS unit SOURCES test_grammar_cases.cpp LIBS hjc::grammar taocpp::pegtl)
 grammar_gtest(test_grammar_files LABELS unit error SOURCES test_grammar_files.cpp LIBS hjc::grammar)
 grammar_gtest(test_grammar_golden LABELS golden SOURCES test_grammar_golden.cpp LIBS hjc::grammar)
-grammar_gtest(test_validate LABELS error SOURCES test_validate.cpp LIBS hjc::compiler)
 grammar_gtest(test_check_cli LABELS e2e SOURCES test_check_cli.cpp LIBS hjc::grammar)
 
 # Robustness: the fast part runs by default; GrammarRobustnessSlow.* is
