@@ -6,6 +6,9 @@ add_library(hjc_compiler
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   api.cpp
   build_model.cpp
+  build_model_expressions.cpp
+  build_model_formulas.cpp
+  build_model_shapes.cpp
   compile.cpp
   constant.cpp
   field.cpp
@@ -13,6 +16,9 @@ add_library(hjc_compiler
   lower.cpp
   memory_budget.cpp
   model.cpp
+  model_analysis.cpp
+  model_formula.cpp
+  model_print.cpp
   plan.cpp
   lemma2.cpp
   plan_builder.cpp
@@ -24,6 +30,11 @@ add_library(hjc_compiler
   solve_plan.cpp
   solve_block.cpp
   validate.cpp
+  validate_expressions.cpp
+  validate_formulas.cpp
+  validate_names.cpp
+  validate_solve.cpp
+  validate_system.cpp
 )
 add_library(hjc::compiler ALIAS hjc_compiler)
 target_include_directories(hjc_compiler PUBLIC
