@@ -26,7 +26,7 @@ struct Message {
 
 #define HJC_MESSAGE(name, text) inline constexpr Message name{#name, text}
 
-// ---- validate (compiler/validate.cpp): the spec text
+// ---- validate (compiler/validate*.cpp): the spec text
 HJC_MESSAGE(spec_file_needs_system, "a spec file needs a 'system' block (states, inputs and dynamics)");
 HJC_MESSAGE(keyword_cannot_used_name, "'{}' is a keyword and cannot be used as a name");
 HJC_MESSAGE(predefined_cannot_redefined, "'{}' is predefined and cannot be redefined");
@@ -125,7 +125,7 @@ HJC_MESSAGE(unknown_solve_setting_ignored,
 HJC_MESSAGE(threads_must_positive_integer, "threads must be a positive integer, not '{}'");
 HJC_MESSAGE(dissipation_global_local_not, "dissipation is 'global' or 'local', not '{}'");
 
-// ---- build_model (compiler/build_model.cpp)
+// ---- build_model (compiler/build_model*.cpp)
 HJC_MESSAGE(internal_error_model_builder, "internal error: the model builder met {}, which validate() accepted");
 HJC_MESSAGE(affine_form,
             "x' = f0(x, t) + G(x, t) u + D(x, t) d: each input enters linearly, with a coefficient that "
