@@ -8,14 +8,18 @@
 namespace hjc::rt {
 namespace {
 
-double source_at(const Source& s, const Grid& grid, std::size_t node, double t) {
+// A coefficient source's value, `read` taking it from a field's values (at a
+// node, or interpolated at a point); a time field is evaluated over the grid
+// at t first.
+template <class Read>
+double coefficient_value(const Source& s, const Grid& grid, double t, Read read) {
   switch (s.kind) {
     case Source::Kind::constant: return s.value;
-    case Source::Kind::field: return (*s.data)[node];
+    case Source::Kind::field: return read(*s.data);
     case Source::Kind::time_field: {
       std::vector<double> buf(grid.size());
       s.callback(t, buf);
-      return buf[node];
+      return read(buf);
     }
     case Source::Kind::stage_value:
     case Source::Kind::min_of:
@@ -23,43 +27,25 @@ double source_at(const Source& s, const Grid& grid, std::size_t node, double t) 
     case Source::Kind::stage_field: break;
   }
   throw std::invalid_argument("a stage value or min/max is not a coefficient");
+}
+
+template <class Read>
+AffineCoefficients coefficients(const Dynamics& dyn, const Grid& grid, double t, Read read) {
+  AffineCoefficients c;
+  for (const auto& s : dyn.f0) c.f0.push_back(coefficient_value(s, grid, t, read));
+  for (const auto& s : dyn.G) c.G.push_back(coefficient_value(s, grid, t, read));
+  for (const auto& s : dyn.D) c.D.push_back(coefficient_value(s, grid, t, read));
+  return c;
 }
 
 }  // namespace
 
 AffineCoefficients coefficients_at(const Dynamics& dyn, const Grid& grid, std::size_t node, double t) {
-  AffineCoefficients c;
-  for (const auto& s : dyn.f0) c.f0.push_back(source_at(s, grid, node, t));
-  for (const auto& s : dyn.G) c.G.push_back(source_at(s, grid, node, t));
-  for (const auto& s : dyn.D) c.D.push_back(source_at(s, grid, node, t));
-  return c;
+  return coefficients(dyn, grid, t, [&](const std::vector<double>& f) { return f[node]; });
 }
-
-namespace {
-double source_at_point(const Source& s, const Grid& grid, std::span<const double> x, double t) {
-  switch (s.kind) {
-    case Source::Kind::constant: return s.value;
-    case Source::Kind::field: return interpolate(grid.axes(), *s.data, x);
-    case Source::Kind::time_field: {
-      std::vector<double> buf(grid.size());
-      s.callback(t, buf);
-      return interpolate(grid.axes(), buf, x);
-    }
-    case Source::Kind::stage_value:
-    case Source::Kind::min_of:
-    case Source::Kind::max_of:
-    case Source::Kind::stage_field: break;
-  }
-  throw std::invalid_argument("a stage value or min/max is not a coefficient");
-}
-}  // namespace
 
 AffineCoefficients coefficients_at_point(const Dynamics& dyn, const Grid& grid, std::span<const double> x, double t) {
-  AffineCoefficients c;
-  for (const auto& s : dyn.f0) c.f0.push_back(source_at_point(s, grid, x, t));
-  for (const auto& s : dyn.G) c.G.push_back(source_at_point(s, grid, x, t));
-  for (const auto& s : dyn.D) c.D.push_back(source_at_point(s, grid, x, t));
-  return c;
+  return coefficients(dyn, grid, t, [&](const std::vector<double>& f) { return interpolate(grid.axes(), f, x); });
 }
 
 namespace {
