@@ -128,6 +128,9 @@ TEST(ValueFile, LargeSnapshotsAreCutIntoChunks) {
     ASSERT_EQ(back.stages[1].snapshots.size(), 2u);
     EXPECT_EQ(back.stages[1].snapshots[1].values, vf.stages[1].snapshots[1].values);
     EXPECT_EQ(back.stages[0].snapshots[0].values, vf.stages[0].snapshots[0].values);
+    // The low mantissa planes of these doubles are stored, the exponent planes
+    // deflated: the file is smaller than the raw values, yet HDF5 reads it.
+    EXPECT_LT(static_cast<double>(fs::file_size(path)), 0.9 * 4 * 1100 * 1000 * 8);
   }
 }
 
