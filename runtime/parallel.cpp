@@ -1,6 +1,9 @@
 #include "runtime/parallel.hpp"
 
 #include <algorithm>
+#include <chrono>
+
+#include <sched.h>
 
 namespace hjc::rt {
 
@@ -19,6 +22,33 @@ std::vector<Slab> make_slabs(std::size_t n0, std::size_t parts, std::size_t halo
   return slabs;
 }
 
+namespace {
+
+// Waits for pred() by spinning: about kPureSpinMicroseconds of pause loops,
+// then sched_yield between checks (on a machine with more runnable threads
+// than cores, the thread we wait for may need this core) until
+// kSpinMicroseconds have passed. Returns pred(): false means "block now".
+template <class Pred>
+bool spin_until(Pred pred) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  const auto pure = start + std::chrono::microseconds(ThreadPool::kPureSpinMicroseconds);
+  const auto until = start + std::chrono::microseconds(ThreadPool::kSpinMicroseconds);
+  for (;;) {
+    for (int i = 0; i < 32; ++i) {
+      if (pred()) return true;
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+    }
+    const auto now = Clock::now();
+    if (now > until) return pred();
+    if (now > pure) sched_yield();
+  }
+}
+
+}  // namespace
+
 ThreadPool::ThreadPool(std::size_t threads) {
   const std::size_t extra = threads > 1 ? threads - 1 : 0;
   workers_.reserve(extra);
@@ -26,12 +56,16 @@ ThreadPool::ThreadPool(std::size_t threads) {
 }
 
 ThreadPool::~ThreadPool() {
-  {
-    std::lock_guard lock(mu_);
-    stop_ = true;
-  }
-  start_cv_.notify_all();
+  stop_.store(true, std::memory_order_relaxed);
+  generation_.fetch_add(1, std::memory_order_release);
+  generation_.notify_all();
   for (auto& t : workers_) t.join();
+}
+
+void ThreadPool::work(std::size_t worker) {
+  for (std::size_t k = next_.fetch_add(1, std::memory_order_relaxed); k < tasks_;
+       k = next_.fetch_add(1, std::memory_order_relaxed))
+    (*job_)(k, worker);
 }
 
 void ThreadPool::run(std::size_t tasks, const std::function<void(std::size_t, std::size_t)>& f) {
@@ -39,44 +73,29 @@ void ThreadPool::run(std::size_t tasks, const std::function<void(std::size_t, st
     for (std::size_t k = 0; k < tasks; ++k) f(k, 0);
     return;
   }
-  {
-    std::lock_guard lock(mu_);
-    job_ = &f;
-    tasks_ = tasks;
-    next_ = 0;
-    active_ = workers_.size();
-    ++generation_;
-  }
-  start_cv_.notify_all();
-  // the calling thread works too
-  for (;;) {
-    std::size_t k;
-    {
-      std::lock_guard lock(mu_);
-      if (next_ >= tasks_) break;
-      k = next_++;
-    }
-    f(k, 0);
-  }
-  std::unique_lock lock(mu_);
-  done_cv_.wait(lock, [this] { return active_ == 0; });
+  job_ = &f;
+  tasks_ = tasks;
+  next_.store(0, std::memory_order_relaxed);
+  busy_.store(static_cast<std::uint32_t>(workers_.size()), std::memory_order_relaxed);
+  generation_.fetch_add(1, std::memory_order_release);  // publishes job_, tasks_, next_, busy_
+  generation_.notify_all();
+  work(0);  // the calling thread works too
+  // wait for the workers (each leaves the batch once no task is left)
+  if (!spin_until([this] { return busy_.load(std::memory_order_acquire) == 0; }))
+    for (std::uint32_t b = busy_.load(std::memory_order_acquire); b != 0; b = busy_.load(std::memory_order_acquire))
+      busy_.wait(b, std::memory_order_acquire);
   job_ = nullptr;
 }
 
 void ThreadPool::loop(std::size_t worker) {
-  std::size_t seen = 0;
+  std::uint32_t seen = 0;
   for (;;) {
-    std::unique_lock lock(mu_);
-    start_cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
-    if (stop_) return;
-    seen = generation_;
-    while (next_ < tasks_) {
-      const std::size_t k = next_++;
-      lock.unlock();
-      (*job_)(k, worker);
-      lock.lock();
-    }
-    if (--active_ == 0) done_cv_.notify_all();
+    if (!spin_until([&] { return generation_.load(std::memory_order_acquire) != seen; }))
+      generation_.wait(seen, std::memory_order_acquire);
+    seen = generation_.load(std::memory_order_acquire);
+    if (stop_.load(std::memory_order_relaxed)) return;
+    work(worker);
+    if (busy_.fetch_sub(1, std::memory_order_acq_rel) == 1) busy_.notify_one();
   }
 }
 

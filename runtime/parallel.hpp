@@ -13,10 +13,10 @@
 // solver makes over slabs (max, logical or) are exact, so any thread count
 // gives bitwise-identical values.
 
-#include <condition_variable>
+#include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
-#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -33,6 +33,16 @@ std::vector<Slab> make_slabs(std::size_t n0, std::size_t parts, std::size_t halo
 /// A fixed set of worker threads running one batch of tasks at a time.
 /// run(k, f) calls f(task, worker) for task = 0..k-1, spread over the
 /// workers (the calling thread is worker 0) and returns when all are done.
+///
+/// A time step runs several batches of a fraction of a millisecond each (a
+/// 201^2 RK stage takes about 0.1 ms on two threads), so a sleeping worker's
+/// wake-up (tens of microseconds through a condition variable) would cost a
+/// large share of it. Workers and the caller therefore spin on an atomic
+/// generation counter for a short while (kSpinMicroseconds, yielding the
+/// core after kPureSpinMicroseconds so that an oversubscribed machine runs
+/// the thread being waited for) before they block on it (std::atomic::wait,
+/// a futex on Linux): back-to-back batches never sleep, an idle pool costs
+/// nothing.
 class ThreadPool {
  public:
   explicit ThreadPool(std::size_t threads);
@@ -43,16 +53,22 @@ class ThreadPool {
   std::size_t size() const { return workers_.size() + 1; }
   void run(std::size_t tasks, const std::function<void(std::size_t task, std::size_t worker)>& f);
 
+  /// How long a waiting thread spins before it blocks, and for how much of
+  /// that it does not yield its core.
+  static constexpr int kSpinMicroseconds = 200;
+  static constexpr int kPureSpinMicroseconds = 20;
+
  private:
   void loop(std::size_t worker);
+  void work(std::size_t worker);
 
   std::vector<std::thread> workers_;
-  std::mutex mu_;
-  std::condition_variable start_cv_, done_cv_;
-  const std::function<void(std::size_t, std::size_t)>* job_ = nullptr;
-  std::size_t tasks_ = 0, next_ = 0, active_ = 0;
-  std::size_t generation_ = 0;
-  bool stop_ = false;
+  const std::function<void(std::size_t, std::size_t)>* job_ = nullptr;  // published by generation_
+  std::size_t tasks_ = 0;                                                // published by generation_
+  std::atomic<std::uint32_t> generation_{0};  // bumped once per batch (and to stop)
+  std::atomic<std::uint32_t> busy_{0};        // workers still in the current batch
+  std::atomic<std::size_t> next_{0};          // next task to hand out
+  std::atomic<bool> stop_{false};
 };
 
 }  // namespace hjc::rt
