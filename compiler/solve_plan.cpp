@@ -141,7 +141,7 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
       throw rt::SolveError(ids.at(std::min(e.stage(), ids.size() - 1)), e.what());
     }
     sol.steps += gr.steps;
-    for (std::size_t k = 0; k < ids.size(); ++k) values.results[ids[k]] = gr.stages[k];
+    for (std::size_t k = 0; k < ids.size(); ++k) values.results[ids[k]] = std::move(gr.stages[k]);
     if (options.unit_done) options.unit_done(ids, gr);
   }
   sol.answer = answer_field(plan, sol.grid, values);

@@ -17,9 +17,11 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <system_error>
 #include <thread>
 #include <unistd.h>
 #include <fcntl.h>
+#include <sys/stat.h>
 
 namespace hjc::rt {
 
@@ -573,41 +575,54 @@ std::vector<T> read_vector(const Context& cx, hid_t parent, const std::string& n
 
 namespace {
 
-/// The whole file, built by HDF5 in memory (the core driver, no backing
-/// store): HDF5 itself never writes to the disk, so a full disk cannot leave
-/// it a file it fails to flush and close (which left an open file id that
-/// crashed the library's shutdown at exit). write_value_file writes the image.
-Bytes file_image(const Context& cx, const std::string& name, const ValueFile& vf) {
-  std::size_t bytes = node_count(vf.axes) * sizeof(double);
-  for (const auto& st : vf.stages) bytes += st.snapshots.size() * node_count(vf.axes) * sizeof(double);
-  const std::size_t increment = std::clamp<std::size_t>(bytes / 4, std::size_t{1} << 20, std::size_t{256} << 20);
-  H5Id fapl(cx.check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
-  cx.check(H5Pset_fapl_core(fapl, increment, /*backing_store=*/0), "H5Pset_fapl_core", name);
-  H5Id f(cx.check(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "cannot create the file"), H5Fclose);
-  write_file_contents(cx, f, vf);
-  if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) cx.fail("cannot flush the file");
-  const ssize_t size = H5Fget_file_image(f, nullptr, 0);
-  if (size < 0) cx.fail("cannot get the file image");
-  Bytes image;
-  image.resize(static_cast<std::size_t>(size));
-  if (H5Fget_file_image(f, image.data.get(), image.size) != size) cx.fail("cannot get the file image");
-  if (f.close() < 0) cx.fail("cannot close the file");
-  return image;
+/// An upper bound on the bytes of the file: every value array raw (deflate
+/// never expands a chunk by more than deflateBound's margin, about 0.1%, and
+/// the stored planes by 5 bytes per 64 KiB), the attributes' text, and room
+/// for HDF5's own structures (superblock, object headers, chunk indices).
+std::uint64_t file_size_bound(const ValueFile& vf) {
+  const std::uint64_t nodes = node_count(vf.axes);
+  const std::uint64_t elem = vf.single_precision ? sizeof(float) : sizeof(double);
+  std::uint64_t arrays = 1, chunks = 1;
+  for (const auto& st : vf.stages) arrays += st.snapshots.size();
+  const std::uint64_t raw = arrays * nodes * elem;
+  chunks = arrays * (1 + nodes * elem / kChunkBytes);
+  std::uint64_t text = 0;
+  for (const std::string* t : {&vf.hjc_version, &vf.spec_name, &vf.spec_source, &vf.spec_text, &vf.plan_json,
+                               &vf.settings_json, &vf.bound_note, &vf.output_rule})
+    text += t->size();
+  std::uint64_t grid = 0;
+  for (const auto& a : vf.axes) grid += a.nodes * sizeof(double) + a.name.size() + 64;
+  return raw + raw / 500 + chunks * 4096 + 2 * text + 8 * arrays * sizeof(double) + grid + (std::uint64_t{1} << 20);
 }
 
-/// Writes all of `data` to `fd`; false (errno set) on a short or failed write.
-bool write_all(int fd, const unsigned char* data, std::size_t size) {
-  while (size > 0) {
-    const ssize_t n = ::write(fd, data, std::min<std::size_t>(size, std::size_t{1} << 30));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      if (n == 0) errno = ENOSPC;
-      return false;
-    }
-    data += n;
-    size -= static_cast<std::size_t>(n);
+/// Writes the file at `name` (already created, empty, open as `fd`) with
+/// HDF5's default driver. The disk space for the whole file is reserved
+/// first (posix_fallocate of file_size_bound), so that a full disk or a file
+/// size limit is a clear error before HDF5 writes anything: HDF5 itself never
+/// meets a failed write (which once left a file it could neither flush nor
+/// close, and crashed the library's shutdown at exit). HDF5 truncates the
+/// file to its real size when it closes it.
+void write_direct(const Context& cx, const std::string& name, int fd, const ValueFile& vf) {
+  H5Id fapl(cx.check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
+  cx.check(H5Pset_fapl_sec2(fapl), "H5Pset_fapl_sec2", name);
+  H5Id f(cx.check(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "cannot create the file"), H5Fclose);
+  const std::uint64_t bound = file_size_bound(vf);
+  const int rc = ::posix_fallocate(fd, 0, static_cast<off_t>(bound));
+  if (rc != 0 && rc != EOPNOTSUPP && rc != EINVAL) {  // a file system without fallocate gets no reservation
+    (void)f.close();
+    errno = rc;
+    throw std::system_error(rc, std::generic_category(), fmt::format("reserving {} bytes", bound));
   }
-  return true;
+  write_file_contents(cx, f, vf);
+  if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) cx.fail("cannot flush the file");
+  hsize_t size = 0;
+  if (H5Fget_filesize(f, &size) < 0) cx.fail("cannot get the file's size");
+  if (f.close() < 0) cx.fail("cannot close the file");
+  // HDF5 knows the end of what it wrote, not the reservation: cut the
+  // reserved space beyond it (unless HDF5 already cut the file shorter)
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && static_cast<hsize_t>(st.st_size) > size && ::ftruncate(fd, static_cast<off_t>(size)) != 0)
+    throw std::system_error(errno, std::generic_category(), "cutting the file to its size");
 }
 
 }  // namespace
@@ -631,18 +646,13 @@ void write_value_file(const std::string& path, const ValueFile& file, const std:
 
   const Context cx{path};
   try {
-    Bytes image;
-    {
+    try {
       QuietHdf5 quiet;
-      image = file_image(cx, tmp.string(), file);
+      write_direct(cx, tmp.string(), fd, file);
+    } catch (const std::system_error& e) {
+      throw ValueFileError(fmt::format("{}: cannot write the file in {}: {}", path, dir.string(), e.code().message()));
     }
     if (stop_requested && stop_requested()) throw ValueFileError(fmt::format("{}: interrupted; not written", path));
-    if (!write_all(fd, image.data.get(), image.size)) {
-      const int err = errno;
-      throw ValueFileError(fmt::format("{}: cannot write the file ({} bytes) in {}: {}", path, image.size,
-                                       dir.string(), std::strerror(err)));
-    }
-    image = {};
     const int rc = ::close(fd);
     fd = -1;
     if (rc != 0) {

@@ -48,9 +48,10 @@
 // permute(V, ndims(V):-1:1) to index it as V(i_0, ..., i_{d-1}) (1-based).
 //
 // Writing is all or nothing: the file is written under a temporary name in
-// the same directory and renamed over `path` only when complete. HDF5 builds
-// the file in memory (its core driver); hjc writes the finished image, so a
-// full disk is an ordinary write error that HDF5 never sees.
+// the same directory and renamed over `path` only when complete. The disk
+// space for an upper bound of its size is reserved first (posix_fallocate),
+// so a full disk is an ordinary error before HDF5 writes anything; the file
+// is cut to its real size at the end.
 
 #include "runtime/grid.hpp"
 #include "runtime/interpolate.hpp"
