@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 
 #include <sched.h>
 
@@ -24,16 +25,16 @@ std::vector<Slab> make_slabs(std::size_t n0, std::size_t parts, std::size_t halo
 
 namespace {
 
-// Waits for pred() by spinning: about kPureSpinMicroseconds of pause loops,
-// then sched_yield between checks (on a machine with more runnable threads
-// than cores, the thread we wait for may need this core) until
-// kSpinMicroseconds have passed. Returns pred(): false means "block now".
+// Waits for pred() by spinning for up to `limit_us` microseconds: pause
+// loops for the first kPureSpinMicroseconds, then sched_yield between checks
+// (on a machine with more runnable threads than cores, the thread we wait
+// for may need this core). Returns pred(): false means "block now".
 template <class Pred>
-bool spin_until(Pred pred) {
+bool spin_until(Pred pred, int limit_us) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
-  const auto pure = start + std::chrono::microseconds(ThreadPool::kPureSpinMicroseconds);
-  const auto until = start + std::chrono::microseconds(ThreadPool::kSpinMicroseconds);
+  const auto pure = start + std::chrono::microseconds(std::min(limit_us, ThreadPool::kPureSpinMicroseconds));
+  const auto until = start + std::chrono::microseconds(limit_us);
   for (;;) {
     for (int i = 0; i < 32; ++i) {
       if (pred()) return true;
@@ -49,7 +50,37 @@ bool spin_until(Pred pred) {
 
 }  // namespace
 
-ThreadPool::ThreadPool(std::size_t threads) {
+template <class Pred>
+bool ThreadPool::spin(Pred pred) {
+  // Adaptive: a spin that ends in blocking halves the next spins' length (an
+  // oversubscribed machine, where spinning only takes the core from the
+  // thread being waited for), one that succeeds lengthens them again.
+  if (max_spin_us_ == 0) return pred();
+  const int limit = spin_us_.load(std::memory_order_relaxed);
+  const bool ok = spin_until(pred, limit);
+  const int next =
+      ok ? std::min(max_spin_us_, limit + limit / 8 + 1) : std::max(std::min(kMinSpinMicroseconds, max_spin_us_), limit / 2);
+  if (next != limit) spin_us_.store(next, std::memory_order_relaxed);
+  return ok;
+}
+
+namespace {
+
+// HJC_SPIN_MICROSECONDS overrides kSpinMicroseconds (0: block at once, as a
+// condition variable would), for measuring what the spinning buys.
+int spin_limit_from_environment() {
+  const char* text = std::getenv("HJC_SPIN_MICROSECONDS");
+  if (text == nullptr || *text == '\0') return ThreadPool::kSpinMicroseconds;
+  char* end = nullptr;
+  const long v = std::strtol(text, &end, 10);
+  if (*end != '\0' || v < 0 || v > 100000) return ThreadPool::kSpinMicroseconds;
+  return static_cast<int>(v);
+}
+
+}  // namespace
+
+ThreadPool::ThreadPool(std::size_t threads) : max_spin_us_(spin_limit_from_environment()) {
+  spin_us_.store(max_spin_us_, std::memory_order_relaxed);
   const std::size_t extra = threads > 1 ? threads - 1 : 0;
   workers_.reserve(extra);
   for (std::size_t w = 0; w < extra; ++w) workers_.emplace_back([this, w] { loop(w + 1); });
@@ -81,7 +112,7 @@ void ThreadPool::run(std::size_t tasks, const std::function<void(std::size_t, st
   generation_.notify_all();
   work(0);  // the calling thread works too
   // wait for the workers (each leaves the batch once no task is left)
-  if (!spin_until([this] { return busy_.load(std::memory_order_acquire) == 0; }))
+  if (!spin([this] { return busy_.load(std::memory_order_acquire) == 0; }))
     for (std::uint32_t b = busy_.load(std::memory_order_acquire); b != 0; b = busy_.load(std::memory_order_acquire))
       busy_.wait(b, std::memory_order_acquire);
   job_ = nullptr;
@@ -90,7 +121,7 @@ void ThreadPool::run(std::size_t tasks, const std::function<void(std::size_t, st
 void ThreadPool::loop(std::size_t worker) {
   std::uint32_t seen = 0;
   for (;;) {
-    if (!spin_until([&] { return generation_.load(std::memory_order_acquire) != seen; }))
+    if (!spin([&] { return generation_.load(std::memory_order_acquire) != seen; }))
       generation_.wait(seen, std::memory_order_acquire);
     seen = generation_.load(std::memory_order_acquire);
     if (stop_.load(std::memory_order_relaxed)) return;

@@ -42,7 +42,11 @@ std::vector<Slab> make_slabs(std::size_t n0, std::size_t parts, std::size_t halo
 /// core after kPureSpinMicroseconds so that an oversubscribed machine runs
 /// the thread being waited for) before they block on it (std::atomic::wait,
 /// a futex on Linux): back-to-back batches never sleep, an idle pool costs
-/// nothing.
+/// nothing. Spins that end in blocking shorten the next ones (down to
+/// kMinSpinMicroseconds), so a machine with more runnable threads than
+/// cores gets about the blocking pool's behaviour. The environment variable
+/// HJC_SPIN_MICROSECONDS replaces kSpinMicroseconds (0: never spin), for
+/// benchmarks that measure what spinning buys on a given machine.
 class ThreadPool {
  public:
   explicit ThreadPool(std::size_t threads);
@@ -57,10 +61,13 @@ class ThreadPool {
   /// that it does not yield its core.
   static constexpr int kSpinMicroseconds = 200;
   static constexpr int kPureSpinMicroseconds = 20;
+  static constexpr int kMinSpinMicroseconds = 2;
 
  private:
   void loop(std::size_t worker);
   void work(std::size_t worker);
+  template <class Pred>
+  bool spin(Pred pred);
 
   std::vector<std::thread> workers_;
   const std::function<void(std::size_t, std::size_t)>* job_ = nullptr;  // published by generation_
@@ -69,6 +76,8 @@ class ThreadPool {
   std::atomic<std::uint32_t> busy_{0};        // workers still in the current batch
   std::atomic<std::size_t> next_{0};          // next task to hand out
   std::atomic<bool> stop_{false};
+  int max_spin_us_ = kSpinMicroseconds;          // kSpinMicroseconds, or HJC_SPIN_MICROSECONDS
+  std::atomic<int> spin_us_{kSpinMicroseconds};  // the current spin length (adaptive, see spin())
 };
 
 }  // namespace hjc::rt

@@ -21,7 +21,7 @@ hjc="${HJC:-build/compiler/hjc}"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-perf record -q -o "$tmp/perf.data" -F 999 --call-graph dwarf,32768 -- \
+perf record -q -o "$tmp/perf.data" -F "${PROFILE_HZ:-999}" --call-graph dwarf,32768 -- \
   "$hjc" compile "$@" -o "$tmp/out.h5" >"$tmp/log" 2>&1 || { cat "$tmp/log" >&2; exit 1; }
 grep -E ' steps, ' "$tmp/log" | tail -1
 perf script -i "$tmp/perf.data" -F comm,tid,ip,sym 2>/dev/null | python3 -c '
@@ -41,7 +41,8 @@ PHASES = [
     ("block loop (inlined kernels)", r"GroupSolver::rk_stage|block_derivatives"),
     ("thread pool: waiting, waking", r"ThreadPool::|spin_until|futex|sched_yield|__sched_yield"),
     ("setup: fields, stages", r"compile_stage|GroupSolver::setup|materialize|evaluate_field|Evaluator"),
-    ("parse, check, plan", r"parse_file|build_model|plan_spec|validate|CLI::"),
+    ("parse, check, plan", r"parse_file|parse_source|build_model|plan_spec|make_plan|validate|check_model"),
+    ("setup: other (allocation, copies)", r"solve_plan|hjc::solve\b|solve_group"),
 ]
 compiled = [(n, re.compile(p)) for n, p in PHASES]
 counts = collections.Counter()
