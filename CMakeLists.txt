@@ -57,6 +57,9 @@ target_include_directories(hjc_hjc INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(hjc_hjc INTERFACE hjc::behaviour hjc::compiler hjc::runtime hjc::grammar Eigen3::Eigen)
+# The public headers are C++20 (designated initializers, std::span): a
+# consumer gets at least that standard without setting CMAKE_CXX_STANDARD.
+target_compile_features(hjc_hjc INTERFACE cxx_std_20)
 
 if(HJC_BUILD_BENCH)
   find_package(benchmark REQUIRED)

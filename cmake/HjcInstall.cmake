@@ -6,7 +6,9 @@
 #   include/hjc/{grammar,compiler,runtime,behaviour}/*.hpp   the headers it includes
 #   lib/libhjc_{grammar,compiler,runtime,behaviour}.a
 #   lib/cmake/hjc/hjcConfig.cmake, hjcConfigVersion.cmake, hjcTargets.cmake
+#   lib/pkgconfig/hjc.pc                for pkg-config (relocatable)
 #   bin/hjc
+#   lib/python3.X/site-packages/hjc/    the Python module (python/, when built)
 # Installed targets: hjc::grammar, hjc::compiler, hjc::runtime, hjc::behaviour and the umbrella
 # hjc::hjc over them (INSTALL_INTERFACE include dirs: include and include/hjc,
 # so the sources' "runtime/grid.hpp" style includes work unchanged).
@@ -57,3 +59,24 @@ install(FILES
   ${PROJECT_BINARY_DIR}/hjcConfig.cmake
   ${PROJECT_BINARY_DIR}/hjcConfigVersion.cmake
   DESTINATION ${HJC_INSTALL_CMAKEDIR})
+
+# pkg-config: `pkg-config --cflags --libs hjc` (add -std=c++20). The paths
+# are relative to the .pc file's folder (${pcfiledir}) unless the install
+# directories were given as absolute paths.
+set(HJC_PC_DIR "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
+if(IS_ABSOLUTE "${HJC_PC_DIR}")
+  set(HJC_PC_PREFIX_FROM_PCDIR "")
+  set(HJC_PC_LIBDIR "${CMAKE_INSTALL_LIBDIR}")
+  set(HJC_PC_INCLUDEDIR "${CMAKE_INSTALL_FULL_INCLUDEDIR}")
+else()
+  file(RELATIVE_PATH HJC_PC_PREFIX_FROM_PCDIR "/hjc-prefix/${HJC_PC_DIR}" "/hjc-prefix")
+  string(REGEX REPLACE "/$" "" HJC_PC_PREFIX_FROM_PCDIR "${HJC_PC_PREFIX_FROM_PCDIR}")
+  set(HJC_PC_LIBDIR "\${prefix}/${CMAKE_INSTALL_LIBDIR}")
+  if(IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDEDIR}")
+    set(HJC_PC_INCLUDEDIR "${CMAKE_INSTALL_INCLUDEDIR}")
+  else()
+    set(HJC_PC_INCLUDEDIR "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}")
+  endif()
+endif()
+configure_file(${PROJECT_SOURCE_DIR}/cmake/hjc.pc.in ${PROJECT_BINARY_DIR}/hjc.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/hjc.pc DESTINATION ${HJC_PC_DIR})

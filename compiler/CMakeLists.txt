@@ -1,6 +1,17 @@
 # hjc::compiler: ast::SpecFile -> Model -> Plan, lowering to the runtime, and
 # the `hjc` command-line driver.
-configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+# version.cpp: the project version and the git commit, remade on every build
+# (cmake/HjcVersion.cmake; written only when it changes). Made at configure
+# time too, so the file exists before the first build.
+set(hjc_version_args
+  -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/version.cpp.in
+  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/version.cpp -DPROJECT_VERSION=${PROJECT_VERSION}
+  -P ${PROJECT_SOURCE_DIR}/cmake/HjcVersion.cmake)
+execute_process(COMMAND ${CMAKE_COMMAND} ${hjc_version_args})
+add_custom_target(hjc_version_info
+  COMMAND ${CMAKE_COMMAND} ${hjc_version_args}
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  VERBATIM)
 
 add_library(hjc_compiler
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
@@ -37,6 +48,7 @@ add_library(hjc_compiler
   validate_system.cpp
 )
 add_library(hjc::compiler ALIAS hjc_compiler)
+add_dependencies(hjc_compiler hjc_version_info)
 target_include_directories(hjc_compiler PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hjc>)

@@ -107,11 +107,12 @@ Compiled compile(const CompileRequest& request) {
   const auto late = output_time_warnings(c.model, c.plan, c.settings);
   c.warnings.insert(c.warnings.end(), late.begin(), late.end());
   c.output_path = output_path(request.spec_file, c.settings.output_path, request.output);
-  check_writable(c.output_path, request.spec_file);
+  if (request.write_file) check_writable(c.output_path, request.spec_file);
   if (request.before_solve) request.before_solve(c);
   c.solution = solve(c.model, c.plan, c.settings, request.solve);
-  c.solution.save(c.output_path, request.solve.stop_requested);
   c.summary = summarize(c.solution);
+  if (!request.write_file) return c;
+  c.solution.save(c.output_path, request.solve.stop_requested);
   std::error_code ec;
   const auto size = fs::file_size(c.output_path, ec);
   c.summary.file_bytes = ec ? 0 : static_cast<std::uint64_t>(size);

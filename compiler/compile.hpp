@@ -27,6 +27,10 @@ struct CompileRequest {
   std::string spec_file{};   // the .stl file
   std::string spec{};        // "": the file's only spec (default_spec)
   std::string output{};      // "": output_path's rule
+  /// false: solve only, write no file (Compiled::output_path is then where
+  /// the file would have gone; summary.file_bytes is 0). For callers that
+  /// keep the Solution in memory and save() it themselves, or not at all.
+  bool write_file = true;
   PlanOptions plan{};
   SolveOptions solve{};      // settings over the spec's `solve` blocks, progress, stop
   /// Called once, before solving, with all but the solution and the summary
@@ -55,7 +59,8 @@ struct Compiled {
   std::vector<Diagnostic> warnings;   // the spec's, the plan's and the settings'
 };
 
-/// Parses, builds, plans, solves `request.spec_file` and writes the value file.
+/// Parses, builds, plans, solves `request.spec_file` and writes the value
+/// file (unless `request.write_file` is false).
 Compiled compile(const CompileRequest& request);
 
 /// The spec to compile when none is named: the file's only one (throws

@@ -24,7 +24,11 @@ target_include_directories(hjc_runtime PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hjc>)
 target_link_libraries(hjc_runtime PUBLIC fmt::fmt Threads::Threads)
 # HDF5 (C API) only inside io_hdf5.cpp; its headers are not part of the API.
-target_link_libraries(hjc_runtime PRIVATE HDF5::HDF5)
+# The installed package names the libraries this build linked (absolute
+# paths) instead of HDF5::HDF5: find_package(hjc) then needs no FindHDF5,
+# which fails in a consumer without the C language and would overwrite the
+# HDF5_* variables of a consumer that found HDF5 itself.
+target_link_libraries(hjc_runtime PRIVATE $<BUILD_INTERFACE:HDF5::HDF5> "$<INSTALL_INTERFACE:${HDF5_C_LIBRARIES}>")
 # zlib: io_hdf5.cpp deflates the value-array chunks itself (on several threads)
 target_link_libraries(hjc_runtime PRIVATE ZLIB::ZLIB)
 hjc_set_warnings(hjc_runtime)

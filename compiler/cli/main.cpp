@@ -11,7 +11,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"hjc: compile timed STL specifications into Hamilton-Jacobi reachability value functions"};
   app.name("hjc");
-  app.set_version_flag("--version", std::string("hjc ") + hjc::version_string());
+  app.set_version_flag("--version", fmt::format("hjc {} (commit {})", hjc::version_string(), hjc::version_commit()));
   app.require_subcommand(1);
 
   hjc::cli::ExitCode code;

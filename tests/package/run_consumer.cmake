@@ -1,17 +1,23 @@
 # Configures, builds and runs tests/package/consumer. Called by CTest:
 #   cmake -DSOURCE=<consumer dir> -DBUILD=<build dir> -DGENERATOR=<gen>
-#         [-DPREFIX=<hjc install prefix>] [-DHJC_SOURCE=<hjc tree>] -P run_consumer.cmake
+#         [-DPREFIX=<hjc install prefix>] [-DHJC_SOURCE=<hjc tree>]
+#         [-DCONSUMER_ARGS=<-D...;...>] [-DSTEPS=configure] -P run_consumer.cmake
 # PREFIX: find_package(hjc) from an installed hjc; HJC_SOURCE: add_subdirectory.
+# CONSUMER_ARGS: more cache settings for the consumer (`;`-separated).
+# STEPS: which of configure, build, run (default all three).
 file(REMOVE_RECURSE "${BUILD}")
-set(args -S "${SOURCE}" -B "${BUILD}" -G "${GENERATOR}" -DCMAKE_BUILD_TYPE=Release)
+set(args -S "${SOURCE}" -B "${BUILD}" -G "${GENERATOR}" -DCMAKE_BUILD_TYPE=Release ${CONSUMER_ARGS})
 if(PREFIX)
   list(APPEND args "-DCMAKE_PREFIX_PATH=${PREFIX}")
 endif()
 if(HJC_SOURCE)
   list(APPEND args "-DHJC_CONSUMER_SOURCE=${HJC_SOURCE}")
 endif()
+if(NOT STEPS)
+  set(STEPS configure build run)
+endif()
 
-foreach(step configure build run)
+foreach(step ${STEPS})
   if(step STREQUAL "configure")
     set(cmd "${CMAKE_COMMAND}" ${args})
   elseif(step STREQUAL "build")

@@ -1,7 +1,12 @@
 // A user's program: includes the one public header, compiles a spec given as
 // a string (the paper's Counter-Example 1 on a coarse grid) and checks the
-// value at x = -2 (exactly 1).
+// value at x = -2 (exactly 1). Built with HJC_CONSUMER_HDF5 it also uses
+// HDF5's C++ API itself, next to hjc.
 #include <hjc/hjc.hpp>
+
+#ifdef HJC_CONSUMER_HDF5
+#include <H5Cpp.h>
+#endif
 
 #include <cmath>
 #include <cstdio>
@@ -26,7 +31,13 @@ int main() {
     hjc::Plan plan = hjc::plan(model, "gra");
     hjc::Solution sol = hjc::solve(model, plan, hjc::SolveOptions{.threads = 2});
     const double v = sol.value({-2.0}, 0.0);
-    std::printf("hjc %s: V(-2, 0) = %.4f (%zu stages)\n", hjc::version_string(), v, plan.stages.size());
+    std::printf("hjc %s (commit %s): V(-2, 0) = %.4f (%zu stages)\n", hjc::version_string(), hjc::version_commit(), v,
+                plan.stages.size());
+#ifdef HJC_CONSUMER_HDF5
+    unsigned major = 0, minor = 0, release = 0;
+    H5::H5Library::getLibVersion(major, minor, release);
+    std::printf("and HDF5 %u.%u.%u through its C++ API\n", major, minor, release);
+#endif
     return std::abs(v - 1.0) < 0.05 ? 0 : 1;
   } catch (const hjc::DiagnosticError& e) {
     std::fprintf(stderr, "%s", hjc::render(e.diagnostics(), nullptr).c_str());
