@@ -10,6 +10,15 @@ option(HJC_INSTALL "Generate install and export rules" ${HJC_IS_TOP_LEVEL})
 # `hjc plot` needs PLplot; a project that add_subdirectory()s hjc for the
 # library does not, unless it asks.
 option(HJC_PLOT "Build `hjc plot` (needs PLplot: libplplot-dev, plplot-driver-cairo)" ${HJC_IS_TOP_LEVEL})
+# The Python module `hjc` (python/): AUTO builds it when pybind11 and the
+# Python headers are found, ON requires them, OFF skips it.
+if(HJC_IS_TOP_LEVEL)
+  set(hjc_python_default AUTO)
+else()
+  set(hjc_python_default OFF)
+endif()
+set(HJC_PYTHON ${hjc_python_default} CACHE STRING "Build the Python module hjc (AUTO: when pybind11 is found; ON; OFF)")
+set_property(CACHE HJC_PYTHON PROPERTY STRINGS AUTO ON OFF)
 option(HJC_NATIVE "Tune the numerical kernels for this machine (-march=native)" ON)
 option(HJC_SANITIZE "Build with AddressSanitizer and UBSan (robustness runs)" OFF)
 
@@ -70,6 +79,11 @@ if(HJC_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+# After the tests: python/ adds its pytest runs to the suite.
+if(NOT HJC_PYTHON STREQUAL "OFF")
+  add_subdirectory(python)
 endif()
 
 if(HJC_INSTALL)

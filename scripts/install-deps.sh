@@ -15,6 +15,9 @@ packages=(
   libbenchmark-dev                               # benchmarks
   python3-h5py                                   # tests read outputs as a user would
   libplplot-dev plplot-driver-cairo              # hjc plot: PLplot and its PNG/SVG/PDF (cairo) drivers
+  pybind11-dev python3-pybind11 python3-dev      # the Python module hjc (python/)
+  python3-numpy                                  # its arrays
+  python3-pytest python3-matplotlib              # its tests and the python/README.md example
 )
 
 missing=()

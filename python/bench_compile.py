@@ -1,0 +1,54 @@
+"""hjc.compile against `hjc compile`: the same spec, settings and output file,
+alternating runs, median wall time of each (a benchmark, not a test).
+
+    PYTHONPATH=build/python python3 python/bench_compile.py build/compiler/hjc specs/drone.stl [--runs 7] [--nodes N] [--threads T]
+
+Both write the .h5 (the CLI always does); the Python figure includes the
+module's call overhead, the CLI's its process start.
+"""
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import hjc
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("hjc_exe")
+    ap.add_argument("spec")
+    ap.add_argument("--runs", type=int, default=7)
+    ap.add_argument("--nodes", type=int, default=None)
+    ap.add_argument("--threads", type=int, default=0)
+    a = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "v.h5")
+        cli_args = [a.hjc_exe, "compile", a.spec, "-o", out, "--quiet"]
+        kw = dict(output=out, quiet=True, threads=a.threads)
+        if a.threads:
+            cli_args += ["--threads", str(a.threads)]
+        if a.nodes:
+            cli_args += ["--nodes", str(a.nodes)]
+            kw["nodes"] = a.nodes
+        cli, py = [], []
+        for _ in range(a.runs):
+            t0 = time.perf_counter()
+            subprocess.run(cli_args, check=True)
+            cli.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            hjc.compile(a.spec, **kw)
+            py.append(time.perf_counter() - t0)
+    mc, mp = statistics.median(cli), statistics.median(py)
+    print(f"{a.spec} nodes={a.nodes or 'spec'} threads={a.threads or 'all'} runs={a.runs}")
+    print(f"  hjc compile (CLI): median {mc:.3f} s  (min {min(cli):.3f}, max {max(cli):.3f})")
+    print(f"  hjc.compile (Python): median {mp:.3f} s  (min {min(py):.3f}, max {max(py):.3f})")
+    print(f"  Python / CLI: {mp / mc:.3f}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

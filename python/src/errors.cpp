@@ -1,0 +1,93 @@
+// Exception types of the Python module and the translation of the library's
+// C++ exceptions into them:
+//   hjc::DiagnosticError -> hjc.DiagnosticError (ValueError): the message is
+//       the rendered diagnostics (file:line:column, the line, a caret);
+//       .diagnostics is the list of hjc.Diagnostic
+//   hjc::SolveFailure    -> hjc.SolveError (RuntimeError), .memory
+//   rt::ValueFileError   -> hjc.ValueFileError (OSError)
+//   rt::OutsideGrid      -> hjc.OutsideGrid (ValueError)
+// std::invalid_argument and the rest keep pybind11's mapping (ValueError, ...).
+#include "bindings.hpp"
+
+#include <pybind11/stl.h>
+
+namespace hjc::py {
+
+namespace {
+
+// Module-lifetime references to the exception types (the module owns them).
+PyObject* g_diagnostic_error = nullptr;
+PyObject* g_solve_error = nullptr;
+PyObject* g_cancelled = nullptr;
+PyObject* g_value_file_error = nullptr;
+PyObject* g_outside_grid = nullptr;
+PyObject* g_spec_warning = nullptr;
+
+PyObject* new_exception(pyb::module_& m, const char* name, PyObject* base, const char* doc) {
+  const std::string full = std::string("hjc.") + name;
+  PyObject* type = PyErr_NewExceptionWithDoc(full.c_str(), doc, base, nullptr);
+  if (!type) throw pyb::error_already_set();
+  m.add_object(name, pyb::handle(type));  // steals nothing: add_object increfs
+  return type;
+}
+
+/// Raises `type(message)` with extra attributes set on the instance.
+void raise_with(PyObject* type, const std::string& message, const pyb::dict& attrs) {
+  pyb::object inst = pyb::reinterpret_borrow<pyb::object>(type)(message);
+  for (auto item : attrs) pyb::setattr(inst, item.first, item.second);
+  PyErr_SetObject(type, inst.ptr());
+}
+
+}  // namespace
+
+pyb::handle cancelled_type() { return g_cancelled; }
+
+std::string fspath(const pyb::handle& path) {
+  pyb::object p = pyb::module_::import("os").attr("fspath")(path);
+  if (!pyb::isinstance<pyb::str>(p)) throw pyb::type_error("a path must be str or os.PathLike of str");
+  return p.cast<std::string>();
+}
+
+void warn(const std::vector<Diagnostic>& warnings, const SourceFile* source) {
+  for (const auto& w : warnings) {
+    const std::string text = render(w, source);
+    if (PyErr_WarnEx(g_spec_warning, text.c_str(), 1) != 0) throw pyb::error_already_set();
+  }
+}
+
+void bind_errors(pyb::module_& m) {
+  g_diagnostic_error = new_exception(
+      m, "DiagnosticError", PyExc_ValueError,
+      "Errors in spec text: the message is every diagnostic rendered with file:line:column, the line and a caret; "
+      ".diagnostics is the list of hjc.Diagnostic.");
+  g_solve_error = new_exception(m, "SolveError", PyExc_RuntimeError,
+                                "A resource or numerical failure of a solve (memory over the limit, NaN); .memory is "
+                                "True when it was refused for memory before allocating.");
+  g_cancelled = new_exception(m, "Cancelled", g_solve_error,
+                              "compile() stopped because its stop callable returned True; nothing was written.");
+  g_value_file_error =
+      new_exception(m, "ValueFileError", PyExc_OSError, "A .h5 value file that cannot be read or written.");
+  g_outside_grid = new_exception(m, "OutsideGrid", PyExc_ValueError, "A point outside the solution's grid.");
+  g_spec_warning =
+      new_exception(m, "SpecWarning", PyExc_UserWarning, "A warning about a spec (rendered with file:line:column).");
+
+  pyb::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const DiagnosticError& e) {
+      pyb::dict attrs;
+      attrs["diagnostics"] = pyb::cast(e.diagnostics());
+      raise_with(g_diagnostic_error, e.render(), attrs);
+    } catch (const SolveFailure& e) {
+      pyb::dict attrs;
+      attrs["memory"] = e.memory;
+      raise_with(g_solve_error, e.what(), attrs);
+    } catch (const rt::ValueFileError& e) {
+      PyErr_SetString(g_value_file_error, e.what());
+    } catch (const rt::OutsideGrid& e) {
+      PyErr_SetString(g_outside_grid, e.what());
+    }
+  });
+}
+
+}  // namespace hjc::py

@@ -1,0 +1,306 @@
+// hjc.Solution and hjc.load: the value function, evaluated at many points at
+// once (numpy in, numpy out), its grid, and zero-copy read-only views of the
+// stored snapshots. Every evaluation is hjc::Solution's own (multilinear in
+// x, linear in t between snapshots), one row at a time, without the GIL.
+// A loaded Solution builds its model and dynamics on first use (mutable
+// members): control / disturbance / velocity ask for dynamics() while they
+// hold the GIL, so threads evaluating one Solution at once only read.
+#include "bindings.hpp"
+
+#include <fmt/format.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <optional>
+#include <variant>
+
+namespace hjc::py {
+
+namespace {
+
+using Points = pyb::array_t<double, pyb::array::c_style | pyb::array::forcecast>;
+
+/// (n, d) or (d,) points of `sol`'s grid; `single` is true for (d,).
+struct PointRows {
+  const double* data = nullptr;
+  std::size_t n = 0, d = 0;
+  bool single = false;
+};
+
+PointRows rows_of(const Solution& sol, const Points& pts, const char* what = "points") {
+  const std::size_t d = sol.axes().size();
+  PointRows r;
+  r.d = d;
+  r.data = pts.data();
+  if (pts.ndim() == 1 && static_cast<std::size_t>(pts.shape(0)) == d) {
+    r.n = 1;
+    r.single = true;
+  } else if (pts.ndim() == 2 && static_cast<std::size_t>(pts.shape(1)) == d) {
+    r.n = static_cast<std::size_t>(pts.shape(0));
+  } else {
+    std::string shape;
+    for (pyb::ssize_t k = 0; k < pts.ndim(); ++k) shape += (k ? ", " : "") + std::to_string(pts.shape(k));
+    throw pyb::value_error(fmt::format("{} must be an (n, {}) array (axes {}), not of shape ({})", what, d,
+                                       fmt::join(sol.axis_names(), ", "), shape));
+  }
+  return r;
+}
+
+/// Calls f(row, x) for every row without the GIL; an OutsideGrid names the row.
+template <typename F>
+void for_rows(const PointRows& r, F&& f) {
+  pyb::gil_scoped_release nogil;
+  std::vector<double> x(r.d);
+  for (std::size_t i = 0; i < r.n; ++i) {
+    for (std::size_t k = 0; k < r.d; ++k) x[k] = r.data[i * r.d + k];
+    try {
+      f(i, x);
+    } catch (const rt::OutsideGrid& e) {
+      throw rt::OutsideGrid(r.single ? std::string(e.what()) : fmt::format("points[{}]: {}", i, e.what()));
+    }
+  }
+}
+
+pyb::object values_at(const Solution& sol, const Points& pts, double t) {
+  const PointRows r = rows_of(sol, pts);
+  pyb::array_t<double> out(static_cast<pyb::ssize_t>(r.n));
+  double* o = out.mutable_data();
+  for_rows(r, [&](std::size_t i, const std::vector<double>& x) { o[i] = sol.value(x, t); });
+  if (r.single) return pyb::float_(o[0]);
+  return out;
+}
+
+/// Rows of a vector-valued function (gradient, control, ...): (n, width) or (width,).
+template <typename F>
+pyb::object vectors_at(const Solution& sol, const Points& pts, std::size_t width, F&& f) {
+  const PointRows r = rows_of(sol, pts);
+  pyb::array_t<double> out(std::vector<pyb::ssize_t>{static_cast<pyb::ssize_t>(r.n), static_cast<pyb::ssize_t>(width)});
+  double* o = out.mutable_data();
+  for_rows(r, [&](std::size_t i, const std::vector<double>& x) {
+    const Eigen::VectorXd v = f(x);
+    for (std::size_t k = 0; k < width; ++k) o[i * width + k] = v(static_cast<Eigen::Index>(k));
+  });
+  if (r.single) return out.reshape({static_cast<pyb::ssize_t>(width)});
+  return out;
+}
+
+/// The stored array to view: the answer's snapshot at `time`, or stage k's.
+const std::vector<double>& snapshot(const Solution& sol, const std::optional<std::variant<long, std::string>>& stage,
+                                    double time) {
+  const auto& data = sol.data();
+  auto times_text = [](const std::vector<double>& ts) {
+    std::vector<std::string> s;
+    for (double t : ts) s.push_back(fmt::format("{:g}", t));
+    return fmt::format("{}", fmt::join(s, ", "));
+  };
+  if (!stage) {
+    if (const auto* v = data.values_at(time)) return *v;
+    throw pyb::value_error(fmt::format(
+        "no stored snapshot of the answer at t = {:g} (stored: {}); value(points, t) interpolates between them", time,
+        times_text(sol.times())));
+  }
+  std::size_t k = 0;
+  if (std::holds_alternative<std::string>(*stage)) {
+    const auto& name = std::get<std::string>(*stage);
+    std::vector<std::string> known;
+    bool found = false;
+    for (std::size_t i = 0; i < data.stages.size(); ++i) {
+      known.push_back(data.stages[i].name);
+      if (data.stages[i].name == name && !found) {
+        k = i;
+        found = true;
+      }
+    }
+    if (!found) throw pyb::key_error(fmt::format("no stage named '{}' (the stages: {})", name, fmt::join(known, ", ")));
+  } else {
+    long i = std::get<long>(*stage);
+    const long n = static_cast<long>(data.stages.size());
+    if (i < 0) i += n;
+    if (i < 0 || i >= n) throw pyb::index_error(fmt::format("stage {} of {} stages", std::get<long>(*stage), n));
+    k = static_cast<std::size_t>(i);
+  }
+  const auto& st = data.stages[k];
+  std::vector<double> ts;
+  for (const auto& s : st.snapshots) {
+    if (std::abs(s.time - time) <= 1e-9) return s.values;
+    ts.push_back(s.time);
+  }
+  throw pyb::value_error(fmt::format("stage {} ({}) stores no snapshot at t = {:g} (stored: {})", k, st.name, time,
+                                     ts.empty() ? std::string("none; the file was loaded without stages") : times_text(ts)));
+}
+
+pyb::dict stats_dict(const SolveStats& s) {
+  pyb::dict d;
+  d["stages"] = s.stages;
+  d["steps"] = s.steps;
+  d["node_updates"] = s.node_updates;
+  d["wall_seconds"] = s.wall_seconds;
+  d["peak_memory_bytes"] = s.peak_memory_bytes;
+  return d;
+}
+
+}  // namespace
+
+void bind_solution(pyb::module_& m) {
+  pyb::class_<Solution, std::shared_ptr<Solution>>(m, "Solution", pyb::dynamic_attr(),
+                                                   "The value function V(x, t) of a compiled spec (hjc.compile, "
+                                                   "hjc.load). Points are rows in the grid's axis order "
+                                                   "(Solution.axes).")
+      .def("value", &values_at, pyb::arg("points"), pyb::arg("t") = 0.0,
+           "V at every row of an (n, d) array (a float for one (d,) point), at time t: t = 0 is the answer "
+           "V(., 0); other times interpolate linearly between the stored snapshots. Multilinear in x; raises "
+           "hjc.OutsideGrid for a point outside the grid.")
+      .def(
+          "gradient",
+          [](const Solution& s, const Points& p, double t) {
+            return vectors_at(s, p, s.axes().size(), [&](const std::vector<double>& x) { return s.gradient(x, t); });
+          },
+          pyb::arg("points"), pyb::arg("t") = 0.0, "grad_x V at every row: an (n, d) array.")
+      .def(
+          "control",
+          [](const Solution& s, const Points& p, double t) {
+            return vectors_at(s, p, s.dynamics().nu, [&](const std::vector<double>& x) { return s.control(x, t); });
+          },
+          pyb::arg("points"), pyb::arg("t") = 0.0,
+          "The optimal control u*(x, t) at every row: an (n, nu) array (the stage of the plan acting at t).")
+      .def(
+          "disturbance",
+          [](const Solution& s, const Points& p, double t) {
+            return vectors_at(s, p, s.dynamics().nd,
+                              [&](const std::vector<double>& x) { return s.disturbance(x, t); });
+          },
+          pyb::arg("points"), pyb::arg("t") = 0.0, "The worst disturbance d*(x, t) at every row: (n, nd).")
+      .def(
+          "velocity",
+          [](const Solution& s, const Points& p, const Points& u, const Points& d, double t) {
+            const PointRows r = rows_of(s, p);
+            const auto& dyn = s.dynamics();
+            auto width_ok = [&](const Points& a, std::size_t w) {
+              return (r.single && a.ndim() == 1 && static_cast<std::size_t>(a.shape(0)) == w) ||
+                     (a.ndim() == 2 && static_cast<std::size_t>(a.shape(0)) == r.n &&
+                      static_cast<std::size_t>(a.shape(1)) == w);
+            };
+            if (!width_ok(u, dyn.nu)) throw pyb::value_error(fmt::format("u must be an (n, {}) array", dyn.nu));
+            if (!width_ok(d, dyn.nd)) throw pyb::value_error(fmt::format("d must be an (n, {}) array", dyn.nd));
+            const double* up = u.data();
+            const double* dp = d.data();
+            std::size_t row = 0;
+            return vectors_at(s, p, s.axes().size(), [&](const std::vector<double>& x) {
+              const Eigen::VectorXd ui = Eigen::Map<const Eigen::VectorXd>(up + row * dyn.nu, static_cast<Eigen::Index>(dyn.nu));
+              const Eigen::VectorXd di = Eigen::Map<const Eigen::VectorXd>(dp + row * dyn.nd, static_cast<Eigen::Index>(dyn.nd));
+              ++row;
+              return s.velocity(x, ui, di, t);
+            });
+          },
+          pyb::arg("points"), pyb::arg("u"), pyb::arg("d"), pyb::arg("t") = 0.0,
+          "x' = f0 + G u + D d at every row (u: (n, nu), d: (n, nd)): an (n, d) array.")
+      .def_property_readonly("axes", &Solution::axis_names, "The axis (state) names, in point order.")
+      .def_property_readonly(
+          "grid",
+          [](const Solution& s) {
+            pyb::tuple out(s.axes().size());
+            for (std::size_t k = 0; k < s.axes().size(); ++k) {
+              const auto& a = s.axes()[k];
+              pyb::array_t<double> c(static_cast<pyb::ssize_t>(a.nodes));
+              double* p = c.mutable_data();
+              for (std::size_t i = 0; i < a.nodes; ++i) p[i] = a.coord(i);
+              out[k] = c;
+            }
+            return out;
+          },
+          "The node coordinates of every axis, a tuple of 1-D arrays (np.meshgrid(*grid, indexing='ij') "
+          "matches values()); a periodic axis omits its upper end.")
+      .def_property_readonly(
+          "shape",
+          [](const Solution& s) {
+            std::vector<std::size_t> n;
+            for (const auto& a : s.axes()) n.push_back(a.nodes);
+            return pyb::tuple(pyb::cast(n));
+          },
+          "Nodes per axis.")
+      .def_property_readonly(
+          "times", [](const Solution& s) { return pyb::array_t<double>(pyb::cast(s.times())); },
+          "Every time at which a value is stored (0 included).")
+      .def(
+          "values",
+          [](pyb::object self, const std::optional<std::variant<long, std::string>>& stage, double time) {
+            const auto& sol = self.cast<const Solution&>();
+            const std::vector<double>& v = snapshot(sol, stage, time);
+            std::vector<pyb::ssize_t> shape, strides;
+            for (const auto& a : sol.axes()) shape.push_back(static_cast<pyb::ssize_t>(a.nodes));
+            strides.assign(shape.size(), static_cast<pyb::ssize_t>(sizeof(double)));
+            for (std::size_t k = shape.size(); k-- > 1;) strides[k - 1] = strides[k] * shape[k];
+            pyb::array_t<double> view(shape, strides, v.data(), self);
+            view.attr("flags").attr("writeable") = false;
+            return view;
+          },
+          pyb::arg("stage") = pyb::none(), pyb::arg("time") = 0.0,
+          "A read-only view (no copy; its base is this Solution) of a stored value array, shaped like the grid: "
+          "the answer's V(., time) (stage=None), or stage `stage`'s (index in solve order, or name) at its own "
+          "time `time`. Only stored snapshot times (Solution.times, Solution.stages) are views; value() "
+          "interpolates between them.")
+      .def_property_readonly(
+          "stages",
+          [](const Solution& s) {
+            pyb::list out;
+            for (const auto& st : s.data().stages) {
+              pyb::dict d;
+              d["name"] = st.name;
+              d["description"] = st.description;
+              d["t0"] = st.t0;
+              d["t1"] = st.t1;
+              d["bound"] = st.bound;
+              d["answer_chain"] = st.answer_chain;
+              std::vector<double> ts;
+              for (const auto& snap : st.snapshots) ts.push_back(snap.time);
+              d["times"] = pyb::array_t<double>(pyb::cast(ts));
+              out.append(d);
+            }
+            return out;
+          },
+          "Every stage in solve order: name, description, slice t0..t1, bound, answer_chain, snapshot times.")
+      .def_property_readonly("spec_name", &Solution::spec_name)
+      .def_property_readonly("is_bound", &Solution::is_bound, "True when V is a sound under-approximation.")
+      .def_property_readonly("spec_text", [](const Solution& s) { return s.data().spec_text; })
+      .def_property_readonly("plan_json", [](const Solution& s) { return s.data().plan_json; })
+      .def_property_readonly("settings_json", [](const Solution& s) { return s.data().settings_json; })
+      .def_property_readonly("hjc_version", [](const Solution& s) { return s.data().hjc_version; })
+      .def_property_readonly("stats", [](const Solution& s) { return stats_dict(s.stats); },
+                             "What the solve cost (zeros for a loaded file).")
+      .def(
+          "save",
+          [](const Solution& s, const pyb::handle& path) {
+            const std::string p = fspath(path);
+            pyb::gil_scoped_release nogil;
+            s.save(p);
+          },
+          pyb::arg("path"), "Writes the .h5 value file (the same as hjc compile's), atomically.")
+      .def("__repr__", [](const Solution& s) {
+        std::vector<std::string> axes;
+        for (const auto& a : s.axes())
+          axes.push_back(fmt::format("{} in [{:g}, {:g}] nodes {}{}", a.name, a.lo, a.hi, a.nodes,
+                                     a.periodic ? " periodic" : ""));
+        return fmt::format("<hjc.Solution {}: {}; {} stage{}, {} stored times{}>", s.spec_name(),
+                           fmt::join(axes, ", "), s.data().stages.size(), s.data().stages.size() == 1 ? "" : "s",
+                           s.times().size(), s.is_bound() ? ", a sound under-approximation" : "");
+      });
+
+  m.def(
+      "load",
+      [](const pyb::handle& path, bool with_stages) {
+        const std::string p = fspath(path);
+        std::shared_ptr<Solution> sol;
+        {
+          pyb::gil_scoped_release nogil;
+          sol = std::make_shared<Solution>(Solution::load(p, with_stages));
+        }
+        pyb::object o = pyb::cast(sol);
+        o.attr("path") = p;
+        return o;
+      },
+      pyb::arg("path"), pyb::arg("with_stages") = true,
+      "Reads a .h5 value file (hjc compile's, Solution.save's). with_stages=False reads V(., 0) only.");
+}
+
+}  // namespace hjc::py
