@@ -71,7 +71,8 @@ void bind_errors(pyb::module_& m) {
   g_spec_warning =
       new_exception(m, "SpecWarning", PyExc_UserWarning, "A warning about a spec (rendered with file:line:column).");
 
-  pyb::register_exception_translator([](std::exception_ptr p) {
+  // Local: applies to this module's functions only, not to other pybind11 modules.
+  pyb::register_local_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const DiagnosticError& e) {
