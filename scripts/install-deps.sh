@@ -18,6 +18,7 @@ packages=(
   pybind11-dev python3-pybind11 python3-dev      # the Python module hjc (python/)
   python3-numpy                                  # its arrays
   python3-pytest python3-matplotlib              # its tests and the python/README.md example
+  time                                           # scripts/bench.sh: wall time and peak memory of each run
 )
 
 missing=()
