@@ -94,6 +94,19 @@ ThreadPool::~ThreadPool() {
 }
 
 void ThreadPool::work(std::size_t worker) {
+  // Each thread first takes task `worker`, its own: the same thread works on
+  // the same slab batch after batch, so that slab's data stays in its core's
+  // caches. Then any task nobody has claimed (a thread the machine runs late
+  // has its task taken by one that is free), the first kClaimable by a claim
+  // bit each, the rest by a counter.
+  const std::size_t claimable = std::min(tasks_, kClaimable);
+  auto claim = [this](std::size_t k) {
+    const std::uint64_t bit = std::uint64_t{1} << k;
+    return (claimed_.fetch_or(bit, std::memory_order_acq_rel) & bit) == 0;
+  };
+  if (worker < claimable && claim(worker)) (*job_)(worker, worker);
+  for (std::size_t k = 0; k < claimable; ++k)
+    if (k != worker && claim(k)) (*job_)(k, worker);
   for (std::size_t k = next_.fetch_add(1, std::memory_order_relaxed); k < tasks_;
        k = next_.fetch_add(1, std::memory_order_relaxed))
     (*job_)(k, worker);
@@ -106,7 +119,8 @@ void ThreadPool::run(std::size_t tasks, const std::function<void(std::size_t, st
   }
   job_ = &f;
   tasks_ = tasks;
-  next_.store(0, std::memory_order_relaxed);
+  claimed_.store(0, std::memory_order_relaxed);
+  next_.store(kClaimable, std::memory_order_relaxed);
   busy_.store(static_cast<std::uint32_t>(workers_.size()), std::memory_order_relaxed);
   generation_.fetch_add(1, std::memory_order_release);  // publishes job_, tasks_, next_, busy_
   generation_.notify_all();

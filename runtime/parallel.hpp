@@ -74,7 +74,9 @@ class ThreadPool {
   std::size_t tasks_ = 0;                                                // published by generation_
   std::atomic<std::uint32_t> generation_{0};  // bumped once per batch (and to stop)
   std::atomic<std::uint32_t> busy_{0};        // workers still in the current batch
-  std::atomic<std::size_t> next_{0};          // next task to hand out
+  static constexpr std::size_t kClaimable = 64;  // tasks handed out by claim bits (work())
+  std::atomic<std::uint64_t> claimed_{0};        // claim bits of tasks 0..kClaimable-1
+  std::atomic<std::size_t> next_{0};             // next task beyond them to hand out
   std::atomic<bool> stop_{false};
   int max_spin_us_ = kSpinMicroseconds;          // kSpinMicroseconds, or HJC_SPIN_MICROSECONDS
   std::atomic<int> spin_us_{kSpinMicroseconds};  // the current spin length (adaptive, see spin())
