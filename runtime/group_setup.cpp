@@ -239,6 +239,7 @@ std::uint64_t GroupSolver::setup() {
                                              : std::max<std::size_t>(1, std::thread::hardware_concurrency());
   pool_.emplace(threads);
   slabs_ = make_slabs(layers_, threads, kGhostWidth);
+  slab_seconds_.assign(slabs_.size(), 0.0);
   scratch_.reserve(pool_->size());
   for (std::size_t w = 0; w < pool_->size(); ++w) scratch_.emplace_back(d, blocks_);
   states_.resize(group_.size());

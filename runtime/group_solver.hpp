@@ -100,6 +100,9 @@ class GroupSolver {
   void finish_block(StageState& s, BlockScratch& sc, Projection& proj, std::size_t si, std::size_t off, double* o,
                     double dt, const double* inv_dx);
   void step(StageState& s, double t, double dt, double t_new);
+  /// Moves the slab boundaries toward equal measured cost (every kBalanceSteps steps).
+  void balance();
+  static constexpr std::size_t kBalanceSteps = 8;
   template <class F>
   void for_slabs(F&& f);
 
@@ -110,6 +113,7 @@ class GroupSolver {
   std::vector<std::size_t> near_count_;  // per slab: nodes near_of_slab set
   std::optional<ThreadPool> pool_;
   std::vector<Slab> slabs_;
+  std::vector<double> slab_seconds_;  // per slab: time in rk_stage since the last balance()
   std::vector<BlockScratch> scratch_;
   BlockPlan blocks_;
   std::size_t layers_ = 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 
 #include <sched.h>
@@ -21,6 +22,34 @@ std::vector<Slab> make_slabs(std::size_t n0, std::size_t parts, std::size_t halo
     slabs.push_back(s);
   }
   return slabs;
+}
+
+std::vector<Slab> balance_slabs(const std::vector<Slab>& slabs, const std::vector<double>& cost) {
+  const std::size_t n = slabs.size();
+  double total = 0;
+  for (std::size_t i = 0; i < n; ++i) total += cost[i] > 0 ? cost[i] : 0;
+  if (n < 2 || !(total > 0)) return slabs;
+  // the layer (real-valued) where the cumulative cost reaches `want`
+  auto layer_at = [&](double want) {
+    double acc = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double c = cost[i] > 0 ? cost[i] : 0;
+      const auto layers = static_cast<double>(slabs[i].end - slabs[i].begin);
+      if (acc + c >= want && c > 0) return static_cast<double>(slabs[i].begin) + layers * (want - acc) / c;
+      acc += c;
+    }
+    return static_cast<double>(slabs.back().end);
+  };
+  std::vector<Slab> out = slabs;
+  for (std::size_t k = 1; k < n; ++k) {
+    const double target = layer_at(total * static_cast<double>(k) / static_cast<double>(n));
+    const double moved = 0.5 * (static_cast<double>(slabs[k].begin) + target);
+    auto b = static_cast<std::size_t>(std::llround(moved));
+    b = std::clamp(b, out[k - 1].begin + 1, slabs.back().end - (n - k));  // >= 1 layer each side
+    out[k - 1].end = b;
+    out[k].begin = b;
+  }
+  return out;
 }
 
 namespace {

@@ -30,6 +30,13 @@ struct Slab {
 /// Splits n0 layers into at most `parts` slabs of near-equal size (>= 1 layer each).
 std::vector<Slab> make_slabs(std::size_t n0, std::size_t parts, std::size_t halo);
 
+/// The slabs moved toward equal cost: `cost[i]` is what slab i took (any
+/// unit), taken as spread evenly over its layers; the new boundaries put
+/// about the same cost in every slab, moved half the way from the old ones
+/// (timings are noisy), each slab keeping at least one layer. The same slabs
+/// when the costs are all zero or there is one slab.
+std::vector<Slab> balance_slabs(const std::vector<Slab>& slabs, const std::vector<double>& cost);
+
 /// A fixed set of worker threads running one batch of tasks at a time.
 /// run(k, f) calls f(task, worker) for task = 0..k-1, spread over the
 /// workers (the calling thread is worker 0) and returns when all are done.

@@ -114,6 +114,7 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
   double inv_dx[kMaxDims];
   for (int k = 0; k < d; ++k) inv_dx[k] = 1.0 / grid_.spacing(k);
   for_slabs([&](const Slab& slab, std::size_t w) {
+    const auto started = std::chrono::steady_clock::now();
     BlockScratch& sc = scratch_[w];
     sc.beta_for = static_cast<std::size_t>(-1);  // kept weights never cross a slab or an RK stage
     const auto si = static_cast<std::size_t>(&slab - slabs_.data());
@@ -136,6 +137,7 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
       rk_combine(out + off, a, v0 + off, b, in + off, dt, sc.hhat, len);
       if (proj != nullptr) finish_block(s, sc, *proj, si, off, out + off, dt, inv_dx);
     }
+    slab_seconds_[si] += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   });
 }
 
@@ -250,6 +252,15 @@ void GroupSolver::step(StageState& s, double t, double dt, double t_new) {
                                             s.index, s.stage->name, t_new, at, where(grid_, at)));
 }
 
+// Work split by measured cost: the slabs' boundaries move toward equal time
+// (a slab with more nodes near binding ones, or with a grid end, costs
+// more), so that no thread waits for the other at the end of every RK
+// stage. Values do not depend on the split (bitwise).
+void GroupSolver::balance() {
+  if (slabs_.size() > 1) slabs_ = balance_slabs(slabs_, slab_seconds_);
+  std::fill(slab_seconds_.begin(), slab_seconds_.end(), 0.0);
+}
+
 // The times every step must land on: each output time below t1, and t0;
 // decreasing.
 std::vector<double> GroupSolver::landmarks() const {
@@ -329,6 +340,7 @@ GroupResult GroupSolver::solve() {
     for (auto& s : states_) step(s, t, dt, t_new);
     t = t_new;
     ++steps;
+    if (steps % kBalanceSteps == 0) balance();
     for (auto& s : states_) {
       snapshot(s, t);
       if (settings_.progress) settings_.progress(s.index, t, steps);

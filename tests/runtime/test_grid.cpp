@@ -89,6 +89,36 @@ TEST(Boundary, PaddedCopyFollowsTheGhostRule) {
   }
 }
 
+TEST(Parallel, BalancedSlabsMoveTowardEqualCostAndStayAPartition) {
+  const auto slabs = make_slabs(100, 2, 3);  // [0, 50) and [50, 100)
+  // slab 1 costs three times slab 0 per layer: equal cost puts the boundary
+  // at layer 66.7 (cost 3 per layer above 50); half the way from 50: 58
+  auto out = balance_slabs(slabs, {50.0, 150.0});
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].begin, 0u);
+  EXPECT_EQ(out[0].end, 58u);
+  EXPECT_EQ(out[1].begin, 58u);
+  EXPECT_EQ(out[1].end, 100u);
+  // repeated with the cost each slab would now take, it converges to the equal split
+  for (int round = 0; round < 20; ++round) {
+    const double c0 = static_cast<double>(std::min<std::size_t>(out[0].end, 50)) +
+                      3.0 * static_cast<double>(out[0].end > 50 ? out[0].end - 50 : 0);
+    out = balance_slabs(out, {c0, 200.0 - c0});
+  }
+  EXPECT_NEAR(static_cast<double>(out[0].end), 66.7, 1.0);
+  // equal costs, zero costs, one slab: unchanged
+  EXPECT_EQ(balance_slabs(slabs, {1.0, 1.0})[0].end, 50u);
+  EXPECT_EQ(balance_slabs(slabs, {0.0, 0.0})[0].end, 50u);
+  EXPECT_EQ(balance_slabs(make_slabs(10, 1, 3), {5.0})[0].end, 10u);
+  // all the cost in one slab of three: every slab keeps a layer, in order
+  const auto three = balance_slabs(make_slabs(9, 3, 3), {0.0, 0.0, 1.0});
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_LT(three[k].begin, three[k].end);
+  EXPECT_EQ(three[0].begin, 0u);
+  EXPECT_EQ(three[1].begin, three[0].end);
+  EXPECT_EQ(three[2].begin, three[1].end);
+  EXPECT_EQ(three[2].end, 9u);
+}
+
 TEST(Parallel, SlabsCoverTheLayersAndThePoolRunsEveryTask) {
   for (std::size_t n0 : {1u, 2u, 7u, 100u})
     for (std::size_t parts : {1u, 2u, 3u, 16u}) {
