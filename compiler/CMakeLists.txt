@@ -24,6 +24,7 @@ add_library(hjc_compiler
   plan_builder.cpp
   planner.cpp
   slices.cpp
+  memory_chain.cpp
   simplify.cpp
   solution.cpp
   solution_control.cpp

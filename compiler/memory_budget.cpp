@@ -54,8 +54,15 @@ std::optional<std::string> memory_shortfall(const Plan& plan, const ResolvedSett
   std::vector<std::string> dims;
   for (const auto& a : settings.axes) dims.push_back(fmt::to_string(a.nodes));
   const std::size_t n = plan.stages.size();
-  return fmt::format("spec '{}' needs about {} on a {} grid ({} stage{}), more than {} ({})", plan.spec,
-                     rt::format_bytes(need), fmt::join(dims, " x "), n, n == 1 ? "" : "s",
+  std::string memory;
+  for (const auto& mi : plan.memories) {
+    std::size_t group = 1;
+    for (const auto& g : plan.groups) group = std::max(group, g.stages.size());
+    memory += fmt::format("; a memory of {} tasks: 2^{} = {} value functions, up to {} of them in one lockstep group",
+                          mi.tasks.size(), mi.tasks.size(), 1u << mi.tasks.size(), group);
+  }
+  return fmt::format("spec '{}' needs about {} on a {} grid ({} stage{}{}), more than {} ({})", plan.spec,
+                     rt::format_bytes(need), fmt::join(dims, " x "), n, n == 1 ? "" : "s", memory,
                      settings.solver.max_memory_bytes ? "the memory limit" : "this machine's memory",
                      rt::format_bytes(limit));
 }

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace hjc {
@@ -19,13 +20,40 @@ std::string on_reach(const PlanStage& s) {
   return fmt::format("hand over to {}", fmt::join(ks, ", "));
 }
 
+std::string memory_line(const Plan& p, const PlanStage& s) {
+  if (!s.memory_of) return "";
+  const MemoryInfo& mi = p.memories[*s.memory_of];
+  const bool finished = std::any_of(mi.clauses.begin(), mi.clauses.end(),
+                                    [&](std::uint32_t c) { return (c & s.memory) == c; });
+  if (finished) return fmt::format("    memory  m = {} achieved: W, the G parts alone\n", memory_label(mi, s.memory));
+  return fmt::format("    memory  m = {} achieved\n", memory_label(mi, s.memory));
+}
+
 }  // namespace
+
+std::string memory_label(const MemoryInfo& info, std::uint32_t m) {
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < info.tasks.size(); ++i)
+    if (m & (1u << i)) names.push_back(info.tasks[i]);
+  return fmt::format("{{{}}}", fmt::join(names, ", "));
+}
 
 std::string to_text(const Plan& p) {
   std::string out = fmt::format("plan for spec `{}` = {}\n", p.spec, p.formula);
   if (p.bound) out += "  UNDER-APPROXIMATION (--bound under): V here <= the value of the spec\n";
   for (auto& n : p.notes) out += fmt::format("  note: {}\n", n);
   if (!p.jump_times.empty()) out += fmt::format("  split at the jumps in t: {}\n", fmt::join(p.jump_times, ", "));
+  for (const MemoryInfo& mi : p.memories) {
+    out += fmt::format("  memory of {} reach tasks in `{}` ({} value functions V_m, m = the set of tasks achieved):\n",
+                       mi.tasks.size(), mi.formula, 1u << mi.tasks.size());
+    for (std::size_t i = 0; i < mi.tasks.size(); ++i) out += fmt::format("    task {} = {}\n", mi.tasks[i], mi.formulas[i]);
+    std::vector<std::string> cs;
+    for (auto c : mi.clauses) cs.push_back(memory_label(mi, c));
+    out += fmt::format("    done once m contains {}\n", fmt::join(cs, " or "));
+    out += "    V_m's target at t = max over the tasks i not in m whose window holds t of min(p_i, V_{m+i}(x, t))\n";
+    out += "    exact: the achieved sets worth keeping form a chain, so the max over when to claim a task commutes "
+           "with the game's max-min (docs/memory.md)\n";
+  }
   if (p.stages.empty()) {
     out += "no stages: a state formula, no game\n";
   } else {
@@ -36,6 +64,7 @@ std::string to_text(const Plan& p) {
     out += fmt::format("  stage {}  t in [{}, {}]{}{}{}\n", s.id + 1, num(s.t0), num(s.t1),
                        s.solve_once ? "  (relative time, solved once)" : "",
                        s.group ? fmt::format("  lockstep group {}", *s.group + 1) : "", s.bound ? "  BOUND" : "");
+    out += memory_line(p, s);
     out += fmt::format("    rule    {}\n", s.rule);
     out += fmt::format("    result  {}\n", s.result);
     out += fmt::format("    for     {}\n", s.formula);
@@ -67,8 +96,10 @@ std::string to_dot(const Plan& p) {
     return o;
   };
   for (auto& s : p.stages)
-    out += fmt::format("  s{} [label=\"stage {}  [{}, {}]{}\\nr = {}\\nq = {}\\nl = {}\\n{}\"{}];\n", s.id + 1, s.id + 1,
-                       num(s.t0), num(s.t1), s.bound ? "  BOUND" : "", esc(to_string(s.target)),
+    out += fmt::format("  s{} [label=\"stage {}  [{}, {}]{}{}\\nr = {}\\nq = {}\\nl = {}\\n{}\"{}];\n", s.id + 1, s.id + 1,
+                       num(s.t0), num(s.t1), s.bound ? "  BOUND" : "",
+                       s.memory_of ? esc("  m = " + memory_label(p.memories[*s.memory_of], s.memory)) : std::string(),
+                       esc(to_string(s.target)),
                        esc(to_string(s.constraint)), esc(to_string(s.terminal)), esc(s.rule),
                        s.bound ? ", style=dashed" : "");
   for (auto& s : p.stages) {
@@ -96,6 +127,25 @@ nlohmann::json to_json(const Plan& p) {
     if (!s.valid()) return nullptr;
     return json{{"line", s.line}, {"column", s.column}, {"begin", s.begin}, {"end", s.end}};
   };
+  auto names_of = [&](const MemoryInfo& mi, std::uint32_t m) {
+    json a = json::array();
+    for (std::size_t i = 0; i < mi.tasks.size(); ++i)
+      if (m & (1u << i)) a.push_back(mi.tasks[i]);
+    return a;
+  };
+  auto memory_json = [&](const PlanStage& s) -> json {
+    if (!s.memory_of) return nullptr;
+    return json{{"memory", *s.memory_of + 1}, {"achieved", names_of(p.memories[*s.memory_of], s.memory)}};
+  };
+  json memories = json::array();
+  for (std::size_t i = 0; i < p.memories.size(); ++i) {
+    const MemoryInfo& mi = p.memories[i];
+    json tasks = json::array(), done = json::array();
+    for (std::size_t t = 0; t < mi.tasks.size(); ++t) tasks.push_back(json{{"name", mi.tasks[t]}, {"formula", mi.formulas[t]}});
+    for (auto c : mi.clauses) done.push_back(names_of(mi, c));
+    memories.push_back(json{{"id", i + 1}, {"formula", mi.formula}, {"tasks", tasks}, {"done", done},
+                            {"states", 1u << mi.tasks.size()}});
+  }
   json stages = json::array();
   for (auto& s : p.stages) {
     json reads = json::array(), hand = json::array();
@@ -118,6 +168,7 @@ nlohmann::json to_json(const Plan& p) {
         {"on_reach", json{{"kind", s.handover.empty() ? "success" : "handover"}, {"stages", hand}}},
         {"bound", s.bound},
         {"solve_once", s.solve_once},
+        {"memory", memory_json(s)},
     });
   }
   json groups = json::array();
@@ -138,6 +189,7 @@ nlohmann::json to_json(const Plan& p) {
               {"jump_times", p.jump_times},
               {"stages", stages},
               {"groups", groups},
+              {"memories", memories},
               {"answer", json{{"expr", to_string(p.answer)}, {"stage", opt(p.answer_stage)}}},
               {"predicates", preds}};
 }

@@ -27,6 +27,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -52,6 +53,19 @@ struct PlanStage {
   std::vector<std::size_t> handover;
   bool bound = false;       // part of a sound under-approximation (`--bound under`)
   bool solve_once = false;  // nested target of a time-invariant problem (relative times)
+  /// Memory construction (docs/memory.md): the stage is V_m of Plan::memories[*memory_of],
+  /// m = `memory` (bit i: task i achieved); the G parts' W is V_m of a finished m.
+  std::optional<std::size_t> memory_of;
+  std::uint32_t memory = 0;
+};
+
+/// A conjunction (or a disjunction of conjunctions) of reach tasks planned
+/// through a discrete memory of the tasks achieved (docs/memory.md).
+struct MemoryInfo {
+  std::vector<std::string> tasks;     // labels (`hjc eval --memory a,b`), bit i = task i
+  std::vector<std::string> formulas;  // each task's formula
+  std::vector<std::uint32_t> clauses; // the spec holds once the achieved set contains one of these
+  std::string formula;                // the whole formula
 };
 
 struct LockstepGroup {
@@ -72,7 +86,11 @@ struct Plan {
   std::vector<std::string> notes;         // e.g. which disjunctions were bounded
   std::vector<Diagnostic> warnings;       // about the request (not printed by to_text / to_json)
   std::vector<std::pair<std::string, std::string>> predicates;  // name -> definition text
+  std::vector<MemoryInfo> memories;       // memory constructions (stages name theirs by memory_of)
 };
+
+/// "{a, b}" ("{}" for none): the achieved set `m` of memory `info`.
+std::string memory_label(const MemoryInfo& info, std::uint32_t m);
 
 /// Human-readable plan (stages in solve order = backward in time).
 std::string to_text(const Plan& p);

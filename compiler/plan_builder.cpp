@@ -65,6 +65,7 @@ void Builder::rollback(Mark m) {
   plan.stages.resize(m.stages);
   cites.resize(m.stages);
   plan.groups.resize(m.groups);
+  plan.memories.resize(m.memories);
 }
 
 void Builder::cite_all() {

@@ -10,6 +10,7 @@
 #include "compiler/plan.hpp"
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <set>
 #include <string>
@@ -61,9 +62,9 @@ struct Builder {
   bool is_jump(double t, const std::vector<double>& ends) const;
 
   struct Mark {
-    std::size_t stages = 0, groups = 0;
+    std::size_t stages = 0, groups = 0, memories = 0;
   };
-  Mark mark() const { return {plan.stages.size(), plan.groups.size()}; }
+  Mark mark() const { return {plan.stages.size(), plan.groups.size(), plan.memories.size()}; }
   /// Undoes everything added after `m`.
   void rollback(Mark m);
   /// Writes every stage's `result` from its citation (numbers final).
@@ -113,6 +114,32 @@ struct Chain {
 /// Algorithm 1): the avoid chain W and the reach chain, a W slice right
 /// before the reach slice that reads it in lockstep (one group).
 Value slice_chain(Builder& b, Chain c, Frame fr);
+
+/// One reach task of a memory construction: its windows and constraint
+/// (a reach group), the state target of each branch, its label.
+struct MemoryTask {
+  ReachGroup reach;
+  std::vector<Expr> targets;  // one per branch of `reach`
+  std::string label;
+  Formula member;
+};
+
+/// A conjunction of reach tasks (clauses = {all}), or a disjunction of such
+/// conjunctions (one clause per disjunct), with the G conjuncts of a
+/// conjunction: planned through a discrete memory (memory_chain.cpp).
+struct MemoryChain {
+  std::vector<MemoryTask> tasks;
+  std::vector<std::uint32_t> clauses;  // done once the achieved set contains one
+  std::vector<GTerm> avoid;            // conjunction only: W = V of a finished memory state
+  Formula src;
+};
+
+/// The memory construction (docs/memory.md): for every achieved set m, V_m
+/// on every slice, its target at t the max over the tasks i not in m whose
+/// window holds t of min(p_i, V_{m+i}(x, t)) read in lockstep, its
+/// constraint the pending tasks' untils and the G parts; all the memory
+/// states of a slice (and W) in one lockstep group. Returns V_{} at 0.
+Value memory_chain(Builder& b, MemoryChain c, Frame fr);
 
 /// Removes the stages nothing reads (e.g. the W slices before a reach
 /// window, whose value no target needs) and renumbers the rest; returns the

@@ -13,6 +13,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
+#include <variant>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -256,8 +258,8 @@ class Planner {
       v = plan(temporal[0], fr);
     } else {
       std::vector<GTerm> gs;
-      std::optional<ReachGroup> rg;
-      Formula reach_f;
+      std::vector<ReachGroup> tasks;
+      std::vector<Formula> task_fs;
       for (auto& t : temporal) {
         if (t->kind == FormulaKind::always) {
           gs.push_back(as_always(t));
@@ -267,18 +269,87 @@ class Planner {
                      ? as_reach(t)
                      : std::nullopt;
         if (!r) fail(reasons::conjunction_member(f, t));
-        if (rg) fail(reasons::conjunction_of_reaches(f, reach_f, t));
-        rg = std::move(r);
-        reach_f = t;
+        tasks.push_back(std::move(*r));
+        task_fs.push_back(t);
       }
       Formula tf = temporal.size() == f->args.size() ? f : formula::conj(temporal, f->span);
-      v = rg ? reach_always_avoid(*rg, std::move(gs), tf, fr) : always(std::move(gs), tf, fr);
+      if (tasks.size() >= 2)
+        v = memory(f, tasks, task_fs, {(1u << tasks.size()) - 1}, std::move(gs), tf, fr);
+      else if (tasks.size() == 1)
+        v = reach_always_avoid(tasks[0], std::move(gs), tf, fr);
+      else
+        v = always(std::move(gs), tf, fr);
     }
     if (!state.empty()) {
       state.push_back(v.expr);
       v.expr = min(state);
     }
     return v;
+  }
+
+  /// Conjunctions of reach tasks (and disjunctions of them): one GRA value
+  /// per set of achieved tasks, in lockstep (memory_chain.cpp).
+  Value memory(const Formula& where, const std::vector<ReachGroup>& tasks, const std::vector<Formula>& task_fs,
+               std::vector<std::uint32_t> clauses, std::vector<GTerm> gs, const Formula& src, Frame fr) {
+    if (tasks.size() > opt_.max_memory_tasks || tasks.size() > 16)
+      fail(reasons::conjunction_of_reaches(where, task_fs, std::min<std::size_t>(opt_.max_memory_tasks, 16)));
+    MemoryChain c;
+    c.clauses = std::move(clauses);
+    c.avoid = std::move(gs);
+    c.src = src;
+    std::set<std::string> used;
+    for (std::size_t i = 0; i < tasks.size(); ++i) {
+      MemoryTask t;
+      t.reach = tasks[i];
+      t.member = task_fs[i];
+      for (auto& br : t.reach.branches) {
+        if (!is_state_formula(br.target)) fail(reasons::memory_temporal_target(where, task_fs[i], br.target));
+        t.targets.push_back(state_expr(br.target));
+      }
+      t.label = t.reach.branches.size() == 1 ? to_string(t.reach.branches[0].target) : to_string(task_fs[i]);
+      const bool plain = !t.label.empty() && std::all_of(t.label.begin(), t.label.end(), [](char ch) {
+        return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_';
+      });
+      if (!plain || used.count(t.label)) t.label = fmt::format("task{}", i + 1);
+      used.insert(t.label);
+      c.tasks.push_back(std::move(t));
+    }
+    return memory_chain(b_, std::move(c), fr);
+  }
+
+  /// A disjunction whose disjuncts are conjunctions of reach tasks (or reach
+  /// tasks): one memory over all their tasks, done once a disjunct's are
+  /// achieved; the reason when it does not fit (a G part, a state part,
+  /// constraints that differ).
+  std::variant<Value, NotExact> disjunction_of_conjunctions(const Formula& f, const std::vector<Formula>& members,
+                                                            Frame fr) {
+    std::vector<ReachGroup> tasks;
+    std::vector<Formula> task_fs;
+    std::vector<std::string> keys;
+    std::vector<std::uint32_t> clauses;
+    for (auto& d : members) {
+      std::vector<Formula> parts = d->kind == FormulaKind::and_ ? d->args : std::vector<Formula>{d};
+      std::uint32_t clause = 0;
+      for (auto& t : parts) {
+        std::optional<ReachGroup> r;
+        if (t->kind == FormulaKind::until || t->kind == FormulaKind::eventually || t->kind == FormulaKind::or_)
+          r = as_reach(t);
+        if (!r) return reasons::memory_dnf_shared(f, d);
+        if (!tasks.empty() && r->key != tasks[0].key) return reasons::memory_dnf_shared(f, d);
+        const std::string key = structural_key(t);
+        auto it = std::find(keys.begin(), keys.end(), key);
+        std::size_t idx = static_cast<std::size_t>(it - keys.begin());
+        if (it == keys.end()) {
+          if (keys.size() >= 31) return reasons::conjunction_of_reaches(f, task_fs, opt_.max_memory_tasks);
+          keys.push_back(key);
+          tasks.push_back(std::move(*r));
+          task_fs.push_back(t);
+        }
+        clause |= 1u << idx;
+      }
+      clauses.push_back(clause);
+    }
+    return memory(f, tasks, task_fs, std::move(clauses), {}, f, fr);
   }
 
   /// S | Phi (max with S at the start time), and the disjunction rows:
@@ -290,10 +361,22 @@ class Planner {
       v = plan(temporal[0], fr);
     } else {
       std::optional<ReachGroup> merged;
-      if (auto why = merge_reaches(f, temporal, merged)) {
+      const bool of_conjunctions = std::any_of(temporal.begin(), temporal.end(), [](const Formula& t) {
+        return t->kind == FormulaKind::and_;
+      });
+      std::optional<NotExact> why = of_conjunctions ? std::nullopt : merge_reaches(f, temporal, merged);
+      if (of_conjunctions) {
+        Formula tf = temporal.size() == f->args.size() ? f : formula::disj(temporal, f->span);
+        auto r = disjunction_of_conjunctions(tf, temporal, fr);
+        if (auto* val = std::get_if<Value>(&r))
+          v = *val;
+        else
+          why = std::get<NotExact>(r);
+      }
+      if (why) {
         if (!(opt_.bound_under && why->boundable)) fail(*why);
         v = bounded(f, temporal, *why, fr);
-      } else {
+      } else if (!of_conjunctions) {
         Formula tf = temporal.size() == f->args.size() ? f : formula::disj(temporal, f->span);
         v = shared_constraint(*merged, tf, fr);
       }

@@ -10,6 +10,8 @@
 //   (Sq U[a1,b1] R1) | (Sq U[a2,b2] R2)  slices at every window end, r = max of the open windows (Example 2)
 //   S1 U[a,b] Phi                        nested target: Phi's chain solved once (time-invariant problems only)
 //   G[..] S & (S1 U[..] S2)              reach-always-avoid: r = min(S2, W), W = avoid value in lockstep
+//   G[..] S & (R1) & ... & (Rk)          memory: V_m per set m of achieved reach tasks, r_m = max min(p_i, V_{m+i})
+//   (R1 & R2) | (R3 & R4)                 the same memory, done once a disjunct's tasks are all achieved
 //   S & Phi, S | Phi                     min / max with S(x, 0)
 //   jumps in t                           every stage split there (Algorithm 1, Corollary 1)
 //   Phi whose negation is a chain        the chain of !Phi, each stage negated (Lemma 2)
@@ -36,6 +38,9 @@ struct PlanOptions {
   bool bound_under = false;
   /// Run simplify() on the formula first (see simplify.hpp).
   bool simplify = true;
+  /// The most reach tasks a conjunction may have (the memory construction
+  /// solves 2^k value functions); `--max-memory-tasks`.
+  std::size_t max_memory_tasks = 4;
 };
 
 /// Plans spec `spec_name` of `model` (throws DiagnosticError when the spec does

@@ -4,6 +4,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+
 namespace hjc {
 
 SourceSpan balanced_span(const SourceSpan& span, const SourceFile* source) {
@@ -141,13 +144,32 @@ NotExact disjunction_not_reach(const Formula& disj, const Formula& member) {
   return n;
 }
 
-NotExact conjunction_of_reaches(const Formula& conj, const Formula& a, const Formula& b) {
-  NotExact n = reason(conj, rules::reach_always_avoid);
-  n.why = say<msg::conjunction_of_reaches>(to_string(a), to_string(b));
+NotExact conjunction_of_reaches(const Formula& conj, const std::vector<Formula>& tasks, std::size_t limit) {
+  NotExact n = reason(conj, rules::memory);
+  const std::size_t k = tasks.size();
+  const double states = std::ldexp(1.0, static_cast<int>(std::min<std::size_t>(k, 1000)));
+  n.why = say<msg::conjunction_of_reaches>(k, k, states, limit, std::ldexp(1.0, static_cast<int>(limit)));
+  n.suggestions.push_back(say<msg::suggestion_raise_memory_limit>(k));
+  const Formula& a = tasks[0];
+  const Formula& b = tasks[1];
   if (a->kind == FormulaKind::eventually && b->kind == FormulaKind::eventually && is_state_formula(a->args[0]) &&
       is_state_formula(b->args[0]))
     n.suggestions.push_back(say<msg::suggestion_if_order_acceptable>(iv(a->interval), to_string(a->args[0]),
                                                                      b->interval.hi, to_string(b->args[0])));
+  return n;
+}
+
+NotExact memory_temporal_target(const Formula& conj, const Formula& task, const Formula& target) {
+  NotExact n = reason(conj, rules::memory);
+  n.why = say<msg::memory_temporal_target>(to_string(target), to_string(task));
+  n.suggestions.push_back(say<msg::suggestion_memory_flat_tasks>());
+  return n;
+}
+
+NotExact memory_dnf_shared(const Formula& disj, const Formula& member) {
+  NotExact n = reason(disj, rules::memory);
+  n.why = say<msg::memory_dnf_shared>(to_string(member));
+  n.boundable = true;
   return n;
 }
 

@@ -60,6 +60,8 @@ inline constexpr const char* gra = "GRA form: (S1 U[0,b] S2) | G[0,b] S1";
 inline constexpr const char* disjunction = "disjunction of untils sharing their constraint";
 inline constexpr const char* nested = "nested target: S1 U[a,b] Phi, Phi temporal";
 inline constexpr const char* reach_always_avoid = "reach-always-avoid: G S & (S1 U S2)";
+inline constexpr const char* memory =
+    "memory: conjunction of reach tasks, one GRA value V_m per set m of achieved tasks";
 inline constexpr const char* bound = "under-approximation: max(V1, V2) <= V[J1 | J2] (--bound under)";
 }  // namespace rules
 
@@ -70,7 +72,9 @@ NotExact until_constraint_temporal(const Formula& u);
 NotExact release_temporal(const Formula& r);
 NotExact disjunction_different_constraints(const Formula& disj, const Formula& a, const Formula& b);
 NotExact disjunction_not_reach(const Formula& disj, const Formula& member);
-NotExact conjunction_of_reaches(const Formula& conj, const Formula& a, const Formula& b);
+NotExact conjunction_of_reaches(const Formula& conj, const std::vector<Formula>& tasks, std::size_t limit);
+NotExact memory_temporal_target(const Formula& conj, const Formula& task, const Formula& target);
+NotExact memory_dnf_shared(const Formula& disj, const Formula& member);
 NotExact conjunction_member(const Formula& conj, const Formula& member);
 NotExact nested_time_varying(const Formula& outer, const Formula& inner, const std::string& cause);
 }  // namespace reasons

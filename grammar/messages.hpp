@@ -146,7 +146,7 @@ HJC_MESSAGE(bound_under_not_a_disjunction,
 HJC_MESSAGE(always_of_temporal,
             "G needs a state formula inside, but `{}` is temporal: it must hold again from every start time in "
             "{}, and the controller's strategy for it depends on when it started, which a value function on the "
-            "original state cannot remember");
+            "original state cannot remember, nor a finite memory of achieved tasks (it needs a clock)");
 HJC_MESSAGE(suggestion_g_stronger_formula,
             "suggestion: `G[{},{}] {}` is a stronger formula (it implies this one) that compiles exactly");
 HJC_MESSAGE(suggestion_equivalent_g_which, "suggestion: this is equivalent to `G[{},{}] {}`, which compiles exactly");
@@ -169,9 +169,24 @@ HJC_MESSAGE(suggestion_pass_bound_under,
             "suggestion: pass `--bound under` to plan the sound under-approximation max(V1, V2) (marked as a "
             "bound)");
 HJC_MESSAGE(conjunction_of_reaches,
-            "a conjunction may hold G[..] S parts and at most one reach task, but `{}` and `{}` are both reach "
-            "tasks: satisfying both needs memory of which target was reached (an augmented state), and min(V1, "
-            "V2) is not the value (it over-approximates it)");
+            "a conjunction of {} reach tasks is planned through a memory of which tasks were achieved, one value "
+            "function per set of them: 2^{} = {} value functions, more than the limit of {} tasks ({} value "
+            "functions), and min of the tasks' values is not the value (it over-approximates it)");
+HJC_MESSAGE(suggestion_raise_memory_limit,
+            "suggestion: raise the limit with --max-memory-tasks {} (memory and time grow as 2^k), or merge tasks "
+            "that may share a visit into one disjunction");
+HJC_MESSAGE(memory_temporal_target,
+            "in a conjunction of reach tasks every task's target must be a state formula, but the target `{}` of "
+            "`{}` is temporal: once it is reached at a time s its own windows run from s, and a finite memory of "
+            "the achieved tasks cannot track s (that needs a clock)");
+HJC_MESSAGE(suggestion_memory_flat_tasks,
+            "suggestion: give each part its own task with windows from the spec's start (`F[a,b] p & F[c,d] q`), "
+            "or keep the nested target as the only reach task of its conjunction");
+HJC_MESSAGE(memory_dnf_shared,
+            "a disjunction of conjunctions of reach tasks is planned through one memory when all its tasks share "
+            "one constraint and no disjunct has a G part, but `{}` does not (`--bound under` plans the max of the "
+            "disjuncts' values instead)");
+HJC_MESSAGE(internal_memory_no_start, "internal error: the memory construction has no stage for the empty set at t = 0");
 HJC_MESSAGE(suggestion_if_order_acceptable,
             "suggestion: if an order is acceptable, a sequenced spec such as `F{} ({} & F[0,{}] {})` compiles "
             "exactly (nested target)");

@@ -41,6 +41,7 @@ struct CompileArgs {
   std::string nodes;
   std::string max_memory;
   std::string bound;
+  std::size_t max_memory_tasks = PlanOptions{}.max_memory_tasks;
   double every = 0;
   std::string store_precision;
   bool quiet = false;
@@ -180,6 +181,7 @@ CompileRequest request_from(const CompileArgs& args) {
     r.solve.max_memory_bytes = *b;
   }
   r.plan.bound_under = args.bound == "under";
+  r.plan.max_memory_tasks = args.max_memory_tasks;
   if (args.every != 0) r.solve.output_every = args.every;
   if (!args.store_precision.empty()) r.solve.single_precision = args.store_precision == "single";
   return r;
@@ -286,6 +288,9 @@ void add_compile_command(CLI::App& app, ExitCode& code) {
   cmd->add_option("--store-precision", args->store_precision,
                   "Value arrays in the file as double (float64, default) or single (float32: half the size)")
       ->check(CLI::IsMember({"single", "double"}));
+  cmd->add_option("--max-memory-tasks", args->max_memory_tasks,
+                  "The most reach tasks a conjunction may have (its memory solves 2^k value functions)")
+      ->check(CLI::Range(1, 16));
   cmd->add_option("--bound", args->bound, "Allow a sound bound where no exact plan exists")
       ->check(CLI::IsMember({"under"}));
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing but errors: no progress, summary or `wrote FILE` line");

@@ -23,6 +23,7 @@ void add_plan_command(CLI::App& app, ExitCode& code) {
   auto* cmd = app.add_subcommand("plan", "Plan a spec: the chain of GRA stages its value is computed with");
   struct Args {
     std::string file, spec, format = "text", bound, emit = "plan";
+    std::size_t max_memory_tasks = PlanOptions{}.max_memory_tasks;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("file", args->file, "Spec file")->required();
@@ -32,6 +33,9 @@ void add_plan_command(CLI::App& app, ExitCode& code) {
                   "`under`: plan disjunctions that are not exactly decomposable as the sound under-approximation "
                   "max(V1, V2), marked as a bound")
       ->check(CLI::IsMember({"under"}));
+  cmd->add_option("--max-memory-tasks", args->max_memory_tasks,
+                  "The most reach tasks a conjunction may have (its memory solves 2^k value functions)")
+      ->check(CLI::Range(1, 16));
   cmd->add_option("--emit", args->emit, "What to print: the plan, or the lowered plan (text only)")
       ->check(CLI::IsMember({"plan", "lowered"}));
   cmd->callback([args, &code] {
@@ -50,6 +54,7 @@ void add_plan_command(CLI::App& app, ExitCode& code) {
       Model model = build_model(*parsed.file);
       PlanOptions options;
       options.bound_under = args->bound == "under";
+      options.max_memory_tasks = args->max_memory_tasks;
       std::vector<std::string> names;
       if (!args->spec.empty())
         names.push_back(args->spec);

@@ -12,3 +12,5 @@ hjc_add_gtest(test_compiler_exact LABELS numerics SOURCES test_exact_rules.cpp L
 # the same file, its slow cases (three bookkeeping coordinates)
 hjc_add_gtest(test_compiler_exact_slow LABELS numerics slow SOURCES test_exact_rules.cpp LIBS hjc::compiler)
 target_compile_definitions(test_compiler_exact_slow PRIVATE HJC_EXACT_SLOW=1)
+# the memory construction: the known 1-D answer, memory states in plans, the estimate
+hjc_add_gtest(test_compiler_memory LABELS numerics SOURCES test_memory.cpp LIBS hjc::compiler)

@@ -338,6 +338,72 @@ TEST(ExactRules, ReachAlwaysAvoid) {
   expect_exact(compare(kSystem, "G[0,2.5] c & F[0,2] p", b, 3));
 }
 
+// ---- the memory construction (docs/memory.md): conjunctions of reach tasks.
+// The bookkeeping is one running max per task (and a running min per until
+// or G part); the payoff their min. p is at x = 1, r at x = -1; the worst
+// speed is 0.5, so from x = 0 visiting both robustly by rho takes 3 + 6 rho:
+// with T = 4, V(0) = 1/6, while min(V_p, V_r) = 0.5 there.
+bool in_window(double t, double a, double b) { return t >= a - 1e-9 && t <= b + 1e-9; }
+
+TEST(ExactRules, MemoryTwoTasksSameWindow) {
+  Bookkeeping b;
+  b.T = 4;
+  b.init = [](double x) { return Y{P(x), R(x)}; };
+  b.step = [](const Y& y, double x, double) { return Y{std::max(y[0], P(x)), std::max(y[1], R(x))}; };
+  b.payoff = [](const Y& y, double) { return std::min(y[0], y[1]); };
+  expect_exact(compare(kSystem, "F[0,4] p & F[0,4] r", b, 3));
+}
+
+// Windows that differ and do not overlap: r in [0, 1.5], then p in [2, 4].
+TEST(ExactRules, MemoryTwoTasksDifferentWindows) {
+  Bookkeeping b;
+  b.T = 4;
+  b.init = [](double x) { return Y{kLow, R(x)}; };
+  b.step = [](const Y& y, double x, double t) {
+    return Y{in_window(t, 2, 4) ? std::max(y[0], P(x)) : y[0], in_window(t, 0, 1.5) ? std::max(y[1], R(x)) : y[1]};
+  };
+  b.payoff = [](const Y& y, double) { return std::min(y[0], y[1]); };
+  expect_exact(compare(kSystem, "F[2,4] p & F[0,1.5] r", b, 4));
+}
+
+// Overlapping windows of different ends: p in [0, 3], r in [1, 4].
+TEST(ExactRules, MemoryTwoTasksOverlappingWindows) {
+  Bookkeeping b;
+  b.T = 4;
+  b.init = [](double x) { return Y{P(x), kLow}; };
+  b.step = [](const Y& y, double x, double t) {
+    return Y{in_window(t, 0, 3) ? std::max(y[0], P(x)) : y[0], in_window(t, 1, 4) ? std::max(y[1], R(x)) : y[1]};
+  };
+  b.payoff = [](const Y& y, double) { return std::min(y[0], y[1]); };
+  expect_exact(compare(kSystem, "F[0,3] p & F[1,4] r", b, 6));
+}
+
+// The check has teeth: the same DP against min(V_p, V_r), the value a
+// planner without memory would give, differs by far more than the tolerance.
+TEST(ExactRules, MemoryNegativeControlMinOfValues) {
+  Bookkeeping b;
+  b.T = 4;
+  b.init = [](double x) { return Y{P(x), R(x)}; };
+  b.step = [](const Y& y, double x, double) { return Y{std::max(y[0], P(x)), std::max(y[1], R(x))}; };
+  b.payoff = [](const Y& y, double) { return std::min(y[0], y[1]); };
+  const auto dp = augmented_dp(b);
+  Model m = model_of(std::string(kSystem) + "spec vp = F[0,4] p\nspec vr = F[0,4] r\nspec both = F[0,4] p & F[0,4] r\n");
+  const auto vp = solve_plan(m, plan(m, "vp")).answer, vr = solve_plan(m, plan(m, "vr")).answer;
+  const auto both = solve_plan(m, plan(m, "both")).answer;
+  double naive = 0, memory = 0;
+  for (int i = 20; i <= kNx - 21; i += 4) {
+    const auto u = static_cast<std::size_t>(i);
+    naive = std::max(naive, std::fabs(std::min(vp[u], vr[u]) - dp[u]));
+    memory = std::max(memory, std::fabs(both[u] - dp[u]));
+  }
+  const std::size_t i0 = 100;  // x = 0
+  fmt::print("  x = 0: DP {:.4f}, memory {:.4f}, min(V_p, V_r) {:.4f}; max differences: memory {:.4f}, naive {:.4f}\n",
+             dp[i0], both[i0], std::min(vp[i0], vr[i0]), memory, naive);
+  EXPECT_NEAR(dp[i0], 1.0 / 6, 0.1);
+  EXPECT_GT(naive, 0.25);
+  EXPECT_LE(memory, 0.1);
+}
+
 // Piecewise-constant dynamics: x' = w(t) u + d, w = 1, 0.5, 1 on [0,1), [1,2), [2,3]: c U[0,3] p
 // (Algorithm 1: the stage is split at t = 1 and t = 2).
 TEST(ExactRules, PiecewiseConstantDynamics) {
@@ -399,6 +465,156 @@ TEST(ExactRulesSlow, ReachAlwaysAvoidWithUntilConstraint) {
   b.payoff = [](const BookkeepingK<3>::Y& y, double) { return std::min(y[0], y[2]); };
   // coarser bookkeeping axes (21 nodes): interpolation error up to ~0.05 more
   expect_exact(compare(sys, "G[0,2.5] c & (g2 U[0,2] p)", b, 3), 0.15);
+}
+
+
+// ---- the memory construction with three bookkeeping coordinates
+bool in_window(double t, double a, double b) { return t >= a - 1e-9 && t <= b + 1e-9; }
+using Y3 = BookkeepingK<3>::Y;
+
+// k = 3: p at 1, r at -1, g at 0 (radius 0.3), all in [0, 4].
+TEST(ExactRulesSlow, MemoryThreeTasks) {
+  BookkeepingK<3> b;
+  b.T = 4;
+  b.ny = 21;
+  b.init = [](double x) { return Y3{P(x), R(x), Gs(x)}; };
+  b.step = [](const Y3& y, double x, double) {
+    return Y3{std::max(y[0], P(x)), std::max(y[1], R(x)), std::max(y[2], Gs(x))};
+  };
+  b.payoff = [](const Y3& y, double) { return std::min({y[0], y[1], y[2]}); };
+  expect_exact(compare(kSystem, "F[0,4] p & F[0,4] r & F[0,4] g", b, 7), 0.15);
+}
+
+// k = 3 with different windows: g early, r in the middle, p late.
+TEST(ExactRulesSlow, MemoryThreeTasksDifferentWindows) {
+  BookkeepingK<3> b;
+  b.T = 4;
+  b.ny = 21;
+  b.init = [](double x) { return Y3{kLow, kLow, Gs(x)}; };
+  b.step = [](const Y3& y, double x, double t) {
+    return Y3{in_window(t, 2, 4) ? std::max(y[0], P(x)) : y[0], in_window(t, 0.5, 3) ? std::max(y[1], R(x)) : y[1],
+              in_window(t, 0, 2) ? std::max(y[2], Gs(x)) : y[2]};
+  };
+  b.payoff = [](const Y3& y, double) { return std::min({y[0], y[1], y[2]}); };
+  Model m = model_of(std::string(kSystem) + "spec s = F[2,4] p & F[0.5,3] r & F[0,2] g\n");
+  expect_exact(compare(kSystem, "F[2,4] p & F[0.5,3] r & F[0,2] g", b, plan(m, "s").stages.size()), 0.15);
+}
+
+// An until: (c U[0,4] p) & F[0,4] r, c = 1.5 - |x| until p is reached (only).
+TEST(ExactRulesSlow, MemoryWithUntil) {
+  BookkeepingK<3> b;
+  b.T = 4;
+  b.ny = 21;
+  b.init = [](double x) { return Y3{C(x), std::min(P(x), C(x)), R(x)}; };
+  b.step = [](const Y3& y, double x, double) {
+    const double mc = std::min(y[0], C(x));
+    return Y3{mc, std::max(y[1], std::min(P(x), mc)), std::max(y[2], R(x))};
+  };
+  b.payoff = [](const Y3& y, double) { return std::min(y[1], y[2]); };
+  expect_exact(compare(kSystem, "(c U[0,4] p) & F[0,4] r", b, 3), 0.15);
+}
+
+// A G part: G[0,4] c & F[0,4] p & F[0,3] r (W = V of the finished memory, in lockstep).
+TEST(ExactRulesSlow, MemoryWithAlways) {
+  BookkeepingK<3> b;
+  b.T = 4;
+  b.ny = 21;
+  b.init = [](double x) { return Y3{C(x), P(x), R(x)}; };
+  b.step = [](const Y3& y, double x, double t) {
+    return Y3{std::min(y[0], C(x)), std::max(y[1], P(x)), in_window(t, 0, 3) ? std::max(y[2], R(x)) : y[2]};
+  };
+  b.payoff = [](const Y3& y, double) { return std::min({y[0], y[1], y[2]}); };
+  Model m = model_of(std::string(kSystem) + "spec s = G[0,4] c & F[0,4] p & F[0,3] r\n");
+  expect_exact(compare(kSystem, "G[0,4] c & F[0,4] p & F[0,3] r", b, plan(m, "s").stages.size()), 0.15);
+}
+
+// 2-D: x' = u1 + d1, y' = u2 + d2 (u in [-1, 1]^2, d in [-0.5, 0.5]^2), two
+// discs to visit, F[0,2.5] a & F[0,2.5] b, against a 2-D DP with two
+// running maxima (h = 2 dx, moves on nodes; the bookkeeping on 21 nodes).
+TEST(ExactRulesSlow, MemoryTwoTasks2D) {
+  const std::string sys = R"(
+system plane {
+  state { x in [-1.5, 1.5] nodes 61; y in [-1.5, 1.5] nodes 61 }
+  control     u[2] in box(-1, 1)
+  disturbance d[2] in box(-0.5, 0.5)
+  dynamics { x' = u[0] + d[0]; y' = u[1] + d[1] }
+}
+pred a = 0.4 - norm(x - 0.6, y - 0.6)
+pred b = 0.4 - norm(x + 0.6, y)
+spec both = F[0,2.5] a & F[0,2.5] b
+spec va = F[0,2.5] a
+spec vb = F[0,2.5] b
+)";
+  auto A = [](double x, double y) { return 0.4 - std::hypot(x - 0.6, y - 0.6); };
+  auto Bf = [](double x, double y) { return 0.4 - std::hypot(x + 0.6, y); };
+  constexpr int n = 61, ny = 21;
+  constexpr double lo = -1.5, dx = 3.0 / (n - 1), h = 2 * dx, ylo = -1.5, yhi = 0.5;
+  const int steps = static_cast<int>(std::lround(2.5 / h));
+  auto X = [&](int i) { return lo + i * dx; };
+  auto Yv = [&](int j) { return ylo + j * (yhi - ylo) / (ny - 1); };
+  const std::size_t plane = ny * ny, N = static_cast<std::size_t>(n) * n * plane;
+  std::vector<double> W(N), Wn(N);
+  auto at = [&](int i, int j, int a, int c) { return ((static_cast<std::size_t>(i) * n + j) * ny + a) * ny + c; };
+  auto interp = [&](const std::vector<double>& V, int i, int j, double y0, double y1) {
+    auto cell = [&](double y, int& k, double& f) {
+      double s = (std::clamp(y, ylo, yhi) - ylo) / (yhi - ylo) * (ny - 1);
+      k = std::min(static_cast<int>(s), ny - 2);
+      f = s - k;
+    };
+    int k0, k1;
+    double f0, f1;
+    cell(y0, k0, f0);
+    cell(y1, k1, f1);
+    return (1 - f0) * (1 - f1) * V[at(i, j, k0, k1)] + f0 * (1 - f1) * V[at(i, j, k0 + 1, k1)] +
+           (1 - f0) * f1 * V[at(i, j, k0, k1 + 1)] + f0 * f1 * V[at(i, j, k0 + 1, k1 + 1)];
+  };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int a = 0; a < ny; ++a)
+        for (int c = 0; c < ny; ++c) W[at(i, j, a, c)] = std::min(Yv(a), Yv(c));
+  const double us[] = {-1, 0, 1}, ds[] = {-0.5, 0, 0.5};
+  for (int k = steps - 1; k >= 0; --k) {
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int a = 0; a < ny; ++a)
+          for (int c = 0; c < ny; ++c) {
+            double best = -1e300;
+            for (double u0 : us)
+              for (double u1 : us) {
+                double worst = 1e300;
+                for (double d0 : ds)
+                  for (double d1 : ds) {
+                    const int i1 = std::clamp(i + static_cast<int>(std::lround((u0 + d0) * h / dx)), 0, n - 1);
+                    const int j1 = std::clamp(j + static_cast<int>(std::lround((u1 + d1) * h / dx)), 0, n - 1);
+                    worst = std::min(worst, interp(W, i1, j1, std::max(Yv(a), A(X(i1), X(j1))),
+                                                   std::max(Yv(c), Bf(X(i1), X(j1)))));
+                  }
+                best = std::max(best, worst);
+              }
+            Wn[at(i, j, a, c)] = best;
+          }
+    std::swap(W, Wn);
+  }
+  Model m = model_of(sys);
+  Plan pl = plan(m, "both");
+  EXPECT_EQ(pl.stages.size(), 3u) << to_text(pl);
+  const auto v = solve_plan(m, pl).answer;
+  const auto va = solve_plan(m, plan(m, "va")).answer, vb = solve_plan(m, plan(m, "vb")).answer;
+  double err = 0, naive = 0;
+  int mismatch = 0;
+  for (int i = 10; i <= n - 11; i += 2)
+    for (int j = 10; j <= n - 11; j += 2) {
+      const double dp = interp(W, i, j, A(X(i), X(j)), Bf(X(i), X(j)));
+      const std::size_t g = static_cast<std::size_t>(i) * n + static_cast<std::size_t>(j);
+      err = std::max(err, std::fabs(v[g] - dp));
+      naive = std::max(naive, std::fabs(std::min(va[g], vb[g]) - dp));
+      if (std::fabs(dp) > 0.05 && (dp > 0) != (v[g] > 0)) ++mismatch;
+    }
+  fmt::print("  2-D F[0,2.5] a & F[0,2.5] b: max |V_plan - V_dp| = {:.4f}, max |min(V_a, V_b) - V_dp| = {:.4f}\n", err,
+             naive);
+  EXPECT_LE(err, 0.15);
+  EXPECT_EQ(mismatch, 0);
+  EXPECT_GT(naive, 0.2);
 }
 
 #endif

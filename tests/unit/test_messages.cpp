@@ -115,7 +115,7 @@ TEST(Messages, NoWordingBypassesTheTable) {
       R"re((\berror\(|\bwarning\(|\bfail\(|\bfatal\(|notes\.push_back\(|suggestions\.push_back\(|\.message = |\.why = |logic_error\(|runtime_error\(|invalid_argument\())re");
   static const std::regex literal(R"re("((?:[^"\\]|\\.)*)")re");
   const std::set<std::string> front_end = {"validate.cpp", "build_model.cpp", "reasons.cpp", "planner.cpp",
-                                           "slices.cpp",   "plan_builder.cpp", "lemma2.cpp",  "solve_block.cpp",
+                                           "slices.cpp",   "memory_chain.cpp", "plan_builder.cpp", "lemma2.cpp",  "solve_block.cpp",
                                            "constant.cpp", "simplify.cpp",     "build_ast.cpp", "parse.cpp",
                                            "validate_internal.hpp", "validate_names.cpp", "validate_expressions.cpp",
                                            "validate_system.cpp", "validate_formulas.cpp", "validate_solve.cpp",

@@ -1,0 +1,103 @@
+// The memory construction (docs/memory.md) on problems with a known answer:
+// conjunctions of reach tasks as 2^k value functions in one lockstep group,
+// and what the plan, the memory estimate and the refusals say about them.
+#include "compiler/api.hpp"
+#include "compiler/memory_budget.hpp"
+#include "compiler/solve_plan.hpp"
+#include "helpers.hpp"
+
+#include <cmath>
+
+namespace hjc::test {
+namespace {
+
+// x' = u + d, u in [-1, 1], d in [-0.2, 0.2]: the worst-case speed is 0.8.
+// From x = 0 visiting a (at 2) and b (at -2) robustly by e means turning at
+// 2 - 0.3 + e and reaching -2 + 0.3 - e: 3 (1.7 + e) <= 0.8 * 7 = 5.6, so
+// V(0) = 1/6; from x = 1, 0.7 + e + 2 (1.7 + e) <= 5.6 holds for every
+// e <= 0.3 (a's height): V(1) = 0.3. min(V_a, V_b) is 0.3 at x = 0.
+const char* kLine = R"(
+system line {
+  state { x in [-4, 4] nodes 161 }
+  control     u in [-1, 1]
+  disturbance d in [-0.2, 0.2]
+  dynamics { x' = u + d }
+}
+pred a = 0.3 - abs(x - 2)
+pred b = 0.3 - abs(x + 2)
+spec both = F[0,7] a & F[0,7] b
+spec va = F[0,7] a
+spec vb = F[0,7] b
+spec three = F[0,7] a & F[0,7] b & F[0,7] (0.3 - abs(x))
+)";
+
+double at(const PlanSolution& s, double x) { return s.answer[static_cast<std::size_t>(std::lround((x + 4) / 0.05))]; }
+
+TEST(Memory, VisitBothKnownAnswer) {
+  Model m = model_of(kLine);
+  Plan pl = plan(m, "both");
+  ASSERT_TRUE(verify(pl).empty());
+  ASSERT_EQ(pl.memories.size(), 1u);
+  ASSERT_EQ(pl.stages.size(), 3u) << to_text(pl);  // V_{}, V_{a}, V_{b}; V_{a, b} = +inf
+  ASSERT_EQ(pl.groups.size(), 1u);
+  EXPECT_EQ(pl.groups[0].stages.size(), 3u);
+  const PlanSolution s = solve_plan(m, pl);
+  const PlanSolution sa = solve_plan(m, plan(m, "va")), sb = solve_plan(m, plan(m, "vb"));
+  fmt::print("  V(0) = {:.4f} (exact 1/6), V(1) = {:.4f} (exact 0.3), min(V_a, V_b)(0) = {:.4f}\n", at(s, 0), at(s, 1),
+             std::min(at(sa, 0), at(sb, 0)));
+  EXPECT_NEAR(at(s, 0), 1.0 / 6, 0.03);
+  EXPECT_NEAR(at(s, 1), 0.3, 0.03);
+  EXPECT_NEAR(at(s, -1), 0.3, 0.03);  // the mirror image
+  // a planner that ignores the memory is caught here
+  EXPECT_NEAR(std::min(at(sa, 0), at(sb, 0)), 0.3, 0.03);
+  EXPECT_GT(std::min(at(sa, 0), at(sb, 0)) - at(s, 0), 0.1);
+}
+
+TEST(Memory, StagesNameTheirMemoryState) {
+  Model m = model_of(kLine);
+  Plan pl = plan(m, "both");
+  const MemoryInfo& mi = pl.memories[0];
+  EXPECT_EQ(mi.tasks, (std::vector<std::string>{"a", "b"}));
+  ASSERT_TRUE(pl.answer_stage);
+  EXPECT_EQ(memory_label(mi, pl.stages[*pl.answer_stage].memory), "{}");
+  std::vector<std::string> labels;
+  for (auto& s : pl.stages) labels.push_back(memory_label(mi, s.memory));
+  EXPECT_EQ(labels, (std::vector<std::string>{"{a}", "{b}", "{}"}));
+  // V_{} hands over to V_{a} and V_{b}: the stages whose values its target reads
+  EXPECT_EQ(pl.stages[2].handover, (std::vector<std::size_t>{0, 1}));
+  const std::string text = to_text(pl);
+  EXPECT_NE(text.find("memory  m = {a} achieved"), std::string::npos) << text;
+  EXPECT_NE(text.find("memory of 2 reach tasks"), std::string::npos) << text;
+  const auto j = to_json(pl);
+  EXPECT_EQ(j["memories"][0]["states"], 4);
+  EXPECT_EQ(j["stages"][0]["memory"]["achieved"], nlohmann::json::array({"a"}));
+}
+
+// The estimate counts every memory state of the group: 2^k - 1 stages (the
+// finished one is +inf), each with its value, Runge-Kutta buffers and tubes.
+TEST(Memory, EstimateCountsEveryMemoryState) {
+  Model m = model_of(kLine);
+  for (auto [spec, k] : {std::pair{"both", 2}, std::pair{"three", 3}}) {
+    Plan pl = plan(m, spec);
+    ResolvedSettings rs = resolve_settings(m, spec, SolveOptions{.threads = 1});
+    rs.output_times.clear();
+    rs.output_every.reset();
+    const std::size_t states = (1u << k) - 1;
+    ASSERT_EQ(pl.groups.size(), 1u);
+    ASSERT_EQ(pl.groups[0].stages.size(), states);
+    // kept: V(., 0) and each stage's V(., t0); working: per stage v, the RK buffers, two tubes
+    const double expect = 161.0 * 8 * ((1 + states) + states * (2 + rs.solver.rk_order + 2));
+    EXPECT_EQ(estimate_solve_bytes(pl, rs), static_cast<std::uint64_t>(expect)) << spec;
+    rs.solver.max_memory_bytes = 1024;
+    auto why = memory_shortfall(pl, rs);
+    ASSERT_TRUE(why);
+    EXPECT_NE(why->find(fmt::format("a memory of {} tasks: 2^{} = {} value functions, up to {} of them in one lockstep group",
+                                    k, k, 1u << k, states)),
+              std::string::npos)
+        << *why;
+    EXPECT_THROW(solve(m, pl, rs, SolveOptions{}), SolveFailure);
+  }
+}
+
+}  // namespace
+}  // namespace hjc::test
