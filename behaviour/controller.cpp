@@ -113,14 +113,27 @@ Eigen::VectorXd PlanController::task_gradient(const ControlTask& task, const std
 }
 
 double PlanController::evaluate_in(const Expr& e, const std::vector<double>& x, double tau,
-                                   std::optional<std::size_t> drop) const {
+                                   const std::vector<std::size_t>& drop) const {
   const auto y = inside(x);
   std::function<double(std::size_t, std::optional<double>)> stage = [&](std::size_t j, std::optional<double> at) {
-    if (drop && j == *drop) return -kInfinity;
+    if (std::find(drop.begin(), drop.end(), j) != drop.end()) return -kInfinity;
     const auto& sj = plan_.stages[j];
     return solution_.stage_value(j, y, std::clamp(at ? *at : tau, sj.t0, sj.t1));
   };
   return evaluate(e, x, tau, {}, {}, &stage);
+}
+
+PlanController::Claim PlanController::claimed(const PlanStage& st, const std::vector<double>& x, double tau) const {
+  // each memory state the target reads, alone; what is left without any of them is a claim that ends the spec
+  Claim best{std::nullopt, evaluate_in(st.target, x, tau, st.handover)};
+  for (std::size_t j : st.handover) {
+    std::vector<std::size_t> others;
+    for (std::size_t k : st.handover)
+      if (k != j) others.push_back(k);
+    const double v = evaluate_in(st.target, x, tau, others);
+    if (v > best.value) best = {j, v};
+  }
+  return best;
 }
 
 double PlanController::handover_start(const ControlTask& from, std::size_t to, double t) const {
@@ -217,7 +230,23 @@ void PlanController::advance(ControlMode& mode, const std::vector<double>& x, do
         const double q = evaluate_in(st.constraint, x, tau);
         if (std::min(r, q) > 0.0 && std::min(r, q) >= v - delta && std::isfinite(v)) {
           changed = true;
-          if (st.handover.empty()) {
+          if (st.memory_of) {
+            const MemoryInfo& mi = plan_.memories[*st.memory_of];
+            const Claim c = claimed(st, x, tau);
+            const std::string from = memory_label(mi, st.memory);
+            if (!c.to) {
+              say(fmt::format("reached the target of {} (r = {:.4g}, V = {:.4g}): memory {} -> done, its task is done",
+                              stage_label(task.stage), r, v, from));
+              ControlTask done = task;
+              done.finished = true;
+              next.push_back(done);
+            } else {
+              const PlanStage& to = plan_.stages[*c.to];
+              next.push_back({*c.to, handover_start(task, *c.to, t)});
+              say(fmt::format("reached the target of {} (r = {:.4g}, V = {:.4g}): memory {} -> {}, goes on with {}",
+                              stage_label(task.stage), r, v, from, memory_label(mi, to.memory), stage_label(*c.to)));
+            }
+          } else if (st.handover.empty()) {
             say(fmt::format("reached the target of {} (r = {:.4g}, V = {:.4g}): its task is done", stage_label(task.stage), r, v));
             ControlTask done = task;
             done.finished = true;
@@ -239,7 +268,7 @@ void PlanController::advance(ControlMode& mode, const std::vector<double>& x, do
         changed = true;
         if (st.downstream) {
           const double with = evaluate_in(st.terminal, x, st.t1);
-          const double without = evaluate_in(st.terminal, x, st.t1, st.downstream);
+          const double without = evaluate_in(st.terminal, x, st.t1, {*st.downstream});
           if (with > without || (with == without && !std::isfinite(without))) {
             next.push_back({*st.downstream, task.start});
             say(fmt::format("end of {}'s slice: goes on with {}", stage_label(task.stage), stage_label(*st.downstream)));

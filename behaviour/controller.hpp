@@ -17,6 +17,10 @@
 //     success, min(r, q)(x, tau) >= V_k(x, tau) - (half a cell of V's
 //     variation) and min(r, q) > 0, the task succeeds, or, when r reads other stages (a nested target, the W
 //     of reach-always-avoid), hands over to them (PlanStage::handover).
+//   * a memory state's target reached (a conjunction of reach tasks,
+//     docs/memory.md): the task whose claim min(p_i, V_{m+i}) is largest is
+//     achieved, and the loop switches to the memory state m+i (its stage,
+//     the G parts' W, or success when nothing remains).
 //   * slice end tau = t1: the task goes on with the downstream stage when
 //     l = max(..., V_down(., t1)) takes its value from it there, else it ends
 //     (the terminal function decides).
@@ -108,9 +112,17 @@ class PlanController {
   std::vector<double> inside(const std::vector<double>& x) const;
   /// An expression of the plan (a tube or terminal) at x and stage time tau:
   /// lockstep stage references are read at tau, fixed ones at their time;
-  /// `drop` replaces references to that stage by -inf.
+  /// `drop` replaces references to these stages by -inf.
   double evaluate_in(const Expr& e, const std::vector<double>& x, double tau,
-                     std::optional<std::size_t> drop = std::nullopt) const;
+                     const std::vector<std::size_t>& drop = {}) const;
+  /// A memory state's target reached (docs/memory.md): which task was
+  /// claimed, the stage of the memory state it leads to (none: the spec is
+  /// done), and the claim's value.
+  struct Claim {
+    std::optional<std::size_t> to;
+    double value = 0.0;
+  };
+  Claim claimed(const PlanStage& st, const std::vector<double>& x, double tau) const;
   /// The clock offset a hand-over from `from` (at absolute time t) to stage
   /// `to` gives, from how the from-stage's target reads it.
   double handover_start(const ControlTask& from, std::size_t to, double t) const;

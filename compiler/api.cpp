@@ -202,6 +202,7 @@ rt::ValueFile value_file(const Model& model, const Plan& plan, const ResolvedSet
     vs.t1 = st.t1;
     vs.bound = st.bound;
     vs.answer_chain = chain[st.id];
+    if (st.memory_of) vs.memory = memory_label(plan.memories[*st.memory_of], st.memory);
     auto& res = ps.stages.at(st.id);
     vs.snapshots.push_back({st.t0, std::move(res.value_t0)});
     // the outputs are the stage's snapshot_times() (lower.hpp), t0 among them with an `every` rule

@@ -143,7 +143,8 @@ Value memory_chain(Builder& b, MemoryChain c, Frame fr) {
           // this slice claims it (a point window, or m+i not yet possible)
           for (std::size_t j = 0; j < task.reach.branches.size(); ++j) {
             const auto& br = task.reach.branches[j];
-            if (br.b == t1 && (br.a == br.b || !here[m | (1u << i)]))
+            const std::uint32_t mi = m | (1u << i);
+            if (br.b == t1 && (br.a == br.b || !(here[mi] || done(mi))))
               parts.push_back(min(task.targets[j], at_t1(m | (1u << i))));
           }
         }

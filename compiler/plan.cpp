@@ -227,6 +227,9 @@ std::vector<std::string> verify(const Plan& p) {
     check_refs(s.constraint, "q", false);
     check_refs(s.terminal, "l", false);
     if (s.downstream && *s.downstream >= i) err(fmt::format("stage {}: downstream is not earlier", i + 1));
+    if (s.memory_of && (*s.memory_of >= p.memories.size() ||
+                        s.memory >> std::min<std::size_t>(p.memories[*s.memory_of].tasks.size(), 31) != 0))
+      err(fmt::format("stage {}: memory state outside its memory", i + 1));
     if (s.downstream && p.stages[*s.downstream].t0 != s.t1 && !s.solve_once)
       err(fmt::format("stage {}: downstream stage {} does not start at t1 = {}", i + 1, *s.downstream + 1, s.t1));
   }

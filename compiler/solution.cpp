@@ -1,6 +1,7 @@
 #include "compiler/solution.hpp"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -69,6 +70,63 @@ std::optional<std::size_t> Solution::answer_stage_at(double t) const {
   for (std::size_t k = 0; k < data_.stages.size(); ++k) {
     const auto& st = data_.stages[k];
     if (!st.answer_chain) continue;
+    if (st.t0 - kTimeTolerance <= t && t < st.t1 - kTimeTolerance) return k;
+    if (!last || st.t1 > data_.stages[*last].t1) last = k;
+  }
+  if (last && std::abs(t - data_.stages[*last].t1) <= kTimeTolerance) return last;
+  return std::nullopt;
+}
+
+std::vector<std::string> Solution::memory_tasks() const {
+  std::vector<std::string> out;
+  if (data_.plan_json.empty()) return out;
+  const auto j = nlohmann::json::parse(data_.plan_json, nullptr, false);
+  if (j.is_discarded() || !j.contains("memories") || j["memories"].empty()) return out;
+  for (const auto& t : j["memories"][0]["tasks"]) out.push_back(t.value("name", ""));
+  return out;
+}
+
+std::string Solution::memory_label(const std::vector<std::string>& names) const {
+  const auto tasks = memory_tasks();
+  if (tasks.empty()) throw std::invalid_argument("the spec has no memory of achieved tasks (no conjunction of reach tasks)");
+  std::vector<bool> in(tasks.size(), false);
+  for (const auto& n : names) {
+    auto it = std::find(tasks.begin(), tasks.end(), n);
+    if (it == tasks.end())
+      throw std::invalid_argument(fmt::format("'{}' is not a task of the memory; its tasks are {}", n, fmt::join(tasks, ", ")));
+    in[static_cast<std::size_t>(it - tasks.begin())] = true;
+  }
+  std::vector<std::string> kept;
+  for (std::size_t i = 0; i < tasks.size(); ++i)
+    if (in[i]) kept.push_back(tasks[i]);
+  return fmt::format("{{{}}}", fmt::join(kept, ", "));
+}
+
+bool Solution::memory_done(const std::string& label) const {
+  const auto j = nlohmann::json::parse(data_.plan_json, nullptr, false);
+  if (j.is_discarded() || !j.contains("memories") || j["memories"].empty()) return false;
+  // the names of "{a, b}"
+  std::vector<std::string> have;
+  const std::string body = label.size() >= 2 ? label.substr(1, label.size() - 2) : std::string();
+  for (std::size_t pos = 0; !body.empty();) {
+    const std::size_t c = body.find(", ", pos);
+    have.push_back(body.substr(pos, c == std::string::npos ? std::string::npos : c - pos));
+    if (c == std::string::npos) break;
+    pos = c + 2;
+  }
+  for (const auto& clause : j["memories"][0]["done"]) {
+    bool all = true;
+    for (const auto& n : clause) all = all && std::find(have.begin(), have.end(), n.get<std::string>()) != have.end();
+    if (all) return true;
+  }
+  return false;
+}
+
+std::optional<std::size_t> Solution::memory_stage_at(const std::string& label, double t) const {
+  std::optional<std::size_t> last;
+  for (std::size_t k = 0; k < data_.stages.size(); ++k) {
+    const auto& st = data_.stages[k];
+    if (st.memory != label) continue;
     if (st.t0 - kTimeTolerance <= t && t < st.t1 - kTimeTolerance) return k;
     if (!last || st.t1 > data_.stages[*last].t1) last = k;
   }

@@ -83,6 +83,17 @@ class Solution {
   /// t == t1 of the last); none when the answer is not one chain (a max of
   /// separately solved values, or a state formula).
   std::optional<std::size_t> answer_stage_at(double t) const;
+  /// The memory construction (docs/memory.md): its task names, in the
+  /// order the file labels memory states with (empty when the plan has none).
+  std::vector<std::string> memory_tasks() const;
+  /// The label "{a, b}" of the achieved set `names` (any order; each a task
+  /// of memory_tasks(), else std::invalid_argument naming them).
+  std::string memory_label(const std::vector<std::string>& names) const;
+  /// Whether achieving the set labelled `label` already satisfies the spec.
+  bool memory_done(const std::string& label) const;
+  /// The stage of memory state `label` acting at t (t0 <= t < t1, or the
+  /// latest t1), if one is stored.
+  std::optional<std::size_t> memory_stage_at(const std::string& label, double t) const;
 
   /// The optimal control u*(x, t) = argmax over U of grad V . G(x, t) u and
   /// the worst disturbance d*(x, t) = argmin over D of grad V . D(x, t) d,

@@ -390,6 +390,7 @@ void write_stages(const Context& cx, hid_t f, const ValueFile& vf, const std::ve
     write_attr_num(cx, g, "t1", st.t1);
     write_attr_num(cx, g, "bound", st.bound ? 1 : 0);
     write_attr_num(cx, g, "answer_chain", st.answer_chain ? 1 : 0);
+    if (!st.memory.empty()) write_attr(cx, g, "memory", st.memory);
     std::vector<double> ts;
     std::vector<const double*> arrays;
     for (const auto& sn : st.snapshots) {
@@ -649,6 +650,7 @@ void read_stages(const Context& cx, hid_t f, std::size_t n, bool with_stages, Va
     st.t1 = read_attr_double(cx, g, "t1");
     st.bound = read_attr_double(cx, g, "bound") != 0.0;
     st.answer_chain = read_attr_double(cx, g, "answer_chain") != 0.0;
+    st.memory = read_attr_string(cx, g, "memory");
     auto ts = read_vector<double>(cx, g, "times", H5T_NATIVE_DOUBLE);
     for (double t : ts) st.snapshots.push_back(ValueSnapshot{t, {}});
     if (with_stages && !ts.empty()) {

@@ -31,7 +31,9 @@
 //   /stages                attribute count (int); one group per stage, named 0, 1, ...
 //   /stages/<i>            attributes name, t0, t1 (slice), bound (int 0/1),
 //                          answer_chain (int 0/1: its values are the answer's V(., t)
-//                          on [t0, t1]), description
+//                          on [t0, t1]), description, and for a stage of a memory
+//                          construction (docs/memory.md) memory: the set of tasks
+//                          achieved, "{a, b}" ("{}" for none)
 //   /stages/<i>/times      double[m_i] snapshot times (ascending; t0 included)
 //   /stages/<i>/values     float64 or float32 [m_i, n_0, ..., n_{d-1}]
 //
@@ -82,6 +84,7 @@ struct ValueStage {
   bool bound = false;         // a sound bound, not the exact value
   bool answer_chain = false;  // its V(., t) is the answer's on [t0, t1]
   std::vector<ValueSnapshot> snapshots;  // ascending time; the first at t0
+  std::string memory;  // memory construction: the achieved set, "{a, b}"; "" for other stages
 };
 
 /// Everything a value-function file holds.

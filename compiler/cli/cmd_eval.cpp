@@ -18,7 +18,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
+#include <optional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -34,6 +36,7 @@ struct EvalArgs {
   std::string points;           // a CSV file of points
   double time = 0.0;
   bool json = false;
+  std::optional<std::string> memory;  // --memory a,b: V of that memory state
 };
 
 std::string trimmed(std::string s) {
@@ -134,7 +137,7 @@ struct Result {
 };
 
 nlohmann::json to_json(const Result& r, const std::vector<std::string>& names, const Solution& sol,
-                       const std::string& file) {
+                       const std::string& file, const std::string& memory) {
   nlohmann::json j;
   j["file"] = file;
   j["spec"] = sol.spec_name();
@@ -149,18 +152,20 @@ nlohmann::json to_json(const Result& r, const std::vector<std::string>& names, c
   j["satisfiable"] = r.v > 0;
   j["verdict"] = r.verdict;
   j["bound"] = sol.is_bound();
+  if (!memory.empty()) j["memory"] = memory;
   return j;
 }
 
 /// The one-point text form (one --at).
-void print_one(const Result& r, const std::vector<std::string>& names, const Solution& sol) {
+void print_one(const Result& r, const std::vector<std::string>& names, const Solution& sol, const std::string& memory) {
   std::vector<std::string> coords, grads;
   for (std::size_t k = 0; k < names.size(); ++k) {
     coords.push_back(fmt::format("{} = {:g}", names[k], r.x[k]));
     grads.push_back(fmt::format("dV/d{} = {:.6g}", names[k], r.g[static_cast<Eigen::Index>(k)]));
   }
   const std::string spec = sol.spec_name().empty() ? std::string("the spec") : sol.spec_name();
-  fmt::print("{} at {}, t = {:g}\n", spec, fmt::join(coords, ", "), r.t);
+  fmt::print("{} at {}, t = {:g}{}\n", spec, fmt::join(coords, ", "), r.t,
+             memory.empty() ? std::string() : fmt::format(", with {} achieved (memory state)", memory));
   fmt::print("  V = {:.6g}{}\n", r.v, sol.is_bound() ? "  (a sound under-approximation of the value)" : "");
   if (r.verdict == "satisfiable")
     fmt::print("  satisfiable: V > 0, the controller can guarantee {} from here whatever the disturbance does\n", spec);
@@ -225,7 +230,21 @@ int run_eval(const EvalArgs& args) {
       queries.insert(queries.end(), more.begin(), more.end());
     }
     for (const auto& q : queries) other_times = other_times || q.t != 0.0;
-    sol = Solution::load(args.file, /*with_stages=*/other_times);
+    sol = Solution::load(args.file, /*with_stages=*/other_times || args.memory.has_value());
+  } catch (const rt::ValueFileError& e) {
+    return fail(e.what());
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
+  // --memory: the achieved set's label (an empty list is the empty set)
+  std::string label;
+  try {
+    if (args.memory) {
+      std::vector<std::string> names;
+      if (!trimmed(*args.memory).empty())
+        for (const auto& n : split_csv(*args.memory)) names.push_back(n);
+      label = sol.memory_label(names);
+    }
   } catch (const rt::ValueFileError& e) {
     return fail(e.what());
   } catch (const std::exception& e) {
@@ -237,8 +256,23 @@ int run_eval(const EvalArgs& args) {
     r.t = q.t;
     try {
       r.x = sol.point(q.coords);
-      r.v = sol.value(r.x, q.t);
-      r.g = sol.gradient(r.x, q.t);
+      if (args.memory) {
+        const auto k = sol.memory_stage_at(label, q.t);
+        if (!k && sol.memory_done(label)) {  // every task of a disjunct achieved: nothing remains
+          r.v = std::numeric_limits<double>::infinity();
+          r.g = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(r.x.size()));
+        } else if (!k) {
+          throw std::invalid_argument(fmt::format("no value of memory state {} is stored at t = {:g} (a task it "
+                                                  "lacks can no longer be achieved then, or one it holds not yet)",
+                                                  label, q.t));
+        } else {
+          r.v = sol.stage_value(*k, r.x, q.t);
+          r.g = sol.stage_gradient(*k, r.x, q.t);
+        }
+      } else {
+        r.v = sol.value(r.x, q.t);
+        r.g = sol.gradient(r.x, q.t);
+      }
     } catch (const std::exception& e) {
       return fail(queries.size() == 1 && !args.at.empty() ? fmt::format("{}: {}", args.file, e.what())
                                                           : fmt::format("{}: {}: {}", args.file, q.where, e.what()));
@@ -250,16 +284,16 @@ int run_eval(const EvalArgs& args) {
   const bool one = args.at.size() == 1 && args.points.empty();
   if (args.json) {
     if (one) {
-      fmt::print("{}\n", to_json(results[0], names, sol, args.file).dump());
+      fmt::print("{}\n", to_json(results[0], names, sol, args.file, label).dump());
     } else {
       nlohmann::json all = nlohmann::json::array();
-      for (const auto& r : results) all.push_back(to_json(r, names, sol, args.file));
+      for (const auto& r : results) all.push_back(to_json(r, names, sol, args.file, label));
       fmt::print("{}\n", all.dump());
     }
     return 0;
   }
   if (one)
-    print_one(results[0], names, sol);
+    print_one(results[0], names, sol, label);
   else
     print_table(results, names);
   return 0;
@@ -277,6 +311,9 @@ void add_eval_command(CLI::App& app, ExitCode& code) {
   cmd->add_option("--points", args->points,
                   "A CSV file of points: a header of state names (and optionally t), then one point a row");
   cmd->add_option("--time", args->time, "Time t of V(x, t) (default 0; between stored snapshots: linear in t)");
+  cmd->add_option("--memory", args->memory,
+                  "For a conjunction of reach tasks: V of the memory state where these tasks (comma-separated names, "
+                  "as `hjc plan` lists them) are achieved; default: none achieved (the spec's value)");
   cmd->add_flag("--json", args->json,
                 "Print JSON: one object for one --at, else an array of one object a point (value, time, point, "
                 "satisfiable, gradient, ...)");

@@ -220,6 +220,40 @@ TEST(Simulate, ReachAlwaysAvoidHandsOverToTheAvoidStage) {
   EXPECT_TRUE(to_w);
 }
 
+// A conjunction of reach tasks (docs/memory.md): the loop starts in the
+// memory state {} and switches to {p} or {r} when it achieves one, then is
+// done when it achieves the other; the trace satisfies the spec with about
+// the robustness V promised (V(0) = 1/6 exactly, the worst disturbance).
+TEST(Simulate, MemorySwitchesWhenATaskIsAchieved) {
+  auto c = compile_file(rule_specs("memory.stl"), "k2", 4, 80);
+  hjc::Simulation sim;
+  const double r = run(c, "k2", {0.0}, "worst", &sim);
+  ASSERT_GT(sim.value_at_start, 0.0);
+  EXPECT_GT(r, 0.0);
+  EXPECT_GT(r, sim.value_at_start - 0.1);
+  std::vector<std::string> switches;
+  for (const auto& e : sim.events)
+    if (e.text.find("memory ") != std::string::npos) switches.push_back(e.text);
+  ASSERT_EQ(switches.size(), 2u) << (switches.empty() ? std::string() : switches[0]);
+  EXPECT_TRUE(switches[0].find("memory {} -> {p}") != std::string::npos ||
+              switches[0].find("memory {} -> {r}") != std::string::npos)
+      << switches[0];
+  EXPECT_NE(switches[1].find("-> done"), std::string::npos) << switches[1];
+}
+
+// With a G part the finished memory state is W: the loop switches to it and
+// keeps c to the end.
+TEST(Simulate, MemoryWithAGPartEndsOnW) {
+  auto c = compile_file(rule_specs("memory.stl"), "until_g", 4, 80);
+  hjc::Simulation sim;
+  const double r = run(c, "until_g", {0.0}, "worst", &sim);
+  ASSERT_GT(sim.value_at_start, 0.0);
+  EXPECT_GT(r, 0.0);
+  bool to_w = false;
+  for (const auto& e : sim.events) to_w = to_w || e.text.find("-> {p, r}") != std::string::npos;
+  EXPECT_TRUE(to_w);
+}
+
 // A max of separately solved values (--bound under): the controller commits
 // to the larger at the start, and says so.
 TEST(Simulate, CommitsToTheLargerBranchOfAMax) {

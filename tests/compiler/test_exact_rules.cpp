@@ -345,27 +345,6 @@ TEST(ExactRules, ReachAlwaysAvoid) {
 // with T = 4, V(0) = 1/6, while min(V_p, V_r) = 0.5 there.
 bool in_window(double t, double a, double b) { return t >= a - 1e-9 && t <= b + 1e-9; }
 
-TEST(ExactRules, MemoryTwoTasksSameWindow) {
-  Bookkeeping b;
-  b.T = 4;
-  b.init = [](double x) { return Y{P(x), R(x)}; };
-  b.step = [](const Y& y, double x, double) { return Y{std::max(y[0], P(x)), std::max(y[1], R(x))}; };
-  b.payoff = [](const Y& y, double) { return std::min(y[0], y[1]); };
-  expect_exact(compare(kSystem, "F[0,4] p & F[0,4] r", b, 3));
-}
-
-// Windows that differ and do not overlap: r in [0, 1.5], then p in [2, 4].
-TEST(ExactRules, MemoryTwoTasksDifferentWindows) {
-  Bookkeeping b;
-  b.T = 4;
-  b.init = [](double x) { return Y{kLow, R(x)}; };
-  b.step = [](const Y& y, double x, double t) {
-    return Y{in_window(t, 2, 4) ? std::max(y[0], P(x)) : y[0], in_window(t, 0, 1.5) ? std::max(y[1], R(x)) : y[1]};
-  };
-  b.payoff = [](const Y& y, double) { return std::min(y[0], y[1]); };
-  expect_exact(compare(kSystem, "F[2,4] p & F[0,1.5] r", b, 4));
-}
-
 // Overlapping windows of different ends: p in [0, 3], r in [1, 4].
 TEST(ExactRules, MemoryTwoTasksOverlappingWindows) {
   Bookkeeping b;
@@ -378,8 +357,9 @@ TEST(ExactRules, MemoryTwoTasksOverlappingWindows) {
   expect_exact(compare(kSystem, "F[0,3] p & F[1,4] r", b, 6));
 }
 
-// The check has teeth: the same DP against min(V_p, V_r), the value a
-// planner without memory would give, differs by far more than the tolerance.
+// The same window, and the check has teeth: the same DP against min(V_p,
+// V_r), the value a planner without memory would give, differs by far more
+// than the tolerance, while the memory construction agrees with it.
 TEST(ExactRules, MemoryNegativeControlMinOfValues) {
   Bookkeeping b;
   b.T = 4;
@@ -391,10 +371,12 @@ TEST(ExactRules, MemoryNegativeControlMinOfValues) {
   const auto vp = solve_plan(m, plan(m, "vp")).answer, vr = solve_plan(m, plan(m, "vr")).answer;
   const auto both = solve_plan(m, plan(m, "both")).answer;
   double naive = 0, memory = 0;
+  int mismatch = 0;
   for (int i = 20; i <= kNx - 21; i += 4) {
     const auto u = static_cast<std::size_t>(i);
     naive = std::max(naive, std::fabs(std::min(vp[u], vr[u]) - dp[u]));
     memory = std::max(memory, std::fabs(both[u] - dp[u]));
+    if (std::fabs(dp[u]) > 0.05 && (dp[u] > 0) != (both[u] > 0)) ++mismatch;
   }
   const std::size_t i0 = 100;  // x = 0
   fmt::print("  x = 0: DP {:.4f}, memory {:.4f}, min(V_p, V_r) {:.4f}; max differences: memory {:.4f}, naive {:.4f}\n",
@@ -402,6 +384,7 @@ TEST(ExactRules, MemoryNegativeControlMinOfValues) {
   EXPECT_NEAR(dp[i0], 1.0 / 6, 0.1);
   EXPECT_GT(naive, 0.25);
   EXPECT_LE(memory, 0.1);
+  EXPECT_EQ(mismatch, 0);
 }
 
 // Piecewise-constant dynamics: x' = w(t) u + d, w = 1, 0.5, 1 on [0,1), [1,2), [2,3]: c U[0,3] p
@@ -471,6 +454,42 @@ TEST(ExactRulesSlow, ReachAlwaysAvoidWithUntilConstraint) {
 // ---- the memory construction with three bookkeeping coordinates
 bool in_window(double t, double a, double b) { return t >= a - 1e-9 && t <= b + 1e-9; }
 using Y3 = BookkeepingK<3>::Y;
+
+// The same window (also in the default suite, through the negative control).
+TEST(ExactRulesSlow, MemoryTwoTasksSameWindow) {
+  BookkeepingK<2> b;
+  b.T = 4;
+  b.init = [](double x) { return BookkeepingK<2>::Y{P(x), R(x)}; };
+  b.step = [](const BookkeepingK<2>::Y& y, double x, double) { return BookkeepingK<2>::Y{std::max(y[0], P(x)), std::max(y[1], R(x))}; };
+  b.payoff = [](const BookkeepingK<2>::Y& y, double) { return std::min(y[0], y[1]); };
+  expect_exact(compare(kSystem, "F[0,4] p & F[0,4] r", b, 3));
+}
+
+// Windows that differ and do not overlap: r in [0, 1.5], then p in [2, 4].
+TEST(ExactRulesSlow, MemoryTwoTasksDifferentWindows) {
+  BookkeepingK<2> b;
+  b.T = 4;
+  b.init = [](double x) { return BookkeepingK<2>::Y{kLow, R(x)}; };
+  b.step = [](const BookkeepingK<2>::Y& y, double x, double t) {
+    return BookkeepingK<2>::Y{in_window(t, 2, 4) ? std::max(y[0], P(x)) : y[0], in_window(t, 0, 1.5) ? std::max(y[1], R(x)) : y[1]};
+  };
+  b.payoff = [](const BookkeepingK<2>::Y& y, double) { return std::min(y[0], y[1]); };
+  expect_exact(compare(kSystem, "F[2,4] p & F[0,1.5] r", b, 4));
+}
+
+
+// A point window: p exactly at t = 2, r in [0, 3] (claimed at 2 by the terminal port).
+TEST(ExactRulesSlow, MemoryPointWindow) {
+  BookkeepingK<2> b;
+  b.T = 3;
+  b.init = [](double x) { return BookkeepingK<2>::Y{kLow, R(x)}; };
+  b.step = [](const BookkeepingK<2>::Y& y, double x, double t) {
+    return BookkeepingK<2>::Y{std::fabs(t - 2) < 1e-9 ? std::max(y[0], P(x)) : y[0], std::max(y[1], R(x))};
+  };
+  b.payoff = [](const BookkeepingK<2>::Y& y, double) { return std::min(y[0], y[1]); };
+  Model m = model_of(std::string(kSystem) + "spec s = F[2,2] p & F[0,3] r\n");
+  expect_exact(compare(kSystem, "F[2,2] p & F[0,3] r", b, plan(m, "s").stages.size()));
+}
 
 // k = 3: p at 1, r at -1, g at 0 (radius 0.3), all in [0, 4].
 TEST(ExactRulesSlow, MemoryThreeTasks) {

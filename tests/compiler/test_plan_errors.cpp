@@ -77,14 +77,49 @@ TEST(NotExact, DisjunctionOfUntilsWithDifferentConstraints) {
                       "rule tried: disjunction of untils sharing their constraint", "--bound under"}});
 }
 
-TEST(NotExact, ConjunctionOfUntilsWithDifferentConstraints) {
-  expect_plan_error(kPrelude, "(c U[0,2] p) & (r U[0,3] p)",
-                    {10, 12, {"both reach tasks", "needs memory of which target was reached"}});
+// k = 5 reach tasks: over the memory limit (2^5 value functions), which the message states.
+TEST(NotExact, ConjunctionOfFiveReachTasksIsOverTheMemoryLimit) {
+  expect_plan_error(kPrelude, "F[0,2] p & F[0,3] r & F[0,4] c & (c U[0,5] p) & F[1,5] (x - 2)",
+                    {10, 12,
+                     {"a conjunction of 5 reach tasks is planned through a memory of which tasks were achieved",
+                      "2^5 = 32 value functions, more than the limit of 4 tasks (16 value functions)",
+                      "rule tried: memory: conjunction of reach tasks", "--max-memory-tasks 5",
+                      "`F[0,2] (p & F[0,3] r)` compiles exactly"}});
 }
 
-TEST(NotExact, ConjunctionOfEventuallySuggestsSequence) {
-  expect_plan_error(kPrelude, "F[0,2] p & F[0,3] r",
-                    {10, 12, {"both reach tasks", "`F[0,2] (p & F[0,3] r)` compiles exactly"}});
+TEST(NotExact, MemoryLimitIsAnOption) {
+  PlanOptions o;
+  o.max_memory_tasks = 1;
+  expect_plan_error(kPrelude, "(c U[0,2] p) & (r U[0,3] p)",
+                    {10, 12, {"a conjunction of 2 reach tasks", "2^2 = 4 value functions", "limit of 1 tasks",
+                              "--max-memory-tasks 2"}},
+                    o);
+  o.max_memory_tasks = 2;
+  Model m = model_of(std::string(kPrelude) + "spec ok = (c U[0,2] p) & (r U[0,3] p)\n");
+  EXPECT_EQ(plan(m, "ok", o).memories.size(), 1u);
+}
+
+// A task whose target is temporal starts windows relative to when it is
+// reached: a clock, not a finite memory.
+TEST(NotExact, MemoryTaskWithTemporalTarget) {
+  expect_plan_error(kPrelude, "F[0,3] (p & F[0,1] r) & F[0,4] c",
+                    {10, 12,
+                     {"every task's target must be a state formula", "the target `p & F[0,1] r`",
+                      "cannot track s (that needs a clock)", "rule tried: memory",
+                      "give each part its own task with windows from the spec's start"}});
+}
+
+// Recurrence: G over an eventually needs a clock, and says so.
+TEST(NotExact, RecurrenceNeedsAClock) {
+  expect_plan_error(kPrelude, "G[0,4] F[0,1] p",
+                    {10, 12, {"G needs a state formula inside", "nor a finite memory of achieved tasks (it needs a clock)"}});
+}
+
+// A disjunction of conjunctions whose disjuncts do not fit one memory.
+TEST(NotExact, DisjunctionOfConjunctionsWithAGPart) {
+  expect_plan_error(kPrelude, "(G[0,2] c & F[0,2] p) | (F[0,2] r & F[0,3] p)",
+                    {10, 12, {"planned through one memory when all its tasks share one constraint", "`G[0,2] c & F[0,2] p`",
+                              "--bound under"}});
 }
 
 TEST(NotExact, NestedTargetUnderTimeVaryingDynamics) {
@@ -122,7 +157,8 @@ TEST(NotExact, BoundUnderPlansTheDisjunctionAndMarksIt) {
 TEST(NotExact, BoundUnderDoesNotApplyToConjunctions) {
   PlanOptions o;
   o.bound_under = true;
-  expect_plan_error(kPrelude, "(c U[0,2] p) & (r U[0,3] p)", {10, 12, {"both reach tasks"}}, o);
+  o.max_memory_tasks = 1;
+  expect_plan_error(kPrelude, "(c U[0,2] p) & (r U[0,3] p)", {10, 12, {"a conjunction of 2 reach tasks", "--bound under does not apply"}}, o);
 }
 
 // `--bound under` on a spec it cannot help says so, and why: a note on the

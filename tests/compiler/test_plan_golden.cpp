@@ -26,11 +26,12 @@ void golden_for_file(const std::string& rel, const PlanOptions& options = {}, co
 
 TEST(GoldenPlans, ExampleSpecs) {
   for (const char* f : {"specs/line.stl", "specs/drone.stl", "specs/warehouse.stl", "specs/patient.stl",
-                        "specs/air3d.stl"})
+                        "specs/air3d.stl", "specs/patrol.stl", "specs/warehouse_visit.stl"})
     golden_for_file(f);
 }
 
 TEST(GoldenPlans, EveryRule) { golden_for_file("tests/compiler/specs/rules.stl"); }
+TEST(GoldenPlans, Memory) { golden_for_file("tests/compiler/specs/memory.stl"); }
 TEST(GoldenPlans, JumpsInTime) { golden_for_file("tests/compiler/specs/jumps.stl"); }
 TEST(GoldenPlans, BoundUnder) {
   PlanOptions o;
@@ -41,6 +42,8 @@ TEST(GoldenPlans, BoundUnder) {
 TEST(GoldenPlans, Dot) {
   Model m = model_of_file(source_dir() + "/tests/compiler/specs/rules.stl");
   expect_golden("rules.raa.dot", to_dot(plan(m, "raa")));
+  Model mm = model_of_file(source_dir() + "/tests/compiler/specs/memory.stl");
+  expect_golden("memory.until_g.dot", to_dot(plan(mm, "until_g")));
 }
 
 // Paper Example 1 (drone): one GRA stage with l = q.

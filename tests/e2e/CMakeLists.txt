@@ -1,5 +1,6 @@
 # End-to-end tests: the `hjc` executable and the library on whole specs.
 hjc_add_gtest(test_e2e_cli LABELS e2e SOURCES test_cli.cpp LIBS hjc::hjc)
+hjc_add_gtest(test_e2e_memory LABELS e2e SOURCES test_memory_cli.cpp LIBS hjc::hjc)
 hjc_add_gtest(test_e2e_example2 LABELS e2e SOURCES test_example2.cpp LIBS hjc::hjc)
 hjc_add_gtest(test_e2e_docs LABELS e2e SOURCES test_docs.cpp LIBS hjc::hjc)
 if(HJC_PLOT)
