@@ -12,8 +12,9 @@
 //               min(p_i, l_{m+i}))
 // and V_m of a finished m is W (the G parts' value, in lockstep) or +inf.
 // A memory state is solved on a slice only where it is needed: every task
-// in m has a window opened by t0 (it can have been achieved) and every
-// pending one a window that ends at t1 or later (it can still be).
+// in m has a window opened by t0 (it can have been achieved), and some
+// clause's pending tasks all have windows that end at t1 or later (it can
+// still be completed).
 #include "compiler/plan_builder.hpp"
 #include "compiler/reasons.hpp"
 #include "grammar/messages.hpp"
@@ -157,9 +158,16 @@ Value memory_chain(Builder& b, MemoryChain c, Frame fr) {
         return std::nullopt;
       };
       for (std::uint32_t m : order) {
+        // every task in m can have been achieved by t0, and some clause can
+        // still be completed: its pending tasks' windows end at t1 or later
         bool needed = true;
         for (std::size_t i = 0; i < k && needed; ++i)
-          needed = (m & (1u << i)) ? first_open(i) <= t0 : last_close(i) >= t1;
+          if (m & (1u << i)) needed = first_open(i) <= t0;
+        needed = needed && std::any_of(c.clauses.begin(), c.clauses.end(), [&](std::uint32_t cl) {
+          for (std::size_t i = 0; i < k; ++i)
+            if ((cl & ~m & (1u << i)) && last_close(i) < t1) return false;
+          return true;
+        });
         if (!needed) continue;
         PlanStage s;
         s.t0 = t0;

@@ -12,9 +12,15 @@ namespace {
 
 std::string num(double v) { return fmt::format("{}", v); }
 
-std::string on_reach(const PlanStage& s) {
+std::string on_reach(const Plan& p, const PlanStage& s) {
   if (s.target.is_constant(-kInfinity)) return "no target on this slice";
   if (s.handover.empty()) return "success";
+  if (s.memory_of) {
+    std::vector<std::string> to;
+    for (auto k : s.handover)
+      to.push_back(fmt::format("{} (stage {})", memory_label(p.memories[*s.memory_of], p.stages[k].memory), k + 1));
+    return fmt::format("the task claimed is achieved: memory state {}", fmt::join(to, " or "));
+  }
   std::vector<std::string> ks;
   for (auto k : s.handover) ks.push_back(fmt::format("stage {}", k + 1));
   return fmt::format("hand over to {}", fmt::join(ks, ", "));
@@ -71,7 +77,7 @@ std::string to_text(const Plan& p) {
     out += fmt::format("    r = {}\n", to_string(s.target));
     out += fmt::format("    q = {}\n", to_string(s.constraint));
     out += fmt::format("    l = {}\n", to_string(s.terminal));
-    out += fmt::format("    on reaching the target: {}\n", on_reach(s));
+    out += fmt::format("    on reaching the target: {}\n", on_reach(p, s));
   }
   if (p.answer_stage && p.answer->op == Op::stage_value)
     out += fmt::format("answer: stage {} at t = 0: V(x, 0) = {}\n", *p.answer_stage + 1, to_string(p.answer));

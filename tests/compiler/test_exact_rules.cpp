@@ -547,6 +547,25 @@ TEST(ExactRulesSlow, MemoryWithAlways) {
   expect_exact(compare(kSystem, "G[0,4] c & F[0,4] p & F[0,3] r", b, plan(m, "s").stages.size()), 0.15);
 }
 
+// A disjunction of conjunctions: (F[0,4] p & F[0,3] r) | (F[0,2] g & F[0,4] p), one memory of three tasks.
+TEST(ExactRulesSlow, MemoryDisjunctionOfConjunctions) {
+  BookkeepingK<3> b;
+  b.T = 4;
+  b.ny = 21;
+  b.init = [](double x) { return Y3{P(x), R(x), Gs(x)}; };
+  b.step = [](const Y3& y, double x, double t) {
+    return Y3{std::max(y[0], P(x)), in_window(t, 0, 3) ? std::max(y[1], R(x)) : y[1],
+              in_window(t, 0, 2) ? std::max(y[2], Gs(x)) : y[2]};
+  };
+  b.payoff = [](const Y3& y, double) { return std::max(std::min(y[0], y[1]), std::min(y[2], y[0])); };
+  const std::string spec = "(F[0,4] p & F[0,3] r) | (F[0,2] g & F[0,4] p)";
+  Model m = model_of(std::string(kSystem) + "spec s = " + spec + "\n");
+  Plan pl = plan(m, "s");
+  ASSERT_EQ(pl.memories.size(), 1u);
+  EXPECT_EQ(pl.memories[0].tasks.size(), 3u);
+  expect_exact(compare(kSystem, spec, b, pl.stages.size()), 0.15);
+}
+
 // 2-D: x' = u1 + d1, y' = u2 + d2 (u in [-1, 1]^2, d in [-0.5, 0.5]^2), two
 // discs to visit, F[0,2.5] a & F[0,2.5] b, against a 2-D DP with two
 // running maxima (h = 2 dx, moves on nodes; the bookkeeping on 21 nodes).
