@@ -191,8 +191,8 @@ HJC_MESSAGE(suggestion_if_order_acceptable,
             "suggestion: if an order is acceptable, a sequenced spec such as `F{} ({} & F[0,{}] {})` compiles "
             "exactly (nested target)");
 HJC_MESSAGE(conjunction_member,
-            "in a conjunction with other temporal formulas only G[a,b] S (S a state formula) and one until / "
-            "eventually are exact, but `{}` is neither");
+            "in a conjunction with other temporal formulas only G[a,b] S (S a state formula) and reach tasks "
+            "(untils / eventually; several through a memory of the tasks achieved) are exact, but `{}` is neither");
 HJC_MESSAGE(nested_time_varying,
             "the target `{}` is temporal and {}: its value W(x, s) is a different array for every start time s, "
             "so the target tube needs one solve per start time");

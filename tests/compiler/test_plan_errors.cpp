@@ -115,6 +115,12 @@ TEST(NotExact, RecurrenceNeedsAClock) {
                     {10, 12, {"G needs a state formula inside", "nor a finite memory of achieved tasks (it needs a clock)"}});
 }
 
+// A conjunction member that is neither a G of a state formula nor a reach task.
+TEST(NotExact, ConjunctionMemberNeitherGNorReach) {
+  expect_plan_error(kPrelude, "(p R[0,2] r) & F[0,3] p & F[0,3] r",
+                    {10, 12, {"several through a memory of the tasks achieved", "`p R[0,2] r` is neither"}});
+}
+
 // A disjunction of conjunctions whose disjuncts do not fit one memory.
 TEST(NotExact, DisjunctionOfConjunctionsWithAGPart) {
   expect_plan_error(kPrelude, "(G[0,2] c & F[0,2] p) | (F[0,2] r & F[0,3] p)",
