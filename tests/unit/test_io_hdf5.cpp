@@ -34,9 +34,9 @@ ValueFile example() {
   vf.axes = {{"x", -1.0, 1.0, 5, false}, {"psi", 0.0, 2.0, 4, true}};
   vf.answer = {0.0, field(0)};
   ValueStage late{"until_late", "GRA(r=R2, q=Sq) on [2, 3]", 2.0, 3.0, true, true,
-                  {{2.0, field(500)}, {3.0, field(1000)}}};
+                  {{2.0, field(500)}, {3.0, field(1000)}}, "{a, b}"};
   ValueStage early{"until_early", "GRA(r=max(R1,R2), q=Sq, l=V1(., 2)) on [0, 2]", 0.0, 2.0, false, true,
-                   {{0.0, field(0)}}};
+                   {{0.0, field(0)}}, ""};
   vf.stages = {early, late};
   vf.output_times = {3.0};
   vf.spec_name = "gra";
@@ -64,6 +64,8 @@ TEST(ValueFile, RoundTrips) {
   ASSERT_EQ(back.stages.size(), 2u);
   EXPECT_EQ(back.stages[1].name, "until_late");
   EXPECT_TRUE(back.stages[1].bound);
+  EXPECT_EQ(back.stages[1].memory, "{a, b}");  // a memory state's label (docs/memory.md)
+  EXPECT_EQ(back.stages[0].memory, "");        // not a memory stage: no attribute
   ASSERT_EQ(back.stages[1].snapshots.size(), 2u);
   EXPECT_EQ(back.stages[1].snapshots[1].values, field(1000));
   EXPECT_EQ(back.spec_text, example().spec_text);
