@@ -6,6 +6,7 @@
 #
 #   bash scripts/bench.sh                 # builds hjc if needed; 5 runs each
 #   bash scripts/bench.sh --runs 3 --problems drone,air3d --threads 1,2,4
+#   bash scripts/bench.sh --compile-args "--every 1000"   # V at the slices' ends only
 #   HJC=path/to/hjc bash scripts/bench.sh # another build (e.g. an older commit)
 #
 # Problems (each spec as written, with its own output snapshots, unless noted):
@@ -22,12 +23,14 @@ cd "$(dirname "$0")/.."
 runs=5
 problems=drone,air3d,warehouse,patient
 threads=1,2
+compile_args=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --runs) runs="$2"; shift 2 ;;
     --problems) problems="$2"; shift 2 ;;
     --threads) threads="$2"; shift 2 ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    --compile-args) compile_args="$2"; shift 2 ;;
+    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
     *) echo "bench.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -60,7 +63,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
 cpu=$(lscpu 2>/dev/null | sed -n 's/^Model name: *//p' | head -1)
-echo "hjc compile, $(date -u +%Y-%m-%d), ${cpu:-unknown CPU}, $(nproc) cores, $("$hjc" --version 2>/dev/null | head -1), $runs runs each"
+echo "hjc compile${compile_args:+ $compile_args}, $(date -u +%Y-%m-%d), ${cpu:-unknown CPU}, $(nproc) cores, $("$hjc" --version 2>/dev/null | head -1), $runs runs each"
 echo
 echo "| problem | nodes | threads | precision | wall min (s) | wall median (s) | steps | updates/s | solve updates/s | peak memory (MiB) |"
 echo "|---|---|---|---|---|---|---|---|---|---|"
@@ -69,8 +72,8 @@ IFS=, read -ra tlist <<<"$threads"
 for p in "${plist[@]}"; do
   read -ra a <<<"$(args_of "$p")"
   for prec in $precisions; do
-    extra=()
-    [[ "$prec" == single ]] && extra=(--precision single)
+    read -ra extra <<<"$compile_args"
+    [[ "$prec" == single ]] && extra+=(--precision single)
     for th in "${tlist[@]}"; do
       walls=()
       summary="" rss=0
