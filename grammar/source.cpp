@@ -59,8 +59,6 @@ SourceSpan SourceSpan::merge(const SourceSpan& a, const SourceSpan& b) noexcept 
   return out;
 }
 
-namespace {
-
 const char* severity_name(Severity s) {
   switch (s) {
     case Severity::error: return "error";
@@ -69,6 +67,8 @@ const char* severity_name(Severity s) {
   }
   return "error";
 }
+
+namespace {
 
 /// Text safe to print on a terminal, and how many columns each input byte
 /// takes there (0 for the continuation bytes of a UTF-8 character).

@@ -56,6 +56,9 @@ struct SourceSpan {
 
 enum class Severity { error, warning, note };
 
+/// "error", "warning", "note": as diagnostics print it.
+const char* severity_name(Severity s);
+
 /// One message about the spec text: where, how bad, what, and notes
 /// (further explanation, suggestions, related places).
 struct Diagnostic {

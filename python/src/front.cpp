@@ -17,15 +17,6 @@ namespace hjc::py {
 
 namespace {
 
-const char* severity_name(Severity s) {
-  switch (s) {
-    case Severity::error: return "error";
-    case Severity::warning: return "warning";
-    case Severity::note: return "note";
-  }
-  return "error";
-}
-
 /// A str that names an existing file, or ends in .stl, on one line is a path;
 /// any other str is spec text; an os.PathLike is a path.
 ParseResult parse_source(const pyb::handle& source, const std::optional<std::string>& name) {
