@@ -70,11 +70,18 @@ struct BlockScratch {
   double* beta_cur[3]{};   // WENO5 along axis m: left weights of the current block's row
   double* beta_next[3]{};  // ... and of the next row, kept for the next block
   std::size_t beta_for = static_cast<std::size_t>(-1);  // block whose row beta_next belongs to
+  // Ghost rows along axis m beyond its low / high end (3 rows each), kept for
+  // the next blocks of the same run along m (the rows of blocks i_m = 0, 1, 2
+  // are the same, and those of n-3 .. n-1): the block at i_m = 0 (n - 1)
+  // they were made for, or -1.
+  double* m_ghosts = nullptr;
+  std::size_t m_ghosts_lo_for = static_cast<std::size_t>(-1);
+  std::size_t m_ghosts_hi_for = static_cast<std::size_t>(-1);
   HamiltonianScratch ham;
   std::vector<std::uint8_t> layer_mask;  // local bounds: one layer of axis 0
 
   static std::size_t doubles(int d, const BlockPlan& b) {
-    return (3 * static_cast<std::size_t>(d) + 7 + 6 + 6) * b.len + 6 * b.pad;
+    return (3 * static_cast<std::size_t>(d) + 7 + 6 + 6 + 6) * b.len + 6 * b.pad;
   }
 
   BlockScratch(int d, const BlockPlan& b) : mem(doubles(d, b), 0.0) {
@@ -98,6 +105,7 @@ struct BlockScratch {
     ham.sp = take(len);
     ham.sm = take(len);
     ghosts = take(6 * len);
+    m_ghosts = take(6 * len);
     pad_in = take(b.pad);
     pad_left = take(b.pad);
     pad_right = take(b.pad);

@@ -111,8 +111,10 @@ void fill_padded_axis(const double* src, std::size_t outer, std::size_t n, std::
   }
 }
 
-StencilRows stencil_rows_along(const double* row0, std::size_t i, std::size_t n, std::size_t stride,
-                               std::size_t len, AxisBoundary b, double* scratch, EdgeRise rise) {
+namespace {
+
+StencilRows rows_along(const double* row0, std::size_t i, std::size_t n, std::size_t stride, std::size_t len,
+                       AxisBoundary b, double* scratch, EdgeRise rise, bool all_three, bool lo_kept, bool hi_kept) {
   StencilRows s{};
   const auto si = static_cast<std::ptrdiff_t>(i);
   const auto sn = static_cast<std::ptrdiff_t>(n);
@@ -137,14 +139,28 @@ StencilRows stencil_rows_along(const double* row0, std::size_t i, std::size_t n,
   double* const lo[3] = {scratch, scratch + len, scratch + 2 * len};
   double* const hi[3] = {scratch + 3 * len, scratch + 4 * len, scratch + 5 * len};
   if (below > 0) {
-    ghost_rows(row0 - si * ss, row0 + (1 - si) * ss, rise.lo, 0, 1, below, lo, len);
+    if (!lo_kept) ghost_rows(row0 - si * ss, row0 + (1 - si) * ss, rise.lo, 0, 1, all_three ? 3 : below, lo, len);
     for (int k = 1; k <= below; ++k) s.row[3 - si - k] = lo[k - 1];
   }
   if (above > 0) {
-    ghost_rows(row0 + (sn - 1 - si) * ss, row0 + (sn - 2 - si) * ss, rise.hi, 0, 1, above, hi, len);
+    if (!hi_kept)
+      ghost_rows(row0 + (sn - 1 - si) * ss, row0 + (sn - 2 - si) * ss, rise.hi, 0, 1, all_three ? 3 : above, hi, len);
     for (int k = 1; k <= above; ++k) s.row[3 + (sn - 1 - si) + k] = hi[k - 1];
   }
   return s;
+}
+
+}  // namespace
+
+StencilRows stencil_rows_along(const double* row0, std::size_t i, std::size_t n, std::size_t stride,
+                               std::size_t len, AxisBoundary b, double* scratch, EdgeRise rise) {
+  return rows_along(row0, i, n, stride, len, b, scratch, rise, false, false, false);
+}
+
+StencilRows stencil_rows_along_kept(const double* row0, std::size_t i, std::size_t n, std::size_t stride,
+                                    std::size_t len, AxisBoundary b, double* scratch, EdgeRise rise, bool lo_kept,
+                                    bool hi_kept) {
+  return rows_along(row0, i, n, stride, len, b, scratch, rise, true, lo_kept, hi_kept);
 }
 
 }  // namespace hjc::rt

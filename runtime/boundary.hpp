@@ -83,4 +83,13 @@ void fill_padded_axis(const double* src, std::size_t outer, std::size_t n, std::
 StencilRows stencil_rows_along(const double* row0, std::size_t i, std::size_t n, std::size_t stride,
                                std::size_t len, AxisBoundary b, double* scratch, EdgeRise rise = {});
 
+/// The same, for a driver that walks the axis and keeps `scratch` from one
+/// index to the next: the ghost rows of an end are made all three at once
+/// (scratch rows 0..2 below, 3..5 above) unless `lo_kept` / `hi_kept` say
+/// scratch already holds them for this row's run, and are then read from
+/// there. Bitwise the same rows as stencil_rows_along.
+StencilRows stencil_rows_along_kept(const double* row0, std::size_t i, std::size_t n, std::size_t stride,
+                                    std::size_t len, AxisBoundary b, double* scratch, EdgeRise rise, bool lo_kept,
+                                    bool hi_kept);
+
 }  // namespace hjc::rt

@@ -32,9 +32,22 @@ void GroupSolver::block_derivatives(StageState& s, BlockScratch& sc, const doubl
   const double* vin = in + off;
   // axes k <= m: whole blocks at offsets +-r stride(k)
   for (int k = 0; k <= blocks_.m; ++k) {
-    const std::size_t ik = m[static_cast<std::size_t>(k)];
-    const StencilRows rows = stencil_rows_along(vin, ik, grid_.extent(k), grid_.stride(k), len, grid_.boundary(k),
-                                                sc.ghosts, s.edges.rise(k, face_index(grid_, k, off)));
+    const std::size_t ik = m[static_cast<std::size_t>(k)], nk = grid_.extent(k);
+    StencilRows rows;
+    if (k == blocks_.m && grid_.boundary(k) != AxisBoundary::periodic && nk > 2 * kGhostWidth) {
+      // consecutive blocks are consecutive rows of axis m: the ghost rows
+      // beyond an end are the same for the three blocks next to it
+      const std::size_t lo_for = blk - std::min(ik, blk), hi_for = blk + (nk - 1 - ik);
+      const bool lo_kept = ik < kGhostWidth && sc.m_ghosts_lo_for == lo_for;
+      const bool hi_kept = ik + kGhostWidth >= nk && sc.m_ghosts_hi_for == hi_for;
+      rows = stencil_rows_along_kept(vin, ik, nk, grid_.stride(k), len, grid_.boundary(k), sc.m_ghosts,
+                                     s.edges.rise(k, face_index(grid_, k, off)), lo_kept, hi_kept);
+      if (ik < kGhostWidth) sc.m_ghosts_lo_for = lo_for;
+      if (ik + kGhostWidth >= nk) sc.m_ghosts_hi_for = hi_for;
+    } else {
+      rows = stencil_rows_along(vin, ik, nk, grid_.stride(k), len, grid_.boundary(k), sc.ghosts,
+                                s.edges.rise(k, face_index(grid_, k, off)));
+    }
     if (k == blocks_.m && settings_.scheme == Scheme::weno5) {
       // consecutive blocks are consecutive rows of axis m: D+ here and D-
       // in the next block share the left weights of the next row
@@ -116,7 +129,8 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
   for_slabs([&](const Slab& slab, std::size_t w) {
     const auto started = std::chrono::steady_clock::now();
     BlockScratch& sc = scratch_[w];
-    sc.beta_for = static_cast<std::size_t>(-1);  // kept weights never cross a slab or an RK stage
+    sc.beta_for = static_cast<std::size_t>(-1);  // kept weights and ghost rows never cross a slab or an RK stage
+    sc.m_ghosts_lo_for = sc.m_ghosts_hi_for = static_cast<std::size_t>(-1);
     const auto si = static_cast<std::size_t>(&slab - slabs_.data());
     if (ghosts) s.edges.ghost_range(grid_, in, slab.begin, slab.end, ghosts->lo[si], ghosts->hi[si]);
     if (near) near_of_slab(s, slab, si, w);
