@@ -583,10 +583,10 @@ namespace {
 std::uint64_t file_size_bound(const ValueFile& vf) {
   const std::uint64_t nodes = node_count(vf.axes);
   const std::uint64_t elem = vf.single_precision ? sizeof(float) : sizeof(double);
-  std::uint64_t arrays = 1, chunks = 1;
+  std::uint64_t arrays = 1;
   for (const auto& st : vf.stages) arrays += st.snapshots.size();
   const std::uint64_t raw = arrays * nodes * elem;
-  chunks = arrays * (1 + nodes * elem / kChunkBytes);
+  const std::uint64_t chunks = arrays * (1 + nodes * elem / kChunkBytes);
   std::uint64_t text = 0;
   for (const std::string* t : {&vf.hjc_version, &vf.spec_name, &vf.spec_source, &vf.spec_text, &vf.plan_json,
                                &vf.settings_json, &vf.bound_note, &vf.output_rule})
@@ -601,8 +601,10 @@ std::uint64_t file_size_bound(const ValueFile& vf) {
 /// first (posix_fallocate of file_size_bound), so that a full disk or a file
 /// size limit is a clear error before HDF5 writes anything: HDF5 itself never
 /// meets a failed write (which once left a file it could neither flush nor
-/// close, and crashed the library's shutdown at exit). HDF5 truncates the
-/// file to its real size when it closes it.
+/// close, and crashed the library's shutdown at exit). The reserved space
+/// beyond HDF5's end of file is cut off after it closes the file. (A file
+/// system that cannot reserve space gets none; a full disk there is an HDF5
+/// write error, reported as such.)
 void write_direct(const Context& cx, const std::string& name, int fd, const ValueFile& vf) {
   H5Id fapl(cx.check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
   cx.check(H5Pset_fapl_sec2(fapl), "H5Pset_fapl_sec2", name);
@@ -611,7 +613,6 @@ void write_direct(const Context& cx, const std::string& name, int fd, const Valu
   const int rc = ::posix_fallocate(fd, 0, static_cast<off_t>(bound));
   if (rc != 0 && rc != EOPNOTSUPP && rc != EINVAL) {  // a file system without fallocate gets no reservation
     (void)f.close();
-    errno = rc;
     throw std::system_error(rc, std::generic_category(), fmt::format("reserving {} bytes", bound));
   }
   write_file_contents(cx, f, vf);
