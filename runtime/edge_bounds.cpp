@@ -37,21 +37,36 @@ void fold_ghosts(const double* __restrict e, const double* __restrict x, std::si
   const double* __restrict c2 = c.cap[1];
   const double* __restrict c3 = c.cap[2];
   const double* __restrict c0 = c.base;
-  double l = lo, h = hi;
-  for (std::size_t j = 0; j < count; ++j) {
+  // Branch-free and in kLanes running minima and maxima (the capped ghosts
+  // are made everywhere and kept where V rises), so that the loop
+  // vectorizes without reordering a reduction; min and max do not depend on
+  // the order, so the range is the node-by-node one.
+  constexpr std::size_t kLanes = 8;
+  double lv[kLanes], hv[kLanes];
+  for (std::size_t w = 0; w < kLanes; ++w) {
+    lv[w] = lo;
+    hv[w] = hi;
+  }
+  auto node = [&](std::size_t j, double& l, double& h) {
     const double ej = e[j * step], xj = x[j * step], d = ej - xj;
     const double fall = d < 0.0 ? ej + 3.0 * d : kInf;
     l = fall < l ? fall : l;
-    if (d > 0.0) {
-      const double g1 = extrapolated_ghost(ej, xj, c1[j], ceiling_rise(c1[j], c0[j]), 1.0);
-      const double g2 = extrapolated_ghost(ej, xj, c2[j], ceiling_rise(c2[j], c0[j]), 2.0);
-      const double g3 = extrapolated_ghost(ej, xj, c3[j], ceiling_rise(c3[j], c0[j]), 3.0);
-      const double g = std::max(g1, std::max(g2, g3));
-      h = g > ej && g > h ? g : h;
-    }
+    const double g1 = extrapolated_ghost(ej, xj, c1[j], ceiling_rise(c1[j], c0[j]), 1.0);
+    const double g2 = extrapolated_ghost(ej, xj, c2[j], ceiling_rise(c2[j], c0[j]), 2.0);
+    const double g3 = extrapolated_ghost(ej, xj, c3[j], ceiling_rise(c3[j], c0[j]), 3.0);
+    const double g12 = g1 > g2 ? g1 : g2;
+    const double g = g12 > g3 ? g12 : g3;
+    const double up = d > 0.0 && g > ej ? g : -kInf;
+    h = up > h ? up : h;
+  };
+  std::size_t j = 0;
+  for (; j + kLanes <= count; j += kLanes)
+    for (std::size_t w = 0; w < kLanes; ++w) node(j + w, lv[w], hv[w]);
+  for (; j < count; ++j) node(j, lv[0], hv[0]);
+  for (std::size_t w = 0; w < kLanes; ++w) {
+    lo = lv[w] < lo ? lv[w] : lo;
+    hi = hv[w] > hi ? hv[w] : hi;
   }
-  lo = l;
-  hi = h;
 }
 
 }  // namespace
