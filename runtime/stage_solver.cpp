@@ -37,7 +37,7 @@ void GroupSolver::block_derivatives(StageState& s, BlockScratch& sc, const doubl
     if (k == blocks_.m && grid_.boundary(k) != AxisBoundary::periodic && nk > 2 * kGhostWidth) {
       // consecutive blocks are consecutive rows of axis m: the ghost rows
       // beyond an end are the same for the three blocks next to it
-      const std::size_t lo_for = blk - std::min(ik, blk), hi_for = blk + (nk - 1 - ik);
+      const std::size_t lo_for = blk - ik, hi_for = blk + (nk - 1 - ik);  // the blocks at i_m = 0, n - 1
       const bool lo_kept = ik < kGhostWidth && sc.m_ghosts_lo_for == lo_for;
       const bool hi_kept = ik + kGhostWidth >= nk && sc.m_ghosts_hi_for == hi_for;
       rows = stencil_rows_along_kept(vin, ik, nk, grid_.stride(k), len, grid_.boundary(k), sc.m_ghosts,
