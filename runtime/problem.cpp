@@ -103,4 +103,12 @@ const char* to_string(Scheme s) {
   return "?";
 }
 
+Precision parse_precision(const std::string& name) {
+  if (name == "double") return Precision::float64;
+  if (name == "single") return Precision::float32;
+  throw std::invalid_argument("unknown precision '" + name + "' (expected single or double)");
+}
+
+const char* to_string(Precision p) { return p == Precision::float32 ? "single" : "double"; }
+
 }  // namespace hjc::rt

@@ -145,11 +145,19 @@ enum class Dissipation {
   local_lf,   ///< alpha_i = the bound on |f_i| at the node
 };
 
+/// The floating-point type the solver computes and holds V in. float32:
+/// value arrays, Runge-Kutta buffers, scratch and the hot kernels in float
+/// (half the bytes per node, twice the vector lanes); the time step, the
+/// CFL bound, the step bounds and the sources stay double. Never with
+/// -ffast-math: +-inf tubes and NaN detection behave as in double.
+enum class Precision { float64, float32 };
+
 /// Numerical settings; the defaults are the established solvers' defaults.
 struct SolverSettings {
   Scheme scheme = Scheme::weno5;
   Dissipation dissipation = Dissipation::global_lf;
   int rk_order = 3;          ///< TVD Runge-Kutta order: 1, 2 or 3 (Shu-Osher)
+  Precision precision = Precision::float64;  ///< what V is computed in
   double cfl = 0.75;         ///< dt * sum_i alpha_i / dx_i <= cfl
   int threads = 1;           ///< worker threads, 0: one per hardware thread (results are bitwise identical for any count)
   std::uint64_t max_memory_bytes = 0;  ///< 0: the machine's physical memory
@@ -165,5 +173,10 @@ struct SolverSettings {
 /// Parses "upwind1" | "eno2" | "eno3" | "weno5"; throws std::invalid_argument.
 Scheme parse_scheme(const std::string& name);
 const char* to_string(Scheme s);
+
+/// Parses "double" | "single"; throws std::invalid_argument.
+Precision parse_precision(const std::string& name);
+/// "double" or "single".
+const char* to_string(Precision p);
 
 }  // namespace hjc::rt
