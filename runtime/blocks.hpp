@@ -54,40 +54,41 @@ struct BlockPlan {
   }
 };
 
-/// What one thread needs to process one block.
-struct BlockScratch {
-  std::vector<double> mem;
-  double* left[kMaxDims]{};
-  double* right[kMaxDims]{};
-  double* p[kMaxDims]{};
-  double* hhat = nullptr;
-  double* alpha = nullptr;
-  double* ghosts = nullptr;
-  double* pad_in = nullptr;
-  double* pad_left = nullptr;
-  double* pad_right = nullptr;
-  double* weno = nullptr;  // weno5_strided's work: 3 (n + stride) <= 3 pad
-  double* beta_cur[3]{};   // WENO5 along axis m: left weights of the current block's row
-  double* beta_next[3]{};  // ... and of the next row, kept for the next block
+/// What one thread needs to process one block, in the solver's precision T.
+template <class T>
+struct BlockScratchT {
+  std::vector<T> mem;
+  T* left[kMaxDims]{};
+  T* right[kMaxDims]{};
+  T* p[kMaxDims]{};
+  T* hhat = nullptr;
+  T* alpha = nullptr;
+  T* ghosts = nullptr;
+  T* pad_in = nullptr;
+  T* pad_left = nullptr;
+  T* pad_right = nullptr;
+  T* weno = nullptr;  // weno5_strided's work: 3 (n + stride) <= 3 pad
+  T* beta_cur[3]{};   // WENO5 along axis m: left weights of the current block's row
+  T* beta_next[3]{};  // ... and of the next row, kept for the next block
   std::size_t beta_for = static_cast<std::size_t>(-1);  // block whose row beta_next belongs to
   // Ghost rows along axis m beyond its low / high end (3 rows each), kept for
   // the next blocks of the same run along m (the rows of blocks i_m = 0, 1, 2
   // are the same, and those of n-3 .. n-1): the block at i_m = 0 (n - 1)
   // they were made for, or -1.
-  double* m_ghosts = nullptr;
+  T* m_ghosts = nullptr;
   std::size_t m_ghosts_lo_for = static_cast<std::size_t>(-1);
   std::size_t m_ghosts_hi_for = static_cast<std::size_t>(-1);
-  HamiltonianScratch ham;
+  HamiltonianScratchT<T> ham;
   std::vector<std::uint8_t> layer_mask;  // local bounds: one layer of axis 0
 
-  static std::size_t doubles(int d, const BlockPlan& b) {
+  static std::size_t values(int d, const BlockPlan& b) {
     return (3 * static_cast<std::size_t>(d) + 7 + 6 + 6 + 6) * b.len + 6 * b.pad;
   }
 
-  BlockScratch(int d, const BlockPlan& b) : mem(doubles(d, b), 0.0) {
-    double* m = mem.data();
+  BlockScratchT(int d, const BlockPlan& b) : mem(values(d, b), T(0)) {
+    T* m = mem.data();
     auto take = [&](std::size_t k) {
-      double* r = m;
+      T* r = m;
       m += k;
       return r;
     };
@@ -113,6 +114,25 @@ struct BlockScratch {
     for (int k = 0; k < 3; ++k) {
       beta_cur[k] = take(len);
       beta_next[k] = take(len);
+    }
+  }
+};
+
+using BlockScratch = BlockScratchT<double>;
+
+/// The double scratch a float solver needs besides: the CFL bound (alpha
+/// and its sum per node) is found in double from the double coefficients.
+struct AlphaScratch {
+  std::vector<double> mem;
+  double* sum = nullptr;
+  double* alpha = nullptr;
+  HamiltonianScratch ham;
+  static std::size_t doubles(const BlockPlan& b) { return 7 * b.len; }
+  explicit AlphaScratch(const BlockPlan& b) : mem(doubles(b), 0.0) {
+    double* m = mem.data();
+    for (double** r : {&sum, &alpha, &ham.s, &ham.dot, &ham.nn, &ham.sp, &ham.sm}) {
+      *r = m;
+      m += b.len;
     }
   }
 };

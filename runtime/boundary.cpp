@@ -17,11 +17,12 @@ inline double ghost_at(double edge, double next, EdgeCeiling c, std::size_t j, i
 // out[k - 1][j] = the ghost k cells beyond edge[j] (inner neighbour next[j])
 // for k = k0..k1 (1 <= k0 <= k1 <= 3) and j < n, the ceiling read at
 // position at + j: one pass over the edge rows for every ghost row.
-void ghost_rows(const double* __restrict edge, const double* __restrict next, EdgeCeiling c, std::size_t at, int k0,
-                int k1, double* const* out, std::size_t n) {
-  double* __restrict o1 = out[0];
-  double* __restrict o2 = out[1];
-  double* __restrict o3 = out[2];
+template <class T>
+void ghost_rows(const T* __restrict edge, const T* __restrict next, EdgeCeiling c, std::size_t at, int k0, int k1,
+                T* const* out, std::size_t n) {
+  T* __restrict o1 = out[0];
+  T* __restrict o2 = out[1];
+  T* __restrict o3 = out[2];
   const bool capped = c.cap[0] != nullptr;
   if (k0 == 1 && k1 == 3) {  // the common case, branch-free inner loop
     if (capped) {
@@ -44,7 +45,7 @@ void ghost_rows(const double* __restrict edge, const double* __restrict next, Ed
     return;
   }
   for (int k = k0; k <= k1; ++k) {
-    double* __restrict o = out[k - 1];
+    T* __restrict o = out[k - 1];
     const double kk = static_cast<double>(k);
     if (capped) {
       const double* __restrict ck = c.cap[k - 1] + at;
@@ -59,15 +60,15 @@ void ghost_rows(const double* __restrict edge, const double* __restrict next, Ed
 
 }  // namespace
 
-void fill_ghosted_line(const double* src, std::size_t n, std::size_t stride, AxisBoundary b, double* line,
-                       EdgeRise rise) {
+template <class T>
+void fill_ghosted_line(const T* src, std::size_t n, std::size_t stride, AxisBoundary b, T* line, EdgeRise rise) {
   constexpr std::size_t g = kGhostWidth;
   if (stride == 1) {
     for (std::size_t k = 0; k < n; ++k) line[g + k] = src[k];
   } else {
     for (std::size_t k = 0; k < n; ++k) line[g + k] = src[k * stride];
   }
-  double* v = line + g;
+  T* v = line + g;
   if (b == AxisBoundary::periodic) {
     for (std::size_t k = 1; k <= g; ++k) {
       v[-static_cast<std::ptrdiff_t>(k)] = v[n - k];
@@ -81,12 +82,13 @@ void fill_ghosted_line(const double* src, std::size_t n, std::size_t stride, Axi
   }
 }
 
-void fill_padded_axis(const double* src, std::size_t outer, std::size_t n, std::size_t inner, AxisBoundary b,
-                      double* dst, EdgeRise rise) {
+template <class T>
+void fill_padded_axis(const T* src, std::size_t outer, std::size_t n, std::size_t inner, AxisBoundary b, T* dst,
+                      EdgeRise rise) {
   constexpr std::size_t g = kGhostWidth;
   for (std::size_t o = 0; o < outer; ++o) {
-    const double* __restrict s = src + o * n * inner;
-    double* __restrict d = dst + o * (n + 2 * g) * inner + g * inner;  // node 0 of the chunk
+    const T* __restrict s = src + o * n * inner;
+    T* __restrict d = dst + o * (n + 2 * g) * inner + g * inner;  // node 0 of the chunk
     std::copy(s, s + n * inner, d);
     if (b == AxisBoundary::periodic) {
       for (std::size_t k = 1; k <= g; ++k) {
@@ -96,15 +98,15 @@ void fill_padded_axis(const double* src, std::size_t outer, std::size_t n, std::
     } else if (inner == 1) {  // the last axis: six scalar ghosts per chunk
       const std::size_t at = o;
       for (int end = 0; end < 2; ++end) {
-        const double e = end == 0 ? s[0] : s[n - 1], x = end == 0 ? s[1] : s[n - 2];
+        const double e = end == 0 ? s[0] : s[n - 1], x = end == 0 ? s[1] : s[n - 2];  // the rule in double
         const EdgeCeiling c = end == 0 ? rise.lo : rise.hi;
-        double* base = end == 0 ? d : d + n - 1;
+        T* base = end == 0 ? d : d + n - 1;
         const std::ptrdiff_t dir = end == 0 ? -1 : 1;
-        for (int k = 1; k <= 3; ++k) base[dir * k] = ghost_at(e, x, c, at, k);
+        for (int k = 1; k <= 3; ++k) base[dir * k] = static_cast<T>(ghost_at(e, x, c, at, k));
       }
     } else {
-      double* const lo[3] = {d - inner, d - 2 * inner, d - 3 * inner};
-      double* const hi[3] = {d + n * inner, d + (n + 1) * inner, d + (n + 2) * inner};
+      T* const lo[3] = {d - inner, d - 2 * inner, d - 3 * inner};
+      T* const hi[3] = {d + n * inner, d + (n + 1) * inner, d + (n + 2) * inner};
       ghost_rows(s, s + inner, rise.lo, o * inner, 1, 3, lo, inner);
       ghost_rows(s + (n - 1) * inner, s + (n - 2) * inner, rise.hi, o * inner, 1, 3, hi, inner);
     }
@@ -113,9 +115,10 @@ void fill_padded_axis(const double* src, std::size_t outer, std::size_t n, std::
 
 namespace {
 
-StencilRows rows_along(const double* row0, std::size_t i, std::size_t n, std::size_t stride, std::size_t len,
-                       AxisBoundary b, double* scratch, EdgeRise rise, bool all_three, bool lo_kept, bool hi_kept) {
-  StencilRows s{};
+template <class T>
+StencilRowsT<T> rows_along(const T* row0, std::size_t i, std::size_t n, std::size_t stride, std::size_t len,
+                           AxisBoundary b, T* scratch, EdgeRise rise, bool all_three, bool lo_kept, bool hi_kept) {
+  StencilRowsT<T> s{};
   const auto si = static_cast<std::ptrdiff_t>(i);
   const auto sn = static_cast<std::ptrdiff_t>(n);
   const auto ss = static_cast<std::ptrdiff_t>(stride);
@@ -136,8 +139,8 @@ StencilRows rows_along(const double* row0, std::size_t i, std::size_t n, std::si
   // ghost rows k cells beyond an end go to scratch row k - 1 (below) or
   // 3 + k - 1 (above); rows are extrapolated from the two nodes at that end
   // (boundary.hpp's rule), all of one end in one pass
-  double* const lo[3] = {scratch, scratch + len, scratch + 2 * len};
-  double* const hi[3] = {scratch + 3 * len, scratch + 4 * len, scratch + 5 * len};
+  T* const lo[3] = {scratch, scratch + len, scratch + 2 * len};
+  T* const hi[3] = {scratch + 3 * len, scratch + 4 * len, scratch + 5 * len};
   if (below > 0) {
     if (!lo_kept) ghost_rows(row0 - si * ss, row0 + (1 - si) * ss, rise.lo, 0, 1, all_three ? 3 : below, lo, len);
     for (int k = 1; k <= below; ++k) s.row[3 - si - k] = lo[k - 1];
@@ -152,15 +155,28 @@ StencilRows rows_along(const double* row0, std::size_t i, std::size_t n, std::si
 
 }  // namespace
 
-StencilRows stencil_rows_along(const double* row0, std::size_t i, std::size_t n, std::size_t stride,
-                               std::size_t len, AxisBoundary b, double* scratch, EdgeRise rise) {
+template <class T>
+StencilRowsT<T> stencil_rows_along(const T* row0, std::size_t i, std::size_t n, std::size_t stride, std::size_t len,
+                                   AxisBoundary b, T* scratch, EdgeRise rise) {
   return rows_along(row0, i, n, stride, len, b, scratch, rise, false, false, false);
 }
 
-StencilRows stencil_rows_along_kept(const double* row0, std::size_t i, std::size_t n, std::size_t stride,
-                                    std::size_t len, AxisBoundary b, double* scratch, EdgeRise rise, bool lo_kept,
-                                    bool hi_kept) {
+template <class T>
+StencilRowsT<T> stencil_rows_along_kept(const T* row0, std::size_t i, std::size_t n, std::size_t stride,
+                                        std::size_t len, AxisBoundary b, T* scratch, EdgeRise rise, bool lo_kept,
+                                        bool hi_kept) {
   return rows_along(row0, i, n, stride, len, b, scratch, rise, true, lo_kept, hi_kept);
 }
+
+#define HJC_BOUNDARY(T)                                                                                          \
+  template void fill_ghosted_line<T>(const T*, std::size_t, std::size_t, AxisBoundary, T*, EdgeRise);             \
+  template void fill_padded_axis<T>(const T*, std::size_t, std::size_t, std::size_t, AxisBoundary, T*, EdgeRise); \
+  template StencilRowsT<T> stencil_rows_along<T>(const T*, std::size_t, std::size_t, std::size_t, std::size_t,    \
+                                                 AxisBoundary, T*, EdgeRise);                                     \
+  template StencilRowsT<T> stencil_rows_along_kept<T>(const T*, std::size_t, std::size_t, std::size_t,            \
+                                                      std::size_t, AxisBoundary, T*, EdgeRise, bool, bool);
+HJC_BOUNDARY(double)
+HJC_BOUNDARY(float)
+#undef HJC_BOUNDARY
 
 }  // namespace hjc::rt

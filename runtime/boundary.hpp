@@ -63,8 +63,11 @@ struct EdgeRise {
 /// Copies the n values src[0], src[stride], ... into line[3 .. n+3) and fills
 /// line[0..3) and line[n+3 .. n+6) with ghosts (rise: one value per end).
 /// line has n + 6 entries.
-void fill_ghosted_line(const double* src, std::size_t n, std::size_t stride, AxisBoundary b, double* line,
-                       EdgeRise rise = {});
+/// (Each function here exists for T = double and T = float: V's values in
+/// the solver's precision; the ghost rule itself is evaluated in double and
+/// rounded to T.)
+template <class T>
+void fill_ghosted_line(const T* src, std::size_t n, std::size_t stride, AxisBoundary b, T* line, EdgeRise rise = {});
 
 /// The same for a block of a field along an inner axis: `outer` chunks, chunk
 /// o holding n x inner values at src + o n inner (n nodes of the axis, each a
@@ -72,24 +75,27 @@ void fill_ghosted_line(const double* src, std::size_t n, std::size_t stride, Axi
 /// with 3 ghost runs before and after each chunk. dst has outer (n + 6) inner
 /// entries; a kernel then reads the axis at stride `inner` as one long row.
 /// rise.lo / rise.hi hold outer x inner values (chunk o, position j at o inner + j).
-void fill_padded_axis(const double* src, std::size_t outer, std::size_t n, std::size_t inner, AxisBoundary b,
-                      double* dst, EdgeRise rise = {});
+template <class T>
+void fill_padded_axis(const T* src, std::size_t outer, std::size_t n, std::size_t inner, AxisBoundary b, T* dst,
+                      EdgeRise rise = {});
 
 /// The seven stencil rows around index i (0 <= i < n) along an axis of n
 /// nodes and stride `stride`, rows of `len` values starting at `row0` (the
 /// row of index i). Rows outside [0, n) are wrap-around pointers (periodic) or
 /// extrapolated into `scratch` (6 * len values; only used near the ends).
 /// rise.lo / rise.hi hold len values, one per position of the row.
-StencilRows stencil_rows_along(const double* row0, std::size_t i, std::size_t n, std::size_t stride,
-                               std::size_t len, AxisBoundary b, double* scratch, EdgeRise rise = {});
+template <class T>
+StencilRowsT<T> stencil_rows_along(const T* row0, std::size_t i, std::size_t n, std::size_t stride, std::size_t len,
+                                   AxisBoundary b, T* scratch, EdgeRise rise = {});
 
 /// The same, for a driver that walks the axis and keeps `scratch` from one
 /// index to the next: the ghost rows of an end are made all three at once
 /// (scratch rows 0..2 below, 3..5 above) unless `lo_kept` / `hi_kept` say
 /// scratch already holds them for this row's run, and are then read from
 /// there. Bitwise the same rows as stencil_rows_along.
-StencilRows stencil_rows_along_kept(const double* row0, std::size_t i, std::size_t n, std::size_t stride,
-                                    std::size_t len, AxisBoundary b, double* scratch, EdgeRise rise, bool lo_kept,
-                                    bool hi_kept);
+template <class T>
+StencilRowsT<T> stencil_rows_along_kept(const T* row0, std::size_t i, std::size_t n, std::size_t stride,
+                                        std::size_t len, AxisBoundary b, T* scratch, EdgeRise rise, bool lo_kept,
+                                        bool hi_kept);
 
 }  // namespace hjc::rt

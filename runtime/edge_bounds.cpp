@@ -31,8 +31,9 @@ void running_max(double* __restrict u, const double* __restrict src, double valu
 // edge value into hi, below it into lo. Where V falls toward the edge
 // (d < 0) the ghosts are linear and below it, the lowest 3 cells out; where
 // it rises they are at or above it and the ceiling decides.
-void fold_ghosts(const double* __restrict e, const double* __restrict x, std::size_t step, EdgeCeiling c,
-                 std::size_t count, double& lo, double& hi) {
+template <class T>
+void fold_ghosts(const T* __restrict e, const T* __restrict x, std::size_t step, EdgeCeiling c, std::size_t count,
+                 double& lo, double& hi) {
   const double* __restrict c1 = c.cap[0];
   const double* __restrict c2 = c.cap[1];
   const double* __restrict c3 = c.cap[2];
@@ -165,7 +166,8 @@ void EdgeBounds::start(const Grid& g, TubeView l, const EdgeGhosts* l_ghosts, Tu
   }
 }
 
-EdgeGhosts EdgeBounds::ghosts_of(const Grid& g, const double* v) const {
+template <class T>
+EdgeGhosts EdgeBounds::ghosts_of(const Grid& g, const T* v) const {
   EdgeGhosts out;
   out.lo.resize(lo_.size());
   out.hi.resize(hi_.size());
@@ -206,7 +208,8 @@ void EdgeBounds::absorb(const Grid& g, TubeView r, TubeView q) {
   }
 }
 
-void EdgeBounds::ghost_range(const Grid& g, const double* v, std::size_t layer0, std::size_t layer1, double& lo,
+template <class T>
+void EdgeBounds::ghost_range(const Grid& g, const T* v, std::size_t layer0, std::size_t layer1, double& lo,
                              double& hi) const {
   const int d = g.dims();
   for (int k = 0; k < d; ++k) {
@@ -245,5 +248,12 @@ EdgeRise EdgeBounds::rise(int k, std::size_t face) const {
   if (ku >= lo_.size() || lo_[ku].base.empty()) return {};
   return EdgeRise{ceiling(lo_[ku], face), ceiling(hi_[ku], face)};
 }
+
+template EdgeGhosts EdgeBounds::ghosts_of<double>(const Grid&, const double*) const;
+template EdgeGhosts EdgeBounds::ghosts_of<float>(const Grid&, const float*) const;
+template void EdgeBounds::ghost_range<double>(const Grid&, const double*, std::size_t, std::size_t, double&,
+                                              double&) const;
+template void EdgeBounds::ghost_range<float>(const Grid&, const float*, std::size_t, std::size_t, double&,
+                                             double&) const;
 
 }  // namespace hjc::rt

@@ -75,11 +75,13 @@ class EdgeBounds {
   /// those above their edge value into hi, those below it into lo. Only the
   /// ghosts of the nodes in layers [layer0, layer1) of axis 0 (a slab; a
   /// 1-D grid has the one layer 0), so that threads can share the work.
-  void ghost_range(const Grid& g, const double* v, std::size_t layer0, std::size_t layer1, double& lo,
-                   double& hi) const;
+  /// (T: double or float, the solver's precision; the range is in double.)
+  template <class T>
+  void ghost_range(const Grid& g, const T* v, std::size_t layer0, std::size_t layer1, double& lo, double& hi) const;
 
   /// The ghosts of v by boundary.hpp's rule under the current ceilings.
-  EdgeGhosts ghosts_of(const Grid& g, const double* v) const;
+  template <class T>
+  EdgeGhosts ghosts_of(const Grid& g, const T* v) const;
 
   /// Ceilings of axis k for the nodes whose face indices start at `face`
   /// (contiguous); {} (no cap) on a periodic axis.

@@ -17,33 +17,49 @@
 #include <algorithm>
 #include <cmath>
 #include <thread>
+#include <type_traits>
 
 namespace hjc::rt::detail {
 namespace {
 
-DerivativeRowKernel kernel_for(Scheme s) {
+template <class T>
+DerivativeRowKernelT<T> kernel_for(Scheme s) {
   switch (s) {
-    case Scheme::upwind1: return &upwind1_row;
-    case Scheme::eno2: return &eno2_row;
-    case Scheme::eno3: return &eno3_row;
-    case Scheme::weno5: return &weno5_row;
+    case Scheme::upwind1: return &upwind1_row<T>;
+    case Scheme::eno2: return &eno2_row<T>;
+    case Scheme::eno3: return &eno3_row<T>;
+    case Scheme::weno5: return &weno5_row<T>;
   }
-  return &weno5_row;
+  return &weno5_row<T>;
 }
-
-
-
 
 }  // namespace
 
-void GroupSolver::evaluate_coefficients(StageState& s, double t) {
+template <class T>
+void GroupSolver<T>::evaluate_coefficients(StageState& s, double t) {
   if (!s.coef_time_dependent) return;
   for (auto& c : s.f0) evaluate_source(c, grid_, t, s.index);
   for (auto& c : s.G) evaluate_source(c, grid_, t, s.index);
   for (auto& c : s.D) evaluate_source(c, grid_, t, s.index);
+  narrow_coefficients(s);
 }
 
-void GroupSolver::compile_stage(StageState& s, std::size_t index) {
+// The float copies the float Hamiltonian reads (its views point into them,
+// so they are refilled in place, never reallocated).
+template <class T>
+void GroupSolver<T>::narrow_coefficients(StageState& s) {
+  if constexpr (std::is_same_v<T, float>) {
+    std::size_t k = 0;
+    for (const auto* cs : {&s.f0, &s.G, &s.D})
+      for (const Compiled& c : *cs) {
+        std::vector<float>& out = s.narrow[k++];
+        if (!out.empty()) std::copy(c.data, c.data + out.size(), out.begin());
+      }
+  }
+}
+
+template <class T>
+void GroupSolver<T>::compile_stage(StageState& s, std::size_t index) {
   const Stage& st = group_[index];
   const Dynamics& d = *st.dynamics;
   s.index = index;
@@ -65,9 +81,9 @@ void GroupSolver::compile_stage(StageState& s, std::size_t index) {
   build_hamiltonian(s);
 
   const std::size_t n = grid_.size();
-  s.v.assign(n, 0.0);
-  s.w1.assign(n, 0.0);
-  if (settings_.rk_order >= 2) s.w2.assign(n, 0.0);
+  s.v.assign(n, T(0));
+  s.w1.assign(n, T(0));
+  if (settings_.rk_order >= 2) s.w2.assign(n, T(0));
   s.edges = EdgeBounds(grid_, !s.tubes_static);
 
   s.output_times = st.output_times;
@@ -75,14 +91,33 @@ void GroupSolver::compile_stage(StageState& s, std::size_t index) {
   s.output_times.erase(std::unique(s.output_times.begin(), s.output_times.end()), s.output_times.end());
 }
 
-void GroupSolver::build_hamiltonian(StageState& s) {
+template <class T>
+void GroupSolver<T>::build_hamiltonian(StageState& s) {
   auto views = [](const std::vector<Compiled>& cs) {
     std::vector<CoefView> out;
     for (const Compiled& c : cs) out.push_back(CoefView{c.constant() ? nullptr : c.data, c.value});
     return out;
   };
   try {
-    s.ham = build_row_hamiltonian(*s.dyn, grid_.dims(), views(s.f0), views(s.G), views(s.D));
+    s.ham_exact = build_row_hamiltonian(*s.dyn, grid_.dims(), views(s.f0), views(s.G), views(s.D));
+    if constexpr (std::is_same_v<T, double>) {
+      s.ham = s.ham_exact;
+    } else {
+      // float views of float copies of the fields (constants rounded once)
+      const std::size_t n = grid_.size();
+      std::vector<CoefViewT<float>> narrow_views[3];
+      int which = 0;
+      for (const auto* cs : {&s.f0, &s.G, &s.D}) {
+        for (const Compiled& c : *cs) {
+          s.narrow.emplace_back(c.constant() ? 0 : n);
+          narrow_views[which].push_back(
+              CoefViewT<float>{c.constant() ? nullptr : s.narrow.back().data(), static_cast<float>(c.value)});
+        }
+        ++which;
+      }
+      narrow_coefficients(s);
+      s.ham = build_row_hamiltonian(*s.dyn, grid_.dims(), narrow_views[0], narrow_views[1], narrow_views[2]);
+    }
   } catch (const std::invalid_argument& e) {
     throw SolveError(s.index, fmt::format("stage {}: {}", s.index, e.what()));
   }
@@ -92,7 +127,8 @@ void GroupSolver::build_hamiltonian(StageState& s) {
 // the coefficients at time t (once per stage when they do not depend on t).
 // merge: take the maximum with what is there (probes of a step's interval
 // for time-dependent coefficients).
-void GroupSolver::update_alpha(StageState& s, double t, bool merge) {
+template <class T>
+void GroupSolver<T>::update_alpha(StageState& s, double t, bool merge) {
   if (!merge && !s.coef_time_dependent && !std::isnan(s.alpha_time)) return;
   if (!merge && s.coef_time_dependent && s.alpha_time == t) return;
   evaluate_coefficients(s, t);
@@ -103,20 +139,32 @@ void GroupSolver::update_alpha(StageState& s, double t, bool merge) {
   };
   std::vector<Partial> part(slabs_.size());
   for_slabs([&](const Slab& slab, std::size_t w) {
-    BlockScratch& sc = scratch_[w];
+    // in double whatever the precision: the step size must bound the dynamics
+    double *sum = nullptr, *alpha = nullptr;
+    const HamiltonianScratch* hs = nullptr;
+    if constexpr (std::is_same_v<T, double>) {
+      BlockScratch& sc = scratch_[w];
+      sum = sc.hhat;
+      alpha = sc.alpha;
+      hs = &sc.ham;
+    } else {
+      AlphaScratch& sc = alpha_scratch_[w];
+      sum = sc.sum;
+      alpha = sc.alpha;
+      hs = &sc.ham;
+    }
     Partial& pt = part[static_cast<std::size_t>(&slab - slabs_.data())];
-    double* sum = sc.hhat;
     const std::size_t len = blocks_.len;
     for (std::size_t blk = slab.begin * blocks_.per_layer; blk < slab.end * blocks_.per_layer; ++blk) {
       const std::size_t off = blk * len;
       std::fill(sum, sum + len, 0.0);
       for (int k = 0; k < d; ++k) {
-        alpha_row(s.ham, k, off, len, sc.alpha, sc.ham);
+        alpha_row(s.ham_exact, k, off, len, alpha, *hs);
         const double inv = 1.0 / grid_.spacing(k);
         double m = pt.amax[k];
         for (std::size_t j = 0; j < len; ++j) {
-          m = std::max(m, sc.alpha[j]);
-          sum[j] += sc.alpha[j] * inv;
+          m = std::max(m, alpha[j]);
+          sum[j] += alpha[j] * inv;
         }
         pt.amax[k] = m;
       }
@@ -145,12 +193,20 @@ void GroupSolver::update_alpha(StageState& s, double t, bool merge) {
 
 // The values of a tube (or terminal) source at time t over the grid;
 // nullptr for a constant (its value is c.value).
-const double* GroupSolver::tube_values(Compiled& c, double t, std::size_t stage) {
+template <class T>
+const double* GroupSolver<T>::tube_values(Compiled& c, double t, std::size_t stage) {
   switch (c.kind) {
     case Source::Kind::constant: return nullptr;
     case Source::Kind::field: return c.data;
     case Source::Kind::time_field: evaluate_source(c, grid_, t, stage); return c.data;
-    case Source::Kind::stage_value: return states_[c.stage].v.data();
+    case Source::Kind::stage_value:
+      if constexpr (std::is_same_v<T, double>) {
+        return states_[c.stage].v.data();
+      } else {  // tubes are double: the earlier stage's float values, widened
+        const std::vector<T>& v = states_[c.stage].v;
+        c.buffer.assign(v.begin(), v.end());
+        return c.buffer.data();
+      }
     case Source::Kind::min_of:
     case Source::Kind::max_of: {
       const bool is_min = c.kind == Source::Kind::min_of;
@@ -174,7 +230,16 @@ const double* GroupSolver::tube_values(Compiled& c, double t, std::size_t stage)
     }
     case Source::Kind::stage_field: {
       std::vector<std::span<const double>> vals;
-      for (std::size_t r : c.reads) vals.emplace_back(states_[r].v);
+      std::vector<std::vector<double>> wide;  // T = float: the stages' values in double
+      if constexpr (!std::is_same_v<T, double>) wide.reserve(c.reads.size());
+      for (std::size_t r : c.reads) {
+        if constexpr (std::is_same_v<T, double>) {
+          vals.emplace_back(states_[r].v);
+        } else {
+          wide.emplace_back(states_[r].v.begin(), states_[r].v.end());
+          vals.emplace_back(wide.back());
+        }
+      }
       c.stage_callback(t, vals, c.buffer);
       for (std::size_t i = 0; i < c.buffer.size(); ++i)
         if (std::isnan(c.buffer[i]))
@@ -186,7 +251,8 @@ const double* GroupSolver::tube_values(Compiled& c, double t, std::size_t stage)
   return nullptr;
 }
 
-void GroupSolver::terminal(StageState& s) {
+template <class T>
+void GroupSolver<T>::terminal(StageState& s) {
   const Stage& st = *s.stage;
   const double t1 = st.t1;
   const std::size_t n = grid_.size();
@@ -198,7 +264,7 @@ void GroupSolver::terminal(StageState& s) {
     const double li = lv ? lv[i] : l.value;
     const double ri = r ? r[i] : s.r.value;
     const double qi = q ? q[i] : s.q.value;
-    s.v[i] = std::min(qi, std::max(ri, li));
+    s.v[i] = static_cast<T>(std::min(qi, std::max(ri, li)));
   }
   const TubeView rv{r, s.r.value}, qv{q, s.q.value};
   s.edges.start(grid_, TubeView{lv, l.value}, st.terminal_ghosts.get(), rv, qv);
@@ -217,16 +283,24 @@ void GroupSolver::terminal(StageState& s) {
     s.binding_changed.assign(slabs_.size(), 1);
   }
   for (std::size_t i = 0; i < n; ++i)
-    if (!std::isfinite(s.v[i]))
+    if (!std::isfinite(s.v[i])) {
+      const double li = lv ? lv[i] : l.value, ri = r ? r[i] : s.r.value, qi = q ? q[i] : s.q.value;
+      const double exact = std::min(qi, std::max(ri, li));
+      if (std::isfinite(exact))  // finite in double, beyond float's range
+        throw SolveError(s.index, fmt::format("stage {} ('{}'): the terminal value min(q, max(r, l)) is {} at node {} "
+                                              "{}, beyond single precision's range (+-3.4e38); solve in double",
+                                              s.index, st.name, exact, i, where(grid_, i)));
       throw SolveError(s.index,
                        fmt::format("stage {} ('{}'): the terminal value min(q, max(r, l)) is {} at node {} {}: the "
                                    "value must be finite everywhere (at least one of l, r, q finite there)",
-                                   s.index, st.name, s.v[i], i, where(grid_, i)));
+                                   s.index, st.name, exact, i, where(grid_, i)));
+    }
 }
 
 // Checks the group and the memory, plans blocks and slabs, starts the
 // threads and compiles every stage. Returns the memory estimate.
-std::uint64_t GroupSolver::setup() {
+template <class T>
+std::uint64_t GroupSolver<T>::setup() {
   validate_group(grid_, group_, settings_);
   const std::uint64_t need = estimate_memory_bytes(grid_, group_, settings_);
   const std::uint64_t limit = memory_limit(settings_.max_memory_bytes);
@@ -234,7 +308,7 @@ std::uint64_t GroupSolver::setup() {
   const int d = grid_.dims();
   blocks_ = BlockPlan(grid_);
   layers_ = d == 1 ? 1 : grid_.extent(0);
-  kernel_ = kernel_for(settings_.scheme);
+  kernel_ = kernel_for<T>(settings_.scheme);
   const auto threads = settings_.threads > 0 ? static_cast<std::size_t>(settings_.threads)
                                              : std::max<std::size_t>(1, std::thread::hardware_concurrency());
   pool_.emplace(threads);
@@ -242,9 +316,26 @@ std::uint64_t GroupSolver::setup() {
   slab_seconds_.assign(slabs_.size(), 0.0);
   scratch_.reserve(pool_->size());
   for (std::size_t w = 0; w < pool_->size(); ++w) scratch_.emplace_back(d, blocks_);
+  if constexpr (!std::is_same_v<T, double>)
+    for (std::size_t w = 0; w < pool_->size(); ++w) alpha_scratch_.emplace_back(blocks_);
   states_.resize(group_.size());
   for (std::size_t k = 0; k < group_.size(); ++k) compile_stage(states_[k], k);
   return need;
 }
+
+// This file's members of both precisions (the class itself is instantiated
+// in stage_solver.cpp, with the members defined there).
+#define HJC_GROUP_SETUP(T)                                                                        \
+  template void GroupSolver<T>::evaluate_coefficients(StageState&, double);                       \
+  template void GroupSolver<T>::narrow_coefficients(StageState&);                                 \
+  template void GroupSolver<T>::compile_stage(StageState&, std::size_t);                          \
+  template void GroupSolver<T>::build_hamiltonian(StageState&);                                   \
+  template void GroupSolver<T>::update_alpha(StageState&, double, bool);                          \
+  template const double* GroupSolver<T>::tube_values(Compiled&, double, std::size_t);             \
+  template void GroupSolver<T>::terminal(StageState&);                                            \
+  template std::uint64_t GroupSolver<T>::setup();
+HJC_GROUP_SETUP(double)
+HJC_GROUP_SETUP(float)
+#undef HJC_GROUP_SETUP
 
 }  // namespace hjc::rt::detail

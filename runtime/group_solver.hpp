@@ -28,6 +28,9 @@ namespace hjc::rt::detail {
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
+/// One stage of the group as the solver holds it; T (double or float) is
+/// the precision of V, its Runge-Kutta buffers and the hot kernels.
+template <class T>
 struct StageState {
   std::size_t index = 0;
   const Stage* stage = nullptr;
@@ -35,8 +38,10 @@ struct StageState {
   std::vector<Compiled> f0, G, D;
   Compiled r, q;
   bool coef_time_dependent = false;
-  RowHamiltonian ham;
-  std::vector<double> v, w1, w2;
+  RowHamiltonianT<T> ham;       // the hot kernels' Hamiltonian, in T
+  RowHamiltonian ham_exact;     // the same in double, for the CFL bound (update_alpha)
+  std::vector<std::vector<T>> narrow;  // T = float: float copies of the coefficient fields (f0, G, D in order)
+  std::vector<T> v, w1, w2;
   EdgeBounds edges;  // what the stage can claim beyond the grid's ends (ghost rule, bounds)
   double bound_lo = kNaN, bound_hi = kNaN;  // the step bounds so far (see step())
   bool tubes_static = false;                 // r and q constants or fixed fields: claims folded once
@@ -55,8 +60,12 @@ struct StageState {
   std::vector<std::uint8_t> binding_changed;
 };
 
+template <class T>
 class GroupSolver {
  public:
+  using StageState = detail::StageState<T>;
+  using BlockScratch = BlockScratchT<T>;
+
   GroupSolver(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings)
       : grid_(grid), group_(group), settings_(settings) {}
 
@@ -93,12 +102,14 @@ class GroupSolver {
   /// One RK stage over the grid. `near`: the slabs also remake the near mask
   /// (a first stage that is not the last: the binding mask is not written
   /// until the last stage, so the slabs may read each other's).
-  void rk_stage(StageState& s, const double* in, double* out, double a, double b, double dt, double t,
+  void rk_stage(StageState& s, const T* in, T* out, double a, double b, double dt, double t,
                 Projection* proj = nullptr, GhostRanges* ghosts = nullptr, bool near = false);
-  void block_derivatives(StageState& s, BlockScratch& sc, const double* in, std::size_t blk, std::size_t off,
-                         const double* inv_dx);
-  void finish_block(StageState& s, BlockScratch& sc, Projection& proj, std::size_t si, std::size_t off, double* o,
+  void block_derivatives(StageState& s, BlockScratch& sc, const T* in, std::size_t blk, std::size_t off,
+                         const T* inv_dx);
+  void finish_block(StageState& s, BlockScratch& sc, Projection& proj, std::size_t si, std::size_t off, T* o,
                     double dt, const double* inv_dx);
+  /// T = float: the coefficient fields' float copies, anew (after they were evaluated).
+  void narrow_coefficients(StageState& s);
   void step(StageState& s, double t, double dt, double t_new);
   /// Moves the slab boundaries toward equal measured cost (every kBalanceSteps steps).
   void balance();
@@ -115,20 +126,17 @@ class GroupSolver {
   std::vector<Slab> slabs_;
   std::vector<double> slab_seconds_;  // per slab: time in rk_stage since the last balance()
   std::vector<BlockScratch> scratch_;
+  std::vector<AlphaScratch> alpha_scratch_;  // T = float: per thread, for update_alpha in double
   BlockPlan blocks_;
   std::size_t layers_ = 0;
-  DerivativeRowKernel kernel_ = nullptr;
+  DerivativeRowKernelT<T> kernel_ = nullptr;
 };
 
-// The largest stage index a source reads (stage_value leaves), if any.
-
+template <class T>
 template <class F>
-void GroupSolver::for_slabs(F&& f) {
+void GroupSolver<T>::for_slabs(F&& f) {
   const std::function<void(std::size_t, std::size_t)> job = [&](std::size_t k, std::size_t w) { f(slabs_[k], w); };
   pool_->run(slabs_.size(), job);
 }
-
-
-
 
 }  // namespace hjc::rt::detail

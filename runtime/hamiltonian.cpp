@@ -11,29 +11,32 @@ namespace hjc::rt {
 namespace {
 
 // out = c * x
-void set_mul(double* __restrict out, const CoefView& c, std::size_t off, const double* __restrict x, std::size_t n) {
+template <class T>
+void set_mul(T* __restrict out, const CoefViewT<T>& c, std::size_t off, const T* __restrict x, std::size_t n) {
   if (c.data != nullptr) {
-    const double* __restrict a = c.data + off;
+    const T* __restrict a = c.data + off;
     for (std::size_t j = 0; j < n; ++j) out[j] = a[j] * x[j];
   } else {
-    const double v = c.value;
+    const T v = c.value;
     for (std::size_t j = 0; j < n; ++j) out[j] = v * x[j];
   }
 }
 
 // out += c * x
-void add_mul(double* __restrict out, const CoefView& c, std::size_t off, const double* __restrict x, std::size_t n) {
+template <class T>
+void add_mul(T* __restrict out, const CoefViewT<T>& c, std::size_t off, const T* __restrict x, std::size_t n) {
   if (c.data != nullptr) {
-    const double* __restrict a = c.data + off;
+    const T* __restrict a = c.data + off;
     for (std::size_t j = 0; j < n; ++j) out[j] += a[j] * x[j];
   } else {
-    const double v = c.value;
+    const T v = c.value;
     for (std::size_t j = 0; j < n; ++j) out[j] += v * x[j];
   }
 }
 
 // s = sum over the terms of c * p_dim; false when there are no terms (s = 0)
-bool column_dot(double* __restrict s, const std::vector<CoefTerm>& col, std::size_t off, const double* const* p,
+template <class T>
+bool column_dot(T* __restrict s, const std::vector<CoefTermT<T>>& col, std::size_t off, const T* const* p,
                 std::size_t n) {
   if (col.empty()) return false;
   set_mul(s, col[0].c, off, p[col[0].dim], n);
@@ -44,8 +47,9 @@ bool column_dot(double* __restrict s, const std::vector<CoefTerm>& col, std::siz
 // The values of a column's dot product G_c . p over the row: a column with a
 // single constant entry g is p_dim scaled by g (no pass); otherwise it is
 // summed into `s`. nullptr when the column is empty.
-const double* column_values(double* __restrict s, const std::vector<CoefTerm>& col, std::size_t off,
-                            const double* const* p, std::size_t n, double& scale) {
+template <class T>
+const T* column_values(T* __restrict s, const std::vector<CoefTermT<T>>& col, std::size_t off,
+                            const T* const* p, std::size_t n, T& scale) {
   if (col.empty()) return nullptr;
   if (col.size() == 1 && col[0].c.data == nullptr) {
     scale = col[0].c.value;
@@ -57,14 +61,15 @@ const double* column_values(double* __restrict s, const std::vector<CoefTerm>& c
 }
 
 // H += (maximize ? max : min) over the factor of s . u
-void add_factor(const FactorTerms& f, bool maximize, std::size_t off, std::size_t n, const double* const* p,
-                double* __restrict out, const HamiltonianScratch& sc) {
+template <class T>
+void add_factor(const FactorTermsT<T>& f, bool maximize, std::size_t off, std::size_t n, const T* const* p,
+                T* __restrict out, const HamiltonianScratchT<T>& sc) {
   if (f.set.kind == SetFactor::Kind::box) {
     for (std::size_t c = 0; c < f.columns.size(); ++c) {
-      double g = 1.0;
-      const double* __restrict x = column_values(sc.s, f.columns[c], off, p, n, g);
+      T g = 1.0;
+      const T* __restrict x = column_values(sc.s, f.columns[c], off, p, n, g);
       if (x == nullptr) continue;
-      const double lo = g * f.set.lo[c], hi = g * f.set.hi[c];
+      const T lo = g * f.set.lo[c], hi = g * f.set.hi[c];
       if (maximize) {
         for (std::size_t j = 0; j < n; ++j) out[j] += std::max(x[j] * lo, x[j] * hi);
       } else {
@@ -74,13 +79,13 @@ void add_factor(const FactorTerms& f, bool maximize, std::size_t off, std::size_
     return;
   }
   // ball: out += s . m +- rho |s|, s_c = g_c x_c
-  const double rho = maximize ? f.set.radius : -f.set.radius;
-  const double* x[2] = {nullptr, nullptr};
-  double k[2] = {0, 0}, q[2] = {0, 0};
+  const T rho = maximize ? f.set.radius : -f.set.radius;
+  const T* x[2] = {nullptr, nullptr};
+  T k[2] = {0, 0}, q[2] = {0, 0};
   std::size_t used = 0;
   bool simple = f.columns.size() <= 2;
   for (std::size_t c = 0; c < f.columns.size() && simple; ++c) {
-    double g = 1.0;
+    T g = 1.0;
     if (f.columns[c].empty()) continue;
     if (f.columns[c].size() != 1 || f.columns[c][0].c.data != nullptr) {
       simple = false;
@@ -94,14 +99,14 @@ void add_factor(const FactorTerms& f, bool maximize, std::size_t off, std::size_
   }
   if (simple) {  // the common case: each component enters one state with a constant gain; one pass
     if (used == 0) return;
-    const double* __restrict x0 = x[0];
+    const T* __restrict x0 = x[0];
     if (used == 1) {
-      const double k0 = k[0], r0 = rho * std::sqrt(q[0]);
+      const T k0 = k[0], r0 = rho * std::sqrt(q[0]);
       for (std::size_t j = 0; j < n; ++j) out[j] += k0 * x0[j] + r0 * std::fabs(x0[j]);
       return;
     }
-    const double* __restrict x1 = x[1];
-    const double k0 = k[0], k1 = k[1], q0 = q[0], q1 = q[1];
+    const T* __restrict x1 = x[1];
+    const T k0 = k[0], k1 = k[1], q0 = q[0], q1 = q[1];
     if (k0 == 0.0 && k1 == 0.0) {
       for (std::size_t j = 0; j < n; ++j) out[j] += rho * std::sqrt(q0 * x0[j] * x0[j] + q1 * x1[j] * x1[j]);
     } else {
@@ -110,14 +115,14 @@ void add_factor(const FactorTerms& f, bool maximize, std::size_t off, std::size_
     }
     return;
   }
-  double* __restrict dot = sc.dot;
-  double* __restrict nn = sc.nn;
+  T* __restrict dot = sc.dot;
+  T* __restrict nn = sc.nn;
   bool any = false;
   for (std::size_t c = 0; c < f.columns.size(); ++c) {
-    double g = 1.0;
-    const double* __restrict v = column_values(sc.s, f.columns[c], off, p, n, g);
+    T g = 1.0;
+    const T* __restrict v = column_values(sc.s, f.columns[c], off, p, n, g);
     if (v == nullptr) continue;
-    const double m = g * f.set.center[c], g2 = g * g;
+    const T m = g * f.set.center[c], g2 = g * g;
     if (!any) {
       for (std::size_t j = 0; j < n; ++j) {
         dot[j] = v[j] * m;
@@ -138,52 +143,53 @@ void add_factor(const FactorTerms& f, bool maximize, std::size_t off, std::size_
 // out += max_{s in S} |g . s| for the set S (all factors), g the row i of
 // the set's columns: max(sum_F sigma_F(g_F), sum_F sigma_F(-g_F)), exact over
 // the product.
-void add_set_bound(const std::vector<FactorTerms>& set, int i, std::size_t off, std::size_t n,
-                   double* __restrict out, const HamiltonianScratch& sc) {
+template <class T>
+void add_set_bound(const std::vector<FactorTermsT<T>>& set, int i, std::size_t off, std::size_t n,
+                   T* __restrict out, const HamiltonianScratchT<T>& sc) {
   // the components whose column has a term in dimension i
   struct Entry {
-    const FactorTerms* f;
+    const FactorTermsT<T>* f;
     std::size_t comp;
-    const CoefView* g;
+    const CoefViewT<T>* g;
   };
   Entry e[kMaxBoundTerms];
   std::size_t m = 0;
-  for (const FactorTerms& f : set)
+  for (const FactorTermsT<T>& f : set)
     for (std::size_t c = 0; c < f.columns.size(); ++c)
-      for (const CoefTerm& t : f.columns[c])
+      for (const CoefTermT<T>& t : f.columns[c])
         if (t.dim == i && m < kMaxBoundTerms) e[m++] = {&f, c, &t.c};  // the solver checks the count
   if (m == 0) return;
   if (m == 1 && e[0].f->set.kind == SetFactor::Kind::box) {  // the common case: |g| max(|lo|, |hi|)
-    const double b = std::max(std::fabs(e[0].f->set.lo[e[0].comp]), std::fabs(e[0].f->set.hi[e[0].comp]));
+    const T b = std::max(std::fabs(e[0].f->set.lo[e[0].comp]), std::fabs(e[0].f->set.hi[e[0].comp]));
     if (e[0].g->data != nullptr) {
-      const double* __restrict a = e[0].g->data + off;
+      const T* __restrict a = e[0].g->data + off;
       for (std::size_t j = 0; j < n; ++j) out[j] += std::fabs(a[j]) * b;
     } else {
-      const double v = std::fabs(e[0].g->value) * b;
+      const T v = std::fabs(e[0].g->value) * b;
       for (std::size_t j = 0; j < n; ++j) out[j] += v;
     }
     return;
   }
-  double* __restrict sp = sc.sp;  // sum of sigma(g)
-  double* __restrict sm = sc.sm;  // sum of sigma(-g)
-  double* __restrict dot = sc.dot;
-  double* __restrict nn = sc.nn;
+  T* __restrict sp = sc.sp;  // sum of sigma(g)
+  T* __restrict sm = sc.sm;  // sum of sigma(-g)
+  T* __restrict dot = sc.dot;
+  T* __restrict nn = sc.nn;
   std::fill(sp, sp + n, 0.0);
   std::fill(sm, sm + n, 0.0);
   std::size_t k = 0;
   while (k < m) {
-    const FactorTerms& f = *e[k].f;
+    const FactorTermsT<T>& f = *e[k].f;
     if (f.set.kind == SetFactor::Kind::box) {
-      const double lo = f.set.lo[e[k].comp], hi = f.set.hi[e[k].comp];
+      const T lo = f.set.lo[e[k].comp], hi = f.set.hi[e[k].comp];
       if (e[k].g->data != nullptr) {
-        const double* __restrict a = e[k].g->data + off;
+        const T* __restrict a = e[k].g->data + off;
         for (std::size_t j = 0; j < n; ++j) {
           sp[j] += std::max(a[j] * lo, a[j] * hi);
           sm[j] -= std::min(a[j] * lo, a[j] * hi);
         }
       } else {
-        const double v = e[k].g->value;
-        const double up = std::max(v * lo, v * hi), dn = -std::min(v * lo, v * hi);
+        const T v = e[k].g->value;
+        const T up = std::max(v * lo, v * hi), dn = -std::min(v * lo, v * hi);
         for (std::size_t j = 0; j < n; ++j) {
           sp[j] += up;
           sm[j] += dn;
@@ -196,24 +202,24 @@ void add_set_bound(const std::vector<FactorTerms>& set, int i, std::size_t off, 
     std::fill(dot, dot + n, 0.0);
     std::fill(nn, nn + n, 0.0);
     for (; k < m && e[k].f == &f; ++k) {
-      const double mc = f.set.center[e[k].comp];
+      const T mc = f.set.center[e[k].comp];
       if (e[k].g->data != nullptr) {
-        const double* __restrict a = e[k].g->data + off;
+        const T* __restrict a = e[k].g->data + off;
         for (std::size_t j = 0; j < n; ++j) {
           dot[j] += a[j] * mc;
           nn[j] += a[j] * a[j];
         }
       } else {
-        const double v = e[k].g->value;
+        const T v = e[k].g->value;
         for (std::size_t j = 0; j < n; ++j) {
           dot[j] += v * mc;
           nn[j] += v * v;
         }
       }
     }
-    const double rho = f.set.radius;
+    const T rho = f.set.radius;
     for (std::size_t j = 0; j < n; ++j) {
-      const double r = rho * std::sqrt(nn[j]);
+      const T r = rho * std::sqrt(nn[j]);
       sp[j] += dot[j] + r;
       sm[j] += r - dot[j];
     }
@@ -223,24 +229,26 @@ void add_set_bound(const std::vector<FactorTerms>& set, int i, std::size_t off, 
 
 }  // namespace
 
-void hamiltonian_row(const RowHamiltonian& h, std::size_t off, std::size_t n, const double* const* p,
-                     double* __restrict out, const HamiltonianScratch& scratch) {
+template <class T>
+void hamiltonian_row(const RowHamiltonianT<T>& h, std::size_t off, std::size_t n, const T* const* p,
+                     T* __restrict out, const HamiltonianScratchT<T>& scratch) {
   std::fill(out, out + n, 0.0);
-  for (const CoefTerm& t : h.drift) add_mul(out, t.c, off, p[t.dim], n);
-  for (const FactorTerms& f : h.control) add_factor(f, /*maximize=*/true, off, n, p, out, scratch);
-  for (const FactorTerms& f : h.disturbance) add_factor(f, /*maximize=*/false, off, n, p, out, scratch);
+  for (const CoefTermT<T>& t : h.drift) add_mul(out, t.c, off, p[t.dim], n);
+  for (const FactorTermsT<T>& f : h.control) add_factor(f, /*maximize=*/true, off, n, p, out, scratch);
+  for (const FactorTermsT<T>& f : h.disturbance) add_factor(f, /*maximize=*/false, off, n, p, out, scratch);
 }
 
-void alpha_row(const RowHamiltonian& h, int i, std::size_t off, std::size_t n, double* __restrict out,
-               const HamiltonianScratch& scratch) {
+template <class T>
+void alpha_row(const RowHamiltonianT<T>& h, int i, std::size_t off, std::size_t n, T* __restrict out,
+               const HamiltonianScratchT<T>& scratch) {
   std::fill(out, out + n, 0.0);
-  for (const CoefTerm& t : h.drift) {
+  for (const CoefTermT<T>& t : h.drift) {
     if (t.dim != i) continue;
     if (t.c.data != nullptr) {
-      const double* __restrict a = t.c.data + off;
+      const T* __restrict a = t.c.data + off;
       for (std::size_t j = 0; j < n; ++j) out[j] += std::fabs(a[j]);
     } else {
-      const double v = std::fabs(t.c.value);
+      const T v = std::fabs(t.c.value);
       for (std::size_t j = 0; j < n; ++j) out[j] += v;
     }
   }
@@ -248,22 +256,25 @@ void alpha_row(const RowHamiltonian& h, int i, std::size_t off, std::size_t n, d
   add_set_bound(h.disturbance, i, off, n, out, scratch);
 }
 
-RowHamiltonian build_row_hamiltonian(const Dynamics& d, int dims, std::span<const CoefView> f0,
-                                     std::span<const CoefView> G, std::span<const CoefView> D) {
-  RowHamiltonian h;
+namespace {
+
+template <class T>
+RowHamiltonianT<T> build_hamiltonian(const Dynamics& d, int dims, std::span<const CoefViewT<T>> f0,
+                                     std::span<const CoefViewT<T>> G, std::span<const CoefViewT<T>> D) {
+  RowHamiltonianT<T> h;
   h.dims = dims;
-  auto nonzero = [](const CoefView& c) { return !(c.data == nullptr && c.value == 0.0); };
+  auto nonzero = [](const CoefViewT<T>& c) { return !(c.data == nullptr && c.value == 0.0); };
   for (std::size_t i = 0; i < d.n; ++i)
     if (nonzero(f0[i])) h.drift.push_back({static_cast<int>(i), f0[i]});
-  auto factors = [&](const InputSet& set, std::span<const CoefView> coef, std::size_t m,
-                     std::vector<FactorTerms>& out) {
+  auto factors = [&](const InputSet& set, std::span<const CoefViewT<T>> coef, std::size_t m,
+                     std::vector<FactorTermsT<T>>& out) {
     for (const SetFactor& f : set.factors) {
-      FactorTerms ft;
+      FactorTermsT<T> ft;
       ft.set = f;
       ft.columns.resize(f.dim());
       for (std::size_t c = 0; c < f.dim(); ++c)
         for (std::size_t i = 0; i < d.n; ++i) {
-          const CoefView& g = coef[i * m + f.offset + c];
+          const CoefViewT<T>& g = coef[i * m + f.offset + c];
           if (nonzero(g)) ft.columns[c].push_back({static_cast<int>(i), g});
         }
       out.push_back(std::move(ft));
@@ -275,14 +286,36 @@ RowHamiltonian build_row_hamiltonian(const Dynamics& d, int dims, std::span<cons
   for (const auto* set : {&h.control, &h.disturbance})
     for (int i = 0; i < h.dims; ++i) {
       std::size_t m = 0;
-      for (const FactorTerms& f : *set)
+      for (const FactorTermsT<T>& f : *set)
         for (const auto& col : f.columns)
-          for (const CoefTerm& t : col) m += t.dim == i ? 1 : 0;
+          for (const CoefTermT<T>& t : col) m += t.dim == i ? 1 : 0;
       if (m > kMaxBoundTerms)
         throw std::invalid_argument(fmt::format(
             "state {} has {} nonzero input coefficients in one set; at most {} are supported", i, m, kMaxBoundTerms));
     }
   return h;
 }
+
+}  // namespace
+
+RowHamiltonian build_row_hamiltonian(const Dynamics& d, int dims, std::span<const CoefView> f0,
+                                     std::span<const CoefView> G, std::span<const CoefView> D) {
+  return build_hamiltonian<double>(d, dims, f0, G, D);
+}
+
+RowHamiltonianT<float> build_row_hamiltonian(const Dynamics& d, int dims, std::span<const CoefViewT<float>> f0,
+                                             std::span<const CoefViewT<float>> G,
+                                             std::span<const CoefViewT<float>> D) {
+  return build_hamiltonian<float>(d, dims, f0, G, D);
+}
+
+template void hamiltonian_row<double>(const RowHamiltonianT<double>&, std::size_t, std::size_t, const double* const*,
+                                      double*, const HamiltonianScratchT<double>&);
+template void hamiltonian_row<float>(const RowHamiltonianT<float>&, std::size_t, std::size_t, const float* const*,
+                                     float*, const HamiltonianScratchT<float>&);
+template void alpha_row<double>(const RowHamiltonianT<double>&, int, std::size_t, std::size_t, double*,
+                                const HamiltonianScratchT<double>&);
+template void alpha_row<float>(const RowHamiltonianT<float>&, int, std::size_t, std::size_t, float*,
+                               const HamiltonianScratchT<float>&);
 
 }  // namespace hjc::rt

@@ -21,43 +21,57 @@
 
 namespace hjc::rt {
 
+// Everything below exists for T = double and T = float (the solver's
+// precision): a float Hamiltonian reads float coefficient fields and
+// computes in float; the sets' bounds are rounded to float once.
+
 /// A coefficient as a row kernel sees it: field values (data[off + j]) or a scalar.
-struct CoefView {
-  const double* data = nullptr;  ///< nullptr: the scalar `value`
-  double value = 0.0;
+template <class T>
+struct CoefViewT {
+  const T* data = nullptr;  ///< nullptr: the scalar `value`
+  T value = 0;
 };
+using CoefView = CoefViewT<double>;
 
 /// Most nonzero entries of one state's row of G (or D) within one input set.
 inline constexpr std::size_t kMaxBoundTerms = 64;
 
 /// One nonzero coefficient multiplying p_dim.
-struct CoefTerm {
+template <class T>
+struct CoefTermT {
   int dim = 0;
-  CoefView c;
+  CoefViewT<T> c;
 };
+using CoefTerm = CoefTermT<double>;
 
 /// One factor of U or D, with the nonzero entries of its columns of G (or D).
-struct FactorTerms {
-  SetFactor set;                               ///< offset, box lo/hi or ball center/radius
-  std::vector<std::vector<CoefTerm>> columns;  ///< per component of the factor: nonzero (i, G_i,offset+c)
+template <class T>
+struct FactorTermsT {
+  SetFactor set;                                   ///< offset, box lo/hi or ball center/radius
+  std::vector<std::vector<CoefTermT<T>>> columns;  ///< per component of the factor: nonzero (i, G_i,offset+c)
 };
+using FactorTerms = FactorTermsT<double>;
 
 /// The constant-folded Hamiltonian of one stage (built by the stage solver).
-struct RowHamiltonian {
+template <class T>
+struct RowHamiltonianT {
   int dims = 0;
-  std::vector<CoefTerm> drift;            ///< nonzero f0_i
-  std::vector<FactorTerms> control;       ///< factors of U (maximized)
-  std::vector<FactorTerms> disturbance;   ///< factors of D (minimized)
+  std::vector<CoefTermT<T>> drift;            ///< nonzero f0_i
+  std::vector<FactorTermsT<T>> control;       ///< factors of U (maximized)
+  std::vector<FactorTermsT<T>> disturbance;   ///< factors of D (minimized)
 };
+using RowHamiltonian = RowHamiltonianT<double>;
 
 /// Scratch rows for the kernels below (each of length >= the row length).
-struct HamiltonianScratch {
-  double* s = nullptr;
-  double* dot = nullptr;
-  double* nn = nullptr;
-  double* sp = nullptr;
-  double* sm = nullptr;
+template <class T>
+struct HamiltonianScratchT {
+  T* s = nullptr;
+  T* dot = nullptr;
+  T* nn = nullptr;
+  T* sp = nullptr;
+  T* sm = nullptr;
 };
+using HamiltonianScratch = HamiltonianScratchT<double>;
 
 /// The Hamiltonian of affine dynamics d on a grid of `dims` axes, over views
 /// of its coefficients (f0: n, G: n x nu, D: n x nd, row-major): constant
@@ -66,14 +80,19 @@ struct HamiltonianScratch {
 /// coefficients within one set.
 RowHamiltonian build_row_hamiltonian(const Dynamics& d, int dims, std::span<const CoefView> f0,
                                      std::span<const CoefView> G, std::span<const CoefView> D);
+RowHamiltonianT<float> build_row_hamiltonian(const Dynamics& d, int dims, std::span<const CoefViewT<float>> f0,
+                                             std::span<const CoefViewT<float>> G,
+                                             std::span<const CoefViewT<float>> D);
 
 /// out[j] = H(x_j, t, p_j) for the n nodes of the row at flat offset `off`,
 /// p_j = (p[0][j], ..., p[dims-1][j]).
-void hamiltonian_row(const RowHamiltonian& h, std::size_t off, std::size_t n, const double* const* p, double* out,
-                     const HamiltonianScratch& scratch);
+template <class T>
+void hamiltonian_row(const RowHamiltonianT<T>& h, std::size_t off, std::size_t n, const T* const* p, T* out,
+                     const HamiltonianScratchT<T>& scratch);
 
 /// out[j] = alpha_i(x_j, t) for the row at offset `off` (dimension i).
-void alpha_row(const RowHamiltonian& h, int i, std::size_t off, std::size_t n, double* out,
-               const HamiltonianScratch& scratch);
+template <class T>
+void alpha_row(const RowHamiltonianT<T>& h, int i, std::size_t off, std::size_t n, T* out,
+               const HamiltonianScratchT<T>& scratch);
 
 }  // namespace hjc::rt

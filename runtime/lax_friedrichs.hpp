@@ -9,27 +9,31 @@
 // term a diffusion in s, which is what monotonicity needs. Never flipped per
 // problem; tests/runtime pin it with expanding and shrinking disks.
 
+// T: double or float (the solver's precision).
+
 #include <cstddef>
 
 namespace hjc::rt {
 
 /// hhat[j] += alpha * (right[j] - left[j]) / 2  (global LF: one alpha per axis).
-inline void lax_friedrichs_add_global(double* __restrict hhat, double alpha, const double* __restrict left,
-                                      const double* __restrict right, std::size_t n) {
-  const double a = 0.5 * alpha;
+template <class T>
+inline void lax_friedrichs_add_global(T* __restrict hhat, double alpha, const T* __restrict left,
+                                      const T* __restrict right, std::size_t n) {
+  const T a = static_cast<T>(0.5 * alpha);
   for (std::size_t j = 0; j < n; ++j) hhat[j] += a * (right[j] - left[j]);
 }
 
 /// hhat[j] += alpha[j] * (right[j] - left[j]) / 2  (local LF: alpha per node).
-inline void lax_friedrichs_add_local(double* __restrict hhat, const double* __restrict alpha,
-                                     const double* __restrict left, const double* __restrict right, std::size_t n) {
-  for (std::size_t j = 0; j < n; ++j) hhat[j] += 0.5 * alpha[j] * (right[j] - left[j]);
+template <class T>
+inline void lax_friedrichs_add_local(T* __restrict hhat, const T* __restrict alpha, const T* __restrict left,
+                                     const T* __restrict right, std::size_t n) {
+  for (std::size_t j = 0; j < n; ++j) hhat[j] += T(0.5) * alpha[j] * (right[j] - left[j]);
 }
 
 /// p[j] = (left[j] + right[j]) / 2: the costate at which H is evaluated.
-inline void central_costate(double* __restrict p, const double* __restrict left, const double* __restrict right,
-                            std::size_t n) {
-  for (std::size_t j = 0; j < n; ++j) p[j] = 0.5 * (left[j] + right[j]);
+template <class T>
+inline void central_costate(T* __restrict p, const T* __restrict left, const T* __restrict right, std::size_t n) {
+  for (std::size_t j = 0; j < n; ++j) p[j] = T(0.5) * (left[j] + right[j]);
 }
 
 }  // namespace hjc::rt

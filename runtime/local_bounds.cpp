@@ -95,20 +95,21 @@ namespace {
 
 // up[j] (+)= c max(0, max(a[j], b[j]) - x[j]), down[j] (+)= c max(0, x[j] -
 // min(a[j], b[j])) for j < n; the first axis assigns
-template <bool kFirst>
-void add_rise(const double* __restrict x, const double* __restrict a, const double* __restrict b, double c,
-              std::size_t n, double* __restrict up, double* __restrict down) {
+template <bool kFirst, class T>
+void add_rise(const T* __restrict x, const T* __restrict a, const T* __restrict b, T c,
+              std::size_t n, T* __restrict up, T* __restrict down) {
   for (std::size_t j = 0; j < n; ++j) {
-    const double hi = std::max(a[j], b[j]) - x[j], lo = x[j] - std::min(a[j], b[j]);
-    const double u = c * (hi > 0.0 ? hi : 0.0), w = c * (lo > 0.0 ? lo : 0.0);
+    const T hi = std::max(a[j], b[j]) - x[j], lo = x[j] - std::min(a[j], b[j]);
+    const T u = c * (hi > T(0) ? hi : T(0)), w = c * (lo > T(0) ? lo : T(0));
     up[j] = kFirst ? u : up[j] + u;
     down[j] = kFirst ? w : down[j] + w;
   }
 }
-void add_rise(bool first, const double* x, const double* a, const double* b, double c, std::size_t n, double* up,
-              double* down) {
-  if (first) add_rise<true>(x, a, b, c, n, up, down);
-  else add_rise<false>(x, a, b, c, n, up, down);
+template <class T>
+void add_rise(bool first, const T* x, const T* a, const T* b, T c, std::size_t n, T* up,
+              T* down) {
+  if (first) add_rise<true, T>(x, a, b, c, n, up, down);
+  else add_rise<false, T>(x, a, b, c, n, up, down);
 }
 
 // The same along a unit-stride axis of n nodes, for `rows` consecutive rows
@@ -116,20 +117,20 @@ void add_rise(bool first, const double* x, const double* a, const double* b, dou
 // outer neighbour by wrap-around, or themselves). The arithmetic of every
 // node is add_rise's, so the result is bitwise the same as a call per row
 // and end; the calls were most of the cost on short rows.
-template <bool kFirst>
-void add_rise_rows(const double* __restrict x, std::size_t n, std::size_t rows, bool wrap, double c,
-                   double* __restrict up, double* __restrict down) {
-  auto one = [&](std::size_t j, double a, double b) {
-    const double hi = std::max(a, b) - x[j], lo = x[j] - std::min(a, b);
-    const double u = c * (hi > 0.0 ? hi : 0.0), w = c * (lo > 0.0 ? lo : 0.0);
+template <bool kFirst, class T>
+void add_rise_rows(const T* __restrict x, std::size_t n, std::size_t rows, bool wrap, T c,
+                   T* __restrict up, T* __restrict down) {
+  auto one = [&](std::size_t j, T a, T b) {
+    const T hi = std::max(a, b) - x[j], lo = x[j] - std::min(a, b);
+    const T u = c * (hi > T(0) ? hi : T(0)), w = c * (lo > T(0) ? lo : T(0));
     up[j] = kFirst ? u : up[j] + u;
     down[j] = kFirst ? w : down[j] + w;
   };
   for (std::size_t r = 0; r < rows; ++r) {
     const std::size_t base = r * n, last = base + n - 1;
     for (std::size_t j = base + 1; j < last; ++j) {
-      const double hi = std::max(x[j - 1], x[j + 1]) - x[j], lo = x[j] - std::min(x[j - 1], x[j + 1]);
-      const double u = c * (hi > 0.0 ? hi : 0.0), w = c * (lo > 0.0 ? lo : 0.0);
+      const T hi = std::max(x[j - 1], x[j + 1]) - x[j], lo = x[j] - std::min(x[j - 1], x[j + 1]);
+      const T u = c * (hi > T(0) ? hi : T(0)), w = c * (lo > T(0) ? lo : T(0));
       up[j] = kFirst ? u : up[j] + u;
       down[j] = kFirst ? w : down[j] + w;
     }
@@ -140,17 +141,20 @@ void add_rise_rows(const double* __restrict x, std::size_t n, std::size_t rows, 
 
 }  // namespace
 
-void clip_to_reach(const Grid& g, int m, const double* v, std::size_t off, std::size_t len, const double* c,
-                   const std::uint8_t* near, double* o, double* up, double* down) {
-  const double* x = v + off;
+template <class T>
+void clip_to_reach(const Grid& g, int m, const T* v, std::size_t off, std::size_t len, const double* cd,
+                   const std::uint8_t* near, T* o, T* up, T* down) {
+  const T* x = v + off;
+  T c[kMaxDims];
+  for (int k = 0; k < g.dims(); ++k) c[k] = static_cast<T>(cd[k]);
   const MultiIndex idx = g.multi(off);
   // axes 0..m: the neighbouring blocks at -+stride(k); on a non-periodic edge
   // the block itself stands in (near is 0 there, and it adds nothing)
   for (int k = 0; k <= m; ++k) {
     const std::size_t n = g.extent(k), s = g.stride(k), ik = idx[static_cast<std::size_t>(k)];
     const bool wrap = g.boundary(k) == AxisBoundary::periodic;
-    const double* a = ik > 0 ? x - s : (wrap ? x + (n - 1) * s : x);
-    const double* b = ik + 1 < n ? x + s : (wrap ? x - (n - 1) * s : x);
+    const T* a = ik > 0 ? x - s : (wrap ? x + (n - 1) * s : x);
+    const T* b = ik + 1 < n ? x + s : (wrap ? x - (n - 1) * s : x);
     add_rise(k == 0, x, a, b, c[k], len, up, down);
   }
   // axes after m: within the block; the first and last rows of each chunk
@@ -159,13 +163,13 @@ void clip_to_reach(const Grid& g, int m, const double* v, std::size_t off, std::
     const std::size_t n = g.extent(k), s = g.stride(k), chunk = n * s, outer = len / chunk, last = chunk - s;
     const bool wrap = g.boundary(k) == AxisBoundary::periodic;
     if (s == 1 && n >= 2) {  // the last axis: every row in one call
-      if (k == 0) add_rise_rows<true>(x, n, outer, wrap, c[k], up, down);
-      else add_rise_rows<false>(x, n, outer, wrap, c[k], up, down);
+      if (k == 0) add_rise_rows<true, T>(x, n, outer, wrap, c[k], up, down);
+      else add_rise_rows<false, T>(x, n, outer, wrap, c[k], up, down);
       continue;
     }
     for (std::size_t ch = 0; ch < outer; ++ch) {
       const std::size_t base = ch * chunk;
-      const double* xc = x + base;
+      const T* xc = x + base;
       const bool first = k == 0;  // m = -1: axis 0 lies within the block
       add_rise(first, xc + s, xc, xc + 2 * s, c[k], last - s, up + base + s, down + base + s);
       add_rise(first, xc, wrap ? xc + last : xc, xc + s, c[k], s, up + base, down + base);
@@ -174,11 +178,16 @@ void clip_to_reach(const Grid& g, int m, const double* v, std::size_t off, std::
     }
   }
   for (std::size_t j = 0; j < len; ++j) {
-    const double hi = x[j] + up[j], lo = x[j] - down[j];
-    const double clipped = o[j] > hi ? hi : (o[j] < lo ? lo : o[j]);
+    const T hi = x[j] + up[j], lo = x[j] - down[j];
+    const T clipped = o[j] > hi ? hi : (o[j] < lo ? lo : o[j]);
     o[j] = near[j] ? clipped : o[j];
   }
 }
+
+template void clip_to_reach<double>(const Grid&, int, const double*, std::size_t, std::size_t, const double*,
+                                    const std::uint8_t*, double*, double*, double*);
+template void clip_to_reach<float>(const Grid&, int, const float*, std::size_t, std::size_t, const double*,
+                                   const std::uint8_t*, float*, float*, float*);
 
 }  // namespace hjc::rt
 

@@ -65,18 +65,28 @@ std::uint64_t physical_memory_bytes() {
 }
 
 std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts, const SolverSettings& settings) {
-  const std::uint64_t arr = static_cast<std::uint64_t>(grid.size()) * sizeof(double);
+  const bool single = settings.precision == Precision::float32;
+  const std::uint64_t nodes = grid.size();
+  const std::uint64_t arr = nodes * sizeof(double);
+  const std::uint64_t value = nodes * (single ? sizeof(float) : sizeof(double));  // V in the solver's precision
   std::uint64_t total = 0;
-  total += arr * counts.stages * (settings.rk_order >= 2 ? 3 : 2);  // v and the Runge-Kutta buffers
-  total += arr * counts.fields;
+  total += value * counts.stages * (settings.rk_order >= 2 ? 3 : 2);  // v and the Runge-Kutta buffers
+  // sources stay double; in single precision a coefficient field also has a
+  // float copy for the Hamiltonian (counted for every field: at most)
+  total += (arr + (single ? nodes * sizeof(float) : 0)) * counts.fields;
   total += static_cast<std::uint64_t>(counts.stages) * edge_bounds_doubles(grid) * sizeof(double);
-  total += arr * counts.snapshots;
+  total += arr * counts.snapshots;  // handed back in double (StageResult)
   if (settings.local_bounds)  // the binding and near masks
     total += static_cast<std::uint64_t>(counts.stages) * grid.size() * 2;
-  if (grid.dims() > 0)
+  if (grid.dims() > 0) {
+    const BlockPlan plan(grid);
+    const std::uint64_t per_thread =
+        single ? BlockScratchT<float>::values(grid.dims(), plan) * sizeof(float) + AlphaScratch::doubles(plan) * sizeof(double)
+               : BlockScratch::values(grid.dims(), plan) * sizeof(double);
     total += static_cast<std::uint64_t>(settings.threads > 0 ? static_cast<unsigned>(settings.threads)
                                                              : std::max(1u, std::thread::hardware_concurrency())) *
-             BlockScratch::doubles(grid.dims(), BlockPlan(grid)) * sizeof(double);
+             per_thread;
+  }
   return total;
 }
 

@@ -3,6 +3,9 @@
 // q, both at the step's new time), applied after every full time step, and
 // the NaN check that must come before it (max/min would hide a NaN).
 // Constant tubes are scalars; r = -inf or q = +inf are skipped entirely.
+// V's values are T (double or float, the solver's precision); tubes are
+// double and are rounded to T where they set V, so that v == T(r) holds
+// exactly at a node the target set.
 
 #include <algorithm>
 #include <cstddef>
@@ -16,7 +19,8 @@ struct TubeView {
 };
 
 /// 1 when any of v[0..n) is NaN.
-inline int any_nan(const double* __restrict v, std::size_t n) {
+template <class T>
+inline int any_nan(const T* __restrict v, std::size_t n) {
   int bad = 0;
   for (std::size_t i = 0; i < n; ++i) bad |= static_cast<int>(v[i] != v[i]);
   return bad;
@@ -24,16 +28,19 @@ inline int any_nan(const double* __restrict v, std::size_t n) {
 
 /// v[i] <- min(hi, max(lo, v[i])) for i < n: the discrete maximum principle
 /// of one step before the projection (stage_solver.cpp, "Bounds").
-inline void clip_to_range(double* __restrict v, std::size_t n, double lo, double hi) {
-  for (std::size_t i = 0; i < n; ++i) v[i] = std::min(hi, std::max(lo, v[i]));
+template <class T>
+inline void clip_to_range(T* __restrict v, std::size_t n, double lo, double hi) {
+  const T l = static_cast<T>(lo), h = static_cast<T>(hi);
+  for (std::size_t i = 0; i < n; ++i) v[i] = std::min(h, std::max(l, v[i]));
 }
 
 /// Folds v[0..n) into the running range [lo, hi].
-inline void extend_range(const double* __restrict v, std::size_t n, double& lo, double& hi) {
+template <class T>
+inline void extend_range(const T* __restrict v, std::size_t n, double& lo, double& hi) {
   double a = lo, b = hi;
   for (std::size_t i = 0; i < n; ++i) {
-    a = std::min(a, v[i]);
-    b = std::max(b, v[i]);
+    a = std::min(a, static_cast<double>(v[i]));
+    b = std::max(b, static_cast<double>(v[i]));
   }
   lo = a;
   hi = b;
@@ -74,19 +81,20 @@ inline void fold_claims(TubeView r, TubeView q, std::size_t n, double& lo, doubl
 
 /// v[i] <- min(q[i], max(r[i], v[i])) for i < n; r and q read at the same
 /// offset as v (the caller offsets their pointers).
-inline void gra_project(double* __restrict v, std::size_t n, TubeView r, TubeView q) {
+template <class T>
+inline void gra_project(T* __restrict v, std::size_t n, TubeView r, TubeView q) {
   if (r.values != nullptr) {
     const double* __restrict rv = r.values;
-    for (std::size_t i = 0; i < n; ++i) v[i] = std::max(rv[i], v[i]);
+    for (std::size_t i = 0; i < n; ++i) v[i] = std::max(static_cast<T>(rv[i]), v[i]);
   } else if (r.value != -__builtin_inf()) {
-    const double rc = r.value;
+    const T rc = static_cast<T>(r.value);
     for (std::size_t i = 0; i < n; ++i) v[i] = std::max(rc, v[i]);
   }
   if (q.values != nullptr) {
     const double* __restrict qv = q.values;
-    for (std::size_t i = 0; i < n; ++i) v[i] = std::min(qv[i], v[i]);
+    for (std::size_t i = 0; i < n; ++i) v[i] = std::min(static_cast<T>(qv[i]), v[i]);
   } else if (q.value != __builtin_inf()) {
-    const double qc = q.value;
+    const T qc = static_cast<T>(q.value);
     for (std::size_t i = 0; i < n; ++i) v[i] = std::min(qc, v[i]);
   }
 }
@@ -95,15 +103,15 @@ namespace detail {
 // mark_binding's loop with r and q each an array or one value, chosen at
 // compile time so that the loop vectorizes (a pointer test per node would
 // keep it scalar).
-template <bool kRArray, bool kQArray>
-inline bool mark_binding_loop(const double* __restrict v, std::size_t n, TubeView r, TubeView q,
+template <bool kRArray, bool kQArray, class T>
+inline bool mark_binding_loop(const T* __restrict v, std::size_t n, TubeView r, TubeView q,
                               unsigned char* __restrict b) {
   unsigned char changed = 0;
   const double* __restrict rv = r.values;
   const double* __restrict qv = q.values;
   for (std::size_t i = 0; i < n; ++i) {
-    const double ri = kRArray ? rv[i] : r.value;
-    const double qi = kQArray ? qv[i] : q.value;
+    const T ri = static_cast<T>(kRArray ? rv[i] : r.value);
+    const T qi = static_cast<T>(kQArray ? qv[i] : q.value);
     const auto m = static_cast<unsigned char>((v[i] == qi) | (v[i] == ri));
     changed |= static_cast<unsigned char>(m ^ b[i]);
     b[i] = m;
@@ -116,13 +124,14 @@ inline bool mark_binding_loop(const double* __restrict v, std::size_t n, TubeVie
 /// v[i] == r[i]): the nodes whose value the constraint or the target sets,
 /// where the projection's kinks lie (local_bounds.hpp). Returns whether any
 /// b[i] changed.
-inline bool mark_binding(const double* __restrict v, std::size_t n, TubeView r, TubeView q,
+template <class T>
+inline bool mark_binding(const T* __restrict v, std::size_t n, TubeView r, TubeView q,
                          unsigned char* __restrict b) {
   if (r.values != nullptr)
-    return q.values != nullptr ? detail::mark_binding_loop<true, true>(v, n, r, q, b)
-                               : detail::mark_binding_loop<true, false>(v, n, r, q, b);
-  return q.values != nullptr ? detail::mark_binding_loop<false, true>(v, n, r, q, b)
-                             : detail::mark_binding_loop<false, false>(v, n, r, q, b);
+    return q.values != nullptr ? detail::mark_binding_loop<true, true, T>(v, n, r, q, b)
+                               : detail::mark_binding_loop<true, false, T>(v, n, r, q, b);
+  return q.values != nullptr ? detail::mark_binding_loop<false, true, T>(v, n, r, q, b)
+                             : detail::mark_binding_loop<false, false, T>(v, n, r, q, b);
 }
 
 }  // namespace hjc::rt

@@ -18,22 +18,24 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <type_traits>
 
 namespace hjc::rt {
 namespace detail {
 
 // Left and right derivatives of `in` along every axis for the block at `off`
 // (block number blk), into sc.left / sc.right.
-void GroupSolver::block_derivatives(StageState& s, BlockScratch& sc, const double* in, std::size_t blk,
-                                    std::size_t off, const double* inv_dx) {
+template <class T>
+void GroupSolver<T>::block_derivatives(StageState& s, BlockScratch& sc, const T* in, std::size_t blk,
+                                       std::size_t off, const T* inv_dx) {
   const int d = grid_.dims();
   const std::size_t len = blocks_.len;
   const MultiIndex m = grid_.multi(off);
-  const double* vin = in + off;
+  const T* vin = in + off;
   // axes k <= m: whole blocks at offsets +-r stride(k)
   for (int k = 0; k <= blocks_.m; ++k) {
     const std::size_t ik = m[static_cast<std::size_t>(k)], nk = grid_.extent(k);
-    StencilRows rows;
+    StencilRowsT<T> rows;
     if (k == blocks_.m && grid_.boundary(k) != AxisBoundary::periodic && nk > 2 * kGhostWidth) {
       // consecutive blocks are consecutive rows of axis m: the ghost rows
       // beyond an end are the same for the three blocks next to it
@@ -74,7 +76,7 @@ void GroupSolver::block_derivatives(StageState& s, BlockScratch& sc, const doubl
       continue;
     }
     const std::size_t n = outer * pchunk - 2 * kGhostWidth * inner;
-    StencilRows rows{};
+    StencilRowsT<T> rows{};
     for (int r = 0; r < 7; ++r) rows.row[r] = sc.pad_in + static_cast<std::size_t>(r) * inner;
     kernel_(rows, n, inv_dx[k], sc.pad_left, sc.pad_right);
     for (std::size_t o = 0; o < outer; ++o) {
@@ -87,8 +89,9 @@ void GroupSolver::block_derivatives(StageState& s, BlockScratch& sc, const doubl
 // The end of a step for the block at `off` of slab si, o = its new values:
 // the NaN check, the step bounds, the local bounds, the projection with r, q
 // at the new time, and the binding mark.
-void GroupSolver::finish_block(StageState& s, BlockScratch& sc, Projection& proj, std::size_t si, std::size_t off,
-                               double* o, double dt, const double* inv_dx) {
+template <class T>
+void GroupSolver<T>::finish_block(StageState& s, BlockScratch& sc, Projection& proj, std::size_t si,
+                                  std::size_t off, T* o, double dt, const double* inv_dx) {
   const std::size_t len = blocks_.len;
   std::size_t& first = proj.first_nan[si];
   if (any_nan(o, len) && first == static_cast<std::size_t>(-1))
@@ -118,14 +121,19 @@ void GroupSolver::finish_block(StageState& s, BlockScratch& sc, Projection& proj
 // out = a v + b (in + dt Hhat(in, t)) over the whole grid.
 // With `proj` (the last RK stage of a step), each block is finished
 // (finish_block) right after it is computed, while it is still in cache.
-void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double a, double b, double dt, double t,
-                           Projection* proj, GhostRanges* ghosts, bool near) {
+template <class T>
+void GroupSolver<T>::rk_stage(StageState& s, const T* in, T* out, double a, double b, double dt, double t,
+                              Projection* proj, GhostRanges* ghosts, bool near) {
   evaluate_coefficients(s, t);
   const int d = grid_.dims();
   const bool local = settings_.dissipation == Dissipation::local_lf;
-  const double* v0 = s.v.data();
+  const T* v0 = s.v.data();
   double inv_dx[kMaxDims];
-  for (int k = 0; k < d; ++k) inv_dx[k] = 1.0 / grid_.spacing(k);
+  T inv_dx_t[kMaxDims];  // the kernels' (inv_dx itself for the local bounds' reach)
+  for (int k = 0; k < d; ++k) {
+    inv_dx[k] = 1.0 / grid_.spacing(k);
+    inv_dx_t[k] = static_cast<T>(inv_dx[k]);
+  }
   for_slabs([&](const Slab& slab, std::size_t w) {
     const auto started = std::chrono::steady_clock::now();
     BlockScratch& sc = scratch_[w];
@@ -137,7 +145,7 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
     const std::size_t len = blocks_.len;
     for (std::size_t blk = slab.begin * blocks_.per_layer; blk < slab.end * blocks_.per_layer; ++blk) {
       const std::size_t off = blk * len;
-      block_derivatives(s, sc, in, blk, off, inv_dx);
+      block_derivatives(s, sc, in, blk, off, inv_dx_t);
       for (int k = 0; k < d; ++k) central_costate(sc.p[k], sc.left[k], sc.right[k], len);
       hamiltonian_row(s.ham, off, len, sc.p, sc.hhat, sc.ham);
       for (int k = 0; k < d; ++k) {
@@ -164,18 +172,21 @@ void GroupSolver::rk_stage(StageState& s, const double* in, double* out, double 
 // than it can reach: sum_k alpha_k dt / dx_k times the rise (fall) to the
 // neighbours along axis k (clip_to_reach, in the last RK stage). Both
 // masks depend only on the state.
-bool GroupSolver::near_is_stale(const StageState& s) {
+template <class T>
+bool GroupSolver<T>::near_is_stale(const StageState& s) {
   // Unchanged binding: near is still what it was made from.
   return !s.binding.empty() &&
          std::any_of(s.binding_changed.begin(), s.binding_changed.end(), [](std::uint8_t c) { return c != 0; });
 }
 
-void GroupSolver::near_of_slab(StageState& s, const Slab& slab, std::size_t si, std::size_t w) {
+template <class T>
+void GroupSolver<T>::near_of_slab(StageState& s, const Slab& slab, std::size_t si, std::size_t w) {
   near_count_[si] =
       near_binding(grid_, s.binding.data(), s.near.data(), kLocalRadius, slab.begin, slab.end, scratch_[w].layer_mask);
 }
 
-void GroupSolver::near_done(StageState& s) {
+template <class T>
+void GroupSolver<T>::near_done(StageState& s) {
   s.near_any = std::any_of(near_count_.begin(), near_count_.end(), [](std::size_t c) { return c != 0; });
   std::fill(s.binding_changed.begin(), s.binding_changed.end(), std::uint8_t{0});
 }
@@ -183,7 +194,8 @@ void GroupSolver::near_done(StageState& s) {
 // A pass of its own, for a one-stage RK (whose only stage writes the binding
 // mask while the slabs would read it); otherwise the first RK stage's slabs
 // remake the near mask on their way (rk_stage's `near`).
-void GroupSolver::prepare_local_bounds(StageState& s) {
+template <class T>
+void GroupSolver<T>::prepare_local_bounds(StageState& s) {
   for_slabs([&](const Slab& slab, std::size_t w) {
     near_of_slab(s, slab, static_cast<std::size_t>(&slab - slabs_.data()), w);
   });
@@ -193,12 +205,13 @@ void GroupSolver::prepare_local_bounds(StageState& s) {
 // One time step t -> t_new = t - dt of stage s: the RK stages, the last one
 // fused with the NaN check and the projection with r, q at t_new (tubes that
 // read earlier stages of the group see them already at t_new).
-void GroupSolver::step(StageState& s, double t, double dt, double t_new) {
+template <class T>
+void GroupSolver<T>::step(StageState& s, double t, double dt, double t_new) {
   const RkScheme rk = tvd_rk(settings_.rk_order);
   // buffers: stage 1 v -> w1, stage 2 w1 -> w2, stage 3 w2 -> w1; the result
   // is swapped into v.
-  double* bufs[2] = {s.w1.data(), s.w2.empty() ? nullptr : s.w2.data()};
-  const double* in = s.v.data();
+  T* bufs[2] = {s.w1.data(), s.w2.empty() ? nullptr : s.w2.data()};
+  const T* in = s.v.data();
   int outbuf = 0;
   Projection proj;
   // Bounds (the maximum principle). H(x, 0) = 0, so constants solve the
@@ -230,7 +243,7 @@ void GroupSolver::step(StageState& s, double t, double dt, double t_new) {
   if (remake_near && rk.stages == 1) prepare_local_bounds(s);
   for (int k = 0; k < rk.stages; ++k) {
     const RkStage& st = rk.stage[k];
-    double* out = bufs[outbuf];
+    T* out = bufs[outbuf];
     const bool last = k + 1 == rk.stages;
     if (last) {
       proj.lo = s.bound_lo;
@@ -270,14 +283,16 @@ void GroupSolver::step(StageState& s, double t, double dt, double t_new) {
 // (a slab with more nodes near binding ones, or with a grid end, costs
 // more), so that no thread waits for the other at the end of every RK
 // stage. Values do not depend on the split (bitwise).
-void GroupSolver::balance() {
+template <class T>
+void GroupSolver<T>::balance() {
   if (slabs_.size() > 1) slabs_ = balance_slabs(slabs_, slab_seconds_);
   std::fill(slab_seconds_.begin(), slab_seconds_.end(), 0.0);
 }
 
 // The times every step must land on: each output time below t1, and t0;
 // decreasing.
-std::vector<double> GroupSolver::landmarks() const {
+template <class T>
+std::vector<double> GroupSolver<T>::landmarks() const {
   const double t0 = group_[0].t0, t1 = group_[0].t1;
   std::vector<double> marks{t0};
   for (const auto& s : states_)
@@ -290,7 +305,8 @@ std::vector<double> GroupSolver::landmarks() const {
 
 // The step from t: the CFL step over every stage of the group, shortened to
 // land on `next` (a step within 1e-9 of it lands on it). Returns {dt, t_new}.
-std::pair<double, double> GroupSolver::next_step(double t, double next) {
+template <class T>
+std::pair<double, double> GroupSolver<T>::next_step(double t, double next) {
   double dt_cfl = kInfinity;
   for (auto& s : states_) {
     update_alpha(s, t);
@@ -316,7 +332,8 @@ std::pair<double, double> GroupSolver::next_step(double t, double next) {
   return {dt_cfl, t - dt_cfl};
 }
 
-GroupResult GroupSolver::results(std::size_t steps, std::uint64_t need) {
+template <class T>
+GroupResult GroupSolver<T>::results(std::size_t steps, std::uint64_t need) {
   GroupResult res;
   res.steps = steps;
   res.rk_stages = static_cast<std::size_t>(settings_.rk_order);
@@ -327,20 +344,26 @@ GroupResult GroupSolver::results(std::size_t steps, std::uint64_t need) {
     sr.outputs = std::move(s.outputs);
     sr.edge_ghosts = s.edges.ghosts_of(grid_, s.v.data());
     sr.step_bounds = StepBounds{s.bound_lo, s.bound_hi};
-    sr.value_t0 = std::move(s.v);
+    if constexpr (std::is_same_v<T, double>) {
+      sr.value_t0 = std::move(s.v);
+    } else {
+      sr.value_t0.assign(s.v.begin(), s.v.end());
+      std::vector<T>().swap(s.v);
+    }
     res.stages.push_back(std::move(sr));
   }
   return res;
 }
 
-GroupResult GroupSolver::solve() {
+template <class T>
+GroupResult GroupSolver<T>::solve() {
   const auto start = std::chrono::steady_clock::now();
   const std::uint64_t need = setup();
   const double t0 = group_[0].t0, t1 = group_[0].t1;
   const std::vector<double> marks = landmarks();
   auto snapshot = [&](StageState& s, double t) {
     if (std::find(s.output_times.begin(), s.output_times.end(), t) != s.output_times.end())
-      s.outputs.push_back(Snapshot{t, s.v});
+      s.outputs.push_back(Snapshot{t, std::vector<double>(s.v.begin(), s.v.end())});
   };
   for (auto& s : states_) {
     terminal(s);
@@ -365,13 +388,14 @@ GroupResult GroupSolver::solve() {
   return res;
 }
 
+template class GroupSolver<double>;
+template class GroupSolver<float>;
+
 }  // namespace detail
 
-
-
 GroupResult solve_group(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {
-  detail::GroupSolver solver(grid, group, settings);
-  return solver.solve();
+  if (settings.precision == Precision::float32) return detail::GroupSolver<float>(grid, group, settings).solve();
+  return detail::GroupSolver<double>(grid, group, settings).solve();
 }
 
 GroupResult solve_stage(const Grid& grid, const Stage& stage, const SolverSettings& settings) {

@@ -36,12 +36,15 @@ inline RkScheme tvd_rk(int order) {
 }
 
 /// out[j] = a v[j] + b (in[j] + dt hhat[j])  (a == 0: out = in + dt hhat exactly).
-inline void rk_combine(double* __restrict out, double a, const double* __restrict v, double b,
-                       const double* __restrict in, double dt, const double* __restrict hhat, std::size_t n) {
+/// T: double or float (the solver's precision); a, b and dt are rounded to T.
+template <class T>
+inline void rk_combine(T* __restrict out, double a, const T* __restrict v, double b, const T* __restrict in,
+                       double dt, const T* __restrict hhat, std::size_t n) {
+  const T at = static_cast<T>(a), bt = static_cast<T>(b), dtt = static_cast<T>(dt);
   if (a == 0.0) {
-    for (std::size_t j = 0; j < n; ++j) out[j] = in[j] + dt * hhat[j];
+    for (std::size_t j = 0; j < n; ++j) out[j] = in[j] + dtt * hhat[j];
   } else {
-    for (std::size_t j = 0; j < n; ++j) out[j] = a * v[j] + b * (in[j] + dt * hhat[j]);
+    for (std::size_t j = 0; j < n; ++j) out[j] = at * v[j] + bt * (in[j] + dtt * hhat[j]);
   }
 }
 

@@ -10,6 +10,7 @@
 namespace hjc::rt {
 
 /// Left/right ENO2 derivatives of n positions (reads rows 1..5).
-void eno2_row(const StencilRows& s, std::size_t n, double inv_dx, double* left, double* right);
+template <class T>
+void eno2_row(const StencilRowsT<T>& s, std::size_t n, std::type_identity_t<T> inv_dx, T* left, T* right);
 
 }  // namespace hjc::rt

@@ -7,6 +7,7 @@
 
 namespace hjc::rt {
 
-void eno3_row(const StencilRows& s, std::size_t n, double inv_dx, double* left, double* right);
+template <class T>
+void eno3_row(const StencilRowsT<T>& s, std::size_t n, std::type_identity_t<T> inv_dx, T* left, T* right);
 
 }  // namespace hjc::rt

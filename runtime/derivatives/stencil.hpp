@@ -11,16 +11,24 @@
 //     i_k + r - 3 (ghost rows, made by the boundary handling, where i_k + r - 3
 //     falls outside [0, n_k)), j running along the last axis.
 
+// Every kernel exists for T = double and T = float (the solver's precision,
+// SolverSettings::precision); a float kernel computes in float throughout.
+
 #include <cstddef>
+#include <type_traits>
 
 namespace hjc::rt {
 
-struct StencilRows {
-  const double* row[7];  ///< row[r][j] = v at offset r - 3 along the axis, position j
+template <class T>
+struct StencilRowsT {
+  const T* row[7];  ///< row[r][j] = v at offset r - 3 along the axis, position j
 };
+using StencilRows = StencilRowsT<double>;
 
 /// Signature shared by the derivative kernels of derivatives/*.hpp.
-using DerivativeRowKernel = void (*)(const StencilRows& s, std::size_t n, double inv_dx, double* left,
-                                     double* right);
+template <class T>
+using DerivativeRowKernelT = void (*)(const StencilRowsT<T>& s, std::size_t n, std::type_identity_t<T> inv_dx,
+                                      T* left, T* right);
+using DerivativeRowKernel = DerivativeRowKernelT<double>;
 
 }  // namespace hjc::rt

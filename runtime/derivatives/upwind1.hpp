@@ -7,6 +7,7 @@
 namespace hjc::rt {
 
 /// Left/right first-order derivatives of n positions (reads rows 2..4).
-void upwind1_row(const StencilRows& s, std::size_t n, double inv_dx, double* left, double* right);
+template <class T>
+void upwind1_row(const StencilRowsT<T>& s, std::size_t n, std::type_identity_t<T> inv_dx, T* left, T* right);
 
 }  // namespace hjc::rt

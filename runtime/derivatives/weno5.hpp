@@ -15,11 +15,29 @@
 
 #include "runtime/derivatives/stencil.hpp"
 
+#include <type_traits>
+
 namespace hjc::rt {
 
 inline constexpr double kWenoEpsilon = 1e-6;
 
-void weno5_row(const StencilRows& s, std::size_t n, double inv_dx, double* left, double* right);
+/// The floor added to the scaled smoothness indicators (with eps above) so
+/// that a flat stencil divides by no zero: 12 * 1e-99 dx^2 in double. In
+/// float that underflows, and 1 / (S + eps)^2 must stay a normal float, so
+/// the floor is 1e-18 in V units: it matters only where every undivided
+/// difference is below about 3e-7, under a float's resolution of V, where
+/// the weights become the linear ones.
+template <class T>
+inline T weno5_floor(double inv_dx) {
+  if constexpr (std::is_same_v<T, float>) {
+    return 1e-18f;
+  } else {
+    return 12.0 * 1e-99 / (inv_dx * inv_dx);
+  }
+}
+
+template <class T>
+void weno5_row(const StencilRowsT<T>& s, std::size_t n, std::type_identity_t<T> inv_dx, T* left, T* right);
 
 /// The two halves of weno5_row for a driver that walks an axis row by row
 /// and keeps the weights of one row for the next (D+ at row i uses the
@@ -27,11 +45,13 @@ void weno5_row(const StencilRows& s, std::size_t n, double inv_dx, double* left,
 /// weno5_left_betas: beta_k = 1 / (S_k + eps)^2 (scaled as in the kernel) of
 /// the left-biased stencils of the row whose offsets -3..+2 are
 /// s.row[first .. first + 5] (first = 0: row i; first = 1: row i + 1).
-void weno5_left_betas(const StencilRows& s, int first, std::size_t n, double inv_dx, double* b1, double* b2,
-                      double* b3);
+template <class T>
+void weno5_left_betas(const StencilRowsT<T>& s, int first, std::size_t n, std::type_identity_t<T> inv_dx, T* b1,
+                      T* b2, T* b3);
 /// D-, D+ at row i from its 7 rows, its betas bc[0..2] and those of row i + 1, bn[0..2].
-void weno5_from_betas(const StencilRows& s, std::size_t n, double inv_dx, const double* const* bc,
-                      const double* const* bn, double* left, double* right);
+template <class T>
+void weno5_from_betas(const StencilRowsT<T>& s, std::size_t n, std::type_identity_t<T> inv_dx, const T* const* bc,
+                      const T* const* bn, T* left, T* right);
 
 /// The same along an axis sampled at `stride` in one padded buffer (the
 /// layout of fill_padded_axis): `outer` chunks of `chunk` output positions,
@@ -41,7 +61,8 @@ void weno5_from_betas(const StencilRows& s, std::size_t n, double inv_dx, const 
 /// stencils of q + stride mirrored, so the smoothness indicators and their
 /// weights are computed once per position instead of twice.
 /// `work`: 3 ((outer - 1) pchunk + chunk + stride) doubles.
-void weno5_strided(const double* c, std::size_t outer, std::size_t chunk, std::size_t pchunk, std::size_t stride,
-                   double inv_dx, double* left, double* right, double* work);
+template <class T>
+void weno5_strided(const T* c, std::size_t outer, std::size_t chunk, std::size_t pchunk, std::size_t stride,
+                   std::type_identity_t<T> inv_dx, T* left, T* right, T* work);
 
 }  // namespace hjc::rt

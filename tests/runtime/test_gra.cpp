@@ -263,32 +263,7 @@ TEST(Lockstep, ATubeMayOnlyReadAnEarlierStage) {
 
 // ---- determinism -------------------------------------------------------------
 
-Grid air3d_grid(std::size_t nx, std::size_t ny, std::size_t npsi) {
-  return Grid({Axis{"x", -6, 20, nx, false}, Axis{"y", -10, 10, ny, false},
-               Axis{"psi", 0, 2 * std::numbers::pi, npsi, true}});
-}
-
-// Air3D: x' = -ve + vp cos psi + w y, y' = vp sin psi - w x, psi' = v - w;
-// control w in [-1, 1] (maximizes), disturbance v in [-1, 1].
-Stage air3d_stage(const Grid& g, double T) {
-  auto dyn = std::make_shared<Dynamics>(Dynamics::zeros(3, 1, 1));
-  dyn->f0[0] = Source::field(sample(g, [](auto x) { return -5.0 + 5.0 * std::cos(x[2]); }));
-  dyn->f0[1] = Source::field(sample(g, [](auto x) { return 5.0 * std::sin(x[2]); }));
-  dyn->g(0, 0) = Source::field(sample(g, [](auto x) { return x[1]; }));
-  dyn->g(1, 0) = Source::field(sample(g, [](auto x) { return -x[0]; }));
-  dyn->g(2, 0) = Source::constant(-1.0);
-  dyn->dcoef(2, 0) = Source::constant(1.0);
-  dyn->U.factors = {SetFactor::box(0, {-1.0}, {1.0})};
-  dyn->Dset.factors = {SetFactor::box(0, {-1.0}, {1.0})};
-  Stage st;
-  st.name = "air3d";
-  st.t0 = 0;
-  st.t1 = T;
-  st.dynamics = dyn;
-  st.constraint = Source::field(sample(g, [](auto x) { return std::hypot(x[0], x[1]) - 5.0; }));
-  st.terminal = Source::constant(kInf);
-  return st;
-}
+// air3d_grid, air3d_stage: problems.hpp
 
 TEST(Determinism, OneAndTwoThreadsAreBitwiseEqual) {
   const Grid g = air3d_grid(21, 16, 12);
