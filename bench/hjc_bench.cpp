@@ -7,7 +7,8 @@
 //                   throughput; robust to other jobs on a shared machine)
 //   steps           time steps of one solve
 // The second argument, where given, is 0 to solve without the local bounds
-// (SolverSettings::local_bounds): their cost, measured in the same run.
+// (SolverSettings::local_bounds): their cost, measured in the same run. The
+// third, where given, is 1 to solve in single precision (float32).
 // Run: build/bench/hjc-bench  (--benchmark_filter=air3d etc.)
 
 #include "bench/problems.hpp"
@@ -31,6 +32,7 @@ void run(benchmark::State& state, const BenchProblem& p, Scheme scheme) {
   set.threads = static_cast<int>(state.range(0));
   set.scheme = scheme;
   if (state.range(1) == 0) set.local_bounds = false;
+  if (state.range(2) == 1) set.precision = Precision::float32;
   double updates = 0, stages = 0, wall = 0;
   std::size_t steps = 0;
   const std::clock_t cpu0 = std::clock();
@@ -52,6 +54,7 @@ void run(benchmark::State& state, const BenchProblem& p, Scheme scheme) {
   state.counters["nodes"] = benchmark::Counter(static_cast<double>(p.grid.size()));
   state.counters["threads"] = benchmark::Counter(static_cast<double>(set.threads));
   state.counters["local"] = benchmark::Counter(set.local_bounds ? 1.0 : 0.0);
+  state.counters["single"] = benchmark::Counter(set.precision == Precision::float32 ? 1.0 : 0.0);
 }
 
 void BM_drone2d_weno5(benchmark::State& s) {
@@ -90,7 +93,7 @@ void BM_kernel_weno5(benchmark::State& s) { kernel(s, &weno5_row); }
 // The strided WENO5 on a padded block: 40 rows of 50 (Air3D's inner axes), stride 50.
 void BM_kernel_weno5_strided(benchmark::State& state) {
   const std::size_t stride = 50, n = 40 * stride;
-  std::vector<double> buf(n + 6 * stride), L(n), R(n), work(3 * (n + stride));
+  std::vector<double> buf(n + 6 * stride), L(n), R(n), work(5 * (n + stride));
   for (std::size_t i = 0; i < buf.size(); ++i) buf[i] = std::sin(0.001 * static_cast<double>(i));
   for (auto _ : state) {
     weno5_strided(buf.data() + 3 * stride, 1, n, n + 6 * stride, stride, 10.0, L.data(), R.data(), work.data());
@@ -124,10 +127,16 @@ BENCHMARK(BM_kernel_weno5_rows_block);
 BENCHMARK(BM_kernel_eno3);
 BENCHMARK(BM_kernel_upwind1);
 
-// {threads, local bounds}
-BENCHMARK(BM_drone2d_weno5)->Args({1, 1})->Args({2, 1})->Args({1, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_drone2d_eno3)->Args({1, 1})->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_air3d_weno5)->Args({1, 1})->Args({2, 1})->Args({1, 0})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
-BENCHMARK(BM_robots4d_weno5)->Args({1, 1})->Args({2, 1})->Args({1, 0})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+// {threads, local bounds, single precision}
+BENCHMARK(BM_drone2d_weno5)
+    ->Args({1, 1, 0})->Args({2, 1, 0})->Args({1, 0, 0})->Args({1, 1, 1})->Args({2, 1, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_drone2d_eno3)->Args({1, 1, 0})->Args({2, 1, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_air3d_weno5)
+    ->Args({1, 1, 0})->Args({2, 1, 0})->Args({1, 0, 0})->Args({1, 1, 1})->Args({2, 1, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_robots4d_weno5)
+    ->Args({1, 1, 0})->Args({2, 1, 0})->Args({1, 0, 0})->Args({1, 1, 1})->Args({2, 1, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 
 BENCHMARK_MAIN();
