@@ -26,6 +26,7 @@ ResolvedSettings resolve_settings(const Model& model, const std::string& spec, c
   std::optional<std::vector<double>> times;
   std::optional<double> every;
   std::string rule;
+  std::optional<bool> store;  // an explicit store precision; none: the compute precision's
   for (const SolveBlock* b : blocks) {
     if (b->scheme) r.solver.scheme = *b->scheme;
     if (b->rk_order) r.solver.rk_order = *b->rk_order;
@@ -44,7 +45,8 @@ ResolvedSettings resolve_settings(const Model& model, const std::string& spec, c
       times.reset();
       rule = fmt::format("every {:g} (the spec's `output ... every`)", *every);
     }
-    if (b->single_precision) r.single_precision = *b->single_precision;
+    if (b->single_precision) store = *b->single_precision;
+    if (b->precision) r.solver.precision = *b->precision;
   }
 
   if (options.threads < 0) throw std::invalid_argument("threads must be positive");
@@ -61,7 +63,10 @@ ResolvedSettings resolve_settings(const Model& model, const std::string& spec, c
     r.solver.cfl = *options.cfl;
   }
   r.solver.max_memory_bytes = options.max_memory_bytes;
-  if (options.single_precision) r.single_precision = *options.single_precision;
+  if (options.single_precision) store = *options.single_precision;
+  if (options.precision) r.solver.precision = *options.precision;
+  // float32 values stored as float64 would double the file and add no digits
+  r.single_precision = store.value_or(r.solver.precision == rt::Precision::float32);
   if (options.output_times || options.output_every) {
     times = options.output_times;
     every = options.output_every;
@@ -122,6 +127,7 @@ std::string settings_json(const ResolvedSettings& s) {
   for (const auto& a : s.axes) j["nodes"][a.name] = a.nodes;
   j["output_times"] = s.output_times;
   j["output_every"] = s.output_every ? nlohmann::json(*s.output_every) : nlohmann::json(nullptr);
+  j["precision"] = rt::to_string(s.solver.precision);
   j["store_precision"] = s.single_precision ? "single" : "double";
   if (s.solver.max_memory_bytes) j["max_memory_bytes"] = s.solver.max_memory_bytes;
   return j.dump();
@@ -216,6 +222,7 @@ rt::ValueFile value_file(const Model& model, const Plan& plan, const ResolvedSet
   vf.output_every = settings.output_every.value_or(0.0);
   vf.output_rule = settings.output_rule;
   vf.single_precision = settings.single_precision;
+  vf.precision = settings.solver.precision;
   vf.write_threads = static_cast<unsigned>(std::max(1, settings.solver.threads));
   vf.spec_name = plan.spec;
   vf.spec_source = model.source ? model.source->name() : "";

@@ -53,7 +53,9 @@ struct SolveProgress {
 };
 
 /// Solver settings for solve(). Unset fields come from the spec's `solve`
-/// block for this spec, then from the defaults (WENO5, TVD-RK3, CFL 0.75).
+/// block for this spec, then from the defaults (WENO5, TVD-RK3, CFL 0.75,
+/// double precision). With neither `single_precision` nor the spec's `store`
+/// set, the file stores V in the precision it was computed in.
 /// Members all have defaults, so designated initializers such as
 /// `SolveOptions{.threads = 2}` compile without -Wmissing-field-initializers.
 struct SolveOptions {
@@ -71,6 +73,7 @@ struct SolveOptions {
   std::optional<std::vector<double>> output_times{};  // listed times (absolute)
   std::optional<double> output_every{};               // every stage: multiples of it in its slice, t0 and t1
   std::optional<bool> single_precision{};             // float32 value arrays in the file (else the spec's `store`)
+  std::optional<rt::Precision> precision{};           // what V is computed in (else the spec's `precision`, else double)
   std::function<void(const SolveProgress&)> progress{};
   /// Asked between time steps; true stops the solve (SolveFailure "interrupted").
   std::function<bool()> stop_requested{};
@@ -96,7 +99,7 @@ struct ResolvedSettings {
   std::vector<double> output_times;        // absolute times, ascending
   std::optional<double> output_every;      // the `every` step (the default rule's too)
   std::string output_rule;                 // the snapshot rule in words (for the file and the summary)
-  bool single_precision = false;           // float32 value arrays in the file
+  bool single_precision = false;           // float32 value arrays in the file (solver.precision: what V is computed in)
   std::vector<rt::Axis> axes;              // the grid, node overrides applied
   std::string output_path;                 // the solve block's `output "path"` ("" if none)
 };

@@ -45,8 +45,14 @@ std::optional<bool> store_single_named(std::string_view name) {
   return std::nullopt;
 }
 
+std::optional<rt::Precision> precision_named(std::string_view name) {
+  if (name == "single") return rt::Precision::float32;
+  if (name == "double") return rt::Precision::float64;
+  return std::nullopt;
+}
+
 const std::vector<std::string_view>& solve_setting_keys() {
-  static const std::vector<std::string_view> keys = {"threads", "dissipation", "rk", "scheme", "store"};
+  static const std::vector<std::string_view> keys = {"threads", "dissipation", "rk", "scheme", "store", "precision"};
   return keys;
 }
 
@@ -64,6 +70,7 @@ void apply_setting(SolveBlock& b, const ast::Setting& s) {
   if (s.key == "rk") b.rk_order = known(integrator_named("rk" + s.value), "integrator", s.value);
   if (s.key == "scheme") b.scheme = known(scheme_named(s.value), "scheme", s.value);
   if (s.key == "store") b.single_precision = known(store_single_named(s.value), "store precision", s.value);
+  if (s.key == "precision") b.precision = known(precision_named(s.value), "precision", s.value);
   // other keys: validate() warned that they are ignored
 }
 

@@ -30,6 +30,8 @@ std::optional<rt::Dissipation> dissipation_named(std::string_view name);
 std::optional<int> threads_from(std::string_view text);
 /// `single` -> true (float32 value arrays), `double` -> false.
 std::optional<bool> store_single_named(std::string_view name);
+/// `single` -> float32, `double` -> float64: what V is computed in.
+std::optional<rt::Precision> precision_named(std::string_view name);
 /// The free-form settings a block may hold (`threads 4`): the known keys.
 const std::vector<std::string_view>& solve_setting_keys();
 
@@ -51,6 +53,7 @@ struct SolveBlock {
   std::optional<std::vector<OutputTime>> output_times;  // set by an `output ... at` clause
   std::optional<OutputTime> output_every;               // set by an `output ... every dt` clause (t = dt)
   std::optional<bool> single_precision;                 // `store single` / `store double`
+  std::optional<rt::Precision> precision;               // `precision single` / `precision double`
   SourceSpan span;
 };
 

@@ -56,6 +56,8 @@ void Validator::setting(const ast::Setting& st) {
     unknown_scheme(st.value, st.value_span);
   } else if (st.key == "store" && !store_single_named(st.value)) {
     error(st.value_span, say<msg::store_single_or_double>(st.value));
+  } else if (st.key == "precision" && !precision_named(st.value)) {
+    error(st.value_span, say<msg::precision_single_or_double>(st.value));
   }
 }
 

@@ -474,6 +474,7 @@ void write_file_contents(const Context& cx, hid_t f, const ValueFile& vf) {
   write_attr(cx, f, "bound_note", vf.bound_note);
   write_attr(cx, f, "axis_order", value_file_axis_order);
   write_attr(cx, f, "store_precision", vf.single_precision ? "single" : "double");
+  write_attr(cx, f, "precision", to_string(vf.precision));
   write_attr_num(cx, f, "output_every", vf.output_every);
   write_attr(cx, f, "output_rule", vf.output_rule);
 
@@ -773,6 +774,7 @@ ValueFile read_value_file(const std::string& path, bool with_stages) {
   vf.any_bound = read_attr_double(cx, f, "any_bound") != 0.0;
   vf.bound_note = read_attr_string(cx, f, "bound_note");
   vf.single_precision = read_attr_string(cx, f, "store_precision") == "single";
+  vf.precision = read_attr_string(cx, f, "precision") == "single" ? Precision::float32 : Precision::float64;
   vf.output_every = read_attr_double(cx, f, "output_every");
   vf.output_rule = read_attr_string(cx, f, "output_rule");
 

@@ -18,6 +18,7 @@
 //     bound_note           why and which way (empty when exact)
 //     axis_order           how the value arrays are laid out (the text below)
 //     store_precision      "double" (float64 value arrays) or "single" (float32)
+//     precision            what V was computed in: "double" or "single" (absent: "double")
 //     output_every         double: the step of the snapshot rule `every DT` (0: a list of times)
 //     output_rule          how the snapshot times were chosen, in words
 //   /grid/names            string[d]   axis (state) names, in axis order
@@ -57,6 +58,7 @@
 
 #include "runtime/grid.hpp"
 #include "runtime/interpolate.hpp"
+#include "runtime/problem.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -106,6 +108,9 @@ struct ValueFile {
   /// Value arrays stored as float32 (half the size, about 7 significant
   /// digits) instead of float64; read back as double either way.
   bool single_precision = false;
+  /// What the solver computed V in (files written before the attribute
+  /// existed read as float64, which is what they were computed in).
+  Precision precision = Precision::float64;
   /// The snapshot rule, as recorded in the file: the step of `every DT`
   /// (0: none) and the rule in words.
   double output_every = 0;

@@ -158,6 +158,8 @@ std::vector<Case> cases() {
       {base(sys, "solve { output \"a.h5\" every 1/0 }\n"), 7, 29, "as the time between snapshots inf is not a finite number"},
       {base(sys, "solve { output \"a.h5\" every x }\n"), 7, 29, "state 'x' cannot be used as the time between snapshots"},
       {base(sys, "solve { store half }\n"), 7, 15, "store is 'single' (float32 values in the file) or 'double', not 'half'"},
+      {base(sys, "solve { precision half }\n"), 7, 19, "precision is 'single' (V computed in float32) or 'double', not 'half'"},
+      {base(sys, "solve { scheme eno3; precision float }\n"), 7, 32, "precision is 'single' (V computed in float32) or 'double', not 'float'"},
       // the file
       {"pred p = 1\n", 0, 0, "a spec file needs a 'system' block"},
       {"system s { }\n", 1, 8, "system 's' has no states"},

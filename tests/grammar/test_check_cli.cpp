@@ -140,6 +140,20 @@ TEST(CheckCli, NonAffineDynamicsAreReportedByTheModelCheck) {
   EXPECT_NE(r.output.find(path + ":5:"), std::string::npos) << r.output;
 }
 
+// A bad compute precision is an error at its value, file:line:column.
+TEST(CheckCli, BadPrecisionIsPositioned) {
+  std::string text = test::read_text(test::spec_path("line"));
+  const auto line = std::count(text.begin(), text.end(), '\n') + 2;
+  text += "solve {\n  precision quad\n}\n";
+  std::string path = temp_spec("precision.stl", text);
+  auto r = run_hjc("check \"" + path + "\"");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find(path + ":" + std::to_string(line) +
+                          ":13: error: precision is 'single' (V computed in float32) or 'double', not 'quad'"),
+            std::string::npos)
+      << r.output;
+}
+
 TEST(CheckCli, WarningsDoNotFail) {
   std::string text = test::read_text(test::spec_path("line")) + "solve { colour blue }\n";
   auto r = run_hjc("check \"" + temp_spec("warn.stl", text) + "\"");

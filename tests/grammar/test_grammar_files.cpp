@@ -120,7 +120,7 @@ solve { scheme eno2; cfl 0.9 }
 // `every DT` is the other form of an output's times; `every` stays a usable
 // name everywhere else (it is not reserved), and a later clause of the form
 // replaces nothing in the grammar: both are kept, in order.
-TEST(GrammarFiles, OutputEveryAndStore) {
+TEST(GrammarFiles, OutputEveryStoreAndPrecision) {
   auto f = parse_ok(R"(
 let every = 2
 solve {
@@ -128,6 +128,7 @@ solve {
   output "b.h5" every every / 40
   output "c.h5"
   store single
+  precision double
 }
 )");
   ASSERT_EQ(f.solves.size(), 1u);
@@ -141,12 +142,17 @@ solve {
   EXPECT_EQ(o[1].every->span.line, 5u);
   EXPECT_EQ(o[1].every->span.column, 23u);
   EXPECT_FALSE(o[2].every.has_value());
-  ASSERT_EQ(f.solves[0].settings.size(), 1u);
+  ASSERT_EQ(f.solves[0].settings.size(), 2u);
   EXPECT_EQ(f.solves[0].settings[0].key, "store");
   EXPECT_EQ(f.solves[0].settings[0].value, "single");
+  EXPECT_EQ(f.solves[0].settings[1].key, "precision");
+  EXPECT_EQ(f.solves[0].settings[1].value, "double");
+  EXPECT_EQ(f.solves[0].settings[1].value_span.line, 8u);
+  EXPECT_EQ(f.solves[0].settings[1].value_span.column, 13u);
   // the printer writes it back
   const std::string printed = ast::to_source(f);
   EXPECT_NE(printed.find("output \"a.h5\" every 0.25"), std::string::npos) << printed;
+  EXPECT_NE(printed.find("precision double"), std::string::npos) << printed;
 }
 
 TEST(GrammarFiles, CommentsEverywhere) {

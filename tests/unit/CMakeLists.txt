@@ -3,7 +3,8 @@ hjc_add_gtest(test_source LABELS unit SOURCES test_source.cpp LIBS hjc::grammar)
 hjc_add_gtest(test_messages LABELS unit SOURCES test_messages.cpp)
 hjc_add_gtest(test_memory LABELS unit SOURCES test_memory.cpp LIBS hjc::runtime)
 hjc_add_gtest(test_interpolate LABELS unit SOURCES test_interpolate.cpp LIBS hjc::runtime)
-hjc_add_gtest(test_io_hdf5 LABELS unit SOURCES test_io_hdf5.cpp LIBS hjc::runtime)
+# HDF5 itself too: a test removes an attribute to make a file as older versions wrote it
+hjc_add_gtest(test_io_hdf5 LABELS unit SOURCES test_io_hdf5.cpp LIBS hjc::runtime HDF5::HDF5)
 # hjc-accuracy (bench/accuracy_study.cpp) refuses bad arguments with a message
 # and exit 2; the study itself is a benchmark and never runs in the tests
 if(TARGET hjc-accuracy)

@@ -42,4 +42,5 @@ with h5py.File(sys.argv[1], "r") as f:
         assert ds.compression == "gzip" and ds.shuffle, (ds.name, ds.compression, ds.shuffle)
         assert ds.dtype == np.float64, ds.dtype
     assert f.attrs["store_precision"] == "double"
+    assert f.attrs["precision"] == "double"
 print("ok")

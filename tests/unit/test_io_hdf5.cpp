@@ -3,6 +3,7 @@
 #include "runtime/io_hdf5.hpp"
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -105,6 +106,36 @@ TEST(ValueFile, SinglePrecisionIsRecordedAndReadBackAsDouble) {
   EXPECT_EQ(v[5], 1000.0 + 10 + 1);
   write_value_file(path, example());
   EXPECT_FALSE(read_value_file(path).single_precision);
+}
+
+// The precision V was computed in is a root attribute of its own, apart
+// from the precision the arrays are stored in; a file written before the
+// attribute existed was computed in double and reads so.
+TEST(ValueFile, ComputePrecisionIsRecorded) {
+  auto path = (scratch("compute_precision") / "out.h5").string();
+  auto vf = example();
+  vf.precision = Precision::float32;
+  write_value_file(path, vf);
+  ValueFile back = read_value_file(path);
+  EXPECT_EQ(back.precision, Precision::float32);
+  EXPECT_FALSE(back.single_precision);  // stored as written: float64 arrays
+  EXPECT_EQ(back.answer.values, field(0));
+  write_value_file(path, example());
+  EXPECT_EQ(read_value_file(path).precision, Precision::float64);
+
+  vf.single_precision = true;
+  write_value_file(path, vf);
+  {  // an older file: the same without the attribute
+    hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    ASSERT_GT(H5Aexists(f, "precision"), 0);
+    EXPECT_GE(H5Adelete(f, "precision"), 0);
+    H5Fclose(f);
+  }
+  back = read_value_file(path);
+  EXPECT_EQ(back.precision, Precision::float64);
+  EXPECT_TRUE(back.single_precision);
+  EXPECT_EQ(back.stages[1].snapshots[1].values, field(1000));
 }
 
 // A snapshot over the chunk limit (8 MiB) is cut along axis 0, the last
