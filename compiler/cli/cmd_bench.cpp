@@ -1,4 +1,4 @@
-// `hjc bench [--problem drone2d|air3d|robots4d|all] [--threads 1,2] [--scheme weno5]`:
+// `hjc bench [--problem drone2d|air3d|robots4d|all] [--threads 1,2] [--scheme weno5] [--precision double]`:
 // solves the fixed benchmark problems of bench/problems.hpp (the same ones as
 // the hjc-bench binary) and prints, per problem and thread count, the node
 // updates per second (nodes x steps x RK stages / wall seconds),
@@ -20,6 +20,7 @@ void add_bench_command(CLI::App& app, ExitCode& code) {
     std::string problem = "all";
     std::vector<int> threads{1, 2};
     std::string scheme = "weno5";
+    std::string precision = "double";
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("bench", "Time the grid runtime on fixed 2-D, 3-D (Air3D) and 4-D problems");
@@ -28,6 +29,8 @@ void add_bench_command(CLI::App& app, ExitCode& code) {
   cmd->add_option("--threads", opt->threads, "thread counts to run (e.g. --threads 1 2 4)")->delimiter(',');
   cmd->add_option("--scheme", opt->scheme, "upwind1, eno2, eno3 or weno5")
       ->check(CLI::IsMember({"upwind1", "eno2", "eno3", "weno5"}));
+  cmd->add_option("--precision", opt->precision, "double or single: what V is computed in")
+      ->check(CLI::IsMember({"single", "double"}));
   cmd->callback([opt, &code] {
     std::vector<hjc::bench::BenchProblem> problems;
     if (opt->problem == "all" || opt->problem == "drone2d") problems.push_back(hjc::bench::drone2d());
@@ -40,6 +43,7 @@ void add_bench_command(CLI::App& app, ExitCode& code) {
         rt::SolverSettings set;
         set.threads = th;
         set.scheme = rt::parse_scheme(opt->scheme);
+        set.precision = rt::parse_precision(opt->precision);
         try {
           const rt::GroupResult r = rt::solve_stage(p.grid, p.stage, set);
           const double stages = static_cast<double>(r.steps * r.rk_stages);

@@ -1,6 +1,7 @@
 // `hjc compile FILE [--spec NAME] [-o OUT.h5] [--threads N] [--scheme S]
 // [--rk K] [--cfl C] [--nodes N | --nodes name=N,...] [--max-memory SIZE]
-// [--every DT] [--store-precision single|double] [--bound under] [--quiet]`: parse, check, plan and solve a spec, and write
+// [--every DT] [--precision single|double] [--store-precision single|double] [--bound under] [--quiet]`: parse,
+// check, plan and solve a spec, and write
 // its value function to an .h5 file (runtime/io_hdf5.hpp). Command-line
 // settings override the spec's `solve` block. The file appears only when
 // everything succeeded; Ctrl-C stops between time steps and leaves no file.
@@ -44,6 +45,7 @@ struct CompileArgs {
   std::size_t max_memory_tasks = PlanOptions{}.max_memory_tasks;
   double every = 0;
   std::string store_precision;
+  std::string precision;
   bool quiet = false;
 };
 
@@ -184,6 +186,7 @@ CompileRequest request_from(const CompileArgs& args) {
   r.plan.max_memory_tasks = args.max_memory_tasks;
   if (args.every != 0) r.solve.output_every = args.every;
   if (!args.store_precision.empty()) r.solve.single_precision = args.store_precision == "single";
+  if (!args.precision.empty()) r.solve.precision = rt::parse_precision(args.precision);
   return r;
 }
 
@@ -198,10 +201,12 @@ void print_summary(const Compiled& c, double wall) {
              c.summary.v_max, 100.0 * c.summary.positive_share,
              c.summary.bound ? " (a sound under-approximation: --bound under)" : "");
   const auto& s = c.summary;
-  fmt::print(stderr, "file: {}, {} value arrays (snapshots {}), {} precision, {:.0f}% of their {} as float64\n",
+  fmt::print(stderr,
+             "file: {}, {} value arrays (snapshots {}), computed in {} precision, stored as {}, {:.0f}% of their {} as "
+             "float64\n",
              rt::format_bytes(s.file_bytes), s.snapshots,
              c.settings.output_rule.empty() ? "at the stages' t0 only" : c.settings.output_rule,
-             c.settings.single_precision ? "single" : "double",
+             rt::to_string(c.settings.solver.precision), c.settings.single_precision ? "float32" : "float64",
              s.data_bytes ? 100.0 * static_cast<double>(s.file_bytes) / static_cast<double>(s.data_bytes) : 0.0,
              rt::format_bytes(s.data_bytes));
 }
@@ -286,7 +291,13 @@ void add_compile_command(CLI::App& app, ExitCode& code) {
         return {};
       });
   cmd->add_option("--store-precision", args->store_precision,
-                  "Value arrays in the file as double (float64, default) or single (float32: half the size)")
+                  "Value arrays in the file as double (float64) or single (float32: half the size); default: the "
+                  "precision V is computed in (--precision)")
+      ->check(CLI::IsMember({"single", "double"}));
+  cmd->add_option("--precision", args->precision,
+                  "Compute V in double (float64, default) or single (float32: about 7 significant digits, faster; "
+                  "its error: docs/accuracy.md). The file then stores it in the same precision unless "
+                  "--store-precision or the spec's `store` says otherwise")
       ->check(CLI::IsMember({"single", "double"}));
   cmd->add_option("--max-memory-tasks", args->max_memory_tasks,
                   "The most reach tasks a conjunction may have (its memory solves 2^k value functions)")
