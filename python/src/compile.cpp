@@ -135,7 +135,7 @@ pyb::object compile_py(const pyb::handle& path, const std::optional<std::string>
                        int threads, const std::optional<std::string>& scheme, const std::optional<int>& rk,
                        const std::optional<double>& cfl, const pyb::handle& nodes, const pyb::handle& max_memory,
                        const std::optional<double>& every, const std::optional<std::string>& store_precision,
-                       const std::optional<std::string>& bound, bool quiet, pyb::object progress, pyb::object stop) {
+                       const std::optional<std::string>& precision, const std::optional<std::string>& bound, bool quiet, pyb::object progress, pyb::object stop) {
   CompileRequest request;
   request.spec_file = fspath(path);
   if (spec) request.spec = *spec;
@@ -157,6 +157,11 @@ pyb::object compile_py(const pyb::handle& path, const std::optional<std::string>
     if (*store_precision != "single" && *store_precision != "double")
       throw pyb::value_error("store_precision must be 'single' or 'double', not '" + *store_precision + "'");
     request.solve.single_precision = *store_precision == "single";
+  }
+  if (precision) {
+    if (*precision != "single" && *precision != "double")
+      throw pyb::value_error("precision must be 'single' or 'double', not '" + *precision + "'");
+    request.solve.precision = rt::parse_precision(*precision);
   }
   if (bound) {
     if (*bound != "under") throw pyb::value_error("bound must be 'under' or None, not '" + *bound + "'");
@@ -225,7 +230,7 @@ void bind_compile(pyb::module_& m) {
         pyb::arg("output") = pyb::none(), pyb::arg("threads") = 0, pyb::arg("scheme") = pyb::none(),
         pyb::arg("rk") = pyb::none(), pyb::arg("cfl") = pyb::none(), pyb::arg("nodes") = pyb::none(),
         pyb::arg("max_memory") = pyb::none(), pyb::arg("every") = pyb::none(),
-        pyb::arg("store_precision") = pyb::none(), pyb::arg("bound") = pyb::none(), pyb::arg("quiet") = false,
+        pyb::arg("store_precision") = pyb::none(), pyb::arg("precision") = pyb::none(), pyb::arg("bound") = pyb::none(), pyb::arg("quiet") = false,
         pyb::arg("progress") = pyb::none(), pyb::arg("stop") = pyb::none(),
         R"(Compiles spec `spec` (default: the file's only one) of the .stl file `path` into its value function,
 as `hjc compile` does, and returns the Solution. The settings are the CLI's and override the spec's
@@ -234,7 +239,8 @@ as `hjc compile` does, and returns the Solution. The settings are the CLI's and 
           `hjc compile` would (the solve block's `output`, else next to the spec)
   threads (0: the spec's, else every core), scheme ('weno5', 'eno3', 'eno2', 'upwind1'), rk (1, 2, 3),
   cfl (in (0, 1]), nodes (int for every axis, or {axis: int}), max_memory (bytes, or '8G'),
-  every (snapshot step), store_precision ('single', 'double'), bound ('under')
+  every (snapshot step), precision ('single', 'double': what V is computed in), store_precision
+  ('single', 'double'; default: precision's), bound ('under')
   quiet: no progress; progress: a callable given an hjc.Progress (at most every 0.1 s and at the end
   of every stage) instead of the one line per stage on sys.stderr
   stop: a callable polled while solving; True stops it (hjc.Cancelled)

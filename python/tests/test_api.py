@@ -66,6 +66,26 @@ def test_compile_settings_reach_the_solver(scratch):
         hjc.compile(SPECS / "drone.stl", max_memory="1K", quiet=True)
 
 
+def test_precision_reaches_the_settings_and_the_file(scratch):
+    sol = hjc.compile(SPECS / "drone.stl", nodes=21, precision="single", threads=1, quiet=True)
+    s = json.loads(sol.settings_json)
+    # computed in single, nothing said about the file: it stores float32 too
+    assert (s["precision"], s["store_precision"]) == ("single", "single")
+    out = scratch / "single.h5"
+    sol.save(out)
+    back = hjc.load(out)
+    assert json.loads(back.settings_json)["precision"] == "single"
+    np.testing.assert_array_equal(back.values(), sol.values().astype(np.float32).astype(np.float64))
+    # an explicit store precision wins over the compute precision's
+    d = hjc.compile(SPECS / "drone.stl", nodes=21, precision="single", store_precision="double", threads=1, quiet=True)
+    assert json.loads(d.settings_json)["store_precision"] == "double"
+    d.save(scratch / "double.h5")
+    np.testing.assert_array_equal(hjc.load(scratch / "double.h5").values(), d.values())
+    assert json.loads(hjc.compile(SPECS / "drone.stl", nodes=21, threads=1, quiet=True).settings_json)["precision"] == "double"
+    with pytest.raises(ValueError, match="precision must be 'single' or 'double', not 'half'"):
+        hjc.compile(SPECS / "drone.stl", precision="half", quiet=True)
+
+
 def test_output_true_writes_where_the_cli_would(scratch):
     spec = scratch / "reach.stl"
     spec.write_text((SPECS / "line.stl").read_text())
