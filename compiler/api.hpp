@@ -73,7 +73,7 @@ struct SolveOptions {
   std::optional<std::vector<double>> output_times{};  // listed times (absolute)
   std::optional<double> output_every{};               // every stage: multiples of it in its slice, t0 and t1
   std::optional<bool> single_precision{};             // float32 value arrays in the file (else the spec's `store`)
-  std::optional<rt::Precision> precision{};           // what V is computed in (else the spec's `precision`, else double)
+  std::optional<rt::Precision> precision{};           // what V is computed in (else the spec's `precision`)
   std::function<void(const SolveProgress&)> progress{};
   /// Asked between time steps; true stops the solve (SolveFailure "interrupted").
   std::function<bool()> stop_requested{};

@@ -135,7 +135,8 @@ pyb::object compile_py(const pyb::handle& path, const std::optional<std::string>
                        int threads, const std::optional<std::string>& scheme, const std::optional<int>& rk,
                        const std::optional<double>& cfl, const pyb::handle& nodes, const pyb::handle& max_memory,
                        const std::optional<double>& every, const std::optional<std::string>& store_precision,
-                       const std::optional<std::string>& precision, const std::optional<std::string>& bound, bool quiet, pyb::object progress, pyb::object stop) {
+                       const std::optional<std::string>& precision, const std::optional<std::string>& bound,
+                       bool quiet, pyb::object progress, pyb::object stop) {
   CompileRequest request;
   request.spec_file = fspath(path);
   if (spec) request.spec = *spec;
@@ -230,8 +231,8 @@ void bind_compile(pyb::module_& m) {
         pyb::arg("output") = pyb::none(), pyb::arg("threads") = 0, pyb::arg("scheme") = pyb::none(),
         pyb::arg("rk") = pyb::none(), pyb::arg("cfl") = pyb::none(), pyb::arg("nodes") = pyb::none(),
         pyb::arg("max_memory") = pyb::none(), pyb::arg("every") = pyb::none(),
-        pyb::arg("store_precision") = pyb::none(), pyb::arg("precision") = pyb::none(), pyb::arg("bound") = pyb::none(), pyb::arg("quiet") = false,
-        pyb::arg("progress") = pyb::none(), pyb::arg("stop") = pyb::none(),
+        pyb::arg("store_precision") = pyb::none(), pyb::arg("precision") = pyb::none(), pyb::arg("bound") = pyb::none(),
+        pyb::arg("quiet") = false, pyb::arg("progress") = pyb::none(), pyb::arg("stop") = pyb::none(),
         R"(Compiles spec `spec` (default: the file's only one) of the .stl file `path` into its value function,
 as `hjc compile` does, and returns the Solution. The settings are the CLI's and override the spec's
 `solve` block:
