@@ -93,7 +93,7 @@ void BM_kernel_weno5(benchmark::State& s) { kernel(s, &weno5_row); }
 // The strided WENO5 on a padded block: 40 rows of 50 (Air3D's inner axes), stride 50.
 void BM_kernel_weno5_strided(benchmark::State& state) {
   const std::size_t stride = 50, n = 40 * stride;
-  std::vector<double> buf(n + 6 * stride), L(n), R(n), work(5 * (n + stride));
+  std::vector<double> buf(n + 6 * stride), L(n), R(n), work(3 * (n + stride));
   for (std::size_t i = 0; i < buf.size(); ++i) buf[i] = std::sin(0.001 * static_cast<double>(i));
   for (auto _ : state) {
     weno5_strided(buf.data() + 3 * stride, 1, n, n + 6 * stride, stride, 10.0, L.data(), R.data(), work.data());

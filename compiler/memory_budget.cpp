@@ -38,7 +38,10 @@ std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& set
   // scratch and its tubes (r, q); at least one stage.
   std::size_t group = 1;
   for (const auto& g : plan.groups) group = std::max(group, g.stages.size());
-  const long double working = static_cast<long double>(group) * (2 + settings.solver.rk_order + 2);
+  // V, its RK buffers and the scratch are in the solver's precision (half
+  // the bytes in single); the tubes and the kept arrays stay double.
+  const long double value_ratio = settings.solver.precision == rt::Precision::float32 ? 0.5L : 1.0L;
+  const long double working = static_cast<long double>(group) * ((2 + settings.solver.rk_order) * value_ratio + 2);
   const long double total = bytes_per_array * (kept + working);
   if (total > static_cast<long double>(std::numeric_limits<std::uint64_t>::max()))
     return std::numeric_limits<std::uint64_t>::max();

@@ -67,7 +67,7 @@ struct BlockScratchT {
   T* pad_in = nullptr;
   T* pad_left = nullptr;
   T* pad_right = nullptr;
-  T* weno = nullptr;  // weno5_strided's work: 3 (n + stride) + 2 n <= 5 pad
+  T* weno = nullptr;  // weno5_strided's work: 3 (n + stride) <= 3 pad
   T* beta_cur[3]{};   // WENO5 along axis m: left weights of the current block's row
   T* beta_next[3]{};  // ... and of the next row, kept for the next block
   std::size_t beta_for = static_cast<std::size_t>(-1);  // block whose row beta_next belongs to
@@ -82,7 +82,7 @@ struct BlockScratchT {
   std::vector<std::uint8_t> layer_mask;  // local bounds: one layer of axis 0
 
   static std::size_t values(int d, const BlockPlan& b) {
-    return (3 * static_cast<std::size_t>(d) + 7 + 6 + 6 + 6) * b.len + 8 * b.pad;
+    return (3 * static_cast<std::size_t>(d) + 7 + 6 + 6 + 6) * b.len + 6 * b.pad;
   }
 
   BlockScratchT(int d, const BlockPlan& b) : mem(values(d, b), T(0)) {
@@ -110,7 +110,7 @@ struct BlockScratchT {
     pad_in = take(b.pad);
     pad_left = take(b.pad);
     pad_right = take(b.pad);
-    weno = take(5 * b.pad);
+    weno = take(3 * b.pad);
     for (int k = 0; k < 3; ++k) {
       beta_cur[k] = take(len);
       beta_next[k] = take(len);

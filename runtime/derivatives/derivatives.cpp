@@ -243,28 +243,6 @@ void weno5_strided(const T* c, std::size_t outer, std::size_t chunk, std::size_t
   const T* __restrict e2 = b2 + stride;
   const T* __restrict e3 = b3 + stride;
   const T scale = inv_dx / T(6.0);
-  if (stride == 1 && outer > 1 && chunk < kWenoShortChunk) {
-    // short chunks along the unit-stride axis: one long run over every
-    // position (the ghosts between chunks included) at full vector width,
-    // then the chunks compacted; per position the same arithmetic
-    T* __restrict wl = work + 3 * m;
-    T* __restrict wr = wl + n;
-    for (std::size_t q = 0; q < n; ++q) {
-      const T d1 = r1[q] - r0[q];
-      const T d2 = r2[q] - r1[q];
-      const T d3 = r3[q] - r2[q];
-      const T d4 = r4[q] - r3[q];
-      const T d5 = r5[q] - r4[q];
-      const T d6 = r6[q] - r5[q];
-      wl[q] = scale * weno5_combine(d1, d2, d3, d4, d5, b1[q], b2[q], b3[q]);
-      wr[q] = scale * weno5_combine(d6, d5, d4, d3, d2, e3[q], e2[q], e1[q]);
-    }
-    for (std::size_t o = 0; o < outer; ++o) {
-      std::copy(wl + o * pchunk, wl + o * pchunk + chunk, left + o * chunk);
-      std::copy(wr + o * pchunk, wr + o * pchunk + chunk, right + o * chunk);
-    }
-    return;
-  }
   for (std::size_t o = 0; o < outer; ++o) {
     // chunk o: positions q0 + j, j < chunk; compact outputs at o * chunk + j
     const std::size_t q0 = o * pchunk;

@@ -21,11 +21,6 @@ namespace hjc::rt {
 
 inline constexpr double kWenoEpsilon = 1e-6;
 
-/// weno5_strided: chunks shorter than this along the unit-stride axis are
-/// computed in one run (a few vector iterations per chunk leave most of the
-/// work to the scalar remainder).
-inline constexpr std::size_t kWenoShortChunk = 64;
-
 /// The floor added to the scaled smoothness indicators (with eps above) so
 /// that a flat stencil divides by no zero: 12 * 1e-99 dx^2 in double. In
 /// float that underflows, and 1 / (S + eps)^2 must stay a normal float, so
@@ -65,10 +60,7 @@ void weno5_from_betas(const StencilRowsT<T>& s, std::size_t n, std::type_identit
 /// derivatives go to left/right + o * chunk. D+ at q uses the left-biased
 /// stencils of q + stride mirrored, so the smoothness indicators and their
 /// weights are computed once per position instead of twice.
-/// Short chunks along the unit-stride axis (stride 1, chunk <
-/// kWenoShortChunk) are computed as one run over the whole buffer and then
-/// compacted: bitwise the same, at full vector width.
-/// `work`: 3 (n + stride) + 2 n values, n = (outer - 1) pchunk + chunk.
+/// `work`: 3 ((outer - 1) pchunk + chunk + stride) doubles.
 template <class T>
 void weno5_strided(const T* c, std::size_t outer, std::size_t chunk, std::size_t pchunk, std::size_t stride,
                    std::type_identity_t<T> inv_dx, T* left, T* right, T* work);

@@ -88,6 +88,11 @@ TEST(Memory, EstimateCountsEveryMemoryState) {
     // kept: V(., 0) and each stage's V(., t0); working: per stage v, the RK buffers, two tubes
     const double expect = 161.0 * 8 * ((1 + states) + states * (2 + rs.solver.rk_order + 2));
     EXPECT_EQ(estimate_solve_bytes(pl, rs), static_cast<std::uint64_t>(expect)) << spec;
+    // single precision: v and the RK buffers at 4 bytes a node, the tubes and the kept arrays at 8
+    ResolvedSettings single = rs;
+    single.solver.precision = rt::Precision::float32;
+    const double expect_single = 161.0 * 8 * ((1 + states) + states * ((2 + rs.solver.rk_order) / 2.0 + 2));
+    EXPECT_EQ(estimate_solve_bytes(pl, single), static_cast<std::uint64_t>(expect_single)) << spec;
     rs.solver.max_memory_bytes = 1024;
     auto why = memory_shortfall(pl, rs);
     ASSERT_TRUE(why);

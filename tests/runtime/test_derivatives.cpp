@@ -179,7 +179,7 @@ TEST(Weno5Strided, MatchesLiteralTranscription) {
       std::vector<double> two(a);
       for (std::size_t i = 0; i < a.size(); ++i) two.push_back(0.5 * a[a.size() - 1 - i] - 0.1);
       const std::size_t chunk = n0 * n1, pchunk = (n0 + 6) * n1;
-      std::vector<double> pad(2 * pchunk), work(5 * (pchunk + chunk + n1)), L(2 * chunk), R(2 * chunk);
+      std::vector<double> pad(2 * pchunk), work(3 * (pchunk + chunk + n1)), L(2 * chunk), R(2 * chunk);
       Ceilings c;  // chunk o, position j at o n1 + j
       for (std::size_t o = 0; o < 2; ++o)
         for (std::size_t j = 0; j < n1; ++j)
@@ -200,7 +200,7 @@ TEST(Weno5Strided, MatchesLiteralTranscription) {
             EXPECT_NEAR(R[at], r, 1e-11 * (1 + std::fabs(r))) << o << ":" << i << "," << j << " kind " << kind;
           }
       // and as a line (stride 1), against weno5_row on the same data
-      std::vector<double> line(n0 + 6), L1(n0), R1(n0), L2(n0), R2(n0), w(5 * (n0 + 1));
+      std::vector<double> line(n0 + 6), L1(n0), R1(n0), L2(n0), R2(n0), w(3 * (n0 + 1));
       fill_ghosted_line(a.data(), n0, n1, b, line.data());
       weno5_strided(line.data() + 3, 1, n0, n0 + 6, 1, 1.0 / dx, L1.data(), R1.data(), w.data());
       StencilRows rows{};
@@ -283,33 +283,3 @@ INSTANTIATE_TEST_SUITE_P(Schemes, Twin, ::testing::Values(0, 1, 2, 3),
                          [](const ::testing::TestParamInfo<int>& i) { return std::string(kNames[i.param]); });
 
 }  // namespace
-
-namespace {
-
-// weno5_strided along the unit-stride axis with many short chunks (one run
-// over the whole buffer, then compaction) against one call per chunk (the
-// chunk loop): bitwise the same, in both precisions.
-template <class T>
-void short_chunks_match_per_chunk() {
-  const std::size_t outer = 9, chunk = 21, pchunk = chunk + 6, n = (outer - 1) * pchunk + chunk;
-  std::vector<T> pad(outer * pchunk);
-  for (std::size_t i = 0; i < pad.size(); ++i)
-    pad[i] = static_cast<T>(std::sin(0.37 * static_cast<double>(i)) + 0.01 * static_cast<double>(i % 5));
-  std::vector<T> L(outer * chunk), R(outer * chunk), work(5 * (n + 1));
-  weno5_strided<T>(pad.data() + 3, outer, chunk, pchunk, 1, T(20), L.data(), R.data(), work.data());
-  for (std::size_t o = 0; o < outer; ++o) {
-    std::vector<T> l1(chunk), r1(chunk), w1(5 * (chunk + 1));
-    weno5_strided<T>(pad.data() + o * pchunk + 3, 1, chunk, pchunk, 1, T(20), l1.data(), r1.data(), w1.data());
-    for (std::size_t j = 0; j < chunk; ++j) {
-      ASSERT_EQ(L[o * chunk + j], l1[j]) << o << ":" << j;
-      ASSERT_EQ(R[o * chunk + j], r1[j]) << o << ":" << j;
-    }
-  }
-}
-
-}  // namespace
-
-TEST(Weno5Strided, ShortChunksAlongTheLastAxisMatchOneCallPerChunk) {
-  short_chunks_match_per_chunk<double>();
-  short_chunks_match_per_chunk<float>();
-}
