@@ -75,11 +75,12 @@ void BM_robots4d_weno5(benchmark::State& s) {
 }
 
 // One derivative kernel on a row of 201 values (both sides): ns per node.
-void kernel(benchmark::State& state, DerivativeRowKernel k) {
+template <class T>
+void kernel(benchmark::State& state, DerivativeRowKernelT<T> k) {
   const std::size_t n = 201;
-  std::vector<double> line(n + 6), L(n), R(n);
-  for (std::size_t i = 0; i < line.size(); ++i) line[i] = std::sin(0.05 * static_cast<double>(i));
-  StencilRows rows{};
+  std::vector<T> line(n + 6), L(n), R(n);
+  for (std::size_t i = 0; i < line.size(); ++i) line[i] = static_cast<T>(std::sin(0.05 * static_cast<double>(i)));
+  StencilRowsT<T> rows{};
   for (int r = 0; r < 7; ++r) rows.row[r] = line.data() + r;
   for (auto _ : state) {
     k(rows, n, 10.0, L.data(), R.data());
@@ -89,7 +90,8 @@ void kernel(benchmark::State& state, DerivativeRowKernel k) {
   }
   state.counters["nodes/s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
 }
-void BM_kernel_weno5(benchmark::State& s) { kernel(s, &weno5_row); }
+void BM_kernel_weno5(benchmark::State& s) { kernel<double>(s, &weno5_row<double>); }
+void BM_kernel_weno5_single(benchmark::State& s) { kernel<float>(s, &weno5_row<float>); }
 // The strided WENO5 on a padded block: 40 rows of 50 (Air3D's inner axes), stride 50.
 void BM_kernel_weno5_strided(benchmark::State& state) {
   const std::size_t stride = 50, n = 40 * stride;
@@ -116,12 +118,13 @@ void BM_kernel_weno5_rows_block(benchmark::State& state) {
   }
   state.counters["nodes/s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
 }
-void BM_kernel_eno3(benchmark::State& s) { kernel(s, &eno3_row); }
-void BM_kernel_upwind1(benchmark::State& s) { kernel(s, &upwind1_row); }
+void BM_kernel_eno3(benchmark::State& s) { kernel<double>(s, &eno3_row<double>); }
+void BM_kernel_upwind1(benchmark::State& s) { kernel<double>(s, &upwind1_row<double>); }
 
 }  // namespace
 
 BENCHMARK(BM_kernel_weno5);
+BENCHMARK(BM_kernel_weno5_single);
 BENCHMARK(BM_kernel_weno5_strided);
 BENCHMARK(BM_kernel_weno5_rows_block);
 BENCHMARK(BM_kernel_eno3);

@@ -1,6 +1,8 @@
-// The derivative kernels. Each loop body is plain indexing over restrict
-// pointers (no lambdas, no calls that GCC cannot inline) so that it
-// vectorizes along the row with -fno-math-errno.
+// The derivative kernels, for T = double and T = float (instantiated at the
+// end). Each loop body is plain indexing over restrict pointers (no
+// lambdas, no calls that GCC cannot inline) so that it vectorizes along the
+// row with -fno-math-errno; constants are T(...) so that a float loop stays
+// float.
 
 #include "runtime/derivatives/eno2.hpp"
 #include "runtime/derivatives/eno3.hpp"
@@ -91,7 +93,7 @@ namespace {
 // the smoothness indicators scaled by 12 (13 a^2 + 3 b^2) and eps scaled
 // alike, so that the weights equal the textbook ones (weno5.hpp) up to
 // rounding; returns 6 dx times the derivative. m = max v_k^2, floor = the
-// scaled floor 12 * 1e-99 * dx^2.
+// scaled floor (weno5_floor: 12 * 1e-99 * dx^2 in double).
 template <class T>
 inline T weno5_undivided(T v1, T v2, T v3, T v4, T v5, T m, T floor) {
   const T phi1 = T(2.0) * v1 - T(7.0) * v2 + T(11.0) * v3;
