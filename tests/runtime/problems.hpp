@@ -3,12 +3,16 @@
 
 #include "runtime/grid.hpp"
 #include "runtime/problem.hpp"
+#include "runtime/solve_error.hpp"
 #include "runtime/stage_solver.hpp"
+
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <functional>
 #include <memory>
 #include <numbers>
+#include <string>
 #include <vector>
 
 namespace hjc::test {
@@ -69,6 +73,26 @@ inline Stage air3d_stage(const Grid& g, double T) {
   st.constraint = Source::field(sample(g, [](auto x) { return std::hypot(x[0], x[1]) - 5.0; }));
   st.terminal = Source::constant(kInf);
   return st;
+}
+
+/// A CFL number of 40 over 5000 s (first-order RK, local LF) blows V up:
+/// the solve must end in a SolveError that says NaN (settings: the rest).
+inline void expect_blow_up_is_a_nan_error(SolverSettings set) {
+  const Grid g = square_grid(21, 1.0);
+  Stage st;
+  st.t0 = 0;
+  st.t1 = 5000.0;
+  st.dynamics = single_integrator(2, 1.0, 0.0);
+  st.terminal = Source::field(sample(g, [](auto x) { return std::sin(7 * x[0]) * std::cos(9 * x[1]); }));
+  set.cfl = 40.0;
+  set.rk_order = 1;
+  set.dissipation = Dissipation::local_lf;
+  try {
+    solve_stage(g, st, set);
+    ADD_FAILURE() << "expected a SolveError";
+  } catch (const SolveError& e) {
+    EXPECT_NE(std::string(e.what()).find("NaN"), std::string::npos) << e.what();
+  }
 }
 
 inline double max_abs_diff(const std::vector<double>& a, const std::vector<double>& b) {

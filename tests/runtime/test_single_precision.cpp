@@ -150,24 +150,7 @@ TEST(SinglePrecision, InfiniteTubesStayClean) {
   EXPECT_EQ(a, b);
 }
 
-TEST(SinglePrecision, BlowUpIsStillANaNError) {
-  const Grid g = square_grid(21, 1.0);
-  Stage st;
-  st.t0 = 0;
-  st.t1 = 5000.0;
-  st.dynamics = single_integrator(2, 1.0, 0.0);
-  st.terminal = Source::field(sample(g, [](auto x) { return std::sin(7 * x[0]) * std::cos(9 * x[1]); }));
-  SolverSettings set = single();
-  set.cfl = 40.0;
-  set.rk_order = 1;
-  set.dissipation = Dissipation::local_lf;
-  try {
-    solve_stage(g, st, set);
-    FAIL() << "expected a SolveError";
-  } catch (const SolveError& e) {
-    EXPECT_NE(std::string(e.what()).find("NaN"), std::string::npos) << e.what();
-  }
-}
+TEST(SinglePrecision, BlowUpIsStillANaNError) { expect_blow_up_is_a_nan_error(single()); }
 
 TEST(SinglePrecision, ATerminalValueBeyondFloatRangeIsRefused) {
   const Grid g = square_grid(11, 1.0);
