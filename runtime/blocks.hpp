@@ -121,16 +121,19 @@ struct BlockScratchT {
 using BlockScratch = BlockScratchT<double>;
 
 /// The double scratch a float solver needs besides: the CFL bound (alpha
-/// and its sum per node) is found in double from the double coefficients.
-struct AlphaScratch {
+/// and its sum per node) is found in double from the double coefficients,
+/// and a block's last RK stage is combined, bounded and projected in double
+/// (`values`) before it is stored in float (stage_solver.cpp, finish_block).
+struct WideScratch {
   std::vector<double> mem;
   double* sum = nullptr;
   double* alpha = nullptr;
+  double* values = nullptr;
   HamiltonianScratch ham;
-  static std::size_t doubles(const BlockPlan& b) { return 7 * b.len; }
-  explicit AlphaScratch(const BlockPlan& b) : mem(doubles(b), 0.0) {
+  static std::size_t doubles(const BlockPlan& b) { return 8 * b.len; }
+  explicit WideScratch(const BlockPlan& b) : mem(doubles(b), 0.0) {
     double* m = mem.data();
-    for (double** r : {&sum, &alpha, &ham.s, &ham.dot, &ham.nn, &ham.sp, &ham.sm}) {
+    for (double** r : {&sum, &alpha, &values, &ham.s, &ham.dot, &ham.nn, &ham.sp, &ham.sm}) {
       *r = m;
       m += b.len;
     }

@@ -148,7 +148,7 @@ void GroupSolver<T>::update_alpha(StageState& s, double t, bool merge) {
       alpha = sc.alpha;
       hs = &sc.ham;
     } else {
-      AlphaScratch& sc = alpha_scratch_[w];
+      WideScratch& sc = wide_[w];
       sum = sc.sum;
       alpha = sc.alpha;
       hs = &sc.ham;
@@ -317,7 +317,7 @@ std::uint64_t GroupSolver<T>::setup() {
   scratch_.reserve(pool_->size());
   for (std::size_t w = 0; w < pool_->size(); ++w) scratch_.emplace_back(d, blocks_);
   if constexpr (!std::is_same_v<T, double>)
-    for (std::size_t w = 0; w < pool_->size(); ++w) alpha_scratch_.emplace_back(blocks_);
+    for (std::size_t w = 0; w < pool_->size(); ++w) wide_.emplace_back(blocks_);
   states_.resize(group_.size());
   for (std::size_t k = 0; k < group_.size(); ++k) compile_stage(states_[k], k);
   return need;

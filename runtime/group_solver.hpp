@@ -106,7 +106,9 @@ class GroupSolver {
                 Projection* proj = nullptr, GhostRanges* ghosts = nullptr, bool near = false);
   void block_derivatives(StageState& s, BlockScratch& sc, const T* in, std::size_t blk, std::size_t off,
                          const T* inv_dx);
-  void finish_block(StageState& s, BlockScratch& sc, Projection& proj, std::size_t si, std::size_t off, T* o,
+  /// O: T, or double for a float solver (the block's values before they are stored).
+  template <class O>
+  void finish_block(StageState& s, BlockScratch& sc, Projection& proj, std::size_t si, std::size_t off, O* o,
                     double dt, const double* inv_dx);
   /// T = float: the coefficient fields' float copies, anew (after they were evaluated).
   void narrow_coefficients(StageState& s);
@@ -126,7 +128,7 @@ class GroupSolver {
   std::vector<Slab> slabs_;
   std::vector<double> slab_seconds_;  // per slab: time in rk_stage since the last balance()
   std::vector<BlockScratch> scratch_;
-  std::vector<AlphaScratch> alpha_scratch_;  // T = float: per thread, for update_alpha in double
+  std::vector<WideScratch> wide_;  // T = float: per thread, double scratch (update_alpha, finish_block)
   BlockPlan blocks_;
   std::size_t layers_ = 0;
   DerivativeRowKernelT<T> kernel_ = nullptr;

@@ -141,9 +141,9 @@ void add_rise_rows(const T* __restrict x, std::size_t n, std::size_t rows, bool 
 
 }  // namespace
 
-template <class T>
+template <class T, class O>
 void clip_to_reach(const Grid& g, int m, const T* v, std::size_t off, std::size_t len, const double* cd,
-                   const std::uint8_t* near, T* o, T* up, T* down) {
+                   const std::uint8_t* near, O* o, T* up, T* down) {
   const T* x = v + off;
   T c[kMaxDims];
   for (int k = 0; k < g.dims(); ++k) c[k] = static_cast<T>(cd[k]);
@@ -179,15 +179,17 @@ void clip_to_reach(const Grid& g, int m, const T* v, std::size_t off, std::size_
   }
   for (std::size_t j = 0; j < len; ++j) {
     const T hi = x[j] + up[j], lo = x[j] - down[j];
-    const T clipped = o[j] > hi ? hi : (o[j] < lo ? lo : o[j]);
+    const O clipped = o[j] > hi ? static_cast<O>(hi) : (o[j] < lo ? static_cast<O>(lo) : o[j]);
     o[j] = near[j] ? clipped : o[j];
   }
 }
 
-template void clip_to_reach<double>(const Grid&, int, const double*, std::size_t, std::size_t, const double*,
-                                    const std::uint8_t*, double*, double*, double*);
-template void clip_to_reach<float>(const Grid&, int, const float*, std::size_t, std::size_t, const double*,
-                                   const std::uint8_t*, float*, float*, float*);
+template void clip_to_reach<double, double>(const Grid&, int, const double*, std::size_t, std::size_t,
+                                            const double*, const std::uint8_t*, double*, double*, double*);
+template void clip_to_reach<float, float>(const Grid&, int, const float*, std::size_t, std::size_t, const double*,
+                                          const std::uint8_t*, float*, float*, float*);
+template void clip_to_reach<float, double>(const Grid&, int, const float*, std::size_t, std::size_t,
+                                           const double*, const std::uint8_t*, double*, float*, float*);
 
 }  // namespace hjc::rt
 

@@ -42,9 +42,10 @@ std::size_t near_binding(const Grid& g, const std::uint8_t* binding, std::uint8_
 /// at node off + j, v_k-+ its neighbours along axis k (wrap-around on a
 /// periodic axis; near is never set on a non-periodic edge) and
 /// c_k = alpha_k dt / dx_k. up, down: len values of scratch each.
-/// T: double or float (the solver's precision); c is converted to T.
-template <class T>
+/// T: double or float (the solver's precision); c is converted to T. O:
+/// T, or double for a float solver's values before they are stored.
+template <class T, class O>
 void clip_to_reach(const Grid& g, int m, const T* v, std::size_t off, std::size_t len, const double* c,
-                   const std::uint8_t* near, T* o, T* up, T* down);
+                   const std::uint8_t* near, O* o, T* up, T* down);
 
 }  // namespace hjc::rt

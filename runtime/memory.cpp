@@ -81,7 +81,7 @@ std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts
   if (grid.dims() > 0) {
     const BlockPlan plan(grid);
     const std::uint64_t per_thread =
-        single ? BlockScratchT<float>::values(grid.dims(), plan) * sizeof(float) + AlphaScratch::doubles(plan) * sizeof(double)
+        single ? BlockScratchT<float>::values(grid.dims(), plan) * sizeof(float) + WideScratch::doubles(plan) * sizeof(double)
                : BlockScratch::values(grid.dims(), plan) * sizeof(double);
     total += static_cast<std::uint64_t>(settings.threads > 0 ? static_cast<unsigned>(settings.threads)
                                                              : std::max(1u, std::thread::hardware_concurrency())) *

@@ -81,20 +81,22 @@ inline void fold_claims(TubeView r, TubeView q, std::size_t n, double& lo, doubl
 
 /// v[i] <- min(q[i], max(r[i], v[i])) for i < n; r and q read at the same
 /// offset as v (the caller offsets their pointers).
-template <class T>
+/// R: the precision V is stored in (the tubes are rounded to it; a float
+/// solver projects its values in double before storing them).
+template <class T, class R = T>
 inline void gra_project(T* __restrict v, std::size_t n, TubeView r, TubeView q) {
   if (r.values != nullptr) {
     const double* __restrict rv = r.values;
-    for (std::size_t i = 0; i < n; ++i) v[i] = std::max(static_cast<T>(rv[i]), v[i]);
+    for (std::size_t i = 0; i < n; ++i) v[i] = std::max(static_cast<T>(static_cast<R>(rv[i])), v[i]);
   } else if (r.value != -__builtin_inf()) {
-    const T rc = static_cast<T>(r.value);
+    const T rc = static_cast<T>(static_cast<R>(r.value));
     for (std::size_t i = 0; i < n; ++i) v[i] = std::max(rc, v[i]);
   }
   if (q.values != nullptr) {
     const double* __restrict qv = q.values;
-    for (std::size_t i = 0; i < n; ++i) v[i] = std::min(static_cast<T>(qv[i]), v[i]);
+    for (std::size_t i = 0; i < n; ++i) v[i] = std::min(static_cast<T>(static_cast<R>(qv[i])), v[i]);
   } else if (q.value != __builtin_inf()) {
-    const T qc = static_cast<T>(q.value);
+    const T qc = static_cast<T>(static_cast<R>(q.value));
     for (std::size_t i = 0; i < n; ++i) v[i] = std::min(qc, v[i]);
   }
 }
@@ -103,15 +105,15 @@ namespace detail {
 // mark_binding's loop with r and q each an array or one value, chosen at
 // compile time so that the loop vectorizes (a pointer test per node would
 // keep it scalar).
-template <bool kRArray, bool kQArray, class T>
+template <bool kRArray, bool kQArray, class T, class R>
 inline bool mark_binding_loop(const T* __restrict v, std::size_t n, TubeView r, TubeView q,
                               unsigned char* __restrict b) {
   unsigned char changed = 0;
   const double* __restrict rv = r.values;
   const double* __restrict qv = q.values;
   for (std::size_t i = 0; i < n; ++i) {
-    const T ri = static_cast<T>(kRArray ? rv[i] : r.value);
-    const T qi = static_cast<T>(kQArray ? qv[i] : q.value);
+    const T ri = static_cast<T>(static_cast<R>(kRArray ? rv[i] : r.value));
+    const T qi = static_cast<T>(static_cast<R>(kQArray ? qv[i] : q.value));
     const auto m = static_cast<unsigned char>((v[i] == qi) | (v[i] == ri));
     changed |= static_cast<unsigned char>(m ^ b[i]);
     b[i] = m;
@@ -123,15 +125,15 @@ inline bool mark_binding_loop(const T* __restrict v, std::size_t n, TubeView r, 
 /// b[i] <- 1 where the projection's bounds hold v[i] (v[i] == q[i] or
 /// v[i] == r[i]): the nodes whose value the constraint or the target sets,
 /// where the projection's kinks lie (local_bounds.hpp). Returns whether any
-/// b[i] changed.
-template <class T>
+/// b[i] changed. R as for gra_project.
+template <class T, class R = T>
 inline bool mark_binding(const T* __restrict v, std::size_t n, TubeView r, TubeView q,
                          unsigned char* __restrict b) {
   if (r.values != nullptr)
-    return q.values != nullptr ? detail::mark_binding_loop<true, true, T>(v, n, r, q, b)
-                               : detail::mark_binding_loop<true, false, T>(v, n, r, q, b);
-  return q.values != nullptr ? detail::mark_binding_loop<false, true, T>(v, n, r, q, b)
-                             : detail::mark_binding_loop<false, false, T>(v, n, r, q, b);
+    return q.values != nullptr ? detail::mark_binding_loop<true, true, T, R>(v, n, r, q, b)
+                               : detail::mark_binding_loop<true, false, T, R>(v, n, r, q, b);
+  return q.values != nullptr ? detail::mark_binding_loop<false, true, T, R>(v, n, r, q, b)
+                             : detail::mark_binding_loop<false, false, T, R>(v, n, r, q, b);
 }
 
 }  // namespace hjc::rt

@@ -88,10 +88,18 @@ void GroupSolver<T>::block_derivatives(StageState& s, BlockScratch& sc, const T*
 
 // The end of a step for the block at `off` of slab si, o = its new values:
 // the NaN check, the step bounds, the local bounds, the projection with r, q
-// at the new time, and the binding mark.
+// at the new time, and the binding mark. A float solver combines its last
+// RK stage and finishes it in double (O = double), with the tubes rounded
+// to float, and stores the result in float afterwards: whether the
+// projection holds a node (v == q, where the local bounds act) then
+// depends on what the step did, not on the rounding of a step smaller
+// than V's float resolution (which left V at q, marked, where in double it
+// drifted below). Against double: drone max |dV| 7.2e-3 -> 4.7e-3, RMS
+// 1.2e-4 -> 7.8e-5; Counter-Example 1 RMS 1.7e-5 -> 9.7e-6; no slower.
 template <class T>
+template <class O>
 void GroupSolver<T>::finish_block(StageState& s, BlockScratch& sc, Projection& proj, std::size_t si,
-                                  std::size_t off, T* o, double dt, const double* inv_dx) {
+                                  std::size_t off, O* o, double dt, const double* inv_dx) {
   const std::size_t len = blocks_.len;
   std::size_t& first = proj.first_nan[si];
   if (any_nan(o, len) && first == static_cast<std::size_t>(-1))
@@ -114,8 +122,8 @@ void GroupSolver<T>::finish_block(StageState& s, BlockScratch& sc, Projection& p
     }
   }
   if (!s.tubes_static) fold_claims(r, q, len, proj.min[si], proj.max[si]);
-  gra_project(o, len, r, q);
-  if (!s.binding.empty() && mark_binding(o, len, r, q, s.binding.data() + off)) s.binding_changed[si] = 1;
+  gra_project<O, T>(o, len, r, q);
+  if (!s.binding.empty() && mark_binding<O, T>(o, len, r, q, s.binding.data() + off)) s.binding_changed[si] = 1;
 }
 
 // out = a v + b (in + dt Hhat(in, t)) over the whole grid.
@@ -156,8 +164,18 @@ void GroupSolver<T>::rk_stage(StageState& s, const T* in, T* out, double a, doub
           lax_friedrichs_add_global(sc.hhat, s.alpha_max[k], sc.left[k], sc.right[k], len);
         }
       }
-      rk_combine(out + off, a, v0 + off, b, in + off, dt, sc.hhat, len);
-      if (proj != nullptr) finish_block(s, sc, *proj, si, off, out + off, dt, inv_dx);
+      if constexpr (std::is_same_v<T, double>) {
+        rk_combine(out + off, a, v0 + off, b, in + off, dt, sc.hhat, len);
+        if (proj != nullptr) finish_block(s, sc, *proj, si, off, out + off, dt, inv_dx);
+      } else if (proj != nullptr) {  // the last RK stage: combined and finished in double
+        double* wide = wide_[w].values;
+        rk_combine_wide(wide, a, v0 + off, b, in + off, dt, sc.hhat, len);
+        finish_block(s, sc, *proj, si, off, wide, dt, inv_dx);
+        T* o = out + off;
+        for (std::size_t j = 0; j < len; ++j) o[j] = static_cast<T>(wide[j]);
+      } else {
+        rk_combine(out + off, a, v0 + off, b, in + off, dt, sc.hhat, len);
+      }
     }
     slab_seconds_[si] += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   });

@@ -48,6 +48,19 @@ inline void rk_combine(T* __restrict out, double a, const T* __restrict v, doubl
   }
 }
 
+/// The same computed in double from T values (a float solver's last RK
+/// stage, whose values are bounded and projected in double).
+template <class T>
+inline void rk_combine_wide(double* __restrict out, double a, const T* __restrict v, double b,
+                            const T* __restrict in, double dt, const T* __restrict hhat, std::size_t n) {
+  if (a == 0.0) {
+    for (std::size_t j = 0; j < n; ++j) out[j] = in[j] + dt * static_cast<double>(hhat[j]);
+  } else {
+    for (std::size_t j = 0; j < n; ++j)
+      out[j] = a * static_cast<double>(v[j]) + b * (static_cast<double>(in[j]) + dt * static_cast<double>(hhat[j]));
+  }
+}
+
 /// The CFL step: cfl / rate with rate = max over nodes of sum_i alpha_i / dx_i
 /// (infinite when rate == 0: nothing moves).
 inline double cfl_step(double cfl, double rate) {
