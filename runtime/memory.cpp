@@ -72,8 +72,9 @@ std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts
   std::uint64_t total = 0;
   total += value * counts.stages * (settings.rk_order >= 2 ? 3 : 2);  // v and the Runge-Kutta buffers
   // sources stay double; in single precision a coefficient field also has a
-  // float copy for the Hamiltonian (counted for every field: at most)
-  total += (arr + (single ? nodes * sizeof(float) : 0)) * counts.fields;
+  // float copy for the Hamiltonian
+  total += arr * counts.fields;
+  if (single) total += nodes * sizeof(float) * counts.coefficient_fields;
   total += static_cast<std::uint64_t>(counts.stages) * edge_bounds_doubles(grid) * sizeof(double);
   total += arr * counts.snapshots;  // handed back in double (StageResult)
   if (settings.local_bounds)  // the binding and near masks
@@ -98,11 +99,15 @@ std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> gro
     if (s.args)
       for (const Source& a : *s.args) source(a);
   };
+  auto coefficient = [&](const Source& s) {
+    if (s.kind != Source::Kind::constant) ++c.coefficient_fields;
+    source(s);
+  };
   for (const Stage& st : group) {
     if (st.dynamics) {
-      for (const auto& s : st.dynamics->f0) source(s);
-      for (const auto& s : st.dynamics->G) source(s);
-      for (const auto& s : st.dynamics->D) source(s);
+      for (const auto& s : st.dynamics->f0) coefficient(s);
+      for (const auto& s : st.dynamics->G) coefficient(s);
+      for (const auto& s : st.dynamics->D) coefficient(s);
     }
     source(st.target);
     source(st.constraint);

@@ -36,6 +36,7 @@ std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> gro
 struct MemoryCounts {
   std::size_t stages = 1;       ///< stages solved together (a lockstep group)
   std::size_t fields = 0;       ///< field and time_field sources (coefficients, tubes, terminal), all stages
+  std::size_t coefficient_fields = 0;  ///< of those, the coefficients (a float solver keeps a float copy of each)
   std::size_t snapshots = 0;    ///< distinct output times, summed over the stages
 };
 std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts, const SolverSettings& settings);
