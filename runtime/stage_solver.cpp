@@ -72,7 +72,7 @@ void GroupSolver<T>::block_derivatives(StageState& s, BlockScratch& sc, const T*
     fill_padded_axis(vin, outer, nk, inner, grid_.boundary(k), sc.pad_in, s.edges.rise(k, face_index(grid_, k, off)));
     if (settings_.scheme == Scheme::weno5) {  // writes the compact layout itself
       weno5_strided(sc.pad_in + kGhostWidth * inner, outer, chunk, pchunk, inner, inv_dx[k], sc.left[k], sc.right[k],
-                    sc.weno);
+                    sc.weno, sc.pad_left, sc.pad_right);
       continue;
     }
     const std::size_t n = outer * pchunk - 2 * kGhostWidth * inner;

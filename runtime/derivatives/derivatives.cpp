@@ -220,7 +220,8 @@ void weno5_from_betas(const StencilRowsT<T>& s, std::size_t n, std::type_identit
 
 template <class T>
 void weno5_strided(const T* c, std::size_t outer, std::size_t chunk, std::size_t pchunk, std::size_t stride,
-                   std::type_identity_t<T> inv_dx, T* __restrict left, T* __restrict right, T* __restrict work) {
+                   std::type_identity_t<T> inv_dx, T* __restrict left, T* __restrict right, T* __restrict work,
+                   T* __restrict run_left, T* __restrict run_right) {
   const std::size_t n = (outer - 1) * pchunk + chunk;  // positions from the first to the last output
   const std::size_t m = n + stride;                    // positions whose left-side weights are needed
   T* __restrict b1 = work;
@@ -245,6 +246,26 @@ void weno5_strided(const T* c, std::size_t outer, std::size_t chunk, std::size_t
   const T* __restrict e2 = b2 + stride;
   const T* __restrict e3 = b3 + stride;
   const T scale = inv_dx / T(6.0);
+  if (run_left != nullptr && stride == 1 && outer > 1 && chunk < kWenoShortChunk) {
+    // short chunks along the unit-stride axis: one long run over every
+    // position (the ghosts between chunks included) at full vector width,
+    // then the chunks compacted; per position the same arithmetic
+    for (std::size_t q = 0; q < n; ++q) {
+      const T d1 = r1[q] - r0[q];
+      const T d2 = r2[q] - r1[q];
+      const T d3 = r3[q] - r2[q];
+      const T d4 = r4[q] - r3[q];
+      const T d5 = r5[q] - r4[q];
+      const T d6 = r6[q] - r5[q];
+      run_left[q] = scale * weno5_combine(d1, d2, d3, d4, d5, b1[q], b2[q], b3[q]);
+      run_right[q] = scale * weno5_combine(d6, d5, d4, d3, d2, e3[q], e2[q], e1[q]);
+    }
+    for (std::size_t o = 0; o < outer; ++o) {
+      std::copy(run_left + o * pchunk, run_left + o * pchunk + chunk, left + o * chunk);
+      std::copy(run_right + o * pchunk, run_right + o * pchunk + chunk, right + o * chunk);
+    }
+    return;
+  }
   for (std::size_t o = 0; o < outer; ++o) {
     // chunk o: positions q0 + j, j < chunk; compact outputs at o * chunk + j
     const std::size_t q0 = o * pchunk;
@@ -285,7 +306,8 @@ void weno5_strided(const T* c, std::size_t outer, std::size_t chunk, std::size_t
   template void weno5_left_betas<T>(const StencilRowsT<T>&, int, std::size_t, T, T*, T*, T*);                 \
   template void weno5_from_betas<T>(const StencilRowsT<T>&, std::size_t, T, const T* const*, const T* const*, \
                                     T*, T*);                                                                  \
-  template void weno5_strided<T>(const T*, std::size_t, std::size_t, std::size_t, std::size_t, T, T*, T*, T*);
+  template void weno5_strided<T>(const T*, std::size_t, std::size_t, std::size_t, std::size_t, T, T*, T*, T*, T*, \
+                                 T*);
 HJC_DERIVATIVE_KERNELS(double)
 HJC_DERIVATIVE_KERNELS(float)
 #undef HJC_DERIVATIVE_KERNELS

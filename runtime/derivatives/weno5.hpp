@@ -21,6 +21,13 @@ namespace hjc::rt {
 
 inline constexpr double kWenoEpsilon = 1e-6;
 
+/// weno5_strided with run buffers: chunks shorter than this along the
+/// unit-stride axis are computed in one run. With 21 nodes (the 4-D specs'
+/// short axes) a chunk is one float vector and a remainder, and the run is
+/// 2-5% faster on the robots benchmark in float; with 50 (Air3D's psi) the
+/// 12% of ghost positions the run also computes made it 5-8% slower.
+inline constexpr std::size_t kWenoShortChunk = 32;
+
 /// The floor added to the scaled smoothness indicators (with eps above) so
 /// that a flat stencil divides by no zero: 12 * 1e-99 dx^2 in double. In
 /// float that underflows, and 1 / (S + eps)^2 must stay a normal float, so
@@ -60,9 +67,14 @@ void weno5_from_betas(const StencilRowsT<T>& s, std::size_t n, std::type_identit
 /// derivatives go to left/right + o * chunk. D+ at q uses the left-biased
 /// stencils of q + stride mirrored, so the smoothness indicators and their
 /// weights are computed once per position instead of twice.
-/// `work`: 3 ((outer - 1) pchunk + chunk + stride) doubles.
+/// `work`: 3 ((outer - 1) pchunk + chunk + stride) values. With run_left
+/// and run_right (n = (outer - 1) pchunk + chunk values each), short chunks
+/// along the unit-stride axis (stride 1, chunk < kWenoShortChunk) are
+/// computed as one run over the whole buffer, ghosts between the chunks
+/// included, and then compacted: bitwise the same, at full vector width.
 template <class T>
 void weno5_strided(const T* c, std::size_t outer, std::size_t chunk, std::size_t pchunk, std::size_t stride,
-                   std::type_identity_t<T> inv_dx, T* left, T* right, T* work);
+                   std::type_identity_t<T> inv_dx, T* left, T* right, T* work, T* run_left = nullptr,
+                   T* run_right = nullptr);
 
 }  // namespace hjc::rt

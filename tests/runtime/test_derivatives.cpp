@@ -283,3 +283,35 @@ INSTANTIATE_TEST_SUITE_P(Schemes, Twin, ::testing::Values(0, 1, 2, 3),
                          [](const ::testing::TestParamInfo<int>& i) { return std::string(kNames[i.param]); });
 
 }  // namespace
+
+namespace {
+
+// weno5_strided along the unit-stride axis with short chunks, given run
+// buffers (one run over the whole buffer, then compaction), against one
+// call per chunk: bitwise the same, in both precisions.
+template <class T>
+void short_chunks_match_per_chunk() {
+  const std::size_t outer = 9, chunk = 21, pchunk = chunk + 6, n = (outer - 1) * pchunk + chunk;
+  static_assert(21 < kWenoShortChunk);
+  std::vector<T> pad(outer * pchunk);
+  for (std::size_t i = 0; i < pad.size(); ++i)
+    pad[i] = static_cast<T>(std::sin(0.37 * static_cast<double>(i)) + 0.01 * static_cast<double>(i % 5));
+  std::vector<T> L(outer * chunk), R(outer * chunk), work(3 * (n + 1)), runl(n), runr(n);
+  weno5_strided<T>(pad.data() + 3, outer, chunk, pchunk, 1, T(20), L.data(), R.data(), work.data(), runl.data(),
+                   runr.data());
+  for (std::size_t o = 0; o < outer; ++o) {
+    std::vector<T> l1(chunk), r1(chunk), w1(3 * (chunk + 1));
+    weno5_strided<T>(pad.data() + o * pchunk + 3, 1, chunk, pchunk, 1, T(20), l1.data(), r1.data(), w1.data());
+    for (std::size_t j = 0; j < chunk; ++j) {
+      ASSERT_EQ(L[o * chunk + j], l1[j]) << o << ":" << j;
+      ASSERT_EQ(R[o * chunk + j], r1[j]) << o << ":" << j;
+    }
+  }
+}
+
+}  // namespace
+
+TEST(Weno5Strided, ShortChunksAlongTheLastAxisMatchOneCallPerChunk) {
+  short_chunks_match_per_chunk<double>();
+  short_chunks_match_per_chunk<float>();
+}
