@@ -53,7 +53,7 @@ void GroupSolver<T>::narrow_coefficients(StageState& s) {
     for (const auto* cs : {&s.f0, &s.G, &s.D})
       for (const Compiled& c : *cs) {
         std::vector<float>& out = s.narrow[k++];
-        if (!out.empty()) std::copy(c.data, c.data + out.size(), out.begin());
+        if (!out.empty() && c.data != nullptr) std::copy(c.data, c.data + out.size(), out.begin());
       }
   }
 }
@@ -106,6 +106,7 @@ void GroupSolver<T>::build_hamiltonian(StageState& s) {
       // float views of float copies of the fields (constants rounded once)
       const std::size_t n = grid_.size();
       std::vector<CoefViewT<float>> narrow_views[3];
+      s.narrow.reserve(s.f0.size() + s.G.size() + s.D.size());  // the views point into its elements
       int which = 0;
       for (const auto* cs : {&s.f0, &s.G, &s.D}) {
         for (const Compiled& c : *cs) {
