@@ -36,8 +36,8 @@ void add_bench_command(CLI::App& app, ExitCode& code) {
     if (opt->problem == "all" || opt->problem == "drone2d") problems.push_back(hjc::bench::drone2d());
     if (opt->problem == "all" || opt->problem == "air3d") problems.push_back(hjc::bench::air3d());
     if (opt->problem == "all" || opt->problem == "robots4d") problems.push_back(hjc::bench::robots4d());
-    fmt::print("{:<10} {:>9} {:>7} {:>6} {:>10} {:>16} {:>12}\n", "problem", "nodes", "threads", "steps", "wall s",
-               "node updates/s", "ms/RK stage");
+    fmt::print("{:<10} {:>9} {:>7} {:>9} {:>6} {:>10} {:>16} {:>12}\n", "problem", "nodes", "threads", "precision",
+               "steps", "wall s", "node updates/s", "ms/RK stage");
     for (const auto& p : problems)
       for (int th : opt->threads) {
         rt::SolverSettings set;
@@ -47,9 +47,9 @@ void add_bench_command(CLI::App& app, ExitCode& code) {
         try {
           const rt::GroupResult r = rt::solve_stage(p.grid, p.stage, set);
           const double stages = static_cast<double>(r.steps * r.rk_stages);
-          fmt::print("{:<10} {:>9} {:>7} {:>6} {:>10.3f} {:>16.4g} {:>12.3f}\n", p.name, p.grid.size(), th, r.steps,
-                     r.wall_seconds, static_cast<double>(p.grid.size()) * stages / r.wall_seconds,
-                     1e3 * r.wall_seconds / stages);
+          fmt::print("{:<10} {:>9} {:>7} {:>9} {:>6} {:>10.3f} {:>16.4g} {:>12.3f}\n", p.name, p.grid.size(), th,
+                     rt::to_string(set.precision), r.steps, r.wall_seconds,
+                     static_cast<double>(p.grid.size()) * stages / r.wall_seconds, 1e3 * r.wall_seconds / stages);
         } catch (const rt::SolveError& e) {
           fmt::print(stderr, "hjc bench: {}: {}\n", p.name, e.what());
           code.value = 1;

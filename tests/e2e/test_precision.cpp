@@ -168,3 +168,16 @@ TEST(ComputePrecision, BadValuesAreRefused) {
       << r.err;
   EXPECT_FALSE(fs::exists(dir / "b.h5"));
 }
+
+// hjc bench says which precision each row was solved in.
+TEST(ComputePrecision, BenchPrintsThePrecision) {
+  auto dir = scratch_dir("precision_bench");
+  auto r = run_hjc("bench --problem drone2d --threads 1 --precision single", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("precision"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("drone2d"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" single "), std::string::npos) << r.out;
+  r = run_hjc("bench --problem drone2d --threads 1", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find(" double "), std::string::npos) << r.out;
+}
