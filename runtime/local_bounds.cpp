@@ -37,6 +37,20 @@ void dilate_once(const Grid& g, int axis, const std::uint8_t* __restrict in_laye
   const std::size_t n = g.extent(axis), s = g.stride(axis), chunk = n * s, outer = g.stride(0) / chunk;
   const bool wrap = g.boundary(axis) == AxisBoundary::periodic;
   const std::size_t last = chunk - s;
+  if (s == 1) {
+    // the unit-stride axis: its rows are short (21 nodes in the 4-D specs),
+    // so the layer is one run, every row's two ends then made again
+    const std::size_t size = outer * chunk;
+    for (std::size_t c = 1; c + 1 < size; ++c)
+      out_layer[c] = static_cast<std::uint8_t>(in_layer[c - 1] | in_layer[c] | in_layer[c + 1]);
+    for (std::size_t o = 0; o < outer; ++o) {
+      const std::uint8_t* in = in_layer + o * chunk;
+      std::uint8_t* out = out_layer + o * chunk;
+      out[0] = static_cast<std::uint8_t>(in[0] | in[1] | (wrap ? in[last] : 0));
+      out[last] = static_cast<std::uint8_t>(in[last] | in[last - 1] | (wrap ? in[0] : 0));
+    }
+    return;
+  }
   for (std::size_t o = 0; o < outer; ++o) {
     const std::uint8_t* __restrict in = in_layer + o * chunk;
     std::uint8_t* __restrict out = out_layer + o * chunk;

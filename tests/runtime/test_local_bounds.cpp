@@ -25,6 +25,11 @@ std::vector<Grid> grids() {
       Grid({Axis{"x", 0, 1, 6, true}, Axis{"y", 0, 1, 5, false}}),
       Grid({Axis{"x", 0, 1, 5, false}, Axis{"y", 0, 1, 4, false}, Axis{"th", 0, 6, 6, true}}),
       Grid({Axis{"a", 0, 1, 4, false}, Axis{"b", 0, 1, 5, true}, Axis{"c", 0, 1, 3, false}, Axis{"d", 0, 1, 4, false}}),
+      // many short rows of the unit-stride axis, 2 to 4 nodes to a row (the
+      // dilation takes a layer's rows as one run, then remakes their ends)
+      Grid({Axis{"x", 0, 1, 70, false}, Axis{"y", 0, 1, 3, false}}),
+      Grid({Axis{"x", 0, 1, 66, false}, Axis{"y", 0, 1, 2, false}}),
+      Grid({Axis{"x", 0, 1, 5, false}, Axis{"y", 0, 1, 29, false}, Axis{"th", 0, 6, 4, true}}),
   };
 }
 
