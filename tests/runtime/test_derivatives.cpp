@@ -290,9 +290,9 @@ namespace {
 // buffers (one run over the whole buffer, then compaction), against one
 // call per chunk: bitwise the same, in both precisions.
 template <class T>
-void short_chunks_match_per_chunk() {
-  const std::size_t outer = 9, chunk = 21, pchunk = chunk + 6, n = (outer - 1) * pchunk + chunk;
-  static_assert(21 < kWenoShortChunk);
+void short_chunks_match_per_chunk(std::size_t chunk) {
+  const std::size_t outer = 9, pchunk = chunk + 6, n = (outer - 1) * pchunk + chunk;
+  ASSERT_LT(chunk, kWenoShortChunk);
   std::vector<T> pad(outer * pchunk);
   for (std::size_t i = 0; i < pad.size(); ++i)
     pad[i] = static_cast<T>(std::sin(0.37 * static_cast<double>(i)) + 0.01 * static_cast<double>(i % 5));
@@ -303,8 +303,8 @@ void short_chunks_match_per_chunk() {
     std::vector<T> l1(chunk), r1(chunk), w1(3 * (chunk + 1));
     weno5_strided<T>(pad.data() + o * pchunk + 3, 1, chunk, pchunk, 1, T(20), l1.data(), r1.data(), w1.data());
     for (std::size_t j = 0; j < chunk; ++j) {
-      ASSERT_EQ(L[o * chunk + j], l1[j]) << o << ":" << j;
-      ASSERT_EQ(R[o * chunk + j], r1[j]) << o << ":" << j;
+      ASSERT_EQ(L[o * chunk + j], l1[j]) << "chunk " << chunk << ", " << o << ":" << j;
+      ASSERT_EQ(R[o * chunk + j], r1[j]) << "chunk " << chunk << ", " << o << ":" << j;
     }
   }
 }
@@ -312,6 +312,9 @@ void short_chunks_match_per_chunk() {
 }  // namespace
 
 TEST(Weno5Strided, ShortChunksAlongTheLastAxisMatchOneCallPerChunk) {
-  short_chunks_match_per_chunk<double>();
-  short_chunks_match_per_chunk<float>();
+  // chunks shorter than, as long as and between whole vectors of either precision
+  for (std::size_t chunk : {3, 7, 8, 9, 16, 21, 31}) {
+    short_chunks_match_per_chunk<double>(chunk);
+    short_chunks_match_per_chunk<float>(chunk);
+  }
 }

@@ -7,6 +7,7 @@
 #include "runtime/parallel.hpp"
 
 #include <algorithm>
+#include <array>
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -48,8 +49,12 @@ TEST(Grid, SpacingCoordinatesAndIndices) {
   EXPECT_DOUBLE_EQ(x[2], 5 * std::numbers::pi / 4);
 }
 
-TEST(Boundary, PaddedCopyFollowsTheGhostRule) {
-  const std::size_t outer = 2, n = 5, inner = 3;
+// Chunks of runs (inner > 1) and of single values (inner = 1, the
+// unit-stride axis, whose six ghosts per chunk are made one by one).
+class PaddedCopy : public ::testing::TestWithParam<std::array<std::size_t, 2>> {};
+
+TEST_P(PaddedCopy, FollowsTheGhostRule) {
+  const std::size_t outer = 2, n = GetParam()[0], inner = GetParam()[1];
   std::vector<double> src(outer * n * inner);
   for (std::size_t i = 0; i < src.size(); ++i) src[i] = static_cast<double>(i * i % 17) - 0.5 * static_cast<double>(i);
   for (AxisBoundary b : {AxisBoundary::extrapolate, AxisBoundary::periodic}) {
@@ -88,6 +93,11 @@ TEST(Boundary, PaddedCopyFollowsTheGhostRule) {
       }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Boundary, PaddedCopy,
+                         ::testing::Values(std::array<std::size_t, 2>{5, 3}, std::array<std::size_t, 2>{5, 1},
+                                           std::array<std::size_t, 2>{8, 1}, std::array<std::size_t, 2>{21, 1},
+                                           std::array<std::size_t, 2>{11, 2}));
 
 TEST(Parallel, BalancedSlabsMoveTowardEqualCostAndStayAPartition) {
   const auto slabs = make_slabs(100, 2, 3);  // [0, 50) and [50, 100)
