@@ -136,4 +136,68 @@ inline bool mark_binding(const T* __restrict v, std::size_t n, TubeView r, TubeV
                              : detail::mark_binding_loop<false, false, T, R>(v, n, r, q, b);
 }
 
+namespace detail {
+// How finish_loop reads a tube: an array, its constant, or not at all (the
+// projection skips r = -inf and q = +inf; the mark still compares with it).
+enum class TubeRead { array, value, skip };
+
+template <TubeRead kR, TubeRead kQ, bool kClip, bool kMark, class T, class R>
+inline bool finish_loop(T* __restrict v, std::size_t n, double lo, double hi, TubeView r, TubeView q,
+                        unsigned char* __restrict b) {
+  const T l = static_cast<T>(lo), h = static_cast<T>(hi);
+  const double* __restrict rv = r.values;
+  const double* __restrict qv = q.values;
+  const T rc = static_cast<T>(static_cast<R>(r.value)), qc = static_cast<T>(static_cast<R>(q.value));
+  unsigned char changed = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    T x = v[i];
+    if constexpr (kClip) x = std::min(h, std::max(l, x));
+    const T ri = kR == TubeRead::array ? static_cast<T>(static_cast<R>(rv[i])) : rc;
+    const T qi = kQ == TubeRead::array ? static_cast<T>(static_cast<R>(qv[i])) : qc;
+    if constexpr (kR != TubeRead::skip) x = std::max(ri, x);
+    if constexpr (kQ != TubeRead::skip) x = std::min(qi, x);
+    v[i] = x;
+    if constexpr (kMark) {
+      const auto m = static_cast<unsigned char>((x == qi) | (x == ri));
+      changed |= static_cast<unsigned char>(m ^ b[i]);
+      b[i] = m;
+    }
+  }
+  return changed != 0;
+}
+
+template <TubeRead kR, TubeRead kQ, class T, class R>
+inline bool finish_values(T* v, std::size_t n, bool clip, double lo, double hi, TubeView r, TubeView q,
+                          unsigned char* b) {
+  if (clip)
+    return b ? finish_loop<kR, kQ, true, true, T, R>(v, n, lo, hi, r, q, b)
+             : finish_loop<kR, kQ, true, false, T, R>(v, n, lo, hi, r, q, b);
+  return b ? finish_loop<kR, kQ, false, true, T, R>(v, n, lo, hi, r, q, b)
+           : finish_loop<kR, kQ, false, false, T, R>(v, n, lo, hi, r, q, b);
+}
+
+template <TubeRead kR, class T, class R>
+inline bool finish_values(T* v, std::size_t n, bool clip, double lo, double hi, TubeView r, TubeView q,
+                          unsigned char* b) {
+  if (q.values != nullptr) return finish_values<kR, TubeRead::array, T, R>(v, n, clip, lo, hi, r, q, b);
+  if (q.value != __builtin_inf()) return finish_values<kR, TubeRead::value, T, R>(v, n, clip, lo, hi, r, q, b);
+  return finish_values<kR, TubeRead::skip, T, R>(v, n, clip, lo, hi, r, q, b);
+}
+}  // namespace detail
+
+/// One pass for the end of a step at n nodes: clip_to_range (if `clip`),
+/// gra_project, and mark_binding (if b is not null; returns whether a mark
+/// changed, else false). Every node goes through the same operations, in the
+/// same order, as those three calls one after the other, so the values and
+/// marks are bitwise theirs; it reads and writes v once instead of three
+/// or four times. R as for gra_project.
+template <class T, class R = T>
+inline bool finish_values(T* v, std::size_t n, bool clip, double lo, double hi, TubeView r, TubeView q,
+                          unsigned char* b) {
+  using detail::TubeRead;
+  if (r.values != nullptr) return detail::finish_values<TubeRead::array, T, R>(v, n, clip, lo, hi, r, q, b);
+  if (r.value != -__builtin_inf()) return detail::finish_values<TubeRead::value, T, R>(v, n, clip, lo, hi, r, q, b);
+  return detail::finish_values<TubeRead::skip, T, R>(v, n, clip, lo, hi, r, q, b);
+}
+
 }  // namespace hjc::rt

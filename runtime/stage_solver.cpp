@@ -111,19 +111,24 @@ void GroupSolver<T>::finish_block(StageState& s, BlockScratch& sc, Projection& p
   TubeView r = proj.r, q = proj.q;
   if (r.values) r.values += off;
   if (q.values) q.values += off;
-  clip_to_range(o, len, proj.lo, proj.hi);
+  // the step bounds' clip, then the local bounds where some node is near a
+  // binding one; the step bounds, the projection and the mark are one pass
+  // (finish_values) unless the local bounds come between them
+  bool clipped = false;
   if (s.near_any) {
     const std::uint8_t* near = s.near.data() + off;
     if (std::any_of(near, near + len, [](std::uint8_t x) { return x != 0; })) {
+      clip_to_range(o, len, proj.lo, proj.hi);
+      clipped = true;
       // scratch free by now: hhat (combined), p (H evaluated)
       double c[kMaxDims];
       for (int k = 0; k < grid_.dims(); ++k) c[k] = s.alpha_max[k] * dt * inv_dx[k];
       clip_to_reach(grid_, blocks_.m, s.v.data(), off, len, c, near, o, sc.hhat, sc.p[0]);
     }
   }
-  if (!s.tubes_static) fold_claims(r, q, len, proj.min[si], proj.max[si]);
-  gra_project<O, T>(o, len, r, q);
-  if (!s.binding.empty() && mark_binding<O, T>(o, len, r, q, s.binding.data() + off)) s.binding_changed[si] = 1;
+  if (!s.tubes_static) fold_claims(r, q, len, proj.min[si], proj.max[si]);  // reads the tubes only
+  std::uint8_t* binding = s.binding.empty() ? nullptr : s.binding.data() + off;
+  if (finish_values<O, T>(o, len, !clipped, proj.lo, proj.hi, r, q, binding)) s.binding_changed[si] = 1;
 }
 
 // out = a v + b (in + dt Hhat(in, t)) over the whole grid.

@@ -18,4 +18,5 @@ hjc_add_runtime_test(test_rt_hamiltonian LABELS numerics unit SOURCES test_hamil
 hjc_add_runtime_test(test_rt_gra LABELS numerics SOURCES test_gra.cpp)
 hjc_add_runtime_test(test_rt_grid LABELS unit SOURCES test_grid.cpp)
 hjc_add_runtime_test(test_rt_local_bounds LABELS numerics unit SOURCES test_local_bounds.cpp)
+hjc_add_runtime_test(test_rt_projection LABELS numerics unit SOURCES test_projection.cpp)
 hjc_add_runtime_test(test_rt_single_precision LABELS numerics SOURCES test_single_precision.cpp)
