@@ -10,6 +10,17 @@
 namespace hjc::rt {
 namespace {
 
+// a * b + c as the compiler contracts `c += a * b` where the hardware has a
+// fused multiply-add (-march=native), else two roundings
+template <class T>
+[[gnu::always_inline]] inline T madd(T a, T b, T c) {
+#ifdef __FP_FAST_FMA
+  return std::fma(a, b, c);
+#else
+  return a * b + c;
+#endif
+}
+
 // out = c * x
 template <class T>
 void set_mul(T* __restrict out, const CoefViewT<T>& c, std::size_t off, const T* __restrict x, std::size_t n) {
@@ -80,10 +91,10 @@ void add_factor(const FactorTermsT<T>& f, bool maximize, std::size_t off, std::s
   }
   // ball: out += s . m +- rho |s|, s_c = g_c x_c
   const T rho = maximize ? f.set.radius : -f.set.radius;
-  const T* x[2] = {nullptr, nullptr};
-  T k[2] = {0, 0}, q[2] = {0, 0};
+  const T* x[4] = {nullptr, nullptr, nullptr, nullptr};
+  T k[4] = {0, 0, 0, 0}, q[4] = {0, 0, 0, 0};
   std::size_t used = 0;
-  bool simple = f.columns.size() <= 2;
+  bool simple = f.columns.size() <= 4;
   for (std::size_t c = 0; c < f.columns.size() && simple; ++c) {
     T g = 1.0;
     if (f.columns[c].empty()) continue;
@@ -97,7 +108,7 @@ void add_factor(const FactorTermsT<T>& f, bool maximize, std::size_t off, std::s
     q[used] = g * g;
     ++used;
   }
-  if (simple) {  // the common case: each component enters one state with a constant gain; one pass
+  if (simple) {  // the common case: each of at most 4 components enters one state with a constant gain; one pass
     if (used == 0) return;
     const T* __restrict x0 = x[0];
     if (used == 1) {
@@ -107,6 +118,38 @@ void add_factor(const FactorTermsT<T>& f, bool maximize, std::size_t off, std::s
     }
     const T* __restrict x1 = x[1];
     const T k0 = k[0], k1 = k[1], q0 = q[0], q1 = q[1];
+    if (used > 2) {
+      // 3 or 4 components (d[4] of two planar robots): the general path's
+      // sums below in one pass, bitwise: there the later terms are
+      // contracted into multiply-adds onto the rounded first (madd spells
+      // that out, so that the first product is not contracted instead)
+      const T* __restrict x2 = x[2];
+      const T k2 = k[2], q2 = q[2];
+      if (used == 3) {
+        for (std::size_t j = 0; j < n; ++j) {
+          T dot = x0[j] * k0, nn = q0 * x0[j] * x0[j];
+          dot = madd(x1[j], k1, dot);
+          nn = madd(q1 * x1[j], x1[j], nn);
+          dot = madd(x2[j], k2, dot);
+          nn = madd(q2 * x2[j], x2[j], nn);
+          out[j] += dot + rho * std::sqrt(nn);
+        }
+        return;
+      }
+      const T* __restrict x3 = x[3];
+      const T k3 = k[3], q3 = q[3];
+      for (std::size_t j = 0; j < n; ++j) {
+        T dot = x0[j] * k0, nn = q0 * x0[j] * x0[j];
+        dot = madd(x1[j], k1, dot);
+        nn = madd(q1 * x1[j], x1[j], nn);
+        dot = madd(x2[j], k2, dot);
+        nn = madd(q2 * x2[j], x2[j], nn);
+        dot = madd(x3[j], k3, dot);
+        nn = madd(q3 * x3[j], x3[j], nn);
+        out[j] += dot + rho * std::sqrt(nn);
+      }
+      return;
+    }
     if (k0 == 0.0 && k1 == 0.0) {
       for (std::size_t j = 0; j < n; ++j) out[j] += rho * std::sqrt(q0 * x0[j] * x0[j] + q1 * x1[j] * x1[j]);
     } else {

@@ -253,6 +253,74 @@ INSTANTIATE_TEST_SUITE_P(Sets, Brute, ::testing::Values(0, 1, 2, 3, 4), [](const
   return std::string(setups()[static_cast<std::size_t>(i.param)].name);
 });
 
+// Balls of 3 and 4 components, each entering one state with a constant gain
+// (the warehouse's d[4]), take a one-pass path: it must equal the general
+// path (the same set with each gain given as a field, which the kernel sums
+// column by column) bit for bit, and the point-wise Hamiltonian (support
+// functions) to rounding. Gains are powers of two, so the two paths' scaled
+// costates are the same numbers.
+TEST(RowHamiltonian, ConstantGainBallsOfThreeAndFourComponentsInOnePass) {
+  const std::size_t n = 4, N = 37;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> Ud(-2.0, 2.0);
+  std::vector<std::vector<double>> p(n, std::vector<double>(N));
+  for (auto& r : p)
+    for (double& x : r) x = Ud(rng);
+  p[2][5] = 0.0;  // a zero costate component
+  for (std::size_t i = 0; i < n; ++i) p[i][7] = 0.0;  // a zero costate
+  const double* pp[4] = {p[0].data(), p[1].data(), p[2].data(), p[3].data()};
+  const double gu[4] = {2.0, -0.5, 1.0, 4.0}, gd[3] = {-1.0, 0.25, 2.0};
+  Dynamics dyn = Dynamics::zeros(n, 4, 4);
+  dyn.U.factors = {SetFactor::ball(0, {0.3, -0.2, 0.1, 0.7}, 0.8)};
+  dyn.Dset.factors = {SetFactor::ball(0, {0.0, 0.0, 0.0}, 0.4), SetFactor::box(3, {-0.5}, {0.25})};
+  AffineCoefficients c;
+  c.f0.assign(n, 0.0);
+  c.G.assign(n * 4, 0.0);
+  c.D.assign(n * 4, 0.0);
+  for (std::size_t a = 0; a < 4; ++a) c.G[a * 4 + a] = gu[a];          // u_a enters state a
+  for (std::size_t b = 0; b < 3; ++b) c.D[((b + 1) % n) * 4 + b] = gd[b];  // d_b enters state b + 1
+  c.D[0 * 4 + 3] = 1.0;                                                 // the box enters state 0
+  std::vector<std::vector<double>> fields;  // the gains as fields, for the general path
+  fields.reserve(16);
+  auto build = [&](bool as_fields) {
+    RowHamiltonian h;
+    h.dims = static_cast<int>(n);
+    auto factors = [&](const InputSet& set, const std::vector<double>& M, std::vector<FactorTerms>& out) {
+      for (const SetFactor& f : set.factors) {
+        FactorTerms ft;
+        ft.set = f;
+        ft.columns.resize(f.dim());
+        for (std::size_t col = 0; col < f.dim(); ++col)
+          for (std::size_t i = 0; i < n; ++i) {
+            const double g = M[i * 4 + f.offset + col];
+            if (g == 0.0) continue;
+            if (as_fields && f.kind == SetFactor::Kind::ball) {
+              fields.emplace_back(N, g);
+              ft.columns[col].push_back({static_cast<int>(i), CoefView{fields.back().data(), 0.0}});
+            } else {
+              ft.columns[col].push_back({static_cast<int>(i), CoefView{nullptr, g}});
+            }
+          }
+        out.push_back(std::move(ft));
+      }
+    };
+    factors(dyn.U, c.G, h.control);
+    factors(dyn.Dset, c.D, h.disturbance);
+    return h;
+  };
+  std::vector<double> s1(N), s2(N), s3(N), s4(N), s5(N);
+  const HamiltonianScratch sc{s1.data(), s2.data(), s3.data(), s4.data(), s5.data()};
+  std::vector<double> fast(N), general(N);
+  hamiltonian_row(build(false), 0, N, pp, fast.data(), sc);
+  hamiltonian_row(build(true), 0, N, pp, general.data(), sc);
+  for (std::size_t j = 0; j < N; ++j) {
+    EXPECT_EQ(fast[j], general[j]) << "node " << j;
+    const double pj[4] = {p[0][j], p[1][j], p[2][j], p[3][j]};
+    const double want = hamiltonian(dyn, c, pj);
+    EXPECT_NEAR(fast[j], want, 1e-12 * (1 + std::fabs(want))) << "node " << j;
+  }
+}
+
 TEST(InputSet, Validate) {
   InputSet s;
   s.factors = {SetFactor::box(0, {0.0}, {1.0}), SetFactor::ball(2, {0.0}, 1.0)};
