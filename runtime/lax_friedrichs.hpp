@@ -15,25 +15,52 @@
 
 namespace hjc::rt {
 
-/// hhat[j] += alpha * (right[j] - left[j]) / 2  (global LF: one alpha per axis).
+/// The form the block loop reads the two one-sided derivatives in: the
+/// central costate p = (left + right) / 2, at which H is evaluated, and the
+/// jump right - left that the dissipation scales. In place: `right` becomes
+/// the jump.
 template <class T>
-inline void lax_friedrichs_add_global(T* __restrict hhat, double alpha, const T* __restrict left,
-                                      const T* __restrict right, std::size_t n) {
-  const T a = static_cast<T>(0.5 * alpha);
-  for (std::size_t j = 0; j < n; ++j) hhat[j] += a * (right[j] - left[j]);
+inline void sides_to_central(T* __restrict p, const T* __restrict left, T* __restrict right, std::size_t n) {
+  for (std::size_t j = 0; j < n; ++j) {
+    const T l = left[j], r = right[j];
+    p[j] = T(0.5) * (l + r);
+    right[j] = r - l;
+  }
 }
 
-/// hhat[j] += alpha[j] * (right[j] - left[j]) / 2  (local LF: alpha per node).
+namespace detail {
+template <class T, int K>
+inline void lax_friedrichs_add_global_k(T* __restrict hhat, const T* a, const T* const* jump, std::size_t n) {
+  for (std::size_t j = 0; j < n; ++j) {
+    T h = hhat[j];
+    for (int k = 0; k < K; ++k) h += a[k] * jump[k][j];
+    hhat[j] = h;
+  }
+}
+}  // namespace detail
+
+/// Global LF (one alpha per axis) over `axes` axes in one pass: for
+/// k = 0, 1, ... in turn, hhat[j] += a[k] * jump[k][j], a[k] = alpha_k / 2
+/// rounded to T and jump = right - left (axes <= 6).
 template <class T>
-inline void lax_friedrichs_add_local(T* __restrict hhat, const T* __restrict alpha, const T* __restrict left,
-                                     const T* __restrict right, std::size_t n) {
-  for (std::size_t j = 0; j < n; ++j) hhat[j] += T(0.5) * alpha[j] * (right[j] - left[j]);
+inline void lax_friedrichs_add_global(T* __restrict hhat, const T* a, const T* const* jump, int axes,
+                                      std::size_t n) {
+  switch (axes) {
+    case 0: return;
+    case 1: return detail::lax_friedrichs_add_global_k<T, 1>(hhat, a, jump, n);
+    case 2: return detail::lax_friedrichs_add_global_k<T, 2>(hhat, a, jump, n);
+    case 3: return detail::lax_friedrichs_add_global_k<T, 3>(hhat, a, jump, n);
+    case 4: return detail::lax_friedrichs_add_global_k<T, 4>(hhat, a, jump, n);
+    case 5: return detail::lax_friedrichs_add_global_k<T, 5>(hhat, a, jump, n);
+    default: return detail::lax_friedrichs_add_global_k<T, 6>(hhat, a, jump, n);
+  }
 }
 
-/// p[j] = (left[j] + right[j]) / 2: the costate at which H is evaluated.
+/// hhat[j] += alpha[j] * jump[j] / 2  (local LF: alpha per node).
 template <class T>
-inline void central_costate(T* __restrict p, const T* __restrict left, const T* __restrict right, std::size_t n) {
-  for (std::size_t j = 0; j < n; ++j) p[j] = T(0.5) * (left[j] + right[j]);
+inline void lax_friedrichs_add_local(T* __restrict hhat, const T* __restrict alpha, const T* __restrict jump,
+                                     std::size_t n) {
+  for (std::size_t j = 0; j < n; ++j) hhat[j] += T(0.5) * alpha[j] * jump[j];
 }
 
 }  // namespace hjc::rt

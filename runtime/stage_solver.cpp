@@ -23,8 +23,11 @@
 namespace hjc::rt {
 namespace detail {
 
-// Left and right derivatives of `in` along every axis for the block at `off`
-// (block number blk), into sc.left / sc.right.
+// The two one-sided derivatives of `in` along every axis for the block at
+// `off` (block number blk), in the form the block loop reads them: the
+// central costate into sc.p, the jump right - left into sc.right
+// (sides_to_central), each axis right after its kernel, while its sides
+// are still in the L1 cache.
 template <class T>
 void GroupSolver<T>::block_derivatives(StageState& s, BlockScratch& sc, const T* in, std::size_t blk,
                                        std::size_t off, const T* inv_dx) {
@@ -60,10 +63,12 @@ void GroupSolver<T>::block_derivatives(StageState& s, BlockScratch& sc, const T*
       }
       weno5_left_betas(rows, 1, len, inv_dx[k], sc.beta_next[0], sc.beta_next[1], sc.beta_next[2]);
       weno5_from_betas(rows, len, inv_dx[k], sc.beta_cur, sc.beta_next, sc.left[k], sc.right[k]);
+      sides_to_central(sc.p[k], sc.left[k], sc.right[k], len);
       sc.beta_for = ik + 1 < grid_.extent(k) ? blk + 1 : static_cast<std::size_t>(-1);
       continue;
     }
     kernel_(rows, len, inv_dx[k], sc.left[k], sc.right[k]);
+    sides_to_central(sc.p[k], sc.left[k], sc.right[k], len);
   }
   // axes k > m: a padded copy of the block, one kernel call, compaction
   for (int k = blocks_.m + 1; k < d; ++k) {
@@ -71,8 +76,8 @@ void GroupSolver<T>::block_derivatives(StageState& s, BlockScratch& sc, const T*
     const std::size_t chunk = nk * inner, pchunk = (nk + 2 * kGhostWidth) * inner;
     fill_padded_axis(vin, outer, nk, inner, grid_.boundary(k), sc.pad_in, s.edges.rise(k, face_index(grid_, k, off)));
     if (settings_.scheme == Scheme::weno5) {  // writes the compact layout itself
-      weno5_strided(sc.pad_in + kGhostWidth * inner, outer, chunk, pchunk, inner, inv_dx[k], sc.left[k], sc.right[k],
-                    sc.weno, sc.pad_left, sc.pad_right);
+      weno5_strided<T, true>(sc.pad_in + kGhostWidth * inner, outer, chunk, pchunk, inner, inv_dx[k], sc.p[k],
+                             sc.right[k], sc.weno, sc.pad_left, sc.pad_right);
       continue;
     }
     const std::size_t n = outer * pchunk - 2 * kGhostWidth * inner;
@@ -83,6 +88,7 @@ void GroupSolver<T>::block_derivatives(StageState& s, BlockScratch& sc, const T*
       std::copy(sc.pad_left + o * pchunk, sc.pad_left + o * pchunk + chunk, sc.left[k] + o * chunk);
       std::copy(sc.pad_right + o * pchunk, sc.pad_right + o * pchunk + chunk, sc.right[k] + o * chunk);
     }
+    sides_to_central(sc.p[k], sc.left[k], sc.right[k], len);
   }
 }
 
@@ -150,6 +156,16 @@ void GroupSolver<T>::rk_stage(StageState& s, const T* in, T* out, double a, doub
   for_slabs([&](const Slab& slab, std::size_t w) {
     const auto started = std::chrono::steady_clock::now();
     BlockScratch& sc = scratch_[w];
+    // global LF: the axes with alpha_k != 0, their alpha_k / 2 in T and jumps
+    T lf_half[kMaxDims];
+    const T* lf_jump[kMaxDims];
+    int lf_axes = 0;
+    for (int k = 0; k < d; ++k)
+      if (s.alpha_max[k] != 0.0) {
+        lf_half[lf_axes] = static_cast<T>(0.5 * s.alpha_max[k]);
+        lf_jump[lf_axes] = sc.right[k];
+        ++lf_axes;
+      }
     sc.beta_for = static_cast<std::size_t>(-1);  // kept weights and ghost rows never cross a slab or an RK stage
     sc.m_ghosts_lo_for = sc.m_ghosts_hi_for = static_cast<std::size_t>(-1);
     const auto si = static_cast<std::size_t>(&slab - slabs_.data());
@@ -159,15 +175,14 @@ void GroupSolver<T>::rk_stage(StageState& s, const T* in, T* out, double a, doub
     for (std::size_t blk = slab.begin * blocks_.per_layer; blk < slab.end * blocks_.per_layer; ++blk) {
       const std::size_t off = blk * len;
       block_derivatives(s, sc, in, blk, off, inv_dx_t);
-      for (int k = 0; k < d; ++k) central_costate(sc.p[k], sc.left[k], sc.right[k], len);
       hamiltonian_row(s.ham, off, len, sc.p, sc.hhat, sc.ham);
-      for (int k = 0; k < d; ++k) {
-        if (local) {
+      if (local) {
+        for (int k = 0; k < d; ++k) {
           alpha_row(s.ham, k, off, len, sc.alpha, sc.ham);
-          lax_friedrichs_add_local(sc.hhat, sc.alpha, sc.left[k], sc.right[k], len);
-        } else if (s.alpha_max[k] != 0.0) {
-          lax_friedrichs_add_global(sc.hhat, s.alpha_max[k], sc.left[k], sc.right[k], len);
+          lax_friedrichs_add_local(sc.hhat, sc.alpha, sc.right[k], len);
         }
+      } else {
+        lax_friedrichs_add_global(sc.hhat, lf_half, lf_jump, lf_axes, len);
       }
       if constexpr (std::is_same_v<T, double>) {
         rk_combine(out + off, a, v0 + off, b, in + off, dt, sc.hhat, len);

@@ -218,7 +218,7 @@ void weno5_from_betas(const StencilRowsT<T>& s, std::size_t n, std::type_identit
   }
 }
 
-template <class T>
+template <class T, bool Central>
 void weno5_strided(const T* c, std::size_t outer, std::size_t chunk, std::size_t pchunk, std::size_t stride,
                    std::type_identity_t<T> inv_dx, T* __restrict left, T* __restrict right, T* __restrict work,
                    T* __restrict run_left, T* __restrict run_right) {
@@ -261,8 +261,20 @@ void weno5_strided(const T* c, std::size_t outer, std::size_t chunk, std::size_t
       run_right[q] = scale * weno5_combine(d6, d5, d4, d3, d2, e3[q], e2[q], e1[q]);
     }
     for (std::size_t o = 0; o < outer; ++o) {
-      std::copy(run_left + o * pchunk, run_left + o * pchunk + chunk, left + o * chunk);
-      std::copy(run_right + o * pchunk, run_right + o * pchunk + chunk, right + o * chunk);
+      if constexpr (Central) {  // from the stored sides, as sides_to_central
+        const T* __restrict rl = run_left + o * pchunk;
+        const T* __restrict rr = run_right + o * pchunk;
+        T* __restrict lo = left + o * chunk;
+        T* __restrict ro = right + o * chunk;
+        for (std::size_t j = 0; j < chunk; ++j) {
+          const T l = rl[j], r = rr[j];
+          lo[j] = T(0.5) * (l + r);
+          ro[j] = r - l;
+        }
+      } else {
+        std::copy(run_left + o * pchunk, run_left + o * pchunk + chunk, left + o * chunk);
+        std::copy(run_right + o * pchunk, run_right + o * pchunk + chunk, right + o * chunk);
+      }
     }
     return;
   }
@@ -295,6 +307,13 @@ void weno5_strided(const T* c, std::size_t outer, std::size_t chunk, std::size_t
       ro[j] = scale * weno5_combine(d6, d5, d4, d3, d2, h3[j], h2[j], h1[j]);
     }
   }
+  if constexpr (Central) {  // a pass of its own over the stored sides, as sides_to_central
+    for (std::size_t j = 0; j < outer * chunk; ++j) {
+      const T l = left[j], r = right[j];
+      left[j] = T(0.5) * (l + r);
+      right[j] = r - l;
+    }
+  }
 }
 
 // The two precisions the solver runs in (SolverSettings::precision).
@@ -306,8 +325,10 @@ void weno5_strided(const T* c, std::size_t outer, std::size_t chunk, std::size_t
   template void weno5_left_betas<T>(const StencilRowsT<T>&, int, std::size_t, T, T*, T*, T*);                 \
   template void weno5_from_betas<T>(const StencilRowsT<T>&, std::size_t, T, const T* const*, const T* const*, \
                                     T*, T*);                                                                  \
-  template void weno5_strided<T>(const T*, std::size_t, std::size_t, std::size_t, std::size_t, T, T*, T*, T*, T*, \
-                                 T*);
+  template void weno5_strided<T, false>(const T*, std::size_t, std::size_t, std::size_t, std::size_t, T, T*, T*,  \
+                                        T*, T*, T*);                                                            \
+  template void weno5_strided<T, true>(const T*, std::size_t, std::size_t, std::size_t, std::size_t, T, T*, T*,   \
+                                       T*, T*, T*);
 HJC_DERIVATIVE_KERNELS(double)
 HJC_DERIVATIVE_KERNELS(float)
 #undef HJC_DERIVATIVE_KERNELS

@@ -72,7 +72,11 @@ void weno5_from_betas(const StencilRowsT<T>& s, std::size_t n, std::type_identit
 /// along the unit-stride axis (stride 1, chunk < kWenoShortChunk) are
 /// computed as one run over the whole buffer, ghosts between the chunks
 /// included, and then compacted: bitwise the same, at full vector width.
-template <class T>
+/// Central = true: `left` and `right` get the form the solver's block loop
+/// reads instead, the costate (D- + D+) / 2 and the jump D+ - D- (as
+/// sides_to_central makes them from the stored sides, bitwise), formed in
+/// the short chunks' compaction where there is one.
+template <class T, bool Central = false>
 void weno5_strided(const T* c, std::size_t outer, std::size_t chunk, std::size_t pchunk, std::size_t stride,
                    std::type_identity_t<T> inv_dx, T* left, T* right, T* work, T* run_left = nullptr,
                    T* run_right = nullptr);

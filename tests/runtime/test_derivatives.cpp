@@ -1,6 +1,7 @@
 // Derivative kernels: each against its literal twin (literal.hpp), on lines
 // and along an outer axis, with both boundary kinds; and the observed order
-// of accuracy on a smooth periodic function.
+// of accuracy on a smooth periodic function. Also the form the block loop
+// reads them in (costate and jump) and the Lax-Friedrichs terms of it.
 
 #include "literal.hpp"
 #include "runtime/boundary.hpp"
@@ -8,6 +9,7 @@
 #include "runtime/derivatives/eno3.hpp"
 #include "runtime/derivatives/upwind1.hpp"
 #include "runtime/derivatives/weno5.hpp"
+#include "runtime/lax_friedrichs.hpp"
 
 #include <gtest/gtest.h>
 
@@ -316,5 +318,74 @@ TEST(Weno5Strided, ShortChunksAlongTheLastAxisMatchOneCallPerChunk) {
   for (std::size_t chunk : {3, 7, 8, 9, 16, 21, 31}) {
     short_chunks_match_per_chunk<double>(chunk);
     short_chunks_match_per_chunk<float>(chunk);
+  }
+}
+
+namespace {
+
+// weno5_strided's central form (Central = true: the costate (D- + D+) / 2
+// into `left`, the jump D+ - D- into `right`, the form the solver's block
+// loop reads) against the plain form followed by sides_to_central: bitwise,
+// on long chunks and on short chunks along the unit-stride axis (formed in
+// their compaction), in both precisions.
+template <class T>
+void central_strided_matches_plain(std::size_t outer, std::size_t chunk, std::size_t stride, bool runs) {
+  const std::size_t pchunk = chunk + 6 * stride, n = (outer - 1) * pchunk + chunk;
+  std::vector<T> pad(outer * pchunk);
+  for (std::size_t i = 0; i < pad.size(); ++i) {
+    const double x = 0.21 * static_cast<double>(i);
+    pad[i] = static_cast<T>(i % 13 == 0 ? 1.5 : std::sin(x) + 0.4 * std::fabs(std::cos(0.3 * x)));  // kinks, spikes
+  }
+  std::vector<T> L(outer * chunk), R(outer * chunk), P(outer * chunk), J(outer * chunk), w(3 * (n + stride)),
+      runl(n), runr(n);
+  T* rl = runs ? runl.data() : nullptr;
+  T* rr = runs ? runr.data() : nullptr;
+  const T* c = pad.data() + 3 * stride;
+  weno5_strided<T, false>(c, outer, chunk, pchunk, stride, T(9.5), L.data(), R.data(), w.data(), rl, rr);
+  weno5_strided<T, true>(c, outer, chunk, pchunk, stride, T(9.5), P.data(), J.data(), w.data(), rl, rr);
+  std::vector<T> p(L.size());
+  sides_to_central(p.data(), L.data(), R.data(), L.size());
+  for (std::size_t j = 0; j < L.size(); ++j) {
+    ASSERT_EQ(P[j], p[j]) << "costate at " << j << " (chunk " << chunk << ", stride " << stride << ")";
+    ASSERT_EQ(J[j], R[j]) << "jump at " << j << " (chunk " << chunk << ", stride " << stride << ")";
+  }
+}
+
+}  // namespace
+
+TEST(Weno5Strided, CentralFormIsThePlainFormThroughSidesToCentral) {
+  for (bool runs : {false, true}) {
+    central_strided_matches_plain<double>(9, 21, 1, runs);  // short chunks (a run when given buffers)
+    central_strided_matches_plain<float>(9, 21, 1, runs);
+    central_strided_matches_plain<double>(1, 41 * 21, 21, runs);  // one long chunk at stride 21
+    central_strided_matches_plain<float>(3, 50, 1, runs);         // chunks too long for a run
+  }
+}
+
+// sides_to_central against its definition (right becomes the jump, in place).
+TEST(SidesToCentral, MeanAndJump) {
+  std::vector<double> l = {1.0, -2.0, 0.5, 3.0}, r = {3.0, -2.0, -0.5, 1e300}, p(4);
+  sides_to_central(p.data(), l.data(), r.data(), 4);
+  EXPECT_EQ(p, (std::vector<double>{2.0, -2.0, 0.0, 0.5 * 1e300}));
+  EXPECT_EQ(r, (std::vector<double>{2.0, 0.0, -1.0, 1e300}));
+}
+
+// The global Lax-Friedrichs terms of several axes in one pass against one
+// pass per axis, in order (the form before it was fused): bitwise.
+TEST(LaxFriedrichs, GlobalTermsOfAllAxesInOnePassMatchOnePassPerAxis) {
+  for (int axes = 0; axes <= 6; ++axes) {
+    const std::size_t n = 37;
+    std::vector<std::vector<double>> jump(6, std::vector<double>(n));
+    for (int k = 0; k < 6; ++k)
+      for (std::size_t j = 0; j < n; ++j) jump[k][j] = std::sin(1.7 * k + 0.31 * static_cast<double>(j)) * (k + 1);
+    const double a[6] = {0.5, 1.25, 0.1, 3.0, 0.7, 2.2};
+    const double* jp[6];
+    for (int k = 0; k < 6; ++k) jp[k] = jump[k].data();
+    std::vector<double> fused(n), split(n);
+    for (std::size_t j = 0; j < n; ++j) fused[j] = split[j] = std::cos(0.9 * static_cast<double>(j));
+    lax_friedrichs_add_global(fused.data(), a, jp, axes, n);
+    for (int k = 0; k < axes; ++k)
+      for (std::size_t j = 0; j < n; ++j) split[j] += a[k] * jump[k][j];
+    for (std::size_t j = 0; j < n; ++j) ASSERT_EQ(fused[j], split[j]) << axes << " axes, node " << j;
   }
 }
