@@ -8,6 +8,13 @@
 #include <cmath>
 
 namespace hjc::rt {
+
+#ifdef __FP_FAST_FMA
+const bool kRowKernelsFuseMultiplyAdd = true;
+#else
+const bool kRowKernelsFuseMultiplyAdd = false;
+#endif
+
 namespace {
 
 // a * b + c as the compiler contracts `c += a * b` where the hardware has a
@@ -45,11 +52,93 @@ void add_mul(T* __restrict out, const CoefViewT<T>& c, std::size_t off, const T*
   }
 }
 
+// The fused form of a sum of terms c * p_dim: K field terms (a[k][j]) and
+// then C constant ones (v[c]), in that order, in one pass, with the
+// operations of set_mul / add_mul one term at a time (from zero when
+// `from_zero`, as hamiltonian_row's drift; else from the first product, as
+// column_dot), so bitwise the same as those passes.
+template <class T, int K, int C, bool FromZero>
+void sum_terms_k(T* __restrict out, const T* const* a, const T* const* xa, const T* v, const T* const* xc,
+                 std::size_t n) {
+  // the terms' pointers as locals, so that the loop below is one straight
+  // body per node once the term loops are unrolled (they have constant trip counts)
+  const T* __restrict ap[K > 0 ? K : 1];
+  const T* __restrict xp[K > 0 ? K : 1];
+  const T* __restrict cp[C > 0 ? C : 1];
+  T cv[C > 0 ? C : 1];
+  for (int t = 0; t < K; ++t) {
+    ap[t] = a[t];
+    xp[t] = xa[t];
+  }
+  for (int t = 0; t < C; ++t) {
+    cp[t] = xc[t];
+    cv[t] = v[t];
+  }
+  constexpr int k0 = !FromZero && K > 0 ? 1 : 0;   // field terms after the first product
+  constexpr int c0 = !FromZero && K == 0 ? 1 : 0;  // constant terms after it
+  for (std::size_t j = 0; j < n; ++j) {
+    T acc;
+    if constexpr (FromZero) {
+      acc = T(0);
+    } else if constexpr (K > 0) {  // the first product, rounded on its own (set_mul)
+      acc = ap[0][j] * xp[0][j];
+    } else {
+      acc = cv[0] * cp[0][j];
+    }
+#pragma GCC unroll 4
+    for (int t = k0; t < K; ++t) acc = madd(ap[t][j], xp[t][j], acc);
+#pragma GCC unroll 4
+    for (int t = c0; t < C; ++t) acc = madd(cv[t], cp[t][j], acc);
+    out[j] = acc;
+  }
+}
+
+// out = the terms' sum (fields first, then constants) in one pass when the
+// terms come in that order and are at most 4; false otherwise (nothing
+// written).
+template <class T>
+bool sum_terms_fused(T* __restrict out, const std::vector<CoefTermT<T>>& terms, std::size_t off, const T* const* p,
+                     bool from_zero, std::size_t n) {
+  if (terms.size() > 4) return false;
+  const T* a[4];
+  const T* xa[4];
+  const T* xc[4];
+  T v[4];
+  int K = 0, C = 0;
+  for (const CoefTermT<T>& t : terms) {
+    if (t.c.data != nullptr) {
+      if (C > 0) return false;  // a field after a constant: not this order
+      a[K] = t.c.data + off;
+      xa[K++] = p[t.dim];
+    } else {
+      v[C] = t.c.value;
+      xc[C++] = p[t.dim];
+    }
+  }
+  switch (K * 5 + C) {
+#define HJC_SUM_CASE(KK, CC)                                                           \
+  case KK * 5 + CC:                                                                    \
+    if (from_zero)                                                                     \
+      sum_terms_k<T, KK, CC, true>(out, a, xa, v, xc, n);                              \
+    else                                                                               \
+      sum_terms_k<T, KK, CC, false>(out, a, xa, v, xc, n);                             \
+    return true;
+    HJC_SUM_CASE(0, 1) HJC_SUM_CASE(0, 2) HJC_SUM_CASE(0, 3) HJC_SUM_CASE(0, 4)
+    HJC_SUM_CASE(1, 0) HJC_SUM_CASE(1, 1) HJC_SUM_CASE(1, 2) HJC_SUM_CASE(1, 3)
+    HJC_SUM_CASE(2, 0) HJC_SUM_CASE(2, 1) HJC_SUM_CASE(2, 2)
+    HJC_SUM_CASE(3, 0) HJC_SUM_CASE(3, 1)
+    HJC_SUM_CASE(4, 0)
+#undef HJC_SUM_CASE
+    default: return false;
+  }
+}
+
 // s = sum over the terms of c * p_dim; false when there are no terms (s = 0)
 template <class T>
 bool column_dot(T* __restrict s, const std::vector<CoefTermT<T>>& col, std::size_t off, const T* const* p,
                 std::size_t n) {
   if (col.empty()) return false;
+  if (sum_terms_fused(s, col, off, p, /*from_zero=*/false, n)) return true;
   set_mul(s, col[0].c, off, p[col[0].dim], n);
   for (std::size_t k = 1; k < col.size(); ++k) add_mul(s, col[k].c, off, p[col[k].dim], n);
   return true;
@@ -275,8 +364,10 @@ void add_set_bound(const std::vector<FactorTermsT<T>>& set, int i, std::size_t o
 template <class T>
 void hamiltonian_row(const RowHamiltonianT<T>& h, std::size_t off, std::size_t n, const T* const* p,
                      T* __restrict out, const HamiltonianScratchT<T>& scratch) {
-  std::fill(out, out + n, 0.0);
-  for (const CoefTermT<T>& t : h.drift) add_mul(out, t.c, off, p[t.dim], n);
+  if (h.drift.empty() || !sum_terms_fused(out, h.drift, off, p, /*from_zero=*/true, n)) {
+    std::fill(out, out + n, 0.0);
+    for (const CoefTermT<T>& t : h.drift) add_mul(out, t.c, off, p[t.dim], n);
+  }
   for (const FactorTermsT<T>& f : h.control) add_factor(f, /*maximize=*/true, off, n, p, out, scratch);
   for (const FactorTermsT<T>& f : h.disturbance) add_factor(f, /*maximize=*/false, off, n, p, out, scratch);
 }

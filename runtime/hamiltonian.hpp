@@ -36,6 +36,11 @@ using CoefView = CoefViewT<double>;
 /// Most nonzero entries of one state's row of G (or D) within one input set.
 inline constexpr std::size_t kMaxBoundTerms = 64;
 
+/// Whether the row kernels were compiled with a fused multiply-add (a
+/// running sum's `s += a * b` is then one rounding, std::fma): tests that
+/// spell the kernels' operations out need to know.
+extern const bool kRowKernelsFuseMultiplyAdd;
+
 /// One nonzero coefficient multiplying p_dim.
 template <class T>
 struct CoefTermT {

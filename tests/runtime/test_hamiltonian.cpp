@@ -321,6 +321,46 @@ TEST(RowHamiltonian, ConstantGainBallsOfThreeAndFourComponentsInOnePass) {
   }
 }
 
+// Sums of terms c * p_dim with fields first and then constants (Air3D's
+// drift and its control column) take a one-pass path: it must do the
+// operations of the term-by-term passes in their order, bit for bit: the
+// first product rounded on its own (or a sum from zero for the drift), each
+// later term a multiply-add onto the running sum where the hardware fuses
+// them. The literal twin below spells those operations out.
+TEST(RowHamiltonian, FieldThenConstantSumsInOnePassDoTheTermByTermOperations) {
+  auto madd = [](double a, double b, double c) { return kRowKernelsFuseMultiplyAdd ? std::fma(a, b, c) : a * b + c; };
+  const std::size_t n = 41;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-3.0, 3.0);
+  std::vector<std::vector<double>> p(3, std::vector<double>(n)), f(4, std::vector<double>(n));
+  for (auto* M : {&p, &f})
+    for (auto& r : *M)
+      for (double& x : r) x = U(rng);
+  RowHamiltonian h;
+  h.dims = 3;
+  h.drift = {{0, CoefView{f[0].data(), 0.0}}, {1, CoefView{f[1].data(), 0.0}}, {2, CoefView{nullptr, -0.7}}};
+  FactorTerms w;  // control w in [-1, 0.5]: column (field, field, constant), as Air3D's turn rate
+  w.set = SetFactor::box(0, {-1.0}, {0.5});
+  w.columns = {{{0, CoefView{f[2].data(), 0.0}}, {1, CoefView{f[3].data(), 0.0}}, {2, CoefView{nullptr, -1.0}}}};
+  FactorTerms v;  // disturbance v in [-0.3, 1]: column (constant, constant)
+  v.set = SetFactor::box(0, {-0.3}, {1.0});
+  v.columns = {{{1, CoefView{nullptr, 0.6}}, {2, CoefView{nullptr, 1.3}}}};
+  h.control = {w};
+  h.disturbance = {v};
+  std::vector<double> s1(n), s2(n), s3(n), s4(n), s5(n), H(n);
+  const HamiltonianScratch sc{s1.data(), s2.data(), s3.data(), s4.data(), s5.data()};
+  const double* pp[3] = {p[0].data(), p[1].data(), p[2].data()};
+  hamiltonian_row(h, 0, n, pp, H.data(), sc);
+  for (std::size_t j = 0; j < n; ++j) {
+    double want = madd(-0.7, p[2][j], madd(f[1][j], p[1][j], madd(f[0][j], p[0][j], 0.0)));
+    const double sw = madd(-1.0, p[2][j], madd(f[3][j], p[1][j], f[2][j] * p[0][j]));
+    want += std::max(sw * -1.0, sw * 0.5);
+    const double sv = madd(1.3, p[2][j], 0.6 * p[1][j]);
+    want += std::min(sv * -0.3, sv * 1.0);
+    EXPECT_EQ(H[j], want) << "node " << j;
+  }
+}
+
 TEST(InputSet, Validate) {
   InputSet s;
   s.factors = {SetFactor::box(0, {0.0}, {1.0}), SetFactor::ball(2, {0.0}, 1.0)};
