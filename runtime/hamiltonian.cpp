@@ -160,6 +160,31 @@ const T* column_values(T* __restrict s, const std::vector<CoefTermT<T>>& col, st
   return s;
 }
 
+// out += s . m + rho |s| over a ball of M components, s_c = g_c x_c (k_c =
+// g_c m_c, q_c = g_c^2): the general path's sums (add_factor, below) in one
+// pass, bitwise: there the later terms are contracted into multiply-adds
+// onto the rounded first (madd spells that out, so that the first product
+// is not contracted instead).
+template <class T, int M>
+void add_ball_k(T* __restrict out, const T* const* x, const T* k, const T* q, T rho, std::size_t n) {
+  const T* __restrict xp[M];
+  T kk[M], qq[M];
+  for (int c = 0; c < M; ++c) {
+    xp[c] = x[c];
+    kk[c] = k[c];
+    qq[c] = q[c];
+  }
+  for (std::size_t j = 0; j < n; ++j) {
+    T dot = xp[0][j] * kk[0], nn = qq[0] * xp[0][j] * xp[0][j];
+#pragma GCC unroll 4
+    for (int c = 1; c < M; ++c) {
+      dot = madd(xp[c][j], kk[c], dot);
+      nn = madd(qq[c] * xp[c][j], xp[c][j], nn);
+    }
+    out[j] += dot + rho * std::sqrt(nn);
+  }
+}
+
 // H += (maximize ? max : min) over the factor of s . u
 template <class T>
 void add_factor(const FactorTermsT<T>& f, bool maximize, std::size_t off, std::size_t n, const T* const* p,
@@ -207,35 +232,11 @@ void add_factor(const FactorTermsT<T>& f, bool maximize, std::size_t off, std::s
     }
     const T* __restrict x1 = x[1];
     const T k0 = k[0], k1 = k[1], q0 = q[0], q1 = q[1];
-    if (used > 2) {
-      // 3 or 4 components (d[4] of two planar robots): the general path's
-      // sums below in one pass, bitwise: there the later terms are
-      // contracted into multiply-adds onto the rounded first (madd spells
-      // that out, so that the first product is not contracted instead)
-      const T* __restrict x2 = x[2];
-      const T k2 = k[2], q2 = q[2];
+    if (used > 2) {  // 3 or 4 components (d[4] of two planar robots)
       if (used == 3) {
-        for (std::size_t j = 0; j < n; ++j) {
-          T dot = x0[j] * k0, nn = q0 * x0[j] * x0[j];
-          dot = madd(x1[j], k1, dot);
-          nn = madd(q1 * x1[j], x1[j], nn);
-          dot = madd(x2[j], k2, dot);
-          nn = madd(q2 * x2[j], x2[j], nn);
-          out[j] += dot + rho * std::sqrt(nn);
-        }
-        return;
-      }
-      const T* __restrict x3 = x[3];
-      const T k3 = k[3], q3 = q[3];
-      for (std::size_t j = 0; j < n; ++j) {
-        T dot = x0[j] * k0, nn = q0 * x0[j] * x0[j];
-        dot = madd(x1[j], k1, dot);
-        nn = madd(q1 * x1[j], x1[j], nn);
-        dot = madd(x2[j], k2, dot);
-        nn = madd(q2 * x2[j], x2[j], nn);
-        dot = madd(x3[j], k3, dot);
-        nn = madd(q3 * x3[j], x3[j], nn);
-        out[j] += dot + rho * std::sqrt(nn);
+        add_ball_k<T, 3>(out, x, k, q, rho, n);
+      } else {
+        add_ball_k<T, 4>(out, x, k, q, rho, n);
       }
       return;
     }
