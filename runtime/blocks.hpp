@@ -81,15 +81,22 @@ struct BlockScratchT {
   HamiltonianScratchT<T> ham;
   std::vector<std::uint8_t> layer_mask;  // local bounds: one layer of axis 0
 
+  // Every array starts on a 64-byte boundary (a cache line, one AVX-512
+  // vector): the kernels' full-width loads and stores then never straddle
+  // two lines (on a 201-node row they otherwise did at every store).
+  static constexpr std::size_t kAlign = 64 / sizeof(T);
+  static std::size_t padded(std::size_t k) { return (k + kAlign - 1) / kAlign * kAlign; }
   static std::size_t values(int d, const BlockPlan& b) {
-    return (3 * static_cast<std::size_t>(d) + 7 + 6 + 6 + 6) * b.len + 6 * b.pad;
+    return (3 * static_cast<std::size_t>(d) + 7 + 6) * padded(b.len) + 2 * padded(6 * b.len) + 3 * padded(b.pad) +
+           padded(3 * b.pad) + kAlign;
   }
 
   BlockScratchT(int d, const BlockPlan& b) : mem(values(d, b), T(0)) {
     T* m = mem.data();
+    while (reinterpret_cast<std::uintptr_t>(m) % 64 != 0) ++m;  // vector storage is T-aligned: < kAlign steps
     auto take = [&](std::size_t k) {
       T* r = m;
-      m += k;
+      m += padded(k);
       return r;
     };
     const std::size_t len = b.len;
@@ -130,12 +137,14 @@ struct WideScratch {
   double* alpha = nullptr;
   double* values = nullptr;
   HamiltonianScratch ham;
-  static std::size_t doubles(const BlockPlan& b) { return 8 * b.len; }
+  static std::size_t padded(std::size_t k) { return (k + 7) / 8 * 8; }  // 64-byte arrays, as BlockScratchT
+  static std::size_t doubles(const BlockPlan& b) { return 8 * padded(b.len) + 8; }
   explicit WideScratch(const BlockPlan& b) : mem(doubles(b), 0.0) {
     double* m = mem.data();
+    while (reinterpret_cast<std::uintptr_t>(m) % 64 != 0) ++m;
     for (double** r : {&sum, &alpha, &values, &ham.s, &ham.dot, &ham.nn, &ham.sp, &ham.sm}) {
       *r = m;
-      m += b.len;
+      m += padded(b.len);
     }
   }
 };

@@ -1,7 +1,8 @@
 // Grid index/physical space, ghost filling (padded copies vs the literal
-// extension rule), slabs and the thread pool.
+// extension rule), slabs and the thread pool, a thread's block scratch.
 
 #include "literal.hpp"
+#include "runtime/blocks.hpp"
 #include "runtime/boundary.hpp"
 #include "runtime/grid.hpp"
 #include "runtime/parallel.hpp"
@@ -11,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <vector>
@@ -19,9 +21,7 @@ using namespace hjc::rt;
 using hjc::test::ghost_literal;
 using hjc::test::rise_literal;
 
-namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
-}
+// kInf: runtime/problem.hpp (through blocks.hpp)
 
 TEST(Grid, SpacingCoordinatesAndIndices) {
   const Grid g({Axis{"x", -1, 1, 5, false}, Axis{"y", 0, 3, 4, false}, Axis{"th", 0, 2 * std::numbers::pi, 8, true}});
@@ -147,5 +147,57 @@ TEST(Parallel, SlabsCoverTheLayersAndThePoolRunsEveryTask) {
       hits[t]++;
     });
     for (auto& h : hits) EXPECT_EQ(h.load(), 1);
+  }
+}
+
+// A thread's block scratch: every array on a 64-byte boundary (the kernels'
+// full-width loads and stores then never straddle cache lines), the arrays
+// disjoint and inside the allocation, for row lengths that are and are not
+// a multiple of a vector, in both precisions; likewise the double scratch
+// of a float solver.
+template <class T>
+void scratch_is_aligned_and_disjoint(const Grid& g) {
+  const BlockPlan plan(g);
+  const int d = g.dims();
+  const BlockScratchT<T> sc(d, plan);
+  std::vector<std::pair<const T*, std::size_t>> arrays;
+  for (int k = 0; k < d; ++k)
+    for (const T* a : {sc.left[k], sc.right[k], sc.p[k]}) arrays.emplace_back(a, plan.len);
+  for (const T* a : {sc.hhat, sc.alpha, sc.ham.s, sc.ham.dot, sc.ham.nn, sc.ham.sp, sc.ham.sm})
+    arrays.emplace_back(a, plan.len);
+  arrays.emplace_back(sc.ghosts, 6 * plan.len);
+  arrays.emplace_back(sc.m_ghosts, 6 * plan.len);
+  for (const T* a : {sc.pad_in, sc.pad_left, sc.pad_right}) arrays.emplace_back(a, plan.pad);
+  arrays.emplace_back(sc.weno, 3 * plan.pad);
+  for (int c = 0; c < 3; ++c) {
+    arrays.emplace_back(sc.beta_cur[c], plan.len);
+    arrays.emplace_back(sc.beta_next[c], plan.len);
+  }
+  const T* lo = sc.mem.data();
+  const T* hi = sc.mem.data() + sc.mem.size();
+  std::sort(arrays.begin(), arrays.end());
+  for (std::size_t i = 0; i < arrays.size(); ++i) {
+    const auto [a, n] = arrays[i];
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(a) % 64, 0u) << "array " << i;
+    EXPECT_GE(a, lo);
+    EXPECT_LE(a + n, hi) << "array " << i;
+    if (i + 1 < arrays.size()) EXPECT_LE(a + n, arrays[i + 1].first) << "arrays " << i << " and " << i + 1 << " overlap";
+  }
+  const WideScratch wide(plan);
+  for (const double* a : {wide.sum, wide.alpha, wide.values, wide.ham.s, wide.ham.dot, wide.ham.nn, wide.ham.sp,
+                          wide.ham.sm}) {
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(a) % 64, 0u);
+    EXPECT_LE(a + plan.len, wide.mem.data() + wide.mem.size());
+  }
+}
+
+TEST(Blocks, ScratchArraysStartOnCacheLinesAndDoNotOverlap) {
+  const Grid drone({Axis{"x", -10, 10, 201, false}, Axis{"y", -10, 10, 201, false}});
+  const Grid air3d({Axis{"x", -6, 20, 51, false}, Axis{"y", -10, 10, 40, false}, Axis{"p", 0, 6.28, 50, true}});
+  const Grid robots({Axis{"a", 0, 20, 41, false}, Axis{"b", 0, 4, 21, false}, Axis{"c", 0, 20, 41, false},
+                     Axis{"e", 0, 4, 21, false}});
+  for (const Grid* g : {&drone, &air3d, &robots}) {
+    scratch_is_aligned_and_disjoint<double>(*g);
+    scratch_is_aligned_and_disjoint<float>(*g);
   }
 }
