@@ -204,7 +204,7 @@ const double* GroupSolver<T>::tube_values(Compiled& c, double t, std::size_t sta
       if constexpr (std::is_same_v<T, double>) {
         return states_[c.stage].v.data();
       } else {  // tubes are double: the earlier stage's float values, widened
-        const std::vector<T>& v = states_[c.stage].v;
+        const auto& v = states_[c.stage].v;
         c.buffer.assign(v.begin(), v.end());
         return c.buffer.data();
       }
@@ -235,7 +235,7 @@ const double* GroupSolver<T>::tube_values(Compiled& c, double t, std::size_t sta
       if constexpr (!std::is_same_v<T, double>) wide.reserve(c.reads.size());
       for (std::size_t r : c.reads) {
         if constexpr (std::is_same_v<T, double>) {
-          vals.emplace_back(states_[r].v);
+          vals.emplace_back(states_[r].v.data(), states_[r].v.size());
         } else {
           wide.emplace_back(states_[r].v.begin(), states_[r].v.end());
           vals.emplace_back(wide.back());

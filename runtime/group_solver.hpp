@@ -5,6 +5,7 @@
 // stage_solver.cpp (the time loop: steps, RK stages, blocks). Internal to
 // the runtime: the API is solve_group() in stage_solver.hpp.
 
+#include "runtime/aligned.hpp"
 #include "runtime/blocks.hpp"
 #include "runtime/derivatives/stencil.hpp"
 #include "runtime/edge_bounds.hpp"
@@ -41,7 +42,7 @@ struct StageState {
   RowHamiltonianT<T> ham;       // the hot kernels' Hamiltonian, in T
   RowHamiltonian ham_exact;     // the same in double, for the CFL bound (update_alpha)
   std::vector<std::vector<T>> narrow;  // T = float: float copies of the coefficient fields (f0, G, D in order)
-  std::vector<T> v, w1, w2;
+  AlignedVector<T> v, w1, w2;  // 64-byte aligned (aligned.hpp)
   EdgeBounds edges;  // what the stage can claim beyond the grid's ends (ghost rule, bounds)
   double bound_lo = kNaN, bound_hi = kNaN;  // the step bounds so far (see step())
   bool tubes_static = false;                 // r and q constants or fixed fields: claims folded once

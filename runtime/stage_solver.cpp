@@ -382,12 +382,12 @@ GroupResult GroupSolver<T>::results(std::size_t steps, std::uint64_t need) {
     sr.outputs = std::move(s.outputs);
     sr.edge_ghosts = s.edges.ghosts_of(grid_, s.v.data());
     sr.step_bounds = StepBounds{s.bound_lo, s.bound_hi};
-    if constexpr (std::is_same_v<T, double>) {
-      sr.value_t0 = std::move(s.v);
-    } else {
-      sr.value_t0.assign(s.v.begin(), s.v.end());
-      std::vector<T>().swap(s.v);
-    }
+    // copied out of the aligned storage, the RK buffers freed first so that
+    // the copy never raises the peak above the solve's
+    AlignedVector<T>().swap(s.w1);
+    AlignedVector<T>().swap(s.w2);
+    sr.value_t0.assign(s.v.begin(), s.v.end());
+    AlignedVector<T>().swap(s.v);
     res.stages.push_back(std::move(sr));
   }
   return res;

@@ -2,6 +2,7 @@
 // extension rule), slabs and the thread pool, a thread's block scratch.
 
 #include "literal.hpp"
+#include "runtime/aligned.hpp"
 #include "runtime/blocks.hpp"
 #include "runtime/boundary.hpp"
 #include "runtime/grid.hpp"
@@ -199,5 +200,23 @@ TEST(Blocks, ScratchArraysStartOnCacheLinesAndDoNotOverlap) {
   for (const Grid* g : {&drone, &air3d, &robots}) {
     scratch_is_aligned_and_disjoint<double>(*g);
     scratch_is_aligned_and_disjoint<float>(*g);
+  }
+}
+
+// The solver's value arrays (aligned.hpp): data() on a 64-byte boundary
+// whatever the length and the type, also after a resize and a swap.
+TEST(Blocks, ValueArraysStartOnACacheLine) {
+  for (std::size_t n : {1, 7, 201, 2000, 100001}) {
+    AlignedVector<double> d(n, 1.0);
+    AlignedVector<float> f(n, 1.0f);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(d.data()) % 64, 0u) << n;
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(f.data()) % 64, 0u) << n;
+    d.resize(3 * n + 5);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(d.data()) % 64, 0u) << n;
+    AlignedVector<double> e(n + 3, 2.0);
+    d.swap(e);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(d.data()) % 64, 0u) << n;
+    EXPECT_EQ(d.size(), n + 3);
+    EXPECT_EQ(e.size(), 3 * n + 5);
   }
 }
