@@ -1,6 +1,7 @@
 # hjc::runtime: numerical stage problems -> value functions. Never includes
 # grammar/ or compiler/.
 add_library(hjc_runtime
+  aligned.cpp
   boundary.cpp
   edge_bounds.cpp
   local_bounds.cpp

@@ -119,6 +119,8 @@ class GroupSolver {
   static constexpr std::size_t kBalanceSteps = 8;
   template <class F>
   void for_slabs(F&& f);
+  /// V (or any node array) as double, in fresh memory faulted in by the slabs.
+  std::vector<double> copy_out(const AlignedVector<T>& v);
 
   const Grid& grid_;
   std::span<const Stage> group_;

@@ -182,7 +182,9 @@ void scratch_is_aligned_and_disjoint(const Grid& g) {
     EXPECT_EQ(reinterpret_cast<std::uintptr_t>(a) % 64, 0u) << "array " << i;
     EXPECT_GE(a, lo);
     EXPECT_LE(a + n, hi) << "array " << i;
-    if (i + 1 < arrays.size()) EXPECT_LE(a + n, arrays[i + 1].first) << "arrays " << i << " and " << i + 1 << " overlap";
+    if (i + 1 < arrays.size()) {
+      EXPECT_LE(a + n, arrays[i + 1].first) << "arrays " << i << " and " << i + 1 << " overlap";
+    }
   }
   const WideScratch wide(plan);
   for (const double* a : {wide.sum, wide.alpha, wide.values, wide.ham.s, wide.ham.dot, wide.ham.nn, wide.ham.sp,
@@ -218,5 +220,50 @@ TEST(Blocks, ValueArraysStartOnACacheLine) {
     EXPECT_EQ(reinterpret_cast<std::uintptr_t>(d.data()) % 64, 0u) << n;
     EXPECT_EQ(d.size(), n + 3);
     EXPECT_EQ(e.size(), 3 * n + 5);
+  }
+}
+
+// From 2 MiB on, a value array is mapped on its own on a 2 MiB boundary (so
+// that its whole 2 MiB can be huge pages): it holds what it is given, grows
+// and shrinks across the threshold, and a request the machine cannot meet
+// is std::bad_alloc, not a crash.
+TEST(Blocks, LargeValueArraysStartOnAHugePageBoundary) {
+  const std::size_t big = kHugePage / sizeof(double);
+  for (std::size_t n : {big - 1, big, big + 1, 3 * big + 77}) {
+    AlignedVector<double> d(n);
+    for (std::size_t i = 0; i < n; ++i) d[i] = static_cast<double>(i) * 0.5;
+    if (n * sizeof(double) >= kHugePage) {
+      EXPECT_EQ(reinterpret_cast<std::uintptr_t>(d.data()) % kHugePage, 0u) << n;
+    }
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(d.data()) % 64, 0u) << n;
+    d.resize(n + big);  // reallocates: the values move over
+    for (std::size_t i = 0; i < n; i += 4099) ASSERT_EQ(d[i], static_cast<double>(i) * 0.5) << n;
+    EXPECT_EQ(d[n - 1], static_cast<double>(n - 1) * 0.5);
+    d.resize(7);
+    d.shrink_to_fit();  // back under the threshold: from operator new again
+    EXPECT_EQ(d[6], 3.0);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(d.data()) % 64, 0u);
+  }
+  AlignedVector<float> f(2 * kHugePage / sizeof(float), 1.5f);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(f.data()) % kHugePage, 0u);
+  EXPECT_EQ(f.back(), 1.5f);
+  EXPECT_THROW(allocate_value_storage(std::size_t{1} << 62), std::bad_alloc);
+  EXPECT_THROW(allocate_value_storage(static_cast<std::size_t>(-1) - 100), std::bad_alloc);
+}
+
+// prepare_for_writing is advice: on memory already written it changes no
+// value, and any range (unaligned ends, shorter than a page, empty) is fine.
+TEST(Blocks, PreparingMemoryForWritingKeepsItsValues) {
+  for (std::size_t n : {std::size_t{0}, std::size_t{3}, std::size_t{1000}, std::size_t{700001}}) {
+    std::vector<double> v(n);
+    for (std::size_t i = 0; i < n; ++i) v[i] = 1.0 / static_cast<double>(i + 1);
+    prepare_for_writing(v.data(), n * sizeof(double));
+    if (n > 10) prepare_for_writing(v.data() + 3, (n - 10) * sizeof(double));
+    for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(v[i], 1.0 / static_cast<double>(i + 1)) << n << " " << i;
+    std::vector<double> fresh;
+    fresh.reserve(n);
+    prepare_for_writing(fresh.data(), n * sizeof(double));
+    fresh.assign(v.begin(), v.end());
+    EXPECT_EQ(fresh, v);
   }
 }
