@@ -29,12 +29,20 @@ struct Field {
 
 using Lockstep = std::function<std::span<const double>(std::size_t, double)>;
 
+/// Nodes per pass of evaluate_field: 32 KiB per intermediate array, so a
+/// pass's intermediates stay in the L2 cache and come from malloc's reused
+/// memory. Whole-grid intermediates were fresh memory for every operation:
+/// a page fault per 4 KiB (up to 10 us on a virtual machine), which made
+/// the patient's 4-D fields cost seconds.
+constexpr std::size_t kFieldChunk = 4096;
+
+/// One pass: the expression at the nodes [begin, begin + n).
 struct Evaluator {
   const rt::Grid& grid;
   double t;
   const StageValues& values;
   const Lockstep* lockstep;
-  std::size_t n = grid.size();
+  std::size_t begin = 0, n = 0;
 
   Field uniform(double v) const { return Field{true, v, {}}; }
   Field array(std::vector<double> a) const { return Field{false, 0, std::move(a)}; }
@@ -44,7 +52,7 @@ struct Evaluator {
     const int ax = static_cast<int>(axis);
     const std::size_t stride = grid.stride(ax), extent = grid.extent(ax);
     const auto& A = grid.axis(ax);
-    for (std::size_t f = 0; f < n; ++f) out[f] = A.coord((f / stride) % extent);
+    for (std::size_t f = 0; f < n; ++f) out[f] = A.coord(((begin + f) / stride) % extent);
     return out;
   }
 
@@ -63,6 +71,14 @@ struct Evaluator {
     return array(std::move(out));
   }
 
+  Field slice(std::span<const double> v, std::size_t stage) const {
+    if (v.size() != grid.size())
+      throw std::logic_error(fmt::format("evaluate_field: stage {} has {} values, the grid {}", stage + 1, v.size(),
+                                         grid.size()));
+    return array(std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(begin),
+                                     v.begin() + static_cast<std::ptrdiff_t>(begin + n)));
+  }
+
   Field eval(const Expr& e) const {
     const auto& a = e->args;
     switch (e->op) {
@@ -75,11 +91,10 @@ struct Evaluator {
         if (e->at) {
           if (e->index >= values.results.size() || values.results[e->index].value_t0.empty())
             throw std::logic_error(fmt::format("evaluate_field: stage {} is not solved yet", e->index + 1));
-          return array(values.results[e->index].value_t0);
+          return slice(values.results[e->index].value_t0, e->index);
         }
         if (!lockstep) throw std::logic_error("evaluate_field: a lockstep value outside its group");
-        auto v = (*lockstep)(e->index, t);
-        return array(std::vector<double>(v.begin(), v.end()));
+        return slice((*lockstep)(e->index, t), e->index);
       }
       case Op::named: return eval(a[0]);
       case Op::neg: return map1(eval(a[0]), [](double x) { return -x; });
@@ -133,13 +148,18 @@ struct Evaluator {
 
 void evaluate_field(const Expr& e, const rt::Grid& grid, double t, const StageValues& values, std::span<double> out,
                     const Lockstep* lockstep) {
-  Evaluator ev{grid, t, values, lockstep};
-  Field f = ev.eval(e);
   if (out.size() != grid.size()) throw std::invalid_argument("evaluate_field: output size != grid size");
-  if (f.uniform)
-    std::fill(out.begin(), out.end(), f.v);
-  else
-    std::copy(f.a.begin(), f.a.end(), out.begin());
+  // pass by pass; every node's operations are those of one whole-grid pass
+  const std::size_t total = grid.size();
+  for (std::size_t begin = 0; begin < total; begin += kFieldChunk) {
+    const Evaluator ev{grid, t, values, lockstep, begin, std::min(kFieldChunk, total - begin)};
+    const Field f = ev.eval(e);
+    const auto at = out.begin() + static_cast<std::ptrdiff_t>(begin);
+    if (f.uniform)
+      std::fill(at, at + static_cast<std::ptrdiff_t>(ev.n), f.v);
+    else
+      std::copy(f.a.begin(), f.a.end(), at);
+  }
 }
 
 }  // namespace hjc

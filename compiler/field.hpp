@@ -1,7 +1,8 @@
 #pragma once
-// field: an expression of (x, t) over every node of a grid at once (never
-// per node inside the stencil), reading solved stages' values. What the
-// lowered sources (lower.hpp) are evaluated with when they are materialized.
+// field: an expression of (x, t) over every node of a grid, an operation at
+// a time over blocks of nodes (never per node inside the stencil), reading
+// solved stages' values. What the lowered sources (lower.hpp) are evaluated
+// with when they are materialized.
 
 #include "compiler/model.hpp"
 #include "runtime/grid.hpp"

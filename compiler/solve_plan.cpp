@@ -1,6 +1,8 @@
 // solve_plan: materialize each lowered unit and solve it (see solve_plan.hpp).
 #include "compiler/solve_plan.hpp"
 
+#include "runtime/aligned.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -29,7 +31,10 @@ rt::Source materialize(const LoweredSource& s, const std::shared_ptr<const rt::G
   switch (s.kind) {
     case Kind::constant: return rt::Source::constant(*s.expr.constant());
     case Kind::field: {
-      std::vector<double> out(grid->size());
+      std::vector<double> out;
+      out.reserve(grid->size());
+      rt::prepare_for_writing(out.data(), grid->size() * sizeof(double));  // one call, not a fault per page
+      out.resize(grid->size());
       evaluate_field(s.expr, *grid, s.at, values, out);
       return rt::Source::field(std::move(out));
     }

@@ -30,7 +30,7 @@ import collections, re, sys
 # (phase, pattern on a frame symbol), tried in this order on each frame from the innermost out
 PHASES = [
     ("file: shuffle, deflate, HDF5", r"write_value_file|filtered_chunk|deflate|^H5"),
-    ("snapshots (copies of V)", r"GroupSolver::solve\(\)::\{lambda"),
+    ("snapshots (copies of V)", r"GroupSolver(?:<\w+>)?::(?:solve\(\)::\{lambda|copy_out)"),
     ("WENO5/ENO derivatives", r"weno5_|eno[23]_|upwind1_|kernel_row"),
     ("edge ghosts", r"ghost_rows|ghost_range|EdgeRule|fill_padded_axis|stencil_rows_along|edge_"),
     ("Hamiltonian", r"hamiltonian_row|add_factor|alpha_row"),
@@ -38,9 +38,9 @@ PHASES = [
     ("projection, step bounds, NaN check", r"finish_block|gra_project|clip_to_range|mark_binding|any_nan|fold_claims"),
     ("CFL step (alpha maxima)", r"next_step|update_alpha|cfl_step|alpha_max"),
     ("time-dependent coefficients", r"evaluate_coefficients"),
-    ("block loop (inlined kernels)", r"GroupSolver::rk_stage|block_derivatives"),
+    ("block loop (inlined kernels)", r"GroupSolver(?:<\w+>)?::rk_stage|block_derivatives"),
     ("thread pool: waiting, waking", r"ThreadPool::|spin_until|futex|sched_yield|__sched_yield"),
-    ("setup: fields, stages", r"compile_stage|GroupSolver::setup|materialize|evaluate_field|Evaluator"),
+    ("setup: fields, stages", r"compile_stage|GroupSolver(?:<\w+>)?::setup|materialize|evaluate_field|Evaluator"),
     ("parse, check, plan", r"parse_file|parse_source|build_model|plan_spec|make_plan|validate|check_model"),
     ("setup: other (allocation, copies)", r"solve_plan|hjc::solve\b|solve_group"),
 ]

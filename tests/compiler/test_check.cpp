@@ -76,6 +76,44 @@ TEST(Check, PiecewiseOutsideItsPiecesIsTheNearestPieceInBothEvaluators) {
   EXPECT_EQ(evaluate(over_x, {-1.0}, 0), 7.0);
 }
 
+// evaluate_field works through the grid in passes of a few thousand nodes:
+// on a grid of several passes and a remainder, every node gets what the
+// point evaluator gives at its coordinates (a pass at the wrong offset
+// would read another node's coordinates or stage values).
+TEST(Check, FieldsOverManyPassesMatchThePointEvaluatorAtEveryNode) {
+  Model m = model_of("system s {\n  state { x in [-1, 1] nodes 23; y in [0, 2] nodes 31; z in [-3, 1] nodes 17 }\n"
+                     "  control u in [-1, 1]\n  dynamics { x' = u; y' = u; z' = u }\n}\n"
+                     "pred p = 1 - abs(x)\nspec s = F[0,2] p\n");
+  const rt::Grid grid(grid_axes(m.system));
+  ASSERT_EQ(grid.size(), 23u * 31u * 17u);  // 12,121 nodes: passes of 4,096 and a remainder
+  const Expr x = Expr::state(0, "x"), y = Expr::state(1, "y"), z = Expr::state(2, "z");
+  const Expr hill = Expr::binary(Op::div, Expr::binary(Op::mul, y, y),
+                                 Expr::binary(Op::add, Expr::number(1.5), Expr::binary(Op::mul, y, y)));
+  const Expr e = Expr::nary(
+      Op::max, {Expr::binary(Op::sub, Expr::nary(Op::norm, {x, y, z}), Expr::unary(Op::cos, Expr::time())),
+                Expr::binary(Op::mul, hill, Expr::binary(Op::atan2, z, Expr::binary(Op::add, x, Expr::number(2)))),
+                Expr::piecewise(z, {{-3, -1, true, false, Expr::number(-5)}, {-1, 1, true, true, x}})});
+  std::vector<double> field(grid.size());
+  evaluate_field(e, grid, 0.7, StageValues{}, field);
+  std::vector<double> values(grid.size());
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    const rt::MultiIndex mi = grid.multi(i);
+    const std::vector<double> at{grid.axis(0).coord(mi[0]), grid.axis(1).coord(mi[1]), grid.axis(2).coord(mi[2])};
+    ASSERT_DOUBLE_EQ(field[i], evaluate(e, at, 0.7)) << "node " << i;
+    values[i] = static_cast<double>(i) * 0.25 - at[1];
+  }
+  // a solved stage's values, read node by node in every pass
+  StageValues solved;
+  solved.results.resize(1);
+  solved.results[0].value_t0 = values;
+  const Expr reads = Expr::binary(Op::add, Expr::stage_value(0, 0.0), y);
+  evaluate_field(reads, grid, 0.0, solved, field);
+  for (std::size_t i = 0; i < grid.size(); ++i) ASSERT_EQ(field[i], static_cast<double>(i) * 0.25) << "node " << i;
+  // a stage whose values do not fit the grid is an error, not a read past its end
+  solved.results[0].value_t0.resize(grid.size() - 1);
+  EXPECT_THROW(evaluate_field(reads, grid, 0.0, solved, field), std::logic_error);
+}
+
 TEST(Check, Air3dIsTimeInvariantWithPeriodicAxis) {
   Model m = model_of_file(source_dir() + "/specs/air3d.stl");
   EXPECT_FALSE(m.system.time_varying);
