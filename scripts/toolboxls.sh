@@ -42,6 +42,10 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 [[ "$runs" =~ ^[1-9][0-9]*$ ]] || { echo "toolboxls.sh: --runs needs a positive integer, got '$runs'" >&2; exit 2; }
+IFS=, read -ra plist <<<"$problems"
+for p in "${plist[@]}"; do
+  [[ "$p" == drone || "$p" == air3d ]] || { echo "toolboxls.sh: unknown problem '$p' (drone, air3d)" >&2; exit 2; }
+done
 [[ -d "$tls/Kernel" ]] || { echo "toolboxls.sh: $tls has no Kernel/ folder (is it a ToolboxLS copy?)" >&2; exit 2; }
 command -v octave >/dev/null || { echo "toolboxls.sh: needs GNU Octave (apt-get install octave)" >&2; exit 2; }
 command -v /usr/bin/time >/dev/null || { echo "toolboxls.sh: needs GNU time (apt-get install time)" >&2; exit 2; }
@@ -65,7 +69,6 @@ hjc_args() {
   case "$1" in
     drone) echo "specs/drone.stl --nodes 201 --cfl 0.8" ;;
     air3d) echo "specs/air3d.stl" ;;
-    *) echo "toolboxls.sh: unknown problem '$1' (drone, air3d)" >&2; exit 2 ;;
   esac
 }
 
@@ -90,7 +93,6 @@ echo "hjc against ToolboxLS, $(date -u +%Y-%m-%d), ${cpu:-unknown CPU}, $(nproc)
 echo
 echo "| problem | steps (ToolboxLS / hjc) | ToolboxLS min / median (s) | hjc 1 thread min / median (s) | hjc 2 threads min / median (s) | ToolboxLS / hjc 2 threads (medians) | max / mean abs dV at t = 0 |"
 echo "|---|---|---|---|---|---|---|"
-IFS=, read -ra plist <<<"$problems"
 for p in "${plist[@]}"; do
   read -ra a <<<"$(hjc_args "$p")"
   t_tls=() t_1=() t_2=() tls_steps="?" hjc_steps="?"
