@@ -38,6 +38,9 @@ Plan replan(const Solution& sol) {
   if (!d.plan_json.empty()) {
     auto j = nlohmann::json::parse(d.plan_json, nullptr, /*allow_exceptions=*/false);
     if (j.is_object() && j.value("bound", false)) opts.bound_under = true;
+    if (j.is_object() && j.contains("clock_samples") && j["clock_samples"].is_number_unsigned() &&
+        j["clock_samples"].get<std::size_t>() > 0)
+      opts.clock_samples = j["clock_samples"].get<std::size_t>();
   }
   Plan p = plan(model, spec, opts);
   bool same = p.stages.size() == d.stages.size();

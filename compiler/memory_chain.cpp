@@ -124,7 +124,9 @@ Value memory_chain(Builder& b, MemoryChain c, Frame fr) {
       s.span = c.src->span;
       s.memory_of = mem_id;
       s.memory = finished_mark;
-      w_here = b.add_stage(std::move(s), Citation{"", jump}, fr);
+      w_here = b.add_stage(std::move(s),
+                           Citation{"", jump, exact_because::avoid},
+                           fr);
       w_at[t0] = *w_here;
       group.push_back(*w_here);
     }
@@ -199,7 +201,8 @@ Value memory_chain(Builder& b, MemoryChain c, Frame fr) {
         s.span = c.src->span;
         s.memory_of = mem_id;
         s.memory = m;
-        Citation cite{"memory of the achieved tasks: dynamic programming at each claim, V_{m+i} in lockstep", jump};
+        Citation cite{"memory of the achieved tasks: dynamic programming at each claim, V_{m+i} in lockstep", jump,
+                      exact_because::memory};
         here[m] = b.add_stage(std::move(s), std::move(cite), fr);
         group.push_back(*here[m]);
       }

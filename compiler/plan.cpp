@@ -73,6 +73,7 @@ std::string to_text(const Plan& p) {
     out += memory_line(p, s);
     out += fmt::format("    rule    {}\n", s.rule);
     out += fmt::format("    result  {}\n", s.result);
+    out += fmt::format("    why     {}\n", s.exactness);
     out += fmt::format("    for     {}\n", s.formula);
     out += fmt::format("    r = {}\n", to_string(s.target));
     out += fmt::format("    q = {}\n", to_string(s.constraint));
@@ -102,11 +103,11 @@ std::string to_dot(const Plan& p) {
     return o;
   };
   for (auto& s : p.stages)
-    out += fmt::format("  s{} [label=\"stage {}  [{}, {}]{}{}\\nr = {}\\nq = {}\\nl = {}\\n{}\"{}];\n", s.id + 1, s.id + 1,
-                       num(s.t0), num(s.t1), s.bound ? "  BOUND" : "",
+    out += fmt::format("  s{} [label=\"stage {}  [{}, {}]{}{}\\nr = {}\\nq = {}\\nl = {}\\n{}\\n{}\"{}];\n", s.id + 1,
+                       s.id + 1, num(s.t0), num(s.t1), s.bound ? "  BOUND" : "",
                        s.memory_of ? esc("  m = " + memory_label(p.memories[*s.memory_of], s.memory)) : std::string(),
-                       esc(to_string(s.target)),
-                       esc(to_string(s.constraint)), esc(to_string(s.terminal)), esc(s.rule),
+                       esc(to_string(s.target)), esc(to_string(s.constraint)), esc(to_string(s.terminal)),
+                       esc(s.rule), esc(s.exactness.substr(0, s.exactness.find(':'))),
                        s.bound ? ", style=dashed" : "");
   for (auto& s : p.stages) {
     for (auto k : s.reads) {
@@ -169,6 +170,7 @@ nlohmann::json to_json(const Plan& p) {
         {"group", opt(s.group)},
         {"rule", s.rule},
         {"result", s.result},
+        {"exactness", s.exactness},
         {"formula", s.formula},
         {"span", span(s.span)},
         {"on_reach", json{{"kind", s.handover.empty() ? "success" : "handover"}, {"stages", hand}}},
@@ -191,6 +193,7 @@ nlohmann::json to_json(const Plan& p) {
               {"formula", p.formula},
               {"span", span(p.span)},
               {"bound", p.bound},
+              {"clock_samples", p.clock_samples},
               {"notes", p.notes},
               {"jump_times", p.jump_times},
               {"stages", stages},

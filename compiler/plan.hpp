@@ -46,6 +46,10 @@ struct PlanStage {
   std::optional<std::size_t> group;       // lockstep group (index in Plan::groups)
   std::string rule;     // the decomposition rule (planner.hpp's table)
   std::string result;   // the paper result it rests on
+  /// Why the stage's value is exact ("exact: ..."), or in what sense it bounds
+  /// ("sound under-approximation: ..."): what its tubes combine and why that
+  /// combination is the value of the rest of the task (docs/exactness.md).
+  std::string exactness;
   std::string formula;  // the subformula this stage computes (part of)
   SourceSpan span;      // of that subformula
   /// What reaching the target means for the controller: success (empty), or
@@ -83,6 +87,9 @@ struct Plan {
   std::optional<std::size_t> answer_stage;  // the stage whose V(., 0) answers (none: a state formula)
   std::vector<double> jump_times;         // where stages were split (Algorithm 1)
   bool bound = false;                     // the answer is an under-approximation
+  /// Hand-over times sampled per window of a nested target beside a running
+  /// G (PlanOptions::clock_samples); 0: the plan has no hand-over clock.
+  std::size_t clock_samples = 0;
   std::vector<std::string> notes;         // e.g. which disjunctions were bounded
   std::vector<Diagnostic> warnings;       // about the request (not printed by to_text / to_json)
   std::vector<std::pair<std::string, std::string>> predicates;  // name -> definition text

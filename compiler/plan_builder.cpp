@@ -1,5 +1,6 @@
 // The plan under construction: stages, citations, breakpoints, pruning.
 #include "compiler/plan_builder.hpp"
+#include "compiler/reasons.hpp"
 
 #include <fmt/format.h>
 
@@ -68,8 +69,16 @@ void Builder::rollback(Mark m) {
   plan.memories.resize(m.memories);
 }
 
+std::string exactness_text(const Citation& c, const PlanStage& s) {
+  if (s.bound) return exact_because::bound;
+  return std::string("exact: ") + (c.exact_because.empty() ? std::string(exact_because::gra) : c.exact_because);
+}
+
 void Builder::cite_all() {
-  for (std::size_t i = 0; i < plan.stages.size(); ++i) plan.stages[i].result = result_text(cites[i], plan.stages[i]);
+  for (std::size_t i = 0; i < plan.stages.size(); ++i) {
+    plan.stages[i].result = result_text(cites[i], plan.stages[i]);
+    plan.stages[i].exactness = exactness_text(cites[i], plan.stages[i]);
+  }
 }
 
 namespace {

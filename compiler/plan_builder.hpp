@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <set>
 #include <string>
@@ -34,11 +35,16 @@ struct Value {
 struct Citation {
   std::string base;   // the rule's own result ("": none), e.g. "Lemma 2 (...)"
   bool jump = false;  // the slice ends at a jump time (Algorithm 1), not at a window end
+  std::string exact_because;  // why the stage is exact (reasons.hpp's exact_because; PlanStage::exactness)
 };
 
 /// The `result` text of stage `s` cited by `c`: base, then Theorem 1 /
 /// Corollary 1 with the downstream stage, or Theorem 2 on the last slice.
 std::string result_text(const Citation& c, const PlanStage& s);
+
+/// The `exactness` text of stage `s` cited by `c`: "exact: " and why, or
+/// the bound it is part of.
+std::string exactness_text(const Citation& c, const PlanStage& s);
 
 /// Window ends and jump times closer than this (relative) are one time:
 /// 0.1 + 0.2 and 0.3 must not make a slice of 5e-17.
@@ -91,6 +97,10 @@ struct ReachGroup {
 struct Target {
   Expr value;
   std::vector<std::size_t> handover;
+  /// The nested formula (null: a state target). Beside G conjuncts that
+  /// still run at the hand-over, the slices plan it again with what remains
+  /// of them carried in (Chain::plan_nested).
+  Formula nested;
 };
 
 /// G[a,b] s, a conjunct.
@@ -108,6 +118,14 @@ struct Chain {
   std::vector<GTerm> avoid;          // the G conjuncts (W of reach-always-avoid)
   Formula src;                       // the formula the stages compute
   bool bound = false;                // a target is a bound
+  /// Plans a formula in the nested frame (the planner's own rules); set when
+  /// a target is nested. The slices call it for a nested target together
+  /// with the remaining windows of the G conjuncts at its hand-over.
+  std::function<Target(const Formula&)> plan_nested;
+  /// Hand-over times sampled per nested window where a G conjunct still runs
+  /// at the hand-over (PlanOptions::clock_samples); 0: carry nothing (the
+  /// unsound min of separately solved values, the checker's negative control).
+  std::size_t clock_samples = 0;
 };
 
 /// Theorem 1 backward over the slices of `c`'s windows (split at jumps,

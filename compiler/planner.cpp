@@ -216,7 +216,7 @@ class Planner {
     if (auto cause = time_variance(inner); !cause.empty()) fail(reasons::nested_time_varying(outer, inner, cause));
     Value w = plan(inner, Frame::nested);
     bound = bound || w.bound;
-    return {w.expr, deps(w.expr).stages};
+    return {w.expr, deps(w.expr).stages, inner};
   }
 
   /// S1 R[a,b] S2: the dual (!S1) U[a,b] (!S2), every slice negated by Lemma 2.
@@ -243,7 +243,9 @@ class Planner {
       s.rule = rules::release;
       s.formula = to_string(f);
       s.span = f->span;
-      next = b_.add_stage(std::move(s), {"Lemma 2 (negation of the dual until's GRA, pathwise)", b_.is_jump(t1, ends)},
+      next = b_.add_stage(std::move(s),
+                          {"Lemma 2 (negation of the dual until's GRA, pathwise)", b_.is_jump(t1, ends),
+                           exact_because::release},
                           fr);
     }
     return {Expr::stage_value(*next, 0.0)};
@@ -464,6 +466,7 @@ class Planner {
     s.rule = "negation through Lemma 2 of the chain of " + s.formula + " (" + s.rule + ")";
     Citation& c = b_.cites[i];
     c.base = c.base.empty() ? "Lemma 2 (pathwise)" : "Lemma 2 (pathwise), " + c.base;
+    c.exact_because = exact_because::negated_chain;
     s.formula = to_string(f);
     s.span = f->span;
     s.handover.clear();
@@ -482,10 +485,19 @@ class Planner {
     c.src = src;
     if (rg)
       for (auto& br : rg->branches)
-        c.targets.push_back(is_state_formula(br.target) ? Target{state_expr(br.target), {}}
+        c.targets.push_back(is_state_formula(br.target) ? Target{state_expr(br.target), {}, nullptr}
                                                         : nested_target(src, br.target, c.bound));
     c.reach = std::move(rg);
-    return slice_chain(b_, std::move(c), fr);
+    // a nested target beside G conjuncts: planned again with what remains of them
+    c.clock_samples = opt_.negative_control_nested_min ? 0 : std::max<std::size_t>(opt_.clock_samples, 1);
+    bool carried_bound = false;
+    c.plan_nested = [this, &src, &carried_bound](const Formula& f) {
+      Target t = nested_target(src, f, carried_bound);
+      return t;
+    };
+    Value v = slice_chain(b_, std::move(c), fr);
+    v.bound = v.bound || carried_bound;
+    return v;
   }
 
   /// Why `inner` cannot be a nested target solved once ("" when it can).

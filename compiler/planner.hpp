@@ -41,6 +41,14 @@ struct PlanOptions {
   /// The most reach tasks a conjunction may have (the memory construction
   /// solves 2^k value functions); `--max-memory-tasks`.
   std::size_t max_memory_tasks = 4;
+  /// Hand-over times sampled per nested-target window while an outer G is
+  /// still running at the hand-over (the hand-over clock, docs/exactness.md);
+  /// `--clock-samples`.
+  std::size_t clock_samples = 16;
+  /// Negative control of the exactness checker only: plans a nested target
+  /// beside an outer G the old, unsound way (min of the separately solved
+  /// values). Never set outside tests.
+  bool negative_control_nested_min = false;
 };
 
 /// Plans spec `spec_name` of `model` (throws DiagnosticError when the spec does

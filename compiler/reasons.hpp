@@ -65,6 +65,40 @@ inline constexpr const char* memory =
 inline constexpr const char* bound = "under-approximation: max(V1, V2) <= V[J1 | J2] (--bound under)";
 }  // namespace rules
 
+/// Why a stage is exact: what its tubes combine and why that combination is
+/// the value of the rest of the task (PlanStage::exactness; the audit table
+/// of docs/exactness.md has one row per entry).
+namespace exact_because {
+inline constexpr const char* gra = "the GRA value of its tubes, all state functions (Theorem 2)";
+inline constexpr const char* avoid =
+    "the avoid value of the G conjuncts whose window covers the slice, the later slices through the terminal "
+    "(Theorem 1)";
+inline constexpr const char* reach = "target and constraint are state functions at the reach time (Theorem 2)";
+inline constexpr const char* reach_always_avoid =
+    "the target min(r, W(x, t)) pairs r, a state function at the reach time, with W, the value of the G conjuncts "
+    "from there, in lockstep (dynamic programming at the reach time)";
+inline constexpr const char* nested =
+    "the nested target's value at the hand-over is the value of all that remains: no G conjunct runs past the "
+    "hand-over (dynamic programming at the reach time)";
+inline constexpr const char* nested_carried =
+    "the nested target is planned with what remains of the G conjuncts at the hand-over carried in: the value of "
+    "all that remains (dynamic programming at the reach time)";
+inline constexpr const char* nested_clock =
+    "up to the hand-over clock: the nested target is planned with the G conjuncts' remaining windows for any "
+    "hand-over in [{}, {}] carried in, a stronger task, so V is from below and converges as the clock step shrinks "
+    "(--clock-samples)";
+inline constexpr const char* release =
+    "the negation of the dual until's GRA, trajectory by trajectory (Lemma 2), its tubes state functions";
+inline constexpr const char* negated_chain =
+    "the negation, trajectory by trajectory (Lemma 2), of an exact chain with state tubes";
+inline constexpr const char* memory =
+    "the target max_i min(p_i, V_{m+i}(x, t)) pairs each claimed task's target p_i, a state function at the claim, "
+    "with the value of the tasks still to do from there; the achieved sets worth keeping form a chain "
+    "(docs/memory.md)";
+inline constexpr const char* bound =
+    "sound under-approximation: part of max(V1, V2) <= V[J1 | J2] (--bound under), or it reads such a part";
+}  // namespace exact_because
+
 /// Reasons, one per pattern (used by the planner; tests match their text).
 namespace reasons {
 NotExact always_of_temporal(const Formula& g);

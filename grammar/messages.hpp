@@ -202,6 +202,11 @@ HJC_MESSAGE(suggestion_make_dynamics_predicates,
             "inner formula's time dependence into the outer constraint");
 
 // ---- the planner (compiler/planner.cpp)
+HJC_MESSAGE(handover_clock,
+            "hand-over clock in `{}`: what remains of its G conjuncts depends on when `{}` is reached in [{}, {}]; "
+            "that part of the window is cut into {} steps of {:.6g} s, each carrying into the nested target the G "
+            "windows of any hand-over in the step: V is from below there, by at most the change of the remaining G "
+            "over one step (--clock-samples)");
 HJC_MESSAGE(planned_under_approximation_max,
             "`{}` is planned as the under-approximation max of its disjuncts' values (--bound under): {}");
 HJC_MESSAGE(dynamics_jump_t, "the dynamics jump in t (at {})");

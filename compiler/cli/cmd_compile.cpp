@@ -43,6 +43,7 @@ struct CompileArgs {
   std::string max_memory;
   std::string bound;
   std::size_t max_memory_tasks = PlanOptions{}.max_memory_tasks;
+  std::size_t clock_samples = PlanOptions{}.clock_samples;
   double every = 0;
   std::string store_precision;
   std::string precision;
@@ -184,6 +185,7 @@ CompileRequest request_from(const CompileArgs& args) {
   }
   r.plan.bound_under = args.bound == "under";
   r.plan.max_memory_tasks = args.max_memory_tasks;
+  r.plan.clock_samples = args.clock_samples;
   if (args.every != 0) r.solve.output_every = args.every;
   if (!args.store_precision.empty()) r.solve.single_precision = args.store_precision == "single";
   if (!args.precision.empty()) r.solve.precision = rt::parse_precision(args.precision);
@@ -302,6 +304,10 @@ void add_compile_command(CLI::App& app, ExitCode& code) {
   cmd->add_option("--max-memory-tasks", args->max_memory_tasks,
                   "The most reach tasks a conjunction may have (its memory solves 2^k value functions)")
       ->check(CLI::Range(1, 16));
+  cmd->add_option("--clock-samples", args->clock_samples,
+                  "Hand-over times sampled per nested-target window where an outer G still runs at the hand-over "
+                  "(the value is from below by the change of what remains of the G over one step; docs/exactness.md)")
+      ->check(CLI::Range(1, 4096));
   cmd->add_option("--bound", args->bound, "Allow a sound bound where no exact plan exists")
       ->check(CLI::IsMember({"under"}));
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing but errors: no progress, summary or `wrote FILE` line");

@@ -24,6 +24,7 @@ void add_plan_command(CLI::App& app, ExitCode& code) {
   struct Args {
     std::string file, spec, format = "text", bound, emit = "plan";
     std::size_t max_memory_tasks = PlanOptions{}.max_memory_tasks;
+    std::size_t clock_samples = PlanOptions{}.clock_samples;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("file", args->file, "Spec file")->required();
@@ -36,6 +37,10 @@ void add_plan_command(CLI::App& app, ExitCode& code) {
   cmd->add_option("--max-memory-tasks", args->max_memory_tasks,
                   "The most reach tasks a conjunction may have (its memory solves 2^k value functions)")
       ->check(CLI::Range(1, 16));
+  cmd->add_option("--clock-samples", args->clock_samples,
+                  "Hand-over times sampled per nested-target window where an outer G still runs at the hand-over "
+                  "(the value is from below by the change of what remains of the G over one step; docs/exactness.md)")
+      ->check(CLI::Range(1, 4096));
   cmd->add_option("--emit", args->emit, "What to print: the plan, or the lowered plan (text only)")
       ->check(CLI::IsMember({"plan", "lowered"}));
   cmd->callback([args, &code] {
@@ -55,6 +60,7 @@ void add_plan_command(CLI::App& app, ExitCode& code) {
       PlanOptions options;
       options.bound_under = args->bound == "under";
       options.max_memory_tasks = args->max_memory_tasks;
+      options.clock_samples = args->clock_samples;
       std::vector<std::string> names;
       if (!args->spec.empty())
         names.push_back(args->spec);

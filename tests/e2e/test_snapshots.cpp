@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 using namespace hjc::test;
@@ -117,7 +118,9 @@ TEST(SnapshotRule, EveryStageOfAPlanHoldsItsSlice) {
     EXPECT_EQ(times_of(vf.stages[k]), hjc::snapshot_times(st.t0, st.t1, st.solve_once, {}, 0.25));
     EXPECT_EQ(times_of(vf.stages[k]).front(), st.t0);
     EXPECT_EQ(times_of(vf.stages[k]).back(), st.t1);
-    EXPECT_GE(vf.stages[k].snapshots.size(), 5u);  // slices of length 1: 0, 0.25, ..., 1
+    // both ends, and at least every multiple of 0.25 strictly between them
+    const auto inner = static_cast<std::size_t>(std::max(0.0, std::ceil((st.t1 - st.t0) / 0.25) - 1));
+    EXPECT_GE(vf.stages[k].snapshots.size(), 2u + inner);
     for (const auto& sn : vf.stages[k].snapshots) EXPECT_EQ(sn.values.size(), 41u);
   }
   EXPECT_EQ(vf.output_every, 0.25);
