@@ -10,6 +10,8 @@
 //   (Sq U[a1,b1] R1) | (Sq U[a2,b2] R2)  slices at every window end, r = max of the open windows (Example 2)
 //   S1 U[a,b] Phi                        nested target: Phi's chain solved once (time-invariant problems only)
 //   G[..] S & (S1 U[..] S2)              reach-always-avoid: r = min(S2, W), W = avoid value in lockstep
+//   G[..] S & (S1 U[..] Phi)             Phi planned with what remains of the G at the hand-over carried in
+//                                        (a hand-over clock where that depends on the hand-over time)
 //   G[..] S & (R1) & ... & (Rk)          memory: V_m per set m of achieved reach tasks, r_m = max min(p_i, V_{m+i})
 //   (R1 & R2) | (R3 & R4)                 the same memory, done once a disjunct's tasks are all achieved
 //   S & Phi, S | Phi                     min / max with S(x, 0)
