@@ -9,7 +9,9 @@
 
 #include <pybind11/pybind11.h>
 
+#include <cstddef>
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace hjc::py {
@@ -28,6 +30,10 @@ std::string fspath(const pyb::handle& path);
 /// `source` with carets). Throws pybind11::error_already_set when a warnings
 /// filter turns one into an error. Needs the GIL.
 void warn(const std::vector<Diagnostic>& warnings, const SourceFile* source);
+
+/// The `clock_samples` keyword (None: PlanOptions' default); ValueError
+/// outside 1..4096, the range of `--clock-samples`.
+std::size_t clock_samples_of(const std::optional<int>& n);
 
 /// hjc.Cancelled: raised when a compile's `stop` callable asked it to stop.
 pyb::handle cancelled_type();

@@ -136,7 +136,7 @@ pyb::object compile_py(const pyb::handle& path, const std::optional<std::string>
                        const std::optional<double>& cfl, const pyb::handle& nodes, const pyb::handle& max_memory,
                        const std::optional<double>& every, const std::optional<std::string>& store_precision,
                        const std::optional<std::string>& precision, const std::optional<std::string>& bound,
-                       bool quiet, pyb::object progress, pyb::object stop) {
+                       const std::optional<int>& clock_samples, bool quiet, pyb::object progress, pyb::object stop) {
   CompileRequest request;
   request.spec_file = fspath(path);
   if (spec) request.spec = *spec;
@@ -168,6 +168,7 @@ pyb::object compile_py(const pyb::handle& path, const std::optional<std::string>
     if (*bound != "under") throw pyb::value_error("bound must be 'under' or None, not '" + *bound + "'");
     request.plan.bound_under = true;
   }
+  request.plan.clock_samples = clock_samples_of(clock_samples);
   if (!progress.is_none() && !PyCallable_Check(progress.ptr())) throw pyb::type_error("progress must be callable");
   if (!stop.is_none() && !PyCallable_Check(stop.ptr())) throw pyb::type_error("stop must be callable");
 
@@ -232,7 +233,7 @@ void bind_compile(pyb::module_& m) {
         pyb::arg("rk") = pyb::none(), pyb::arg("cfl") = pyb::none(), pyb::arg("nodes") = pyb::none(),
         pyb::arg("max_memory") = pyb::none(), pyb::arg("every") = pyb::none(),
         pyb::arg("store_precision") = pyb::none(), pyb::arg("precision") = pyb::none(), pyb::arg("bound") = pyb::none(),
-        pyb::arg("quiet") = false, pyb::arg("progress") = pyb::none(), pyb::arg("stop") = pyb::none(),
+        pyb::arg("clock_samples") = pyb::none(), pyb::arg("quiet") = false, pyb::arg("progress") = pyb::none(), pyb::arg("stop") = pyb::none(),
         R"(Compiles spec `spec` (default: the file's only one) of the .stl file `path` into its value function,
 as `hjc compile` does, and returns the Solution. The settings are the CLI's and override the spec's
 `solve` block:
@@ -241,7 +242,8 @@ as `hjc compile` does, and returns the Solution. The settings are the CLI's and 
   threads (0: the spec's, else every core), scheme ('weno5', 'eno3', 'eno2', 'upwind1'), rk (1, 2, 3),
   cfl (in (0, 1]), nodes (int for every axis, or {axis: int}), max_memory (bytes, or '8G'),
   every (snapshot step), precision ('single', 'double': what V is computed in), store_precision
-  ('single', 'double'; default: precision's), bound ('under')
+  ('single', 'double'; default: precision's), bound ('under'), clock_samples (hand-over times per
+  window of a nested target beside a running G, 1 to 4096; docs/exactness.md)
   quiet: no progress; progress: a callable given an hjc.Progress (at most every 0.1 s and at the end
   of every stage) instead of the one line per stage on sys.stderr
   stop: a callable polled while solving; True stops it (hjc.Cancelled)

@@ -48,6 +48,12 @@ std::string fspath(const pyb::handle& path) {
   return p.cast<std::string>();
 }
 
+std::size_t clock_samples_of(const std::optional<int>& n) {
+  if (!n) return PlanOptions{}.clock_samples;
+  if (*n < 1 || *n > 4096) throw pyb::value_error("clock_samples must be in 1..4096, not " + std::to_string(*n));
+  return static_cast<std::size_t>(*n);
+}
+
 void warn(const std::vector<Diagnostic>& warnings, const SourceFile* source) {
   for (const auto& w : warnings) {
     const std::string text = render(w, source);

@@ -253,9 +253,10 @@ void bind_front(pyb::module_& m) {
   m.def(
       "plan",
       [](const pyb::handle& source, const std::optional<std::string>& spec, const std::optional<std::string>& bound,
-         bool simplify) {
+         bool simplify, const std::optional<int>& clock_samples) {
         auto model = model_of(source);
         PlanOptions options;
+        options.clock_samples = clock_samples_of(clock_samples);
         if (bound) {
           if (*bound != "under") throw pyb::value_error("bound must be 'under' or None, not '" + *bound + "'");
           options.bound_under = true;
@@ -271,7 +272,7 @@ void bind_front(pyb::module_& m) {
         }
       },
       pyb::arg("model"), pyb::arg("spec") = pyb::none(), pyb::kw_only(), pyb::arg("bound") = pyb::none(),
-      pyb::arg("simplify") = true,
+      pyb::arg("simplify") = true, pyb::arg("clock_samples") = pyb::none(),
       "Plans spec `spec` (default: the file's only spec) of a Model (or a SpecFile, path or spec text). "
       "bound='under' plans disjunctions outside the exact rules as a sound under-approximation. Raises "
       "hjc.DiagnosticError when the spec is not exactly decomposable (the message says why and what to do).");

@@ -47,6 +47,30 @@ def test_check_and_plan():
     assert "digraph" in p.to_dot()
     # plan takes what check takes
     assert hjc.plan(SPECS / "drone.stl").spec == "comm_or_land"
+    assert all(st["exactness"].startswith("exact: ") for st in pj["stages"])
+
+
+NESTED = """
+system line {
+  state { x in [-4, 4] nodes 81 }
+  control u in [-1, 1]
+  dynamics { x' = u }
+}
+pred A   = 0.25 - abs(x + 2)
+pred B   = 0.25 - abs(x - 2)
+pred obs = abs(x) - 1
+spec s = G[0,8] obs & F[0,4] (A & F[0,4] B)
+"""
+
+
+def test_plan_hand_over_clock():
+    coarse, fine = hjc.plan(NESTED, clock_samples=2), hjc.plan(NESTED, clock_samples=8)
+    assert json.loads(coarse.to_json())["clock_samples"] == 2
+    assert json.loads(hjc.plan(NESTED).to_json())["clock_samples"] == 16
+    assert fine.stages > coarse.stages
+    assert any("hand-over clock" in n for n in coarse.notes)
+    with pytest.raises(ValueError, match="clock_samples"):
+        hjc.plan(NESTED, clock_samples=0)
 
 
 def test_compile_settings_reach_the_solver(scratch):
