@@ -14,3 +14,10 @@ hjc_add_gtest(test_compiler_exact_slow LABELS numerics slow SOURCES test_exact_r
 target_compile_definitions(test_compiler_exact_slow PRIVATE HJC_EXACT_SLOW=1)
 # the memory construction: the known 1-D answer, memory states in plans, the estimate
 hjc_add_gtest(test_compiler_memory LABELS numerics SOURCES test_memory.cpp LIBS hjc::compiler)
+# the differential exactness checker: random formulas, planned and solved,
+# against a brute-force lattice game (lattice_game.hpp); the slow one runs 5,000
+hjc_add_gtest(test_exactness_checker LABELS numerics SOURCES test_exactness_checker.cpp LIBS hjc::compiler)
+hjc_add_gtest(test_exactness_checker_slow LABELS numerics slow SOURCES test_exactness_checker.cpp LIBS hjc::compiler)
+target_compile_definitions(test_exactness_checker_slow PRIVATE HJC_CHECKER_SLOW=1)
+# a nested temporal target beside an outer G: the closed-form cases and the hand-over clock's convergence
+hjc_add_gtest(test_compiler_nested_under_g LABELS numerics SOURCES test_nested_under_g.cpp LIBS hjc::compiler)
