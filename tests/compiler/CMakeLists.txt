@@ -15,7 +15,8 @@ target_compile_definitions(test_compiler_exact_slow PRIVATE HJC_EXACT_SLOW=1)
 # the memory construction: the known 1-D answer, memory states in plans, the estimate
 hjc_add_gtest(test_compiler_memory LABELS numerics SOURCES test_memory.cpp LIBS hjc::compiler)
 # the differential exactness checker: random formulas, planned and solved,
-# against a brute-force lattice game (lattice_game.hpp); the slow one runs 5,000
+# against a brute-force lattice game (lattice_game.hpp); the slow one runs
+# 25,000 1-D formulas and 600 2-D ones (about 3 minutes)
 hjc_add_gtest(test_exactness_checker LABELS numerics SOURCES test_exactness_checker.cpp LIBS hjc::compiler)
 hjc_add_gtest(test_exactness_checker_slow LABELS numerics slow SOURCES test_exactness_checker.cpp LIBS hjc::compiler)
 target_compile_definitions(test_exactness_checker_slow PRIVATE HJC_CHECKER_SLOW=1)

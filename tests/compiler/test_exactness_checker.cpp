@@ -1,0 +1,865 @@
+// A differential exactness checker, independent of the planner.
+//
+// Random formulas of the fragment plan() accepts (and shapes near its edges)
+// are planned and solved on a fine grid for x' = u, |u| <= 1 (1-D; and
+// x' = u1, y' = u2 in a box, 2-D), and V(x0, 0) is compared with
+// V_lattice(x0), the brute-force value of the same spec on a lattice game
+// (lattice_game.hpp): time step h, moves u in {-1, 0, 1} per axis, the
+// discrete-time robustness maximised over every path. Nothing of the
+// project's planner, monitor or formula tree enters the lattice value.
+//
+// The margin. Every predicate is 1-Lipschitz in the max-norm and the speed
+// is at most 1 in it, so along any path rho(f, t) is 1-Lipschitz in t, and
+// each temporal operator whose window ends are multiples of h moves by at
+// most h/2 when its window is sampled at the multiples of h (every time lies
+// within h/2 of a sample; an until samples both its window and its
+// constraint's span, each within h/2; min and max do not add). By induction
+// |rho_c - rho_d| <= d h/2 on any path, d = the temporal nesting depth. A
+// lattice path is an admissible continuous path, so V >= V_lattice - d h/2;
+// a continuous path, rounded to the lattice at the sample times, is a
+// lattice path (|x(t+h) - x(t)| <= h moves the rounding by at most one node
+// per axis) within h/2 of it, so V_lattice >= V - (d + 1) h/2. With the
+// grid solver's error (about two cells):
+//     margin(f) = (d + 1) h/2 + 2 dx      (h = 0.125 or 0.25; dx = 0.025, 2-D 0.05).
+// A start point disagrees when |V_lattice| > margin and the signs of V_grid
+// and V_lattice differ. One allowance more, on one side: a plan with a
+// hand-over clock (Plan::clock_samples > 0) is documented to be low by at
+// most the change of a G over one clock step (docs/exactness.md), a step no
+// longer than the formula's longest window over clock_samples, so there a
+// start point counts as decisive on the positive side only where
+// V_lattice > margin + that step. For a plan marked `bound` (--bound under,
+// V_grid <= V up to the grid): V_grid > margin implies V > (d + 1) h/2,
+// hence V_lattice > 0; a bound plan disagrees when V_grid > margin and
+// V_lattice <= 0. Also counted and reported, not asserted: exact-plan points
+// where V_grid - V_lattice is outside [-(margin + clock step), margin],
+// which the same bounds exclude too.
+//
+// Paths never leave the grid: start points |x0| <= 3 (2-D: 1.5), and the
+// grid spans |x| <= that + horizon + 0.5 (the value at x0 depends only on
+// states within the horizon of x0).
+//
+// No disturbance: the rounding argument above has no counterpart in a
+// discrete game against a continuous disturbance (its net push over a step,
+// added to the rounding error so far, can round to a move the discrete
+// disturbance cannot make), so this checker has no derived margin for one;
+// test_exact_rules.cpp's augmented DP covers disturbances.
+#include "compiler/solve_plan.hpp"
+#include "helpers.hpp"
+#include "lattice_game.hpp"
+#include "runtime/solve_error.hpp"
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <optional>
+#include <random>
+
+namespace hjc::test {
+namespace {
+
+namespace lg = lattice;
+using lg::Phi;
+
+// ---- the systems and their predicates (each 1-Lipschitz in the max-norm,
+// in which the box control's speed is at most 1)
+
+/// A predicate literal: a predicate of the world, maybe negated.
+struct Literal {
+  int pred;
+  bool negated = false;
+};
+
+/// A system, its predicates, where the checker starts paths and how fine it solves.
+struct World {
+  std::string name;
+  int dims;
+  std::string system;  // spec text of the system block
+  std::vector<lg::Predicate> preds;
+  std::vector<Literal> targets, constraints;  // what the generator reaches for / keeps (the blocker first)
+  double dx;                                  // grid spacing
+  double start_radius, start_step;            // start points: |x0|, |y0| <= radius, every step
+  int max_steps;                              // lattice steps N = horizon / h
+};
+
+// 1-D: x' = u on a line; two small targets A, B at -2 and 2, obs keeps out of (-1, 1).
+enum P1 : int { A, B, obs, arena, c, p, r, q };
+
+const World& line() {
+  static const World w{
+      "1-D",
+      1,
+      "system line {\n  state { x in [-4, 4] nodes 321 }\n  control u in [-1, 1]\n  dynamics { x' = u }\n}\n",
+      {
+          {"A", "0.25 - abs(x + 2)", [](double x, double) { return 0.25 - std::fabs(x + 2); }},
+          {"B", "0.25 - abs(x - 2)", [](double x, double) { return 0.25 - std::fabs(x - 2); }},
+          {"obs", "abs(x) - 1", [](double x, double) { return std::fabs(x) - 1; }},
+          {"arena", "3.5 - abs(x)", [](double x, double) { return 3.5 - std::fabs(x); }},
+          {"c", "1.5 - abs(x)", [](double x, double) { return 1.5 - std::fabs(x); }},
+          {"p", "0.5 - abs(x - 1)", [](double x, double) { return 0.5 - std::fabs(x - 1); }},
+          {"r", "0.5 - abs(x + 1)", [](double x, double) { return 0.5 - std::fabs(x + 1); }},
+          {"q", "x - 0.5", [](double x, double) { return x - 0.5; }},
+      },
+      {{A}, {B}, {p}, {r}, {q}, {obs, true}},
+      {{obs}, {arena}, {c}, {p, true}, {r, true}},
+      0.025,
+      3,
+      0.25,
+      32,
+  };
+  return w;
+}
+
+// 2-D: x' = u1, y' = u2 in a box; boxes a, b left and right, a wall between
+// them (|x| < 0.5, -1 < y < 2) that a path can go round below.
+enum P2 : int { a, b, wall, room, g, k };
+
+const World& plane() {
+  static const World w{
+      "2-D",
+      2,
+      "system plane {\n  state { x in [-4, 4] nodes 161; y in [-4, 4] nodes 161 }\n"
+      "  control u[2] in box(-1, 1)\n  dynamics { x' = u[0]; y' = u[1] }\n}\n",
+      {
+          {"a", "0.5 - max(abs(x + 1.5), abs(y))",
+           [](double x, double y) { return 0.5 - std::max(std::fabs(x + 1.5), std::fabs(y)); }},
+          {"b", "0.5 - max(abs(x - 1.5), abs(y))",
+           [](double x, double y) { return 0.5 - std::max(std::fabs(x - 1.5), std::fabs(y)); }},
+          {"wall", "max(abs(x) - 0.5, abs(y - 0.5) - 1.5)",
+           [](double x, double y) { return std::max(std::fabs(x) - 0.5, std::fabs(y - 0.5) - 1.5); }},
+          {"room", "2.5 - max(abs(x), abs(y))",
+           [](double x, double y) { return 2.5 - std::max(std::fabs(x), std::fabs(y)); }},
+          {"g", "0.5 - max(abs(x), abs(y + 1.5))",
+           [](double x, double y) { return 0.5 - std::max(std::fabs(x), std::fabs(y + 1.5)); }},
+          {"k", "y + 0.5", [](double, double y) { return y + 0.5; }},
+      },
+      {{a}, {b}, {g}, {k}},
+      {{wall}, {room}, {g, true}},
+      0.05,
+      1.5,
+      0.5,
+      16,
+  };
+  return w;
+}
+
+std::vector<std::string> predicate_names(const World& w) {
+  std::vector<std::string> names;
+  for (const auto& pr : w.preds) names.push_back(pr.name);
+  return names;
+}
+
+std::string formula_text(const World& w, const Phi& f) { return lg::to_text(f, predicate_names(w)); }
+
+std::string spec_text(const World& w, const Phi& f) {
+  std::string text = w.system;
+  for (const auto& pr : w.preds) text += fmt::format("pred {} = {}\n", pr.name, pr.expr);
+  return text + "spec s = " + formula_text(w, f) + "\n";
+}
+
+// ---- the random formula generator
+
+// The shapes the generator aims at (each drawn equally often).
+enum class Shape {
+  plain,             // any operators, depth <= 3
+  nested,            // F[a,b] (S & F[c,d] T) and kin
+  nested_under_g,    // G[..] C & a nested target: the G ends before / inside / after the hand-over window
+  point_window,      // windows [a, a]
+  always_mixed,      // G beside F / U / R in other windows, the GRA form
+  memory,            // conjunctions of several reach tasks
+  disjunction,       // of the shapes above
+  negation,          // of the shapes above
+  count
+};
+
+const char* shape_name(Shape s) {
+  static const char* names[] = {"plain",  "nested",      "nested-under-G", "point-window", "G-mixed",
+                                "memory", "disjunction", "negation"};
+  return names[static_cast<int>(s)];
+}
+
+struct Window {
+  int lo, hi;  // ticks
+};
+
+// Every draw is sequenced by a statement of its own (the order in which a
+// call's arguments are evaluated is unspecified), and pick() and chance()
+// use the engine's output directly (the distributions' algorithms are not
+// specified): the same seed gives the same formulas on every compiler.
+class FormulaGenerator {
+ public:
+  /// Formulas over `world`'s predicates, horizon at most `max_horizon` ticks,
+  /// window ends whole multiples of `unit` ticks (2: 0.25 time units).
+  FormulaGenerator(const World& world, std::uint32_t seed, int max_horizon, int unit = 2)
+      : world_(world), rng_(seed), max_horizon_(max_horizon), unit_(unit) {}
+
+  std::pair<Shape, Phi> next() {
+    const auto shape = static_cast<Shape>(pick(static_cast<int>(Shape::count)));
+    return {shape, of_shape(shape)};
+  }
+
+  /// A formula of `shape` within the horizon (drawn again until it fits).
+  Phi of_shape(Shape shape) {
+    for (;;) {
+      Phi f = make(shape);
+      if (lg::horizon(f) <= max_horizon_) return f;
+    }
+  }
+
+ private:
+  int pick(int n) { return static_cast<int>(rng_() % static_cast<std::uint32_t>(n)); }
+  bool chance(double prob) { return rng_() < prob * 4294967296.0; }
+  // ticks of a whole number in [lo, hi] of window units
+  int units(int lo, int hi) { return unit_ * (lo + pick(hi - lo + 1)); }
+
+  Window window() {
+    if (chance(0.2)) {
+      const int a = units(0, 8);
+      return {a, a};
+    }
+    const int a = chance(0.5) ? 0 : units(1, 4);
+    return {a, a + units(1, 8)};
+  }
+
+  Phi one_of(const std::vector<Literal>& pool) {
+    const Literal& l = pool[static_cast<std::size_t>(pick(static_cast<int>(pool.size())))];
+    return l.negated ? lg::neg(lg::atom(l.pred)) : lg::atom(l.pred);
+  }
+  Phi literal() {
+    Phi a = lg::atom(pick(static_cast<int>(world_.preds.size())));
+    return chance(0.2) ? lg::neg(a) : a;
+  }
+  Phi state() {
+    if (chance(0.55)) return literal();
+    const bool both = chance(0.5);
+    Phi l = literal();
+    Phi r = literal();
+    return both ? lg::conj(l, r) : lg::disj(l, r);
+  }
+  Phi target() { return chance(0.3) ? state() : one_of(world_.targets); }
+  Phi constraint() { return chance(0.3) ? state() : one_of(world_.constraints); }
+
+  // Operators over freshly drawn windows and operands, drawn left to right.
+  Phi ev(Phi f) {
+    const Window w = window();
+    return lg::ev(w.lo, w.hi, std::move(f));
+  }
+  Phi alw(Phi f) {
+    const Window w = window();
+    return lg::alw(w.lo, w.hi, std::move(f));
+  }
+  Phi ev(Window w, Phi f) { return lg::ev(w.lo, w.hi, std::move(f)); }
+  Phi alw(Window w, Phi f) { return lg::alw(w.lo, w.hi, std::move(f)); }
+  Phi until(Window w, Phi a, Phi b) { return lg::until(w.lo, w.hi, std::move(a), std::move(b)); }
+  Phi conj_maybe_swapped(Phi a, Phi b) {
+    return chance(0.5) ? lg::conj(std::move(a), std::move(b)) : lg::conj(std::move(b), std::move(a));
+  }
+  Phi ev_target() { return ev(target()); }
+  Phi kept() { return alw(constraint()); }
+  Phi until_target() {
+    const Window w = window();
+    Phi k = constraint();
+    return until(w, k, target());
+  }
+  Phi reach() { return chance(0.5) ? ev_target() : until_target(); }
+  Phi state_and(Phi f) { return lg::conj(state(), std::move(f)); }
+  Phi target_and(Phi f) { return lg::conj(target(), std::move(f)); }
+
+  /// A nested target whose outermost window is `w`.
+  Phi nested(Window w) {
+    switch (pick(8)) {
+      case 0: return ev(w, state_and(ev_target()));
+      case 1: return ev(w, ev_target());
+      case 2: return ev(w, state_and(ev(kept())));
+      case 3: return ev(w, until_target());
+      case 4: {
+        Phi k = constraint();
+        return until(w, k, state_and(ev_target()));
+      }
+      case 5: return ev(w, target_and(kept()));
+      case 6: {
+        Phi k = constraint();
+        return until(w, k, ev_target());
+      }
+      default: return ev(w, target_and(until_target()));
+    }
+  }
+
+  /// A G window ending before, inside or after the hand-over window w.
+  Window always_beside(Window w) {
+    int hi = 0;
+    switch (pick(3)) {
+      case 0: hi = w.lo > 0 ? unit_ * pick(w.lo / unit_) : 0; break;  // before (at 0 when w starts at 0)
+      case 1: hi = w.lo + unit_ * pick((w.hi - w.lo) / unit_ + 1); break;
+      default: hi = w.hi + units(1, 4); break;
+    }
+    const int lo = chance(0.6) ? 0 : unit_ * pick(hi / unit_ + 1);
+    return {lo, hi};
+  }
+
+  // Half the time the G keeps the world's blocker (its first constraint), which
+  // stands between targets: where a min of separate values goes wrong.
+  Phi nested_under_g() {
+    const Window w = window();
+    const Window g = always_beside(w);
+    Phi k = chance(0.5) ? one_of({world_.constraints.front()}) : constraint();
+    Phi inner = nested(w);
+    Phi f = conj_maybe_swapped(alw(g, k), inner);
+    if (chance(0.25)) {
+      const Window g2 = always_beside(w);
+      f = lg::conj(alw(g2, constraint()), f);
+    }
+    return f;
+  }
+
+  Phi point_window() {
+    const int a = units(0, 8);
+    const Window pt{a, a};
+    switch (pick(6)) {
+      case 0: {
+        const Window g{0, units(1, 16)};
+        Phi k = constraint();
+        return lg::conj(alw(g, k), ev(pt, ev_target()));
+      }
+      case 1: return ev(pt, state_and(ev_target()));
+      case 2: {
+        Phi g = kept();
+        return conj_maybe_swapped(g, ev(pt, target()));
+      }
+      case 3: {
+        Phi k = constraint();
+        return until(pt, k, target());
+      }
+      case 4: {
+        Phi k = constraint();
+        return lg::conj(alw(pt, k), reach());
+      }
+      default: {
+        Phi t = target();
+        return lg::disj(ev(pt, t), reach());
+      }
+    }
+  }
+
+  Phi always_mixed() {
+    switch (pick(6)) {
+      case 0: {
+        Phi g = kept();
+        return conj_maybe_swapped(g, ev_target());
+      }
+      case 1: {
+        Phi g = kept();
+        return conj_maybe_swapped(g, until_target());
+      }
+      case 2: {
+        Phi g1 = kept();
+        Phi g2 = kept();
+        return lg::conj(g1, lg::conj(g2, reach()));
+      }
+      case 3: {
+        Phi g = kept();
+        const Window w = window();
+        Phi k = constraint();
+        return lg::conj(g, lg::release(w.lo, w.hi, k, target()));
+      }
+      case 4: {  // the GRA form (S1 U[0,b] S2) | G[0,b] S1
+        Phi k = constraint();
+        const Window w{0, units(1, 12)};
+        return lg::disj(until(w, k, target()), alw(w, k));
+      }
+      default: {
+        Phi s = state();
+        Phi g = kept();
+        return lg::conj(s, conj_maybe_swapped(g, reach()));
+      }
+    }
+  }
+
+  Phi memory() {
+    Phi f = reach();
+    f = lg::conj(f, reach());
+    if (chance(0.4)) f = lg::conj(f, reach());
+    if (chance(0.4)) f = conj_maybe_swapped(kept(), f);
+    if (chance(0.2)) f = lg::conj(state(), f);
+    return f;
+  }
+
+  Phi shared_constraint_disjunction() {
+    Phi k = constraint();
+    auto until_k = [&] {
+      const Window w = window();
+      return until(w, k, target());
+    };
+    Phi f = until_k();
+    f = lg::disj(f, until_k());
+    if (chance(0.3)) f = lg::disj(f, alw({0, units(1, 8)}, k));
+    return f;
+  }
+
+  // One of the structured shapes, for disjunctions and negations.
+  Phi any_structured() {
+    switch (pick(6)) {
+      case 0: return nested(window());
+      case 1: return nested_under_g();
+      case 2: return point_window();
+      case 3: return always_mixed();
+      case 4: return memory();
+      default: return reach();
+    }
+  }
+
+  Phi plain(int depth) {
+    if (depth == 0 || chance(0.15)) return literal();
+    const Window w = window();
+    const int op = pick(7);
+    Phi a = plain(depth - 1);
+    switch (op) {
+      case 0: return lg::neg(a);
+      case 3: return ev(w, a);
+      case 4: return alw(w, a);
+      default: break;
+    }
+    Phi b = plain(depth - 1);
+    switch (op) {
+      case 1: return lg::conj(a, b);
+      case 2: return lg::disj(a, b);
+      case 5: return until(w, a, b);
+      default: return lg::release(w.lo, w.hi, a, b);
+    }
+  }
+
+  Phi make(Shape shape) {
+    switch (shape) {
+      case Shape::plain: return plain(3);
+      case Shape::nested: return nested(window());
+      case Shape::nested_under_g: return nested_under_g();
+      case Shape::point_window: return point_window();
+      case Shape::always_mixed: return always_mixed();
+      case Shape::memory: return memory();
+      case Shape::disjunction: {
+        if (chance(0.3)) return shared_constraint_disjunction();
+        Phi f = any_structured();
+        return lg::disj(f, any_structured());
+      }
+      case Shape::negation: return lg::neg(chance(0.3) ? shared_constraint_disjunction() : any_structured());
+      case Shape::count: break;
+    }
+    throw std::logic_error("generator: unknown shape");
+  }
+
+  const World& world_;
+  std::mt19937 rng_;
+  int max_horizon_;
+  int unit_;
+};
+
+// ---- the checker
+
+/// One start point of one formula.
+struct Comparison {
+  std::string formula;
+  Shape shape;
+  bool bound;
+  double x0, y0, grid, lattice, margin;
+  double below = 0;  // the further allowance for V_grid below V_lattice (the hand-over clock's step)
+};
+
+struct Tally {
+  int generated = 0, refused = 0, bound = 0, exact = 0, compared = 0;
+  int lattice_budget = 0;                // too long a horizon, or too many residual formulas
+  long points = 0, decisive = 0;         // start points compared; those where the sign is decisive
+  long value_outside = 0;                // exact plans: V_grid - V_lattice beyond the margin
+  double worst_excess = -HUGE_VAL;       // exact plans: how far beyond (negative: inside)
+  std::string worst_formula;
+  std::map<std::string, int> refusals;   // "shape | rule tried" -> count
+  std::map<std::string, std::string> refusal_example;
+  std::vector<Comparison> disagreements;
+  std::vector<Comparison> outside;       // the first value_outside points
+  std::map<Shape, int> compared_by_shape;
+  double lattice_seconds = 0, solve_seconds = 0, slowest_seconds = 0;
+  std::string slowest_formula;  // the longest lattice game + solve
+};
+
+std::string first_line(const DiagnosticError& e) {
+  const std::string m = e.diagnostics().empty() ? e.what() : e.diagnostics().front().message;
+  return m.substr(0, m.find('\n'));
+}
+
+/// What the tally groups refusals by: the rule the planner tried.
+std::string refusal_reason(const DiagnosticError& e) {
+  if (!e.diagnostics().empty())
+    for (const auto& n : e.diagnostics().front().notes)
+      if (n.message.rfind("rule tried: ", 0) == 0) return n.message.substr(12);
+  return first_line(e);
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+class Checker {
+ public:
+  explicit Checker(const World& world, PlanOptions options = {}) : world_(world), options_(options) {}
+
+  void check(Shape shape, const Phi& f) {
+    ++tally_.generated;
+    const int stride = lattice_stride(f);
+    if (stride == 0) {
+      ++tally_.lattice_budget;
+      return;
+    }
+    const std::string text = formula_text(world_, f);
+    Model model = model_of(spec_text(world_, f));
+    const std::optional<Plan> plan = plan_of(model, shape, text);
+    if (!plan) return;
+    const std::vector<std::array<double, 2>> starts = start_points();
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::optional<std::vector<double>> lattice = lattice_values(f, stride, starts);
+    if (!lattice) return;
+    const auto t1 = std::chrono::steady_clock::now();
+    const std::optional<std::vector<double>> grid = grid_values(model, *plan, f, starts);
+    if (!grid) return;
+    note_times(text, *plan, t0, t1);
+    ++tally_.compared;
+    ++tally_.compared_by_shape[shape];
+    const double m = margin(f, stride);
+    const double below = plan->clock_samples > 0
+                             ? lg::longest_window(f) * lg::kTick / static_cast<double>(plan->clock_samples)
+                             : 0.0;
+    for (std::size_t i = 0; i < starts.size(); ++i)
+      compare({text, shape, plan->bound, starts[i][0], starts[i][1], (*grid)[i], (*lattice)[i], m, below});
+  }
+
+  const Tally& tally() const { return tally_; }
+
+  void report(const std::string& title, double seconds) const {
+    const Tally& t = tally_;
+    fmt::print("{}, {} ({:.1f} s): {} formulas, {} refused, {} planned exactly, {} as a bound; {} compared "
+               "({} skipped: lattice budget); {} start points, {} decisive\n",
+               title, world_.name, seconds, t.generated, t.refused, t.exact, t.bound, t.compared, t.lattice_budget,
+               t.points, t.decisive);
+    std::string shapes;
+    for (const auto& [s, n] : t.compared_by_shape) shapes += fmt::format(" {} {},", shape_name(s), n);
+    fmt::print("  compared by shape:{}\n", shapes);
+    fmt::print("  lattice games {:.1f} s, grid solves {:.1f} s; slowest {:.2f} s: {}\n", t.lattice_seconds,
+               t.solve_seconds, t.slowest_seconds, t.slowest_formula);
+    for (const auto& [why, n] : t.refusals)
+      fmt::print("  refused {:4} x  {}\n                 e.g. {}\n", n, why, t.refusal_example.at(why));
+    fmt::print("  exact plans: V_grid - V_lattice at most {:.4f} beyond the margin ({}); {} points beyond it\n",
+               t.worst_excess, t.worst_formula, t.value_outside);
+    for (const auto& d : t.outside) fmt::print("    value beyond the margin: {}\n", describe(d));
+    fmt::print("  sign disagreements: {}\n", t.disagreements.size());
+    for (const auto& d : t.disagreements) fmt::print("    {}\n", describe(d));
+  }
+
+ private:
+  std::string describe(const Comparison& d) const {
+    const std::string at = world_.dims == 1 ? fmt::format("x0 = {:5.2f}", d.x0)
+                                            : fmt::format("(x0, y0) = ({:5.2f}, {:5.2f})", d.x0, d.y0);
+    const std::string clock = d.below > 0 ? fmt::format(" (+{:.3f} below: clock)", d.below) : "";
+    return fmt::format("[{}{}] {}  {}  V_grid = {:8.4f}  V_lattice = {:8.4f}  margin {:.3f}{}", shape_name(d.shape),
+                       d.bound ? ", bound" : "", d.formula, at, d.grid, d.lattice, d.margin, clock);
+  }
+
+  // Ticks per lattice step: the finer of 1 and 2 that keeps N within the world's; 0 if neither does.
+  int lattice_stride(const Phi& f) const {
+    for (int s : {1, 2})
+      if (lg::windows_divisible(f, s) && lg::horizon(f) / s <= world_.max_steps) return s;
+    return 0;
+  }
+
+  std::vector<std::array<double, 2>> start_points() const {
+    const int n = static_cast<int>(std::lround(world_.start_radius / world_.start_step));
+    std::vector<std::array<double, 2>> out;
+    for (int i = -n; i <= n; ++i)
+      for (int j = world_.dims == 2 ? -n : 0; j <= (world_.dims == 2 ? n : 0); ++j)
+        out.push_back({i * world_.start_step, j * world_.start_step});
+    return out;
+  }
+
+  // The plan, or with --bound under where that plans it; nullopt (tallied) when refused.
+  std::optional<Plan> plan_of(const Model& model, Shape shape, const std::string& text) {
+    try {
+      Plan pl = plan(model, "s", options_);
+      ++(pl.bound ? tally_.bound : tally_.exact);
+      return pl;
+    } catch (const DiagnosticError& e) {
+      const std::string why = fmt::format("{:14} | {}", shape_name(shape), refusal_reason(e));
+      PlanOptions bounded = options_;
+      bounded.bound_under = true;
+      try {
+        Plan pl = plan(model, "s", bounded);
+        ++tally_.bound;
+        return pl;
+      } catch (const DiagnosticError&) {
+        ++tally_.refused;
+        if (++tally_.refusals[why] == 1) tally_.refusal_example[why] = text + "\n                   " + first_line(e);
+        return std::nullopt;
+      }
+    }
+  }
+
+  // (d + 1) h/2 + 2 dx: the lattice's sampling and rounding, and the grid (file comment).
+  double margin(const Phi& f, int stride) const {
+    return (lg::temporal_depth(f) + 1) * stride * lg::kTick / 2 + 2 * world_.dx;
+  }
+
+  // V_lattice at the start points; nullopt (tallied) when the search is over its budget.
+  std::optional<std::vector<double>> lattice_values(const Phi& f, int stride,
+                                                    const std::vector<std::array<double, 2>>& starts) {
+    try {
+      lg::LatticeGame game(f, world_.preds, stride, world_.dims);
+      std::vector<double> out;
+      for (const auto& s : starts) out.push_back(game.value(s[0], s[1]));
+      return out;
+    } catch (const lg::BudgetExceeded&) {
+      ++tally_.lattice_budget;
+      return std::nullopt;
+    }
+  }
+
+  // V(x0, 0) from the plan solved on a grid wide enough that no start point
+  // sees its edge within the horizon; the start points are grid nodes.
+  std::optional<std::vector<double>> grid_values(const Model& model, const Plan& pl, const Phi& f,
+                                                 const std::vector<std::array<double, 2>>& starts) const {
+    const double horizon = lg::horizon(f) * lg::kTick;
+    const double half = std::ceil((world_.start_radius + horizon + 0.5) * 4) / 4;
+    const auto nodes = static_cast<std::size_t>(std::lround(2 * half / world_.dx)) + 1;
+    std::vector<rt::Axis> axes{{"x", -half, half, nodes, false}};
+    if (world_.dims == 2) axes.push_back({"y", -half, half, nodes, false});
+    DriverOptions opts;
+    opts.solver.threads = 1;
+    std::vector<double> answer;
+    try {
+      answer = solve_plan(model, pl, opts, axes).answer;
+    } catch (const rt::SolveError& e) {
+      ADD_FAILURE() << "solve failed for " << formula_text(world_, f) << ": " << e.what();
+      return std::nullopt;
+    }
+    auto node = [&](double x) {
+      const auto i = static_cast<std::size_t>(std::lround((x + half) / world_.dx));
+      EXPECT_NEAR(-half + static_cast<double>(i) * world_.dx, x, 1e-9) << "start point off the grid";
+      return i;
+    };
+    std::vector<double> out;
+    for (const auto& s : starts) out.push_back(answer[world_.dims == 1 ? node(s[0]) : node(s[0]) * nodes + node(s[1])]);
+    return out;
+  }
+
+  void note_times(const std::string& text, const Plan& pl, std::chrono::steady_clock::time_point t0,
+                  std::chrono::steady_clock::time_point t1) {
+    tally_.lattice_seconds += std::chrono::duration<double>(t1 - t0).count();
+    tally_.solve_seconds += seconds_since(t1);
+    if (seconds_since(t0) > tally_.slowest_seconds) {
+      tally_.slowest_seconds = seconds_since(t0);
+      tally_.slowest_formula = fmt::format("{} ({} stages)", text, pl.stages.size());
+    }
+  }
+
+  void compare(const Comparison& d) {
+    ++tally_.points;
+    if (!d.bound) {
+      const double diff = d.grid - d.lattice;
+      const double excess = diff >= 0 ? diff - d.margin : -diff - d.margin - d.below;
+      if (excess > tally_.worst_excess) {
+        tally_.worst_excess = excess;
+        tally_.worst_formula = d.formula;
+      }
+      if (excess > 0 && ++tally_.value_outside <= 20) tally_.outside.push_back(d);
+    }
+    // exact: the lattice value decides the sign; a bound: V_grid > margin says V_lattice > 0
+    const bool decisive = d.bound ? d.grid > d.margin : d.lattice > d.margin + d.below || d.lattice < -d.margin;
+    if (!decisive) return;
+    ++tally_.decisive;
+    const bool disagrees = d.bound ? d.lattice <= 0 : (d.grid > 0) != (d.lattice > 0);
+    if (disagrees) tally_.disagreements.push_back(d);
+  }
+
+  const World& world_;
+  PlanOptions options_;
+  Tally tally_;
+};
+
+/// The checker over `count` generated formulas (see FormulaGenerator).
+Checker run_generated(const World& world, std::uint32_t seed, int count, int max_horizon, const std::string& title,
+                      PlanOptions options = {}, int unit = 2) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FormulaGenerator gen(world, seed, max_horizon, unit);
+  Checker checker(world, options);
+  for (int i = 0; i < count; ++i) {
+    auto [shape, f] = gen.next();
+    checker.check(shape, f);
+  }
+  checker.report(title, seconds_since(t0));
+  return checker;
+}
+
+#ifndef HJC_CHECKER_SLOW
+
+// ---- fixed formulas, written in time units
+
+int ticks(double t) { return static_cast<int>(std::lround(t / lg::kTick)); }
+Phi at(int pred) { return lg::atom(pred); }
+Phi Not(Phi f) { return lg::neg(std::move(f)); }
+Phi And(Phi f, Phi g) { return lg::conj(std::move(f), std::move(g)); }
+Phi Or(Phi f, Phi g) { return lg::disj(std::move(f), std::move(g)); }
+Phi F(double lo, double hi, Phi f) { return lg::ev(ticks(lo), ticks(hi), std::move(f)); }
+Phi G(double lo, double hi, Phi f) { return lg::alw(ticks(lo), ticks(hi), std::move(f)); }
+Phi U(Phi f, double lo, double hi, Phi g) { return lg::until(ticks(lo), ticks(hi), std::move(f), std::move(g)); }
+
+/// G[0,8] keep & F[0,4] (A & F[0,4] B): A first, then B within 4 s, `keep` throughout.
+Phi a_then_b(int keep) { return And(G(0, 8, at(keep)), F(0, 4, And(at(A), F(0, 4, at(B))))); }
+
+/// The shapes the planner must get right, one formula each, 1-D.
+std::vector<std::pair<Shape, Phi>> fixed_line_formulas() {
+  return {
+      {Shape::nested, F(0, 2, And(at(A), F(0, 2, at(B))))},
+      {Shape::nested, U(at(c), 0, 2, And(at(r), F(0, 1.5, at(p))))},
+      {Shape::nested, F(0, 1, And(at(r), F(0, 1, G(0, 1, at(p)))))},
+      {Shape::nested_under_g, a_then_b(obs)},
+      {Shape::nested_under_g, a_then_b(arena)},
+      {Shape::nested_under_g, And(G(0, 1, at(obs)), F(0, 2, And(at(r), F(0, 2, at(p)))))},      // G ends inside
+      {Shape::nested_under_g, And(G(0, 0.5, at(obs)), F(1, 2, And(at(r), F(0, 2, at(p)))))},    // before
+      {Shape::nested_under_g, And(G(0, 3, at(c)), F(1, 2, And(at(p), F(0, 1, at(r)))))},        // after
+      {Shape::nested_under_g, And(G(1, 2, at(obs)), F(0, 2, And(at(p), F(0, 1, at(B)))))},      // a > 0
+      {Shape::nested_under_g, And(G(0, 3, at(obs)), U(Not(at(p)), 0, 2, And(at(r), F(0, 1, at(q)))))},
+      {Shape::point_window, And(G(0, 4, at(obs)), F(2, 2, F(0, 2, at(B))))},
+      {Shape::point_window, And(G(0, 2, at(obs)), F(0, 1, F(0, 1, Not(at(obs)))))},
+      {Shape::point_window, F(1, 1, And(at(p), F(1, 1, at(r))))},
+      {Shape::always_mixed, And(G(0, 3, at(c)), F(1, 2, at(p)))},
+      {Shape::always_mixed, Or(U(at(c), 0, 2, at(p)), G(0, 2, at(c)))},
+      {Shape::memory, And(G(0, 4, at(arena)), And(F(0, 3, at(A)), F(0, 3, at(r))))},
+      {Shape::memory, And(F(0, 2, at(p)), F(1, 3, at(r)))},
+      {Shape::disjunction, Or(F(0, 2, And(at(A), F(0, 1, at(r)))), And(G(0, 2, at(obs)), F(0, 2, at(B))))},
+      {Shape::negation, Not(Or(U(at(c), 0, 2, at(p)), G(0, 2, at(c))))},
+      {Shape::negation, Not(U(at(c), 1, 2, at(p)))},
+  };
+}
+
+/// 2-D: round the wall from a to b, and kin.
+std::vector<std::pair<Shape, Phi>> fixed_plane_formulas() {
+  return {
+      {Shape::nested_under_g, And(G(0, 2, at(wall)), F(0, 1, And(at(g), F(0, 1, at(b)))))},
+      {Shape::nested, F(0, 1, And(at(g), F(0, 1, at(a))))},
+      {Shape::memory, And(F(0, 2, at(a)), F(0, 2, at(b)))},
+      {Shape::always_mixed, And(G(0, 2, at(wall)), F(0, 2, at(b)))},
+  };
+}
+
+Checker run_fixed(const World& world, const std::vector<std::pair<Shape, Phi>>& formulas, const std::string& title,
+                  PlanOptions options = {}) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Checker checker(world, options);
+  for (const auto& [shape, f] : formulas) checker.check(shape, f);
+  checker.report(title, seconds_since(t0));
+  return checker;
+}
+
+double lattice_value(const Phi& f, double x0, int stride) {
+  lg::LatticeGame game(f, line().preds, stride, 1);
+  return game.value(x0);
+}
+
+// Values known by hand, from the literal enumeration and from the search.
+TEST(LatticeGame, KnownValues) {
+  const auto& preds = line().preds;
+  // F[0,2] p from x = 0, 1 from p's centre: there at t = 1, 0.5.
+  EXPECT_DOUBLE_EQ(lg::max_over_paths(F(0, 2, at(p)), preds, 2, 1, 0), 0.5);
+  EXPECT_DOUBLE_EQ(lattice_value(F(0, 2, at(p)), 0, 1), 0.5);
+  // A now, B at t = 4: 0.25 ...
+  EXPECT_DOUBLE_EQ(lattice_value(a_then_b(arena), -2, 2), 0.25);
+  // ... but obs = |x| - 1 blocks the way from A to B: crossing x = 0 costs -1.
+  EXPECT_DOUBLE_EQ(lattice_value(a_then_b(obs), -2, 2), -1);
+  // G[0,2] obs & F[0,1] F[0,1] !obs: both at once only on |x| = 1, 0 at best.
+  const Phi both = And(G(0, 2, at(obs)), F(0, 1, F(0, 1, Not(at(obs)))));
+  EXPECT_DOUBLE_EQ(lg::max_over_paths(both, preds, 2, 1, 1.5), 0);
+  EXPECT_DOUBLE_EQ(lattice_value(both, 1.5, 1), 0);
+  // c U[1,2] p from x = -1: c up to the reach of p's centre at t = 2, 0.5 all along.
+  EXPECT_DOUBLE_EQ(lattice_value(U(at(c), 1, 2, at(p)), -1, 1), 0.5);
+  // 2-D: from a's centre to b's, 0.5 clear of the wall, goes round its lower
+  // end by (-1, -1.5) and (1, -1.5): 1.5 + 2 + 1.5 s in the max-norm. The
+  // lattice sees the wall only at the sample times and cuts each of the two
+  // corners by a diagonal step (h = 0.25): 4.5 s suffice there, 4 do not.
+  auto round_the_wall = [](double T) {
+    return lg::LatticeGame(And(G(0, T, at(wall)), F(0, T, at(b))), plane().preds, 2, 2).value(-1.5, 0);
+  };
+  EXPECT_DOUBLE_EQ(round_the_wall(5), 0.5);
+  EXPECT_DOUBLE_EQ(round_the_wall(4.5), 0.5);
+  EXPECT_LT(round_the_wall(4), 0.5);
+}
+
+// The search over formula progression equals the literal enumeration of all
+// paths, exactly, on generated formulas of every shape: 1-D with N <= 8,
+// 2-D with N <= 4.
+TEST(LatticeGame, SearchEqualsPathEnumeration) {
+  int compared = 0;
+  auto agree = [&](const World& w, int max_horizon, int count, const std::vector<std::array<double, 2>>& starts) {
+    FormulaGenerator gen(w, 20240601u, max_horizon);
+    for (int i = 0; i < count; ++i) {
+      auto [shape, f] = gen.next();
+      lg::LatticeGame game(f, w.preds, 2, w.dims);
+      for (const auto& s : starts) {
+        ASSERT_EQ(game.value(s[0], s[1]), lg::max_over_paths(f, w.preds, 2, w.dims, s[0], s[1]))
+            << w.name << " " << shape_name(shape) << ": " << formula_text(w, f) << " at " << s[0] << ", " << s[1];
+        ++compared;
+      }
+    }
+  };
+  agree(line(), 16, 240, {{-2.5, 0}, {-1, 0}, {0, 0}, {0.5, 0}, {2, 0}});
+  agree(plane(), 8, 60, {{-1.5, 0}, {0, -1}, {0.5, 0.5}});
+  fmt::print("  {} (formula, start) pairs: search == enumeration\n", compared);
+}
+
+// The seeded default run: the fixed shapes and generated formulas agree in
+// sign wherever the lattice value is decisive, and bound plans stay below.
+TEST(ExactnessChecker, FixedShapesAgree) {
+  const Tally line_tally = run_fixed(line(), fixed_line_formulas(), "fixed shapes").tally();
+  EXPECT_EQ(line_tally.refused, 0);
+  EXPECT_EQ(line_tally.disagreements.size(), 0u) << "see the report above";
+  const Tally plane_tally = run_fixed(plane(), fixed_plane_formulas(), "fixed shapes").tally();
+  EXPECT_EQ(plane_tally.refused, 0);
+  EXPECT_EQ(plane_tally.disagreements.size(), 0u) << "see the report above";
+}
+
+TEST(ExactnessChecker, GeneratedFormulasAgree) {
+  const Tally t = run_generated(line(), 7u, 1200, line().max_steps, "generated").tally();
+  EXPECT_GT(t.compared, 900);
+  EXPECT_GT(t.decisive, 15000);
+  EXPECT_EQ(t.disagreements.size(), 0u) << "see the report above";
+}
+
+// The checker has teeth: with the old rule for a nested target beside an
+// outer G (a min of separately solved values) it disagrees, on the fixed
+// blocked A-to-B formula (V(-2) = -1, the min of values +0.23) and on
+// generated formulas of that shape.
+TEST(ExactnessChecker, NegativeControlNestedMin) {
+  PlanOptions old_rule;
+  old_rule.negative_control_nested_min = true;
+  const Tally fixed = run_fixed(line(), {{Shape::nested_under_g, a_then_b(obs)}}, "negative control", old_rule).tally();
+  EXPECT_GE(fixed.disagreements.size(), 1u);
+  const auto t0 = std::chrono::steady_clock::now();
+  FormulaGenerator gen(line(), 11u, line().max_steps);
+  Checker checker(line(), old_rule);
+  for (int i = 0; i < 300; ++i) checker.check(Shape::nested_under_g, gen.of_shape(Shape::nested_under_g));
+  checker.report("negative control, generated nested-under-G", seconds_since(t0));
+  EXPECT_GE(checker.tally().disagreements.size(), 1u);
+}
+
+#else
+
+// 20,000 formulas of horizon <= 4 (h = 0.125), 5,000 with windows in half
+// seconds and horizon <= 8 (h = 0.25 where needed), 600 in 2-D.
+TEST(ExactnessCheckerSlow, GeneratedFormulasAgree) {
+  const int n = line().max_steps;
+  const Tally short_h = run_generated(line(), 1009u, 20000, n, "generated, horizon <= 4").tally();
+  EXPECT_EQ(short_h.disagreements.size(), 0u) << "see the report above";
+  const Tally long_h = run_generated(line(), 2027u, 5000, 2 * n, "generated, half seconds, horizon <= 8", {}, 4).tally();
+  EXPECT_EQ(long_h.disagreements.size(), 0u) << "see the report above";
+  const Tally planar = run_generated(plane(), 3001u, 600, 2 * plane().max_steps, "generated").tally();
+  EXPECT_EQ(planar.disagreements.size(), 0u) << "see the report above";
+}
+
+#endif
+
+}  // namespace
+}  // namespace hjc::test
