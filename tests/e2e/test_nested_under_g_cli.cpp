@@ -41,10 +41,10 @@ spec nested = G[0,8] obs & F[0,4] (A & F[0,4] B)
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 
 /// Writes `text` as spec.stl in `dir` and compiles it; the value file.
-fs::path compiled(const fs::path& dir, const std::string& text) {
+fs::path compiled(const fs::path& dir, const std::string& text, const std::string& extra = "") {
   const fs::path spec = dir / "spec.stl", h5 = dir / "spec.h5";
   std::ofstream(spec) << text;
-  auto r = run_hjc("compile " + q(spec) + " -o " + q(h5) + " -q --threads 2", dir);
+  auto r = run_hjc("compile " + q(spec) + " -o " + q(h5) + " -q --threads 2 " + extra, dir);
   EXPECT_EQ(r.rc, 0) << r.err;
   return h5;
 }
@@ -55,9 +55,11 @@ nlohmann::json json_of(const std::string& args, const fs::path& dir) {
   return nlohmann::json::parse(r.out);
 }
 
+// (compiled with a clock of its own: simulate and certify re-plan the file
+// with the clock it was compiled with)
 TEST(NestedUnderGCli, BlockedWayIsNotSatisfiable) {
   auto dir = scratch_dir("nested_under_g_blocked");
-  auto h5 = compiled(dir, robot(81, 2, 1.5));
+  auto h5 = compiled(dir, robot(81, 2, 1.5), "--clock-samples 4");
   auto v = eval_json(h5, "x=-2,y=0", dir);
   EXPECT_LT(v["value"].get<double>(), 0) << v.dump();
   EXPECT_FALSE(v["satisfiable"].get<bool>());
