@@ -124,9 +124,7 @@ Value memory_chain(Builder& b, MemoryChain c, Frame fr) {
       s.span = c.src->span;
       s.memory_of = mem_id;
       s.memory = finished_mark;
-      w_here = b.add_stage(std::move(s),
-                           Citation{"", jump, exact_because::avoid},
-                           fr);
+      w_here = b.add_stage(std::move(s), Citation{"", jump, exact_because::avoid}, fr);
       w_at[t0] = *w_here;
       group.push_back(*w_here);
     }

@@ -67,6 +67,8 @@ void Builder::rollback(Mark m) {
   cites.resize(m.stages);
   plan.groups.resize(m.groups);
   plan.memories.resize(m.memories);
+  plan.notes.resize(m.notes);
+  plan.clock_samples = m.clock_samples;
 }
 
 std::string exactness_text(const Citation& c, const PlanStage& s) {

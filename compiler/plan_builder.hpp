@@ -68,9 +68,12 @@ struct Builder {
   bool is_jump(double t, const std::vector<double>& ends) const;
 
   struct Mark {
-    std::size_t stages = 0, groups = 0, memories = 0;
+    std::size_t stages = 0, groups = 0, memories = 0, notes = 0;
+    std::size_t clock_samples = 0;
   };
-  Mark mark() const { return {plan.stages.size(), plan.groups.size(), plan.memories.size()}; }
+  Mark mark() const {
+    return {plan.stages.size(), plan.groups.size(), plan.memories.size(), plan.notes.size(), plan.clock_samples};
+  }
   /// Undoes everything added after `m`.
   void rollback(Mark m);
   /// Writes every stage's `result` from its citation (numbers final).

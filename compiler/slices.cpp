@@ -110,9 +110,7 @@ struct Slicer {
     if (c.reach) s.rule += "; the W of reach-always-avoid";
     s.formula = text;
     s.span = c.src->span;
-    w_next = b.add_stage(std::move(s),
-                         Citation{"", jump, exact_because::avoid},
-                         fr);
+    w_next = b.add_stage(std::move(s), Citation{"", jump, exact_because::avoid}, fr);
     w_at[t0] = *w_next;
   }
 
