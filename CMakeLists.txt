@@ -70,6 +70,9 @@ target_link_libraries(hjc_hjc INTERFACE hjc::behaviour hjc::compiler hjc::runtim
 # consumer gets at least that standard without setting CMAKE_CXX_STANDARD.
 target_compile_features(hjc_hjc INTERFACE cxx_std_20)
 
+# The `hjc` executable, on top of everything above.
+add_subdirectory(cli)
+
 if(HJC_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

@@ -1,7 +1,7 @@
 #include "behaviour/controller.hpp"
 
-#include "compiler/model.hpp"
-#include "compiler/planner.hpp"
+#include "compiler/model/model.hpp"
+#include "compiler/plan/planner.hpp"
 #include "runtime/input_set.hpp"
 
 #include <fmt/format.h>

@@ -31,7 +31,7 @@
 //
 // The controller is stateless: the mode (which tasks run) is the caller's.
 
-#include "compiler/plan.hpp"
+#include "compiler/plan/plan.hpp"
 #include "compiler/solution.hpp"
 
 #include <Eigen/Core>

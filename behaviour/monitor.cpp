@@ -1,7 +1,7 @@
 #include "behaviour/monitor.hpp"
 
 #include "behaviour/pwl_signal.hpp"
-#include "compiler/planner.hpp"
+#include "compiler/plan/planner.hpp"
 
 #include <fmt/format.h>
 

@@ -18,7 +18,7 @@
 // size (plus the window-end points); no state is kept between calls.
 
 #include "behaviour/trace.hpp"
-#include "compiler/model.hpp"
+#include "compiler/model/model.hpp"
 
 #include <string>
 #include <vector>

@@ -31,13 +31,15 @@ install(TARGETS hjc_grammar hjc_runtime hjc_compiler hjc_behaviour hjc_hjc
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS hjc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# Headers keep their folder: include/hjc/<folder>/<file>.hpp. The CLI's
-# private headers are not part of the library.
+# Headers keep their folder: include/hjc/<folder>/<file>.hpp. The internal
+# headers of a pass (its working state: *_internal.hpp, the planner's
+# plan_builder.hpp) are not part of the library; the CLI's (cli/) neither.
 foreach(dir grammar compiler runtime behaviour)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/
     DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hjc/${dir}
     FILES_MATCHING PATTERN "*.hpp"
-    PATTERN "cli" EXCLUDE)
+    PATTERN "*_internal.hpp" EXCLUDE
+    PATTERN "plan_builder.hpp" EXCLUDE)
 endforeach()
 install(FILES ${PROJECT_SOURCE_DIR}/include/hjc/hjc.hpp
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hjc)

@@ -1,5 +1,5 @@
-# hjc::compiler: ast::SpecFile -> Model -> Plan, lowering to the runtime, and
-# the `hjc` command-line driver.
+# hjc::compiler: ast::SpecFile -> Model -> Plan, lowering to the runtime, the
+# solve driver and the answer (Solution). The `hjc` executable is in cli/.
 # version.cpp: the project version and the git commit, remade on every build
 # (cmake/HjcVersion.cmake; written only when it changes). Made at configure
 # time too, so the file exists before the first build.
@@ -16,37 +16,37 @@ add_custom_target(hjc_version_info
 add_library(hjc_compiler
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   api.cpp
-  build_model.cpp
-  build_model_expressions.cpp
-  build_model_formulas.cpp
-  build_model_shapes.cpp
   compile.cpp
-  constant.cpp
-  field.cpp
-  reasons.cpp
-  lower.cpp
-  memory_budget.cpp
-  model.cpp
-  model_analysis.cpp
-  model_formula.cpp
-  model_print.cpp
-  plan.cpp
-  lemma2.cpp
-  plan_builder.cpp
-  planner.cpp
-  slices.cpp
-  memory_chain.cpp
-  simplify.cpp
   solution.cpp
   solution_control.cpp
-  solve_plan.cpp
-  solve_block.cpp
-  validate.cpp
-  validate_expressions.cpp
-  validate_formulas.cpp
-  validate_names.cpp
-  validate_solve.cpp
-  validate_system.cpp
+  model/constant.cpp
+  model/model.cpp
+  model/model_analysis.cpp
+  model/model_formula.cpp
+  model/model_print.cpp
+  model/solve_block.cpp
+  build/build_model.cpp
+  build/build_model_expressions.cpp
+  build/build_model_formulas.cpp
+  build/build_model_shapes.cpp
+  build/validate.cpp
+  build/validate_expressions.cpp
+  build/validate_formulas.cpp
+  build/validate_names.cpp
+  build/validate_solve.cpp
+  build/validate_system.cpp
+  plan/lemma2.cpp
+  plan/memory_chain.cpp
+  plan/plan.cpp
+  plan/plan_builder.cpp
+  plan/planner.cpp
+  plan/reasons.cpp
+  plan/simplify.cpp
+  plan/slices.cpp
+  lower/field.cpp
+  lower/lower.cpp
+  lower/memory_budget.cpp
+  lower/solve_plan.cpp
 )
 add_library(hjc::compiler ALIAS hjc_compiler)
 add_dependencies(hjc_compiler hjc_version_info)
@@ -56,23 +56,3 @@ target_include_directories(hjc_compiler PUBLIC
 target_link_libraries(hjc_compiler PUBLIC hjc::grammar hjc::runtime fmt::fmt nlohmann_json::nlohmann_json)
 target_link_libraries(hjc_compiler PUBLIC Eigen3::Eigen)  # Solution::gradient/control
 hjc_set_warnings(hjc_compiler)
-
-add_executable(hjc
-  cli/cmd_bench.cpp
-  cli/cmd_certify.cpp
-  cli/cmd_check.cpp
-  cli/cmd_compile.cpp
-  cli/cmd_eval.cpp
-  cli/cmd_monitor.cpp
-  cli/cmd_plan.cpp
-  cli/cmd_simulate.cpp
-  cli/point_args.cpp
-  cli/main.cpp
-)
-target_link_libraries(hjc PRIVATE hjc::behaviour hjc::compiler CLI11::CLI11)
-if(HJC_PLOT)
-  target_sources(hjc PRIVATE cli/cmd_plot.cpp)
-  target_link_libraries(hjc PRIVATE hjc::plot)
-  target_compile_definitions(hjc PRIVATE HJC_WITH_PLOT=1)
-endif()
-hjc_set_warnings(hjc)

@@ -1,6 +1,6 @@
 #include "compiler/api.hpp"
 
-#include "compiler/solve_plan.hpp"
+#include "compiler/lower/solve_plan.hpp"
 #include "compiler/version.hpp"
 
 #include <fmt/format.h>

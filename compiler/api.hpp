@@ -14,11 +14,11 @@
 // SolveFailure for resource and numerical errors (memory over the limit,
 // NaN in a field, interrupted).
 
-#include "compiler/build_model.hpp"
-#include "compiler/memory_budget.hpp"
-#include "compiler/model.hpp"
-#include "compiler/plan.hpp"
-#include "compiler/planner.hpp"
+#include "compiler/build/build_model.hpp"
+#include "compiler/lower/memory_budget.hpp"
+#include "compiler/model/model.hpp"
+#include "compiler/plan/plan.hpp"
+#include "compiler/plan/planner.hpp"
 #include "compiler/solution.hpp"
 #include "grammar/ast.hpp"
 #include "grammar/parse.hpp"

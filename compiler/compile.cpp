@@ -1,7 +1,7 @@
 // compile: the whole of `hjc compile` as a library call (see compile.hpp).
 #include "compiler/compile.hpp"
 
-#include "compiler/build_model.hpp"
+#include "compiler/build/build_model.hpp"
 #include "grammar/parse.hpp"
 
 #include <fmt/format.h>

@@ -12,9 +12,9 @@
 // SolveFailure (memory, NaN, interrupted), rt::ValueFileError (writing).
 
 #include "compiler/api.hpp"
-#include "compiler/model.hpp"
-#include "compiler/plan.hpp"
-#include "compiler/planner.hpp"
+#include "compiler/model/model.hpp"
+#include "compiler/plan/plan.hpp"
+#include "compiler/plan/planner.hpp"
 #include "compiler/solution.hpp"
 
 #include <functional>

@@ -3,9 +3,9 @@
 // only read values do not link the solver.
 #include "compiler/solution.hpp"
 
-#include "compiler/build_model.hpp"
-#include "compiler/model.hpp"
-#include "compiler/solve_plan.hpp"
+#include "compiler/build/build_model.hpp"
+#include "compiler/model/model.hpp"
+#include "compiler/lower/solve_plan.hpp"
 #include "grammar/parse.hpp"
 #include "runtime/input_set.hpp"
 

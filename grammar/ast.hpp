@@ -14,7 +14,7 @@
 //    real-valued expression meaning "expr > 0").
 //  - the parser checks only syntax and the shape of constructs (a `box` set
 //    has two arguments, ...); names, sizes, intervals and the rest are
-//    checked by compiler/validate.hpp.
+//    checked by compiler/build/validate.hpp.
 
 #include "grammar/source.hpp"
 

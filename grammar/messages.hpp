@@ -138,7 +138,7 @@ HJC_MESSAGE(dynamics_must_affine_control,
             "of `{}`)");
 HJC_MESSAGE(shape_dimension_system_state, "a shape of {} dimension{} in a system of {} state{}");
 
-// ---- the planner's reasons (compiler/reasons.cpp)
+// ---- the planner's reasons (compiler/plan/reasons.cpp)
 HJC_MESSAGE(not_exactly_decomposable_into, "`{}` is not exactly decomposable into GRA stages: {}");
 HJC_MESSAGE(rule_tried, "rule tried: {}");
 HJC_MESSAGE(bound_under_not_a_disjunction,
@@ -201,7 +201,7 @@ HJC_MESSAGE(suggestion_make_dynamics_predicates,
             "suggestion: make the dynamics and the predicates of the inner formula time-invariant, or move the "
             "inner formula's time dependence into the outer constraint");
 
-// ---- the planner (compiler/planner.cpp)
+// ---- the planner (compiler/plan/planner.cpp)
 HJC_MESSAGE(handover_clock,
             "hand-over clock in `{}`: what remains of its G conjuncts depends on when `{}` is reached in [{}, {}]; "
             "that part of the window is cut into {} steps of {:.6g} s, each carrying into the nested target the G "
@@ -236,7 +236,7 @@ HJC_MESSAGE(index_not_interval,
             "(G, F, U, R, always, eventually, until, release)");
 HJC_MESSAGE(unknown_temporal_operator_did, "unknown temporal operator '{}' (did you mean '{}'?)");
 
-// ---- solve blocks (compiler/solve_block.cpp)
+// ---- solve blocks (compiler/model/solve_block.cpp)
 HJC_MESSAGE(internal_error_unvalidated_solve, "internal error: unvalidated {} '{}' in a solve block");
 
 #undef HJC_MESSAGE

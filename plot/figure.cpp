@@ -1,6 +1,6 @@
 // make_figure: the choosing and checking half of `hjc plot` (no PLplot here).
-#include "compiler/build_model.hpp"
-#include "compiler/model.hpp"
+#include "compiler/build/build_model.hpp"
+#include "compiler/model/model.hpp"
 #include "grammar/parse.hpp"
 #include "plot/plot.hpp"
 #include "runtime/interpolate.hpp"

@@ -5,7 +5,7 @@
 # time-stepping alone) and B/A, and the geometric mean of B/A over all runs.
 #
 #   bash scripts/ab.sh OLD_HJC NEW_HJC SPEC [ROUNDS] [-- compile options]
-#   bash scripts/ab.sh /tmp/old/build/compiler/hjc build/compiler/hjc specs/air3d.stl 2
+#   bash scripts/ab.sh /tmp/old/build/cli/hjc build/cli/hjc specs/air3d.stl 2
 #
 # Why side by side: on a shared virtual machine the speed drifts by 10-20%
 # from minute to minute, so runs one after the other compare the drift as

@@ -37,7 +37,7 @@ for d in sources/modules/levelset sources/samples/air3D builds/includes; do
 done
 [[ -r /usr/include/matio.h ]] || { echo "beacls.sh: needs matio's headers (apt-get install libmatio-dev)" >&2; exit 2; }
 command -v /usr/bin/time >/dev/null || { echo "beacls.sh: needs GNU time (apt-get install time)" >&2; exit 2; }
-hjc="${HJC:-build/compiler/hjc}"
+hjc="${HJC:-build/cli/hjc}"
 if [[ -z "${HJC:-}" && ! -x "$hjc" ]]; then
   cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build build --target hjc >/dev/null

@@ -36,7 +36,7 @@ while [[ $# -gt 0 ]]; do
 done
 [[ "$runs" =~ ^[1-9][0-9]*$ ]] || { echo "bench.sh: --runs needs a positive integer, got '$runs'" >&2; exit 2; }
 
-hjc="${HJC:-build/compiler/hjc}"
+hjc="${HJC:-build/cli/hjc}"
 if [[ -z "${HJC:-}" && ! -x "$hjc" ]]; then
   cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build build --target hjc >/dev/null

@@ -9,7 +9,7 @@
 #   bash scripts/gallery.sh [--samples N]     (certification samples; default 200)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-HJC=${HJC:-./build/compiler/hjc}
+HJC=${HJC:-./build/cli/hjc}
 SAMPLES=200
 if [ "${1:-}" = "--samples" ]; then SAMPLES=$2; fi
 [ -x "$HJC" ] || { echo "gallery: build hjc first (bash scripts/test.sh)" >&2; exit 1; }

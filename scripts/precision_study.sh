@@ -23,7 +23,7 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 
-hjc="${HJC:-build/compiler/hjc}"
+hjc="${HJC:-build/cli/hjc}"
 [[ -x "$hjc" ]] || { echo "precision_study.sh: no hjc at $hjc (build it first)" >&2; exit 2; }
 py=python3
 [[ -x /usr/bin/python3 ]] && py=/usr/bin/python3  # Debian's, which has h5py

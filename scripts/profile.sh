@@ -16,7 +16,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 [[ $# -ge 1 ]] || { sed -n '2,14p' "$0"; exit 2; }
 command -v perf >/dev/null || { echo "profile.sh: needs perf (apt-get install linux-perf)" >&2; exit 2; }
-hjc="${HJC:-build/compiler/hjc}"
+hjc="${HJC:-build/cli/hjc}"
 [[ -x "$hjc" ]] || { echo "profile.sh: no hjc at $hjc (build it first)" >&2; exit 2; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT

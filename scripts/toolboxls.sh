@@ -49,7 +49,7 @@ done
 [[ -d "$tls/Kernel" ]] || { echo "toolboxls.sh: $tls has no Kernel/ folder (is it a ToolboxLS copy?)" >&2; exit 2; }
 command -v octave >/dev/null || { echo "toolboxls.sh: needs GNU Octave (apt-get install octave)" >&2; exit 2; }
 command -v /usr/bin/time >/dev/null || { echo "toolboxls.sh: needs GNU time (apt-get install time)" >&2; exit 2; }
-hjc="${HJC:-build/compiler/hjc}"
+hjc="${HJC:-build/cli/hjc}"
 if [[ -z "${HJC:-}" && ! -x "$hjc" ]]; then
   cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build build --target hjc >/dev/null

@@ -1,7 +1,7 @@
 """hjc.compile against `hjc compile`: the same spec, settings and output file,
 alternating runs, median wall time of each (a benchmark, not a test).
 
-    PYTHONPATH=build/python python3 python/bench/compile_vs_cli.py build/compiler/hjc specs/drone.stl [--runs 7] [--nodes N] [--threads T]
+    PYTHONPATH=build/python python3 python/bench/compile_vs_cli.py build/cli/hjc specs/drone.stl [--runs 7] [--nodes N] [--threads T]
 
 Both write the .h5 (the CLI always does); the Python figure includes the
 module's call overhead, the CLI's its process start. Wall and CPU time

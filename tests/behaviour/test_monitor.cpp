@@ -5,8 +5,8 @@
 // and built by the real front end, and a trace CSV.
 #include "behaviour/monitor.hpp"
 #include "behaviour/trace.hpp"
-#include "compiler/build_model.hpp"
-#include "compiler/model.hpp"
+#include "compiler/build/build_model.hpp"
+#include "compiler/model/model.hpp"
 #include "grammar/parse.hpp"
 
 #include <gtest/gtest.h>

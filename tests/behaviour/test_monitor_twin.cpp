@@ -10,8 +10,8 @@
 #pragma GCC diagnostic ignored "-Wrestrict"
 #include "behaviour/monitor.hpp"
 #include "behaviour/trace.hpp"
-#include "compiler/build_model.hpp"
-#include "compiler/model.hpp"
+#include "compiler/build/build_model.hpp"
+#include "compiler/model/model.hpp"
 #include "grammar/parse.hpp"
 
 #include <gtest/gtest.h>

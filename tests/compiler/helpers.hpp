@@ -1,7 +1,7 @@
 #pragma once
 // Shared helpers of the compiler tests: spec text -> Model -> Plan, golden files.
-#include "compiler/build_model.hpp"
-#include "compiler/planner.hpp"
+#include "compiler/build/build_model.hpp"
+#include "compiler/plan/planner.hpp"
 #include "grammar/parse.hpp"
 
 #include <gtest/gtest.h>

@@ -1,8 +1,8 @@
 // check(): the model of a spec file: affine split by differentiation, jump
 // times, negation normal form, shapes, inlining.
-#include "compiler/build_model.hpp"
-#include "compiler/field.hpp"
-#include "compiler/simplify.hpp"
+#include "compiler/build/build_model.hpp"
+#include "compiler/lower/field.hpp"
+#include "compiler/plan/simplify.hpp"
 #include "helpers.hpp"
 
 #include <cmath>

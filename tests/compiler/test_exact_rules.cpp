@@ -11,7 +11,7 @@
 // (speeds in multiples of 0.5) land on a node, so only the two bookkeeping
 // coordinates are interpolated. The values agree within the discretization
 // error, and the signs wherever |V| > 0.05.
-#include "compiler/solve_plan.hpp"
+#include "compiler/lower/solve_plan.hpp"
 #include "helpers.hpp"
 
 #include <algorithm>

@@ -43,7 +43,7 @@
 // added to the rounding error so far, can round to a move the discrete
 // disturbance cannot make), so this checker has no derived margin for one;
 // test_exact_rules.cpp's augmented DP covers disturbances.
-#include "compiler/solve_plan.hpp"
+#include "compiler/lower/solve_plan.hpp"
 #include "helpers.hpp"
 #include "lattice_game.hpp"
 #include "runtime/solve_error.hpp"

@@ -5,7 +5,7 @@
 // (HJC_UPDATE_GOLDEN=1 rewrites them). Plus the invariants of lower.hpp,
 // checked on every stage of those plans.
 #include "compiler/api.hpp"
-#include "compiler/lower.hpp"
+#include "compiler/lower/lower.hpp"
 #include "helpers.hpp"
 
 #include <filesystem>

@@ -2,8 +2,8 @@
 // conjunctions of reach tasks as 2^k value functions in one lockstep group,
 // and what the plan, the memory estimate and the refusals say about them.
 #include "compiler/api.hpp"
-#include "compiler/memory_budget.hpp"
-#include "compiler/solve_plan.hpp"
+#include "compiler/lower/memory_budget.hpp"
+#include "compiler/lower/solve_plan.hpp"
 #include "helpers.hpp"
 
 #include <cmath>

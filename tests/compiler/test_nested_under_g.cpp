@@ -9,7 +9,7 @@
 //  - a point hand-over window, and a self-contradictory spec (V <= 0);
 //  - a hand-over clock whose step matters: V = 0.25 - h/2 for a clock
 //    step h, from below, converging at first order (closed form below).
-#include "compiler/solve_plan.hpp"
+#include "compiler/lower/solve_plan.hpp"
 #include "helpers.hpp"
 
 #include <algorithm>

@@ -1,8 +1,8 @@
 // "Not exactly decomposable" diagnostics: each pattern gives the expected
 // message at the expected line:column, naming the rule and why, with the
 // suggestion where there is one; and the checker's affinity diagnostics.
-#include "compiler/build_model.hpp"
-#include "compiler/reasons.hpp"
+#include "compiler/build/build_model.hpp"
+#include "compiler/plan/reasons.hpp"
 #include "helpers.hpp"
 
 namespace hjc::test {

@@ -2,7 +2,7 @@
 // tests/compiler/specs/ (one spec per rule), compared with
 // tests/compiler/golden/<file>.<spec>.{txt,json}. HJC_UPDATE_GOLDEN=1 rewrites
 // them. Plus the structure of the paper's examples, checked field by field.
-#include "compiler/plan.hpp"
+#include "compiler/plan/plan.hpp"
 #include "helpers.hpp"
 
 #include <filesystem>

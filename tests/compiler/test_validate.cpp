@@ -1,6 +1,6 @@
 // validate(): semantic errors of spec files that parse, each with its
 // message and line:column; several errors in one run; the examples are clean.
-#include "compiler/validate.hpp"
+#include "compiler/build/validate.hpp"
 #include "grammar/parse.hpp"
 #include "tests/grammar/helpers.hpp"  // spec_files(), spec_path()
 

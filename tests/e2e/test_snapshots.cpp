@@ -9,7 +9,7 @@
 
 #include "run.hpp"
 
-#include "compiler/lower.hpp"
+#include "compiler/lower/lower.hpp"
 #include "hjc/hjc.hpp"
 
 #include <gtest/gtest.h>

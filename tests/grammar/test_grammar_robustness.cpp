@@ -8,8 +8,8 @@
 // The default run does a few thousand inputs; the `slow` test (and
 // scripts/sanitize.sh, under AddressSanitizer and UBSan) does many more.
 // HJC_FUZZ_ITERATIONS overrides the count.
-#include "compiler/build_model.hpp"
-#include "compiler/validate.hpp"
+#include "compiler/build/build_model.hpp"
+#include "compiler/build/validate.hpp"
 #include "grammar/parse.hpp"
 #include "grammar/printer.hpp"
 #include "helpers.hpp"

@@ -16,6 +16,6 @@ if(TARGET hjc-accuracy)
                        PASS_REGULAR_EXPRESSION "--threads needs a whole number")
 endif()
 # the CLI's point parser (compiled in: it is part of the executable, not a library)
-hjc_add_gtest(test_point_args LABELS unit error SOURCES test_point_args.cpp ${PROJECT_SOURCE_DIR}/compiler/cli/point_args.cpp
+hjc_add_gtest(test_point_args LABELS unit error SOURCES test_point_args.cpp ${PROJECT_SOURCE_DIR}/cli/point_args.cpp
               LIBS fmt::fmt)
 target_include_directories(test_point_args PRIVATE ${PROJECT_SOURCE_DIR})

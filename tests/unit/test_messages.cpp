@@ -34,7 +34,7 @@ const fs::path root = HJC_SOURCE_DIR;
 /// not reuse their messages either).
 std::vector<fs::path> sources() {
   std::vector<fs::path> out;
-  for (const char* dir : {"grammar", "compiler", "compiler/cli"})
+  for (const char* dir : {"grammar", "compiler", "compiler/model", "compiler/build", "compiler/plan", "compiler/lower", "cli"})
     for (const auto& e : fs::directory_iterator(root / dir))
       if (e.path().extension() == ".cpp" || e.path().extension() == ".hpp") out.push_back(e.path());
   return out;

@@ -1,6 +1,6 @@
-// The command-line point parser (compiler/cli/point_args.hpp) that eval
+// The command-line point parser (cli/point_args.hpp) that eval
 // --at, simulate --from and plot --slice share.
-#include "compiler/cli/point_args.hpp"
+#include "cli/point_args.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,0 +1,317 @@
+// `hjc compile FILE [--spec NAME] [-o OUT.h5] [--threads N] [--scheme S]
+// [--rk K] [--cfl C] [--nodes N | --nodes name=N,...] [--max-memory SIZE]
+// [--every DT] [--precision single|double] [--store-precision single|double] [--bound under] [--quiet]`: parse,
+// check, plan and solve a spec, and write
+// its value function to an .h5 file (runtime/io_hdf5.hpp). Command-line
+// settings override the spec's `solve` block. The file appears only when
+// everything succeeded; Ctrl-C stops between time steps and leaves no file.
+#include "compiler/api.hpp"
+#include "compiler/compile.hpp"
+#include "cli/command.hpp"
+#include "runtime/memory.hpp"
+
+#include <fmt/format.h>
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hjc::cli {
+
+namespace {
+
+struct CompileArgs {
+  std::string file;
+  std::string spec;
+  std::string output;
+  int threads = 0;
+  std::string scheme;
+  int rk = 0;
+  double cfl = 0;
+  std::string nodes;
+  std::string max_memory;
+  std::string bound;
+  std::size_t max_memory_tasks = PlanOptions{}.max_memory_tasks;
+  std::size_t clock_samples = PlanOptions{}.clock_samples;
+  double every = 0;
+  std::string store_precision;
+  std::string precision;
+  bool quiet = false;
+};
+
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void on_sigint(int) {
+  g_interrupted.store(true);
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C kills at once
+}
+
+std::string format_seconds(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  if (s < 10) return fmt::format("{:.2f}s", s);
+  if (s < 60) return fmt::format("{:.1f}s", s);
+  if (s < 3600) return fmt::format("{}m{:02}s", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
+  return fmt::format("{}h{:02}m", static_cast<int>(s) / 3600, (static_cast<int>(s) % 3600) / 60);
+}
+
+std::string format_rate(double per_second) {
+  if (per_second >= 1e9) return fmt::format("{:.2f}G", per_second / 1e9);
+  if (per_second >= 1e6) return fmt::format("{:.1f}M", per_second / 1e6);
+  if (per_second >= 1e3) return fmt::format("{:.1f}k", per_second / 1e3);
+  return fmt::format("{:.0f}", per_second);
+}
+
+/// Progress on stderr: a redrawn bar on a terminal, one line per stage otherwise.
+class ProgressPrinter {
+ public:
+  ProgressPrinter(bool quiet, std::size_t rk) : quiet_(quiet), tty_(::isatty(2) != 0), rk_(rk) {}
+
+  void operator()(const SolveProgress& p) {
+    if (quiet_) return;
+    const double span = p.t1 - p.t0;
+    if (p.stage_done) {
+      if (tty_) fmt::print(stderr, "\r\033[K");
+      const double updates = static_cast<double>(p.nodes) * static_cast<double>(p.steps) *
+                             static_cast<double>(rk_) * static_cast<double>(p.group_size);
+      fmt::print(stderr, "stage {}/{} t in [{:g}, {:g}]{}: {} steps, {}, {} node updates/s\n", p.stage + 1, p.stages,
+                 p.t0, p.t1, p.group_size > 1 ? fmt::format(" ({} in lockstep)", p.group_size) : "", p.steps,
+                 format_seconds(p.stage_seconds),
+                 format_rate(p.stage_seconds > 0 ? updates / p.stage_seconds : 0.0));
+      stage_start_ = p.elapsed_seconds;
+      return;
+    }
+    if (!tty_) return;
+    if (p.elapsed_seconds - last_draw_ < 0.1 && p.steps > 1) return;
+    last_draw_ = p.elapsed_seconds;
+    const double frac = span > 0 ? std::clamp((p.t1 - p.t) / span, 0.0, 1.0) : 1.0;
+    const double in_stage = p.elapsed_seconds - stage_start_;
+    // Time left for the whole solve, from the fraction of all stages' simulated time done.
+    const double eta = p.fraction_done > 0 ? p.elapsed_seconds * (1 - p.fraction_done) / p.fraction_done : NAN;
+    const double rate = in_stage > 0 ? static_cast<double>(p.nodes) * static_cast<double>(p.steps) *
+                                           static_cast<double>(rk_) * static_cast<double>(p.group_size) / in_stage
+                                     : 0.0;
+    constexpr int width = 24;
+    const int filled = static_cast<int>(frac * width);
+    fmt::print(stderr, "\r\033[Kstage {}/{} [{}{}] t = {:.4g} in [{:g}, {:g}], {} steps, {} node updates/s, ETA {}",
+               p.stage + 1, p.stages, std::string(static_cast<std::size_t>(filled), '#'),
+               std::string(static_cast<std::size_t>(width - filled), '.'), p.t, p.t0, p.t1, p.steps,
+               format_rate(rate), format_seconds(eta));
+    std::fflush(stderr);
+  }
+
+ private:
+  bool quiet_;
+  bool tty_;
+  std::size_t rk_;
+  double last_draw_ = -1;
+  double stage_start_ = 0;
+};
+
+/// "--nodes 51" or "--nodes px=101,py=81".
+void parse_nodes(const std::string& text, SolveOptions& opts) {
+  if (text.empty()) return;
+  auto parse_count = [](const std::string& s) -> std::size_t {
+    std::size_t used = 0;
+    long long v = 0;
+    try {
+      v = std::stoll(s, &used);
+    } catch (...) {
+      used = 0;
+    }
+    if (used != s.size() || s.empty() || v < 2 || v > 100000000)
+      throw std::invalid_argument(fmt::format("--nodes: '{}' is not a node count (an integer >= 2)", s));
+    return static_cast<std::size_t>(v);
+  };
+  if (text.find('=') == std::string::npos) {
+    opts.nodes = parse_count(text);
+    return;
+  }
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    std::size_t comma = text.find(',', pos);
+    if (comma == std::string::npos) comma = text.size();
+    std::string part = text.substr(pos, comma - pos);
+    pos = comma + 1;
+    if (part.empty()) continue;
+    auto eq = part.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw std::invalid_argument(fmt::format("--nodes: expected name=N, got '{}'", part));
+    opts.axis_nodes[part.substr(0, eq)] = parse_count(part.substr(eq + 1));
+  }
+}
+
+/// User + system CPU time of this process (all threads): on a shared machine
+/// the honest companion of the wall time.
+double cpu_seconds() {
+  rusage ru{};
+  if (getrusage(RUSAGE_SELF, &ru) != 0) return 0;
+  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+std::uint64_t peak_rss_bytes() {
+  rusage ru{};
+  if (getrusage(RUSAGE_SELF, &ru) != 0) return 0;
+  return static_cast<std::uint64_t>(ru.ru_maxrss) * 1024;  // Linux: KiB
+}
+
+/// The request from the arguments (before any work: a usage mistake costs nothing).
+CompileRequest request_from(const CompileArgs& args) {
+  CompileRequest r;
+  r.spec_file = args.file;
+  r.spec = args.spec;
+  r.output = args.output;
+  r.solve.threads = args.threads;
+  if (!args.scheme.empty()) r.solve.scheme = rt::parse_scheme(args.scheme);
+  if (args.rk != 0) r.solve.rk_order = args.rk;
+  if (args.cfl != 0) r.solve.cfl = args.cfl;
+  parse_nodes(args.nodes, r.solve);
+  if (!args.max_memory.empty()) {
+    auto b = rt::parse_byte_size(args.max_memory);
+    if (!b || *b == 0)
+      throw std::invalid_argument(fmt::format("--max-memory: '{}' is not a size (e.g. 512M, 8G)", args.max_memory));
+    r.solve.max_memory_bytes = *b;
+  }
+  r.plan.bound_under = args.bound == "under";
+  r.plan.max_memory_tasks = args.max_memory_tasks;
+  r.plan.clock_samples = args.clock_samples;
+  if (args.every != 0) r.solve.output_every = args.every;
+  if (!args.store_precision.empty()) r.solve.single_precision = args.store_precision == "single";
+  if (!args.precision.empty()) r.solve.precision = rt::parse_precision(args.precision);
+  return r;
+}
+
+void print_summary(const Compiled& c, double wall) {
+  const auto& st = c.solution.stats;
+  fmt::print(stderr, "{}: {} stage{}, {} steps, {} ({} solving, {} CPU), {} node updates/s, peak memory {}\n",
+             c.plan.spec, st.stages, st.stages == 1 ? "" : "s", st.steps, format_seconds(wall),
+             format_seconds(st.wall_seconds), format_seconds(cpu_seconds()),
+             format_rate(st.wall_seconds > 0 ? static_cast<double>(st.node_updates) / st.wall_seconds : 0.0),
+             rt::format_bytes(peak_rss_bytes()));
+  fmt::print(stderr, "V(., 0) in [{:.4g}, {:.4g}], V > 0 on {:.1f}% of the grid{}\n", c.summary.v_min,
+             c.summary.v_max, 100.0 * c.summary.positive_share,
+             c.summary.bound ? " (a sound under-approximation: --bound under)" : "");
+  const auto& s = c.summary;
+  fmt::print(stderr,
+             "file: {}, {} value arrays (snapshots {}), computed in {} precision, stored as {}, {:.0f}% of their {} as "
+             "float64\n",
+             rt::format_bytes(s.file_bytes), s.snapshots,
+             c.settings.output_rule.empty() ? "at the stages' t0 only" : c.settings.output_rule,
+             rt::to_string(c.settings.solver.precision), c.settings.single_precision ? "float32" : "float64",
+             s.data_bytes ? 100.0 * static_cast<double>(s.file_bytes) / static_cast<double>(s.data_bytes) : 0.0,
+             rt::format_bytes(s.data_bytes));
+}
+
+int interrupted(const std::string& out) {
+  fmt::print(stderr, "hjc compile: interrupted; {} was not written\n", out);
+  return 130;
+}
+
+int run_compile(const CompileArgs& args) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  auto fail = [](const std::string& msg) {
+    fmt::print(stderr, "hjc compile: error: {}\n", msg);
+    return 1;
+  };
+  CompileRequest request;
+  try {
+    request = request_from(args);
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
+  std::optional<ProgressPrinter> printer;
+  std::string out = args.output;  // where the file goes, once known
+  request.before_solve = [&](const Compiled& c) {
+    fmt::print(stderr, "{}", render(c.warnings, c.model.source.get()));
+    out = c.output_path;
+    printer.emplace(args.quiet, static_cast<std::size_t>(c.settings.solver.rk_order));
+  };
+  request.solve.progress = [&printer](const SolveProgress& p) { (*printer)(p); };
+  request.solve.stop_requested = [] { return g_interrupted.load(); };
+  g_interrupted.store(false);
+  auto old_handler = std::signal(SIGINT, on_sigint);
+  struct RestoreSignal {
+    decltype(old_handler) h;
+    ~RestoreSignal() { std::signal(SIGINT, h); }
+  } restore{old_handler};
+
+  Compiled c;
+  try {
+    c = compile(request);
+  } catch (const DiagnosticError& e) {
+    fmt::print(stderr, "{}", e.render());
+    return 1;
+  } catch (const SolveFailure& e) {
+    if (::isatty(2) && !args.quiet && !e.memory) fmt::print(stderr, "\n");
+    if (e.interrupted || g_interrupted.load()) return interrupted(out);
+    if (e.memory)
+      return fail(fmt::format("{}; use --nodes for a coarser grid, fewer snapshots (a larger --every){}", e.what(),
+                              request.solve.max_memory_bytes ? " or raise --max-memory" : ""));
+    return fail(fmt::format("{}; {} was not written", e.what(), out));
+  } catch (const std::exception& e) {
+    if (g_interrupted.load()) return interrupted(out);
+    return fail(out.empty() || !printer ? e.what() : fmt::format("{}; {} was not written", e.what(), out));
+  }
+  if (!args.quiet) print_summary(c, std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
+  if (!args.quiet) fmt::print("wrote {}\n", c.output_path);
+  return 0;
+}
+
+}  // namespace
+
+void add_compile_command(CLI::App& app, ExitCode& code) {
+  auto args = std::make_shared<CompileArgs>();
+  auto* cmd = app.add_subcommand("compile", "Compile a spec into its value function (.h5)");
+  cmd->add_option("file", args->file, "Spec file")->required();
+  cmd->add_option("--spec", args->spec, "Which spec of the file (needed when it has several)");
+  cmd->add_option("-o,--output", args->output, "Output file (default: the spec's `output` file, else next to the spec: drone.stl -> drone.h5)");
+  cmd->add_option("--threads", args->threads, "Worker threads (default: the spec's `threads`, else all cores; results do not depend on it)");
+  cmd->add_option("--scheme", args->scheme, "Spatial scheme")->check(CLI::IsMember({"weno5", "eno3", "eno2", "upwind1"}));
+  cmd->add_option("--rk", args->rk, "TVD Runge-Kutta order")->check(CLI::IsMember({1, 2, 3}));
+  cmd->add_option("--cfl", args->cfl, "CFL number in (0, 1]")->check(CLI::Range(1e-6, 1.0));
+  cmd->add_option("--nodes", args->nodes, "Grid nodes: N for every axis, or name=N,... per axis");
+  cmd->add_option("--max-memory", args->max_memory, "Refuse plans that need more memory (e.g. 512M, 8G)");
+  cmd->add_option("--every", args->every,
+                  "Snapshots every DT in each stage's slice, plus its ends (replaces the spec's `output ... at` / "
+                  "`every`; default: every horizon/40)")
+      ->check([](const std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || !(v > 0))
+          return fmt::format("'{}' is not a time step > 0 (e.g. --every 0.1)", text);
+        return {};
+      });
+  cmd->add_option("--store-precision", args->store_precision,
+                  "Value arrays in the file as double (float64) or single (float32: half the size); default: the "
+                  "precision V is computed in (--precision)")
+      ->check(CLI::IsMember({"single", "double"}));
+  cmd->add_option("--precision", args->precision,
+                  "Compute V in double (float64, default) or single (float32: about 7 significant digits, faster; "
+                  "its error: docs/accuracy.md). The file then stores it in the same precision unless "
+                  "--store-precision or the spec's `store` says otherwise")
+      ->check(CLI::IsMember({"single", "double"}));
+  cmd->add_option("--max-memory-tasks", args->max_memory_tasks,
+                  "The most reach tasks a conjunction may have (its memory solves 2^k value functions)")
+      ->check(CLI::Range(1, 16));
+  cmd->add_option("--clock-samples", args->clock_samples,
+                  "Hand-over times sampled per nested-target window where an outer G still runs at the hand-over "
+                  "(the value is from below by the change of what remains of the G over one step; docs/exactness.md)")
+      ->check(CLI::Range(1, 4096));
+  cmd->add_option("--bound", args->bound, "Allow a sound bound where no exact plan exists")
+      ->check(CLI::IsMember({"under"}));
+  cmd->add_flag("-q,--quiet", args->quiet, "Print nothing but errors: no progress, summary or `wrote FILE` line");
+  cmd->callback([args, &code] { code.value = run_compile(*args); });
+}
+
+}  // namespace hjc::cli

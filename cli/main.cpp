@@ -1,0 +1,70 @@
+// `hjc`: the command-line driver. A thin client of the library: every
+// subcommand is a cmd_<name>.cpp that calls the public API.
+
+#include "cli/command.hpp"
+#include "compiler/version.hpp"
+
+#include <fmt/core.h>
+
+#include <exception>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+namespace {
+
+// A compile allocates its large arrays once and frees its temporaries along
+// the way (field evaluation, filtering). glibc maps every block over 128 KiB
+// afresh and trims the heap eagerly, so each array's pages were faulted in
+// anew (on a virtual machine several microseconds a page): the drone at
+// 201^2 took 7,600 faults. Keeping blocks up to 32 MiB in the heap and
+// freed memory mapped lets later arrays reuse the pages (5,000 faults,
+// about 6% of its wall time). Process-wide, so set by the program, not the
+// library.
+void tune_allocator() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  tune_allocator();
+  CLI::App app{"hjc: compile timed STL specifications into Hamilton-Jacobi reachability value functions"};
+  app.name("hjc");
+  app.set_version_flag("--version", fmt::format("hjc {} (commit {})", hjc::version_string(), hjc::version_commit()));
+  app.require_subcommand(1);
+
+  hjc::cli::ExitCode code;
+  hjc::cli::add_bench_command(app, code);
+  hjc::cli::add_certify_command(app, code);
+  hjc::cli::add_check_command(app, code);
+  hjc::cli::add_compile_command(app, code);
+  hjc::cli::add_eval_command(app, code);
+  hjc::cli::add_monitor_command(app, code);
+  hjc::cli::add_plan_command(app, code);
+#ifdef HJC_WITH_PLOT
+  hjc::cli::add_plot_command(app, code);
+#endif
+  hjc::cli::add_simulate_command(app, code);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;  // usage error
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "hjc: internal error: {}\n", e.what());
+    return 3;
+  }
+  return code.value;
+}

@@ -1,0 +1,64 @@
+// validate(): solve blocks (spec, scheme, integrator, cfl, outputs, settings).
+#include "compiler/build/validate_internal.hpp"
+#include "compiler/model/solve_block.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace hjc::validation {
+
+void Validator::solve(const ast::Solve& s) {
+  if (!s.spec.empty() && !spec_names_.count(s.spec)) {
+    error(s.spec_span, say<msg::solve_no_spec_named>(s.spec, s.spec,
+                                   suggestion(s.spec)));
+  }
+  if (!s.scheme.empty() && !scheme_named(s.scheme)) unknown_scheme(s.scheme, s.scheme_span);
+  if (!s.integrator.empty() && !integrator_named(s.integrator)) unknown_integrator(s.integrator, s.integrator_span);
+  if (s.cfl && !(*s.cfl > 0 && *s.cfl <= 1)) {
+    error(s.cfl_span, say<msg::cfl_outside_range>(*s.cfl));
+  }
+  Context c = constant_context("as an output time");
+  for (const auto& o : s.outputs) {
+    if (o.path.empty()) error(o.path_span.valid() ? o.path_span : o.span, say<msg::output_needs_file_name>());
+    for (const auto& t : o.times) {
+      auto v = require_constant(t, c);
+      if (v && *v < 0) error(t.span, say<msg::output_time_negative>(*v));
+    }
+    if (o.every) {
+      auto v = require_constant(*o.every, constant_context("as the time between snapshots"));
+      if (v && !(*v > 0)) error(o.every->span, say<msg::output_step_not_positive>(*v));
+    }
+  }
+  for (const auto& st : s.settings) setting(st);
+}
+
+void Validator::unknown_scheme(const std::string& name, const SourceSpan& span) {
+  error(span, say<msg::unknown_scheme_expected_weno5>(name));
+}
+
+void Validator::unknown_integrator(const std::string& name, const SourceSpan& span) {
+  error(span, say<msg::unknown_time_integrator_expected>(name));
+}
+
+void Validator::setting(const ast::Setting& st) {
+  const auto& keys = solve_setting_keys();
+  if (std::find(keys.begin(), keys.end(), st.key) == keys.end()) {
+    warning(st.key_span, say<msg::unknown_solve_setting_ignored>(st.key));
+  } else if (st.key == "threads" && !threads_from(st.value)) {
+    error(st.value_span, say<msg::threads_must_positive_integer>(st.value));
+  } else if (st.key == "dissipation" && !dissipation_named(st.value)) {
+    error(st.value_span, say<msg::dissipation_global_local_not>(st.value));
+  } else if (st.key == "rk" && !integrator_named("rk" + st.value)) {
+    unknown_integrator("rk" + st.value, st.value_span);
+  } else if (st.key == "scheme" && !scheme_named(st.value)) {
+    unknown_scheme(st.value, st.value_span);
+  } else if (st.key == "store" && !store_single_named(st.value)) {
+    error(st.value_span, say<msg::store_single_or_double>(st.value));
+  } else if (st.key == "precision" && !precision_named(st.value)) {
+    error(st.value_span, say<msg::precision_single_or_double>(st.value));
+  }
+}
+
+}  // namespace hjc::validation

@@ -1,0 +1,157 @@
+// validate(): the system block: state bounds and nodes, parameters, input
+// sets, and the dynamics (every state exactly once).
+#include "compiler/build/validate_internal.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace hjc::validation {
+
+void Validator::system(const ast::System& sys) {
+  if (sys.states.empty()) error(sys.name_span, say<msg::system_has_no_states>(sys.name));
+  Context bound = constant_context("as a bound");
+  for (const auto& a : sys.states) {
+    auto lo = require_constant(a.lo, bound);
+    auto hi = require_constant(a.hi, bound);
+    if (lo && hi && !(*lo < *hi)) {
+      error(a.span, say<msg::empty_range_state_needs>(a.name, *lo, *hi));
+    }
+    std::int64_t min_nodes = a.periodic ? 3 : 2;
+    if (a.nodes < min_nodes) {
+      error(a.nodes_span, say<msg::state_needs_least_nodes>(a.name, min_nodes,
+                                      a.periodic ? say<msg::on_periodic_axis>() : "", a.nodes));
+    }
+  }
+  for (const auto& p : sys.params) {
+    if (!p.params.empty()) {
+      bool ok = p.params.size() == 1 && p.params[0] == "t";
+      if (!ok) {
+        error(p.param_spans.empty() ? p.name_span : p.param_spans[0],
+              say<msg::parameter_function_time_only>(p.name));
+        continue;
+      }
+      Context fn{"in a parameter function", false, true, false, false, true};
+      fn.piecewise = true;
+      scalar_operand(p.value, fn, "as a parameter's value");
+    } else {
+      Context c = constant_context("as a parameter's value");
+      c.before = p.span.begin;
+      // Constant params may use earlier ones (and pi); reject forward references.
+      forward_param_refs(p.value, p.span.begin);
+      require_constant(p.value, c);
+    }
+  }
+  for (const auto& in : sys.inputs) input(in);
+  // Dynamics: every state exactly once.
+  std::map<std::string, const ast::Equation*, std::less<>> seen;
+  Context dyn{"in the dynamics", false, true, true, true, true};
+  for (const auto& eq : sys.dynamics) {
+    auto it = symbols_.find(eq.state);
+    if (it == symbols_.end() || it->second.kind != SymbolKind::state) {
+      error(eq.state_span, say<msg::not_state_system>(eq.state, sys.name,
+                                       it == symbols_.end() ? suggestion(eq.state) : ""));
+    } else if (auto prev = seen.find(eq.state); prev != seen.end()) {
+      auto& d = error(eq.state_span, say<msg::second_equation_state_each>(eq.state));
+      d.notes.push_back({prev->second->span, say<msg::first_equation>()});
+    } else {
+      seen.emplace(eq.state, &eq);
+    }
+    Type t = check(eq.rhs, dyn);
+    if (t.kind == Type::Kind::vector || t.kind == Type::Kind::points || t.kind == Type::Kind::shape) {
+      error(eq.rhs.span, say<msg::right_hand_side_must>(eq.state));
+    }
+  }
+  for (const auto& a : sys.states) {
+    if (!seen.count(a.name) && symbols_.count(a.name) && symbols_.at(a.name).kind == SymbolKind::state) {
+      error(a.name_span, say<msg::no_dynamics_state_add>(a.name, a.name));
+    }
+  }
+}
+
+void Validator::forward_param_refs(const Expr& e, std::size_t at) {
+  if (e.kind == Expr::Kind::name) {
+    auto it = symbols_.find(e.name);
+    if (it != symbols_.end() && it->second.kind == SymbolKind::constant_param && it->second.order >= at) {
+      before_definition(error(e.span, say<msg::parameter_used_before_definition>(e.name)), it->second.span);
+    }
+  }
+  for (const auto& a : e.args) forward_param_refs(a, at);
+}
+
+void Validator::set_bound(const Expr& e, const ast::Input& in, const char* what) {
+  Context c = constant_context("in a set");
+  Type t = check(e, c);
+  if (t.kind == Type::Kind::error) return;
+  std::int64_t n = in.size.value_or(0);
+  if (t.kind == Type::Kind::vector) {
+    if (n == 0 && t.size != 1) {
+      error(e.span, say<msg::scalar_input_vector_set>(in.name, what, t.size));
+    } else if (n > 0 && static_cast<std::int64_t>(t.size) != n) {
+      error(e.span, say<msg::vector_input_set_size>(in.name, n, what,
+                                t.size, t.size == 1 ? "" : "s"));
+    }
+    for (const auto& a : e.args) {
+      if (!constant(a)) error(a.span, say<msg::expected_constant_set>());
+    }
+    return;
+  }
+  if (t.kind != Type::Kind::scalar) {
+    error(e.span, say<msg::expected_number_vector_set>(what));
+    return;
+  }
+  if (!constant(e)) error(e.span, say<msg::expected_constant_set_numbers>());
+}
+
+std::vector<double> Validator::components(const Expr& e, std::size_t n) const {
+  std::vector<double> v;
+  if (e.kind == Expr::Kind::vector) {
+    for (const auto& a : e.args) v.push_back(constant(a).value_or(std::nan("")));
+  } else {
+    v.assign(std::max<std::size_t>(n, 1), constant(e).value_or(std::nan("")));
+  }
+  return v;
+}
+
+void Validator::input(const ast::Input& in) {
+  if (in.size && *in.size < 1) {
+    error(in.size_span, say<msg::needs_size_least_1>(in.name, *in.size));
+    return;
+  }
+  std::size_t n = static_cast<std::size_t>(in.size.value_or(1));
+  const auto& s = in.set;
+  switch (s.kind) {
+    case ast::InputSet::Kind::interval:
+      if (in.size && *in.size != 1) {
+        error(s.span, say<msg::interval_set_of_vector>(in.name, *in.size));
+        return;
+      }
+      [[fallthrough]];
+    case ast::InputSet::Kind::box: {
+      std::size_t before = out_.size();
+      set_bound(s.lo, in, "lower bound");
+      set_bound(s.hi, in, "upper bound");
+      if (out_.size() != before) return;
+      auto lo = components(s.lo, n), hi = components(s.hi, n);
+      for (std::size_t i = 0; i < std::min(lo.size(), hi.size()); ++i) {
+        if (lo[i] > hi[i]) {
+          error(s.span, say<msg::empty_set_lower_bound>(in.name, lo[i], hi[i]));
+          return;
+        }
+      }
+      return;
+    }
+    case ast::InputSet::Kind::ball: {
+      std::size_t before = out_.size();
+      set_bound(s.center, in, "center");
+      Context c = constant_context("as a radius");
+      auto r = require_constant(s.radius, c);
+      if (out_.size() != before) return;
+      if (r && *r < 0) error(s.radius.span, say<msg::ball_radius_negative>(*r));
+      return;
+    }
+  }
+}
+
+}  // namespace hjc::validation

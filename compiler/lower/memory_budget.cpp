@@ -1,0 +1,84 @@
+// memory_budget: estimate_solve_bytes and the shortfall message (see memory_budget.hpp).
+#include "compiler/lower/memory_budget.hpp"
+
+#include "compiler/api.hpp"
+#include "compiler/lower/lower.hpp"
+#include "runtime/memory.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace hjc {
+
+std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings) {
+  // In long double: a 6-D grid of large axes must not overflow before we refuse it.
+  long double nodes = 1;
+  for (const auto& a : settings.axes) nodes *= static_cast<long double>(a.nodes);
+  const long double bytes_per_array = nodes * sizeof(double);
+  // Kept for the file: V(., 0) and, per stage, V(., t0) plus the output times in its slice.
+  long double kept = 1;
+  // (counted, not listed: a tiny `every` step must be refused here, not allocated)
+  for (const auto& st : plan.stages) {
+    kept += 1;
+    if (!st.solve_once)
+      for (double t : settings.output_times)
+        if (t >= st.t0 && t <= st.t1 && t != st.t0) kept += 1;
+    if (const auto dt = settings.output_every; dt && *dt > 0) {
+      // the multiples of dt in the slice and t1: listed when few, else counted
+      const long double many = std::floor(static_cast<long double>(st.t1) / *dt) -
+                               std::ceil(static_cast<long double>(st.t0) / *dt) + 2;
+      kept += many > 1e6L ? many
+                          : static_cast<long double>(snapshot_times(st.t0, st.t1, st.solve_once, {}, *dt).size() - 1);
+    }
+  }
+  // Working set of the largest group: per stage value + RK stages + derivative
+  // scratch and its tubes (r, q); at least one stage.
+  std::size_t group = 1;
+  for (const auto& g : plan.groups) group = std::max(group, g.stages.size());
+  // V, its RK buffers and the scratch are in the solver's precision (half
+  // the bytes in single); the tubes and the kept arrays stay double.
+  const long double value_ratio = settings.solver.precision == rt::Precision::float32 ? 0.5L : 1.0L;
+  const long double working = static_cast<long double>(group) * ((2 + settings.solver.rk_order) * value_ratio + 2);
+  const long double total = bytes_per_array * (kept + working);
+  if (total > static_cast<long double>(std::numeric_limits<std::uint64_t>::max()))
+    return std::numeric_limits<std::uint64_t>::max();
+  return static_cast<std::uint64_t>(total);
+}
+
+std::uint64_t memory_limit(std::uint64_t max_memory_bytes) { return rt::memory_limit(max_memory_bytes); }
+
+std::optional<std::string> memory_shortfall(const Plan& plan, const ResolvedSettings& settings) {
+  const std::uint64_t need = estimate_solve_bytes(plan, settings);
+  const std::uint64_t limit = memory_limit(settings.solver.max_memory_bytes);
+  if (!limit || need <= limit) return std::nullopt;
+  std::vector<std::string> dims;
+  for (const auto& a : settings.axes) dims.push_back(fmt::to_string(a.nodes));
+  const std::size_t n = plan.stages.size();
+  std::string memory;
+  for (const auto& mi : plan.memories) {
+    std::size_t group = 1;
+    for (const auto& g : plan.groups) group = std::max(group, g.stages.size());
+    memory += fmt::format("; a memory of {} tasks: 2^{} = {} value functions, up to {} of them in one lockstep group",
+                          mi.tasks.size(), mi.tasks.size(), 1u << mi.tasks.size(), group);
+  }
+  return fmt::format("spec '{}' needs about {} on a {} grid ({} stage{}{}), more than {} ({})", plan.spec,
+                     rt::format_bytes(need), fmt::join(dims, " x "), n, n == 1 ? "" : "s", memory,
+                     settings.solver.max_memory_bytes ? "the memory limit" : "this machine's memory",
+                     rt::format_bytes(limit));
+}
+
+std::optional<Diagnostic> memory_warning(const Model& model, const Plan& plan) {
+  auto why = memory_shortfall(plan, resolve_settings(model, plan.spec, SolveOptions{.threads = 1}));
+  if (!why) return std::nullopt;
+  Diagnostic d;
+  d.severity = Severity::warning;
+  d.file = model.source ? model.source->name() : std::string("<spec>");
+  d.span = model.system.states.empty() ? model.system.span : model.system.states.front().span;
+  d.message = *why + "; compiling it will be refused (a coarser grid: fewer nodes, or --nodes)";
+  return d;
+}
+
+}  // namespace hjc

@@ -1,0 +1,158 @@
+// solve_plan: materialize each lowered unit and solve it (see solve_plan.hpp).
+#include "compiler/lower/solve_plan.hpp"
+
+#include "runtime/aligned.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+
+namespace hjc {
+
+namespace {
+
+using Kind = LoweredSource::Kind;
+using Lockstep = std::function<std::span<const double>(std::size_t, double)>;
+
+/// Copies of the solved values `e` reads at fixed times (for sources the
+/// runtime evaluates later).
+std::shared_ptr<StageValues> snapshot_of(const Expr& e, const StageValues& values) {
+  auto snapshot = std::make_shared<StageValues>();
+  snapshot->results.resize(values.results.size());
+  for (auto k : deps(e).stages)
+    if (k < values.results.size()) snapshot->results[k].value_t0 = values.results[k].value_t0;
+  return snapshot;
+}
+
+rt::Source materialize(const LoweredSource& s, const std::shared_ptr<const rt::Grid>& grid,
+                       const StageValues& values) {
+  switch (s.kind) {
+    case Kind::constant: return rt::Source::constant(*s.expr.constant());
+    case Kind::field: {
+      std::vector<double> out;
+      out.reserve(grid->size());
+      rt::prepare_for_writing(out.data(), grid->size() * sizeof(double));  // one call, not a fault per page
+      out.resize(grid->size());
+      evaluate_field(s.expr, *grid, s.at, values, out);
+      return rt::Source::field(std::move(out));
+    }
+    case Kind::time_field:
+      return rt::Source::time_field([e = s.expr, grid, snapshot = snapshot_of(s.expr, values)](
+                                        double t, std::span<double> out) { evaluate_field(e, *grid, t, *snapshot, out); });
+    case Kind::stage_value: return rt::Source::stage_value(s.slot);
+    case Kind::stage_field:
+      return rt::Source::stage_field(
+          s.slots, [e = s.expr, grid, snapshot = snapshot_of(s.expr, values), ids = s.ids](
+                       double t, std::span<const std::span<const double>> stage_values, std::span<double> out) {
+            Lockstep read = [&](std::size_t k, double) -> std::span<const double> {
+              auto it = std::find(ids.begin(), ids.end(), k);
+              if (it == ids.end()) throw std::logic_error("lockstep reference outside its group");
+              return stage_values[static_cast<std::size_t>(it - ids.begin())];
+            };
+            evaluate_field(e, *grid, t, *snapshot, out, &read);
+          });
+  }
+  throw std::logic_error("materialize: unknown source kind");
+}
+
+rt::InputSet input_set(const std::vector<InputIR>& ins) {
+  rt::InputSet s;
+  for (auto& i : ins) {
+    if (i.set == InputIR::SetKind::box)
+      s.factors.push_back(rt::SetFactor::box(i.offset, i.lo, i.hi));
+    else
+      s.factors.push_back(rt::SetFactor::ball(i.offset, i.center, i.radius));
+  }
+  return s;
+}
+
+}  // namespace
+
+std::shared_ptr<const rt::Dynamics> materialize(const LoweredDynamics& lowered, const System& system,
+                                                const rt::Grid& grid_in) {
+  auto grid = std::make_shared<const rt::Grid>(grid_in);
+  auto dyn = std::make_shared<rt::Dynamics>(rt::Dynamics::zeros(system.dims(), system.nu, system.nd));
+  const StageValues none;
+  for (std::size_t i = 0; i < lowered.f0.size(); ++i) dyn->f0[i] = materialize(lowered.f0[i], grid, none);
+  for (std::size_t i = 0; i < lowered.G.size(); ++i) dyn->G[i] = materialize(lowered.G[i], grid, none);
+  for (std::size_t i = 0; i < lowered.D.size(); ++i) dyn->D[i] = materialize(lowered.D[i], grid, none);
+  dyn->U = input_set(system.controls);
+  dyn->Dset = input_set(system.disturbances);
+  return dyn;
+}
+
+std::shared_ptr<const rt::Dynamics> runtime_dynamics(const System& system, const rt::Grid& grid) {
+  return materialize(lower_dynamics(system), system, grid);
+}
+
+rt::Stage materialize(const LoweredStage& s, std::shared_ptr<const rt::Dynamics> dynamics,
+                      const std::shared_ptr<const rt::Grid>& grid, const StageValues& values) {
+  rt::Stage st;
+  st.name = fmt::format("stage {}", s.id + 1);
+  st.t0 = s.t0;
+  st.t1 = s.t1;
+  st.dynamics = std::move(dynamics);
+  st.target = materialize(s.target, grid, values);
+  st.constraint = materialize(s.constraint, grid, values);
+  st.terminal = materialize(s.terminal, grid, values);
+  // a downstream stage's value is extended beyond the edges as that stage
+  // extended it (runtime/edge_bounds.hpp), and its step bounds carry over
+  if (s.terminal_from && *s.terminal_from < values.results.size()) {
+    const rt::StageResult& down = values.results[*s.terminal_from];
+    st.terminal_ghosts = std::make_shared<const rt::EdgeGhosts>(down.edge_ghosts);
+    st.terminal_bounds = down.step_bounds;
+  }
+  st.output_times = s.output_times;
+  return st;
+}
+
+std::vector<double> answer_field(const Plan& plan, const rt::Grid& grid, const StageValues& values) {
+  std::vector<double> out(grid.size());
+  evaluate_field(plan.answer, grid, 0.0, values, out);
+  return out;
+}
+
+PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOptions& options,
+                        std::optional<std::vector<rt::Axis>> axes) {
+  auto t_start = std::chrono::steady_clock::now();
+  const LoweredPlan lowered = lower(model, plan, {std::move(axes), options.output_times, options.output_every});
+  PlanSolution sol;
+  sol.grid = rt::Grid(lowered.axes);
+  auto grid = std::make_shared<const rt::Grid>(sol.grid);
+  StageValues values;
+  values.results.resize(plan.stages.size());
+
+  for (const auto& unit : lowered.units) {
+    // the dynamics restricted to the unit's slices; released with the unit
+    std::vector<std::shared_ptr<const rt::Dynamics>> dynamics;
+    for (const auto& d : unit.dynamics) dynamics.push_back(materialize(d, model.system, sol.grid));
+    std::vector<std::size_t> ids;
+    std::vector<rt::Stage> stages;
+    for (const auto& s : unit.stages) {
+      ids.push_back(s.id);
+      stages.push_back(materialize(s, dynamics[s.dynamics], grid, values));
+    }
+    rt::SolverSettings settings = options.solver;
+    if (options.progress)
+      settings.progress = [cb = options.progress, ids](std::size_t k, double t, std::size_t steps) {
+        cb(ids[k], t, steps);
+      };
+    rt::GroupResult gr;
+    try {
+      gr = rt::solve_group(sol.grid, stages, settings);
+    } catch (const rt::SolveError& e) {
+      throw rt::SolveError(ids.at(std::min(e.stage(), ids.size() - 1)), e.what());
+    }
+    sol.steps += gr.steps;
+    for (std::size_t k = 0; k < ids.size(); ++k) values.results[ids[k]] = std::move(gr.stages[k]);
+    if (options.unit_done) options.unit_done(ids, gr);
+  }
+  sol.answer = answer_field(plan, sol.grid, values);
+  sol.stages = std::move(values.results);
+  sol.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return sol;
+}
+
+}  // namespace hjc
