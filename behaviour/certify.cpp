@@ -58,6 +58,40 @@ SampleResult run_sample(const PlanController& controller, const std::function<do
   return r;
 }
 
+/// The samples' verdicts counted into `c`: V > margin satisfied under every
+/// disturbance, V < -margin falsified by the worst case, the rest the
+/// counterexamples, the worst contradictions first, `keep` of them.
+void tally(const std::vector<std::optional<SampleResult>>& results, const CertifyOptions& o, Certificate& c) {
+  for (const auto& r : results) {
+    if (!r) continue;
+    ++c.samples;
+    c.traces += r->traces.size();
+    if (r->value > o.margin) {
+      ++c.positive;
+      bool all = true;
+      for (const auto& [dist, rob] : r->traces)
+        if (!(rob > 0.0)) {
+          all = false;
+          c.counterexamples.push_back({r->state, r->value, dist, rob, true});
+        }
+      c.satisfied += all;
+    } else if (r->value < -o.margin) {
+      ++c.negative;
+      if (r->worst < 0.0)
+        ++c.falsified;
+      else
+        c.counterexamples.push_back({r->state, r->value, "worst", r->worst, false});
+    }
+  }
+  std::stable_sort(c.counterexamples.begin(), c.counterexamples.end(), [](const auto& a, const auto& b) {
+    if (a.claimed_satisfiable != b.claimed_satisfiable) return a.claimed_satisfiable;
+    // The worst contradiction first: the lowest robustness for V > margin,
+    // the highest for V < -margin.
+    return a.claimed_satisfiable ? a.robustness < b.robustness : a.robustness > b.robustness;
+  });
+  if (c.counterexamples.size() > o.keep) c.counterexamples.resize(o.keep);
+}
+
 }  // namespace
 
 Certificate certify(const PlanController& controller, const std::function<double(const Trace&)>& robustness,
@@ -113,34 +147,7 @@ Certificate certify(const PlanController& controller, const std::function<double
   for (auto& th : pool) th.join();
   if (failure) std::rethrow_exception(failure);
 
-  for (const auto& r : results) {
-    if (!r) continue;
-    ++c.samples;
-    c.traces += r->traces.size();
-    if (r->value > o.margin) {
-      ++c.positive;
-      bool all = true;
-      for (const auto& [dist, rob] : r->traces)
-        if (!(rob > 0.0)) {
-          all = false;
-          c.counterexamples.push_back({r->state, r->value, dist, rob, true});
-        }
-      c.satisfied += all;
-    } else if (r->value < -o.margin) {
-      ++c.negative;
-      if (r->worst < 0.0)
-        ++c.falsified;
-      else
-        c.counterexamples.push_back({r->state, r->value, "worst", r->worst, false});
-    }
-  }
-  std::stable_sort(c.counterexamples.begin(), c.counterexamples.end(), [](const auto& a, const auto& b) {
-    if (a.claimed_satisfiable != b.claimed_satisfiable) return a.claimed_satisfiable;
-    // The worst contradiction first: the lowest robustness for V > margin,
-    // the highest for V < -margin.
-    return a.claimed_satisfiable ? a.robustness < b.robustness : a.robustness > b.robustness;
-  });
-  if (c.counterexamples.size() > o.keep) c.counterexamples.resize(o.keep);
+  tally(results, o, c);
   c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return c;
 }

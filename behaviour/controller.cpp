@@ -30,33 +30,9 @@ void stage_refs(const Expr& e, std::vector<std::pair<std::size_t, std::optional<
   for (const auto& p : e->pieces) stage_refs(p.value, out);
 }
 
-Plan replan(const Solution& sol) {
-  const Model& model = sol.model();
-  const auto& d = sol.data();
-  PlanOptions opts;
-  std::string spec = d.spec_name;
-  if (!d.plan_json.empty()) {
-    auto j = nlohmann::json::parse(d.plan_json, nullptr, /*allow_exceptions=*/false);
-    if (j.is_object() && j.value("bound", false)) opts.bound_under = true;
-    if (j.is_object() && j.contains("clock_samples") && j["clock_samples"].is_number_unsigned() &&
-        j["clock_samples"].get<std::size_t>() > 0)
-      opts.clock_samples = j["clock_samples"].get<std::size_t>();
-  }
-  Plan p = plan(model, spec, opts);
-  bool same = p.stages.size() == d.stages.size();
-  for (std::size_t k = 0; same && k < p.stages.size(); ++k)
-    same = std::abs(p.stages[k].t0 - d.stages[k].t0) <= 1e-9 && std::abs(p.stages[k].t1 - d.stages[k].t1) <= 1e-9;
-  if (!same)
-    throw std::invalid_argument(fmt::format(
-        "the plan of `{}` in this hjc ({} stages) does not match the {} stages stored in the file; recompile the "
-        "spec with this hjc",
-        spec, p.stages.size(), d.stages.size()));
-  return p;
-}
-
 }  // namespace
 
-PlanController::PlanController(const Solution& solution) : solution_(solution), plan_(replan(solution)) {
+PlanController::PlanController(const Solution& solution) : solution_(solution), plan_(solution.plan()) {
   const SpecIR* spec = solution_.model().find_spec(plan_.spec);
   horizon_ = spec ? hjc::horizon(spec->formula) : 0.0;
   for (const auto& st : plan_.stages) horizon_ = std::max(horizon_, st.solve_once ? 0.0 : st.t1);
@@ -145,6 +121,23 @@ double PlanController::handover_start(const ControlTask& from, std::size_t to, d
   for (const auto& [j, at] : refs)
     if (j == to) return at ? t - *at : from.start;
   return from.start;
+}
+
+bool PlanController::to_downstream(const ControlTask& task, const std::vector<double>& x,
+                                   std::vector<ControlTask>& next, std::string& said) const {
+  const PlanStage& st = plan_.stages[task.stage];
+  if (st.downstream) {
+    const double with = evaluate_in(st.terminal, x, st.t1);
+    const double without = evaluate_in(st.terminal, x, st.t1, {*st.downstream});
+    if (with > without || (with == without && !std::isfinite(without))) {
+      next.push_back({*st.downstream, task.start});
+      said = fmt::format("end of {}'s slice: goes on with {}", stage_label(task.stage), stage_label(*st.downstream));
+      return true;
+    }
+  }
+  said = fmt::format("end of {}'s slice: the terminal value decides (l = {:.4g})", stage_label(task.stage),
+                     evaluate_in(st.terminal, x, st.t1));
+  return false;
 }
 
 ControlMode PlanController::start(const std::vector<double>& x0, std::string* choice) const {
@@ -269,17 +262,9 @@ void PlanController::advance(ControlMode& mode, const std::vector<double>& x, do
       // The end of the slice: the terminal function takes over.
       if (tau_raw >= st.t1 - tol) {
         changed = true;
-        if (st.downstream) {
-          const double with = evaluate_in(st.terminal, x, st.t1);
-          const double without = evaluate_in(st.terminal, x, st.t1, {*st.downstream});
-          if (with > without || (with == without && !std::isfinite(without))) {
-            next.push_back({*st.downstream, task.start});
-            say(fmt::format("end of {}'s slice: goes on with {}", stage_label(task.stage), stage_label(*st.downstream)));
-            continue;
-          }
-        }
-        say(fmt::format("end of {}'s slice: the terminal value decides (l = {:.4g})", stage_label(task.stage),
-                        evaluate_in(st.terminal, x, st.t1)));
+        std::string said;
+        to_downstream(task, x, next, said);
+        say(std::move(said));
         continue;
       }
       next.push_back(task);

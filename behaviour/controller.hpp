@@ -126,6 +126,11 @@ class PlanController {
   /// The clock offset a hand-over from `from` (at absolute time t) to stage
   /// `to` gives, from how the from-stage's target reads it.
   double handover_start(const ControlTask& from, std::size_t to, double t) const;
+  /// `task` at the end of its slice: it goes on with its downstream stage
+  /// (into `next`) when the terminal's value comes from there; false when
+  /// the terminal value decides and the task ends.
+  bool to_downstream(const ControlTask& task, const std::vector<double>& x, std::vector<ControlTask>& next,
+                     std::string& said) const;
 
   const Solution& solution_;
   Plan plan_;

@@ -202,84 +202,136 @@ double cfl_step(const PlanController& controller) {
   return rate > 0.0 ? std::min(cfl / rate, span) : span / 100.0;
 }
 
-Simulation simulate(const PlanController& controller, const std::vector<double>& x0, const SimulationOptions& options) {
-  const Solution& sol = controller.solution();
-  const auto& axes = sol.axes();
-  const rt::Dynamics& dyn = sol.dynamics();
+namespace {
+
+/// The start inside the grid's box (periodic axes: any finite value).
+void check_start(const std::vector<rt::Axis>& axes, const std::vector<double>& x0) {
   if (x0.size() != axes.size())
     throw std::invalid_argument(fmt::format("the start needs {} coordinates, not {}", axes.size(), x0.size()));
   for (std::size_t k = 0; k < axes.size(); ++k)
     if (!std::isfinite(x0[k]) || (!axes[k].periodic && (x0[k] < axes[k].lo || x0[k] > axes[k].hi)))
       throw std::invalid_argument(fmt::format("the start {} = {} is outside the grid's [{}, {}]", axes[k].name, x0[k],
                                               axes[k].lo, axes[k].hi));
-  const DisturbancePolicy& dp = options.disturbance;
-  if (dp.kind == DisturbancePolicy::Kind::zero && !contains_zero(dyn.Dset))
-    throw std::invalid_argument("--disturbance zero: d = 0 is not in the disturbance set; use worst or random");
-  std::vector<std::size_t> dcols;
-  if (dp.kind == DisturbancePolicy::Kind::file) {
+}
+
+/// Sample times: uniform steps of at most dt between the breakpoints.
+std::vector<double> sample_times(const std::vector<double>& bp, double dt) {
+  std::vector<double> times{0.0};
+  for (std::size_t i = 0; i + 1 < bp.size(); ++i) {
+    const double a = bp[i], b = bp[i + 1];
+    const auto n = static_cast<std::size_t>(std::ceil((b - a) / dt - 1e-9));
+    for (std::size_t s = 1; s <= std::max<std::size_t>(n, 1); ++s)
+      times.push_back(s == std::max<std::size_t>(n, 1) ? b : a + (b - a) * static_cast<double>(s) / static_cast<double>(n));
+  }
+  return times;
+}
+
+/// The disturbance of a policy, step by step (its file's columns checked up front).
+class DisturbanceSource {
+ public:
+  DisturbanceSource(const PlanController& controller, const DisturbancePolicy& dp, const rt::Dynamics& dyn)
+      : controller_(controller), dp_(dp), dyn_(dyn), rng_{dp.seed}, nd_(static_cast<Eigen::Index>(dyn.nd)) {
+    if (dp.kind == DisturbancePolicy::Kind::zero && !contains_zero(dyn.Dset))
+      throw std::invalid_argument("--disturbance zero: d = 0 is not in the disturbance set; use worst or random");
+    if (dp.kind != DisturbancePolicy::Kind::file) return;
     for (std::size_t k = 0; k < dyn.nd; ++k) {
       auto c = dp.file.find(fmt::format("d[{}]", k));
       if (!c)
         throw TraceError(fmt::format("{}: no column 'd[{}]' (the disturbance has {} components, d[0] ... d[{}])",
                                      dp.file.origin, k, dyn.nd, dyn.nd - 1));
-      dcols.push_back(*c);
+      dcols_.push_back(*c);
     }
     if (dp.file.time().front() > 1e-9)
       throw TraceError(fmt::format("{}: the disturbance starts at t = {}, after the simulation's t = 0",
                                    dp.file.origin, dp.file.time().front()));
   }
 
+  Eigen::VectorXd at(const ControlMode& mode, const std::vector<double>& x, double t, const Eigen::VectorXd& u,
+                     double h) {
+    switch (dp_.kind) {
+      case DisturbancePolicy::Kind::worst: return controller_.worst_disturbance(mode, x, t, u, h);
+      case DisturbancePolicy::Kind::zero: return Eigen::VectorXd::Zero(nd_);
+      case DisturbancePolicy::Kind::random: return draw(dyn_.Dset, rng_);
+      case DisturbancePolicy::Kind::file: return from_file(t);
+    }
+    return Eigen::VectorXd::Zero(nd_);
+  }
+
+ private:
+  Eigen::VectorXd from_file(double t) const {
+    const auto& ft = dp_.file.time();
+    std::size_t i = static_cast<std::size_t>(std::upper_bound(ft.begin(), ft.end(), t + 1e-12) - ft.begin());
+    i = i == 0 ? 0 : i - 1;
+    Eigen::VectorXd d(nd_);
+    for (Eigen::Index k = 0; k < nd_; ++k) d[k] = dp_.file.column(dcols_[static_cast<std::size_t>(k)])[i];
+    if (auto why = outside(dyn_.Dset, d); !why.empty())
+      throw TraceError(fmt::format("{}: at t = {}: {}", dp_.file.origin, ft[i], why));
+    return d;
+  }
+
+  const PlanController& controller_;
+  const DisturbancePolicy& dp_;
+  const rt::Dynamics& dyn_;
+  Random rng_;
+  Eigen::Index nd_;
+  std::vector<std::size_t> dcols_;
+};
+
+/// RK4 over [t, t + h] with u and d held; `t_next` names the time in the
+/// error when the state stops being finite.
+void rk4_step(const Solution& sol, std::vector<double>& x, const Eigen::VectorXd& u, const Eigen::VectorXd& d,
+              double t, double h, double t_next) {
+  auto f = [&](const std::vector<double>& y, double ty) { return sol.velocity(y, u, d, ty); };
+  auto shifted = [&](const Eigen::VectorXd& k, double c) {
+    std::vector<double> y = x;
+    for (std::size_t i = 0; i < y.size(); ++i) y[i] += c * k[static_cast<Eigen::Index>(i)];
+    return y;
+  };
+  const Eigen::VectorXd k1 = f(x, t);
+  const Eigen::VectorXd k2 = f(shifted(k1, h / 2), t + h / 2);
+  const Eigen::VectorXd k3 = f(shifted(k2, h / 2), t + h / 2);
+  const Eigen::VectorXd k4 = f(shifted(k3, h), t + h);
+  const auto& axes = sol.axes();
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    x[i] += h / 6.0 * (k1[ii] + 2.0 * k2[ii] + 2.0 * k3[ii] + k4[ii]);
+    if (!std::isfinite(x[i]))
+      throw std::invalid_argument(fmt::format("the state {} is not finite at t = {} (the dynamics gave NaN or inf)",
+                                              axes[i].name, t_next));
+  }
+}
+
+bool inside_box(const std::vector<rt::Axis>& axes, const std::vector<double>& y) {
+  for (std::size_t k = 0; k < axes.size(); ++k)
+    if (!axes[k].periodic && (y[k] < axes[k].lo - 1e-12 || y[k] > axes[k].hi + 1e-12)) return false;
+  return true;
+}
+
+}  // namespace
+
+Simulation simulate(const PlanController& controller, const std::vector<double>& x0, const SimulationOptions& options) {
+  const Solution& sol = controller.solution();
+  const auto& axes = sol.axes();
+  const rt::Dynamics& dyn = sol.dynamics();
+  check_start(axes, x0);
+  DisturbanceSource disturbance(controller, options.disturbance, dyn);
+
   Simulation out;
   out.dt = options.dt > 0.0 ? options.dt : cfl_step(controller);
   if (!(out.dt > 0.0) || !std::isfinite(out.dt)) throw std::invalid_argument(fmt::format("--dt {}: must be positive", options.dt));
   out.value_at_start = sol.value(x0, 0.0);
   out.trace = Trace(trace_columns(sol));
+  const std::vector<double> times = sample_times(controller.breakpoints(), out.dt);
 
-  // Sample times: uniform steps of at most dt between the breakpoints.
-  std::vector<double> times{0.0};
-  const auto& bp = controller.breakpoints();
-  for (std::size_t i = 0; i + 1 < bp.size(); ++i) {
-    const double a = bp[i], b = bp[i + 1];
-    const auto n = static_cast<std::size_t>(std::ceil((b - a) / out.dt - 1e-9));
-    for (std::size_t s = 1; s <= std::max<std::size_t>(n, 1); ++s)
-      times.push_back(s == std::max<std::size_t>(n, 1) ? b : a + (b - a) * static_cast<double>(s) / static_cast<double>(n));
-  }
-
-  Random rng{dp.seed};
   ControlMode mode = controller.start(x0, &out.choice);
   std::vector<double> x = x0;
-  const auto nd = static_cast<Eigen::Index>(dyn.nd);
-  auto disturbance_at = [&](double t, const Eigen::VectorXd& u, double h) -> Eigen::VectorXd {
-    switch (dp.kind) {
-      case DisturbancePolicy::Kind::worst: return controller.worst_disturbance(mode, x, t, u, h);
-      case DisturbancePolicy::Kind::zero: return Eigen::VectorXd::Zero(nd);
-      case DisturbancePolicy::Kind::random: return draw(dyn.Dset, rng);
-      case DisturbancePolicy::Kind::file: {
-        const auto& ft = dp.file.time();
-        std::size_t i = static_cast<std::size_t>(std::upper_bound(ft.begin(), ft.end(), t + 1e-12) - ft.begin());
-        i = i == 0 ? 0 : i - 1;
-        Eigen::VectorXd d(nd);
-        for (Eigen::Index k = 0; k < nd; ++k) d[k] = dp.file.column(dcols[static_cast<std::size_t>(k)])[i];
-        if (auto why = outside(dyn.Dset, d); !why.empty())
-          throw TraceError(fmt::format("{}: at t = {}: {}", dp.file.origin, ft[i], why));
-        return d;
-      }
-    }
-    return Eigen::VectorXd::Zero(nd);
-  };
-  auto is_inside = [&](const std::vector<double>& y) {
-    for (std::size_t k = 0; k < axes.size(); ++k)
-      if (!axes[k].periodic && (y[k] < axes[k].lo - 1e-12 || y[k] > axes[k].hi + 1e-12)) return false;
-    return true;
-  };
-
   std::vector<double> row;
   for (std::size_t s = 0; s < times.size(); ++s) {
     const double t = times[s];
     controller.advance(mode, x, t, &out.events);
     Eigen::VectorXd u = controller.control(mode, x, t);
     const double h = s + 1 < times.size() ? times[s + 1] - t : 0.0;
-    Eigen::VectorXd d = disturbance_at(t, u, h);
+    Eigen::VectorXd d = disturbance.at(mode, x, t, u, h);
     auto acting = controller.acting(mode, x, t);
     row.assign(1, t);
     row.insert(row.end(), x.begin(), x.end());
@@ -289,25 +341,8 @@ Simulation simulate(const PlanController& controller, const std::vector<double>&
     row.push_back(acting ? static_cast<double>(acting->stage + 1) : 0.0);
     out.trace.append(row);
     if (s + 1 == times.size()) break;
-    // RK4 over [t, t + h] with u and d held.
-    auto f = [&](const std::vector<double>& y, double ty) { return sol.velocity(y, u, d, ty); };
-    auto shifted = [&](const Eigen::VectorXd& k, double c) {
-      std::vector<double> y = x;
-      for (std::size_t i = 0; i < y.size(); ++i) y[i] += c * k[static_cast<Eigen::Index>(i)];
-      return y;
-    };
-    const Eigen::VectorXd k1 = f(x, t);
-    const Eigen::VectorXd k2 = f(shifted(k1, h / 2), t + h / 2);
-    const Eigen::VectorXd k3 = f(shifted(k2, h / 2), t + h / 2);
-    const Eigen::VectorXd k4 = f(shifted(k3, h), t + h);
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      const auto ii = static_cast<Eigen::Index>(i);
-      x[i] += h / 6.0 * (k1[ii] + 2.0 * k2[ii] + 2.0 * k3[ii] + k4[ii]);
-      if (!std::isfinite(x[i]))
-        throw std::invalid_argument(fmt::format("the state {} is not finite at t = {} (the dynamics gave NaN or inf)",
-                                                axes[i].name, times[s + 1]));
-    }
-    if (!out.left_grid && !is_inside(x)) {
+    rk4_step(sol, x, u, d, t, h, times[s + 1]);
+    if (!out.left_grid && !inside_box(axes, x)) {
       out.left_grid = true;
       out.events.push_back({times[s + 1], "the state left the grid's box; V beyond it is the edge's minus the distance (the controller steers back)"});
     }

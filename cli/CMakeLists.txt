@@ -10,6 +10,7 @@ add_executable(hjc
   cmd_monitor.cpp
   cmd_plan.cpp
   cmd_simulate.cpp
+  command.cpp
   point_args.cpp
   main.cpp
 )

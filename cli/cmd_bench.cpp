@@ -10,53 +10,73 @@
 #include <fmt/core.h>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace hjc::cli {
 
-void add_bench_command(CLI::App& app, ExitCode& code) {
-  struct Options {
-    std::string problem = "all";
-    std::vector<int> threads{1, 2};
-    std::string scheme = "weno5";
-    std::string precision = "double";
+namespace {
+
+struct BenchArgs {
+  std::string problem = "all";
+  std::vector<int> threads{1, 2};
+  std::string scheme = "weno5";
+  std::string precision = "double";
+  static constexpr const char* name = "bench";
+  static constexpr const char* description = "Time the grid runtime on fixed 2-D, 3-D (Air3D) and 4-D problems";
+};
+
+/// The problems --problem names, in the table's order.
+std::vector<bench::BenchProblem> chosen_problems(const std::string& problem) {
+  std::vector<bench::BenchProblem> problems;
+  if (problem == "all" || problem == "drone2d") problems.push_back(bench::drone2d());
+  if (problem == "all" || problem == "air3d") problems.push_back(bench::air3d());
+  if (problem == "all" || problem == "robots4d") problems.push_back(bench::robots4d());
+  return problems;
+}
+
+/// The table: one row per problem and thread count. A solver error ends it
+/// ("hjc bench: PROBLEM: WHAT", exit 1); anything else is an internal error.
+int run_bench(const BenchArgs& args) {
+  const char* running = nullptr;  // the problem being solved
+  const OwnRule solver_error = [&running](const std::exception& e) -> std::optional<int> {
+    if (!running || !dynamic_cast<const rt::SolveError*>(&e)) return std::nullopt;
+    fmt::print(stderr, "hjc bench: {}: {}\n", running, e.what());
+    return 1;
   };
-  auto opt = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("bench", "Time the grid runtime on fixed 2-D, 3-D (Air3D) and 4-D problems");
-  cmd->add_option("--problem", opt->problem, "drone2d, air3d, robots4d or all")
-      ->check(CLI::IsMember({"drone2d", "air3d", "robots4d", "all"}));
-  cmd->add_option("--threads", opt->threads, "thread counts to run (e.g. --threads 1 2 4)")->delimiter(',');
-  cmd->add_option("--scheme", opt->scheme, "upwind1, eno2, eno3 or weno5")
-      ->check(CLI::IsMember({"upwind1", "eno2", "eno3", "weno5"}));
-  cmd->add_option("--precision", opt->precision, "double or single: what V is computed in")
-      ->check(CLI::IsMember({"single", "double"}));
-  cmd->callback([opt, &code] {
-    std::vector<hjc::bench::BenchProblem> problems;
-    if (opt->problem == "all" || opt->problem == "drone2d") problems.push_back(hjc::bench::drone2d());
-    if (opt->problem == "all" || opt->problem == "air3d") problems.push_back(hjc::bench::air3d());
-    if (opt->problem == "all" || opt->problem == "robots4d") problems.push_back(hjc::bench::robots4d());
+  return run_guarded("bench", [&] {
+    const auto problems = chosen_problems(args.problem);
     fmt::print("{:<10} {:>9} {:>7} {:>9} {:>6} {:>10} {:>16} {:>12}\n", "problem", "nodes", "threads", "precision",
                "steps", "wall s", "node updates/s", "ms/RK stage");
     for (const auto& p : problems)
-      for (int th : opt->threads) {
+      for (int th : args.threads) {
         rt::SolverSettings set;
         set.threads = th;
-        set.scheme = rt::parse_scheme(opt->scheme);
-        set.precision = rt::parse_precision(opt->precision);
-        try {
-          const rt::GroupResult r = rt::solve_stage(p.grid, p.stage, set);
-          const double stages = static_cast<double>(r.steps * r.rk_stages);
-          fmt::print("{:<10} {:>9} {:>7} {:>9} {:>6} {:>10.3f} {:>16.4g} {:>12.3f}\n", p.name, p.grid.size(), th,
-                     rt::to_string(set.precision), r.steps, r.wall_seconds,
-                     static_cast<double>(p.grid.size()) * stages / r.wall_seconds, 1e3 * r.wall_seconds / stages);
-        } catch (const rt::SolveError& e) {
-          fmt::print(stderr, "hjc bench: {}: {}\n", p.name, e.what());
-          code.value = 1;
-          return;
-        }
+        set.scheme = rt::parse_scheme(args.scheme);
+        set.precision = rt::parse_precision(args.precision);
+        running = p.name.c_str();
+        const rt::GroupResult r = rt::solve_stage(p.grid, p.stage, set);
+        running = nullptr;
+        const double stages = static_cast<double>(r.steps * r.rk_stages);
+        fmt::print("{:<10} {:>9} {:>7} {:>9} {:>6} {:>10.3f} {:>16.4g} {:>12.3f}\n", p.name, p.grid.size(), th,
+                   rt::to_string(set.precision), r.steps, r.wall_seconds,
+                   static_cast<double>(p.grid.size()) * stages / r.wall_seconds, 1e3 * r.wall_seconds / stages);
       }
-  });
+    return 0;
+  }, Others::internal, solver_error);
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app, ExitCode& code) {
+  auto [cmd, args] = add_command(app, code, run_bench);
+  cmd->add_option("--problem", args->problem, "drone2d, air3d, robots4d or all")
+      ->check(CLI::IsMember({"drone2d", "air3d", "robots4d", "all"}));
+  cmd->add_option("--threads", args->threads, "thread counts to run (e.g. --threads 1 2 4)")->delimiter(',');
+  cmd->add_option("--scheme", args->scheme, rt::scheme_list())->check(CLI::IsMember(scheme_choices()));
+  cmd->add_option("--precision", args->precision, "double or single: what V is computed in")
+      ->check(CLI::IsMember({"single", "double"}));
 }
 
 }  // namespace hjc::cli

@@ -12,8 +12,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <atomic>
-#include <csignal>
+#include <functional>
 #include <memory>
 #include <string>
 #include <unistd.h>
@@ -33,126 +32,122 @@ struct CertifyArgs {
   int threads = 0;
   bool json = false;
   bool quiet = false;
+  static constexpr const char* name = "certify";
+  static constexpr const char* description = "Check a compiled value against its spec by simulation (Monte Carlo)";
 };
-
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_certify_sigint(int) {
-  g_interrupted = true;
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C kills at once
-}
 
 std::string percent(std::size_t k, std::size_t n) {
   return n == 0 ? std::string("-") : fmt::format("{:.1f}%", 100.0 * static_cast<double>(k) / static_cast<double>(n));
 }
 
-int run_certify(const CertifyArgs& args) {
+/// The options from the arguments; a wrong value throws (a usage error).
+CertifyOptions options_from(const CertifyArgs& args) {
   CertifyOptions opts;
   opts.samples = args.samples;
   opts.seed = args.seed;
   opts.random_disturbances = args.random;
   opts.threads = args.threads;
-  try {
-    opts.margin = parse_number(args.margin, "--margin");
-    if (opts.margin < 0) throw std::invalid_argument(fmt::format("--margin: {} is negative", args.margin));
-    if (!args.dt.empty()) {
-      opts.dt = parse_number(args.dt, "--dt");
-      if (opts.dt <= 0) throw std::invalid_argument(fmt::format("--dt: {} is not a positive step", args.dt));
-    }
-    if (args.samples == 0) throw std::invalid_argument("--samples: needs at least 1");
-    if (args.threads < 0) throw std::invalid_argument(fmt::format("--threads: {} is negative", args.threads));
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "hjc certify: error: {}\n", e.what());
-    return 2;
+  opts.margin = parse_number(args.margin, "--margin");
+  if (opts.margin < 0) throw std::invalid_argument(fmt::format("--margin: {} is negative", args.margin));
+  if (!args.dt.empty()) {
+    opts.dt = parse_number(args.dt, "--dt");
+    if (opts.dt <= 0) throw std::invalid_argument(fmt::format("--dt: {} is not a positive step", args.dt));
   }
-  try {
+  if (args.samples == 0) throw std::invalid_argument("--samples: needs at least 1");
+  if (args.threads < 0) throw std::invalid_argument(fmt::format("--threads: {} is negative", args.threads));
+  return opts;
+}
+
+/// A redrawn bar on a terminal (nothing with --quiet or --json).
+std::function<void(std::size_t, std::size_t)> progress_bar(bool tty) {
+  return [tty](std::size_t done, std::size_t total) {
+    if (!tty) return;
+    const std::size_t width = 30, filled = total ? done * width / total : width;
+    fmt::print(stderr, "\rcertify [{}{}] {}/{}", std::string(filled, '#'), std::string(width - filled, '.'), done,
+               total);
+    if (done == total) fmt::print(stderr, "\n");
+  };
+}
+
+void print_json(const Certificate& c, const CertifyOptions& opts, const Solution& sol) {
+  auto state_json = [&](const std::vector<double>& x) {
+    nlohmann::json j = nlohmann::json::object();
+    for (std::size_t k = 0; k < x.size(); ++k) j[sol.axes()[k].name] = x[k];
+    return j;
+  };
+  nlohmann::json j;
+  j["spec"] = sol.spec_name();
+  j["samples"] = c.samples;
+  j["margin"] = opts.margin;
+  j["seed"] = opts.seed;
+  j["random_disturbances"] = opts.random_disturbances;
+  j["positive"] = {{"n", c.positive}, {"satisfied", c.satisfied}};
+  j["negative"] = {{"n", c.negative}, {"falsified", c.falsified}};
+  j["counterexamples"] = nlohmann::json::array();
+  for (const auto& ce : c.counterexamples)
+    j["counterexamples"].push_back({{"state", state_json(ce.state)},
+                                    {"value", ce.value},
+                                    {"disturbance", ce.disturbance},
+                                    {"robustness", ce.robustness},
+                                    {"claim", ce.claimed_satisfiable ? "V > margin" : "V < -margin"}});
+  j["seconds"] = c.seconds;
+  fmt::print("{}\n", j.dump());
+}
+
+void print_text(const Certificate& c, const CertifyOptions& opts, const Solution& sol) {
+  fmt::print("certify {}: {} initial states, {} traces each (worst + {} random), {:.2f}s\n", sol.spec_name(),
+             c.samples, opts.random_disturbances + 1, opts.random_disturbances, c.seconds);
+  fmt::print("  V > {:g}: {} states, {} satisfied under every disturbance ({})\n", opts.margin, c.positive,
+             c.satisfied, percent(c.satisfied, c.positive));
+  fmt::print("  V < -{:g}: {} states, {} falsified by the worst case ({})\n", opts.margin, c.negative, c.falsified,
+             percent(c.falsified, c.negative));
+  fmt::print("  |V| <= {:g}: {} states, not counted\n", opts.margin, c.samples - c.positive - c.negative);
+  if (c.counterexamples.empty()) {
+    fmt::print("no counterexamples\n");
+    return;
+  }
+  fmt::print("counterexamples (the worst first):\n");
+  for (const auto& ce : c.counterexamples) {
+    std::vector<std::string> xs;
+    for (std::size_t k = 0; k < ce.state.size(); ++k)
+      xs.push_back(fmt::format("{}={:.6g}", sol.axes()[k].name, ce.state[k]));
+    fmt::print("  {}  V = {:.4g}  {}  robustness {:.4g}  ({})\n", fmt::join(xs, ","), ce.value, ce.disturbance,
+               ce.robustness, ce.claimed_satisfiable ? "V > 0 but violated" : "V < 0 but the worst case satisfied");
+  }
+}
+
+int run_certify(const CertifyArgs& args) {
+  return run_guarded("certify", [&] {
+    CertifyOptions opts = as_usage([&] { return options_from(args); });
     Solution sol = Solution::load(args.file);
     PlanController controller(sol);
     const Model& model = sol.model();
     const std::string spec = sol.spec_name();
     const bool tty = ::isatty(2) != 0 && !args.quiet && !args.json;
-    opts.progress = [&](std::size_t done, std::size_t total) {
-      if (!tty) return;
-      const std::size_t width = 30, filled = total ? done * width / total : width;
-      fmt::print(stderr, "\rcertify [{}{}] {}/{}", std::string(filled, '#'), std::string(width - filled, '.'), done,
-                 total);
-      if (done == total) fmt::print(stderr, "\n");
-    };
-    g_interrupted = false;
-    auto old = std::signal(SIGINT, on_certify_sigint);
-    opts.stop_requested = [] { return g_interrupted.load(); };
+    opts.progress = progress_bar(tty);
+    opts.stop_requested = [] { return SigintFlag::interrupted(); };
     Certificate c;
-    try {
+    {
+      const SigintFlag sigint;
       c = certify(controller, [&](const Trace& tr) { return robustness(model, spec, tr); }, opts);
-    } catch (...) {
-      std::signal(SIGINT, old);
-      throw;
     }
-    std::signal(SIGINT, old);
     if (c.stopped) {
       if (tty) fmt::print(stderr, "\n");
       fmt::print(stderr, "hjc certify: interrupted after {} of {} samples\n", c.samples, opts.samples);
       return 130;
     }
-    auto state_json = [&](const std::vector<double>& x) {
-      nlohmann::json j = nlohmann::json::object();
-      for (std::size_t k = 0; k < x.size(); ++k) j[sol.axes()[k].name] = x[k];
-      return j;
-    };
-    if (args.json) {
-      nlohmann::json j;
-      j["spec"] = spec;
-      j["samples"] = c.samples;
-      j["margin"] = opts.margin;
-      j["seed"] = opts.seed;
-      j["random_disturbances"] = opts.random_disturbances;
-      j["positive"] = {{"n", c.positive}, {"satisfied", c.satisfied}};
-      j["negative"] = {{"n", c.negative}, {"falsified", c.falsified}};
-      j["counterexamples"] = nlohmann::json::array();
-      for (const auto& ce : c.counterexamples)
-        j["counterexamples"].push_back({{"state", state_json(ce.state)},
-                                        {"value", ce.value},
-                                        {"disturbance", ce.disturbance},
-                                        {"robustness", ce.robustness},
-                                        {"claim", ce.claimed_satisfiable ? "V > margin" : "V < -margin"}});
-      j["seconds"] = c.seconds;
-      fmt::print("{}\n", j.dump());
-      return 0;
-    }
-    fmt::print("certify {}: {} initial states, {} traces each (worst + {} random), {:.2f}s\n", spec, c.samples,
-               opts.random_disturbances + 1, opts.random_disturbances, c.seconds);
-    fmt::print("  V > {:g}: {} states, {} satisfied under every disturbance ({})\n", opts.margin, c.positive,
-               c.satisfied, percent(c.satisfied, c.positive));
-    fmt::print("  V < -{:g}: {} states, {} falsified by the worst case ({})\n", opts.margin, c.negative, c.falsified,
-               percent(c.falsified, c.negative));
-    fmt::print("  |V| <= {:g}: {} states, not counted\n", opts.margin, c.samples - c.positive - c.negative);
-    if (c.counterexamples.empty()) {
-      fmt::print("no counterexamples\n");
-    } else {
-      fmt::print("counterexamples (the worst first):\n");
-      for (const auto& ce : c.counterexamples) {
-        std::vector<std::string> xs;
-        for (std::size_t k = 0; k < ce.state.size(); ++k)
-          xs.push_back(fmt::format("{}={:.6g}", sol.axes()[k].name, ce.state[k]));
-        fmt::print("  {}  V = {:.4g}  {}  robustness {:.4g}  ({})\n", fmt::join(xs, ","), ce.value, ce.disturbance,
-                   ce.robustness, ce.claimed_satisfiable ? "V > 0 but violated" : "V < 0 but the worst case satisfied");
-      }
-    }
+    if (args.json)
+      print_json(c, opts, sol);
+    else
+      print_text(c, opts, sol);
     return 0;
-  } catch (const DiagnosticError& e) {
-    fmt::print(stderr, "{}", e.render());
-    return 1;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "hjc certify: error: {}\n", e.what());
-    return 1;
-  }
+  });
 }
 
 }  // namespace
 
 void add_certify_command(CLI::App& app, ExitCode& code) {
-  auto args = std::make_shared<CertifyArgs>();
-  auto* cmd = app.add_subcommand("certify", "Check a compiled value against its spec by simulation (Monte Carlo)");
-  cmd->add_option("file", args->file, "Value-function file written by `hjc compile`")->required();
+  auto [cmd, args] = add_value_command(app, code, run_certify);
   cmd->add_option("--samples", args->samples, "Initial states, uniform on the grid's box (default 200)");
   cmd->add_option("--margin", args->margin, "Count states with V > M or V < -M only (default 0)");
   cmd->add_option("--seed", args->seed, "Seed of the states and random disturbances (default 1)");
@@ -161,7 +156,6 @@ void add_certify_command(CLI::App& app, ExitCode& code) {
   cmd->add_option("--threads", args->threads, "Worker threads (default: every core)");
   cmd->add_flag("--json", args->json, "Print one JSON object (positive, negative, counterexamples)");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");
-  cmd->callback([args, &code] { code.value = run_certify(*args); });
 }
 
 }  // namespace hjc::cli

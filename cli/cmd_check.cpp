@@ -7,8 +7,8 @@
 // printed, rendered with file:line:col, the line and a caret), 2 for usage
 // errors (CLI11). `--emit ast` prints the syntax tree of each file that
 // parses (what the golden tests compare).
-#include "compiler/api.hpp"
-#include "compiler/build/build_model.hpp"
+#include "compiler/solve.hpp"
+#include "compiler/lower/memory_budget.hpp"
 #include "cli/command.hpp"
 #include "grammar/parse.hpp"
 #include "grammar/printer.hpp"
@@ -17,6 +17,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,47 +65,50 @@ std::vector<Diagnostic> memory_warnings(const Model& model) {
 }
 
 /// Checks one file; prints its diagnostics to stderr and its summary (or AST)
-/// to stdout. Returns true when it has no errors.
-bool check_one(const std::string& path, bool emit_ast) {
-  ParseResult parsed = parse_file(path);
-  std::fputs(render(parsed.diagnostics, parsed.source.get()).c_str(), stderr);
-  if (!parsed.ok()) return false;
-  if (emit_ast) std::fputs(ast::dump(*parsed.file).c_str(), stdout);
-  try {
-    const Model model = build_model(*parsed.file);  // validate() and the builder's own checks
+/// to stdout. Returns 0 when it has no errors, 1 otherwise; an exception
+/// other than the file's diagnostics is a bug in hjc, not in the spec: it is
+/// said so ("FILE: internal error: WHAT"), and the other files are checked.
+int check_one(const std::string& path, bool emit_ast) {
+  const OwnRule internal_error = [&path](const std::exception& e) -> std::optional<int> {
+    if (dynamic_cast<const DiagnosticError*>(&e)) return std::nullopt;
+    fmt::print(stderr, "{}: internal error: {}\n", path, e.what());
+    return 1;
+  };
+  return run_guarded("check", [&] {
+    ParseResult parsed = parse_file(path);
+    std::fputs(render(parsed.diagnostics, parsed.source.get()).c_str(), stderr);
+    if (!parsed.ok()) return 1;
+    if (emit_ast) std::fputs(ast::dump(*parsed.file).c_str(), stdout);
+    const Model model = checked_model(parsed);
     std::vector<Diagnostic> warnings = model.warnings;
     for (auto& w : memory_warnings(model)) warnings.push_back(std::move(w));
     std::fputs(render(warnings, parsed.source.get()).c_str(), stderr);
-  } catch (const DiagnosticError& e) {
-    std::fputs(render(e.diagnostics(), parsed.source.get()).c_str(), stderr);
-    return false;
-  }
-  if (!emit_ast) fmt::print("{}\n", summary(path, *parsed.file));
-  return true;
+    if (!emit_ast) fmt::print("{}\n", summary(path, *parsed.file));
+    return 0;
+  }, Others::error, internal_error);
+}
+
+struct CheckArgs {
+  std::vector<std::string> files;
+  std::string emit;
+  static constexpr const char* name = "check";
+  static constexpr const char* description = "Parse and check spec files; print a summary per file";
+};
+
+int run_check(const CheckArgs& args) {
+  bool ok = true;
+  for (const auto& path : args.files) ok = check_one(path, args.emit == "ast") == 0 && ok;
+  std::fflush(stdout);
+  return ok ? 0 : 1;
 }
 
 }  // namespace
 
 void add_check_command(CLI::App& app, ExitCode& code) {
-  auto* cmd = app.add_subcommand("check", "Parse and check spec files; print a summary per file");
-  auto files = std::make_shared<std::vector<std::string>>();
-  auto emit = std::make_shared<std::string>();
-  cmd->add_option("files", *files, "Spec files")->required();
-  cmd->add_option("--emit", *emit, "Print an intermediate form instead of the summary: ast")
+  auto [cmd, args] = add_command(app, code, run_check);
+  cmd->add_option("files", args->files, "Spec files")->required();
+  cmd->add_option("--emit", args->emit, "Print an intermediate form instead of the summary: ast")
       ->check(CLI::IsMember({"ast"}));
-  cmd->callback([files, emit, &code] {
-    bool ok = true;
-    for (const auto& path : *files) {
-      try {
-        ok = check_one(path, *emit == "ast") && ok;
-      } catch (const std::exception& e) {  // a bug in hjc, not in the spec: say so, do not crash
-        fmt::print(stderr, "{}: internal error: {}\n", path, e.what());
-        ok = false;
-      }
-    }
-    std::fflush(stdout);
-    code.value = ok ? 0 : 1;
-  });
 }
 
 }  // namespace hjc::cli

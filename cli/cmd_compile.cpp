@@ -2,10 +2,10 @@
 // [--rk K] [--cfl C] [--nodes N | --nodes name=N,...] [--max-memory SIZE]
 // [--every DT] [--precision single|double] [--store-precision single|double] [--bound under] [--quiet]`: parse,
 // check, plan and solve a spec, and write
-// its value function to an .h5 file (runtime/io_hdf5.hpp). Command-line
+// its value function to an .h5 file (runtime/io/value_file.hpp). Command-line
 // settings override the spec's `solve` block. The file appears only when
 // everything succeeded; Ctrl-C stops between time steps and leaves no file.
-#include "compiler/api.hpp"
+#include "compiler/solve.hpp"
 #include "compiler/compile.hpp"
 #include "cli/command.hpp"
 #include "runtime/memory.hpp"
@@ -16,10 +16,8 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -48,14 +46,9 @@ struct CompileArgs {
   std::string store_precision;
   std::string precision;
   bool quiet = false;
+  static constexpr const char* name = "compile";
+  static constexpr const char* description = "Compile a spec into its value function (.h5)";
 };
-
-std::atomic<bool> g_interrupted{false};
-
-extern "C" void on_sigint(int) {
-  g_interrupted.store(true);
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C kills at once
-}
 
 std::string format_seconds(double s) {
   if (!std::isfinite(s) || s < 0) return "?";
@@ -151,6 +144,15 @@ void parse_nodes(const std::string& text, SolveOptions& opts) {
   }
 }
 
+/// --every: a finite time step > 0 (CLI11's check: a message, or "" when fine).
+std::string time_step_check(const std::string& text) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !std::isfinite(v) || !(v > 0))
+    return fmt::format("'{}' is not a time step > 0 (e.g. --every 0.1)", text);
+  return {};
+}
+
 /// User + system CPU time of this process (all threads): on a shared machine
 /// the honest companion of the wall time.
 double cpu_seconds() {
@@ -218,51 +220,46 @@ int interrupted(const std::string& out) {
   return 130;
 }
 
+/// What a compile that failed says, where the common rule does not do: an
+/// interrupted solve (exit 130), a plan refused for memory (what to change),
+/// a failure once the output file is known (it was not written).
+std::optional<int> compile_failed(const std::exception& e, const std::string& out, bool solving, bool quiet,
+                                  bool memory_limit) {
+  if (dynamic_cast<const DiagnosticError*>(&e)) return std::nullopt;
+  const auto* solve = dynamic_cast<const SolveFailure*>(&e);
+  if (solve && ::isatty(2) && !quiet && !solve->memory) fmt::print(stderr, "\n");
+  if ((solve && solve->interrupted) || SigintFlag::interrupted()) return interrupted(out);
+  if (solve && solve->memory)
+    return fail("compile", fmt::format("{}; use --nodes for a coarser grid, fewer snapshots (a larger --every){}",
+                                       e.what(), memory_limit ? " or raise --max-memory" : ""));
+  if (solve || (!out.empty() && solving)) return fail("compile", fmt::format("{}; {} was not written", e.what(), out));
+  return fail("compile", e.what());
+}
+
 int run_compile(const CompileArgs& args) {
   const auto wall_start = std::chrono::steady_clock::now();
-  auto fail = [](const std::string& msg) {
-    fmt::print(stderr, "hjc compile: error: {}\n", msg);
-    return 1;
-  };
   CompileRequest request;
-  try {
-    request = request_from(args);
-  } catch (const std::exception& e) {
-    return fail(e.what());
-  }
   std::optional<ProgressPrinter> printer;
   std::string out = args.output;  // where the file goes, once known
-  request.before_solve = [&](const Compiled& c) {
-    fmt::print(stderr, "{}", render(c.warnings, c.model.source.get()));
-    out = c.output_path;
-    printer.emplace(args.quiet, static_cast<std::size_t>(c.settings.solver.rk_order));
+  std::optional<SigintFlag> sigint;
+  const OwnRule own = [&](const std::exception& e) {
+    return compile_failed(e, out, printer.has_value(), args.quiet, request.solve.max_memory_bytes != 0);
   };
-  request.solve.progress = [&printer](const SolveProgress& p) { (*printer)(p); };
-  request.solve.stop_requested = [] { return g_interrupted.load(); };
-  g_interrupted.store(false);
-  auto old_handler = std::signal(SIGINT, on_sigint);
-  struct RestoreSignal {
-    decltype(old_handler) h;
-    ~RestoreSignal() { std::signal(SIGINT, h); }
-  } restore{old_handler};
-
   Compiled c;
-  try {
+  const int failed = run_guarded("compile", [&] {
+    request = request_from(args);
+    request.before_solve = [&](const Compiled& planned) {
+      fmt::print(stderr, "{}", render(planned.warnings, planned.model.source.get()));
+      out = planned.output_path;
+      printer.emplace(args.quiet, static_cast<std::size_t>(planned.settings.solver.rk_order));
+    };
+    request.solve.progress = [&printer](const SolveProgress& p) { (*printer)(p); };
+    request.solve.stop_requested = [] { return SigintFlag::interrupted(); };
+    sigint.emplace();
     c = compile(request);
-  } catch (const DiagnosticError& e) {
-    fmt::print(stderr, "{}", e.render());
-    return 1;
-  } catch (const SolveFailure& e) {
-    if (::isatty(2) && !args.quiet && !e.memory) fmt::print(stderr, "\n");
-    if (e.interrupted || g_interrupted.load()) return interrupted(out);
-    if (e.memory)
-      return fail(fmt::format("{}; use --nodes for a coarser grid, fewer snapshots (a larger --every){}", e.what(),
-                              request.solve.max_memory_bytes ? " or raise --max-memory" : ""));
-    return fail(fmt::format("{}; {} was not written", e.what(), out));
-  } catch (const std::exception& e) {
-    if (g_interrupted.load()) return interrupted(out);
-    return fail(out.empty() || !printer ? e.what() : fmt::format("{}; {} was not written", e.what(), out));
-  }
+    return 0;
+  }, Others::error, own);
+  if (failed != 0) return failed;
   if (!args.quiet) print_summary(c, std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
   if (!args.quiet) fmt::print("wrote {}\n", c.output_path);
   return 0;
@@ -271,13 +268,12 @@ int run_compile(const CompileArgs& args) {
 }  // namespace
 
 void add_compile_command(CLI::App& app, ExitCode& code) {
-  auto args = std::make_shared<CompileArgs>();
-  auto* cmd = app.add_subcommand("compile", "Compile a spec into its value function (.h5)");
-  cmd->add_option("file", args->file, "Spec file")->required();
-  cmd->add_option("--spec", args->spec, "Which spec of the file (needed when it has several)");
+  auto [cmd, args] = add_command(app, code, run_compile);
+  add_spec_file(*cmd, args->file);
+  add_spec_choice(*cmd, args->spec);
   cmd->add_option("-o,--output", args->output, "Output file (default: the spec's `output` file, else next to the spec: drone.stl -> drone.h5)");
   cmd->add_option("--threads", args->threads, "Worker threads (default: the spec's `threads`, else all cores; results do not depend on it)");
-  cmd->add_option("--scheme", args->scheme, "Spatial scheme")->check(CLI::IsMember({"weno5", "eno3", "eno2", "upwind1"}));
+  cmd->add_option("--scheme", args->scheme, "Spatial scheme")->check(CLI::IsMember(scheme_choices(/*best_first=*/true)));
   cmd->add_option("--rk", args->rk, "TVD Runge-Kutta order")->check(CLI::IsMember({1, 2, 3}));
   cmd->add_option("--cfl", args->cfl, "CFL number in (0, 1]")->check(CLI::Range(1e-6, 1.0));
   cmd->add_option("--nodes", args->nodes, "Grid nodes: N for every axis, or name=N,... per axis");
@@ -285,13 +281,7 @@ void add_compile_command(CLI::App& app, ExitCode& code) {
   cmd->add_option("--every", args->every,
                   "Snapshots every DT in each stage's slice, plus its ends (replaces the spec's `output ... at` / "
                   "`every`; default: every horizon/40)")
-      ->check([](const std::string& text) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        if (text.empty() || *end != '\0' || !std::isfinite(v) || !(v > 0))
-          return fmt::format("'{}' is not a time step > 0 (e.g. --every 0.1)", text);
-        return {};
-      });
+      ->check(time_step_check);
   cmd->add_option("--store-precision", args->store_precision,
                   "Value arrays in the file as double (float64) or single (float32: half the size); default: the "
                   "precision V is computed in (--precision)")
@@ -301,17 +291,10 @@ void add_compile_command(CLI::App& app, ExitCode& code) {
                   "its error: docs/accuracy.md). The file then stores it in the same precision unless "
                   "--store-precision or the spec's `store` says otherwise")
       ->check(CLI::IsMember({"single", "double"}));
-  cmd->add_option("--max-memory-tasks", args->max_memory_tasks,
-                  "The most reach tasks a conjunction may have (its memory solves 2^k value functions)")
-      ->check(CLI::Range(1, 16));
-  cmd->add_option("--clock-samples", args->clock_samples,
-                  "Hand-over times sampled per nested-target window where an outer G still runs at the hand-over "
-                  "(the value is from below by the change of what remains of the G over one step; docs/exactness.md)")
-      ->check(CLI::Range(1, 4096));
+  add_planner_limits(*cmd, args->max_memory_tasks, args->clock_samples);
   cmd->add_option("--bound", args->bound, "Allow a sound bound where no exact plan exists")
       ->check(CLI::IsMember({"under"}));
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing but errors: no progress, summary or `wrote FILE` line");
-  cmd->callback([args, &code] { code.value = run_compile(*args); });
 }
 
 }  // namespace hjc::cli

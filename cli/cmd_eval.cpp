@@ -37,13 +37,9 @@ struct EvalArgs {
   double time = 0.0;
   bool json = false;
   std::optional<std::string> memory;  // --memory a,b: V of that memory state
+  static constexpr const char* name = "eval";
+  static constexpr const char* description = "Evaluate a compiled value function (.h5) at one or many points";
 };
-
-std::string trimmed(std::string s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.erase(s.begin());
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
-  return s;
-}
 
 /// One point to evaluate: its coordinates by name, its time, and where it was given (for messages).
 struct Query {
@@ -206,118 +202,112 @@ void print_table(const std::vector<Result>& rs, const std::vector<std::string>& 
   }
 }
 
-int run_eval(const EvalArgs& args) {
-  auto fail = [](const std::string& msg) {
-    fmt::print(stderr, "hjc eval: error: {}\n", msg);
-    return 1;
-  };
-  if (args.at.empty() && args.points.empty()) return fail("give the point(s): --at name=value,... or --points FILE.csv");
-  // The points first (a usage mistake costs no file read), then V(., 0)
-  // alone unless some point asks for another time.
+/// What the points evaluated to, and what printing them needs.
+struct Evaluated {
+  Solution sol;
+  std::string label;  // --memory: the achieved set's label
+  std::vector<Result> results;
+};
+
+/// --memory: the achieved set's label (an empty list is the empty set).
+std::string memory_label(const Solution& sol, const std::optional<std::string>& memory) {
+  if (!memory) return {};
+  std::vector<std::string> names;
+  if (!trimmed(*memory).empty())
+    for (const auto& n : split_csv(*memory)) names.push_back(n);
+  return sol.memory_label(names);
+}
+
+/// V and grad V at one point (of the memory state `label` with --memory).
+Result evaluate(const Solution& sol, const Query& q, const std::string& label, bool memory) {
+  Result r;
+  r.t = q.t;
+  r.x = sol.point(q.coords);
+  if (!memory) {
+    r.v = sol.value(r.x, q.t);
+    r.g = sol.gradient(r.x, q.t);
+  } else if (const auto k = sol.memory_stage_at(label, q.t)) {
+    r.v = sol.stage_value(*k, r.x, q.t);
+    r.g = sol.stage_gradient(*k, r.x, q.t);
+  } else if (sol.memory_done(label)) {  // every task of a disjunct achieved: nothing remains
+    r.v = std::numeric_limits<double>::infinity();
+    r.g = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(r.x.size()));
+  } else {
+    throw std::invalid_argument(fmt::format("no value of memory state {} is stored at t = {:g} (a task it "
+                                            "lacks can no longer be achieved then, or one it holds not yet)",
+                                            label, q.t));
+  }
+  r.verdict = hjc::verdict(r.v, sol.is_bound());
+  return r;
+}
+
+/// The points first (a usage mistake costs no file read), then V(., 0)
+/// alone unless some point asks for another time, then each point.
+Evaluated evaluate_all(const EvalArgs& args) {
   std::vector<Query> queries;
-  try {
-    for (const auto& item : args.at) queries.push_back(parse_at(item, args.time));
-  } catch (const std::exception& e) {
-    return fail(e.what());
+  for (const auto& item : args.at) queries.push_back(parse_at(item, args.time));
+  if (!args.points.empty()) {
+    // the header is checked against the file's states: read those first (cheap: no stages)
+    const auto names = Solution::load(args.file, /*with_stages=*/false).axis_names();
+    auto more = read_points(args.points, names, args.time);
+    queries.insert(queries.end(), more.begin(), more.end());
   }
   bool other_times = args.time != 0.0;
-  Solution sol;
-  try {
-    if (!args.points.empty()) {
-      // the header is checked against the file's states: read those first (cheap: no stages)
-      const auto names = Solution::load(args.file, /*with_stages=*/false).axis_names();
-      auto more = read_points(args.points, names, args.time);
-      queries.insert(queries.end(), more.begin(), more.end());
-    }
-    for (const auto& q : queries) other_times = other_times || q.t != 0.0;
-    sol = Solution::load(args.file, /*with_stages=*/other_times || args.memory.has_value());
-  } catch (const rt::ValueFileError& e) {
-    return fail(e.what());
-  } catch (const std::exception& e) {
-    return fail(e.what());
-  }
-  // --memory: the achieved set's label (an empty list is the empty set)
-  std::string label;
-  try {
-    if (args.memory) {
-      std::vector<std::string> names;
-      if (!trimmed(*args.memory).empty())
-        for (const auto& n : split_csv(*args.memory)) names.push_back(n);
-      label = sol.memory_label(names);
-    }
-  } catch (const rt::ValueFileError& e) {
-    return fail(e.what());
-  } catch (const std::exception& e) {
-    return fail(e.what());
-  }
-  std::vector<Result> results;
-  for (const auto& q : queries) {
-    Result r;
-    r.t = q.t;
-    try {
-      r.x = sol.point(q.coords);
-      if (args.memory) {
-        const auto k = sol.memory_stage_at(label, q.t);
-        if (!k && sol.memory_done(label)) {  // every task of a disjunct achieved: nothing remains
-          r.v = std::numeric_limits<double>::infinity();
-          r.g = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(r.x.size()));
-        } else if (!k) {
-          throw std::invalid_argument(fmt::format("no value of memory state {} is stored at t = {:g} (a task it "
-                                                  "lacks can no longer be achieved then, or one it holds not yet)",
-                                                  label, q.t));
-        } else {
-          r.v = sol.stage_value(*k, r.x, q.t);
-          r.g = sol.stage_gradient(*k, r.x, q.t);
-        }
-      } else {
-        r.v = sol.value(r.x, q.t);
-        r.g = sol.gradient(r.x, q.t);
-      }
-    } catch (const std::exception& e) {
-      return fail(queries.size() == 1 && !args.at.empty() ? fmt::format("{}: {}", args.file, e.what())
-                                                          : fmt::format("{}: {}: {}", args.file, q.where, e.what()));
-    }
-    r.verdict = hjc::verdict(r.v, sol.is_bound());
-    results.push_back(std::move(r));
-  }
-  const auto names = sol.axis_names();
+  for (const auto& q : queries) other_times = other_times || q.t != 0.0;
+  Evaluated e;
+  e.sol = Solution::load(args.file, /*with_stages=*/other_times || args.memory.has_value());
+  e.label = memory_label(e.sol, args.memory);
+  const bool one = queries.size() == 1 && !args.at.empty();
+  for (const auto& q : queries)
+    e.results.push_back(as_input([&] { return evaluate(e.sol, q, e.label, args.memory.has_value()); },
+                                 one ? args.file : fmt::format("{}: {}", args.file, q.where)));
+  return e;
+}
+
+void print_results(const Evaluated& e, const EvalArgs& args) {
+  const auto names = e.sol.axis_names();
   const bool one = args.at.size() == 1 && args.points.empty();
-  if (args.json) {
-    if (one) {
-      fmt::print("{}\n", to_json(results[0], names, sol, args.file, label).dump());
-    } else {
-      nlohmann::json all = nlohmann::json::array();
-      for (const auto& r : results) all.push_back(to_json(r, names, sol, args.file, label));
-      fmt::print("{}\n", all.dump());
-    }
-    return 0;
+  if (args.json && one) {
+    fmt::print("{}\n", to_json(e.results[0], names, e.sol, args.file, e.label).dump());
+  } else if (args.json) {
+    nlohmann::json all = nlohmann::json::array();
+    for (const auto& r : e.results) all.push_back(to_json(r, names, e.sol, args.file, e.label));
+    fmt::print("{}\n", all.dump());
+  } else if (one) {
+    print_one(e.results[0], names, e.sol, e.label);
+  } else {
+    print_table(e.results, names);
   }
-  if (one)
-    print_one(results[0], names, sol, label);
-  else
-    print_table(results, names);
+}
+
+int run_eval(const EvalArgs& args) {
+  if (args.at.empty() && args.points.empty())
+    return fail("eval", "give the point(s): --at name=value,... or --points FILE.csv");
+  Evaluated evaluated;
+  const int failed = run_guarded("eval", [&] {
+    evaluated = evaluate_all(args);
+    return 0;
+  });
+  if (failed != 0) return failed;
+  print_results(evaluated, args);
   return 0;
 }
 
 }  // namespace
 
 void add_eval_command(CLI::App& app, ExitCode& code) {
-  auto args = std::make_shared<EvalArgs>();
-  auto* cmd = app.add_subcommand("eval", "Evaluate a compiled value function (.h5) at one or many points");
-  cmd->add_option("file", args->file, "Value-function file written by `hjc compile`")->required();
-  cmd->add_option("--at", args->at,
-                  "A point: name=value for every state, comma-separated (px=-5,py=0); repeat --at for several points")
-      ->allow_extra_args(false);
+  auto [cmd, args] = add_value_command(app, code, run_eval);
+  add_repeated(*cmd, "--at", args->at,
+               "A point: name=value for every state, comma-separated (px=-5,py=0); repeat --at for several points");
   cmd->add_option("--points", args->points,
                   "A CSV file of points: a header of state names (and optionally t), then one point a row");
-  cmd->add_option("--time", args->time, "Time t of V(x, t) (default 0; between stored snapshots: linear in t)");
+  add_value_time(*cmd, args->time);
   cmd->add_option("--memory", args->memory,
                   "For a conjunction of reach tasks: V of the memory state where these tasks (comma-separated names, "
                   "as `hjc plan` lists them) are achieved; default: none achieved (the spec's value)");
   cmd->add_flag("--json", args->json,
                 "Print JSON: one object for one --at, else an array of one object a point (value, time, point, "
                 "satisfiable, gradient, ...)");
-  cmd->callback([args, &code] { code.value = run_eval(*args); });
 }
 
 }  // namespace hjc::cli

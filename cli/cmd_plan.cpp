@@ -5,8 +5,8 @@
 // lowered plan instead (lower.hpp: the runtime source of every tube, on the
 // grid of the spec's `solve` block). Exit 0 planned, 1 diagnostics (syntax,
 // check, or "not exactly decomposable"), 2 usage.
-#include "compiler/api.hpp"
-#include "compiler/build/build_model.hpp"
+#include "compiler/solve.hpp"
+#include "compiler/lower/memory_budget.hpp"
 #include "cli/command.hpp"
 #include "compiler/lower/lower.hpp"
 #include "compiler/plan/planner.hpp"
@@ -19,85 +19,91 @@
 
 namespace hjc::cli {
 
+namespace {
+
+struct PlanArgs {
+  std::string file, spec, format = "text", bound, emit = "plan";
+  std::size_t max_memory_tasks = PlanOptions{}.max_memory_tasks;
+  std::size_t clock_samples = PlanOptions{}.clock_samples;
+  static constexpr const char* name = "plan";
+  static constexpr const char* description = "Plan a spec: the chain of GRA stages its value is computed with";
+};
+
+/// What is printed of the plans, in the order planned.
+struct Printed {
+  nlohmann::json json = nlohmann::json::array();  // --format json: printed at the end
+  std::size_t count = 0;
+};
+
+/// Plans one spec; prints its warnings and the plan (or keeps its JSON).
+void print_plan(const PlanArgs& args, const Model& model, const ParseResult& parsed, const std::string& name,
+                const PlanOptions& options, Printed& printed) {
+  Plan p = plan(model, name, options);
+  std::vector<Diagnostic> warnings = p.warnings;
+  if (auto w = memory_warning(model, p)) warnings.push_back(*w);
+  fmt::print(stderr, "{}", render(warnings, parsed.source.get()));
+  if (args.emit == "lowered") {
+    const ResolvedSettings settings = resolve_settings(model, name, SolveOptions{});
+    fmt::print("{}{}", printed.count ? "\n" : "",
+               to_text(lower(model, p, {settings.axes, settings.output_times, settings.output_every})));
+  } else if (args.format == "json")
+    printed.json.push_back(to_json(p));
+  else if (args.format == "dot")
+    fmt::print("{}", to_dot(p));
+  else
+    fmt::print("{}{}", printed.count ? "\n" : "", to_text(p));
+  ++printed.count;
+}
+
+/// Every spec is planned; the ones that fail report their diagnostics
+/// (exit 1). The file's own errors: exit 1; anything else is an internal error.
+int run_plan(const PlanArgs& args) {
+  if (args.emit == "lowered" && args.format != "text") {
+    fmt::print(stderr, "error: --emit lowered has a text form only (drop --format {})\n", args.format);
+    return 2;
+  }
+  return run_guarded("plan", [&] {
+    const ParseResult parsed = parse_file(args.file);
+    const Model model = checked_model(parsed);
+    PlanOptions options;
+    options.bound_under = args.bound == "under";
+    options.max_memory_tasks = args.max_memory_tasks;
+    options.clock_samples = args.clock_samples;
+    std::vector<std::string> names;
+    if (!args.spec.empty())
+      names.push_back(args.spec);
+    else
+      for (auto& s : model.specs) names.push_back(s.name);
+    std::vector<Diagnostic> failed;
+    Printed printed;
+    for (const auto& name : names) {
+      try {
+        print_plan(args, model, parsed, name, options, printed);
+      } catch (const DiagnosticError& e) {  // not a failure of the command: the next spec is planned
+        failed.insert(failed.end(), e.diagnostics().begin(), e.diagnostics().end());
+      }
+    }
+    if (args.format == "json" && printed.count)
+      fmt::print("{}\n", (printed.json.size() == 1 ? printed.json[0] : printed.json).dump(2));
+    if (!failed.empty()) fmt::print(stderr, "{}", render(failed, parsed.source.get()));
+    return failed.empty() ? 0 : 1;
+  }, Others::internal);
+}
+
+}  // namespace
+
 void add_plan_command(CLI::App& app, ExitCode& code) {
-  auto* cmd = app.add_subcommand("plan", "Plan a spec: the chain of GRA stages its value is computed with");
-  struct Args {
-    std::string file, spec, format = "text", bound, emit = "plan";
-    std::size_t max_memory_tasks = PlanOptions{}.max_memory_tasks;
-    std::size_t clock_samples = PlanOptions{}.clock_samples;
-  };
-  auto args = std::make_shared<Args>();
-  cmd->add_option("file", args->file, "Spec file")->required();
+  auto [cmd, args] = add_command(app, code, run_plan);
+  add_spec_file(*cmd, args->file);
   cmd->add_option("--spec", args->spec, "The spec to plan (default: every spec in the file)");
   cmd->add_option("--format", args->format, "Output format")->check(CLI::IsMember({"text", "dot", "json"}));
   cmd->add_option("--bound", args->bound,
                   "`under`: plan disjunctions that are not exactly decomposable as the sound under-approximation "
                   "max(V1, V2), marked as a bound")
       ->check(CLI::IsMember({"under"}));
-  cmd->add_option("--max-memory-tasks", args->max_memory_tasks,
-                  "The most reach tasks a conjunction may have (its memory solves 2^k value functions)")
-      ->check(CLI::Range(1, 16));
-  cmd->add_option("--clock-samples", args->clock_samples,
-                  "Hand-over times sampled per nested-target window where an outer G still runs at the hand-over "
-                  "(the value is from below by the change of what remains of the G over one step; docs/exactness.md)")
-      ->check(CLI::Range(1, 4096));
+  add_planner_limits(*cmd, args->max_memory_tasks, args->clock_samples);
   cmd->add_option("--emit", args->emit, "What to print: the plan, or the lowered plan (text only)")
       ->check(CLI::IsMember({"plan", "lowered"}));
-  cmd->callback([args, &code] {
-    if (args->emit == "lowered" && args->format != "text") {
-      fmt::print(stderr, "error: --emit lowered has a text form only (drop --format {})\n", args->format);
-      code.value = 2;
-      return;
-    }
-    auto parsed = parse_file(args->file);
-    if (!parsed.ok()) {
-      fmt::print(stderr, "{}", render(parsed.diagnostics, parsed.source.get()));
-      code.value = 1;
-      return;
-    }
-    try {
-      Model model = build_model(*parsed.file);
-      PlanOptions options;
-      options.bound_under = args->bound == "under";
-      options.max_memory_tasks = args->max_memory_tasks;
-      options.clock_samples = args->clock_samples;
-      std::vector<std::string> names;
-      if (!args->spec.empty())
-        names.push_back(args->spec);
-      else
-        for (auto& s : model.specs) names.push_back(s.name);
-      // every spec is planned; the ones that fail report their diagnostics
-      nlohmann::json all = nlohmann::json::array();
-      std::vector<Diagnostic> failed;
-      std::size_t printed = 0;
-      for (const auto& name : names) {
-        try {
-          Plan p = plan(model, name, options);
-          std::vector<Diagnostic> warnings = p.warnings;
-          if (auto w = memory_warning(model, p)) warnings.push_back(*w);
-          fmt::print(stderr, "{}", render(warnings, parsed.source.get()));
-          if (args->emit == "lowered") {
-            const ResolvedSettings settings = resolve_settings(model, name, SolveOptions{});
-            fmt::print("{}{}", printed ? "\n" : "", to_text(lower(model, p, {settings.axes, settings.output_times, settings.output_every})));
-          } else if (args->format == "json")
-            all.push_back(to_json(p));
-          else if (args->format == "dot")
-            fmt::print("{}", to_dot(p));
-          else
-            fmt::print("{}{}", printed ? "\n" : "", to_text(p));
-          ++printed;
-        } catch (const DiagnosticError& e) {
-          failed.insert(failed.end(), e.diagnostics().begin(), e.diagnostics().end());
-        }
-      }
-      if (args->format == "json" && printed) fmt::print("{}\n", (all.size() == 1 ? all[0] : all).dump(2));
-      if (!failed.empty()) fmt::print(stderr, "{}", render(failed, parsed.source.get()));
-      code.value = failed.empty() ? 0 : 1;
-    } catch (const DiagnosticError& e) {
-      fmt::print(stderr, "{}", render(e.diagnostics(), parsed.source.get()));
-      code.value = 1;
-    }
-  });
 }
 
 }  // namespace hjc::cli

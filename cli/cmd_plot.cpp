@@ -10,6 +10,8 @@
 #include <fmt/format.h>
 
 #include <memory>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -25,19 +27,27 @@ struct PlotArgs {
   std::string overlay;
   std::string size = "800x640";
   std::string output;
+  static constexpr const char* name = "plot";
+  static constexpr const char* description =
+      "Draw a compiled value function (.h5): a 2-D slice or a 1-D line, as PNG/SVG/PDF";
 };
 
+/// Exit 2 for usage (the slice, the size, the output's format: PlotError's
+/// usage()), 1 for the input; an error that is not PlotError's names the file.
 int run_plot(const PlotArgs& args) {
-  try {
+  const OwnRule plot_rule = [&args](const std::exception& e) -> std::optional<int> {
+    if (const auto* p = dynamic_cast<const plot::PlotError*>(&e)) return fail("plot", e.what(), p->usage() ? 2 : 1);
+    if (dynamic_cast<const UsageError*>(&e)) return std::nullopt;
+    return fail("plot", fmt::format("{}: {}", args.file, e.what()));
+  };
+  return run_guarded("plot", [&] {
     plot::Options o;
     o.output = args.output;
-    try {
+    o.slice = as_usage<std::invalid_argument>([&] {
       Assignments slice;
       for (const auto& item : args.slice) parse_assignments(item, "--slice", slice);
-      o.slice = slice;
-    } catch (const std::invalid_argument& e) {
-      throw plot::PlotError(e.what(), /*usage=*/true);
-    }
+      return slice;
+    });
     o.time = args.time;
     o.traces = args.traces;
     o.overlay = args.overlay;
@@ -45,30 +55,20 @@ int run_plot(const PlotArgs& args) {
     for (const auto& note : plot::plot(args.file, o)) fmt::print(stderr, "hjc plot: warning: {}\n", note);
     fmt::print("wrote {} ({}x{}, t = {:g})\n", args.output, o.width, o.height, o.time);
     return 0;
-  } catch (const plot::PlotError& e) {
-    fmt::print(stderr, "hjc plot: error: {}\n", e.what());
-    return e.usage() ? 2 : 1;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "hjc plot: error: {}: {}\n", args.file, e.what());
-    return 1;
-  }
+  }, Others::error, plot_rule);
 }
 
 }  // namespace
 
 void add_plot_command(CLI::App& app, ExitCode& code) {
-  auto args = std::make_shared<PlotArgs>();
-  auto* cmd = app.add_subcommand("plot", "Draw a compiled value function (.h5): a 2-D slice or a 1-D line, as PNG/SVG/PDF");
-  cmd->add_option("file", args->file, "Value-function file written by `hjc compile`")->required();
-  cmd->add_option("--slice", args->slice,
-                  "Fix the other axes: name=value, comma-separated (th=0.5); the two (or one) left free are drawn")
-      ->allow_extra_args(false);
-  cmd->add_option("--time", args->time, "Time t of V(x, t) (default 0; between stored snapshots: linear in t)");
-  cmd->add_option("--trace", args->traces, "A trace CSV to draw on top (repeatable)")->allow_extra_args(false);
+  auto [cmd, args] = add_value_command(app, code, run_plot);
+  add_repeated(*cmd, "--slice", args->slice,
+               "Fix the other axes: name=value, comma-separated (th=0.5); the two (or one) left free are drawn");
+  add_value_time(*cmd, args->time);
+  add_repeated(*cmd, "--trace", args->traces, "A trace CSV to draw on top (repeatable)");
   cmd->add_option("--overlay", args->overlay, "Another .h5 on the same axes: its V = 0 is drawn dashed");
   cmd->add_option("--size", args->size, "Picture size WIDTHxHEIGHT in pixels (PDF: points; default 800x640)");
   cmd->add_option("-o,--output", args->output, "The picture: .png, .svg or .pdf")->required();
-  cmd->callback([args, &code] { code.value = run_plot(*args); });
 }
 
 }  // namespace hjc::cli

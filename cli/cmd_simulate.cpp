@@ -14,6 +14,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -28,93 +29,83 @@ struct SimulateArgs {
   std::string dt;
   std::string output;
   bool json = false;
+  static constexpr const char* name = "simulate";
+  static constexpr const char* description = "Simulate the closed loop of a compiled spec (.h5) and monitor the spec";
 };
 
 nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
+void print_json(const SimulateArgs& args, const Solution& sol, const SimulationOptions& opts, const Simulation& sim,
+                double rob) {
+  nlohmann::json j;
+  j["robustness"] = json_number(rob);
+  j["satisfied"] = rob > 0.0;
+  j["value_at_start"] = json_number(sim.value_at_start);
+  j["samples"] = sim.trace.samples();
+  j["trace"] = args.output.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.output);
+  j["spec"] = sol.spec_name();
+  j["disturbance"] = opts.disturbance.describe();
+  j["dt"] = sim.dt;
+  j["choice"] = sim.choice;
+  j["left_grid"] = sim.left_grid;
+  j["events"] = nlohmann::json::array();
+  for (const auto& e : sim.events) j["events"].push_back({{"t", e.t}, {"text", e.text}});
+  fmt::print("{}\n", j.dump());
+}
+
+void print_text(const SimulateArgs& args, const Solution& sol, const SimulationOptions& opts, const Simulation& sim,
+                const std::vector<double>& x0, double rob) {
+  std::vector<std::string> start;
+  for (std::size_t k = 0; k < x0.size(); ++k) start.push_back(fmt::format("{} = {:g}", sol.axes()[k].name, x0[k]));
+  fmt::print("{} from {}: V = {:.4g}; disturbance {}, dt {:.4g}, {} samples to t = {:g}\n", sol.spec_name(),
+             fmt::join(start, ", "), sim.value_at_start, opts.disturbance.describe(), sim.dt, sim.trace.samples(),
+             sim.trace.time().back());
+  if (!sim.choice.empty()) fmt::print("  the controller {}\n", sim.choice);
+  for (const auto& e : sim.events) fmt::print("  t = {:.4g}: {}\n", e.t, e.text);
+  fmt::print("robustness {:.6g}: {}\n", rob,
+             rob > 0.0 ? "satisfied" : rob < 0.0 ? "violated" : "on the boundary (robustness 0: not satisfied)");
+  if (!args.output.empty()) fmt::print("wrote {}\n", args.output);
+}
+
 int run_simulate(const SimulateArgs& args) {
-  auto fail = [](const std::string& what) {
-    fmt::print(stderr, "hjc simulate: error: {}\n", what);
-    return 1;
-  };
-  SimulationOptions opts;
-  Assignments from;
-  try {
-    for (const auto& f : args.from) parse_assignments(f, "--from", from);
-    if (!args.dt.empty()) {
-      opts.dt = parse_number(args.dt, "--dt");
-      if (opts.dt <= 0) throw std::invalid_argument(fmt::format("--dt: {} is not a positive step", args.dt));
-    }
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "hjc simulate: error: {}\n", e.what());
-    return 2;
-  }
-  Solution sol;
-  try {
-    sol = Solution::load(args.file);
-  } catch (const std::exception& e) {
-    return fail(e.what());
-  }
-  try {
+  return run_guarded("simulate", [&] {
+    SimulationOptions opts;
+    const Assignments from = as_usage([&] {
+      Assignments start;
+      for (const auto& f : args.from) parse_assignments(f, "--from", start);
+      if (!args.dt.empty()) {
+        opts.dt = parse_number(args.dt, "--dt");
+        if (opts.dt <= 0) throw std::invalid_argument(fmt::format("--dt: {} is not a positive step", args.dt));
+      }
+      return start;
+    });
+    Solution sol = Solution::load(args.file);
     opts.disturbance = DisturbancePolicy::parse(args.disturbance);
     const std::vector<double> x0 = sol.point(std::map<std::string, double>(from.begin(), from.end()));
     PlanController controller(sol);
     Simulation sim = simulate(controller, x0, opts);
     const double rob = robustness(sol.model(), sol.spec_name(), sim.trace);
     if (!args.output.empty()) write_trace_csv(args.output, sim.trace);
-    const bool satisfied = rob > 0.0;
-    if (args.json) {
-      nlohmann::json j;
-      j["robustness"] = json_number(rob);
-      j["satisfied"] = satisfied;
-      j["value_at_start"] = json_number(sim.value_at_start);
-      j["samples"] = sim.trace.samples();
-      j["trace"] = args.output.empty() ? nlohmann::json(nullptr) : nlohmann::json(args.output);
-      j["spec"] = sol.spec_name();
-      j["disturbance"] = opts.disturbance.describe();
-      j["dt"] = sim.dt;
-      j["choice"] = sim.choice;
-      j["left_grid"] = sim.left_grid;
-      j["events"] = nlohmann::json::array();
-      for (const auto& e : sim.events) j["events"].push_back({{"t", e.t}, {"text", e.text}});
-      fmt::print("{}\n", j.dump());
-      return 0;
-    }
-    std::vector<std::string> start;
-    for (std::size_t k = 0; k < x0.size(); ++k) start.push_back(fmt::format("{} = {:g}", sol.axes()[k].name, x0[k]));
-    fmt::print("{} from {}: V = {:.4g}; disturbance {}, dt {:.4g}, {} samples to t = {:g}\n", sol.spec_name(),
-               fmt::join(start, ", "), sim.value_at_start, opts.disturbance.describe(), sim.dt, sim.trace.samples(),
-               sim.trace.time().back());
-    if (!sim.choice.empty()) fmt::print("  the controller {}\n", sim.choice);
-    for (const auto& e : sim.events) fmt::print("  t = {:.4g}: {}\n", e.t, e.text);
-    fmt::print("robustness {:.6g}: {}\n", rob,
-               satisfied ? "satisfied" : rob < 0.0 ? "violated" : "on the boundary (robustness 0: not satisfied)");
-    if (!args.output.empty()) fmt::print("wrote {}\n", args.output);
+    if (args.json)
+      print_json(args, sol, opts, sim, rob);
+    else
+      print_text(args, sol, opts, sim, x0, rob);
     return 0;
-  } catch (const DiagnosticError& e) {
-    fmt::print(stderr, "{}", e.render());
-    return 1;
-  } catch (const std::exception& e) {
-    return fail(e.what());
-  }
+  });
 }
 
 }  // namespace
 
 void add_simulate_command(CLI::App& app, ExitCode& code) {
-  auto args = std::make_shared<SimulateArgs>();
-  auto* cmd = app.add_subcommand("simulate", "Simulate the closed loop of a compiled spec (.h5) and monitor the spec");
-  cmd->add_option("file", args->file, "Value-function file written by `hjc compile`")->required();
-  cmd->add_option("--from", args->from, "The start: name=value for every state, comma-separated (px=3,py=3)")
-      ->required()
-      ->allow_extra_args(false);
+  auto [cmd, args] = add_value_command(app, code, run_simulate);
+  add_repeated(*cmd, "--from", args->from, "The start: name=value for every state, comma-separated (px=3,py=3)")
+      ->required();
   cmd->add_option("--disturbance", args->disturbance,
                   "worst (default), zero, random[:SEED] (uniform in D, held for each step) or FILE.csv (columns t, "
                   "d[0], ...)");
   cmd->add_option("--dt", args->dt, "The step (default: the grid's CFL step)");
   cmd->add_option("-o,--output", args->output, "Write the trace CSV here (t, states, u[i], d[k], V, stage)");
   cmd->add_flag("--json", args->json, "Print one JSON object (robustness, satisfied, value_at_start, samples, trace)");
-  cmd->callback([args, &code] { code.value = run_simulate(*args); });
 }
 
 }  // namespace hjc::cli

@@ -53,16 +53,10 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;  // usage error
-  } catch (const std::exception& e) {
+    // --help and --version: printed, exit 0; any other: a usage error, exit 2
+    return app.exit(e) == 0 ? 0 : 2;
+  } catch (const std::exception& e) {  // what a command leaves to main(): a bug in hjc
     fmt::print(stderr, "hjc: internal error: {}\n", e.what());
     return 3;
   }

@@ -10,13 +10,11 @@
 
 namespace hjc::cli {
 
-namespace {
-std::string trim(std::string s) {
+std::string trimmed(std::string s) {
   while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.erase(s.begin());
   while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
   return s;
 }
-}  // namespace
 
 double parse_number(const std::string& text, const std::string& what) {
   const char* begin = text.c_str();
@@ -33,16 +31,16 @@ void parse_assignments(const std::string& text, const std::string& option, Assig
   while (pos <= text.size()) {
     std::size_t comma = text.find(',', pos);
     if (comma == std::string::npos) comma = text.size();
-    const std::string part = trim(text.substr(pos, comma - pos));
+    const std::string part = trimmed(text.substr(pos, comma - pos));
     pos = comma + 1;
     if (part.empty()) continue;
     const auto eq = part.find('=');
     if (eq == std::string::npos || eq == 0)
       throw std::invalid_argument(fmt::format("{}: expected name=value, got '{}'", option, part));
-    const std::string name = trim(part.substr(0, eq));
+    const std::string name = trimmed(part.substr(0, eq));
     for (const auto& [n, v] : into)
       if (n == name) throw std::invalid_argument(fmt::format("{}: {} is given twice", option, name));
-    into.emplace_back(name, parse_number(trim(part.substr(eq + 1)), fmt::format("{} {}", option, name)));
+    into.emplace_back(name, parse_number(trimmed(part.substr(eq + 1)), fmt::format("{} {}", option, name)));
   }
 }
 

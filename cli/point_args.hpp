@@ -1,7 +1,8 @@
 #pragma once
 // Command-line points: "px=1,py=-2" -> (name, value) pairs, and numbers that
-// must be finite. The one parser of every command that takes a point or a
-// slice (eval --at, simulate --from, plot --slice).
+// must be finite (monitor --time, --dt, certify --margin). The one parser of
+// every command that takes a point or a slice (eval --at, simulate --from,
+// plot --slice).
 #include <string>
 #include <utility>
 #include <vector>
@@ -10,6 +11,9 @@ namespace hjc::cli {
 
 /// (name, value) in the order given.
 using Assignments = std::vector<std::pair<std::string, double>>;
+
+/// `s` without the white space at its ends.
+std::string trimmed(std::string s);
 
 /// A finite number; throws std::invalid_argument "WHAT: 'TEXT' is not a finite number".
 double parse_number(const std::string& text, const std::string& what);

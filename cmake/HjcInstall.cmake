@@ -33,13 +33,15 @@ install(TARGETS hjc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Headers keep their folder: include/hjc/<folder>/<file>.hpp. The internal
 # headers of a pass (its working state: *_internal.hpp, the planner's
-# plan_builder.hpp) are not part of the library; the CLI's (cli/) neither.
+# plan_builder.hpp; runtime/io/h5.hpp, the value files' HDF5 helpers, which
+# include hdf5.h) are not part of the library; the CLI's (cli/) neither.
 foreach(dir grammar compiler runtime behaviour)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/
     DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hjc/${dir}
     FILES_MATCHING PATTERN "*.hpp"
     PATTERN "*_internal.hpp" EXCLUDE
-    PATTERN "plan_builder.hpp" EXCLUDE)
+    PATTERN "plan_builder.hpp" EXCLUDE
+    PATTERN "h5.hpp" EXCLUDE)
 endforeach()
 install(FILES ${PROJECT_SOURCE_DIR}/include/hjc/hjc.hpp
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hjc)

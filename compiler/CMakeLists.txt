@@ -15,7 +15,8 @@ add_custom_target(hjc_version_info
 
 add_library(hjc_compiler
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
-  api.cpp
+  settings.cpp
+  solve.cpp
   compile.cpp
   solution.cpp
   solution_control.cpp

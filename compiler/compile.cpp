@@ -91,31 +91,57 @@ std::string verdict(double value, bool bound) {
   return "boundary";
 }
 
-Compiled compile(const CompileRequest& request) {
-  Compiled c;
-  auto parsed = parse_file(request.spec_file);
+namespace {
+
+/// parse, build and plan: the spec file's text -> SpecFile -> Model -> Plan (diagnostics
+/// rendered against the file).
+Model parse_build_plan(const std::string& spec_file, const std::string& spec, const PlanOptions& options, Plan& plan_out) {
+  auto parsed = parse_file(spec_file);
   const auto source = parsed.source;
   try {
-    c.model = build_model(std::move(parsed).take());
-    c.plan = plan(c.model, request.spec.empty() ? default_spec(c.model) : request.spec, request.plan);
+    Model model = build_model(std::move(parsed).take());
+    plan_out = plan(model, spec.empty() ? default_spec(model) : spec, options);
+    return model;
   } catch (const DiagnosticError& e) {
     throw DiagnosticError(e.diagnostics(), source);
   }
-  c.settings = resolve_settings(c.model, c.plan.spec, request.solve);
-  c.warnings = c.model.warnings;
-  c.warnings.insert(c.warnings.end(), c.plan.warnings.begin(), c.plan.warnings.end());
+}
+
+/// What the user is told before the solve: the model's, the plan's and the
+/// settings' warnings, in that order.
+std::vector<Diagnostic> warnings_of(const Compiled& c) {
+  std::vector<Diagnostic> w = c.model.warnings;
+  w.insert(w.end(), c.plan.warnings.begin(), c.plan.warnings.end());
   const auto late = output_time_warnings(c.model, c.plan, c.settings);
-  c.warnings.insert(c.warnings.end(), late.begin(), late.end());
+  w.insert(w.end(), late.begin(), late.end());
+  return w;
+}
+
+/// save: the value file, and its size for the summary.
+void save_pass(Compiled& c, const CompileRequest& request) {
+  c.solution.save(c.output_path, request.solve.stop_requested);
+  std::error_code ec;
+  const auto size = fs::file_size(c.output_path, ec);
+  c.summary.file_bytes = ec ? 0 : static_cast<std::uint64_t>(size);
+}
+
+}  // namespace
+
+// The passes, in order: parse and build (SpecFile -> Model), plan (-> Plan),
+// resolve (the options over the spec's `solve` block -> ResolvedSettings),
+// solve (lowering and the stage solves -> Solution), save (-> the .h5 file).
+// `hjc plan --emit lowered` prints the lowered plan the solve runs.
+Compiled compile(const CompileRequest& request) {
+  Compiled c;
+  c.model = parse_build_plan(request.spec_file, request.spec, request.plan, c.plan);
+  c.settings = resolve_settings(c.model, c.plan.spec, request.solve);
+  c.warnings = warnings_of(c);
   c.output_path = output_path(request.spec_file, c.settings.output_path, request.output);
   if (request.write_file) check_writable(c.output_path, request.spec_file);
   if (request.before_solve) request.before_solve(c);
   c.solution = solve(c.model, c.plan, c.settings, request.solve);
   c.summary = summarize(c.solution);
-  if (!request.write_file) return c;
-  c.solution.save(c.output_path, request.solve.stop_requested);
-  std::error_code ec;
-  const auto size = fs::file_size(c.output_path, ec);
-  c.summary.file_bytes = ec ? 0 : static_cast<std::uint64_t>(size);
+  if (request.write_file) save_pass(c, request);
   return c;
 }
 

@@ -11,7 +11,7 @@
 // std::invalid_argument (the request: options, spec choice, output path),
 // SolveFailure (memory, NaN, interrupted), rt::ValueFileError (writing).
 
-#include "compiler/api.hpp"
+#include "compiler/solve.hpp"
 #include "compiler/model/model.hpp"
 #include "compiler/plan/plan.hpp"
 #include "compiler/plan/planner.hpp"

@@ -1,6 +1,6 @@
 #pragma once
 // Solution: the value function of a compiled spec, in memory or loaded from
-// a .h5 file (runtime/io_hdf5.hpp), and what a user asks of it: the value and
+// a .h5 file (runtime/io/value_file.hpp), and what a user asks of it: the value and
 // its gradient at a point, the verdict, the optimal control.
 //
 // Points are given in the grid's axis order (the spec's `state { ... }`
@@ -12,7 +12,7 @@
 
 #include "runtime/grid.hpp"
 #include "runtime/interpolate.hpp"
-#include "runtime/io_hdf5.hpp"
+#include "runtime/io/value_file.hpp"
 #include "runtime/pointwise.hpp"
 #include "runtime/problem.hpp"
 
@@ -29,6 +29,7 @@
 namespace hjc {
 
 struct Model;
+struct Plan;
 
 /// What the solve cost (filled by solve(); zeros for a loaded file).
 struct SolveStats {
@@ -125,6 +126,13 @@ class Solution {
   /// std::logic_error when there is neither.
   const Model& model() const;
   void set_model(std::shared_ptr<const Model> model);
+  /// The plan the values were computed with: solve() sets it; a loaded
+  /// file re-plans its model once, on first use, with the options its plan
+  /// JSON records (`bound`, `clock_samples`), and checks that the stages'
+  /// slices are the stored ones (std::invalid_argument "recompile the spec
+  /// with this hjc" otherwise). The one place a file is re-planned.
+  const Plan& plan() const;
+  void set_plan(std::shared_ptr<const Plan> plan);
 
   /// A point from "name -> coordinate" (every axis exactly once); throws
   /// std::invalid_argument naming unknown or missing axes.
@@ -148,6 +156,7 @@ class Solution {
 
   rt::ValueFile data_;
   mutable std::shared_ptr<const Model> model_;
+  mutable std::shared_ptr<const Plan> plan_;
   mutable std::shared_ptr<const rt::Dynamics> dynamics_;
   bool attached_ = false;  // dynamics_ came from attach_dynamics()
 };

@@ -6,8 +6,11 @@
 #include "compiler/build/build_model.hpp"
 #include "compiler/model/model.hpp"
 #include "compiler/lower/solve_plan.hpp"
+#include "compiler/plan/planner.hpp"
 #include "grammar/parse.hpp"
 #include "runtime/input_set.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <stdexcept>
@@ -27,6 +30,30 @@ std::vector<double> transpose_times(const std::vector<double>& M, std::size_t n,
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = 0; j < m; ++j) c[j] += M[i * m + j] * p[static_cast<Eigen::Index>(i)];
   return c;
+}
+
+/// A loaded file's plan: its model planned again with the options the
+/// stored plan JSON records, its slices checked against the stored stages.
+Plan replan(const Solution& sol) {
+  const auto& d = sol.data();
+  PlanOptions opts;
+  if (!d.plan_json.empty()) {
+    auto j = nlohmann::json::parse(d.plan_json, nullptr, /*allow_exceptions=*/false);
+    if (j.is_object() && j.value("bound", false)) opts.bound_under = true;
+    if (j.is_object() && j.contains("clock_samples") && j["clock_samples"].is_number_unsigned() &&
+        j["clock_samples"].get<std::size_t>() > 0)
+      opts.clock_samples = j["clock_samples"].get<std::size_t>();
+  }
+  Plan p = hjc::plan(sol.model(), d.spec_name, opts);
+  bool same = p.stages.size() == d.stages.size();
+  for (std::size_t k = 0; same && k < p.stages.size(); ++k)
+    same = std::abs(p.stages[k].t0 - d.stages[k].t0) <= 1e-9 && std::abs(p.stages[k].t1 - d.stages[k].t1) <= 1e-9;
+  if (!same)
+    throw std::invalid_argument(fmt::format(
+        "the plan of `{}` in this hjc ({} stages) does not match the {} stages stored in the file; recompile the "
+        "spec with this hjc",
+        d.spec_name, p.stages.size(), d.stages.size()));
+  return p;
 }
 
 }  // namespace
@@ -49,6 +76,13 @@ const Model& Solution::model() const {
   }
   if (!model_) throw std::logic_error("this solution has no model: it was neither solved from a spec nor loaded from a file with one");
   return *model_;
+}
+
+void Solution::set_plan(std::shared_ptr<const Plan> plan) { plan_ = std::move(plan); }
+
+const Plan& Solution::plan() const {
+  if (!plan_) plan_ = std::make_shared<const Plan>(replan(*this));
+  return *plan_;
 }
 
 const rt::Dynamics& Solution::dynamics() const {

@@ -1,7 +1,5 @@
 // make_figure: the choosing and checking half of `hjc plot` (no PLplot here).
-#include "compiler/build/build_model.hpp"
 #include "compiler/model/model.hpp"
-#include "grammar/parse.hpp"
 #include "plot/plot.hpp"
 #include "runtime/interpolate.hpp"
 
@@ -215,7 +213,7 @@ Figure make_figure(const Solution& sol, const std::string& file, const Options& 
   // The spec's predicates, rebuilt from the spec text the file keeps.
   std::vector<std::pair<std::string, Expr>> preds;
   try {
-    const Model model = build_model(parse_string(data.spec_text, data.spec_source.empty() ? file : data.spec_source).take());
+    const Model& model = sol.model();
     const SpecIR* s = model.find_spec(data.spec_name);
     std::vector<std::string> model_names;
     for (const auto& st : model.system.states) model_names.push_back(st.name);

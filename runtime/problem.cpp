@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 
 namespace hjc::rt {
 
@@ -85,21 +86,34 @@ Dynamics Dynamics::zeros(std::size_t n, std::size_t nu, std::size_t nd) {
   return d;
 }
 
+std::span<const SchemeName> scheme_names() {
+  static constexpr SchemeName names[] = {
+      {"upwind1", Scheme::upwind1}, {"eno2", Scheme::eno2}, {"eno3", Scheme::eno3}, {"weno5", Scheme::weno5}};
+  return names;
+}
+
+std::string scheme_list() {
+  const auto names = scheme_names();
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    out += std::string(i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + std::string(names[i].name);
+  return out;
+}
+
+std::optional<Scheme> find_scheme(std::string_view name) {
+  for (const auto& s : scheme_names())
+    if (s.name == name) return s.scheme;
+  return std::nullopt;
+}
+
 Scheme parse_scheme(const std::string& name) {
-  if (name == "upwind1") return Scheme::upwind1;
-  if (name == "eno2") return Scheme::eno2;
-  if (name == "eno3") return Scheme::eno3;
-  if (name == "weno5") return Scheme::weno5;
-  throw std::invalid_argument("unknown scheme '" + name + "' (expected upwind1, eno2, eno3 or weno5)");
+  if (const auto s = find_scheme(name)) return *s;
+  throw std::invalid_argument("unknown scheme '" + name + "' (expected " + scheme_list() + ")");
 }
 
 const char* to_string(Scheme s) {
-  switch (s) {
-    case Scheme::upwind1: return "upwind1";
-    case Scheme::eno2: return "eno2";
-    case Scheme::eno3: return "eno3";
-    case Scheme::weno5: return "weno5";
-  }
+  for (const auto& n : scheme_names())
+    if (n.scheme == s) return n.name.data();  // the table's literals end in '\0'
   return "?";
 }
 

@@ -25,6 +25,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace hjc::rt {
@@ -170,7 +171,22 @@ struct SolverSettings {
   std::function<void(std::size_t stage, double t, std::size_t steps)> progress;
 };
 
-/// Parses "upwind1" | "eno2" | "eno3" | "weno5"; throws std::invalid_argument.
+/// A scheme and its name.
+struct SchemeName {
+  std::string_view name;
+  Scheme scheme;
+};
+/// Every scheme by name, lowest order first: upwind1, eno2, eno3, weno5. The
+/// one vocabulary of schemes: parse_scheme and to_string here, the spec
+/// language's `scheme` (compiler/model/solve_block.hpp) and the CLI's
+/// --scheme choices are read from it.
+std::span<const SchemeName> scheme_names();
+/// The scheme of that name in scheme_names(), if any.
+std::optional<Scheme> find_scheme(std::string_view name);
+/// The names for a message: "upwind1, eno2, eno3 or weno5".
+std::string scheme_list();
+/// Parses a name of scheme_names(); throws std::invalid_argument "unknown
+/// scheme 'NAME' (expected upwind1, eno2, eno3 or weno5)".
 Scheme parse_scheme(const std::string& name);
 const char* to_string(Scheme s);
 

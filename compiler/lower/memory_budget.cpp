@@ -1,7 +1,7 @@
 // memory_budget: estimate_solve_bytes and the shortfall message (see memory_budget.hpp).
 #include "compiler/lower/memory_budget.hpp"
 
-#include "compiler/api.hpp"
+#include "compiler/settings.hpp"
 #include "compiler/lower/lower.hpp"
 #include "runtime/memory.hpp"
 

@@ -32,13 +32,22 @@ Expr Expr::number(double v, SourceSpan span) {
   return Expr(make(std::move(n)));
 }
 
-Expr Expr::state(std::size_t index, std::string name, SourceSpan span) {
+namespace {
+
+/// A state, control or disturbance: component `index`, printed as `name`.
+Expr indexed_leaf(Op op, std::size_t index, std::string name, SourceSpan span) {
   ExprNode n;
-  n.op = Op::state;
+  n.op = op;
   n.index = index;
   n.name = std::move(name);
   n.span = span;
   return Expr(make(std::move(n)));
+}
+
+}  // namespace
+
+Expr Expr::state(std::size_t index, std::string name, SourceSpan span) {
+  return indexed_leaf(Op::state, index, std::move(name), span);
 }
 
 Expr Expr::time(SourceSpan span) {
@@ -50,21 +59,11 @@ Expr Expr::time(SourceSpan span) {
 }
 
 Expr Expr::control(std::size_t index, std::string name, SourceSpan span) {
-  ExprNode n;
-  n.op = Op::control;
-  n.index = index;
-  n.name = std::move(name);
-  n.span = span;
-  return Expr(make(std::move(n)));
+  return indexed_leaf(Op::control, index, std::move(name), span);
 }
 
 Expr Expr::disturbance(std::size_t index, std::string name, SourceSpan span) {
-  ExprNode n;
-  n.op = Op::disturbance;
-  n.index = index;
-  n.name = std::move(name);
-  n.span = span;
-  return Expr(make(std::move(n)));
+  return indexed_leaf(Op::disturbance, index, std::move(name), span);
 }
 
 Expr Expr::stage_value(std::size_t stage, std::optional<double> at) {

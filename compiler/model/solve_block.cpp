@@ -11,13 +11,7 @@
 
 namespace hjc {
 
-std::optional<rt::Scheme> scheme_named(std::string_view name) {
-  if (name == "weno5") return rt::Scheme::weno5;
-  if (name == "eno3") return rt::Scheme::eno3;
-  if (name == "eno2") return rt::Scheme::eno2;
-  if (name == "upwind1") return rt::Scheme::upwind1;
-  return std::nullopt;
-}
+std::optional<rt::Scheme> scheme_named(std::string_view name) { return rt::find_scheme(name); }
 
 std::optional<int> integrator_named(std::string_view name) {
   if (name == "rk1" || name == "euler") return 1;

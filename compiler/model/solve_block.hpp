@@ -1,8 +1,9 @@
 #pragma once
 // solve_block: a spec file's `solve` blocks as settings, and their vocabulary.
 //
-// The names a `solve` block may use (schemes, integrators, dissipations,
-// thread counts) are read here and nowhere else: validate() reports a name
+// The names a `solve` block may use (schemes, from the runtime's one table
+// rt::scheme_names(); integrators, dissipations, thread counts) are read
+// here and nowhere else: validate() reports a name
 // these functions do not know (its one wording per mistake), the model
 // builder turns each validated block into a SolveBlock, and resolve_settings
 // (api.hpp) merges the blocks with the caller's SolveOptions. Nothing reads
@@ -20,7 +21,7 @@
 
 namespace hjc {
 
-/// `weno5`, `eno3`, `eno2`, `upwind1`.
+/// A name of rt::scheme_names() (`upwind1`, `eno2`, `eno3`, `weno5`).
 std::optional<rt::Scheme> scheme_named(std::string_view name);
 /// `rk1` (or `euler`), `rk2`, `rk3` -> 1, 2, 3.
 std::optional<int> integrator_named(std::string_view name);

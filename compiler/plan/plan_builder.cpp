@@ -28,6 +28,42 @@ double snap(double x, const std::vector<double>& bps) {
   return x;
 }
 
+bool covers(double a, double b, double t0, double t1) { return a <= t0 && t1 <= b && a < b; }
+
+Expr avoid_active(const std::vector<GTerm>& gs, double t0, double t1) {
+  std::vector<Expr> qs;
+  for (auto& g : gs)
+    if (covers(g.a, g.b, t0, t1)) qs.push_back(g.s);
+  return min(qs);
+}
+
+PlanStage avoid_stage(const std::vector<GTerm>& gs, double t0, double t1, std::optional<std::size_t> w_next) {
+  PlanStage s;
+  s.t0 = t0;
+  s.t1 = t1;
+  s.constraint = avoid_active(gs, t0, t1);
+  s.terminal = w_next ? Expr::stage_value(*w_next, t1) : Expr::inf();
+  s.downstream = w_next;
+  return s;
+}
+
+std::vector<double> chain_breakpoints(Builder& b, const std::vector<double>& ends, std::vector<Branch*> branches,
+                                      std::vector<GTerm>& gs, double& B, double& E, Frame fr) {
+  const auto bps = b.breakpoints(ends, std::max(B, E), fr);
+  // window ends as breakpoints (so that the comparisons of the slices are exact)
+  for (Branch* br : branches) {
+    br->a = snap(br->a, bps);
+    br->b = snap(br->b, bps);
+  }
+  for (auto& g : gs) {
+    g.a = snap(g.a, bps);
+    g.b = snap(g.b, bps);
+  }
+  B = snap(B, bps);
+  E = snap(E, bps);
+  return bps;
+}
+
 std::size_t Builder::add_stage(PlanStage s, Citation c, Frame fr) {
   s.id = plan.stages.size();
   s.solve_once = fr == Frame::nested;

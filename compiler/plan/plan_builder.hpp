@@ -112,6 +112,23 @@ struct GTerm {
   Expr s;
 };
 
+/// Whether the window [a, b] (a < b) covers the slice [t0, t1].
+bool covers(double a, double b, double t0, double t1);
+/// min of the G conjuncts whose window covers [t0, t1] (+inf: none).
+Expr avoid_active(const std::vector<GTerm>& gs, double t0, double t1);
+/// A slice of W, the avoid value of the G conjuncts `gs`: their constraint
+/// on [t0, t1], the next W slice (if any) through the terminal, +inf after
+/// the last (the constraint at its end is applied by the projection). The
+/// caller names the rule's tail and adds the stage.
+PlanStage avoid_stage(const std::vector<GTerm>& gs, double t0, double t1, std::optional<std::size_t> w_next);
+
+/// The slice ends of a chain: `ends` (0 and every window end, and what the
+/// rule adds) as breakpoints over [0, max(B, E)], every window end of
+/// `branches` and `gs` snapped to them; B (the reach horizon) and E (the
+/// avoid horizon) snapped too.
+std::vector<double> chain_breakpoints(Builder& b, const std::vector<double>& ends, std::vector<Branch*> branches,
+                                      std::vector<GTerm>& gs, double& B, double& E, Frame fr);
+
 /// What a rule asks the slicing engine for.
 struct Chain {
   const char* rule = nullptr;        // the rule of the reach slices (planner.hpp's table)

@@ -29,16 +29,6 @@ struct Slicer {
   std::vector<bool> sampled;  // per branch: on_slice carries G over a clock step (from below)
   bool carried = false;       // some target of the slice carries G conjuncts
 
-  bool in(double a, double b_, double t0, double t1) const { return a <= t0 && t1 <= b_ && a < b_; }
-
-  /// min of the G conjuncts whose window covers [t0, t1].
-  Expr avoid_active(double t0, double t1) const {
-    std::vector<Expr> qs;
-    for (auto& g : c.avoid)
-      if (in(g.a, g.b, t0, t1)) qs.push_back(g.s);
-    return min(qs);
-  }
-
   /// Branch i's target for a hand-over at a time in [t0, t1]. A state
   /// target is a state function at that time. A nested target Phi is planned
   /// together with what remains at the hand-over of the G conjuncts still
@@ -77,7 +67,7 @@ struct Slicer {
     for (std::size_t i = 0; i < n; ++i) {
       auto& br = c.reach->branches[i];
       bool step = false;
-      if (in(br.a, br.b, t0, t1)) on_slice[i] = target_for(i, t0, t1, carried, step);
+      if (covers(br.a, br.b, t0, t1)) on_slice[i] = target_for(i, t0, t1, carried, step);
       sampled[i] = step;
       if (br.a == t1 && br.b == t1) at_end[i] = target_for(i, t1, t1, carried, step);
     }
@@ -99,12 +89,7 @@ struct Slicer {
   /// A slice of W, the avoid value of the G conjuncts; +inf at E (the
   /// constraint at E is applied by the projection).
   void avoid_slice(double t0, double t1, bool jump) {
-    PlanStage s;
-    s.t0 = t0;
-    s.t1 = t1;
-    s.constraint = avoid_active(t0, t1);
-    s.terminal = w_next ? Expr::stage_value(*w_next, t1) : Expr::inf();
-    s.downstream = w_next;
+    PlanStage s = avoid_stage(c.avoid, t0, t1, w_next);
     s.rule = s.constraint.is_constant(kInfinity) ? std::string(rules::always) + " (terminal-only slice before the window)"
                                                  : std::string(rules::always) + " (avoid slice)";
     if (c.reach) s.rule += "; the W of reach-always-avoid";
@@ -136,7 +121,7 @@ struct Slicer {
     bool step = false;
     for (std::size_t i = 0; i < c.reach->branches.size(); ++i) {
       auto& br = c.reach->branches[i];
-      if (!in(br.a, br.b, t0, t1)) continue;
+      if (!covers(br.a, br.b, t0, t1)) continue;
       rs.push_back(on_slice[i].value);
       hand.insert(on_slice[i].handover.begin(), on_slice[i].handover.end());
       nested_target = nested_target || !on_slice[i].handover.empty();
@@ -151,7 +136,7 @@ struct Slicer {
     } else {
       s.target = R;
     }
-    s.constraint = min(c.reach->q, avoid_active(t0, t1));
+    s.constraint = min(c.reach->q, avoid_active(c.avoid, t0, t1));
     auto [P, ph] = point_targets(t1);
     hand.insert(ph.begin(), ph.end());
     Expr l_own = P;
@@ -231,19 +216,10 @@ Value slice_chain(Builder& b, Chain c, Frame fr) {
   }
   s.ends.push_back(0);
   add_clock_samples(b, c, s.ends);
-  const auto bps = b.breakpoints(s.ends, std::max(s.B, s.E), fr);
-  // window ends as breakpoints (so that the comparisons of the slices are exact)
+  std::vector<Branch*> branches;
   if (c.reach)
-    for (auto& br : c.reach->branches) {
-      br.a = snap(br.a, bps);
-      br.b = snap(br.b, bps);
-    }
-  for (auto& g : c.avoid) {
-    g.a = snap(g.a, bps);
-    g.b = snap(g.b, bps);
-  }
-  s.B = snap(s.B, bps);
-  s.E = snap(s.E, bps);
+    for (auto& br : c.reach->branches) branches.push_back(&br);
+  const auto bps = chain_breakpoints(b, s.ends, branches, c.avoid, s.B, s.E, fr);
   for (std::size_t k = bps.size() - 1; k-- > 0;) {
     const double t0 = bps[k], t1 = bps[k + 1];
     const bool jump = b.is_jump(t1, s.ends);

@@ -4,7 +4,7 @@
 // the integrator against exact solutions.
 #include "behaviour/monitor.hpp"
 #include "behaviour/simulate.hpp"
-#include "compiler/api.hpp"
+#include "compiler/solve.hpp"
 
 #include <gtest/gtest.h>
 

@@ -4,7 +4,7 @@
 // compared with tests/compiler/golden/lowered/<file>.<spec>.txt
 // (HJC_UPDATE_GOLDEN=1 rewrites them). Plus the invariants of lower.hpp,
 // checked on every stage of those plans.
-#include "compiler/api.hpp"
+#include "compiler/solve.hpp"
 #include "compiler/lower/lower.hpp"
 #include "helpers.hpp"
 

@@ -1,7 +1,7 @@
 // The memory construction (docs/memory.md) on problems with a known answer:
 // conjunctions of reach tasks as 2^k value functions in one lockstep group,
 // and what the plan, the memory estimate and the refusals say about them.
-#include "compiler/api.hpp"
+#include "compiler/solve.hpp"
 #include "compiler/lower/memory_budget.hpp"
 #include "compiler/lower/solve_plan.hpp"
 #include "helpers.hpp"

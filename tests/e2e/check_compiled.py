@@ -1,6 +1,6 @@
 """Reads a file `hjc compile` wrote for specs/line.stl --spec gra with h5py,
 as a Python user would, and checks the documented layout
-(runtime/io_hdf5.hpp). Usage: check_compiled.py FILE."""
+(runtime/io/value_file.hpp). Usage: check_compiled.py FILE."""
 import json
 import sys
 

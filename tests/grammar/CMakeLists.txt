@@ -1,5 +1,6 @@
 # Front-end tests: grammar tables, files, golden ASTs and round trips,
-# the `hjc check` command, robustness.
+# the `hjc check` command, robustness; source files and diagnostics, the
+# messages' wordings.
 #
 # grammar_gtest() is hjc_add_gtest() with every test here also labelled
 # `grammar` (ctest -L grammar runs them all).
@@ -13,6 +14,13 @@ function(grammar_gtest name)
   endforeach()
   hjc_add_gtest(${name} LABELS ${ARG_LABELS} grammar ${forward})
 endfunction()
+
+# Source files, line maps and the rendering of diagnostics; one wording per
+# message (the table of grammar/messages.hpp against the grammar, compiler
+# and cli sources). Labelled `unit` only, as they always were (not
+# `grammar`: test_messages reads the compiler's and the CLI's sources too).
+hjc_add_gtest(test_source LABELS unit SOURCES test_source.cpp LIBS hjc::grammar)
+hjc_add_gtest(test_messages LABELS unit SOURCES test_messages.cpp)
 
 grammar_gtest(test_grammar_cases LABELS unit SOURCES test_grammar_cases.cpp LIBS hjc::grammar taocpp::pegtl)
 grammar_gtest(test_grammar_files LABELS unit error SOURCES test_grammar_files.cpp LIBS hjc::grammar)

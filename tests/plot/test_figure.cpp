@@ -117,7 +117,7 @@ TEST(Figure, TracesAreTheirStateColumns) {
 }
 
 TEST(Figure, ASpecTextThatDoesNotBuildLeavesThePredicatesOutWithANote) {
-  hjc::Solution s = dock();
+  hjc::Solution s(dock().data());  // as loaded from a file: the model comes from the spec text
   s.data().spec_text = "system {";
   const Figure f = hjc::plot::make_figure(s, "boat.h5", Options{});
   EXPECT_TRUE(f.preds.empty());

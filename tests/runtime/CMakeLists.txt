@@ -1,6 +1,8 @@
 # Runtime numerics: kernels vs. literal twins, convergence orders, exact
 # solutions, the paper's results (Counter-Example 1, Observation 1,
-# Corollary 1), periodic axes, determinism, errors.
+# Corollary 1), periodic axes, determinism, errors; and the runtime's small
+# pieces (byte sizes, interpolation, value files). The problems they solve
+# are bench/problems.hpp's (shared with the benchmarks).
 #
 # These link only hjc::runtime (it must not depend on grammar/ or compiler/),
 # so they do not wait for the `hjc` executable as hjc_add_gtest does.
@@ -20,3 +22,17 @@ hjc_add_runtime_test(test_rt_grid LABELS unit SOURCES test_grid.cpp)
 hjc_add_runtime_test(test_rt_local_bounds LABELS numerics unit SOURCES test_local_bounds.cpp)
 hjc_add_runtime_test(test_rt_projection LABELS numerics unit SOURCES test_projection.cpp)
 hjc_add_runtime_test(test_rt_single_precision LABELS numerics SOURCES test_single_precision.cpp)
+# (the two that expect a message of an exception use gmock's ThrowsMessage)
+target_link_libraries(test_rt_gra PRIVATE GTest::gmock)
+target_link_libraries(test_rt_single_precision PRIVATE GTest::gmock)
+# small pieces: byte sizes and their wording, multilinear interpolation
+hjc_add_runtime_test(test_memory LABELS unit SOURCES test_memory.cpp)
+hjc_add_runtime_test(test_interpolate LABELS unit SOURCES test_interpolate.cpp)
+# .h5 value files: round trips, all or nothing, read from h5py (check_value_file.py;
+# it needs HJC_SOURCE_DIR and the scratch dir of hjc_add_gtest); HDF5 itself
+# too: a test removes an attribute to make a file as older versions wrote it
+hjc_add_gtest(test_value_file LABELS unit SOURCES test_value_file.cpp LIBS hjc::runtime HDF5::HDF5)
+# the value files' chunk filter alone (shuffle + deflate on threads), against
+# zlib's own inflate; zlib for the test's inflate
+hjc_add_runtime_test(test_rt_chunk_filter LABELS unit SOURCES test_chunk_filter.cpp)
+target_link_libraries(test_rt_chunk_filter PRIVATE ZLIB::ZLIB)

@@ -2,14 +2,15 @@
 // (2-D, x' = u (+ d), balls); L-infinity error under refinement and its
 // observed order. And the periodic rotation theta' = 1.
 
-#include "problems.hpp"
+#include "bench/problems.hpp"
+#include "runtime/stage_solver.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <numbers>
 
-using namespace hjc::test;
+using namespace hjc::bench;
 
 namespace {
 

@@ -3,9 +3,12 @@
 // (dynamic programming across a split), lockstep groups, determinism across
 // thread counts, and the errors it reports.
 
-#include "problems.hpp"
+#include "bench/problems.hpp"
 #include "reference.hpp"
+#include "runtime/solve_error.hpp"
+#include "runtime/stage_solver.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <array>
@@ -13,7 +16,10 @@
 #include <cstring>
 #include <numbers>
 
+using namespace hjc::bench;
 using namespace hjc::test;
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
 
 namespace {
 
@@ -263,7 +269,7 @@ TEST(Lockstep, ATubeMayOnlyReadAnEarlierStage) {
 
 // ---- determinism -------------------------------------------------------------
 
-// air3d_grid, air3d_stage: problems.hpp
+// air3d_grid, air3d_stage: bench/problems.hpp
 
 TEST(Determinism, OneAndTwoThreadsAreBitwiseEqual) {
   const Grid g = air3d_grid(21, 16, 12);
@@ -527,7 +533,11 @@ TEST(Errors, InfiniteTerminalValueIsRefused) {
   EXPECT_THROW(solve_stage(g, st), SolveError);
 }
 
-TEST(Errors, BlowUpFromAHugeCflIsANaNError) { expect_blow_up_is_a_nan_error(SolverSettings{}); }
+TEST(Errors, BlowUpFromAHugeCflIsANaNError) {
+  SolverSettings set;
+  const BenchProblem p = blow_up(set);
+  EXPECT_THAT([&] { solve_stage(p.grid, p.stage, set); }, ThrowsMessage<SolveError>(HasSubstr("NaN")));
+}
 
 TEST(Errors, MalformedInputs) {
   const Grid g = square_grid(11, 1.0);

@@ -5,7 +5,7 @@
 // estimate and limit, bitwise equality across thread counts; and the float
 // derivative kernels against the double ones.
 
-#include "problems.hpp"
+#include "bench/problems.hpp"
 
 #include "runtime/derivatives/eno2.hpp"
 #include "runtime/derivatives/eno3.hpp"
@@ -13,7 +13,9 @@
 #include "runtime/derivatives/weno5.hpp"
 #include "runtime/memory.hpp"
 #include "runtime/solve_error.hpp"
+#include "runtime/stage_solver.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -22,7 +24,9 @@
 #include <limits>
 #include <string>
 
-using namespace hjc::test;
+using namespace hjc::bench;
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
 
 namespace {
 
@@ -150,7 +154,11 @@ TEST(SinglePrecision, InfiniteTubesStayClean) {
   EXPECT_EQ(a, b);
 }
 
-TEST(SinglePrecision, BlowUpIsStillANaNError) { expect_blow_up_is_a_nan_error(single()); }
+TEST(SinglePrecision, BlowUpIsStillANaNError) {
+  SolverSettings set = single();
+  const BenchProblem p = blow_up(set);
+  EXPECT_THAT([&] { solve_stage(p.grid, p.stage, set); }, ThrowsMessage<SolveError>(HasSubstr("NaN")));
+}
 
 TEST(SinglePrecision, ATerminalValueBeyondFloatRangeIsRefused) {
   const Grid g = square_grid(11, 1.0);

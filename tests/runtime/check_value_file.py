@@ -1,6 +1,6 @@
 """Reads an hjc value-function file the way a Python user would (h5py) and
-checks the layout runtime/io_hdf5.hpp documents. Usage: check_value_file.py FILE.
-Expects the file that test_io_hdf5 writes (2 axes x[5], psi[4] periodic)."""
+checks the layout runtime/io/value_file.hpp documents. Usage: check_value_file.py FILE.
+Expects the file that test_value_file writes (2 axes x[5], psi[4] periodic)."""
 import json
 import sys
 

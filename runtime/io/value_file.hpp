@@ -55,15 +55,19 @@
 // space for an upper bound of its size is reserved first (posix_fallocate),
 // so a full disk is an ordinary error before HDF5 writes anything; the file
 // is cut to its real size at the end.
+//
+// No HDF5 type appears here: value_file_write.cpp and value_file_read.cpp
+// write and read the layout through h5.hpp (HDF5 handles and helpers,
+// internal), and chunk_filter.hpp shuffles and deflates the chunks.
 
 #include "runtime/grid.hpp"
+#include "runtime/io/file_error.hpp"
 #include "runtime/interpolate.hpp"
 #include "runtime/problem.hpp"
 
 #include <cstdint>
 #include <functional>
 #include <span>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -125,13 +129,6 @@ struct ValueFile {
   /// snapshot at t (within 1e-9) of an answer_chain stage (the one with the
   /// smallest t0 at a slice boundary); nullptr if none.
   const std::vector<double>* values_at(double t) const;
-};
-
-/// An HDF5 file that cannot be written or read, or is not an hjc file;
-/// what() says which file and why.
-class ValueFileError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
 };
 
 /// Writes `file` to `path` atomically (temporary file + rename). Throws

@@ -1,6 +1,6 @@
-// runtime/io_hdf5: value files round-trip, are readable from h5py, and are
+// runtime/io (value_file.hpp): value files round-trip, are readable from h5py, and are
 // written all or nothing.
-#include "runtime/io_hdf5.hpp"
+#include "runtime/io/value_file.hpp"
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
@@ -17,7 +17,7 @@ using namespace hjc::rt;
 namespace {
 
 fs::path scratch(const std::string& name) {
-  fs::path dir = fs::path(HJC_BINARY_DIR) / "tests" / "scratch" / "io_hdf5" / name;
+  fs::path dir = fs::path(HJC_BINARY_DIR) / "tests" / "scratch" / "value_file" / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -172,7 +172,7 @@ TEST(ValueFile, ReadableFromPythonH5py) {
   write_value_file(path, example());
   // The Debian interpreter, which python3-h5py serves (a pyenv shim may shadow it on PATH).
   const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  std::string cmd = python + " " + std::string(HJC_SOURCE_DIR) + "/tests/unit/check_value_file.py " + path;
+  std::string cmd = python + " " + std::string(HJC_SOURCE_DIR) + "/tests/runtime/check_value_file.py " + path;
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
 }
 

@@ -1,0 +1,224 @@
+#include "compiler/solve.hpp"
+
+#include "compiler/lower/memory_budget.hpp"
+
+#include "compiler/lower/solve_plan.hpp"
+#include "compiler/version.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <thread>
+
+namespace hjc {
+
+namespace {
+
+/// Thrown from the progress callback to stop the solver between steps.
+struct StopRequested {};
+
+/// The stages whose V(., t) is the answer's on their slice: the answer stage
+/// (when the answer is exactly V_k(x, 0)) and the stages its terminal port
+/// reads, transitively.
+std::vector<bool> answer_chain(const Plan& plan) {
+  std::vector<bool> chain(plan.stages.size(), false);
+  if (!plan.answer_stage) return chain;
+  const auto& a = *plan.answer.ref();
+  if (a.op != Op::stage_value || a.index != *plan.answer_stage) return chain;
+  std::optional<std::size_t> k = plan.answer_stage;
+  while (k && *k < chain.size() && !chain[*k] && !plan.stages[*k].solve_once) {
+    chain[*k] = true;
+    k = plan.stages[*k].downstream;
+  }
+  return chain;
+}
+
+}  // namespace
+
+Solution solve(const Model& model, const Plan& plan, const SolveOptions& options) {
+  return solve(model, plan, resolve_settings(model, plan.spec, options), options);
+}
+
+namespace {
+
+/// A runtime error as a SolveFailure that names the stage by its plan number.
+SolveFailure solve_failure(const Plan& plan, const rt::SolveError& e) {
+  const std::size_t k = e.stage();
+  // The runtime names the stage by its index in the group ("stage 0: ..."); we name it by the plan's.
+  std::string what = e.what();
+  if (what.rfind("stage ", 0) == 0)
+    if (auto colon = what.find(": "); colon != std::string::npos && colon < 12) what = what.substr(colon + 2);
+  return SolveFailure(k < plan.stages.size() ? fmt::format("stage {} (t in [{:g}, {:g}], {}): {}", k + 1,
+                                                          plan.stages[k].t0, plan.stages[k].t1,
+                                                          plan.stages[k].formula, what)
+                                            : what);
+}
+
+/// solve_plan(), its failures as SolveFailures (interrupted, a stage's error, out of memory).
+PlanSolution run_plan(const Model& model, const Plan& plan, const DriverOptions& po, const ResolvedSettings& settings) {
+  try {
+    return solve_plan(model, plan, po, settings.axes);
+  } catch (const StopRequested&) {
+    SolveFailure f("interrupted");
+    f.interrupted = true;
+    throw f;
+  } catch (const rt::SolveError& e) {
+    throw solve_failure(plan, e);
+  } catch (const std::bad_alloc&) {
+    throw SolveFailure("out of memory while solving (try --nodes for a coarser grid or --max-memory)");
+  }
+}
+
+/// What the file holds: the grid, V(., 0), every stage's snapshots at the
+/// requested output times, and the spec, plan and settings they came from.
+rt::ValueFile value_file(const Model& model, const Plan& plan, const ResolvedSettings& settings, PlanSolution& ps) {
+  rt::ValueFile vf;
+  vf.axes = ps.grid.axes();
+  vf.answer = {0.0, std::move(ps.answer)};
+  for (double v : vf.answer.values)
+    if (std::isnan(v)) throw SolveFailure("the value V(., 0) has NaN entries (a predicate is undefined on part of the grid?)");
+  const auto chain = answer_chain(plan);
+  for (const auto& st : plan.stages) {
+    rt::ValueStage vs;
+    vs.name = fmt::format("stage {}", st.id + 1);
+    vs.description = fmt::format("{} on [{:g}, {:g}]: {} ({}){}", st.rule, st.t0, st.t1, st.formula, st.result,
+                                 st.solve_once ? "; times relative to its start (solved once)" : "");
+    vs.t0 = st.t0;
+    vs.t1 = st.t1;
+    vs.bound = st.bound;
+    vs.answer_chain = chain[st.id];
+    if (st.memory_of) vs.memory = memory_label(plan.memories[*st.memory_of], st.memory);
+    auto& res = ps.stages.at(st.id);
+    vs.snapshots.push_back({st.t0, std::move(res.value_t0)});
+    // the outputs are the stage's snapshot_times() (lower.hpp), t0 among them with an `every` rule
+    for (auto& out : res.outputs)
+      if (std::abs(out.t - st.t0) > 1e-9) vs.snapshots.push_back({out.t, std::move(out.values)});
+    std::sort(vs.snapshots.begin(), vs.snapshots.end(),
+              [](const rt::ValueSnapshot& a, const rt::ValueSnapshot& b) { return a.time < b.time; });
+    vf.stages.push_back(std::move(vs));
+  }
+  vf.output_times = settings.output_times;
+  vf.output_every = settings.output_every.value_or(0.0);
+  vf.output_rule = settings.output_rule;
+  vf.single_precision = settings.single_precision;
+  vf.precision = settings.solver.precision;
+  vf.write_threads = static_cast<unsigned>(std::max(1, settings.solver.threads));
+  vf.spec_name = plan.spec;
+  vf.spec_source = model.source ? model.source->name() : "";
+  vf.spec_text = model.source ? model.source->text() : "";
+  vf.plan_json = to_json(plan).dump();
+  vf.settings_json = settings_json(settings);
+  vf.hjc_version = version_string();
+  vf.any_bound = plan.bound;
+  {
+    std::string note;
+    for (const auto& n : plan.notes) note += (note.empty() ? "" : "; ") + n;
+    vf.bound_note = plan.bound ? note : "";
+  }
+  return vf;
+}
+
+}  // namespace
+
+namespace {
+
+/// The driver's per-step and per-unit callbacks as SolveProgress reports,
+/// the stop request, and the statistics of the whole solve.
+class ProgressRelay {
+ public:
+  ProgressRelay(const Plan& plan, const ResolvedSettings& settings, const SolveOptions& options)
+      : plan_(plan), options_(options), start_(std::chrono::steady_clock::now()) {
+    for (const auto& a : settings.axes) nodes_ *= a.nodes;
+    stats.stages = plan.stages.size();
+    // progress by simulated time: every stage weighs its slice length
+    for (const auto& st : plan.stages) total_span_ += st.t1 - st.t0;
+  }
+
+  void step(std::size_t id, double t, std::size_t steps) {
+    if (options_.stop_requested && options_.stop_requested()) throw StopRequested{};
+    if (!options_.progress) return;
+    const PlanStage& st = plan_.stages[id];
+    SolveProgress p = report(id, st.group ? plan_.groups[*st.group].stages.size() : 1);
+    p.t = t;
+    p.steps = steps;
+    p.total_steps = steps_before_unit_ + steps;
+    p.fraction_done = fraction((p.t1 - t) * static_cast<double>(p.group_size));
+    options_.progress(p);
+  }
+
+  void unit_done(const std::vector<std::size_t>& ids, const rt::GroupResult& gr) {
+    steps_before_unit_ += gr.steps;
+    stats.steps += gr.steps;
+    for (auto id : ids) done_span_ += plan_.stages[id].t1 - plan_.stages[id].t0;
+    stats.node_updates += static_cast<std::uint64_t>(nodes_) * gr.steps * gr.rk_stages * ids.size();
+    stats.wall_seconds += gr.wall_seconds;
+    stats.peak_memory_bytes = std::max(stats.peak_memory_bytes, gr.memory_bytes);
+    if (options_.stop_requested && options_.stop_requested()) throw StopRequested{};
+    if (!options_.progress) return;
+    SolveProgress p = report(ids.front(), ids.size());
+    p.t = p.t0;
+    p.steps = gr.steps;
+    p.total_steps = steps_before_unit_;
+    p.stage_done = true;
+    p.fraction_done = fraction(0);
+    p.stage_seconds = gr.wall_seconds;
+    options_.progress(p);
+  }
+
+  SolveStats stats;
+
+ private:
+  SolveProgress report(std::size_t id, std::size_t group_size) const {
+    SolveProgress p;
+    p.stage = id;
+    p.stages = plan_.stages.size();
+    p.group_size = group_size;
+    p.t0 = plan_.stages[id].t0;
+    p.t1 = plan_.stages[id].t1;
+    p.elapsed_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    p.nodes = nodes_;
+    return p;
+  }
+  double fraction(double extra) const {
+    return total_span_ > 0 ? std::min(1.0, (done_span_ + extra) / total_span_) : 1.0;
+  }
+
+  const Plan& plan_;
+  const SolveOptions& options_;
+  std::chrono::steady_clock::time_point start_;
+  std::size_t nodes_ = 1;
+  double total_span_ = 0, done_span_ = 0;
+  std::size_t steps_before_unit_ = 0;
+};
+
+}  // namespace
+
+Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& settings, const SolveOptions& options) {
+  if (auto why = memory_shortfall(plan, settings)) {
+    SolveFailure f(*why);
+    f.memory = true;
+    throw f;
+  }
+  ProgressRelay relay(plan, settings, options);
+  DriverOptions po;
+  po.solver = settings.solver;
+  po.output_times = settings.output_times;
+  po.output_every = settings.output_every;
+  po.progress = [&](std::size_t id, double t, std::size_t steps) { relay.step(id, t, steps); };
+  po.unit_done = [&](const std::vector<std::size_t>& ids, const rt::GroupResult& gr) { relay.unit_done(ids, gr); };
+
+  PlanSolution ps = run_plan(model, plan, po, settings);
+  rt::ValueFile vf = value_file(model, plan, settings, ps);
+
+  Solution sol(std::move(vf));
+  sol.stats = relay.stats;
+  sol.set_model(std::make_shared<const Model>(model));
+  sol.set_plan(std::make_shared<const Plan>(plan));
+  return sol;
+}
+
+}  // namespace hjc

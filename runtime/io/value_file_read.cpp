@@ -1,0 +1,154 @@
+#include "runtime/io/value_file.hpp"
+
+// Reading the layout of value_file.hpp and checking it: the format
+// attribute, the grid, the answer's array against the grid, the stages.
+
+#include "runtime/io/h5.hpp"
+
+#include <fmt/core.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <system_error>
+
+namespace hjc::rt {
+
+using namespace h5;
+
+namespace {
+
+/// The axes of the group "grid".
+void read_grid(const Context& cx, hid_t f, ValueFile& vf) {
+  H5Id grid(cx.check(H5Gopen2(f, "grid", H5P_DEFAULT), "no group 'grid'"), H5Gclose);
+  auto lower = read_vector<double>(cx, grid, "lower", H5T_NATIVE_DOUBLE);
+  auto upper = read_vector<double>(cx, grid, "upper", H5T_NATIVE_DOUBLE);
+  auto nodes = read_vector<std::int64_t>(cx, grid, "nodes", H5T_NATIVE_INT64);
+  auto periodic = read_vector<std::int8_t>(cx, grid, "periodic", H5T_NATIVE_INT8);
+  std::vector<std::string> names;
+  {
+    H5Id ds = open_dataset(cx, grid, "names");
+    std::size_t count = 1;
+    for (auto n : dataset_dims(cx, ds, "grid/names")) count *= n;
+    H5Id type = string_type(cx);
+    std::vector<char*> raw(count, nullptr);
+    cx.check(H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()), "reading dataset", "grid/names");
+    for (char* p : raw) {
+      names.emplace_back(p ? p : "");
+      if (p) H5free_memory(p);
+    }
+  }
+  const std::size_t d = names.size();
+  if (lower.size() != d || upper.size() != d || nodes.size() != d || periodic.size() != d)
+    cx.fail("the grid datasets disagree on the number of axes");
+  for (std::size_t k = 0; k < d; ++k) {
+    if (nodes[k] <= 0) cx.fail(fmt::format("axis {} has {} nodes", names[k], nodes[k]));
+    vf.axes.push_back({names[k], lower[k], upper[k], static_cast<std::size_t>(nodes[k]), periodic[k] != 0});
+  }
+}
+
+/// The values of stage `i` (group `g`, its snapshot times already in `st`):
+/// one snapshot at a time (a chunk each), converted to double whatever the
+/// stored precision; `n` nodes a snapshot.
+void read_stage_values(const Context& cx, hid_t g, std::size_t i, std::size_t n, ValueStage& st) {
+  const std::size_t m = st.snapshots.size();
+  const std::string name = fmt::format("stages/{}/values", i);
+  H5Id ds = open_dataset(cx, g, "values");
+  const auto dims = dataset_dims(cx, ds, name);
+  std::size_t per = 1;
+  for (std::size_t k = 1; k < dims.size(); ++k) per *= dims[k];
+  if (dims.empty() || dims[0] != m || per != n)
+    cx.fail(fmt::format("{} does not hold {} snapshots of the grid", name, m));
+  H5Id file_space(cx.check(H5Dget_space(ds), "H5Dget_space"), H5Sclose);
+  std::vector<hsize_t> start(dims.size(), 0), one(dims.begin(), dims.end());
+  one[0] = 1;
+  const hsize_t flat = n;
+  H5Id mem_space(cx.check(H5Screate_simple(1, &flat, nullptr), "H5Screate_simple"), H5Sclose);
+  for (std::size_t k = 0; k < m; ++k) {
+    start[0] = k;
+    cx.check(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, one.data(), nullptr),
+             "selecting snapshot of", name);
+    auto& values = st.snapshots[k].values;
+    values.resize(n);
+    cx.check(H5Dread(ds, H5T_NATIVE_DOUBLE, mem_space, file_space, H5P_DEFAULT, values.data()), "reading dataset",
+             name);
+  }
+}
+
+/// The group "stages" (values only `with_stages`); `n` nodes a snapshot.
+void read_stages(const Context& cx, hid_t f, std::size_t n, bool with_stages, ValueFile& vf) {
+  if (H5Lexists(f, "stages", H5P_DEFAULT) <= 0) return;
+  H5Id stages(cx.check(H5Gopen2(f, "stages", H5P_DEFAULT), "cannot open group 'stages'"), H5Gclose);
+  const auto count = static_cast<std::size_t>(read_attr_double(cx, stages, "count"));
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::string gname = std::to_string(i);
+    H5Id g(cx.check(H5Gopen2(stages, gname.c_str(), H5P_DEFAULT), fmt::format("no group 'stages/{}'", i)), H5Gclose);
+    ValueStage st;
+    st.name = read_attr_string(cx, g, "name");
+    st.description = read_attr_string(cx, g, "description");
+    st.t0 = read_attr_double(cx, g, "t0");
+    st.t1 = read_attr_double(cx, g, "t1");
+    st.bound = read_attr_double(cx, g, "bound") != 0.0;
+    st.answer_chain = read_attr_double(cx, g, "answer_chain") != 0.0;
+    st.memory = read_attr_string(cx, g, "memory");
+    auto ts = read_vector<double>(cx, g, "times", H5T_NATIVE_DOUBLE);
+    for (double t : ts) st.snapshots.push_back(ValueSnapshot{t, {}});
+    if (with_stages && !ts.empty()) read_stage_values(cx, g, i, n, st);
+    vf.stages.push_back(std::move(st));
+  }
+}
+
+/// The root's attributes (all but format and axis_order).
+void read_attributes(const Context& cx, hid_t f, ValueFile& vf) {
+  vf.hjc_version = read_attr_string(cx, f, "hjc_version");
+  vf.spec_name = read_attr_string(cx, f, "spec_name");
+  vf.spec_source = read_attr_string(cx, f, "spec_source");
+  vf.spec_text = read_attr_string(cx, f, "spec_text");
+  vf.plan_json = read_attr_string(cx, f, "plan_json");
+  vf.settings_json = read_attr_string(cx, f, "settings_json");
+  vf.any_bound = read_attr_double(cx, f, "any_bound") != 0.0;
+  vf.bound_note = read_attr_string(cx, f, "bound_note");
+  vf.single_precision = read_attr_string(cx, f, "store_precision") == "single";
+  vf.precision = read_attr_string(cx, f, "precision") == "single" ? Precision::float32 : Precision::float64;
+  vf.output_every = read_attr_double(cx, f, "output_every");
+  vf.output_rule = read_attr_string(cx, f, "output_rule");
+}
+
+/// The dataset "value" (one dimension per axis, the grid's node counts) and its time; `n` nodes.
+void read_answer(const Context& cx, hid_t f, std::size_t n, ValueFile& vf) {
+  H5Id ds = open_dataset(cx, f, "value");
+  auto dims = dataset_dims(cx, ds, "value");
+  if (dims.size() != vf.axes.size()) cx.fail("dataset 'value' does not have one dimension per axis");
+  for (std::size_t k = 0; k < dims.size(); ++k)
+    if (dims[k] != vf.axes[k].nodes) cx.fail(fmt::format("dataset 'value' has {} entries along axis {}, the grid {}", dims[k], vf.axes[k].name, vf.axes[k].nodes));
+  vf.answer.time = read_attr_double(cx, ds, "time");
+  vf.answer.values.resize(n);
+  cx.check(H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.answer.values.data()), "reading dataset",
+           "value");
+}
+
+}  // namespace
+
+ValueFile read_value_file(const std::string& path, bool with_stages) {
+  const Context cx{path};
+  QuietHdf5 quiet;
+  {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw ValueFileError(fmt::format("{}: no such file", path));
+  }
+  if (H5Fis_hdf5(path.c_str()) <= 0) throw ValueFileError(fmt::format("{}: not an HDF5 file", path));
+  H5Id f(cx.check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "cannot open the file"), H5Fclose);
+  if (read_attr_string(cx, f, "format") != "hjc-value-function")
+    throw ValueFileError(fmt::format("{}: not an hjc value-function file (no format = \"hjc-value-function\")", path));
+
+  ValueFile vf;
+  read_attributes(cx, f, vf);
+  read_grid(cx, f, vf);
+  const std::size_t n = node_count(vf.axes);
+  read_answer(cx, f, n, vf);
+  if (H5Lexists(f, "output_times", H5P_DEFAULT) > 0)
+    vf.output_times = read_vector<double>(cx, f, "output_times", H5T_NATIVE_DOUBLE);
+  read_stages(cx, f, n, with_stages, vf);
+  return vf;
+}
+
+}  // namespace hjc::rt

@@ -1,0 +1,329 @@
+#include "runtime/io/value_file.hpp"
+
+// Writing the layout of value_file.hpp: validation, the reserved temporary
+// file renamed into place, the attributes, the grid, the value arrays (their
+// chunks filtered by chunk_filter.hpp, written whole) and the stages.
+
+#include "runtime/io/chunk_filter.hpp"
+#include "runtime/io/h5.hpp"
+#include "runtime/parallel.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <system_error>
+#include <thread>
+#include <unistd.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+
+namespace hjc::rt {
+
+using namespace h5;
+
+namespace {
+
+// ---- value arrays: chunked, shuffled and deflated --------------------------
+//
+// Every value array (/value and each /stages/<i>/values) is a chunked dataset
+// with the standard shuffle and deflate filters (any HDF5 reader, h5py and
+// MATLAB included, reads it without plugins). A chunk is one snapshot, cut
+// along axis 0 when larger than kChunkBytes. The chunks are filtered by
+// chunk_filter.hpp, on `write_threads` threads, and handed to HDF5 whole
+// (H5Dwrite_chunk): the same bytes HDF5's own filters would store, without
+// their single thread.
+
+constexpr std::size_t kChunkBytes = std::size_t{8} << 20;
+
+/// Where one chunk comes from: array `array`, layers [layer, layer + layers) of axis 0.
+struct ChunkTask {
+  std::size_t array = 0;
+  std::size_t layer = 0;
+  std::size_t layers = 0;
+};
+
+/// The dataset `name` of shape `dims`, chunked as `chunk` with the shuffle
+/// and deflate filters (unless `empty`: no chunks to write).
+H5Id make_value_dataset(const Context& cx, hid_t parent, const std::string& name, hid_t file_type,
+                        const std::vector<hsize_t>& dims, const std::vector<hsize_t>& chunk, bool empty) {
+  H5Id dcpl(cx.check(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate"), H5Pclose);
+  if (!empty) {
+    cx.check(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()), "H5Pset_chunk", name);
+    cx.check(H5Pset_shuffle(dcpl), "H5Pset_shuffle", name);
+    cx.check(H5Pset_deflate(dcpl, static_cast<unsigned>(kDeflateLevel)), "H5Pset_deflate", name);
+    cx.check(H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER), "H5Pset_fill_time", name);
+  }
+  H5Id space(cx.check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), "H5Screate_simple"),
+             H5Sclose);
+  return H5Id(cx.check(H5Dcreate2(parent, name.c_str(), file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
+                       fmt::format("cannot create dataset '{}'", name)),
+              H5Dclose);
+}
+
+/// Writes `arrays` (each node_count(grid) values) as the dataset `name`:
+/// [m, n_0, ..., n_{d-1}] when `leading`, else the one array [n_0, ...].
+void write_value_arrays(const Context& cx, hid_t parent, const std::string& name, const std::vector<hsize_t>& grid,
+                        const std::vector<const double*>& arrays, bool leading, bool single, ThreadPool& pool) {
+  const hid_t file_type = single ? H5T_IEEE_F32LE : H5T_IEEE_F64LE;
+  const std::size_t elem = single ? sizeof(float) : sizeof(double);
+  std::size_t layer = 1;  // values per layer of axis 0
+  for (std::size_t k = 1; k < grid.size(); ++k) layer *= static_cast<std::size_t>(grid[k]);
+  const std::size_t n0 = static_cast<std::size_t>(grid[0]);
+  const std::size_t per_chunk = std::clamp<std::size_t>(kChunkBytes / std::max<std::size_t>(1, layer * elem), 1, n0);
+  if (per_chunk * layer * elem >= (std::size_t{1} << 32))
+    cx.fail(fmt::format("dataset '{}': one layer of the grid is over 4 GiB, more than an HDF5 chunk holds", name));
+
+  std::vector<hsize_t> dims, chunk;
+  if (leading) {
+    dims.push_back(arrays.size());
+    chunk.push_back(1);
+  }
+  dims.insert(dims.end(), grid.begin(), grid.end());
+  chunk.push_back(per_chunk);
+  chunk.insert(chunk.end(), grid.begin() + 1, grid.end());
+  H5Id ds = make_value_dataset(cx, parent, name, file_type, dims, chunk, arrays.empty());
+
+  std::vector<ChunkTask> tasks;
+  std::vector<ChunkSource> sources;
+  for (std::size_t a = 0; a < arrays.size(); ++a)
+    for (std::size_t l = 0; l < n0; l += per_chunk) tasks.push_back({a, l, std::min(per_chunk, n0 - l)});
+  for (const ChunkTask& t : tasks)
+    sources.push_back({arrays[t.array] + t.layer * layer, t.layers * layer, per_chunk * layer});
+  try {
+    filter_chunks(sources, single, pool, [&](std::size_t i, const ChunkBytes& bytes) {
+      const ChunkTask& t = tasks[i];
+      std::vector<hsize_t> offset;
+      if (leading) offset.push_back(t.array);
+      offset.push_back(t.layer);
+      offset.resize(dims.size(), 0);
+      cx.check(H5Dwrite_chunk(ds, H5P_DEFAULT, 0, offset.data(), bytes.size, bytes.data.get()), "writing dataset",
+               name);
+    });
+  } catch (const ChunkFilterError& e) {
+    cx.fail(fmt::format("compressing dataset '{}': {}", name, e.what()));
+  }
+}
+
+/// The group "grid": names, bounds, node counts, periodicity and the points of each axis.
+void write_grid(const Context& cx, hid_t f, const ValueFile& vf) {
+  const std::size_t d = vf.axes.size();
+  H5Id grid = make_group(cx, f, "grid");
+  std::vector<const char*> names;
+  std::vector<double> lower, upper;
+  std::vector<std::int64_t> nodes;
+  std::vector<std::int8_t> periodic;
+  for (const auto& a : vf.axes) {
+    names.push_back(a.name.c_str());
+    lower.push_back(a.lo);
+    upper.push_back(a.hi);
+    nodes.push_back(static_cast<std::int64_t>(a.nodes));
+    periodic.push_back(a.periodic ? 1 : 0);
+  }
+  const std::vector<hsize_t> dd{d};
+  {
+    H5Id type = string_type(cx);
+    H5Id ds = make_dataset(cx, grid, "names", type, dd);
+    cx.check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, names.data()), "writing dataset", "grid/names");
+  }
+  write_doubles(cx, grid, "lower", dd, lower.data());
+  write_doubles(cx, grid, "upper", dd, upper.data());
+  {
+    H5Id ds = make_dataset(cx, grid, "nodes", H5T_STD_I64LE, dd);
+    cx.check(H5Dwrite(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, nodes.data()), "writing dataset",
+             "grid/nodes");
+  }
+  {
+    H5Id ds = make_dataset(cx, grid, "periodic", H5T_STD_I8LE, dd);
+    cx.check(H5Dwrite(ds, H5T_NATIVE_INT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, periodic.data()), "writing dataset",
+             "grid/periodic");
+  }
+  H5Id points = make_group(cx, grid, "points");
+  for (const auto& a : vf.axes) {
+    std::vector<double> x(a.nodes);
+    for (std::size_t i = 0; i < a.nodes; ++i) x[i] = a.lo + static_cast<double>(i) * (a.periodic ? (a.hi - a.lo) / static_cast<double>(a.nodes) : (a.nodes > 1 ? (a.hi - a.lo) / static_cast<double>(a.nodes - 1) : 0.0));
+    write_doubles(cx, points, a.name, {a.nodes}, x.data());
+  }
+}
+
+/// The group "stages": each stage's attributes, snapshot times and values (one chunk a snapshot or less).
+void write_stages(const Context& cx, hid_t f, const ValueFile& vf, const std::vector<hsize_t>& grid_dims,
+                  ThreadPool& pool) {
+  H5Id stages = make_group(cx, f, "stages");
+  write_attr_num(cx, stages, "count", vf.stages.size());
+  for (std::size_t i = 0; i < vf.stages.size(); ++i) {
+    const auto& st = vf.stages[i];
+    H5Id g = make_group(cx, stages, std::to_string(i));
+    write_attr(cx, g, "name", st.name);
+    write_attr(cx, g, "description", st.description);
+    write_attr_num(cx, g, "t0", st.t0);
+    write_attr_num(cx, g, "t1", st.t1);
+    write_attr_num(cx, g, "bound", st.bound ? 1 : 0);
+    write_attr_num(cx, g, "answer_chain", st.answer_chain ? 1 : 0);
+    if (!st.memory.empty()) write_attr(cx, g, "memory", st.memory);
+    std::vector<double> ts;
+    std::vector<const double*> arrays;
+    for (const auto& sn : st.snapshots) {
+      ts.push_back(sn.time);
+      arrays.push_back(sn.values.data());
+    }
+    write_doubles(cx, g, "times", {ts.size()}, ts.data());
+    write_value_arrays(cx, g, "values", grid_dims, arrays, /*leading=*/true, vf.single_precision, pool);
+  }
+}
+
+void write_file_contents(const Context& cx, hid_t f, const ValueFile& vf) {
+  write_attr(cx, f, "format", "hjc-value-function");
+  write_attr_num(cx, f, "format_version", 1);
+  write_attr(cx, f, "hjc_version", vf.hjc_version);
+  write_attr(cx, f, "spec_name", vf.spec_name);
+  write_attr(cx, f, "spec_source", vf.spec_source);
+  write_attr(cx, f, "spec_text", vf.spec_text);
+  write_attr(cx, f, "plan_json", vf.plan_json);
+  write_attr(cx, f, "settings_json", vf.settings_json);
+  write_attr_num(cx, f, "any_bound", vf.any_bound ? 1 : 0);
+  write_attr(cx, f, "bound_note", vf.bound_note);
+  write_attr(cx, f, "axis_order", value_file_axis_order);
+  write_attr(cx, f, "store_precision", vf.single_precision ? "single" : "double");
+  write_attr(cx, f, "precision", to_string(vf.precision));
+  write_attr_num(cx, f, "output_every", vf.output_every);
+  write_attr(cx, f, "output_rule", vf.output_rule);
+
+  write_grid(cx, f, vf);
+
+  std::vector<hsize_t> grid_dims;
+  for (const auto& a : vf.axes) grid_dims.push_back(a.nodes);
+  const unsigned threads = vf.write_threads ? vf.write_threads : std::max(1u, std::thread::hardware_concurrency());
+  ThreadPool pool(threads);
+  write_value_arrays(cx, f, "value", grid_dims, {vf.answer.values.data()}, /*leading=*/false, vf.single_precision,
+                     pool);
+  {
+    H5Id ds(cx.check(H5Dopen2(f, "value", H5P_DEFAULT), "cannot open dataset 'value'"), H5Dclose);
+    write_attr_num(cx, ds, "time", vf.answer.time);
+  }
+  const auto times = vf.times();
+  write_doubles(cx, f, "times", {times.size()}, times.data());
+  write_doubles(cx, f, "output_times", {vf.output_times.size()}, vf.output_times.data());
+
+  write_stages(cx, f, vf, grid_dims, pool);
+}
+
+void validate(const std::string& path, const ValueFile& vf) {
+  auto bad = [&](const std::string& why) { throw ValueFileError(fmt::format("{}: not written: {}", path, why)); };
+  if (vf.axes.empty()) bad("the grid has no axes");
+  for (const auto& a : vf.axes) {
+    if (a.name.empty() || a.name.find('/') != std::string::npos || a.name == "." )
+      bad(fmt::format("axis name '{}' is not usable as an HDF5 name", a.name));
+    if (!std::isfinite(a.lo) || !std::isfinite(a.hi) || !(a.lo < a.hi))
+      bad(fmt::format("axis {} has bounds [{}, {}]", a.name, a.lo, a.hi));
+    if (a.nodes == 0) bad(fmt::format("axis {} has no nodes", a.name));
+  }
+  const std::size_t n = node_count(vf.axes);
+  if (vf.answer.values.size() != n)
+    bad(fmt::format("the answer has {} values, the grid {} nodes", vf.answer.values.size(), n));
+  for (const auto& st : vf.stages)
+    for (const auto& sn : st.snapshots)
+      if (sn.values.size() != n)
+        bad(fmt::format("stage {} at t = {} has {} values, the grid {} nodes", st.name, sn.time, sn.values.size(), n));
+}
+
+/// An upper bound on the bytes of the file: every value array raw (deflate
+/// never expands a chunk by more than deflateBound's margin, about 0.1%, and
+/// the stored planes by 5 bytes per 64 KiB), the attributes' text, and room
+/// for HDF5's own structures (superblock, object headers, chunk indices).
+std::uint64_t file_size_bound(const ValueFile& vf) {
+  const std::uint64_t nodes = node_count(vf.axes);
+  const std::uint64_t elem = vf.single_precision ? sizeof(float) : sizeof(double);
+  std::uint64_t arrays = 1;
+  for (const auto& st : vf.stages) arrays += st.snapshots.size();
+  const std::uint64_t raw = arrays * nodes * elem;
+  const std::uint64_t chunks = arrays * (1 + nodes * elem / kChunkBytes);
+  std::uint64_t text = 0;
+  for (const std::string* t : {&vf.hjc_version, &vf.spec_name, &vf.spec_source, &vf.spec_text, &vf.plan_json,
+                               &vf.settings_json, &vf.bound_note, &vf.output_rule})
+    text += t->size();
+  std::uint64_t grid = 0;
+  for (const auto& a : vf.axes) grid += a.nodes * sizeof(double) + a.name.size() + 64;
+  return raw + raw / 500 + chunks * 4096 + 2 * text + 8 * arrays * sizeof(double) + grid + (std::uint64_t{1} << 20);
+}
+
+/// Writes the file at `name` (already created, empty, open as `fd`) with
+/// HDF5's default driver. The disk space for the whole file is reserved
+/// first (posix_fallocate of file_size_bound), so that a full disk or a file
+/// size limit is a clear error before HDF5 writes anything: HDF5 itself never
+/// meets a failed write (which once left a file it could neither flush nor
+/// close, and crashed the library's shutdown at exit). The reserved space
+/// beyond HDF5's end of file is cut off after it closes the file. (A file
+/// system that cannot reserve space gets none; a full disk there is an HDF5
+/// write error, reported as such.)
+void write_direct(const Context& cx, const std::string& name, int fd, const ValueFile& vf) {
+  H5Id fapl(cx.check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
+  cx.check(H5Pset_fapl_sec2(fapl), "H5Pset_fapl_sec2", name);
+  H5Id f(cx.check(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "cannot create the file"), H5Fclose);
+  const std::uint64_t bound = file_size_bound(vf);
+  const int rc = ::posix_fallocate(fd, 0, static_cast<off_t>(bound));
+  if (rc != 0 && rc != EOPNOTSUPP && rc != EINVAL) {  // a file system without fallocate gets no reservation
+    (void)f.close();
+    throw std::system_error(rc, std::generic_category(), fmt::format("reserving {} bytes", bound));
+  }
+  write_file_contents(cx, f, vf);
+  if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) cx.fail("cannot flush the file");
+  hsize_t size = 0;
+  if (H5Fget_filesize(f, &size) < 0) cx.fail("cannot get the file's size");
+  if (f.close() < 0) cx.fail("cannot close the file");
+  // HDF5 knows the end of what it wrote, not the reservation: cut the
+  // reserved space beyond it (unless HDF5 already cut the file shorter)
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && static_cast<hsize_t>(st.st_size) > size && ::ftruncate(fd, static_cast<off_t>(size)) != 0)
+    throw std::system_error(errno, std::generic_category(), "cutting the file to its size");
+}
+
+}  // namespace
+
+void write_value_file(const std::string& path, const ValueFile& file, const std::function<bool()>& stop_requested) {
+  validate(path, file);
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  fs::path dir = target.parent_path();
+  if (dir.empty()) dir = ".";
+  if (target.filename().empty()) throw ValueFileError(fmt::format("{}: not a file name", path));
+  const fs::path tmp = dir / fmt::format(".{}.tmp-{}", target.filename().string(), ::getpid());
+
+  // Create the temporary file ourselves first: a clear message ("Permission
+  // denied", "No such file or directory") when the directory is unusable.
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+  if (fd < 0) {
+    int err = errno;
+    throw ValueFileError(fmt::format("{}: cannot write in {}: {}", path, dir.string(), std::strerror(err)));
+  }
+
+  const Context cx{path};
+  try {
+    try {
+      QuietHdf5 quiet;
+      write_direct(cx, tmp.string(), fd, file);
+    } catch (const std::system_error& e) {
+      throw ValueFileError(fmt::format("{}: cannot write the file in {}: {}", path, dir.string(), e.code().message()));
+    }
+    if (stop_requested && stop_requested()) throw ValueFileError(fmt::format("{}: interrupted; not written", path));
+    const int rc = ::close(fd);
+    fd = -1;
+    if (rc != 0) {
+      const int err = errno;
+      throw ValueFileError(fmt::format("{}: cannot write the file in {}: {}", path, dir.string(), std::strerror(err)));
+    }
+    std::error_code ec;
+    fs::rename(tmp, target, ec);
+    if (ec) throw ValueFileError(fmt::format("{}: cannot rename the finished file into place: {}", path, ec.message()));
+  } catch (...) {
+    if (fd >= 0) ::close(fd);
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+}
+
+}  // namespace hjc::rt

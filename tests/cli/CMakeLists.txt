@@ -1,0 +1,16 @@
+# The command lines: the CLI's point parser (cli/point_args.cpp, compiled in:
+# it is part of the executable, not a library), and the argument errors of
+# hjc-accuracy (bench/accuracy_study.cpp: a message and exit 2; the study
+# itself is a benchmark and never runs in the tests). The `hjc` commands
+# themselves are run whole by e2e/, behaviour/ and grammar/.
+hjc_add_gtest(test_point_args LABELS unit error SOURCES test_point_args.cpp ${PROJECT_SOURCE_DIR}/cli/point_args.cpp
+              LIBS fmt::fmt)
+target_include_directories(test_point_args PRIVATE ${PROJECT_SOURCE_DIR})
+if(TARGET hjc-accuracy)
+  add_test(NAME accuracy_study.RejectsUnknownPart COMMAND hjc-accuracy disc)
+  add_test(NAME accuracy_study.RejectsBadThreads COMMAND hjc-accuracy --threads two)
+  set_tests_properties(accuracy_study.RejectsUnknownPart PROPERTIES LABELS unit
+                       PASS_REGULAR_EXPRESSION "unknown part or option 'disc'")
+  set_tests_properties(accuracy_study.RejectsBadThreads PROPERTIES LABELS unit
+                       PASS_REGULAR_EXPRESSION "--threads needs a whole number")
+endif()
