@@ -254,11 +254,7 @@ class Planner {
   /// S & Phi (min with S at the start time), and the conjunction rows: G
   /// conjuncts alone, or with one reach task (reach-always-avoid).
   Value conjunction(const Formula& f, Frame fr) {
-    auto [state, temporal] = split_state_temporal(f);
-    Value v;
-    if (temporal.size() == 1) {
-      v = plan(temporal[0], fr);
-    } else {
+    return with_state_operands(f, fr, /*is_and=*/true, [&](const std::vector<Formula>& temporal) {
       std::vector<GTerm> gs;
       std::vector<ReachGroup> tasks;
       std::vector<Formula> task_fs;
@@ -275,16 +271,22 @@ class Planner {
         task_fs.push_back(t);
       }
       Formula tf = temporal.size() == f->args.size() ? f : formula::conj(temporal, f->span);
-      if (tasks.size() >= 2)
-        v = memory(f, tasks, task_fs, {(1u << tasks.size()) - 1}, std::move(gs), tf, fr);
-      else if (tasks.size() == 1)
-        v = reach_always_avoid(tasks[0], std::move(gs), tf, fr);
-      else
-        v = always(std::move(gs), tf, fr);
-    }
+      if (tasks.size() >= 2) return memory(f, tasks, task_fs, {(1u << tasks.size()) - 1}, std::move(gs), tf, fr);
+      if (tasks.size() == 1) return reach_always_avoid(tasks[0], std::move(gs), tf, fr);
+      return always(std::move(gs), tf, fr);
+    });
+  }
+
+  /// An and / or with its state operands S taken at the start time (min /
+  /// max with the temporal part's value: S is fixed by the start state); the
+  /// temporal operands planned by `several` when there are two or more.
+  template <typename Several>
+  Value with_state_operands(const Formula& f, Frame fr, bool is_and, Several several) {
+    auto [state, temporal] = split_state_temporal(f);
+    Value v = temporal.size() == 1 ? plan(temporal[0], fr) : several(temporal);
     if (!state.empty()) {
       state.push_back(v.expr);
-      v.expr = min(state);
+      v.expr = is_and ? min(state) : max(state);
     }
     return v;
   }
@@ -357,18 +359,15 @@ class Planner {
   /// S | Phi (max with S at the start time), and the disjunction rows:
   /// reach tasks sharing a constraint, or (`--bound under`) max(V1, V2).
   Value disjunction(const Formula& f, Frame fr) {
-    auto [state, temporal] = split_state_temporal(f);
-    Value v;
-    if (temporal.size() == 1) {
-      v = plan(temporal[0], fr);
-    } else {
+    return with_state_operands(f, fr, /*is_and=*/false, [&](const std::vector<Formula>& temporal) {
       std::optional<ReachGroup> merged;
       const bool of_conjunctions = std::any_of(temporal.begin(), temporal.end(), [](const Formula& t) {
         return t->kind == FormulaKind::and_;
       });
+      Formula tf = temporal.size() == f->args.size() ? f : formula::disj(temporal, f->span);
       std::optional<NotExact> why = of_conjunctions ? std::nullopt : merge_reaches(f, temporal, merged);
+      Value v;
       if (of_conjunctions) {
-        Formula tf = temporal.size() == f->args.size() ? f : formula::disj(temporal, f->span);
         auto r = disjunction_of_conjunctions(tf, temporal, fr);
         if (auto* val = std::get_if<Value>(&r))
           v = *val;
@@ -377,17 +376,10 @@ class Planner {
       }
       if (why) {
         if (!(opt_.bound_under && why->boundable)) fail(*why);
-        v = bounded(f, temporal, *why, fr);
-      } else if (!of_conjunctions) {
-        Formula tf = temporal.size() == f->args.size() ? f : formula::disj(temporal, f->span);
-        v = shared_constraint(*merged, tf, fr);
+        return bounded(f, temporal, *why, fr);
       }
-    }
-    if (!state.empty()) {
-      state.push_back(v.expr);
-      v.expr = max(state);
-    }
-    return v;
+      return of_conjunctions ? v : shared_constraint(*merged, tf, fr);
+    });
   }
 
   /// `--bound under`: the sound under-approximation max of the disjuncts' values.

@@ -46,10 +46,10 @@ H5Id make_group(const Context& cx, hid_t parent, const std::string& name) {
 }
 
 H5Id make_dataset(const Context& cx, hid_t parent, const std::string& name, hid_t file_type,
-                  const std::vector<hsize_t>& dims) {
+                  const std::vector<hsize_t>& dims, hid_t dcpl) {
   H5Id space(cx.check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), "H5Screate_simple"),
              H5Sclose);
-  return H5Id(cx.check(H5Dcreate2(parent, name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+  return H5Id(cx.check(H5Dcreate2(parent, name.c_str(), file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
                        fmt::format("cannot create dataset '{}'", name)),
               H5Dclose);
 }

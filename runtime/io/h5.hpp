@@ -111,9 +111,10 @@ void write_attr_num(const Context& cx, hid_t obj, const char* name, T value) {
 
 H5Id make_group(const Context& cx, hid_t parent, const std::string& name);
 
-/// A dataset of the given shape; `file_type` describes the elements.
+/// A dataset of the given shape; `file_type` describes the elements, `dcpl`
+/// its creation properties (chunks and filters; default: contiguous).
 H5Id make_dataset(const Context& cx, hid_t parent, const std::string& name, hid_t file_type,
-                  const std::vector<hsize_t>& dims);
+                  const std::vector<hsize_t>& dims, hid_t dcpl = H5P_DEFAULT);
 
 /// A float64 dataset of the given shape, from `data`.
 void write_doubles(const Context& cx, hid_t parent, const std::string& name, const std::vector<hsize_t>& dims,

@@ -57,11 +57,7 @@ H5Id make_value_dataset(const Context& cx, hid_t parent, const std::string& name
     cx.check(H5Pset_deflate(dcpl, static_cast<unsigned>(kDeflateLevel)), "H5Pset_deflate", name);
     cx.check(H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER), "H5Pset_fill_time", name);
   }
-  H5Id space(cx.check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), "H5Screate_simple"),
-             H5Sclose);
-  return H5Id(cx.check(H5Dcreate2(parent, name.c_str(), file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
-                       fmt::format("cannot create dataset '{}'", name)),
-              H5Dclose);
+  return make_dataset(cx, parent, name, file_type, dims, dcpl);
 }
 
 /// Writes `arrays` (each node_count(grid) values) as the dataset `name`:
