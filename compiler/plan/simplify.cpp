@@ -70,6 +70,14 @@ Formula simplify(const Formula& f) {
       return formula::eventually(args[0], f->interval, f->span, f->op_span);
     case K::always:
       if (is_true(args[0]) || is_false(args[0])) return args[0];
+      // G[a,b] G[c,d] f = G[a+c, b+d] f: every s in [a, b] and r in [c, d]
+      // is every u in their sum [a+c, b+d], and min over s of min over r is
+      // min over u (the same robustness)
+      if (args[0]->kind == K::always)
+        return simplify(formula::always(args[0]->args[0],
+                                        Interval{f->interval.lo + args[0]->interval.lo,
+                                                 f->interval.hi + args[0]->interval.hi, f->interval.span},
+                                        f->span, f->op_span));
       if (f->interval.hi == 0) return args[0];  // G[0,0] a = a
       if (f->interval.lo == f->interval.hi)     // G[a,a] a = F[a,a] a: a point window
         return formula::eventually(args[0], f->interval, f->span, f->op_span);

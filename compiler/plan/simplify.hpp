@@ -9,6 +9,9 @@
 //    a R[0,0] b = a | b;
 //  - merges G over the same interval in a conjunction (G[I] a & G[I] b =
 //    G[I] (a & b)) and F over the same interval in a disjunction;
+//  - collapses G of G: G[a,b] G[c,d] f = G[a+c, b+d] f (so that `G G S`
+//    and `!(F F S)` are a G of a state formula, planned exactly; F of F
+//    stays a nested target, which the planner solves exactly already);
 //  - shares identical subformulas: structurally equal conjuncts / disjuncts
 //    are kept once (and the planner solves equal nested formulas once).
 // Predicates whose expression is a constant were already folded by the

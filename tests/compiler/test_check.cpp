@@ -163,12 +163,18 @@ TEST(Check, SimplifyMergesAndFolds) {
   const std::string sys = "system s { state { x in [-1, 1] nodes 11 } control u in [-1, 1] dynamics { x' = u } }\n"
                           "pred a = x\npred b = 1 - x\n";
   Model m = model_of(sys + "spec s1 = G[0,1] a & G[0,1] b & true\nspec s2 = F[0,1] a | F[0,1] b | false\n"
-                           "spec s3 = (a U[0,2] b) | (a U[0,2] b)\nspec s4 = F[0,3] true & a\n");
+                           "spec s3 = (a U[0,2] b) | (a U[0,2] b)\nspec s4 = F[0,3] true & a\n"
+                           "spec s5 = G[0,2] G[1,2] a\nspec s6 = !(F[0.5,2] F[0.25,2] b)\n"
+                           "spec s7 = G[1,1] G[0,2] F[0,1] a\nspec s8 = G[0,1] G[0,0] a\n");
   auto f = [&](const char* n) { return to_string(simplify(m.find_spec(n)->formula)); };
   EXPECT_EQ(f("s1"), "G[0,1] (a & b)");
   EXPECT_EQ(f("s2"), "F[0,1] (a | b)");
   EXPECT_EQ(f("s3"), "a U[0,2] b");
   EXPECT_EQ(f("s4"), "a");
+  EXPECT_EQ(f("s5"), "G[1,4] a");           // G of G: the sum of the windows
+  EXPECT_EQ(f("s6"), "G[0.75,4] !b");       // the negation of F of F
+  EXPECT_EQ(f("s7"), "G[1,3] F[0,1] a");    // any body, not only a state formula
+  EXPECT_EQ(f("s8"), "G[0,1] a");
 }
 
 TEST(Check, ModelPrinter) {

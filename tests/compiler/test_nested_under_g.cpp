@@ -93,6 +93,14 @@ TEST(NestedUnderG, NoGPastTheHandOverNeedsNoClock) {
   for (const auto& st : pl.stages) EXPECT_EQ(st.rule.find("carried"), std::string::npos) << to_text(pl);
 }
 
+// G of G is one G over the sum of the windows (simplify): planned exactly,
+// where it was refused as "G over a temporal formula". G[0,1] G[0,2] c from
+// x = 0: stay in c (|x| < 1.5) for 3 s: V = 1.5.
+TEST(NestedUnderG, GOfGIsOneG) {
+  EXPECT_NEAR(value_at("G[0,1] G[0,2] c", 0), 1.5, 2 * kDx);
+  EXPECT_NEAR(value_at("!(F[0,1] F[0,2] !c)", 0), 1.5, 2 * kDx);
+}
+
 // G[0,2] c & F[0,2] F[0,1] q from x = 0: be inside c (|x| < 1.5) until 2,
 // then reach q (x in (2, 3)) within a second of the hand-over, best at tau =
 // 2: x(2) = 1.5 - m, x(3) = 2.5 - m, V = max_m min(m, 0.5 - m) = 0.25. With
