@@ -35,6 +35,14 @@ std::string memory_line(const Plan& p, const PlanStage& s) {
   return fmt::format("    memory  m = {} achieved\n", memory_label(mi, s.memory));
 }
 
+/// The DOT label's word for a stage's exactness: "exact" (up to the
+/// hand-over clock, where it has one) or "sound under-approximation".
+std::string exactness_label(const PlanStage& s) {
+  std::string w = s.exactness.substr(0, s.exactness.find(':'));
+  if (s.rule.find("hand-over clock") != std::string::npos) w += " (up to the hand-over clock)";
+  return w;
+}
+
 }  // namespace
 
 std::string memory_label(const MemoryInfo& info, std::uint32_t m) {
@@ -107,7 +115,7 @@ std::string to_dot(const Plan& p) {
                        s.id + 1, num(s.t0), num(s.t1), s.bound ? "  BOUND" : "",
                        s.memory_of ? esc("  m = " + memory_label(p.memories[*s.memory_of], s.memory)) : std::string(),
                        esc(to_string(s.target)), esc(to_string(s.constraint)), esc(to_string(s.terminal)),
-                       esc(s.rule), esc(s.exactness.substr(0, s.exactness.find(':'))),
+                       esc(s.rule), esc(exactness_label(s)),
                        s.bound ? ", style=dashed" : "");
   for (auto& s : p.stages) {
     for (auto k : s.reads) {

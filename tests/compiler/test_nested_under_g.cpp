@@ -54,6 +54,29 @@ TEST(NestedUnderG, ObstacleBetweenTheTargets) {
   EXPECT_NEAR(v, -1.0, 0.05);
 }
 
+// The plan says how it is exact: its clock in a note and in JSON, every
+// clocked stage in its text and its DOT label.
+TEST(NestedUnderG, ThePlanNamesItsClock) {
+  Model m = model_of(std::string(kLine) + "spec s = G[0,8] obs & F[0,4] (A & F[0,4] B)\n");
+  PlanOptions o;
+  o.clock_samples = 4;
+  Plan pl = plan(m, "s", o);
+  EXPECT_EQ(pl.clock_samples, 4u);
+  EXPECT_EQ(to_json(pl)["clock_samples"], 4);
+  ASSERT_EQ(pl.notes.size(), 1u);
+  EXPECT_NE(pl.notes[0].find("cut into 4 steps of 1 s"), std::string::npos) << pl.notes[0];
+  std::size_t clocked = 0;
+  for (const auto& st : pl.stages)
+    if (st.exactness.rfind("exact: up to the hand-over clock", 0) == 0) ++clocked;
+  EXPECT_EQ(clocked, 4u) << to_text(pl);
+  const std::string dot = to_dot(pl);
+  std::size_t labels = 0;
+  for (auto at = dot.find("exact (up to the hand-over clock)"); at != std::string::npos;
+       at = dot.find("exact (up to the hand-over clock)", at + 1))
+    ++labels;
+  EXPECT_EQ(labels, 4u) << dot;
+}
+
 // The defect itself, kept visible: the min of separately solved values
 // over-approximates (V > 0 where the value is -1).
 TEST(NestedUnderG, NegativeControlTheMinOfValuesIsUnsound) {
