@@ -128,7 +128,8 @@ class Solution {
   void set_model(std::shared_ptr<const Model> model);
   /// The plan the values were computed with: solve() sets it; a loaded
   /// file re-plans its model once, on first use, with the options its plan
-  /// JSON records (`bound`, `clock_samples`), and checks that the stages'
+  /// JSON records (`bound`, `clock_samples`, the memories' task counts for
+  /// the memory limit), and checks that the stages'
   /// slices are the stored ones (std::invalid_argument "recompile the spec
   /// with this hjc" otherwise). The one place a file is re-planned.
   const Plan& plan() const;

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -43,6 +44,11 @@ Plan replan(const Solution& sol) {
     if (j.is_object() && j.contains("clock_samples") && j["clock_samples"].is_number_unsigned() &&
         j["clock_samples"].get<std::size_t>() > 0)
       opts.clock_samples = j["clock_samples"].get<std::size_t>();
+    // a memory of more tasks than the default limit was compiled with a raised one
+    if (j.is_object() && j.contains("memories") && j["memories"].is_array())
+      for (const auto& mem : j["memories"])
+        if (mem.is_object() && mem.contains("tasks") && mem["tasks"].is_array())
+          opts.max_memory_tasks = std::max(opts.max_memory_tasks, mem["tasks"].size());
   }
   Plan p = hjc::plan(sol.model(), d.spec_name, opts);
   bool same = p.stages.size() == d.stages.size();

@@ -82,3 +82,28 @@ TEST(CliMemory, LimitsRefuseWithTheirFigures) {
 }
 
 }  // namespace
+
+// A memory of more tasks than the default limit, compiled with the limit
+// raised: simulate (and anything else that re-plans the file) takes the
+// limit from the stored memory, not from the default of 4.
+TEST(CliMemory, AFileWithARaisedLimitReplans) {
+  auto dir = scratch_dir("memory_cli_five");
+  const fs::path spec = dir / "five.stl", out = dir / "five.h5";
+  std::ofstream(spec) << R"(system line {
+  state { x in [-4, 4] nodes 41 }
+  control u in [-1, 1]
+  dynamics { x' = u }
+}
+pred a = 0.5 - abs(x + 2)
+pred b = 0.5 - abs(x + 1)
+pred c = 0.5 - abs(x)
+pred d = 0.5 - abs(x - 1)
+pred e = 0.5 - abs(x - 2)
+spec five = F[0,6] a & F[0,6] b & F[0,6] c & F[0,6] d & F[0,6] e
+)";
+  auto r = run_hjc("compile '" + spec.string() + "' --max-memory-tasks 5 -q -o '" + out.string() + "'", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  auto s = run_hjc("simulate '" + out.string() + "' --from x=0", dir);
+  EXPECT_EQ(s.rc, 0) << s.err;
+  EXPECT_NE(s.out.find(": satisfied"), std::string::npos) << s.out;
+}
