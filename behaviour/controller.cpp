@@ -5,7 +5,6 @@
 #include "runtime/input_set.hpp"
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>

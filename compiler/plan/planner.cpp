@@ -483,10 +483,7 @@ class Planner {
     // a nested target beside G conjuncts: planned again with what remains of them
     c.clock_samples = opt_.negative_control_nested_min ? 0 : std::max<std::size_t>(opt_.clock_samples, 1);
     bool carried_bound = false;
-    c.plan_nested = [this, &src, &carried_bound](const Formula& f) {
-      Target t = nested_target(src, f, carried_bound);
-      return t;
-    };
+    c.plan_nested = [this, &src, &carried_bound](const Formula& f) { return nested_target(src, f, carried_bound); };
     Value v = slice_chain(b_, std::move(c), fr);
     v.bound = v.bound || carried_bound;
     return v;

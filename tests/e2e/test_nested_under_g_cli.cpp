@@ -83,3 +83,26 @@ TEST(NestedUnderGCli, WayAroundIsSatisfiableAndCertified) {
 
 }  // namespace
 }  // namespace hjc::test
+
+namespace hjc::test {
+namespace {
+
+// --clock-samples outside 1..4096, or not a number: a usage error (exit 2)
+// that names the option, from plan and compile alike; nothing is written.
+TEST(NestedUnderGCli, ClockSamplesOutOfRangeIsAUsageError) {
+  auto dir = scratch_dir("nested_under_g_clock_args");
+  const fs::path spec = dir / "spec.stl", h5 = dir / "spec.h5";
+  std::ofstream(spec) << robot(21, 2, 1.5);
+  for (const std::string cmd : {"plan " + q(spec), "compile " + q(spec) + " -o " + q(h5)})
+    for (const char* bad : {"0", "4097", "abc"}) {
+      auto r = run_hjc(cmd + " --clock-samples " + bad, dir);
+      EXPECT_EQ(r.rc, 2) << cmd << " " << bad << ": " << r.err;
+      EXPECT_NE(r.err.find("--clock-samples: Value " + std::string(bad) + " not in range 1 to 4096"),
+                std::string::npos)
+          << r.err;
+    }
+  EXPECT_FALSE(fs::exists(h5));
+}
+
+}  // namespace
+}  // namespace hjc::test
