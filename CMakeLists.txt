@@ -19,6 +19,11 @@ else()
 endif()
 set(HJC_PYTHON ${hjc_python_default} CACHE STRING "Build the Python module hjc (AUTO: when pybind11 is found; ON; OFF)")
 set_property(CACHE HJC_PYTHON PROPERTY STRINGS AUTO ON OFF)
+# MPI (distributed solves, runtime/mpi/): AUTO builds it when Open MPI and
+# parallel HDF5 (libopenmpi-dev, libhdf5-openmpi-dev) are found, ON requires
+# them, OFF builds the one-process tool with serial HDF5 (libhdf5-dev).
+set(HJC_MPI AUTO CACHE STRING "Distributed solves with MPI and parallel HDF5 (AUTO, ON, OFF)")
+set_property(CACHE HJC_MPI PROPERTY STRINGS AUTO ON OFF)
 option(HJC_NATIVE "Tune the numerical kernels for this machine (-march=native)" ON)
 option(HJC_SANITIZE "Build with AddressSanitizer and UBSan (robustness runs)" OFF)
 
@@ -42,7 +47,7 @@ find_package(pegtl 3.2 REQUIRED)      # the spec-language grammar
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)  # small dense vectors/matrices in the API
 find_package(CLI11 REQUIRED)          # command-line parsing of `hjc`
 find_package(nlohmann_json 3 REQUIRED) # plan JSON, `hjc eval --json`
-find_package(HDF5 REQUIRED COMPONENTS C)  # value-function output files
+include(HjcMpi)                        # HJC_WITH_MPI: MPI and parallel HDF5, or serial HDF5
 find_package(ZLIB REQUIRED)           # deflate of the value arrays (libhdf5-dev depends on zlib1g-dev)
 
 if(HJC_SANITIZE)

@@ -11,6 +11,7 @@ add_executable(hjc
   cmd_plan.cpp
   cmd_simulate.cpp
   command.cpp
+  launch.cpp
   point_args.cpp
   main.cpp
 )
@@ -19,5 +20,8 @@ if(HJC_PLOT)
   target_sources(hjc PRIVATE cmd_plot.cpp)
   target_link_libraries(hjc PRIVATE hjc::plot)
   target_compile_definitions(hjc PRIVATE HJC_WITH_PLOT=1)
+endif()
+if(HJC_WITH_MPI)
+  target_link_libraries(hjc PRIVATE hjc::mpi)  # mpirun -n P hjc compile (cli/launch.cpp)
 endif()
 hjc_set_warnings(hjc)

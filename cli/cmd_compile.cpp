@@ -8,6 +8,7 @@
 #include "compiler/solve.hpp"
 #include "compiler/compile.hpp"
 #include "cli/command.hpp"
+#include "cli/launch.hpp"
 #include "runtime/memory.hpp"
 
 #include <fmt/format.h>
@@ -46,6 +47,7 @@ struct CompileArgs {
   std::string store_precision;
   std::string precision;
   bool quiet = false;
+  std::string ranks_per_axis;
   static constexpr const char* name = "compile";
   static constexpr const char* description = "Compile a spec into its value function (.h5)";
 };
@@ -168,6 +170,31 @@ std::uint64_t peak_rss_bytes() {
   return static_cast<std::uint64_t>(ru.ru_maxrss) * 1024;  // Linux: KiB
 }
 
+/// "--ranks-per-axis 2,1,1" (or 2x1x1): ranks along each axis.
+std::vector<int> parse_ranks_per_axis(const std::string& text) {
+  std::vector<int> out;
+  if (text.empty()) return out;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    std::size_t end = text.find_first_of(",x", pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string part = text.substr(pos, end - pos);
+    std::size_t used = 0;
+    int v = 0;
+    try {
+      v = std::stoi(part, &used);
+    } catch (...) {
+      used = 0;
+    }
+    if (part.empty() || used != part.size() || v < 1)
+      throw std::invalid_argument(
+          fmt::format("--ranks-per-axis: '{}' is not a list of rank counts >= 1, one per axis (e.g. 2,1,1)", text));
+    out.push_back(v);
+    pos = end + 1;
+  }
+  return out;
+}
+
 /// The request from the arguments (before any work: a usage mistake costs nothing).
 CompileRequest request_from(const CompileArgs& args) {
   CompileRequest r;
@@ -191,6 +218,8 @@ CompileRequest request_from(const CompileArgs& args) {
   if (args.every != 0) r.solve.output_every = args.every;
   if (!args.store_precision.empty()) r.solve.single_precision = args.store_precision == "single";
   if (!args.precision.empty()) r.solve.precision = rt::parse_precision(args.precision);
+  r.solve.communicator = world();
+  r.solve.ranks_per_axis = parse_ranks_per_axis(args.ranks_per_axis);
   return r;
 }
 
@@ -201,6 +230,10 @@ void print_summary(const Compiled& c, double wall) {
              format_seconds(st.wall_seconds), format_seconds(cpu_seconds()),
              format_rate(st.wall_seconds > 0 ? static_cast<double>(st.node_updates) / st.wall_seconds : 0.0),
              rt::format_bytes(peak_rss_bytes()));
+  if (st.ranks > 1)
+    fmt::print(stderr, "ranks: {}, the grid split {} ({} per halo exchange of V; {} exchanging on rank 0); peak "
+                       "memory is rank 0's\n",
+               st.ranks, st.split, rt::format_bytes(st.halo_bytes), format_seconds(st.halo_seconds));
   fmt::print(stderr, "V(., 0) in [{:.4g}, {:.4g}], V > 0 on {:.1f}% of the grid{}\n", c.summary.v_min,
              c.summary.v_max, 100.0 * c.summary.positive_share,
              c.summary.bound ? " (a sound under-approximation: --bound under)" : "");
@@ -294,6 +327,9 @@ void add_compile_command(CLI::App& app, ExitCode& code) {
   add_planner_limits(*cmd, args->max_memory_tasks, args->clock_samples);
   cmd->add_option("--bound", args->bound, "Allow a sound bound where no exact plan exists")
       ->check(CLI::IsMember({"under"}));
+  cmd->add_option("--ranks-per-axis", args->ranks_per_axis,
+                  "Under mpirun: how many ranks split each axis, one count per axis (e.g. 2,1,1; the product is the "
+                  "rank count); default: the split that exchanges the fewest halo nodes");
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing but errors: no progress, summary or `wrote FILE` line");
 }
 

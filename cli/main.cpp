@@ -2,6 +2,7 @@
 // subcommand is a cmd_<name>.cpp that calls the public API.
 
 #include "cli/command.hpp"
+#include "cli/launch.hpp"
 #include "compiler/version.hpp"
 
 #include <fmt/core.h>
@@ -33,9 +34,11 @@ void tune_allocator() {
 
 int main(int argc, char** argv) {
   tune_allocator();
+  hjc::cli::launch(&argc, &argv);  // a rank of mpirun, or one process
   CLI::App app{"hjc: compile timed STL specifications into Hamilton-Jacobi reachability value functions"};
   app.name("hjc");
-  app.set_version_flag("--version", fmt::format("hjc {} (commit {})", hjc::version_string(), hjc::version_commit()));
+  app.set_version_flag("--version", fmt::format("hjc {} (commit {})\n{}", hjc::version_string(), hjc::version_commit(),
+                                             hjc::cli::mpi_description()));
   app.require_subcommand(1);
 
   hjc::cli::ExitCode code;
@@ -55,10 +58,10 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help and --version: printed, exit 0; any other: a usage error, exit 2
-    return app.exit(e) == 0 ? 0 : 2;
+    return hjc::cli::finish(app.exit(e) == 0 ? 0 : 2);
   } catch (const std::exception& e) {  // what a command leaves to main(): a bug in hjc
     fmt::print(stderr, "hjc: internal error: {}\n", e.what());
-    return 3;
+    return hjc::cli::finish(3);
   }
-  return code.value;
+  return hjc::cli::finish(code.value);
 }

@@ -22,8 +22,14 @@ set_target_properties(hjc_compiler PROPERTIES EXPORT_NAME compiler)
 set_target_properties(hjc_runtime PROPERTIES EXPORT_NAME runtime)
 set_target_properties(hjc_behaviour PROPERTIES EXPORT_NAME behaviour)
 set_target_properties(hjc_hjc PROPERTIES EXPORT_NAME hjc)
+set(hjc_exported hjc_grammar hjc_runtime hjc_compiler hjc_behaviour hjc_hjc)
+if(HJC_WITH_MPI)
+  set_target_properties(hjc_mpi PROPERTIES EXPORT_NAME mpi)  # find_package(hjc COMPONENTS mpi): hjc::mpi
+  list(APPEND hjc_exported hjc_mpi)
+  install(FILES ${PROJECT_SOURCE_DIR}/include/hjc/mpi.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hjc)
+endif()
 
-install(TARGETS hjc_grammar hjc_runtime hjc_compiler hjc_behaviour hjc_hjc
+install(TARGETS ${hjc_exported}
   EXPORT hjcTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -35,13 +41,20 @@ install(TARGETS hjc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # headers of a pass (its working state: *_internal.hpp, the planner's
 # plan_builder.hpp; runtime/io/h5.hpp, the value files' HDF5 helpers, which
 # include hdf5.h) are not part of the library; the CLI's (cli/) neither.
+# runtime/mpi/ (it includes mpi.h) only with MPI
+set(hjc_mpi_headers "")
+if(NOT HJC_WITH_MPI)
+  set(hjc_mpi_headers PATTERN "mpi" EXCLUDE)
+endif()
 foreach(dir grammar compiler runtime behaviour)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/
     DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hjc/${dir}
     FILES_MATCHING PATTERN "*.hpp"
     PATTERN "*_internal.hpp" EXCLUDE
     PATTERN "plan_builder.hpp" EXCLUDE
-    PATTERN "h5.hpp" EXCLUDE)
+    PATTERN "h5.hpp" EXCLUDE
+    PATTERN "value_file_layout.hpp" EXCLUDE
+    ${hjc_mpi_headers})
 endforeach()
 install(FILES ${PROJECT_SOURCE_DIR}/include/hjc/hjc.hpp
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hjc)
@@ -50,6 +63,11 @@ install(EXPORT hjcTargets
   NAMESPACE hjc::
   DESTINATION ${HJC_INSTALL_CMAKEDIR})
 
+if(HJC_WITH_MPI)
+  set(HJC_WITH_MPI_FOUND TRUE)
+else()
+  set(HJC_WITH_MPI_FOUND FALSE)
+endif()
 configure_package_config_file(
   ${PROJECT_SOURCE_DIR}/cmake/hjcConfig.cmake.in
   ${PROJECT_BINARY_DIR}/hjcConfig.cmake
@@ -81,6 +99,15 @@ else()
   else()
     set(HJC_PC_INCLUDEDIR "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}")
   endif()
+endif()
+if(HJC_WITH_MPI)
+  set(HJC_PC_HDF5 "hdf5-openmpi ompi-c")
+  set(HJC_PC_MPI_CFLAGS " -DOMPI_SKIP_MPICXX=1 -DHJC_WITH_MPI=1")
+  set(HJC_PC_MPI_LIB " -lhjc_mpi")
+else()
+  set(HJC_PC_HDF5 "hdf5-serial")
+  set(HJC_PC_MPI_CFLAGS "")
+  set(HJC_PC_MPI_LIB "")
 endif()
 configure_file(${PROJECT_SOURCE_DIR}/cmake/hjc.pc.in ${PROJECT_BINARY_DIR}/hjc.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/hjc.pc DESTINATION ${HJC_PC_DIR})

@@ -3,6 +3,8 @@
 
 #include "compiler/build/build_model.hpp"
 #include "grammar/parse.hpp"
+#include "runtime/communicator.hpp"
+#include "runtime/interpolate.hpp"
 
 #include <fmt/format.h>
 
@@ -71,16 +73,24 @@ std::vector<Diagnostic> output_time_warnings(const Model& model, const Plan& pla
 Summary summarize(const Solution& solution) {
   Summary s;
   const auto& V = solution.data().answer.values;
-  s.nodes = V.size();
+  const auto& piece = solution.data().piece;  // a distributed solve: this rank's box, the figures over all
+  s.nodes = rt::node_count(solution.axes());
   s.bound = solution.is_bound();
   s.snapshots = 1;
   for (const auto& st : solution.data().stages) s.snapshots += st.snapshots.size();
-  s.data_bytes = static_cast<std::uint64_t>(s.snapshots) * V.size() * sizeof(double);
-  if (V.empty()) return s;
-  s.v_min = *std::min_element(V.begin(), V.end());
-  s.v_max = *std::max_element(V.begin(), V.end());
-  const auto positive = std::count_if(V.begin(), V.end(), [](double v) { return v > 0; });
-  s.positive_share = static_cast<double>(positive) / static_cast<double>(V.size());
+  s.data_bytes = static_cast<std::uint64_t>(s.snapshots) * s.nodes * sizeof(double);
+  if (s.nodes == 0) return s;
+  double lo = V.empty() ? rt::kInf : *std::min_element(V.begin(), V.end());
+  double hi = V.empty() ? -rt::kInf : *std::max_element(V.begin(), V.end());
+  std::uint64_t positive = static_cast<std::uint64_t>(std::count_if(V.begin(), V.end(), [](double v) { return v > 0; }));
+  if (piece) {
+    piece->comm->min(std::span<double>(&lo, 1));
+    piece->comm->max(std::span<double>(&hi, 1));
+    piece->comm->sum(std::span<std::uint64_t>(&positive, 1));
+  }
+  s.v_min = lo;
+  s.v_max = hi;
+  s.positive_share = static_cast<double>(positive) / static_cast<double>(s.nodes);
   return s;
 }
 

@@ -4,6 +4,7 @@
 // (ResolvedSettings), once per compile.
 
 #include "compiler/model/model.hpp"
+#include "runtime/communicator.hpp"
 #include "runtime/grid.hpp"
 #include "runtime/problem.hpp"
 
@@ -55,7 +56,16 @@ struct SolveOptions {
   std::optional<rt::Precision> precision{};           // what V is computed in (else the spec's `precision`)
   std::function<void(const SolveProgress&)> progress{};
   /// Asked between time steps; true stops the solve (SolveFailure "interrupted").
+  /// In a distributed solve every rank stops at the same step when any asks.
   std::function<bool()> stop_requested{};
+  /// A distributed solve: every rank of the communicator calls solve() (and
+  /// save()) with the same arguments; each holds and writes its box of the
+  /// grid, and the values are bitwise those of one process. From
+  /// hjc::mpi::communicator() (<hjc/mpi.hpp>); null or one rank: one process.
+  std::shared_ptr<const rt::Communicator> communicator{};
+  /// How many ranks split each axis (one count per axis, product = ranks);
+  /// empty: chosen to send the fewest halo nodes (rt::choose_ranks_per_axis).
+  std::vector<int> ranks_per_axis{};
 };
 
 /// The default snapshot rule when neither the spec nor the options say:

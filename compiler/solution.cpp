@@ -143,13 +143,25 @@ Solution::Bracket Solution::answer_bracket(double t) const {
                                           t, fmt::join(times(), ", ")));
 }
 
+namespace {
+/// A distributed solve's Solution holds one rank's box: values between
+/// nodes are read from the file it saves.
+void whole_grid(const rt::ValueFile& f) {
+  if (f.piece)
+    throw std::logic_error("this Solution holds one rank's box of a distributed solve: save() it and load() the file "
+                           "to read values");
+}
+}  // namespace
+
 double Solution::value_in(const Bracket& br, const std::vector<double>& x) const {
+  whole_grid(data_);
   double a = rt::interpolate(data_.axes, *br.a, x);
   if (br.w == 0.0) return a;
   return (1.0 - br.w) * a + br.w * rt::interpolate(data_.axes, *br.b, x);
 }
 
 Eigen::VectorXd Solution::gradient_in(const Bracket& br, const std::vector<double>& x) const {
+  whole_grid(data_);
   auto ga = rt::interpolate_gradient(data_.axes, *br.a, x);
   Eigen::VectorXd g = Eigen::Map<const Eigen::VectorXd>(ga.data(), static_cast<Eigen::Index>(ga.size()));
   if (br.w == 0.0) return g;

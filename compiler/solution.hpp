@@ -37,7 +37,14 @@ struct SolveStats {
   std::size_t steps = 0;            // time steps, summed over lockstep groups
   std::uint64_t node_updates = 0;   // nodes x steps x RK stages x stages, summed
   double wall_seconds = 0;          // of the stage solves
-  std::uint64_t peak_memory_bytes = 0;  // largest solver memory estimate of one group
+  std::uint64_t peak_memory_bytes = 0;  // largest solver memory estimate of one group (per rank)
+  // A distributed solve: the ranks, how the grid was split ("2 x 1 x 1"),
+  // the bytes of one halo exchange of a double array and the seconds this
+  // rank spent exchanging halos.
+  int ranks = 1;
+  std::string split;
+  std::size_t halo_bytes = 0;
+  double halo_seconds = 0;
 };
 
 class Solution {

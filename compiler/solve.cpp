@@ -4,6 +4,8 @@
 
 #include "compiler/lower/solve_plan.hpp"
 #include "compiler/version.hpp"
+#include "runtime/communicator.hpp"
+#include "runtime/decomposition.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -75,12 +77,27 @@ PlanSolution run_plan(const Model& model, const Plan& plan, const DriverOptions&
 
 /// What the file holds: the grid, V(., 0), every stage's snapshots at the
 /// requested output times, and the spec, plan and settings they came from.
-rt::ValueFile value_file(const Model& model, const Plan& plan, const ResolvedSettings& settings, PlanSolution& ps) {
+rt::ValueFile value_file(const Model& model, const Plan& plan, const ResolvedSettings& settings, PlanSolution& ps,
+                         const rt::Subdomain* domain) {
   rt::ValueFile vf;
   vf.axes = ps.grid.axes();
-  vf.answer = {0.0, std::move(ps.answer)};
-  for (double v : vf.answer.values)
-    if (std::isnan(v)) throw SolveFailure("the value V(., 0) has NaN entries (a predicate is undefined on part of the grid?)");
+  // a distributed solve keeps this rank's owned box of every array (the file's piece)
+  auto kept = [&](std::vector<double>&& v) {
+    return domain ? rt::owned_values(domain->layout, domain->part, v) : std::move(v);
+  };
+  if (domain) {
+    rt::ValuePiece piece;
+    for (int k = 0; k < domain->whole.dims(); ++k) {
+      piece.start.push_back(domain->layout.begin[static_cast<std::size_t>(k)]);
+      piece.count.push_back(domain->layout.count[static_cast<std::size_t>(k)]);
+    }
+    piece.comm = domain->comm;
+    vf.piece = std::move(piece);
+  }
+  vf.answer = {0.0, kept(std::move(ps.answer))};
+  bool nan = std::any_of(vf.answer.values.begin(), vf.answer.values.end(), [](double v) { return std::isnan(v); });
+  if (domain) nan = domain->comm->any(nan);
+  if (nan) throw SolveFailure("the value V(., 0) has NaN entries (a predicate is undefined on part of the grid?)");
   const auto chain = answer_chain(plan);
   for (const auto& st : plan.stages) {
     rt::ValueStage vs;
@@ -93,10 +110,10 @@ rt::ValueFile value_file(const Model& model, const Plan& plan, const ResolvedSet
     vs.answer_chain = chain[st.id];
     if (st.memory_of) vs.memory = memory_label(plan.memories[*st.memory_of], st.memory);
     auto& res = ps.stages.at(st.id);
-    vs.snapshots.push_back({st.t0, std::move(res.value_t0)});
+    vs.snapshots.push_back({st.t0, kept(std::move(res.value_t0))});
     // the outputs are the stage's snapshot_times() (lower.hpp), t0 among them with an `every` rule
     for (auto& out : res.outputs)
-      if (std::abs(out.t - st.t0) > 1e-9) vs.snapshots.push_back({out.t, std::move(out.values)});
+      if (std::abs(out.t - st.t0) > 1e-9) vs.snapshots.push_back({out.t, kept(std::move(out.values))});
     std::sort(vs.snapshots.begin(), vs.snapshots.end(),
               [](const rt::ValueSnapshot& a, const rt::ValueSnapshot& b) { return a.time < b.time; });
     vf.stages.push_back(std::move(vs));
@@ -195,27 +212,57 @@ class ProgressRelay {
   std::size_t steps_before_unit_ = 0;
 };
 
+/// This rank's share of a distributed solve (none for one process): the
+/// grid split over the communicator's ranks.
+std::shared_ptr<const rt::Subdomain> subdomain(const ResolvedSettings& settings, const SolveOptions& options) {
+  const rt::Grid whole(settings.axes);
+  if (!options.communicator || options.communicator->size() == 1) {
+    if (!options.ranks_per_axis.empty()) rt::check_ranks_per_axis(whole, options.ranks_per_axis, 1);
+    return nullptr;
+  }
+  return rt::make_subdomain(options.communicator, whole, options.ranks_per_axis);
+}
+
 }  // namespace
 
 Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& settings, const SolveOptions& options) {
-  if (auto why = memory_shortfall(plan, settings)) {
+  const auto domain = subdomain(settings, options);
+  // per rank: the largest part (halos included) decides, so that every rank refuses alike
+  std::size_t part_nodes = 0;
+  if (domain) {
+    double most = static_cast<double>(domain->part.size());
+    domain->comm->max(std::span<double>(&most, 1));
+    part_nodes = static_cast<std::size_t>(most);
+  }
+  if (auto why = memory_shortfall(plan, settings, part_nodes)) {
     SolveFailure f(*why);
     f.memory = true;
     throw f;
   }
-  ProgressRelay relay(plan, settings, options);
+  // every rank stops at the same step when any was asked to
+  SolveOptions collective = options;
+  if (domain && options.stop_requested)
+    collective.stop_requested = [ask = options.stop_requested, comm = domain->comm] { return comm->any(ask()); };
+  ProgressRelay relay(plan, settings, collective);
   DriverOptions po;
   po.solver = settings.solver;
+  po.solver.domain = domain;
   po.output_times = settings.output_times;
   po.output_every = settings.output_every;
   po.progress = [&](std::size_t id, double t, std::size_t steps) { relay.step(id, t, steps); };
   po.unit_done = [&](const std::vector<std::size_t>& ids, const rt::GroupResult& gr) { relay.unit_done(ids, gr); };
 
   PlanSolution ps = run_plan(model, plan, po, settings);
-  rt::ValueFile vf = value_file(model, plan, settings, ps);
+  rt::ValueFile vf = value_file(model, plan, settings, ps, domain.get());
 
   Solution sol(std::move(vf));
   sol.stats = relay.stats;
+  if (domain) {
+    sol.stats.ranks = domain->comm->size();
+    sol.stats.split = domain->layout.shape();
+    sol.stats.halo_bytes = domain->halos->bytes_per_exchange();
+    sol.stats.halo_seconds = domain->halos->seconds();
+  }
   sol.set_model(std::make_shared<const Model>(model));
   sol.set_plan(std::make_shared<const Plan>(plan));
   return sol;

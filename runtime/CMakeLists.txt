@@ -3,6 +3,8 @@
 add_library(hjc_runtime
   aligned.cpp
   boundary.cpp
+  communicator.cpp
+  decomposition.cpp
   edge_bounds.cpp
   local_bounds.cpp
   derivatives/derivatives.cpp
@@ -39,3 +41,27 @@ target_link_libraries(hjc_runtime PRIVATE $<BUILD_INTERFACE:HDF5::HDF5> "$<INSTA
 target_link_libraries(hjc_runtime PRIVATE ZLIB::ZLIB)
 hjc_set_warnings(hjc_runtime)
 hjc_set_numeric_flags(hjc_runtime)
+# The local bounds' reach sums c_k * rise_k over the axes. With contraction
+# the vectorized loop and its scalar remainder rounded those sums differently
+# (one ulp), so a node's clip depended on where its row began: a rank whose
+# box splits the unit-stride axis then differed from one process. Without
+# contraction each node's arithmetic is the same wherever it falls.
+set_source_files_properties(local_bounds.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+
+# hjc::mpi: the rt::Communicator over MPI (runtime/mpi/), with MPI only.
+# Parallel HDF5 (the only HDF5 of an MPI build, cmake/HjcMpi.cmake) writes
+# the value files of a distributed solve collectively (io/value_file_parallel.cpp).
+if(HJC_WITH_MPI)
+  add_library(hjc_mpi mpi/mpi_communicator.cpp)
+  add_library(hjc::mpi ALIAS hjc_mpi)
+  # MPI by its paths once installed, as HDF5 (a consumer needs no FindMPI)
+  target_link_libraries(hjc_mpi PUBLIC hjc_runtime $<BUILD_INTERFACE:MPI::MPI_C> "$<INSTALL_INTERFACE:${MPI_C_LIBRARIES}>")
+  target_include_directories(hjc_mpi SYSTEM PUBLIC "$<INSTALL_INTERFACE:${MPI_C_INCLUDE_DIRS}>")
+  hjc_set_warnings(hjc_mpi)
+  target_sources(hjc_runtime PRIVATE io/value_file_parallel.cpp)
+  target_link_libraries(hjc_runtime PRIVATE $<BUILD_INTERFACE:MPI::MPI_C> "$<INSTALL_INTERFACE:${MPI_C_LIBRARIES}>")
+  target_compile_definitions(hjc_runtime PUBLIC HJC_WITH_MPI=1)
+  # mpi.h from C++ without the C++ bindings (removed from MPI-3; Open MPI
+  # still declares them, and a consumer would need libmpi_cxx to link)
+  target_compile_definitions(hjc_runtime PUBLIC OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+endif()

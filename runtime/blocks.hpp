@@ -36,12 +36,15 @@ struct BlockPlan {
       len = g.size();
       per_layer = 1;
     } else {
-      m = d - 2;
-      for (int k = 0; k <= d - 2; ++k)
-        if (g.stride(k) <= kBlockTarget) {
-          m = k;
-          break;
-        }
+      // the whole grid's strides choose m, so that a rank's part (Grid::part)
+      // runs every axis through the same kernel path as one process does
+      std::size_t whole_stride = 1;
+      int first_short = d - 2;
+      for (int k = d - 1; k-- > 0;) {
+        whole_stride *= g.is_part() ? g.axis(k + 1).nodes : g.extent(k + 1);
+        if (whole_stride <= kBlockTarget) first_short = k;
+      }
+      m = first_short;
       len = g.stride(m);
       per_layer = g.stride(0) / len;
     }

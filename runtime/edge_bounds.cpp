@@ -227,6 +227,7 @@ void EdgeBounds::ghost_range(const Grid& g, const T* v, std::size_t layer0, std:
     for (int end = 0; end < 2; ++end) {
       if (k == 0 && d > 1 && !(end == 0 ? layer0 == 0 : layer1 == g.extent(0))) continue;
       if (k == 0 && d == 1 && layer0 != 0) continue;
+      if (g.halo(k, end)) continue;  // a neighbouring rank's halo: not an edge
       const Face& f = end == 0 ? lo_[ku] : hi_[ku];
       const std::size_t ie = end == 0 ? 0 : n - 1, ix = end == 0 ? 1 : n - 2;
       if (s == 1) {  // the last axis: one face node per outer index, at stride n

@@ -68,17 +68,35 @@ Grid::Grid(std::vector<Axis> axes) : axes_(std::move(axes)) {
   }
   index_ = IndexBox(shape);
   physical_ = PhysicalBox(lo, dx);
+  for (std::size_t k = 0; k < axes_.size(); ++k) part_.extent[k] = shape[k];
+}
+
+Grid::Grid(std::vector<Axis> axes, const GridPart& part) : Grid(std::move(axes)) {
+  std::vector<std::size_t> shape;
+  for (std::size_t k = 0; k < axes_.size(); ++k) {
+    const std::size_t n = part.extent[k];
+    const long long o = part.origin[k], whole = static_cast<long long>(axes_[k].nodes);
+    const bool split = part.halo_lo[k] || part.halo_hi[k] || n != axes_[k].nodes;
+    if (n < 2 || n > axes_[k].nodes + 2 * kGhostWidth || (!axes_[k].periodic && (o < 0 || o + static_cast<long long>(n) > whole)))
+      throw std::invalid_argument(fmt::format("axis {} ('{}'): the part [{}, {}) is not within its {} nodes", k,
+                                              axes_[k].name, o, o + static_cast<long long>(n), whole));
+    if (split) boundary_[k] = AxisBoundary::extrapolate;  // the ends are halos or edges, never a wrap
+    shape.push_back(n);
+  }
+  index_ = IndexBox(shape);
+  part_ = part;
+  is_part_ = true;
 }
 
 std::vector<double> Grid::coords(int i) const {
   std::vector<double> c(extent(i));
-  for (std::size_t j = 0; j < c.size(); ++j) c[j] = physical_.coord(i, j);
+  for (std::size_t j = 0; j < c.size(); ++j) c[j] = coord(i, j);
   return c;
 }
 
 void Grid::point(std::size_t flat, std::span<double> x) const {
   const MultiIndex idx = multi(flat);
-  for (int k = 0; k < dims(); ++k) x[static_cast<std::size_t>(k)] = physical_.coord(k, idx[static_cast<std::size_t>(k)]);
+  for (int k = 0; k < dims(); ++k) x[static_cast<std::size_t>(k)] = coord(k, idx[static_cast<std::size_t>(k)]);
 }
 
 }  // namespace hjc::rt

@@ -89,13 +89,30 @@ enum class AxisBoundary {
 /// Width of the ghost layer every scheme may read (WENO5 needs 3).
 inline constexpr std::size_t kGhostWidth = 3;
 
+/// The box of a grid that one rank of a split solve holds (decomposition.hpp):
+/// per axis, the whole grid's index of its first node (below 0 only on a split
+/// periodic axis, where indices wrap), its node count, and whether each end is
+/// a halo (filled from a neighbouring rank) rather than the grid's edge.
+struct GridPart {
+  std::array<long long, kMaxDims> origin{};
+  std::array<std::size_t, kMaxDims> extent{};
+  std::array<bool, kMaxDims> halo_lo{}, halo_hi{};
+};
+
 /// A Cartesian grid: axes, index space, physical space, boundary handling.
 /// Throws std::invalid_argument for 0 or more than kMaxDims axes, fewer than
 /// 2 nodes (4 on a periodic axis), or hi <= lo.
+///
+/// A part of a grid (Grid(axes, part)) is the box one rank holds: its
+/// extents are the box's, axes() stay the whole grid's, and a node's
+/// coordinates are those of the same node of the whole grid, bit for bit
+/// (lo + i * spacing with i its index in the whole grid). An axis split
+/// across ranks is not periodic within the part (its ends are halos).
 class Grid {
  public:
   Grid() = default;
   explicit Grid(std::vector<Axis> axes);
+  Grid(std::vector<Axis> axes, const GridPart& part);
 
   int dims() const { return index_.dims(); }
   const std::vector<Axis>& axes() const { return axes_; }
@@ -117,11 +134,32 @@ class Grid {
   std::size_t flat(const MultiIndex& idx) const { return index_.flat(idx); }
   MultiIndex multi(std::size_t flat) const { return index_.multi(flat); }
 
+  /// Whether this is a part of a larger grid (a rank's box).
+  bool is_part() const { return is_part_; }
+  /// The whole grid's index of node i along axis k (wrapped on a periodic axis).
+  std::size_t global_index(int k, std::size_t i) const {
+    if (!is_part_) return i;
+    const auto n = static_cast<long long>(axes_[static_cast<std::size_t>(k)].nodes);
+    const long long g = part_.origin[static_cast<std::size_t>(k)] + static_cast<long long>(i);
+    return static_cast<std::size_t>(((g % n) + n) % n);
+  }
+  /// Coordinate of node i along axis k (the whole grid's node's).
+  double coord(int k, std::size_t i) const { return physical_.coord(k, global_index(k, i)); }
+  /// End `side` (0: low, 1: high) of axis k is a halo, not an edge of the grid.
+  bool halo(int k, int side) const {
+    const auto ku = static_cast<std::size_t>(k);
+    return is_part_ && (side == 0 ? part_.halo_lo[ku] : part_.halo_hi[ku]);
+  }
+  /// The box within the whole grid (all zero origins and the extents for a whole grid).
+  const GridPart& part() const { return part_; }
+
  private:
   std::vector<Axis> axes_;
   IndexBox index_;
   PhysicalBox physical_;
   std::array<AxisBoundary, kMaxDims> boundary_{};
+  bool is_part_ = false;
+  GridPart part_{};
 };
 
 }  // namespace hjc::rt

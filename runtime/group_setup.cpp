@@ -183,6 +183,14 @@ void GroupSolver<T>::update_alpha(StageState& s, double t, bool merge) {
     for (int k = 0; k < d; ++k) s.alpha_max[k] = std::max(s.alpha_max[k], pt.amax[k]);
     s.local_rate = std::max(s.local_rate, pt.rate);
   }
+  if (domain_) {  // the maxima over every rank's part
+    double m[kMaxDims + 1];
+    for (int k = 0; k < d; ++k) m[k] = s.alpha_max[k];
+    m[d] = s.local_rate;
+    domain_->comm->max(std::span<double>(m, static_cast<std::size_t>(d) + 1));
+    for (int k = 0; k < d; ++k) s.alpha_max[k] = m[k];
+    s.local_rate = m[d];
+  }
   if (settings_.dissipation == Dissipation::global_lf) {
     double rate = 0.0;
     for (int k = 0; k < d; ++k) rate += s.alpha_max[k] / grid_.spacing(k);
@@ -273,6 +281,7 @@ void GroupSolver<T>::terminal(StageState& s) {
   s.bound_hi = -kInfinity;
   extend_range(s.v.data(), n, s.bound_lo, s.bound_hi);
   if (s.tubes_static) fold_claims(rv, qv, n, s.bound_lo, s.bound_hi);  // every step would claim the same
+  agree_on_bounds(s);  // every rank's part
   if (st.terminal_bounds) {  // the step bounds of the stage whose value l is (Corollary 1: a split changes nothing)
     s.bound_lo = std::min(s.bound_lo, st.terminal_bounds->lo);
     s.bound_hi = std::max(s.bound_hi, st.terminal_bounds->hi);
@@ -282,6 +291,22 @@ void GroupSolver<T>::terminal(StageState& s) {
     s.near.assign(n, 0);
     mark_binding(s.v.data(), n, rv, qv, s.binding.data());
     s.binding_changed.assign(slabs_.size(), 1);
+  }
+  if (domain_) {  // the first owned node over every rank, so that all ranks stop alike
+    double bad = kInfinity;
+    for (std::size_t i = 0; i < n; ++i)
+      if (!std::isfinite(s.v[i]))
+        if (const std::size_t g = domain_->owned_global_index(i); g != static_cast<std::size_t>(-1))
+          bad = std::min(bad, static_cast<double>(g));
+    double neg = -bad;
+    domain_->comm->max(std::span<double>(&neg, 1));
+    if (neg != -kInfinity)
+      throw SolveError(s.index,
+                       fmt::format("stage {} ('{}'): the terminal value min(q, max(r, l)) is not finite at node {}: "
+                                   "the value must be finite everywhere (at least one of l, r, q finite there{})",
+                                   s.index, st.name, node_name(static_cast<std::size_t>(-neg)),
+                                   std::is_same_v<T, float> ? ", and within single precision's range" : ""));
+    return;
   }
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(s.v[i])) {
@@ -303,7 +328,12 @@ void GroupSolver<T>::terminal(StageState& s) {
 template <class T>
 std::uint64_t GroupSolver<T>::setup() {
   validate_group(grid_, group_, settings_);
-  const std::uint64_t need = estimate_memory_bytes(grid_, group_, settings_);
+  std::uint64_t need = estimate_memory_bytes(grid_, group_, settings_);
+  if (domain_) {  // the largest part decides, so that every rank refuses alike
+    double most = static_cast<double>(need);
+    domain_->comm->max(std::span<double>(&most, 1));
+    need = static_cast<std::uint64_t>(most);
+  }
   const std::uint64_t limit = memory_limit(settings_.max_memory_bytes);
   if (limit != 0 && need > limit) throw SolveError(0, memory_refusal(need, limit, grid_.size()));
   const int d = grid_.dims();

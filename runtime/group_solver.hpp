@@ -7,6 +7,7 @@
 
 #include "runtime/aligned.hpp"
 #include "runtime/blocks.hpp"
+#include "runtime/communicator.hpp"
 #include "runtime/derivatives/stencil.hpp"
 #include "runtime/edge_bounds.hpp"
 #include "runtime/hamiltonian.hpp"
@@ -68,7 +69,7 @@ class GroupSolver {
   using BlockScratch = BlockScratchT<T>;
 
   GroupSolver(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings)
-      : grid_(grid), group_(group), settings_(settings) {}
+      : grid_(grid), group_(group), settings_(settings), domain_(settings.domain.get()) {}
 
   GroupResult solve();
 
@@ -121,10 +122,23 @@ class GroupSolver {
   void for_slabs(F&& f);
   /// V (or any node array) as double, in fresh memory faulted in by the slabs.
   std::vector<double> copy_out(const AlignedVector<T>& v);
+  // A distributed solve (domain_ set): the halo layers of a node array from
+  // the neighbouring ranks, and the figures every rank must agree on.
+  void exchange(T* values) const;
+  void exchange(std::uint8_t* values) const;
+  /// The step bounds [bound_lo, bound_hi] over every rank.
+  void agree_on_bounds(StageState& s) const;
+  /// The smallest whole-grid index of an owned node at which `bad(i)` holds
+  /// (i: a node of this rank's grid), over every rank; npos if none.
+  template <class Bad>
+  std::size_t first_owned(std::size_t begin, std::size_t end, Bad bad) const;
+  /// Where node `at` is for a message: the whole grid's node and coordinates.
+  std::string node_name(std::size_t at) const;
 
   const Grid& grid_;
   std::span<const Stage> group_;
   const SolverSettings& settings_;
+  const Subdomain* domain_ = nullptr;  // a distributed solve: this rank's part; null: one process
   std::vector<StageState> states_;
   std::vector<std::size_t> near_count_;  // per slab: nodes near_of_slab set
   std::optional<ThreadPool> pool_;

@@ -31,6 +31,7 @@
 namespace hjc::rt {
 
 struct EdgeGhosts;  // edge_bounds.hpp
+struct Subdomain;   // communicator.hpp
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -169,6 +170,12 @@ struct SolverSettings {
   /// Called after every time step of the group: (stage index in the group,
   /// new time t, steps taken so far). Cheap; called from the solver's thread.
   std::function<void(std::size_t stage, double t, std::size_t steps)> progress;
+  /// A distributed solve (communicator.hpp): this rank's part of the grid and
+  /// its neighbours. The grid given to solve_group is then domain->part, and
+  /// every array (fields, V, results) covers the part, halos included. The
+  /// values are bitwise those of the one-process solve at the same nodes.
+  /// Null: one process.
+  std::shared_ptr<const Subdomain> domain;
 };
 
 /// A scheme and its name.

@@ -269,6 +269,7 @@ void GroupSolver<T>::step(StageState& s, double t, double dt, double t_new) {
   auto fold_ghost_ranges = [&] {
     s.bound_lo = std::min(s.bound_lo, *std::min_element(ghosts.lo.begin(), ghosts.lo.end()));
     s.bound_hi = std::max(s.bound_hi, *std::max_element(ghosts.hi.begin(), ghosts.hi.end()));
+    agree_on_bounds(s);  // the edges of every rank
   };
   if (rk.stages == 1) {
     s.edges.ghost_range(grid_, s.v.data(), 0, layers_, ghosts.lo[0], ghosts.hi[0]);
@@ -294,11 +295,14 @@ void GroupSolver<T>::step(StageState& s, double t, double dt, double t_new) {
     const bool near = find_ghosts && remake_near;  // near is first read in the last stage
     rk_stage(s, in, out, st.a, st.b, dt, t - st.c * dt, last ? &proj : nullptr, find_ghosts ? &ghosts : nullptr,
              near);
+    exchange(out);  // the next stage (or step) reads the neighbours' new values
     if (find_ghosts) fold_ghost_ranges();
     if (near) near_done(s);
     in = out;
     outbuf ^= 1;
   }
+  // the near mask of a node reads the binding marks of nodes two away
+  if (!s.binding.empty()) exchange(s.binding.data());
   // `in` holds the result
   if (in == s.w1.data()) {
     s.v.swap(s.w1);
@@ -309,6 +313,34 @@ void GroupSolver<T>::step(StageState& s, double t, double dt, double t_new) {
     s.edges.absorb(grid_, proj.r, proj.q);
     s.bound_lo = std::min(s.bound_lo, *std::min_element(proj.min.begin(), proj.min.end()));
     s.bound_hi = std::max(s.bound_hi, *std::max_element(proj.max.begin(), proj.max.end()));
+  }
+  if (domain_) {
+    // every rank ends the step with the same bounds, the same verdict on
+    // NaN and the same staleness of the near mask (a neighbour's marks
+    // changed in this rank's halo)
+    const bool nan_here = std::any_of(proj.first_nan.begin(), proj.first_nan.end(),
+                                      [](std::size_t at) { return at != static_cast<std::size_t>(-1); });
+    double nan_at = kInfinity;
+    if (nan_here) {
+      const T* v = s.v.data();
+      for (std::size_t i = 0; i < s.v.size(); ++i)
+        if (std::isnan(v[i]))
+          if (const std::size_t g = domain_->owned_global_index(i); g != static_cast<std::size_t>(-1))
+            nan_at = std::min(nan_at, static_cast<double>(g));
+    }
+    const bool changed = std::any_of(s.binding_changed.begin(), s.binding_changed.end(),
+                                     [](std::uint8_t c) { return c != 0; });
+    double agree[4] = {-s.bound_lo, s.bound_hi, changed ? 1.0 : 0.0, -nan_at};
+    domain_->comm->max(agree);
+    s.bound_lo = -agree[0];
+    s.bound_hi = agree[1];
+    if (agree[2] != 0.0 && !s.binding_changed.empty()) s.binding_changed[0] = 1;
+    if (agree[3] != -kInfinity)
+      throw SolveError(s.index, fmt::format("stage {} ('{}'): the value became NaN at t={} (first at node {}); "
+                                            "check the coefficients and the CFL number",
+                                            s.index, s.stage->name, t_new,
+                                            node_name(static_cast<std::size_t>(-agree[3]))));
+    return;
   }
   for (std::size_t at : proj.first_nan)
     if (at != static_cast<std::size_t>(-1))
@@ -439,6 +471,30 @@ GroupResult GroupSolver<T>::solve() {
   GroupResult res = results(steps, need);
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return res;
+}
+
+template <class T>
+void GroupSolver<T>::exchange(T* values) const {
+  if (domain_) domain_->halos->exchange(values, sizeof(T));
+}
+
+template <class T>
+void GroupSolver<T>::exchange(std::uint8_t* values) const {
+  if (domain_) domain_->halos->exchange(values, 1);
+}
+
+template <class T>
+void GroupSolver<T>::agree_on_bounds(StageState& s) const {
+  if (!domain_) return;
+  double b[2] = {-s.bound_lo, s.bound_hi};
+  domain_->comm->max(b);
+  s.bound_lo = -b[0];
+  s.bound_hi = b[1];
+}
+
+template <class T>
+std::string GroupSolver<T>::node_name(std::size_t at) const {
+  return fmt::format("{} {}", at, where(domain_ ? domain_->whole : grid_, at));
 }
 
 template class GroupSolver<double>;

@@ -10,7 +10,9 @@ packages=(
   libeigen3-dev                                  # vectors/matrices in the API
   libcli11-dev                                   # command line
   nlohmann-json3-dev                             # plan JSON, eval --json
-  libhdf5-dev                                    # value-function files
+  libhdf5-dev                                    # value-function files (serial HDF5: builds without MPI)
+  libopenmpi-dev openmpi-bin                     # distributed solves: mpirun -n P hjc compile (Open MPI)
+  libhdf5-openmpi-dev                            # ... and their value files, written collectively (parallel HDF5)
   libgtest-dev libgmock-dev                      # tests
   libbenchmark-dev                               # benchmarks
   python3-h5py                                   # tests read outputs as a user would

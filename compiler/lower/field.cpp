@@ -51,8 +51,7 @@ struct Evaluator {
     std::vector<double> out(n);
     const int ax = static_cast<int>(axis);
     const std::size_t stride = grid.stride(ax), extent = grid.extent(ax);
-    const auto& A = grid.axis(ax);
-    for (std::size_t f = 0; f < n; ++f) out[f] = A.coord(((begin + f) / stride) % extent);
+    for (std::size_t f = 0; f < n; ++f) out[f] = grid.coord(ax, ((begin + f) / stride) % extent);
     return out;
   }
 

@@ -13,10 +13,11 @@
 
 namespace hjc {
 
-std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings) {
+std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings, std::size_t part_nodes) {
   // In long double: a 6-D grid of large axes must not overflow before we refuse it.
   long double nodes = 1;
   for (const auto& a : settings.axes) nodes *= static_cast<long double>(a.nodes);
+  if (part_nodes) nodes = static_cast<long double>(part_nodes);
   const long double bytes_per_array = nodes * sizeof(double);
   // Kept for the file: V(., 0) and, per stage, V(., t0) plus the output times in its slice.
   long double kept = 1;
@@ -50,8 +51,9 @@ std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& set
 
 std::uint64_t memory_limit(std::uint64_t max_memory_bytes) { return rt::memory_limit(max_memory_bytes); }
 
-std::optional<std::string> memory_shortfall(const Plan& plan, const ResolvedSettings& settings) {
-  const std::uint64_t need = estimate_solve_bytes(plan, settings);
+std::optional<std::string> memory_shortfall(const Plan& plan, const ResolvedSettings& settings,
+                                            std::size_t part_nodes) {
+  const std::uint64_t need = estimate_solve_bytes(plan, settings, part_nodes);
   const std::uint64_t limit = memory_limit(settings.solver.max_memory_bytes);
   if (!limit || need <= limit) return std::nullopt;
   std::vector<std::string> dims;
@@ -64,8 +66,9 @@ std::optional<std::string> memory_shortfall(const Plan& plan, const ResolvedSett
     memory += fmt::format("; a memory of {} tasks: 2^{} = {} value functions, up to {} of them in one lockstep group",
                           mi.tasks.size(), mi.tasks.size(), 1u << mi.tasks.size(), group);
   }
-  return fmt::format("spec '{}' needs about {} on a {} grid ({} stage{}{}), more than {} ({})", plan.spec,
-                     rt::format_bytes(need), fmt::join(dims, " x "), n, n == 1 ? "" : "s", memory,
+  return fmt::format("spec '{}' needs about {}{} on a {} grid ({} stage{}{}), more than {} ({})", plan.spec,
+                     rt::format_bytes(need), part_nodes ? " per rank" : "", fmt::join(dims, " x "), n,
+                     n == 1 ? "" : "s", memory,
                      settings.solver.max_memory_bytes ? "the memory limit" : "this machine's memory",
                      rt::format_bytes(limit));
 }

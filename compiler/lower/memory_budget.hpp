@@ -19,7 +19,9 @@ struct ResolvedSettings;
 
 /// Bytes a solve of `plan` at these settings needs at least (value arrays,
 /// working buffers, snapshots kept for the file), computed without allocating.
-std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings);
+/// `part_nodes`: the nodes of one rank's part of the grid, halos included,
+/// in a distributed solve (the estimate is then per rank); 0: the whole grid.
+std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings, std::size_t part_nodes = 0);
 
 /// The limit a solve runs under: `max_memory_bytes`, else the machine's
 /// physical memory (0: unknown, no limit).
@@ -28,7 +30,8 @@ std::uint64_t memory_limit(std::uint64_t max_memory_bytes);
 /// "s needs about 4.00 TiB on a 1000 x 1000 grid (1 stage), more than this
 /// machine's memory (15.6 GiB)" when the solve needs more than the limit;
 /// nullopt when it fits.
-std::optional<std::string> memory_shortfall(const Plan& plan, const ResolvedSettings& settings);
+std::optional<std::string> memory_shortfall(const Plan& plan, const ResolvedSettings& settings,
+                                            std::size_t part_nodes = 0);
 
 /// memory_shortfall() of the spec's own settings (its `solve` blocks, the
 /// declared grid) as a warning at the state block, for `hjc check` / `plan`.

@@ -2,6 +2,7 @@
 #include "compiler/lower/solve_plan.hpp"
 
 #include "runtime/aligned.hpp"
+#include "runtime/communicator.hpp"
 
 #include <fmt/format.h>
 
@@ -119,7 +120,8 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
   auto t_start = std::chrono::steady_clock::now();
   const LoweredPlan lowered = lower(model, plan, {std::move(axes), options.output_times, options.output_every});
   PlanSolution sol;
-  sol.grid = rt::Grid(lowered.axes);
+  // a distributed solve runs on this rank's part of the grid (halos included)
+  sol.grid = options.solver.domain ? options.solver.domain->part : rt::Grid(lowered.axes);
   auto grid = std::make_shared<const rt::Grid>(sol.grid);
   StageValues values;
   values.results.resize(plan.stages.size());

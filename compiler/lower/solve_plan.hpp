@@ -52,7 +52,7 @@ struct DriverOptions {
 };
 
 struct PlanSolution {
-  rt::Grid grid;
+  rt::Grid grid;  // a distributed solve: this rank's part (options.solver.domain->part)
   std::vector<rt::StageResult> stages;  // index = plan stage id
   std::vector<double> answer;           // V_spec(., 0) over the grid
   std::size_t steps = 0;                // time steps of all units

@@ -14,7 +14,7 @@ from conftest import SPECS, run
 def test_version_is_the_cli_version(hjc_exe):
     r = run([hjc_exe, "--version"])
     assert r.returncode == 0
-    assert r.stdout.strip() == f"hjc {hjc.__version__} (commit {hjc.__commit__})"
+    assert r.stdout.strip().splitlines()[0] == f"hjc {hjc.__version__} (commit {hjc.__commit__})"
     assert re.fullmatch(r"\d+\.\d+\.\d+", hjc.__version__)
 
 

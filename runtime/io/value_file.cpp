@@ -11,6 +11,12 @@ const char* const value_file_axis_order =
     "row-major (C order): axis 0 slowest, the last axis unit-stride; h5py gives V[i_0, ..., i_{d-1}] with i_k "
     "indexing /grid/points/<names[k]>. MATLAB h5read reverses the dimensions: use permute(V, ndims(V):-1:1).";
 
+std::size_t ValuePiece::nodes() const {
+  std::size_t n = 1;
+  for (std::size_t c : count) n *= c;
+  return n;
+}
+
 std::vector<double> ValueFile::times() const {
   std::vector<double> ts;
   for (const auto& st : stages)

@@ -67,11 +67,25 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 namespace hjc::rt {
+
+class Communicator;  // communicator.hpp
+
+/// A distributed solve's share of the value arrays: every array of the
+/// ValueFile holds only the box [start, start + count) of the grid
+/// (row-major over the box). write_value_file then writes the file
+/// collectively over `comm`, each rank its box (parallel HDF5).
+struct ValuePiece {
+  std::vector<std::size_t> start, count;
+  std::shared_ptr<const Communicator> comm;
+  std::size_t nodes() const;
+};
 
 /// The axis-order note stored in every file (attribute axis_order).
 extern const char* const value_file_axis_order;
@@ -122,6 +136,8 @@ struct ValueFile {
   /// Threads that compress the value arrays while writing (0: every
   /// hardware thread). Not stored.
   unsigned write_threads = 0;
+  /// Set by a distributed solve: the arrays are this rank's piece. Not stored.
+  std::optional<ValuePiece> piece;
 
   /// Every snapshot time of every stage, ascending, without duplicates.
   std::vector<double> times() const;
@@ -131,7 +147,13 @@ struct ValueFile {
   const std::vector<double>* values_at(double t) const;
 };
 
-/// Writes `file` to `path` atomically (temporary file + rename). Throws
+/// Writes `file` to `path` atomically (temporary file + rename). With
+/// file.piece, every rank of its communicator calls this together: the
+/// datasets are written collectively with parallel HDF5, each rank its box
+/// (contiguous, uncompressed: parallel HDF5 1.10 writes filtered datasets
+/// only through its own single-threaded filters), and rank 0 renames the
+/// file once all have closed it. The datasets hold the same values as a
+/// one-process file's; errors are thrown on every rank. Throws
 /// ValueFileError (nothing is left behind) when the directory is not
 /// writable, the data is inconsistent (array sizes vs grid, non-finite
 /// coordinates) or HDF5 fails. `stop_requested` (e.g. a SIGINT flag) is asked

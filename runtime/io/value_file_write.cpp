@@ -6,6 +6,7 @@
 
 #include "runtime/io/chunk_filter.hpp"
 #include "runtime/io/h5.hpp"
+#include "runtime/io/value_file_layout.hpp"
 #include "runtime/parallel.hpp"
 
 #include <fmt/core.h>
@@ -145,9 +146,10 @@ void write_grid(const Context& cx, hid_t f, const ValueFile& vf) {
   }
 }
 
+}  // namespace
+
 /// The group "stages": each stage's attributes, snapshot times and values (one chunk a snapshot or less).
-void write_stages(const Context& cx, hid_t f, const ValueFile& vf, const std::vector<hsize_t>& grid_dims,
-                  ThreadPool& pool) {
+void write_stages(const Context& cx, hid_t f, const ValueFile& vf, const ArrayWriter& arrays_out) {
   H5Id stages = make_group(cx, f, "stages");
   write_attr_num(cx, stages, "count", vf.stages.size());
   for (std::size_t i = 0; i < vf.stages.size(); ++i) {
@@ -167,11 +169,11 @@ void write_stages(const Context& cx, hid_t f, const ValueFile& vf, const std::ve
       arrays.push_back(sn.values.data());
     }
     write_doubles(cx, g, "times", {ts.size()}, ts.data());
-    write_value_arrays(cx, g, "values", grid_dims, arrays, /*leading=*/true, vf.single_precision, pool);
+    arrays_out(g, "values", arrays, /*leading=*/true);
   }
 }
 
-void write_file_contents(const Context& cx, hid_t f, const ValueFile& vf) {
+void write_file_contents(const Context& cx, hid_t f, const ValueFile& vf, const ArrayWriter& arrays_out) {
   write_attr(cx, f, "format", "hjc-value-function");
   write_attr_num(cx, f, "format_version", 1);
   write_attr(cx, f, "hjc_version", vf.hjc_version);
@@ -190,12 +192,7 @@ void write_file_contents(const Context& cx, hid_t f, const ValueFile& vf) {
 
   write_grid(cx, f, vf);
 
-  std::vector<hsize_t> grid_dims;
-  for (const auto& a : vf.axes) grid_dims.push_back(a.nodes);
-  const unsigned threads = vf.write_threads ? vf.write_threads : std::max(1u, std::thread::hardware_concurrency());
-  ThreadPool pool(threads);
-  write_value_arrays(cx, f, "value", grid_dims, {vf.answer.values.data()}, /*leading=*/false, vf.single_precision,
-                     pool);
+  arrays_out(f, "value", {vf.answer.values.data()}, /*leading=*/false);
   {
     H5Id ds(cx.check(H5Dopen2(f, "value", H5P_DEFAULT), "cannot open dataset 'value'"), H5Dclose);
     write_attr_num(cx, ds, "time", vf.answer.time);
@@ -204,10 +201,10 @@ void write_file_contents(const Context& cx, hid_t f, const ValueFile& vf) {
   write_doubles(cx, f, "times", {times.size()}, times.data());
   write_doubles(cx, f, "output_times", {vf.output_times.size()}, vf.output_times.data());
 
-  write_stages(cx, f, vf, grid_dims, pool);
+  write_stages(cx, f, vf, arrays_out);
 }
 
-void validate(const std::string& path, const ValueFile& vf) {
+void validate_value_file(const std::string& path, const ValueFile& vf) {
   auto bad = [&](const std::string& why) { throw ValueFileError(fmt::format("{}: not written: {}", path, why)); };
   if (vf.axes.empty()) bad("the grid has no axes");
   for (const auto& a : vf.axes) {
@@ -217,7 +214,7 @@ void validate(const std::string& path, const ValueFile& vf) {
       bad(fmt::format("axis {} has bounds [{}, {}]", a.name, a.lo, a.hi));
     if (a.nodes == 0) bad(fmt::format("axis {} has no nodes", a.name));
   }
-  const std::size_t n = node_count(vf.axes);
+  const std::size_t n = vf.piece ? vf.piece->nodes() : node_count(vf.axes);
   if (vf.answer.values.size() != n)
     bad(fmt::format("the answer has {} values, the grid {} nodes", vf.answer.values.size(), n));
   for (const auto& st : vf.stages)
@@ -246,6 +243,8 @@ std::uint64_t file_size_bound(const ValueFile& vf) {
   return raw + raw / 500 + chunks * 4096 + 2 * text + 8 * arrays * sizeof(double) + grid + (std::uint64_t{1} << 20);
 }
 
+namespace {
+
 /// Writes the file at `name` (already created, empty, open as `fd`) with
 /// HDF5's default driver. The disk space for the whole file is reserved
 /// first (posix_fallocate of file_size_bound), so that a full disk or a file
@@ -265,7 +264,14 @@ void write_direct(const Context& cx, const std::string& name, int fd, const Valu
     (void)f.close();
     throw std::system_error(rc, std::generic_category(), fmt::format("reserving {} bytes", bound));
   }
-  write_file_contents(cx, f, vf);
+  std::vector<hsize_t> grid_dims;
+  for (const auto& a : vf.axes) grid_dims.push_back(a.nodes);
+  const unsigned threads = vf.write_threads ? vf.write_threads : std::max(1u, std::thread::hardware_concurrency());
+  ThreadPool pool(threads);
+  write_file_contents(cx, f, vf, [&](hid_t parent, const std::string& dataset,
+                                     const std::vector<const double*>& arrays, bool leading) {
+    write_value_arrays(cx, parent, dataset, grid_dims, arrays, leading, vf.single_precision, pool);
+  });
   if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) cx.fail("cannot flush the file");
   hsize_t size = 0;
   if (H5Fget_filesize(f, &size) < 0) cx.fail("cannot get the file's size");
@@ -279,14 +285,28 @@ void write_direct(const Context& cx, const std::string& name, int fd, const Valu
 
 }  // namespace
 
+std::filesystem::path temporary_name(const std::filesystem::path& target) {
+  std::filesystem::path dir = target.parent_path();
+  if (dir.empty()) dir = ".";
+  return dir / fmt::format(".{}.tmp-{}", target.filename().string(), ::getpid());
+}
+
 void write_value_file(const std::string& path, const ValueFile& file, const std::function<bool()>& stop_requested) {
-  validate(path, file);
+  validate_value_file(path, file);
+  if (file.piece) {
+#ifdef HJC_WITH_MPI
+    write_value_file_parallel(path, file, stop_requested);
+    return;
+#else
+    throw ValueFileError(fmt::format("{}: not written: a distributed solve's piece needs hjc built with MPI", path));
+#endif
+  }
   namespace fs = std::filesystem;
   const fs::path target(path);
   fs::path dir = target.parent_path();
   if (dir.empty()) dir = ".";
   if (target.filename().empty()) throw ValueFileError(fmt::format("{}: not a file name", path));
-  const fs::path tmp = dir / fmt::format(".{}.tmp-{}", target.filename().string(), ::getpid());
+  const fs::path tmp = temporary_name(target);
 
   // Create the temporary file ourselves first: a clear message ("Permission
   // denied", "No such file or directory") when the directory is unusable.

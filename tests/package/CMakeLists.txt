@@ -19,11 +19,27 @@ set_tests_properties(package_install PROPERTIES FIXTURES_SETUP hjc_installed LAB
 add_test(NAME package_find_package
   COMMAND ${CMAKE_COMMAND} -DSOURCE=${consumer} -DBUILD=${CMAKE_CURRENT_BINARY_DIR}/consumer-find-package
     -DGENERATOR=${CMAKE_GENERATOR} -DPREFIX=${prefix} -P ${run_consumer})
+# an MPI build links parallel HDF5: a consumer with HDF5 of its own takes the same
+set(hdf5_args -DHJC_CONSUMER_FIND_HDF5=ON)
+if(HJC_WITH_MPI)
+  list(APPEND hdf5_args -DHDF5_PREFER_PARALLEL=ON)
+endif()
+string(REPLACE ";" "\\;" hdf5_args "${hdf5_args}")
 add_test(NAME package_find_package_hdf5
   COMMAND ${CMAKE_COMMAND} -DSOURCE=${consumer} -DBUILD=${CMAKE_CURRENT_BINARY_DIR}/consumer-find-package-hdf5
-    -DGENERATOR=${CMAKE_GENERATOR} -DPREFIX=${prefix} -DCONSUMER_ARGS=-DHJC_CONSUMER_FIND_HDF5=ON -P ${run_consumer})
+    -DGENERATOR=${CMAKE_GENERATOR} -DPREFIX=${prefix} "-DCONSUMER_ARGS=${hdf5_args}" -P ${run_consumer})
 set_tests_properties(package_find_package package_find_package_hdf5 PROPERTIES
   FIXTURES_REQUIRED hjc_installed LABELS package TIMEOUT 300)
+if(HJC_WITH_MPI)
+  # find_package(hjc COMPONENTS mpi): hjc::mpi, a solve split over MPI_COMM_SELF's one rank
+  # and over the ranks of mpirun (the consumer checks the value on every rank)
+  add_test(NAME package_find_package_mpi
+    COMMAND ${CMAKE_COMMAND} -DSOURCE=${consumer} -DBUILD=${CMAKE_CURRENT_BINARY_DIR}/consumer-find-package-mpi
+      -DGENERATOR=${CMAKE_GENERATOR} -DPREFIX=${prefix} -DCONSUMER_ARGS=-DHJC_CONSUMER_MPI=ON
+      "-DLAUNCH=${MPIEXEC_EXECUTABLE};--oversubscribe;-n;2" -P ${run_consumer})
+  set_tests_properties(package_find_package_mpi PROPERTIES FIXTURES_REQUIRED hjc_installed LABELS package TIMEOUT 300
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+endif()
 
 find_program(HJC_PKG_CONFIG NAMES pkg-config pkgconf)
 if(HJC_PKG_CONFIG)
@@ -46,5 +62,5 @@ set_tests_properties(package_add_subdirectory PROPERTIES LABELS "package;slow" T
 
 add_test(NAME package_version
   COMMAND ${CMAKE_COMMAND} -DHJC=$<TARGET_FILE:hjc> -DVERSION=${PROJECT_VERSION} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_version.cmake)
+    -DMPI=${HJC_WITH_MPI} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_version.cmake)
 set_tests_properties(package_version PROPERTIES LABELS package)

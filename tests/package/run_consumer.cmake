@@ -1,7 +1,7 @@
 # Configures, builds and runs tests/package/consumer. Called by CTest:
 #   cmake -DSOURCE=<consumer dir> -DBUILD=<build dir> -DGENERATOR=<gen>
 #         [-DPREFIX=<hjc install prefix>] [-DHJC_SOURCE=<hjc tree>]
-#         [-DCONSUMER_ARGS=<-D...;...>] [-DSTEPS=configure] -P run_consumer.cmake
+#         [-DCONSUMER_ARGS=<-D...;...>] [-DSTEPS=configure] [-DLAUNCH=<mpirun;-n;2>] -P run_consumer.cmake
 # PREFIX: find_package(hjc) from an installed hjc; HJC_SOURCE: add_subdirectory.
 # CONSUMER_ARGS: more cache settings for the consumer (`;`-separated).
 # STEPS: which of configure, build, run (default all three).
@@ -23,7 +23,7 @@ foreach(step ${STEPS})
   elseif(step STREQUAL "build")
     set(cmd "${CMAKE_COMMAND}" --build "${BUILD}")
   else()
-    set(cmd "${BUILD}/consumer")
+    set(cmd ${LAUNCH} "${BUILD}/consumer")  # LAUNCH: e.g. mpirun -n 2
   endif()
   execute_process(COMMAND ${cmd} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)

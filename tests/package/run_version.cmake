@@ -1,5 +1,6 @@
-# `hjc --version` names the version and the commit the binary was built from:
-#   cmake -DHJC=<hjc executable> -DVERSION=<x.y.z> -DSOURCE_DIR=<hjc tree> -P run_version.cmake
+# `hjc --version` names the version and the commit the binary was built from,
+# and on a second line whether MPI is built in:
+#   cmake -DHJC=<hjc executable> -DVERSION=<x.y.z> -DSOURCE_DIR=<hjc tree> -DMPI=<ON|OFF> -P run_version.cmake
 # The commit is HEAD's (12 hex digits, "-dirty" when tracked files differ) in
 # a git checkout, "unknown" outside one (cmake/HjcVersion.cmake).
 execute_process(COMMAND "${HJC}" --version RESULT_VARIABLE rc OUTPUT_VARIABLE out OUTPUT_STRIP_TRAILING_WHITESPACE)
@@ -7,10 +8,25 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "hjc --version exited ${rc}")
 endif()
 string(REPLACE "." "\\." v "${VERSION}")
-if(NOT out MATCHES "^hjc ${v} \\(commit ([0-9a-f]+(-dirty)?|unknown)\\)$")
-  message(FATAL_ERROR "hjc --version printed '${out}', not 'hjc ${VERSION} (commit <hash>)'")
+string(REPLACE "\n" ";" lines "${out}")
+list(GET lines 0 first)
+if(NOT first MATCHES "^hjc ${v} \\(commit ([0-9a-f]+(-dirty)?|unknown)\\)$")
+  message(FATAL_ERROR "hjc --version printed '${out}', not 'hjc ${VERSION} (commit <hash>)' first")
 endif()
 set(commit "${CMAKE_MATCH_1}")
+if(MPI)
+  set(mpi_line "^MPI: Open MPI v[0-9.]+ with parallel HDF5")
+else()
+  set(mpi_line "^MPI: not built in")
+endif()
+list(LENGTH lines count)
+if(count LESS 2)
+  message(FATAL_ERROR "hjc --version printed '${out}': no line on MPI")
+endif()
+list(GET lines 1 second)
+if(NOT second MATCHES "${mpi_line}")
+  message(FATAL_ERROR "hjc --version says '${second}' on MPI; built with MPI ${MPI}")
+endif()
 find_package(Git QUIET)
 if(GIT_FOUND AND EXISTS "${SOURCE_DIR}/.git")
   execute_process(COMMAND "${GIT_EXECUTABLE}" -C "${SOURCE_DIR}" rev-parse --short=12 HEAD

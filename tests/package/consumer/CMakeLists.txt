@@ -9,6 +9,7 @@ project(consumer CXX)
 
 set(HJC_CONSUMER_SOURCE "" CACHE PATH "hjc source tree to add_subdirectory() (empty: find_package)")
 option(HJC_CONSUMER_FIND_HDF5 "Find and use HDF5's C++ API before finding hjc" OFF)
+option(HJC_CONSUMER_MPI "Solve over MPI: find_package(hjc COMPONENTS mpi), hjc::mpi" OFF)
 
 if(HJC_CONSUMER_FIND_HDF5)
   enable_language(C)  # FindHDF5 test-compiles in C
@@ -18,12 +19,18 @@ endif()
 
 if(HJC_CONSUMER_SOURCE)
   add_subdirectory(${HJC_CONSUMER_SOURCE} hjc EXCLUDE_FROM_ALL)
+elseif(HJC_CONSUMER_MPI)
+  find_package(hjc 0.1 REQUIRED COMPONENTS mpi)
 else()
   find_package(hjc 0.1 REQUIRED)
 endif()
 
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE hjc::hjc)
+if(HJC_CONSUMER_MPI)
+  target_link_libraries(consumer PRIVATE hjc::mpi)
+  target_compile_definitions(consumer PRIVATE HJC_CONSUMER_MPI=1)
+endif()
 
 if(HJC_CONSUMER_FIND_HDF5)
   # Finding hjc left this project's HDF5 as it found it.
@@ -33,4 +40,9 @@ if(HJC_CONSUMER_FIND_HDF5)
   target_include_directories(consumer PRIVATE ${HDF5_INCLUDE_DIRS})
   target_link_libraries(consumer PRIVATE ${HDF5_LIBRARIES})
   target_compile_definitions(consumer PRIVATE HJC_CONSUMER_HDF5=1 ${HDF5_DEFINITIONS})
+  if(HDF5_IS_PARALLEL)  # its headers include mpi.h
+    find_package(MPI REQUIRED COMPONENTS C)
+    target_link_libraries(consumer PRIVATE MPI::MPI_C)
+    target_compile_definitions(consumer PRIVATE OMPI_SKIP_MPICXX=1)
+  endif()
 endif()

@@ -7,6 +7,9 @@
 #ifdef HJC_CONSUMER_HDF5
 #include <H5Cpp.h>
 #endif
+#ifdef HJC_CONSUMER_MPI
+#include <hjc/mpi.hpp>
+#endif
 
 #include <cmath>
 #include <cstdio>
@@ -24,12 +27,29 @@ pred terminal = 1 - x
 spec gra = F[0,4] target | F[4,4] terminal
 )";
 
-int main() {
+int main(int argc, char** argv) {
+#ifdef HJC_CONSUMER_MPI
+  hjc::mpi::Session mpi(&argc, &argv);
+#else
+  (void)argc;
+  (void)argv;
+#endif
   try {
     hjc::SpecFile ast = hjc::parse_string(kSpec, "consumer.stl");
     hjc::Model model = hjc::build_model(ast);
     hjc::Plan plan = hjc::plan(model, "gra");
-    hjc::Solution sol = hjc::solve(model, plan, hjc::SolveOptions{.threads = 2});
+    hjc::SolveOptions options{.threads = 2};
+#ifdef HJC_CONSUMER_MPI
+    // split over the ranks (mpirun -n 2), saved collectively and read back
+    options.communicator = hjc::mpi::communicator();
+    hjc::Solution split = hjc::solve(model, plan, options);
+    const std::string file = "consumer_mpi.h5";
+    split.save(file);
+    hjc::Solution sol = hjc::Solution::load(file);
+    std::printf("rank %d of %d: ", mpi.rank(), mpi.size());
+#else
+    hjc::Solution sol = hjc::solve(model, plan, options);
+#endif
     const double v = sol.value({-2.0}, 0.0);
     std::printf("hjc %s (commit %s): V(-2, 0) = %.4f (%zu stages)\n", hjc::version_string(), hjc::version_commit(), v,
                 plan.stages.size());

@@ -1,0 +1,40 @@
+#pragma once
+// The value file's layout as the two writers share it (internal to
+// runtime/io): the one-process writer (value_file_write.cpp: chunked,
+// filtered arrays) and the distributed one (value_file_parallel.cpp: each
+// rank its box, collectively). Both write the same attributes, grid, times
+// and stages through write_file_contents; only the value arrays differ.
+
+#include "runtime/io/h5.hpp"
+#include "runtime/io/value_file.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace hjc::rt {
+
+/// Writes the value arrays `arrays` as the dataset `name` under `parent`:
+/// [m, n_0, ..., n_{d-1}] when `leading` (m = arrays.size()), else [n_0, ...].
+using ArrayWriter =
+    std::function<void(hid_t parent, const std::string& name, const std::vector<const double*>& arrays, bool leading)>;
+
+/// Attributes, grid, the answer, times, output times and stages.
+void write_file_contents(const h5::Context& cx, hid_t f, const ValueFile& vf, const ArrayWriter& arrays_out);
+/// Throws ValueFileError when the file's data is inconsistent (sizes: the
+/// piece's box when there is one).
+void validate_value_file(const std::string& path, const ValueFile& vf);
+/// An upper bound on the file's bytes (uncompressed arrays and room for HDF5's own).
+std::uint64_t file_size_bound(const ValueFile& vf);
+/// The temporary name a file is written under before it is renamed to `target`.
+std::filesystem::path temporary_name(const std::filesystem::path& target);
+
+#ifdef HJC_WITH_MPI
+/// The distributed writer (file.piece set; every rank calls it).
+void write_value_file_parallel(const std::string& path, const ValueFile& file,
+                               const std::function<bool()>& stop_requested);
+#endif
+
+}  // namespace hjc::rt
