@@ -11,6 +11,8 @@ hjc_add_gtest(test_e2e_snapshots LABELS e2e SOURCES test_snapshots.cpp LIBS hjc:
 # the compute precision as a setting: spec, options, CLI, the file (HDF5 itself: an older file without the attribute)
 hjc_add_gtest(test_e2e_precision LABELS e2e SOURCES test_precision.cpp LIBS hjc::hjc HDF5::HDF5)
 hjc_add_gtest(test_e2e_warehouse_story LABELS e2e SOURCES test_warehouse_story.cpp LIBS hjc::hjc)
+# specs/quad6d.stl, 6-D with a periodic axis: check, plan, and a compile at 7 nodes per axis into a 6-D /value
+hjc_add_gtest(test_e2e_quad6d LABELS e2e SOURCES test_quad6d.cpp LIBS hjc::hjc HDF5::HDF5)
 # a nested target beside an outer G: eval, simulate and certify agree with the sign of V
 hjc_add_gtest(test_e2e_nested_under_g LABELS e2e SOURCES test_nested_under_g_cli.cpp LIBS hjc::hjc)
 hjc_add_gtest(test_e2e_edges LABELS e2e numerics SOURCES test_edges_and_kinks.cpp LIBS hjc::hjc)
