@@ -7,6 +7,7 @@
 
 #include <fmt/core.h>
 
+#include <csignal>
 #include <exception>
 
 #if defined(__GLIBC__)
@@ -34,6 +35,10 @@ void tune_allocator() {
 
 int main(int argc, char** argv) {
   tune_allocator();
+  // A file size limit (ulimit -f) is an error of the write that meets it
+  // (EFBIG: "File too large", as a full disk), not a signal that kills the
+  // process and leaves its temporary file.
+  std::signal(SIGXFSZ, SIG_IGN);
   hjc::cli::launch(&argc, &argv);  // a rank of mpirun, or one process
   CLI::App app{"hjc: compile timed STL specifications into Hamilton-Jacobi reachability value functions"};
   app.name("hjc");

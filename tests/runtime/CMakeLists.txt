@@ -31,6 +31,7 @@ hjc_add_runtime_test(test_interpolate LABELS unit SOURCES test_interpolate.cpp)
 # .h5 value files: round trips, all or nothing, read from h5py (check_value_file.py;
 # it needs HJC_SOURCE_DIR and the scratch dir of hjc_add_gtest); HDF5 itself
 # too: a test removes an attribute to make a file as older versions wrote it
+hjc_add_gtest(test_decomposition LABELS unit SOURCES test_decomposition.cpp LIBS hjc::runtime)
 hjc_add_gtest(test_value_file LABELS unit SOURCES test_value_file.cpp LIBS hjc::runtime HDF5::HDF5)
 # the value files' chunk filter alone (shuffle + deflate on threads), against
 # zlib's own inflate; zlib for the test's inflate

@@ -1,0 +1,13 @@
+# Distributed solves (an MPI build only): `mpirun --oversubscribe -n P hjc
+# compile` against the one-process compile, bitwise, for P = 1..4 and
+# splits over one and two axes; and the faults: MPI failing to start, a rank
+# killed mid-solve, a full disk during the parallel write, Ctrl-C. The tests
+# set OMPI_ALLOW_RUN_AS_ROOT themselves (CI runs as root).
+hjc_add_gtest(test_mpi_bitwise LABELS mpi e2e SOURCES test_bitwise.cpp LIBS hjc::hjc
+              FILTER "-*Slow*")
+hjc_add_gtest(test_mpi_bitwise_slow LABELS mpi e2e slow SOURCES test_bitwise.cpp LIBS hjc::hjc
+              FILTER "*Slow*")
+hjc_add_gtest(test_mpi_faults LABELS mpi e2e SOURCES test_faults.cpp LIBS hjc::hjc)
+foreach(t test_mpi_bitwise test_mpi_faults)
+  target_compile_definitions(${t} PRIVATE HJC_MPIRUN="${MPIEXEC_EXECUTABLE}")
+endforeach()

@@ -1,0 +1,89 @@
+// mpirun -n P hjc compile gives bitwise the values of one process: every
+// value array of the file, for P = 1..4, splits over one and two axes (the
+// chosen one and --ranks-per-axis), uneven runs (41 nodes over 3 ranks), a
+// split periodic axis, lockstep groups, memory conjunctions, Algorithm 1's
+// slices, single precision and each scheme. Small grids here; the *Slow*
+// cases run the specs at their own grids.
+#include "mpirun.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace hjc::test {
+namespace {
+
+struct Split {
+  int ranks;
+  std::string per_axis;  // "" : chosen by hjc
+};
+
+struct Case {
+  std::string name, spec, args;
+  std::vector<Split> splits;
+};
+
+/// Compiles `c` once in one process (2 threads), then under mpirun for each
+/// split (1 thread per rank), and compares the files.
+void check(const Case& c) {
+  const auto dir = scratch("bitwise-" + c.name);
+  const std::string one = (dir / "one.h5").string();
+  const ShellRun r1 = shell(hjc("compile " + quoted(spec(c.spec)) + " -o " + quoted(one) + " --threads 2 -q " + c.args));
+  ASSERT_EQ(r1.exit_code, 0) << r1.output;
+  for (const Split& s : c.splits) {
+    const std::string split = (dir / ("p" + std::to_string(s.ranks) + "-" + s.per_axis + ".h5")).string();
+    const std::string what = c.name + " on " + std::to_string(s.ranks) + " ranks" +
+                             (s.per_axis.empty() ? "" : " split " + s.per_axis);
+    const ShellRun r = shell(mpirun(s.ranks, "compile " + quoted(spec(c.spec)) + " -o " + quoted(split) + " --threads 1 " +
+                                            c.args + (s.per_axis.empty() ? "" : " --ranks-per-axis " + s.per_axis)));
+    ASSERT_EQ(r.exit_code, 0) << what << "\n" << r.output;
+    if (s.ranks > 1) {  // rank 0 alone speaks, and says how the grid was split
+      EXPECT_NE(r.output.find("ranks: " + std::to_string(s.ranks) + ", the grid split"), std::string::npos) << r.output;
+      EXPECT_EQ(r.output.find("wrote "), r.output.rfind("wrote ")) << "one `wrote` line\n" << r.output;
+    }
+    expect_same_values(one, split, what);
+  }
+}
+
+TEST(MpiBitwise, TwoDimensionsOnOneToFourRanks) {
+  // 41 nodes on axis 0: over 3 ranks the runs are 14, 14 and 13
+  check({"drone", "drone", "--nodes 41", {{1, ""}, {2, ""}, {3, ""}, {4, ""}, {4, "2,2"}, {2, "1,2"}}});
+}
+
+TEST(MpiBitwise, OneDimension) { check({"line", "line", "--spec gra", {{2, ""}, {4, ""}}}); }
+
+TEST(MpiBitwise, ThreeDimensionsWithTheSplitPeriodicAxis) {
+  // Air3D's heading is periodic: split alone, and with another axis
+  check({"air3d", "air3d", "--nodes 21", {{2, "1,1,2"}, {3, "1,1,3"}, {4, "2,1,2"}, {3, ""}}});
+}
+
+TEST(MpiBitwise, FourDimensionsOverOneAndTwoAxes) {
+  // the unit-stride axis split too (a rank's rows are then shorter than one process's)
+  check({"warehouse", "warehouse", "--nodes 11", {{2, ""}, {2, "1,1,1,2"}, {3, "1,1,3,1"}, {4, "1,2,1,2"}}});
+}
+
+TEST(MpiBitwise, LockstepGroups) {
+  check({"story", "warehouse_story", "--spec either --nodes 11", {{3, ""}, {4, "1,2,1,2"}}});
+}
+
+TEST(MpiBitwise, MemoryConjunction) { check({"visit", "warehouse_visit", "--spec visit --nodes 11", {{2, ""}, {2, "1,2"}}}); }
+
+TEST(MpiBitwise, AlgorithmOnesSlices) { check({"patient", "patient", "--nodes 11", {{2, ""}, {3, "1,1,1,3"}}}); }
+
+TEST(MpiBitwise, SinglePrecisionAndTheOtherSchemes) {
+  check({"warehouse-single", "warehouse", "--nodes 11 --precision single", {{3, "1,1,1,3"}}});
+  check({"warehouse-eno2", "warehouse", "--nodes 11 --scheme eno2 --rk 2", {{2, "1,1,1,2"}}});
+  check({"air3d-upwind1", "air3d", "--nodes 21 --scheme upwind1 --rk 1", {{2, "1,2,1"}}});
+}
+
+TEST(MpiBitwise, SlowSpecsAtTheirOwnGrids) {
+  check({"drone-full", "drone", "", {{2, ""}, {4, "2,2"}}});
+  check({"air3d-full", "air3d", "", {{2, ""}, {4, "1,2,2"}}});
+  check({"warehouse-full", "warehouse", "--every 10", {{2, ""}, {4, "2,1,2,1"}}});
+  check({"quad6d", "quad6d", "--nodes 7", {{2, ""}, {4, "1,1,1,1,2,2"}}});
+}
+
+}  // namespace
+}  // namespace hjc::test
