@@ -343,7 +343,20 @@ std::uint64_t GroupSolver<T>::setup() {
   const auto threads = settings_.threads > 0 ? static_cast<std::size_t>(settings_.threads)
                                              : std::max<std::size_t>(1, std::thread::hardware_concurrency());
   pool_.emplace(threads);
-  slabs_ = make_slabs(layers_, threads, kGhostWidth);
+  // A rank's part: its halo layers of axis 0 hold the neighbours' nodes,
+  // which the exchange fills after every RK stage; only the owned layers are
+  // computed (the halos along other axes lie within every block and are
+  // computed with it, their values replaced by the exchange).
+  std::size_t first = 0, computed = layers_;
+  if (domain_ && d > 1) {
+    first = domain_->layout.halo_lo[0];
+    computed = domain_->layout.count[0];
+  }
+  slabs_ = make_slabs(computed, threads, kGhostWidth);
+  for (Slab& sl : slabs_) {
+    sl.begin += first;
+    sl.end += first;
+  }
   slab_seconds_.assign(slabs_.size(), 0.0);
   scratch_.reserve(pool_->size());
   for (std::size_t w = 0; w < pool_->size(); ++w) scratch_.emplace_back(d, blocks_);
