@@ -38,6 +38,7 @@ if(HJC_WITH_MPI)
       -DGENERATOR=${CMAKE_GENERATOR} -DPREFIX=${prefix} -DCONSUMER_ARGS=-DHJC_CONSUMER_MPI=ON
       "-DLAUNCH=${MPIEXEC_EXECUTABLE};--oversubscribe;-n;2" -P ${run_consumer})
   set_tests_properties(package_find_package_mpi PROPERTIES FIXTURES_REQUIRED hjc_installed LABELS package TIMEOUT 300
+    RESOURCE_LOCK mpirun
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 endif()
 
