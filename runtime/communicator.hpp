@@ -28,6 +28,14 @@ class HaloExchange {
   /// of the axes before it, so corner halos arrive too. Non-blocking sends
   /// and receives to both neighbours of an axis at once.
   virtual void exchange(void* values, std::size_t element_bytes) = 0;
+  /// exchange() in two halves, so that work can go on in between: start()
+  /// posts the messages of the first split axis (its send layers must be
+  /// final, its halo layers are not to be read or written until finish());
+  /// finish() waits for them and exchanges the other split axes.
+  virtual void start(void* values, std::size_t element_bytes) = 0;
+  virtual void finish() = 0;
+  /// Lets the started messages progress (MPI tests them); cheap.
+  virtual void poll() = 0;
   /// Bytes sent per exchange of a double array (both directions, all axes).
   virtual std::size_t bytes_per_exchange() const = 0;
   /// Seconds spent in exchange() so far.

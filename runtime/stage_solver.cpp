@@ -153,7 +153,10 @@ void GroupSolver<T>::rk_stage(StageState& s, const T* in, T* out, double a, doub
     inv_dx[k] = 1.0 / grid_.spacing(k);
     inv_dx_t[k] = static_cast<T>(inv_dx[k]);
   }
-  for_slabs([&](const Slab& slab, std::size_t w) {
+  // layers [begin, end) of slab si on worker w; `poll`: worker 0 (the
+  // thread that talks to MPI) lets a pending exchange progress between blocks
+  auto layers = [&](std::size_t begin, std::size_t end, std::size_t si, std::size_t w, bool poll) {
+    if (begin >= end) return;
     const auto started = std::chrono::steady_clock::now();
     BlockScratch& sc = scratch_[w];
     // global LF: the axes with alpha_k != 0, their alpha_k / 2 in T and jumps
@@ -168,12 +171,12 @@ void GroupSolver<T>::rk_stage(StageState& s, const T* in, T* out, double a, doub
       }
     sc.beta_for = static_cast<std::size_t>(-1);  // kept weights and ghost rows never cross a slab or an RK stage
     sc.m_ghosts_lo_for = sc.m_ghosts_hi_for = static_cast<std::size_t>(-1);
-    const auto si = static_cast<std::size_t>(&slab - slabs_.data());
-    if (ghosts) s.edges.ghost_range(grid_, in, slab.begin, slab.end, ghosts->lo[si], ghosts->hi[si]);
-    if (near) near_of_slab(s, slab, si, w);
+    if (ghosts) s.edges.ghost_range(grid_, in, begin, end, ghosts->lo[si], ghosts->hi[si]);
+    if (near) near_of_slab(s, Slab{begin, end}, si, w);
     const std::size_t len = blocks_.len;
-    for (std::size_t blk = slab.begin * blocks_.per_layer; blk < slab.end * blocks_.per_layer; ++blk) {
+    for (std::size_t blk = begin * blocks_.per_layer; blk < end * blocks_.per_layer; ++blk) {
       const std::size_t off = blk * len;
+      if (poll && blk % 16 == 0) domain_->halos->poll();
       block_derivatives(s, sc, in, blk, off, inv_dx_t);
       hamiltonian_row(s.ham, off, len, sc.p, sc.hhat, sc.ham);
       if (local) {
@@ -198,7 +201,33 @@ void GroupSolver<T>::rk_stage(StageState& s, const T* in, T* out, double a, doub
       }
     }
     slab_seconds_[si] += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
+  auto index = [&](const Slab& slab) { return static_cast<std::size_t>(&slab - slabs_.data()); };
+  // A distributed solve with axis 0 split: the layers the neighbours read
+  // first, their exchange started, the interior computed meanwhile, then the
+  // exchange finished (and the other split axes exchanged). The values do
+  // not depend on the order (each block's arithmetic is its own).
+  std::size_t lo_end = 0, hi_begin = 0;
+  const bool overlap = domain_ && d > 1 && domain_->layout.ranks[0] > 1 && [&] {
+    const std::size_t first = slabs_.front().begin, last = slabs_.back().end;
+    lo_end = first + (domain_->layout.halo_lo[0] ? kGhostWidth : 0);
+    hi_begin = last - (domain_->layout.halo_hi[0] ? kGhostWidth : 0);
+    return lo_end < hi_begin;
+  }();
+  if (!overlap) {
+    for_slabs([&](const Slab& slab, std::size_t w) { layers(slab.begin, slab.end, index(slab), w, false); });
+    exchange(out);  // the next stage (or step) reads the neighbours' new values
+    return;
+  }
+  for_slabs([&](const Slab& slab, std::size_t w) {
+    layers(slab.begin, std::min(slab.end, lo_end), index(slab), w, false);
+    layers(std::max(slab.begin, hi_begin), slab.end, index(slab), w, false);
   });
+  domain_->halos->start(out, sizeof(T));
+  for_slabs([&](const Slab& slab, std::size_t w) {
+    layers(std::max(slab.begin, lo_end), std::min(slab.end, hi_begin), index(slab), w, w == 0);
+  });
+  domain_->halos->finish();
 }
 
 // Local bounds (local_bounds.hpp). The step bounds are global: they do not
@@ -219,7 +248,7 @@ bool GroupSolver<T>::near_is_stale(const StageState& s) {
 
 template <class T>
 void GroupSolver<T>::near_of_slab(StageState& s, const Slab& slab, std::size_t si, std::size_t w) {
-  near_count_[si] =
+  near_count_[si] +=
       near_binding(grid_, s.binding.data(), s.near.data(), kLocalRadius, slab.begin, slab.end, scratch_[w].layer_mask);
 }
 
@@ -295,7 +324,6 @@ void GroupSolver<T>::step(StageState& s, double t, double dt, double t_new) {
     const bool near = find_ghosts && remake_near;  // near is first read in the last stage
     rk_stage(s, in, out, st.a, st.b, dt, t - st.c * dt, last ? &proj : nullptr, find_ghosts ? &ghosts : nullptr,
              near);
-    exchange(out);  // the next stage (or step) reads the neighbours' new values
     if (find_ghosts) fold_ghost_ranges();
     if (near) near_done(s);
     in = out;

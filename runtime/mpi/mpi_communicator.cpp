@@ -69,22 +69,47 @@ class MpiHalos final : public rt::HaloExchange {
   }
 
   void exchange(void* values, std::size_t element_bytes) override {
-    const auto start = std::chrono::steady_clock::now();
-    auto& types = types_for(element_bytes);
-    for (std::size_t i = 0; i < axes_.size(); ++i) {
-      const Axis& a = axes_[i];
-      MPI_Request req[4];
-      const int tag = 100 + a.axis * 2;
-      // receive the low halo from the low neighbour (who sends its top owned layers up), and alike
-      check(MPI_Irecv(values, 1, types[i][1], a.low, tag, cart_, &req[0]), "MPI_Irecv");
-      check(MPI_Irecv(values, 1, types[i][3], a.high, tag + 1, cart_, &req[1]), "MPI_Irecv");
-      check(MPI_Isend(values, 1, types[i][2], a.high, tag, cart_, &req[2]), "MPI_Isend");
-      check(MPI_Isend(values, 1, types[i][0], a.low, tag + 1, cart_, &req[3]), "MPI_Isend");
-      check(MPI_Waitall(4, req, MPI_STATUSES_IGNORE), "MPI_Waitall");
+    start(values, element_bytes);
+    finish();
+  }
+  void start(void* values, std::size_t element_bytes) override {
+    const auto started = std::chrono::steady_clock::now();
+    if (pending_) throw std::logic_error("halo exchange: started twice");
+    values_ = values;
+    types_now_ = &types_for(element_bytes);
+    if (!axes_.empty()) post(0);
+    pending_ = true;
+    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  }
+  void finish() override {
+    const auto started = std::chrono::steady_clock::now();
+    if (!pending_) throw std::logic_error("halo exchange: finished before it started");
+    if (!axes_.empty()) check(MPI_Waitall(4, req_, MPI_STATUSES_IGNORE), "MPI_Waitall");
+    for (std::size_t i = 1; i < axes_.size(); ++i) {
+      post(i);
+      check(MPI_Waitall(4, req_, MPI_STATUSES_IGNORE), "MPI_Waitall");
     }
-    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    pending_ = false;
+    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  }
+  void poll() override {
+    if (!pending_ || axes_.empty()) return;
+    int done = 0;
+    MPI_Testall(4, req_, &done, MPI_STATUSES_IGNORE);
   }
   std::size_t bytes_per_exchange() const override { return bytes_; }
+
+  /// The four messages of split axis i (into req_): receive the low halo
+  /// from the low neighbour (who sends its top owned layers up), and alike.
+  void post(std::size_t i) {
+    const Axis& a = axes_[i];
+    const auto& t = (*types_now_)[i];
+    const int tag = 100 + a.axis * 2;
+    check(MPI_Irecv(values_, 1, t[1], a.low, tag, cart_, &req_[0]), "MPI_Irecv");
+    check(MPI_Irecv(values_, 1, t[3], a.high, tag + 1, cart_, &req_[1]), "MPI_Irecv");
+    check(MPI_Isend(values_, 1, t[2], a.high, tag, cart_, &req_[2]), "MPI_Isend");
+    check(MPI_Isend(values_, 1, t[0], a.low, tag + 1, cart_, &req_[3]), "MPI_Isend");
+  }
   double seconds() const override { return seconds_; }
 
  private:
@@ -132,6 +157,11 @@ class MpiHalos final : public rt::HaloExchange {
   std::map<std::size_t, Types> types_;
   std::size_t bytes_ = 0;
   double seconds_ = 0;
+  // the exchange in flight (start() .. finish())
+  bool pending_ = false;
+  void* values_ = nullptr;
+  const Types* types_now_ = nullptr;
+  MPI_Request req_[4]{MPI_REQUEST_NULL, MPI_REQUEST_NULL, MPI_REQUEST_NULL, MPI_REQUEST_NULL};
 };
 
 class MpiCommunicator final : public rt::Communicator {
