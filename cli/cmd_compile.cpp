@@ -230,6 +230,9 @@ void print_summary(const Compiled& c, double wall) {
              format_seconds(st.wall_seconds), format_seconds(cpu_seconds()),
              format_rate(st.wall_seconds > 0 ? static_cast<double>(st.node_updates) / st.wall_seconds : 0.0),
              rt::format_bytes(peak_rss_bytes()));
+  if (st.peak_memory_bytes > 0)
+    fmt::print(stderr, "solver memory (estimate{}): {}, {}\n", st.ranks > 1 ? ", rank 0" : "",
+               rt::format_bytes(st.peak_memory_bytes), st.memory.per_node(st.memory_nodes));
   if (st.ranks > 1)
     fmt::print(stderr, "ranks: {}, the grid split {} ({} per halo exchange of V; {} exchanging on rank 0); peak "
                        "memory is rank 0's\n",

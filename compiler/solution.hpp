@@ -12,6 +12,7 @@
 
 #include "runtime/grid.hpp"
 #include "runtime/interpolate.hpp"
+#include "runtime/memory.hpp"
 #include "runtime/io/value_file.hpp"
 #include "runtime/pointwise.hpp"
 #include "runtime/problem.hpp"
@@ -41,6 +42,8 @@ struct SolveStats {
   // A distributed solve: the ranks, how the grid was split ("2 x 1 x 1"),
   // the bytes of one halo exchange of a double array and the seconds this
   // rank spent exchanging halos.
+  rt::MemoryBreakdown memory;       // where peak_memory_bytes go (that group's estimate, per rank)
+  std::size_t memory_nodes = 0;     // the nodes it counts (a rank's part with its halos)
   int ranks = 1;
   std::string split;
   std::size_t halo_bytes = 0;

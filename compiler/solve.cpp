@@ -173,7 +173,10 @@ class ProgressRelay {
     for (auto id : ids) done_span_ += plan_.stages[id].t1 - plan_.stages[id].t0;
     stats.node_updates += static_cast<std::uint64_t>(nodes_) * gr.steps * gr.rk_stages * ids.size();
     stats.wall_seconds += gr.wall_seconds;
-    stats.peak_memory_bytes = std::max(stats.peak_memory_bytes, gr.memory_bytes);
+    if (gr.memory_bytes >= stats.peak_memory_bytes) {
+      stats.peak_memory_bytes = gr.memory_bytes;
+      stats.memory = gr.memory;
+    }
     if (options_.stop_requested && options_.stop_requested()) throw StopRequested{};
     if (!options_.progress) return;
     SolveProgress p = report(ids.front(), ids.size());
@@ -257,6 +260,7 @@ Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& set
 
   Solution sol(std::move(vf));
   sol.stats = relay.stats;
+  sol.stats.memory_nodes = ps.grid.size();
   if (domain) {
     sol.stats.ranks = domain->comm->size();
     sol.stats.split = domain->layout.shape();

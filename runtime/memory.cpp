@@ -64,34 +64,49 @@ std::uint64_t physical_memory_bytes() {
   return static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page_size);
 }
 
-std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts, const SolverSettings& settings) {
+MemoryBreakdown memory_breakdown(const Grid& grid, const MemoryCounts& counts, const SolverSettings& settings) {
   const bool single = settings.precision == Precision::float32;
   const std::uint64_t nodes = grid.size();
   const std::uint64_t arr = nodes * sizeof(double);
   const std::uint64_t value = nodes * (single ? sizeof(float) : sizeof(double));  // V in the solver's precision
-  std::uint64_t total = 0;
-  total += value * counts.stages * (settings.rk_order >= 2 ? 3 : 2);  // v and the Runge-Kutta buffers
+  MemoryBreakdown m;
+  m.values = value * counts.stages * (settings.rk_order >= 2 ? 3 : 2);  // v and the Runge-Kutta buffers
   // sources stay double; in single precision a coefficient field also has a
   // float copy for the Hamiltonian
-  total += arr * counts.fields;
-  if (single) total += nodes * sizeof(float) * counts.coefficient_fields;
-  total += static_cast<std::uint64_t>(counts.stages) * edge_bounds_doubles(grid) * sizeof(double);
-  total += arr * counts.snapshots;  // handed back in double (StageResult)
+  m.fields = arr * counts.fields;
+  if (single) m.fields += nodes * sizeof(float) * counts.coefficient_fields;
+  m.edges = static_cast<std::uint64_t>(counts.stages) * edge_bounds_doubles(grid) * sizeof(double);
+  m.snapshots = arr * counts.snapshots;  // handed back in double (StageResult)
   if (settings.local_bounds)  // the binding and near masks
-    total += static_cast<std::uint64_t>(counts.stages) * grid.size() * 2;
+    m.masks = static_cast<std::uint64_t>(counts.stages) * grid.size() * 2;
   if (grid.dims() > 0) {
     const BlockPlan plan(grid);
     const std::uint64_t per_thread =
         single ? BlockScratchT<float>::values(grid.dims(), plan) * sizeof(float) + WideScratch::doubles(plan) * sizeof(double)
                : BlockScratch::values(grid.dims(), plan) * sizeof(double);
-    total += static_cast<std::uint64_t>(settings.threads > 0 ? static_cast<unsigned>(settings.threads)
-                                                             : std::max(1u, std::thread::hardware_concurrency())) *
-             per_thread;
+    m.scratch = static_cast<std::uint64_t>(settings.threads > 0 ? static_cast<unsigned>(settings.threads)
+                                                                : std::max(1u, std::thread::hardware_concurrency())) *
+                per_thread;
   }
-  return total;
+  return m;
+}
+
+std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts, const SolverSettings& settings) {
+  return memory_breakdown(grid, counts, settings).total();
+}
+
+std::string MemoryBreakdown::per_node(std::size_t nodes) const {
+  const double n = nodes ? static_cast<double>(nodes) : 1.0;
+  auto b = [&](std::uint64_t x) { return fmt::format("{:.3g} B", static_cast<double>(x) / n); };
+  return fmt::format("V and RK buffers {}, fields {}, masks {}, edges {}, snapshots {}, scratch {} per node",
+                     b(values), b(fields), b(masks), b(edges), b(snapshots), b(scratch));
 }
 
 std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {
+  return memory_breakdown(grid, group, settings).total();
+}
+
+MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {
   MemoryCounts c;
   c.stages = group.size();
   std::function<void(const Source&)> source = [&](const Source& s) {
@@ -117,7 +132,7 @@ std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> gro
     outs.erase(std::unique(outs.begin(), outs.end()), outs.end());
     c.snapshots += outs.size();
   }
-  return estimate_memory_bytes(grid, c, settings);
+  return memory_breakdown(grid, c, settings);
 }
 
 std::uint64_t memory_limit(std::uint64_t max_memory_bytes) {

@@ -41,6 +41,20 @@ struct MemoryCounts {
 };
 std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts, const SolverSettings& settings);
 
+/// Where the bytes of a solve go (estimate_memory_bytes is their sum): V and
+/// its Runge-Kutta buffers, the fields its sources hold (tubes, terminal,
+/// coefficients; in single precision also the coefficients' float copies),
+/// the local bounds' masks, the edge bounds, the snapshots handed back, and
+/// the threads' block scratch.
+struct MemoryBreakdown {
+  std::uint64_t values = 0, fields = 0, masks = 0, edges = 0, snapshots = 0, scratch = 0;
+  std::uint64_t total() const { return values + fields + masks + edges + snapshots + scratch; }
+  /// "V and RK buffers 24 B, fields 16 B, masks 2 B, edges 0.6 B, snapshots 8 B, scratch 0.4 B per node".
+  std::string per_node(std::size_t nodes) const;
+};
+MemoryBreakdown memory_breakdown(const Grid& grid, const MemoryCounts& counts, const SolverSettings& settings);
+MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings);
+
 /// The limit a solve is held to: `max_memory_bytes`, or physical memory when
 /// that is 0 (0: unknown, no limit).
 std::uint64_t memory_limit(std::uint64_t max_memory_bytes);

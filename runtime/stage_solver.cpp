@@ -436,6 +436,7 @@ GroupResult GroupSolver<T>::results(std::size_t steps, std::uint64_t need) {
   res.steps = steps;
   res.rk_stages = static_cast<std::size_t>(settings_.rk_order);
   res.memory_bytes = need;
+  res.memory = memory_breakdown(grid_, group_, settings_);
   for (auto& s : states_) {
     StageResult sr;
     sr.steps = steps;

@@ -52,6 +52,7 @@ struct GroupResult {
   std::size_t rk_stages = 0;        ///< Runge-Kutta stages per step (settings.rk_order)
   double wall_seconds = 0.0;        ///< the whole solve, setup included
   std::uint64_t memory_bytes = 0;   ///< estimate_memory_bytes() of this solve
+  MemoryBreakdown memory;           ///< ... and where those bytes go (this rank's)
 };
 
 

@@ -472,6 +472,18 @@ TEST(Errors, MemoryOverTheLimitIsRefusedWithTheFigure) {
   EXPECT_EQ(estimate_memory_bytes(g, counts, set), need);
   counts.fields = 2;
   EXPECT_EQ(estimate_memory_bytes(g, counts, set), need + 2u * 101 * 101 * 8);
+  // where the bytes go: the parts add up to the estimate, each part what it counts
+  const MemoryBreakdown parts = memory_breakdown(g, counts, set);
+  EXPECT_EQ(parts.total(), estimate_memory_bytes(g, counts, set));
+  EXPECT_EQ(parts.values, 3u * 101 * 101 * 8);  // V and two RK buffers (RK3)
+  EXPECT_EQ(parts.fields, 2u * 101 * 101 * 8);
+  EXPECT_EQ(parts.masks, 2u * 101 * 101);       // binding and near, a byte each
+  EXPECT_EQ(parts.snapshots, 0u);
+  EXPECT_GT(parts.edges, 0u);
+  counts.snapshots = 3;
+  EXPECT_EQ(memory_breakdown(g, counts, set).snapshots, 3u * 101 * 101 * 8);
+  EXPECT_NE(parts.per_node(101 * 101).find("V and RK buffers 24 B, fields 16 B, masks 2 B"), std::string::npos)
+      << parts.per_node(101 * 101);
   try {
     solve_stage(g, st, set);
     FAIL() << "expected a SolveError";
