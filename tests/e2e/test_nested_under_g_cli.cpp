@@ -93,7 +93,7 @@ TEST(NestedUnderGCli, ClockSamplesOutOfRangeIsAUsageError) {
   auto dir = scratch_dir("nested_under_g_clock_args");
   const fs::path spec = dir / "spec.stl", h5 = dir / "spec.h5";
   std::ofstream(spec) << robot(21, 2, 1.5);
-  for (const std::string cmd : {"plan " + q(spec), "compile " + q(spec) + " -o " + q(h5)})
+  for (const std::string& cmd : {"plan " + q(spec), "compile " + q(spec) + " -o " + q(h5)})
     for (const char* bad : {"0", "4097", "abc"}) {
       auto r = run_hjc(cmd + " --clock-samples " + bad, dir);
       EXPECT_EQ(r.rc, 2) << cmd << " " << bad << ": " << r.err;
