@@ -94,9 +94,11 @@ int finish(int code) {
     if (code != 0 && std::chrono::steady_clock::now() - start > std::chrono::seconds(10)) {
       if (g_rank != 0) show_kept();
       std::fflush(stderr);
-      fmt::print(stderr, "hjc: rank {} of {} failed while the others were still solving; stopping them all\n",
-                 g_rank, g_size);
-      std::fflush(stderr);
+      const std::string why =
+          fmt::format("hjc: rank {} of {} failed while the others were still solving; stopping them all\n", g_rank, g_size);
+      if (::write(g_stderr >= 0 ? g_stderr : 2, why.data(), why.size()) < 0) {
+        // nothing more to say it with
+      }
       MPI_Abort(MPI_COMM_WORLD, code);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));

@@ -88,6 +88,14 @@ Grid::Grid(std::vector<Axis> axes, const GridPart& part) : Grid(std::move(axes))
   is_part_ = true;
 }
 
+std::size_t Grid::whole_flat(std::size_t flat) const {
+  if (!is_part_) return flat;
+  const MultiIndex m = multi(flat);
+  std::size_t f = 0;
+  for (int k = 0; k < dims(); ++k) f = f * axes_[static_cast<std::size_t>(k)].nodes + global_index(k, m[static_cast<std::size_t>(k)]);
+  return f;
+}
+
 std::vector<double> Grid::coords(int i) const {
   std::vector<double> c(extent(i));
   for (std::size_t j = 0; j < c.size(); ++j) c[j] = coord(i, j);

@@ -143,6 +143,8 @@ class Grid {
     const long long g = part_.origin[static_cast<std::size_t>(k)] + static_cast<long long>(i);
     return static_cast<std::size_t>(((g % n) + n) % n);
   }
+  /// The whole grid's flat index of node `flat` of this grid (itself for a whole grid).
+  std::size_t whole_flat(std::size_t flat) const;
   /// Coordinate of node i along axis k (the whole grid's node's).
   double coord(int k, std::size_t i) const { return physical_.coord(k, global_index(k, i)); }
   /// End `side` (0: low, 1: high) of axis k is a halo, not an edge of the grid.

@@ -252,8 +252,8 @@ const double* GroupSolver<T>::tube_values(Compiled& c, double t, std::size_t sta
       c.stage_callback(t, vals, c.buffer);
       for (std::size_t i = 0; i < c.buffer.size(); ++i)
         if (std::isnan(c.buffer[i]))
-          throw SolveError(stage, fmt::format("stage {}: {} is NaN at t={} at node {} {}", stage, c.name, t, i,
-                                              where(grid_, i)));
+          throw SolveError(stage, fmt::format("stage {}: {} is NaN at t={} at node {} {}", stage, c.name, t,
+                                              grid_.whole_flat(i), where(grid_, i)));
       return c.data;
     }
   }

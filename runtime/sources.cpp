@@ -39,7 +39,7 @@ Compiled compile_source(const Source& src, const Grid& grid, std::size_t stage, 
       for (std::size_t i = 0; i < n; ++i) {
         const double x = c.data[i];
         if (std::isnan(x) || (coefficient && !std::isfinite(x)))
-          throw SolveError(stage, fmt::format("stage {}: {} is {} at node {} {}", stage, c.name, x, i, where(grid, i)));
+          throw SolveError(stage, fmt::format("stage {}: {} is {} at node {} {}", stage, c.name, x, grid.whole_flat(i), where(grid, i)));
       }
       break;
     }
@@ -89,8 +89,8 @@ void evaluate_source(Compiled& c, const Grid& grid, double t, std::size_t stage)
   if (bad) {
     for (std::size_t i = 0; i < n; ++i)
       if (std::isnan(x[i]) || (c.coefficient && !std::isfinite(x[i])))
-        throw SolveError(stage, fmt::format("stage {}: {} is {} at t={} at node {} {}", stage, c.name, x[i], t, i,
-                                            where(grid, i)));
+        throw SolveError(stage, fmt::format("stage {}: {} is {} at t={} at node {} {}", stage, c.name, x[i], t,
+                                            grid.whole_flat(i), where(grid, i)));
   }
 }
 

@@ -88,6 +88,37 @@ TEST(MpiFaults, AFullDiskDuringTheParallelWrite) {
   expect_no_rank_left(out);
 }
 
+TEST(MpiFaults, ARankFailingAloneEndsTheJob) {
+  // a NaN in a coefficient near the upper end of x only: rank 1's box has
+  // it, rank 0's does not and waits for rank 1 in the solve; rank 1 (whose
+  // output is otherwise kept aside) reports the node as the whole grid
+  // numbers it and, after its grace period, ends the job
+  const auto dir = scratch("fault-alone");
+  const fs::path out = dir / "v.h5", spec_file = dir / "nan.stl";
+  std::ofstream(spec_file) << "system s {\n  state { x in [-1, 1] nodes 41; y in [-1, 1] nodes 21 }\n"
+                              "  control u in [-1, 1]\n  disturbance d in [-0.1, 0.1]\n"
+                              "  dynamics { x' = u + d; y' = sqrt(0.875 - x) }\n}\n"
+                              "pred goal = 0.2 - abs(x)\nspec reach = F[0,1] goal\n";
+  older_file(out);
+  const ShellRun r = shell("timeout 120 " + mpirun(2, "compile " + quoted(spec_file.string()) + " -o " +
+                                                        quoted(out.string()) + " -q --ranks-per-axis 2,1"));
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.exit_code, 124) << "hung\n" << r.output;
+  // x = 0.9 is node 38 of 41 (the first past 0.875), y = -1 node 0 of 21: 38 * 21 = 798
+  EXPECT_NE(r.output.find("nan at node 798 (x=0.9, y=-1); " + out.string() + " was not written"),
+            std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("failed while the others were still solving"), std::string::npos) << r.output;
+  // the whole output holds the error once: rank 0 has nothing to say
+  EXPECT_EQ(r.output.find("hjc compile: error"), r.output.rfind("hjc compile: error")) << r.output;
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_TRUE(e.path() == out || e.path() == spec_file) << "left behind: " << e.path();
+  std::ifstream in(out);
+  std::string text;
+  std::getline(in, text);
+  EXPECT_EQ(text, "an older file");
+  expect_no_rank_left(out);
+}
+
 TEST(MpiFaults, CtrlCStopsEveryRank) {
   const auto dir = scratch("fault-ctrl-c");
   const fs::path out = dir / "v.h5", log = dir / "run.log";
