@@ -116,7 +116,8 @@ void check_ranks_per_axis(const Grid& whole, std::span<const int> r, int ranks) 
     product *= r[k];
   }
   if (product != ranks)
-    throw std::invalid_argument(fmt::format("--ranks-per-axis: the counts multiply to {}, but {} ranks run", product, ranks));
+    throw std::invalid_argument(fmt::format("--ranks-per-axis: the counts multiply to {}, but {} {} (mpirun -n {} runs as many)",
+                                            product, ranks, ranks == 1 ? "rank runs" : "ranks run", product));
 }
 
 Decomposition decompose(const Grid& whole, std::span<const int> ranks_per_axis, int rank) {

@@ -71,6 +71,7 @@ TEST(Decomposition, RequestedArraysAreChecked) {
   };
   EXPECT_NE(message({2}, 2).find("1 counts for a 2-D grid"), std::string::npos);
   EXPECT_NE(message({2, 2}, 2).find("multiply to 4, but 2 ranks run"), std::string::npos);
+  EXPECT_NE(message({2, 1}, 1).find("multiply to 2, but 1 rank runs (mpirun -n 2 runs as many)"), std::string::npos);
   EXPECT_NE(message({4, 1}, 4).find("axis 0 ('x0') has 11 nodes, too few for 4 ranks (at most 3"), std::string::npos);
   EXPECT_NE(message({0, 2}, 2).find("0 ranks on axis 0"), std::string::npos);
 }
