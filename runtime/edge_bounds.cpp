@@ -72,10 +72,10 @@ void fold_ghosts(const T* __restrict e, const T* __restrict x, std::size_t step,
 
 }  // namespace
 
-std::size_t edge_bounds_doubles(const Grid& g) {
+std::size_t edge_bounds_doubles(const Grid& g, bool tubes_change) {
   std::size_t n = 0;
   for (int k = 0; k < g.dims(); ++k)
-    if (g.boundary(k) != AxisBoundary::periodic) n += 2 * (4 + 8) * face_size(g, k);  // 8: with changing tubes
+    if (g.boundary(k) != AxisBoundary::periodic) n += 2 * (4 + (tubes_change ? 8 : 0)) * face_size(g, k);
   return n;
 }
 

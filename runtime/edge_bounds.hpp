@@ -51,7 +51,9 @@ struct EdgeGhosts {
 };
 
 /// Doubles EdgeBounds holds for a grid (for memory estimates).
-std::size_t edge_bounds_doubles(const Grid& g);
+/// (`tubes_change`: as the EdgeBounds constructor's: the running maxima and
+/// the terminal kept besides the ceilings, three times the doubles.)
+std::size_t edge_bounds_doubles(const Grid& g, bool tubes_change = true);
 
 class EdgeBounds {
  public:

@@ -75,7 +75,10 @@ MemoryBreakdown memory_breakdown(const Grid& grid, const MemoryCounts& counts, c
   // float copy for the Hamiltonian
   m.fields = arr * counts.fields;
   if (single) m.fields += nodes * sizeof(float) * counts.coefficient_fields;
-  m.edges = static_cast<std::uint64_t>(counts.stages) * edge_bounds_doubles(grid) * sizeof(double);
+  const std::size_t changing = std::min(counts.changing_tubes, counts.stages);
+  m.edges = (static_cast<std::uint64_t>(changing) * edge_bounds_doubles(grid, true) +
+             static_cast<std::uint64_t>(counts.stages - changing) * edge_bounds_doubles(grid, false)) *
+            sizeof(double);
   m.snapshots = arr * counts.snapshots;  // handed back in double (StageResult)
   if (settings.local_bounds)  // the binding and near masks
     m.masks = static_cast<std::uint64_t>(counts.stages) * grid.size() * 2;
@@ -109,6 +112,10 @@ std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> gro
 MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {
   MemoryCounts c;
   c.stages = group.size();
+  c.changing_tubes = 0;
+  // as the solver decides it (group_setup.cpp, compile_stage): constant or fixed-field tubes are static
+  auto fixed = [](const Source& s) { return s.kind == Source::Kind::constant || s.kind == Source::Kind::field; };
+  for (const Stage& st : group) c.changing_tubes += (fixed(st.target) && fixed(st.constraint)) ? 0 : 1;
   std::function<void(const Source&)> source = [&](const Source& s) {
     if (s.kind != Source::Kind::constant && s.kind != Source::Kind::stage_value) ++c.fields;
     if (s.args)

@@ -38,6 +38,9 @@ struct MemoryCounts {
   std::size_t fields = 0;       ///< field and time_field sources (coefficients, tubes, terminal), all stages
   std::size_t coefficient_fields = 0;  ///< of those, the coefficients (a float solver keeps a float copy of each)
   std::size_t snapshots = 0;    ///< distinct output times, summed over the stages
+  /// Of the stages, those whose target or constraint changes in time (their
+  /// edge bounds keep the tubes' running maxima: edge_bounds_doubles); at most `stages`.
+  std::size_t changing_tubes = static_cast<std::size_t>(-1);  ///< default: all of them
 };
 std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts, const SolverSettings& settings);
 

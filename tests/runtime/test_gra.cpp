@@ -468,7 +468,8 @@ TEST(Errors, MemoryOverTheLimitIsRefusedWithTheFigure) {
   set.max_memory_bytes = 100000;
   const std::uint64_t need = estimate_memory_bytes(g, std::span<const Stage>(&st, 1), set);
   EXPECT_GE(need, 3u * 101 * 101 * 8);
-  MemoryCounts counts;  // the same from counts: one stage, no fields, no snapshots
+  MemoryCounts counts;  // the same from counts: one stage, no fields, no snapshots, constant tubes
+  counts.changing_tubes = 0;
   EXPECT_EQ(estimate_memory_bytes(g, counts, set), need);
   counts.fields = 2;
   EXPECT_EQ(estimate_memory_bytes(g, counts, set), need + 2u * 101 * 101 * 8);
@@ -480,6 +481,10 @@ TEST(Errors, MemoryOverTheLimitIsRefusedWithTheFigure) {
   EXPECT_EQ(parts.masks, 2u * 101 * 101);       // binding and near, a byte each
   EXPECT_EQ(parts.snapshots, 0u);
   EXPECT_GT(parts.edges, 0u);
+  // tubes that change in time: the edge bounds keep their running maxima too, three times the doubles
+  MemoryCounts changing = counts;
+  changing.changing_tubes = 1;
+  EXPECT_EQ(memory_breakdown(g, changing, set).edges, 3 * parts.edges);
   counts.snapshots = 3;
   EXPECT_EQ(memory_breakdown(g, counts, set).snapshots, 3u * 101 * 101 * 8);
   EXPECT_NE(parts.per_node(101 * 101).find("V and RK buffers 24 B, fields 16 B, masks 2 B"), std::string::npos)
