@@ -41,7 +41,9 @@ for p in air3d warehouse quad6d; do
   m1=$(printf '%s\n' "${one[@]}" | median)
   m2=$(printf '%s\n' "${two[@]}" | median)
   mx=$(printf '%s\n' "${xs[@]}" | median)
-  echo "| $p | $nodes | $m1 | $m2 | $(awk "BEGIN {printf \"%.2f\", $m2 / $m1}") | $halo | $mx | $(awk "BEGIN {printf \"%.1f%%\", 100 * $mx / $m2}") | $rate (2 ranks: total / 2) |"
+  per_core=$(awk -v r="$rate" 'BEGIN {u = substr(r, length(r)); v = substr(r, 1, length(r) - 1);
+    s = (u == "G") ? 1e9 : (u == "M") ? 1e6 : (u == "k") ? 1e3 : 1; printf "%.3g", v * s / 2}')
+  echo "| $p | $nodes | $m1 | $m2 | $(awk "BEGIN {printf \"%.2f\", $m2 / $m1}") | $halo | $mx | $(awk "BEGIN {printf \"%.1f%%\", 100 * $mx / $m2}") | $per_core |"
   rates+=("$rate")
 done
 
