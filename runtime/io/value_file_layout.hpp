@@ -28,6 +28,10 @@ void write_file_contents(const h5::Context& cx, hid_t f, const ValueFile& vf, co
 void validate_value_file(const std::string& path, const ValueFile& vf);
 /// An upper bound on the file's bytes (uncompressed arrays and room for HDF5's own).
 std::uint64_t file_size_bound(const ValueFile& vf);
+/// The file `name` (created empty, open as `fd`) made an HDF5 file with the
+/// default driver, the disk space for file_size_bound(vf) reserved first
+/// (std::system_error when the disk or a file size limit refuses it).
+h5::H5Id create_reserved(const h5::Context& cx, const std::string& name, int fd, const ValueFile& vf);
 /// The temporary name a file is written under before it is renamed to `target`.
 std::filesystem::path temporary_name(const std::filesystem::path& target);
 

@@ -92,15 +92,7 @@ void write_boxes(const Context& cx, hid_t f, const std::string& name, const Valu
 /// Returns the file's size: every dataset's space is allocated already, so
 /// phase 2 writes within it.
 hsize_t write_layout(const Context& cx, const std::string& tmp, int fd, const ValueFile& vf) {
-  H5Id fapl(cx.check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
-  cx.check(H5Pset_fapl_sec2(fapl), "H5Pset_fapl_sec2", tmp);
-  H5Id f(cx.check(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "cannot create the file"), H5Fclose);
-  const std::uint64_t bound = file_size_bound(vf);
-  const int rc = ::posix_fallocate(fd, 0, static_cast<off_t>(bound));
-  if (rc != 0 && rc != EOPNOTSUPP && rc != EINVAL) {
-    (void)f.close();
-    throw std::system_error(rc, std::generic_category(), fmt::format("reserving {} bytes", bound));
-  }
+  H5Id f = create_reserved(cx, tmp, fd, vf);
   write_file_contents(cx, f, vf, [&](hid_t parent, const std::string& dataset,
                                      const std::vector<const double*>& arrays, bool leading) {
     create_value_dataset(cx, parent, dataset, vf, arrays.size(), leading);

@@ -255,15 +255,7 @@ namespace {
 /// system that cannot reserve space gets none; a full disk there is an HDF5
 /// write error, reported as such.)
 void write_direct(const Context& cx, const std::string& name, int fd, const ValueFile& vf) {
-  H5Id fapl(cx.check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
-  cx.check(H5Pset_fapl_sec2(fapl), "H5Pset_fapl_sec2", name);
-  H5Id f(cx.check(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "cannot create the file"), H5Fclose);
-  const std::uint64_t bound = file_size_bound(vf);
-  const int rc = ::posix_fallocate(fd, 0, static_cast<off_t>(bound));
-  if (rc != 0 && rc != EOPNOTSUPP && rc != EINVAL) {  // a file system without fallocate gets no reservation
-    (void)f.close();
-    throw std::system_error(rc, std::generic_category(), fmt::format("reserving {} bytes", bound));
-  }
+  H5Id f = create_reserved(cx, name, fd, vf);
   std::vector<hsize_t> grid_dims;
   for (const auto& a : vf.axes) grid_dims.push_back(a.nodes);
   const unsigned threads = vf.write_threads ? vf.write_threads : std::max(1u, std::thread::hardware_concurrency());
@@ -284,6 +276,19 @@ void write_direct(const Context& cx, const std::string& name, int fd, const Valu
 }
 
 }  // namespace
+
+H5Id create_reserved(const Context& cx, const std::string& name, int fd, const ValueFile& vf) {
+  H5Id fapl(cx.check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
+  cx.check(H5Pset_fapl_sec2(fapl), "H5Pset_fapl_sec2", name);
+  H5Id f(cx.check(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "cannot create the file"), H5Fclose);
+  const std::uint64_t bound = file_size_bound(vf);
+  const int rc = ::posix_fallocate(fd, 0, static_cast<off_t>(bound));
+  if (rc != 0 && rc != EOPNOTSUPP && rc != EINVAL) {  // a file system without fallocate gets no reservation
+    (void)f.close();
+    throw std::system_error(rc, std::generic_category(), fmt::format("reserving {} bytes", bound));
+  }
+  return f;
+}
 
 std::filesystem::path temporary_name(const std::filesystem::path& target) {
   std::filesystem::path dir = target.parent_path();
