@@ -266,8 +266,14 @@ std::optional<int> compile_failed(const std::exception& e, const std::string& ou
   if (solve && ::isatty(2) && !quiet && !solve->memory) fmt::print(stderr, "\n");
   if ((solve && solve->interrupted) || SigintFlag::interrupted()) return interrupted(out);
   if (solve && solve->memory)
-    return fail("compile", fmt::format("{}; use --nodes for a coarser grid, fewer snapshots (a larger --every){}",
-                                       e.what(), memory_limit ? " or raise --max-memory" : ""));
+    return fail("compile", fmt::format("{}; use --nodes for a coarser grid, fewer snapshots (a larger --every){}{}",
+                                       e.what(), memory_limit ? " or raise --max-memory" : "",
+#ifdef HJC_WITH_MPI
+                                       ", or split it over more ranks (mpirun -n P hjc compile; docs/scale.md)"
+#else
+                                       ""
+#endif
+                                       ));
   if (solve || (!out.empty() && solving)) return fail("compile", fmt::format("{}; {} was not written", e.what(), out));
   return fail("compile", e.what());
 }

@@ -119,6 +119,24 @@ TEST(MpiFaults, ARankFailingAloneEndsTheJob) {
   expect_no_rank_left(out);
 }
 
+TEST(MpiFaults, MemoryIsEstimatedPerRankAndRefusedAlike) {
+  const auto dir = scratch("fault-memory");
+  const fs::path out = dir / "v.h5";
+  older_file(out);
+  const std::string args = "compile " + quoted(spec("warehouse")) + " -o " + quoted(out.string()) + " --max-memory 10M";
+  const ShellRun one = shell(hjc(args));
+  const ShellRun two = shell("timeout 120 " + mpirun(2, args));
+  EXPECT_EQ(one.exit_code, 1) << one.output;
+  EXPECT_NE(two.exit_code, 0) << two.output;
+  // one rank's box with its halos: less than the whole grid's need, and said per rank
+  EXPECT_EQ(one.output.find("per rank"), std::string::npos) << one.output;
+  EXPECT_NE(two.output.find("MiB per rank on a 41 x 21 x 41 x 21 grid"), std::string::npos) << two.output;
+  EXPECT_NE(two.output.find("or split it over more ranks (mpirun -n P"), std::string::npos) << two.output;
+  EXPECT_EQ(two.output.find("hjc compile: error"), two.output.rfind("hjc compile: error")) << "said once\n" << two.output;
+  expect_untouched(out);
+  expect_no_rank_left(out);
+}
+
 TEST(MpiFaults, CtrlCStopsEveryRank) {
   const auto dir = scratch("fault-ctrl-c");
   const fs::path out = dir / "v.h5", log = dir / "run.log";
