@@ -21,6 +21,7 @@ packages=(
   python3-numpy                                  # its arrays
   python3-pytest python3-matplotlib              # its tests and the python/README.md example
   time                                           # scripts/bench.sh: wall time and peak memory of each run
+  procps                                         # tests/mpi/: pgrep and kill find and signal the ranks
 )
 
 missing=()
