@@ -219,6 +219,16 @@ TEST(CliCompile, BadOptionsAreUsageOrInputErrors) {
   r = run_hjc("compile " + spec + "--max-memory lots", dir);
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("--max-memory"), std::string::npos) << r.err;
+  // --ranks-per-axis: not a list of counts, the wrong number of them, or a product that is not the rank count
+  r = run_hjc("compile " + spec + "--ranks-per-axis 2x", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("--ranks-per-axis: '2x' is not a list of rank counts"), std::string::npos) << r.err;
+  r = run_hjc("compile " + spec + "--ranks-per-axis 1,1", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("--ranks-per-axis: 2 counts for a 1-D grid"), std::string::npos) << r.err;
+  r = run_hjc("compile " + spec + "--ranks-per-axis 2", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("multiply to 2, but 1 rank runs (mpirun -n 2 runs as many)"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "x.h5"));
 }
 
