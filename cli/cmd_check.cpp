@@ -1,20 +1,24 @@
 // `hjc check FILE... [--emit ast]`: parse and validate spec files.
 //
 // Runs parse() and build_model() (validate() and the typed model: affine
-// dynamics, shapes, time breakpoints). Exit 0 with one summary line per file when
-// every file is clean (warnings
-// are printed but do not fail), 1 when any file has errors (all of them are
+// dynamics, shapes, time breakpoints), and plans every spec for what its
+// solve would meet (lower/preflight.hpp). Exit 0 with one summary line per
+// file when every file is clean, then one line per spec that plans: its time
+// steps and solving time (warnings are printed but do not fail; a solve of
+// more steps than one may take is an error), 1 when any file has errors (all of them are
 // printed, rendered with file:line:col, the line and a caret), 2 for usage
 // errors (CLI11). `--emit ast` prints the syntax tree of each file that
 // parses (what the golden tests compare).
 #include "compiler/solve.hpp"
 #include "compiler/lower/memory_budget.hpp"
+#include "compiler/lower/preflight.hpp"
 #include "cli/command.hpp"
 #include "grammar/parse.hpp"
 #include "grammar/printer.hpp"
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -51,13 +55,32 @@ std::string summary(const std::string& path, const ast::SpecFile& file) {
   return out;
 }
 
-/// A warning for every spec whose plan would need more memory than this
-/// machine has (specs that do not plan are `hjc plan`'s business).
-std::vector<Diagnostic> memory_warnings(const Model& model) {
-  std::vector<Diagnostic> out;
+/// What a solve of each spec would meet, with the spec's own settings: a
+/// warning when its plan needs more memory than this machine has or an axis
+/// has fewer nodes than the scheme's stencil reads, an error when it takes
+/// more time steps than a solve may, else one line with the step count and
+/// the time (specs that do not plan are `hjc plan`'s business).
+struct SolveNotes {
+  std::vector<Diagnostic> warnings, errors;
+  std::vector<std::string> lines;  // "  spec: at least N time steps ..."
+};
+
+SolveNotes solve_notes(const Model& model) {
+  SolveNotes out;
   for (const auto& spec : model.specs) {
     try {
-      if (auto w = memory_warning(model, plan(model, spec.name))) out.push_back(*w);
+      const Plan p = plan(model, spec.name);
+      if (auto w = memory_warning(model, p)) out.warnings.push_back(*w);
+      const ResolvedSettings settings = resolve_settings(model, spec.name, SolveOptions{});
+      for (auto& w : stencil_warnings(model, settings))
+        if (std::none_of(out.warnings.begin(), out.warnings.end(), [&](const Diagnostic& d) {
+              return d.message == w.message && d.span.begin == w.span.begin;
+            }))
+          out.warnings.push_back(std::move(w));
+      if (auto refused = step_refusal(model, p, settings))
+        out.errors.push_back(std::move(*refused));
+      else
+        out.lines.push_back(fmt::format("  {}: {}", spec.name, describe(estimate_steps(model, p, settings))));
     } catch (const DiagnosticError&) {
     }
   }
@@ -81,9 +104,13 @@ int check_one(const std::string& path, bool emit_ast) {
     if (emit_ast) std::fputs(ast::dump(*parsed.file).c_str(), stdout);
     const Model model = checked_model(parsed);
     std::vector<Diagnostic> warnings = model.warnings;
-    for (auto& w : memory_warnings(model)) warnings.push_back(std::move(w));
+    SolveNotes notes = solve_notes(model);
+    for (auto& w : notes.warnings) warnings.push_back(std::move(w));
     std::fputs(render(warnings, parsed.source.get()).c_str(), stderr);
+    if (!notes.errors.empty()) throw DiagnosticError(std::move(notes.errors), parsed.source);
     if (!emit_ast) fmt::print("{}\n", summary(path, *parsed.file));
+    if (!emit_ast)
+      for (const auto& line : notes.lines) fmt::print("{}\n", line);
     return 0;
   }, Others::error, internal_error);
 }

@@ -24,6 +24,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace hjc::cli {
@@ -39,6 +40,7 @@ struct CompileArgs {
   int rk = 0;
   double cfl = 0;
   std::string nodes;
+  bool nodes_given = false;  // `--nodes ""` is a mistake, not "no --nodes"
   std::string max_memory;
   std::string bound;
   std::size_t max_memory_tasks = PlanOptions{}.max_memory_tasks;
@@ -113,9 +115,12 @@ class ProgressPrinter {
   double stage_start_ = 0;
 };
 
-/// "--nodes 51" or "--nodes px=101,py=81".
-void parse_nodes(const std::string& text, SolveOptions& opts) {
-  if (text.empty()) return;
+/// "--nodes 51" or "--nodes px=101,py=81" (each state once).
+void parse_nodes(const std::string& text, bool given, SolveOptions& opts) {
+  if (!given) return;
+  if (text.find_first_not_of(", ") == std::string::npos)
+    throw std::invalid_argument(
+        fmt::format("--nodes: '{}' gives no node count (expected N for every axis, or name=N,... per axis)", text));
   auto parse_count = [](const std::string& s) -> std::size_t {
     std::size_t used = 0;
     long long v = 0;
@@ -142,7 +147,9 @@ void parse_nodes(const std::string& text, SolveOptions& opts) {
     auto eq = part.find('=');
     if (eq == std::string::npos || eq == 0)
       throw std::invalid_argument(fmt::format("--nodes: expected name=N, got '{}'", part));
-    opts.axis_nodes[part.substr(0, eq)] = parse_count(part.substr(eq + 1));
+    const std::string name = part.substr(0, eq);
+    if (opts.axis_nodes.count(name)) throw std::invalid_argument(fmt::format("--nodes: '{}' is given twice", name));
+    opts.axis_nodes[name] = parse_count(part.substr(eq + 1));
   }
 }
 
@@ -205,7 +212,7 @@ CompileRequest request_from(const CompileArgs& args) {
   if (!args.scheme.empty()) r.solve.scheme = rt::parse_scheme(args.scheme);
   if (args.rk != 0) r.solve.rk_order = args.rk;
   if (args.cfl != 0) r.solve.cfl = args.cfl;
-  parse_nodes(args.nodes, r.solve);
+  parse_nodes(args.nodes, args.nodes_given, r.solve);
   if (!args.max_memory.empty()) {
     auto b = rt::parse_byte_size(args.max_memory);
     if (!b || *b == 0)
@@ -266,7 +273,7 @@ std::optional<int> compile_failed(const std::exception& e, const std::string& ou
   if (solve && ::isatty(2) && !quiet && !solve->memory) fmt::print(stderr, "\n");
   if ((solve && solve->interrupted) || SigintFlag::interrupted()) return interrupted(out);
   if (solve && solve->memory)
-    return fail("compile", fmt::format("{}; use --nodes for a coarser grid, fewer snapshots (a larger --every){}{}",
+    return fail("compile", fmt::format("{}; use --nodes for a coarser grid{}{}",
                                        e.what(), memory_limit ? " or raise --max-memory" : "",
 #ifdef HJC_WITH_MPI
                                        ", or split it over more ranks (mpirun -n P hjc compile; docs/scale.md)"
@@ -290,6 +297,11 @@ int run_compile(const CompileArgs& args) {
   Compiled c;
   const int failed = run_guarded("compile", [&] {
     request = request_from(args);
+    if (const unsigned cores = std::thread::hardware_concurrency(); cores > 0 && args.threads > static_cast<int>(cores))
+      fmt::print(stderr,
+                 "hjc compile: warning: --threads {} is more than this machine's {} cores: the threads beyond them "
+                 "only take turns on a core (the values do not depend on the count)\n",
+                 args.threads, cores);
     request.before_solve = [&](const Compiled& planned) {
       fmt::print(stderr, "{}", render(planned.warnings, planned.model.source.get()));
       out = planned.output_path;
@@ -318,7 +330,8 @@ void add_compile_command(CLI::App& app, ExitCode& code) {
   cmd->add_option("--scheme", args->scheme, "Spatial scheme")->check(CLI::IsMember(scheme_choices(/*best_first=*/true)));
   cmd->add_option("--rk", args->rk, "TVD Runge-Kutta order")->check(CLI::IsMember({1, 2, 3}));
   cmd->add_option("--cfl", args->cfl, "CFL number in (0, 1]")->check(CLI::Range(1e-6, 1.0));
-  cmd->add_option("--nodes", args->nodes, "Grid nodes: N for every axis, or name=N,... per axis");
+  cmd->add_option("--nodes", args->nodes, "Grid nodes: N for every axis, or name=N,... per axis")
+      ->each([given = &args->nodes_given](const std::string&) { *given = true; });
   cmd->add_option("--max-memory", args->max_memory, "Refuse plans that need more memory (e.g. 512M, 8G)");
   cmd->add_option("--every", args->every,
                   "Snapshots every DT in each stage's slice, plus its ends (replaces the spec's `output ... at` / "

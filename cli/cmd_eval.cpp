@@ -43,6 +43,7 @@ struct EvalArgs {
 
 /// One point to evaluate: its coordinates by name, its time, and where it was given (for messages).
 struct Query {
+  Assignments given;  // as written (--at), for the names' messages
   std::map<std::string, double> coords;
   double t = 0;
   std::string where;  // "--at px=1,py=2" or "points.csv:3"
@@ -56,6 +57,7 @@ Query parse_at(const std::string& item, double t) {
   Assignments coords;
   parse_assignments(item, "--at", coords);  // each --at is one point
   q.coords = std::map<std::string, double>(coords.begin(), coords.end());
+  q.given = std::move(coords);
   return q;
 }
 
@@ -222,6 +224,7 @@ std::string memory_label(const Solution& sol, const std::optional<std::string>& 
 Result evaluate(const Solution& sol, const Query& q, const std::string& label, bool memory) {
   Result r;
   r.t = q.t;
+  check_state_names(q.given, sol.axis_names());  // every unknown name at once, with its state
   r.x = sol.point(q.coords);
   if (!memory) {
     r.v = sol.value(r.x, q.t);

@@ -1,12 +1,15 @@
 // `hjc plan FILE [--spec NAME] [--format text|dot|json] [--bound under]
 // [--emit plan|lowered]`: parse, check and plan; print the stages in solve
 // order (backward in time), each with its slice, r / q / l, the rule and the
-// paper result it rests on, and the answer. `--emit lowered` prints the
+// paper result it rests on, the answer, and what its solve takes with the
+// spec's settings (`solve: at least N time steps ...`; more than a solve may
+// take is an error, lower/preflight.hpp). `--emit lowered` prints the
 // lowered plan instead (lower.hpp: the runtime source of every tube, on the
 // grid of the spec's `solve` block). Exit 0 planned, 1 diagnostics (syntax,
 // check, or "not exactly decomposable"), 2 usage.
 #include "compiler/solve.hpp"
 #include "compiler/lower/memory_budget.hpp"
+#include "compiler/lower/preflight.hpp"
 #include "cli/command.hpp"
 #include "compiler/lower/lower.hpp"
 #include "compiler/plan/planner.hpp"
@@ -41,9 +44,12 @@ void print_plan(const PlanArgs& args, const Model& model, const ParseResult& par
   Plan p = plan(model, name, options);
   std::vector<Diagnostic> warnings = p.warnings;
   if (auto w = memory_warning(model, p)) warnings.push_back(*w);
+  const ResolvedSettings settings = resolve_settings(model, name, SolveOptions{});
+  for (auto& w : stencil_warnings(model, settings)) warnings.push_back(std::move(w));
   fmt::print(stderr, "{}", render(warnings, parsed.source.get()));
+  // more time steps than a solve may take: refused here as compile would
+  if (auto refused = step_refusal(model, p, settings)) throw DiagnosticError({std::move(*refused)}, parsed.source);
   if (args.emit == "lowered") {
-    const ResolvedSettings settings = resolve_settings(model, name, SolveOptions{});
     fmt::print("{}{}", printed.count ? "\n" : "",
                to_text(lower(model, p, {settings.axes, settings.output_times, settings.output_every})));
   } else if (args.format == "json")
@@ -51,7 +57,7 @@ void print_plan(const PlanArgs& args, const Model& model, const ParseResult& par
   else if (args.format == "dot")
     fmt::print("{}", to_dot(p));
   else
-    fmt::print("{}{}", printed.count ? "\n" : "", to_text(p));
+    fmt::print("{}{}solve: {}\n", printed.count ? "\n" : "", to_text(p), describe(estimate_steps(model, p, settings)));
   ++printed.count;
 }
 

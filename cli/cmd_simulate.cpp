@@ -81,6 +81,7 @@ int run_simulate(const SimulateArgs& args) {
     });
     Solution sol = Solution::load(args.file);
     opts.disturbance = DisturbancePolicy::parse(args.disturbance);
+    check_state_names(from, sol.axis_names());
     const std::vector<double> x0 = sol.point(std::map<std::string, double>(from.begin(), from.end()));
     PlanController controller(sol);
     Simulation sim = simulate(controller, x0, opts);

@@ -2,7 +2,10 @@
 // messages and exit codes, the checked model, Ctrl-C, the common options.
 #include "cli/command.hpp"
 
+#include "runtime/io/pending_files.hpp"
+
 #include "compiler/build/build_model.hpp"
+#include "grammar/suggest.hpp"
 #include "grammar/source.hpp"
 #include "runtime/problem.hpp"
 
@@ -10,13 +13,88 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <csignal>
+#include <iterator>
 
 namespace hjc::cli {
 
 int fail(const char* command, const std::string& message, int code) {
   fmt::print(stderr, "hjc {}: error: {}\n", command, message);
   return code;
+}
+
+namespace {
+
+/// `--name` or `-n` as written (`--name=value`: the name alone).
+std::string option_word(const std::string& arg) {
+  const auto eq = arg.find('=');
+  return arg.rfind("--", 0) == 0 ? arg.substr(0, eq) : arg.substr(0, std::min<std::size_t>(2, arg.size()));
+}
+
+bool looks_like_option(const std::string& arg) {
+  return arg.size() > 1 && arg[0] == '-' && arg != "--" &&
+         std::isdigit(static_cast<unsigned char>(arg[1])) == 0 && arg[1] != '.';  // not a negative number
+}
+
+/// "unknown option --node; did you mean --nodes?" for the first option of
+/// argv that `cmd` does not have, or "".
+std::string unknown_option(const CLI::App& cmd, const std::vector<std::string>& args) {
+  std::vector<std::string> names;
+  for (const CLI::Option* o : cmd.get_options()) {
+    for (const auto& l : o->get_lnames()) names.push_back("--" + l);
+    for (const auto& sn : o->get_snames()) names.push_back("-" + sn);
+  }
+  for (const auto& arg : args) {
+    if (arg == "--") break;
+    if (!looks_like_option(arg)) continue;
+    const std::string word = option_word(arg);
+    if (std::find(names.begin(), names.end(), word) != names.end()) continue;
+    // compared without their dashes, so that "--node" is one edit from "--nodes"
+    std::vector<std::string> bare;
+    for (const auto& n : names) bare.push_back(n.substr(n.find_first_not_of('-')));
+    const std::vector<std::string_view> candidates(bare.begin(), bare.end());
+    const std::string best = closest(word.substr(std::min(word.find_first_not_of('-'), word.size())), candidates);
+    if (best.empty())
+      return fmt::format("unknown option {} (`hjc {} --help` lists the options)", word, cmd.get_name());
+    const auto it = std::find(bare.begin(), bare.end(), best);
+    return fmt::format("unknown option {}; did you mean {}?", word, names[static_cast<std::size_t>(it - bare.begin())]);
+  }
+  return {};
+}
+
+}  // namespace
+
+int usage_failed(const CLI::App& app, const CLI::ParseError& e, int argc, const char* const* argv) {
+  std::vector<std::string> args(argv + std::min(argc, 1), argv + argc);
+  const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
+  const CLI::App* cmd = nullptr;
+  std::size_t at = 0;
+  for (; at < args.size() && !cmd; ++at)
+    for (const CLI::App* c : commands)
+      if (c->get_name() == args[at]) cmd = c;
+  if (!cmd) {  // no command: perhaps a mistyped one
+    std::vector<std::string_view> names;
+    for (const CLI::App* c : commands) names.push_back(c->get_name());
+    for (const auto& arg : args) {
+      if (looks_like_option(arg)) continue;
+      const std::string best = closest(arg, names);
+      if (!best.empty()) {
+        fmt::print(stderr, "hjc: error: unknown command '{}'; did you mean '{}'?\n", arg, best);
+        return 2;
+      }
+      break;
+    }
+    fmt::print(stderr, "hjc: error: {}\n", e.what());
+    return 2;
+  }
+  const std::string name = cmd->get_name();
+  std::string message = e.what();
+  if (dynamic_cast<const CLI::ExtrasError*>(&e))
+    if (std::string unknown = unknown_option(*cmd, {args.begin() + static_cast<std::ptrdiff_t>(at), args.end()});
+        !unknown.empty())
+      message = std::move(unknown);
+  return fail(name.c_str(), message, 2);
 }
 
 int run_guarded(const char* command, const std::function<int()>& work, Others others, const OwnRule& own) {
@@ -68,19 +146,28 @@ namespace {
 
 std::atomic<bool> g_interrupted{false};
 
-extern "C" void on_sigint(int) {
+// Ctrl-C, and what `timeout`, batch schedulers and mpirun (ending a job)
+// send: the file being written goes at once (its writer may never get to
+// remove it: mpirun follows with SIGKILL), then the command stops between
+// steps. A second signal kills at once.
+constexpr int kStopSignals[] = {SIGINT, SIGTERM, SIGHUP};
+
+extern "C" void on_stop_signal(int sig) {
+  hjc::rt::remove_pending_files();
   g_interrupted.store(true);
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C kills at once
+  std::signal(sig, SIG_DFL);
 }
 
 }  // namespace
 
 SigintFlag::SigintFlag() {
   g_interrupted.store(false);
-  previous_ = std::signal(SIGINT, on_sigint);
+  for (std::size_t i = 0; i < std::size(kStopSignals); ++i) previous_[i] = std::signal(kStopSignals[i], on_stop_signal);
 }
 
-SigintFlag::~SigintFlag() { std::signal(SIGINT, previous_); }
+SigintFlag::~SigintFlag() {
+  for (std::size_t i = 0; i < std::size(kStopSignals); ++i) std::signal(kStopSignals[i], previous_[i]);
+}
 
 bool SigintFlag::interrupted() { return g_interrupted.load(); }
 

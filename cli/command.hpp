@@ -95,6 +95,13 @@ using OwnRule = std::function<std::optional<int>(const std::exception&)>;
 /// Prints "hjc CMD: error: MESSAGE" to stderr; returns `code`.
 int fail(const char* command, const std::string& message, int code = 1);
 
+/// What main() says of a command line CLI11 refused (not --help / --version):
+/// "hjc CMD: error: WHAT" like every other error; an option the command does
+/// not have is named with the closest one it has ("unknown option --node;
+/// did you mean --nodes?"), a mistyped command with the closest command.
+/// Returns 2 (a usage error).
+int usage_failed(const CLI::App& app, const CLI::ParseError& e, int argc, const char* const* argv);
+
 /// Runs a command's work, which returns the exit code, and maps what it
 /// throws to a message on stderr and an exit code, in this order:
 ///
@@ -159,11 +166,13 @@ class SigintFlag {
   ~SigintFlag();
   SigintFlag(const SigintFlag&) = delete;
   SigintFlag& operator=(const SigintFlag&) = delete;
-  /// True once Ctrl-C came while a SigintFlag lived (until the next is made).
+  /// True once Ctrl-C (SIGINT), SIGTERM or SIGHUP came while a SigintFlag
+  /// lived (until the next is made). The signal also removes the temporary
+  /// file being written (rt::remove_pending_files).
   static bool interrupted();
 
  private:
-  void (*previous_)(int);
+  void (*previous_[3])(int);
 };
 
 // --- options registered by several commands with the same words ----------

@@ -62,8 +62,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // --help and --version: printed, exit 0; any other: a usage error, exit 2
-    return hjc::cli::finish(app.exit(e) == 0 ? 0 : 2);
+    // --help and --version: printed, exit 0; any other: a usage error, exit 2,
+    // worded like every other error (cli/command.hpp: usage_failed)
+    if (e.get_exit_code() == 0) return hjc::cli::finish(app.exit(e));
+    return hjc::cli::finish(hjc::cli::usage_failed(app, e, argc, argv));
   } catch (const std::exception& e) {  // what a command leaves to main(): a bug in hjc
     fmt::print(stderr, "hjc: internal error: {}\n", e.what());
     return hjc::cli::finish(3);

@@ -26,4 +26,11 @@ double parse_number(const std::string& text, const std::string& what);
 /// ("--from: x is given twice").
 void parse_assignments(const std::string& text, const std::string& option, Assignments& into);
 
+/// Throws std::invalid_argument naming every name of `given` that is not a
+/// state of `states`, each with the closest state when one is close (names
+/// are case-sensitive: `X` for `x` says so): "unknown states 'X' (did you
+/// mean 'x'?) and 'V' (did you mean 'v'?); state names are case-sensitive;
+/// the states are x, v". Nothing when every name is a state.
+void check_state_names(const Assignments& given, const std::vector<std::string>& states);
+
 }  // namespace hjc::cli

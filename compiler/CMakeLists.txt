@@ -47,6 +47,7 @@ add_library(hjc_compiler
   lower/field.cpp
   lower/lower.cpp
   lower/memory_budget.cpp
+  lower/preflight.cpp
   lower/solve_plan.cpp
 )
 add_library(hjc::compiler ALIAS hjc_compiler)

@@ -2,6 +2,8 @@
 #include "compiler/compile.hpp"
 
 #include "compiler/build/build_model.hpp"
+#include "compiler/lower/memory_budget.hpp"
+#include "compiler/lower/preflight.hpp"
 #include "grammar/parse.hpp"
 #include "runtime/communicator.hpp"
 #include "runtime/interpolate.hpp"
@@ -118,18 +120,33 @@ Model parse_build_plan(const std::string& spec_file, const std::string& spec, co
 }
 
 /// What the user is told before the solve: the model's, the plan's and the
-/// settings' warnings, in that order.
+/// settings' warnings (output times, the grid against the scheme's stencil),
+/// in that order.
 std::vector<Diagnostic> warnings_of(const Compiled& c) {
   std::vector<Diagnostic> w = c.model.warnings;
   w.insert(w.end(), c.plan.warnings.begin(), c.plan.warnings.end());
   const auto late = output_time_warnings(c.model, c.plan, c.settings);
   w.insert(w.end(), late.begin(), late.end());
+  const auto coarse = stencil_warnings(c.model, c.settings);
+  w.insert(w.end(), coarse.begin(), coarse.end());
   return w;
 }
 
-/// save: the value file, and its size for the summary.
-void save_pass(Compiled& c, const CompileRequest& request) {
-  c.solution.save(c.output_path, request.solve.stop_requested);
+/// preflight: what a solve would refuse only after long work, or never:
+/// more time steps than a solve may take, a predicate that is not finite on
+/// the grid (a DiagnosticError at the spec text). A plan refused for memory
+/// is left to solve(), whose message says what to change, and its grid is
+/// not evaluated.
+void preflight_pass(const Compiled& c) {
+  std::vector<Diagnostic> errors;
+  if (auto d = step_refusal(c.model, c.plan, c.settings)) errors.push_back(std::move(*d));
+  if (errors.empty() && !memory_shortfall(c.plan, c.settings, 0, /*streamed=*/true))  // the least it may need
+    if (auto d = predicate_refusal(c.model, c.plan, c.settings)) errors.push_back(std::move(*d));
+  if (!errors.empty()) throw DiagnosticError(std::move(errors), c.model.source);
+}
+
+/// The size of the file written, for the summary.
+void file_size_pass(Compiled& c) {
   std::error_code ec;
   const auto size = fs::file_size(c.output_path, ec);
   c.summary.file_bytes = ec ? 0 : static_cast<std::uint64_t>(size);
@@ -139,19 +156,22 @@ void save_pass(Compiled& c, const CompileRequest& request) {
 
 // The passes, in order: parse and build (SpecFile -> Model), plan (-> Plan),
 // resolve (the options over the spec's `solve` block -> ResolvedSettings),
-// solve (lowering and the stage solves -> Solution), save (-> the .h5 file).
-// `hjc plan --emit lowered` prints the lowered plan the solve runs.
+// preflight (time steps, predicates: lower/preflight.hpp), solve (lowering and the stage solves -> Solution, writing the .h5 file as
+// it goes). `hjc plan --emit lowered` prints the lowered plan the solve runs.
 Compiled compile(const CompileRequest& request) {
   Compiled c;
   c.model = parse_build_plan(request.spec_file, request.spec, request.plan, c.plan);
   c.settings = resolve_settings(c.model, c.plan.spec, request.solve);
+  preflight_pass(c);
   c.warnings = warnings_of(c);
   c.output_path = output_path(request.spec_file, c.settings.output_path, request.output);
   if (request.write_file) check_writable(c.output_path, request.spec_file);
   if (request.before_solve) request.before_solve(c);
-  c.solution = solve(c.model, c.plan, c.settings, request.solve);
+  SolveOptions options = request.solve;
+  if (request.write_file) options.output_file = c.output_path;  // the snapshots streamed, none kept
+  c.solution = solve(c.model, c.plan, c.settings, options);
   c.summary = summarize(c.solution);
-  if (request.write_file) save_pass(c, request);
+  if (request.write_file) file_size_pass(c);
   return c;
 }
 

@@ -53,6 +53,9 @@ struct Compiled {
   Model model;
   Plan plan;
   ResolvedSettings settings;
+  /// With a file written, the snapshots went to it as they were computed:
+  /// the solution holds V(., 0) and the layout (Solution::streamed_to();
+  /// Solution::load(output_path) has them all).
   Solution solution;
   std::string output_path;            // the file written
   Summary summary;

@@ -66,6 +66,14 @@ struct SolveOptions {
   /// How many ranks split each axis (one count per axis, product = ranks);
   /// empty: chosen to send the fewest halo nodes (rt::choose_ranks_per_axis).
   std::vector<int> ranks_per_axis{};
+  /// The value file to write as the solve goes ("": none; save() writes one
+  /// afterwards). Each snapshot is written when it is computed and is not
+  /// kept in memory: the returned Solution then holds V(., 0) and the
+  /// stages' layout, and Solution::load(output_file) reads the snapshots
+  /// back. The file appears atomically when the solve is done; a failed or
+  /// interrupted solve leaves none (and an older file of that name intact).
+  /// In a distributed solve every rank writes its box, collectively.
+  std::string output_file{};
 };
 
 /// The default snapshot rule when neither the spec nor the options say:

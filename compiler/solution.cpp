@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <stdexcept>
 
@@ -14,6 +15,16 @@ Solution Solution::load(const std::string& path, bool with_stages) {
 }
 
 void Solution::save(const std::string& path, const std::function<bool()>& stop_requested) const {
+  if (!streamed_to_.empty()) {
+    // the snapshots are in that file only: it is the file, or its copy
+    std::error_code ec;
+    if (std::filesystem::equivalent(path, streamed_to_, ec)) return;
+    if (data_.piece)
+      throw std::logic_error(fmt::format("this distributed solve wrote its file to {} already; copy that file",
+                                         streamed_to_));
+    rt::write_value_file(path, load(streamed_to_).data(), stop_requested);
+    return;
+  }
   rt::write_value_file(path, data_, stop_requested);
 }
 
@@ -59,6 +70,10 @@ Solution::Bracket Solution::stage_bracket(std::size_t k, double t) const {
         !sn[i + 1].values.empty())
       return {&sn[i].values, &sn[i + 1].values, (t - sn[i].time) / (sn[i + 1].time - sn[i].time)};
   }
+  if (!streamed_to_.empty())
+    throw std::invalid_argument(fmt::format("{}'s snapshots were written to {} as they were computed and are not "
+                                            "in memory; read them with Solution::load(\"{}\")",
+                                            st.name, streamed_to_, streamed_to_));
   throw std::invalid_argument(
       fmt::format("{} (t in [{}, {}]) stores V only at t = {}, which does not cover t = {}; compile with "
                   "`--every DT` (or `output \"FILE\" every DT` in the solve block) to store its time history",

@@ -149,6 +149,12 @@ class Solution {
   /// std::invalid_argument naming unknown or missing axes.
   std::vector<double> point(const std::map<std::string, double>& coords) const;
 
+  /// A solve that wrote its file as it went (SolveOptions::output_file)
+  /// keeps V(., 0) and the stages' layout, not their snapshots: this is
+  /// that file ("" otherwise), where Solution::load reads them.
+  const std::string& streamed_to() const { return streamed_to_; }
+  void set_streamed_to(std::string path) { streamed_to_ = std::move(path); }
+
   const rt::ValueFile& data() const { return data_; }
   rt::ValueFile& data() { return data_; }
   SolveStats stats;
@@ -166,6 +172,7 @@ class Solution {
   Eigen::VectorXd gradient_in(const Bracket& br, const std::vector<double>& x) const;
 
   rt::ValueFile data_;
+  std::string streamed_to_;
   mutable std::shared_ptr<const Model> model_;
   mutable std::shared_ptr<const Plan> plan_;
   mutable std::shared_ptr<const rt::Dynamics> dynamics_;

@@ -2,6 +2,7 @@
 
 #include "compiler/lower/memory_budget.hpp"
 
+#include "compiler/lower/lower.hpp"
 #include "compiler/lower/solve_plan.hpp"
 #include "compiler/version.hpp"
 #include "runtime/communicator.hpp"
@@ -14,6 +15,8 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <optional>
+#include <span>
 #include <thread>
 
 namespace hjc {
@@ -75,29 +78,40 @@ PlanSolution run_plan(const Model& model, const Plan& plan, const DriverOptions&
   }
 }
 
-/// What the file holds: the grid, V(., 0), every stage's snapshots at the
-/// requested output times, and the spec, plan and settings they came from.
-rt::ValueFile value_file(const Model& model, const Plan& plan, const ResolvedSettings& settings, PlanSolution& ps,
-                         const rt::Subdomain* domain) {
+/// A stage's snapshot times as the file lists them, ascending: its t0 (the
+/// value V(., t0) the solve hands back) and the output times in its slice
+/// (lower.hpp's snapshot_times: the times its solve stops at).
+std::vector<double> file_times(const PlanStage& st, const ResolvedSettings& settings) {
+  std::vector<double> ts{st.t0};
+  for (double t : snapshot_times(st.t0, st.t1, st.solve_once, settings.output_times, settings.output_every))
+    if (std::abs(t - st.t0) > 1e-9) ts.push_back(t);
+  std::sort(ts.begin(), ts.end());
+  return ts;
+}
+
+/// What the file holds but the values: the grid, the stages with their
+/// snapshot times, and the spec, plan and settings they came from. A
+/// distributed solve's file is this rank's piece; `streamed`: the arrays
+/// handed to the stream are the rank's part (halos included).
+rt::ValueFile file_layout(const Model& model, const Plan& plan, const ResolvedSettings& settings,
+                          const rt::Subdomain* domain, bool streamed) {
   rt::ValueFile vf;
-  vf.axes = ps.grid.axes();
-  // a distributed solve keeps this rank's owned box of every array (the file's piece)
-  auto kept = [&](std::vector<double>&& v) {
-    return domain ? rt::owned_values(domain->layout, domain->part, v) : std::move(v);
-  };
+  vf.axes = settings.axes;
   if (domain) {
     rt::ValuePiece piece;
     for (int k = 0; k < domain->whole.dims(); ++k) {
-      piece.start.push_back(domain->layout.begin[static_cast<std::size_t>(k)]);
-      piece.count.push_back(domain->layout.count[static_cast<std::size_t>(k)]);
+      const auto ku = static_cast<std::size_t>(k);
+      piece.start.push_back(domain->layout.begin[ku]);
+      piece.count.push_back(domain->layout.count[ku]);
+      if (streamed) {
+        piece.memory_dims.push_back(domain->part.extent(k));
+        piece.memory_start.push_back(domain->layout.halo_lo[ku]);
+      }
     }
     piece.comm = domain->comm;
     vf.piece = std::move(piece);
   }
-  vf.answer = {0.0, kept(std::move(ps.answer))};
-  bool nan = std::any_of(vf.answer.values.begin(), vf.answer.values.end(), [](double v) { return std::isnan(v); });
-  if (domain) nan = domain->comm->any(nan);
-  if (nan) throw SolveFailure("the value V(., 0) has NaN entries (a predicate is undefined on part of the grid?)");
+  vf.answer.time = 0.0;
   const auto chain = answer_chain(plan);
   for (const auto& st : plan.stages) {
     rt::ValueStage vs;
@@ -109,13 +123,7 @@ rt::ValueFile value_file(const Model& model, const Plan& plan, const ResolvedSet
     vs.bound = st.bound;
     vs.answer_chain = chain[st.id];
     if (st.memory_of) vs.memory = memory_label(plan.memories[*st.memory_of], st.memory);
-    auto& res = ps.stages.at(st.id);
-    vs.snapshots.push_back({st.t0, kept(std::move(res.value_t0))});
-    // the outputs are the stage's snapshot_times() (lower.hpp), t0 among them with an `every` rule
-    for (auto& out : res.outputs)
-      if (std::abs(out.t - st.t0) > 1e-9) vs.snapshots.push_back({out.t, kept(std::move(out.values))});
-    std::sort(vs.snapshots.begin(), vs.snapshots.end(),
-              [](const rt::ValueSnapshot& a, const rt::ValueSnapshot& b) { return a.time < b.time; });
+    for (double t : file_times(st, settings)) vs.snapshots.push_back({t, {}});
     vf.stages.push_back(std::move(vs));
   }
   vf.output_times = settings.output_times;
@@ -138,6 +146,66 @@ rt::ValueFile value_file(const Model& model, const Plan& plan, const ResolvedSet
   }
   return vf;
 }
+
+/// A distributed solve keeps this rank's owned box of every array (the file's piece).
+std::vector<double> kept(const rt::Subdomain* domain, std::vector<double>&& v) {
+  return domain ? rt::owned_values(domain->layout, domain->part, v) : std::move(v);
+}
+
+/// Throws SolveFailure when V(., 0) has NaN entries (on any rank).
+void check_answer(std::span<const double> answer, const rt::Subdomain* domain) {
+  bool nan = std::any_of(answer.begin(), answer.end(), [](double v) { return std::isnan(v); });
+  if (domain) nan = domain->comm->any(nan);
+  if (nan) throw SolveFailure("the value V(., 0) has NaN entries (a predicate is undefined on part of the grid?)");
+}
+
+/// The layout filled with the solve's values: V(., 0), and every stage's
+/// V(., t0) and snapshots at the requested output times.
+void fill_values(rt::ValueFile& vf, PlanSolution& ps, const rt::Subdomain* domain) {
+  check_answer(ps.answer, domain);
+  vf.answer.values = kept(domain, std::move(ps.answer));
+  for (std::size_t i = 0; i < vf.stages.size(); ++i) {
+    auto& vs = vf.stages[i];
+    auto& res = ps.stages.at(i);
+    for (auto& sn : vs.snapshots) {
+      if (std::abs(sn.time - vs.t0) <= 1e-9) {
+        sn.values = kept(domain, std::move(res.value_t0));
+        continue;
+      }
+      auto out = std::find_if(res.outputs.begin(), res.outputs.end(),
+                              [&](const rt::Snapshot& o) { return std::abs(o.t - sn.time) <= 1e-9; });
+      if (out == res.outputs.end())
+        throw std::logic_error(fmt::format("{}: no snapshot was computed at t = {}", vs.name, sn.time));
+      sn.values = kept(domain, std::move(out->values));
+    }
+  }
+}
+
+/// The file a solve writes as it goes (SolveOptions::output_file): each
+/// snapshot when it is computed, each stage's V(., t0) when its unit is
+/// done, V(., 0) at the end.
+class StreamedFile {
+ public:
+  StreamedFile(const std::string& path, const rt::ValueFile& layout, const Plan& plan)
+      : stream_(path, layout), plan_(plan) {}
+
+  void snapshot(std::size_t stage, double t, std::span<const double> values) {
+    // V(., t0) comes with the unit's end (stage_value), the same values
+    if (std::abs(t - plan_.stages[stage].t0) <= 1e-9) return;
+    stream_.write_snapshot(stage, t, values.data());
+  }
+  void stage_value(std::size_t stage, std::span<const double> value_t0) {
+    stream_.write_snapshot(stage, plan_.stages[stage].t0, value_t0.data());
+  }
+  void finish(std::span<const double> answer, const std::function<bool()>& stop_requested) {
+    stream_.write_answer(answer.data());
+    stream_.commit(stop_requested);
+  }
+
+ private:
+  rt::ValueFileStream stream_;
+  const Plan& plan_;
+};
 
 }  // namespace
 
@@ -237,7 +305,7 @@ Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& set
     domain->comm->max(std::span<double>(&most, 1));
     part_nodes = static_cast<std::size_t>(most);
   }
-  if (auto why = memory_shortfall(plan, settings, part_nodes)) {
+  if (auto why = memory_shortfall(plan, settings, part_nodes, !options.output_file.empty())) {
     SolveFailure f(*why);
     f.memory = true;
     throw f;
@@ -255,10 +323,27 @@ Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& set
   po.progress = [&](std::size_t id, double t, std::size_t steps) { relay.step(id, t, steps); };
   po.unit_done = [&](const std::vector<std::size_t>& ids, const rt::GroupResult& gr) { relay.unit_done(ids, gr); };
 
+  const bool streamed = !options.output_file.empty();
+  rt::ValueFile vf = file_layout(model, plan, settings, domain.get(), streamed);
+  std::optional<StreamedFile> file;
+  if (streamed) {
+    file.emplace(options.output_file, vf, plan);
+    po.snapshot = [&](std::size_t id, double t, std::span<const double> v) { file->snapshot(id, t, v); };
+    po.stage_value = [&](std::size_t id, std::span<const double> v) { file->stage_value(id, v); };
+    po.keep_stage_values = false;  // each is in the file once its unit is done
+  }
+
   PlanSolution ps = run_plan(model, plan, po, settings);
-  rt::ValueFile vf = value_file(model, plan, settings, ps, domain.get());
+  if (streamed) {
+    check_answer(ps.answer, domain.get());
+    file->finish(ps.answer, collective.stop_requested);
+    vf.answer.values = kept(domain.get(), std::move(ps.answer));
+  } else {
+    fill_values(vf, ps, domain.get());
+  }
 
   Solution sol(std::move(vf));
+  if (streamed) sol.set_streamed_to(options.output_file);
   sol.stats = relay.stats;
   sol.stats.memory_nodes = ps.grid.size();
   if (domain) {

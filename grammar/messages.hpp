@@ -102,6 +102,8 @@ HJC_MESSAGE(second_equation_state_each, "second equation for state '{}': each st
 HJC_MESSAGE(first_equation, "the first equation");
 HJC_MESSAGE(right_hand_side_must, "the right-hand side of {}' must be a number");
 HJC_MESSAGE(no_dynamics_state_add, "no dynamics for state '{}': add \"{}' = ...\" to 'dynamics'");
+HJC_MESSAGE(function_calls_itself, "parameter function '{}' calls itself: {}");
+HJC_MESSAGE(refers_to_here, "'{}' refers to '{}' here");
 HJC_MESSAGE(parameter_used_before_definition, "parameter '{}' is used before its definition");
 HJC_MESSAGE(scalar_input_vector_set, "'{}' is a scalar but its set's {} is a {}-vector");
 HJC_MESSAGE(vector_input_set_size, "'{}' is a {}-vector but its set's {} has {} component{}");
@@ -121,8 +123,12 @@ HJC_MESSAGE(output_time_negative, "an output time is >= 0, not {}");
 HJC_MESSAGE(output_step_not_positive, "the time between snapshots (every) is > 0, not {}");
 HJC_MESSAGE(unknown_scheme_expected_weno5, "unknown scheme '{}': expected weno5, eno3, eno2 or upwind1");
 HJC_MESSAGE(unknown_time_integrator_expected, "unknown time integrator '{}': expected rk1, rk2 or rk3");
-HJC_MESSAGE(unknown_solve_setting_ignored,
-            "unknown solve setting '{}' is ignored (known: scheme, cfl, output, threads, dissipation, rk, store, precision)");
+HJC_MESSAGE(unknown_solve_setting,
+            "unknown solve setting '{}'{}; the settings are scheme, cfl, output, threads, dissipation, rk, store and "
+            "precision");
+HJC_MESSAGE(every_follows_output,
+            "unknown solve setting '{}'{}: the time between snapshots follows an output's file name (output \"v.h5\" "
+            "every 0.1)");
 HJC_MESSAGE(threads_must_positive_integer, "threads must be a positive integer, not '{}'");
 HJC_MESSAGE(dissipation_global_local_not, "dissipation is 'global' or 'local', not '{}'");
 HJC_MESSAGE(store_single_or_double, "store is 'single' (float32 values in the file) or 'double', not '{}'");
@@ -235,6 +241,27 @@ HJC_MESSAGE(index_not_interval,
             "'{}[' starts an index, which takes one number; a time interval '[a, b]' follows a temporal operator "
             "(G, F, U, R, always, eventually, until, release)");
 HJC_MESSAGE(unknown_temporal_operator_did, "unknown temporal operator '{}' (did you mean '{}'?)");
+HJC_MESSAGE(percent_not_comment,
+            "'%' is neither an operator nor a comment: comments start with '#' (or '//', or '/*' and end with '*/')");
+HJC_MESSAGE(node_count_not_integer,
+            "expected an integer node count, not '{}': 'nodes' is how many grid nodes the axis has, not their "
+            "spacing (e.g. nodes 101)");
+
+// ---- before a solve (compiler/lower/preflight.cpp): time steps, predicates, stencils
+HJC_MESSAGE(steps_over_limit,
+            "the interval [{:g}, {:g}] needs at least {:.3g} time steps on this grid (a CFL step of at most {:.3g} s), "
+            "more than the {:.0e} a solve may take: shorten the interval, or coarsen the grid (fewer nodes, --nodes)");
+HJC_MESSAGE(predicate_not_finite_everywhere,
+            "predicate '{}' is {} at every node of the grid{}: a predicate's value (its robustness) must be a finite "
+            "number");
+HJC_MESSAGE(predicate_not_finite_at,
+            "predicate '{}' is {} at {}{} ({} of the grid's {} nodes): a predicate's value (its robustness) must be a "
+            "finite number");
+HJC_MESSAGE(stencil_needs_nodes,
+            "state '{}' has {} nodes, fewer than the {} the {} scheme reads around a node ({} on each side): every "
+            "node's derivative reads values extrapolated beyond the grid's ends, so V is not meaningful; use at least "
+            "{} nodes{}");
+HJC_MESSAGE(stencil_narrower_schemes, ", or a scheme that reads fewer: {}");
 
 // ---- solve blocks (compiler/model/solve_block.cpp)
 HJC_MESSAGE(internal_error_unvalidated_solve, "internal error: unvalidated {} '{}' in a solve block");

@@ -110,6 +110,38 @@ Diagnostic error_at(const SourceFile& source, const SourceSpan& span, std::strin
   return d;
 }
 
+const std::vector<std::string_view>& temporal_operators() {
+  static const std::vector<std::string_view> ops = {"always", "eventually", "until", "release", "G", "F", "U", "R"};
+  return ops;
+}
+
+/// The temporal operator a word was meant as, or "": an operator's name in
+/// another case (`Until`, `ALWAYS`; a one-letter `g` only before an
+/// interval, `with_interval`), or a typo of a long one before an interval
+/// (`eventualy [0, 2]`). `x [0, 1]` is no typo of `U`.
+std::string meant_operator(const std::string& word, bool with_interval) {
+  const auto& ops = temporal_operators();
+  if (std::find(ops.begin(), ops.end(), word) != ops.end()) return {};  // an operator where it does not fit
+  std::string best = closest(word, ops);
+  if (best.empty() || (word.size() == 1 && !with_interval)) return {};
+  const bool case_only = best.size() == word.size() &&
+                         std::equal(best.begin(), best.end(), word.begin(), [](char a, char b) {
+                           return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
+                         });
+  if (case_only) return best;
+  return with_interval && word.size() > 1 ? best : std::string();
+}
+
+/// The diagnostic of a mistyped temporal operator, at the word
+/// [begin, end); its suggestion `best`, or "" (then: a name indexed by an
+/// interval). The one place these two messages are said.
+Diagnostic operator_error(const SourceFile& source, std::size_t begin, std::size_t end, const std::string& best) {
+  const std::string word = source.text().substr(begin, end - begin);
+  SourceSpan span{begin, end, source.line_of(begin), source.column_of(begin)};
+  return error_at(source, span,
+                  best.empty() ? say<msg::index_not_interval>(word) : say<msg::unknown_temporal_operator_did>(word, best));
+}
+
 /// `Always[0, 2]`, `eventualy[0,2]`, `g[0,2]`: a name "indexed" by an
 /// interval was meant as a temporal operator. The grammar stops at the ','
 /// with "expected ']' closing the index"; say what was meant instead.
@@ -122,19 +154,104 @@ std::optional<Diagnostic> mistyped_operator(const SourceFile& source, std::size_
   std::size_t begin = open;
   while (begin > 0 && is_ident_char(text[begin - 1])) --begin;
   if (begin == open) return std::nullopt;
-  const std::string word = text.substr(begin, open - begin);
-  static const std::vector<std::string_view> kOperators = {"always", "eventually", "until", "release",
-                                                           "G",      "F",          "U",     "R"};
-  const std::string best = closest(word, kOperators);
-  SourceSpan span{begin, open, source.line_of(begin), source.column_of(begin)};
-  return error_at(source, span,
-                  best.empty() ? say<msg::index_not_interval>(word)
-                               : say<msg::unknown_temporal_operator_did>(word, best));
+  return operator_error(source, begin, open, closest(text.substr(begin, open - begin), temporal_operators()));
+}
+
+/// `p Until[0, 4] q`, `p UNTIL [0, 4] q`, `Eventually [0, 2] p`: the formula
+/// ended before the word (or before the '[' after it), and the parse stopped
+/// there with a message about what may come next ("expected a statement");
+/// say which operator was meant instead.
+std::optional<Diagnostic> operator_in_other_case(const SourceFile& source, std::size_t offset,
+                                                 std::string_view message) {
+  // only where a formula has ended and an operator could have continued it
+  using namespace grammar::rules;
+  if (message != grammar::error_message<err_expected_statement> && message != grammar::error_message<expect_end> &&
+      message != grammar::error_message<expect_rparen>)
+    return std::nullopt;
+  const std::string& text = source.text();
+  if (offset >= text.size()) return std::nullopt;
+  std::size_t begin = offset, end = offset;
+  if (text[offset] == '[') {  // the word before it
+    while (begin > 0 && (text[begin - 1] == ' ' || text[begin - 1] == '\t')) --begin;
+    end = begin;
+    while (begin > 0 && is_ident_char(text[begin - 1])) --begin;
+  } else {
+    if (offset > 0 && is_ident_char(text[offset - 1])) return std::nullopt;
+    while (end < text.size() && is_ident_char(text[end])) ++end;
+  }
+  if (begin == end || std::isdigit(static_cast<unsigned char>(text[begin])) != 0) return std::nullopt;
+  std::size_t after = end;
+  while (after < text.size() && (text[after] == ' ' || text[after] == '\t')) ++after;
+  const std::string best = meant_operator(text.substr(begin, end - begin), after < text.size() && text[after] == '[');
+  if (best.empty()) return std::nullopt;
+  return operator_error(source, begin, end, best);
+}
+
+/// `nodes 0.25`: a spacing where the node count belongs.
+std::optional<Diagnostic> spacing_for_nodes(const SourceFile& source, std::size_t offset, std::string_view message) {
+  if (message != grammar::error_message<grammar::rules::expect_integer>) return std::nullopt;
+  const std::string& text = source.text();
+  // the integer rule stops after the digits it read (`3` of `3.5`): the number starts before them
+  while (offset > 0 && (std::isdigit(static_cast<unsigned char>(text[offset - 1])) != 0 || text[offset - 1] == '.'))
+    --offset;
+  std::size_t before = offset;
+  while (before > 0 && std::isspace(static_cast<unsigned char>(text[before - 1])) != 0) --before;
+  constexpr std::string_view kNodes = "nodes";
+  if (before < kNodes.size() || text.compare(before - kNodes.size(), kNodes.size(), kNodes) != 0) return std::nullopt;
+  std::size_t end = offset;
+  while (end < text.size() && (std::isalnum(static_cast<unsigned char>(text[end])) != 0 || text[end] == '.' ||
+                               ((text[end] == '-' || text[end] == '+') && end > offset &&
+                                (text[end - 1] == 'e' || text[end - 1] == 'E'))))
+    ++end;
+  const std::string number = text.substr(offset, end - offset);
+  if (number.empty() || (std::isdigit(static_cast<unsigned char>(number[0])) == 0 && number[0] != '.') ||
+      number.find_first_of(".eE") == std::string::npos)
+    return std::nullopt;
+  SourceSpan span{offset, end, source.line_of(offset), source.column_of(offset)};
+  return error_at(source, span, say<msg::node_count_not_integer>(number));
+}
+
+/// Where something missing at `offset` (the first token of a later line)
+/// belongs: just after the last thing written on the line above, before a
+/// comment there; `offset` when it is on the same line.
+std::size_t after_previous_line(const std::string& text, std::size_t offset) {
+  std::size_t back = offset;
+  bool newline = false;
+  while (back > 0 && std::isspace(static_cast<unsigned char>(text[back - 1])) != 0) {
+    newline |= text[back - 1] == '\n';
+    --back;
+  }
+  if (!newline || back == 0) return offset;
+  // a comment at the end of that line: before it
+  const std::size_t line = text.rfind('\n', back - 1) == std::string::npos ? 0 : text.rfind('\n', back - 1) + 1;
+  bool quoted = false;
+  for (std::size_t i = line; i < back; ++i) {
+    if (text[i] == '"') quoted = !quoted;
+    if (!quoted && (text[i] == '#' || text.compare(i, 2, "//") == 0)) {
+      back = i;
+      while (back > line && (text[back - 1] == ' ' || text[back - 1] == '\t')) --back;
+      break;
+    }
+  }
+  return back;
 }
 
 /// The diagnostic of a syntax error at `offset`.
 Diagnostic syntax_error(const SourceFile& source, std::size_t offset, std::string message) {
   if (auto d = mistyped_operator(source, offset, message)) return *d;
+  if (auto d = operator_in_other_case(source, offset, message)) return *d;
+  if (auto d = spacing_for_nodes(source, offset, message)) return *d;
+  const std::string& text = source.text();
+  if (offset < text.size() && text[offset] == '%') return error_at(source, offset, say<msg::percent_not_comment>());
+  if (message == grammar::error_message<grammar::rules::expect_nodes>) {
+    // `x in [-1, 1]` and nothing more: the line that lacks 'nodes', not the next one
+    const std::size_t at = after_previous_line(text, offset);
+    if (at != offset) {
+      Diagnostic d = error_at(source, at, std::move(message));
+      d.span.end = d.span.begin;
+      return d;
+    }
+  }
   return error_at(source, offset, std::move(message));
 }
 

@@ -16,6 +16,8 @@ add_library(hjc_runtime
   io/h5.cpp
   io/value_file.cpp
   io/value_file_read.cpp
+  io/value_file_stream.cpp
+  io/pending_files.cpp
   io/value_file_write.cpp
   memory.cpp
   parallel.cpp

@@ -44,6 +44,13 @@ void free_value_storage(void* p, std::size_t bytes) noexcept;
 /// kernel does not support it, nothing happens.
 void prepare_for_writing(void* p, std::size_t bytes) noexcept;
 
+/// Gives the heap's free memory back to the system (glibc: malloc_trim).
+/// hjc's CLI keeps freed blocks in the heap for reuse (cli/main.cpp), so a
+/// large array freed mid-solve (a terminal read once, a stage value no later
+/// stage reads) would stay resident; the solver and the driver call this
+/// after they free one, so that the peak counts only what is held.
+void release_free_memory() noexcept;
+
 template <class T>
 struct CacheLineAllocator {
   using value_type = T;

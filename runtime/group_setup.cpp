@@ -81,9 +81,7 @@ void GroupSolver<T>::compile_stage(StageState& s, std::size_t index) {
   build_hamiltonian(s);
 
   const std::size_t n = grid_.size();
-  s.v.assign(n, T(0));
-  s.w1.assign(n, T(0));
-  if (settings_.rk_order >= 2) s.w2.assign(n, T(0));
+  s.v.assign(n, T(0));  // the RK buffers come after the terminal (allocate_rk_buffers)
   s.edges = EdgeBounds(grid_, !s.tubes_static);
 
   s.output_times = st.output_times;
@@ -261,6 +259,23 @@ const double* GroupSolver<T>::tube_values(Compiled& c, double t, std::size_t sta
 }
 
 template <class T>
+void GroupSolver<T>::release_terminals() {
+  if (owned_.empty()) return;
+  for (Stage& st : owned_) {
+    st.terminal = Source::constant(0.0);
+    st.terminal_ghosts.reset();
+  }
+  release_free_memory();
+}
+
+template <class T>
+void GroupSolver<T>::allocate_rk_buffers(StageState& s) {
+  const std::size_t n = grid_.size();
+  s.w1.assign(n, T(0));
+  if (settings_.rk_order >= 2) s.w2.assign(n, T(0));
+}
+
+template <class T>
 void GroupSolver<T>::terminal(StageState& s) {
   const Stage& st = *s.stage;
   const double t1 = st.t1;
@@ -328,7 +343,8 @@ void GroupSolver<T>::terminal(StageState& s) {
 template <class T>
 std::uint64_t GroupSolver<T>::setup() {
   validate_group(grid_, group_, settings_);
-  std::uint64_t need = estimate_memory_bytes(grid_, group_, settings_);
+  memory_ = memory_breakdown(grid_, group_, settings_, /*terminals_released=*/!owned_.empty());
+  std::uint64_t need = memory_.total();
   if (domain_) {  // the largest part decides, so that every rank refuses alike
     double most = static_cast<double>(need);
     domain_->comm->max(std::span<double>(&most, 1));
@@ -377,6 +393,8 @@ std::uint64_t GroupSolver<T>::setup() {
   template void GroupSolver<T>::update_alpha(StageState&, double, bool);                          \
   template const double* GroupSolver<T>::tube_values(Compiled&, double, std::size_t);             \
   template void GroupSolver<T>::terminal(StageState&);                                            \
+  template void GroupSolver<T>::release_terminals();                                              \
+  template void GroupSolver<T>::allocate_rk_buffers(StageState&);                                 \
   template std::uint64_t GroupSolver<T>::setup();
 HJC_GROUP_SETUP(double)
 HJC_GROUP_SETUP(float)

@@ -70,6 +70,9 @@ class GroupSolver {
 
   GroupSolver(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings)
       : grid_(grid), group_(group), settings_(settings), domain_(settings.domain.get()) {}
+  /// Stages it owns: each terminal is released once V(., t1) is made.
+  GroupSolver(const Grid& grid, std::vector<Stage>&& group, const SolverSettings& settings)
+      : grid_(grid), owned_(std::move(group)), group_(owned_), settings_(settings), domain_(settings.domain.get()) {}
 
   GroupResult solve();
 
@@ -135,8 +138,15 @@ class GroupSolver {
   /// Where node `at` is for a message: the whole grid's node and coordinates.
   std::string node_name(std::size_t at) const;
 
+  /// After terminal(): the owned stages' terminals and their ghosts
+  /// released, then the Runge-Kutta buffers allocated.
+  void release_terminals();
+  void allocate_rk_buffers(StageState& s);
+
   const Grid& grid_;
+  std::vector<Stage> owned_;  // the stages, when the solver was given them to consume
   std::span<const Stage> group_;
+  MemoryBreakdown memory_;    // the estimate's parts, at setup (before any source is released)
   const SolverSettings& settings_;
   const Subdomain* domain_ = nullptr;  // a distributed solve: this rank's part; null: one process
   std::vector<StageState> states_;

@@ -75,6 +75,10 @@ MemoryBreakdown memory_breakdown(const Grid& grid, const MemoryCounts& counts, c
   // float copy for the Hamiltonian
   m.fields = arr * counts.fields;
   if (single) m.fields += nodes * sizeof(float) * counts.coefficient_fields;
+  if (counts.terminals_released) {
+    const std::uint64_t rk = value * counts.stages * (settings.rk_order >= 2 ? 2 : 1);
+    m.released = std::min(arr * counts.terminal_fields, rk);
+  }
   const std::size_t changing = std::min(counts.changing_tubes, counts.stages);
   m.edges = (static_cast<std::uint64_t>(changing) * edge_bounds_doubles(grid, true) +
              static_cast<std::uint64_t>(counts.stages - changing) * edge_bounds_doubles(grid, false)) *
@@ -101,16 +105,20 @@ std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts
 std::string MemoryBreakdown::per_node(std::size_t nodes) const {
   const double n = nodes ? static_cast<double>(nodes) : 1.0;
   auto b = [&](std::uint64_t x) { return fmt::format("{:.3g} B", static_cast<double>(x) / n); };
-  return fmt::format("V and RK buffers {}, fields {}, masks {}, edges {}, snapshots {}, scratch {} per node",
-                     b(values), b(fields), b(masks), b(edges), b(snapshots), b(scratch));
+  const std::string terminal =
+      released ? fmt::format(" (the terminals' {} of them freed before the RK buffers)", b(released)) : "";
+  return fmt::format("V and RK buffers {}, fields {}{}, masks {}, edges {}, snapshots {}, scratch {} per node",
+                     b(values), b(fields), terminal, b(masks), b(edges), b(snapshots), b(scratch));
 }
 
 std::uint64_t estimate_memory_bytes(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {
   return memory_breakdown(grid, group, settings).total();
 }
 
-MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {
+MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings,
+                                 bool terminals_released) {
   MemoryCounts c;
+  c.terminals_released = terminals_released;
   c.stages = group.size();
   c.changing_tubes = 0;
   // as the solver decides it (group_setup.cpp, compile_stage): constant or fixed-field tubes are static
@@ -133,12 +141,17 @@ MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group,
     }
     source(st.target);
     source(st.constraint);
+    const std::size_t before = c.fields;
     source(st.terminal);
+    c.terminal_fields += c.fields - before;
     std::vector<double> outs = st.output_times;
     std::sort(outs.begin(), outs.end());
     outs.erase(std::unique(outs.begin(), outs.end()), outs.end());
     c.snapshots += outs.size();
   }
+  // handed to the sink as computed, none kept: V itself in double, else one
+  // double copy (the solver's buffer for them)
+  if (settings.snapshot_sink) c.snapshots = (c.snapshots > 0 && settings.precision == Precision::float32) ? 1 : 0;
   return memory_breakdown(grid, c, settings);
 }
 

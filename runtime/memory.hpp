@@ -41,6 +41,11 @@ struct MemoryCounts {
   /// Of the stages, those whose target or constraint changes in time (their
   /// edge bounds keep the tubes' running maxima: edge_bounds_doubles); at most `stages`.
   std::size_t changing_tubes = static_cast<std::size_t>(-1);  ///< default: all of them
+  /// Of the fields, the stages' terminals; `terminals_released`: the solver
+  /// frees them before it allocates the RK buffers (it owns the stages), so
+  /// the two are never held at once.
+  std::size_t terminal_fields = 0;
+  bool terminals_released = false;
 };
 std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts, const SolverSettings& settings);
 
@@ -51,12 +56,18 @@ std::uint64_t estimate_memory_bytes(const Grid& grid, const MemoryCounts& counts
 /// the threads' block scratch.
 struct MemoryBreakdown {
   std::uint64_t values = 0, fields = 0, masks = 0, edges = 0, snapshots = 0, scratch = 0;
-  std::uint64_t total() const { return values + fields + masks + edges + snapshots + scratch; }
+  /// Bytes of the fields (the terminals) freed before the RK buffers are
+  /// allocated, up to the buffers' size: never held together with them.
+  std::uint64_t released = 0;
+  std::uint64_t total() const { return values + fields + masks + edges + snapshots + scratch - released; }
   /// "V and RK buffers 24 B, fields 16 B, masks 2 B, edges 0.6 B, snapshots 8 B, scratch 0.4 B per node".
   std::string per_node(std::size_t nodes) const;
 };
 MemoryBreakdown memory_breakdown(const Grid& grid, const MemoryCounts& counts, const SolverSettings& settings);
-MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings);
+/// `terminals_released`: the solver owns the stages (solve_group of a
+/// std::vector&&) and frees their terminals before the RK buffers.
+MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings,
+                                 bool terminals_released = false);
 
 /// The limit a solve is held to: `max_memory_bytes`, or physical memory when
 /// that is 0 (0: unknown, no limit).

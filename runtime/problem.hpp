@@ -176,6 +176,12 @@ struct SolverSettings {
   /// values are bitwise those of the one-process solve at the same nodes.
   /// Null: one process.
   std::shared_ptr<const Subdomain> domain;
+  /// Where the stages' snapshots go (stage index in the group, time, V over
+  /// the grid in double). Set: each snapshot is handed over when it is
+  /// computed, from the solver's thread, and not kept (StageResult::outputs
+  /// stays empty; the memory estimate counts none). Unset: they are kept.
+  /// In a distributed solve every rank calls it at the same steps.
+  std::function<void(std::size_t stage, double t, std::span<const double> values)> snapshot_sink;
 };
 
 /// A scheme and its name.

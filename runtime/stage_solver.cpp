@@ -427,6 +427,11 @@ std::pair<double, double> GroupSolver<T>::next_step(double t, double next) {
   }
   const double remaining = t - next;
   if (remaining <= dt_cfl * (1.0 + 1e-9)) return {remaining, next};
+  if (!(t - dt_cfl < t))  // below the resolution of t: the loop would never end
+    throw SolveError(states_.front().index,
+                     fmt::format("stage {}: the time step {:.3g} does not change t = {:.6g} (t - dt == t): "
+                                 "the slice [{:g}, {:g}] is too long for its CFL step on this grid",
+                                 states_.front().index, dt_cfl, t, group_[0].t0, group_[0].t1));
   return {dt_cfl, t - dt_cfl};
 }
 
@@ -436,17 +441,17 @@ GroupResult GroupSolver<T>::results(std::size_t steps, std::uint64_t need) {
   res.steps = steps;
   res.rk_stages = static_cast<std::size_t>(settings_.rk_order);
   res.memory_bytes = need;
-  res.memory = memory_breakdown(grid_, group_, settings_);
+  res.memory = memory_;
   for (auto& s : states_) {
     StageResult sr;
     sr.steps = steps;
     sr.outputs = std::move(s.outputs);
-    sr.edge_ghosts = s.edges.ghosts_of(grid_, s.v.data());
-    sr.step_bounds = StepBounds{s.bound_lo, s.bound_hi};
-    // copied out of the aligned storage, the RK buffers freed first so that
-    // the copy never raises the peak above the solve's
+    // the ghosts and V copied out of the aligned storage, the RK buffers
+    // freed first so that neither raises the peak above the solve's
     AlignedVector<T>().swap(s.w1);
     AlignedVector<T>().swap(s.w2);
+    sr.edge_ghosts = std::make_shared<const EdgeGhosts>(s.edges.ghosts_of(grid_, s.v.data()));
+    sr.step_bounds = StepBounds{s.bound_lo, s.bound_hi};
     sr.value_t0 = copy_out(s.v);
     AlignedVector<T>().swap(s.v);
     res.stages.push_back(std::move(sr));
@@ -475,14 +480,29 @@ GroupResult GroupSolver<T>::solve() {
   const std::uint64_t need = setup();
   const double t0 = group_[0].t0, t1 = group_[0].t1;
   const std::vector<double> marks = landmarks();
+  // a snapshot is kept, or handed to the sink: V itself in double, else a
+  // double copy in one buffer reused for every snapshot
+  std::vector<double> sink_buffer;
   auto snapshot = [&](StageState& s, double t) {
-    if (std::find(s.output_times.begin(), s.output_times.end(), t) != s.output_times.end())
+    if (std::find(s.output_times.begin(), s.output_times.end(), t) == s.output_times.end()) return;
+    if (!settings_.snapshot_sink) {
       s.outputs.push_back(Snapshot{t, copy_out(s.v)});
+      return;
+    }
+    if constexpr (std::is_same_v<T, double>) {
+      settings_.snapshot_sink(s.index, t, std::span<const double>(s.v.data(), s.v.size()));
+    } else {
+      if (sink_buffer.empty()) sink_buffer = copy_out(s.v);
+      else std::copy(s.v.begin(), s.v.end(), sink_buffer.begin());
+      settings_.snapshot_sink(s.index, t, sink_buffer);
+    }
   };
-  for (auto& s : states_) {
-    terminal(s);
-    snapshot(s, t1);
-  }
+  // V(., t1) from each terminal, which is then released (owned stages);
+  // the t1 snapshot and the RK buffers after that, so neither adds to l
+  for (auto& s : states_) terminal(s);
+  release_terminals();
+  for (auto& s : states_) snapshot(s, t1);
+  for (auto& s : states_) allocate_rk_buffers(s);
   double t = t1;
   std::size_t steps = 0, mark = 0;
   while (t > t0) {
@@ -534,6 +554,12 @@ template class GroupSolver<float>;
 GroupResult solve_group(const Grid& grid, std::span<const Stage> group, const SolverSettings& settings) {
   if (settings.precision == Precision::float32) return detail::GroupSolver<float>(grid, group, settings).solve();
   return detail::GroupSolver<double>(grid, group, settings).solve();
+}
+
+GroupResult solve_group(const Grid& grid, std::vector<Stage>&& group, const SolverSettings& settings) {
+  if (settings.precision == Precision::float32)
+    return detail::GroupSolver<float>(grid, std::move(group), settings).solve();
+  return detail::GroupSolver<double>(grid, std::move(group), settings).solve();
 }
 
 GroupResult solve_stage(const Grid& grid, const Stage& stage, const SolverSettings& settings) {

@@ -27,6 +27,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <memory>
 #include <vector>
 
 namespace hjc::rt {
@@ -42,7 +43,7 @@ struct StageResult {
   std::vector<double> value_t0;    ///< V(., t0)
   std::vector<Snapshot> outputs;   ///< one per distinct output time, decreasing t
   std::size_t steps = 0;           ///< time steps taken (the group's)
-  EdgeGhosts edge_ghosts;          ///< value_t0's ghosts beyond the edges (for a stage that reads it as l)
+  std::shared_ptr<const EdgeGhosts> edge_ghosts;  ///< value_t0's ghosts beyond the edges (for a stage that reads it as l)
   StepBounds step_bounds;          ///< the step bounds at t0 (likewise)
 };
 
@@ -62,6 +63,12 @@ struct GroupResult {
 /// settings.max_memory_bytes (or physical memory when that is 0).
 GroupResult solve_group(const Grid& grid, std::span<const Stage> group,
                         const SolverSettings& settings = {});
+
+/// The same for stages it may consume: once V(., t1) is made from a stage's
+/// terminal l, that source and its terminal_ghosts are released (the last
+/// reference to a field frees it) before the Runge-Kutta buffers are
+/// allocated, so that l never adds to the solve's peak memory.
+GroupResult solve_group(const Grid& grid, std::vector<Stage>&& group, const SolverSettings& settings = {});
 
 /// One stage: solve_group of a group of one.
 GroupResult solve_stage(const Grid& grid, const Stage& stage, const SolverSettings& settings = {});

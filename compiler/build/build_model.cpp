@@ -76,6 +76,7 @@ void ModelBuilder::state(const ast::StateAxis& a) {
   s.nodes = static_cast<std::size_t>(a.nodes);
   s.periodic = a.periodic;
   s.span = a.span;
+  s.nodes_span = a.nodes_span;
   states_[a.name] = m_.system.states.size();
   m_.system.states.push_back(s);
 }

@@ -26,6 +26,7 @@ std::vector<Diagnostic> Validator::run() {
     error({}, say<msg::spec_file_needs_system>());
   }
   for (const auto& d : file_.lets) let(d);
+  definition_cycles();
   for (const auto& d : file_.preds) pred(d);
   for (const auto& s : file_.specs) spec(s);
   for (const auto& s : file_.solves) solve(s);

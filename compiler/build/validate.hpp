@@ -12,12 +12,15 @@
 //    and argument kinds (sdf of a shape, union of shapes), comparisons only
 //    at the top of a predicate;
 //  - the system: exactly one, with states; dynamics for every state exactly
-//    once; bounds lo < hi; nodes >= 2 (>= 3 periodic); parameter functions of
-//    `t` only; piecewise pieces in order, covering their range without gap or
-//    overlap (and covering [0, T] of the specs);
+//    once; bounds lo < hi; nodes >= 2 (>= 4 periodic, as the solver's grid); parameter functions of
+//    `t` only, none calling itself (directly, through other functions, lets
+//    or pieces: the model builder would inline it forever); piecewise pieces
+//    in order, covering their range without gap or overlap (and covering
+//    [0, T] of the specs);
 //  - specs: intervals 0 <= a <= b < inf with constant bounds;
 //  - solve blocks: known spec, scheme, integrator, cfl in (0, 1], output
-//    times constant in [0, T]; unknown settings are warnings.
+//    times constant in [0, T]; unknown settings are errors, with the one
+//    meant.
 // An empty result (or warnings only) means build_model() may run.
 
 #include "grammar/ast.hpp"

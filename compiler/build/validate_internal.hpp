@@ -150,6 +150,7 @@ class Validator {
   // ---- the system block (validate_system.cpp)
   void system(const ast::System& sys);
   void forward_param_refs(const Expr& e, std::size_t at);
+  void definition_cycles();
   void set_bound(const Expr& e, const ast::Input& in, const char* what);
   std::vector<double> components(const Expr& e, std::size_t n) const;
   void input(const ast::Input& in);

@@ -1,6 +1,7 @@
 // validate(): solve blocks (spec, scheme, integrator, cfl, outputs, settings).
 #include "compiler/build/validate_internal.hpp"
 #include "compiler/model/solve_block.hpp"
+#include "grammar/suggest.hpp"
 
 #include <fmt/core.h>
 
@@ -45,7 +46,13 @@ void Validator::unknown_integrator(const std::string& name, const SourceSpan& sp
 void Validator::setting(const ast::Setting& st) {
   const auto& keys = solve_setting_keys();
   if (std::find(keys.begin(), keys.end(), st.key) == keys.end()) {
-    warning(st.key_span, say<msg::unknown_solve_setting_ignored>(st.key));
+    // an error, not a warning: a mistyped `threds 2` would silently solve with other settings
+    std::vector<std::string_view> known(keys.begin(), keys.end());
+    for (std::string_view k : {"cfl", "output"}) known.push_back(k);
+    if ((st.key == "every" || !closest(st.key, {"every"}).empty()) && closest(st.key, known).empty())
+      error(st.key_span, say<msg::every_follows_output>(st.key, did_you_mean(st.key, {"every"})));
+    else
+      error(st.key_span, say<msg::unknown_solve_setting>(st.key, did_you_mean(st.key, known)));
   } else if (st.key == "threads" && !threads_from(st.value)) {
     error(st.value_span, say<msg::threads_must_positive_integer>(st.value));
   } else if (st.key == "dissipation" && !dissipation_named(st.value)) {

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 namespace hjc::validation {
 
@@ -18,7 +19,8 @@ void Validator::system(const ast::System& sys) {
     if (lo && hi && !(*lo < *hi)) {
       error(a.span, say<msg::empty_range_state_needs>(a.name, *lo, *hi));
     }
-    std::int64_t min_nodes = a.periodic ? 3 : 2;
+    // a periodic axis of 3 nodes passed here and was refused by the solver's grid without a position
+    std::int64_t min_nodes = a.periodic ? 4 : 2;
     if (a.nodes < min_nodes) {
       error(a.nodes_span, say<msg::state_needs_least_nodes>(a.name, min_nodes,
                                       a.periodic ? say<msg::on_periodic_axis>() : "", a.nodes));
@@ -66,6 +68,108 @@ void Validator::system(const ast::System& sys) {
   for (const auto& a : sys.states) {
     if (!seen.count(a.name) && symbols_.count(a.name) && symbols_.at(a.name).kind == SymbolKind::state) {
       error(a.name_span, say<msg::no_dynamics_state_add>(a.name, a.name));
+    }
+  }
+}
+
+/// Parameter functions may call one another, and use 'let's, in any order,
+/// and a 'let' may call a parameter function: a cycle among them (`param
+/// f(t) = g(t)`, `param g(t) = f(t)`, or a piece of f's piecewise calling
+/// f) would make the model builder inline forever. Each cycle is reported
+/// once, at the reference that leaves its first parameter function (source
+/// order), with a note at every further step. Iterative, so that a long
+/// chain of definitions cannot overflow the stack either.
+void Validator::definition_cycles() {
+  struct Node {
+    const Symbol* symbol;
+    std::vector<std::pair<std::size_t, SourceSpan>> refs;  // (node, where it is used)
+  };
+  std::vector<Node> nodes;
+  std::map<std::string, std::size_t, std::less<>> at;
+  for (const auto& [n, s] : symbols_)
+    if (s.kind == SymbolKind::function_param || (s.kind == SymbolKind::let && s.value != nullptr)) {
+      at.emplace(n, nodes.size());
+      nodes.push_back({&s, {}});
+    }
+  if (std::none_of(nodes.begin(), nodes.end(),
+                   [](const Node& n) { return n.symbol->kind == SymbolKind::function_param; }))
+    return;
+  for (auto& node : nodes) {
+    // a let may use only earlier lets (a later one is an error of its own), a function any
+    const bool from_let = node.symbol->kind == SymbolKind::let;
+    std::vector<const Expr*> todo{node.symbol->value};
+    while (!todo.empty()) {
+      const Expr* e = todo.back();
+      todo.pop_back();
+      if (e->kind == Expr::Kind::name || e->kind == Expr::Kind::call) {
+        if (auto it = at.find(e->name); it != at.end()) {
+          const Symbol& to = *nodes[it->second].symbol;
+          const bool call = e->kind == Expr::Kind::call;
+          if ((call && to.kind == SymbolKind::function_param) ||
+              (!call && to.kind == SymbolKind::let && (!from_let || to.order < node.symbol->order)))
+            node.refs.emplace_back(it->second, call ? e->name_span : e->span);
+        }
+      }
+      for (const auto& a : e->args) todo.push_back(&a);
+      for (const auto& p : e->pieces) {
+        todo.push_back(&p.value);
+        todo.push_back(&p.lo);
+        todo.push_back(&p.hi);
+      }
+    }
+    std::sort(node.refs.begin(), node.refs.end(),  // in source order
+              [](const auto& a, const auto& b) { return a.second.begin < b.second.begin; });
+  }
+  // depth-first from every node in source order; a reference to a node on
+  // the path closes a cycle
+  std::vector<std::size_t> order(nodes.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return nodes[a].symbol->order < nodes[b].symbol->order; });
+  enum : char { unseen, on_path, done };
+  std::vector<char> state(nodes.size(), unseen);
+  std::set<std::size_t> reported;  // cycles by their first parameter function
+  for (std::size_t root : order) {
+    if (state[root] != unseen) continue;
+    std::vector<std::pair<std::size_t, std::size_t>> path{{root, 0}};  // (node, next reference)
+    state[root] = on_path;
+    while (!path.empty()) {
+      auto& [v, next] = path.back();
+      if (next == nodes[v].refs.size()) {
+        state[v] = done;
+        path.pop_back();
+        continue;
+      }
+      const auto [to, where] = nodes[v].refs[next++];
+      if (state[to] == unseen) {
+        state[to] = on_path;
+        path.emplace_back(to, 0);
+        continue;
+      }
+      if (state[to] != on_path) continue;
+      // the cycle: the path from `to` on, each step with the reference it took
+      std::vector<std::pair<std::size_t, SourceSpan>> steps;
+      std::size_t k = 0;
+      while (path[k].first != to) ++k;
+      for (; k + 1 < path.size(); ++k)
+        steps.emplace_back(path[k].first, nodes[path[k].first].refs[path[k].second - 1].second);
+      steps.emplace_back(v, where);
+      // start at its first parameter function in source order
+      std::size_t first = steps.size();
+      for (std::size_t i = 0; i < steps.size(); ++i)
+        if (nodes[steps[i].first].symbol->kind == SymbolKind::function_param &&
+            (first == steps.size() || nodes[steps[i].first].symbol->order < nodes[steps[first].first].symbol->order))
+          first = i;
+      if (first == steps.size() || !reported.insert(steps[first].first).second) continue;
+      std::rotate(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(first), steps.end());
+      std::string chain;
+      for (const auto& s : steps) chain += nodes[s.first].symbol->name + " -> ";
+      chain += nodes[steps.front().first].symbol->name;
+      auto& d = error(steps.front().second, say<msg::function_calls_itself>(nodes[steps.front().first].symbol->name,
+                                                                             chain));
+      for (std::size_t i = 1; i < steps.size(); ++i)
+        d.notes.push_back({steps[i].second, say<msg::refers_to_here>(nodes[steps[i].first].symbol->name,
+                                                                      nodes[steps[(i + 1) % steps.size()].first].symbol->name)});
     }
   }
 }

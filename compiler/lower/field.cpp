@@ -161,4 +161,21 @@ void evaluate_field(const Expr& e, const rt::Grid& grid, double t, const StageVa
   }
 }
 
+std::optional<NonFinite> find_non_finite(const Expr& e, const rt::Grid& grid, double t) {
+  const StageValues none;
+  std::optional<NonFinite> found;
+  const std::size_t total = grid.size();
+  for (std::size_t begin = 0; begin < total; begin += kFieldChunk) {
+    const Evaluator ev{grid, t, none, nullptr, begin, std::min(kFieldChunk, total - begin)};
+    const Field f = ev.eval(e);
+    for (std::size_t i = 0; i < ev.n; ++i) {
+      const double v = f.at(i);
+      if (std::isfinite(v)) continue;
+      if (!found) found = NonFinite{begin + i, v, 0};
+      ++found->count;
+    }
+  }
+  return found;
+}
+
 }  // namespace hjc

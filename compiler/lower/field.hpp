@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -30,5 +31,15 @@ struct StageValues {
 /// V_k(x, t) reads `lockstep(k, t)` (may be null: then it is an error).
 void evaluate_field(const Expr& e, const rt::Grid& grid, double t, const StageValues& values, std::span<double> out,
                     const std::function<std::span<const double>(std::size_t, double)>* lockstep = nullptr);
+
+/// Where `e` (of x and t, no stage values) is not a finite number at time t
+/// over `grid`: the first such node (flat index), its value, and how many
+/// there are. Evaluated pass by pass, with no array of the grid's size.
+struct NonFinite {
+  std::size_t node = 0;
+  double value = 0;
+  std::size_t count = 0;
+};
+std::optional<NonFinite> find_non_finite(const Expr& e, const rt::Grid& grid, double t);
 
 }  // namespace hjc

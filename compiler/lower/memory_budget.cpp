@@ -13,7 +13,8 @@
 
 namespace hjc {
 
-std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings, std::size_t part_nodes) {
+std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings, std::size_t part_nodes,
+                                   bool streamed) {
   // In long double: a 6-D grid of large axes must not overflow before we refuse it.
   long double nodes = 1;
   for (const auto& a : settings.axes) nodes *= static_cast<long double>(a.nodes);
@@ -24,6 +25,7 @@ std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& set
   // (counted, not listed: a tiny `every` step must be refused here, not allocated)
   for (const auto& st : plan.stages) {
     kept += 1;
+    if (streamed) continue;  // the snapshots go to the file as they are computed
     if (!st.solve_once)
       for (double t : settings.output_times)
         if (t >= st.t0 && t <= st.t1 && t != st.t0) kept += 1;
@@ -52,8 +54,8 @@ std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& set
 std::uint64_t memory_limit(std::uint64_t max_memory_bytes) { return rt::memory_limit(max_memory_bytes); }
 
 std::optional<std::string> memory_shortfall(const Plan& plan, const ResolvedSettings& settings,
-                                            std::size_t part_nodes) {
-  const std::uint64_t need = estimate_solve_bytes(plan, settings, part_nodes);
+                                            std::size_t part_nodes, bool streamed) {
+  const std::uint64_t need = estimate_solve_bytes(plan, settings, part_nodes, streamed);
   const std::uint64_t limit = memory_limit(settings.solver.max_memory_bytes);
   if (!limit || need <= limit) return std::nullopt;
   std::vector<std::string> dims;
@@ -74,7 +76,8 @@ std::optional<std::string> memory_shortfall(const Plan& plan, const ResolvedSett
 }
 
 std::optional<Diagnostic> memory_warning(const Model& model, const Plan& plan) {
-  auto why = memory_shortfall(plan, resolve_settings(model, plan.spec, SolveOptions{.threads = 1}));
+  // as `hjc compile` solves it: the snapshots streamed to the file
+  auto why = memory_shortfall(plan, resolve_settings(model, plan.spec, SolveOptions{.threads = 1}), 0, true);
   if (!why) return std::nullopt;
   Diagnostic d;
   d.severity = Severity::warning;

@@ -21,7 +21,10 @@ struct ResolvedSettings;
 /// working buffers, snapshots kept for the file), computed without allocating.
 /// `part_nodes`: the nodes of one rank's part of the grid, halos included,
 /// in a distributed solve (the estimate is then per rank); 0: the whole grid.
-std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings, std::size_t part_nodes = 0);
+/// `streamed`: the snapshots are written to the file as they are computed
+/// (SolveOptions::output_file), so only each stage's V(., t0) is kept.
+std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings, std::size_t part_nodes = 0,
+                                   bool streamed = false);
 
 /// The limit a solve runs under: `max_memory_bytes`, else the machine's
 /// physical memory (0: unknown, no limit).
@@ -31,7 +34,7 @@ std::uint64_t memory_limit(std::uint64_t max_memory_bytes);
 /// machine's memory (15.6 GiB)" when the solve needs more than the limit;
 /// nullopt when it fits.
 std::optional<std::string> memory_shortfall(const Plan& plan, const ResolvedSettings& settings,
-                                            std::size_t part_nodes = 0);
+                                            std::size_t part_nodes = 0, bool streamed = false);
 
 /// memory_shortfall() of the spec's own settings (its `solve` blocks, the
 /// declared grid) as a warning at the state block, for `hjc check` / `plan`.

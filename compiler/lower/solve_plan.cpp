@@ -69,6 +69,31 @@ rt::InputSet input_set(const std::vector<InputIR>& ins) {
   return s;
 }
 
+/// For each plan stage: the last unit whose sources read its V(., t0) or
+/// its edge ghosts (units.size(): the answer reads it; its own unit at least).
+std::vector<std::size_t> last_readers(const LoweredPlan& lowered) {
+  std::vector<std::size_t> last(lowered.stages, 0);
+  auto note = [&](const LoweredSource& s, std::size_t u) {
+    if (s.kind == Kind::constant || s.kind == Kind::stage_value) return;
+    for (auto k : deps(s.expr).stages)
+      if (k < last.size()) last[k] = std::max(last[k], u);
+  };
+  for (std::size_t u = 0; u < lowered.units.size(); ++u) {
+    const LoweredUnit& unit = lowered.units[u];
+    for (const auto& d : unit.dynamics)
+      for (const auto* v : {&d.f0, &d.G, &d.D})
+        for (const auto& c : *v) note(c, u);
+    for (const auto& st : unit.stages) {
+      if (st.id < last.size()) last[st.id] = std::max(last[st.id], u);
+      for (const auto* c : {&st.target, &st.constraint, &st.terminal}) note(*c, u);
+      if (st.terminal_from && *st.terminal_from < last.size())
+        last[*st.terminal_from] = std::max(last[*st.terminal_from], u);
+    }
+  }
+  note(lowered.answer, lowered.units.size());
+  return last;
+}
+
 }  // namespace
 
 std::shared_ptr<const rt::Dynamics> materialize(const LoweredDynamics& lowered, const System& system,
@@ -102,7 +127,7 @@ rt::Stage materialize(const LoweredStage& s, std::shared_ptr<const rt::Dynamics>
   // extended it (runtime/edge_bounds.hpp), and its step bounds carry over
   if (s.terminal_from && *s.terminal_from < values.results.size()) {
     const rt::StageResult& down = values.results[*s.terminal_from];
-    st.terminal_ghosts = std::make_shared<const rt::EdgeGhosts>(down.edge_ghosts);
+    st.terminal_ghosts = down.edge_ghosts;
     st.terminal_bounds = down.step_bounds;
   }
   st.output_times = s.output_times;
@@ -125,8 +150,10 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
   auto grid = std::make_shared<const rt::Grid>(sol.grid);
   StageValues values;
   values.results.resize(plan.stages.size());
+  const std::vector<std::size_t> last = last_readers(lowered);
 
-  for (const auto& unit : lowered.units) {
+  for (std::size_t u = 0; u < lowered.units.size(); ++u) {
+    const LoweredUnit& unit = lowered.units[u];
     // the dynamics restricted to the unit's slices; released with the unit
     std::vector<std::shared_ptr<const rt::Dynamics>> dynamics;
     for (const auto& d : unit.dynamics) dynamics.push_back(materialize(d, model.system, sol.grid));
@@ -136,18 +163,36 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
       ids.push_back(s.id);
       stages.push_back(materialize(s, dynamics[s.dynamics], grid, values));
     }
+    // the values no later unit reads, once this unit's sources have them
+    // (the stages hold what they read; the caller had each at its unit's end)
+    if (!options.keep_stage_values) {
+      bool freed = false;
+      for (std::size_t k = 0; k < last.size(); ++k)
+        if (last[k] <= u && (!values.results[k].value_t0.empty() || values.results[k].edge_ghosts)) {
+          std::vector<double>().swap(values.results[k].value_t0);
+          values.results[k].edge_ghosts.reset();
+          freed = true;
+        }
+      if (freed) rt::release_free_memory();
+    }
     rt::SolverSettings settings = options.solver;
     if (options.progress)
       settings.progress = [cb = options.progress, ids](std::size_t k, double t, std::size_t steps) {
         cb(ids[k], t, steps);
       };
+    if (options.snapshot)
+      settings.snapshot_sink = [cb = options.snapshot, ids](std::size_t k, double t, std::span<const double> v) {
+        cb(ids[k], t, v);
+      };
     rt::GroupResult gr;
     try {
-      gr = rt::solve_group(sol.grid, stages, settings);
+      gr = rt::solve_group(sol.grid, std::move(stages), settings);  // it releases each terminal once read
     } catch (const rt::SolveError& e) {
       throw rt::SolveError(ids.at(std::min(e.stage(), ids.size() - 1)), e.what());
     }
     sol.steps += gr.steps;
+    if (options.stage_value)
+      for (std::size_t k = 0; k < ids.size(); ++k) options.stage_value(ids[k], gr.stages[k].value_t0);
     for (std::size_t k = 0; k < ids.size(); ++k) values.results[ids[k]] = std::move(gr.stages[k]);
     if (options.unit_done) options.unit_done(ids, gr);
   }

@@ -22,6 +22,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace hjc {
@@ -49,6 +50,16 @@ struct DriverOptions {
   std::function<void(std::size_t stage, double t, std::size_t steps)> progress;
   /// After each unit: its stage ids and the runtime's result.
   std::function<void(const std::vector<std::size_t>& stages, const rt::GroupResult&)> unit_done;
+  /// Set: every snapshot at an output time goes here when it is computed
+  /// (plan stage id, t, V over the grid) instead of into
+  /// StageResult::outputs (rt::SolverSettings::snapshot_sink).
+  std::function<void(std::size_t stage, double t, std::span<const double> values)> snapshot;
+  /// After each unit, for each of its stages: V(., t0) (StageResult::value_t0).
+  std::function<void(std::size_t stage, std::span<const double> value_t0)> stage_value;
+  /// false: a stage's V(., t0) and ghosts are freed once the units that read
+  /// them are materialized (PlanSolution::stages then has them only for the
+  /// stages the answer reads); for a caller that took them in stage_value.
+  bool keep_stage_values = true;
 };
 
 struct PlanSolution {

@@ -227,6 +227,7 @@ struct StateAxisIR {
   std::size_t nodes = 2;
   bool periodic = false;
   SourceSpan span;
+  SourceSpan nodes_span;  // the node count as written
 };
 
 /// One declared input vector (`control uA[2] in ball(0, 1)`), a factor of

@@ -65,7 +65,7 @@ void apply_setting(SolveBlock& b, const ast::Setting& s) {
   if (s.key == "scheme") b.scheme = known(scheme_named(s.value), "scheme", s.value);
   if (s.key == "store") b.single_precision = known(store_single_named(s.value), "store precision", s.value);
   if (s.key == "precision") b.precision = known(precision_named(s.value), "precision", s.value);
-  // other keys: validate() warned that they are ignored
+  // other keys: validate() refused them
 }
 
 }  // namespace

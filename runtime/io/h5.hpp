@@ -46,6 +46,9 @@ class H5Id {
     return rc;
   }
   operator hid_t() const noexcept { return id_; }
+  /// Forgets the id without closing it (a parallel file that other ranks
+  /// may not close with us: H5Fclose is collective).
+  void release() noexcept { id_ = H5I_INVALID_HID; }
 
  private:
   hid_t id_ = H5I_INVALID_HID;

@@ -84,6 +84,10 @@ class Communicator;  // communicator.hpp
 struct ValuePiece {
   std::vector<std::size_t> start, count;
   std::shared_ptr<const Communicator> comm;
+  /// How the arrays handed to a ValueFileStream lie in memory: each is a
+  /// row-major array of shape `memory_dims` (a rank's part, halos included)
+  /// whose box starts at `memory_start`. Empty: the arrays are the box itself.
+  std::vector<std::size_t> memory_dims, memory_start;
   std::size_t nodes() const;
 };
 
@@ -161,6 +165,49 @@ struct ValueFile {
 /// ValueFileError("interrupted") is thrown.
 void write_value_file(const std::string& path, const ValueFile& file,
                       const std::function<bool()>& stop_requested = {});
+
+/// A value file written while a solve runs: the layout first (attributes,
+/// grid, times, every dataset created), each value array when it is
+/// computed, and the file in place at commit(). Nothing of it is held in
+/// memory but the array being written. The file appears atomically, as
+/// write_value_file's does; a stream destroyed before commit() removes its
+/// temporary file (an older file at `path` is left intact).
+///
+/// `skeleton` is the ValueFile without values: its stages' snapshots carry
+/// their times (ascending) and empty value arrays; the answer's values are
+/// empty too. With skeleton.piece every rank of its communicator makes the
+/// stream and calls every member together, in the same order (each write is
+/// collective). Throws ValueFileError (on every rank) as write_value_file does.
+class ValueFileStream {
+ public:
+  ValueFileStream(const std::string& path, const ValueFile& skeleton);
+  ~ValueFileStream();
+  ValueFileStream(const ValueFileStream&) = delete;
+  ValueFileStream& operator=(const ValueFileStream&) = delete;
+
+  /// Stage `stage`'s snapshot at `time` (one of its skeleton times, within
+  /// 1e-9): node_count values (a piece's: as piece.memory_dims lays them out).
+  void write_snapshot(std::size_t stage, double time, const double* values);
+  /// The answer V(., answer.time).
+  void write_answer(const double* values);
+  /// Whether that snapshot was written already.
+  bool written(std::size_t stage, double time) const;
+  /// Closes the file and renames it into place. Every array must have been
+  /// written (std::logic_error otherwise). `stop_requested` as write_value_file's.
+  void commit(const std::function<bool()>& stop_requested = {});
+
+  /// The writer behind the stream (value_file_write.cpp, value_file_parallel.cpp).
+  struct Impl;
+
+ private:
+  std::size_t row_of(std::size_t stage, double time) const;
+  std::unique_ptr<Impl> impl_;
+  std::string path_;
+  std::vector<std::vector<double>> times_;      // per stage: the snapshot times
+  std::vector<std::vector<bool>> written_;      // per stage: which rows are written
+  bool answer_written_ = false;
+  bool committed_ = false;
+};
 
 /// Reads a file written by write_value_file. `with_stages` = false skips the
 /// stage snapshots (grid, answer and attributes only).

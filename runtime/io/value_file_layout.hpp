@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -23,8 +24,8 @@ using ArrayWriter =
 
 /// Attributes, grid, the answer, times, output times and stages.
 void write_file_contents(const h5::Context& cx, hid_t f, const ValueFile& vf, const ArrayWriter& arrays_out);
-/// Throws ValueFileError when the file's data is inconsistent (sizes: the
-/// piece's box when there is one).
+/// Throws ValueFileError when the file's data is inconsistent (the grid, and
+/// the arrays' sizes: the piece's box when there is one).
 void validate_value_file(const std::string& path, const ValueFile& vf);
 /// An upper bound on the file's bytes (uncompressed arrays and room for HDF5's own).
 std::uint64_t file_size_bound(const ValueFile& vf);
@@ -35,10 +36,30 @@ h5::H5Id create_reserved(const h5::Context& cx, const std::string& name, int fd,
 /// The temporary name a file is written under before it is renamed to `target`.
 std::filesystem::path temporary_name(const std::filesystem::path& target);
 
+/// What a ValueFileStream writes through: the file's layout is written
+/// when the Impl is made; `write` stores value arrays into it (stage npos:
+/// the answer's dataset /value, else rows of /stages/<stage>/values), and
+/// `commit` puts the finished file in place. Destroyed uncommitted, an Impl
+/// removes its temporary file.
+struct ValueFileStream::Impl {
+  virtual ~Impl() = default;
+  virtual void write(std::size_t stage, const std::vector<std::size_t>& rows,
+                     const std::vector<const double*>& arrays) = 0;
+  virtual void commit(const std::function<bool()>& stop_requested) = 0;
+};
+
+inline constexpr std::size_t kAnswerDataset = static_cast<std::size_t>(-1);
+
+/// The one-process writer (chunked, filtered arrays; value_file_write.cpp).
+std::unique_ptr<ValueFileStream::Impl> open_serial_stream(const std::string& path, const ValueFile& skeleton);
+
 #ifdef HJC_WITH_MPI
-/// The distributed writer (file.piece set; every rank calls it).
-void write_value_file_parallel(const std::string& path, const ValueFile& file,
-                               const std::function<bool()>& stop_requested);
+/// The distributed writer (skeleton.piece set; every rank calls it; value_file_parallel.cpp).
+std::unique_ptr<ValueFileStream::Impl> open_parallel_stream(const std::string& path, const ValueFile& skeleton);
 #endif
+
+/// Throws ValueFileError when the skeleton's grid cannot be written (axis
+/// names, bounds, node counts).
+void validate_axes(const std::string& path, const ValueFile& vf);
 
 }  // namespace hjc::rt

@@ -1,11 +1,12 @@
-// The distributed writer (value_file.hpp, write_value_file with a piece),
-// in two phases:
+// The distributed writer (value_file.hpp: a ValueFileStream, or
+// write_value_file, with a piece), in two phases:
 //  1. rank 0 alone writes the file's whole layout with the default driver:
 //     attributes, grid, times, the stage groups, and every value dataset
 //     created contiguous with its space allocated but no data (parallel
 //     HDF5 writes no variable-length raw data, which the grid's names are);
 //  2. every rank opens the file with MPI-IO and writes its box of each value
-//     array into those datasets, collectively.
+//     array into those datasets, collectively, as the arrays come (a
+//     solve's snapshots when they are computed).
 // Rank 0 reserves the space before phase 1, cuts the file to its size and
 // renames it into place once every rank has closed it. A failure anywhere is
 // a ValueFileError on every rank (the ranks agree after each phase), and the
@@ -13,6 +14,7 @@
 
 #include "runtime/communicator.hpp"
 #include "runtime/io/h5.hpp"
+#include "runtime/io/pending_files.hpp"
 #include "runtime/io/value_file_layout.hpp"
 
 #include <fmt/core.h>
@@ -24,6 +26,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <exception>
 #include <filesystem>
 #include <string>
 #include <system_error>
@@ -64,30 +67,6 @@ void create_value_dataset(const Context& cx, hid_t parent, const std::string& na
                      dataset_shape(vf, arrays, leading), dcpl);
 }
 
-/// Phase 2: this rank's box of `arrays` into the dataset `name`, collectively.
-void write_boxes(const Context& cx, hid_t f, const std::string& name, const ValueFile& vf,
-                 const std::vector<const double*>& arrays, bool leading, hid_t dxpl) {
-  const ValuePiece& p = *vf.piece;
-  std::vector<hsize_t> start, count;
-  if (leading) {
-    start.push_back(0);
-    count.push_back(1);
-  }
-  start.insert(start.end(), p.start.begin(), p.start.end());
-  count.insert(count.end(), p.count.begin(), p.count.end());
-  H5Id ds(cx.check(H5Dopen2(f, name.c_str(), H5P_DEFAULT), fmt::format("cannot open dataset '{}'", name)), H5Dclose);
-  H5Id file_space(cx.check(H5Dget_space(ds), "H5Dget_space"), H5Sclose);
-  std::vector<hsize_t> box(count.begin() + (leading ? 1 : 0), count.end());
-  H5Id mem_space(cx.check(H5Screate_simple(static_cast<int>(box.size()), box.data(), nullptr), "H5Screate_simple"),
-                 H5Sclose);
-  for (std::size_t a = 0; a < arrays.size(); ++a) {
-    if (leading) start[0] = a;
-    cx.check(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
-             "H5Sselect_hyperslab", name);
-    cx.check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, mem_space, file_space, dxpl, arrays[a]), "writing dataset", name);
-  }
-}
-
 /// Phase 1 on rank 0: the layout, with the disk space reserved first.
 /// Returns the file's size: every dataset's space is allocated already, so
 /// phase 2 writes within it.
@@ -104,91 +83,191 @@ hsize_t write_layout(const Context& cx, const std::string& tmp, int fd, const Va
   return size;
 }
 
-/// Phase 2 on every rank: the boxes of the answer and of every stage's snapshots.
-void write_all_boxes(const Context& cx, const std::string& tmp, MPI_Comm mpi, const ValueFile& vf) {
-  H5Id fapl(cx.check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
-  cx.check(H5Pset_fapl_mpio(fapl, mpi, MPI_INFO_NULL), "H5Pset_fapl_mpio", tmp);
-  H5Id f(cx.check(H5Fopen(tmp.c_str(), H5F_ACC_RDWR, fapl), "cannot open the file for the parallel write"), H5Fclose);
-  H5Id dxpl(cx.check(H5Pcreate(H5P_DATASET_XFER), "H5Pcreate"), H5Pclose);
-  cx.check(H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE), "H5Pset_dxpl_mpio", tmp);
-  write_boxes(cx, f, "value", vf, {vf.answer.values.data()}, false, dxpl);
-  for (std::size_t i = 0; i < vf.stages.size(); ++i) {
-    std::vector<const double*> arrays;
-    for (const auto& sn : vf.stages[i].snapshots) arrays.push_back(sn.values.data());
-    write_boxes(cx, f, fmt::format("stages/{}/values", i), vf, arrays, true, dxpl);
-  }
-  if (f.close() < 0) cx.fail("cannot close the file");
-}
-
-}  // namespace
-
-void write_value_file_parallel(const std::string& path, const ValueFile& file,
-                               const std::function<bool()>& stop_requested) {
-  namespace fs = std::filesystem;
-  const Communicator& comm = *file.piece->comm;
-  const MPI_Comm mpi = *static_cast<const MPI_Comm*>(comm.native());
-  const bool root = comm.rank() == 0;
-  const fs::path target(path);
-  const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-  std::string tmp = temporary_name(target).string();
-  comm.broadcast(tmp, 0);  // rank 0's name (its process id) for every rank
-
-  const Context cx{path};
-  int fd = -1;
-  hsize_t size = 0;
-  std::string failed;
-  // phase 1, rank 0: create the file (a clear message when the directory is unusable) and its layout
-  if (root) {
-    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
-    if (fd < 0) {
-      failed = fmt::format("{}: cannot write in {}: {}", path, dir.string(), std::strerror(errno));
-    } else {
+/// Phase 2 on every rank: the file opened with MPI-IO, each write of a
+/// value array collective; rank 0 cuts the file to its size and renames it
+/// once every rank has closed it.
+class ParallelStream final : public ValueFileStream::Impl {
+ public:
+  ParallelStream(const std::string& path, const ValueFile& skeleton)
+      : cx_{path}, comm_(skeleton.piece->comm), piece_(*skeleton.piece), target_(path) {
+    namespace fs = std::filesystem;
+    const MPI_Comm mpi = *static_cast<const MPI_Comm*>(comm_->native());
+    root_ = comm_->rank() == 0;
+    dir_ = target_.parent_path().empty() ? fs::path(".") : target_.parent_path();
+    tmp_ = temporary_name(target_).string();
+    comm_->broadcast(tmp_, 0);  // rank 0's name (its process id) for every rank
+    std::string failed;
+    // phase 1, rank 0: create the file (a clear message when the directory is unusable) and its layout
+    if (root_) {
+      fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+      if (fd_ < 0) {
+        failed = fmt::format("{}: cannot write in {}: {}", path, dir_.string(), std::strerror(errno));
+      } else {
+        register_pending_file(tmp_);  // a signal's handler removes it (pending_files.hpp)
+        try {
+          QuietHdf5 quiet;
+          size_ = write_layout(cx_, tmp_, fd_, skeleton);
+        } catch (const std::system_error& e) {
+          failed = fmt::format("{}: cannot write the file in {}: {}", path, dir_.string(), e.code().message());
+        } catch (const std::exception& e) {
+          failed = e.what();
+        }
+      }
+    }
+    try {
+      agree_or_throw(failed);
       try {
         QuietHdf5 quiet;
-        size = write_layout(cx, tmp, fd, file);
-      } catch (const std::system_error& e) {
-        failed = fmt::format("{}: cannot write the file in {}: {}", path, dir.string(), e.code().message());
+        H5Id fapl(cx_.check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
+        cx_.check(H5Pset_fapl_mpio(fapl, mpi, MPI_INFO_NULL), "H5Pset_fapl_mpio", tmp_);
+        f_ = H5Id(cx_.check(H5Fopen(tmp_.c_str(), H5F_ACC_RDWR, fapl), "cannot open the file for the parallel write"),
+                  H5Fclose);
+        dxpl_ = H5Id(cx_.check(H5Pcreate(H5P_DATASET_XFER), "H5Pcreate"), H5Pclose);
+        cx_.check(H5Pset_dxpl_mpio(dxpl_, H5FD_MPIO_COLLECTIVE), "H5Pset_dxpl_mpio", tmp_);
+        answer_ = open_value_dataset("value");
+        for (std::size_t i = 0; i < skeleton.stages.size(); ++i)
+          stages_.push_back(open_value_dataset(fmt::format("stages/{}/values", i)));
       } catch (const std::exception& e) {
         failed = e.what();
       }
+      agree_or_throw(failed);
+    } catch (...) {
+      discard();
+      throw;
     }
   }
-  auto remove_tmp = [&] {
-    if (!root) return;
-    if (fd >= 0) ::close(fd);
-    fd = -1;
-    std::error_code ec;
-    fs::remove(tmp, ec);
-  };
-  try {
-    if (std::string why = agree(comm, failed); !why.empty()) throw ValueFileError(why);
-    // phase 2, every rank: its boxes
+
+  ~ParallelStream() override { discard(); }
+
+  void write(std::size_t stage, const std::vector<std::size_t>& rows, const std::vector<const double*>& arrays) override {
+    const bool answer = stage == kAnswerDataset;
+    const std::string name = answer ? std::string("value") : fmt::format("stages/{}/values", stage);
+    std::string failed;
     try {
       QuietHdf5 quiet;
-      write_all_boxes(cx, tmp, mpi, file);
+      for (std::size_t a = 0; a < arrays.size(); ++a)
+        write_box(answer ? answer_.get() : stages_.at(stage).get(), name, answer, rows[a], arrays[a]);
     } catch (const std::exception& e) {
       failed = e.what();
     }
-    if (root && failed.empty()) {
-      struct stat st {};
-      if (::fstat(fd, &st) == 0 && static_cast<hsize_t>(st.st_size) > size && ::ftruncate(fd, static_cast<off_t>(size)) != 0)
-        failed = fmt::format("{}: cutting the file to its size: {}", path, std::strerror(errno));
-    }
-    if (std::string why = agree(comm, failed); !why.empty()) throw ValueFileError(why);
-    if (comm.any(stop_requested && stop_requested())) throw ValueFileError(fmt::format("{}: interrupted; not written", path));
-    if (root) {
-      const int rc = ::close(fd);
-      fd = -1;
-      std::error_code ec;
-      if (rc != 0) failed = fmt::format("{}: cannot write the file in {}: {}", path, dir.string(), std::strerror(errno));
-      else fs::rename(tmp, target, ec);
-      if (ec) failed = fmt::format("{}: cannot rename the finished file into place: {}", path, ec.message());
-    }
-    if (std::string why = agree(comm, failed); !why.empty()) throw ValueFileError(why);
-  } catch (...) {
-    remove_tmp();
-    throw;
+    agree_or_throw(failed);
   }
+
+  void commit(const std::function<bool()>& stop_requested) override {
+    namespace fs = std::filesystem;
+    std::string failed;
+    {
+      QuietHdf5 quiet;
+      answer_.reset();
+      stages_.clear();
+      dxpl_.reset();
+      if (f_.close() < 0) failed = fmt::format("{}: cannot close the file", cx_.path);
+    }
+    if (root_ && failed.empty()) {
+      struct stat st {};
+      if (::fstat(fd_, &st) == 0 && static_cast<hsize_t>(st.st_size) > size_ && ::ftruncate(fd_, static_cast<off_t>(size_)) != 0)
+        failed = fmt::format("{}: cutting the file to its size: {}", cx_.path, std::strerror(errno));
+    }
+    agree_or_throw(failed);
+    if (comm_->any(stop_requested && stop_requested()))
+      throw ValueFileError(fmt::format("{}: interrupted; not written", cx_.path));
+    if (root_) {
+      const int rc = ::close(fd_);
+      fd_ = -1;
+      std::error_code ec;
+      if (rc != 0) failed = fmt::format("{}: cannot write the file in {}: {}", cx_.path, dir_.string(), std::strerror(errno));
+      else fs::rename(tmp_, target_, ec);
+      if (ec) failed = fmt::format("{}: cannot rename the finished file into place: {}", cx_.path, ec.message());
+      else unregister_pending_file(tmp_);
+    }
+    agree_or_throw(failed);
+    committed_ = true;
+  }
+
+ private:
+  void agree_or_throw(const std::string& failed) const {
+    if (std::string why = agree(*comm_, failed); !why.empty()) throw ValueFileError(why);
+  }
+
+  H5Id open_value_dataset(const std::string& name) const {
+    return H5Id(cx_.check(H5Dopen2(f_, name.c_str(), H5P_DEFAULT), fmt::format("cannot open dataset '{}'", name)),
+                H5Dclose);
+  }
+
+  /// This rank's box of `values` (laid out as the piece's memory_dims, or
+  /// the box itself) into row `row` of `ds` (the one array of /value when
+  /// `answer`), collectively.
+  void write_box(hid_t ds, const std::string& name, bool answer, std::size_t row, const double* values) const {
+    std::vector<hsize_t> start, count;
+    if (!answer) {
+      start.push_back(row);
+      count.push_back(1);
+    }
+    start.insert(start.end(), piece_.start.begin(), piece_.start.end());
+    count.insert(count.end(), piece_.count.begin(), piece_.count.end());
+    H5Id file_space(cx_.check(H5Dget_space(ds), "H5Dget_space"), H5Sclose);
+    cx_.check(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+              "H5Sselect_hyperslab", name);
+    const std::vector<hsize_t> box(piece_.count.begin(), piece_.count.end());
+    H5Id mem_space;
+    if (piece_.memory_dims.empty()) {
+      mem_space = H5Id(cx_.check(H5Screate_simple(static_cast<int>(box.size()), box.data(), nullptr), "H5Screate_simple"),
+                       H5Sclose);
+    } else {
+      const std::vector<hsize_t> dims(piece_.memory_dims.begin(), piece_.memory_dims.end());
+      const std::vector<hsize_t> at(piece_.memory_start.begin(), piece_.memory_start.end());
+      mem_space = H5Id(cx_.check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), "H5Screate_simple"),
+                       H5Sclose);
+      cx_.check(H5Sselect_hyperslab(mem_space, H5S_SELECT_SET, at.data(), nullptr, box.data(), nullptr),
+                "H5Sselect_hyperslab", name);
+    }
+    cx_.check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, mem_space, file_space, dxpl_, values), "writing dataset", name);
+  }
+
+  /// Closes what is open and, on rank 0, removes the temporary file unless
+  /// committed. Closing the file is collective: while an exception unwinds
+  /// (which may be this rank's alone, the others still solving) the handles
+  /// are given up instead, and HDF5 closes them when MPI finalizes, or the
+  /// job is aborted (cli/launch.hpp).
+  void discard() noexcept {
+    QuietHdf5 quiet;
+    if (std::uncaught_exceptions() > 0) {
+      answer_.release();
+      for (auto& s : stages_) s.release();
+      dxpl_.release();
+      f_.release();
+    }
+    answer_.reset();
+    stages_.clear();
+    dxpl_.reset();
+    f_.reset();
+    if (!root_) return;
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+    if (!committed_) {
+      std::error_code ec;
+      std::filesystem::remove(tmp_, ec);
+      unregister_pending_file(tmp_);
+    }
+  }
+
+  Context cx_;
+  std::shared_ptr<const Communicator> comm_;
+  ValuePiece piece_;
+  std::filesystem::path target_, dir_;
+  std::string tmp_;
+  bool root_ = false;
+  int fd_ = -1;
+  hsize_t size_ = 0;
+  H5Id f_, dxpl_, answer_;
+  std::vector<H5Id> stages_;
+  bool committed_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<ValueFileStream::Impl> open_parallel_stream(const std::string& path, const ValueFile& skeleton) {
+  return std::make_unique<ParallelStream>(path, skeleton);
 }
 
 }  // namespace hjc::rt

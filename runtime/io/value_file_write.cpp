@@ -6,6 +6,7 @@
 
 #include "runtime/io/chunk_filter.hpp"
 #include "runtime/io/h5.hpp"
+#include "runtime/io/pending_files.hpp"
 #include "runtime/io/value_file_layout.hpp"
 #include "runtime/parallel.hpp"
 
@@ -36,9 +37,11 @@ namespace {
 // along axis 0 when larger than kChunkBytes. The chunks are filtered by
 // chunk_filter.hpp, on `write_threads` threads, and handed to HDF5 whole
 // (H5Dwrite_chunk): the same bytes HDF5's own filters would store, without
-// their single thread.
+// their single thread. Snapshots are written one at a time as a solve
+// computes them (ValueFileStream), so a chunk is at most 1 MiB: a snapshot
+// of a few MiB still gives every thread a chunk to filter.
 
-constexpr std::size_t kChunkBytes = std::size_t{8} << 20;
+constexpr std::size_t kChunkBytes = std::size_t{1} << 20;
 
 /// Where one chunk comes from: array `array`, layers [layer, layer + layers) of axis 0.
 struct ChunkTask {
@@ -61,42 +64,60 @@ H5Id make_value_dataset(const Context& cx, hid_t parent, const std::string& name
   return make_dataset(cx, parent, name, file_type, dims, dcpl);
 }
 
-/// Writes `arrays` (each node_count(grid) values) as the dataset `name`:
-/// [m, n_0, ..., n_{d-1}] when `leading`, else the one array [n_0, ...].
-void write_value_arrays(const Context& cx, hid_t parent, const std::string& name, const std::vector<hsize_t>& grid,
-                        const std::vector<const double*>& arrays, bool leading, bool single, ThreadPool& pool) {
-  const hid_t file_type = single ? H5T_IEEE_F32LE : H5T_IEEE_F64LE;
-  const std::size_t elem = single ? sizeof(float) : sizeof(double);
-  std::size_t layer = 1;  // values per layer of axis 0
-  for (std::size_t k = 1; k < grid.size(); ++k) layer *= static_cast<std::size_t>(grid[k]);
-  const std::size_t n0 = static_cast<std::size_t>(grid[0]);
-  const std::size_t per_chunk = std::clamp<std::size_t>(kChunkBytes / std::max<std::size_t>(1, layer * elem), 1, n0);
-  if (per_chunk * layer * elem >= (std::size_t{1} << 32))
-    cx.fail(fmt::format("dataset '{}': one layer of the grid is over 4 GiB, more than an HDF5 chunk holds", name));
+/// How a value dataset is cut into chunks: the values of one layer of axis
+/// 0, and the layers of a chunk.
+struct ChunkShape {
+  std::size_t layer = 1, per_chunk = 1, n0 = 1;
+};
 
+ChunkShape chunk_shape(const Context& cx, const std::string& name, const std::vector<hsize_t>& grid, bool single) {
+  const std::size_t elem = single ? sizeof(float) : sizeof(double);
+  ChunkShape c;
+  for (std::size_t k = 1; k < grid.size(); ++k) c.layer *= static_cast<std::size_t>(grid[k]);
+  c.n0 = static_cast<std::size_t>(grid[0]);
+  c.per_chunk = std::clamp<std::size_t>(kChunkBytes / std::max<std::size_t>(1, c.layer * elem), 1, c.n0);
+  if (c.per_chunk * c.layer * elem >= (std::size_t{1} << 32))
+    cx.fail(fmt::format("dataset '{}': one layer of the grid is over 4 GiB, more than an HDF5 chunk holds", name));
+  return c;
+}
+
+/// The dataset `name` for `rows` value arrays over `grid`: [rows, n_0, ...,
+/// n_{d-1}] when `leading`, else [n_0, ...]; no data yet.
+H5Id create_value_arrays(const Context& cx, hid_t parent, const std::string& name, const std::vector<hsize_t>& grid,
+                         std::size_t rows, bool leading, bool single) {
+  const ChunkShape c = chunk_shape(cx, name, grid, single);
   std::vector<hsize_t> dims, chunk;
   if (leading) {
-    dims.push_back(arrays.size());
+    dims.push_back(rows);
     chunk.push_back(1);
   }
   dims.insert(dims.end(), grid.begin(), grid.end());
-  chunk.push_back(per_chunk);
+  chunk.push_back(c.per_chunk);
   chunk.insert(chunk.end(), grid.begin() + 1, grid.end());
-  H5Id ds = make_value_dataset(cx, parent, name, file_type, dims, chunk, arrays.empty());
+  return make_value_dataset(cx, parent, name, single ? H5T_IEEE_F32LE : H5T_IEEE_F64LE, dims, chunk, rows == 0);
+}
 
+/// Writes `arrays` (each node_count(grid) values) as rows `rows` of the
+/// dataset `ds` (the one array of a dataset without a leading axis when
+/// `leading` is false), their chunks filtered on `pool`.
+void write_value_rows(const Context& cx, hid_t ds, const std::string& name, const std::vector<hsize_t>& grid,
+                      bool leading, const std::vector<std::size_t>& rows, const std::vector<const double*>& arrays,
+                      bool single, ThreadPool& pool) {
+  const ChunkShape c = chunk_shape(cx, name, grid, single);
+  const std::size_t d = grid.size() + (leading ? 1 : 0);
   std::vector<ChunkTask> tasks;
   std::vector<ChunkSource> sources;
   for (std::size_t a = 0; a < arrays.size(); ++a)
-    for (std::size_t l = 0; l < n0; l += per_chunk) tasks.push_back({a, l, std::min(per_chunk, n0 - l)});
+    for (std::size_t l = 0; l < c.n0; l += c.per_chunk) tasks.push_back({a, l, std::min(c.per_chunk, c.n0 - l)});
   for (const ChunkTask& t : tasks)
-    sources.push_back({arrays[t.array] + t.layer * layer, t.layers * layer, per_chunk * layer});
+    sources.push_back({arrays[t.array] + t.layer * c.layer, t.layers * c.layer, c.per_chunk * c.layer});
   try {
     filter_chunks(sources, single, pool, [&](std::size_t i, const ChunkBytes& bytes) {
       const ChunkTask& t = tasks[i];
       std::vector<hsize_t> offset;
-      if (leading) offset.push_back(t.array);
+      if (leading) offset.push_back(rows[t.array]);
       offset.push_back(t.layer);
-      offset.resize(dims.size(), 0);
+      offset.resize(d, 0);
       cx.check(H5Dwrite_chunk(ds, H5P_DEFAULT, 0, offset.data(), bytes.size, bytes.data.get()), "writing dataset",
                name);
     });
@@ -204,7 +225,7 @@ void write_file_contents(const Context& cx, hid_t f, const ValueFile& vf, const 
   write_stages(cx, f, vf, arrays_out);
 }
 
-void validate_value_file(const std::string& path, const ValueFile& vf) {
+void validate_axes(const std::string& path, const ValueFile& vf) {
   auto bad = [&](const std::string& why) { throw ValueFileError(fmt::format("{}: not written: {}", path, why)); };
   if (vf.axes.empty()) bad("the grid has no axes");
   for (const auto& a : vf.axes) {
@@ -214,6 +235,11 @@ void validate_value_file(const std::string& path, const ValueFile& vf) {
       bad(fmt::format("axis {} has bounds [{}, {}]", a.name, a.lo, a.hi));
     if (a.nodes == 0) bad(fmt::format("axis {} has no nodes", a.name));
   }
+}
+
+void validate_value_file(const std::string& path, const ValueFile& vf) {
+  validate_axes(path, vf);
+  auto bad = [&](const std::string& why) { throw ValueFileError(fmt::format("{}: not written: {}", path, why)); };
   const std::size_t n = vf.piece ? vf.piece->nodes() : node_count(vf.axes);
   if (vf.answer.values.size() != n)
     bad(fmt::format("the answer has {} values, the grid {} nodes", vf.answer.values.size(), n));
@@ -243,40 +269,6 @@ std::uint64_t file_size_bound(const ValueFile& vf) {
   return raw + raw / 500 + chunks * 4096 + 2 * text + 8 * arrays * sizeof(double) + grid + (std::uint64_t{1} << 20);
 }
 
-namespace {
-
-/// Writes the file at `name` (already created, empty, open as `fd`) with
-/// HDF5's default driver. The disk space for the whole file is reserved
-/// first (posix_fallocate of file_size_bound), so that a full disk or a file
-/// size limit is a clear error before HDF5 writes anything: HDF5 itself never
-/// meets a failed write (which once left a file it could neither flush nor
-/// close, and crashed the library's shutdown at exit). The reserved space
-/// beyond HDF5's end of file is cut off after it closes the file. (A file
-/// system that cannot reserve space gets none; a full disk there is an HDF5
-/// write error, reported as such.)
-void write_direct(const Context& cx, const std::string& name, int fd, const ValueFile& vf) {
-  H5Id f = create_reserved(cx, name, fd, vf);
-  std::vector<hsize_t> grid_dims;
-  for (const auto& a : vf.axes) grid_dims.push_back(a.nodes);
-  const unsigned threads = vf.write_threads ? vf.write_threads : std::max(1u, std::thread::hardware_concurrency());
-  ThreadPool pool(threads);
-  write_file_contents(cx, f, vf, [&](hid_t parent, const std::string& dataset,
-                                     const std::vector<const double*>& arrays, bool leading) {
-    write_value_arrays(cx, parent, dataset, grid_dims, arrays, leading, vf.single_precision, pool);
-  });
-  if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) cx.fail("cannot flush the file");
-  hsize_t size = 0;
-  if (H5Fget_filesize(f, &size) < 0) cx.fail("cannot get the file's size");
-  if (f.close() < 0) cx.fail("cannot close the file");
-  // HDF5 knows the end of what it wrote, not the reservation: cut the
-  // reserved space beyond it (unless HDF5 already cut the file shorter)
-  struct stat st {};
-  if (::fstat(fd, &st) == 0 && static_cast<hsize_t>(st.st_size) > size && ::ftruncate(fd, static_cast<off_t>(size)) != 0)
-    throw std::system_error(errno, std::generic_category(), "cutting the file to its size");
-}
-
-}  // namespace
-
 H5Id create_reserved(const Context& cx, const std::string& name, int fd, const ValueFile& vf) {
   H5Id fapl(cx.check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
   cx.check(H5Pset_fapl_sec2(fapl), "H5Pset_fapl_sec2", name);
@@ -296,55 +288,138 @@ std::filesystem::path temporary_name(const std::filesystem::path& target) {
   return dir / fmt::format(".{}.tmp-{}", target.filename().string(), ::getpid());
 }
 
-void write_value_file(const std::string& path, const ValueFile& file, const std::function<bool()>& stop_requested) {
-  validate_value_file(path, file);
-  if (file.piece) {
-#ifdef HJC_WITH_MPI
-    write_value_file_parallel(path, file, stop_requested);
-    return;
-#else
-    throw ValueFileError(fmt::format("{}: not written: a distributed solve's piece needs hjc built with MPI", path));
-#endif
-  }
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  fs::path dir = target.parent_path();
-  if (dir.empty()) dir = ".";
-  if (target.filename().empty()) throw ValueFileError(fmt::format("{}: not a file name", path));
-  const fs::path tmp = temporary_name(target);
+namespace {
 
-  // Create the temporary file ourselves first: a clear message ("Permission
-  // denied", "No such file or directory") when the directory is unusable.
-  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
-  if (fd < 0) {
-    int err = errno;
-    throw ValueFileError(fmt::format("{}: cannot write in {}: {}", path, dir.string(), std::strerror(err)));
-  }
-
-  const Context cx{path};
-  try {
+/// The one-process stream: the file is created under its temporary name
+/// with HDF5's default driver, the disk space for the whole file reserved
+/// first (posix_fallocate of file_size_bound), so that a full disk or a file
+/// size limit is a clear error before HDF5 writes anything: HDF5 itself never
+/// meets a failed write (which once left a file it could neither flush nor
+/// close, and crashed the library's shutdown at exit). The reserved space
+/// beyond HDF5's end of file is cut off after it closes the file. (A file
+/// system that cannot reserve space gets none; a full disk there is an HDF5
+/// write error, reported as such.)
+class SerialStream final : public ValueFileStream::Impl {
+ public:
+  SerialStream(const std::string& path, const ValueFile& skeleton)
+      : cx_{path},
+        target_(path),
+        single_(skeleton.single_precision),
+        pool_(skeleton.write_threads ? skeleton.write_threads : std::max(1u, std::thread::hardware_concurrency())) {
+    namespace fs = std::filesystem;
+    dir_ = target_.parent_path().empty() ? fs::path(".") : target_.parent_path();
+    if (target_.filename().empty()) throw ValueFileError(fmt::format("{}: not a file name", path));
+    for (const auto& a : skeleton.axes) grid_.push_back(a.nodes);
+    tmp_ = temporary_name(target_);
+    // Create the temporary file ourselves first: a clear message ("Permission
+    // denied", "No such file or directory") when the directory is unusable.
+    fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+    if (fd_ < 0) {
+      const int err = errno;
+      throw ValueFileError(fmt::format("{}: cannot write in {}: {}", path, dir_.string(), std::strerror(err)));
+    }
+    register_pending_file(tmp_.string());  // a signal's handler removes it (pending_files.hpp)
     try {
       QuietHdf5 quiet;
-      write_direct(cx, tmp.string(), fd, file);
-    } catch (const std::system_error& e) {
-      throw ValueFileError(fmt::format("{}: cannot write the file in {}: {}", path, dir.string(), e.code().message()));
+      try {
+        f_ = create_reserved(cx_, tmp_.string(), fd_, skeleton);
+        write_file_contents(cx_, f_, skeleton, [&](hid_t parent, const std::string& name,
+                                                   const std::vector<const double*>& arrays, bool leading) {
+          H5Id ds = create_value_arrays(cx_, parent, name, grid_, arrays.size(), leading, single_);
+          if (!leading) answer_ = std::move(ds);
+          else stages_.push_back(std::move(ds));
+        });
+      } catch (const std::system_error& e) {
+        throw ValueFileError(fmt::format("{}: cannot write the file in {}: {}", path, dir_.string(), e.code().message()));
+      }
+    } catch (...) {
+      discard();
+      throw;
     }
-    if (stop_requested && stop_requested()) throw ValueFileError(fmt::format("{}: interrupted; not written", path));
-    const int rc = ::close(fd);
-    fd = -1;
+  }
+
+  ~SerialStream() override { discard(); }
+
+  void write(std::size_t stage, const std::vector<std::size_t>& rows, const std::vector<const double*>& arrays) override {
+    QuietHdf5 quiet;
+    const bool answer = stage == kAnswerDataset;
+    const std::string name = answer ? std::string("value") : fmt::format("stages/{}/values", stage);
+    write_value_rows(cx_, answer ? answer_.get() : stages_.at(stage).get(), name, grid_, !answer, rows, arrays,
+                     single_, pool_);
+  }
+
+  void commit(const std::function<bool()>& stop_requested) override {
+    namespace fs = std::filesystem;
+    {
+      QuietHdf5 quiet;
+      answer_.reset();
+      stages_.clear();
+      if (H5Fflush(f_, H5F_SCOPE_GLOBAL) < 0) cx_.fail("cannot flush the file");
+      hsize_t size = 0;
+      if (H5Fget_filesize(f_, &size) < 0) cx_.fail("cannot get the file's size");
+      if (f_.close() < 0) cx_.fail("cannot close the file");
+      // HDF5 knows the end of what it wrote, not the reservation: cut the
+      // reserved space beyond it (unless HDF5 already cut the file shorter)
+      struct stat st {};
+      if (::fstat(fd_, &st) == 0 && static_cast<hsize_t>(st.st_size) > size &&
+          ::ftruncate(fd_, static_cast<off_t>(size)) != 0)
+        throw ValueFileError(fmt::format("{}: cannot write the file in {}: cutting it to its size: {}", cx_.path,
+                                         dir_.string(), std::strerror(errno)));
+    }
+    if (stop_requested && stop_requested()) throw ValueFileError(fmt::format("{}: interrupted; not written", cx_.path));
+    const int rc = ::close(fd_);
+    fd_ = -1;
     if (rc != 0) {
       const int err = errno;
-      throw ValueFileError(fmt::format("{}: cannot write the file in {}: {}", path, dir.string(), std::strerror(err)));
+      throw ValueFileError(fmt::format("{}: cannot write the file in {}: {}", cx_.path, dir_.string(), std::strerror(err)));
     }
     std::error_code ec;
-    fs::rename(tmp, target, ec);
-    if (ec) throw ValueFileError(fmt::format("{}: cannot rename the finished file into place: {}", path, ec.message()));
-  } catch (...) {
-    if (fd >= 0) ::close(fd);
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
+    fs::rename(tmp_, target_, ec);
+    if (ec) throw ValueFileError(fmt::format("{}: cannot rename the finished file into place: {}", cx_.path, ec.message()));
+    committed_ = true;
+    unregister_pending_file(tmp_.string());
   }
+
+ private:
+  /// Closes what is open and removes the temporary file (unless committed).
+  void discard() noexcept {
+    QuietHdf5 quiet;
+    answer_.reset();
+    stages_.clear();
+    f_.reset();
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+    if (!committed_) {
+      std::error_code ec;
+      std::filesystem::remove(tmp_, ec);
+      unregister_pending_file(tmp_.string());
+    }
+  }
+
+  Context cx_;
+  std::filesystem::path target_, dir_, tmp_;
+  bool single_ = false;
+  std::vector<hsize_t> grid_;
+  ThreadPool pool_;
+  int fd_ = -1;
+  H5Id f_, answer_;
+  std::vector<H5Id> stages_;
+  bool committed_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<ValueFileStream::Impl> open_serial_stream(const std::string& path, const ValueFile& skeleton) {
+  return std::make_unique<SerialStream>(path, skeleton);
+}
+
+void write_value_file(const std::string& path, const ValueFile& file, const std::function<bool()>& stop_requested) {
+  validate_value_file(path, file);
+  ValueFileStream out(path, file);
+  out.write_answer(file.answer.values.data());
+  for (std::size_t i = 0; i < file.stages.size(); ++i)
+    for (const auto& sn : file.stages[i].snapshots) out.write_snapshot(i, sn.time, sn.values.data());
+  out.commit(stop_requested);
 }
 
 }  // namespace hjc::rt

@@ -4,7 +4,7 @@
 # itself is a benchmark and never runs in the tests). The `hjc` commands
 # themselves are run whole by e2e/, behaviour/ and grammar/.
 hjc_add_gtest(test_point_args LABELS unit error SOURCES test_point_args.cpp ${PROJECT_SOURCE_DIR}/cli/point_args.cpp
-              LIBS fmt::fmt)
+              ${PROJECT_SOURCE_DIR}/grammar/suggest.cpp LIBS fmt::fmt)
 target_include_directories(test_point_args PRIVATE ${PROJECT_SOURCE_DIR})
 if(TARGET hjc-accuracy)
   add_test(NAME accuracy_study.RejectsUnknownPart COMMAND hjc-accuracy disc)

@@ -6,6 +6,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -38,6 +39,31 @@ TEST(PointArgs, RefusesWhatIsNotAPoint) {
   EXPECT_EQ(error_of("x=2", {{"x", 1.0}}), "--from: x is given twice");
   EXPECT_EQ(hjc::cli::parse_number("-0.5", "--dt"), -0.5);
   EXPECT_THROW(hjc::cli::parse_number("0.5s", "--dt"), std::invalid_argument);
+}
+
+std::string names_error(const Assignments& given, const std::vector<std::string>& states) {
+  try {
+    hjc::cli::check_state_names(given, states);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// Every unknown name at once, in the order given, each with the state
+// meant; a name in the wrong case says that names are case-sensitive.
+TEST(PointArgs, UnknownStatesAreNamedWithTheStateMeant) {
+  const std::vector<std::string> xv = {"x", "v"};
+  EXPECT_EQ(names_error({{"x", 0}, {"v", 1}}, xv), "(no error)");
+  EXPECT_EQ(names_error({{"X", 0}, {"V", 0}}, xv),
+            "unknown states 'X' (did you mean 'x'?) and 'V' (did you mean 'v'?); state names are "
+            "case-sensitive; the states are x, v");
+  EXPECT_EQ(names_error({{"x", 0}, {"V", 0}}, xv),
+            "unknown state 'V' (did you mean 'v'?); state names are case-sensitive; the states are x, v");
+  EXPECT_EQ(names_error({{"y", 0}}, {"x"}), "unknown state 'y'; the states are x");
+  EXPECT_EQ(names_error({{"pxx", 0}, {"q", 0}, {"Py", 0}}, {"px", "py"}),
+            "unknown states 'pxx' (did you mean 'px'?), 'q' and 'Py' (did you mean 'py'?); state names are "
+            "case-sensitive; the states are px, py");
 }
 
 }  // namespace

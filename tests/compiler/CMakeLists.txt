@@ -5,6 +5,9 @@
 # labelled `grammar` too: scripts/sanitize.sh runs the front end by that label
 hjc_add_gtest(test_validate LABELS error grammar SOURCES test_validate.cpp LIBS hjc::compiler)
 hjc_add_gtest(test_compiler_check LABELS unit SOURCES test_check.cpp LIBS hjc::compiler)
+# what a solve is told before it starts: the step estimate (a lower bound of the solver's steps), the refusal
+# of a horizon of too many steps and of predicates that are not finite, stencil warnings, the solver's own guard
+hjc_add_gtest(test_compiler_preflight LABELS unit error numerics SOURCES test_preflight.cpp LIBS hjc::compiler)
 hjc_add_gtest(test_compiler_golden LABELS golden SOURCES test_plan_golden.cpp LIBS hjc::compiler)
 hjc_add_gtest(test_compiler_lowered LABELS golden SOURCES test_lowered_golden.cpp LIBS hjc::compiler)
 hjc_add_gtest(test_compiler_errors LABELS error SOURCES test_plan_errors.cpp LIBS hjc::compiler)

@@ -1,5 +1,6 @@
 // validate(): semantic errors of spec files that parse, each with its
 // message and line:column; several errors in one run; the examples are clean.
+#include "compiler/build/build_model.hpp"
 #include "compiler/build/validate.hpp"
 #include "grammar/parse.hpp"
 #include "tests/grammar/helpers.hpp"  // spec_files(), spec_path()
@@ -111,7 +112,9 @@ std::vector<Case> cases() {
       {base("  state { x in [1, -1] nodes 11 }\n  dynamics { x' = 1 }"), 2, 11, "empty range for state 'x'"},
       {base("  state { x in [0, 1] nodes 1 }\n  dynamics { x' = 1 }"), 2, 29, "needs at least 2 nodes, not 1"},
       {base("  state { x in [0, 1] nodes 2 periodic }\n  dynamics { x' = 1 }"), 2, 29,
-       "needs at least 3 nodes on a periodic axis"},
+       "needs at least 4 nodes on a periodic axis"},
+      {base("  state { x in [0, 1] nodes 3 periodic }\n  dynamics { x' = 1 }"), 2, 29,
+       "state 'x' needs at least 4 nodes on a periodic axis, not 3"},
       {base("  state { x in [0, y] nodes 3; y in [0, 1] nodes 3 }\n  dynamics { x' = 1; y' = 1 }"), 2, 20,
        "state 'y' cannot be used as a bound"},
       {base("  param a = b, b = 1\n  state { x in [0, 1] nodes 3 }\n  dynamics { x' = a }"), 2, 13,
@@ -121,6 +124,19 @@ std::vector<Case> cases() {
       {base("  param f(t) = 1\n  state { x in [0, 1] nodes 3 }\n  dynamics { x' = f(t, t) }"), 4, 19,
        "'f' takes 1 argument, not 2"},
       {base("  param f(t) = 1\n  state { x in [0, 1] nodes 3 }\n  dynamics { x' = f }"), 4, 19, "'f' is a function of t"},
+      // parameter functions that call themselves (the model builder would inline them forever)
+      {base("  param f(t) = f(t)\n  state { x in [0, 1] nodes 3 }\n  dynamics { x' = f(t) }"), 2, 16,
+       "parameter function 'f' calls itself: f -> f"},
+      {base("  param f(t) = 1 + g(t)\n  param g(t) = 2 * f(t)\n  state { x in [0, 1] nodes 3 }\n  dynamics { x' = g(t) }"),
+       2, 20, "parameter function 'f' calls itself: f -> g -> f"},
+      {base("  param f(t) = piecewise { 1 on [0, 0.5); f(t) on [0.5, 2] }\n  state { x in [0, 1] nodes 3 }\n"
+            "  dynamics { x' = f(t) }"),
+       2, 43, "parameter function 'f' calls itself: f -> f"},
+      {base("  param f(t) = k\n  state { x in [0, 1] nodes 3 }\n  dynamics { x' = f(t) }", "let k = 2 * f(t)\n"), 2, 16,
+       "parameter function 'f' calls itself: f -> k -> f"},
+      {base("  param h(t) = t\n  param f(t) = h(g(t))\n  param g(t) = h(f(t))\n  state { x in [0, 1] nodes 3 }\n"
+            "  dynamics { x' = f(t) }"),
+       3, 18, "parameter function 'f' calls itself: f -> g -> f"},
       // intervals
       {base(sys, "pred p = x\nspec a = F[2,1] p\n"), 8, 11, "empty interval [2, 1]"},
       {base(sys, "pred p = x\nspec a = F[-1,1] p\n"), 8, 12, "an interval starts at a time >= 0"},
@@ -160,6 +176,15 @@ std::vector<Case> cases() {
       {base(sys, "solve { store half }\n"), 7, 15, "store is 'single' (float32 values in the file) or 'double', not 'half'"},
       {base(sys, "solve { precision half }\n"), 7, 19, "precision is 'single' (V computed in float32) or 'double', not 'half'"},
       {base(sys, "solve { scheme eno3; precision float }\n"), 7, 32, "precision is 'single' (V computed in float32) or 'double', not 'float'"},
+      // a mistyped setting is an error with the setting meant: solving with another would go unnoticed
+      {base(sys, "solve { threds 2 }\n"), 7, 9,
+       "unknown solve setting 'threds' (did you mean 'threads'?); the settings are scheme, cfl, output, threads, "
+       "dissipation, rk, store and precision"},
+      {base(sys, "solve { colour blue }\n"), 7, 9, "unknown solve setting 'colour'; the settings are scheme"},
+      {base(sys, "solve { output \"a.h5\" evry 0.1 }\n"), 7, 23,
+       "unknown solve setting 'evry' (did you mean 'every'?): the time between snapshots follows an output's file name "
+       "(output \"v.h5\" every 0.1)"},
+      {base(sys, "solve { every 0.1 }\n"), 7, 9, "unknown solve setting 'every': the time between snapshots follows"},
       // the file
       {"pred p = 1\n", 0, 0, "a spec file needs a 'system' block"},
       {"system s { }\n", 1, 8, "system 's' has no states"},
@@ -196,11 +221,39 @@ TEST(Validate, DuplicateNameHasANoteAtTheFirstDefinition) {
   EXPECT_EQ(ds[0].notes[0].span.line, 7u);
 }
 
-TEST(Validate, UnknownSettingIsOnlyAWarning) {
-  auto ds = run(base(good_system(), "solve { colour blue }\n"));
+TEST(Validate, UnknownSettingIsAnError) {
+  auto ds = run(base(good_system(), "solve { threds 2 }\n"));
   ASSERT_EQ(ds.size(), 1u);
-  EXPECT_EQ(ds[0].severity, Severity::warning);
-  EXPECT_FALSE(has_errors(ds));
+  EXPECT_EQ(ds[0].severity, Severity::error);
+  EXPECT_TRUE(has_errors(ds));
+}
+
+// A cycle is reported once, with a note at each further step; the model
+// builder is never reached (it would overflow the stack), whatever reads
+// the spec: check, plan, compile, monitor, or a value file's spec text.
+TEST(Validate, CallCycleHasANoteAtEveryStepAndStopsTheBuilder) {
+  const std::string text = base("  param f(t) = g(t)\n  param g(t) = h(t)\n  param h(t) = f(t) + f(t)\n"
+                                "  state { x in [0, 1] nodes 3 }\n  dynamics { x' = f(t) }");
+  auto ds = run(text);
+  ASSERT_EQ(ds.size(), 1u) << render(ds, nullptr);
+  EXPECT_EQ(ds[0].message, "parameter function 'f' calls itself: f -> g -> h -> f");
+  ASSERT_EQ(ds[0].notes.size(), 2u);
+  EXPECT_EQ(ds[0].notes[0].message, "'g' refers to 'h' here");
+  EXPECT_EQ(fmt::format("{}:{}", ds[0].notes[0].span.line, ds[0].notes[0].span.column), "3:16");
+  EXPECT_EQ(ds[0].notes[1].message, "'h' refers to 'f' here");
+  EXPECT_EQ(fmt::format("{}:{}", ds[0].notes[1].span.line, ds[0].notes[1].span.column), "4:16");
+  auto parsed = parse_string(text, "v.stl");
+  ASSERT_TRUE(parsed.ok());
+  try {
+    (void)build_model(*parsed.file);
+    ADD_FAILURE() << "built";
+  } catch (const DiagnosticError& e) {
+    EXPECT_NE(std::string(e.what()).find("calls itself"), std::string::npos) << e.what();
+  }
+  // calls without a cycle are fine, in any order
+  EXPECT_TRUE(run(base("  param f(t) = g(t) + g(t)\n  param g(t) = 2 * t\n  state { x in [0, 1] nodes 3 }\n"
+                       "  dynamics { x' = f(t) }"))
+                  .empty());
 }
 
 }  // namespace

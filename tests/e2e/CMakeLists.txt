@@ -1,5 +1,7 @@
 # End-to-end tests: the `hjc` executable and the library on whole specs.
 hjc_add_gtest(test_e2e_cli LABELS e2e SOURCES test_cli.cpp LIBS hjc::hjc)
+# mistakes in spec text and on the command line: positioned errors, did-you-means, no crash, hang or file
+hjc_add_gtest(test_e2e_cli_mistakes LABELS e2e error SOURCES test_cli_mistakes.cpp LIBS hjc::hjc)
 hjc_add_gtest(test_e2e_memory LABELS e2e SOURCES test_memory_cli.cpp LIBS hjc::hjc)
 hjc_add_gtest(test_e2e_example2 LABELS e2e SOURCES test_example2.cpp LIBS hjc::hjc)
 hjc_add_gtest(test_e2e_docs LABELS e2e SOURCES test_docs.cpp LIBS hjc::hjc)
@@ -28,3 +30,5 @@ target_link_libraries(mini_compile PRIVATE hjc::hjc)
 hjc_set_warnings(mini_compile)
 add_dependencies(test_e2e_cli mini_compile)
 target_compile_definitions(test_e2e_cli PRIVATE MINI_COMPILE_EXE="$<TARGET_FILE:mini_compile>")
+# a solve that writes its file as it goes: the same datasets as a saved one, no snapshot kept, no file when stopped
+hjc_add_gtest(test_e2e_streamed_file LABELS e2e SOURCES test_streamed_file.cpp LIBS hjc::hjc)

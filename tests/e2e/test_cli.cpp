@@ -193,7 +193,10 @@ TEST(CliCompile, MaxMemoryRefusesBeforeAllocatingAndNamesTheFigure) {
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("needs about"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("TiB"), std::string::npos) << r.err;  // 42 snapshots of 80 GB (every 0.25)
+  // 9 arrays of 80 GB: V(., 0) and the stage's V(., t0) kept, V and its 3 RK
+  // buffers, the scratch and the tubes; the snapshots go to the file as they come
+  EXPECT_NE(r.err.find("670.55 GiB"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("snapshots"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("512.00 MiB"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--max-memory"), std::string::npos) << r.err;
   EXPECT_LT(secs, 5.0);
@@ -234,10 +237,11 @@ TEST(CliCompile, BadOptionsAreUsageOrInputErrors) {
 
 TEST(CliCompile, NumericalFailureLeavesNoFile) {
   auto dir = scratch_dir("nan_failure");
-  // log of a negative number: the target is NaN on half the grid.
+  // log of a negative number: the dynamics are NaN on half the grid (a predicate that is would be
+  // refused before solving, at the spec text: test_cli_mistakes.cpp)
   std::ofstream(dir / "bad.stl") << "system s {\n  state { x in [-1, 1] nodes 51 }\n  control u in [-1, 1]\n"
-                                    "  disturbance d in [0, 0]\n  dynamics { x' = u + d }\n}\n"
-                                    "pred p = log(x)\nspec s = F[0,1] p\n";
+                                    "  disturbance d in [0, 0]\n  dynamics { x' = u + d + log(x) }\n}\n"
+                                    "pred p = x\nspec s = F[0,1] p\n";
   auto r = run_hjc("compile '" + (dir / "bad.stl").string() + "' -o '" + (dir / "bad.h5").string() + "'", dir);
   EXPECT_EQ(r.rc, 1) << r.err;
   EXPECT_NE(r.err.find("not written"), std::string::npos) << r.err;

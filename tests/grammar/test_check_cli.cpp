@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 namespace hjc {
 namespace {
@@ -20,17 +21,26 @@ std::string temp_spec(const std::string& name, const std::string& text) {
   return path.string();
 }
 
+// One summary line per file, then one line per spec with what its solve
+// takes (nothing else: no warning).
 TEST(CheckCli, ExamplesAreCleanWithOneSummaryLineEach) {
   std::string args = "check";
   for (const auto& name : test::spec_files()) args += " \"" + test::spec_path(name) + "\"";
   auto r = run_hjc(args);
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("line.stl: system line, 1-D (x), 2 predicates, 3 specs (gra, reach, terminal_only)"),
+  EXPECT_NE(r.output.find("line.stl: system line, 1-D (x), 2 predicates, 3 specs (gra, reach, terminal_only)\n"
+                          "  gra: at least 1080 time steps on the 1201 grid (a CFL step of at most 0.00375 s), under "
+                          "a second of solving on "),
             std::string::npos)
       << r.output;
-  EXPECT_NE(r.output.find("system air3d, 3-D (x, y, psi), 1 predicate, 1 spec (avoid)"), std::string::npos)
+  EXPECT_NE(r.output.find("system air3d, 3-D (x, y, psi), 1 predicate, 1 spec (avoid)\n  avoid: at least "),
+            std::string::npos)
       << r.output;
-  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 5) << r.output;
+  std::size_t summaries = 0, specs = 0;
+  std::istringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);) ++(line.rfind("  ", 0) == 0 ? specs : summaries);
+  EXPECT_EQ(summaries, 5u) << r.output;
+  EXPECT_EQ(specs, 7u) << r.output;  // air3d 1, drone 1, line 3, patient 1, warehouse 1
 }
 
 TEST(CheckCli, SyntaxErrorExitsOneWithCaret) {
@@ -101,8 +111,9 @@ TEST(CheckCli, HugeGridWarnsWithTheMemoryEstimate) {
   for (const char* cmd : {"check", "plan"}) {
     auto r = run_hjc(std::string(cmd) + " \"" + path + "\"");
     EXPECT_EQ(r.exit_code, 0) << cmd << "\n" << r.output;
-    // 49 arrays of 10^12 doubles: 7 working, V(., 0), V1(., 0) and the 40 other default snapshots (every 2/40)
-    EXPECT_NE(r.output.find(":3:5: warning: spec 'a' needs about 356.52 TiB on a 1000000 x 1000000 grid (1 stage), "
+    // 9 arrays of 10^12 doubles: 7 working, V(., 0) and V1(., 0); `hjc compile` writes the 40
+    // other default snapshots (every 2/40) to the file as they are computed
+    EXPECT_NE(r.output.find(":3:5: warning: spec 'a' needs about 65.48 TiB on a 1000000 x 1000000 grid (1 stage), "
                             "more than this machine's memory"),
               std::string::npos)
         << cmd << "\n" << r.output;
@@ -155,10 +166,29 @@ TEST(CheckCli, BadPrecisionIsPositioned) {
 }
 
 TEST(CheckCli, WarningsDoNotFail) {
-  std::string text = test::read_text(test::spec_path("line")) + "solve { colour blue }\n";
+  std::string text = test::read_text(test::spec_path("line"));
+  text.replace(text.find("nodes 1201"), 10, "nodes 5");
   auto r = run_hjc("check \"" + temp_spec("warn.stl", text) + "\"");
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("warning: unknown solve setting 'colour'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("warning: state 'x' has 5 nodes, fewer than the 7 the weno5 scheme reads"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("warning: state 'x' has 5", r.output.find("warning: state 'x'") + 1), std::string::npos)
+      << "one warning for the three specs\n" << r.output;
+}
+
+// A mistyped solve setting is an error at it, with the setting meant (it
+// was a warning, and the compile went on without the setting).
+TEST(CheckCli, MistypedSolveSettingFailsWithTheSettingMeant) {
+  std::string text = test::read_text(test::spec_path("line"));
+  const auto line = std::count(text.begin(), text.end(), '\n') + 1;
+  text += "solve { threds 2 }\n";
+  std::string path = temp_spec("threds.stl", text);
+  auto r = run_hjc("check \"" + path + "\"");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find(path + ":" + std::to_string(line) +
+                          ":9: error: unknown solve setting 'threds' (did you mean 'threads'?)"),
+            std::string::npos)
+      << r.output;
 }
 
 }  // namespace

@@ -174,6 +174,16 @@ const Reject kBadFormulas[] = {
     {"g[0,2] p", 1, 1, "unknown temporal operator 'g' (did you mean 'G'?)"},
     {"a & untill[0: 2] p", 1, 5, "unknown temporal operator 'untill' (did you mean 'until'?)"},
     {"foo[0, 2] p", 1, 1, "'foo[' starts an index, which takes one number; a time interval"},
+    // an operator in another case, or its long form mistyped, where the formula has ended
+    {"p Until[0,6] q", 1, 3, "unknown temporal operator 'Until' (did you mean 'until'?)"},
+    {"p UNTIL [0, 6] q", 1, 3, "unknown temporal operator 'UNTIL' (did you mean 'until'?)"},
+    {"p Release q", 1, 3, "unknown temporal operator 'Release' (did you mean 'release'?)"},
+    {"p u[0,6] q", 1, 3, "unknown temporal operator 'u' (did you mean 'U'?)"},
+    {"p untl [0,6] q", 1, 3, "unknown temporal operator 'untl' (did you mean 'until'?)"},
+    {"Eventually [0,2] p", 1, 1, "unknown temporal operator 'Eventually' (did you mean 'eventually'?)"},
+    {"(a ALWAYS[0,1] b)", 1, 4, "unknown temporal operator 'ALWAYS' (did you mean 'always'?)"},
+    // '%' is no comment
+    {"a % b", 1, 3, "'%' is neither an operator nor a comment: comments start with '#' (or '//', or '/*' and end with '*/')"},
     {"[1, 2", 1, 6, "expected ']'"},
     {"2^", 1, 3, "expected a number, a name or a parenthesised expression"},
     {"a /* never closed", 1, 3, "unterminated comment"},

@@ -181,12 +181,25 @@ struct BadFile {
 // clang-format off
 const BadFile kBadFiles[] = {
     {"sistem s {}", 1, 1, "expected a statement: 'system', 'let', 'pred', 'spec' or 'solve'"},
+    {"pred p = x\npred q = x\nspec s = p Until[0,6] q", 3, 12, "unknown temporal operator 'Until' (did you mean 'until'?)"},
+    {"spec s = Always [0,6] q", 1, 10, "unknown temporal operator 'Always' (did you mean 'always'?)"},
+    {"% a comment\npred p = x", 1, 1, "'%' is neither an operator nor a comment: comments start with '#'"},
+    {"system s {\n  % the states\n  state { x in [0,1] nodes 3 }\n}", 2, 3, "'%' is neither an operator nor a comment"},
     {"system {", 1, 8, "expected a name"},
     {"system s", 1, 9, "expected '{'"},
     {"system s { state { x [0,1] nodes 3 } }", 1, 22, "expected 'in' after the name"},
     {"system s { state { x in 0, 1 nodes 3 } }", 1, 25, "expected bounds '[lo, hi]'"},
     {"system s { state { x in [0,1] 3 } }", 1, 31, "expected 'nodes'"},
-    {"system s { state { x in [0,1] nodes 3.5 } }", 1, 38, "expected an integer"},
+    {"system s { state { x in [0,1] nodes 3.5 } }", 1, 37, "expected an integer node count, not '3.5'"},
+    {"system s { state { x in [0,1] nodes 0.25 } }", 1, 37,
+     "expected an integer node count, not '0.25': 'nodes' is how many grid nodes the axis has, not their spacing "
+     "(e.g. nodes 101)"},
+    {"system s { state { x in [0,1] nodes .5 } }", 1, 37, "expected an integer node count, not '.5'"},
+    // a missing 'nodes' is reported on its line, not at the start of the next one
+    {"system s {\n  state {\n    x in [-1, 1]\n    y in [-1, 1] nodes 3\n  }\n}", 3, 17, "expected 'nodes'"},
+    {"system s {\n  state {\n    x in [-1, 1]   # across\n\n    y in [-1, 1] nodes 3\n  }\n}", 3, 17,
+     "expected 'nodes'"},
+    {"system s {\n  state {\n    x in [-1, 1]\n  }\n}", 3, 17, "expected 'nodes'"},
     {"system s { state { x in [0,1] nodes } }", 1, 37, "expected an integer"},
     {"system s { state { x in [0 1] nodes 3 } }", 1, 28, "expected ',' or ':'"},
     {"system s { state { x in [0,1] nodes 3 ", 1, 38, "closing 'state'"},

@@ -605,6 +605,70 @@ TEST(Outputs, StepsLandOnEveryOutputTime) {
   for (double t : {0.7071, 0.33}) EXPECT_NE(std::find(seen.begin(), seen.end(), t), seen.end());
 }
 
+TEST(Outputs, ASinkGetsEverySnapshotBitwiseAndNoneIsKept) {
+  const Grid g = square_grid(21, 2.0);
+  Stage st;
+  st.t0 = 0;
+  st.t1 = 1.0;
+  st.dynamics = single_integrator(2, 1.0, 0.0);
+  st.target = Source::field(sample(g, [](auto x) { return 0.5 - std::hypot(x[0], x[1]); }));
+  st.output_times = {0.33, 1.0, 0.0, 0.7071};
+  for (Precision p : {Precision::float64, Precision::float32}) {
+    SolverSettings kept;
+    kept.precision = p;
+    const GroupResult a = solve_stage(g, st, kept);
+    SolverSettings sunk = kept;
+    std::vector<Snapshot> got;
+    sunk.snapshot_sink = [&](std::size_t k, double t, std::span<const double> v) {
+      EXPECT_EQ(k, 0u);
+      got.push_back(Snapshot{t, std::vector<double>(v.begin(), v.end())});
+    };
+    const GroupResult b = solve_stage(g, st, sunk);
+    EXPECT_TRUE(b.stages[0].outputs.empty());
+    ASSERT_EQ(got.size(), a.stages[0].outputs.size());
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      EXPECT_EQ(got[i].t, a.stages[0].outputs[i].t);
+      EXPECT_EQ(0, std::memcmp(got[i].values.data(), a.stages[0].outputs[i].values.data(),
+                               got[i].values.size() * sizeof(double)));
+    }
+    EXPECT_EQ(0, std::memcmp(a.stages[0].value_t0.data(), b.stages[0].value_t0.data(),
+                             a.stages[0].value_t0.size() * sizeof(double)));
+    // the estimate counts what is kept: nothing in double, one conversion buffer in single
+    EXPECT_EQ(a.memory.snapshots, 4u * g.size() * sizeof(double));
+    EXPECT_EQ(b.memory.snapshots, p == Precision::float32 ? g.size() * sizeof(double) : 0u);
+  }
+}
+
+TEST(Outputs, OwnedStagesLoseTheirTerminalBeforeTheRkBuffersAndSolveAlike) {
+  const Grid g = square_grid(21, 2.0);
+  auto terminal = std::make_shared<const std::vector<double>>(sample(g, [](auto x) { return 0.3 - std::abs(x[0]); }));
+  std::weak_ptr<const std::vector<double>> watch = terminal;
+  Stage st;
+  st.t0 = 0;
+  st.t1 = 0.5;
+  st.dynamics = single_integrator(2, 1.0, 0.2);
+  st.constraint = Source::field(sample(g, [](auto x) { return 1.5 - std::abs(x[1]); }));
+  st.terminal = Source::field(terminal);
+  terminal.reset();  // the stage holds the only reference
+  SolverSettings set;
+  bool held_during = false;
+  set.progress = [&](std::size_t, double, std::size_t) { held_during = held_during || !watch.expired(); };
+  const GroupResult kept = solve_stage(g, st, set);  // a const stage: l stays
+  EXPECT_TRUE(held_during);
+  held_during = false;
+  std::vector<Stage> owned{st};
+  st = Stage{};  // the vector's copy is now the only holder
+  const GroupResult released = solve_group(g, std::move(owned), set);
+  EXPECT_FALSE(held_during) << "the terminal field outlived V(., t1)";
+  EXPECT_TRUE(watch.expired());
+  EXPECT_EQ(0, std::memcmp(kept.stages[0].value_t0.data(), released.stages[0].value_t0.data(),
+                           kept.stages[0].value_t0.size() * sizeof(double)));
+  // the estimate: the terminal's bytes are not held together with the RK buffers
+  EXPECT_EQ(kept.memory.released, 0u);
+  EXPECT_EQ(released.memory.released, g.size() * sizeof(double));
+  EXPECT_EQ(released.memory.total() + g.size() * sizeof(double), kept.memory.total());
+}
+
 TEST(Settings, EveryCombinationRunsAndAgrees) {
   const Grid g = square_grid(41, 2.0);
   Stage st;
