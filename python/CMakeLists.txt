@@ -32,7 +32,8 @@ pybind11_add_module(hjc_python MODULE NO_EXTRAS
   src/errors.cpp
   src/front.cpp
   src/solution.cpp
-  src/compile.cpp)
+  src/compile.cpp
+  src/behaviour.cpp)
 target_link_libraries(hjc_python PRIVATE hjc::hjc)
 set_target_properties(hjc_python PROPERTIES
   OUTPUT_NAME _hjc

@@ -189,6 +189,15 @@ pyb::object compile_py(const pyb::handle& path, const std::optional<std::string>
     pyb::gil_scoped_release nogil;
     try {
       done.emplace(compile(request));
+      if (request.write_file) {
+        // the snapshots went to the file as they were computed: read them
+        // back, so that the Solution answers at every stored time
+        Solution loaded = Solution::load(done->output_path);
+        loaded.stats = done->solution.stats;
+        loaded.set_model(std::make_shared<const Model>(done->model));
+        loaded.set_plan(std::make_shared<const Plan>(done->plan));
+        done->solution = std::move(loaded);
+      }
     } catch (...) {
       failure = std::current_exception();
     }

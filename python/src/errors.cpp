@@ -6,9 +6,12 @@
 //   hjc::SolveFailure    -> hjc.SolveError (RuntimeError), .memory
 //   rt::ValueFileError   -> hjc.ValueFileError (OSError)
 //   rt::OutsideGrid      -> hjc.OutsideGrid (ValueError)
+//   hjc::TraceError      -> hjc.TraceError (ValueError): a bad trace (CSV or
+//       arrays) for monitor / simulate's recorded disturbance
 // std::invalid_argument and the rest keep pybind11's mapping (ValueError, ...).
 #include "bindings.hpp"
 
+#include <fmt/format.h>
 #include <pybind11/stl.h>
 
 namespace hjc::py {
@@ -22,6 +25,7 @@ PyObject* g_cancelled = nullptr;
 PyObject* g_value_file_error = nullptr;
 PyObject* g_outside_grid = nullptr;
 PyObject* g_spec_warning = nullptr;
+PyObject* g_trace_error = nullptr;
 
 PyObject* new_exception(pyb::module_& m, const char* name, PyObject* base, const char* doc) {
   const std::string full = std::string("hjc.") + name;
@@ -42,10 +46,25 @@ void raise_with(PyObject* type, const std::string& message, const pyb::dict& att
 
 pyb::handle cancelled_type() { return g_cancelled; }
 
+void check_no_nul(const std::string& path, const char* what) {
+  if (path.find('\0') != std::string::npos)
+    throw pyb::value_error(fmt::format("{} contains an embedded null byte (NUL at offset {}); no file name can hold one",
+                                       what, path.find('\0')));
+}
+
 std::string fspath(const pyb::handle& path) {
   pyb::object p = pyb::module_::import("os").attr("fspath")(path);
   if (!pyb::isinstance<pyb::str>(p)) throw pyb::type_error("a path must be str or os.PathLike of str");
-  return p.cast<std::string>();
+  std::string s = p.cast<std::string>();
+  check_no_nul(s);
+  return s;
+}
+
+std::string shape_text(const pyb::array& a) {
+  std::vector<std::string> dims;
+  for (pyb::ssize_t k = 0; k < a.ndim(); ++k) dims.push_back(std::to_string(a.shape(k)));
+  if (dims.size() == 1) return "(" + dims[0] + ",)";
+  return fmt::format("({})", fmt::join(dims, ", "));
 }
 
 std::size_t clock_samples_of(const std::optional<int>& n) {
@@ -76,6 +95,10 @@ void bind_errors(pyb::module_& m) {
   g_outside_grid = new_exception(m, "OutsideGrid", PyExc_ValueError, "A point outside the solution's grid.");
   g_spec_warning =
       new_exception(m, "SpecWarning", PyExc_UserWarning, "A warning about a spec (rendered with file:line:column).");
+  g_trace_error = new_exception(m, "TraceError", PyExc_ValueError,
+                                "A bad trace (hjc.monitor's, or simulate's recorded disturbance): a missing column, "
+                                "times that do not increase, a span that does not cover the spec's horizon; the "
+                                "message names the file (and line) or the column.");
 
   // Local: applies to this module's functions only, not to other pybind11 modules.
   pyb::register_local_exception_translator([](std::exception_ptr p) {
@@ -93,6 +116,8 @@ void bind_errors(pyb::module_& m) {
       PyErr_SetString(g_value_file_error, e.what());
     } catch (const rt::OutsideGrid& e) {
       PyErr_SetString(g_outside_grid, e.what());
+    } catch (const TraceError& e) {
+      PyErr_SetString(g_trace_error, e.what());
     }
   });
 }

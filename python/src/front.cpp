@@ -22,6 +22,9 @@ namespace {
 ParseResult parse_source(const pyb::handle& source, const std::optional<std::string>& name) {
   if (pyb::isinstance<pyb::str>(source)) {
     const std::string s = source.cast<std::string>();
+    // A one-line str is a path or one line of text; with a NUL it can only
+    // be a path C would cut short (std::filesystem, fopen): refused.
+    if (s.find('\n') == std::string::npos) check_no_nul(s);
     std::error_code ec;
     const bool path = s.find('\n') == std::string::npos &&
                       (std::filesystem::is_regular_file(s, ec) || std::string_view(s).ends_with(".stl"));
@@ -45,13 +48,6 @@ std::shared_ptr<Model> check_file(const ast::SpecFile& file) {
     if (e.source()) throw;
     throw DiagnosticError(e.diagnostics(), file.source);
   }
-}
-
-/// hjc.check / hjc.plan take a Model, a SpecFile, or what parse() takes.
-std::shared_ptr<Model> model_of(const pyb::handle& obj) {
-  if (pyb::isinstance<Model>(obj)) return obj.cast<std::shared_ptr<Model>>();
-  if (pyb::isinstance<ast::SpecFile>(obj)) return check_file(*obj.cast<std::shared_ptr<ast::SpecFile>>());
-  return check_file(*parse_py(obj, std::nullopt));
 }
 
 template <typename T>
@@ -161,6 +157,13 @@ std::vector<std::string> spec_names(const Model& m) {
 }
 
 }  // namespace
+
+/// hjc.check / hjc.plan / hjc.monitor take a Model, a SpecFile, or what parse() takes.
+std::shared_ptr<Model> model_of(const pyb::handle& obj) {
+  if (pyb::isinstance<Model>(obj)) return obj.cast<std::shared_ptr<Model>>();
+  if (pyb::isinstance<ast::SpecFile>(obj)) return check_file(*obj.cast<std::shared_ptr<ast::SpecFile>>());
+  return check_file(*parse_py(obj, std::nullopt));
+}
 
 void bind_front(pyb::module_& m) {
   pyb::class_<Diagnostic>(m, "Diagnostic", "One message about the spec text, with its place.")

@@ -1,6 +1,7 @@
 // hjc._hjc: the compiled half of the Python package `hjc` (python/hjc/
 // __init__.py re-exports it). A thin layer over the C++ library: parse,
-// check, plan, compile, Solution, load.
+// check, plan, compile, Solution, load, and behaviour/'s PlanController,
+// simulate, certify, monitor.
 #include "bindings.hpp"
 
 PYBIND11_MODULE(_hjc, m) {
@@ -11,4 +12,5 @@ PYBIND11_MODULE(_hjc, m) {
   hjc::py::bind_front(m);
   hjc::py::bind_solution(m);
   hjc::py::bind_compile(m);
+  hjc::py::bind_behaviour(m);
 }

@@ -12,6 +12,7 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <variant>
 
@@ -39,10 +40,8 @@ PointRows rows_of(const Solution& sol, const Points& pts, const char* what = "po
   } else if (pts.ndim() == 2 && static_cast<std::size_t>(pts.shape(1)) == d) {
     r.n = static_cast<std::size_t>(pts.shape(0));
   } else {
-    std::string shape;
-    for (pyb::ssize_t k = 0; k < pts.ndim(); ++k) shape += (k ? ", " : "") + std::to_string(pts.shape(k));
-    throw pyb::value_error(fmt::format("{} must be an (n, {}) array (axes {}), not of shape ({})", what, d,
-                                       fmt::join(sol.axis_names(), ", "), shape));
+    throw pyb::value_error(fmt::format("{} must be an (n, {}) array (axes {}), not of shape {}", what, d,
+                                       fmt::join(sol.axis_names(), ", "), shape_text(pts)));
   }
   return r;
 }
@@ -62,11 +61,61 @@ void for_rows(const PointRows& r, F&& f) {
   }
 }
 
-pyb::object values_at(const Solution& sol, const Points& pts, double t) {
+/// The `memory` keyword of value / gradient (`hjc eval --memory`): None (the
+/// spec's value), a comma-separated str ("" is the empty set) or an iterable
+/// of task names -> the memory state's label "{a, b}" (ValueError for a
+/// name that is not a task, or a spec without a memory).
+std::optional<std::string> memory_label_of(const Solution& sol, const pyb::handle& memory) {
+  if (memory.is_none()) return std::nullopt;
+  std::vector<std::string> names;
+  auto trim = [](std::string v) {
+    const auto a = v.find_first_not_of(" \t"), b = v.find_last_not_of(" \t");
+    return a == std::string::npos ? std::string() : v.substr(a, b - a + 1);
+  };
+  if (pyb::isinstance<pyb::str>(memory)) {
+    const std::string text = memory.cast<std::string>();
+    if (!trim(text).empty())
+      for (std::size_t pos = 0;;) {
+        const std::size_t c = text.find(',', pos);
+        names.push_back(trim(text.substr(pos, c == std::string::npos ? std::string::npos : c - pos)));
+        if (c == std::string::npos) break;
+        pos = c + 1;
+      }
+  } else {
+    try {
+      for (auto item : pyb::iter(memory)) names.push_back(pyb::cast<std::string>(item));
+    } catch (const pyb::error_already_set&) {
+      throw pyb::type_error("memory must be None, a str of task names (comma-separated) or an iterable of them");
+    } catch (const pyb::cast_error&) {
+      throw pyb::type_error("memory must be None, a str of task names (comma-separated) or an iterable of them");
+    }
+  }
+  return sol.memory_label(names);
+}
+
+/// The stage holding memory state `label`'s value at t; none when the set
+/// already satisfies the spec (V = +inf there); ValueError when neither.
+std::optional<std::size_t> memory_stage(const Solution& sol, const std::string& label, double t) {
+  if (auto k = sol.memory_stage_at(label, t)) return k;
+  if (sol.memory_done(label)) return std::nullopt;
+  throw pyb::value_error(fmt::format("no value of memory state {} is stored at t = {:g} (a task it lacks can no "
+                                     "longer be achieved then, or one it holds not yet)",
+                                     label, t));
+}
+
+pyb::object values_at(const Solution& sol, const Points& pts, double t, const pyb::object& memory) {
   const PointRows r = rows_of(sol, pts);
+  const auto label = memory_label_of(sol, memory);
+  std::optional<std::size_t> stage;
+  if (label) stage = memory_stage(sol, *label, t);
   pyb::array_t<double> out(static_cast<pyb::ssize_t>(r.n));
   double* o = out.mutable_data();
-  for_rows(r, [&](std::size_t i, const std::vector<double>& x) { o[i] = sol.value(x, t); });
+  for_rows(r, [&](std::size_t i, const std::vector<double>& x) {
+    if (!label)
+      o[i] = sol.value(x, t);
+    else
+      o[i] = stage ? sol.stage_value(*stage, x, t) : std::numeric_limits<double>::infinity();
+  });
   if (r.single) return pyb::float_(o[0]);
   return out;
 }
@@ -85,9 +134,16 @@ pyb::object vectors_at(const Solution& sol, const Points& pts, std::size_t width
   return out;
 }
 
-/// The stored array to view: the answer's snapshot at `time`, or stage k's.
+std::size_t node_count(const Solution& sol) {
+  std::size_t n = 1;
+  for (const auto& a : sol.axes()) n *= a.nodes;
+  return n;
+}
+
+/// The stored array to view: the answer's snapshot at `time`, or stage k's
+/// (`path`: the Solution's file, for messages).
 const std::vector<double>& snapshot(const Solution& sol, const std::optional<std::variant<long, std::string>>& stage,
-                                    double time) {
+                                    double time, const std::string& path) {
   const auto& data = sol.data();
   auto times_text = [](const std::vector<double>& ts) {
     std::vector<std::string> s;
@@ -95,7 +151,11 @@ const std::vector<double>& snapshot(const Solution& sol, const std::optional<std
     return fmt::format("{}", fmt::join(s, ", "));
   };
   if (!stage) {
-    if (const auto* v = data.values_at(time)) return *v;
+    if (const auto* v = data.values_at(time)) {
+      if (v->size() != node_count(sol)) not_in_memory(fmt::format("the answer at t = {:g}", time), path);
+      return *v;
+    }
+    if (!stages_in_memory(sol)) not_in_memory(fmt::format("the answer at t = {:g}", time), path);
     throw pyb::value_error(fmt::format(
         "no stored snapshot of the answer at t = {:g} (stored: {}); value(points, t) interpolates between them", time,
         times_text(sol.times())));
@@ -123,7 +183,11 @@ const std::vector<double>& snapshot(const Solution& sol, const std::optional<std
   const auto& st = data.stages[k];
   std::vector<double> ts;
   for (const auto& s : st.snapshots) {
-    if (std::abs(s.time - time) <= 1e-9) return s.values;
+    if (std::abs(s.time - time) <= 1e-9) {
+      // hjc.load(path, with_stages=False) keeps the snapshot times, not their values
+      if (s.values.size() != node_count(sol)) not_in_memory(fmt::format("stage {} ({}) at t = {:g}", k, st.name, time), path);
+      return s.values;
+    }
     ts.push_back(s.time);
   }
   throw pyb::value_error(fmt::format("stage {} ({}) stores no snapshot at t = {:g} (stored: {})", k, st.name, time,
@@ -142,21 +206,54 @@ pyb::dict stats_dict(const SolveStats& s) {
 
 }  // namespace
 
+bool stages_in_memory(const Solution& sol) {
+  for (const auto& st : sol.data().stages)
+    for (const auto& s : st.snapshots)
+      if (s.values.size() != node_count(sol)) return false;
+  return true;
+}
+
+void not_in_memory(const std::string& what, const std::string& path) {
+  throw pyb::value_error(fmt::format(
+      "{} has no values in memory: this Solution holds V(., 0) only (hjc.load(path, with_stages=False), or a "
+      "compile that wrote its snapshots to the file as it went); {} reads them",
+      what, path.empty() ? std::string("hjc.load(path)") : fmt::format("hjc.load('{}')", path)));
+}
+
+std::string path_of(const pyb::handle& solution) {
+  if (pyb::hasattr(solution, "path") && pyb::isinstance<pyb::str>(solution.attr("path")))
+    return solution.attr("path").cast<std::string>();
+  return {};
+}
+
 void bind_solution(pyb::module_& m) {
   pyb::class_<Solution, std::shared_ptr<Solution>>(m, "Solution", pyb::dynamic_attr(),
                                                    "The value function V(x, t) of a compiled spec (hjc.compile, "
                                                    "hjc.load). Points are rows in the grid's axis order "
                                                    "(Solution.axes).")
-      .def("value", &values_at, pyb::arg("points"), pyb::arg("t") = 0.0,
+      .def("value", &values_at, pyb::arg("points"), pyb::arg("t") = 0.0, pyb::kw_only(),
+           pyb::arg("memory") = pyb::none(),
            "V at every row of an (n, d) array (a float for one (d,) point), at time t: t = 0 is the answer "
            "V(., 0); other times interpolate linearly between the stored snapshots. Multilinear in x; raises "
-           "hjc.OutsideGrid for a point outside the grid.")
+           "hjc.OutsideGrid for a point outside the grid.\n\n"
+           "memory (a conjunction of reach tasks, docs/memory.md; `hjc eval --memory`): the tasks already "
+           "achieved, as a list of task names or a comma-separated str ('' or [] is the empty set): V of that "
+           "memory state instead of the spec's value; +inf where that set already satisfies the spec. "
+           "ValueError for a name that is not a task, or a spec without a memory.")
       .def(
           "gradient",
-          [](const Solution& s, const Points& p, double t) {
-            return vectors_at(s, p, s.axes().size(), [&](const std::vector<double>& x) { return s.gradient(x, t); });
+          [](const Solution& s, const Points& p, double t, const pyb::object& memory) {
+            const auto label = memory_label_of(s, memory);
+            std::optional<std::size_t> stage;
+            if (label) stage = memory_stage(s, *label, t);
+            return vectors_at(s, p, s.axes().size(), [&](const std::vector<double>& x) -> Eigen::VectorXd {
+              if (!label) return s.gradient(x, t);
+              if (stage) return s.stage_gradient(*stage, x, t);
+              return Eigen::VectorXd::Zero(static_cast<Eigen::Index>(x.size()));
+            });
           },
-          pyb::arg("points"), pyb::arg("t") = 0.0, "grad_x V at every row: an (n, d) array.")
+          pyb::arg("points"), pyb::arg("t") = 0.0, pyb::kw_only(), pyb::arg("memory") = pyb::none(),
+          "grad_x V at every row: an (n, d) array (memory: as value()'s; zero where the set satisfies the spec).")
       .def(
           "control",
           [](const Solution& s, const Points& p, double t) {
@@ -181,8 +278,12 @@ void bind_solution(pyb::module_& m) {
                      (a.ndim() == 2 && static_cast<std::size_t>(a.shape(0)) == r.n &&
                       static_cast<std::size_t>(a.shape(1)) == w);
             };
-            if (!width_ok(u, dyn.nu)) throw pyb::value_error(fmt::format("u must be an (n, {}) array", dyn.nu));
-            if (!width_ok(d, dyn.nd)) throw pyb::value_error(fmt::format("d must be an (n, {}) array", dyn.nd));
+            if (!width_ok(u, dyn.nu))
+              throw pyb::value_error(fmt::format("u must be an ({}, {}) array (one row a point), not of shape {}",
+                                                 r.n, dyn.nu, shape_text(u)));
+            if (!width_ok(d, dyn.nd))
+              throw pyb::value_error(fmt::format("d must be an ({}, {}) array (one row a point), not of shape {}",
+                                                 r.n, dyn.nd, shape_text(d)));
             const double* up = u.data();
             const double* dp = d.data();
             std::size_t row = 0;
@@ -226,7 +327,7 @@ void bind_solution(pyb::module_& m) {
           "values",
           [](pyb::object self, const std::optional<std::variant<long, std::string>>& stage, double time) {
             const auto& sol = self.cast<const Solution&>();
-            const std::vector<double>& v = snapshot(sol, stage, time);
+            const std::vector<double>& v = snapshot(sol, stage, time, path_of(self));
             std::vector<pyb::ssize_t> shape, strides;
             for (const auto& a : sol.axes()) shape.push_back(static_cast<pyb::ssize_t>(a.nodes));
             strides.assign(shape.size(), static_cast<pyb::ssize_t>(sizeof(double)));
@@ -300,7 +401,8 @@ void bind_solution(pyb::module_& m) {
         return o;
       },
       pyb::arg("path"), pyb::arg("with_stages") = true,
-      "Reads a .h5 value file (hjc compile's, Solution.save's). with_stages=False reads V(., 0) only.");
+      "Reads a .h5 value file (hjc compile's, Solution.save's). with_stages=False reads V(., 0) only "
+      "(faster for a large file): values(stage=...) and V at other times then raise ValueError.");
 }
 
 }  // namespace hjc::py
