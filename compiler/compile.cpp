@@ -140,7 +140,7 @@ std::vector<Diagnostic> warnings_of(const Compiled& c) {
 void preflight_pass(const Compiled& c) {
   std::vector<Diagnostic> errors;
   if (auto d = step_refusal(c.model, c.plan, c.settings)) errors.push_back(std::move(*d));
-  if (errors.empty() && !memory_shortfall(c.plan, c.settings, 0, /*streamed=*/true))  // the least it may need
+  if (errors.empty() && !memory_shortfall(c.plan, c.settings, 0, /*streamed=*/true, &c.model))  // the least it may need
     if (auto d = predicate_refusal(c.model, c.plan, c.settings)) errors.push_back(std::move(*d));
   if (!errors.empty()) throw DiagnosticError(std::move(errors), c.model.source);
 }

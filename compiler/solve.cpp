@@ -305,7 +305,7 @@ Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& set
     domain->comm->max(std::span<double>(&most, 1));
     part_nodes = static_cast<std::size_t>(most);
   }
-  if (auto why = memory_shortfall(plan, settings, part_nodes, !options.output_file.empty())) {
+  if (auto why = memory_shortfall(plan, settings, part_nodes, !options.output_file.empty(), &model)) {
     SolveFailure f(*why);
     f.memory = true;
     throw f;

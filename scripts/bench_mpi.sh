@@ -59,7 +59,7 @@ import itertools, sys
 r = sys.argv[1]
 scale = {"k": 1e3, "M": 1e6, "G": 1e9}
 per_core = float(r[:-1]) * scale[r[-1]] / 2
-B_NODE = 140          # bytes per node a double solve holds today (docs/scale.md)
+B_NODE = 64           # bytes per node a double solve holds (peak RSS: 56 on the warehouse at 61x31x61x31; docs/scale.md)
 RANKS, CORES, MEM = 64, 32, 128 * 2**30
 
 def splits(ranks, d):

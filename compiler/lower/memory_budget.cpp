@@ -13,8 +13,33 @@
 
 namespace hjc {
 
+namespace {
+
+/// The coefficient fields of the unit with the most, in arrays of doubles
+/// (a float solver's float copy adds half an array each); 0 when the plan
+/// cannot be lowered (the solve then says why).
+long double coefficient_arrays(const Model& model, const Plan& plan, const ResolvedSettings& settings) {
+  try {
+    const LoweredPlan lowered = lower(model, plan, {settings.axes, settings.output_times, settings.output_every});
+    const long double each = settings.solver.precision == rt::Precision::float32 ? 1.5L : 1.0L;
+    long double most = 0;
+    for (const auto& unit : lowered.units) {
+      long double arrays = 0;
+      for (const auto& d : unit.dynamics)
+        for (const auto* v : {&d.f0, &d.G, &d.D})
+          for (const auto& c : *v) arrays += c.kind == LoweredSource::Kind::constant ? 0 : each;
+      most = std::max(most, arrays);
+    }
+    return most;
+  } catch (const std::exception&) {
+    return 0;
+  }
+}
+
+}  // namespace
+
 std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings, std::size_t part_nodes,
-                                   bool streamed) {
+                                   bool streamed, const Model* model) {
   // In long double: a 6-D grid of large axes must not overflow before we refuse it.
   long double nodes = 1;
   for (const auto& a : settings.axes) nodes *= static_cast<long double>(a.nodes);
@@ -45,7 +70,8 @@ std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& set
   // the bytes in single); the tubes and the kept arrays stay double.
   const long double value_ratio = settings.solver.precision == rt::Precision::float32 ? 0.5L : 1.0L;
   const long double working = static_cast<long double>(group) * ((2 + settings.solver.rk_order) * value_ratio + 2);
-  const long double total = bytes_per_array * (kept + working);
+  const long double coefficients = model ? coefficient_arrays(*model, plan, settings) : 0.0L;
+  const long double total = bytes_per_array * (kept + working + coefficients);
   if (total > static_cast<long double>(std::numeric_limits<std::uint64_t>::max()))
     return std::numeric_limits<std::uint64_t>::max();
   return static_cast<std::uint64_t>(total);
@@ -54,8 +80,8 @@ std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& set
 std::uint64_t memory_limit(std::uint64_t max_memory_bytes) { return rt::memory_limit(max_memory_bytes); }
 
 std::optional<std::string> memory_shortfall(const Plan& plan, const ResolvedSettings& settings,
-                                            std::size_t part_nodes, bool streamed) {
-  const std::uint64_t need = estimate_solve_bytes(plan, settings, part_nodes, streamed);
+                                            std::size_t part_nodes, bool streamed, const Model* model) {
+  const std::uint64_t need = estimate_solve_bytes(plan, settings, part_nodes, streamed, model);
   const std::uint64_t limit = memory_limit(settings.solver.max_memory_bytes);
   if (!limit || need <= limit) return std::nullopt;
   std::vector<std::string> dims;
@@ -77,7 +103,7 @@ std::optional<std::string> memory_shortfall(const Plan& plan, const ResolvedSett
 
 std::optional<Diagnostic> memory_warning(const Model& model, const Plan& plan) {
   // as `hjc compile` solves it: the snapshots streamed to the file
-  auto why = memory_shortfall(plan, resolve_settings(model, plan.spec, SolveOptions{.threads = 1}), 0, true);
+  auto why = memory_shortfall(plan, resolve_settings(model, plan.spec, SolveOptions{.threads = 1}), 0, true, &model);
   if (!why) return std::nullopt;
   Diagnostic d;
   d.severity = Severity::warning;

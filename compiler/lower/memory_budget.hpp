@@ -23,8 +23,12 @@ struct ResolvedSettings;
 /// in a distributed solve (the estimate is then per rank); 0: the whole grid.
 /// `streamed`: the snapshots are written to the file as they are computed
 /// (SolveOptions::output_file), so only each stage's V(., t0) is kept.
+/// `model`: also the dynamics' coefficient fields of the unit that has the
+/// most (in single precision with their float copies), from the lowered
+/// plan: a 6-D model with state- or angle-dependent coefficients holds
+/// several grid arrays of them.
 std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings, std::size_t part_nodes = 0,
-                                   bool streamed = false);
+                                   bool streamed = false, const Model* model = nullptr);
 
 /// The limit a solve runs under: `max_memory_bytes`, else the machine's
 /// physical memory (0: unknown, no limit).
@@ -34,7 +38,8 @@ std::uint64_t memory_limit(std::uint64_t max_memory_bytes);
 /// machine's memory (15.6 GiB)" when the solve needs more than the limit;
 /// nullopt when it fits.
 std::optional<std::string> memory_shortfall(const Plan& plan, const ResolvedSettings& settings,
-                                            std::size_t part_nodes = 0, bool streamed = false);
+                                            std::size_t part_nodes = 0, bool streamed = false,
+                                            const Model* model = nullptr);
 
 /// memory_shortfall() of the spec's own settings (its `solve` blocks, the
 /// declared grid) as a warning at the state block, for `hjc check` / `plan`.

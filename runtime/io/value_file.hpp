@@ -39,7 +39,7 @@
 //   /stages/<i>/values     float64 or float32 [m_i, n_0, ..., n_{d-1}]
 //
 // The value arrays (/value, /stages/<i>/values) are chunked, one chunk a
-// snapshot (cut along axis 0 above 8 MiB), with HDF5's standard shuffle and
+// snapshot (cut along axis 0 above 256 KiB), with HDF5's standard shuffle and
 // deflate filters: any HDF5 reader (h5py, MATLAB) reads them without plugins.
 // With store_precision "single" they hold float32; readers here convert to
 // double.

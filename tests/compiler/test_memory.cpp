@@ -2,6 +2,7 @@
 // conjunctions of reach tasks as 2^k value functions in one lockstep group,
 // and what the plan, the memory estimate and the refusals say about them.
 #include "compiler/solve.hpp"
+#include "compiler/lower/lower.hpp"
 #include "compiler/lower/memory_budget.hpp"
 #include "compiler/lower/solve_plan.hpp"
 #include "helpers.hpp"
@@ -102,6 +103,32 @@ TEST(Memory, EstimateCountsEveryMemoryState) {
         << *why;
     EXPECT_THROW(solve(m, pl, rs, SolveOptions{}), SolveFailure);
   }
+}
+
+// With the model, the estimate also counts the dynamics' coefficient
+// fields (a coefficient that depends on the state is a grid array; a float
+// solver keeps a float copy of each), and a streamed solve keeps no snapshot.
+TEST(Memory, EstimateCountsCoefficientFieldsAndStreamedSnapshots) {
+  Model m = model_of(R"(
+system s {
+  state { x in [-2, 2] nodes 101 }
+  control u in [-1, 1]
+  dynamics { x' = cos(x) * u + 0.5 * sin(x) }
+}
+pred p = 1 - abs(x)
+spec a = F[0,1] p
+)");
+  Plan pl = plan(m, "a");
+  ResolvedSettings rs = resolve_settings(m, "a", SolveOptions{.threads = 1});
+  const std::uint64_t arr = 101 * 8;
+  const std::uint64_t plain = estimate_solve_bytes(pl, rs);
+  EXPECT_EQ(estimate_solve_bytes(pl, rs, 0, false, &m), plain + 2 * arr);  // G = cos(x), f0 = 0.5 sin(x)
+  ResolvedSettings single = rs;
+  single.solver.precision = rt::Precision::float32;
+  EXPECT_EQ(estimate_solve_bytes(pl, single, 0, false, &m), estimate_solve_bytes(pl, single) + 3 * arr);
+  // streamed: of the 41 default snapshots only V(., t0) is kept, besides V(., 0)
+  ASSERT_EQ(snapshot_times(0, 1, false, {}, rs.output_every).size(), 41u);
+  EXPECT_EQ(estimate_solve_bytes(pl, rs, 0, true), plain - 40 * arr);
 }
 
 }  // namespace

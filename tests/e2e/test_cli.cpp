@@ -10,6 +10,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
+#include <fstream>
+
+#include <optional>
+
 #include <csignal>
 #include <chrono>
 #include <thread>
@@ -250,32 +256,67 @@ TEST(CliCompile, NumericalFailureLeavesNoFile) {
     EXPECT_EQ(e.path().filename().string().find(".bad.h5.tmp"), std::string::npos) << e.path();
 }
 
-TEST(CliCompile, CtrlCStopsCleanlyAndLeavesNoFile) {
-  auto dir = scratch_dir("sigint");
+namespace {
+
+/// Starts a compile of the drone at 601^2 on one thread (several seconds
+/// even on a fast machine, so that `sig` arrives mid-solve, while the file
+/// is being written), sends `sig` after a second and, when `kill_after` is
+/// set, SIGKILL that long after it. Returns the wait status; `dir` holds
+/// an older drone.h5 to keep.
+int compile_and_signal(const fs::path& dir, int sig, std::optional<std::chrono::milliseconds> kill_after = {}) {
   const auto out = dir / "drone.h5";
+  { std::ofstream(out) << "an older file"; }
   pid_t pid = fork();
-  ASSERT_GE(pid, 0);
+  if (pid < 0) return -1;
   if (pid == 0) {
     std::freopen((dir / "stderr.txt").c_str(), "w", stderr);
     std::freopen((dir / "stdout.txt").c_str(), "w", stdout);
-    // 601^2 nodes on one thread: several seconds even on a fast machine, so the
-    // signal arrives mid-solve.
     execl(HJC_EXE, HJC_EXE, "compile", spec_path("drone.stl").c_str(), "--nodes", "601", "--threads", "1", "-o",
           out.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   const auto sent = std::chrono::steady_clock::now();
-  kill(pid, SIGINT);
+  kill(pid, sig);
+  if (kill_after) {
+    std::this_thread::sleep_for(*kill_after);
+    kill(pid, SIGKILL);
+  }
   int status = 0;
   waitpid(pid, &status, 0);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count(), 5.0);
-  ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal instead of stopping cleanly";
-  EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(dir / "stderr.txt");
-  EXPECT_NE(slurp(dir / "stderr.txt").find("interrupted"), std::string::npos) << slurp(dir / "stderr.txt");
-  EXPECT_FALSE(fs::exists(out));
+  return status;
+}
+
+void expect_only_the_older_file(const fs::path& dir) {
+  EXPECT_EQ(slurp(dir / "drone.h5"), "an older file");
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+}  // namespace
+
+// Ctrl-C, and what `timeout`, batch schedulers and a closing terminal send,
+// stop the solve between steps: exit 130, "interrupted", no file.
+TEST(CliCompile, CtrlCTermAndHupStopCleanlyAndLeaveNoFile) {
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    SCOPED_TRACE(strsignal(sig));
+    auto dir = scratch_dir(std::string("signal_") + std::to_string(sig));
+    const int status = compile_and_signal(dir, sig);
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal instead of stopping cleanly";
+    EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(dir / "stderr.txt");
+    EXPECT_NE(slurp(dir / "stderr.txt").find("interrupted"), std::string::npos) << slurp(dir / "stderr.txt");
+    expect_only_the_older_file(dir);
+  }
+}
+
+// mpirun ends a job whose rank died with SIGTERM and then SIGKILL: the file
+// being written must already be gone when the SIGKILL comes.
+TEST(CliCompile, TermThenKillLeavesNoTemporaryFile) {
+  auto dir = scratch_dir("term_kill");
+  const int status = compile_and_signal(dir, SIGTERM, std::chrono::milliseconds(100));
+  EXPECT_TRUE(WIFSIGNALED(status) || WIFEXITED(status));
+  expect_only_the_older_file(dir);
 }
 
 // The drone example at a coarse grid: `hjc eval` agrees with the library.
