@@ -1,5 +1,8 @@
 #include "behaviour/trace.hpp"
 
+#include "runtime/io/output_target.hpp"
+#include "runtime/io/pending_files.hpp"
+
 #include <fmt/format.h>
 
 #include <cerrno>
@@ -135,13 +138,14 @@ std::string to_csv(const Trace& trace) {
 
 void write_text_file_atomically(const std::string& path, const std::string& text) {
   namespace fs = std::filesystem;
-  const fs::path target(path);
+  const fs::path target(rt::output_target(path, /*force=*/true));  // never a device or a folder; through a link
   if (target.filename().empty()) throw std::runtime_error(fmt::format("{}: not a file name", path));
   fs::path dir = target.parent_path();
   if (dir.empty()) dir = ".";
-  const fs::path tmp = dir / fmt::format(".{}.tmp-{}", target.filename().string(), ::getpid());
+  const fs::path tmp = rt::temporary_name(target);
   std::FILE* f = std::fopen(tmp.c_str(), "wbx");
   if (!f) throw std::runtime_error(fmt::format("{}: cannot write in {}: {}", path, dir.string(), std::strerror(errno)));
+  const rt::PendingFile pending(tmp.string());  // a signal removes it (rt::remove_pending_files)
   bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
   int err = ok ? 0 : errno;
   if (std::fflush(f) != 0 && ok) ok = false, err = errno;

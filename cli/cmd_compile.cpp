@@ -49,6 +49,7 @@ struct CompileArgs {
   std::string store_precision;
   std::string precision;
   bool quiet = false;
+  bool force = false;
   std::string ranks_per_axis;
   static constexpr const char* name = "compile";
   static constexpr const char* description = "Compile a spec into its value function (.h5)";
@@ -208,6 +209,7 @@ CompileRequest request_from(const CompileArgs& args) {
   r.spec_file = args.file;
   r.spec = args.spec;
   r.output = args.output;
+  r.force = args.force;
   r.solve.threads = args.threads;
   if (!args.scheme.empty()) r.solve.scheme = rt::parse_scheme(args.scheme);
   if (args.rk != 0) r.solve.rk_order = args.rk;
@@ -325,7 +327,9 @@ void add_compile_command(CLI::App& app, ExitCode& code) {
   auto [cmd, args] = add_command(app, code, run_compile);
   add_spec_file(*cmd, args->file);
   add_spec_choice(*cmd, args->spec);
-  cmd->add_option("-o,--output", args->output, "Output file (default: the spec's `output` file, else next to the spec: drone.stl -> drone.h5)");
+  cmd->add_option("-o,--output", args->output, "Output file (default: the spec's `output` file, else next to the spec: drone.stl -> drone.h5)")
+      ->check(non_empty_path());
+  cmd->add_flag("--force", args->force, "Replace a read-only file at the output path (a device or a folder never is)");
   cmd->add_option("--threads", args->threads, "Worker threads (default: the spec's `threads`, else all cores; results do not depend on it)");
   cmd->add_option("--scheme", args->scheme, "Spatial scheme")->check(CLI::IsMember(scheme_choices(/*best_first=*/true)));
   cmd->add_option("--rk", args->rk, "TVD Runge-Kutta order")->check(CLI::IsMember({1, 2, 3}));

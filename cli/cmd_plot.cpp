@@ -27,6 +27,7 @@ struct PlotArgs {
   std::string overlay;
   std::string size = "800x640";
   std::string output;
+  bool force = false;
   static constexpr const char* name = "plot";
   static constexpr const char* description =
       "Draw a compiled value function (.h5): a 2-D slice or a 1-D line, as PNG/SVG/PDF";
@@ -43,6 +44,7 @@ int run_plot(const PlotArgs& args) {
   return run_guarded("plot", [&] {
     plot::Options o;
     o.output = args.output;
+    o.force = args.force;
     o.slice = as_usage<std::invalid_argument>([&] {
       Assignments slice;
       for (const auto& item : args.slice) parse_assignments(item, "--slice", slice);
@@ -68,7 +70,8 @@ void add_plot_command(CLI::App& app, ExitCode& code) {
   add_repeated(*cmd, "--trace", args->traces, "A trace CSV to draw on top (repeatable)");
   cmd->add_option("--overlay", args->overlay, "Another .h5 on the same axes: its V = 0 is drawn dashed");
   cmd->add_option("--size", args->size, "Picture size WIDTHxHEIGHT in pixels (PDF: points; default 800x640)");
-  cmd->add_option("-o,--output", args->output, "The picture: .png, .svg or .pdf")->required();
+  cmd->add_option("-o,--output", args->output, "The picture: .png, .svg or .pdf")->required()->check(non_empty_path());
+  cmd->add_flag("--force", args->force, "Replace a read-only file at -o (a device or a folder never is)");
 }
 
 }  // namespace hjc::cli

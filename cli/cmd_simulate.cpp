@@ -7,6 +7,7 @@
 #include "cli/command.hpp"
 #include "cli/point_args.hpp"
 #include "compiler/solution.hpp"
+#include "runtime/io/output_target.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -28,6 +29,7 @@ struct SimulateArgs {
   std::string disturbance = "worst";
   std::string dt;
   std::string output;
+  bool force = false;
   bool json = false;
   static constexpr const char* name = "simulate";
   static constexpr const char* description = "Simulate the closed loop of a compiled spec (.h5) and monitor the spec";
@@ -79,6 +81,8 @@ int run_simulate(const SimulateArgs& args) {
       }
       return start;
     });
+    // where the trace goes, checked before simulating (a device or a folder is never replaced)
+    const std::string trace_out = args.output.empty() ? std::string() : rt::output_target(args.output, args.force);
     Solution sol = Solution::load(args.file);
     opts.disturbance = DisturbancePolicy::parse(args.disturbance);
     check_state_names(from, sol.axis_names());
@@ -86,7 +90,7 @@ int run_simulate(const SimulateArgs& args) {
     PlanController controller(sol);
     Simulation sim = simulate(controller, x0, opts);
     const double rob = robustness(sol.model(), sol.spec_name(), sim.trace);
-    if (!args.output.empty()) write_trace_csv(args.output, sim.trace);
+    if (!trace_out.empty()) write_trace_csv(trace_out, sim.trace);
     if (args.json)
       print_json(args, sol, opts, sim, rob);
     else
@@ -105,7 +109,9 @@ void add_simulate_command(CLI::App& app, ExitCode& code) {
                   "worst (default), zero, random[:SEED] (uniform in D, held for each step) or FILE.csv (columns t, "
                   "d[0], ...)");
   cmd->add_option("--dt", args->dt, "The step (default: the grid's CFL step)");
-  cmd->add_option("-o,--output", args->output, "Write the trace CSV here (t, states, u[i], d[k], V, stage)");
+  cmd->add_option("-o,--output", args->output, "Write the trace CSV here (t, states, u[i], d[k], V, stage)")
+      ->check(non_empty_path());
+  cmd->add_flag("--force", args->force, "Replace a read-only file at -o (a device or a folder never is)");
   cmd->add_flag("--json", args->json, "Print one JSON object (robustness, satisfied, value_at_start, samples, trace)");
 }
 

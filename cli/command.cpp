@@ -158,7 +158,17 @@ extern "C" void on_stop_signal(int sig) {
   std::signal(sig, SIG_DFL);
 }
 
+extern "C" void on_fatal_signal(int sig) {
+  hjc::rt::remove_pending_files();
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
 }  // namespace
+
+void remove_temporaries_on_signals() {
+  for (int sig : kStopSignals) std::signal(sig, on_fatal_signal);
+}
 
 SigintFlag::SigintFlag() {
   g_interrupted.store(false);
@@ -170,6 +180,12 @@ SigintFlag::~SigintFlag() {
 }
 
 bool SigintFlag::interrupted() { return g_interrupted.load(); }
+
+CLI::Validator non_empty_path() {
+  return CLI::Validator(
+      [](std::string& path) { return path.empty() ? std::string("an empty path names no file") : std::string(); },
+      "PATH");
+}
 
 void add_value_file(CLI::App& cmd, std::string& file) {
   cmd.add_option("file", file, "Value-function file written by `hjc compile`")->required();

@@ -160,6 +160,12 @@ Model checked_model(const ParseResult& parsed);
 /// steps (interrupted()), a second kills at once (the default handler).
 /// Made: the flag is cleared and the handler installed; gone: the previous
 /// handler is back (the flag keeps its value).
+/// For the whole run: SIGINT, SIGTERM and SIGHUP remove the temporary file
+/// being written (a value file, a picture, a trace: rt::remove_pending_files)
+/// and then end the process as the signal would. A SigintFlag, while it
+/// lives, stops the work between steps instead.
+void remove_temporaries_on_signals();
+
 class SigintFlag {
  public:
   SigintFlag();
@@ -176,6 +182,9 @@ class SigintFlag {
 };
 
 // --- options registered by several commands with the same words ----------
+
+/// Refuses an empty path (`-o ""` would otherwise mean the default).
+CLI::Validator non_empty_path();
 
 /// The positional spec file (`name`: "file", "spec_file"; required).
 void add_spec_file(CLI::App& cmd, std::string& file, const char* name = "file");

@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   // (EFBIG: "File too large", as a full disk), not a signal that kills the
   // process and leaves its temporary file.
   std::signal(SIGXFSZ, SIG_IGN);
+  hjc::cli::remove_temporaries_on_signals();  // a killed plot or simulate leaves no temporary file
   hjc::cli::launch(&argc, &argv);  // a rank of mpirun, or one process
   CLI::App app{"hjc: compile timed STL specifications into Hamilton-Jacobi reachability value functions"};
   app.name("hjc");

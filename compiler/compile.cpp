@@ -7,6 +7,7 @@
 #include "grammar/parse.hpp"
 #include "runtime/communicator.hpp"
 #include "runtime/interpolate.hpp"
+#include "runtime/io/output_target.hpp"
 
 #include <fmt/format.h>
 
@@ -165,7 +166,10 @@ Compiled compile(const CompileRequest& request) {
   preflight_pass(c);
   c.warnings = warnings_of(c);
   c.output_path = output_path(request.spec_file, c.settings.output_path, request.output);
-  if (request.write_file) check_writable(c.output_path, request.spec_file);
+  if (request.write_file) {
+    c.output_path = rt::output_target(c.output_path, request.force);  // throws std::invalid_argument
+    check_writable(c.output_path, request.spec_file);
+  }
   if (request.before_solve) request.before_solve(c);
   SolveOptions options = request.solve;
   if (request.write_file) options.output_file = c.output_path;  // the snapshots streamed, none kept

@@ -31,6 +31,9 @@ struct CompileRequest {
   /// the file would have gone; summary.file_bytes is 0). For callers that
   /// keep the Solution in memory and save() it themselves, or not at all.
   bool write_file = true;
+  /// Replace a read-only file at the output path (rt::output_target: a
+  /// device or a folder is never replaced; a link is written through).
+  bool force = false;
   PlanOptions plan{};
   SolveOptions solve{};      // settings over the spec's `solve` blocks, progress, stop
   /// Called once, before solving, with all but the solution and the summary

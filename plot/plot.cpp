@@ -1,6 +1,9 @@
 // plot(): load, check, draw into a temporary file next to the output, rename.
 #include "plot/plot.hpp"
 
+#include "runtime/io/output_target.hpp"
+#include "runtime/io/pending_files.hpp"
+
 #include <fmt/format.h>
 
 #include <cerrno>
@@ -69,10 +72,15 @@ std::vector<std::string> plot(const std::string& file, const Options& o) {
 
   // The output directory must take a file before anything is drawn (PLplot
   // itself would only complain on stderr, or end the process).
-  const fs::path target(o.output);
+  fs::path target;
+  try {
+    target = rt::output_target(o.output, o.force);  // not a device or a folder; through a link
+  } catch (const rt::OutputTargetError& e) {
+    throw PlotError(fmt::format("-o {}", e.what()), true);
+  }
   fs::path dir = target.parent_path();
   if (dir.empty()) dir = ".";
-  TempFile tmp{dir / fmt::format(".{}.tmp-{}", target.filename().string(), ::getpid())};
+  TempFile tmp{rt::temporary_name(target)};
   {
     const int fd = ::open(tmp.path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     if (fd < 0) {
@@ -82,6 +90,7 @@ std::vector<std::string> plot(const std::string& file, const Options& o) {
     }
     ::close(fd);
   }
+  const rt::PendingFile pending(tmp.path.string());  // a signal removes it (rt::remove_pending_files)
 
   Figure fig = make_figure(sol, file, o);
   render(fig, tmp.path.string(), *format, o.width, o.height);

@@ -44,6 +44,7 @@ class PlotError : public std::runtime_error {
 
 struct Options {
   std::string output;                                  // .png, .svg or .pdf
+  bool force = false;                                  // replace a read-only file there (rt::output_target)
   std::vector<std::pair<std::string, double>> slice;   // fixed axes (state name, coordinate)
   double time = 0.0;                                   // V(., t): stored, or linear in t between snapshots
   std::vector<std::string> traces;                     // trace CSV paths

@@ -18,6 +18,7 @@ add_library(hjc_runtime
   io/value_file_read.cpp
   io/value_file_stream.cpp
   io/pending_files.cpp
+  io/output_target.cpp
   io/value_file_write.cpp
   memory.cpp
   parallel.cpp

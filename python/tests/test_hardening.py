@@ -105,3 +105,28 @@ def test_nul_bytes_in_behaviour_paths(drone, scratch):
         hjc.monitor(SPECS / "drone.stl", str(scratch / "run.csv") + "\0x")
     with pytest.raises(ValueError, match="null byte"):
         hjc.simulate(sol, [3.0, 3.0], disturbance=str(scratch / "run.csv") + "\0.csv")
+
+
+def test_two_threads_compiling_to_one_file_both_succeed(tmp_path):
+    # each compile writes under its own temporary name (.drone.h5.tmp-PID-N)
+    # and HDF5, which is not thread-safe, is used by one thread at a time
+    import threading
+    out = tmp_path / "drone.h5"
+    errors, sols = [], []
+
+    def work():
+        try:
+            sols.append(hjc.compile(SPECS / "drone.stl", output=out, nodes=31, threads=1, quiet=True))
+        except Exception as e:  # noqa: BLE001 - the test reports any failure
+            errors.append(repr(e))
+
+    threads = [threading.Thread(target=work) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    assert len(sols) == 2
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["drone.h5"]
+    back = hjc.load(out)
+    assert back.value([3.0, 3.0]) == sols[0].value([3.0, 3.0])

@@ -4,6 +4,11 @@
 
 namespace hjc::rt::h5 {
 
+std::recursive_mutex& hdf5_mutex() {
+  static std::recursive_mutex m;
+  return m;
+}
+
 std::string hdf5_detail() {
   std::string msg;
   H5Ewalk2(

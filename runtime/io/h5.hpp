@@ -10,6 +10,7 @@
 #include <fmt/core.h>
 
 #include <cstdint>
+#include <mutex>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -55,10 +56,17 @@ class H5Id {
   herr_t (*close_)(hid_t) = nullptr;
 };
 
-/// Turns HDF5's automatic error printing off for the scope (hjc reports its own).
+/// The lock every use of HDF5 in hjc holds: Debian's HDF5 (the parallel
+/// flavour always) is built without thread safety, and two threads (two
+/// compiles from Python, say) calling it at once fail or crash.
+std::recursive_mutex& hdf5_mutex();
+
+/// For the scope: HDF5 to this thread alone (hdf5_mutex), and its automatic
+/// error printing off (hjc reports its own). Every entry point of the value
+/// files' code holds one while it calls HDF5 (handles are closed within it).
 class QuietHdf5 {
  public:
-  QuietHdf5() {
+  QuietHdf5() : lock_(hdf5_mutex()) {
     H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   }
@@ -67,6 +75,7 @@ class QuietHdf5 {
   QuietHdf5& operator=(const QuietHdf5&) = delete;
 
  private:
+  std::lock_guard<std::recursive_mutex> lock_;
   H5E_auto2_t func_ = nullptr;
   void* data_ = nullptr;
 };

@@ -2,6 +2,8 @@
 // name and a state that a handler reads without locks.
 #include "runtime/io/pending_files.hpp"
 
+#include <fmt/core.h>
+
 #include <atomic>
 #include <cstring>
 #include <unistd.h>
@@ -22,7 +24,15 @@ Slot g_slots[kMaxPendingFiles];
 
 static_assert(std::atomic<int>::is_always_lock_free, "a signal handler reads the slots' states");
 
+std::atomic<unsigned long> g_temporary_names{0};
+
 }  // namespace
+
+std::filesystem::path temporary_name(const std::filesystem::path& target) {
+  std::filesystem::path dir = target.parent_path();
+  if (dir.empty()) dir = ".";
+  return dir / fmt::format(".{}.tmp-{}-{}", target.filename().string(), ::getpid(), g_temporary_names.fetch_add(1));
+}
 
 void register_pending_file(const std::string& path) noexcept {
   if (path.empty() || path.size() >= kPathBytes) return;

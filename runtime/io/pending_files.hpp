@@ -4,11 +4,19 @@
 // runs, and a process stopped by SIGTERM (a batch scheduler, `timeout`,
 // mpirun ending a job whose rank died) or SIGINT must not leave it behind.
 // remove_pending_files() is async-signal-safe: it only calls unlink() on
-// names kept in fixed buffers.
+// names kept in fixed buffers. temporary_name() gives every writer its own
+// name.
 
+#include <filesystem>
 #include <string>
 
 namespace hjc::rt {
+
+/// The name a file is written under before it is renamed over `target`:
+/// `.NAME.tmp-PID-N` in the same folder, N counting this process's
+/// temporary names, so that two threads writing the same target never
+/// share one (the file is still created with O_EXCL).
+std::filesystem::path temporary_name(const std::filesystem::path& target);
 
 /// Notes `path` as a file being written (at most kMaxPendingFiles at once;
 /// beyond that it is not noted, and a signal leaves it).
@@ -20,5 +28,18 @@ void unregister_pending_file(const std::string& path) noexcept;
 void remove_pending_files() noexcept;
 
 inline constexpr int kMaxPendingFiles = 8;
+
+/// register_pending_file for a scope: noted when made, forgotten when
+/// destroyed (the writer has renamed or removed the file by then).
+class PendingFile {
+ public:
+  explicit PendingFile(std::string path) : path_(std::move(path)) { register_pending_file(path_); }
+  ~PendingFile() { unregister_pending_file(path_); }
+  PendingFile(const PendingFile&) = delete;
+  PendingFile& operator=(const PendingFile&) = delete;
+
+ private:
+  std::string path_;
+};
 
 }  // namespace hjc::rt

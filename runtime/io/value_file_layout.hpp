@@ -6,6 +6,7 @@
 // and stages through write_file_contents; only the value arrays differ.
 
 #include "runtime/io/h5.hpp"
+#include "runtime/io/pending_files.hpp"  // temporary_name
 #include "runtime/io/value_file.hpp"
 
 #include <cstdint>
@@ -33,8 +34,6 @@ std::uint64_t file_size_bound(const ValueFile& vf);
 /// default driver, the disk space for file_size_bound(vf) reserved first
 /// (std::system_error when the disk or a file size limit refuses it).
 h5::H5Id create_reserved(const h5::Context& cx, const std::string& name, int fd, const ValueFile& vf);
-/// The temporary name a file is written under before it is renamed to `target`.
-std::filesystem::path temporary_name(const std::filesystem::path& target);
 
 /// What a ValueFileStream writes through: the file's layout is written
 /// when the Impl is made; `write` stores value arrays into it (stage npos:

@@ -2,6 +2,7 @@
 // written, and the writer behind them (one process, or every rank of a
 // distributed solve).
 #include "runtime/io/value_file.hpp"
+#include "runtime/io/output_target.hpp"
 #include "runtime/io/value_file_layout.hpp"
 
 #include <fmt/core.h>
@@ -14,6 +15,12 @@ namespace hjc::rt {
 
 ValueFileStream::ValueFileStream(const std::string& path, const ValueFile& skeleton) : path_(path) {
   validate_axes(path, skeleton);
+  std::string target;
+  try {
+    target = output_target(path, /*force=*/true);  // never a device or a folder; through a link to its file
+  } catch (const OutputTargetError& e) {
+    throw ValueFileError(fmt::format("{}; not written", e.what()));
+  }
   for (const auto& st : skeleton.stages) {
     std::vector<double> ts;
     for (const auto& sn : st.snapshots) ts.push_back(sn.time);
@@ -24,12 +31,12 @@ ValueFileStream::ValueFileStream(const std::string& path, const ValueFile& skele
   }
   if (skeleton.piece) {
 #ifdef HJC_WITH_MPI
-    impl_ = open_parallel_stream(path, skeleton);
+    impl_ = open_parallel_stream(target, skeleton);
 #else
     throw ValueFileError(fmt::format("{}: not written: a distributed solve's piece needs hjc built with MPI", path));
 #endif
   } else {
-    impl_ = open_serial_stream(path, skeleton);
+    impl_ = open_serial_stream(target, skeleton);
   }
 }
 

@@ -283,11 +283,6 @@ H5Id create_reserved(const Context& cx, const std::string& name, int fd, const V
   return f;
 }
 
-std::filesystem::path temporary_name(const std::filesystem::path& target) {
-  std::filesystem::path dir = target.parent_path();
-  if (dir.empty()) dir = ".";
-  return dir / fmt::format(".{}.tmp-{}", target.filename().string(), ::getpid());
-}
 
 namespace {
 

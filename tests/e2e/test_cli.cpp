@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <cstring>
 
 #include <fstream>
@@ -187,6 +189,64 @@ TEST(CliCompile, SeveralSpecsNeedSpec) {
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("--spec"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "x.h5"));
+}
+
+// `-o ""` names no file; it must not mean the default path next to the spec.
+TEST(CliCompile, AnEmptyOutputPathIsRefused) {
+  auto dir = scratch_dir("empty_output");
+  fs::copy_file(spec_path("line.stl"), dir / "line.stl");
+  auto r = run_hjc("compile '" + (dir / "line.stl").string() + "' --spec gra -o ''", dir);
+  EXPECT_NE(r.rc, 0);
+  EXPECT_NE(r.err.find("hjc compile: error: --output: an empty path names no file"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "line.h5"));
+  r = run_hjc("simulate '" + (dir / "line.h5").string() + "' --from x=0 -o ''", dir);
+  EXPECT_NE(r.err.find("--output: an empty path names no file"), std::string::npos) << r.err;
+}
+
+// What sits at the output path (runtime/io/output_target.hpp): a device,
+// a FIFO or a folder is never replaced; a read-only file only with
+// --force; a symbolic link is written through and stays a link.
+TEST(CliCompile, TheOutputPathsOccupantIsRespected) {
+  auto dir = scratch_dir("output_target");
+  const std::string spec = "'" + spec_path("line.stl") + "' --spec gra --threads 1";
+  // a device
+  auto r = run_hjc("compile " + spec + " -o /dev/null", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("/dev/null is a character device: it is not replaced"), std::string::npos) << r.err;
+  struct stat st {};
+  ASSERT_EQ(::stat("/dev/null", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
+  // a FIFO (a reader would block on it) and a folder, for plot and simulate too
+  const auto fifo = dir / "pipe.png";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  r = run_hjc("compile " + spec + " -o '" + (dir / "v.h5").string() + "'", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  r = run_hjc("plot '" + (dir / "v.h5").string() + "' -o '" + fifo.string() + "'", dir);
+  EXPECT_NE(r.rc, 0);
+  EXPECT_NE(r.err.find("pipe.png is a FIFO: it is not replaced"), std::string::npos) << r.err;
+  fs::create_directories(dir / "folder.csv");
+  r = run_hjc("simulate '" + (dir / "v.h5").string() + "' --from x=-2 -o '" + (dir / "folder.csv").string() + "'", dir);
+  EXPECT_NE(r.rc, 0);
+  EXPECT_NE(r.err.find("folder.csv is a directory: it is not replaced"), std::string::npos) << r.err;
+  // a read-only file: kept, unless --force
+  const auto ro = dir / "ro.h5";
+  { std::ofstream(ro) << "read-only"; }
+  fs::permissions(ro, fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
+  r = run_hjc("compile " + spec + " -o '" + ro.string() + "'", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("ro.h5 is read-only: it is not replaced (--force replaces it)"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(ro), "read-only");
+  r = run_hjc("compile " + spec + " -o '" + ro.string() + "' --force", dir);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_NO_THROW((void)hjc::Solution::load(ro.string()));
+  // a link: written through, the link kept
+  const auto real = dir / "real.h5", link = dir / "link.h5";
+  { std::ofstream(real) << "old"; }
+  fs::create_symlink(real, link);
+  r = run_hjc("compile " + spec + " -o '" + link.string() + "'", dir);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_NO_THROW((void)hjc::Solution::load(real.string()));
 }
 
 TEST(CliCompile, MaxMemoryRefusesBeforeAllocatingAndNamesTheFigure) {

@@ -1,5 +1,6 @@
 // runtime/io (value_file.hpp): value files round-trip, are readable from h5py, and are
 // written all or nothing.
+#include "runtime/io/pending_files.hpp"
 #include "runtime/io/value_file.hpp"
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 
 namespace fs = std::filesystem;
 using namespace hjc::rt;
@@ -83,6 +85,42 @@ TEST(ValueFile, RoundTrips) {
   EXPECT_TRUE(header.stages[1].snapshots[0].values.empty());
   // Nothing but the file itself is left in the directory.
   EXPECT_EQ(std::distance(fs::directory_iterator(fs::path(path).parent_path()), fs::directory_iterator{}), 1);
+}
+
+// Two threads (a Python program compiling twice, say) writing the same
+// path at once each get their own temporary file: both writes succeed and
+// the file is one of them, whole. The names differ within one process.
+TEST(ValueFile, ConcurrentWritersOfOnePathEachGetTheirOwnTemporaryFile) {
+  const fs::path dir = scratch("concurrent");
+  const auto path = (dir / "out.h5").string();
+  EXPECT_NE(temporary_name(path), temporary_name(path));
+  EXPECT_EQ(temporary_name(path).parent_path(), dir);
+  ValueFile a = example(), b = example();
+  b.answer.values = field(7);
+  for (int round = 0; round < 5; ++round) {
+    std::string error_a, error_b;
+    std::thread ta([&] {
+      try {
+        write_value_file(path, a);
+      } catch (const std::exception& e) {
+        error_a = e.what();
+      }
+    });
+    std::thread tb([&] {
+      try {
+        write_value_file(path, b);
+      } catch (const std::exception& e) {
+        error_b = e.what();
+      }
+    });
+    ta.join();
+    tb.join();
+    EXPECT_EQ(error_a, "");
+    EXPECT_EQ(error_b, "");
+    const auto back = read_value_file(path);
+    EXPECT_TRUE(back.answer.values == a.answer.values || back.answer.values == b.answer.values);
+    for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename(), "out.h5") << e.path();
+  }
 }
 
 TEST(ValueFile, SinglePrecisionIsRecordedAndReadBackAsDouble) {
