@@ -1,15 +1,27 @@
 #include "runtime/io/value_file.hpp"
 
-// Reading the layout of value_file.hpp and checking it: the format
-// attribute, the grid, the answer's array against the grid, the stages.
+// Reading the layout of value_file.hpp and checking it, once, for every
+// command and for Python: a regular file (a FIFO would block), the format
+// attribute, the grid (named, finite, ascending axes whose node counts
+// multiply without overflow), every value array's type and shape against
+// the grid and its memory against the machine's before it is read, finite
+// values, and stage slices and snapshot times in order.
 
 #include "runtime/io/h5.hpp"
 
 #include <fmt/core.h>
 
+#include "runtime/memory.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
+#include <limits>
 #include <system_error>
+#include <sys/stat.h>
 
 namespace hjc::rt {
 
@@ -38,12 +50,43 @@ void read_grid(const Context& cx, hid_t f, ValueFile& vf) {
     }
   }
   const std::size_t d = names.size();
+  if (d == 0 || d > static_cast<std::size_t>(kMaxDims)) cx.fail(fmt::format("the grid has {} axes (1 to {} expected)", d, kMaxDims));
   if (lower.size() != d || upper.size() != d || nodes.size() != d || periodic.size() != d)
     cx.fail("the grid datasets disagree on the number of axes");
+  std::size_t total = 1;
   for (std::size_t k = 0; k < d; ++k) {
+    if (names[k].empty()) cx.fail(fmt::format("axis {} has an empty name", k));
+    for (std::size_t j = 0; j < k; ++j)
+      if (names[j] == names[k]) cx.fail(fmt::format("two axes are named '{}'", names[k]));
     if (nodes[k] <= 0) cx.fail(fmt::format("axis {} has {} nodes", names[k], nodes[k]));
+    if (!std::isfinite(lower[k]) || !std::isfinite(upper[k]) || !(lower[k] < upper[k]))
+      cx.fail(fmt::format("axis {} has bounds [{}, {}] (finite, lower < upper expected)", names[k], lower[k], upper[k]));
+    if (__builtin_mul_overflow(total, static_cast<std::size_t>(nodes[k]), &total) ||
+        total > (std::numeric_limits<std::size_t>::max() / sizeof(double)))
+      cx.fail("the grid's node counts multiply to more nodes than any memory holds");
     vf.axes.push_back({names[k], lower[k], upper[k], static_cast<std::size_t>(nodes[k]), periodic[k] != 0});
   }
+}
+
+/// Fails unless dataset `ds` holds floating-point numbers (a value array).
+void expect_floats(const Context& cx, hid_t ds, const std::string& name) {
+  H5Id type(cx.check(H5Dget_type(ds), fmt::format("the type of dataset '{}'", name)), H5Tclose);
+  if (H5Tget_class(type) != H5T_FLOAT) cx.fail(fmt::format("dataset '{}' does not hold floating-point values", name));
+}
+
+/// Fails unless every value is a finite number (V is finite at every node).
+void expect_finite(const Context& cx, const std::vector<double>& values, const std::string& what) {
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (!std::isfinite(values[i])) cx.fail(fmt::format("{} is {} at node {}: the file is damaged", what, values[i], i));
+}
+
+/// Fails when `bytes` more of value arrays would not fit in memory.
+void expect_memory(const Context& cx, long double bytes, const char* what) {
+  const std::uint64_t limit = physical_memory_bytes();
+  if (limit != 0 && bytes > static_cast<long double>(limit))
+    cx.fail(fmt::format("{} need {} of memory to read, more than this machine's {}", what,
+                        format_bytes(static_cast<std::uint64_t>(std::min<long double>(bytes, 1.8e19L))),
+                        format_bytes(limit)));
 }
 
 /// The values of stage `i` (group `g`, its snapshot times already in `st`):
@@ -53,6 +96,7 @@ void read_stage_values(const Context& cx, hid_t g, std::size_t i, std::size_t n,
   const std::size_t m = st.snapshots.size();
   const std::string name = fmt::format("stages/{}/values", i);
   H5Id ds = open_dataset(cx, g, "values");
+  expect_floats(cx, ds, name);
   const auto dims = dataset_dims(cx, ds, name);
   std::size_t per = 1;
   for (std::size_t k = 1; k < dims.size(); ++k) per *= dims[k];
@@ -71,6 +115,7 @@ void read_stage_values(const Context& cx, hid_t g, std::size_t i, std::size_t n,
     values.resize(n);
     cx.check(H5Dread(ds, H5T_NATIVE_DOUBLE, mem_space, file_space, H5P_DEFAULT, values.data()), "reading dataset",
              name);
+    expect_finite(cx, values, fmt::format("{} at t = {}", name, st.snapshots[k].time));
   }
 }
 
@@ -78,7 +123,13 @@ void read_stage_values(const Context& cx, hid_t g, std::size_t i, std::size_t n,
 void read_stages(const Context& cx, hid_t f, std::size_t n, bool with_stages, ValueFile& vf) {
   if (H5Lexists(f, "stages", H5P_DEFAULT) <= 0) return;
   H5Id stages(cx.check(H5Gopen2(f, "stages", H5P_DEFAULT), "cannot open group 'stages'"), H5Gclose);
-  const auto count = static_cast<std::size_t>(read_attr_double(cx, stages, "count"));
+  const double declared = read_attr_double(cx, stages, "count");
+  H5G_info_t info{};
+  cx.check(H5Gget_info(stages, &info), "reading group", "stages");
+  if (!(declared >= 0) || declared > static_cast<double>(info.nlinks))
+    cx.fail(fmt::format("group 'stages' says it has {} stages but holds {}", declared, info.nlinks));
+  const auto count = static_cast<std::size_t>(declared);
+  long double arrays = 0;
   for (std::size_t i = 0; i < count; ++i) {
     const std::string gname = std::to_string(i);
     H5Id g(cx.check(H5Gopen2(stages, gname.c_str(), H5P_DEFAULT), fmt::format("no group 'stages/{}'", i)), H5Gclose);
@@ -90,8 +141,19 @@ void read_stages(const Context& cx, hid_t f, std::size_t n, bool with_stages, Va
     st.bound = read_attr_double(cx, g, "bound") != 0.0;
     st.answer_chain = read_attr_double(cx, g, "answer_chain") != 0.0;
     st.memory = read_attr_string(cx, g, "memory");
+    if (!std::isfinite(st.t0) || !std::isfinite(st.t1) || st.t1 < st.t0)
+      cx.fail(fmt::format("stage {} has the slice [{}, {}] (finite, t0 <= t1 expected)", i, st.t0, st.t1));
     auto ts = read_vector<double>(cx, g, "times", H5T_NATIVE_DOUBLE);
+    const double tol = 1e-9 * std::max(1.0, std::abs(st.t1));
+    for (std::size_t k = 0; k < ts.size(); ++k) {
+      if (!std::isfinite(ts[k]) || ts[k] < st.t0 - tol || ts[k] > st.t1 + tol)
+        cx.fail(fmt::format("stage {} has a snapshot at t = {}, outside its slice [{}, {}]", i, ts[k], st.t0, st.t1));
+      if (k > 0 && !(ts[k - 1] < ts[k]))
+        cx.fail(fmt::format("stage {}'s snapshot times are not ascending ({} then {})", i, ts[k - 1], ts[k]));
+    }
     for (double t : ts) st.snapshots.push_back(ValueSnapshot{t, {}});
+    arrays += static_cast<long double>(ts.size());
+    if (with_stages) expect_memory(cx, arrays * static_cast<long double>(n) * sizeof(double), "the stages' snapshots");
     if (with_stages && !ts.empty()) read_stage_values(cx, g, i, n, st);
     vf.stages.push_back(std::move(st));
   }
@@ -116,25 +178,37 @@ void read_attributes(const Context& cx, hid_t f, ValueFile& vf) {
 /// The dataset "value" (one dimension per axis, the grid's node counts) and its time; `n` nodes.
 void read_answer(const Context& cx, hid_t f, std::size_t n, ValueFile& vf) {
   H5Id ds = open_dataset(cx, f, "value");
+  expect_floats(cx, ds, "value");
   auto dims = dataset_dims(cx, ds, "value");
   if (dims.size() != vf.axes.size()) cx.fail("dataset 'value' does not have one dimension per axis");
   for (std::size_t k = 0; k < dims.size(); ++k)
     if (dims[k] != vf.axes[k].nodes) cx.fail(fmt::format("dataset 'value' has {} entries along axis {}, the grid {}", dims[k], vf.axes[k].name, vf.axes[k].nodes));
   vf.answer.time = read_attr_double(cx, ds, "time");
+  if (!std::isfinite(vf.answer.time)) cx.fail(fmt::format("dataset 'value' is at t = {}", vf.answer.time));
+  expect_memory(cx, static_cast<long double>(n) * sizeof(double), "the value V(., 0) would");
   vf.answer.values.resize(n);
   cx.check(H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.answer.values.data()), "reading dataset",
            "value");
+  expect_finite(cx, vf.answer.values, "V(., 0)");
 }
 
 }  // namespace
 
 ValueFile read_value_file(const std::string& path, bool with_stages) {
   const Context cx{path};
-  QuietHdf5 quiet;
   {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) throw ValueFileError(fmt::format("{}: no such file", path));
+    // what is at the path, before HDF5 opens it (a FIFO would block every reader)
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0) {
+      const int err = errno;
+      if (err == ENOENT) throw ValueFileError(fmt::format("{}: no such file", path));
+      if (err == ELOOP) throw ValueFileError(fmt::format("{}: a loop of symbolic links", path));
+      throw ValueFileError(fmt::format("{}: {}", path, std::strerror(err)));
+    }
+    if (S_ISDIR(st.st_mode)) throw ValueFileError(fmt::format("{}: a directory, not a value file", path));
+    if (!S_ISREG(st.st_mode)) throw ValueFileError(fmt::format("{}: not a regular file (a FIFO, a device or a socket)", path));
   }
+  QuietHdf5 quiet;
   if (H5Fis_hdf5(path.c_str()) <= 0) throw ValueFileError(fmt::format("{}: not an HDF5 file", path));
   H5Id f(cx.check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "cannot open the file"), H5Fclose);
   if (read_attr_string(cx, f, "format") != "hjc-value-function")

@@ -13,6 +13,8 @@
 #include <string>
 #include <thread>
 
+#include <sys/stat.h>
+
 namespace fs = std::filesystem;
 using namespace hjc::rt;
 
@@ -255,4 +257,139 @@ TEST(ValueFile, ReadingSomethingElseIsAClearError) {
   { std::ofstream(path) << "not hdf5"; }
   EXPECT_THROW(read_value_file(path), ValueFileError);
   EXPECT_THROW(read_value_file((dir / "missing.h5").string()), ValueFileError);
+}
+
+// ---- a damaged or hostile file is refused by the reader, with what is wrong ----
+
+namespace {
+
+/// A good file, changed by `patch` through HDF5 itself; then read_value_file's message.
+template <class Patch>
+std::string read_patched(const std::string& name, Patch patch) {
+  const auto path = (scratch("damaged_" + name) / "v.h5").string();
+  write_value_file(path, example());
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    EXPECT_GE(f, 0);
+    patch(f);
+    H5Fclose(f);
+  }
+  try {
+    (void)read_value_file(path);
+  } catch (const ValueFileError& e) {
+    return e.what();
+  }
+  return "(read without error)";
+}
+
+template <class T>
+void overwrite(hid_t f, const char* name, hid_t type, const std::vector<T>& values) {
+  const hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
+  ASSERT_GE(ds, 0) << name;
+  EXPECT_GE(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0) << name;
+  H5Dclose(ds);
+}
+
+void set_attr(hid_t f, const char* object, const char* attr, double v) {
+  // replaced, as a float64 (the reader reads numbers of either kind)
+  ASSERT_GE(H5Adelete_by_name(f, object, attr, H5P_DEFAULT), 0) << object << " " << attr;
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t a = H5Acreate_by_name(f, object, attr, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(a, 0) << object << " " << attr;
+  EXPECT_GE(H5Awrite(a, H5T_NATIVE_DOUBLE, &v), 0);
+  H5Aclose(a);
+  H5Sclose(space);
+}
+
+#define EXPECT_HAS(text, part) EXPECT_NE((text).find(part), std::string::npos) << (text)
+
+}  // namespace
+
+TEST(ValueFileReader, NodeCountsThatOverflowAreRefused) {
+  // 2^62 + 1 times 4 wraps to 4 in 64 bits: the product passed the size check
+  // and eval read out of bounds
+  const auto m = read_patched("overflow", [](hid_t f) {
+    overwrite<std::int64_t>(f, "grid/nodes", H5T_NATIVE_INT64, {(std::int64_t{1} << 62) + 1, 4});
+  });
+  EXPECT_HAS(m, "the grid's node counts multiply to more nodes than any memory holds");
+}
+
+TEST(ValueFileReader, GridsThatCannotBeAreRefused) {
+  EXPECT_HAS(read_patched("nan_bound", [](hid_t f) {
+               overwrite<double>(f, "grid/lower", H5T_NATIVE_DOUBLE, {std::nan(""), 0.0});
+             }),
+             "axis x has bounds [nan, 1]");
+  EXPECT_HAS(read_patched("inf_bound", [](hid_t f) {
+               overwrite<double>(f, "grid/upper", H5T_NATIVE_DOUBLE, {1.0, INFINITY});
+             }),
+             "axis psi has bounds [0, inf]");
+  EXPECT_HAS(read_patched("same_names", [](hid_t f) {
+               const hid_t type = H5Tcopy(H5T_C_S1);
+               H5Tset_size(type, H5T_VARIABLE);
+               H5Tset_cset(type, H5T_CSET_UTF8);
+               std::vector<const char*> names{"x", "x"};
+               overwrite<const char*>(f, "grid/names", type, names);
+               H5Tclose(type);
+             }),
+             "two axes are named 'x'");
+  EXPECT_HAS(read_patched("empty_name", [](hid_t f) {
+               const hid_t type = H5Tcopy(H5T_C_S1);
+               H5Tset_size(type, H5T_VARIABLE);
+               H5Tset_cset(type, H5T_CSET_UTF8);
+               std::vector<const char*> names{"x", ""};
+               overwrite<const char*>(f, "grid/names", type, names);
+               H5Tclose(type);
+             }),
+             "axis 1 has an empty name");
+}
+
+TEST(ValueFileReader, ValuesAndTimesOutOfOrderAreRefused) {
+  EXPECT_HAS(read_patched("nan_value", [](hid_t f) {
+               std::vector<double> v = field(0);
+               v[7] = std::nan("");
+               overwrite<double>(f, "value", H5T_NATIVE_DOUBLE, v);
+             }),
+             "V(., 0) is nan at node 7: the file is damaged");
+  EXPECT_HAS(read_patched("inf_snapshot", [](hid_t f) {
+               std::vector<double> v = field(500);
+               std::vector<double> both = v;
+               both.insert(both.end(), v.begin(), v.end());
+               both[25] = INFINITY;
+               overwrite<double>(f, "stages/1/values", H5T_NATIVE_DOUBLE, both);
+             }),
+             "stages/1/values at t = 3 is inf at node 5");
+  EXPECT_HAS(read_patched("descending", [](hid_t f) {
+               overwrite<double>(f, "stages/1/times", H5T_NATIVE_DOUBLE, {3.0, 2.0});
+             }),
+             "stage 1's snapshot times are not ascending (3 then 2)");
+  EXPECT_HAS(read_patched("t1_before_t0", [](hid_t f) { set_attr(f, "stages/1", "t1", 1.0); }),
+             "stage 1 has the slice [2, 1]");
+  EXPECT_HAS(read_patched("count", [](hid_t f) { set_attr(f, "stages", "count", 1e6); }),
+             "group 'stages' says it has 1000000 stages but holds 2");
+}
+
+TEST(ValueFileReader, WhatIsNotAFileIsNamedWithoutOpeningIt) {
+  const fs::path dir = scratch("not_files");
+  const auto fifo = dir / "pipe.h5";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  try {
+    (void)read_value_file(fifo.string());  // a FIFO would block here forever
+    FAIL();
+  } catch (const ValueFileError& e) {
+    EXPECT_HAS(std::string(e.what()), "not a regular file");
+  }
+  try {
+    (void)read_value_file(dir.string());
+    FAIL();
+  } catch (const ValueFileError& e) {
+    EXPECT_HAS(std::string(e.what()), "a directory, not a value file");
+  }
+  fs::create_symlink(dir / "b", dir / "a");
+  fs::create_symlink(dir / "a", dir / "b");
+  try {
+    (void)read_value_file((dir / "a").string());
+    FAIL();
+  } catch (const ValueFileError& e) {
+    EXPECT_HAS(std::string(e.what()), "a loop of symbolic links");
+  }
 }
