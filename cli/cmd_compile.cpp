@@ -70,10 +70,19 @@ std::string format_rate(double per_second) {
   return fmt::format("{:.0f}", per_second);
 }
 
-/// Progress on stderr: a redrawn bar on a terminal, one line per stage otherwise.
+/// Progress on stderr: a redrawn bar on a terminal; off a terminal (a log,
+/// a batch job) a line every few seconds (HJC_PROGRESS_SECONDS, default 5)
+/// with the stage, the share of the solve done and the time left; and a line
+/// per finished stage either way.
 class ProgressPrinter {
  public:
-  ProgressPrinter(bool quiet, std::size_t rk) : quiet_(quiet), tty_(::isatty(2) != 0), rk_(rk) {}
+  ProgressPrinter(bool quiet, std::size_t rk) : quiet_(quiet), tty_(::isatty(2) != 0), rk_(rk) {
+    if (const char* every = std::getenv("HJC_PROGRESS_SECONDS")) {
+      char* end = nullptr;
+      const double v = std::strtod(every, &end);
+      if (end != every && *end == '\0' && std::isfinite(v) && v >= 0) log_every_ = v;
+    }
+  }
 
   void operator()(const SolveProgress& p) {
     if (quiet_) return;
@@ -89,7 +98,16 @@ class ProgressPrinter {
       stage_start_ = p.elapsed_seconds;
       return;
     }
-    if (!tty_) return;
+    if (!tty_) {
+      if (p.elapsed_seconds - last_line_ < log_every_) return;
+      last_line_ = p.elapsed_seconds;
+      const double eta = p.fraction_done > 0 ? p.elapsed_seconds * (1 - p.fraction_done) / p.fraction_done : NAN;
+      fmt::print(stderr, "stage {}/{}: {:.0f}% of the solve done, t = {:.4g} in [{:g}, {:g}], {} steps, {} elapsed, about {} left\n",
+                 p.stage + 1, p.stages, 100.0 * p.fraction_done, p.t, p.t0, p.t1, p.steps,
+                 format_seconds(p.elapsed_seconds), format_seconds(eta));
+      std::fflush(stderr);
+      return;
+    }
     if (p.elapsed_seconds - last_draw_ < 0.1 && p.steps > 1) return;
     last_draw_ = p.elapsed_seconds;
     const double frac = span > 0 ? std::clamp((p.t1 - p.t) / span, 0.0, 1.0) : 1.0;
@@ -114,6 +132,8 @@ class ProgressPrinter {
   std::size_t rk_;
   double last_draw_ = -1;
   double stage_start_ = 0;
+  double log_every_ = 5.0;  // off a terminal: seconds between progress lines
+  double last_line_ = 0;
 };
 
 /// "--nodes 51" or "--nodes px=101,py=81" (each state once).

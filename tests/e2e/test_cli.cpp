@@ -249,6 +249,29 @@ TEST(CliCompile, TheOutputPathsOccupantIsRespected) {
   EXPECT_NO_THROW((void)hjc::Solution::load(real.string()));
 }
 
+// Off a terminal (a log, a batch job) the progress is a line every few
+// seconds: stage, share done, time left (HJC_PROGRESS_SECONDS; default 5).
+TEST(CliCompile, ProgressOffATerminalIsALineEverySoOften) {
+  auto dir = scratch_dir("progress_log");
+  ::setenv("HJC_PROGRESS_SECONDS", "0.02", 1);
+  auto r = run_hjc("compile '" + spec_path("drone.stl") + "' --nodes 201 --threads 1 -o '" + (dir / "d.h5").string() + "'",
+                   dir);
+  ::unsetenv("HJC_PROGRESS_SECONDS");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  std::size_t lines = 0;
+  for (std::size_t at = r.err.find("% of the solve done"); at != std::string::npos;
+       at = r.err.find("% of the solve done", at + 1))
+    ++lines;
+  EXPECT_GE(lines, 2u) << r.err;
+  EXPECT_NE(r.err.find("left\n"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("\r"), std::string::npos) << "a terminal's bar in a log";
+  // the default: a short compile logs no progress line, only its stages
+  r = run_hjc("compile '" + spec_path("line.stl") + "' --spec gra -o '" + (dir / "l.h5").string() + "'", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.err.find("% of the solve done"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("stage 1/1 t in [0, 4]"), std::string::npos) << r.err;
+}
+
 TEST(CliCompile, MaxMemoryRefusesBeforeAllocatingAndNamesTheFigure) {
   auto dir = scratch_dir("max_memory");
   const auto start = std::chrono::steady_clock::now();
