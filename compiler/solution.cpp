@@ -153,9 +153,24 @@ Solution::Bracket Solution::answer_bracket(double t) const {
   if (!std::isfinite(t)) throw std::invalid_argument(fmt::format("time {} is not a finite number", t));
   if (const auto* v = data_.values_at(t)) return {v, v, 0.0};
   if (auto k = answer_stage_at(t)) return stage_bracket(*k, t);
-  throw std::invalid_argument(fmt::format("no value stored at t = {}; stored times: {} (compile with `--every DT` "
-                                          "to store the time history)",
-                                          t, fmt::join(times(), ", ")));
+  // no stage of the answer's chain holds t: say why (storing more snapshots would not help)
+  double horizon = data_.answer.time;
+  bool chain = false;
+  for (const auto& st : data_.stages)
+    if (st.answer_chain) {
+      chain = true;
+      horizon = std::max(horizon, st.t1);
+    }
+  if (t < data_.answer.time - kTimeTolerance)
+    throw std::invalid_argument(fmt::format("t = {} is before the spec's start (t = {}): V is defined on [{}, {}]", t,
+                                            data_.answer.time, data_.answer.time, horizon));
+  if (chain && t > horizon + kTimeTolerance)
+    throw std::invalid_argument(fmt::format("t = {} is past the spec's horizon: V is defined on [{}, {}]", t,
+                                            data_.answer.time, horizon));
+  throw std::invalid_argument(fmt::format(
+      "no value of the spec is stored at t = {}: its V(., 0) combines stages solved separately, so it is "
+      "stored at t = {} only (the stages' own values are in the file: /stages/<i>/values); stored times: {}",
+      t, data_.answer.time, fmt::join(times(), ", ")));
 }
 
 namespace {

@@ -272,6 +272,21 @@ TEST(CliCompile, ProgressOffATerminalIsALineEverySoOften) {
   EXPECT_NE(r.err.find("stage 1/1 t in [0, 4]"), std::string::npos) << r.err;
 }
 
+// A time no stage holds is said for what it is (past the horizon, before
+// the start), not "compile with --every", which would not help.
+TEST(CliEval, TimesOutsideTheHorizonSayWhy) {
+  auto dir = scratch_dir("eval_horizon");
+  const auto out = dir / "d.h5";
+  ASSERT_EQ(run_hjc("compile '" + spec_path("drone.stl") + "' --nodes 31 -q -o '" + out.string() + "'", dir).rc, 0);
+  auto r = run_hjc("eval '" + out.string() + "' --at px=1,py=1 --time 50", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("t = 50 is past the spec's horizon: V is defined on [0, 10]"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("--every"), std::string::npos) << r.err;
+  r = run_hjc("eval '" + out.string() + "' --at px=1,py=1 --time -1", dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("t = -1 is before the spec's start (t = 0)"), std::string::npos) << r.err;
+}
+
 TEST(CliCompile, MaxMemoryRefusesBeforeAllocatingAndNamesTheFigure) {
   auto dir = scratch_dir("max_memory");
   const auto start = std::chrono::steady_clock::now();

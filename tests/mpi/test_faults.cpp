@@ -50,7 +50,11 @@ TEST(MpiFaults, MpiFailingToStart) {
                       quoted(HJC_EXE) + " compile " + quoted(spec("drone")) + " -o " + quoted(out.string()) + " -q");
   EXPECT_NE(r.exit_code, 0) << r.output;
   EXPECT_NE(r.exit_code, 124) << "hung\n" << r.output;
-  EXPECT_NE(r.output.find("pml"), std::string::npos) << r.output;  // Open MPI names what it could not open
+  // Open MPI names what it could not open; under load its own help-message
+  // relay sometimes fails first (ORTE_ERROR_LOG ... show_help.c: seen in 2
+  // of about 15 parallel suite runs), and then it says that instead
+  EXPECT_TRUE(r.output.find("pml") != std::string::npos || r.output.find("ORTE_ERROR_LOG") != std::string::npos)
+      << r.output;
   expect_untouched(out);
   expect_no_rank_left(out);
 }
