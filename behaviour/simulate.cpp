@@ -317,8 +317,25 @@ Simulation simulate(const PlanController& controller, const std::vector<double>&
   DisturbanceSource disturbance(controller, options.disturbance, dyn);
 
   Simulation out;
-  out.dt = options.dt > 0.0 ? options.dt : cfl_step(controller);
-  if (!(out.dt > 0.0) || !std::isfinite(out.dt)) throw std::invalid_argument(fmt::format("--dt {}: must be positive", options.dt));
+  if (options.dt != 0.0 && (!(options.dt > 0.0) || !std::isfinite(options.dt)))
+    throw std::invalid_argument(fmt::format("--dt {}: must be a positive number", options.dt));
+  const double cfl = cfl_step(controller);
+  out.dt = cfl;
+  if (options.dt > 0.0 && options.dt <= cfl) out.dt = options.dt;
+  if (options.dt > cfl)  // an Euler step over several cells: the trace would not follow what V guarantees
+    out.warnings.push_back(fmt::format("--dt {:g} is longer than the grid's CFL step {:.4g}: the steps are cut to it "
+                                       "(a longer Euler step can cross cells the value function tells apart)",
+                                       options.dt, cfl));
+  if (!(out.dt > 0.0) || !std::isfinite(out.dt)) throw std::invalid_argument(fmt::format("--dt {}: must be positive", out.dt));
+  {
+    const auto& bp = controller.breakpoints();
+    const double span = bp.empty() ? 0.0 : bp.back() - bp.front();
+    const double samples = span / out.dt + static_cast<double>(bp.size());
+    if (!(samples <= kMaxTraceSamples))
+      throw std::invalid_argument(fmt::format("--dt {:g} gives {:.3g} samples over the horizon {:g}, more than the {:g} "
+                                              "a trace may hold; use a larger --dt (the CFL step is {:.4g})",
+                                              out.dt, samples, span, kMaxTraceSamples, cfl));
+  }
   out.value_at_start = sol.value(x0, 0.0);
   out.trace = Trace(trace_columns(sol));
   const std::vector<double> times = sample_times(controller.breakpoints(), out.dt);

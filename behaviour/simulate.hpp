@@ -37,8 +37,11 @@ struct DisturbancePolicy {
 
 struct SimulationOptions {
   DisturbancePolicy disturbance;
-  double dt = 0.0;  ///< the step; 0: the grid's CFL step (cfl_step())
+  double dt = 0.0;  ///< the step; 0: the grid's CFL step (cfl_step()); a longer one is cut to it
 };
+
+/// The most samples a simulated trace holds (a --dt that asks for more is refused).
+inline constexpr double kMaxTraceSamples = 1e7;
 
 struct Simulation {
   Trace trace;                        ///< t, the states, u[i], d[k], V, stage (1-based; 0: none)
@@ -46,6 +49,7 @@ struct Simulation {
   std::string choice;                 ///< the branch committed to at the start (empty: none to choose)
   double value_at_start = 0.0;        ///< the answer V(x0, 0)
   double dt = 0.0;                    ///< the step used
+  std::vector<std::string> warnings;  ///< e.g. a --dt longer than the CFL step, cut to it
   bool left_grid = false;             ///< the state left the grid's box (see PlanController::task_value)
 };
 

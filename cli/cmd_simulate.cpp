@@ -89,6 +89,7 @@ int run_simulate(const SimulateArgs& args) {
     const std::vector<double> x0 = sol.point(std::map<std::string, double>(from.begin(), from.end()));
     PlanController controller(sol);
     Simulation sim = simulate(controller, x0, opts);
+    for (const auto& w : sim.warnings) fmt::print(stderr, "hjc simulate: warning: {}\n", w);
     const double rob = robustness(sol.model(), sol.spec_name(), sim.trace);
     if (!trace_out.empty()) write_trace_csv(trace_out, sim.trace);
     if (args.json)

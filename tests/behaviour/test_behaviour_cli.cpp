@@ -95,6 +95,13 @@ TEST(SimulateCli, BadArgumentsAreOneLineErrors) {
       {"--from x=1,x=2", 2, "hjc simulate: error: --from: x is given twice\n"},
       {"--from x=9", 1, "hjc simulate: error: the start x = 9 is outside the grid's [-6, 6]\n"},
       {"--from x=0 --dt -1", 2, "hjc simulate: error: --dt: -1 is not a positive step\n"},
+      // a step so short the trace would not fit (ceil(4 / 1e-300) was undefined, 1e-8 ran out of memory)
+      {"--from x=0 --dt 1e-300", 1,
+       "hjc simulate: error: --dt 1e-300 gives 4e+300 samples over the horizon 4, more than the 1e+07 a trace may "
+       "hold; use a larger --dt (the CFL step is 0.00375)\n"},
+      {"--from x=0 --dt 1e-8", 1,
+       "hjc simulate: error: --dt 1e-08 gives 4e+08 samples over the horizon 4, more than the 1e+07 a trace may "
+       "hold; use a larger --dt (the CFL step is 0.00375)\n"},
       {"--from x=0 --disturbance gusty", 1,
        "hjc simulate: error: --disturbance gusty: expected worst, zero, random[:SEED] or a FILE.csv\n"},
       {"--from x=0 --disturbance random:-3", 1,
@@ -106,6 +113,16 @@ TEST(SimulateCli, BadArgumentsAreOneLineErrors) {
     auto r = run_hjc("simulate " + q(h5) + " " + c.args, dir);
     EXPECT_EQ(r.rc, c.rc) << c.args;
     EXPECT_EQ(r.err, c.err) << c.args;
+  }
+  // a step longer than the CFL step (1e300 was one Euler step over the whole horizon): cut to it, with a warning
+  for (const char* dt : {"1", "1e300"}) {
+    auto r = run_hjc("simulate " + q(h5) + " --from x=0 --dt " + dt + " --json", dir);
+    EXPECT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.err.find(std::string("hjc simulate: warning: --dt ") + (dt[1] ? "1e+300" : "1") +
+                         " is longer than the grid's CFL step 0.00375: the steps are cut to it"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.out.find("\"dt\":0.00375"), std::string::npos) << r.out;
   }
   // An unwritable trace: the error names it, and nothing is left behind.
   auto r = run_hjc("simulate " + q(h5) + " --from x=0 -o " + q(dir / "no" / "t.csv"), dir);
