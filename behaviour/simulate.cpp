@@ -217,6 +217,7 @@ void check_start(const std::vector<rt::Axis>& axes, const std::vector<double>& x
 /// Sample times: uniform steps of at most dt between the breakpoints.
 std::vector<double> sample_times(const std::vector<double>& bp, double dt) {
   std::vector<double> times{0.0};
+  if (!(dt > 0.0)) return times;  // the zero horizon: the start alone
   for (std::size_t i = 0; i + 1 < bp.size(); ++i) {
     const double a = bp[i], b = bp[i + 1];
     const auto n = static_cast<std::size_t>(std::ceil((b - a) / dt - 1e-9));
@@ -307,18 +308,9 @@ bool inside_box(const std::vector<rt::Axis>& axes, const std::vector<double>& y)
   return true;
 }
 
-}  // namespace
-
-Simulation simulate(const PlanController& controller, const std::vector<double>& x0, const SimulationOptions& options) {
-  const Solution& sol = controller.solution();
-  const auto& axes = sol.axes();
-  const rt::Dynamics& dyn = sol.dynamics();
-  check_start(axes, x0);
-  DisturbanceSource disturbance(controller, options.disturbance, dyn);
-
-  Simulation out;
-  if (options.dt != 0.0 && (!(options.dt > 0.0) || !std::isfinite(options.dt)))
-    throw std::invalid_argument(fmt::format("--dt {}: must be a positive number", options.dt));
+/// The step: the CFL step, or the user's when shorter (a longer one is cut
+/// to it, with a warning); refused when the trace would be too long.
+void choose_step(const PlanController& controller, const SimulationOptions& options, Simulation& out) {
   const double cfl = cfl_step(controller);
   out.dt = cfl;
   if (options.dt > 0.0 && options.dt <= cfl) out.dt = options.dt;
@@ -336,6 +328,23 @@ Simulation simulate(const PlanController& controller, const std::vector<double>&
                                               "a trace may hold; use a larger --dt (the CFL step is {:.4g})",
                                               out.dt, samples, span, kMaxTraceSamples, cfl));
   }
+}
+
+}  // namespace
+
+Simulation simulate(const PlanController& controller, const std::vector<double>& x0, const SimulationOptions& options) {
+  const Solution& sol = controller.solution();
+  const auto& axes = sol.axes();
+  const rt::Dynamics& dyn = sol.dynamics();
+  check_start(axes, x0);
+  DisturbanceSource disturbance(controller, options.disturbance, dyn);
+
+  Simulation out;
+  if (options.dt != 0.0 && (!(options.dt > 0.0) || !std::isfinite(options.dt)))
+    throw std::invalid_argument(fmt::format("--dt {}: must be a positive number", options.dt));
+  // a state formula (no time): V is its predicate's value at the start and
+  // the trace is that one sample; there is no step to choose
+  if (controller.horizon() > 0.0) choose_step(controller, options, out);
   out.value_at_start = sol.value(x0, 0.0);
   out.trace = Trace(trace_columns(sol));
   const std::vector<double> times = sample_times(controller.breakpoints(), out.dt);

@@ -97,11 +97,14 @@ void print_json(const Certificate& c, const CertifyOptions& opts, const Solution
 void print_text(const Certificate& c, const CertifyOptions& opts, const Solution& sol) {
   fmt::print("certify {}: {} initial states, {} traces each (worst + {} random), {:.2f}s\n", sol.spec_name(),
              c.samples, opts.random_disturbances + 1, opts.random_disturbances, c.seconds);
+  // margin 0: "V < 0" and "V = 0", not "V < -0" and "|V| <= 0"
+  const std::string neg = opts.margin > 0 ? fmt::format("-{:g}", opts.margin) : "0";
   fmt::print("  V > {:g}: {} states, {} satisfied under every disturbance ({})\n", opts.margin, c.positive,
              c.satisfied, percent(c.satisfied, c.positive));
-  fmt::print("  V < -{:g}: {} states, {} falsified by the worst case ({})\n", opts.margin, c.negative, c.falsified,
+  fmt::print("  V < {}: {} states, {} falsified by the worst case ({})\n", neg, c.negative, c.falsified,
              percent(c.falsified, c.negative));
-  fmt::print("  |V| <= {:g}: {} states, not counted\n", opts.margin, c.samples - c.positive - c.negative);
+  fmt::print("  {}: {} states, not counted\n", opts.margin > 0 ? fmt::format("|V| <= {:g}", opts.margin) : "V = 0",
+             c.samples - c.positive - c.negative);
   if (c.counterexamples.empty()) {
     fmt::print("no counterexamples\n");
     return;

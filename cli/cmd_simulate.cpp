@@ -59,9 +59,13 @@ void print_text(const SimulateArgs& args, const Solution& sol, const SimulationO
                 const std::vector<double>& x0, double rob) {
   std::vector<std::string> start;
   for (std::size_t k = 0; k < x0.size(); ++k) start.push_back(fmt::format("{} = {:g}", sol.axes()[k].name, x0[k]));
-  fmt::print("{} from {}: V = {:.4g}; disturbance {}, dt {:.4g}, {} samples to t = {:g}\n", sol.spec_name(),
-             fmt::join(start, ", "), sim.value_at_start, opts.disturbance.describe(), sim.dt, sim.trace.samples(),
-             sim.trace.time().back());
+  if (sim.dt == 0.0)  // a state formula: nothing moves
+    fmt::print("{} from {}: V = {:.4g}; a state formula (no time): its value is its predicate's at the start\n",
+               sol.spec_name(), fmt::join(start, ", "), sim.value_at_start);
+  else
+    fmt::print("{} from {}: V = {:.4g}; disturbance {}, dt {:.4g}, {} samples to t = {:g}\n", sol.spec_name(),
+               fmt::join(start, ", "), sim.value_at_start, opts.disturbance.describe(), sim.dt, sim.trace.samples(),
+               sim.trace.time().back());
   if (!sim.choice.empty()) fmt::print("  the controller {}\n", sim.choice);
   for (const auto& e : sim.events) fmt::print("  t = {:.4g}: {}\n", e.t, e.text);
   fmt::print("robustness {:.6g}: {}\n", rob,

@@ -81,6 +81,32 @@ TEST(SimulateCli, DroneAndItsTrace) {
   EXPECT_NE(t.out.find(": satisfied"), std::string::npos) << t.out;
 }
 
+// A state formula has no time: simulate reports its value at the start
+// (no step of 1e-12, no "samples to t = 0"), certify says V < 0 and V = 0
+// (not "V < -0").
+TEST(SimulateCli, AStateFormulaIsItsValueAtTheStart) {
+  auto dir = scratch_dir("state_formula");
+  const auto spec = dir / "s.stl";
+  std::ofstream(spec) << "system s {\n  state { x in [-2, 2] nodes 41 }\n  control u in [-1, 1]\n"
+                         "  dynamics { x' = u }\n}\npred goal = 0.5 - abs(x)\nspec ra = goal\n";
+  const auto h5 = dir / "s.h5";
+  ASSERT_EQ(run_hjc("compile " + q(spec) + " -q -o " + q(h5), dir).rc, 0);
+  auto r = run_hjc("simulate " + q(h5) + " --from x=0.2", dir);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("ra from x = 0.2: V = 0.3; a state formula (no time): its value is its predicate's at the start"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("1e-12"), std::string::npos) << r.out;
+  const auto j = simulate_json(h5, "--from x=0.2", dir);
+  EXPECT_EQ(j["dt"].get<double>(), 0.0);
+  EXPECT_EQ(j["samples"].get<int>(), 1);
+  r = run_hjc("certify " + q(h5) + " --samples 20", dir);
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("  V < 0: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  V = 0: "), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("-0"), std::string::npos) << r.out;
+}
+
 TEST(SimulateCli, BadArgumentsAreOneLineErrors) {
   auto dir = scratch_dir("simulate_errors");
   auto h5 = compiled(dir, "line.stl", "gra");
