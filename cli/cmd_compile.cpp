@@ -12,6 +12,7 @@
 #include "runtime/memory.hpp"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <sys/resource.h>
 #include <unistd.h>
@@ -49,6 +50,7 @@ struct CompileArgs {
   std::string store_precision;
   std::string precision;
   bool quiet = false;
+  bool json = false;
   bool force = false;
   std::string ranks_per_axis;
   static constexpr const char* name = "compile";
@@ -280,6 +282,55 @@ void print_summary(const Compiled& c, double wall) {
              rt::format_bytes(s.data_bytes));
 }
 
+/// The summary as one JSON object on stdout (`--json`), for scripts and
+/// batch jobs: the same figures as print_summary's.
+void print_summary_json(const Compiled& c, double wall) {
+  const auto& st = c.solution.stats;
+  const auto& s = c.summary;
+  const auto per_node = [&](std::uint64_t bytes) {
+    return st.memory_nodes ? static_cast<double>(bytes) / static_cast<double>(st.memory_nodes) : 0.0;
+  };
+  nlohmann::json j;
+  j["spec"] = c.plan.spec;
+  j["file"] = c.output_path;
+  j["stages"] = st.stages;
+  j["steps"] = st.steps;
+  j["wall_seconds"] = wall;
+  j["solve_seconds"] = st.wall_seconds;
+  j["cpu_seconds"] = cpu_seconds();
+  j["node_updates"] = st.node_updates;
+  j["node_updates_per_second"] = st.wall_seconds > 0 ? static_cast<double>(st.node_updates) / st.wall_seconds : 0.0;
+  j["peak_rss_bytes"] = peak_rss_bytes();
+  j["solver_memory"] = {{"estimate_bytes", st.peak_memory_bytes},
+                        {"nodes", st.memory_nodes},
+                        {"bytes_per_node",
+                         {{"values", per_node(st.memory.values)},
+                          {"fields", per_node(st.memory.fields)},
+                          {"released_terminals", per_node(st.memory.released)},
+                          {"masks", per_node(st.memory.masks)},
+                          {"edges", per_node(st.memory.edges)},
+                          {"snapshots", per_node(st.memory.snapshots)},
+                          {"scratch", per_node(st.memory.scratch)}}}};
+  j["ranks"] = st.ranks;
+  if (st.ranks > 1) {
+    j["split"] = st.split;
+    j["halo_bytes"] = st.halo_bytes;
+    j["halo_seconds"] = st.halo_seconds;
+  }
+  j["v_min"] = s.v_min;
+  j["v_max"] = s.v_max;
+  j["positive_share"] = s.positive_share;
+  j["bound"] = s.bound;
+  j["nodes"] = s.nodes;
+  j["value_arrays"] = s.snapshots;
+  j["data_bytes"] = s.data_bytes;
+  j["file_bytes"] = s.file_bytes;
+  j["precision"] = rt::to_string(c.settings.solver.precision);
+  j["stored_as"] = c.settings.single_precision ? "float32" : "float64";
+  j["output_rule"] = c.settings.output_rule;
+  fmt::print("{}\n", j.dump());
+}
+
 int interrupted(const std::string& out) {
   fmt::print(stderr, "hjc compile: interrupted; {} was not written\n", out);
   return 130;
@@ -336,8 +387,10 @@ int run_compile(const CompileArgs& args) {
     return 0;
   }, Others::error, own);
   if (failed != 0) return failed;
-  if (!args.quiet) print_summary(c, std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
-  if (!args.quiet) fmt::print("wrote {}\n", c.output_path);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  if (!args.quiet) print_summary(c, wall);
+  if (args.json) print_summary_json(c, wall);
+  else if (!args.quiet) fmt::print("wrote {}\n", c.output_path);
   return 0;
 }
 
@@ -350,6 +403,7 @@ void add_compile_command(CLI::App& app, ExitCode& code) {
   cmd->add_option("-o,--output", args->output, "Output file (default: the spec's `output` file, else next to the spec: drone.stl -> drone.h5)")
       ->check(non_empty_path());
   cmd->add_flag("--force", args->force, "Replace a read-only file at the output path (a device or a folder never is)");
+  cmd->add_flag("--json", args->json, "Print the summary as one JSON object on stdout (with -q: that alone)");
   cmd->add_option("--threads", args->threads, "Worker threads (default: the spec's `threads`, else all cores; results do not depend on it)");
   cmd->add_option("--scheme", args->scheme, "Spatial scheme")->check(CLI::IsMember(scheme_choices(/*best_first=*/true)));
   cmd->add_option("--rk", args->rk, "TVD Runge-Kutta order")->check(CLI::IsMember({1, 2, 3}));

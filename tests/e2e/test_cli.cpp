@@ -10,6 +10,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
 #include <sys/stat.h>
 
 #include <cstring>
@@ -285,6 +288,30 @@ TEST(CliEval, TimesOutsideTheHorizonSayWhy) {
   r = run_hjc("eval '" + out.string() + "' --at px=1,py=1 --time -1", dir);
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("t = -1 is before the spec's start (t = 0)"), std::string::npos) << r.err;
+}
+
+// `compile --json`: the summary as one JSON object on stdout, its figures
+// those of the file it wrote.
+TEST(CliCompile, JsonSummaryMatchesTheFile) {
+  auto dir = scratch_dir("compile_json");
+  const auto out = dir / "d.h5";
+  auto r = run_hjc("compile '" + spec_path("drone.stl") + "' --nodes 31 -q --json -o '" + out.string() + "'", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto sol = hjc::Solution::load(out.string());
+  const auto& V = sol.data().answer.values;
+  EXPECT_EQ(j["file"], out.string());
+  EXPECT_EQ(j["spec"], "comm_or_land");
+  EXPECT_EQ(j["nodes"].get<std::size_t>(), 31u * 31u);
+  EXPECT_EQ(j["v_min"].get<double>(), *std::min_element(V.begin(), V.end()));
+  EXPECT_EQ(j["v_max"].get<double>(), *std::max_element(V.begin(), V.end()));
+  EXPECT_EQ(j["file_bytes"].get<std::uintmax_t>(), fs::file_size(out));
+  std::size_t arrays = 1;  // V(., 0) and every stage's snapshots
+  for (const auto& st : sol.data().stages) arrays += st.snapshots.size();
+  EXPECT_EQ(j["value_arrays"].get<std::size_t>(), arrays);
+  EXPECT_GT(j["steps"].get<std::size_t>(), 0u);
+  EXPECT_EQ(j["solver_memory"]["bytes_per_node"]["values"].get<double>(), 24.0);
+  EXPECT_EQ(j["ranks"], 1);
 }
 
 TEST(CliCompile, MaxMemoryRefusesBeforeAllocatingAndNamesTheFigure) {
