@@ -12,16 +12,36 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <unordered_set>
+#include <string_view>
 #include <sstream>
 #include <unistd.h>
 
 namespace hjc {
 
+namespace {
+
+/// `s` as a message may show it: printable ASCII as is, other bytes as
+/// \xNN (a binary file's bytes never reach the terminal raw), cut after
+/// 40 characters.
+std::string shown(const std::string& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size() && out.size() < 40; ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c >= 0x20 && c < 0x7f) out += static_cast<char>(c);
+    else out += fmt::format("\\x{:02x}", c);
+  }
+  if (out.size() >= 40 && s.size() > 40) out += "...";
+  return out;
+}
+
+}  // namespace
+
 Trace::Trace(std::vector<std::string> columns) {
   if (columns.empty() || columns.front() != "t") columns.insert(columns.begin(), "t");
-  for (std::size_t i = 0; i < columns.size(); ++i)
-    for (std::size_t j = 0; j < i; ++j)
-      if (columns[i] == columns[j]) throw TraceError(fmt::format("column '{}' is given twice", columns[i]));
+  std::unordered_set<std::string> seen;  // a 200,000-column header took 34 s pairwise
+  for (const auto& c : columns)
+    if (!seen.insert(c).second) throw TraceError(fmt::format("column '{}' is given twice", shown(c)));
   columns_ = std::move(columns);
   data_.assign(columns_.size(), {});
 }
@@ -65,7 +85,10 @@ std::vector<std::string> split_cells(const std::string& line) {
 
 }  // namespace
 
-Trace parse_trace_csv(const std::string& text, const std::string& origin) {
+Trace parse_trace_csv(const std::string& text_in, const std::string& origin) {
+  // a UTF-8 byte order mark (spreadsheets write one) is not part of the header
+  const std::string_view bom = "\xEF\xBB\xBF";
+  const std::string text = text_in.rfind(bom, 0) == 0 ? text_in.substr(bom.size()) : text_in;
   std::istringstream in(text);
   std::string line;
   std::size_t line_no = 0;
@@ -82,7 +105,7 @@ Trace parse_trace_csv(const std::string& text, const std::string& origin) {
   for (const auto& h : header)
     if (h.empty()) throw TraceError(fmt::format("{}: an empty column name in the header", where()));
   if (header.front() != "t")
-    throw TraceError(fmt::format("{}: the first column must be 't' (the time), not '{}'", where(), header.front()));
+    throw TraceError(fmt::format("{}: the first column must be 't' (the time), not '{}'", where(), shown(header.front())));
   Trace trace;
   try {
     trace = Trace(header);
@@ -102,8 +125,9 @@ Trace parse_trace_csv(const std::string& text, const std::string& origin) {
       char* end = nullptr;
       errno = 0;
       double v = std::strtod(s, &end);
-      if (cells[c].empty() || end == s || *end != '\0')
-        throw TraceError(fmt::format("{}: column '{}': '{}' is not a number", where(), header[c], cells[c]));
+      // the whole cell: '0.5\0' (a NUL inside the cell) is not 0.5
+      if (cells[c].empty() || end == s || end != s + cells[c].size())
+        throw TraceError(fmt::format("{}: column '{}': '{}' is not a number", where(), shown(header[c]), shown(cells[c])));
       row[c] = v;
     }
     try {

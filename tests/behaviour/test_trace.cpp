@@ -50,6 +50,21 @@ TEST(Trace, RefusesMalformedInputWithTheLine) {
   EXPECT_EQ(error_of("t,x\n0,\n"), "tr.csv:2: column 'x': '' is not a number");
 }
 
+// What spreadsheets and stray bytes bring: a UTF-8 byte order mark is not
+// part of the header; a NUL inside a cell makes it not a number; bytes
+// that are not printable reach a message as \xNN, never raw; a header of
+// 200,000 columns is checked in linear time (it took 34 s pairwise).
+TEST(Trace, ByteOrderMarksNulsBinaryAndWideHeaders) {
+  auto tr = hjc::parse_trace_csv("\xEF\xBB\xBFt,x\n0,1\n", "tr.csv");
+  EXPECT_EQ(tr.columns(), (std::vector<std::string>{"t", "x"}));
+  EXPECT_EQ(error_of(std::string("t,x\n0,0.5\0\n", 11)), "tr.csv:2: column 'x': '0.5\\x00' is not a number");
+  EXPECT_EQ(error_of("t,x\n0,\x1b[31mred\x7f\n"), "tr.csv:2: column 'x': '\\x1b[31mred\\x7f' is not a number");
+  EXPECT_EQ(error_of("\x89PNG\x01,x\n"), "tr.csv:1: the first column must be 't' (the time), not '\\x89PNG\\x01'");
+  std::string wide = "t";
+  for (int i = 0; i < 200000; ++i) wide += ",c" + std::to_string(i);
+  EXPECT_EQ(error_of(wide + ",c7\n"), "tr.csv:1: column 'c7' is given twice");  // the duplicate still found
+}
+
 TEST(Trace, MissingColumnNamesTheColumns) {
   auto tr = hjc::parse_trace_csv("t,x\n0,1\n", "tr.csv");
   try {
