@@ -290,6 +290,15 @@ void overwrite(hid_t f, const char* name, hid_t type, const std::vector<T>& valu
   H5Dclose(ds);
 }
 
+/// grid/names replaced (variable-length UTF-8 strings, as the writer stores them).
+void overwrite_names(hid_t f, const std::vector<const char*>& names) {
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, H5T_VARIABLE);
+  H5Tset_cset(type, H5T_CSET_UTF8);
+  overwrite<const char*>(f, "grid/names", type, names);
+  H5Tclose(type);
+}
+
 void set_attr(hid_t f, const char* object, const char* attr, double v) {
   // replaced, as a float64 (the reader reads numbers of either kind)
   ASSERT_GE(H5Adelete_by_name(f, object, attr, H5P_DEFAULT), 0) << object << " " << attr;
@@ -323,23 +332,9 @@ TEST(ValueFileReader, GridsThatCannotBeAreRefused) {
                overwrite<double>(f, "grid/upper", H5T_NATIVE_DOUBLE, {1.0, INFINITY});
              }),
              "axis psi has bounds [0, inf]");
-  EXPECT_HAS(read_patched("same_names", [](hid_t f) {
-               const hid_t type = H5Tcopy(H5T_C_S1);
-               H5Tset_size(type, H5T_VARIABLE);
-               H5Tset_cset(type, H5T_CSET_UTF8);
-               std::vector<const char*> names{"x", "x"};
-               overwrite<const char*>(f, "grid/names", type, names);
-               H5Tclose(type);
-             }),
+  EXPECT_HAS(read_patched("same_names", [](hid_t f) { overwrite_names(f, {"x", "x"}); }),
              "two axes are named 'x'");
-  EXPECT_HAS(read_patched("empty_name", [](hid_t f) {
-               const hid_t type = H5Tcopy(H5T_C_S1);
-               H5Tset_size(type, H5T_VARIABLE);
-               H5Tset_cset(type, H5T_CSET_UTF8);
-               std::vector<const char*> names{"x", ""};
-               overwrite<const char*>(f, "grid/names", type, names);
-               H5Tclose(type);
-             }),
+  EXPECT_HAS(read_patched("empty_name", [](hid_t f) { overwrite_names(f, {"x", ""}); }),
              "axis 1 has an empty name");
 }
 
