@@ -90,7 +90,8 @@ double source_bound(const rt::Source& s, const rt::Grid& grid, double t) {
   switch (s.kind) {
     case rt::Source::Kind::constant:
       return std::abs(s.value);
-    case rt::Source::Kind::field: {
+    case rt::Source::Kind::field:
+    case rt::Source::Kind::axis_field: {
       double m = 0.0;
       for (double v : *s.data) m = std::max(m, std::abs(v));
       return m;

@@ -10,6 +10,7 @@ add_library(hjc_runtime
   derivatives/derivatives.cpp
   grid.cpp
   hamiltonian.cpp
+  block_coefficients.cpp
   input_set.cpp
   interpolate.cpp
   io/chunk_filter.cpp

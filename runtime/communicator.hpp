@@ -28,11 +28,15 @@ class HaloExchange {
   /// of the axes before it, so corner halos arrive too. Non-blocking sends
   /// and receives to both neighbours of an axis at once.
   virtual void exchange(void* values, std::size_t element_bytes) = 0;
-  /// exchange() in two halves, so that work can go on in between: start()
-  /// posts the messages of the first split axis (its send layers must be
-  /// final, its halo layers are not to be read or written until finish());
-  /// finish() waits for them and exchanges the other split axes.
+  /// exchange() in steps, so that work can go on in between: start() posts
+  /// the messages of the first split axis (axes in increasing order);
+  /// advance() waits for the axis in flight and posts the next one's (false,
+  /// with nothing posted, after the last); finish() waits for the axis in
+  /// flight and exchanges the rest. An axis's send layers must be final
+  /// when its messages are posted, and its halo layers are not to be read
+  /// or written while they travel.
   virtual void start(void* values, std::size_t element_bytes) = 0;
+  virtual bool advance() = 0;
   virtual void finish() = 0;
   /// Lets the started messages progress (MPI tests them); cheap.
   virtual void poll() = 0;

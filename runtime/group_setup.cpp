@@ -108,7 +108,7 @@ void GroupSolver<T>::build_hamiltonian(StageState& s) {
       int which = 0;
       for (const auto* cs : {&s.f0, &s.G, &s.D}) {
         for (const Compiled& c : *cs) {
-          s.narrow.emplace_back(c.constant() ? 0 : n);
+          s.narrow.emplace_back(c.constant() ? 0 : c.kind == Source::Kind::axis_field ? grid_.extent(c.axis) : n);
           narrow_views[which].push_back(
               CoefViewT<float>{c.constant() ? nullptr : s.narrow.back().data(), static_cast<float>(c.value)});
         }
@@ -119,6 +119,26 @@ void GroupSolver<T>::build_hamiltonian(StageState& s) {
     }
   } catch (const std::invalid_argument& e) {
     throw SolveError(s.index, fmt::format("stage {}: {}", s.index, e.what()));
+  }
+  // axis fields: each worker's Hamiltonian over a block
+  std::vector<AxisValues<double>> exact_axes;
+  std::vector<AxisValues<T>> axes;
+  std::size_t k = 0;
+  for (const auto* cs : {&s.f0, &s.G, &s.D})
+    for (const Compiled& c : *cs) {
+      if (c.kind == Source::Kind::axis_field) {
+        exact_axes.push_back({c.data, c.axis});
+        if constexpr (std::is_same_v<T, double>)
+          axes.push_back({c.data, c.axis});
+        else
+          axes.push_back({s.narrow[k].data(), c.axis});
+      }
+      ++k;
+    }
+  if (axes.empty() || !reads_axis_fields<T>(s.ham, axes)) return;
+  for (std::size_t w = 0; w < pool_->size(); ++w) {
+    s.blocks.emplace_back(s.ham, axes, grid_, blocks_);
+    if constexpr (!std::is_same_v<T, double>) s.blocks_exact.emplace_back(s.ham_exact, exact_axes, grid_, blocks_);
   }
 }
 
@@ -157,8 +177,15 @@ void GroupSolver<T>::update_alpha(StageState& s, double t, bool merge) {
     for (std::size_t blk = slab.begin * blocks_.per_layer; blk < slab.end * blocks_.per_layer; ++blk) {
       const std::size_t off = blk * len;
       std::fill(sum, sum + len, 0.0);
+      const RowHamiltonian* h = &s.ham_exact;
+      std::size_t at = off;
+      if constexpr (std::is_same_v<T, double>) {
+        if (!s.blocks.empty()) h = &s.blocks[w].at(off), at = 0;
+      } else {
+        if (!s.blocks_exact.empty()) h = &s.blocks_exact[w].at(off), at = 0;
+      }
       for (int k = 0; k < d; ++k) {
-        alpha_row(s.ham_exact, k, off, len, alpha, *hs);
+        alpha_row(*h, k, at, len, alpha, *hs);
         const double inv = 1.0 / grid_.spacing(k);
         double m = pt.amax[k];
         for (std::size_t j = 0; j < len; ++j) {
@@ -205,6 +232,7 @@ const double* GroupSolver<T>::tube_values(Compiled& c, double t, std::size_t sta
   switch (c.kind) {
     case Source::Kind::constant: return nullptr;
     case Source::Kind::field: return c.data;
+    case Source::Kind::axis_field: break;  // compile_source refuses it for a tube
     case Source::Kind::time_field: evaluate_source(c, grid_, t, stage); return c.data;
     case Source::Kind::stage_value:
       if constexpr (std::is_same_v<T, double>) {
@@ -363,6 +391,9 @@ std::uint64_t GroupSolver<T>::setup() {
   // which the exchange fills after every RK stage; only the owned layers are
   // computed (the halos along other axes lie within every block and are
   // computed with it, their values replaced by the exchange).
+  if (domain_)
+    for (int k = 0; k < d; ++k)
+      if (domain_->layout.ranks[static_cast<std::size_t>(k)] > 1) split_axes_.push_back(k);
   std::size_t first = 0, computed = layers_;
   if (domain_ && d > 1) {
     first = domain_->layout.halo_lo[0];

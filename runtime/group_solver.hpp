@@ -6,6 +6,7 @@
 // the runtime: the API is solve_group() in stage_solver.hpp.
 
 #include "runtime/aligned.hpp"
+#include "runtime/block_coefficients.hpp"
 #include "runtime/blocks.hpp"
 #include "runtime/communicator.hpp"
 #include "runtime/derivatives/stencil.hpp"
@@ -43,6 +44,11 @@ struct StageState {
   RowHamiltonianT<T> ham;       // the hot kernels' Hamiltonian, in T
   RowHamiltonian ham_exact;     // the same in double, for the CFL bound (update_alpha)
   std::vector<std::vector<T>> narrow;  // T = float: float copies of the coefficient fields (f0, G, D in order)
+  // When a coefficient is an axis field: per worker, the Hamiltonian over a
+  // block (block_coefficients.hpp); `exact` for ham_exact when T = float.
+  // Empty: ham and ham_exact serve every block at its offset.
+  std::vector<BlockCoefficients<T>> blocks;
+  std::vector<BlockCoefficients<double>> blocks_exact;
   AlignedVector<T> v, w1, w2;  // 64-byte aligned (aligned.hpp)
   EdgeBounds edges;  // what the stage can claim beyond the grid's ends (ghost rule, bounds)
   double bound_lo = kNaN, bound_hi = kNaN;  // the step bounds so far (see step())
@@ -149,6 +155,7 @@ class GroupSolver {
   MemoryBreakdown memory_;    // the estimate's parts, at setup (before any source is released)
   const SolverSettings& settings_;
   const Subdomain* domain_ = nullptr;  // a distributed solve: this rank's part; null: one process
+  std::vector<int> split_axes_;        // ... its split axes, in the order the halo exchange takes them
   std::vector<StageState> states_;
   std::vector<std::size_t> near_count_;  // per slab: nodes near_of_slab set
   std::optional<ThreadPool> pool_;

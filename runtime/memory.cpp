@@ -130,6 +130,7 @@ MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group,
       for (const Source& a : *s.args) source(a);
   };
   auto coefficient = [&](const Source& s) {
+    if (s.kind == Source::Kind::axis_field) return;  // one axis's values, and len per thread: no grid array
     if (s.kind != Source::Kind::constant) ++c.coefficient_fields;
     source(s);
   };

@@ -11,11 +11,12 @@ namespace {
 // A coefficient source's value, `read` taking it from a field's values (at a
 // node, or interpolated at a point); a time field is evaluated over the grid
 // at t first.
-template <class Read>
-double coefficient_value(const Source& s, const Grid& grid, double t, Read read) {
+template <class Read, class ReadAxis>
+double coefficient_value(const Source& s, const Grid& grid, double t, Read read, ReadAxis read_axis) {
   switch (s.kind) {
     case Source::Kind::constant: return s.value;
     case Source::Kind::field: return read(*s.data);
+    case Source::Kind::axis_field: return read_axis(s.axis, *s.data);
     case Source::Kind::time_field: {
       std::vector<double> buf(grid.size());
       s.callback(t, buf);
@@ -29,23 +30,33 @@ double coefficient_value(const Source& s, const Grid& grid, double t, Read read)
   throw std::invalid_argument("a stage value or min/max is not a coefficient");
 }
 
-template <class Read>
-AffineCoefficients coefficients(const Dynamics& dyn, const Grid& grid, double t, Read read) {
+template <class Read, class ReadAxis>
+AffineCoefficients coefficients(const Dynamics& dyn, const Grid& grid, double t, Read read, ReadAxis read_axis) {
   AffineCoefficients c;
-  for (const auto& s : dyn.f0) c.f0.push_back(coefficient_value(s, grid, t, read));
-  for (const auto& s : dyn.G) c.G.push_back(coefficient_value(s, grid, t, read));
-  for (const auto& s : dyn.D) c.D.push_back(coefficient_value(s, grid, t, read));
+  for (const auto& s : dyn.f0) c.f0.push_back(coefficient_value(s, grid, t, read, read_axis));
+  for (const auto& s : dyn.G) c.G.push_back(coefficient_value(s, grid, t, read, read_axis));
+  for (const auto& s : dyn.D) c.D.push_back(coefficient_value(s, grid, t, read, read_axis));
   return c;
 }
 
 }  // namespace
 
 AffineCoefficients coefficients_at(const Dynamics& dyn, const Grid& grid, std::size_t node, double t) {
-  return coefficients(dyn, grid, t, [&](const std::vector<double>& f) { return f[node]; });
+  const MultiIndex at = grid.multi(node);
+  return coefficients(
+      dyn, grid, t, [&](const std::vector<double>& f) { return f[node]; },
+      [&](int axis, const std::vector<double>& f) { return f[at[static_cast<std::size_t>(axis)]]; });
 }
 
 AffineCoefficients coefficients_at_point(const Dynamics& dyn, const Grid& grid, std::span<const double> x, double t) {
-  return coefficients(dyn, grid, t, [&](const std::vector<double>& f) { return interpolate(grid.axes(), f, x); });
+  // an axis field is interpolated along its axis: the multilinear
+  // interpolant of a field constant along the other axes
+  return coefficients(
+      dyn, grid, t, [&](const std::vector<double>& f) { return interpolate(grid.axes(), f, x); },
+      [&](int axis, const std::vector<double>& f) {
+        const auto k = static_cast<std::size_t>(axis);
+        return interpolate(std::span<const Axis>(&grid.axes()[k], 1), f, x.subspan(k, 1));
+      });
 }
 
 namespace {

@@ -24,6 +24,14 @@ Source Source::field(std::shared_ptr<const std::vector<double>> values) {
   return s;
 }
 
+Source Source::axis_field(int axis, std::vector<double> values) {
+  Source s;
+  s.kind = Kind::axis_field;
+  s.axis = axis;
+  s.data = std::make_shared<const std::vector<double>>(std::move(values));
+  return s;
+}
+
 Source Source::time_field(FieldCallback f) {
   Source s;
   s.kind = Kind::time_field;

@@ -43,6 +43,28 @@ Compiled compile_source(const Source& src, const Grid& grid, std::size_t stage, 
       }
       break;
     }
+    case Source::Kind::axis_field: {
+      if (!coefficient) throw SolveError(stage, fmt::format("stage {}: {} cannot vary along one axis only", stage, c.name));
+      if (src.axis < 0 || src.axis >= grid.dims())
+        throw SolveError(stage, fmt::format("stage {}: {} varies along axis {}, the grid has {}", stage, c.name,
+                                            src.axis, grid.dims()));
+      const std::size_t m = grid.extent(src.axis);
+      if (!src.data || src.data->size() != m)
+        throw SolveError(stage, fmt::format("stage {}: {} has {} values, axis {} {} nodes", stage, c.name,
+                                            src.data ? src.data->size() : 0, src.axis, m));
+      c.axis = src.axis;
+      c.data = src.data->data();
+      for (std::size_t i = 0; i < m; ++i)
+        if (!std::isfinite(c.data[i])) {  // the same at every node with this index: name the index
+          const Axis& a = grid.axis(src.axis);
+          const std::string axis_name = a.name.empty() ? fmt::format("x{}", src.axis) : a.name;
+          throw SolveError(stage, fmt::format("stage {}: {} is {} at {}={:.6g} (node {} of {} along {})", stage,
+                                              c.name, std::isnan(c.data[i]) ? "nan" : fmt::format("{}", c.data[i]),
+                                              axis_name, grid.coord(src.axis, i), grid.global_index(src.axis, i),
+                                              a.nodes, axis_name));
+        }
+      break;
+    }
     case Source::Kind::time_field:
       if (!src.callback) throw SolveError(stage, fmt::format("stage {}: {} has no callback", stage, c.name));
       c.callback = src.callback;

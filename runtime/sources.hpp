@@ -21,7 +21,8 @@ namespace hjc::rt {
 struct Compiled {
   Source::Kind kind = Source::Kind::constant;
   double value = 0.0;
-  const double* data = nullptr;  // field, or the buffer of a time field
+  const double* data = nullptr;  // field, or the buffer of a time field; axis field: extent(axis) values
+  int axis = -1;                 // axis field: its axis
   std::vector<double> buffer;    // time field
   FieldCallback callback;
   std::size_t stage = 0;

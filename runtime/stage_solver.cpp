@@ -107,8 +107,8 @@ template <class O>
 void GroupSolver<T>::finish_block(StageState& s, BlockScratch& sc, Projection& proj, std::size_t si,
                                   std::size_t off, O* o, double dt, const double* inv_dx) {
   const std::size_t len = blocks_.len;
-  std::size_t& first = proj.first_nan[si];
-  if (any_nan(o, len) && first == static_cast<std::size_t>(-1))
+  std::size_t& first = proj.first_nan[si];  // the smallest: blocks may come in any order
+  if (off < first && any_nan(o, len))
     for (std::size_t j = 0; j < len; ++j)
       if (std::isnan(o[j])) {
         first = off + j;
@@ -153,9 +153,15 @@ void GroupSolver<T>::rk_stage(StageState& s, const T* in, T* out, double a, doub
     inv_dx[k] = 1.0 / grid_.spacing(k);
     inv_dx_t[k] = static_cast<T>(inv_dx[k]);
   }
-  // layers [begin, end) of slab si on worker w; `poll`: worker 0 (the
-  // thread that talks to MPI) lets a pending exchange progress between blocks
-  auto layers = [&](std::size_t begin, std::size_t end, std::size_t si, std::size_t w, bool poll) {
+  // Before a slab's first block: its ghost ranges and near mask
+  auto prework = [&](const Slab& slab, std::size_t si, std::size_t w) {
+    if (ghosts) s.edges.ghost_range(grid_, in, slab.begin, slab.end, ghosts->lo[si], ghosts->hi[si]);
+    if (near) near_of_slab(s, slab, si, w);
+  };
+  // The blocks of layers [begin, end) of slab si on worker w for which
+  // `take(off)` holds; `poll`: worker 0 (the thread that talks to MPI) lets
+  // a pending exchange progress between blocks
+  auto layers = [&](std::size_t begin, std::size_t end, std::size_t si, std::size_t w, bool poll, auto&& take) {
     if (begin >= end) return;
     const auto started = std::chrono::steady_clock::now();
     BlockScratch& sc = scratch_[w];
@@ -171,17 +177,18 @@ void GroupSolver<T>::rk_stage(StageState& s, const T* in, T* out, double a, doub
       }
     sc.beta_for = static_cast<std::size_t>(-1);  // kept weights and ghost rows never cross a slab or an RK stage
     sc.m_ghosts_lo_for = sc.m_ghosts_hi_for = static_cast<std::size_t>(-1);
-    if (ghosts) s.edges.ghost_range(grid_, in, begin, end, ghosts->lo[si], ghosts->hi[si]);
-    if (near) near_of_slab(s, Slab{begin, end}, si, w);
     const std::size_t len = blocks_.len;
     for (std::size_t blk = begin * blocks_.per_layer; blk < end * blocks_.per_layer; ++blk) {
       const std::size_t off = blk * len;
       if (poll && blk % 16 == 0) domain_->halos->poll();
+      if (!take(off)) continue;
       block_derivatives(s, sc, in, blk, off, inv_dx_t);
-      hamiltonian_row(s.ham, off, len, sc.p, sc.hhat, sc.ham);
+      const RowHamiltonianT<T>& h = s.blocks.empty() ? s.ham : s.blocks[w].at(off);
+      const std::size_t at = s.blocks.empty() ? off : 0;  // the block's own views start at it
+      hamiltonian_row(h, at, len, sc.p, sc.hhat, sc.ham);
       if (local) {
         for (int k = 0; k < d; ++k) {
-          alpha_row(s.ham, k, off, len, sc.alpha, sc.ham);
+          alpha_row(h, k, at, len, sc.alpha, sc.ham);
           lax_friedrichs_add_local(sc.hhat, sc.alpha, sc.right[k], len);
         }
       } else {
@@ -203,30 +210,46 @@ void GroupSolver<T>::rk_stage(StageState& s, const T* in, T* out, double a, doub
     slab_seconds_[si] += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   };
   auto index = [&](const Slab& slab) { return static_cast<std::size_t>(&slab - slabs_.data()); };
-  // A distributed solve with axis 0 split: the layers the neighbours read
-  // first, their exchange started, the interior computed meanwhile, then the
-  // exchange finished (and the other split axes exchanged). The values do
-  // not depend on the order (each block's arithmetic is its own).
-  std::size_t lo_end = 0, hi_begin = 0;
-  const bool overlap = domain_ && d > 1 && domain_->layout.ranks[0] > 1 && [&] {
-    const std::size_t first = slabs_.front().begin, last = slabs_.back().end;
-    lo_end = first + (domain_->layout.halo_lo[0] ? kGhostWidth : 0);
-    hi_begin = last - (domain_->layout.halo_hi[0] ? kGhostWidth : 0);
-    return lo_end < hi_begin;
-  }();
-  if (!overlap) {
-    for_slabs([&](const Slab& slab, std::size_t w) { layers(slab.begin, slab.end, index(slab), w, false); });
-    exchange(out);  // the next stage (or step) reads the neighbours' new values
+  auto every = [](std::size_t) { return true; };
+  if (!domain_ || split_axes_.empty()) {
+    for_slabs([&](const Slab& slab, std::size_t w) {
+      prework(slab, index(slab), w);
+      layers(slab.begin, slab.end, index(slab), w, false, every);
+    });
     return;
   }
-  for_slabs([&](const Slab& slab, std::size_t w) {
-    layers(slab.begin, std::min(slab.end, lo_end), index(slab), w, false);
-    layers(std::max(slab.begin, hi_begin), slab.end, index(slab), w, false);
-  });
-  domain_->halos->start(out, sizeof(T));
-  for_slabs([&](const Slab& slab, std::size_t w) {
-    layers(std::max(slab.begin, lo_end), std::min(slab.end, hi_begin), index(slab), w, w == 0);
-  });
+  // A distributed solve: the exchange of split axis p reads its send layers
+  // and writes its halo layers, and its messages span the halos of the axes
+  // before it. So the blocks within either of axis p's are computed before
+  // its messages are posted, and axis p + 1's while axis p's travel; the
+  // blocks no exchange touches while the last axis's travel. An axis inside
+  // the blocks (k > m) has its layers in every block: its exchange then
+  // overlaps nothing. The values do not depend on the order (each block's
+  // arithmetic is its own).
+  const std::size_t P = split_axes_.size();
+  const Decomposition& lay = domain_->layout;
+  auto phase_of = [&](std::size_t off) {
+    for (std::size_t p = 0; p < P; ++p) {
+      const int k = split_axes_[p];
+      if (k > blocks_.m) return p;
+      const auto ku = static_cast<std::size_t>(k);
+      const std::size_t i = (off / grid_.stride(k)) % grid_.extent(k), lo = lay.halo_lo[ku];
+      if ((lo != 0 && i < lo + kGhostWidth) || (lay.halo_hi[ku] != 0 && i + kGhostWidth >= lo + lay.count[ku]))
+        return p;
+    }
+    return P;
+  };
+  for (std::size_t p = 0; p <= P; ++p) {
+    for_slabs([&](const Slab& slab, std::size_t w) {
+      if (p == 0) prework(slab, index(slab), w);
+      layers(slab.begin, slab.end, index(slab), w, p > 0 && w == 0,
+             [&](std::size_t off) { return phase_of(off) == p; });
+    });
+    if (p == 0)
+      domain_->halos->start(out, sizeof(T));
+    else if (p < P)
+      domain_->halos->advance();
+  }
   domain_->halos->finish();
 }
 

@@ -62,6 +62,17 @@ LoweredSource terminal(const Expr& e, double t1) {
   return s;
 }
 
+}  // namespace
+
+std::optional<std::size_t> coefficient_axis(const LoweredSource& s, std::size_t dims) {
+  if (s.kind != Kind::field || dims < 2) return std::nullopt;
+  const ExprDeps d = deps(s.expr);
+  if (d.time || !d.stages.empty() || d.states.size() != 1) return std::nullopt;
+  return d.states[0];
+}
+
+namespace {
+
 /// The units of a plan in solve order: each a list of stage ids.
 std::vector<std::vector<std::size_t>> units_of(const Plan& plan) {
   std::vector<std::vector<std::size_t>> units;

@@ -49,6 +49,11 @@ struct LoweredSource {
   std::vector<std::size_t> ids;    // stage_field: their plan stage ids (same order)
 };
 
+/// A dynamics coefficient that is a field of one state axis only (no t, no
+/// stage value) on a grid of more than one axis: that axis. It reaches the
+/// runtime as rt::Source::axis_field, that axis's values alone.
+std::optional<std::size_t> coefficient_axis(const LoweredSource& s, std::size_t dims);
+
 /// The dynamics on one slice (the whole horizon when `slice` is empty).
 struct LoweredDynamics {
   std::optional<std::pair<double, double>> slice;

@@ -16,6 +16,7 @@ namespace hjc {
 namespace {
 
 /// The coefficient fields of the unit with the most, in arrays of doubles
+/// (one of a single axis is that axis's values: none)
 /// (a float solver's float copy adds half an array each); 0 when the plan
 /// cannot be lowered (the solve then says why).
 long double coefficient_arrays(const Model& model, const Plan& plan, const ResolvedSettings& settings) {
@@ -27,7 +28,8 @@ long double coefficient_arrays(const Model& model, const Plan& plan, const Resol
       long double arrays = 0;
       for (const auto& d : unit.dynamics)
         for (const auto* v : {&d.f0, &d.G, &d.D})
-          for (const auto& c : *v) arrays += c.kind == LoweredSource::Kind::constant ? 0 : each;
+          for (const auto& c : *v)
+            arrays += c.kind == LoweredSource::Kind::constant || coefficient_axis(c, settings.axes.size()) ? 0 : each;
       most = std::max(most, arrays);
     }
     return most;

@@ -94,6 +94,34 @@ std::vector<std::size_t> last_readers(const LoweredPlan& lowered) {
   return last;
 }
 
+/// A coefficient of one axis (coefficient_axis): its values along that
+/// axis, evaluated on the grid's line through it (two nodes on every other
+/// axis, the least a grid has), so each is the value of the whole grid's
+/// nodes at that index, bit for bit.
+rt::Source axis_source(const LoweredSource& s, const rt::Grid& grid, std::size_t axis) {
+  const int ax = static_cast<int>(axis);
+  rt::GridPart line = grid.part();
+  for (int k = 0; k < grid.dims(); ++k)
+    if (k != ax) {
+      const auto ku = static_cast<std::size_t>(k);
+      line.origin[ku] = 0;
+      line.extent[ku] = 2;
+      line.halo_lo[ku] = line.halo_hi[ku] = false;
+    }
+  const rt::Grid g(grid.axes(), line);
+  std::vector<double> all(g.size());
+  evaluate_field(s.expr, g, s.at, StageValues{}, all);
+  std::vector<double> values(grid.extent(ax));
+  for (std::size_t i = 0; i < values.size(); ++i) values[i] = all[i * g.stride(ax)];
+  return rt::Source::axis_field(ax, std::move(values));
+}
+
+/// A dynamics coefficient: an axis field where it reads one axis only.
+rt::Source coefficient(const LoweredSource& s, const std::shared_ptr<const rt::Grid>& grid, const StageValues& none) {
+  if (const auto axis = coefficient_axis(s, static_cast<std::size_t>(grid->dims()))) return axis_source(s, *grid, *axis);
+  return materialize(s, grid, none);
+}
+
 }  // namespace
 
 std::shared_ptr<const rt::Dynamics> materialize(const LoweredDynamics& lowered, const System& system,
@@ -101,9 +129,9 @@ std::shared_ptr<const rt::Dynamics> materialize(const LoweredDynamics& lowered, 
   auto grid = std::make_shared<const rt::Grid>(grid_in);
   auto dyn = std::make_shared<rt::Dynamics>(rt::Dynamics::zeros(system.dims(), system.nu, system.nd));
   const StageValues none;
-  for (std::size_t i = 0; i < lowered.f0.size(); ++i) dyn->f0[i] = materialize(lowered.f0[i], grid, none);
-  for (std::size_t i = 0; i < lowered.G.size(); ++i) dyn->G[i] = materialize(lowered.G[i], grid, none);
-  for (std::size_t i = 0; i < lowered.D.size(); ++i) dyn->D[i] = materialize(lowered.D[i], grid, none);
+  for (std::size_t i = 0; i < lowered.f0.size(); ++i) dyn->f0[i] = coefficient(lowered.f0[i], grid, none);
+  for (std::size_t i = 0; i < lowered.G.size(); ++i) dyn->G[i] = coefficient(lowered.G[i], grid, none);
+  for (std::size_t i = 0; i < lowered.D.size(); ++i) dyn->D[i] = coefficient(lowered.D[i], grid, none);
   dyn->U = input_set(system.controls);
   dyn->Dset = input_set(system.disturbances);
   return dyn;

@@ -133,6 +133,7 @@ struct ExprDeps {
   bool stage_lockstep = false;   // a stage value at the current t
   bool stage_fixed = false;      // a stage value at a fixed time
   std::vector<std::size_t> stages;  // every referenced stage (sorted, unique)
+  std::vector<std::size_t> states;  // every state axis it reads (sorted, unique)
 };
 ExprDeps deps(const Expr& e);
 

@@ -27,7 +27,10 @@ namespace {
 
 void collect_deps(const Expr& e, ExprDeps& d) {
   switch (e->op) {
-    case Op::state: d.state = true; break;
+    case Op::state:
+      d.state = true;
+      d.states.push_back(e->index);
+      break;
     case Op::time: d.time = true; break;
     case Op::control: d.control = true; break;
     case Op::disturbance: d.disturbance = true; break;
@@ -35,7 +38,10 @@ void collect_deps(const Expr& e, ExprDeps& d) {
       (e->at ? d.stage_fixed : d.stage_lockstep) = true;
       d.stages.push_back(e->index);
       break;
-    case Op::polygon_sdf: d.state = true; break;
+    case Op::polygon_sdf:
+      d.state = true;
+      d.states.insert(d.states.end(), e->axes.begin(), e->axes.end());
+      break;
     default: break;
   }
   for (auto& a : e->args) collect_deps(a, d);
@@ -49,6 +55,8 @@ ExprDeps deps(const Expr& e) {
   collect_deps(e, d);
   std::sort(d.stages.begin(), d.stages.end());
   d.stages.erase(std::unique(d.stages.begin(), d.stages.end()), d.stages.end());
+  std::sort(d.states.begin(), d.states.end());
+  d.states.erase(std::unique(d.states.begin(), d.states.end()), d.states.end());
   return d;
 }
 

@@ -77,23 +77,33 @@ class MpiHalos final : public rt::HaloExchange {
     if (pending_) throw std::logic_error("halo exchange: started twice");
     values_ = values;
     types_now_ = &types_for(element_bytes);
+    in_flight_ = 0;
     if (!axes_.empty()) post(0);
     pending_ = true;
     seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   }
-  void finish() override {
+  bool advance() override {
     const auto started = std::chrono::steady_clock::now();
-    if (!pending_) throw std::logic_error("halo exchange: finished before it started");
-    if (!axes_.empty()) check(MPI_Waitall(4, req_, MPI_STATUSES_IGNORE), "MPI_Waitall");
-    for (std::size_t i = 1; i < axes_.size(); ++i) {
-      post(i);
+    if (!pending_) throw std::logic_error("halo exchange: advanced before it started");
+    bool posted = false;
+    if (in_flight_ < axes_.size()) {
       check(MPI_Waitall(4, req_, MPI_STATUSES_IGNORE), "MPI_Waitall");
+      if (++in_flight_ < axes_.size()) {
+        post(in_flight_);
+        posted = true;
+      }
+    }
+    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return posted;
+  }
+  void finish() override {
+    if (!pending_) throw std::logic_error("halo exchange: finished before it started");
+    while (advance()) {
     }
     pending_ = false;
-    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   }
   void poll() override {
-    if (!pending_ || axes_.empty()) return;
+    if (!pending_ || in_flight_ >= axes_.size()) return;
     int done = 0;
     MPI_Testall(4, req_, &done, MPI_STATUSES_IGNORE);
   }
@@ -159,6 +169,7 @@ class MpiHalos final : public rt::HaloExchange {
   double seconds_ = 0;
   // the exchange in flight (start() .. finish())
   bool pending_ = false;
+  std::size_t in_flight_ = 0;  // the split axis whose messages travel (axes_.size(): none)
   void* values_ = nullptr;
   const Types* types_now_ = nullptr;
   MPI_Request req_[4]{MPI_REQUEST_NULL, MPI_REQUEST_NULL, MPI_REQUEST_NULL, MPI_REQUEST_NULL};

@@ -17,6 +17,7 @@ hjc_add_gtest(test_compiler_exact_slow LABELS numerics slow SOURCES test_exact_r
 target_compile_definitions(test_compiler_exact_slow PRIVATE HJC_EXACT_SLOW=1)
 # the memory construction: the known 1-D answer, memory states in plans, the estimate
 hjc_add_gtest(test_compiler_memory LABELS numerics SOURCES test_memory.cpp LIBS hjc::compiler)
+hjc_add_gtest(test_compiler_axis_coefficients LABELS unit SOURCES test_axis_coefficients.cpp LIBS hjc::compiler)
 # the differential exactness checker: random formulas, planned and solved,
 # against a brute-force lattice game (lattice_game.hpp); the slow one runs
 # 25,000 1-D formulas and 600 2-D ones (about 3 minutes)

@@ -52,6 +52,13 @@ TEST(MpiBitwise, TwoDimensionsOnOneToFourRanks) {
   check({"drone", "drone", "--nodes 41", {{1, ""}, {2, ""}, {3, ""}, {4, ""}, {4, "2,2"}, {2, "1,2"}}});
 }
 
+TEST(MpiBitwise, SplitsOfAxesAcrossBlocksOverlapTheirExchanges) {
+  // 9 x 61 x 72: y and psi's stride 4392 exceeds the block plan's 4096, so
+  // a block fixes x and y (m = 1) and a split of y is exchanged while the
+  // blocks away from its halos are computed (after x's, on 2 x 2)
+  check({"air3d-blocks", "air3d", "--nodes x=9,y=61,psi=72", {{2, "1,2,1"}, {3, "1,3,1"}, {4, "2,2,1"}}});
+}
+
 TEST(MpiBitwise, OneDimension) { check({"line", "line", "--spec gra", {{2, ""}, {4, ""}}}); }
 
 TEST(MpiBitwise, ThreeDimensionsWithTheSplitPeriodicAxis) {

@@ -108,8 +108,9 @@ TEST(MpiFaults, ARankFailingAloneEndsTheJob) {
                                                         quoted(out.string()) + " -q --ranks-per-axis 2,1"));
   EXPECT_NE(r.exit_code, 0) << r.output;
   EXPECT_NE(r.exit_code, 124) << "hung\n" << r.output;
-  // x = 0.9 is node 38 of 41 (the first past 0.875), y = -1 node 0 of 21: 38 * 21 = 798
-  EXPECT_NE(r.output.find("nan at node 798 (x=0.9, y=-1); " + out.string() + " was not written"),
+  // x = 0.9 is node 38 of 41 (the first past 0.875); the coefficient reads
+  // x alone, so the message names its node along x
+  EXPECT_NE(r.output.find("f0[1] is nan at x=0.9 (node 38 of 41 along x); " + out.string() + " was not written"),
             std::string::npos) << r.output;
   EXPECT_NE(r.output.find("failed while the others were still solving"), std::string::npos) << r.output;
   // the whole output holds the error once: rank 0 has nothing to say

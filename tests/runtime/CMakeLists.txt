@@ -18,6 +18,7 @@ hjc_add_runtime_test(test_rt_derivatives LABELS numerics unit SOURCES test_deriv
 hjc_add_runtime_test(test_rt_exact LABELS numerics SOURCES test_exact.cpp)
 hjc_add_runtime_test(test_rt_hamiltonian LABELS numerics unit SOURCES test_hamiltonian.cpp)
 hjc_add_runtime_test(test_rt_gra LABELS numerics SOURCES test_gra.cpp)
+hjc_add_runtime_test(test_rt_axis_fields LABELS numerics SOURCES test_axis_fields.cpp)
 hjc_add_runtime_test(test_rt_grid LABELS unit SOURCES test_grid.cpp)
 hjc_add_runtime_test(test_rt_local_bounds LABELS numerics unit SOURCES test_local_bounds.cpp)
 hjc_add_runtime_test(test_rt_projection LABELS numerics unit SOURCES test_projection.cpp)
@@ -25,6 +26,7 @@ hjc_add_runtime_test(test_rt_single_precision LABELS numerics SOURCES test_singl
 # (the two that expect a message of an exception use gmock's ThrowsMessage)
 target_link_libraries(test_rt_gra PRIVATE GTest::gmock)
 target_link_libraries(test_rt_single_precision PRIVATE GTest::gmock)
+target_link_libraries(test_rt_axis_fields PRIVATE GTest::gmock)
 # small pieces: byte sizes and their wording, multilinear interpolation
 hjc_add_runtime_test(test_memory LABELS unit SOURCES test_memory.cpp)
 hjc_add_runtime_test(test_interpolate LABELS unit SOURCES test_interpolate.cpp)
