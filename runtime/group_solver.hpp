@@ -66,6 +66,9 @@ struct StageState {
   // per slab: the binding mask changed in the last step (near is then
   // recomputed; otherwise it is still the function of binding it was)
   std::vector<std::uint8_t> binding_changed;
+  // Stage::converge: V at the last checkpoint, and how the windows went
+  std::vector<double> checkpoint;
+  double zero_set_time = 0.0;
 };
 
 template <class T>
@@ -86,6 +89,14 @@ class GroupSolver {
   std::uint64_t setup();
   std::vector<double> landmarks() const;
   std::pair<double, double> next_step(double t, double next);
+  /// Stage::converge, at a checkpoint t: whether every stage has converged
+  /// (the change of each over the last window, against the checkpoint,
+  /// which then becomes V at t).
+  bool converged(double t);
+  /// Stage::converge: the solve reached t0 without converging.
+  [[noreturn]] void not_converged(double t) const;
+  double window_residual_ = 0.0;   // the largest change over the last window, all stages
+  std::size_t window_at_ = 0;      // ... at this node (this rank's grid)
   GroupResult results(std::size_t steps, std::uint64_t need);
   void prepare_local_bounds(StageState& s);
   /// Whether this step must remake the near mask (the binding mask changed).

@@ -148,7 +148,7 @@ MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group,
     std::vector<double> outs = st.output_times;
     std::sort(outs.begin(), outs.end());
     outs.erase(std::unique(outs.begin(), outs.end()), outs.end());
-    c.snapshots += outs.size();
+    c.snapshots += outs.size() + (st.converge ? 1 : 0);  // a converging stage keeps V at its last checkpoint
   }
   // handed to the sink as computed, none kept: V itself in double, else one
   // double copy (the solver's buffer for them)

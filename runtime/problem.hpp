@@ -146,6 +146,18 @@ struct Stage {
   /// ... and its step bounds (StageResult::step_bounds), which this stage's
   /// bounds then include: a stage split in time solves as the whole did.
   std::optional<StepBounds> terminal_bounds{};
+  /// Solved to convergence (an unbounded window of a time-invariant
+  /// problem; convergence.hpp): set, the solve stops at the first time
+  /// t1 - k window (k = 1, 2, ...) where V changed by at most `tolerance`
+  /// at every node over the last window, and V there is the stage's value
+  /// at t0; t1 - t0 is then the longest it may take. Every stage of a
+  /// lockstep group has the same (or none); the coefficients and tubes may
+  /// not depend on t; no snapshots but at t1.
+  struct Convergence {
+    double tolerance = 1e-4;
+    double window = 1.0;
+  };
+  std::optional<Convergence> converge{};
 };
 
 enum class Scheme { upwind1, eno2, eno3, weno5 };

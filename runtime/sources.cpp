@@ -161,6 +161,39 @@ void validate_group(const Grid& grid, std::span<const Stage> group, const Solver
     for (double to : st.output_times)
       if (!(to >= st.t0 && to <= st.t1))
         throw SolveError(k, fmt::format("{}: output time {} is outside [{}, {}]", who, to, st.t0, st.t1));
+    if (st.converge.has_value() != group[0].converge.has_value() ||
+        (st.converge && (st.converge->tolerance != group[0].converge->tolerance ||
+                         st.converge->window != group[0].converge->window)))
+      throw SolveError(k, who + ": the stages of a lockstep group converge together, with one tolerance and window");
+    if (st.converge) {
+      const auto& c = *st.converge;
+      if (!(c.tolerance > 0.0 && std::isfinite(c.tolerance)))
+        throw SolveError(k, fmt::format("{}: the convergence tolerance must be positive, got {}", who, c.tolerance));
+      if (!(c.window > 0.0 && c.window <= st.t1 - st.t0))
+        throw SolveError(k, fmt::format("{}: the convergence window must be in (0, {}], got {}", who, st.t1 - st.t0,
+                                        c.window));
+      for (double to : st.output_times)
+        if (to != st.t1)
+          throw SolveError(k, fmt::format("{}: a stage solved to convergence keeps no snapshot (at t = {}): its value "
+                                          "does not depend on t",
+                                          who, to));
+      auto timed = [](const Source& src, auto&& self) -> bool {
+        if (src.kind == Source::Kind::time_field) return true;
+        if (src.args)
+          for (const Source& a : *src.args)
+            if (self(a, self)) return true;
+        return false;
+      };
+      for (const auto& [what, src] : {std::pair<const char*, const Source*>{"target r", &st.target},
+                                      std::pair<const char*, const Source*>{"constraint q", &st.constraint}})
+        if (timed(*src, timed))
+          throw SolveError(k, fmt::format("{}: cannot be solved to convergence: its {} depends on t", who, what));
+      if (st.dynamics)
+        for (const auto* v : {&st.dynamics->f0, &st.dynamics->G, &st.dynamics->D})
+          for (const Source& c2 : *v)
+            if (c2.kind == Source::Kind::time_field)
+              throw SolveError(k, who + ": cannot be solved to convergence: its dynamics depend on t");
+    }
     for (const Source* s : {&st.target, &st.constraint, &st.terminal})
       if (const auto bad = latest_stage_read(*s); bad && *bad >= k)
         throw SolveError(k, fmt::format("{}: a tube may read only an earlier stage of the group, not stage {}", who,

@@ -9,6 +9,8 @@
 #include "runtime/boundary.hpp"
 #include "runtime/derivatives/weno5.hpp"
 #include "runtime/group_solver.hpp"
+
+#include "runtime/convergence.hpp"
 #include "runtime/lax_friedrichs.hpp"
 #include "runtime/local_bounds.hpp"
 #include "runtime/tvd_rk.hpp"
@@ -419,6 +421,12 @@ std::vector<double> GroupSolver<T>::landmarks() const {
   for (const auto& s : states_)
     for (double to : s.output_times)
       if (to < t1) marks.push_back(to);
+  if (const auto& c = group_[0].converge)  // the checkpoints, one window apart in solve time
+    for (std::size_t k = 1;; ++k) {
+      const double at = t1 - static_cast<double>(k) * c->window;
+      if (!(at > t0)) break;
+      marks.push_back(at);
+    }
   std::sort(marks.begin(), marks.end(), std::greater<>());
   marks.erase(std::unique(marks.begin(), marks.end()), marks.end());
   return marks;
@@ -526,9 +534,13 @@ GroupResult GroupSolver<T>::solve() {
   release_terminals();
   for (auto& s : states_) snapshot(s, t1);
   for (auto& s : states_) allocate_rk_buffers(s);
+  const auto& converge = group_[0].converge;
+  if (converge)
+    for (auto& s : states_) s.checkpoint = copy_out(s.v);
   double t = t1;
-  std::size_t steps = 0, mark = 0;
-  while (t > t0) {
+  std::size_t steps = 0, mark = 0, checkpoints = 0;
+  bool done = false;
+  while (t > t0 && !done) {
     while (marks[mark] >= t) ++mark;
     const auto [dt, t_new] = next_step(t, marks[mark]);
     for (auto& s : states_) step(s, t, dt, t_new);
@@ -539,10 +551,73 @@ GroupResult GroupSolver<T>::solve() {
       snapshot(s, t);
       if (settings_.progress) settings_.progress(s.index, t, steps);
     }
+    if (converge && t == t1 - static_cast<double>(checkpoints + 1) * converge->window) {
+      ++checkpoints;
+      done = converged(t);
+    }
   }
+  if (converge && !done) not_converged(t);
   GroupResult res = results(steps, need);
+  if (converge)
+    for (std::size_t k = 0; k < res.stages.size(); ++k) {
+      StageResult::Convergence c;
+      c.time = t1 - t;
+      c.residual = window_residual_;
+      c.zero_set_time = states_[k].zero_set_time;
+      c.residual_field = std::move(states_[k].checkpoint);  // converged(): |change| over the last window
+      res.stages[k].convergence = std::move(c);
+    }
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return res;
+}
+
+template <class T>
+bool GroupSolver<T>::converged(double t) {
+  const double t1 = group_[0].t1, tol = group_[0].converge->tolerance;
+  bool all = true;
+  window_residual_ = 0.0;
+  for (auto& s : states_) {
+    std::vector<WindowChange> part(slabs_.size());
+    const std::size_t layer = grid_.size() / layers_;
+    for_slabs([&](const Slab& sl, std::size_t) {
+      part[static_cast<std::size_t>(&sl - slabs_.data())] =
+          window_change(s.v.data(), s.checkpoint.data(), sl.begin * layer, sl.end * layer);
+    });
+    WindowChange c;
+    for (const WindowChange& p : part) c = merge(c, p);
+    // a rank's halos hold its neighbours' values: the maximum over all is the owned nodes'
+    double figures[2] = {c.largest, c.sign_changes > 0 ? 1.0 : 0.0};
+    if (domain_) domain_->comm->max(std::span<double>(figures, 2));
+    if (figures[1] != 0.0) s.zero_set_time = t1 - t;
+    if (figures[0] > window_residual_) {
+      window_residual_ = figures[0];
+      window_at_ = c.at;
+    }
+    all = all && figures[0] <= tol;
+  }
+  // the checkpoints become V at t, or (converged) the change over the last window
+  for (auto& s : states_)
+    for (std::size_t i = 0; i < s.checkpoint.size(); ++i)
+      s.checkpoint[i] = all ? std::fabs(static_cast<double>(s.v[i]) - s.checkpoint[i]) : static_cast<double>(s.v[i]);
+  return all;
+}
+
+template <class T>
+void GroupSolver<T>::not_converged(double t) const {
+  const Stage& st = group_[0];
+  const auto& c = *st.converge;
+  std::string zero;
+  double settled = 0.0;
+  for (const auto& s : states_) settled = std::max(settled, s.zero_set_time);
+  if (settled < st.t1 - t)
+    zero = fmt::format("; the zero set of V has not moved since {:g}", settled);
+  else
+    zero = "; the zero set of V still moves";
+  throw SolveError(0, fmt::format("stage {} ('{}'): V has not converged within {:g} (the longest it may take): over "
+                                  "the last {:g} it still changed by {:.3g}{}, above the tolerance {:g}{}",
+                                  0, st.name, st.t1 - t, c.window, window_residual_,
+                                  domain_ ? "" : fmt::format(" (at node {})", node_name(window_at_)), c.tolerance,
+                                  zero));
 }
 
 template <class T>

@@ -45,6 +45,14 @@ struct StageResult {
   std::size_t steps = 0;           ///< time steps taken (the group's)
   std::shared_ptr<const EdgeGhosts> edge_ghosts;  ///< value_t0's ghosts beyond the edges (for a stage that reads it as l)
   StepBounds step_bounds;          ///< the step bounds at t0 (likewise)
+  /// A stage solved to convergence (Stage::converge): how it went.
+  struct Convergence {
+    double time = 0.0;       ///< solve time (t1 - t) at which it converged
+    double residual = 0.0;   ///< the largest change of V over the last window
+    double zero_set_time = 0.0;  ///< solve time after which no node's sign of V changed (0: none did)
+    std::vector<double> residual_field;  ///< |V(t) - V(t + window)| per node at the end
+  };
+  std::optional<Convergence> convergence;
 };
 
 struct GroupResult {
