@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <thread>
 
 namespace hjc {
@@ -28,6 +29,7 @@ double unit(std::uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0
 struct SampleResult {
   std::vector<double> state;
   double value = 0.0;
+  double margin = 0.0;  // the options' margin, or the error estimate at the state
   double worst = 0.0;  // robustness under the worst case
   std::vector<std::pair<std::string, double>> traces;  // every (disturbance, robustness)
   std::string error;   // a failure of this sample (reported, not fatal)
@@ -42,6 +44,7 @@ SampleResult run_sample(const PlanController& controller, const std::function<do
     r.state.push_back(axes[k].lo + u * (axes[k].hi - axes[k].lo));  // [lo, hi): periodic axes too
   }
   r.value = controller.solution().value(r.state, 0.0);
+  r.margin = o.error_margin ? controller.solution().error(r.state, 0.0) : o.margin;
   SimulationOptions so;
   so.dt = o.dt;
   for (std::size_t j = 0; j <= o.random_disturbances; ++j) {
@@ -66,21 +69,23 @@ void tally(const std::vector<std::optional<SampleResult>>& results, const Certif
     if (!r) continue;
     ++c.samples;
     c.traces += r->traces.size();
-    if (r->value > o.margin) {
+    if (r->value > r->margin) {
       ++c.positive;
       bool all = true;
       for (const auto& [dist, rob] : r->traces)
         if (!(rob > 0.0)) {
           all = false;
-          c.counterexamples.push_back({r->state, r->value, dist, rob, true});
+          c.counterexamples.push_back({r->state, r->value, r->margin, dist, rob, true});
         }
       c.satisfied += all;
-    } else if (r->value < -o.margin) {
+    } else if (r->value < -r->margin) {
       ++c.negative;
       if (r->worst < 0.0)
         ++c.falsified;
       else
-        c.counterexamples.push_back({r->state, r->value, "worst", r->worst, false});
+        c.counterexamples.push_back({r->state, r->value, r->margin, "worst", r->worst, false});
+    } else {
+      ++c.uncertain;
     }
   }
   std::stable_sort(c.counterexamples.begin(), c.counterexamples.end(), [](const auto& a, const auto& b) {
@@ -100,6 +105,8 @@ Certificate certify(const PlanController& controller, const std::function<double
   // The solution's lazy parts are built here, before the threads share it.
   (void)controller.solution().dynamics();
   (void)controller.solution().model();
+  if (o.error_margin && !controller.solution().has_error_estimate())
+    throw std::invalid_argument("certify: the error estimate as the margin needs a file compiled with --error-estimate");
   const double dt = o.dt > 0.0 ? o.dt : cfl_step(controller);
   CertifyOptions opts = o;
   opts.dt = dt;

@@ -9,7 +9,10 @@
 // with V > margin count as satisfied when every trace satisfies the spec;
 // states with V < -margin count as falsified when the worst-case trace
 // violates it. The draws depend on the seed and the sample's index only, so
-// the result is the same for any number of threads.
+// the result is the same for any number of threads. With `error_margin` the
+// margin of each state is the error estimate e(x0) of its value (a file
+// compiled with --error-estimate): |V| <= e is uncertain at the grid's
+// resolution and counted apart.
 
 #include "behaviour/simulate.hpp"
 
@@ -23,6 +26,9 @@ namespace hjc {
 struct CertifyOptions {
   std::size_t samples = 200;
   double margin = 0.0;        ///< |V| <= margin: not counted either way
+  /// The margin of each state is the solution's error estimate there
+  /// (Solution::error; `margin` is then unused). Needs a solution with one.
+  bool error_margin = false;
   std::uint64_t seed = 1;
   std::size_t random_disturbances = 3;  ///< K
   double dt = 0.0;            ///< 0: the CFL step (simulate.hpp)
@@ -38,6 +44,7 @@ struct CertifyOptions {
 struct Counterexample {
   std::vector<double> state;
   double value = 0.0;        ///< V(x0, 0)
+  double margin = 0.0;       ///< the margin at x0 (the error estimate e(x0) with error_margin)
   std::string disturbance;   ///< "worst" or "random:SEED"
   double robustness = 0.0;
   bool claimed_satisfiable = true;  ///< V > margin but a trace violates (else V < -margin and the worst case satisfies)
@@ -47,6 +54,7 @@ struct Certificate {
   std::size_t samples = 0;                 ///< run (fewer when stopped)
   std::size_t positive = 0, satisfied = 0; ///< V > margin; of those, every trace satisfied
   std::size_t negative = 0, falsified = 0; ///< V < -margin; of those, the worst case violated
+  std::size_t uncertain = 0;               ///< |V| <= margin: not counted either way
   std::size_t traces = 0;
   std::vector<Counterexample> counterexamples;  ///< the worst first: violations of V > margin, then the rest
   double seconds = 0.0;

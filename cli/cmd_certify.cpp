@@ -2,7 +2,9 @@
 //  [--dt DT] [--threads N] [--json]`: Monte-Carlo certification of a compiled
 // value against its spec (behaviour/certify.hpp): from random initial states,
 // closed loops under the worst case and K random disturbances, each trace
-// monitored (behaviour/monitor.hpp).
+// monitored (behaviour/monitor.hpp). A file compiled with --error-estimate
+// takes each state's error estimate e as its margin unless --margin is
+// given; the states with |V| <= e are reported as uncertain.
 #include "behaviour/certify.hpp"
 #include "behaviour/monitor.hpp"
 #include "cli/command.hpp"
@@ -25,7 +27,7 @@ namespace {
 struct CertifyArgs {
   std::string file;
   std::size_t samples = 200;
-  std::string margin = "0";
+  std::string margin;  // "": the file's error estimate when it has one, else 0
   std::uint64_t seed = 1;
   std::size_t random = 3;
   std::string dt;
@@ -41,14 +43,18 @@ std::string percent(std::size_t k, std::size_t n) {
 }
 
 /// The options from the arguments; a wrong value throws (a usage error).
+/// Without --margin the margin is the file's error estimate (set once the
+/// file is read: error_margin_if_any).
 CertifyOptions options_from(const CertifyArgs& args) {
   CertifyOptions opts;
   opts.samples = args.samples;
   opts.seed = args.seed;
   opts.random_disturbances = args.random;
   opts.threads = args.threads;
-  opts.margin = parse_number(args.margin, "--margin");
-  if (opts.margin < 0) throw std::invalid_argument(fmt::format("--margin: {} is negative", args.margin));
+  if (!args.margin.empty()) {
+    opts.margin = parse_number(args.margin, "--margin");
+    if (opts.margin < 0) throw std::invalid_argument(fmt::format("--margin: {} is negative", args.margin));
+  }
   if (!args.dt.empty()) {
     opts.dt = parse_number(args.dt, "--dt");
     if (opts.dt <= 0) throw std::invalid_argument(fmt::format("--dt: {} is not a positive step", args.dt));
@@ -69,6 +75,20 @@ std::function<void(std::size_t, std::size_t)> progress_bar(bool tty) {
   };
 }
 
+/// The claims' words: "V > e" with the error estimate as the margin, "V > 0.1", "V > 0".
+struct Claims {
+  std::string positive, negative, neither;
+};
+
+Claims claims(const CertifyOptions& opts) {
+  if (opts.error_margin) return {"V > e", "V < -e", "|V| <= e (uncertain at this resolution)"};
+  // margin 0: "V < 0" and "V = 0", not "V < -0" and "|V| <= 0"
+  if (opts.margin > 0)
+    return {fmt::format("V > {:g}", opts.margin), fmt::format("V < -{:g}", opts.margin),
+            fmt::format("|V| <= {:g}", opts.margin)};
+  return {"V > 0", "V < 0", "V = 0"};
+}
+
 void print_json(const Certificate& c, const CertifyOptions& opts, const Solution& sol) {
   auto state_json = [&](const std::vector<double>& x) {
     nlohmann::json j = nlohmann::json::object();
@@ -78,18 +98,24 @@ void print_json(const Certificate& c, const CertifyOptions& opts, const Solution
   nlohmann::json j;
   j["spec"] = sol.spec_name();
   j["samples"] = c.samples;
-  j["margin"] = opts.margin;
+  j["margin"] = opts.error_margin ? nlohmann::json("error estimate") : nlohmann::json(opts.margin);
   j["seed"] = opts.seed;
   j["random_disturbances"] = opts.random_disturbances;
   j["positive"] = {{"n", c.positive}, {"satisfied", c.satisfied}};
   j["negative"] = {{"n", c.negative}, {"falsified", c.falsified}};
+  j["uncertain"] = {{"n", c.uncertain}};
   j["counterexamples"] = nlohmann::json::array();
-  for (const auto& ce : c.counterexamples)
-    j["counterexamples"].push_back({{"state", state_json(ce.state)},
-                                    {"value", ce.value},
-                                    {"disturbance", ce.disturbance},
-                                    {"robustness", ce.robustness},
-                                    {"claim", ce.claimed_satisfiable ? "V > margin" : "V < -margin"}});
+  const char* pos = opts.error_margin ? "V > e" : "V > margin";
+  const char* neg = opts.error_margin ? "V < -e" : "V < -margin";
+  for (const auto& ce : c.counterexamples) {
+    nlohmann::json cj{{"state", state_json(ce.state)},
+                      {"value", ce.value},
+                      {"disturbance", ce.disturbance},
+                      {"robustness", ce.robustness},
+                      {"claim", ce.claimed_satisfiable ? pos : neg}};
+    if (opts.error_margin) cj["error"] = ce.margin;
+    j["counterexamples"].push_back(std::move(cj));
+  }
   j["seconds"] = c.seconds;
   fmt::print("{}\n", j.dump());
 }
@@ -97,14 +123,13 @@ void print_json(const Certificate& c, const CertifyOptions& opts, const Solution
 void print_text(const Certificate& c, const CertifyOptions& opts, const Solution& sol) {
   fmt::print("certify {}: {} initial states, {} traces each (worst + {} random), {:.2f}s\n", sol.spec_name(),
              c.samples, opts.random_disturbances + 1, opts.random_disturbances, c.seconds);
-  // margin 0: "V < 0" and "V = 0", not "V < -0" and "|V| <= 0"
-  const std::string neg = opts.margin > 0 ? fmt::format("-{:g}", opts.margin) : "0";
-  fmt::print("  V > {:g}: {} states, {} satisfied under every disturbance ({})\n", opts.margin, c.positive,
-             c.satisfied, percent(c.satisfied, c.positive));
-  fmt::print("  V < {}: {} states, {} falsified by the worst case ({})\n", neg, c.negative, c.falsified,
+  const Claims w = claims(opts);
+  if (opts.error_margin) fmt::print("  margin: each state's error estimate e (the file's; --margin M replaces it)\n");
+  fmt::print("  {}: {} states, {} satisfied under every disturbance ({})\n", w.positive, c.positive, c.satisfied,
+             percent(c.satisfied, c.positive));
+  fmt::print("  {}: {} states, {} falsified by the worst case ({})\n", w.negative, c.negative, c.falsified,
              percent(c.falsified, c.negative));
-  fmt::print("  {}: {} states, not counted\n", opts.margin > 0 ? fmt::format("|V| <= {:g}", opts.margin) : "V = 0",
-             c.samples - c.positive - c.negative);
+  fmt::print("  {}: {} states, not counted\n", w.neither, c.uncertain);
   if (c.counterexamples.empty()) {
     fmt::print("no counterexamples\n");
     return;
@@ -114,8 +139,12 @@ void print_text(const Certificate& c, const CertifyOptions& opts, const Solution
     std::vector<std::string> xs;
     for (std::size_t k = 0; k < ce.state.size(); ++k)
       xs.push_back(fmt::format("{}={:.6g}", sol.axes()[k].name, ce.state[k]));
-    fmt::print("  {}  V = {:.4g}  {}  robustness {:.4g}  ({})\n", fmt::join(xs, ","), ce.value, ce.disturbance,
-               ce.robustness, ce.claimed_satisfiable ? "V > 0 but violated" : "V < 0 but the worst case satisfied");
+    const std::string v = opts.error_margin ? fmt::format("{:.4g} \u00b1 {:.3g}", ce.value, ce.margin)
+                                            : fmt::format("{:.4g}", ce.value);
+    const char* claim = ce.claimed_satisfiable ? (opts.error_margin ? "V > e" : "V > 0")
+                                               : (opts.error_margin ? "V < -e" : "V < 0");
+    fmt::print("  {}  V = {}  {}  robustness {:.4g}  ({} but {})\n", fmt::join(xs, ","), v, ce.disturbance,
+               ce.robustness, claim, ce.claimed_satisfiable ? "violated" : "the worst case satisfied");
   }
 }
 
@@ -123,6 +152,7 @@ int run_certify(const CertifyArgs& args) {
   return run_guarded("certify", [&] {
     CertifyOptions opts = as_usage([&] { return options_from(args); });
     Solution sol = Solution::load(args.file);
+    opts.error_margin = args.margin.empty() && sol.has_error_estimate();
     PlanController controller(sol);
     const Model& model = sol.model();
     const std::string spec = sol.spec_name();
@@ -152,7 +182,9 @@ int run_certify(const CertifyArgs& args) {
 void add_certify_command(CLI::App& app, ExitCode& code) {
   auto [cmd, args] = add_value_command(app, code, run_certify);
   cmd->add_option("--samples", args->samples, "Initial states, uniform on the grid's box (default 200)");
-  cmd->add_option("--margin", args->margin, "Count states with V > M or V < -M only (default 0)");
+  cmd->add_option("--margin", args->margin,
+                  "Count states with V > M or V < -M only (default: each state's error estimate e when the file has "
+                  "one, --error-estimate; else 0)");
   cmd->add_option("--seed", args->seed, "Seed of the states and random disturbances (default 1)");
   cmd->add_option("--random", args->random, "Random disturbances per state, besides the worst case (default 3)");
   cmd->add_option("--dt", args->dt, "The simulation step (default: the grid's CFL step)");

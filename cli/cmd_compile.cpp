@@ -1,6 +1,7 @@
 // `hjc compile FILE [--spec NAME] [-o OUT.h5] [--threads N] [--scheme S]
 // [--rk K] [--cfl C] [--nodes N | --nodes name=N,...] [--max-memory SIZE]
-// [--every DT] [--precision single|double] [--store-precision single|double] [--bound under] [--quiet]`: parse,
+// [--every DT] [--precision single|double] [--store-precision single|double] [--error-estimate] [--bound under]
+// [--quiet]`: parse,
 // check, plan and solve a spec, and write
 // its value function to an .h5 file (runtime/io/value_file.hpp). Command-line
 // settings override the spec's `solve` block. The file appears only when
@@ -52,6 +53,7 @@ struct CompileArgs {
   bool quiet = false;
   bool json = false;
   bool force = false;
+  bool error_estimate = false;
   std::string ranks_per_axis;
   static constexpr const char* name = "compile";
   static constexpr const char* description = "Compile a spec into its value function (.h5)";
@@ -89,13 +91,19 @@ class ProgressPrinter {
   void operator()(const SolveProgress& p) {
     if (quiet_) return;
     const double span = p.t1 - p.t0;
+    // the error estimate's coarser solve runs first; its elapsed time restarts with the main solve
+    const char* grid = p.coarse ? "coarser grid (error estimate): " : "";
+    if (p.coarse != coarse_) {
+      coarse_ = p.coarse;
+      stage_start_ = last_draw_ = last_line_ = 0;
+    }
     if (p.stage_done) {
       if (tty_) fmt::print(stderr, "\r\033[K");
       const double updates = static_cast<double>(p.nodes) * static_cast<double>(p.steps) *
                              static_cast<double>(rk_) * static_cast<double>(p.group_size);
-      fmt::print(stderr, "stage {}/{} t in [{:g}, {:g}]{}: {} steps, {}, {} node updates/s\n", p.stage + 1, p.stages,
-                 p.t0, p.t1, p.group_size > 1 ? fmt::format(" ({} in lockstep)", p.group_size) : "", p.steps,
-                 format_seconds(p.stage_seconds),
+      fmt::print(stderr, "{}stage {}/{} t in [{:g}, {:g}]{}: {} steps, {}, {} node updates/s\n", grid, p.stage + 1,
+                 p.stages, p.t0, p.t1, p.group_size > 1 ? fmt::format(" ({} in lockstep)", p.group_size) : "",
+                 p.steps, format_seconds(p.stage_seconds),
                  format_rate(p.stage_seconds > 0 ? updates / p.stage_seconds : 0.0));
       stage_start_ = p.elapsed_seconds;
       return;
@@ -104,8 +112,8 @@ class ProgressPrinter {
       if (p.elapsed_seconds - last_line_ < log_every_) return;
       last_line_ = p.elapsed_seconds;
       const double eta = p.fraction_done > 0 ? p.elapsed_seconds * (1 - p.fraction_done) / p.fraction_done : NAN;
-      fmt::print(stderr, "stage {}/{}: {:.0f}% of the solve done, t = {:.4g} in [{:g}, {:g}], {} steps, {} elapsed, about {} left\n",
-                 p.stage + 1, p.stages, 100.0 * p.fraction_done, p.t, p.t0, p.t1, p.steps,
+      fmt::print(stderr, "{}stage {}/{}: {:.0f}% of the solve done, t = {:.4g} in [{:g}, {:g}], {} steps, {} elapsed, about {} left\n",
+                 grid, p.stage + 1, p.stages, 100.0 * p.fraction_done, p.t, p.t0, p.t1, p.steps,
                  format_seconds(p.elapsed_seconds), format_seconds(eta));
       std::fflush(stderr);
       return;
@@ -121,8 +129,8 @@ class ProgressPrinter {
                                      : 0.0;
     constexpr int width = 24;
     const int filled = static_cast<int>(frac * width);
-    fmt::print(stderr, "\r\033[Kstage {}/{} [{}{}] t = {:.4g} in [{:g}, {:g}], {} steps, {} node updates/s, ETA {}",
-               p.stage + 1, p.stages, std::string(static_cast<std::size_t>(filled), '#'),
+    fmt::print(stderr, "\r\033[K{}stage {}/{} [{}{}] t = {:.4g} in [{:g}, {:g}], {} steps, {} node updates/s, ETA {}",
+               grid, p.stage + 1, p.stages, std::string(static_cast<std::size_t>(filled), '#'),
                std::string(static_cast<std::size_t>(width - filled), '.'), p.t, p.t0, p.t1, p.steps,
                format_rate(rate), format_seconds(eta));
     std::fflush(stderr);
@@ -136,6 +144,7 @@ class ProgressPrinter {
   double stage_start_ = 0;
   double log_every_ = 5.0;  // off a terminal: seconds between progress lines
   double last_line_ = 0;
+  bool coarse_ = false;      // the reports are the error estimate's coarser solve's
 };
 
 /// "--nodes 51" or "--nodes px=101,py=81" (each state once).
@@ -249,6 +258,7 @@ CompileRequest request_from(const CompileArgs& args) {
   if (args.every != 0) r.solve.output_every = args.every;
   if (!args.store_precision.empty()) r.solve.single_precision = args.store_precision == "single";
   if (!args.precision.empty()) r.solve.precision = rt::parse_precision(args.precision);
+  if (args.error_estimate) r.solve.error_estimate = true;
   r.solve.communicator = world();
   r.solve.ranks_per_axis = parse_ranks_per_axis(args.ranks_per_axis);
   return r;
@@ -272,10 +282,17 @@ void print_summary(const Compiled& c, double wall) {
              c.summary.v_max, 100.0 * c.summary.positive_share,
              c.summary.bound ? " (a sound under-approximation: --bound under)" : "");
   const auto& s = c.summary;
+  if (s.error)
+    fmt::print(stderr,
+               "error estimate of V(., 0) (against a {} grid solved in {}): largest {:.3g}, median {:.3g}; |V| <= e, "
+               "the sign uncertain at this resolution, on {:.1f}% of the grid\n",
+               fmt::join(s.error->coarse_nodes, " x "), format_seconds(s.error->coarse_seconds), s.error->max,
+               s.error->median, 100.0 * s.error->uncertain_share);
   fmt::print(stderr,
-             "file: {}, {} value arrays (snapshots {}), computed in {} precision, stored as {}, {:.0f}% of their {} as "
-             "float64\n",
+             "file: {}, {} value arrays{} (snapshots {}), computed in {} precision, stored as {}, {:.0f}% of their {} "
+             "as float64\n",
              rt::format_bytes(s.file_bytes), s.snapshots,
+             s.error ? " and as many float32 error arrays" : "",
              c.settings.output_rule.empty() ? "at the stages' t0 only" : c.settings.output_rule,
              rt::to_string(c.settings.solver.precision), c.settings.single_precision ? "float32" : "float64",
              s.data_bytes ? 100.0 * static_cast<double>(s.file_bytes) / static_cast<double>(s.data_bytes) : 0.0,
@@ -328,6 +345,12 @@ void print_summary_json(const Compiled& c, double wall) {
   j["precision"] = rt::to_string(c.settings.solver.precision);
   j["stored_as"] = c.settings.single_precision ? "float32" : "float64";
   j["output_rule"] = c.settings.output_rule;
+  if (s.error)
+    j["error"] = {{"max", s.error->max},
+                  {"median", s.error->median},
+                  {"uncertain_share", s.error->uncertain_share},
+                  {"coarse_nodes", s.error->coarse_nodes},
+                  {"coarse_seconds", s.error->coarse_seconds}};
   fmt::print("{}\n", j.dump());
 }
 
@@ -424,6 +447,10 @@ void add_compile_command(CLI::App& app, ExitCode& code) {
                   "its error: docs/accuracy.md). The file then stores it in the same precision unless "
                   "--store-precision or the spec's `store` says otherwise")
       ->check(CLI::IsMember({"single", "double"}));
+  cmd->add_flag("--error-estimate", args->error_estimate,
+                "Also solve on a grid with half the nodes per axis (about 2^-(d+1) of the time) and store each node's "
+                "error estimate e beside V: eval, certify and plot then say where the sign of V is uncertain "
+                "(docs/accuracy.md); not under mpirun");
   add_planner_limits(*cmd, args->max_memory_tasks, args->clock_samples);
   cmd->add_option("--bound", args->bound, "Allow a sound bound where no exact plan exists")
       ->check(CLI::IsMember({"under"}));

@@ -2,7 +2,10 @@
 // [--json]`: the value of a compiled spec at each point (multilinear
 // interpolation, periodic axes wrap), its sign as a verdict, and the
 // gradient; one --at prints a paragraph (one JSON object), several points a
-// table with one row a point (a JSON array). Reads the file `hjc compile`
+// table with one row a point (a JSON array). A file compiled with
+// --error-estimate adds each value's error estimate e (V = 0.18 +- 0.21) and
+// the verdict becomes three-way: V > e, V < -e, or uncertain at this
+// resolution (with how much finer a grid should settle it). Reads the file `hjc compile`
 // wrote, through hjc::Solution (the library's API).
 #include "cli/command.hpp"
 #include "cli/point_args.hpp"
@@ -130,9 +133,28 @@ struct Result {
   std::vector<double> x;
   double t = 0;
   double v = 0;
+  std::optional<double> e;  // the error estimate (a file compiled with --error-estimate)
   Eigen::VectorXd g;
   std::string verdict;
 };
+
+/// "uncertain": how much finer per axis a grid should settle the sign, and
+/// the node counts that gives (each axis's cells times the factor).
+struct Refinement {
+  double factor = 1;
+  std::vector<std::size_t> nodes;  // empty when no finite factor does (V = 0)
+};
+
+Refinement refinement(const Result& r, const Solution& sol) {
+  Refinement out;
+  out.factor = refinement_factor(r.v, r.e.value_or(0), sol.error_order());
+  if (!std::isfinite(out.factor)) return out;
+  for (const auto& a : sol.axes()) {
+    const double cells = static_cast<double>(a.periodic ? a.nodes : a.nodes - 1);
+    out.nodes.push_back(static_cast<std::size_t>(std::ceil(cells * out.factor - 1e-9)) + (a.periodic ? 0 : 1));
+  }
+  return out;
+}
 
 nlohmann::json to_json(const Result& r, const std::vector<std::string>& names, const Solution& sol,
                        const std::string& file, const std::string& memory) {
@@ -147,11 +169,31 @@ nlohmann::json to_json(const Result& r, const std::vector<std::string>& names, c
     j["gradient"][names[k]] = r.g[static_cast<Eigen::Index>(k)];
   }
   j["value"] = r.v;
-  j["satisfiable"] = r.v > 0;
+  j["satisfiable"] = r.verdict == "satisfiable";
   j["verdict"] = r.verdict;
   j["bound"] = sol.is_bound();
+  if (r.e) {
+    j["error"] = *r.e;
+    if (r.verdict == "uncertain") {
+      const auto ref = refinement(r, sol);
+      j["refine_per_axis"] = std::isfinite(ref.factor) ? nlohmann::json(ref.factor) : nlohmann::json(nullptr);
+      nlohmann::json nodes = nullptr;
+      if (!ref.nodes.empty()) {
+        nodes = nlohmann::json::object();
+        for (std::size_t k = 0; k < names.size(); ++k) nodes[names[k]] = ref.nodes[k];
+      }
+      j["refine_nodes"] = nodes;
+    }
+  }
   if (!memory.empty()) j["memory"] = memory;
   return j;
+}
+
+/// "--nodes px=205,py=205": the refined grid to compile with.
+std::string nodes_option(const Refinement& ref, const std::vector<std::string>& names) {
+  std::vector<std::string> parts;
+  for (std::size_t k = 0; k < names.size(); ++k) parts.push_back(fmt::format("{}={}", names[k], ref.nodes[k]));
+  return fmt::format("--nodes {}", fmt::join(parts, ","));
 }
 
 /// The one-point text form (one --at).
@@ -164,23 +206,40 @@ void print_one(const Result& r, const std::vector<std::string>& names, const Sol
   const std::string spec = sol.spec_name().empty() ? std::string("the spec") : sol.spec_name();
   fmt::print("{} at {}, t = {:g}{}\n", spec, fmt::join(coords, ", "), r.t,
              memory.empty() ? std::string() : fmt::format(", with {} achieved (memory state)", memory));
-  fmt::print("  V = {:.6g}{}\n", r.v, sol.is_bound() ? "  (a sound under-approximation of the value)" : "");
-  if (r.verdict == "satisfiable")
-    fmt::print("  satisfiable: V > 0, the controller can guarantee {} from here whatever the disturbance does\n", spec);
-  else if (r.verdict == "unsatisfiable")
-    fmt::print("  not satisfiable: V < 0, the disturbance can make {} fail from here\n", spec);
-  else if (r.verdict == "unknown")
-    fmt::print("  unknown: V <= 0 is a bound only; the exact value may still be positive\n");
+  const char* bound = sol.is_bound() ? "  (a sound under-approximation of the value)" : "";
+  if (r.e)
+    fmt::print("  V = {:.6g} \u00b1 {:.3g}{}\n", r.v, *r.e, bound);
   else
+    fmt::print("  V = {:.6g}{}\n", r.v, bound);
+  // with an error estimate e the sign counts only where |V| > e
+  const char* sign = r.e ? "V > e" : "V > 0";
+  if (r.verdict == "satisfiable")
+    fmt::print("  satisfiable: {}, the controller can guarantee {} from here whatever the disturbance does\n", sign, spec);
+  else if (r.verdict == "unsatisfiable")
+    fmt::print("  not satisfiable: {}, the disturbance can make {} fail from here\n", r.e ? "V < -e" : "V < 0", spec);
+  else if (r.verdict == "unknown")
+    fmt::print("  unknown: {} is a bound only; the exact value may still be positive\n", r.e ? "V <= e" : "V <= 0");
+  else if (r.verdict == "uncertain") {
+    const auto ref = refinement(r, sol);
+    if (ref.nodes.empty())
+      fmt::print("  uncertain at this resolution: |V| <= e, and V = 0 here: no grid of this estimate's order "
+                 "settles the sign\n");
+    else
+      fmt::print("  uncertain at this resolution: |V| <= e (the error estimate); a grid about {:.2g}x finer per axis "
+                 "({}) should settle the sign\n",
+                 ref.factor, nodes_option(ref, names));
+  } else
     fmt::print("  on the boundary: V = 0 (neither side is guaranteed at this resolution)\n");
   fmt::print("  gradient: {}\n", fmt::join(grads, ", "));
 }
 
 /// Several points: a header line, then one row a point (columns aligned).
 void print_table(const std::vector<Result>& rs, const std::vector<std::string>& names) {
+  const bool errors = !rs.empty() && rs.front().e.has_value();
   std::vector<std::string> head(names);
   head.push_back("t");
   head.push_back("V");
+  if (errors) head.push_back("e");
   head.push_back("verdict");
   for (const auto& n : names) head.push_back("dV/d" + n);
   std::vector<std::vector<std::string>> rows{head};
@@ -189,6 +248,7 @@ void print_table(const std::vector<Result>& rs, const std::vector<std::string>& 
     for (double c : r.x) row.push_back(fmt::format("{:g}", c));
     row.push_back(fmt::format("{:g}", r.t));
     row.push_back(fmt::format("{:.6g}", r.v));
+    if (errors) row.push_back(fmt::format("{:.3g}", r.e.value_or(0)));
     row.push_back(r.verdict);
     for (Eigen::Index k = 0; k < r.g.size(); ++k) row.push_back(fmt::format("{:.6g}", r.g[k]));
     rows.push_back(std::move(row));
@@ -226,21 +286,25 @@ Result evaluate(const Solution& sol, const Query& q, const std::string& label, b
   r.t = q.t;
   check_state_names(q.given, sol.axis_names());  // every unknown name at once, with its state
   r.x = sol.point(q.coords);
+  const bool errors = sol.has_error_estimate();
   if (!memory) {
     r.v = sol.value(r.x, q.t);
     r.g = sol.gradient(r.x, q.t);
+    if (errors) r.e = sol.error(r.x, q.t);
   } else if (const auto k = sol.memory_stage_at(label, q.t)) {
     r.v = sol.stage_value(*k, r.x, q.t);
     r.g = sol.stage_gradient(*k, r.x, q.t);
+    if (errors) r.e = sol.stage_error(*k, r.x, q.t);
   } else if (sol.memory_done(label)) {  // every task of a disjunct achieved: nothing remains
     r.v = std::numeric_limits<double>::infinity();
     r.g = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(r.x.size()));
+    if (errors) r.e = 0.0;
   } else {
     throw std::invalid_argument(fmt::format("no value of memory state {} is stored at t = {:g} (a task it "
                                             "lacks can no longer be achieved then, or one it holds not yet)",
                                             label, q.t));
   }
-  r.verdict = hjc::verdict(r.v, sol.is_bound());
+  r.verdict = r.e ? hjc::verdict(r.v, *r.e, sol.is_bound()) : hjc::verdict(r.v, sol.is_bound());
   return r;
 }
 

@@ -20,6 +20,10 @@ add_library(hjc_compiler
   compile.cpp
   solution.cpp
   solution_control.cpp
+  estimate/coarse_grid.cpp
+  estimate/coarse_solve.cpp
+  estimate/error_estimate.cpp
+  estimate/morphology.cpp
   model/constant.cpp
   model/model.cpp
   model/model_analysis.cpp

@@ -94,6 +94,21 @@ Summary summarize(const Solution& solution) {
   s.v_min = lo;
   s.v_max = hi;
   s.positive_share = static_cast<double>(positive) / static_cast<double>(s.nodes);
+  const auto& E = solution.data().answer.errors;
+  if (solution.has_error_estimate() && E.size() == V.size() && !piece) {
+    ErrorSummary es;
+    std::vector<double> sorted = E;
+    const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+    std::nth_element(sorted.begin(), mid, sorted.end());
+    es.median = *mid;
+    es.max = *std::max_element(E.begin(), E.end());
+    std::size_t uncertain = 0;
+    for (std::size_t i = 0; i < V.size(); ++i) uncertain += std::abs(V[i]) <= E[i] ? 1 : 0;
+    es.uncertain_share = static_cast<double>(uncertain) / static_cast<double>(V.size());
+    es.coarse_nodes = solution.stats.error_coarse_nodes;
+    es.coarse_seconds = solution.stats.error_coarse_seconds;
+    s.error = std::move(es);
+  }
   return s;
 }
 
@@ -102,6 +117,18 @@ std::string verdict(double value, bool bound) {
   if (bound) return "unknown";
   if (value < 0) return "unsatisfiable";
   return "boundary";
+}
+
+std::string verdict(double value, double error, bool bound) {
+  if (value > error) return "satisfiable";
+  if (bound) return "unknown";
+  if (value < -error) return "unsatisfiable";
+  return "uncertain";
+}
+
+double refinement_factor(double value, double error, double order) {
+  if (value == 0) return rt::kInf;
+  return std::max(1.0, std::pow(error / std::abs(value), 1.0 / order));
 }
 
 namespace {

@@ -18,6 +18,7 @@
 #include "compiler/solution.hpp"
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,14 @@ struct CompileRequest {
   std::function<void(const struct Compiled&)> before_solve{};
 };
 
+/// The error estimate of V(., 0) in figures (a compile with an error estimate).
+struct ErrorSummary {
+  double max = 0, median = 0;   // of e over the grid's nodes
+  double uncertain_share = 0;   // of the nodes, |V| <= e: the sign is not settled at this resolution
+  std::vector<std::size_t> coarse_nodes;  // the coarser grid it compared with
+  double coarse_seconds = 0;    // wall time of that solve
+};
+
 /// The answer V(., 0) in figures.
 struct Summary {
   double v_min = 0, v_max = 0;
@@ -50,6 +59,7 @@ struct Summary {
   std::size_t snapshots = 0;  // value arrays in the file: V(., 0) and every stage's snapshots
   std::uint64_t data_bytes = 0;  // those arrays as uncompressed float64
   std::uint64_t file_bytes = 0;  // the file written
+  std::optional<ErrorSummary> error;  // with an error estimate
 };
 
 struct Compiled {
@@ -91,5 +101,14 @@ Summary summarize(const Solution& solution);
 /// The verdict of a value: "satisfiable" (V > 0), "unsatisfiable" (V < 0),
 /// "boundary" (V = 0), or "unknown" (V <= 0 of an under-approximation).
 std::string verdict(double value, bool bound);
+
+/// The verdict of a value with its error estimate e: "satisfiable" (V > e),
+/// "unsatisfiable" (V < -e), "uncertain" (|V| <= e: the sign is not settled
+/// at this resolution), or "unknown" (V <= e of an under-approximation).
+std::string verdict(double value, double error, bool bound);
+
+/// How much finer per axis a grid should settle an uncertain sign, from
+/// e ~ h^p: (e / |V|)^(1/p) (at least 1); +inf when V = 0.
+double refinement_factor(double value, double error, double order);
 
 }  // namespace hjc

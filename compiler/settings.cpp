@@ -52,6 +52,7 @@ void apply_block(const SolveBlock& b, ResolvedSettings& r, Pending& p) {
   }
   if (b.single_precision) p.store = *b.single_precision;
   if (b.precision) r.solver.precision = *b.precision;
+  if (b.error_estimate) r.error_estimate = *b.error_estimate;
 }
 
 /// The options over the blocks: the solver's numbers, then the snapshot rule.
@@ -72,6 +73,7 @@ void apply_options(const SolveOptions& options, ResolvedSettings& r, Pending& p)
   r.solver.max_memory_bytes = options.max_memory_bytes;
   if (options.single_precision) p.store = *options.single_precision;
   if (options.precision) r.solver.precision = *options.precision;
+  if (options.error_estimate) r.error_estimate = *options.error_estimate;
   // float32 values stored as float64 would double the file and add no digits
   r.single_precision = p.store.value_or(r.solver.precision == rt::Precision::float32);
   if (options.output_times || options.output_every) {
@@ -157,6 +159,7 @@ std::string settings_json(const ResolvedSettings& s) {
   j["precision"] = rt::to_string(s.solver.precision);
   j["store_precision"] = s.single_precision ? "single" : "double";
   if (s.solver.max_memory_bytes) j["max_memory_bytes"] = s.solver.max_memory_bytes;
+  if (s.error_estimate) j["error_estimate"] = true;  // absent without: such files are as before
   return j.dump();
 }
 

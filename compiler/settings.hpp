@@ -30,6 +30,7 @@ struct SolveProgress {
   double fraction_done = 0;      // of the whole solve, by simulated time (slice lengths)
   bool stage_done = false;       // the stage (group) just finished (one call per stage)
   double stage_seconds = 0;      // wall time of the finished stage (group)
+  bool coarse = false;           // the error estimate's solve on the coarser grid (it runs first)
 };
 
 /// Solver settings for solve(). Unset fields come from the spec's `solve`
@@ -54,6 +55,11 @@ struct SolveOptions {
   std::optional<double> output_every{};               // every stage: multiples of it in its slice, t0 and t1
   std::optional<bool> single_precision{};             // float32 value arrays in the file (else the spec's `store`)
   std::optional<rt::Precision> precision{};           // what V is computed in (else the spec's `precision`)
+  /// Also solve the plan on a coarser grid (about half the nodes per axis)
+  /// and estimate each node's error of every value array from the two
+  /// (estimate/error_estimate.hpp; else the spec's `error estimate`). Not
+  /// in a distributed solve.
+  std::optional<bool> error_estimate{};
   std::function<void(const SolveProgress&)> progress{};
   /// Asked between time steps; true stops the solve (SolveFailure "interrupted").
   /// In a distributed solve every rank stops at the same step when any asks.
@@ -90,6 +96,7 @@ struct ResolvedSettings {
   bool single_precision = false;           // float32 value arrays in the file (solver.precision: what V is computed in)
   std::vector<rt::Axis> axes;              // the grid, node overrides applied
   std::string output_path;                 // the solve block's `output "path"` ("" if none)
+  bool error_estimate = false;             // also solve on the coarser grid and store e beside V
 };
 
 /// Merges `options` over the spec's `solve` block for `spec` (throws

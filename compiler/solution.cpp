@@ -65,10 +65,10 @@ Solution::Bracket Solution::stage_bracket(std::size_t k, double t) const {
   const auto& sn = st.snapshots;
   const double tol = kTimeTolerance * std::max(1.0, std::abs(t));
   for (std::size_t i = 0; i < sn.size(); ++i) {
-    if (std::abs(sn[i].time - t) <= tol && !sn[i].values.empty()) return {&sn[i].values, &sn[i].values, 0.0};
+    if (std::abs(sn[i].time - t) <= tol && !sn[i].values.empty()) return {&sn[i], &sn[i], 0.0};
     if (i + 1 < sn.size() && sn[i].time < t && t < sn[i + 1].time && !sn[i].values.empty() &&
         !sn[i + 1].values.empty())
-      return {&sn[i].values, &sn[i + 1].values, (t - sn[i].time) / (sn[i + 1].time - sn[i].time)};
+      return {&sn[i], &sn[i + 1], (t - sn[i].time) / (sn[i + 1].time - sn[i].time)};
   }
   if (!streamed_to_.empty())
     throw std::invalid_argument(fmt::format("{}'s snapshots were written to {} as they were computed and are not "
@@ -151,7 +151,7 @@ std::optional<std::size_t> Solution::memory_stage_at(const std::string& label, d
 
 Solution::Bracket Solution::answer_bracket(double t) const {
   if (!std::isfinite(t)) throw std::invalid_argument(fmt::format("time {} is not a finite number", t));
-  if (const auto* v = data_.values_at(t)) return {v, v, 0.0};
+  if (const auto* v = data_.snapshot_at(t)) return {v, v, 0.0};
   if (auto k = answer_stage_at(t)) return stage_bracket(*k, t);
   // no stage of the answer's chain holds t: say why (storing more snapshots would not help)
   double horizon = data_.answer.time;
@@ -185,28 +185,46 @@ void whole_grid(const rt::ValueFile& f) {
 
 double Solution::value_in(const Bracket& br, const std::vector<double>& x) const {
   whole_grid(data_);
-  double a = rt::interpolate(data_.axes, *br.a, x);
+  double a = rt::interpolate(data_.axes, br.a->values, x);
   if (br.w == 0.0) return a;
-  return (1.0 - br.w) * a + br.w * rt::interpolate(data_.axes, *br.b, x);
+  return (1.0 - br.w) * a + br.w * rt::interpolate(data_.axes, br.b->values, x);
 }
 
 Eigen::VectorXd Solution::gradient_in(const Bracket& br, const std::vector<double>& x) const {
   whole_grid(data_);
-  auto ga = rt::interpolate_gradient(data_.axes, *br.a, x);
+  auto ga = rt::interpolate_gradient(data_.axes, br.a->values, x);
   Eigen::VectorXd g = Eigen::Map<const Eigen::VectorXd>(ga.data(), static_cast<Eigen::Index>(ga.size()));
   if (br.w == 0.0) return g;
-  auto gb = rt::interpolate_gradient(data_.axes, *br.b, x);
+  auto gb = rt::interpolate_gradient(data_.axes, br.b->values, x);
   return (1.0 - br.w) * g + br.w * Eigen::Map<const Eigen::VectorXd>(gb.data(), static_cast<Eigen::Index>(gb.size()));
+}
+
+double Solution::error_in(const Bracket& br, const std::vector<double>& x) const {
+  whole_grid(data_);
+  if (!data_.error)
+    throw std::invalid_argument("the file has no error estimate: compile the spec with --error-estimate (or `error "
+                                "estimate` in its solve block)");
+  if (br.a->errors.empty() || br.b->errors.empty())
+    throw std::invalid_argument("the error estimate of that snapshot is not in memory (a solve streamed to a file "
+                                "keeps V(., 0)'s only: load the file)");
+  const double a = rt::cell_max(data_.axes, br.a->errors, x);
+  return br.w == 0.0 ? a : std::max(a, rt::cell_max(data_.axes, br.b->errors, x));
 }
 
 double Solution::value(const std::vector<double>& x, double t) const { return value_in(answer_bracket(t), x); }
 
 std::vector<double> Solution::values(double t) const {
   const Bracket br = answer_bracket(t);
-  std::vector<double> v = *br.a;
+  std::vector<double> v = br.a->values;
   if (br.w != 0.0)
-    for (std::size_t i = 0; i < v.size(); ++i) v[i] = (1.0 - br.w) * v[i] + br.w * (*br.b)[i];
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = (1.0 - br.w) * v[i] + br.w * br.b->values[i];
   return v;
+}
+
+double Solution::error(const std::vector<double>& x, double t) const { return error_in(answer_bracket(t), x); }
+
+double Solution::stage_error(std::size_t k, const std::vector<double>& x, double t) const {
+  return error_in(stage_bracket(k, t), x);
 }
 
 Eigen::VectorXd Solution::gradient(const std::vector<double>& x, double t) const {

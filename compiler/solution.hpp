@@ -48,6 +48,10 @@ struct SolveStats {
   std::string split;
   std::size_t halo_bytes = 0;
   double halo_seconds = 0;
+  // An error estimate: the coarser grid's nodes per axis and the wall
+  // seconds of its solve (before the main one; not in wall_seconds).
+  std::vector<std::size_t> error_coarse_nodes;
+  double error_coarse_seconds = 0;
 };
 
 class Solution {
@@ -83,6 +87,18 @@ class Solution {
   Eigen::VectorXd gradient(const std::vector<double>& x, double t = 0.0) const;
   /// V > 0: the controller can guarantee the spec from (x, t).
   bool satisfiable(const std::vector<double>& x, double t = 0.0) const { return value(x, t) > 0.0; }
+
+  /// Whether the file holds an error estimate (compiled with --error-estimate).
+  bool has_error_estimate() const { return data_.error.has_value(); }
+  /// The order p of e ~ h^p the estimate assumes (refinement_factor()); 1 without an estimate.
+  double error_order() const { return data_.error ? data_.error->order : 1.0; }
+  /// The error estimate e(x, t) >= 0 of value(x, t): the largest e of the
+  /// grid cell that holds x (its 2^d corners; at a node, e there), and
+  /// between two snapshots the larger of theirs. Throws as value() does,
+  /// and std::invalid_argument when the file has no error estimate.
+  double error(const std::vector<double>& x, double t = 0.0) const;
+  /// The same for stage k at its own time t (stage_value()).
+  double stage_error(std::size_t k, const std::vector<double>& x, double t) const;
 
   /// V of stage k (0-based, solve order; `data().stages[k]`) at x and the
   /// stage's own time t (relative for stages solved once), interpolated
@@ -162,14 +178,15 @@ class Solution {
  private:
   /// Two snapshots around a time and the weight of the second.
   struct Bracket {
-    const std::vector<double>* a = nullptr;
-    const std::vector<double>* b = nullptr;
+    const rt::ValueSnapshot* a = nullptr;
+    const rt::ValueSnapshot* b = nullptr;
     double w = 0.0;
   };
   Bracket answer_bracket(double t) const;
   Bracket stage_bracket(std::size_t k, double t) const;
   double value_in(const Bracket& br, const std::vector<double>& x) const;
   Eigen::VectorXd gradient_in(const Bracket& br, const std::vector<double>& x) const;
+  double error_in(const Bracket& br, const std::vector<double>& x) const;
 
   rt::ValueFile data_;
   std::string streamed_to_;

@@ -2,6 +2,7 @@
 
 #include "compiler/lower/memory_budget.hpp"
 
+#include "compiler/estimate/coarse_solve.hpp"
 #include "compiler/lower/lower.hpp"
 #include "compiler/lower/solve_plan.hpp"
 #include "compiler/version.hpp"
@@ -123,7 +124,7 @@ rt::ValueFile file_layout(const Model& model, const Plan& plan, const ResolvedSe
     vs.bound = st.bound;
     vs.answer_chain = chain[st.id];
     if (st.memory_of) vs.memory = memory_label(plan.memories[*st.memory_of], st.memory);
-    for (double t : file_times(st, settings)) vs.snapshots.push_back({t, {}});
+    for (double t : file_times(st, settings)) vs.snapshots.push_back({t, {}, {}});
     vf.stages.push_back(std::move(vs));
   }
   vf.output_times = settings.output_times;
@@ -160,10 +161,13 @@ void check_answer(std::span<const double> answer, const rt::Subdomain* domain) {
 }
 
 /// The layout filled with the solve's values: V(., 0), and every stage's
-/// V(., t0) and snapshots at the requested output times.
-void fill_values(rt::ValueFile& vf, PlanSolution& ps, const rt::Subdomain* domain) {
+/// V(., t0) and snapshots at the requested output times; with `reference`
+/// (an error estimate), each one's errors too.
+void fill_values(rt::ValueFile& vf, PlanSolution& ps, const rt::Subdomain* domain,
+                 const estimate::CoarseReference* reference) {
   check_answer(ps.answer, domain);
   vf.answer.values = kept(domain, std::move(ps.answer));
+  if (reference) vf.answer.errors = reference->answer_errors(vf.answer.values);
   for (std::size_t i = 0; i < vf.stages.size(); ++i) {
     auto& vs = vf.stages[i];
     auto& res = ps.stages.at(i);
@@ -178,33 +182,43 @@ void fill_values(rt::ValueFile& vf, PlanSolution& ps, const rt::Subdomain* domai
         throw std::logic_error(fmt::format("{}: no snapshot was computed at t = {}", vs.name, sn.time));
       sn.values = kept(domain, std::move(out->values));
     }
+    if (reference)
+      for (auto& sn : vs.snapshots) sn.errors = reference->stage_errors(i, sn.time, sn.values);
   }
 }
 
 /// The file a solve writes as it goes (SolveOptions::output_file): each
 /// snapshot when it is computed, each stage's V(., t0) when its unit is
-/// done, V(., 0) at the end.
+/// done, V(., 0) at the end; with `reference` (an error estimate), each
+/// one's errors beside it.
 class StreamedFile {
  public:
-  StreamedFile(const std::string& path, const rt::ValueFile& layout, const Plan& plan)
-      : stream_(path, layout), plan_(plan) {}
+  StreamedFile(const std::string& path, const rt::ValueFile& layout, const Plan& plan,
+               const estimate::CoarseReference* reference)
+      : stream_(path, layout), plan_(plan), reference_(reference) {}
 
   void snapshot(std::size_t stage, double t, std::span<const double> values) {
     // V(., t0) comes with the unit's end (stage_value), the same values
     if (std::abs(t - plan_.stages[stage].t0) <= 1e-9) return;
     stream_.write_snapshot(stage, t, values.data());
+    if (reference_) stream_.write_snapshot_errors(stage, t, reference_->stage_errors(stage, t, values).data());
   }
   void stage_value(std::size_t stage, std::span<const double> value_t0) {
-    stream_.write_snapshot(stage, plan_.stages[stage].t0, value_t0.data());
+    const double t0 = plan_.stages[stage].t0;
+    stream_.write_snapshot(stage, t0, value_t0.data());
+    if (reference_) stream_.write_snapshot_errors(stage, t0, reference_->stage_errors(stage, t0, value_t0).data());
   }
-  void finish(std::span<const double> answer, const std::function<bool()>& stop_requested) {
+  void finish(std::span<const double> answer, std::span<const double> errors,
+              const std::function<bool()>& stop_requested) {
     stream_.write_answer(answer.data());
+    if (reference_) stream_.write_answer_errors(errors.data());
     stream_.commit(stop_requested);
   }
 
  private:
   rt::ValueFileStream stream_;
   const Plan& plan_;
+  const estimate::CoarseReference* reference_;
 };
 
 }  // namespace
@@ -296,6 +310,39 @@ std::shared_ptr<const rt::Subdomain> subdomain(const ResolvedSettings& settings,
 
 }  // namespace
 
+namespace {
+
+/// The error estimate's coarse solve (settings.error_estimate), after the
+/// checks that it can run: one process, and the memory for both solves
+/// (the coarse one's snapshots are kept until the main solve is done).
+std::optional<estimate::CoarseReference> coarse_reference(const Model& model, const Plan& plan,
+                                                          const ResolvedSettings& settings,
+                                                          const SolveOptions& options, const rt::Subdomain* domain,
+                                                          bool streamed) {
+  if (!settings.error_estimate) return std::nullopt;
+  if (domain)
+    throw SolveFailure(
+        "the error estimate (--error-estimate, `error estimate`) is not available in a distributed solve (mpirun -n "
+        "P): compile on one process for error bars, or without the estimate (docs/accuracy.md)");
+  const ResolvedSettings coarse = estimate::coarse_settings(settings);  // throws std::invalid_argument: too few nodes
+  const std::uint64_t limit = memory_limit(settings.solver.max_memory_bytes);
+  const std::uint64_t need = estimate_solve_bytes(plan, settings, 0, streamed, &model);
+  const std::uint64_t more = estimate_solve_bytes(plan, coarse, 0, /*streamed=*/false, &model);
+  if (limit && need <= limit && need + more > limit) {
+    SolveFailure f(fmt::format("spec '{}' needs about {} with the error estimate (the solve {} and the coarser "
+                               "grid's {} with every snapshot kept), more than {} ({})",
+                               plan.spec, rt::format_bytes(need + more), rt::format_bytes(need),
+                               rt::format_bytes(more),
+                               settings.solver.max_memory_bytes ? "the memory limit" : "this machine's memory",
+                               rt::format_bytes(limit)));
+    f.memory = true;
+    throw f;
+  }
+  return std::optional<estimate::CoarseReference>(std::in_place, model, plan, settings, options);
+}
+
+}  // namespace
+
 Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& settings, const SolveOptions& options) {
   const auto domain = subdomain(settings, options);
   // per rank: the largest part (halos included) decides, so that every rank refuses alike
@@ -314,6 +361,11 @@ Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& set
   SolveOptions collective = options;
   if (domain && options.stop_requested)
     collective.stop_requested = [ask = options.stop_requested, comm = domain->comm] { return comm->any(ask()); };
+  // the error estimate's coarse solve first (its progress marked `coarse`), then the main one
+  const bool streamed = !options.output_file.empty();
+  const auto estimate_start = std::chrono::steady_clock::now();
+  const auto reference = coarse_reference(model, plan, settings, collective, domain.get(), streamed);
+  const double coarse_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - estimate_start).count();
   ProgressRelay relay(plan, settings, collective);
   DriverOptions po;
   po.solver = settings.solver;
@@ -323,11 +375,12 @@ Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& set
   po.progress = [&](std::size_t id, double t, std::size_t steps) { relay.step(id, t, steps); };
   po.unit_done = [&](const std::vector<std::size_t>& ids, const rt::GroupResult& gr) { relay.unit_done(ids, gr); };
 
-  const bool streamed = !options.output_file.empty();
   rt::ValueFile vf = file_layout(model, plan, settings, domain.get(), streamed);
+  if (reference) vf.error = reference->info();
+  const estimate::CoarseReference* ref = reference ? &*reference : nullptr;
   std::optional<StreamedFile> file;
   if (streamed) {
-    file.emplace(options.output_file, vf, plan);
+    file.emplace(options.output_file, vf, plan, ref);
     po.snapshot = [&](std::size_t id, double t, std::span<const double> v) { file->snapshot(id, t, v); };
     po.stage_value = [&](std::size_t id, std::span<const double> v) { file->stage_value(id, v); };
     po.keep_stage_values = false;  // each is in the file once its unit is done
@@ -336,15 +389,20 @@ Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& set
   PlanSolution ps = run_plan(model, plan, po, settings);
   if (streamed) {
     check_answer(ps.answer, domain.get());
-    file->finish(ps.answer, collective.stop_requested);
+    if (ref) vf.answer.errors = ref->answer_errors(ps.answer);
+    file->finish(ps.answer, vf.answer.errors, collective.stop_requested);
     vf.answer.values = kept(domain.get(), std::move(ps.answer));
   } else {
-    fill_values(vf, ps, domain.get());
+    fill_values(vf, ps, domain.get(), ref);
   }
 
   Solution sol(std::move(vf));
   if (streamed) sol.set_streamed_to(options.output_file);
   sol.stats = relay.stats;
+  if (ref) {
+    sol.stats.error_coarse_seconds = coarse_seconds;
+    for (const auto& a : ref->axes()) sol.stats.error_coarse_nodes.push_back(a.nodes);
+  }
   sol.stats.memory_nodes = ps.grid.size();
   if (domain) {
     sol.stats.ranks = domain->comm->size();

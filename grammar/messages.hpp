@@ -124,8 +124,8 @@ HJC_MESSAGE(output_step_not_positive, "the time between snapshots (every) is > 0
 HJC_MESSAGE(unknown_scheme_expected_weno5, "unknown scheme '{}': expected weno5, eno3, eno2 or upwind1");
 HJC_MESSAGE(unknown_time_integrator_expected, "unknown time integrator '{}': expected rk1, rk2 or rk3");
 HJC_MESSAGE(unknown_solve_setting,
-            "unknown solve setting '{}'{}; the settings are scheme, cfl, output, threads, dissipation, rk, store and "
-            "precision");
+            "unknown solve setting '{}'{}; the settings are scheme, cfl, output, threads, dissipation, rk, store, "
+            "precision and error");
 HJC_MESSAGE(every_follows_output,
             "unknown solve setting '{}'{}: the time between snapshots follows an output's file name (output \"v.h5\" "
             "every 0.1)");
@@ -133,6 +133,9 @@ HJC_MESSAGE(threads_must_positive_integer, "threads must be a positive integer, 
 HJC_MESSAGE(dissipation_global_local_not, "dissipation is 'global' or 'local', not '{}'");
 HJC_MESSAGE(store_single_or_double, "store is 'single' (float32 values in the file) or 'double', not '{}'");
 HJC_MESSAGE(precision_single_or_double, "precision is 'single' (V computed in float32) or 'double', not '{}'");
+HJC_MESSAGE(error_estimate_or_none,
+            "error is 'estimate' (solve on a coarser grid too and store each node's error estimate) or 'none', not "
+            "'{}'");
 
 // ---- build_model (compiler/build_model*.cpp)
 HJC_MESSAGE(internal_error_model_builder, "internal error: the model builder met {}, which validate() accepted");

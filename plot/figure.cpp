@@ -196,6 +196,14 @@ Figure make_figure(const Solution& sol, const std::string& file, const Options& 
   }
   fig.dims = static_cast<int>(free.size());
 
+  // The error estimate e(x, t) (Solution::error: the largest of the cell), NaN off the grid.
+  auto error_at = [&sol, t = o.time](const std::vector<double>& x) {
+    try {
+      return sol.error(x, t);
+    } catch (const rt::OutsideGrid&) {
+      return kNaN;
+    }
+  };
   auto value_of = [&](const rt::ValueFile& f, const std::vector<double>& vals) {
     return [&f, &vals](const std::vector<double>& x) {
       try {
@@ -308,6 +316,11 @@ Figure make_figure(const Solution& sol, const std::string& file, const Options& 
       Layer l{stem_of(tr.origin), {}, trace_column(tr, X.name), trace_column(tr, Y.name), true};
       fig.traces.push_back(std::move(l));
     }
+    if (sol.has_error_estimate()) {
+      Field band = sample(xs, ys, ax, ay, point, error_at);
+      for (std::size_t i = 0; i < band.v.size(); ++i) band.v[i] = std::abs(fig.value.v[i]) - band.v[i];
+      fig.band = std::move(band);
+    }
     // The colour range: the finite values of the heat map (0 always in it).
     double lo = 0, hi = 0;
     for (double v : fig.image.v)
@@ -326,6 +339,7 @@ Figure make_figure(const Solution& sol, const std::string& file, const Options& 
     for (double xi : fig.x) {
       x[ax] = xi;
       fig.v.push_back(V(x));
+      if (sol.has_error_estimate()) fig.e.push_back(error_at(x));
     }
     for (std::size_t i = 0; i < fig.x.size(); ++i) {
       const double a = fig.v[i];
@@ -378,6 +392,7 @@ Figure make_figure(const Solution& sol, const std::string& file, const Options& 
         if (std::isfinite(y)) lo = std::min(lo, y), hi = std::max(hi, y);
     };
     widen(fig.v);
+    for (std::size_t i = 0; i < fig.e.size(); ++i) widen({fig.v[i] - fig.e[i], fig.v[i] + fig.e[i]});
     for (const auto& l : fig.preds) widen(l.y);
     for (const auto& l : fig.traces) widen(l.y);
     if (fig.overlay) widen(fig.overlay->y);

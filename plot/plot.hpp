@@ -83,9 +83,13 @@ struct Figure {
   Field image;                    // V resampled for the heat map (160 to 300 per axis)
   double vmin = 0, vmax = 0;      // the colour bar's range
   std::optional<Layer> overlay;   // another file's V (its V = 0 dashed)
+  /// A file with an error estimate: |V| - e at value's lattice; where it is
+  /// <= 0 the sign of V is uncertain (hatched, its edge V = +-e dashed).
+  std::optional<Field> band;
 
   // 1-D
   std::vector<double> x, v;       // V over x
+  std::vector<double> e;          // the error estimate at x (a file with one; V +- e dashed), else empty
   std::vector<double> zeros;      // where V changes sign (linear between nodes)
 
   std::vector<Layer> preds;       // the spec's predicates, by name

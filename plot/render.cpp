@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -105,6 +106,17 @@ Lattice lattice_of(const Field& f) {
   const double hx = f.xs.size() > 1 ? (f.xs.back() - f.xs.front()) / static_cast<double>(f.xs.size() - 1) : 1.0;
   const double hy = f.ys.size() > 1 ? (f.ys.back() - f.ys.front()) / static_cast<double>(f.ys.size() - 1) : 1.0;
   return {f.xs.front(), hx, f.ys.front(), hy};
+}
+
+/// Hatches where f <= 0 (the band |V| <= e) in the current colour.
+void hatch_nonpositive(plstream& pls, const Field& f) {
+  if (f.xs.size() < 2 || f.ys.size() < 2) return;
+  Rows rows(f);
+  pls.psty(3);  // lines at 45 degrees
+  pls.shade(rows.rows.data(), static_cast<PLINT>(f.xs.size()), static_cast<PLINT>(f.ys.size()), nullptr,
+            f.xs.front(), f.xs.back(), f.ys.front(), f.ys.back(), -std::numeric_limits<PLFLT>::max(), 0.0, 0,
+            kOverlay, 1.0 * g_line_scale, 0, 0.0, 0, 0.0, plfill, true, nullptr, nullptr);
+  pls.psty(0);
 }
 
 void zero_contour(plstream& pls, const Field& f) {
@@ -231,6 +243,15 @@ void draw_2d(plstream& pls, const Figure& fig, Legend& legend) {
                 im.ys.back() + 0.5 * l.hy, lo, hi, lo, hi, nullptr, nullptr);
   }
 
+  // The band where the sign is uncertain (|V| <= e) under the lines: hatched, its edges dashed.
+  if (fig.band) {
+    pls.col0(kOverlay);
+    hatch_nonpositive(pls, *fig.band);
+    pen(pls, 1.5);
+    dashed(pls);
+    zero_contour(pls, *fig.band);
+    pls.lsty(1);
+  }
   // V = 0 first, the predicates over it (thinner): where a predicate's zero
   // set is V's, both stay visible.
   pls.col0(kFg);
@@ -251,6 +272,7 @@ void draw_2d(plstream& pls, const Figure& fig, Legend& legend) {
     pls.lsty(1);
   }
   legend.add("V = 0", kFg, 1, 3.5);
+  if (fig.band) legend.add("|V| <= e (sign uncertain)", kOverlay, 2, 1.5);
   if (fig.overlay)
     legend.add(fig.overlay->label + (fig.overlay->crosses_zero ? "" : " (none in view)"), kOverlay, 2, 2.5);
   for (std::size_t k = 0; k < fig.preds.size(); ++k)
@@ -276,6 +298,17 @@ void draw_1d(plstream& pls, const Figure& fig, Legend& legend) {
     broken_line(pls, fig.overlay->x, fig.overlay->y);
     pls.lsty(1);
   }
+  if (!fig.e.empty()) {  // the error estimate: V - e and V + e dashed
+    std::vector<double> below(fig.v.size()), above(fig.v.size());
+    for (std::size_t i = 0; i < fig.v.size() && i < fig.e.size(); ++i)
+      below[i] = fig.v[i] - fig.e[i], above[i] = fig.v[i] + fig.e[i];
+    pls.col0(kCurve);
+    pen(pls, 1.5);
+    dashed(pls);
+    broken_line(pls, fig.x, below);
+    broken_line(pls, fig.x, above);
+    pls.lsty(1);
+  }
   pls.col0(kCurve);
   pen(pls, 3.0);
   broken_line(pls, fig.x, fig.v);
@@ -287,6 +320,7 @@ void draw_1d(plstream& pls, const Figure& fig, Legend& legend) {
   }
 
   legend.add("V", kCurve, 1, 3.0);
+  if (!fig.e.empty()) legend.add("V \u00b1 e", kCurve, 2, 1.5);
   std::vector<std::string> zs;
   for (std::size_t i = 0; i < fig.zeros.size() && i < 4; ++i) zs.push_back(fmt::format("{:.4g}", fig.zeros[i]));
   if (fig.zeros.size() > 4) zs.push_back("...");
@@ -330,7 +364,8 @@ void render(const Figure& fig, const std::string& path, Format format, int width
     const double scale = g_line_scale;
 
     Legend legend;
-    const std::size_t entries = 1 + (fig.overlay ? 1 : 0) + fig.preds.size() + fig.traces.size() + (fig.dims == 1 ? 1 : 0);
+    const std::size_t entries = 1 + (fig.overlay ? 1 : 0) + fig.preds.size() + fig.traces.size() +
+                                (fig.dims == 1 ? 1 : 0) + (fig.band || !fig.e.empty() ? 1 : 0);
     const std::size_t rows = (entries + 2) / 3;                 // at most 3 columns,
     const std::size_t columns = (entries + rows - 1) / rows;    // none of them empty
     const double bottom = 0.12 + 0.045 * static_cast<double>(rows);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace hjc::rt {
 
@@ -102,6 +103,25 @@ double interpolate(std::span<const Axis> axes, std::span<const double> values, s
   for (std::size_t k = 0; k < axes.size(); ++k) br[k] = bracket(axes[k], x[k]);
   const auto st = strides_of(axes);
   return over_corners(br, st, [&](std::size_t flat, const std::vector<std::size_t>&) { return values[flat]; });
+}
+
+double cell_max(std::span<const Axis> axes, std::span<const double> values, std::span<const double> x) {
+  check_sizes(axes, values, x);
+  std::vector<Bracket> br(axes.size());
+  for (std::size_t k = 0; k < axes.size(); ++k) br[k] = bracket(axes[k], x[k]);
+  const auto st = strides_of(axes);
+  double most = -std::numeric_limits<double>::infinity();
+  for (std::size_t mask = 0; mask < (std::size_t{1} << axes.size()); ++mask) {
+    std::size_t flat = 0;
+    bool weighted = true;
+    for (std::size_t k = 0; k < axes.size(); ++k) {
+      const bool up = (mask >> k) & 1u;
+      weighted = weighted && (up ? br[k].w : 1.0 - br[k].w) > 0.0;
+      flat += (up ? br[k].hi : br[k].lo) * st[k];
+    }
+    if (weighted) most = std::max(most, values[flat]);
+  }
+  return most;
 }
 
 std::vector<double> interpolate_gradient(std::span<const Axis> axes, std::span<const double> values,

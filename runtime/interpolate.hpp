@@ -45,4 +45,9 @@ std::vector<double> interpolate_gradient(std::span<const Axis> axes,
                                          std::span<const double> values,
                                          std::span<const double> x);
 
+/// The largest node value of the grid cell that holds x: over the corners
+/// that multilinear interpolation gives a weight (at a node, its value).
+/// Throws as interpolate() does.
+double cell_max(std::span<const Axis> axes, std::span<const double> values, std::span<const double> x);
+
 }  // namespace hjc::rt

@@ -65,6 +65,8 @@ void Validator::setting(const ast::Setting& st) {
     error(st.value_span, say<msg::store_single_or_double>(st.value));
   } else if (st.key == "precision" && !precision_named(st.value)) {
     error(st.value_span, say<msg::precision_single_or_double>(st.value));
+  } else if (st.key == "error" && !error_estimate_named(st.value)) {
+    error(st.value_span, say<msg::error_estimate_or_none>(st.value));
   }
 }
 

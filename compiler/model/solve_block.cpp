@@ -45,8 +45,15 @@ std::optional<rt::Precision> precision_named(std::string_view name) {
   return std::nullopt;
 }
 
+std::optional<bool> error_estimate_named(std::string_view name) {
+  if (name == "estimate") return true;
+  if (name == "none") return false;
+  return std::nullopt;
+}
+
 const std::vector<std::string_view>& solve_setting_keys() {
-  static const std::vector<std::string_view> keys = {"threads", "dissipation", "rk", "scheme", "store", "precision"};
+  static const std::vector<std::string_view> keys = {"threads", "dissipation", "rk",   "scheme",
+                                                     "store",   "precision",   "error"};
   return keys;
 }
 
@@ -65,6 +72,7 @@ void apply_setting(SolveBlock& b, const ast::Setting& s) {
   if (s.key == "scheme") b.scheme = known(scheme_named(s.value), "scheme", s.value);
   if (s.key == "store") b.single_precision = known(store_single_named(s.value), "store precision", s.value);
   if (s.key == "precision") b.precision = known(precision_named(s.value), "precision", s.value);
+  if (s.key == "error") b.error_estimate = known(error_estimate_named(s.value), "error setting", s.value);
   // other keys: validate() refused them
 }
 

@@ -33,6 +33,8 @@ std::optional<int> threads_from(std::string_view text);
 std::optional<bool> store_single_named(std::string_view name);
 /// `single` -> float32, `double` -> float64: what V is computed in.
 std::optional<rt::Precision> precision_named(std::string_view name);
+/// `error estimate` -> true (solve on a coarser grid too and store e beside V), `error none` -> false.
+std::optional<bool> error_estimate_named(std::string_view name);
 /// The free-form settings a block may hold (`threads 4`): the known keys.
 const std::vector<std::string_view>& solve_setting_keys();
 
@@ -55,6 +57,7 @@ struct SolveBlock {
   std::optional<OutputTime> output_every;               // set by an `output ... every dt` clause (t = dt)
   std::optional<bool> single_precision;                 // `store single` / `store double`
   std::optional<rt::Precision> precision;               // `precision single` / `precision double`
+  std::optional<bool> error_estimate;                   // `error estimate` / `error none`
   SourceSpan span;
 };
 

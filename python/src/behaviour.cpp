@@ -344,6 +344,7 @@ pyb::object simulate_py(const pyb::handle& target, const pyb::handle& x0, const 
 struct CertificateResult {
   Certificate c;
   double margin = 0.0;
+  bool error_margin = false;  // each state's error estimate was its margin
   std::uint64_t seed = 1;
   std::size_t random = 3;
   std::size_t requested = 0;
@@ -370,10 +371,11 @@ void with_gil(CertifyCallbacks& cb, F&& f) {
   }
 }
 
-pyb::object certify_py(const pyb::handle& target, long samples, double margin, std::uint64_t seed, long random,
-                       const std::optional<double>& dt, int threads, long keep, pyb::object progress,
-                       pyb::object stop) {
+pyb::object certify_py(const pyb::handle& target, long samples, const std::optional<double>& margin_given,
+                       std::uint64_t seed, long random, const std::optional<double>& dt, int threads, long keep,
+                       pyb::object progress, pyb::object stop) {
   if (samples < 1) throw pyb::value_error(fmt::format("samples: needs at least 1, not {}", samples));
+  const double margin = margin_given.value_or(0.0);
   if (!(margin >= 0.0) || !std::isfinite(margin))
     throw pyb::value_error(fmt::format("margin must be a number >= 0, not {}", margin));
   if (random < 0) throw pyb::value_error(fmt::format("random: {} is negative", random));
@@ -390,6 +392,7 @@ pyb::object certify_py(const pyb::handle& target, long samples, double margin, s
   CertifyOptions opts;
   opts.samples = static_cast<std::size_t>(samples);
   opts.margin = margin;
+  opts.error_margin = !margin_given && sol.has_error_estimate();  // as `hjc certify` without --margin
   opts.seed = seed;
   opts.random_disturbances = static_cast<std::size_t>(random);
   opts.dt = dt.value_or(0.0);
@@ -420,6 +423,7 @@ pyb::object certify_py(const pyb::handle& target, long samples, double margin, s
   }
   if (cb.error) std::rethrow_exception(cb.error);  // KeyboardInterrupt, or a callback's exception
   r->margin = margin;
+  r->error_margin = opts.error_margin;
   r->seed = seed;
   r->random = opts.random_disturbances;
   r->requested = opts.samples;
@@ -690,8 +694,9 @@ disturbance, value) at times that do not go back; each call first applies the ha
       .def_property_readonly("negative", [](const CertificateResult& r) { return r.c.negative; }, "States with V < -margin.")
       .def_property_readonly("falsified", [](const CertificateResult& r) { return r.c.falsified; },
                              "Of the negative, those the worst case violated.")
-      .def_property_readonly("undecided", [](const CertificateResult& r) { return r.c.samples - r.c.positive - r.c.negative; },
-                             "States with |V| <= margin (not counted).")
+      .def_property_readonly("undecided", [](const CertificateResult& r) { return r.c.uncertain; },
+                             "States with |V| <= margin (not counted): with the error estimate as the margin, "
+                             "those whose sign is uncertain at this resolution.")
       .def_property_readonly("traces", [](const CertificateResult& r) { return r.c.traces; })
       .def_property_readonly("passed",
                              [](const CertificateResult& r) {
@@ -712,14 +717,16 @@ disturbance, value) at times that do not go back; each call first applies the ha
               d["disturbance"] = ce.disturbance;
               d["robustness"] = ce.robustness;
               d["claimed_satisfiable"] = ce.claimed_satisfiable;
-              d["claim"] = ce.claimed_satisfiable ? "V > margin" : "V < -margin";
+              d["margin"] = ce.margin;
+              d["claim"] = r.error_margin ? (ce.claimed_satisfiable ? "V > e" : "V < -e")
+                                          : (ce.claimed_satisfiable ? "V > margin" : "V < -margin");
               out.append(d);
             }
             return out;
           },
           "The traces that contradict V (at most `keep`), the worst first: violations of V > margin, then "
           "satisfactions of V < -margin; each {'state', 'point', 'value', 'disturbance', 'robustness', "
-          "'claimed_satisfiable', 'claim'}.")
+          "'claimed_satisfiable', 'margin' (the margin at the state: e there with error_margin), 'claim'}.")
       .def_property_readonly(
           "failing",
           [](const CertificateResult& r) {
@@ -733,17 +740,22 @@ disturbance, value) at times that do not go back; each call first applies the ha
       .def_property_readonly("seconds", [](const CertificateResult& r) { return r.c.seconds; })
       .def_property_readonly("stopped", [](const CertificateResult& r) { return r.c.stopped; },
                              "The stop callable ended it early: the counts cover the samples that ran.")
-      .def_property_readonly("margin", [](const CertificateResult& r) { return r.margin; })
+      .def_property_readonly("margin", [](const CertificateResult& r) { return r.margin; },
+                             "The fixed margin (0 when error_margin)")
+      .def_property_readonly("error_margin", [](const CertificateResult& r) { return r.error_margin; },
+                             "Each state's error estimate e was its margin (a Solution with an error estimate "
+                             "and no margin given).")
       .def_property_readonly("seed", [](const CertificateResult& r) { return r.seed; })
       .def_property_readonly("random", [](const CertificateResult& r) { return r.random; },
                              "Random disturbances per state, besides the worst case.")
       .def_property_readonly("dt", [](const CertificateResult& r) { return r.dt; }, "The simulation step used.")
       .def_property_readonly("spec", [](const CertificateResult& r) { return r.spec; })
       .def("__repr__", [](const CertificateResult& r) {
-        return fmt::format("<hjc.Certificate {}: {} samples{}; V > {:g}: {} of {} satisfied; V < -{:g}: {} of {} "
+        const std::string bar = r.error_margin ? std::string("e") : fmt::format("{:g}", r.margin);
+        return fmt::format("<hjc.Certificate {}: {} samples{}; V > {}: {} of {} satisfied; V < -{}: {} of {} "
                            "falsified; {} counterexample{}>",
                            r.spec, r.c.samples, r.c.stopped ? fmt::format(" (stopped, of {})", r.requested) : "",
-                           r.margin, r.c.satisfied, r.c.positive, r.margin, r.c.falsified, r.c.negative,
+                           bar, r.c.satisfied, r.c.positive, bar, r.c.falsified, r.c.negative,
                            r.c.counterexamples.size(), r.c.counterexamples.size() == 1 ? "" : "s");
       });
 
@@ -766,7 +778,7 @@ The loop runs without the GIL. Raises ValueError (a start outside the grid, a ba
 hjc.TraceError (a recorded disturbance that misses a column, leaves D or starts after 0).)");
 
   m.def("certify", &certify_py, pyb::arg("solution"), pyb::kw_only(), pyb::arg("samples") = 200,
-        pyb::arg("margin") = 0.0, pyb::arg("seed") = 1, pyb::arg("random") = 3, pyb::arg("dt") = pyb::none(),
+        pyb::arg("margin") = pyb::none(), pyb::arg("seed") = 1, pyb::arg("random") = 3, pyb::arg("dt") = pyb::none(),
         pyb::arg("threads") = 0, pyb::arg("keep") = 10, pyb::arg("progress") = pyb::none(),
         pyb::arg("stop") = pyb::none(),
         R"(Monte-Carlo certification of a compiled value against its spec, as `hjc certify`
@@ -776,7 +788,8 @@ with V > margin count as satisfied when every trace satisfies the spec, states w
 falsified when the worst case violates it. The draws depend on `seed` and the sample only (any
 `threads` gives the same answer). Returns an hjc.Certificate (counts, counterexamples, failing).
   solution: an hjc.Solution or an hjc.PlanController
-  samples (`--samples`, 200), margin (`--margin`, 0), seed (`--seed`, 1), random (`--random`, 3),
+  samples (`--samples`, 200), margin (`--margin`; None: each state's error estimate e when the
+  Solution has one, else 0), seed (`--seed`, 1), random (`--random`, 3),
   dt (`--dt`; None: the CFL step), threads (`--threads`; 0: every core), keep: counterexamples
   listed (10)
   progress: a callable given (done, total) about every 0.1 s; stop: a callable polled as often,

@@ -92,7 +92,8 @@ void report(CallbackState& st, const SolveProgress& p) {
     const double updates = static_cast<double>(p.nodes) * static_cast<double>(p.steps) * st.rk *
                            static_cast<double>(p.group_size);
     const std::string line = fmt::format(
-        "stage {}/{} t in [{:g}, {:g}]{}: {} steps, {:.2f}s, {} node updates/s\n", p.stage + 1, p.stages, p.t0, p.t1,
+        "{}stage {}/{} t in [{:g}, {:g}]{}: {} steps, {:.2f}s, {} node updates/s\n",
+        p.coarse ? "coarser grid (error estimate): " : "", p.stage + 1, p.stages, p.t0, p.t1,
         p.group_size > 1 ? fmt::format(" ({} in lockstep)", p.group_size) : "", p.steps, p.stage_seconds,
         rate_text(p.stage_seconds > 0 ? updates / p.stage_seconds : 0.0));
     pyb::module_::import("sys").attr("stderr").attr("write")(line);
@@ -136,7 +137,8 @@ pyb::object compile_py(const pyb::handle& path, const std::optional<std::string>
                        const std::optional<double>& cfl, const pyb::handle& nodes, const pyb::handle& max_memory,
                        const std::optional<double>& every, const std::optional<std::string>& store_precision,
                        const std::optional<std::string>& precision, const std::optional<std::string>& bound,
-                       const std::optional<int>& clock_samples, bool quiet, pyb::object progress, pyb::object stop) {
+                       const std::optional<int>& clock_samples, const std::optional<bool>& error_estimate, bool quiet,
+                       pyb::object progress, pyb::object stop) {
   CompileRequest request;
   request.spec_file = fspath(path);
   if (spec) request.spec = *spec;
@@ -169,6 +171,7 @@ pyb::object compile_py(const pyb::handle& path, const std::optional<std::string>
     request.plan.bound_under = true;
   }
   request.plan.clock_samples = clock_samples_of(clock_samples);
+  request.solve.error_estimate = error_estimate;
   if (!progress.is_none() && !PyCallable_Check(progress.ptr())) throw pyb::type_error("progress must be callable");
   if (!stop.is_none() && !PyCallable_Check(stop.ptr())) throw pyb::type_error("stop must be callable");
 
@@ -231,6 +234,8 @@ void bind_compile(pyb::module_& m) {
       .def_readonly("fraction_done", &SolveProgress::fraction_done, "of the whole solve, by simulated time")
       .def_readonly("stage_done", &SolveProgress::stage_done, "the stage just finished")
       .def_readonly("stage_seconds", &SolveProgress::stage_seconds, "wall time of the finished stage")
+      .def_readonly("coarse", &SolveProgress::coarse,
+                    "the error estimate's solve on the coarser grid (before the main one)")
       .def("__repr__", [](const SolveProgress& p) {
         return fmt::format("<hjc.Progress stage {}/{} t = {:g} in [{:g}, {:g}], {} steps, {:.0f}% done{}>",
                            p.stage + 1, p.stages, p.t, p.t0, p.t1, p.steps, 100 * p.fraction_done,
@@ -242,7 +247,8 @@ void bind_compile(pyb::module_& m) {
         pyb::arg("rk") = pyb::none(), pyb::arg("cfl") = pyb::none(), pyb::arg("nodes") = pyb::none(),
         pyb::arg("max_memory") = pyb::none(), pyb::arg("every") = pyb::none(),
         pyb::arg("store_precision") = pyb::none(), pyb::arg("precision") = pyb::none(), pyb::arg("bound") = pyb::none(),
-        pyb::arg("clock_samples") = pyb::none(), pyb::arg("quiet") = false, pyb::arg("progress") = pyb::none(), pyb::arg("stop") = pyb::none(),
+        pyb::arg("clock_samples") = pyb::none(), pyb::arg("error_estimate") = pyb::none(), pyb::arg("quiet") = false,
+        pyb::arg("progress") = pyb::none(), pyb::arg("stop") = pyb::none(),
         R"(Compiles spec `spec` (default: the file's only one) of the .stl file `path` into its value function,
 as `hjc compile` does, and returns the Solution. The settings are the CLI's and override the spec's
 `solve` block:
@@ -252,7 +258,9 @@ as `hjc compile` does, and returns the Solution. The settings are the CLI's and 
   cfl (in (0, 1]), nodes (int for every axis, or {axis: int}), max_memory (bytes, or '8G'),
   every (snapshot step), precision ('single', 'double': what V is computed in), store_precision
   ('single', 'double'; default: precision's), bound ('under'), clock_samples (hand-over times per
-  window of a nested target beside a running G, 1 to 4096; docs/exactness.md)
+  window of a nested target beside a running G, 1 to 4096; docs/exactness.md), error_estimate
+  (True: also solve on a grid with half the nodes per axis and keep each node's error estimate,
+  Solution.error; `--error-estimate`)
   quiet: no progress; progress: a callable given an hjc.Progress (at most every 0.1 s and at the end
   of every stage) instead of the one line per stage on sys.stderr
   stop: a callable polled while solving; True stops it (hjc.Cancelled)

@@ -103,7 +103,15 @@ std::optional<std::size_t> memory_stage(const Solution& sol, const std::string& 
                                      label, t));
 }
 
-pyb::object values_at(const Solution& sol, const Points& pts, double t, const pyb::object& memory) {
+/// ValueError unless the solution holds an error estimate.
+void require_error_estimate(const Solution& sol) {
+  if (!sol.has_error_estimate())
+    throw pyb::value_error("this Solution has no error estimate: compile with error_estimate=True (`hjc compile "
+                           "--error-estimate`, or `error estimate` in the spec's solve block)");
+}
+
+/// V (or, `error`, its error estimate e) at every row; a float for one (d,) point.
+pyb::object scalars_at(const Solution& sol, const Points& pts, double t, const pyb::object& memory, bool error) {
   const PointRows r = rows_of(sol, pts);
   const auto label = memory_label_of(sol, memory);
   std::optional<std::size_t> stage;
@@ -112,12 +120,25 @@ pyb::object values_at(const Solution& sol, const Points& pts, double t, const py
   double* o = out.mutable_data();
   for_rows(r, [&](std::size_t i, const std::vector<double>& x) {
     if (!label)
-      o[i] = sol.value(x, t);
-    else
-      o[i] = stage ? sol.stage_value(*stage, x, t) : std::numeric_limits<double>::infinity();
+      o[i] = error ? sol.error(x, t) : sol.value(x, t);
+    else if (stage)
+      o[i] = error ? sol.stage_error(*stage, x, t) : sol.stage_value(*stage, x, t);
+    else  // the set already satisfies the spec: V = +inf, exactly
+      o[i] = error ? 0.0 : std::numeric_limits<double>::infinity();
   });
   if (r.single) return pyb::float_(o[0]);
   return out;
+}
+
+pyb::object values_at(const Solution& sol, const Points& pts, double t, const pyb::object& memory, bool with_error) {
+  if (!with_error) return scalars_at(sol, pts, t, memory, false);
+  require_error_estimate(sol);
+  return pyb::make_tuple(scalars_at(sol, pts, t, memory, false), scalars_at(sol, pts, t, memory, true));
+}
+
+pyb::object errors_at(const Solution& sol, const Points& pts, double t, const pyb::object& memory) {
+  require_error_estimate(sol);
+  return scalars_at(sol, pts, t, memory, true);
 }
 
 /// Rows of a vector-valued function (gradient, control, ...): (n, width) or (width,).
@@ -232,14 +253,32 @@ void bind_solution(pyb::module_& m) {
                                                    "hjc.load). Points are rows in the grid's axis order "
                                                    "(Solution.axes).")
       .def("value", &values_at, pyb::arg("points"), pyb::arg("t") = 0.0, pyb::kw_only(),
-           pyb::arg("memory") = pyb::none(),
+           pyb::arg("memory") = pyb::none(), pyb::arg("with_error") = false,
            "V at every row of an (n, d) array (a float for one (d,) point), at time t: t = 0 is the answer "
            "V(., 0); other times interpolate linearly between the stored snapshots. Multilinear in x; raises "
            "hjc.OutsideGrid for a point outside the grid.\n\n"
            "memory (a conjunction of reach tasks, docs/memory.md; `hjc eval --memory`): the tasks already "
            "achieved, as a list of task names or a comma-separated str ('' or [] is the empty set): V of that "
            "memory state instead of the spec's value; +inf where that set already satisfies the spec. "
-           "ValueError for a name that is not a task, or a spec without a memory.")
+           "ValueError for a name that is not a task, or a spec without a memory.\n\n"
+           "with_error=True: the pair (V, e), e the error estimate of each value (error()); ValueError when "
+           "the Solution has none.")
+      .def("error", &errors_at, pyb::arg("points"), pyb::arg("t") = 0.0, pyb::kw_only(),
+           pyb::arg("memory") = pyb::none(),
+           "The error estimate e >= 0 of value(points, t) at every row (a float for one point): the largest e "
+           "of the grid cell holding the point, the larger of two snapshots' between them (docs/accuracy.md). "
+           "|V| <= e: the sign of V is uncertain at this resolution. ValueError when the Solution has no error "
+           "estimate (compile with error_estimate=True).")
+      .def_property_readonly(
+          "error_estimate",
+          [](const Solution& s) -> pyb::object {
+            if (!s.has_error_estimate()) return pyb::none();
+            pyb::dict d;
+            d["method"] = s.data().error->method;
+            d["order"] = s.data().error->order;
+            return d;
+          },
+          "None, or how the error estimate was made: {'method': ..., 'order': p} (e ~ h^p).")
       .def(
           "gradient",
           [](const Solution& s, const Points& p, double t, const pyb::object& memory) {

@@ -26,22 +26,32 @@ std::vector<double> ValueFile::times() const {
   return ts;
 }
 
-const std::vector<double>* ValueFile::values_at(double t) const {
+const ValueSnapshot* ValueFile::snapshot_at(double t) const {
   constexpr double tol = 1e-9;
-  if (std::abs(t - answer.time) <= tol && !answer.values.empty()) return &answer.values;
+  if (std::abs(t - answer.time) <= tol && !answer.values.empty()) return &answer;
   // At a slice boundary two chain stages hold t (one at its t1, the next at
   // its t0): the earlier slice's value is the answer's there.
-  const std::vector<double>* best = nullptr;
+  const ValueSnapshot* best = nullptr;
   double best_t0 = 0;
   for (const auto& st : stages) {
     if (!st.answer_chain) continue;
     for (const auto& sn : st.snapshots)
       if (std::abs(sn.time - t) <= tol && !sn.values.empty() && (!best || st.t0 < best_t0)) {
-        best = &sn.values;
+        best = &sn;
         best_t0 = st.t0;
       }
   }
   return best;
+}
+
+const std::vector<double>* ValueFile::values_at(double t) const {
+  const ValueSnapshot* sn = snapshot_at(t);
+  return sn ? &sn->values : nullptr;
+}
+
+const std::vector<double>* ValueFile::errors_at(double t) const {
+  const ValueSnapshot* sn = snapshot_at(t);
+  return sn && !sn->errors.empty() ? &sn->errors : nullptr;
 }
 
 }  // namespace hjc::rt

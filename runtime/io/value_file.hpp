@@ -38,6 +38,15 @@
 //   /stages/<i>/times      double[m_i] snapshot times (ascending; t0 included)
 //   /stages/<i>/values     float64 or float32 [m_i, n_0, ..., n_{d-1}]
 //
+// A file compiled with an error estimate (`hjc compile --error-estimate`,
+// docs/accuracy.md) also holds, beside every value array, the estimate
+// e >= 0 of its error at each node (float32, rounded up), and says so:
+//     error_estimate       attribute of /: how e was estimated, in words
+//     error_order          attribute of /, double: the order p of e ~ h^p (refinement advice)
+//   /error                 float32 [n_0, ..., n_{d-1}]  e of /value; attribute `time`
+//   /stages/<i>/errors     float32 [m_i, n_0, ..., n_{d-1}]  e of /stages/<i>/values
+// A file without the attribute has no error arrays (and is read as before).
+//
 // The value arrays (/value, /stages/<i>/values) are chunked, one chunk a
 // snapshot (cut along axis 0 above 256 KiB), with HDF5's standard shuffle and
 // deflate filters: any HDF5 reader (h5py, MATLAB) reads them without plugins.
@@ -98,6 +107,15 @@ extern const char* const value_file_axis_order;
 struct ValueSnapshot {
   double time = 0.0;
   std::vector<double> values;  // node_count(axes) entries, row-major
+  /// The estimate e >= 0 of the values' error at each node (a file with
+  /// ValueFile::error), else empty.
+  std::vector<double> errors{};
+};
+
+/// How a file's error arrays were estimated (attributes error_estimate and error_order).
+struct ErrorEstimateInfo {
+  std::string method;  // in words: the estimator and the coarser grid it compared with
+  double order = 1.0;  // p of e ~ h^p: refining every axis by (e / |V|)^(1/p) settles the sign
 };
 
 /// One plan stage's stored values.
@@ -142,6 +160,8 @@ struct ValueFile {
   unsigned write_threads = 0;
   /// Set by a distributed solve: the arrays are this rank's piece. Not stored.
   std::optional<ValuePiece> piece;
+  /// Set when every value array has its error array (ValueSnapshot::errors).
+  std::optional<ErrorEstimateInfo> error;
 
   /// Every snapshot time of every stage, ascending, without duplicates.
   std::vector<double> times() const;
@@ -149,6 +169,10 @@ struct ValueFile {
   /// snapshot at t (within 1e-9) of an answer_chain stage (the one with the
   /// smallest t0 at a slice boundary); nullptr if none.
   const std::vector<double>* values_at(double t) const;
+  /// The error array of that value array (nullptr if none, or no error estimate).
+  const std::vector<double>* errors_at(double t) const;
+  /// The snapshot values_at() reads (the answer itself at its time); nullptr if none.
+  const ValueSnapshot* snapshot_at(double t) const;
 };
 
 /// Writes `file` to `path` atomically (temporary file + rename). With
@@ -190,6 +214,10 @@ class ValueFileStream {
   void write_snapshot(std::size_t stage, double time, const double* values);
   /// The answer V(., answer.time).
   void write_answer(const double* values);
+  /// The error arrays of that snapshot and of the answer (a skeleton with
+  /// `error` set: every one is written before commit()).
+  void write_snapshot_errors(std::size_t stage, double time, const double* errors);
+  void write_answer_errors(const double* errors);
   /// Whether that snapshot was written already.
   bool written(std::size_t stage, double time) const;
   /// Closes the file and renames it into place. Every array must have been
@@ -205,7 +233,10 @@ class ValueFileStream {
   std::string path_;
   std::vector<std::vector<double>> times_;      // per stage: the snapshot times
   std::vector<std::vector<bool>> written_;      // per stage: which rows are written
+  std::vector<std::vector<bool>> errors_written_;  // per stage: which error rows (an error estimate)
   bool answer_written_ = false;
+  bool answer_errors_written_ = false;
+  bool with_errors_ = false;
   bool committed_ = false;
 };
 

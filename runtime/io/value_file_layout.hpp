@@ -37,17 +37,26 @@ h5::H5Id create_reserved(const h5::Context& cx, const std::string& name, int fd,
 
 /// What a ValueFileStream writes through: the file's layout is written
 /// when the Impl is made; `write` stores value arrays into it (stage npos:
-/// the answer's dataset /value, else rows of /stages/<stage>/values), and
-/// `commit` puts the finished file in place. Destroyed uncommitted, an Impl
-/// removes its temporary file.
+/// the answer's dataset /value, else rows of /stages/<stage>/values),
+/// `write_errors` their error arrays (/error, /stages/<stage>/errors: a
+/// file with an error estimate, which only the one-process writer makes),
+/// and `commit` puts the finished file in place. Destroyed uncommitted, an
+/// Impl removes its temporary file.
 struct ValueFileStream::Impl {
   virtual ~Impl() = default;
   virtual void write(std::size_t stage, const std::vector<std::size_t>& rows,
                      const std::vector<const double*>& arrays) = 0;
+  virtual void write_errors(std::size_t stage, const std::vector<std::size_t>& rows,
+                            const std::vector<const double*>& arrays);
   virtual void commit(const std::function<bool()>& stop_requested) = 0;
 };
 
 inline constexpr std::size_t kAnswerDataset = static_cast<std::size_t>(-1);
+
+/// The error arrays' dataset names (a file with an error estimate): the
+/// answer's beside /value, a stage's beside its values. Always float32.
+inline constexpr const char* kAnswerErrorDataset = "error";
+inline constexpr const char* kStageErrorDataset = "errors";
 
 /// The one-process writer (chunked, filtered arrays; value_file_write.cpp).
 std::unique_ptr<ValueFileStream::Impl> open_serial_stream(const std::string& path, const ValueFile& skeleton);

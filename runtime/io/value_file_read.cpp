@@ -89,13 +89,23 @@ void expect_memory(const Context& cx, long double bytes, const char* what) {
                         format_bytes(limit)));
 }
 
-/// The values of stage `i` (group `g`, its snapshot times already in `st`):
-/// one snapshot at a time (a chunk each), converted to double whatever the
-/// stored precision; `n` nodes a snapshot.
-void read_stage_values(const Context& cx, hid_t g, std::size_t i, std::size_t n, ValueStage& st) {
+/// Fails unless every error estimate is a finite number >= 0.
+void expect_errors(const Context& cx, const std::vector<double>& errors, const std::string& what) {
+  for (std::size_t i = 0; i < errors.size(); ++i)
+    if (!std::isfinite(errors[i]) || errors[i] < 0)
+      cx.fail(fmt::format("{} is {} at node {} (an error estimate is a finite number >= 0): the file is damaged", what,
+                          errors[i], i));
+}
+
+/// The values (or, `errors`, their error estimates: dataset "errors") of
+/// stage `i` (group `g`, its snapshot times already in `st`): one snapshot
+/// at a time (a chunk each), converted to double whatever the stored
+/// precision; `n` nodes a snapshot.
+void read_stage_values(const Context& cx, hid_t g, std::size_t i, std::size_t n, ValueStage& st, bool errors = false) {
   const std::size_t m = st.snapshots.size();
-  const std::string name = fmt::format("stages/{}/values", i);
-  H5Id ds = open_dataset(cx, g, "values");
+  const char* dataset = errors ? "errors" : "values";
+  const std::string name = fmt::format("stages/{}/{}", i, dataset);
+  H5Id ds = open_dataset(cx, g, dataset);
   expect_floats(cx, ds, name);
   const auto dims = dataset_dims(cx, ds, name);
   std::size_t per = 1;
@@ -111,11 +121,14 @@ void read_stage_values(const Context& cx, hid_t g, std::size_t i, std::size_t n,
     start[0] = k;
     cx.check(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, one.data(), nullptr),
              "selecting snapshot of", name);
-    auto& values = st.snapshots[k].values;
+    auto& values = errors ? st.snapshots[k].errors : st.snapshots[k].values;
     values.resize(n);
     cx.check(H5Dread(ds, H5T_NATIVE_DOUBLE, mem_space, file_space, H5P_DEFAULT, values.data()), "reading dataset",
              name);
-    expect_finite(cx, values, fmt::format("{} at t = {}", name, st.snapshots[k].time));
+    if (errors)
+      expect_errors(cx, values, fmt::format("{} at t = {}", name, st.snapshots[k].time));
+    else
+      expect_finite(cx, values, fmt::format("{} at t = {}", name, st.snapshots[k].time));
   }
 }
 
@@ -151,10 +164,11 @@ void read_stages(const Context& cx, hid_t f, std::size_t n, bool with_stages, Va
       if (k > 0 && !(ts[k - 1] < ts[k]))
         cx.fail(fmt::format("stage {}'s snapshot times are not ascending ({} then {})", i, ts[k - 1], ts[k]));
     }
-    for (double t : ts) st.snapshots.push_back(ValueSnapshot{t, {}});
-    arrays += static_cast<long double>(ts.size());
+    for (double t : ts) st.snapshots.push_back(ValueSnapshot{t, {}, {}});
+    arrays += static_cast<long double>(ts.size()) * (vf.error ? 2 : 1);  // an error array beside each
     if (with_stages) expect_memory(cx, arrays * static_cast<long double>(n) * sizeof(double), "the stages' snapshots");
     if (with_stages && !ts.empty()) read_stage_values(cx, g, i, n, st);
+    if (with_stages && !ts.empty() && vf.error) read_stage_values(cx, g, i, n, st, /*errors=*/true);
     vf.stages.push_back(std::move(st));
   }
 }
@@ -173,6 +187,12 @@ void read_attributes(const Context& cx, hid_t f, ValueFile& vf) {
   vf.precision = read_attr_string(cx, f, "precision") == "single" ? Precision::float32 : Precision::float64;
   vf.output_every = read_attr_double(cx, f, "output_every");
   vf.output_rule = read_attr_string(cx, f, "output_rule");
+  // an error estimate (files without the attribute, older ones included, have none)
+  if (has_attr(f, "error_estimate")) {
+    vf.error = ErrorEstimateInfo{read_attr_string(cx, f, "error_estimate"), read_attr_double(cx, f, "error_order", 1.0)};
+    if (!(vf.error->order > 0) || !std::isfinite(vf.error->order))
+      cx.fail(fmt::format("attribute 'error_order' is {} (a number > 0 expected)", vf.error->order));
+  }
 }
 
 /// The dataset "value" (one dimension per axis, the grid's node counts) and its time; `n` nodes.
@@ -190,6 +210,21 @@ void read_answer(const Context& cx, hid_t f, std::size_t n, ValueFile& vf) {
   cx.check(H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.answer.values.data()), "reading dataset",
            "value");
   expect_finite(cx, vf.answer.values, "V(., 0)");
+}
+
+/// The dataset "error" (the answer's error estimate, a file with vf.error): the answer's shape; `n` nodes.
+void read_answer_errors(const Context& cx, hid_t f, std::size_t n, ValueFile& vf) {
+  H5Id ds = open_dataset(cx, f, "error");
+  expect_floats(cx, ds, "error");
+  const auto dims = dataset_dims(cx, ds, "error");
+  std::size_t count = 1;
+  for (auto d : dims) count *= d;
+  if (dims.size() != vf.axes.size() || count != n) cx.fail("dataset 'error' does not have the shape of dataset 'value'");
+  expect_memory(cx, 2.0L * static_cast<long double>(n) * sizeof(double), "V(., 0) and its error estimate");
+  vf.answer.errors.resize(n);
+  cx.check(H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, vf.answer.errors.data()), "reading dataset",
+           "error");
+  expect_errors(cx, vf.answer.errors, "the error estimate of V(., 0)");
 }
 
 }  // namespace
@@ -219,6 +254,7 @@ ValueFile read_value_file(const std::string& path, bool with_stages) {
   read_grid(cx, f, vf);
   const std::size_t n = node_count(vf.axes);
   read_answer(cx, f, n, vf);
+  if (vf.error) read_answer_errors(cx, f, n, vf);
   if (H5Lexists(f, "output_times", H5P_DEFAULT) > 0)
     vf.output_times = read_vector<double>(cx, f, "output_times", H5T_NATIVE_DOUBLE);
   read_stages(cx, f, n, with_stages, vf);

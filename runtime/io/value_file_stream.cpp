@@ -21,14 +21,18 @@ ValueFileStream::ValueFileStream(const std::string& path, const ValueFile& skele
   } catch (const OutputTargetError& e) {
     throw ValueFileError(fmt::format("{}; not written", e.what()));
   }
+  with_errors_ = skeleton.error.has_value();
   for (const auto& st : skeleton.stages) {
     std::vector<double> ts;
     for (const auto& sn : st.snapshots) ts.push_back(sn.time);
     if (!std::is_sorted(ts.begin(), ts.end()))
       throw ValueFileError(fmt::format("{}: not written: stage {}'s snapshot times are not ascending", path, st.name));
     written_.emplace_back(ts.size(), false);
+    errors_written_.emplace_back(with_errors_ ? ts.size() : 0, false);
     times_.push_back(std::move(ts));
   }
+  if (skeleton.piece && with_errors_)
+    throw ValueFileError(fmt::format("{}: not written: a distributed solve's file holds no error estimate", path));
   if (skeleton.piece) {
 #ifdef HJC_WITH_MPI
     impl_ = open_parallel_stream(target, skeleton);
@@ -62,6 +66,19 @@ void ValueFileStream::write_answer(const double* values) {
   answer_written_ = true;
 }
 
+void ValueFileStream::write_snapshot_errors(std::size_t stage, double time, const double* errors) {
+  if (!with_errors_) throw std::logic_error(fmt::format("{}: the file's layout has no error arrays", path_));
+  const std::size_t row = row_of(stage, time);
+  impl_->write_errors(stage, {row}, {errors});
+  errors_written_[stage][row] = true;
+}
+
+void ValueFileStream::write_answer_errors(const double* errors) {
+  if (!with_errors_) throw std::logic_error(fmt::format("{}: the file's layout has no error arrays", path_));
+  impl_->write_errors(kAnswerDataset, {0}, {errors});
+  answer_errors_written_ = true;
+}
+
 bool ValueFileStream::written(std::size_t stage, double time) const { return written_[stage][row_of(stage, time)]; }
 
 void ValueFileStream::commit(const std::function<bool()>& stop_requested) {
@@ -71,6 +88,13 @@ void ValueFileStream::commit(const std::function<bool()>& stop_requested) {
     for (std::size_t j = 0; j < written_[i].size(); ++j)
       if (!written_[i][j])
         throw std::logic_error(fmt::format("{}: stage {}'s snapshot at t = {} was not written", path_, i, times_[i][j]));
+  if (with_errors_ && !answer_errors_written_)
+    throw std::logic_error(fmt::format("{}: the answer's error estimate was not written", path_));
+  for (std::size_t i = 0; i < errors_written_.size(); ++i)
+    for (std::size_t j = 0; j < errors_written_[i].size(); ++j)
+      if (!errors_written_[i][j])
+        throw std::logic_error(
+            fmt::format("{}: stage {}'s error estimate at t = {} was not written", path_, i, times_[i][j]));
   impl_->commit(stop_requested);
   committed_ = true;
 }

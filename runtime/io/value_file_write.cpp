@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <stdexcept>
 #include <system_error>
 #include <thread>
 #include <unistd.h>
@@ -192,6 +193,11 @@ void write_stages(const Context& cx, hid_t f, const ValueFile& vf, const ArrayWr
     }
     write_doubles(cx, g, "times", {ts.size()}, ts.data());
     arrays_out(g, "values", arrays, /*leading=*/true);
+    if (vf.error) {
+      std::vector<const double*> errors;
+      for (const auto& sn : st.snapshots) errors.push_back(sn.errors.data());
+      arrays_out(g, kStageErrorDataset, errors, /*leading=*/true);
+    }
   }
 }
 
@@ -211,12 +217,21 @@ void write_file_contents(const Context& cx, hid_t f, const ValueFile& vf, const 
   write_attr(cx, f, "precision", to_string(vf.precision));
   write_attr_num(cx, f, "output_every", vf.output_every);
   write_attr(cx, f, "output_rule", vf.output_rule);
+  if (vf.error) {
+    write_attr(cx, f, "error_estimate", vf.error->method);
+    write_attr_num(cx, f, "error_order", vf.error->order);
+  }
 
   write_grid(cx, f, vf);
 
   arrays_out(f, "value", {vf.answer.values.data()}, /*leading=*/false);
   {
     H5Id ds(cx.check(H5Dopen2(f, "value", H5P_DEFAULT), "cannot open dataset 'value'"), H5Dclose);
+    write_attr_num(cx, ds, "time", vf.answer.time);
+  }
+  if (vf.error) {
+    arrays_out(f, kAnswerErrorDataset, {vf.answer.errors.data()}, /*leading=*/false);
+    H5Id ds(cx.check(H5Dopen2(f, kAnswerErrorDataset, H5P_DEFAULT), "cannot open dataset 'error'"), H5Dclose);
     write_attr_num(cx, ds, "time", vf.answer.time);
   }
   const auto times = vf.times();
@@ -248,6 +263,16 @@ void validate_value_file(const std::string& path, const ValueFile& vf) {
     for (const auto& sn : st.snapshots)
       if (sn.values.size() != n)
         bad(fmt::format("stage {} at t = {} has {} values, the grid {} nodes", st.name, sn.time, sn.values.size(), n));
+  if (!vf.error) return;
+  if (vf.piece) bad("a distributed solve's file holds no error estimate");
+  const auto check_errors = [&](const std::vector<double>& e, const std::string& what) {
+    if (e.size() != n) bad(fmt::format("the error estimate of {} has {} values, the grid {} nodes", what, e.size(), n));
+    for (double x : e)
+      if (!(x >= 0) || !std::isfinite(x)) bad(fmt::format("the error estimate of {} is {} at a node", what, x));
+  };
+  check_errors(vf.answer.errors, "the answer");
+  for (const auto& st : vf.stages)
+    for (const auto& sn : st.snapshots) check_errors(sn.errors, fmt::format("stage {} at t = {}", st.name, sn.time));
 }
 
 /// An upper bound on the bytes of the file: every value array raw (deflate
@@ -259,12 +284,14 @@ std::uint64_t file_size_bound(const ValueFile& vf) {
   const std::uint64_t elem = vf.single_precision ? sizeof(float) : sizeof(double);
   std::uint64_t arrays = 1;
   for (const auto& st : vf.stages) arrays += st.snapshots.size();
-  const std::uint64_t raw = arrays * nodes * elem;
-  const std::uint64_t chunks = arrays * (1 + nodes * elem / kChunkBytes);
+  // an error estimate: one float32 array beside every value array
+  const std::uint64_t raw = arrays * nodes * (elem + (vf.error ? sizeof(float) : 0));
+  const std::uint64_t chunks = arrays * (1 + nodes * elem / kChunkBytes) * (vf.error ? 2 : 1);
   std::uint64_t text = 0;
   for (const std::string* t : {&vf.hjc_version, &vf.spec_name, &vf.spec_source, &vf.spec_text, &vf.plan_json,
                                &vf.settings_json, &vf.bound_note, &vf.output_rule})
     text += t->size();
+  if (vf.error) text += vf.error->method.size();
   std::uint64_t grid = 0;
   for (const auto& a : vf.axes) grid += a.nodes * sizeof(double) + a.name.size() + 64;
   return raw + raw / 500 + chunks * 4096 + 2 * text + 8 * arrays * sizeof(double) + grid + (std::uint64_t{1} << 20);
@@ -283,6 +310,11 @@ H5Id create_reserved(const Context& cx, const std::string& name, int fd, const V
   return f;
 }
 
+
+void ValueFileStream::Impl::write_errors(std::size_t, const std::vector<std::size_t>&,
+                                         const std::vector<const double*>&) {
+  throw std::logic_error("this value-file writer stores no error estimate");
+}
 
 namespace {
 
@@ -321,8 +353,11 @@ class SerialStream final : public ValueFileStream::Impl {
         f_ = create_reserved(cx_, tmp_.string(), fd_, skeleton);
         write_file_contents(cx_, f_, skeleton, [&](hid_t parent, const std::string& name,
                                                    const std::vector<const double*>& arrays, bool leading) {
-          H5Id ds = create_value_arrays(cx_, parent, name, grid_, arrays.size(), leading, single_);
-          if (!leading) answer_ = std::move(ds);
+          const bool error = name == kAnswerErrorDataset || name == kStageErrorDataset;
+          H5Id ds = create_value_arrays(cx_, parent, name, grid_, arrays.size(), leading, single_ || error);
+          if (error && !leading) answer_errors_ = std::move(ds);
+          else if (error) stage_errors_.push_back(std::move(ds));
+          else if (!leading) answer_ = std::move(ds);
           else stages_.push_back(std::move(ds));
         });
       } catch (const std::system_error& e) {
@@ -344,12 +379,26 @@ class SerialStream final : public ValueFileStream::Impl {
                      single_, pool_);
   }
 
+  void write_errors(std::size_t stage, const std::vector<std::size_t>& rows,
+                    const std::vector<const double*>& arrays) override {
+    QuietHdf5 quiet;
+    const bool answer = stage == kAnswerDataset;
+    if (answer ? answer_errors_.get() < 0 : stage >= stage_errors_.size())
+      throw std::logic_error(fmt::format("{}: the file's layout has no error arrays", cx_.path));
+    const std::string name = answer ? std::string(kAnswerErrorDataset)
+                                    : fmt::format("stages/{}/{}", stage, kStageErrorDataset);
+    write_value_rows(cx_, answer ? answer_errors_.get() : stage_errors_[stage].get(), name, grid_, !answer, rows,
+                     arrays, /*single=*/true, pool_);
+  }
+
   void commit(const std::function<bool()>& stop_requested) override {
     namespace fs = std::filesystem;
     {
       QuietHdf5 quiet;
       answer_.reset();
       stages_.clear();
+      answer_errors_.reset();
+      stage_errors_.clear();
       if (H5Fflush(f_, H5F_SCOPE_GLOBAL) < 0) cx_.fail("cannot flush the file");
       hsize_t size = 0;
       if (H5Fget_filesize(f_, &size) < 0) cx_.fail("cannot get the file's size");
@@ -382,6 +431,8 @@ class SerialStream final : public ValueFileStream::Impl {
     QuietHdf5 quiet;
     answer_.reset();
     stages_.clear();
+    answer_errors_.reset();
+    stage_errors_.clear();
     f_.reset();
     if (fd_ >= 0) ::close(fd_);
     fd_ = -1;
@@ -398,8 +449,8 @@ class SerialStream final : public ValueFileStream::Impl {
   std::vector<hsize_t> grid_;
   ThreadPool pool_;
   int fd_ = -1;
-  H5Id f_, answer_;
-  std::vector<H5Id> stages_;
+  H5Id f_, answer_, answer_errors_;
+  std::vector<H5Id> stages_, stage_errors_;
   bool committed_ = false;
 };
 
@@ -413,8 +464,12 @@ void write_value_file(const std::string& path, const ValueFile& file, const std:
   validate_value_file(path, file);
   ValueFileStream out(path, file);
   out.write_answer(file.answer.values.data());
+  if (file.error) out.write_answer_errors(file.answer.errors.data());
   for (std::size_t i = 0; i < file.stages.size(); ++i)
-    for (const auto& sn : file.stages[i].snapshots) out.write_snapshot(i, sn.time, sn.values.data());
+    for (const auto& sn : file.stages[i].snapshots) {
+      out.write_snapshot(i, sn.time, sn.values.data());
+      if (file.error) out.write_snapshot_errors(i, sn.time, sn.errors.data());
+    }
   out.commit(stop_requested);
 }
 

@@ -26,3 +26,5 @@ hjc_add_gtest(test_exactness_checker_slow LABELS numerics slow SOURCES test_exac
 target_compile_definitions(test_exactness_checker_slow PRIVATE HJC_CHECKER_SLOW=1)
 # a nested temporal target beside an outer G: the closed-form cases and the hand-over clock's convergence
 hjc_add_gtest(test_compiler_nested_under_g LABELS numerics SOURCES test_nested_under_g.cpp LIBS hjc::compiler)
+# the error estimate's pieces: the coarser grid, prolongation, closing, the stored rounding, the estimator
+hjc_add_gtest(test_compiler_error_estimate LABELS unit numerics SOURCES test_error_estimate.cpp LIBS hjc::compiler)

@@ -176,10 +176,11 @@ std::vector<Case> cases() {
       {base(sys, "solve { store half }\n"), 7, 15, "store is 'single' (float32 values in the file) or 'double', not 'half'"},
       {base(sys, "solve { precision half }\n"), 7, 19, "precision is 'single' (V computed in float32) or 'double', not 'half'"},
       {base(sys, "solve { scheme eno3; precision float }\n"), 7, 32, "precision is 'single' (V computed in float32) or 'double', not 'float'"},
+      {base(sys, "solve { error bars }\n"), 7, 15, "error is 'estimate' (solve on a coarser grid too and store each node's error estimate) or 'none', not 'bars'"},
       // a mistyped setting is an error with the setting meant: solving with another would go unnoticed
       {base(sys, "solve { threds 2 }\n"), 7, 9,
        "unknown solve setting 'threds' (did you mean 'threads'?); the settings are scheme, cfl, output, threads, "
-       "dissipation, rk, store and precision"},
+       "dissipation, rk, store, precision and error"},
       {base(sys, "solve { colour blue }\n"), 7, 9, "unknown solve setting 'colour'; the settings are scheme"},
       {base(sys, "solve { output \"a.h5\" evry 0.1 }\n"), 7, 23,
        "unknown solve setting 'evry' (did you mean 'every'?): the time between snapshots follows an output's file name "

@@ -32,3 +32,6 @@ add_dependencies(test_e2e_cli mini_compile)
 target_compile_definitions(test_e2e_cli PRIVATE MINI_COMPILE_EXE="$<TARGET_FILE:mini_compile>")
 # a solve that writes its file as it goes: the same datasets as a saved one, no snapshot kept, no file when stopped
 hjc_add_gtest(test_e2e_streamed_file LABELS e2e SOURCES test_streamed_file.cpp LIBS hjc::hjc)
+# the error estimate: calibration against exact solutions, the file's datasets (none without the flag),
+# eval's verdicts, certify's margin, the compile summary, the solve block, the refusals
+hjc_add_gtest(test_e2e_error_estimate LABELS e2e numerics SOURCES test_error_estimate.cpp LIBS hjc::hjc HDF5::HDF5)

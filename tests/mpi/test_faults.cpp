@@ -59,6 +59,24 @@ TEST(MpiFaults, MpiFailingToStart) {
   expect_no_rank_left(out);
 }
 
+// The error estimate is one process's (docs/accuracy.md, section 7): under
+// mpirun it is refused, saying so, before any file is written.
+TEST(MpiFaults, TheErrorEstimateIsRefused) {
+  const auto dir = scratch("fault-error-estimate");
+  const fs::path out = dir / "v.h5";
+  older_file(out);
+  const ShellRun r = shell("timeout 120 " + mpirun(2, "compile " + quoted(spec("drone")) + " -o " +
+                                                          quoted(out.string()) + " -q --error-estimate"));
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.exit_code, 124) << "hung\n" << r.output;
+  EXPECT_NE(r.output.find("the error estimate (--error-estimate, `error estimate`) is not available in a distributed "
+                          "solve"),
+            std::string::npos)
+      << r.output;
+  expect_untouched(out);
+  expect_no_rank_left(out);
+}
+
 TEST(MpiFaults, ARankKilledMidSolve) {
   const auto dir = scratch("fault-kill");
   const fs::path out = dir / "v.h5", log = dir / "run.log";

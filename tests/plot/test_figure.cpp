@@ -150,3 +150,30 @@ TEST(Figure, BadRequestsSayWhatIsWrong) {
 }
 
 }  // namespace
+
+// A file with an error estimate: the band |V| <= e over the value's
+// lattice (|V| - e, e the largest of the cell), and V +- e on a 1-D plot.
+TEST(Figure, AnErrorEstimateGivesTheUncertainBand) {
+  hjc::Model model = hjc::build_model(hjc::parse_string(kBoat, "boat.stl").take());
+  const auto sol = hjc::solve(model, hjc::plan(model, "dock"), hjc::SolveOptions{.threads = 1, .error_estimate = true});
+  const Figure f = hjc::plot::make_figure(sol, "boat.h5", Options{});
+  ASSERT_TRUE(f.band.has_value());
+  ASSERT_EQ(f.band->xs, f.value.xs);
+  ASSERT_EQ(f.band->ys, f.value.ys);
+  bool uncertain = false;
+  for (std::size_t i = 0; i < f.value.xs.size(); ++i)
+    for (std::size_t j = 0; j < f.value.ys.size(); ++j) {
+      const std::vector<double> x{f.value.xs[i], f.value.ys[j]};
+      EXPECT_DOUBLE_EQ(f.band->at(i, j), std::abs(sol.value(x)) - sol.error(x));  // (f.value is clamped to the bar)
+      uncertain = uncertain || f.band->at(i, j) <= 0;
+    }
+  EXPECT_TRUE(uncertain);  // V = 0 crosses the grid: some node there has |V| <= e
+  EXPECT_FALSE(hjc::plot::make_figure(dock(), "boat.h5", Options{}).band.has_value());
+
+  Options line;
+  line.slice = {{"y", 0.0}};
+  const Figure g = hjc::plot::make_figure(sol, "boat.h5", line);
+  ASSERT_EQ(g.e.size(), g.x.size());
+  for (std::size_t i = 0; i < g.x.size(); ++i) EXPECT_DOUBLE_EQ(g.e[i], sol.error({g.x[i], 0.0}));
+  EXPECT_TRUE(hjc::plot::make_figure(dock(), "boat.h5", line).e.empty());
+}

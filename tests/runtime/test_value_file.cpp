@@ -178,6 +178,64 @@ TEST(ValueFile, ComputePrecisionIsRecorded) {
   EXPECT_EQ(back.stages[1].snapshots[1].values, field(1000));
 }
 
+// An error estimate: an error array beside every value array, float32 in
+// the file, read back as written (values exactly representable in float32);
+// a file without one has neither the arrays nor the attributes.
+TEST(ValueFile, ErrorArraysRoundTripBesideTheValues) {
+  auto path = (scratch("errors") / "out.h5").string();
+  auto vf = example();
+  vf.error = ErrorEstimateInfo{"Richardson against a coarser grid", 1.0};
+  auto errors_of = [](double scale) {
+    std::vector<double> e;
+    for (int i = 0; i < 20; ++i) e.push_back(scale * (1 + i % 3) * 0.125);
+    return e;
+  };
+  vf.answer.errors = errors_of(1);
+  for (auto& st : vf.stages)
+    for (auto& sn : st.snapshots) sn.errors = errors_of(sn.time + 2);
+  write_value_file(path, vf);
+  ValueFile back = read_value_file(path);
+  ASSERT_TRUE(back.error.has_value());
+  EXPECT_EQ(back.error->method, "Richardson against a coarser grid");
+  EXPECT_EQ(back.error->order, 1.0);
+  EXPECT_EQ(back.answer.errors, errors_of(1));
+  EXPECT_EQ(back.stages[1].snapshots[1].errors, errors_of(5));
+  EXPECT_EQ(back.stages[1].snapshots[1].values, field(1000));
+  ASSERT_NE(back.errors_at(3.0), nullptr);
+  EXPECT_EQ(*back.errors_at(3.0), errors_of(5));
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t ds = H5Dopen2(f, "stages/1/errors", H5P_DEFAULT);
+    ASSERT_GE(ds, 0);
+    const hid_t type = H5Dget_type(ds);
+    EXPECT_EQ(H5Tget_size(type), 4u);
+    H5Tclose(type);
+    H5Dclose(ds);
+    H5Fclose(f);
+  }
+  const ValueFile answer_only = read_value_file(path, /*with_stages=*/false);
+  EXPECT_EQ(answer_only.answer.errors, errors_of(1));
+  EXPECT_TRUE(answer_only.stages[1].snapshots[1].errors.empty());
+
+  write_value_file(path, example());
+  back = read_value_file(path);
+  EXPECT_FALSE(back.error.has_value());
+  EXPECT_TRUE(back.answer.errors.empty());
+  EXPECT_EQ(back.errors_at(0.0), nullptr);
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_EQ(H5Lexists(f, "error", H5P_DEFAULT), 0);
+  EXPECT_EQ(H5Lexists(f, "stages/0/errors", H5P_DEFAULT), 0);
+  EXPECT_EQ(H5Aexists(f, "error_estimate"), 0);
+  H5Fclose(f);
+
+  // errors missing or of the wrong size: nothing is written
+  vf.stages[0].snapshots[0].errors.pop_back();
+  EXPECT_THROW(write_value_file(path, vf), ValueFileError);
+  vf.stages[0].snapshots[0].errors = errors_of(1);
+  vf.answer.errors[3] = -1;
+  EXPECT_THROW(write_value_file(path, vf), ValueFileError);
+}
+
 // A snapshot over the chunk limit (8 MiB) is cut along axis 0, the last
 // chunk short (padded in the file): the values still round-trip exactly,
 // whatever the number of threads that compress.
@@ -361,6 +419,44 @@ TEST(ValueFileReader, ValuesAndTimesOutOfOrderAreRefused) {
              "stage 1 has the slice [2, 1]");
   EXPECT_HAS(read_patched("count", [](hid_t f) { set_attr(f, "stages", "count", 1e6); }),
              "group 'stages' says it has 1000000 stages but holds 2");
+}
+
+// A file that says it has an error estimate but holds a damaged one.
+TEST(ValueFileReader, DamagedErrorEstimatesAreRefused) {
+  auto with_errors = [](const std::string& name) {
+    const auto path = (scratch("damaged_errors_" + name) / "v.h5").string();
+    auto vf = example();
+    vf.error = ErrorEstimateInfo{"test", 1.0};
+    vf.answer.errors.assign(20, 0.5);
+    for (auto& st : vf.stages)
+      for (auto& sn : st.snapshots) sn.errors.assign(20, 0.25);
+    write_value_file(path, vf);
+    return path;
+  };
+  auto message = [](const std::string& path) -> std::string {
+    try {
+      (void)read_value_file(path);
+    } catch (const ValueFileError& e) {
+      return e.what();
+    }
+    return "(read without error)";
+  };
+  std::string path = with_errors("negative");
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    std::vector<double> e(40, 0.25);
+    e[22] = -0.5;
+    overwrite<double>(f, "stages/1/errors", H5T_NATIVE_DOUBLE, e);
+    H5Fclose(f);
+  }
+  EXPECT_HAS(message(path), "stages/1/errors at t = 3 is -0.5 at node 2 (an error estimate is a finite number >= 0)");
+  path = with_errors("missing");
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    EXPECT_GE(H5Ldelete(f, "error", H5P_DEFAULT), 0);
+    H5Fclose(f);
+  }
+  EXPECT_HAS(message(path), "no dataset 'error'");
 }
 
 TEST(ValueFileReader, WhatIsNotAFileIsNamedWithoutOpeningIt) {

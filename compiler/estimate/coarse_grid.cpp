@@ -1,0 +1,94 @@
+// coarse_grid: the error estimate's coarser grid and prolong() (see coarse_grid.hpp).
+#include "compiler/estimate/coarse_grid.hpp"
+
+#include "runtime/interpolate.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace hjc::estimate {
+
+std::vector<rt::Axis> coarse_axes(std::span<const rt::Axis> fine) {
+  std::vector<rt::Axis> out(fine.begin(), fine.end());
+  for (auto& a : out) {
+    const std::size_t least = a.periodic ? 8 : 5;
+    if (a.nodes < least)
+      throw std::invalid_argument(fmt::format(
+          "the error estimate solves on a grid with half the nodes per axis, but axis {} has {} nodes{}: use at "
+          "least {}",
+          a.name, a.nodes, a.periodic ? " (periodic)" : "", least));
+    a.nodes = (a.nodes + 1) / 2;
+  }
+  return out;
+}
+
+namespace {
+
+/// Where fine node i falls between two nodes of the coarse axis `c`.
+struct Weight {
+  std::size_t lo = 0, hi = 0;
+  double w = 0;  // of `hi`
+};
+
+std::vector<Weight> weights(const rt::Axis& c, const rt::Axis& f) {
+  std::vector<Weight> out(f.nodes);
+  const double hc = c.spacing(), hf = f.spacing();
+  const double n = static_cast<double>(c.nodes);
+  for (std::size_t i = 0; i < f.nodes; ++i) {
+    double s = static_cast<double>(i) * hf / hc;
+    if (std::abs(s - std::round(s)) <= 1e-9 * std::max(1.0, s)) s = std::round(s);  // a coarse node
+    Weight w;
+    if (c.periodic) {
+      s = std::fmod(s, n);
+      auto lo = static_cast<std::size_t>(std::floor(s));
+      if (lo >= c.nodes) lo = 0, s = 0;
+      w = {lo, (lo + 1) % c.nodes, s - static_cast<double>(lo)};
+    } else {
+      s = std::clamp(s, 0.0, n - 1);
+      auto lo = std::min(static_cast<std::size_t>(std::floor(s)), c.nodes - 2);
+      w = {lo, lo + 1, s - static_cast<double>(lo)};
+    }
+    out[i] = w;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<double> prolong(std::span<const rt::Axis> from, std::span<const double> values,
+                            std::span<const rt::Axis> to) {
+  const std::size_t d = from.size();
+  if (to.size() != d || values.size() != rt::node_count(from))
+    throw std::invalid_argument("prolong: the grids or the values do not match");
+  std::vector<std::size_t> shape;
+  for (const auto& a : from) shape.push_back(a.nodes);
+  std::vector<double> cur(values.begin(), values.end()), next;
+  for (std::size_t k = 0; k < d; ++k) {
+    if (from[k].nodes == to[k].nodes) continue;  // same axis: nothing to carry over
+    const auto wk = weights(from[k], to[k]);
+    std::size_t outer = 1, inner = 1;
+    for (std::size_t j = 0; j < k; ++j) outer *= shape[j];
+    for (std::size_t j = k + 1; j < d; ++j) inner *= shape[j];
+    const std::size_t nin = shape[k], nout = to[k].nodes;
+    next.assign(outer * nout * inner, 0.0);
+    for (std::size_t o = 0; o < outer; ++o)
+      for (std::size_t i = 0; i < nout; ++i) {
+        const Weight& w = wk[i];
+        const double* a = cur.data() + (o * nin + w.lo) * inner;
+        const double* b = cur.data() + (o * nin + w.hi) * inner;
+        double* out = next.data() + (o * nout + i) * inner;
+        if (w.w == 0.0)
+          std::copy(a, a + inner, out);
+        else
+          for (std::size_t m = 0; m < inner; ++m) out[m] = (1.0 - w.w) * a[m] + w.w * b[m];
+      }
+    cur.swap(next);
+    shape[k] = nout;
+  }
+  return cur;
+}
+
+}  // namespace hjc::estimate

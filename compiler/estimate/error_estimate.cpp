@@ -1,0 +1,82 @@
+// error_estimate: e(x) from V_h and I V_2h (see error_estimate.hpp).
+#include "compiler/estimate/error_estimate.hpp"
+
+#include "compiler/estimate/morphology.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+
+namespace hjc::estimate {
+
+double stored_error(double e) {
+  if (!(e > 0)) return 0.0;
+  if (!(e < static_cast<double>(std::numeric_limits<float>::max()))) return std::numeric_limits<float>::max();
+  // positive floats order like their bits: the next float up is bits + 1
+  std::uint32_t bits = std::bit_cast<std::uint32_t>(static_cast<float>(e));
+  if (static_cast<double>(std::bit_cast<float>(bits)) < e) ++bits;
+  // keep kStoredBits significant bits (1 implicit + the leading mantissa bits), rounding up
+  constexpr std::uint32_t drop = (std::uint32_t{1} << (24 - kStoredBits)) - 1;
+  if (bits & drop) bits = (bits | drop) + 1;
+  const float f = std::bit_cast<float>(bits);
+  return std::isfinite(f) ? static_cast<double>(f) : static_cast<double>(std::numeric_limits<float>::max());
+}
+
+namespace {
+
+/// The edge term: per non-periodic axis, V's rise over one node toward an
+/// end within kEdgeNodes of it (central differences, one-sided at the
+/// ends), weighted down linearly with the distance; the largest over the axes.
+std::vector<double> edge_rise(std::span<const rt::Axis> axes, std::span<const double> v) {
+  std::vector<double> out(v.size(), 0.0);
+  const std::size_t d = axes.size();
+  for (std::size_t k = 0; k < d; ++k) {
+    const std::size_t n = axes[k].nodes;
+    if (axes[k].periodic || n < 2) continue;
+    std::size_t outer = 1, inner = 1;
+    for (std::size_t j = 0; j < k; ++j) outer *= axes[j].nodes;
+    for (std::size_t j = k + 1; j < d; ++j) inner *= axes[j].nodes;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double from_lo = static_cast<double>(i), from_hi = static_cast<double>(n - 1 - i);
+      const double w_lo = std::max(0.0, 1.0 - from_lo / kEdgeNodes), w_hi = std::max(0.0, 1.0 - from_hi / kEdgeNodes);
+      if (w_lo == 0.0 && w_hi == 0.0) continue;
+      const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 == n ? n - 1 : i + 1;
+      const double span = static_cast<double>(b - a);
+      for (std::size_t o = 0; o < outer; ++o) {
+        const std::size_t base = o * n * inner;
+        for (std::size_t m = 0; m < inner; ++m) {
+          const double slope = (v[base + b * inner + m] - v[base + a * inner + m]) / span;  // per node, toward hi
+          double& e = out[base + i * inner + m];
+          e = std::max({e, w_hi * slope, -w_lo * slope});
+        }
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<const double> fine,
+                                   std::span<const double> coarse, rt::Precision precision) {
+  if (fine.size() != coarse.size()) throw std::invalid_argument("estimate_error: the two value arrays differ in size");
+  std::vector<double> e(fine.size());
+  double vmax = 0;
+  for (std::size_t i = 0; i < fine.size(); ++i) {
+    e[i] = std::abs(fine[i] - coarse[i]) / (std::exp2(kOrder) - 1.0);
+    vmax = std::max(vmax, std::abs(fine[i]));
+  }
+  close(axes, e, kCloseRadius);
+  const auto rise = edge_rise(axes, fine);
+  const double eps = precision == rt::Precision::float32 ? static_cast<double>(std::numeric_limits<float>::epsilon())
+                                                         : std::numeric_limits<double>::epsilon();
+  const double floor = kRoundingUlps * eps * vmax;
+  for (std::size_t i = 0; i < e.size(); ++i)
+    e[i] = stored_error(std::max({kSafety * e[i], kEdgeRise * rise[i], floor}));
+  return e;
+}
+
+}  // namespace hjc::estimate
