@@ -33,7 +33,11 @@ std::uint64_t file_size_bound(const ValueFile& vf);
 /// The file `name` (created empty, open as `fd`) made an HDF5 file with the
 /// default driver, the disk space for file_size_bound(vf) reserved first
 /// (std::system_error when the disk or a file size limit refuses it).
-h5::H5Id create_reserved(const h5::Context& cx, const std::string& name, int fd, const ValueFile& vf);
+/// `budgeted`: the caller keeps its writes below the process's file size
+/// limit (ulimit -f) itself, so the reservation stops there; otherwise the
+/// whole bound is reserved, and a limit below it is the error at once.
+h5::H5Id create_reserved(const h5::Context& cx, const std::string& name, int fd, const ValueFile& vf,
+                         bool budgeted = false);
 
 /// What a ValueFileStream writes through: the file's layout is written
 /// when the Impl is made; `write` stores value arrays into it (stage npos:

@@ -17,11 +17,13 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <stdexcept>
 #include <system_error>
 #include <thread>
 #include <unistd.h>
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 
 namespace hjc::rt {
@@ -104,7 +106,7 @@ H5Id create_value_arrays(const Context& cx, hid_t parent, const std::string& nam
 /// `leading` is false), their chunks filtered on `pool`.
 void write_value_rows(const Context& cx, hid_t ds, const std::string& name, const std::vector<hsize_t>& grid,
                       bool leading, const std::vector<std::size_t>& rows, const std::vector<const double*>& arrays,
-                      bool single, ThreadPool& pool) {
+                      bool single, ThreadPool& pool, const std::function<void(std::size_t)>& before_chunk) {
   const ChunkShape c = chunk_shape(cx, name, grid, single);
   const std::size_t d = grid.size() + (leading ? 1 : 0);
   std::vector<ChunkTask> tasks;
@@ -120,6 +122,7 @@ void write_value_rows(const Context& cx, hid_t ds, const std::string& name, cons
       if (leading) offset.push_back(rows[t.array]);
       offset.push_back(t.layer);
       offset.resize(d, 0);
+      if (before_chunk) before_chunk(bytes.size);
       cx.check(H5Dwrite_chunk(ds, H5P_DEFAULT, 0, offset.data(), bytes.size, bytes.data.get()), "writing dataset",
                name);
     });
@@ -297,11 +300,33 @@ std::uint64_t file_size_bound(const ValueFile& vf) {
   return raw + raw / 500 + chunks * 4096 + 2 * text + 8 * arrays * sizeof(double) + grid + (std::uint64_t{1} << 20);
 }
 
-H5Id create_reserved(const Context& cx, const std::string& name, int fd, const ValueFile& vf) {
+/// Of file_size_bound, what is not the arrays' chunks: HDF5's structures
+/// and the attributes, room kept for them to the end.
+std::uint64_t file_metadata_bound(const ValueFile& vf) {
+  const std::uint64_t nodes = node_count(vf.axes);
+  const std::uint64_t elem = vf.single_precision ? sizeof(float) : sizeof(double);
+  std::uint64_t arrays = 1;
+  for (const auto& st : vf.stages) arrays += st.snapshots.size();
+  const std::uint64_t raw = arrays * nodes * (elem + (vf.error ? sizeof(float) : 0));
+  return file_size_bound(vf) - raw - raw / 500;
+}
+
+/// The process's file size limit (ulimit -f) in bytes; 0: none.
+std::uint64_t file_size_limit() {
+  struct rlimit r {};
+  if (::getrlimit(RLIMIT_FSIZE, &r) != 0 || r.rlim_cur == RLIM_INFINITY) return 0;
+  return static_cast<std::uint64_t>(r.rlim_cur);
+}
+
+H5Id create_reserved(const Context& cx, const std::string& name, int fd, const ValueFile& vf, bool budgeted) {
   H5Id fapl(cx.check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
   cx.check(H5Pset_fapl_sec2(fapl), "H5Pset_fapl_sec2", name);
   H5Id f(cx.check(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "cannot create the file"), H5Fclose);
-  const std::uint64_t bound = file_size_bound(vf);
+  // `budgeted` (the writes keep below a file size limit themselves:
+  // SerialStream's budget): no more than the limit, so that a file that
+  // fits once compressed is not refused for its uncompressed bound
+  std::uint64_t bound = file_size_bound(vf);
+  if (const std::uint64_t limit = file_size_limit(); budgeted && limit != 0) bound = std::min(bound, limit);
   const int rc = ::posix_fallocate(fd, 0, static_cast<off_t>(bound));
   if (rc != 0 && rc != EOPNOTSUPP && rc != EINVAL) {  // a file system without fallocate gets no reservation
     (void)f.close();
@@ -350,7 +375,7 @@ class SerialStream final : public ValueFileStream::Impl {
     try {
       QuietHdf5 quiet;
       try {
-        f_ = create_reserved(cx_, tmp_.string(), fd_, skeleton);
+        f_ = create_reserved(cx_, tmp_.string(), fd_, skeleton, /*budgeted=*/true);
         write_file_contents(cx_, f_, skeleton, [&](hid_t parent, const std::string& name,
                                                    const std::vector<const double*>& arrays, bool leading) {
           const bool error = name == kAnswerErrorDataset || name == kStageErrorDataset;
@@ -360,6 +385,12 @@ class SerialStream final : public ValueFileStream::Impl {
           else if (!leading) answer_ = std::move(ds);
           else stages_.push_back(std::move(ds));
         });
+        if ((limit_ = file_size_limit()) != 0) {
+          hsize_t size = 0;
+          if (H5Fget_filesize(f_, &size) < 0) cx_.fail("cannot get the file's size");
+          used_ = size;
+          metadata_ = file_metadata_bound(skeleton);
+        }
       } catch (const std::system_error& e) {
         throw ValueFileError(fmt::format("{}: cannot write the file in {}: {}", path, dir_.string(), e.code().message()));
       }
@@ -376,7 +407,7 @@ class SerialStream final : public ValueFileStream::Impl {
     const bool answer = stage == kAnswerDataset;
     const std::string name = answer ? std::string("value") : fmt::format("stages/{}/values", stage);
     write_value_rows(cx_, answer ? answer_.get() : stages_.at(stage).get(), name, grid_, !answer, rows, arrays,
-                     single_, pool_);
+                     single_, pool_, budget());
   }
 
   void write_errors(std::size_t stage, const std::vector<std::size_t>& rows,
@@ -388,7 +419,7 @@ class SerialStream final : public ValueFileStream::Impl {
     const std::string name = answer ? std::string(kAnswerErrorDataset)
                                     : fmt::format("stages/{}/{}", stage, kStageErrorDataset);
     write_value_rows(cx_, answer ? answer_errors_.get() : stage_errors_[stage].get(), name, grid_, !answer, rows,
-                     arrays, /*single=*/true, pool_);
+                     arrays, /*single=*/true, pool_, budget());
   }
 
   void commit(const std::function<bool()>& stop_requested) override {
@@ -443,8 +474,24 @@ class SerialStream final : public ValueFileStream::Impl {
     }
   }
 
+  /// Under a file size limit: each chunk is counted before HDF5 writes it,
+  /// with room kept for HDF5's structures, so that no write meets EFBIG
+  /// (HDF5 never meets a failed write); a file that will not fit is then a
+  /// clear error while nothing has failed.
+  std::function<void(std::size_t)> budget() {
+    if (limit_ == 0) return {};
+    return [this](std::size_t bytes) {
+      if (used_ + bytes + metadata_ > limit_)
+        throw ValueFileError(fmt::format("{}: cannot write the file in {}: File too large: it needs more than the "
+                                         "file size limit (ulimit -f) of {} bytes",
+                                         cx_.path, dir_.string(), limit_));
+      used_ += bytes;
+    };
+  }
+
   Context cx_;
   std::filesystem::path target_, dir_, tmp_;
+  std::uint64_t limit_ = 0, used_ = 0, metadata_ = 0;  // budget()
   bool single_ = false;
   std::vector<hsize_t> grid_;
   ThreadPool pool_;

@@ -311,6 +311,44 @@ TEST(CliEvalMany, BadInputIsAOneLineErrorNamingTheLine) {
 // ENOSPC) stands in for a full file system, without mount. Before the fix
 // HDF5 was left an open file it could not flush, and its shutdown at exit
 // crashed (rc 139) after the message.
+// Under a file size limit between the file's size and its uncompressed
+// bound (Air3D: 20.9 MiB written, 32.7 MiB of arrays), the file is written
+// as without the limit: the disk reservation stops at the limit and the
+// writes count their compressed chunks against it. Below the file's size
+// it is the clear error, with no file left.
+TEST(CliCompile, AFileThatFitsUnderTheFileSizeLimitIsWritten) {
+  auto dir = scratch_dir("size_limit");
+  auto compile = [&](const std::string& limit_kib, const fs::path& out) {
+    const std::string cmd = "bash -c \"ulimit -f " + limit_kib + "; exec '" + std::string(HJC_EXE) + "' compile '" +
+                            spec_path("air3d.stl") + "' --threads 2 -q -o '" + out.string() + "'\" 2>'" +
+                            (dir / "err.txt").string() + "'";
+    const int status = std::system(cmd.c_str());
+    return std::make_pair(status, slurp(dir / "err.txt"));
+  };
+  const auto free_out = dir / "free.h5", fits = dir / "fits.h5", over = dir / "over.h5";
+  ASSERT_EQ(compile("unlimited", free_out).first, 0);
+  ASSERT_GT(fs::file_size(free_out), 20u << 20);
+  auto [status, err] = compile("25000", fits);  // KiB: 24.4 MiB
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal: " << err;
+  ASSERT_EQ(WEXITSTATUS(status), 0) << err;
+  const auto a = hjc::rt::read_value_file(free_out.string()), b = hjc::rt::read_value_file(fits.string());
+  EXPECT_EQ(a.answer.values, b.answer.values);
+  ASSERT_EQ(a.stages.size(), b.stages.size());
+  for (std::size_t i = 0; i < a.stages.size(); ++i) {
+    ASSERT_EQ(a.stages[i].snapshots.size(), b.stages[i].snapshots.size());
+    for (std::size_t k = 0; k < a.stages[i].snapshots.size(); ++k)
+      EXPECT_EQ(a.stages[i].snapshots[k].values, b.stages[i].snapshots[k].values) << i << " " << k;
+  }
+  std::tie(status, err) = compile("15000", over);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal: " << err;
+  EXPECT_EQ(WEXITSTATUS(status), 1) << err;
+  EXPECT_NE(err.find("File too large: it needs more than the file size limit (ulimit -f) of 15360000 bytes"),
+            std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(over));
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
 TEST(CliCompile, AFullDiskIsAnErrorWithNoFileAndNoCrash) {
   auto dir = scratch_dir("full_disk");
   const auto out = dir / "d.h5";
