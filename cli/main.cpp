@@ -4,6 +4,7 @@
 #include "cli/command.hpp"
 #include "cli/launch.hpp"
 #include "compiler/version.hpp"
+#include "runtime/io/value_file.hpp"
 
 #include <fmt/core.h>
 
@@ -35,6 +36,7 @@ void tune_allocator() {
 
 int main(int argc, char** argv) {
   tune_allocator();
+  hjc::rt::skip_hdf5_shutdown_at_exit();  // a damaged file read must not make the exit print HDF5's shutdown loop
   // A file size limit (ulimit -f) is an error of the write that meets it
   // (EFBIG: "File too large", as a full disk), not a signal that kills the
   // process and leaves its temporary file.

@@ -15,6 +15,7 @@ add_library(hjc_runtime
   input_set.cpp
   interpolate.cpp
   io/chunk_filter.cpp
+  io/fletcher32.cpp
   io/h5.cpp
   io/value_file.cpp
   io/value_file_read.cpp

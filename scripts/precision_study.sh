@@ -59,7 +59,7 @@ import h5py, numpy as np
 p, fd, fs, wd, ws = sys.argv[1:]
 wd, ws = (float(w.split()[1]) - float(w.split()[0]) for w in (wd, ws))
 with h5py.File(fd, "r") as d, h5py.File(fs, "r") as s:
-    assert d.attrs["precision"] == "double" and s.attrs["precision"] == "single"
+    assert d.attrs["precision"] in (b"double", "double") and s.attrs["precision"] in (b"single", "single")
     pairs = [(d["value"][...], s["value"][...])]
     for name in d["stages"]:
         pairs.append((d["stages"][name]["values"][...], s["stages"][name]["values"][...]))

@@ -36,16 +36,29 @@ H5Id string_type(const Context& cx) {
 
 // ---- writing ---------------------------------------------------------------
 
+H5Id fixed_string_type(const Context& cx, std::size_t size) {
+  H5Id t(cx.check(H5Tcopy(H5T_C_S1), "H5Tcopy"), H5Tclose);
+  cx.check(H5Tset_size(t, std::max<std::size_t>(size, 1)), "H5Tset_size", "string");
+  cx.check(H5Tset_strpad(t, H5T_STR_NULLTERM), "H5Tset_strpad", "string");
+  cx.check(H5Tset_cset(t, H5T_CSET_UTF8), "H5Tset_cset", "string");
+  return t;
+}
+
 void write_attr(const Context& cx, hid_t obj, const char* name, const std::string& value) {
-  H5Id type = string_type(cx);
+  // fixed length, in the (checksummed) object header: a variable-length
+  // string lives in the global heap, which HDF5 reads without a check
+  H5Id type = fixed_string_type(cx, value.size() + 1);
   H5Id space(cx.check(H5Screate(H5S_SCALAR), "H5Screate"), H5Sclose);
-  H5Id attr(cx.check(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), fmt::format("cannot create attribute '{}'", name)), H5Aclose);
-  const char* p = value.c_str();
-  cx.check(H5Awrite(attr, type, &p), "writing attribute", name);
+  H5Id acpl(cx.check(H5Pcreate(H5P_ATTRIBUTE_CREATE), "H5Pcreate"), H5Pclose);
+  H5Id attr(cx.check(H5Acreate2(obj, name, type, space, acpl, H5P_DEFAULT), fmt::format("cannot create attribute '{}'", name)), H5Aclose);
+  cx.check(H5Awrite(attr, type, value.c_str()), "writing attribute", name);
 }
 
 H5Id make_group(const Context& cx, hid_t parent, const std::string& name) {
-  return H5Id(cx.check(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+  // attributes in the (checksummed) object header, as the root's (create_reserved)
+  H5Id gcpl(cx.check(H5Pcreate(H5P_GROUP_CREATE), "H5Pcreate"), H5Pclose);
+  cx.check(H5Pset_attr_phase_change(gcpl, kCompactAttributes, 0), "H5Pset_attr_phase_change", name);
+  return H5Id(cx.check(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT),
                        fmt::format("cannot create group '{}'", name)),
               H5Gclose);
 }
@@ -69,12 +82,26 @@ void write_doubles(const Context& cx, hid_t parent, const std::string& name, con
 
 bool has_attr(hid_t obj, const char* name) { return H5Aexists(obj, name) > 0; }
 
+namespace {
+/// Whether obj has the attribute; a header HDF5 cannot read (its checksum
+/// fails) is the file's damage, not a missing attribute.
+bool attr_exists(const Context& cx, hid_t obj, const char* name) {
+  const htri_t e = H5Aexists(obj, name);
+  if (e < 0) cx.fail(fmt::format("cannot read attribute '{}': the file is damaged", name));
+  return e > 0;
+}
+}  // namespace
+
 std::string read_attr_string(const Context& cx, hid_t obj, const char* name) {
-  if (!has_attr(obj, name)) return {};
+  if (!attr_exists(cx, obj, name)) return {};
   H5Id attr(cx.check(H5Aopen(obj, name, H5P_DEFAULT), fmt::format("cannot open attribute '{}'", name)), H5Aclose);
   H5Id ftype(cx.check(H5Aget_type(attr), "H5Aget_type"), H5Tclose);
   if (H5Tget_class(ftype) != H5T_STRING) cx.fail(fmt::format("attribute '{}' is not a string", name));
-  if (H5Tis_variable_str(ftype) > 0) {
+  {  // one string, before anything is read (a damaged count or size is refused, not followed)
+    H5Id space(cx.check(H5Aget_space(attr), "H5Aget_space"), H5Sclose);
+    if (H5Sget_simple_extent_npoints(space) != 1) cx.fail(fmt::format("attribute '{}' is not one string", name));
+  }
+  if (H5Tis_variable_str(ftype) > 0) {  // as older files wrote them
     H5Id type = string_type(cx);
     char* p = nullptr;
     cx.check(H5Aread(attr, type, &p), "reading attribute", name);
@@ -83,6 +110,8 @@ std::string read_attr_string(const Context& cx, hid_t obj, const char* name) {
     return s;
   }
   const std::size_t size = H5Tget_size(ftype);
+  if (size == 0 || size > (std::size_t{256} << 20))
+    cx.fail(fmt::format("attribute '{}' claims a string of {} bytes", name, size));
   std::string s(size, '\0');
   cx.check(H5Aread(attr, ftype, s.data()), "reading attribute", name);
   s.resize(std::strlen(s.c_str()));
@@ -90,7 +119,7 @@ std::string read_attr_string(const Context& cx, hid_t obj, const char* name) {
 }
 
 double read_attr_double(const Context& cx, hid_t obj, const char* name, double fallback) {
-  if (!has_attr(obj, name)) return fallback;
+  if (!attr_exists(cx, obj, name)) return fallback;
   H5Id attr(cx.check(H5Aopen(obj, name, H5P_DEFAULT), fmt::format("cannot open attribute '{}'", name)), H5Aclose);
   double v = fallback;
   cx.check(H5Aread(attr, H5T_NATIVE_DOUBLE, &v), "reading attribute", name);

@@ -97,8 +97,15 @@ struct Context {
   }
 };
 
+/// Attributes an object keeps in its object header (H5Pset_attr_phase_change)
+/// before they move to dense storage, whose heap blocks HDF5 does not checksum.
+inline constexpr unsigned kCompactAttributes = 64;
+
 /// The variable-length UTF-8 string type.
 H5Id string_type(const Context& cx);
+/// Fixed-length UTF-8 strings of `size` bytes, NUL-terminated (what the
+/// writer uses: they live in the object header, never the global heap).
+H5Id fixed_string_type(const Context& cx, std::size_t size);
 
 // ---- writing ---------------------------------------------------------------
 

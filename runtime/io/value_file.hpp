@@ -244,4 +244,10 @@ class ValueFileStream {
 /// stage snapshots (grid, answer and attributes only).
 ValueFile read_value_file(const std::string& path, bool with_stages = true);
 
+/// For a program's main, before any HDF5 call: HDF5 is not shut down at
+/// exit. (Its shutdown loops, printing "infinite loop closing library",
+/// after a read met a damaged object header; every file hjc opens is closed
+/// before exit anyway.)
+void skip_hdf5_shutdown_at_exit();
+
 }  // namespace hjc::rt

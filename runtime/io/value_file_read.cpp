@@ -41,12 +41,24 @@ void read_grid(const Context& cx, hid_t f, ValueFile& vf) {
     H5Id ds = open_dataset(cx, grid, "names");
     std::size_t count = 1;
     for (auto n : dataset_dims(cx, ds, "grid/names")) count *= n;
-    H5Id type = string_type(cx);
-    std::vector<char*> raw(count, nullptr);
-    cx.check(H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()), "reading dataset", "grid/names");
-    for (char* p : raw) {
-      names.emplace_back(p ? p : "");
-      if (p) H5free_memory(p);
+    if (count == 0 || count > static_cast<std::size_t>(kMaxDims))
+      cx.fail(fmt::format("the grid has {} axes (1 to {} expected)", count, kMaxDims));
+    H5Id ftype(cx.check(H5Dget_type(ds), "H5Dget_type"), H5Tclose);
+    if (H5Tget_class(ftype) != H5T_STRING) cx.fail("grid/names is not a list of strings");
+    if (H5Tis_variable_str(ftype) > 0) {  // as files before fixed-length names were written
+      H5Id type = string_type(cx);
+      std::vector<char*> raw(count, nullptr);
+      cx.check(H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()), "reading dataset", "grid/names");
+      for (char* p : raw) {
+        names.emplace_back(p ? p : "");
+        if (p) H5free_memory(p);
+      }
+    } else {
+      const std::size_t width = H5Tget_size(ftype);
+      if (width == 0 || width > 4096) cx.fail(fmt::format("grid/names holds strings of {} bytes", width));
+      std::vector<char> packed(width * count + 1, '\0');
+      cx.check(H5Dread(ds, ftype, H5S_ALL, H5S_ALL, H5P_DEFAULT, packed.data()), "reading dataset", "grid/names");
+      for (std::size_t k = 0; k < count; ++k) names.emplace_back(packed.data() + k * width, strnlen(packed.data() + k * width, width));
     }
   }
   const std::size_t d = names.size();
@@ -245,7 +257,11 @@ ValueFile read_value_file(const std::string& path, bool with_stages) {
   }
   QuietHdf5 quiet;
   if (H5Fis_hdf5(path.c_str()) <= 0) throw ValueFileError(fmt::format("{}: not an HDF5 file", path));
-  H5Id f(cx.check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "cannot open the file"), H5Fclose);
+  // closing the file closes whatever a failed read left open: a damaged
+  // file must not keep HDF5 from shutting down
+  H5Id fapl(cx.check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
+  cx.check(H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG), "H5Pset_fclose_degree", path);
+  H5Id f(cx.check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl), "cannot open the file"), H5Fclose);
   if (read_attr_string(cx, f, "format") != "hjc-value-function")
     throw ValueFileError(fmt::format("{}: not an hjc value-function file (no format = \"hjc-value-function\")", path));
 
@@ -260,5 +276,7 @@ ValueFile read_value_file(const std::string& path, bool with_stages) {
   read_stages(cx, f, n, with_stages, vf);
   return vf;
 }
+
+void skip_hdf5_shutdown_at_exit() { H5dont_atexit(); }
 
 }  // namespace hjc::rt

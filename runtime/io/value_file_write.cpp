@@ -5,6 +5,7 @@
 // chunks filtered by chunk_filter.hpp, written whole) and the stages.
 
 #include "runtime/io/chunk_filter.hpp"
+#include "runtime/io/fletcher32.hpp"
 #include "runtime/io/h5.hpp"
 #include "runtime/io/pending_files.hpp"
 #include "runtime/io/value_file_layout.hpp"
@@ -63,6 +64,9 @@ H5Id make_value_dataset(const Context& cx, hid_t parent, const std::string& name
     cx.check(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()), "H5Pset_chunk", name);
     cx.check(H5Pset_shuffle(dcpl), "H5Pset_shuffle", name);
     cx.check(H5Pset_deflate(dcpl, static_cast<unsigned>(kDeflateLevel)), "H5Pset_deflate", name);
+    // a checksum per chunk, which HDF5 (and h5py) verify on every read:
+    // write_value_rows appends it to the filtered bytes (fletcher32.hpp)
+    cx.check(H5Pset_fletcher32(dcpl), "H5Pset_fletcher32", name);
     cx.check(H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER), "H5Pset_fill_time", name);
   }
   return make_dataset(cx, parent, name, file_type, dims, dcpl);
@@ -115,6 +119,7 @@ void write_value_rows(const Context& cx, hid_t ds, const std::string& name, cons
     for (std::size_t l = 0; l < c.n0; l += c.per_chunk) tasks.push_back({a, l, std::min(c.per_chunk, c.n0 - l)});
   for (const ChunkTask& t : tasks)
     sources.push_back({arrays[t.array] + t.layer * c.layer, t.layers * c.layer, c.per_chunk * c.layer});
+  ChunkBytes sealed;  // the filtered bytes and their checksum (the pipeline's last filter)
   try {
     filter_chunks(sources, single, pool, [&](std::size_t i, const ChunkBytes& bytes) {
       const ChunkTask& t = tasks[i];
@@ -122,8 +127,11 @@ void write_value_rows(const Context& cx, hid_t ds, const std::string& name, cons
       if (leading) offset.push_back(rows[t.array]);
       offset.push_back(t.layer);
       offset.resize(d, 0);
-      if (before_chunk) before_chunk(bytes.size);
-      cx.check(H5Dwrite_chunk(ds, H5P_DEFAULT, 0, offset.data(), bytes.size, bytes.data.get()), "writing dataset",
+      sealed.resize(bytes.size + 4);
+      std::memcpy(sealed.data.get(), bytes.data.get(), bytes.size);
+      append_fletcher32(sealed.data.get(), bytes.size);
+      if (before_chunk) before_chunk(sealed.size);
+      cx.check(H5Dwrite_chunk(ds, H5P_DEFAULT, 0, offset.data(), sealed.size, sealed.data.get()), "writing dataset",
                name);
     });
   } catch (const ChunkFilterError& e) {
@@ -147,10 +155,14 @@ void write_grid(const Context& cx, hid_t f, const ValueFile& vf) {
     periodic.push_back(a.periodic ? 1 : 0);
   }
   const std::vector<hsize_t> dd{d};
-  {
-    H5Id type = string_type(cx);
+  {  // fixed-length strings: nothing in the global heap, which HDF5 reads unchecked
+    std::size_t width = 1;
+    for (const auto& a : vf.axes) width = std::max(width, a.name.size() + 1);
+    H5Id type = fixed_string_type(cx, width);
+    std::vector<char> packed(width * d, '\0');
+    for (std::size_t k = 0; k < d; ++k) std::memcpy(packed.data() + k * width, vf.axes[k].name.data(), vf.axes[k].name.size());
     H5Id ds = make_dataset(cx, grid, "names", type, dd);
-    cx.check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, names.data()), "writing dataset", "grid/names");
+    cx.check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, packed.data()), "writing dataset", "grid/names");
   }
   write_doubles(cx, grid, "lower", dd, lower.data());
   write_doubles(cx, grid, "upper", dd, upper.data());
@@ -321,7 +333,14 @@ std::uint64_t file_size_limit() {
 H5Id create_reserved(const Context& cx, const std::string& name, int fd, const ValueFile& vf, bool budgeted) {
   H5Id fapl(cx.check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
   cx.check(H5Pset_fapl_sec2(fapl), "H5Pset_fapl_sec2", name);
-  H5Id f(cx.check(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "cannot create the file"), H5Fclose);
+  // the 1.8 file format: its superblock, object headers (with the
+  // attributes) and indices carry checksums that HDF5 verifies as it reads
+  cx.check(H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18), "H5Pset_libver_bounds", name);
+  // the root's attributes kept in its object header (whose checksum covers
+  // them), not in dense storage: a fractal heap's blocks carry none
+  H5Id fcpl(cx.check(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate"), H5Pclose);
+  cx.check(H5Pset_attr_phase_change(fcpl, kCompactAttributes, 0), "H5Pset_attr_phase_change", name);
+  H5Id f(cx.check(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, fcpl, fapl), "cannot create the file"), H5Fclose);
   // `budgeted` (the writes keep below a file size limit themselves:
   // SerialStream's budget): no more than the limit, so that a file that
   // fits once compressed is not refused for its uncompressed bound

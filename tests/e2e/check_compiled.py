@@ -7,15 +7,21 @@ import sys
 import h5py
 import numpy as np
 
+
+def text(v):
+    """An attribute as str: hjc writes fixed-length strings, which h5py reads as bytes."""
+    return v.decode() if isinstance(v, bytes) else v
+
+
 with h5py.File(sys.argv[1], "r") as f:
-    assert f.attrs["format"] == "hjc-value-function"
-    assert f.attrs["spec_name"] == "gra"
-    assert "spec gra" in f.attrs["spec_text"]
-    plan = json.loads(f.attrs["plan_json"])
-    settings = json.loads(f.attrs["settings_json"])
+    assert text(f.attrs["format"]) == "hjc-value-function"
+    assert text(f.attrs["spec_name"]) == "gra"
+    assert "spec gra" in text(f.attrs["spec_text"])
+    plan = json.loads(text(f.attrs["plan_json"]))
+    settings = json.loads(text(f.attrs["settings_json"]))
     assert settings["scheme"] == "weno5", settings
-    assert int(f.attrs["any_bound"]) == 0
-    assert "row-major" in f.attrs["axis_order"]
+    assert int(text(f.attrs["any_bound"])) == 0
+    assert "row-major" in text(f.attrs["axis_order"])
     x = f["grid/points/x"][()]
     assert x.shape == (1201,) and x[0] == -6.0 and abs(x[-1] - 6.0) < 1e-12
     V = f["value"][()]
@@ -27,5 +33,5 @@ with h5py.File(sys.argv[1], "r") as f:
     for k in range(n):
         g = f["stages/%d" % k]
         assert g["values"].shape == (len(g["times"]), 1201)
-        assert float(g.attrs["t0"]) < float(g.attrs["t1"])
+        assert float(text(g.attrs["t0"])) < float(text(g.attrs["t1"]))
 print("ok")

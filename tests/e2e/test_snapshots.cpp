@@ -196,7 +196,7 @@ TEST(StorePrecision, BothPrecisionsRoundTrip) {
                          "v = f['stages/0/values']\n"
                          "assert v.dtype == 'float32' and f['value'].dtype == 'float32', v.dtype\n"
                          "assert v.chunks == (1, 81) and v.compression == 'gzip' and v.shuffle, (v.chunks, v.compression)\n"
-                         "assert f.attrs['store_precision'] == 'single'\n"
+                         "assert f.attrs['store_precision'] in (b'single', 'single')\n"
                          "assert float(f.attrs['output_every']) == 0.5\n"
                          "assert list(f['stages/0/times'][()]) == [0.0, 0.5, 1.0, 1.5, 2.0]\n"
                          "\" '" + s + "' >'" + (dir / "py.txt").string() + "' 2>&1";

@@ -7,14 +7,20 @@ import sys
 import h5py
 import numpy as np
 
+
+def text(v):
+    """An attribute as str: hjc writes fixed-length strings, which h5py reads as bytes."""
+    return v.decode() if isinstance(v, bytes) else v
+
+
 with h5py.File(sys.argv[1], "r") as f:
-    assert f.attrs["format"] == "hjc-value-function", f.attrs["format"]
-    assert f.attrs["hjc_version"] == "9.9.9"
-    assert f.attrs["spec_name"] == "gra"
-    assert "F[0,4]" in f.attrs["spec_text"]
-    assert json.loads(f.attrs["plan_json"])["stages"] == 2
-    assert json.loads(f.attrs["settings_json"])["scheme"] == "weno5"
-    assert int(f.attrs["any_bound"]) == 1
+    assert text(f.attrs["format"]) == "hjc-value-function", text(f.attrs["format"])
+    assert text(f.attrs["hjc_version"]) == "9.9.9"
+    assert text(f.attrs["spec_name"]) == "gra"
+    assert "F[0,4]" in text(f.attrs["spec_text"])
+    assert json.loads(text(f.attrs["plan_json"]))["stages"] == 2
+    assert json.loads(text(f.attrs["settings_json"]))["scheme"] == "weno5"
+    assert int(text(f.attrs["any_bound"])) == 1
     names = [n.decode() if isinstance(n, bytes) else n for n in f["grid/names"][()]]
     assert names == ["x", "psi"], names
     assert list(f["grid/nodes"][()]) == [5, 4]
@@ -29,8 +35,8 @@ with h5py.File(sys.argv[1], "r") as f:
     assert float(f["value"].attrs["time"]) == 0.0
     assert int(f["stages"].attrs["count"]) == 2
     s1 = f["stages/1"]
-    assert s1.attrs["name"] == "until_late" and float(s1.attrs["t0"]) == 2.0
-    assert int(s1.attrs["bound"]) == 1 and int(s1.attrs["answer_chain"]) == 1
+    assert text(s1.attrs["name"]) == "until_late" and float(text(s1.attrs["t0"])) == 2.0
+    assert int(text(s1.attrs["bound"])) == 1 and int(text(s1.attrs["answer_chain"])) == 1
     assert list(s1["times"][()]) == [2.0, 3.0]
     assert s1["values"].shape == (2, 5, 4)
     assert s1["values"][1, 2, 3] == 1023.0
@@ -41,6 +47,6 @@ with h5py.File(sys.argv[1], "r") as f:
         assert ds.chunks == chunks, (ds.name, ds.chunks)
         assert ds.compression == "gzip" and ds.shuffle, (ds.name, ds.compression, ds.shuffle)
         assert ds.dtype == np.float64, ds.dtype
-    assert f.attrs["store_precision"] == "double"
-    assert f.attrs["precision"] == "double"
+    assert text(f.attrs["store_precision"]) == "double"
+    assert text(f.attrs["precision"]) == "double"
 print("ok")

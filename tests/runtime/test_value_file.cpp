@@ -2,12 +2,14 @@
 // written all or nothing.
 #include "runtime/io/pending_files.hpp"
 #include "runtime/io/value_file.hpp"
+#include "runtime/io/fletcher32.hpp"
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -348,13 +350,18 @@ void overwrite(hid_t f, const char* name, hid_t type, const std::vector<T>& valu
   H5Dclose(ds);
 }
 
-/// grid/names replaced (variable-length UTF-8 strings, as the writer stores them).
+/// grid/names replaced (fixed-length UTF-8 strings of the dataset's width,
+/// as the writer stores them).
 void overwrite_names(hid_t f, const std::vector<const char*>& names) {
-  const hid_t type = H5Tcopy(H5T_C_S1);
-  H5Tset_size(type, H5T_VARIABLE);
-  H5Tset_cset(type, H5T_CSET_UTF8);
-  overwrite<const char*>(f, "grid/names", type, names);
+  const hid_t ds = H5Dopen2(f, "grid/names", H5P_DEFAULT);
+  ASSERT_GE(ds, 0);
+  const hid_t type = H5Dget_type(ds);
+  const std::size_t width = H5Tget_size(type);
+  std::vector<char> packed(width * names.size(), '\0');
+  for (std::size_t k = 0; k < names.size(); ++k) std::strncpy(packed.data() + k * width, names[k], width - 1);
+  EXPECT_GE(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, packed.data()), 0);
   H5Tclose(type);
+  H5Dclose(ds);
 }
 
 void set_attr(hid_t f, const char* object, const char* attr, double v) {
@@ -482,5 +489,100 @@ TEST(ValueFileReader, WhatIsNotAFileIsNamedWithoutOpeningIt) {
     FAIL();
   } catch (const ValueFileError& e) {
     EXPECT_HAS(std::string(e.what()), "a loop of symbolic links");
+  }
+}
+
+// ---- checksums ---------------------------------------------------------------
+
+namespace {
+
+std::string slurp_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void put_bytes(const fs::path& p, const std::string& bytes) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out << bytes;
+}
+
+}  // namespace
+
+TEST(ValueFileChecksums, Fletcher32IsWhatHdf5sOwnFilterStores) {
+  // HDF5 filters a chunk of n bytes (odd and even n, over 360 words) with
+  // its Fletcher-32; the raw chunk read back ends with our checksum
+  const auto path = (scratch("fletcher") / "f.h5").string();
+  for (std::size_t n : {std::size_t{1}, std::size_t{7}, std::size_t{720}, std::size_t{1001}, std::size_t{4096}}) {
+    std::vector<unsigned char> data(n);
+    for (std::size_t i = 0; i < n; ++i) data[i] = static_cast<unsigned char>((i * 37 + 11) ^ (i >> 3));
+    const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const hsize_t dims[1] = {n};
+    const hid_t space = H5Screate_simple(1, dims, nullptr), dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(dcpl, 1, dims);
+    H5Pset_fletcher32(dcpl);
+    const hid_t ds = H5Dcreate2(f, "d", H5T_NATIVE_UCHAR, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    ASSERT_GE(H5Dwrite(ds, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), 0);
+    H5Dflush(ds);
+    hsize_t stored = 0;
+    const hsize_t origin[1] = {0};
+    ASSERT_GE(H5Dget_chunk_storage_size(ds, origin, &stored), 0);
+    ASSERT_EQ(stored, n + 4);
+    std::vector<unsigned char> raw(stored);
+    std::uint32_t mask = 0;
+    ASSERT_GE(H5Dread_chunk(ds, H5P_DEFAULT, origin, &mask, raw.data()), 0);
+    std::vector<unsigned char> ours(data);
+    ours.resize(n + 4);
+    append_fletcher32(ours.data(), n);
+    EXPECT_EQ(raw, ours) << n << " bytes";
+    H5Dclose(ds);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    H5Fclose(f);
+  }
+}
+
+TEST(ValueFileChecksums, AChangedByteInAValueChunkIsAnErrorNotAValue) {
+  const fs::path path = scratch("flip-data") / "v.h5";
+  ValueFile vf = example();
+  // values that compress poorly, so that the chunk's bytes are easy to find: a distinctive double
+  for (double& v : vf.answer.values) v = 0.123456789012345 + v;
+  write_value_file(path.string(), vf);
+  ASSERT_NO_THROW(read_value_file(path.string()));
+  std::string bytes = slurp_bytes(path);
+  // the deflated chunk of /value sits among the file's bytes; flip one in
+  // every run of bytes HDF5 does not read as metadata: the last chunk
+  // written (V(., 0) is written first, but every value chunk is checked alike)
+  bool refused = false;
+  for (std::size_t at = bytes.size() / 2; at < bytes.size() && !refused; at += 97) {
+    std::string damaged = bytes;
+    damaged[at] = static_cast<char>(damaged[at] ^ 0x10);
+    put_bytes(path, damaged);
+    try {
+      const ValueFile back = read_value_file(path.string());
+      // a byte nobody reads, or one whose change every check let through: the values must be the same
+      EXPECT_EQ(back.answer.values, vf.answer.values) << "byte " << at << " changed a value unnoticed";
+    } catch (const ValueFileError& e) {
+      refused = true;
+      EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_TRUE(refused) << "no flipped byte was caught";
+}
+
+TEST(ValueFileChecksums, AChangedByteInAnAttributeIsCaughtByTheHeadersChecksum) {
+  const fs::path path = scratch("flip-attr") / "v.h5";
+  ValueFile vf = example();
+  vf.spec_text = "spec gra = F[0,4] target | F[4,4] terminal  # a distinctive comment\n";
+  write_value_file(path.string(), vf);
+  std::string bytes = slurp_bytes(path);
+  const auto at = bytes.find("a distinctive comment");
+  ASSERT_NE(at, std::string::npos) << "the attribute is stored in the object header, as fixed-length text";
+  bytes[at] = 'A';
+  put_bytes(path, bytes);
+  try {
+    const ValueFile back = read_value_file(path.string());
+    FAIL() << "a changed attribute was read: " << back.spec_text;
+  } catch (const ValueFileError& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
   }
 }
