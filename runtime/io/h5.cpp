@@ -1,5 +1,6 @@
 #include "runtime/io/h5.hpp"
 
+#include <algorithm>
 #include <cstring>
 
 namespace hjc::rt::h5 {
@@ -67,6 +68,16 @@ H5Id make_dataset(const Context& cx, hid_t parent, const std::string& name, hid_
                   const std::vector<hsize_t>& dims, hid_t dcpl) {
   H5Id space(cx.check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), "H5Screate_simple"),
              H5Sclose);
+  // the default: one chunk with HDF5's Fletcher-32, so that a small dataset
+  // (grid, times) is checked on every read as the value arrays are
+  H5Id checked;
+  if (dcpl == H5P_DEFAULT && !dims.empty() &&
+      std::all_of(dims.begin(), dims.end(), [](hsize_t n) { return n > 0; })) {
+    checked = H5Id(cx.check(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate"), H5Pclose);
+    cx.check(H5Pset_chunk(checked, static_cast<int>(dims.size()), dims.data()), "H5Pset_chunk", name);
+    cx.check(H5Pset_fletcher32(checked), "H5Pset_fletcher32", name);
+    dcpl = checked;
+  }
   return H5Id(cx.check(H5Dcreate2(parent, name.c_str(), file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
                        fmt::format("cannot create dataset '{}'", name)),
               H5Dclose);

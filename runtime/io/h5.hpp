@@ -131,7 +131,8 @@ void write_attr_num(const Context& cx, hid_t obj, const char* name, T value) {
 H5Id make_group(const Context& cx, hid_t parent, const std::string& name);
 
 /// A dataset of the given shape; `file_type` describes the elements, `dcpl`
-/// its creation properties (chunks and filters; default: contiguous).
+/// its creation properties (chunks and filters; default: one chunk with
+/// HDF5's Fletcher-32 checksum, contiguous when empty).
 H5Id make_dataset(const Context& cx, hid_t parent, const std::string& name, hid_t file_type,
                   const std::vector<hsize_t>& dims, hid_t dcpl = H5P_DEFAULT);
 

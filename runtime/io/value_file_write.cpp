@@ -335,7 +335,7 @@ H5Id create_reserved(const Context& cx, const std::string& name, int fd, const V
   cx.check(H5Pset_fapl_sec2(fapl), "H5Pset_fapl_sec2", name);
   // the 1.8 file format: its superblock, object headers (with the
   // attributes) and indices carry checksums that HDF5 verifies as it reads
-  cx.check(H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18), "H5Pset_libver_bounds", name);
+  cx.check(H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110), "H5Pset_libver_bounds", name);
   // the root's attributes kept in its object header (whose checksum covers
   // them), not in dense storage: a fractal heap's blocks carry none
   H5Id fcpl(cx.check(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate"), H5Pclose);
