@@ -1,5 +1,5 @@
 // `hjc plot OUT.h5 [--slice name=v,...] [--time T] [--trace trace.csv ...]
-// [--overlay other.h5] [--size WxH] -o fig.png|svg|pdf`: a picture of a
+// [--overlay other.h5] [--memory a,b] [--size WxH] -o fig.png|svg|pdf`: a picture of a
 // compiled value function through the hjc::plot library (plot/plot.hpp):
 // a 2-D slice as a heat map with V = 0 and the spec's predicates, or a 1-D
 // line plot. Exit 1: bad input (the file, the slice, a trace, ...); 2: usage.
@@ -25,6 +25,7 @@ struct PlotArgs {
   double time = 0.0;
   std::vector<std::string> traces;
   std::string overlay;
+  std::optional<std::string> memory;  // --memory a,b
   std::string size = "800x640";
   std::string output;
   bool force = false;
@@ -53,6 +54,16 @@ int run_plot(const PlotArgs& args) {
     o.time = args.time;
     o.traces = args.traces;
     o.overlay = args.overlay;
+    if (args.memory) {  // comma-separated task names; empty: none achieved
+      o.memory.emplace();
+      std::string rest = *args.memory;
+      for (std::size_t pos = 0; !trimmed(rest).empty();) {
+        const std::size_t c = rest.find(',', pos);
+        o.memory->push_back(trimmed(rest.substr(pos, c == std::string::npos ? std::string::npos : c - pos)));
+        if (c == std::string::npos) break;
+        pos = c + 1;
+      }
+    }
     std::tie(o.width, o.height) = plot::parse_size(args.size);
     for (const auto& note : plot::plot(args.file, o)) fmt::print(stderr, "hjc plot: warning: {}\n", note);
     fmt::print("wrote {} ({}x{}, t = {:g})\n", args.output, o.width, o.height, o.time);
@@ -68,6 +79,9 @@ void add_plot_command(CLI::App& app, ExitCode& code) {
                "Fix the other axes: name=value, comma-separated (th=0.5); the two (or one) left free are drawn");
   add_value_time(*cmd, args->time);
   add_repeated(*cmd, "--trace", args->traces, "A trace CSV to draw on top (repeatable)");
+  cmd->add_option("--memory", args->memory,
+                  "For a conjunction of reach tasks: draw V of the memory state where these tasks (comma-separated, "
+                  "as `hjc plan` lists them) are achieved; default: the spec's value");
   cmd->add_option("--overlay", args->overlay, "Another .h5 on the same axes: its V = 0 is drawn dashed");
   cmd->add_option("--size", args->size, "Picture size WIDTHxHEIGHT in pixels (PDF: points; default 800x640)");
   cmd->add_option("-o,--output", args->output, "The picture: .png, .svg or .pdf")->required()->check(non_empty_path());

@@ -231,6 +231,14 @@ Eigen::VectorXd Solution::gradient(const std::vector<double>& x, double t) const
   return gradient_in(answer_bracket(t), x);
 }
 
+std::vector<double> Solution::stage_values(std::size_t k, double t) const {
+  const Bracket br = stage_bracket(k, t);
+  std::vector<double> v = br.a->values;
+  if (br.w != 0.0)
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = (1.0 - br.w) * v[i] + br.w * br.b->values[i];
+  return v;
+}
+
 double Solution::stage_value(std::size_t k, const std::vector<double>& x, double t) const {
   return value_in(stage_bracket(k, t), x);
 }

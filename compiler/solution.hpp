@@ -105,6 +105,8 @@ class Solution {
   /// linearly in t between its snapshots; and its gradient. Throws
   /// std::invalid_argument when the stage stores no snapshots around t.
   double stage_value(std::size_t k, const std::vector<double>& x, double t) const;
+  /// Stage k's value array at its time t (the same rule as stage_value).
+  std::vector<double> stage_values(std::size_t k, double t) const;
   Eigen::VectorXd stage_gradient(std::size_t k, const std::vector<double>& x, double t) const;
   /// The answer-chain stage that acts at t going forward (t0 <= t < t1, or
   /// t == t1 of the last); none when the answer is not one chain (a max of

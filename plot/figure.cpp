@@ -155,8 +155,33 @@ Figure make_figure(const Solution& sol, const std::string& file, const Options& 
   const auto names = names_of(axes);
   Figure fig;
 
+  // --memory: the stage of that memory state acting at t (as eval's --memory)
+  std::optional<std::size_t> memory_stage;
+  std::string memory_text;
+  if (o.memory) {
+    std::string label;
+    try {
+      label = sol.memory_label(*o.memory);
+    } catch (const std::invalid_argument& e) {
+      throw PlotError(fmt::format("--memory: {}: {}", file, e.what()), true);
+    }
+    memory_stage = sol.memory_stage_at(label, o.time);
+    if (!memory_stage)
+      throw PlotError(fmt::format("--memory {}: {}", label,
+                                  sol.memory_done(label)
+                                      ? "every task of a disjunct is achieved there: nothing remains to draw"
+                                      : fmt::format("no stage of that memory state acts at t = {:g}", o.time)));
+    memory_text = fmt::format(", with {} achieved (memory state)", label);
+  }
   // The time: a stored snapshot, or linear in t between the two around it.
-  const std::optional<std::vector<double>> values = values_or_null(sol, o.time);
+  const std::optional<std::vector<double>> values = [&]() -> std::optional<std::vector<double>> {
+    if (!memory_stage) return values_or_null(sol, o.time);
+    try {
+      return sol.stage_values(*memory_stage, o.time);
+    } catch (const std::invalid_argument&) {
+      return std::nullopt;
+    }
+  }();
   if (!values)
     throw PlotError(fmt::format("--time {:g}: {} stores no value at t = {:g}; the stored times are {}", o.time, file,
                                 o.time, join_times(sol.times())));
@@ -197,9 +222,9 @@ Figure make_figure(const Solution& sol, const std::string& file, const Options& 
   fig.dims = static_cast<int>(free.size());
 
   // The error estimate e(x, t) (Solution::error: the largest of the cell), NaN off the grid.
-  auto error_at = [&sol, t = o.time](const std::vector<double>& x) {
+  auto error_at = [&sol, &memory_stage, t = o.time](const std::vector<double>& x) {
     try {
-      return sol.error(x, t);
+      return memory_stage ? sol.stage_error(*memory_stage, x, t) : sol.error(x, t);
     } catch (const rt::OutsideGrid&) {
       return kNaN;
     }
@@ -215,8 +240,8 @@ Figure make_figure(const Solution& sol, const std::string& file, const Options& 
   };
 
   const std::string spec = data.spec_name.empty() ? stem_of(file) : data.spec_name;
-  fig.title = fmt::format("{}{}: V at t = {:g}{}{}", spec, data.any_bound ? " (a sound under-approximation)" : "",
-                          o.time, slice_text.empty() ? "" : ", ", fmt::join(slice_text, ", "));
+  fig.title = fmt::format("{}{}: V at t = {:g}{}{}{}", spec, data.any_bound ? " (a sound under-approximation)" : "",
+                          o.time, slice_text.empty() ? "" : ", ", fmt::join(slice_text, ", "), memory_text);
 
   // The spec's predicates, rebuilt from the spec text the file keeps.
   std::vector<std::pair<std::string, Expr>> preds;

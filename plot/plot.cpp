@@ -65,7 +65,7 @@ std::vector<std::string> plot(const std::string& file, const Options& o) {
 
   Solution sol;
   try {
-    sol = Solution::load(file, /*with_stages=*/o.time != 0.0);
+    sol = Solution::load(file, /*with_stages=*/o.time != 0.0 || o.memory.has_value());
   } catch (const std::exception& e) {
     throw PlotError(e.what());
   }

@@ -49,6 +49,7 @@ struct Options {
   double time = 0.0;                                   // V(., t): stored, or linear in t between snapshots
   std::vector<std::string> traces;                     // trace CSV paths
   std::string overlay;                                 // another .h5 whose V = 0 is drawn dashed
+  std::optional<std::vector<std::string>> memory;      // V of the memory state where these tasks are achieved
   int width = 800, height = 640;                       // pixels (PDF: points)
 };
 

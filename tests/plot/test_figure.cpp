@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -176,4 +177,36 @@ TEST(Figure, AnErrorEstimateGivesTheUncertainBand) {
   ASSERT_EQ(g.e.size(), g.x.size());
   for (std::size_t i = 0; i < g.x.size(); ++i) EXPECT_DOUBLE_EQ(g.e[i], sol.error({g.x[i], 0.0}));
   EXPECT_TRUE(hjc::plot::make_figure(dock(), "boat.h5", line).e.empty());
+}
+
+TEST(Figure, MemoryDrawsTheValueOfThatMemoryState) {
+  // two reach tasks, a memory of 4 value functions: --memory goal draws V_{goal}
+  const std::string text = std::string(kBoat) + "pred other = 0.5 - norm(x + 1, y)\nspec both = F[0,2] goal & F[0,2] other\n";
+  hjc::Model model = hjc::build_model(hjc::parse_string(text, "boat.stl").take());
+  const hjc::Solution sol = hjc::solve(model, hjc::plan(model, "both"), hjc::SolveOptions{.threads = 1});
+  Options o;
+  o.memory = std::vector<std::string>{"goal"};
+  const Figure f = hjc::plot::make_figure(sol, "boat.h5", o);
+  EXPECT_NE(f.title.find("with {goal} achieved (memory state)"), std::string::npos) << f.title;
+  const auto k = sol.memory_stage_at(sol.memory_label({"goal"}), 0.0);
+  ASSERT_TRUE(k.has_value());
+  const Figure none = hjc::plot::make_figure(sol, "boat.h5", Options{});
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < f.value.xs.size(); ++i)
+    for (std::size_t j = 0; j < f.value.ys.size(); ++j) {
+      const double want = sol.stage_value(*k, {f.value.xs[i], f.value.ys[j]}, 0.0);
+      // (the heat map clamps to the colour range)
+      if (std::isfinite(want)) EXPECT_DOUBLE_EQ(f.value.at(i, j), std::clamp(want, f.vmin, f.vmax)) << i << " " << j;
+      differ += f.value.at(i, j) != none.value.at(i, j) ? 1 : 0;
+    }
+  EXPECT_GT(differ, 0u);  // V_{goal} is not the spec's V_{}
+  Options bad;
+  bad.memory = std::vector<std::string>{"nowhere"};
+  const auto [msg, usage] = error_of([&] { hjc::plot::make_figure(sol, "boat.h5", bad); });
+  EXPECT_NE(msg.find("'nowhere' is not a task of the memory; its tasks are goal, other"), std::string::npos) << msg;
+  EXPECT_TRUE(usage);
+  Options not_memory;
+  not_memory.memory = std::vector<std::string>{"goal"};
+  const auto [msg2, usage2] = error_of([&] { hjc::plot::make_figure(dock(), "boat.h5", not_memory); });
+  EXPECT_NE(msg2.find("no memory of achieved tasks"), std::string::npos) << msg2;
 }
