@@ -8,6 +8,7 @@ pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++ plplot)
 
 add_library(hjc_plot
   figure.cpp
+  legend_layout.cpp
   plot.cpp
   render.cpp
 )

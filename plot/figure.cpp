@@ -325,7 +325,7 @@ Figure make_figure(const Solution& sol, const std::string& file, const Options& 
     const auto px = uniform(X.lo, X.hi, std::clamp(xs.size(), kPredMin, kPredMax));
     const auto py = uniform(Y.lo, Y.hi, std::clamp(ys.size(), kPredMin, kPredMax));
     for (const auto& [name, e] : preds) {
-      Layer l{name, sample(px, py, ax, ay, point, pred_of(e)), {}, {}, false};
+      Layer l{name, sample(px, py, ax, ay, point, pred_of(e)), {}, {}, false, {}, {}};
       l.crosses_zero = changes_sign(l.field.v);
       fig.preds.push_back(std::move(l));
     }
@@ -333,12 +333,42 @@ Figure make_figure(const Solution& sol, const std::string& file, const Options& 
       Layer l{fmt::format("V = 0, {}", stem_of(o.overlay)),
               sample(node_coords(over->axes[ax]), node_coords(over->axes[ay]), ax, ay, point,
                      value_of(*over, *over_values)),
-              {}, {}, false};
+              {}, {}, false, {}, {}};
       l.crosses_zero = changes_sign(l.field.v);
       fig.overlay = std::move(l);
     }
     for (const auto& tr : traces) {
-      Layer l{stem_of(tr.origin), {}, trace_column(tr, X.name), trace_column(tr, Y.name), true};
+      Layer l{stem_of(tr.origin), {}, trace_column(tr, X.name), trace_column(tr, Y.name), true, {}, {}};
+      // off the slice: a fixed state more than a cell from the slice's
+      // value (around a periodic axis the short way); such samples are
+      // drawn faded, the segments between on and off in both
+      const std::size_t n = std::min(l.x.size(), l.y.size());
+      std::vector<bool> off(n, false);
+      bool any = false;
+      for (std::size_t k = 0; k < d; ++k) {
+        if (!fixed[k] || !tr.find(names[k])) continue;
+        const rt::Axis& a = axes[k];
+        const auto& col = tr.column(names[k]);
+        const double period = a.hi - a.lo;
+        for (std::size_t i = 0; i < n && i < col.size(); ++i) {
+          double gap = col[i] - point[k];
+          if (a.periodic) gap = std::remainder(gap, period);
+          if (std::abs(gap) > a.spacing() * (1 + 1e-9)) off[i] = true, any = true;
+        }
+      }
+      if (any) {
+        l.faded_x.assign(n, kNaN);
+        l.faded_y.assign(n, kNaN);
+        std::vector<double> on_x(n, kNaN), on_y(n, kNaN);
+        for (std::size_t i = 0; i < n; ++i) {
+          const bool next_differs = i + 1 < n && off[i + 1] != off[i], prev_differs = i > 0 && off[i - 1] != off[i];
+          if (off[i] || next_differs || prev_differs) l.faded_x[i] = l.x[i], l.faded_y[i] = l.y[i];
+          if (!off[i]) on_x[i] = l.x[i], on_y[i] = l.y[i];
+        }
+        l.x = std::move(on_x);
+        l.y = std::move(on_y);
+        l.label += " (faded: off the slice)";
+      }
       fig.traces.push_back(std::move(l));
     }
     if (sol.has_error_estimate()) {
@@ -374,7 +404,7 @@ Figure make_figure(const Solution& sol, const std::string& file, const Options& 
     }
     const auto px = uniform(X.lo, X.hi, std::max(fig.x.size(), kPredMin1d));
     for (const auto& [name, e] : preds) {
-      Layer l{name, {}, px, {}, false};
+      Layer l{name, {}, px, {}, false, {}, {}};
       auto f = pred_of(e);
       for (double xi : px) {
         x[ax] = xi;
@@ -384,7 +414,7 @@ Figure make_figure(const Solution& sol, const std::string& file, const Options& 
       fig.preds.push_back(std::move(l));
     }
     if (over) {
-      Layer l{fmt::format("V, {}", stem_of(o.overlay)), {}, node_coords(over->axes[ax]), {}, false};
+      Layer l{fmt::format("V, {}", stem_of(o.overlay)), {}, node_coords(over->axes[ax]), {}, false, {}, {}};
       auto f = value_of(*over, *over_values);
       for (double xi : l.x) {
         x[ax] = xi;
@@ -395,7 +425,7 @@ Figure make_figure(const Solution& sol, const std::string& file, const Options& 
     }
     for (const auto& tr : traces) {
       // V along the trace as recorded (column V), else V(., T) at its states.
-      Layer l{stem_of(tr.origin), {}, trace_column(tr, X.name), {}, true};
+      Layer l{stem_of(tr.origin), {}, trace_column(tr, X.name), {}, true, {}, {}};
       if (tr.find("V")) {
         l.y = tr.column("V");
       } else {

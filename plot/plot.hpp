@@ -71,6 +71,9 @@ struct Layer {
   Field field;                    // 2-D predicate / overlay
   std::vector<double> x, y;       // 1-D predicate curve, or a trace (NaN breaks the line)
   bool crosses_zero = false;      // the predicate's zero set is in view
+  // a trace on a slice: its samples where a fixed state is more than a
+  // cell from the slice (NaN elsewhere; x, y are NaN there), drawn faded
+  std::vector<double> faded_x, faded_y;
 };
 
 /// Everything a picture shows, in plot coordinates.

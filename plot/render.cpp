@@ -1,6 +1,7 @@
 // render: a Figure -> PNG / SVG / PDF through PLplot's cairo drivers. The
 // only file of hjc that includes PLplot.
 #include "plot/plot.hpp"
+#include "plot/legend_layout.hpp"
 
 #include <plplot/plstream.h>
 
@@ -24,7 +25,7 @@ struct Rgb {
 
 // cmap0: the line colours. None is near black but the V = 0 contour, so it
 // stands out (and a test can find it) on every background.
-enum : PLINT { kBg = 0, kFg = 1, kOverlay = 2, kZeroLevel = 3, kCurve = 4, kHalo = 5, kPred0 = 6, kTrace0 = 12 };
+enum : PLINT { kBg = 0, kFg = 1, kOverlay = 2, kZeroLevel = 3, kCurve = 4, kHalo = 5, kPred0 = 6, kTrace0 = 12, kFaded0 = 16 };
 constexpr std::array<Rgb, 6> kPredColours{{{0, 150, 60}, {235, 130, 0}, {0, 160, 210}, {200, 0, 200},
                                            {150, 90, 30}, {130, 130, 0}}};
 constexpr std::array<Rgb, 4> kTraceColours{{{110, 40, 170}, {0, 150, 150}, {190, 70, 0}, {220, 0, 110}}};
@@ -168,10 +169,12 @@ struct Legend {
   std::vector<PLFLT> box_scales, box_widths, line_widths, symbol_scales;
   std::vector<std::string> text, symbols;
 
+  std::size_t max_chars = 1000;  // longer labels are cut (legend_layout)
+
   void add(const std::string& label, PLINT colour, PLINT style, double width, bool symbol = false) {
     opt.push_back(PL_LEGEND_LINE | (symbol ? PL_LEGEND_SYMBOL : 0));
     text_colors.push_back(kFg);
-    text.push_back(esc(label));
+    text.push_back(esc(fit_label(label, max_chars)));
     box_colors.push_back(kBg), box_patterns.push_back(0), box_scales.push_back(1), box_widths.push_back(1);
     line_colors.push_back(colour), line_styles.push_back(style), line_widths.push_back(width * g_line_scale);
     symbol_colors.push_back(colour), symbol_scales.push_back(1.2), symbol_numbers.push_back(1);
@@ -347,7 +350,7 @@ void render(const Figure& fig, const std::string& path, Format format, int width
     pls.sdev(device);
     pls.sfnam(path.c_str());
     pls.spage(0, 0, width, height, 0, 0);
-    pls.scmap0n(16);
+    pls.scmap0n(20);
     pls.scol0(kBg, 255, 255, 255);
     pls.scol0(kFg, 0, 0, 0);
     pls.scol0(kOverlay, 90, 90, 90);
@@ -356,8 +359,12 @@ void render(const Figure& fig, const std::string& path, Format format, int width
     pls.scol0(kHalo, 255, 255, 255);
     for (std::size_t k = 0; k < kPredColours.size(); ++k)
       pls.scol0(static_cast<PLINT>(kPred0 + k), kPredColours[k].r, kPredColours[k].g, kPredColours[k].b);
-    for (std::size_t k = 0; k < kTraceColours.size(); ++k)
-      pls.scol0(static_cast<PLINT>(kTrace0 + k), kTraceColours[k].r, kTraceColours[k].g, kTraceColours[k].b);
+    for (std::size_t k = 0; k < kTraceColours.size(); ++k) {
+      const Rgb& c = kTraceColours[k];
+      pls.scol0(static_cast<PLINT>(kTrace0 + k), c.r, c.g, c.b);
+      auto fade = [](int v) { return static_cast<PLINT>(v + (255 - v) * 0.6); };  // 60% of the way to white
+      pls.scol0(static_cast<PLINT>(kFaded0 + k), fade(c.r), fade(c.g), fade(c.b));
+    }
     pls.init();
     pls.adv(0);
     g_line_scale = std::clamp(std::min(width / 800.0, height / 640.0), 0.5, 10.0);
@@ -366,8 +373,16 @@ void render(const Figure& fig, const std::string& path, Format format, int width
     Legend legend;
     const std::size_t entries = 1 + (fig.overlay ? 1 : 0) + fig.preds.size() + fig.traces.size() +
                                 (fig.dims == 1 ? 1 : 0) + (fig.band || !fig.e.empty() ? 1 : 0);
-    const std::size_t rows = (entries + 2) / 3;                 // at most 3 columns,
-    const std::size_t columns = (entries + rows - 1) / rows;    // none of them empty
+    // the longest label draw_2d, draw_1d and the traces add (at most: with
+    // their suffixes), for as many columns as fit across the page
+    std::size_t longest = label_chars("|V| <= e (sign uncertain)");
+    if (fig.dims == 1) longest = std::max(longest, label_chars("V = 0 at " + fig.xlabel) + 4 * 11 + 5);
+    if (fig.overlay) longest = std::max(longest, label_chars(fig.overlay->label) + 15);
+    for (const auto& p : fig.preds) longest = std::max(longest, label_chars(p.label) + 19);
+    for (const auto& t : fig.traces) longest = std::max(longest, label_chars(t.label));
+    const LegendLayout layout = legend_layout(entries, longest, width);
+    legend.max_chars = layout.max_chars;
+    const std::size_t rows = layout.rows, columns = layout.columns;
     const double bottom = 0.12 + 0.045 * static_cast<double>(rows);
     // A 2-D slice keeps equal scales on both axes unless their ranges differ
     // more than 3:1 (then they are unlikely to share a unit).
@@ -387,20 +402,28 @@ void render(const Figure& fig, const std::string& path, Format format, int width
     for (std::size_t k = 0; k < fig.traces.size(); ++k) {
       const auto& tr = fig.traces[k];
       const auto colour = static_cast<PLINT>(kTrace0 + k % kTraceColours.size());
+      if (!tr.faded_x.empty()) {  // off the slice: thinner, faded, no halo, under the rest
+        pls.col0(static_cast<PLINT>(kFaded0 + k % kTraceColours.size()));
+        pen(pls, 1.5);
+        broken_line(pls, tr.faded_x, tr.faded_y);
+      }
       pls.col0(kHalo);
       pen(pls, 5.0);
       broken_line(pls, tr.x, tr.y);
       pls.col0(colour);
       pen(pls, 2.0);
       broken_line(pls, tr.x, tr.y);
-      for (std::size_t i = 0; i < tr.x.size() && i < tr.y.size(); ++i)
-        if (std::isfinite(tr.x[i]) && std::isfinite(tr.y[i])) {
-          pls.col0(kHalo);
-          disc(pls, tr.x[i], tr.y[i], 6.0 * scale, width, height);
-          pls.col0(colour);
-          disc(pls, tr.x[i], tr.y[i], 4.5 * scale, width, height);
-          break;
-        }
+      for (std::size_t i = 0; i < tr.x.size() && i < tr.y.size(); ++i) {  // the start, on the slice or off it
+        const bool on = std::isfinite(tr.x[i]) && std::isfinite(tr.y[i]);
+        const bool off = !on && i < tr.faded_x.size() && std::isfinite(tr.faded_x[i]) && std::isfinite(tr.faded_y[i]);
+        if (!on && !off) continue;
+        const double px = on ? tr.x[i] : tr.faded_x[i], py = on ? tr.y[i] : tr.faded_y[i];
+        pls.col0(kHalo);
+        disc(pls, px, py, 6.0 * scale, width, height);
+        pls.col0(on ? colour : static_cast<PLINT>(kFaded0 + k % kTraceColours.size()));
+        disc(pls, px, py, 4.5 * scale, width, height);
+        break;
+      }
       legend.add(tr.label, colour, 1, 2.0, /*symbol=*/true);
     }
 

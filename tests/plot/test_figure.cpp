@@ -2,6 +2,7 @@
 // picture will show (the slice, the predicates and their names, the zero
 // crossings, traces, the title) and the checks, without PLplot.
 #include "plot/plot.hpp"
+#include "plot/legend_layout.hpp"
 
 #include "hjc/hjc.hpp"
 
@@ -209,4 +210,80 @@ TEST(Figure, MemoryDrawsTheValueOfThatMemoryState) {
   not_memory.memory = std::vector<std::string>{"goal"};
   const auto [msg2, usage2] = error_of([&] { hjc::plot::make_figure(dock(), "boat.h5", not_memory); });
   EXPECT_NE(msg2.find("no memory of achieved tasks"), std::string::npos) << msg2;
+}
+
+TEST(LegendLayout, AsManyColumnsAsFitAndLongLabelsCut) {
+  using hjc::plot::legend_layout;
+  using hjc::plot::legend_width;
+  // short labels: 3 columns, none empty
+  auto l = legend_layout(5, 12, 800);
+  EXPECT_EQ(l.columns, 3u);
+  EXPECT_EQ(l.rows, 2u);
+  EXPECT_EQ(legend_layout(4, 12, 800).columns, 2u);  // 2 rows of 2, not 3 + 1
+  // the label of a 63-character file name, as the cut-off legend had: fewer columns, within the page
+  for (int width : {400, 800, 1600}) {
+    for (std::size_t longest : {10u, 30u, 63u, 200u}) {
+      l = legend_layout(6, longest, width);
+      EXPECT_LE(legend_width(l.columns, std::min(longest, l.max_chars), width), 0.94 * width + 1e-9)
+          << longest << " chars at " << width << " px";
+      EXPECT_GE(l.columns, 1u);
+      EXPECT_EQ(l.rows, (6 + l.columns - 1) / l.columns);
+    }
+  }
+  EXPECT_EQ(legend_layout(6, 63, 800).columns, 1u);
+  EXPECT_EQ(legend_layout(6, 63, 1600).columns, 2u);
+  // a label longer than the page: cut with an ellipsis to max_chars characters (UTF-8 counted as characters)
+  l = legend_layout(1, 200, 800);
+  const std::string cut = hjc::plot::fit_label(std::string(200, 'a'), l.max_chars);
+  EXPECT_EQ(hjc::plot::label_chars(cut), l.max_chars);
+  EXPECT_EQ(cut.substr(cut.size() - 3), "...");
+  EXPECT_EQ(hjc::plot::fit_label("V \u00b1 e", 5), "V \u00b1 e");  // 5 characters, 6 bytes
+  EXPECT_EQ(hjc::plot::label_chars("\u00b1\u00b1"), 2u);
+}
+
+TEST(Figure, ATraceOffTheSliceIsFadedThereAndSaysSo) {
+  // the boat with a third state z (cells of 1): a slice at z = 0
+  const char* spec = R"(system boat3 {
+  state {
+    x in [-4, 4] nodes 17
+    y in [-4, 4] nodes 17
+    z in [-4, 4] nodes 9
+  }
+  control     u in [-1, 1]
+  dynamics {
+    x' = u
+    y' = 0
+    z' = 0
+  }
+}
+pred goal = 0.5 - abs(x - 1)
+spec reach = F[0,1] goal
+)";
+  hjc::Model model = hjc::build_model(hjc::parse_string(spec, "boat3.stl").take());
+  const hjc::Solution sol = hjc::solve(model, hjc::plan(model, "reach"), hjc::SolveOptions{.threads = 1});
+  const fs::path csv = fs::temp_directory_path() / ("hjc_figure_fade_" + std::to_string(::getpid()) + ".csv");
+  // z: 0, 0.5 (within a cell), 1.5 and 2 (off), 0.9 (back within a cell)
+  std::ofstream(csv) << "t,x,y,z\n0,-3,0,0\n1,-2,0,0.5\n2,-1,0,1.5\n3,0,0,2\n4,1,0,0.9\n";
+  Options o;
+  o.slice = {{"z", 0.0}};
+  o.traces = {csv.string()};
+  const Figure f = hjc::plot::make_figure(sol, "boat3.h5", o);
+  ASSERT_EQ(f.traces.size(), 1u);
+  const auto& t = f.traces[0];
+  EXPECT_EQ(t.label, csv.filename().string() + " (faded: off the slice)");
+  auto finite = [](const std::vector<double>& v) {
+    std::vector<bool> out;
+    for (double a : v) out.push_back(std::isfinite(a));
+    return out;
+  };
+  EXPECT_EQ(finite(t.x), (std::vector<bool>{true, true, false, false, true}));
+  // the off samples, and their neighbours on the slice so that the lines join
+  EXPECT_EQ(finite(t.faded_x), (std::vector<bool>{false, true, true, true, true}));
+  EXPECT_EQ(t.faded_x[2], -1.0);
+  // on the slice all along: nothing faded
+  std::ofstream(csv) << "t,x,y,z\n0,-3,0,0\n1,-2,0,-0.9\n";
+  const Figure g = hjc::plot::make_figure(sol, "boat3.h5", o);
+  EXPECT_TRUE(g.traces[0].faded_x.empty());
+  EXPECT_EQ(g.traces[0].label, csv.filename().string());
+  fs::remove(csv);
 }
