@@ -15,6 +15,8 @@
 #include <unordered_set>
 #include <string_view>
 #include <sstream>
+
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace hjc {
@@ -141,6 +143,18 @@ Trace parse_trace_csv(const std::string& text_in, const std::string& origin) {
 }
 
 Trace read_trace_csv(const std::string& path) {
+  {  // what is at the path, before it is opened (a FIFO would block, a folder reads as nothing)
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0) {
+      const int err = errno;
+      if (err == ENOENT) throw TraceError(fmt::format("{}: cannot read the trace: no such file", path));
+      if (err == ELOOP) throw TraceError(fmt::format("{}: cannot read the trace: a loop of symbolic links", path));
+      throw TraceError(fmt::format("{}: cannot read the trace: {}", path, std::strerror(err)));
+    }
+    if (S_ISDIR(st.st_mode)) throw TraceError(fmt::format("{}: a directory, not a trace CSV", path));
+    if (!S_ISREG(st.st_mode))
+      throw TraceError(fmt::format("{}: not a regular file (a FIFO, a device or a socket), not a trace CSV", path));
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw TraceError(fmt::format("{}: cannot read the trace: {}", path, std::strerror(errno)));
   std::ostringstream text;

@@ -8,6 +8,9 @@
 #include <fstream>
 #include <string>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 namespace {
 
 using hjc::Trace;
@@ -91,3 +94,26 @@ TEST(Trace, WriteLeavesNoFileWhenTheDirectoryIsMissing) {
 }
 
 }  // namespace
+
+TEST(Trace, WhatIsNotAFileIsNamedWithoutOpeningIt) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("hjc_trace_paths_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto message = [](const fs::path& p) {
+    try {
+      (void)hjc::read_trace_csv(p.string());
+    } catch (const hjc::TraceError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(read)");
+  };
+  EXPECT_EQ(message(dir), dir.string() + ": a directory, not a trace CSV");
+  EXPECT_EQ(message(dir / "none.csv"), (dir / "none.csv").string() + ": cannot read the trace: no such file");
+  fs::create_symlink("b", dir / "a");
+  fs::create_symlink("a", dir / "b");
+  EXPECT_EQ(message(dir / "a"), (dir / "a").string() + ": cannot read the trace: a loop of symbolic links");
+  const fs::path fifo = dir / "fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(message(fifo), fifo.string() + ": not a regular file (a FIFO, a device or a socket), not a trace CSV");
+  fs::remove_all(dir);
+}
