@@ -1,5 +1,6 @@
 #include "behaviour/trace.hpp"
 
+#include "runtime/io/input_path.hpp"
 #include "runtime/io/output_target.hpp"
 #include "runtime/io/pending_files.hpp"
 
@@ -143,18 +144,9 @@ Trace parse_trace_csv(const std::string& text_in, const std::string& origin) {
 }
 
 Trace read_trace_csv(const std::string& path) {
-  {  // what is at the path, before it is opened (a FIFO would block, a folder reads as nothing)
-    struct stat st {};
-    if (::stat(path.c_str(), &st) != 0) {
-      const int err = errno;
-      if (err == ENOENT) throw TraceError(fmt::format("{}: cannot read the trace: no such file", path));
-      if (err == ELOOP) throw TraceError(fmt::format("{}: cannot read the trace: a loop of symbolic links", path));
-      throw TraceError(fmt::format("{}: cannot read the trace: {}", path, std::strerror(err)));
-    }
-    if (S_ISDIR(st.st_mode)) throw TraceError(fmt::format("{}: a directory, not a trace CSV", path));
-    if (!S_ISREG(st.st_mode))
-      throw TraceError(fmt::format("{}: not a regular file (a FIFO, a device or a socket), not a trace CSV", path));
-  }
+  // what is at the path, before it is opened (a FIFO would block, a folder reads as nothing)
+  if (const auto problem = rt::input_path_problem(path, "a trace CSV"))
+    throw TraceError(fmt::format("{}: cannot read the trace: {}", path, *problem));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw TraceError(fmt::format("{}: cannot read the trace: {}", path, std::strerror(errno)));
   std::ostringstream text;

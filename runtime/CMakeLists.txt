@@ -16,6 +16,7 @@ add_library(hjc_runtime
   interpolate.cpp
   io/chunk_filter.cpp
   io/fletcher32.cpp
+  io/input_path.cpp
   io/h5.cpp
   io/value_file.cpp
   io/value_file_read.cpp

@@ -8,6 +8,7 @@
 // values, and stage slices and snapshot times in order.
 
 #include "runtime/io/h5.hpp"
+#include "runtime/io/input_path.hpp"
 
 #include <fmt/core.h>
 
@@ -243,18 +244,9 @@ void read_answer_errors(const Context& cx, hid_t f, std::size_t n, ValueFile& vf
 
 ValueFile read_value_file(const std::string& path, bool with_stages) {
   const Context cx{path};
-  {
-    // what is at the path, before HDF5 opens it (a FIFO would block every reader)
-    struct stat st {};
-    if (::stat(path.c_str(), &st) != 0) {
-      const int err = errno;
-      if (err == ENOENT) throw ValueFileError(fmt::format("{}: no such file", path));
-      if (err == ELOOP) throw ValueFileError(fmt::format("{}: a loop of symbolic links", path));
-      throw ValueFileError(fmt::format("{}: {}", path, std::strerror(err)));
-    }
-    if (S_ISDIR(st.st_mode)) throw ValueFileError(fmt::format("{}: a directory, not a value file", path));
-    if (!S_ISREG(st.st_mode)) throw ValueFileError(fmt::format("{}: not a regular file (a FIFO, a device or a socket)", path));
-  }
+  // what is at the path, before HDF5 opens it (a FIFO would block every reader)
+  if (const auto problem = input_path_problem(path, "a value file"))
+    throw ValueFileError(fmt::format("{}: {}", path, *problem));
   QuietHdf5 quiet;
   if (H5Fis_hdf5(path.c_str()) <= 0) throw ValueFileError(fmt::format("{}: not an HDF5 file", path));
   // closing the file closes whatever a failed read left open: a damaged

@@ -290,37 +290,48 @@ void validate_value_file(const std::string& path, const ValueFile& vf) {
     for (const auto& sn : st.snapshots) check_errors(sn.errors, fmt::format("stage {} at t = {}", st.name, sn.time));
 }
 
+namespace {
+
+/// The value arrays of a file: how many, and their bytes raw (an error
+/// estimate: one float32 array beside every value array).
+struct ArrayBytes {
+  std::uint64_t arrays = 1, raw = 0, nodes = 0, elem = 0;
+};
+
+ArrayBytes array_bytes(const ValueFile& vf) {
+  ArrayBytes a;
+  a.nodes = node_count(vf.axes);
+  a.elem = vf.single_precision ? sizeof(float) : sizeof(double);
+  for (const auto& st : vf.stages) a.arrays += st.snapshots.size();
+  a.raw = a.arrays * a.nodes * (a.elem + (vf.error ? sizeof(float) : 0));
+  return a;
+}
+
+}  // namespace
+
 /// An upper bound on the bytes of the file: every value array raw (deflate
 /// never expands a chunk by more than deflateBound's margin, about 0.1%, and
 /// the stored planes by 5 bytes per 64 KiB), the attributes' text, and room
 /// for HDF5's own structures (superblock, object headers, chunk indices).
 std::uint64_t file_size_bound(const ValueFile& vf) {
-  const std::uint64_t nodes = node_count(vf.axes);
-  const std::uint64_t elem = vf.single_precision ? sizeof(float) : sizeof(double);
-  std::uint64_t arrays = 1;
-  for (const auto& st : vf.stages) arrays += st.snapshots.size();
-  // an error estimate: one float32 array beside every value array
-  const std::uint64_t raw = arrays * nodes * (elem + (vf.error ? sizeof(float) : 0));
-  const std::uint64_t chunks = arrays * (1 + nodes * elem / kChunkBytes) * (vf.error ? 2 : 1);
+  const ArrayBytes a = array_bytes(vf);
+  const std::uint64_t chunks = a.arrays * (1 + a.nodes * a.elem / kChunkBytes) * (vf.error ? 2 : 1);
   std::uint64_t text = 0;
   for (const std::string* t : {&vf.hjc_version, &vf.spec_name, &vf.spec_source, &vf.spec_text, &vf.plan_json,
                                &vf.settings_json, &vf.bound_note, &vf.output_rule})
     text += t->size();
   if (vf.error) text += vf.error->method.size();
   std::uint64_t grid = 0;
-  for (const auto& a : vf.axes) grid += a.nodes * sizeof(double) + a.name.size() + 64;
-  return raw + raw / 500 + chunks * 4096 + 2 * text + 8 * arrays * sizeof(double) + grid + (std::uint64_t{1} << 20);
+  for (const auto& ax : vf.axes) grid += ax.nodes * sizeof(double) + ax.name.size() + 64;
+  return a.raw + a.raw / 500 + chunks * 4096 + 2 * text + 8 * a.arrays * sizeof(double) + grid +
+         (std::uint64_t{1} << 20);
 }
 
 /// Of file_size_bound, what is not the arrays' chunks: HDF5's structures
 /// and the attributes, room kept for them to the end.
 std::uint64_t file_metadata_bound(const ValueFile& vf) {
-  const std::uint64_t nodes = node_count(vf.axes);
-  const std::uint64_t elem = vf.single_precision ? sizeof(float) : sizeof(double);
-  std::uint64_t arrays = 1;
-  for (const auto& st : vf.stages) arrays += st.snapshots.size();
-  const std::uint64_t raw = arrays * nodes * (elem + (vf.error ? sizeof(float) : 0));
-  return file_size_bound(vf) - raw - raw / 500;
+  const ArrayBytes a = array_bytes(vf);
+  return file_size_bound(vf) - a.raw - a.raw / 500;
 }
 
 /// The process's file size limit (ulimit -f) in bytes; 0: none.

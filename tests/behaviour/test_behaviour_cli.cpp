@@ -133,7 +133,7 @@ TEST(SimulateCli, BadArgumentsAreOneLineErrors) {
       {"--from x=0 --disturbance random:-3", 1,
        "hjc simulate: error: --disturbance random:-3: the seed '-3' is not a whole number\n"},
       {"--from x=0 --disturbance " + q(dir / "none.csv"), 1,
-       "hjc simulate: error: " + (dir / "none.csv").string() + ": cannot read the trace: No such file or directory\n"},
+       "hjc simulate: error: " + (dir / "none.csv").string() + ": cannot read the trace: no such file\n"},
   };
   for (const auto& c : cases) {
     auto r = run_hjc("simulate " + q(h5) + " " + c.args, dir);

@@ -117,7 +117,7 @@ TEST(monitor_cli, BadInputIsOneLineAndExitOne) {
   const Expect cases[] = {
       {two + " " + tr, two_path + " defines 2 specs (a, b); choose one with --spec NAME"},
       {two + " --spec c " + tr, two_path + ": no spec named 'c' (the file has: a, b)"},
-      {one + " " + q(dir / "none.csv"), (dir / "none.csv").string() + ": cannot read the trace: No such file or directory"},
+      {one + " " + q(dir / "none.csv"), (dir / "none.csv").string() + ": cannot read the trace: no such file"},
       {one + " " + q(dir / "ragged.csv"), (dir / "ragged.csv").string() + ":3: 1 values, but the header has 2 columns"},
       {one + " " + q(dir / "ycol.csv"), (dir / "ycol.csv").string() + ": no column 'x' (the columns are t, y)"},
       {one + " " + q(dir / "short.csv"),

@@ -107,13 +107,13 @@ TEST(Trace, WhatIsNotAFileIsNamedWithoutOpeningIt) {
     }
     return std::string("(read)");
   };
-  EXPECT_EQ(message(dir), dir.string() + ": a directory, not a trace CSV");
+  EXPECT_EQ(message(dir), dir.string() + ": cannot read the trace: a directory, not a trace CSV");
   EXPECT_EQ(message(dir / "none.csv"), (dir / "none.csv").string() + ": cannot read the trace: no such file");
   fs::create_symlink("b", dir / "a");
   fs::create_symlink("a", dir / "b");
   EXPECT_EQ(message(dir / "a"), (dir / "a").string() + ": cannot read the trace: a loop of symbolic links");
   const fs::path fifo = dir / "fifo";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  EXPECT_EQ(message(fifo), fifo.string() + ": not a regular file (a FIFO, a device or a socket), not a trace CSV");
+  EXPECT_EQ(message(fifo), fifo.string() + ": cannot read the trace: not a regular file (a FIFO, a device or a socket)");
   fs::remove_all(dir);
 }

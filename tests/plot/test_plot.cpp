@@ -222,7 +222,7 @@ TEST_F(Cli, BadArgumentsAreOneLineAndLeaveNoFile) {
   expect_error(f + " --trace " + q(csv) + " -o " + png, 1,
                "--trace " + csv.string() + ": no column for the state 'y' (the columns are t, x, V)");
   expect_error(f + " --trace " + q(dir / "none.csv") + " -o " + png, 1,
-               "--trace: " + (dir / "none.csv").string() + ": cannot read the trace: No such file or directory");
+               "--trace: " + (dir / "none.csv").string() + ": cannot read the trace: no such file");
 
   expect_error(q(dir / "none.h5") + " -o " + png, 1, (dir / "none.h5").string() + ": no such file");
   expect_error(q(csv) + " -o " + png, 1, csv.string() + ": not an HDF5 file");
