@@ -31,15 +31,22 @@ void stage_refs(const Expr& e, std::vector<std::pair<std::size_t, std::optional<
 
 }  // namespace
 
-PlanController::PlanController(const Solution& solution) : solution_(solution), plan_(solution.plan()) {
+PlanController::PlanController(const Solution& solution, double duration)
+    : solution_(solution), plan_(solution.plan()) {
+  if (duration < 0.0 || !std::isfinite(duration))
+    throw std::invalid_argument(fmt::format("duration {}: must be a finite number >= 0", duration));
+  for (auto& st : plan_.stages)
+    if (st.converge) st.t1 = kInfinity;  // the limit holds at every t >= t0
   const SpecIR* spec = solution_.model().find_spec(plan_.spec);
   horizon_ = spec ? hjc::horizon(spec->formula) : 0.0;
   for (const auto& st : plan_.stages) horizon_ = std::max(horizon_, st.solve_once ? 0.0 : st.t1);
-  breakpoints_ = {0.0, horizon_};
+  if (duration > 0.0) horizon_ = duration;
+  breakpoints_ = {0.0};
+  if (std::isfinite(horizon_)) breakpoints_.push_back(horizon_);
   for (const auto& st : plan_.stages)
     if (!st.solve_once)
       for (double b : {st.t0, st.t1})
-        if (b >= 0.0 && b <= horizon_) breakpoints_.push_back(b);
+        if (b >= 0.0 && b <= horizon_ && std::isfinite(b)) breakpoints_.push_back(b);
   std::sort(breakpoints_.begin(), breakpoints_.end());
   breakpoints_.erase(std::unique(breakpoints_.begin(), breakpoints_.end(),
                                  [](double a, double b) { return std::abs(a - b) <= time_tolerance(b); }),

@@ -67,11 +67,16 @@ class PlanController {
   /// or the spec text of a loaded file) and checks that the plan matches the
   /// stages stored. Throws std::invalid_argument when it does not, or when
   /// the solution has no spec.
-  explicit PlanController(const Solution& solution);
+  ///
+  /// `duration` > 0: follow the plan on [0, duration] only. A spec with an
+  /// unbounded window [a, inf) looks at the whole future: without a duration
+  /// its horizon is inf (simulate() then asks for one). Its stages solved to
+  /// convergence hold their value at every t >= t0 (their t1 is inf here).
+  explicit PlanController(const Solution& solution, double duration = 0.0);
 
   const Plan& plan() const { return plan_; }
   const Solution& solution() const { return solution_; }
-  /// The spec's horizon (where its formula stops looking).
+  /// The spec's horizon (where its formula stops looking), or the duration asked for.
   double horizon() const { return horizon_; }
   /// Every absolute time at which a stage starts or ends, in [0, horizon].
   const std::vector<double>& breakpoints() const { return breakpoints_; }

@@ -45,6 +45,11 @@ struct Context {
   const std::vector<double>& time;
   std::vector<const std::vector<double>*> states;  // by state index; null: not used by the formula
   std::string prefix;                              // "ORIGIN: " or ""
+  // A formula with an unbounded operator reads the trace to its end and, past
+  // it, every predicate held at its value at the last sample (docs/monitor.md,
+  // "Unbounded operators"). A bounded formula never looks past the end but by
+  // rounding, and keeps the evaluation it always had there.
+  bool hold = false;
 };
 
 /// s on exactly [lo, hi] (a shifted range differs from it by rounding only).
@@ -74,14 +79,9 @@ void used_states(const FormulaNode& f, std::set<std::size_t>& out) {
   for (const auto& a : f.args) used_states(*a, out);
 }
 
-/// The predicate's robustness on [lo, hi]: its exact value at the sample
-/// times inside, at lo, at hi and at the queried instants, linear between.
-Rob predicate(const Context& cx, const Expr& e, double lo, double hi, const std::vector<double>& queries) {
-  if (auto c = e.constant()) {
-    if (std::isnan(*c)) throw TraceError(fmt::format("{}the predicate `{}` is not a number", cx.prefix, to_string(e)));
-    if (std::isinf(*c)) return infinite(*c > 0 ? 1 : -1);
-    return finite(pwl::constant(*c, lo, hi));
-  }
+/// The predicate on [lo, hi] read from the trace (hi past its end by rounding
+/// only, or not at all): exact at the evaluation points, linear between.
+Rob sampled_predicate(const Context& cx, const Expr& e, double lo, double hi, const std::vector<double>& queries) {
   const auto& T = cx.time;
   std::vector<double> own{lo};
   for (auto it = std::upper_bound(T.begin(), T.end(), lo); it != T.end() && *it < hi; ++it) own.push_back(*it);
@@ -118,6 +118,27 @@ Rob predicate(const Context& cx, const Expr& e, double lo, double hi, const std:
   return finite(pwl::simplify(std::move(s)));
 }
 
+/// The predicate's robustness on [lo, hi]: its exact value at the sample
+/// times inside, at lo, at hi and at the queried instants, linear between;
+/// with cx.hold, past the trace's end the value at the last sample.
+Rob predicate(const Context& cx, const Expr& e, double lo, double hi, const std::vector<double>& queries) {
+  if (auto c = e.constant()) {
+    if (std::isnan(*c)) throw TraceError(fmt::format("{}the predicate `{}` is not a number", cx.prefix, to_string(e)));
+    if (std::isinf(*c)) return infinite(*c > 0 ? 1 : -1);
+    return finite(pwl::constant(*c, lo, hi));
+  }
+  const double end = cx.time.back();
+  if (!cx.hold || hi <= end) return sampled_predicate(cx, e, lo, hi, queries);
+  // held: a predicate of t keeps its value at the end too, so that every
+  // subformula is constant past the end (what `unbounded_width` relies on)
+  pwl::Signal s = sampled_predicate(cx, e, std::min(lo, end), end, queries).signal;
+  const double last = s.v.back();
+  if (lo >= end) return finite(pwl::constant(last, lo, hi));
+  s.t.push_back(hi);
+  s.v.push_back(last);
+  return finite(std::move(s));
+}
+
 Rob combine(Rob acc, Rob r, bool conj) {
   const int absorbing = conj ? -1 : 1;
   if (acc.infinite == absorbing || r.infinite == absorbing) return infinite(absorbing);
@@ -144,10 +165,26 @@ Rob until(const Rob& phi, const Rob& psi, double a, double b, double lo, double 
   return finite(pwl::minimum(pwl::minimum(always, eventually), later));
 }
 
+/// The width b an unbounded window [t + a, inf) is taken with on [lo, hi]:
+/// with cx.hold every subformula is constant past the trace's end E (each
+/// predicate is held there, and a window that starts past E sees only held
+/// values), so the window [t + a, t + b] with t + b >= max(t + a, E) for
+/// every t in [lo, hi] has the sup / inf of the whole [t + a, inf).
+double unbounded_width(const Context& cx, double a, double lo) { return std::max(a, cx.time.back() - lo); }
+
+/// The instants an operator taken at the `queries` asks its operand for: the
+/// window ends q + d (an unbounded window's far end is not an instant of its
+/// own: it is the trace's end, a sample time, or a held constant past it).
+std::vector<double> window_ends(const FormulaNode& f, const std::vector<double>& queries,
+                                std::initializer_list<double> bounded, std::initializer_list<double> unbounded) {
+  return shifted(queries, f.interval.unbounded() ? unbounded : bounded);
+}
+
 /// The robustness of f on [lo, hi], exact at the instants `queries` asks for.
 Rob eval(const Context& cx, const FormulaNode& f, double lo, double hi, const std::vector<double>& queries) {
   using K = FormulaKind;
-  const double a = f.interval.lo, b = f.interval.hi;
+  const double a = f.interval.lo;
+  const double b = f.interval.unbounded() ? unbounded_width(cx, a, lo) : f.interval.hi;
   switch (f.kind) {
     case K::constant:
       return infinite(f.value ? 1 : -1);
@@ -162,15 +199,15 @@ Rob eval(const Context& cx, const FormulaNode& f, double lo, double hi, const st
     }
     case K::eventually:
     case K::always: {
-      Rob body = eval(cx, *f.args.at(0), lo + a, hi + b, shifted(queries, {a, b}));
+      Rob body = eval(cx, *f.args.at(0), lo + a, hi + b, window_ends(f, queries, {a, b}, {a}));
       if (body.infinite != 0) return body;
       auto window = f.kind == K::eventually ? pwl::window_max(body.signal, b - a) : pwl::window_min(body.signal, b - a);
       return finite(fit(pwl::shift(std::move(window), a), lo, hi));
     }
     case K::until:
     case K::release: {
-      Rob left = eval(cx, *f.args.at(0), lo, hi + b, shifted(queries, {0.0, a, b}));
-      Rob right = eval(cx, *f.args.at(1), lo + a, hi + b, shifted(queries, {a, b}));
+      Rob left = eval(cx, *f.args.at(0), lo, hi + b, window_ends(f, queries, {0.0, a, b}, {0.0, a}));
+      Rob right = eval(cx, *f.args.at(1), lo + a, hi + b, window_ends(f, queries, {a, b}, {a}));
       if (f.kind == K::until) return until(left, right, a, b, lo, hi);
       // a R b = !(!a U !b)
       return negate(until(negate(std::move(left)), negate(std::move(right)), a, b, lo, hi));
@@ -179,7 +216,30 @@ Rob eval(const Context& cx, const FormulaNode& f, double lo, double hi, const st
   throw std::logic_error("robustness: unknown formula kind");
 }
 
+/// How far past t the trace must reach: horizon(f) with every unbounded
+/// operator counted as 0, for it (and all below it) reads the trace to its end
+/// and the last sample held past it. For a bounded formula this is horizon(f)
+/// itself (the same sums, in the same order), so its check is unchanged.
+double covered_horizon(const FormulaNode& f) {
+  double h = 0;
+  for (const auto& a : f.args) h = std::max(h, covered_horizon(*a));
+  switch (f.kind) {
+    case FormulaKind::until:
+    case FormulaKind::release:
+    case FormulaKind::eventually:
+    case FormulaKind::always:
+      return f.interval.unbounded() ? 0.0 : f.interval.hi + h;
+    default:
+      return h;
+  }
+}
+
 }  // namespace
+
+bool has_unbounded(const Formula& f) {
+  if (f->interval.unbounded()) return true;
+  return std::any_of(f->args.begin(), f->args.end(), [](const Formula& a) { return has_unbounded(a); });
+}
 
 std::vector<std::string> state_names(const System& system) {
   std::vector<std::string> out;
@@ -192,7 +252,7 @@ double robustness(const Formula& f, const std::vector<std::string>& state_names,
   const std::string prefix = trace.origin.empty() ? std::string() : trace.origin + ": ";
   if (trace.samples() == 0) throw TraceError(prefix + "the trace has no samples");
   if (!std::isfinite(t)) throw TraceError(fmt::format("{}monitoring time t = {} is not a finite number", prefix, t));
-  Context cx{trace.time(), std::vector<const std::vector<double>*>(state_names.size(), nullptr), prefix};
+  Context cx{trace.time(), std::vector<const std::vector<double>*>(state_names.size(), nullptr), prefix, false};
   std::set<std::size_t> used;
   used_states(*f, used);
   for (std::size_t i : used) {
@@ -201,15 +261,20 @@ double robustness(const Formula& f, const std::vector<std::string>& state_names,
           fmt::format("robustness: the formula uses state {} but {} state names are given", i, state_names.size()));
     cx.states[i] = &trace.column(state_names[i]);
   }
-  const double first = cx.time.front(), last = cx.time.back(), h = horizon(f);
+  // horizon(f) is +inf for a formula with an unbounded operator: those read
+  // the trace to its end whatever its length, and only the bounded windows
+  // outside them must be covered
+  cx.hold = has_unbounded(f);
+  const double first = cx.time.front(), last = cx.time.back(), h = covered_horizon(*f);
   const double tol = 1e-9 * std::max({1.0, std::abs(first), std::abs(last), std::abs(t) + h});
   if (t < first - tol)
     throw TraceError(fmt::format("{}the trace starts at t = {}, after t = {} where the spec is evaluated", prefix,
                                  first, t));
   if (t + h > last + tol)
     throw TraceError(fmt::format("{}the trace ends at t = {} but the spec looks at it until t = {} (its horizon {} "
-                                 "from t = {})",
-                                 prefix, last, t + h, h, t));
+                                 "from t = {}{})",
+                                 prefix, last, t + h, h, t,
+                                 cx.hold ? "; its unbounded operators read the trace to its end" : ""));
   const Rob r = eval(cx, *f, t, t, {t});
   if (r.infinite != 0) return r.infinite * kInfinity;
   return pwl::value_at(r.signal, t);

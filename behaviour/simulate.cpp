@@ -345,6 +345,9 @@ Simulation simulate(const PlanController& controller, const std::vector<double>&
     throw std::invalid_argument(fmt::format("--dt {}: must be a positive number", options.dt));
   // a state formula (no time): V is its predicate's value at the start and
   // the trace is that one sample; there is no step to choose
+  if (!std::isfinite(controller.horizon()))
+    throw std::invalid_argument(fmt::format("spec '{}' has an unbounded window [a, inf): say how long to simulate "
+                                            "(--duration T)", controller.plan().spec));
   if (controller.horizon() > 0.0) choose_step(controller, options, out);
   out.value_at_start = sol.value(x0, 0.0);
   out.trace = Trace(trace_columns(sol));

@@ -54,6 +54,7 @@ struct CompileArgs {
   bool json = false;
   bool force = false;
   bool error_estimate = false;
+  double converge = 0, converge_window = 0, converge_max_time = 0, converge_band = 0;
   std::string ranks_per_axis;
   static constexpr const char* name = "compile";
   static constexpr const char* description = "Compile a spec into its value function (.h5)";
@@ -259,6 +260,10 @@ CompileRequest request_from(const CompileArgs& args) {
   if (!args.store_precision.empty()) r.solve.single_precision = args.store_precision == "single";
   if (!args.precision.empty()) r.solve.precision = rt::parse_precision(args.precision);
   if (args.error_estimate) r.solve.error_estimate = true;
+  if (args.converge != 0) r.solve.converge_tolerance = args.converge;
+  if (args.converge_window != 0) r.solve.converge_window = args.converge_window;
+  if (args.converge_max_time != 0) r.solve.converge_max_time = args.converge_max_time;
+  if (args.converge_band != 0) r.solve.converge_band = args.converge_band;
   r.solve.communicator = world();
   r.solve.ranks_per_axis = parse_ranks_per_axis(args.ranks_per_axis);
   return r;
@@ -288,6 +293,18 @@ void print_summary(const Compiled& c, double wall) {
                "the sign uncertain at this resolution, on {:.1f}% of the grid\n",
                fmt::join(s.error->coarse_nodes, " x "), format_seconds(s.error->coarse_seconds), s.error->max,
                s.error->median, 100.0 * s.error->uncertain_share);
+  for (const auto& vs : c.solution.data().stages)
+    if (vs.converged)
+      fmt::print(stderr,
+                 "{}, [{:g}, inf): converged after {:g} s of solve time (V changed by at most {:.3g}{} over the last "
+                 "{:g} s, tolerance {:g}{}); its zero set settled after {:g} s\n",
+                 vs.name, vs.t0, vs.converged->time, vs.converged->residual,
+                 std::isfinite(vs.converged->band)
+                     ? fmt::format(" where |V| <= {:g}, {:.3g} at any node", vs.converged->band,
+                                   vs.converged->largest_change)
+                     : "",
+                 vs.converged->window, vs.converged->tolerance,
+                 std::isfinite(vs.converged->band) ? ", the band's nodes" : "", vs.converged->zero_set_time);
   fmt::print(stderr,
              "file: {}, {} value arrays{} (snapshots {}), computed in {} precision, stored as {}, {:.0f}% of their {} "
              "as float64\n",
@@ -343,6 +360,14 @@ void print_summary_json(const Compiled& c, double wall) {
   j["data_bytes"] = s.data_bytes;
   j["file_bytes"] = s.file_bytes;
   j["precision"] = rt::to_string(c.settings.solver.precision);
+  nlohmann::json conv = nlohmann::json::array();
+  for (std::size_t i = 0; i < c.solution.data().stages.size(); ++i)
+    if (const auto& cv = c.solution.data().stages[i].converged)
+      conv.push_back({{"stage", i + 1}, {"converged_after", cv->time}, {"residual", cv->residual},
+                      {"zero_set_settled_after", cv->zero_set_time}, {"tolerance", cv->tolerance},
+                      {"window", cv->window}, {"largest_change", cv->largest_change},
+                      {"band", std::isfinite(cv->band) ? nlohmann::json(cv->band) : nlohmann::json(nullptr)}});
+  if (!conv.empty()) j["converged"] = conv;
   j["stored_as"] = c.settings.single_precision ? "float32" : "float64";
   j["output_rule"] = c.settings.output_rule;
   if (s.error)
@@ -431,6 +456,19 @@ void add_compile_command(CLI::App& app, ExitCode& code) {
   cmd->add_option("--scheme", args->scheme, "Spatial scheme")->check(CLI::IsMember(scheme_choices(/*best_first=*/true)));
   cmd->add_option("--rk", args->rk, "TVD Runge-Kutta order")->check(CLI::IsMember({1, 2, 3}));
   cmd->add_option("--cfl", args->cfl, "CFL number in (0, 1]")->check(CLI::Range(1e-6, 1.0));
+  cmd->add_option("--converge", args->converge,
+                  "Unbounded windows [a, inf): converged once V changes by at most this over one window, at every "
+                  "node (default 1e-4)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--converge-window", args->converge_window,
+                  "... the window: seconds of solve time between the values compared (default 1)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--converge-max-time", args->converge_max_time,
+                  "... and the longest it may take, in seconds of solve time (default 100)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--converge-band", args->converge_band,
+                  "... and where the tolerance holds: at the nodes with |V| <= this (default: every node)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--nodes", args->nodes, "Grid nodes: N for every axis, or name=N,... per axis")
       ->each([given = &args->nodes_given](const std::string&) { *given = true; });
   cmd->add_option("--max-memory", args->max_memory, "Refuse plans that need more memory (e.g. 512M, 8G)");

@@ -43,12 +43,18 @@ void print_robustness(const MonitorArgs& args, const SpecIR& spec, const Trace& 
     j["samples"] = trace.samples();
     j["robustness"] = std::isfinite(r) ? nlohmann::json(r) : nlohmann::json(nullptr);  // JSON has no infinity
     j["satisfied"] = r > 0;
+    // only for a spec with an unbounded operator: a bounded spec's object is as it was
+    if (has_unbounded(spec.formula)) j["finite_trace"] = true;
     fmt::print("{}\n", j.dump());
     return;
   }
   fmt::print("{} on {} ({} sample{}, t in [{:g}, {:g}])\n", spec.name, args.trace_file, trace.samples(),
              trace.samples() == 1 ? "" : "s", trace.time().front(), trace.time().back());
   fmt::print("  robustness at t = {:g}: {:.9g}\n", time, r);
+  if (has_unbounded(spec.formula))
+    fmt::print("  note: finite-trace robustness: each unbounded window [t + a, inf) is cut at the trace's end "
+               "(t = {:g}), its last sample held past it (docs/monitor.md)\n",
+               trace.time().back());
   if (r > 0)
     fmt::print("  satisfied: robustness > 0, the trace meets {} with that margin\n", spec.name);
   else if (r < 0)

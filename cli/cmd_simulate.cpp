@@ -1,5 +1,5 @@
 // `hjc simulate OUT.h5 --from name=v,... [--disturbance worst|zero|random[:SEED]|FILE.csv]
-//  [--dt DT] [-o trace.csv] [--json]`: the closed loop of a compiled spec from
+//  [--dt DT] [--duration T] [-o trace.csv] [--json]`: the closed loop of a compiled spec from
 // one start (behaviour/simulate.hpp), the spec's robustness on the trace
 // (behaviour/monitor.hpp) and the verdict.
 #include "behaviour/monitor.hpp"
@@ -28,6 +28,7 @@ struct SimulateArgs {
   std::vector<std::string> from;
   std::string disturbance = "worst";
   std::string dt;
+  std::string duration;
   std::string output;
   bool force = false;
   bool json = false;
@@ -76,12 +77,18 @@ void print_text(const SimulateArgs& args, const Solution& sol, const SimulationO
 int run_simulate(const SimulateArgs& args) {
   return run_guarded("simulate", [&] {
     SimulationOptions opts;
+    double duration = 0.0;
     const Assignments from = as_usage([&] {
       Assignments start;
       for (const auto& f : args.from) parse_assignments(f, "--from", start);
       if (!args.dt.empty()) {
         opts.dt = parse_number(args.dt, "--dt");
         if (opts.dt <= 0) throw std::invalid_argument(fmt::format("--dt: {} is not a positive step", args.dt));
+      }
+      if (!args.duration.empty()) {
+        duration = parse_number(args.duration, "--duration");
+        if (!(duration > 0))
+          throw std::invalid_argument(fmt::format("--duration: {} is not a positive time", args.duration));
       }
       return start;
     });
@@ -91,7 +98,7 @@ int run_simulate(const SimulateArgs& args) {
     opts.disturbance = DisturbancePolicy::parse(args.disturbance);
     check_state_names(from, sol.axis_names());
     const std::vector<double> x0 = sol.point(std::map<std::string, double>(from.begin(), from.end()));
-    PlanController controller(sol);
+    PlanController controller(sol, duration);
     Simulation sim = simulate(controller, x0, opts);
     for (const auto& w : sim.warnings) fmt::print(stderr, "hjc simulate: warning: {}\n", w);
     const double rob = robustness(sol.model(), sol.spec_name(), sim.trace);
@@ -114,6 +121,8 @@ void add_simulate_command(CLI::App& app, ExitCode& code) {
                   "worst (default), zero, random[:SEED] (uniform in D, held for each step) or FILE.csv (columns t, "
                   "d[0], ...)");
   cmd->add_option("--dt", args->dt, "The step (default: the grid's CFL step)");
+  cmd->add_option("--duration", args->duration,
+                  "Simulate on [0, T] (default: the spec's horizon; needed for an unbounded window [a, inf))");
   cmd->add_option("-o,--output", args->output, "Write the trace CSV here (t, states, u[i], d[k], V, stage)")
       ->check(non_empty_path());
   cmd->add_flag("--force", args->force, "Replace a read-only file at -o (a device or a folder never is)");

@@ -45,6 +45,7 @@ add_library(hjc_compiler
   plan/plan.cpp
   plan/plan_builder.cpp
   plan/planner.cpp
+  plan/unbounded.cpp
   plan/reasons.cpp
   plan/simplify.cpp
   plan/slices.cpp

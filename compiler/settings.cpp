@@ -53,6 +53,10 @@ void apply_block(const SolveBlock& b, ResolvedSettings& r, Pending& p) {
   if (b.single_precision) p.store = *b.single_precision;
   if (b.precision) r.solver.precision = *b.precision;
   if (b.error_estimate) r.error_estimate = *b.error_estimate;
+  if (b.converge_tolerance) r.converge.tolerance = *b.converge_tolerance;
+  if (b.converge_window) r.converge.window = *b.converge_window;
+  if (b.converge_max_time) r.converge.max_time = *b.converge_max_time;
+  if (b.converge_band) r.converge.band = *b.converge_band;
 }
 
 /// The options over the blocks: the solver's numbers, then the snapshot rule.
@@ -74,6 +78,18 @@ void apply_options(const SolveOptions& options, ResolvedSettings& r, Pending& p)
   if (options.single_precision) p.store = *options.single_precision;
   if (options.precision) r.solver.precision = *options.precision;
   if (options.error_estimate) r.error_estimate = *options.error_estimate;
+  const auto positive = [](std::optional<double> v, const char* what, double& out) {
+    if (!v) return;
+    if (!(*v > 0 && std::isfinite(*v))) throw std::invalid_argument(fmt::format("{} {} is not a number > 0", what, *v));
+    out = *v;
+  };
+  positive(options.converge_tolerance, "converge tolerance", r.converge.tolerance);
+  positive(options.converge_window, "converge window", r.converge.window);
+  positive(options.converge_max_time, "converge max time", r.converge.max_time);
+  positive(options.converge_band, "converge band", r.converge.band);
+  if (r.converge.window > r.converge.max_time)
+    throw std::invalid_argument(fmt::format("the converge window {:g} is longer than the longest solve, {:g} "
+                                            "(converge_max_time)", r.converge.window, r.converge.max_time));
   // float32 values stored as float64 would double the file and add no digits
   r.single_precision = p.store.value_or(r.solver.precision == rt::Precision::float32);
   if (options.output_times || options.output_every) {
@@ -160,6 +176,8 @@ std::string settings_json(const ResolvedSettings& s) {
   j["store_precision"] = s.single_precision ? "single" : "double";
   if (s.solver.max_memory_bytes) j["max_memory_bytes"] = s.solver.max_memory_bytes;
   if (s.error_estimate) j["error_estimate"] = true;  // absent without: such files are as before
+  j["converge"] = {{"tolerance", s.converge.tolerance}, {"window", s.converge.window}, {"max_time", s.converge.max_time}};
+  if (std::isfinite(s.converge.band)) j["converge"]["band"] = s.converge.band;
   return j.dump();
 }
 

@@ -3,6 +3,7 @@
 // spec's `solve` block into the settings the solve uses and the file records
 // (ResolvedSettings), once per compile.
 
+#include "compiler/lower/lower.hpp"
 #include "compiler/model/model.hpp"
 #include "runtime/communicator.hpp"
 #include "runtime/grid.hpp"
@@ -60,6 +61,15 @@ struct SolveOptions {
   /// (estimate/error_estimate.hpp; else the spec's `error estimate`). Not
   /// in a distributed solve.
   std::optional<bool> error_estimate{};
+  /// How the stages of unbounded windows [a, inf) converge (else the spec's
+  /// `converge`, `converge_window`, `converge_max_time`, else
+  /// ConvergeSettings' defaults): the largest change of V over one window
+  /// at which a stage has converged, the window (solve time), and the
+  /// longest it may take.
+  std::optional<double> converge_tolerance{};
+  std::optional<double> converge_window{};
+  std::optional<double> converge_max_time{};
+  std::optional<double> converge_band{};  // the tolerance holds where |V| <= band (else every node)
   std::function<void(const SolveProgress&)> progress{};
   /// Asked between time steps; true stops the solve (SolveFailure "interrupted").
   /// In a distributed solve every rank stops at the same step when any asks.
@@ -97,6 +107,7 @@ struct ResolvedSettings {
   std::vector<rt::Axis> axes;              // the grid, node overrides applied
   std::string output_path;                 // the solve block's `output "path"` ("" if none)
   bool error_estimate = false;             // also solve on the coarser grid and store e beside V
+  ConvergeSettings converge;               // the stages of unbounded windows
 };
 
 /// Merges `options` over the spec's `solve` block for `spec` (throws

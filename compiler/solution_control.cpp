@@ -53,7 +53,9 @@ Plan replan(const Solution& sol) {
   Plan p = hjc::plan(sol.model(), d.spec_name, opts);
   bool same = p.stages.size() == d.stages.size();
   for (std::size_t k = 0; same && k < p.stages.size(); ++k)
-    same = std::abs(p.stages[k].t0 - d.stages[k].t0) <= 1e-9 && std::abs(p.stages[k].t1 - d.stages[k].t1) <= 1e-9;
+    same = std::abs(p.stages[k].t0 - d.stages[k].t0) <= 1e-9 &&
+           (p.stages[k].converge ? d.stages[k].converged.has_value()  // [t0, inf): the file's t1 is inf
+                                 : std::abs(p.stages[k].t1 - d.stages[k].t1) <= 1e-9);
   if (!same)
     throw std::invalid_argument(fmt::format(
         "the plan of `{}` in this hjc ({} stages) does not match the {} stages stored in the file; recompile the "

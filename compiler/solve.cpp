@@ -58,10 +58,10 @@ SolveFailure solve_failure(const Plan& plan, const rt::SolveError& e) {
   std::string what = e.what();
   if (what.rfind("stage ", 0) == 0)
     if (auto colon = what.find(": "); colon != std::string::npos && colon < 12) what = what.substr(colon + 2);
-  return SolveFailure(k < plan.stages.size() ? fmt::format("stage {} (t in [{:g}, {:g}], {}): {}", k + 1,
-                                                          plan.stages[k].t0, plan.stages[k].t1,
-                                                          plan.stages[k].formula, what)
-                                            : what);
+  if (k >= plan.stages.size()) return SolveFailure(what);
+  const PlanStage& st = plan.stages[k];
+  const std::string slice = st.converge ? fmt::format("[{:g}, inf)", st.t0) : fmt::format("[{:g}, {:g}]", st.t0, st.t1);
+  return SolveFailure(fmt::format("stage {} (t in {}, {}): {}", k + 1, slice, st.formula, what));
 }
 
 /// solve_plan(), its failures as SolveFailures (interrupted, a stage's error, out of memory).
@@ -84,6 +84,7 @@ PlanSolution run_plan(const Model& model, const Plan& plan, const DriverOptions&
 /// (lower.hpp's snapshot_times: the times its solve stops at).
 std::vector<double> file_times(const PlanStage& st, const ResolvedSettings& settings) {
   std::vector<double> ts{st.t0};
+  if (st.converge) return ts;  // the limit: V at every t >= t0
   for (double t : snapshot_times(st.t0, st.t1, st.solve_once, settings.output_times, settings.output_every))
     if (std::abs(t - st.t0) > 1e-9) ts.push_back(t);
   std::sort(ts.begin(), ts.end());
@@ -117,10 +118,12 @@ rt::ValueFile file_layout(const Model& model, const Plan& plan, const ResolvedSe
   for (const auto& st : plan.stages) {
     rt::ValueStage vs;
     vs.name = fmt::format("stage {}", st.id + 1);
-    vs.description = fmt::format("{} on [{:g}, {:g}]: {} ({}){}", st.rule, st.t0, st.t1, st.formula, st.result,
+    const std::string slice =
+        st.converge ? fmt::format("[{:g}, inf) (solved to convergence)", st.t0) : fmt::format("[{:g}, {:g}]", st.t0, st.t1);
+    vs.description = fmt::format("{} on {}: {} ({}){}", st.rule, slice, st.formula, st.result,
                                  st.solve_once ? "; times relative to its start (solved once)" : "");
     vs.t0 = st.t0;
-    vs.t1 = st.t1;
+    vs.t1 = st.converge ? rt::kInf : st.t1;
     vs.bound = st.bound;
     vs.answer_chain = chain[st.id];
     if (st.memory_of) vs.memory = memory_label(plan.memories[*st.memory_of], st.memory);
@@ -214,6 +217,7 @@ class StreamedFile {
     if (reference_) stream_.write_answer_errors(errors.data());
     stream_.commit(stop_requested);
   }
+  void convergence(std::size_t stage, const rt::StageConvergence& c) { stream_.write_convergence(stage, c); }
 
  private:
   rt::ValueFileStream stream_;
@@ -230,11 +234,13 @@ namespace {
 class ProgressRelay {
  public:
   ProgressRelay(const Plan& plan, const ResolvedSettings& settings, const SolveOptions& options)
-      : plan_(plan), options_(options), start_(std::chrono::steady_clock::now()) {
+      : plan_(plan), options_(options), start_(std::chrono::steady_clock::now()),
+        converge_max_time_(settings.converge.max_time) {
     for (const auto& a : settings.axes) nodes_ *= a.nodes;
     stats.stages = plan.stages.size();
-    // progress by simulated time: every stage weighs its slice length
-    for (const auto& st : plan.stages) total_span_ += st.t1 - st.t0;
+    // progress by simulated time: every stage weighs its slice length (a
+    // stage of an unbounded window the longest it may take to converge)
+    for (const auto& st : plan.stages) total_span_ += t1_of(st) - st.t0;
   }
 
   void step(std::size_t id, double t, std::size_t steps) {
@@ -252,7 +258,7 @@ class ProgressRelay {
   void unit_done(const std::vector<std::size_t>& ids, const rt::GroupResult& gr) {
     steps_before_unit_ += gr.steps;
     stats.steps += gr.steps;
-    for (auto id : ids) done_span_ += plan_.stages[id].t1 - plan_.stages[id].t0;
+    for (auto id : ids) done_span_ += t1_of(plan_.stages[id]) - plan_.stages[id].t0;
     stats.node_updates += static_cast<std::uint64_t>(nodes_) * gr.steps * gr.rk_stages * ids.size();
     stats.wall_seconds += gr.wall_seconds;
     if (gr.memory_bytes >= stats.peak_memory_bytes) {
@@ -274,13 +280,16 @@ class ProgressRelay {
   SolveStats stats;
 
  private:
+  /// Where the stage's solve starts (lower.cpp: t0 + the longest time to converge).
+  double t1_of(const PlanStage& st) const { return st.converge ? st.t0 + converge_max_time_ : st.t1; }
+
   SolveProgress report(std::size_t id, std::size_t group_size) const {
     SolveProgress p;
     p.stage = id;
     p.stages = plan_.stages.size();
     p.group_size = group_size;
     p.t0 = plan_.stages[id].t0;
-    p.t1 = plan_.stages[id].t1;
+    p.t1 = t1_of(plan_.stages[id]);
     p.elapsed_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     p.nodes = nodes_;
     return p;
@@ -292,6 +301,7 @@ class ProgressRelay {
   const Plan& plan_;
   const SolveOptions& options_;
   std::chrono::steady_clock::time_point start_;
+  double converge_max_time_;
   std::size_t nodes_ = 1;
   double total_span_ = 0, done_span_ = 0;
   std::size_t steps_before_unit_ = 0;
@@ -345,6 +355,9 @@ std::optional<estimate::CoarseReference> coarse_reference(const Model& model, co
 
 Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& settings, const SolveOptions& options) {
   const auto domain = subdomain(settings, options);
+  if (domain && plan.unbounded_end)
+    throw SolveFailure(fmt::format("spec '{}' has an unbounded window [a, inf), which is solved to convergence on one "
+                                   "process only for now: compile it without mpirun", plan.spec));
   // per rank: the largest part (halos included) decides, so that every rank refuses alike
   std::size_t part_nodes = 0;
   if (domain) {
@@ -372,8 +385,8 @@ Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& set
   po.solver.domain = domain;
   po.output_times = settings.output_times;
   po.output_every = settings.output_every;
+  po.converge = settings.converge;
   po.progress = [&](std::size_t id, double t, std::size_t steps) { relay.step(id, t, steps); };
-  po.unit_done = [&](const std::vector<std::size_t>& ids, const rt::GroupResult& gr) { relay.unit_done(ids, gr); };
 
   rt::ValueFile vf = file_layout(model, plan, settings, domain.get(), streamed);
   if (reference) vf.error = reference->info();
@@ -385,6 +398,23 @@ Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& set
     po.stage_value = [&](std::size_t id, std::span<const double> v) { file->stage_value(id, v); };
     po.keep_stage_values = false;  // each is in the file once its unit is done
   }
+  // how each stage of an unbounded window converged: into the file and the Solution
+  po.unit_done = [&](const std::vector<std::size_t>& ids, const rt::GroupResult& gr) {
+    for (std::size_t k = 0; k < ids.size() && k < gr.stages.size(); ++k) {
+      const auto& c = gr.stages[k].convergence;
+      if (!c) continue;
+      vf.stages[ids[k]].converged =
+          rt::StageConvergence{.tolerance = settings.converge.tolerance,
+                               .window = settings.converge.window,
+                               .time = c->time,
+                               .residual = c->residual,
+                               .zero_set_time = c->zero_set_time,
+                               .band = settings.converge.band,
+                               .largest_change = c->largest_change};
+      if (file) file->convergence(ids[k], *vf.stages[ids[k]].converged);
+    }
+    relay.unit_done(ids, gr);
+  };
 
   PlanSolution ps = run_plan(model, plan, po, settings);
   if (streamed) {

@@ -19,6 +19,7 @@
 #include "grammar/source.hpp"
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -48,7 +49,7 @@ struct Expr {
 
   Kind kind = Kind::number;
   SourceSpan span;
-  double number = 0;                   // number: its value (finite)
+  double number = 0;                   // number: its value (finite; +inf only as an interval's `inf`)
   std::string name;                    // name / index / call
   SourceSpan name_span;                // index / call: the name alone
   UnaryOp unary_op = UnaryOp::neg;     // unary
@@ -71,11 +72,14 @@ struct Piece {
 };
 
 /// A time interval `[lo, hi]` or `[lo : hi]` of a temporal operator; bounds
-/// are constant expressions (validate() checks 0 <= lo <= hi < inf).
+/// are constant expressions (validate() checks 0 <= lo <= hi). `[lo, inf)`
+/// is unbounded: hi is the number +inf, spanning the word `inf`.
 struct Interval {
   Expr lo;
   Expr hi;
   SourceSpan span;
+  /// `[lo, inf)`.
+  bool unbounded() const { return hi.kind == Expr::Kind::number && hi.number == std::numeric_limits<double>::infinity(); }
 };
 
 /// A timed STL formula as written (not yet in negation normal form).

@@ -9,6 +9,7 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <limits>
 #include <charconv>
 #include <optional>
 #include <utility>
@@ -131,7 +132,14 @@ ast::Interval Converter::interval(const Node& n) {
   ast::Interval iv;
   iv.span = span_of(n);
   iv.lo = expr(*n.children.at(0), "as an interval bound");
-  iv.hi = expr(*n.children.at(1), "as an interval bound");
+  const Node& hi = *n.children.at(1);
+  if (hi.is_type<r::inf_bound>()) {  // [a, inf): +inf, positioned at `inf`
+    iv.hi.kind = ast::Expr::Kind::number;
+    iv.hi.number = std::numeric_limits<double>::infinity();
+    iv.hi.span = span_of(hi);
+  } else {
+    iv.hi = expr(hi, "as an interval bound");
+  }
   return iv;
 }
 

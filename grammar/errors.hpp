@@ -25,8 +25,7 @@ HJC_ERROR(err_since, "past-time operator 'since' is not supported: hjc compiles 
 HJC_ERROR(err_next, "'next' (X) is not supported: it has no meaning in continuous time; use F[a,b] or G[a,b]");
 HJC_ERROR(err_prev, "past-time operator 'prev' is not supported: hjc compiles future-time bounded STL");
 HJC_ERROR(err_rise_fall, "edge operators 'rise' and 'fall' are not supported: they are not robust in continuous time");
-HJC_ERROR(err_unbounded, "unbounded intervals are not supported: hjc compiles bounded-time STL; give a finite upper bound [a, b]");
-HJC_ERROR(err_half_open, "temporal intervals are closed: expected ']' (write [a, b]; half-open intervals are not supported)");
+HJC_ERROR(err_half_open, "temporal intervals are closed: expected ']' (write [a, b]; only an unbounded one is written half-open, [a, inf))");
 HJC_ERROR(err_equality, "equality is not a robust predicate: compare with <, <=, > or >= (e.g. 'abs(x - 1) < 0.1' instead of 'x == 1')");
 HJC_ERROR(err_iff, "'<->' (equivalence) is not supported: write (a -> b) & (b -> a)");
 HJC_ERROR(err_chained_comparison, "chained comparisons are not supported: write (a < x) & (x < b)");
@@ -52,7 +51,8 @@ HJC_ERROR(expect_primary, "expected a number, a name or a parenthesised expressi
 HJC_ERROR(expect_signed_power, "expected an operand after '*' or '/'");
 HJC_ERROR(expect_multiplicative, "expected an operand after '+' or '-'");
 HJC_ERROR(expect_interval_close, "expected ']' closing the interval");
-HJC_ERROR(expect_interval, "expected a time interval '[a, b]' after the temporal operator (hjc compiles bounded-time STL)");
+HJC_ERROR(expect_unbounded_close, "expected ')' closing the unbounded interval [a, inf)");
+HJC_ERROR(expect_interval, "expected a time interval '[a, b]' or '[a, inf)' after the temporal operator");
 HJC_ERROR(expect_operand, "expected a formula after the prefix operator");
 HJC_ERROR(expect_unary_formula, "expected a formula after the binary temporal operator");
 HJC_ERROR(expect_until_chain, "expected a formula after '&'");

@@ -133,6 +133,9 @@ HJC_MESSAGE(threads_must_positive_integer, "threads must be a positive integer, 
 HJC_MESSAGE(dissipation_global_local_not, "dissipation is 'global' or 'local', not '{}'");
 HJC_MESSAGE(store_single_or_double, "store is 'single' (float32 values in the file) or 'double', not '{}'");
 HJC_MESSAGE(precision_single_or_double, "precision is 'single' (V computed in float32) or 'double', not '{}'");
+HJC_MESSAGE(converge_setting_positive,
+            "'{}' takes a number > 0 (the largest change of V over one window for `converge`, seconds of solve "
+            "time for `converge_window` and `converge_max_time`, a value of |V| for `converge_band`), not '{}'");
 HJC_MESSAGE(error_estimate_or_none,
             "error is 'estimate' (solve on a coarser grid too and store each node's error estimate) or 'none', not "
             "'{}'");
@@ -218,6 +221,17 @@ HJC_MESSAGE(handover_clock,
             "over one step (--clock-samples)");
 HJC_MESSAGE(planned_under_approximation_max,
             "`{}` is planned as the under-approximation max of its disjuncts' values (--bound under): {}");
+HJC_MESSAGE(unbounded_needs_time_invariance,
+            "{} on t here, but an unbounded window [a, inf) needs a time-invariant problem: its value is the limit "
+            "of V as the time left grows, which is solved to convergence, and that limit is a function of x alone "
+            "only when nothing depends on t");
+HJC_MESSAGE(unbounded_window_here, "the unbounded window of `{}`");
+HJC_MESSAGE(unbounded_stage_not_converging,
+            "its plan has a stage {} on [{:g}, {:g}] that {}, so it cannot be solved to convergence");
+HJC_MESSAGE(unbounded_stage_reads_t, "reads t (`{}`)");
+HJC_MESSAGE(unbounded_stage_cut,
+            "cuts the unbounded part of the window (past t = {:g}, where the finite windows end): its value would "
+            "be that of a truncated window, not the limit");
 HJC_MESSAGE(dynamics_jump_t, "the dynamics jump in t (at {})");
 HJC_MESSAGE(internal_error_plan_violates, "internal error: the plan of '{}' violates its invariants: {}");
 HJC_MESSAGE(no_spec_named_file, "no spec named '{}' (the file has: {})");

@@ -143,6 +143,8 @@ int level(const Formula& f) {
 }
 
 std::string interval_text(const Interval& iv) {
+  if (iv.unbounded())
+    return fmt::format("[{}, inf)", wrap(iv.lo, level(iv.lo) < kAdd));
   return fmt::format("[{}, {}]", wrap(iv.lo, level(iv.lo) < kAdd), wrap(iv.hi, level(iv.hi) < kAdd));
 }
 

@@ -34,7 +34,6 @@ struct err_since : failure {};
 struct err_next : failure {};
 struct err_prev : failure {};
 struct err_rise_fall : failure {};
-struct err_unbounded : failure {};
 struct err_half_open : failure {};
 struct err_equality : failure {};
 struct err_iff : failure {};
@@ -197,8 +196,12 @@ struct comparison : seq< additive,
                                             opt< ws, at< cmp_op >, raise< err_chained_comparison > > > > > > {};
 
 struct expect_interval_close : sor< one< ']' >, seq< at< one< ')' > >, raise< err_half_open > > > {};
-struct interval_hi : sor< seq< at< kw_inf >, raise< err_unbounded > >, expect_expr > {};
-struct interval : seq< one< '[' >, ws, expect_expr, ws, expect_bound_sep, ws, interval_hi, ws, expect_interval_close > {};
+// `[a, inf)` (or `[a, inf]`): an unbounded window, solved to convergence.
+struct inf_bound : kw_inf {};
+struct unbounded_close : sor< one< ')' >, one< ']' > > {};
+struct expect_unbounded_close : unbounded_close {};
+struct interval_end : sor< seq< inf_bound, ws, expect_unbounded_close >, seq< expect_expr, ws, expect_interval_close > > {};
+struct interval : seq< one< '[' >, ws, expect_expr, ws, expect_bound_sep, ws, interval_end > {};
 struct expect_interval : interval {};
 
 struct not_op : sor< seq< one< '!' >, not_at< one< '=' > > >, kw_not > {};

@@ -95,7 +95,8 @@ class GroupSolver {
   bool converged(double t);
   /// Stage::converge: the solve reached t0 without converging.
   [[noreturn]] void not_converged(double t) const;
-  double window_residual_ = 0.0;   // the largest change over the last window, all stages
+  double window_residual_ = 0.0;   // the largest change over the last window, all stages (the band's nodes)
+  double window_largest_ = 0.0;    // ... at every node
   std::size_t window_at_ = 0;      // ... at this node (this rank's grid)
   GroupResult results(std::size_t steps, std::uint64_t need);
   void prepare_local_bounds(StageState& s);

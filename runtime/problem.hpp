@@ -156,6 +156,8 @@ struct Stage {
   struct Convergence {
     double tolerance = 1e-4;
     double window = 1.0;
+    /// The tolerance holds at the nodes where |V| <= band (inf: every node).
+    double band = kInf;
   };
   std::optional<Convergence> converge{};
 };

@@ -563,6 +563,7 @@ GroupResult GroupSolver<T>::solve() {
       StageResult::Convergence c;
       c.time = t1 - t;
       c.residual = window_residual_;
+      c.largest_change = window_largest_;
       c.zero_set_time = states_[k].zero_set_time;
       c.residual_field = std::move(states_[k].checkpoint);  // converged(): |change| over the last window
       res.stages[k].convergence = std::move(c);
@@ -573,26 +574,28 @@ GroupResult GroupSolver<T>::solve() {
 
 template <class T>
 bool GroupSolver<T>::converged(double t) {
-  const double t1 = group_[0].t1, tol = group_[0].converge->tolerance;
+  const double t1 = group_[0].t1, tol = group_[0].converge->tolerance, band = group_[0].converge->band;
   bool all = true;
   window_residual_ = 0.0;
+  window_largest_ = 0.0;
   for (auto& s : states_) {
     std::vector<WindowChange> part(slabs_.size());
     const std::size_t layer = grid_.size() / layers_;
     for_slabs([&](const Slab& sl, std::size_t) {
       part[static_cast<std::size_t>(&sl - slabs_.data())] =
-          window_change(s.v.data(), s.checkpoint.data(), sl.begin * layer, sl.end * layer);
+          window_change(s.v.data(), s.checkpoint.data(), sl.begin * layer, sl.end * layer, band);
     });
     WindowChange c;
     for (const WindowChange& p : part) c = merge(c, p);
     // a rank's halos hold its neighbours' values: the maximum over all is the owned nodes'
-    double figures[2] = {c.largest, c.sign_changes > 0 ? 1.0 : 0.0};
-    if (domain_) domain_->comm->max(std::span<double>(figures, 2));
+    double figures[3] = {c.banded, c.sign_changes > 0 ? 1.0 : 0.0, c.largest};
+    if (domain_) domain_->comm->max(std::span<double>(figures, 3));
     if (figures[1] != 0.0) s.zero_set_time = t1 - t;
     if (figures[0] > window_residual_) {
       window_residual_ = figures[0];
-      window_at_ = c.at;
+      window_at_ = c.banded_at;
     }
+    window_largest_ = std::max(window_largest_, figures[2]);
     all = all && figures[0] <= tol;
   }
   // the checkpoints become V at t, or (converged) the change over the last window
@@ -613,9 +616,10 @@ void GroupSolver<T>::not_converged(double t) const {
     zero = fmt::format("; the zero set of V has not moved since {:g}", settled);
   else
     zero = "; the zero set of V still moves";
-  throw SolveError(0, fmt::format("stage {} ('{}'): V has not converged within {:g} (the longest it may take): over "
-                                  "the last {:g} it still changed by {:.3g}{}, above the tolerance {:g}{}",
-                                  0, st.name, st.t1 - t, c.window, window_residual_,
+  throw SolveError(0, fmt::format("stage 0: V of {} has not converged within {:g} (the longest it may take): over "
+                                  "the last {:g} it still changed by {:.3g}{}{}, above the tolerance {:g}{}",
+                                  st.name, st.t1 - t, c.window, window_residual_,
+                                  std::isfinite(c.band) ? fmt::format(" where |V| <= {:g}", c.band) : "",
                                   domain_ ? "" : fmt::format(" (at node {})", node_name(window_at_)), c.tolerance,
                                   zero));
 }

@@ -48,7 +48,8 @@ struct StageResult {
   /// A stage solved to convergence (Stage::converge): how it went.
   struct Convergence {
     double time = 0.0;       ///< solve time (t1 - t) at which it converged
-    double residual = 0.0;   ///< the largest change of V over the last window
+    double residual = 0.0;   ///< the largest change of V over the last window (where the criterion looks)
+    double largest_change = 0.0;  ///< ... at every node (the same without a band)
     double zero_set_time = 0.0;  ///< solve time after which no node's sign of V changed (0: none did)
     std::vector<double> residual_field;  ///< |V(t) - V(t + window)| per node at the end
   };

@@ -11,10 +11,10 @@ namespace hjc::model_building {
 Interval ModelBuilder::interval(const ast::Interval& i) {
   Interval r;
   r.lo = constant(i.lo);
-  r.hi = constant(i.hi);
+  r.hi = i.unbounded() ? i.hi.number : constant(i.hi);
   r.span = i.span;
-  if (!(r.lo >= 0 && r.lo <= r.hi && std::isfinite(r.hi)))
-    unreachable("an interval outside 0 <= a <= b < inf");
+  if (!(r.lo >= 0 && std::isfinite(r.lo) && r.lo <= r.hi && (std::isfinite(r.hi) || i.unbounded())))
+    unreachable("an interval outside 0 <= a <= b, a finite, b finite or `inf`");
   return r;
 }
 

@@ -42,7 +42,7 @@ std::optional<double> Validator::spec_horizon() const {
 void Validator::interval(const ast::Interval& iv) {
   Context c = constant_context("as an interval bound");
   auto a = require_constant(iv.lo, c);
-  auto b = require_constant(iv.hi, c);
+  auto b = iv.unbounded() ? std::optional<double>(iv.hi.number) : require_constant(iv.hi, c);
   if (!a || !b) return;
   if (*a < 0) error(iv.lo.span, say<msg::interval_start_negative>(*a));
   else if (*a > *b) error(iv.span, say<msg::empty_interval_needs_b>(*a, *b));

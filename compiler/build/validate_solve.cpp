@@ -67,6 +67,8 @@ void Validator::setting(const ast::Setting& st) {
     error(st.value_span, say<msg::precision_single_or_double>(st.value));
   } else if (st.key == "error" && !error_estimate_named(st.value)) {
     error(st.value_span, say<msg::error_estimate_or_none>(st.value));
+  } else if (st.key.starts_with("converge") && !positive_number_from(st.value)) {
+    error(st.value_span, say<msg::converge_setting_positive>(st.key, st.value));
   }
 }
 

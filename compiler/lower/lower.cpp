@@ -98,19 +98,21 @@ LoweredUnit lower_unit(const Model& model, const Plan& plan, const std::vector<s
     LoweredStage ls;
     ls.id = id;
     ls.t0 = s.t0;
-    ls.t1 = s.t1;
-    auto it = std::find(slices.begin(), slices.end(), std::pair{s.t0, s.t1});
+    ls.t1 = s.converge ? s.t0 + settings.converge.max_time : s.t1;  // how long it may take to converge
+    if (s.converge) ls.converge = settings.converge;
+    auto it = std::find(slices.begin(), slices.end(), std::pair{ls.t0, ls.t1});
     ls.dynamics = static_cast<std::size_t>(it - slices.begin());
     if (it == slices.end()) {
-      slices.emplace_back(s.t0, s.t1);
+      slices.emplace_back(ls.t0, ls.t1);
       u.dynamics.push_back(lower_dynamics(model.system, slices.back()));
     }
-    ls.target = tube(s.target, ids, s.t1);
-    ls.constraint = tube(s.constraint, ids, s.t1);
-    ls.terminal = terminal(s.terminal, s.t1);
+    ls.target = tube(s.target, ids, ls.t1);
+    ls.constraint = tube(s.constraint, ids, ls.t1);
+    ls.terminal = terminal(s.terminal, ls.t1);
     if (ls.terminal.kind == Kind::field && s.terminal->op == Op::stage_value && s.terminal->at)
       ls.terminal_from = s.terminal->index;
-    ls.output_times = snapshot_times(s.t0, s.t1, s.solve_once, settings.output_times, settings.output_every);
+    if (!s.converge)  // a converge stage keeps V at t0 only: the limit, for every t >= t0
+      ls.output_times = snapshot_times(s.t0, s.t1, s.solve_once, settings.output_times, settings.output_every);
     u.stages.push_back(std::move(ls));
   }
   return u;

@@ -31,6 +31,7 @@
 #include "runtime/grid.hpp"
 
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -62,13 +63,27 @@ struct LoweredDynamics {
   std::vector<LoweredSource> D;   // state-major: D[i * nd + k]
 };
 
+/// How the stages of unbounded windows (PlanStage::converge) are solved:
+/// backward until V changes by at most `tolerance` at every node over one
+/// `window` of solve time (runtime/convergence.hpp), for at most `max_time`
+/// (then the solve stops with the time and the residual). docs/convergence.md.
+struct ConvergeSettings {
+  double tolerance = 1e-4;
+  double window = 1.0;
+  double max_time = 100.0;
+  /// The tolerance holds where |V| <= band, the zero set's neighbourhood
+  /// (inf: at every node, the default).
+  double band = std::numeric_limits<double>::infinity();
+};
+
 struct LoweredStage {
   std::size_t id = 0;  // the plan's stage
   double t0 = 0, t1 = 0;
   std::size_t dynamics = 0;  // index in LoweredUnit::dynamics
   LoweredSource target, constraint, terminal;
   std::optional<std::size_t> terminal_from;  // see the invariants above
-  std::vector<double> output_times;          // snapshot_times() of the stage
+  std::vector<double> output_times;          // snapshot_times() of the stage (none but t0 for a converge stage)
+  std::optional<ConvergeSettings> converge;  // solved to convergence (PlanStage::converge)
 };
 
 struct LoweredUnit {
@@ -89,6 +104,7 @@ struct LowerSettings {
   std::optional<std::vector<rt::Axis>> axes;  // the grid (default: the model's)
   std::vector<double> output_times;           // absolute; every stage whose slice holds one keeps a snapshot
   std::optional<double> output_every;         // every stage keeps the multiples of it in its slice, t0 and t1
+  ConvergeSettings converge{};                // a converge stage is lowered to [t0, t0 + max_time]
 };
 
 /// The snapshot times of a stage on [t0, t1] (ascending, no duplicates):

@@ -159,6 +159,7 @@ rt::Stage materialize(const LoweredStage& s, std::shared_ptr<const rt::Dynamics>
     st.terminal_bounds = down.step_bounds;
   }
   st.output_times = s.output_times;
+  if (s.converge) st.converge = rt::Stage::Convergence{s.converge->tolerance, s.converge->window, s.converge->band};
   return st;
 }
 
@@ -171,7 +172,7 @@ std::vector<double> answer_field(const Plan& plan, const rt::Grid& grid, const S
 PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOptions& options,
                         std::optional<std::vector<rt::Axis>> axes) {
   auto t_start = std::chrono::steady_clock::now();
-  const LoweredPlan lowered = lower(model, plan, {std::move(axes), options.output_times, options.output_every});
+  const LoweredPlan lowered = lower(model, plan, {std::move(axes), options.output_times, options.output_every, options.converge});
   PlanSolution sol;
   // a distributed solve runs on this rank's part of the grid (halos included)
   sol.grid = options.solver.domain ? options.solver.domain->part : rt::Grid(lowered.axes);

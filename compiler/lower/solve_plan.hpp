@@ -46,6 +46,8 @@ struct DriverOptions {
   std::vector<double> output_times;
   /// ... and with a step, the multiples of it in each stage's slice and its t0 and t1 (lower.hpp: snapshot_times).
   std::optional<double> output_every;
+  /// How the stages of unbounded windows converge.
+  ConvergeSettings converge{};
   /// After every time step: (plan stage id, t, steps of its unit so far).
   std::function<void(std::size_t stage, double t, std::size_t steps)> progress;
   /// After each unit: its stage ids and the runtime's result.

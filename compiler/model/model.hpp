@@ -176,9 +176,14 @@ double evaluate(const Expr& e, const std::vector<double>& x, double t, const std
 // ---------------------------------------------------------------------------
 // Formulas (negation normal form)
 
+/// [lo, hi], or [lo, inf) when hi is +inf (unbounded(): solved to convergence).
 struct Interval {
   double lo = 0, hi = 0;
   SourceSpan span;
+  /// hi is the planner's far end standing for inf (plan/unbounded.hpp):
+  /// printed as [lo, inf).
+  bool far_end = false;
+  bool unbounded() const { return hi == std::numeric_limits<double>::infinity(); }
   friend bool operator==(const Interval& a, const Interval& b) { return a.lo == b.lo && a.hi == b.hi; }
 };
 

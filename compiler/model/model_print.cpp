@@ -124,7 +124,9 @@ std::string fwrap(const Formula& f, int p, bool expand) {
   return fprec(f) < p ? "(" + s + ")" : s;
 }
 
-std::string interval(const Interval& i) { return fmt::format("[{},{}]", num(i.lo), num(i.hi)); }
+std::string interval(const Interval& i) {
+  return i.unbounded() || i.far_end ? fmt::format("[{},inf)", num(i.lo)) : fmt::format("[{},{}]", num(i.lo), num(i.hi));
+}
 
 std::string fprint(const Formula& f, bool expand) {
   const auto& a = f->args;

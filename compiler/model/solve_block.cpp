@@ -51,9 +51,17 @@ std::optional<bool> error_estimate_named(std::string_view name) {
   return std::nullopt;
 }
 
+std::optional<double> positive_number_from(std::string_view text) {
+  double v = 0;
+  auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || end != text.data() + text.size() || !(v > 0) || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
 const std::vector<std::string_view>& solve_setting_keys() {
-  static const std::vector<std::string_view> keys = {"threads", "dissipation", "rk",   "scheme",
-                                                     "store",   "precision",   "error"};
+  static const std::vector<std::string_view> keys = {"threads", "dissipation", "rk",       "scheme",
+                                                     "store",   "precision",   "error",    "converge",
+                                                     "converge_window", "converge_max_time", "converge_band"};
   return keys;
 }
 
@@ -73,6 +81,10 @@ void apply_setting(SolveBlock& b, const ast::Setting& s) {
   if (s.key == "store") b.single_precision = known(store_single_named(s.value), "store precision", s.value);
   if (s.key == "precision") b.precision = known(precision_named(s.value), "precision", s.value);
   if (s.key == "error") b.error_estimate = known(error_estimate_named(s.value), "error setting", s.value);
+  if (s.key == "converge") b.converge_tolerance = known(positive_number_from(s.value), "tolerance", s.value);
+  if (s.key == "converge_window") b.converge_window = known(positive_number_from(s.value), "window", s.value);
+  if (s.key == "converge_max_time") b.converge_max_time = known(positive_number_from(s.value), "time", s.value);
+  if (s.key == "converge_band") b.converge_band = known(positive_number_from(s.value), "band", s.value);
   // other keys: validate() refused them
 }
 

@@ -35,6 +35,8 @@ std::optional<bool> store_single_named(std::string_view name);
 std::optional<rt::Precision> precision_named(std::string_view name);
 /// `error estimate` -> true (solve on a coarser grid too and store e beside V), `error none` -> false.
 std::optional<bool> error_estimate_named(std::string_view name);
+/// A finite number > 0 (`converge 1e-4`, `converge_window 0.5`).
+std::optional<double> positive_number_from(std::string_view text);
 /// The free-form settings a block may hold (`threads 4`): the known keys.
 const std::vector<std::string_view>& solve_setting_keys();
 
@@ -58,6 +60,10 @@ struct SolveBlock {
   std::optional<bool> single_precision;                 // `store single` / `store double`
   std::optional<rt::Precision> precision;               // `precision single` / `precision double`
   std::optional<bool> error_estimate;                   // `error estimate` / `error none`
+  std::optional<double> converge_tolerance;             // `converge 1e-4`
+  std::optional<double> converge_window;                // `converge_window 1`
+  std::optional<double> converge_max_time;              // `converge_max_time 100`
+  std::optional<double> converge_band;                  // `converge_band 1`
   SourceSpan span;
 };
 

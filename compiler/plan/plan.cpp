@@ -12,6 +12,12 @@ namespace {
 
 std::string num(double v) { return fmt::format("{}", v); }
 
+/// "[t0, t1]", or "[t0, inf) (solved to convergence)" for the part of an unbounded window.
+std::string slice_text(const PlanStage& s) {
+  return s.converge ? fmt::format("[{}, inf) (solved to convergence)", num(s.t0))
+                    : fmt::format("[{}, {}]", num(s.t0), num(s.t1));
+}
+
 std::string on_reach(const Plan& p, const PlanStage& s) {
   if (s.target.is_constant(-kInfinity)) return "no target on this slice";
   if (s.handover.empty()) return "success";
@@ -57,6 +63,9 @@ std::string to_text(const Plan& p) {
   if (p.bound) out += "  UNDER-APPROXIMATION (--bound under): V here <= the value of the spec\n";
   for (auto& n : p.notes) out += fmt::format("  note: {}\n", n);
   if (!p.jump_times.empty()) out += fmt::format("  split at the jumps in t: {}\n", fmt::join(p.jump_times, ", "));
+  if (p.unbounded_end)
+    out += "  unbounded windows: a stage on [t0, inf) is solved backward until V converges; a time-invariant "
+           "problem's value there is that limit\n";
   for (const MemoryInfo& mi : p.memories) {
     out += fmt::format("  memory of {} reach tasks in `{}` ({} value functions V_m, m = the set of tasks achieved):\n",
                        mi.tasks.size(), mi.formula, 1u << mi.tasks.size());
@@ -75,7 +84,7 @@ std::string to_text(const Plan& p) {
                        p.stages.size() == 1 ? "" : "s");
   }
   for (auto& s : p.stages) {
-    out += fmt::format("  stage {}  t in [{}, {}]{}{}{}\n", s.id + 1, num(s.t0), num(s.t1),
+    out += fmt::format("  stage {}  t in {}{}{}{}\n", s.id + 1, slice_text(s),
                        s.solve_once ? "  (relative time, solved once)" : "",
                        s.group ? fmt::format("  lockstep group {}", *s.group + 1) : "", s.bound ? "  BOUND" : "");
     out += memory_line(p, s);
@@ -111,8 +120,8 @@ std::string to_dot(const Plan& p) {
     return o;
   };
   for (auto& s : p.stages)
-    out += fmt::format("  s{} [label=\"stage {}  [{}, {}]{}{}\\nr = {}\\nq = {}\\nl = {}\\n{}\\n{}\"{}];\n", s.id + 1,
-                       s.id + 1, num(s.t0), num(s.t1), s.bound ? "  BOUND" : "",
+    out += fmt::format("  s{} [label=\"stage {}  {}{}{}\\nr = {}\\nq = {}\\nl = {}\\n{}\\n{}\"{}];\n", s.id + 1,
+                       s.id + 1, slice_text(s), s.bound ? "  BOUND" : "",
                        s.memory_of ? esc("  m = " + memory_label(p.memories[*s.memory_of], s.memory)) : std::string(),
                        esc(to_string(s.target)), esc(to_string(s.constraint)), esc(to_string(s.terminal)),
                        esc(s.rule), esc(exactness_label(s)),
@@ -184,6 +193,7 @@ nlohmann::json to_json(const Plan& p) {
         {"on_reach", json{{"kind", s.handover.empty() ? "success" : "handover"}, {"stages", hand}}},
         {"bound", s.bound},
         {"solve_once", s.solve_once},
+        {"converge", s.converge},
         {"memory", memory_json(s)},
     });
   }

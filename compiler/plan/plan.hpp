@@ -57,6 +57,10 @@ struct PlanStage {
   std::vector<std::size_t> handover;
   bool bound = false;       // part of a sound under-approximation (`--bound under`)
   bool solve_once = false;  // nested target of a time-invariant problem (relative times)
+  /// Part of an unbounded window [a, inf) (unbounded.hpp): t1 stands for
+  /// inf, and the stage is solved backward until V converges; its value at
+  /// t0 is that limit.
+  bool converge = false;
   /// Memory construction (docs/memory.md): the stage is V_m of Plan::memories[*memory_of],
   /// m = `memory` (bit i: task i achieved); the G parts' W is V_m of a finished m.
   std::optional<std::size_t> memory_of;
@@ -86,6 +90,9 @@ struct Plan {
   Expr answer;                            // V_spec(x, 0)
   std::optional<std::size_t> answer_stage;  // the stage whose V(., 0) answers (none: a state formula)
   std::vector<double> jump_times;         // where stages were split (Algorithm 1)
+  /// The far end that stands for inf in the stages marked `converge` (a
+  /// formula with an unbounded window); every other stage ends before it.
+  std::optional<double> unbounded_end;
   bool bound = false;                     // the answer is an under-approximation
   /// Hand-over times sampled per window of a nested target beside a running
   /// G (PlanOptions::clock_samples); 0: the plan has no hand-over clock.

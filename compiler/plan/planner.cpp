@@ -9,6 +9,7 @@
 #include "compiler/plan/lemma2.hpp"
 #include "compiler/plan/plan_builder.hpp"
 #include "compiler/plan/simplify.hpp"
+#include "compiler/plan/unbounded.hpp"
 
 #include <fmt/format.h>
 
@@ -123,6 +124,14 @@ class Planner {
     p.spec = name;
     p.formula = to_string(f);
     p.span = span;
+    // [a, inf): planned with inf at a far end past every finite breakpoint,
+    // the stages ending there solved to convergence (unbounded.hpp)
+    const Formula unbounded = first_unbounded(f);
+    const double finite = unbounded ? finite_horizon(f) : 0.0, far_end = finite + 1.0;
+    if (unbounded) {
+      require_time_invariant(m_, f);
+      f = truncate_unbounded(f, far_end);
+    }
     std::set<double> js(m_.system.jump_times.begin(), m_.system.jump_times.end());
     collect_pred_jumps(f, js);
     b_.jumps.assign(js.begin(), js.end());
@@ -138,6 +147,8 @@ class Planner {
       p.answer_stage = d.stages.back();
     p.jump_times.assign(b_.used_jumps.begin(), b_.used_jumps.end());  // a set: sorted, unique
     for (auto& pr : m_.preds) p.predicates.emplace_back(pr.name, to_string(pr.body));
+    if (unbounded)
+      if (auto why = mark_converging(p, finite, far_end, unbounded)) fail(*why);
     return std::move(p);
   }
 

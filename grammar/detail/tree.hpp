@@ -49,7 +49,7 @@ using selector = pt::selector<Rule, pt::store_content::on<
     r::mul_op, r::multiplicative, r::expect_multiplicative, r::add_op, r::additive, r::expect_expr,
     r::expect_set, r::output_time, r::expect_output_time, r::output_step, r::expect_output_step,
     r::cmp_op, r::comparison, r::expect_operand,
-    r::interval, r::expect_interval, r::not_op, r::eventually_op, r::always_op, r::temporal_prefix,
+    r::interval, r::expect_interval, r::inf_bound, r::not_op, r::eventually_op, r::always_op, r::temporal_prefix,
     r::unary_formula, r::expect_unary_formula, r::until_op, r::release_op, r::binary_temporal,
     r::until_chain, r::expect_until_chain, r::and_op, r::and_chain, r::expect_and_chain,
     r::or_op, r::or_chain, r::expect_or_chain, r::implies_op, r::implies_chain, r::formula,

@@ -801,14 +801,16 @@ The samples run without the GIL on their own threads; Ctrl-C raises KeyboardInte
         R"(The STL robustness of spec `spec` on a sampled trace, as `hjc monitor` computes it
 (behaviour/monitor.hpp, docs/monitor.md): > 0 the trace meets the spec with that margin, < 0 it
 misses it. Dense time: the state is linear between samples, every window taken exactly. Needs no
-plan, so specs the planner refuses work too.
+plan, so specs the planner refuses work too. An unbounded window [a, inf) runs to the trace's end,
+its last sample held past it (finite-trace robustness, docs/monitor.md).
   model: a Model, SpecFile, path or spec text (as hjc.check takes), or a Solution (its spec)
   trace: a dict of 1-D arrays {'t': ..., 'px': ..., ...} (a column per state the predicates use),
     a pair (t, X) with X (n, d) in the system's state order, a CSV path, or an hjc.Simulation
   spec: the spec's name (default: the file's only one; a Solution's own)
   time (`--time`): the time the robustness is taken at (0)
 Raises hjc.TraceError (a missing column, times that do not increase, a trace that does not cover
-the spec's horizon), ValueError (an unknown spec), hjc.DiagnosticError (the spec text).)");
+the spec's horizon: its bounded windows outside unbounded ones), ValueError (an unknown spec),
+hjc.DiagnosticError (the spec text).)");
 }
 
 }  // namespace hjc::py

@@ -88,3 +88,36 @@ def test_monitor_errors(line):
     with pytest.raises(TypeError, match="trace must be"):
         hjc.monitor(spec, 3.0, "reach")
     assert issubclass(hjc.TraceError, ValueError)
+
+
+UNBOUNDED = """
+system line {
+  state { x in [-4, 4] nodes 81 }
+  control u in [-1, 1]
+  dynamics { x' = u }
+}
+spec ever = F[0, inf) x
+spec safe = G[1, inf] x > -2
+spec late = F[6, inf) x
+spec mixed = G[0,5] F[0, inf) x
+"""
+
+
+def test_monitor_unbounded(scratch, hjc_exe):
+    """An unbounded window runs to the trace's end (docs/monitor.md), the last
+    sample held past it; no plan is needed. x = 0, 2, -1, 1, 0 at t = 0..4."""
+    spec = scratch / "inf.stl"
+    spec.write_text(UNBOUNDED)
+    t = np.array([0.0, 1.0, 2.0, 3.0, 4.0])
+    x = np.array([0.0, 2.0, -1.0, 1.0, 0.0])
+    csv = scratch / "run.csv"
+    csv.write_text("t,x\n" + "".join(f"{a!r},{b!r}\n" for a, b in zip(t, x)))
+    assert hjc.monitor(spec, {"t": t, "x": x}, "ever") == 2.0               # max x on [0, 4]
+    assert hjc.monitor(spec, {"t": t, "x": x}, "ever", time=2.5) == 1.0     # max x on [2.5, 4]: x(3)
+    assert hjc.monitor(spec, (t, x), "safe") == 1.0                         # min x on [1, 4] is -1, plus 2
+    assert hjc.monitor(spec, csv, "late") == 0.0                            # [6, inf) after the end: x(4) held
+    for name in ["ever", "safe", "late"]:
+        cli = cli_monitor(hjc_exe, spec, csv, "--spec", name)
+        assert cli["robustness"] == hjc.monitor(spec, csv, name) and cli["finite_trace"] is True
+    with pytest.raises(hjc.TraceError, match="unbounded operators read the trace to its end"):
+        hjc.monitor(spec, csv, "mixed")                                     # G[0,5] needs the trace until 5

@@ -41,6 +41,11 @@ const ValueSnapshot* ValueFile::snapshot_at(double t) const {
         best_t0 = st.t0;
       }
   }
+  // a stage of an unbounded window holds its limit at every t >= t0
+  if (!best)
+    for (const auto& st : stages)
+      if (st.answer_chain && st.converged && t > st.t0 && !st.snapshots.empty() && !st.snapshots[0].values.empty())
+        return &st.snapshots[0];
   return best;
 }
 

@@ -34,7 +34,11 @@
 //                          answer_chain (int 0/1: its values are the answer's V(., t)
 //                          on [t0, t1]), description, and for a stage of a memory
 //                          construction (docs/memory.md) memory: the set of tasks
-//                          achieved, "{a, b}" ("{}" for none)
+//                          achieved, "{a, b}" ("{}" for none); for a stage of
+//                          an unbounded window (t1 = inf, its one snapshot V at
+//                          every t >= t0) converge_tolerance, converge_window,
+//                          converged_after, residual, zero_set_settled_after
+//                          (docs/convergence.md)
 //   /stages/<i>/times      double[m_i] snapshot times (ascending; t0 included)
 //   /stages/<i>/values     float64 or float32 [m_i, n_0, ..., n_{d-1}]
 //
@@ -118,6 +122,19 @@ struct ErrorEstimateInfo {
   double order = 1.0;  // p of e ~ h^p: refining every axis by (e / |V|)^(1/p) settles the sign
 };
 
+/// How a stage of an unbounded window [t0, inf) converged (its t1 is +inf,
+/// and its one snapshot, at t0, is V at every t >= t0: the problem is
+/// time-invariant). Attributes of /stages/<i>.
+struct StageConvergence {
+  double tolerance = 0;      // converge_tolerance: the largest change of V over one window allowed
+  double window = 0;         // converge_window: solve time between the values compared
+  double time = 0;           // converged_after: solve time (t1 - t) at which V had converged
+  double residual = 0;       // residual: the largest change of V over the last window
+  double zero_set_time = 0;  // zero_set_settled_after: solve time after which no node's sign of V changed
+  double band = kInf;        // converge_band (absent: inf): the tolerance held where |V| <= band
+  double largest_change = 0; // largest_change: the largest change over the last window at any node
+};
+
 /// One plan stage's stored values.
 struct ValueStage {
   std::string name;
@@ -128,6 +145,7 @@ struct ValueStage {
   bool answer_chain = false;  // its V(., t) is the answer's on [t0, t1]
   std::vector<ValueSnapshot> snapshots;  // ascending time; the first at t0
   std::string memory;  // memory construction: the achieved set, "{a, b}"; "" for other stages
+  std::optional<StageConvergence> converged;  // solved to convergence (t1 = +inf)
 };
 
 /// Everything a value-function file holds.
@@ -218,6 +236,9 @@ class ValueFileStream {
   /// `error` set: every one is written before commit()).
   void write_snapshot_errors(std::size_t stage, double time, const double* errors);
   void write_answer_errors(const double* errors);
+  /// A stage of an unbounded window: how it converged (its attributes;
+  /// one-process files only).
+  void write_convergence(std::size_t stage, const StageConvergence& c);
   /// Whether that snapshot was written already.
   bool written(std::size_t stage, double time) const;
   /// Closes the file and renames it into place. Every array must have been

@@ -52,8 +52,12 @@ struct ValueFileStream::Impl {
                      const std::vector<const double*>& arrays) = 0;
   virtual void write_errors(std::size_t stage, const std::vector<std::size_t>& rows,
                             const std::vector<const double*>& arrays);
+  virtual void write_convergence(std::size_t stage, const StageConvergence& c);
   virtual void commit(const std::function<bool()>& stop_requested) = 0;
 };
+
+/// A stage group's convergence attributes (StageConvergence).
+void write_convergence_attrs(const h5::Context& cx, hid_t stage_group, const StageConvergence& c);
 
 inline constexpr std::size_t kAnswerDataset = static_cast<std::size_t>(-1);
 

@@ -167,10 +167,22 @@ void read_stages(const Context& cx, hid_t f, std::size_t n, bool with_stages, Va
     st.bound = read_attr_double(cx, g, "bound") != 0.0;
     st.answer_chain = read_attr_double(cx, g, "answer_chain") != 0.0;
     st.memory = read_attr_string(cx, g, "memory");
-    if (!std::isfinite(st.t0) || !std::isfinite(st.t1) || st.t1 < st.t0)
+    if (const double after = read_attr_double(cx, g, "converged_after", std::nan("")); !std::isnan(after)) {
+      StageConvergence c;
+      c.tolerance = read_attr_double(cx, g, "converge_tolerance");
+      c.window = read_attr_double(cx, g, "converge_window");
+      c.time = after;
+      c.residual = read_attr_double(cx, g, "residual");
+      c.zero_set_time = read_attr_double(cx, g, "zero_set_settled_after");
+      c.largest_change = read_attr_double(cx, g, "largest_change", c.residual);
+      c.band = read_attr_double(cx, g, "converge_band", kInf);
+      st.converged = c;
+    }
+    // a stage of an unbounded window is [t0, inf)
+    if (!std::isfinite(st.t0) || !(std::isfinite(st.t1) || (st.converged && st.t1 == kInf)) || st.t1 < st.t0)
       cx.fail(fmt::format("stage {} has the slice [{}, {}] (finite, t0 <= t1 expected)", i, st.t0, st.t1));
     auto ts = read_vector<double>(cx, g, "times", H5T_NATIVE_DOUBLE);
-    const double tol = 1e-9 * std::max(1.0, std::abs(st.t1));
+    const double tol = 1e-9 * std::max(1.0, std::abs(std::isfinite(st.t1) ? st.t1 : st.t0));
     for (std::size_t k = 0; k < ts.size(); ++k) {
       if (!std::isfinite(ts[k]) || ts[k] < st.t0 - tol || ts[k] > st.t1 + tol)
         cx.fail(fmt::format("stage {} has a snapshot at t = {}, outside its slice [{}, {}]", i, ts[k], st.t0, st.t1));

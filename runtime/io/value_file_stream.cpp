@@ -81,6 +81,11 @@ void ValueFileStream::write_answer_errors(const double* errors) {
 
 bool ValueFileStream::written(std::size_t stage, double time) const { return written_[stage][row_of(stage, time)]; }
 
+void ValueFileStream::write_convergence(std::size_t stage, const StageConvergence& c) {
+  if (stage >= times_.size()) throw std::logic_error(fmt::format("{}: no stage {}", path_, stage));
+  impl_->write_convergence(stage, c);
+}
+
 void ValueFileStream::commit(const std::function<bool()>& stop_requested) {
   if (committed_) throw std::logic_error(fmt::format("{}: committed twice", path_));
   if (!answer_written_) throw std::logic_error(fmt::format("{}: the answer was not written", path_));

@@ -186,6 +186,20 @@ void write_grid(const Context& cx, hid_t f, const ValueFile& vf) {
 
 }  // namespace
 
+void write_convergence_attrs(const Context& cx, hid_t stage_group, const StageConvergence& c) {
+  write_attr_num(cx, stage_group, "converge_tolerance", c.tolerance);
+  write_attr_num(cx, stage_group, "converge_window", c.window);
+  write_attr_num(cx, stage_group, "converged_after", c.time);
+  write_attr_num(cx, stage_group, "residual", c.residual);
+  write_attr_num(cx, stage_group, "zero_set_settled_after", c.zero_set_time);
+  write_attr_num(cx, stage_group, "largest_change", c.largest_change);
+  if (std::isfinite(c.band)) write_attr_num(cx, stage_group, "converge_band", c.band);
+}
+
+void ValueFileStream::Impl::write_convergence(std::size_t, const StageConvergence&) {
+  throw std::logic_error("a distributed value file holds no stage solved to convergence");
+}
+
 /// The group "stages": each stage's attributes, snapshot times and values (one chunk a snapshot or less).
 void write_stages(const Context& cx, hid_t f, const ValueFile& vf, const ArrayWriter& arrays_out) {
   H5Id stages = make_group(cx, f, "stages");
@@ -200,6 +214,7 @@ void write_stages(const Context& cx, hid_t f, const ValueFile& vf, const ArrayWr
     write_attr_num(cx, g, "bound", st.bound ? 1 : 0);
     write_attr_num(cx, g, "answer_chain", st.answer_chain ? 1 : 0);
     if (!st.memory.empty()) write_attr(cx, g, "memory", st.memory);
+    if (st.converged) write_convergence_attrs(cx, g, *st.converged);
     std::vector<double> ts;
     std::vector<const double*> arrays;
     for (const auto& sn : st.snapshots) {
@@ -450,6 +465,13 @@ class SerialStream final : public ValueFileStream::Impl {
                                     : fmt::format("stages/{}/{}", stage, kStageErrorDataset);
     write_value_rows(cx_, answer ? answer_errors_.get() : stage_errors_[stage].get(), name, grid_, !answer, rows,
                      arrays, /*single=*/true, pool_, budget());
+  }
+
+  void write_convergence(std::size_t stage, const StageConvergence& c) override {
+    QuietHdf5 quiet;
+    const std::string name = fmt::format("stages/{}", stage);
+    H5Id g(cx_.check(H5Gopen2(f_, name.c_str(), H5P_DEFAULT), fmt::format("no group '{}'", name)), H5Gclose);
+    write_convergence_attrs(cx_, g, c);
   }
 
   void commit(const std::function<bool()>& stop_requested) override {

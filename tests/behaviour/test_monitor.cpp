@@ -52,6 +52,10 @@ const char* const B = "t,x,y\n0,1,3\n2,3,-1\n4,-1,1\n";
 const char* const C = "t,x,y\n0,2,-1\n1,1,0\n2,0,2\n3,-1,1\n";
 // Trace E: starts at t = 2, uneven gaps: x 1 (t=2), 3 (2.1), -1 (5), 0 (5.5).
 const char* const E = "t,x\n2,1\n2.1,3\n5,-1\n5.5,0\n";
+// Trace L: x = -1 until t = 3, then rises to 0.5 at t = 4 (x = 0 at 3 + 2/3): true only at the end.
+const char* const L = "t,x\n0,-1\n3,-1\n4,0.5\n";
+// Trace R: RTAMT's dense-time test signal a, as x.
+const char* const R = "t,x\n0,2.5\n0.7,4\n1.3,-1.2\n2.1,1.7\n";
 
 struct Case {
   const char* name;
@@ -159,6 +163,57 @@ const Case cases[] = {
   {"late_F_less", "spec s = F[0,3.5] x < 0", E, 2, 1},                         // -x(5)
   {"late_U_tie", "spec s = (x + 2) U[1,3] x < 0", E, 2, 1},                    // s = 5: min(-x = 1, inf x + 2 = 1)
   {"late_between_samples", "spec s = G[0,0.5] x", E, 3, 3 - 4 * 1.4 / 2.9},    // x falls on [2.1, 5]: x(3.5)
+  // --- unbounded operators: [t + a, inf) cut at the trace's end E, the last sample held past it
+  // F, G on A (E = 4)
+  {"F_inf_whole", "spec s = F[0,inf) x", A, 0, 2},                             // max on [0,4]: x(1)
+  {"F_inf_from_t", "spec s = F[0,inf) x", A, 2.5, 1},                          // max on [2.5,4]: x(3)
+  {"F_inf_later", "spec s = F[2,inf] x", A, 0, 1},                             // max on [2,4]; `]` closes it too
+  {"F_inf_at_end", "spec s = F[0,inf) x", A, 4, 0},                            // the window is the instant 4
+  {"G_inf_dip", "spec s = G[0,inf) x", A, 0, -1},                              // min on [0,4]: x(2)
+  {"G_inf_from_t", "spec s = G[0,inf) x", A, 2.5, 0},                          // x(2.5) = 0 = x(4), 1 between
+  {"G_inf_later", "spec s = G[3,inf) (x + 0.5)", A, 0, 0.5},                   // min on [3,4]: x(4) = 0
+  // F true only late (L: x = -1 until t = 3, then up to 0.5 at 4)
+  {"F_inf_late", "spec s = F[0,inf) x > 0", L, 0, 0.5},                        // x(4): the only positive stretch
+  {"F_inf_late_from_t", "spec s = F[0,inf) x > 0", L, 3.5, 0.5},               // the same x(4)
+  {"G_inf_late", "spec s = G[0,inf) x < 1", L, 0, 0.5},                        // 1 - x(4): the only dip is at the end
+  // a dip between samples: max(x, y) on B is least where x = y, at t = 10/3, between the samples 2 and 4
+  {"G_inf_dip_between_samples", "spec s = G[0,inf) (x | y)", B, 0, 1.0 / 3.0}, // not 1, the least sample value
+  // the trace ends before t + a: the window sees only the last sample, held (E = 4, x(4) = 0.5 in L)
+  {"F_inf_after_end", "spec s = F[6,inf) x", L, 0, 0.5},                       // x(4), not -inf
+  {"G_inf_after_end", "spec s = G[6,inf) x", L, 0, 0.5},                       // x(4), not +inf
+  {"F_inf_after_end_from_t", "spec s = F[1,inf) x", L, 3.5, 0.5},              // 3.5 + 1 > 4
+  {"t_held_after_end", "spec s = F[6,inf) (x - t)", A, 0, -4},                 // x(4) - 4: t held at 4 too
+  {"t_held_G", "spec s = G[0,inf) (5 - t)", A, 0, 1},                          // 5 - 4 at the end; later t is held
+  // nesting: every subformula is constant past E, an unbounded window over it ends at E
+  {"G_inf_F_inf", "spec s = G[0,inf) F[0,inf) x", A, 0, 0},                    // F x from tau falls to x(4) at tau = 4
+  {"F_inf_G_inf", "spec s = F[0,inf) G[0,inf) x", A, 0, 0},                    // every G window holds x(4) = 0
+  {"G_inf_F_inf_late", "spec s = G[0,inf) F[1,inf) x", L, 0, 0.5},             // every F window holds x(4) = 0.5
+  {"G_inf_F_bounded", "spec s = G[0,inf) F[0,2] x", A, 0, 0},                  // tau = 4: F's window [4,6] is x(4) held
+  {"G_inf_F_bounded_from_t", "spec s = G[0,inf) F[0,0.5] x", A, 0.5, -0.4},    // tau = 1.8: x(1.8) = x(2.3) = -0.4
+  {"G_bounded_F_inf", "spec s = G[0,2] F[1,inf) x", A, 0, 1},                  // tau = 2: max on [3,4] = x(3)
+  // until on C (E = 3): sup_s min(y(s), inf_[t,s] x), s in [t + a, 3]
+  {"U_inf_crossing", "spec s = x U[0,inf) y", C, 0, 2.0 / 3.0},                // y = 2(s-1) meets 2 - s at s = 4/3
+  {"U_inf_from_t", "spec s = x U[0,inf) y", C, 1, 2.0 / 3.0},                  // the same s = 4/3
+  {"U_inf_late_window", "spec s = (x + 1) U[2,inf) y", C, 0, 1},               // s = 2: min(y = 2, 3 - 2 = 1)
+  {"U_inf_after_end", "spec s = (x + 3) U[5,inf) y", C, 0, 1},                 // s past 3: min(y(3) = 1, inf x + 3 = 2)
+  {"U_inf_after_end_left", "spec s = x U[5,inf) y", C, 0, -1},                 // min(y(3) = 1, inf on [0,3] of x = -1)
+  {"U_inf_true_right", "spec s = x U[1,inf) true", C, 0, 1},                   // G[0,1] x = x(1)
+  // release on C: inf_s max(psi(s), sup_[t,s] phi), s in [t + a, 3]
+  {"R_inf_crossing", "spec s = (y - 1) R[0,inf) x", C, 0, 1.0 / 3.0},          // 2 - s meets 2s - 3 at s = 5/3
+  {"R_inf_after_end", "spec s = (y - 1) R[5,inf) x", C, 0, 1},                 // max(x(3) = -1, sup y - 1 = 1)
+  {"R_inf_false_left", "spec s = false R[0,inf) x", C, 0, -1},                 // G[0,inf) x = x(3)
+  {"not_U_inf", "spec s = !(x U[0,inf) y)", C, 0, -2.0 / 3.0},                 // -(U_inf_crossing), through R
+  // RTAMT's dense-time offline tests (rtamt tests/python/semantics/test_stl_dense_time_offline_evaluation.py,
+  // test_always / test_eventually / test_until) for its unbounded `always`, `eventually` and `until` on
+  // a = 2.5, 4, -1.2, 1.7 at t = 0, 0.7, 1.3, 2.1 (RTAMT holds samples constant: it agrees with the
+  // interpolated trace at these instants, the extremes being at samples):
+  //   G(a) = [[0, -1.2], [2.1, 1.7]], F(a) = [[0, 4], [1.3, 1.7], [2.1, 1.7]]; a until b = 2 for a = 2, b = 4.
+  {"rtamt_always", "spec s = G[0,inf) x", R, 0, -1.2},
+  {"rtamt_always_last", "spec s = G[0,inf) x", R, 2.1, 1.7},
+  {"rtamt_eventually", "spec s = F[0,inf) x", R, 0, 4},
+  {"rtamt_eventually_later", "spec s = F[0,inf) x", R, 1.3, 1.7},
+  {"rtamt_eventually_last", "spec s = F[0,inf) x", R, 2.1, 1.7},
+  {"rtamt_until", "spec s = x U[0,inf) y", "t,x,y\n0,2,4\n5,2,4\n", 0, 2},
 };
 // clang-format on
 
@@ -200,6 +255,50 @@ TEST(monitor_errors, TraceShorterThanTheHorizonNamesBothTimes) {
   EXPECT_EQ(error_of("spec s = x U[0,2] x", "t,x\n0,1\n3,2\n", 1.5),
             "tr.csv: the trace ends at t = 3 but the spec looks at it until t = 3.5 (its horizon 2 from t = 1.5)");
   EXPECT_EQ(error_of("spec s = F[0,3] x", "t,x\n0,1\n3,2\n"), "");  // exactly long enough
+}
+
+// Unbounded operators read the trace to its end whatever its length; a
+// bounded window outside them must still be covered, one below them need not.
+TEST(monitor_errors, UnboundedOperatorsNeedNoHorizon) {
+  EXPECT_EQ(error_of("spec s = F[0,inf) x", "t,x\n0,1\n"), "");          // one sample: x(0)
+  EXPECT_EQ(error_of("spec s = F[0,inf) G[0,5] x", "t,x\n0,1\n3,2\n"), "");  // below: the last sample held
+  EXPECT_EQ(error_of("spec s = G[0,5] F[0,inf) x", "t,x\n0,1\n3,2\n"),
+            "tr.csv: the trace ends at t = 3 but the spec looks at it until t = 5 (its horizon 5 from t = 0; its "
+            "unbounded operators read the trace to its end)");
+  EXPECT_EQ(error_of("spec s = F[0,inf) x", "t,x\n0,1\n3,2\n", 4),
+            "tr.csv: the trace ends at t = 3 but the spec looks at it until t = 4 (its horizon 0 from t = 4; its "
+            "unbounded operators read the trace to its end)");
+}
+
+TEST(monitor_api, HasUnbounded) {
+  auto m = model_of("spec a = F[0,2] x\nspec b = x & G[0,1] (y U[1,inf) x)\nspec c = x");
+  EXPECT_FALSE(hjc::has_unbounded(m.specs[0].formula));
+  EXPECT_TRUE(hjc::has_unbounded(m.specs[1].formula));
+  EXPECT_FALSE(hjc::has_unbounded(m.specs[2].formula));
+}
+
+// A negative control: [a, inf) is not a bounded window ending at the last
+// sample. As F[0,4] (the trace's span from 0), G F[0,inf) x from t = 0 would
+// ask for the trace until t = 8 and be refused; as "false past the end" the
+// inner F[1,inf) would be -inf near the end and so would G of it.
+TEST(monitor_api, UnboundedIsNotTheLastSamplesHorizon) {
+  const char* const trace = "t,x\n0,-1\n3,-1\n4,0.5\n";
+  EXPECT_NE(error_of("spec s = G[0,4] F[0,4] x", trace), "");
+  EXPECT_DOUBLE_EQ(monitor("spec s = G[0,inf) F[0,inf) x", trace), 0.5);  // F from tau always sees x(4)
+  EXPECT_DOUBLE_EQ(monitor("spec s = G[0,inf) F[1,inf) x", trace), 0.5);  // not -inf
+  EXPECT_DOUBLE_EQ(monitor("spec s = F[0,inf) x", trace, 2), 0.5);        // from t = 2: [2, 4], not [2, 6]
+}
+
+// Past the end every predicate is held, so an unbounded window over a long
+// trace costs no more than the trace (a window per instant would be quadratic).
+TEST(monitor_api, UnboundedOnThousandsOfSamples) {
+  hjc::Trace tr({"t", "x", "y"});
+  for (int i = 0; i <= 20000; ++i) {
+    const double t = i * 0.001;
+    tr.append({t, std::sin(7 * t), std::cos(3 * t)});
+  }
+  auto m = model_of("spec s = G[0,inf) (F[0,inf) x > 0.5 & (y > -2 U[1,inf) x < 0)) | F[1,inf) G[0,0.5] y");
+  EXPECT_TRUE(std::isfinite(hjc::robustness(m, "s", tr)));
 }
 
 TEST(monitor_errors, TraceStartingAfterTheTime) {

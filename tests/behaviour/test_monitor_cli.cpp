@@ -103,6 +103,29 @@ TEST(monitor_cli, WorksForSpecsThePlannerRefuses) {
   EXPECT_NEAR(nlohmann::json::parse(r.out)["robustness"].get<double>(), 0.2 - 0.5, 1e-12) << r.out;
 }
 
+// An unbounded spec: its window runs to the end of the trace (x = 0, 2, -1,
+// 1, 0 at t = 0..4), the text says so in a note, the JSON in finite_trace;
+// monitoring it needs no plan (and no horizon the trace must reach).
+TEST(monitor_cli, UnboundedSpecIsCutAtTheTraceEnd) {
+  auto dir = setup("unbounded");
+  write(dir / "inf.stl", std::string(kSystem) + "spec safe = G[1,inf) x > -2\nspec late = F[6,inf) x < 1\n");
+  auto r = run_hjc("monitor " + q(dir / "inf.stl") + " --spec safe " + q(dir / "tr.csv"), dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.out, "safe on " + (dir / "tr.csv").string() +
+                       " (5 samples, t in [0, 4])\n"
+                       "  robustness at t = 0: 1\n"  // min x on [1, 4] is -1 (t = 2), plus 2
+                       "  note: finite-trace robustness: each unbounded window [t + a, inf) is cut at the trace's "
+                       "end (t = 4), its last sample held past it (docs/monitor.md)\n"
+                       "  satisfied: robustness > 0, the trace meets safe with that margin\n");
+  r = run_hjc("monitor " + q(dir / "inf.stl") + " --spec late --json " + q(dir / "tr.csv"), dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["robustness"].get<double>(), 1.0);  // [6, inf) starts after the end: 1 - x(4), held
+  EXPECT_EQ(j["finite_trace"].get<bool>(), true);
+  r = run_hjc("monitor " + q(dir / "two.stl") + " --spec a --json " + q(dir / "tr.csv"), dir);
+  EXPECT_FALSE(nlohmann::json::parse(r.out).contains("finite_trace")) << r.out;  // bounded: as it was
+}
+
 TEST(monitor_cli, BadInputIsOneLineAndExitOne) {
   auto dir = setup("bad_input");
   const std::string two = q(dir / "two.stl"), one = q(dir / "one.stl"), tr = q(dir / "tr.csv");

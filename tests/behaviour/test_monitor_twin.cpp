@@ -48,18 +48,24 @@ std::vector<double> state_at(const hjc::Trace& tr, double tau) {
   return x;
 }
 
-/// The literal semantics on grid points lo..hi.
+/// The literal semantics on grid points lo..hi. An unbounded window [t + a,
+/// inf) is taken as docs/monitor.md says: past the trace's end E every
+/// predicate keeps its value at E, and the window runs to the first grid
+/// point past E (later ones hold the same values).
 std::vector<double> twin(const Formula& f, long lo, long hi, const hjc::Trace& tr) {
   const auto n = static_cast<std::size_t>(hi - lo + 1);
   std::vector<double> out(n);
-  const long a = grid(f->interval.lo), b = grid(f->interval.hi);
+  const double end = tr.time().back();
+  const long a = grid(f->interval.lo);
+  const long b = f->interval.unbounded() ? std::max(a, static_cast<long>(std::ceil(end / kDt)) + 1 - lo)
+                                         : grid(f->interval.hi);
   switch (f->kind) {
     case FormulaKind::constant:
       std::fill(out.begin(), out.end(), f->value ? kInf : -kInf);
       break;
     case FormulaKind::pred:
       for (long i = lo; i <= hi; ++i) {
-        const double tau = static_cast<double>(i) * kDt;
+        const double tau = std::min(static_cast<double>(i) * kDt, end);  // held past the end
         out[static_cast<std::size_t>(i - lo)] = hjc::evaluate(f->pred, state_at(tr, tau), tau);
       }
       break;
@@ -126,8 +132,11 @@ struct Generator {
   int pick(int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); }
   double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
 
+  bool unbounded = false;  // then about one interval in three is [a, inf)
+
   std::string interval() {
     const int a = pick(5), b = a + pick(4);  // quarters: [0, 1] .. [1, 1.75]
+    if (unbounded && pick(3) == 0) return "[" + std::to_string(a * 0.25) + ", inf)";
     return "[" + std::to_string(a * 0.25) + "," + std::to_string(b * 0.25) + "]";
   }
 
@@ -152,13 +161,13 @@ struct Generator {
     }
   }
 
-  /// Samples at uneven gaps in [0.3, 1] from t = 0 to past 9.5 (horizons reach 7); x and y in [-1, 1].
-  hjc::Trace trace() {
+  /// Samples at uneven gaps in [0.3, 1] from t = 0 to past `until` (9.5: horizons reach 7); x and y in [-1, 1].
+  hjc::Trace trace(double until = 9.5) {
     hjc::Trace tr({"t", "x", "y"});
     double t = 0;
     while (true) {
       tr.append({t, uniform(-1, 1), uniform(-1, 1)});
-      if (t > 9.5) break;
+      if (t > until) break;
       t += uniform(0.3, 1.0);
     }
     return tr;
@@ -201,6 +210,40 @@ TEST(monitor_twin, RandomFormulasOnRandomTraces) {
   }
   EXPECT_EQ(compared, 1200);
   EXPECT_GT(finite, 900);  // the formulas are mostly not constant
+}
+
+// Unbounded windows (about one interval in three [a, inf)) against the twin
+// on traces that end past 7.5: every bounded window outside them is covered
+// (depth 3, from t = 1.25: at most 1.25 + 3 * 1.75), and below them the
+// windows run past the end, into the held values.
+TEST(monitor_twin, UnboundedFormulasOnRandomTraces) {
+  Generator gen(20260314);
+  gen.unbounded = true;
+  const std::string system =
+      "system s { state { x in [-1, 1] nodes 3; y in [-1, 1] nodes 3 } dynamics { x' = 0; y' = 0 } }\n";
+  int compared = 0, finite = 0, unbounded = 0;
+  for (int k = 0; k < 150; ++k) {
+    const std::string text = gen.formula(3);
+    const hjc::Model m = hjc::build_model(hjc::parse_string(system + "spec s = " + text + "\n", "twin.stl").take());
+    const hjc::Trace tr = gen.trace(6.5);
+    const Formula& f = m.specs[0].formula;
+    unbounded += hjc::has_unbounded(f) ? 1 : 0;
+    const double tol = static_cast<double>(temporal_nodes(f)) * lipschitz(tr) * kDt + 1e-9;
+    for (double t0 : {0.0, 1.25}) {
+      const double want = twin(f, grid(t0), grid(t0), tr)[0];
+      const double got = hjc::robustness(f, {"x", "y"}, tr, t0);
+      ++compared;
+      if (std::isinf(want)) {
+        EXPECT_EQ(got, want) << text << " at t = " << t0;
+        continue;
+      }
+      ++finite;
+      EXPECT_NEAR(got, want, tol) << text << " at t = " << t0;
+    }
+  }
+  EXPECT_EQ(compared, 300);
+  EXPECT_GT(unbounded, 50);  // the generator does make them
+  EXPECT_GT(finite, 200);
 }
 
 // The same on one hand-made trace with samples exactly on the grid: every

@@ -26,13 +26,15 @@ void golden_for_file(const std::string& rel, const PlanOptions& options = {}, co
 
 TEST(GoldenPlans, ExampleSpecs) {
   for (const char* f : {"specs/line.stl", "specs/drone.stl", "specs/warehouse.stl", "specs/patient.stl",
-                        "specs/air3d.stl", "specs/patrol.stl", "specs/warehouse_visit.stl"})
+                        "specs/air3d.stl", "specs/patrol.stl", "specs/warehouse_visit.stl",
+                        "specs/air3d_forever.stl"})
     golden_for_file(f);
 }
 
 TEST(GoldenPlans, EveryRule) { golden_for_file("tests/compiler/specs/rules.stl"); }
 TEST(GoldenPlans, Memory) { golden_for_file("tests/compiler/specs/memory.stl"); }
 TEST(GoldenPlans, JumpsInTime) { golden_for_file("tests/compiler/specs/jumps.stl"); }
+TEST(GoldenPlans, Unbounded) { golden_for_file("tests/compiler/specs/unbounded.stl"); }
 TEST(GoldenPlans, BoundUnder) {
   PlanOptions o;
   o.bound_under = true;

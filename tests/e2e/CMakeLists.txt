@@ -18,6 +18,8 @@ hjc_add_gtest(test_e2e_quad6d LABELS e2e SOURCES test_quad6d.cpp LIBS hjc::hjc H
 # a nested target beside an outer G: eval, simulate and certify agree with the sign of V
 hjc_add_gtest(test_e2e_nested_under_g LABELS e2e SOURCES test_nested_under_g_cli.cpp LIBS hjc::hjc)
 hjc_add_gtest(test_e2e_edges LABELS e2e numerics SOURCES test_edges_and_kinks.cpp LIBS hjc::hjc)
+# unbounded windows [a, inf): solved to convergence, against exact 1-D values
+hjc_add_gtest(test_e2e_unbounded LABELS e2e SOURCES test_unbounded.cpp LIBS hjc::hjc)
 # the same file with the full-size Air3D domain comparison (about a minute)
 hjc_add_gtest(test_e2e_edges_slow LABELS e2e numerics slow SOURCES test_edges_and_kinks.cpp LIBS hjc::hjc
               FILTER "GridEdges.Air3DMatchesALargerDomain")

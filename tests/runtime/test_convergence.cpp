@@ -98,7 +98,7 @@ TEST(Convergence, ARisingTargetDoesNotConvergeAndSaysSo) {
   Stage st = converging(L, r, Source::constant(kInf), r, 5);
   st.dynamics = d;
   EXPECT_THAT([&] { solve_stage(L.grid, st); },
-              ThrowsMessage<SolveError>(AllOf(HasSubstr("V has not converged within 5 (the longest it may take)"),
+              ThrowsMessage<SolveError>(AllOf(HasSubstr("has not converged within 5 (the longest it may take)"),
                                               HasSubstr("above the tolerance 0.0001"))));
 }
 
@@ -140,6 +140,25 @@ TEST(Convergence, WindowChangeKernel) {
   const double nan_now[1] = {std::nan("")};
   EXPECT_TRUE(std::isinf(window_change(nan_now, before, 0, 1).largest));
   EXPECT_EQ(merge(window_change(now, before, 0, 1), window_change(now, before, 1, 4)).largest, 1.0);
+  EXPECT_EQ(c.banded, c.largest);  // no band: every node counts
+}
+
+// A band restricts the criterion to the nodes where |V| <= band; the
+// largest change anywhere is still reported, and NaN counts inside.
+TEST(Convergence, WindowChangeKernelWithABand) {
+  const double before[5] = {10.0, 0.1, -0.2, 0.05, 7.0};
+  const double now[5] = {12.0, 0.15, -0.1, 0.05, 7.5};
+  const WindowChange c = window_change(now, before, 0, 5, 1.0);
+  EXPECT_EQ(c.largest, 2.0);  // node 0, |V| = 12: outside the band
+  EXPECT_EQ(c.at, 0u);
+  EXPECT_NEAR(c.banded, 0.1, 1e-15);  // node 2, the largest inside
+  EXPECT_EQ(c.banded_at, 2u);
+  const WindowChange halves = merge(window_change(now, before, 0, 2, 1.0), window_change(now, before, 2, 5, 1.0));
+  EXPECT_EQ(halves.banded, c.banded);
+  EXPECT_EQ(halves.banded_at, 2u);
+  EXPECT_EQ(halves.largest, 2.0);
+  const double nan_now[1] = {std::nan("")};
+  EXPECT_TRUE(std::isinf(window_change(nan_now, before, 0, 1, 1.0).banded));
 }
 
 }  // namespace
