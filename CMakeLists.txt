@@ -25,7 +25,9 @@ set_property(CACHE HJC_PYTHON PROPERTY STRINGS AUTO ON OFF)
 set(HJC_MPI AUTO CACHE STRING "Distributed solves with MPI and parallel HDF5 (AUTO, ON, OFF)")
 set_property(CACHE HJC_MPI PROPERTY STRINGS AUTO ON OFF)
 option(HJC_NATIVE "Tune the numerical kernels for this machine (-march=native)" ON)
-option(HJC_SANITIZE "Build with AddressSanitizer and UBSan (robustness runs)" OFF)
+# AddressSanitizer + UBSan for every target, the tests run under them
+# (cmake/HjcSanitize.cmake; scripts/test-sanitized.sh builds build-asan/).
+option(HJC_SANITIZE "Build with AddressSanitizer and UBSan (the sanitized test suite, robustness runs)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -50,10 +52,7 @@ find_package(nlohmann_json 3 REQUIRED) # plan JSON, `hjc eval --json`
 include(HjcMpi)                        # HJC_WITH_MPI: MPI and parallel HDF5, or serial HDF5
 find_package(ZLIB REQUIRED)           # deflate of the value arrays (libhdf5-dev depends on zlib1g-dev)
 
-if(HJC_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
-endif()
+include(HjcSanitize)                   # HJC_SANITIZE: the flags, and the tests' environment
 
 add_subdirectory(grammar)
 add_subdirectory(runtime)
@@ -74,6 +73,7 @@ target_link_libraries(hjc_hjc INTERFACE hjc::behaviour hjc::compiler hjc::runtim
 # The public headers are C++20 (designated initializers, std::span): a
 # consumer gets at least that standard without setting CMAKE_CXX_STANDARD.
 target_compile_features(hjc_hjc INTERFACE cxx_std_20)
+hjc_sanitize_interface(hjc_hjc)  # a sanitized hjc's static libraries need the runtimes in their programs
 
 # The `hjc` executable, on top of everything above.
 add_subdirectory(cli)

@@ -3,6 +3,8 @@
 add_library(hjc_behaviour
   certify.cpp
   controller.cpp
+  controller_table.cpp
+  controller_table_write.cpp
   monitor.cpp
   pwl_signal.cpp
   simulate.cpp

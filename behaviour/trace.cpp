@@ -1,8 +1,7 @@
 #include "behaviour/trace.hpp"
 
+#include "runtime/io/atomic_file.hpp"
 #include "runtime/io/input_path.hpp"
-#include "runtime/io/output_target.hpp"
-#include "runtime/io/pending_files.hpp"
 
 #include <fmt/format.h>
 
@@ -11,14 +10,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <unordered_set>
 #include <string_view>
 #include <sstream>
-
-#include <sys/stat.h>
-#include <unistd.h>
 
 namespace hjc {
 
@@ -167,30 +162,9 @@ std::string to_csv(const Trace& trace) {
 }
 
 void write_text_file_atomically(const std::string& path, const std::string& text) {
-  namespace fs = std::filesystem;
-  const fs::path target(rt::output_target(path, /*force=*/true));  // never a device or a folder; through a link
-  if (target.filename().empty()) throw std::runtime_error(fmt::format("{}: not a file name", path));
-  fs::path dir = target.parent_path();
-  if (dir.empty()) dir = ".";
-  const fs::path tmp = rt::temporary_name(target);
-  std::FILE* f = std::fopen(tmp.c_str(), "wbx");
-  if (!f) throw std::runtime_error(fmt::format("{}: cannot write in {}: {}", path, dir.string(), std::strerror(errno)));
-  const rt::PendingFile pending(tmp.string());  // a signal removes it (rt::remove_pending_files)
-  bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  int err = ok ? 0 : errno;
-  if (std::fflush(f) != 0 && ok) ok = false, err = errno;
-  if (std::fclose(f) != 0 && ok) ok = false, err = errno;
-  std::error_code ec;
-  if (!ok) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
-  }
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    std::error_code ec2;
-    fs::remove(tmp, ec2);
-    throw std::runtime_error(fmt::format("{}: cannot move the finished file into place: {}", path, ec.message()));
-  }
+  rt::AtomicTextFile out(path);
+  out.append(text);
+  out.commit();
 }
 
 void write_trace_csv(const std::string& path, const Trace& trace) {

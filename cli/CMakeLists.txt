@@ -7,6 +7,7 @@ add_executable(hjc
   cmd_check.cpp
   cmd_compile.cpp
   cmd_eval.cpp
+  cmd_export.cpp
   cmd_monitor.cpp
   cmd_plan.cpp
   cmd_simulate.cpp

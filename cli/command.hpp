@@ -36,6 +36,7 @@ void add_certify_command(CLI::App& app, ExitCode& code);
 void add_check_command(CLI::App& app, ExitCode& code);
 void add_compile_command(CLI::App& app, ExitCode& code);
 void add_eval_command(CLI::App& app, ExitCode& code);
+void add_export_command(CLI::App& app, ExitCode& code);
 void add_monitor_command(CLI::App& app, ExitCode& code);
 void add_plan_command(CLI::App& app, ExitCode& code);
 void add_plot_command(CLI::App& app, ExitCode& code);

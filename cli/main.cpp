@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
   hjc::cli::add_check_command(app, code);
   hjc::cli::add_compile_command(app, code);
   hjc::cli::add_eval_command(app, code);
+  hjc::cli::add_export_command(app, code);
   hjc::cli::add_monitor_command(app, code);
   hjc::cli::add_plan_command(app, code);
 #ifdef HJC_WITH_PLOT

@@ -39,8 +39,8 @@ install(TARGETS hjc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Headers keep their folder: include/hjc/<folder>/<file>.hpp. The internal
 # headers of a pass (its working state: *_internal.hpp, the planner's
-# plan_builder.hpp; runtime/io/h5.hpp, the value files' HDF5 helpers, which
-# include hdf5.h) are not part of the library; the CLI's (cli/) neither.
+# plan_builder.hpp; runtime/io/h5.hpp, the value files' HDF5 helpers, and the
+# headers that include it) are not part of the library; the CLI's (cli/) neither.
 # runtime/mpi/ (it includes mpi.h) only with MPI
 set(hjc_mpi_headers "")
 if(NOT HJC_WITH_MPI)
@@ -54,6 +54,7 @@ foreach(dir grammar compiler runtime behaviour)
     PATTERN "plan_builder.hpp" EXCLUDE
     PATTERN "h5.hpp" EXCLUDE
     PATTERN "value_file_layout.hpp" EXCLUDE
+    PATTERN "reserved_file.hpp" EXCLUDE
     ${hjc_mpi_headers})
 endforeach()
 install(FILES ${PROJECT_SOURCE_DIR}/include/hjc/hjc.hpp

@@ -23,6 +23,10 @@ add_library(hjc_runtime
   io/value_file_stream.cpp
   io/pending_files.cpp
   io/output_target.cpp
+  io/atomic_file.cpp
+  io/file_size_limit.cpp
+  io/reserved_file.cpp
+  io/control_table_file.cpp
   io/value_file_write.cpp
   memory.cpp
   parallel.cpp

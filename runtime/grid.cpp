@@ -12,6 +12,13 @@ double Axis::spacing() const {
   return periodic ? (hi - lo) / n : (hi - lo) / (n - 1.0);
 }
 
+std::vector<double> Axis::points() const {
+  std::vector<double> x(nodes, lo);  // one node (no spacing): at lo
+  if (nodes > 1 || periodic)
+    for (std::size_t i = 0; i < nodes; ++i) x[i] = coord(i);
+  return x;
+}
+
 IndexBox::IndexBox(std::span<const std::size_t> shape) : dims_(static_cast<int>(shape.size())) {
   if (shape.empty() || shape.size() > static_cast<std::size_t>(kMaxDims))
     throw std::invalid_argument(fmt::format("a grid has 1 to {} axes, not {}", kMaxDims, shape.size()));

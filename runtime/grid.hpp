@@ -37,6 +37,11 @@ struct Axis {
   double spacing() const;
   /// Coordinate of node i: lo + i * spacing().
   double coord(std::size_t i) const { return lo + static_cast<double>(i) * spacing(); }
+  /// Every node's coordinate, computed in one place: the value files'
+  /// /grid/points and the rows of a controller table (behaviour/) hold these
+  /// same numbers, bit for bit (coord() inlined elsewhere may round its
+  /// multiply-add differently).
+  std::vector<double> points() const;
 };
 
 /// A multi-index (i_0, ..., i_{d-1}); entries past dims() are unused.

@@ -10,10 +10,13 @@ include(GoogleTest)
 # given. (gtest_discover_tests() would split a label list passed through its
 # PROPERTIES, keeping only the first label and so running `slow` tests in
 # the default suite: the labels are set by an include script that CTest runs
-# after discovery.) Calling it again for the same <name> with another FILTER
-# and SUFFIX registers a second set of tests from the same executable.
+# after discovery; in a sanitized build the same script sets the sanitizers'
+# environment, HJC_TEST_ENVIRONMENT, and the test's SANITIZED_ENVIRONMENT:
+# what it runs with there only, such as a longer fuzz run.) Calling it again for the same <name>
+# with another FILTER and SUFFIX registers a second set of tests from the
+# same executable.
 function(hjc_add_gtest name)
-  cmake_parse_arguments(ARG "" "FILTER;SUFFIX;PREFIX" "LABELS;SOURCES;LIBS;PROPERTIES" ${ARGN})
+  cmake_parse_arguments(ARG "" "FILTER;SUFFIX;PREFIX" "LABELS;SOURCES;LIBS;PROPERTIES;SANITIZED_ENVIRONMENT" ${ARGN})
   if(NOT TARGET ${name})
     add_executable(${name} ${ARG_SOURCES})
     target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
@@ -38,8 +41,12 @@ function(hjc_add_gtest name)
   gtest_discover_tests(${name} ${extra} TEST_LIST ${list_var} DISCOVERY_TIMEOUT 60
     PROPERTIES ${ARG_PROPERTIES})
   set(script "${CMAKE_CURRENT_BINARY_DIR}/${name}${ARG_SUFFIX}_labels.cmake")
+  set(environment "")
+  if(HJC_TEST_ENVIRONMENT)  # a sanitized build (cmake/HjcSanitize.cmake), and the test's own there
+    set(environment " ENVIRONMENT \"${HJC_TEST_ENVIRONMENT};${ARG_SANITIZED_ENVIRONMENT}\"")
+  endif()
   file(WRITE "${script}"
-    "if(DEFINED ${list_var})\n  set_tests_properties(\${${list_var}} PROPERTIES LABELS \"${ARG_LABELS}\")\nendif()\n")
+    "if(DEFINED ${list_var})\n  set_tests_properties(\${${list_var}} PROPERTIES LABELS \"${ARG_LABELS}\"${environment})\nendif()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${script}")
 endfunction()
 

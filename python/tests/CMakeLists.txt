@@ -1,3 +1,11 @@
+# A sanitized build (cmake/HjcSanitize.cmake): the interpreter is not
+# instrumented, so the module's ASan runtime is preloaded, without leak checks.
+function(python_sanitizer_environment)
+  if(HJC_PYTHON_TEST_ENVIRONMENT)
+    set_property(TEST ${ARGN} APPEND PROPERTY ENVIRONMENT ${HJC_PYTHON_TEST_ENVIRONMENT})
+  endif()
+endfunction()
+
 # The Python tests (pytest), one CTest test per file, labels python + e2e.
 # Each runs Python3_EXECUTABLE -m pytest against the module in the build tree
 # (PYTHONPATH=<build>/python) with the `hjc` executable (HJC_EXE) for the
@@ -13,6 +21,7 @@ foreach(file ${test_files})
     LABELS "python;e2e"
     TIMEOUT 300
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;HJC_EXE=$<TARGET_FILE:hjc>;HJC_SOURCE_DIR=${PROJECT_SOURCE_DIR};HJC_SCRATCH=${scratch};MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
+  python_sanitizer_environment(python_${name})
 endforeach()
 
 # The installed package: import hjc from the prefix's site-packages (the
@@ -28,4 +37,5 @@ if(HJC_INSTALL)
     LABELS "python;package"
     FIXTURES_REQUIRED hjc_installed
     ENVIRONMENT "PYTHONPATH=${prefix}/${HJC_PYTHON_INSTALL_DIR}")
+  python_sanitizer_environment(python_installed_import)
 endif()

@@ -23,6 +23,9 @@ namespace hjc::rt {
 using ArrayWriter =
     std::function<void(hid_t parent, const std::string& name, const std::vector<const double*>& arrays, bool leading)>;
 
+/// The group "grid": names, bounds, node counts, periodicity and the
+/// points of each axis (value files and controller tables alike).
+void write_grid(const h5::Context& cx, hid_t f, const std::vector<Axis>& axes);
 /// Attributes, grid, the answer, times, output times and stages.
 void write_file_contents(const h5::Context& cx, hid_t f, const ValueFile& vf, const ArrayWriter& arrays_out);
 /// Throws ValueFileError when the file's data is inconsistent (the grid, and

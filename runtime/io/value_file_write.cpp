@@ -8,6 +8,7 @@
 #include "runtime/io/fletcher32.hpp"
 #include "runtime/io/h5.hpp"
 #include "runtime/io/pending_files.hpp"
+#include "runtime/io/reserved_file.hpp"
 #include "runtime/io/value_file_layout.hpp"
 #include "runtime/parallel.hpp"
 
@@ -24,7 +25,6 @@
 #include <thread>
 #include <unistd.h>
 #include <fcntl.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
 
 namespace hjc::rt {
@@ -139,15 +139,17 @@ void write_value_rows(const Context& cx, hid_t ds, const std::string& name, cons
   }
 }
 
+}  // namespace
+
 /// The group "grid": names, bounds, node counts, periodicity and the points of each axis.
-void write_grid(const Context& cx, hid_t f, const ValueFile& vf) {
-  const std::size_t d = vf.axes.size();
+void write_grid(const Context& cx, hid_t f, const std::vector<Axis>& axes) {
+  const std::size_t d = axes.size();
   H5Id grid = make_group(cx, f, "grid");
   std::vector<const char*> names;
   std::vector<double> lower, upper;
   std::vector<std::int64_t> nodes;
   std::vector<std::int8_t> periodic;
-  for (const auto& a : vf.axes) {
+  for (const auto& a : axes) {
     names.push_back(a.name.c_str());
     lower.push_back(a.lo);
     upper.push_back(a.hi);
@@ -157,10 +159,10 @@ void write_grid(const Context& cx, hid_t f, const ValueFile& vf) {
   const std::vector<hsize_t> dd{d};
   {  // fixed-length strings: nothing in the global heap, which HDF5 reads unchecked
     std::size_t width = 1;
-    for (const auto& a : vf.axes) width = std::max(width, a.name.size() + 1);
+    for (const auto& a : axes) width = std::max(width, a.name.size() + 1);
     H5Id type = fixed_string_type(cx, width);
     std::vector<char> packed(width * d, '\0');
-    for (std::size_t k = 0; k < d; ++k) std::memcpy(packed.data() + k * width, vf.axes[k].name.data(), vf.axes[k].name.size());
+    for (std::size_t k = 0; k < d; ++k) std::memcpy(packed.data() + k * width, axes[k].name.data(), axes[k].name.size());
     H5Id ds = make_dataset(cx, grid, "names", type, dd);
     cx.check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, packed.data()), "writing dataset", "grid/names");
   }
@@ -177,14 +179,11 @@ void write_grid(const Context& cx, hid_t f, const ValueFile& vf) {
              "grid/periodic");
   }
   H5Id points = make_group(cx, grid, "points");
-  for (const auto& a : vf.axes) {
-    std::vector<double> x(a.nodes);
-    for (std::size_t i = 0; i < a.nodes; ++i) x[i] = a.lo + static_cast<double>(i) * (a.periodic ? (a.hi - a.lo) / static_cast<double>(a.nodes) : (a.nodes > 1 ? (a.hi - a.lo) / static_cast<double>(a.nodes - 1) : 0.0));
+  for (const auto& a : axes) {
+    const std::vector<double> x = a.points();
     write_doubles(cx, points, a.name, {a.nodes}, x.data());
   }
 }
-
-}  // namespace
 
 void write_convergence_attrs(const Context& cx, hid_t stage_group, const StageConvergence& c) {
   write_attr_num(cx, stage_group, "converge_tolerance", c.tolerance);
@@ -252,7 +251,7 @@ void write_file_contents(const Context& cx, hid_t f, const ValueFile& vf, const 
     write_attr_num(cx, f, "error_order", vf.error->order);
   }
 
-  write_grid(cx, f, vf);
+  write_grid(cx, f, vf.axes);
 
   arrays_out(f, "value", {vf.answer.values.data()}, /*leading=*/false);
   {
@@ -349,35 +348,13 @@ std::uint64_t file_metadata_bound(const ValueFile& vf) {
   return file_size_bound(vf) - a.raw - a.raw / 500;
 }
 
-/// The process's file size limit (ulimit -f) in bytes; 0: none.
-std::uint64_t file_size_limit() {
-  struct rlimit r {};
-  if (::getrlimit(RLIMIT_FSIZE, &r) != 0 || r.rlim_cur == RLIM_INFINITY) return 0;
-  return static_cast<std::uint64_t>(r.rlim_cur);
-}
-
 H5Id create_reserved(const Context& cx, const std::string& name, int fd, const ValueFile& vf, bool budgeted) {
-  H5Id fapl(cx.check(H5Pcreate(H5P_FILE_ACCESS), "H5Pcreate"), H5Pclose);
-  cx.check(H5Pset_fapl_sec2(fapl), "H5Pset_fapl_sec2", name);
-  // the 1.8 file format: its superblock, object headers (with the
-  // attributes) and indices carry checksums that HDF5 verifies as it reads
-  cx.check(H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110), "H5Pset_libver_bounds", name);
-  // the root's attributes kept in its object header (whose checksum covers
-  // them), not in dense storage: a fractal heap's blocks carry none
-  H5Id fcpl(cx.check(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate"), H5Pclose);
-  cx.check(H5Pset_attr_phase_change(fcpl, kCompactAttributes, 0), "H5Pset_attr_phase_change", name);
-  H5Id f(cx.check(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, fcpl, fapl), "cannot create the file"), H5Fclose);
   // `budgeted` (the writes keep below a file size limit themselves:
   // SerialStream's budget): no more than the limit, so that a file that
   // fits once compressed is not refused for its uncompressed bound
   std::uint64_t bound = file_size_bound(vf);
   if (const std::uint64_t limit = file_size_limit(); budgeted && limit != 0) bound = std::min(bound, limit);
-  const int rc = ::posix_fallocate(fd, 0, static_cast<off_t>(bound));
-  if (rc != 0 && rc != EOPNOTSUPP && rc != EINVAL) {  // a file system without fallocate gets no reservation
-    (void)f.close();
-    throw std::system_error(rc, std::generic_category(), fmt::format("reserving {} bytes", bound));
-  }
-  return f;
+  return create_reserved(cx, name, fd, bound);
 }
 
 
@@ -482,17 +459,7 @@ class SerialStream final : public ValueFileStream::Impl {
       stages_.clear();
       answer_errors_.reset();
       stage_errors_.clear();
-      if (H5Fflush(f_, H5F_SCOPE_GLOBAL) < 0) cx_.fail("cannot flush the file");
-      hsize_t size = 0;
-      if (H5Fget_filesize(f_, &size) < 0) cx_.fail("cannot get the file's size");
-      if (f_.close() < 0) cx_.fail("cannot close the file");
-      // HDF5 knows the end of what it wrote, not the reservation: cut the
-      // reserved space beyond it (unless HDF5 already cut the file shorter)
-      struct stat st {};
-      if (::fstat(fd_, &st) == 0 && static_cast<hsize_t>(st.st_size) > size &&
-          ::ftruncate(fd_, static_cast<off_t>(size)) != 0)
-        throw ValueFileError(fmt::format("{}: cannot write the file in {}: cutting it to its size: {}", cx_.path,
-                                         dir_.string(), std::strerror(errno)));
+      close_reserved(cx_, f_, fd_, dir_.string());
     }
     if (stop_requested && stop_requested()) throw ValueFileError(fmt::format("{}: interrupted; not written", cx_.path));
     const int rc = ::close(fd_);

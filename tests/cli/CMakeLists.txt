@@ -13,4 +13,5 @@ if(TARGET hjc-accuracy)
                        PASS_REGULAR_EXPRESSION "unknown part or option 'disc'")
   set_tests_properties(accuracy_study.RejectsBadThreads PROPERTIES LABELS unit
                        PASS_REGULAR_EXPRESSION "--threads needs a whole number")
+  hjc_test_environment(accuracy_study.RejectsUnknownPart accuracy_study.RejectsBadThreads)
 endif()

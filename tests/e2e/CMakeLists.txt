@@ -12,6 +12,9 @@ endif()
 hjc_add_gtest(test_e2e_snapshots LABELS e2e SOURCES test_snapshots.cpp LIBS hjc::hjc)
 # the compute precision as a setting: spec, options, CLI, the file (HDF5 itself: an older file without the attribute)
 hjc_add_gtest(test_e2e_precision LABELS e2e SOURCES test_precision.cpp LIBS hjc::hjc HDF5::HDF5)
+# `hjc export --controller`: the known control of 1-D reach tasks, CSV against HDF5, rows against the in-process
+# controller, plans refused, bad arguments and signals leave no file
+hjc_add_gtest(test_e2e_export LABELS e2e error SOURCES test_export.cpp LIBS hjc::hjc HDF5::HDF5)
 hjc_add_gtest(test_e2e_warehouse_story LABELS e2e SOURCES test_warehouse_story.cpp LIBS hjc::hjc)
 # specs/quad6d.stl, 6-D with a periodic axis: check, plan, and a compile at 7 nodes per axis into a 6-D /value
 hjc_add_gtest(test_e2e_quad6d LABELS e2e SOURCES test_quad6d.cpp LIBS hjc::hjc HDF5::HDF5)

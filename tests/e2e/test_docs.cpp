@@ -21,7 +21,7 @@ std::map<std::pair<std::string, std::string>, std::string> documented_flags() {
   std::vector<fs::path> files = {fs::path(HJC_SOURCE_DIR) / "README.md"};
   for (const auto& e : fs::directory_iterator(fs::path(HJC_SOURCE_DIR) / "docs"))
     if (e.path().extension() == ".md") files.push_back(e.path());
-  const std::regex command(R"(\bhjc (check|plan|compile|eval|bench|monitor|plot|simulate|certify)\b([^`]*))");
+  const std::regex command(R"(\bhjc (check|plan|compile|eval|export|bench|monitor|plot|simulate|certify)\b([^`]*))");
   const std::regex flag(R"((^|\s|\()(--[a-z][a-z-]*))");
   std::map<std::pair<std::string, std::string>, std::string> out;
   for (const auto& file : files) {

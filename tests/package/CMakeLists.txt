@@ -65,3 +65,11 @@ add_test(NAME package_version
   COMMAND ${CMAKE_COMMAND} -DHJC=$<TARGET_FILE:hjc> -DVERSION=${PROJECT_VERSION} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -DMPI=${HJC_WITH_MPI} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_version.cmake)
 set_tests_properties(package_version PROPERTIES LABELS package)
+
+# a sanitized build: the consumers' programs link the sanitized libraries
+get_property(package_tests DIRECTORY PROPERTY TESTS)
+list(REMOVE_ITEM package_tests package_find_package_mpi)
+hjc_test_environment(${package_tests})
+if(HJC_WITH_MPI)
+  hjc_test_environment(MPI package_find_package_mpi)
+endif()

@@ -38,7 +38,9 @@ hjc_add_runtime_test(test_interpolate LABELS unit SOURCES test_interpolate.cpp)
 hjc_add_gtest(test_decomposition LABELS unit SOURCES test_decomposition.cpp LIBS hjc::runtime)
 hjc_add_gtest(test_value_file LABELS unit SOURCES test_value_file.cpp LIBS hjc::runtime HDF5::HDF5)
 # the reader against seeded bit flips, truncations and crafted runs of a good file
-hjc_add_gtest(test_value_file_fuzz LABELS unit robustness SOURCES test_value_file_fuzz.cpp LIBS hjc::runtime)
+# the sanitized build (HJC_SANITIZE) runs it 50 times longer: every damaged file's read under ASan and UBSan
+hjc_add_gtest(test_value_file_fuzz LABELS unit robustness SOURCES test_value_file_fuzz.cpp LIBS hjc::runtime
+              SANITIZED_ENVIRONMENT HJC_FUZZ_ITERATIONS=20000)
 # the value files' chunk filter alone (shuffle + deflate on threads), against
 # zlib's own inflate; zlib for the test's inflate
 hjc_add_runtime_test(test_rt_chunk_filter LABELS unit SOURCES test_chunk_filter.cpp)
