@@ -9,18 +9,49 @@
 
 namespace hjc {
 
+namespace {
+/// Which ')' of `t` close a parenthesis, not an unbounded interval's
+/// `[a, inf)` (brackets matched over the whole text; comments and strings
+/// skipped).
+std::vector<bool> paren_closes(const std::string& t) {
+  std::vector<bool> closes(t.size(), false);
+  std::vector<char> open;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const char c = t[i];
+    if (c == '#') {
+      while (i < t.size() && t[i] != '\n') ++i;
+    } else if (c == '"') {
+      while (++i < t.size() && t[i] != '"' && t[i] != '\n') {}
+    } else if (c == '(' || c == '[') {
+      open.push_back(c);
+    } else if (c == ']' && !open.empty() && open.back() == '[') {
+      open.pop_back();
+    } else if (c == ')' && !open.empty()) {
+      closes[i] = open.back() == '(';
+      open.pop_back();
+    } else if (c == ')') {
+      closes[i] = true;
+    }
+  }
+  return closes;
+}
+}  // namespace
+
 SourceSpan balanced_span(const SourceSpan& span, const SourceFile* source) {
   // The parser drops the outer parentheses of a parenthesised operand, so the
   // span of `(a) | (b)` runs from inside the first to inside the last: widen
-  // it to the enclosing parentheses until they balance.
+  // it to the enclosing parentheses until they balance. The ')' of `[a, inf)`
+  // closes no parenthesis.
   if (!source || !span.valid() || span.end > source->text().size()) return span;
   const std::string& t = source->text();
+  const std::vector<bool> closes = paren_closes(t);
+  const auto is_close = [&](std::size_t i) { return t[i] == ')' && closes[i]; };
   std::size_t b = span.begin, e = span.end;
   for (int guard = 0; guard < 64; ++guard) {
     int depth = 0, lowest = 0;
     for (std::size_t i = b; i < e; ++i) {
       if (t[i] == '(') ++depth;
-      if (t[i] == ')') lowest = std::min(lowest, --depth);
+      if (is_close(i)) lowest = std::min(lowest, --depth);
     }
     if (lowest < 0) {  // a ')' closes something opened before: extend left
       std::size_t k = b;
@@ -31,7 +62,7 @@ SourceSpan balanced_span(const SourceSpan& span, const SourceFile* source) {
     }
     if (depth > 0) {  // an open '(' : extend right
       std::size_t k = e;
-      while (k < t.size() && t[k] != ')') ++k;
+      while (k < t.size() && !is_close(k)) ++k;
       if (k == t.size()) break;
       e = k + 1;
       continue;
@@ -83,7 +114,9 @@ Diagnostic to_diagnostic(const NotExact& n, const SourceFile* source, bool bound
 namespace reasons {
 
 namespace {
-std::string iv(const Interval& i) { return fmt::format("[{},{}]", i.lo, i.hi); }
+std::string iv(const Interval& i) {
+  return i.unbounded() || i.far_end ? fmt::format("[{},inf)", i.lo) : fmt::format("[{},{}]", i.lo, i.hi);
+}
 
 /// A reason about `where` from the rule tried (why and suggestions follow).
 NotExact reason(const Formula& where, const char* rule) {

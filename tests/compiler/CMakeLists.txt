@@ -19,8 +19,10 @@ target_compile_definitions(test_compiler_exact_slow PRIVATE HJC_EXACT_SLOW=1)
 hjc_add_gtest(test_compiler_memory LABELS numerics SOURCES test_memory.cpp LIBS hjc::compiler)
 hjc_add_gtest(test_compiler_axis_coefficients LABELS unit SOURCES test_axis_coefficients.cpp LIBS hjc::compiler)
 # the differential exactness checker: random formulas, planned and solved,
-# against a brute-force lattice game (lattice_game.hpp); the slow one runs
-# 25,000 1-D formulas and 600 2-D ones (about 3 minutes)
+# against a brute-force lattice game (lattice_game.hpp), unbounded windows
+# [a, inf) included (solved to convergence; the lattice truncated at two
+# horizons); the slow one runs 25,000 1-D formulas and 600 2-D ones, and
+# 7,500 1-D and 60 2-D ones with unbounded windows (about 5 minutes)
 hjc_add_gtest(test_exactness_checker LABELS numerics SOURCES test_exactness_checker.cpp LIBS hjc::compiler)
 hjc_add_gtest(test_exactness_checker_slow LABELS numerics slow SOURCES test_exactness_checker.cpp LIBS hjc::compiler)
 target_compile_definitions(test_exactness_checker_slow PRIVATE HJC_CHECKER_SLOW=1)

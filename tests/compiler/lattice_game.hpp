@@ -23,6 +23,22 @@
 //    memoised. Progression is an equivalence (the residual at step k+1 holds
 //    of the suffix iff the formula held at step k), so nothing is
 //    approximated: the search answers the same question as enumerating.
+//
+// Unbounded windows [a, inf) (hi = kOpen) have no lattice value of their
+// own: truncate_open() ends each at a horizon (a later one for those that
+// ask of every time of the window), and the checker takes the value at two
+// horizons (test_exactness_checker.cpp, Checker::check_open). horizon()
+// and LatticeGame refuse a formula with an open window.
+//
+// A lattice confined to a box (LatticeGame's `box`): for predicates that
+// depend on the state only through clamp(x, -R, R) (and clamp(y, -R, R)),
+// flat beyond the box |x|, |y| <= R, clamping a path to the box per axis
+// changes none of its predicate values, and a clamped lattice path is a
+// lattice path (a clamped move is a move or a stay). So the maximum over
+// paths confined to the box, each move that would leave it replaced by
+// staying at its edge, equals the maximum over all paths, for every
+// formula: confining the search is exact (and the checker's test compares
+// it with the unconfined enumeration).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -42,6 +58,11 @@ namespace hjc::test::lattice {
 
 /// Window ends are integer multiples of this many time units.
 inline constexpr double kTick = 0.125;
+
+/// The `hi` of an unbounded window [lo, inf), in ticks: far past any finite
+/// window, so that a formula used untruncated by mistake has a horizon no
+/// lattice or grid here accepts (and divisible by every stride).
+inline constexpr int kOpen = 1 << 20;
 
 enum class Op { pred, neg, conj, disj, ev, alw, until, release };
 
@@ -72,8 +93,67 @@ inline Phi release(int lo, int hi, Phi a, Phi b) {
 
 inline bool temporal_op(Op op) { return op == Op::ev || op == Op::alw || op == Op::until || op == Op::release; }
 
-/// Ticks of the future the value at time 0 depends on.
+/// Whether `f` is a temporal operator over [lo, inf).
+inline bool open_window(const Phi& f) { return temporal_op(f->op) && f->hi == kOpen; }
+
+/// Whether some window of `f` is [a, inf).
+inline bool has_open(const Phi& f) {
+  if (f->op == Op::pred) return false;
+  return open_window(f) || has_open(f->l) || (f->r && has_open(f->r));
+}
+
+/// Unbounded windows [a, inf) nested in one another on the deepest root-to-leaf path.
+inline int open_depth(const Phi& f) {
+  if (f->op == Op::pred) return 0;
+  const int below = std::max(open_depth(f->l), f->r ? open_depth(f->r) : 0);
+  return below + (open_window(f) ? 1 : 0);
+}
+
+/// `f` with every window [a, inf) replaced by [a, end] (ticks, in the
+/// window's own time, as the planner's far end), `end` = `exists` for an
+/// operator that asks for some time of its window (F or U, or G or R under
+/// a negation) and `every` for one that asks of every time (G or R, or F
+/// or U under a negation). With `every` >= (open windows on a root-to-leaf
+/// path) * `exists` + the finite part, every "some time" ends before any
+/// "every time" does: a truncation never lets a path put a reach off until
+/// a safety window has closed, which no unbounded window allows (cutting
+/// both at one end would: in G[0,inf) obs & F[1,inf) q a path could wait
+/// for G's end and cross obs within the second F has left).
+inline Phi truncate_open(const Phi& f, int exists, int every, bool negated = false) {
+  if (!has_open(f)) return f;
+  Node n = *f;
+  const bool under = f->op == Op::neg ? !negated : negated;
+  n.l = truncate_open(f->l, exists, every, under);
+  if (f->r) n.r = truncate_open(f->r, exists, every, under);
+  if (open_window(f)) {
+    const bool some_time = (f->op == Op::ev || f->op == Op::until) != negated;
+    n.hi = some_time ? exists : every;
+    if (n.hi < n.lo) throw std::invalid_argument("truncate_open: an end before the window's start");
+  }
+  return std::make_shared<Node>(std::move(n));
+}
+
+/// Ticks of the future the value at time 0 depends on, an unbounded window
+/// [a, inf) counted as a (the planner's finite breakpoints); horizon() for a
+/// formula without one.
+inline int finite_horizon(const Phi& f) {
+  switch (f->op) {
+    case Op::pred: return 0;
+    case Op::neg: return finite_horizon(f->l);
+    case Op::conj:
+    case Op::disj: return std::max(finite_horizon(f->l), finite_horizon(f->r));
+    case Op::ev:
+    case Op::alw: return (open_window(f) ? f->lo : f->hi) + finite_horizon(f->l);
+    case Op::until:
+    case Op::release: return (open_window(f) ? f->lo : f->hi) + std::max(finite_horizon(f->l), finite_horizon(f->r));
+  }
+  return 0;
+}
+
+/// Ticks of the future the value at time 0 depends on (throws for an
+/// unbounded window: truncate it first).
 inline int horizon(const Phi& f) {
+  if (has_open(f)) throw std::invalid_argument("lattice game: an unbounded window has no horizon (truncate_open)");
   switch (f->op) {
     case Op::pred: return 0;
     case Op::neg: return horizon(f->l);
@@ -110,7 +190,10 @@ inline bool windows_divisible(const Phi& f, int stride) {
 
 /// Spec text, every operand parenthesized (the grammar's precedence plays no part).
 inline std::string to_text(const Phi& f, const std::vector<std::string>& names) {
-  auto win = [&](const char* op) { return fmt::format("{}[{},{}]", op, f->lo * kTick, f->hi * kTick); };
+  auto win = [&](const char* op) {
+    return open_window(f) ? fmt::format("{}[{},inf)", op, f->lo * kTick)
+                          : fmt::format("{}[{},{}]", op, f->lo * kTick, f->hi * kTick);
+  };
   auto par = [&](const Phi& g) {
     return g->op == Op::pred ? to_text(g, names) : fmt::format("({})", to_text(g, names));
   };
@@ -232,10 +315,13 @@ struct BudgetExceeded : std::runtime_error {
 class LatticeGame {
  public:
   /// `stride`: ticks per step (h = stride kTick); `budget`: the most residual
-  /// formulas, and search states, it may hold.
+  /// formulas, and search states, it may hold; `box` > 0: paths confined to
+  /// |x|, |y| <= box, a multiple of h (exact only for predicates flat beyond
+  /// it: the file comment).
   LatticeGame(const Phi& f, const std::vector<Predicate>& preds, int stride, int dims,
-              std::size_t budget = 4'000'000)
-      : preds_(preds), h_(stride * kTick), steps_(horizon(f) / stride), moves_(moves(dims)), budget_(budget) {
+              std::size_t budget = 4'000'000, double box = 0)
+      : preds_(preds), h_(stride * kTick), steps_(horizon(f) / stride), moves_(moves(dims)), budget_(budget),
+        box_(box > 0 ? node(box) : 0) {
     if (preds.size() > 16) throw std::invalid_argument("lattice game: at most 16 predicates (a 32-bit literal mask)");
     intern({Kind::f, 0, 0, 0, {}});  // id 0: false
     intern({Kind::t, 0, 0, 0, {}});  // id 1: true
@@ -245,6 +331,8 @@ class LatticeGame {
   /// max over paths from (x0, y0) of rho(f, path, 0).
   double value(double x0, double y0 = 0) {
     const Site s0{node(x0), node(y0)};
+    if (box_ > 0 && (std::abs(s0.i) > box_ || std::abs(s0.j) > box_))
+      throw std::invalid_argument("lattice game: start point outside the box");
     const std::vector<double> thetas = candidates(s0);
     std::size_t lo = 0, hi = thetas.size() - 1;  // sat(thetas[lo]) holds: every path scores >= the least literal value
     while (lo < hi) {
@@ -448,7 +536,7 @@ class LatticeGame {
       if (next != kTrue && next != kFalse) {
         if (k >= steps_) throw std::logic_error("lattice game: formula unresolved after its horizon");
         ok = std::any_of(moves_.begin(), moves_.end(),
-                         [&](const Site& m) { return sat({s.i + m.i, s.j + m.j}, next, k + 1); });
+                         [&](const Site& m) { return sat(confined({s.i + m.i, s.j + m.j}), next, k + 1); });
       }
       if (++states_ > budget_) throw BudgetExceeded("lattice game: too many search states");
       seen.emplace(key, ok);
@@ -457,16 +545,28 @@ class LatticeGame {
     return sat(s0, root_, 0);
   }
 
+  // A site moved back into the box (the nearest node on its edge), or as it is without one.
+  Site confined(Site s) const {
+    if (box_ > 0) {
+      s.i = std::clamp(s.i, -box_, box_);
+      s.j = std::clamp(s.j, -box_, box_);
+    }
+    return s;
+  }
+
   // Every literal value at the nodes a path from s0 can visit, sorted.
   std::vector<double> candidates(const Site& s0) const {
     const int reach_j = moves_.size() > 3 ? steps_ : 0;
     std::vector<double> out;
     for (int i = s0.i - steps_; i <= s0.i + steps_; ++i)
-      for (int j = s0.j - reach_j; j <= s0.j + reach_j; ++j)
+      for (int j = s0.j - reach_j; j <= s0.j + reach_j; ++j) {
+        const Site s = confined({i, j});
+        if (s.i != i || s.j != j) continue;  // outside the box: its edge node is listed on its own
         for (const auto& p : preds_) {
-          out.push_back(at(p, {i, j}));
-          out.push_back(-at(p, {i, j}));
+          out.push_back(at(p, s));
+          out.push_back(-at(p, s));
         }
+      }
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
     return out;
@@ -477,6 +577,7 @@ class LatticeGame {
   int steps_;
   std::vector<Site> moves_;
   std::size_t budget_;
+  int box_;  // in steps; 0: no box
   std::vector<R> nodes_;
   std::map<R, int> ids_;
   std::unordered_map<std::uint64_t, int> progressed_;

@@ -38,6 +38,12 @@
 // grid spans |x| <= that + horizon + 0.5 (the value at x0 depends only on
 // states within the horizon of x0).
 //
+// Unbounded windows [a, inf) (Checker::check_open): the plan is solved to
+// convergence, the lattice value is that of the formula truncated at a
+// horizon, taken only where two horizons agree, and the worlds are flat
+// beyond a box so that no state outside the grid matters however long the
+// solve runs; the same margin and criterion.
+//
 // No disturbance: the rounding argument above has no counterpart in a
 // discrete game against a continuous disturbance (its net push over a step,
 // added to the rounding error so far, can round to a move the discrete
@@ -80,6 +86,7 @@ struct World {
   double dx;                                  // grid spacing
   double start_radius, start_step;            // start points: |x0|, |y0| <= radius, every step
   int max_steps;                              // lattice steps N = horizon / h
+  double flat = 0;  // > 0: every predicate reads the state only through clamp(., -flat, flat) (unbounded windows)
 };
 
 // 1-D: x' = u on a line; two small targets A, B at -2 and 2, obs keeps out of (-1, 1).
@@ -106,6 +113,7 @@ const World& line() {
       3,
       0.25,
       32,
+      0,
   };
   return w;
 }
@@ -139,6 +147,70 @@ const World& plane() {
       1.5,
       0.5,
       16,
+      0,
+  };
+  return w;
+}
+
+// 1-D for unbounded windows: line()'s predicates of X = clamp(x, -3.5, 3.5),
+// the same inside |x| <= 3.5 and flat beyond it (see "Unbounded windows"
+// below: why then no state beyond the box matters, for any horizon).
+const World& flat_line() {
+  auto X = [](double x) { return std::clamp(x, -3.5, 3.5); };
+  static const World w{
+      "1-D flat beyond 3.5",
+      1,
+      "system line {\n  state { x in [-8, 8] nodes 641 }\n  control u in [-1, 1]\n  dynamics { x' = u }\n}\n",
+      {
+          {"A", "0.25 - abs(min(max(x, -3.5), 3.5) + 2)", [X](double x, double) { return 0.25 - std::fabs(X(x) + 2); }},
+          {"B", "0.25 - abs(min(max(x, -3.5), 3.5) - 2)", [X](double x, double) { return 0.25 - std::fabs(X(x) - 2); }},
+          {"obs", "abs(min(max(x, -3.5), 3.5)) - 1", [X](double x, double) { return std::fabs(X(x)) - 1; }},
+          {"arena", "3.5 - abs(min(max(x, -3.5), 3.5))", [X](double x, double) { return 3.5 - std::fabs(X(x)); }},
+          {"c", "1.5 - abs(min(max(x, -3.5), 3.5))", [X](double x, double) { return 1.5 - std::fabs(X(x)); }},
+          {"p", "0.5 - abs(min(max(x, -3.5), 3.5) - 1)", [X](double x, double) { return 0.5 - std::fabs(X(x) - 1); }},
+          {"r", "0.5 - abs(min(max(x, -3.5), 3.5) + 1)", [X](double x, double) { return 0.5 - std::fabs(X(x) + 1); }},
+          {"q", "min(max(x, -3.5), 3.5) - 0.5", [X](double x, double) { return X(x) - 0.5; }},
+      },
+      {{A}, {B}, {p}, {r}, {q}, {obs, true}},
+      {{obs}, {arena}, {c}, {p, true}, {r, true}},
+      0.025,
+      3,
+      0.25,
+      32,
+      3.5,
+  };
+  return w;
+}
+
+// 2-D for unbounded windows: plane()'s predicates of (clamp(x, -2.5, 2.5), clamp(y, -2.5, 2.5)).
+const World& flat_plane() {
+  auto C = [](double v) { return std::clamp(v, -2.5, 2.5); };
+  const std::string X = "min(max(x, -2.5), 2.5)", Y = "min(max(y, -2.5), 2.5)";
+  static const World w{
+      "2-D flat beyond 2.5",
+      2,
+      "system plane {\n  state { x in [-6, 6] nodes 241; y in [-6, 6] nodes 241 }\n"
+      "  control u[2] in box(-1, 1)\n  dynamics { x' = u[0]; y' = u[1] }\n}\n",
+      {
+          {"a", fmt::format("0.5 - max(abs({} + 1.5), abs({}))", X, Y),
+           [C](double x, double y) { return 0.5 - std::max(std::fabs(C(x) + 1.5), std::fabs(C(y))); }},
+          {"b", fmt::format("0.5 - max(abs({} - 1.5), abs({}))", X, Y),
+           [C](double x, double y) { return 0.5 - std::max(std::fabs(C(x) - 1.5), std::fabs(C(y))); }},
+          {"wall", fmt::format("max(abs({}) - 0.5, abs({} - 0.5) - 1.5)", X, Y),
+           [C](double x, double y) { return std::max(std::fabs(C(x)) - 0.5, std::fabs(C(y) - 0.5) - 1.5); }},
+          {"room", fmt::format("2.5 - max(abs({}), abs({}))", X, Y),
+           [C](double x, double y) { return 2.5 - std::max(std::fabs(C(x)), std::fabs(C(y))); }},
+          {"g", fmt::format("0.5 - max(abs({}), abs({} + 1.5))", X, Y),
+           [C](double x, double y) { return 0.5 - std::max(std::fabs(C(x)), std::fabs(C(y) + 1.5)); }},
+          {"k", fmt::format("{} + 0.5", Y), [C](double, double y) { return C(y) + 0.5; }},
+      },
+      {{a}, {b}, {g}, {k}},
+      {{wall}, {room}, {g, true}},
+      0.05,
+      1.5,
+      0.5,
+      16,
+      2.5,
   };
   return w;
 }
@@ -189,20 +261,32 @@ struct Window {
 class FormulaGenerator {
  public:
   /// Formulas over `world`'s predicates, horizon at most `max_horizon` ticks,
-  /// window ends whole multiples of `unit` ticks (2: 0.25 time units).
-  FormulaGenerator(const World& world, std::uint32_t seed, int max_horizon, int unit = 2)
-      : world_(world), rng_(seed), max_horizon_(max_horizon), unit_(unit) {}
+  /// window ends whole multiples of `unit` ticks (2: 0.25 time units);
+  /// `open` > 0: a window that is not a point is [a, inf) with that chance
+  /// (its finite part counted in the horizon, lg::finite_horizon). With
+  /// `open` = 0 no draw is spent on it: the formulas of a seed stay those
+  /// of the checker before unbounded windows.
+  FormulaGenerator(const World& world, std::uint32_t seed, int max_horizon, int unit = 2, double open = 0)
+      : world_(world), rng_(seed), max_horizon_(max_horizon), unit_(unit), open_(open) {}
 
   std::pair<Shape, Phi> next() {
     const auto shape = static_cast<Shape>(pick(static_cast<int>(Shape::count)));
     return {shape, of_shape(shape)};
   }
 
+  /// A formula with at least one window [a, inf) (drawn again until it has one).
+  std::pair<Shape, Phi> next_open() {
+    for (;;) {
+      auto [shape, f] = next();
+      if (lg::has_open(f) && lg::open_depth(f) <= 2) return {shape, f};
+    }
+  }
+
   /// A formula of `shape` within the horizon (drawn again until it fits).
   Phi of_shape(Shape shape) {
     for (;;) {
       Phi f = make(shape);
-      if (lg::horizon(f) <= max_horizon_) return f;
+      if (lg::finite_horizon(f) <= max_horizon_) return f;
     }
   }
 
@@ -211,6 +295,8 @@ class FormulaGenerator {
   bool chance(double prob) { return rng_() < prob * 4294967296.0; }
   // ticks of a whole number in [lo, hi] of window units
   int units(int lo, int hi) { return unit_ * (lo + pick(hi - lo + 1)); }
+  bool draw_open() { return open_ > 0 && chance(open_); }
+  static bool is_open(const Window& w) { return w.hi == lg::kOpen; }
 
   Window window() {
     if (chance(0.2)) {
@@ -218,6 +304,7 @@ class FormulaGenerator {
       return {a, a};
     }
     const int a = chance(0.5) ? 0 : units(1, 4);
+    if (draw_open()) return {a, lg::kOpen};
     return {a, a + units(1, 8)};
   }
 
@@ -285,15 +372,16 @@ class FormulaGenerator {
     }
   }
 
-  /// A G window ending before, inside or after the hand-over window w.
+  /// A G window ending before, inside or after the hand-over window w
+  /// (after an unbounded w: unbounded too).
   Window always_beside(Window w) {
     int hi = 0;
     switch (pick(3)) {
       case 0: hi = w.lo > 0 ? unit_ * pick(w.lo / unit_) : 0; break;  // before (at 0 when w starts at 0)
-      case 1: hi = w.lo + unit_ * pick((w.hi - w.lo) / unit_ + 1); break;
-      default: hi = w.hi + units(1, 4); break;
+      case 1: hi = is_open(w) ? w.lo + units(0, 8) : w.lo + unit_ * pick((w.hi - w.lo) / unit_ + 1); break;
+      default: hi = is_open(w) ? lg::kOpen : w.hi + units(1, 4); break;
     }
-    const int lo = chance(0.6) ? 0 : unit_ * pick(hi / unit_ + 1);
+    const int lo = chance(0.6) ? 0 : unit_ * pick((hi == lg::kOpen ? w.lo + units(0, 4) : hi) / unit_ + 1);
     return {lo, hi};
   }
 
@@ -362,9 +450,10 @@ class FormulaGenerator {
         Phi k = constraint();
         return lg::conj(g, lg::release(w.lo, w.hi, k, target()));
       }
-      case 4: {  // the GRA form (S1 U[0,b] S2) | G[0,b] S1
+      case 4: {  // the GRA form (S1 U[0,b] S2) | G[0,b] S1 (b = inf: the weak until)
         Phi k = constraint();
-        const Window w{0, units(1, 12)};
+        Window w{0, units(1, 12)};
+        if (draw_open()) w.hi = lg::kOpen;
         return lg::disj(until(w, k, target()), alw(w, k));
       }
       default: {
@@ -392,7 +481,11 @@ class FormulaGenerator {
     };
     Phi f = until_k();
     f = lg::disj(f, until_k());
-    if (chance(0.3)) f = lg::disj(f, alw({0, units(1, 8)}, k));
+    if (chance(0.3)) {
+      Window g{0, units(1, 8)};
+      if (draw_open()) g.hi = lg::kOpen;
+      f = lg::disj(f, alw(g, k));
+    }
     return f;
   }
 
@@ -451,6 +544,7 @@ class FormulaGenerator {
   std::mt19937 rng_;
   int max_horizon_;
   int unit_;
+  double open_;
 };
 
 // ---- the checker
@@ -467,6 +561,13 @@ struct Comparison {
 struct Tally {
   int generated = 0, refused = 0, bound = 0, exact = 0, compared = 0;
   int lattice_budget = 0;                // too long a horizon, or too many residual formulas
+  // formulas with a window [a, inf): generated (also counted above), and
+  // skipped as having no finite-horizon reference (the lattice values at
+  // the two truncations differ) or as not converging on the grid
+  int open = 0, open_unsettled = 0, open_unconverged = 0;
+  double converged_after_max = 0;        // the longest a converge stage took (solve time)
+  std::vector<std::string> unsettled;    // the first few open_unsettled: formula, and where L and 2L differ
+  std::vector<std::string> unconverged;  // the first few open_unconverged: formula, and the solver's message
   long points = 0, decisive = 0;         // start points compared; those where the sign is decisive
   long value_outside = 0;                // exact plans: V_grid - V_lattice beyond the margin
   double worst_excess = -HUGE_VAL;       // exact plans: how far beyond (negative: inside)
@@ -497,11 +598,27 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+/// How the checker takes a formula with unbounded windows (see "Unbounded windows" at Checker::check_open).
+struct OpenSettings {
+  int length = 48;    // L, ticks: the lattice's [a, inf) ends at E = finite horizon + L (3E: "every time" ones) ...
+  int longer = 96;    // ... and again at E = finite horizon + 2L; a case counts only where the two agree
+  int max_steps = 320;          // the most lattice steps of the longer truncation
+  int finest_stride = 2;        // ticks per lattice step, at least (1: h = 0.125 where max_steps allows)
+  std::size_t lattice_budget = 4'000'000;  // LatticeGame's budget (over it: skipped, lattice_budget)
+  double max_time = 24;         // DriverOptions::converge.max_time of the grid solve
+  bool drop_converge = false;   // negative control: solve the plan's far end as a real end
+};
+
 class Checker {
  public:
-  explicit Checker(const World& world, PlanOptions options = {}) : world_(world), options_(options) {}
+  explicit Checker(const World& world, PlanOptions options = {}, OpenSettings open = {})
+      : world_(world), options_(options), open_(open) {}
 
   void check(Shape shape, const Phi& f) {
+    if (lg::has_open(f)) {
+      check_open(shape, f);
+      return;
+    }
     ++tally_.generated;
     const int stride = lattice_stride(f);
     if (stride == 0) {
@@ -530,6 +647,103 @@ class Checker {
       compare({text, shape, plan->bound, starts[i][0], starts[i][1], (*grid)[i], (*lattice)[i], m, below});
   }
 
+  // Unbounded windows. The plan of a formula with windows [a, inf) is solved
+  // to convergence (docs/convergence.md) and its V(x0, 0) compared with the
+  // lattice value of the formula truncated at a horizon H: every [a, inf)
+  // that asks for some time of its window (F, U) becomes [a, E], every one
+  // that asks it of every time (G, R; polarity counted) [a, 3E], E = the
+  // finite horizon + L (lg::truncate_open: no reach can be put off until a
+  // safety window has closed). The value is taken only where it equals the
+  // value at E = finite horizon + 2L at every start point; else the case
+  // has no finite-horizon reference and is skipped and counted
+  // (open_unsettled).
+  //  - Equal means equal: a lattice value is one of the literal values at
+  //    the lattice nodes, and these (the predicates' slopes are 0 or 1,
+  //    their offsets multiples of 0.25, the nodes multiples of h = 0.125 or
+  //    0.25) are multiples of 0.125: two that differ do so by 0.125 at
+  //    least, and the tolerance 1e-9 only absorbs rounding.
+  //  - What agreement shows: the truncations at L and 2L (L = 6 s: about
+  //    the reach of the predicates' features, |x| <= 3.5, from the start
+  //    points |x0| <= 3; the far end of the flat region is 6.5 s from the
+  //    farthest start, so a few reach cases there differ and are skipped)
+  //    have the same lattice value. Taken as the value of the unbounded
+  //    windows: a convergence check of the reference's own, independent of
+  //    the solver's criterion and of the planner's truncation (one far end
+  //    for every window). Not a proof: a value could stay put from L to 2L
+  //    and move later, though on the confined lattice (below) every
+  //    feature is within 2L of every start. The margin is that of the
+  //    truncated formula (the file comment: its window ends are multiples
+  //    of h).
+  //  - The grid. The solver integrates a converge stage for up to
+  //    converge_max_time (open_.max_time), far past what a box sized by
+  //    reach (start + horizon + 0.5) could hold at moderate cost, and a
+  //    reach value converges on the box only once its front has crossed
+  //    it. So the worlds for unbounded windows (flat_line(), flat_plane())
+  //    read the state only through clamp(x, -R, R): clamping a path to the
+  //    box |x| <= W (W >= R, per axis) changes none of its predicate values
+  //    and leaves it admissible (clamping is 1-Lipschitz), so for every
+  //    formula and horizon the value on the whole space equals that of
+  //    paths kept in the box. No state beyond the box matters, however long
+  //    the solve; W = max(R, start + finite horizon) + 0.5 keeps the finite
+  //    stages off the edges as before (what is left is the solver's edge
+  //    rule at W, a numerical matter, on data flat there). The lattice game
+  //    is confined to the box |x| <= R the same way (exact by the same
+  //    argument, and tested).
+  //  - A grid solve that has not converged within open_.max_time (rt::
+  //    SolveError "has not converged") is skipped and counted,
+  //    open_unconverged.
+  void check_open(Shape shape, const Phi& f) {
+    ++tally_.generated;
+    ++tally_.open;
+    if (world_.flat <= 0) throw std::logic_error("unbounded windows need a world flat beyond a box");
+    if (lg::open_depth(f) > 2) throw std::logic_error("truncate_open's ends are chosen for open windows nested <= 2 deep");
+    const int fh = lg::finite_horizon(f);
+    const Phi f1 = lg::truncate_open(f, fh + open_.length, 3 * (fh + open_.length));
+    const Phi f2 = lg::truncate_open(f, fh + open_.longer, 3 * (fh + open_.longer));
+    int stride = 0;
+    for (int s : {1, 2})
+      if (!stride && s >= open_.finest_stride && lg::windows_divisible(f2, s) && lg::horizon(f2) / s <= open_.max_steps)
+        stride = s;
+    if (stride == 0) {
+      ++tally_.lattice_budget;
+      return;
+    }
+    const std::string text = formula_text(world_, f);
+    Model model = model_of(spec_text(world_, f));
+    std::optional<Plan> plan = plan_of(model, shape, text);
+    if (!plan) return;
+    if (open_.drop_converge)
+      for (auto& st : plan->stages) st.converge = false;
+    const std::vector<std::array<double, 2>> starts = start_points();
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::optional<std::vector<double>> lattice = lattice_values(f1, stride, starts, open_.lattice_budget);
+    if (!lattice) return;
+    const std::optional<std::vector<double>> longer = lattice_values(f2, stride, starts, open_.lattice_budget);
+    if (!longer) return;
+    for (std::size_t i = 0; i < starts.size(); ++i)
+      if (std::fabs((*lattice)[i] - (*longer)[i]) > 1e-9) {
+        if (++tally_.open_unsettled <= 5)
+          tally_.unsettled.push_back(fmt::format("{}  at ({}, {}): {} at L, {} at 2L", text, starts[i][0],
+                                                 starts[i][1], (*lattice)[i], (*longer)[i]));
+        return;
+      }
+    const auto t1 = std::chrono::steady_clock::now();
+    const std::optional<std::vector<double>> grid = grid_values(model, *plan, f, starts);
+    if (!grid) return;
+    note_times(text, *plan, t0, t1);
+    ++tally_.compared;
+    ++tally_.compared_by_shape[shape];
+    const double m = margin(f, stride);
+    // the hand-over clock's step, over the window as the planner truncates it (to at most the finite horizon + 1)
+    const double below =
+        plan->clock_samples > 0
+            ? lg::longest_window(lg::truncate_open(f, fh + 8, fh + 8)) * lg::kTick /
+                  static_cast<double>(plan->clock_samples)
+            : 0.0;
+    for (std::size_t i = 0; i < starts.size(); ++i)
+      compare({text, shape, plan->bound, starts[i][0], starts[i][1], (*grid)[i], (*lattice)[i], m, below});
+  }
+
   const Tally& tally() const { return tally_; }
 
   void report(const std::string& title, double seconds) const {
@@ -538,6 +752,14 @@ class Checker {
                "({} skipped: lattice budget); {} start points, {} decisive\n",
                title, world_.name, seconds, t.generated, t.refused, t.exact, t.bound, t.compared, t.lattice_budget,
                t.points, t.decisive);
+    if (t.open > 0)
+      fmt::print("  unbounded windows: {} formulas; skipped: {} lattice values unsettled (L = {} vs 2L = {}), {} not "
+                 "converged on the grid (max time {}){}; longest convergence {:.2f} s\n",
+                 t.open, t.open_unsettled, open_.length * lg::kTick, open_.longer * lg::kTick, t.open_unconverged,
+                 open_.max_time, open_.drop_converge ? " [negative control: converge dropped]" : "",
+                 t.converged_after_max);
+    for (const auto& u : t.unsettled) fmt::print("    unsettled: {}\n", u);
+    for (const auto& u : t.unconverged) fmt::print("    not converged: {}\n", u);
     std::string shapes;
     for (const auto& [s, n] : t.compared_by_shape) shapes += fmt::format(" {} {},", shape_name(s), n);
     fmt::print("  compared by shape:{}\n", shapes);
@@ -606,9 +828,10 @@ class Checker {
 
   // V_lattice at the start points; nullopt (tallied) when the search is over its budget.
   std::optional<std::vector<double>> lattice_values(const Phi& f, int stride,
-                                                    const std::vector<std::array<double, 2>>& starts) {
+                                                    const std::vector<std::array<double, 2>>& starts,
+                                                    std::size_t budget = 4'000'000) {
     try {
-      lg::LatticeGame game(f, world_.preds, stride, world_.dims);
+      lg::LatticeGame game(f, world_.preds, stride, world_.dims, budget, world_.flat);
       std::vector<double> out;
       for (const auto& s : starts) out.push_back(game.value(s[0], s[1]));
       return out;
@@ -619,20 +842,32 @@ class Checker {
   }
 
   // V(x0, 0) from the plan solved on a grid wide enough that no start point
-  // sees its edge within the horizon; the start points are grid nodes.
+  // sees its edge within the horizon (unbounded windows: within the finite
+  // horizon, on a world flat beyond a box the grid holds: check_open); the
+  // start points are grid nodes.
   std::optional<std::vector<double>> grid_values(const Model& model, const Plan& pl, const Phi& f,
-                                                 const std::vector<std::array<double, 2>>& starts) const {
-    const double horizon = lg::horizon(f) * lg::kTick;
-    const double half = std::ceil((world_.start_radius + horizon + 0.5) * 4) / 4;
+                                                 const std::vector<std::array<double, 2>>& starts) {
+    const bool open = lg::has_open(f);
+    const double horizon = (open ? lg::finite_horizon(f) : lg::horizon(f)) * lg::kTick;
+    double half = std::ceil((world_.start_radius + horizon + 0.5) * 4) / 4;
+    if (open) half = std::max(half, std::ceil((world_.flat + 0.5) * 4) / 4);
     const auto nodes = static_cast<std::size_t>(std::lround(2 * half / world_.dx)) + 1;
     std::vector<rt::Axis> axes{{"x", -half, half, nodes, false}};
     if (world_.dims == 2) axes.push_back({"y", -half, half, nodes, false});
     DriverOptions opts;
     opts.solver.threads = 1;
+    opts.converge.max_time = open_.max_time;
     std::vector<double> answer;
     try {
-      answer = solve_plan(model, pl, opts, axes).answer;
+      const PlanSolution sol = solve_plan(model, pl, opts, axes);
+      answer = sol.answer;
+      for (const auto& st : sol.stages)
+        if (st.convergence) tally_.converged_after_max = std::max(tally_.converged_after_max, st.convergence->time);
     } catch (const rt::SolveError& e) {
+      if (open && std::string(e.what()).find("has not converged") != std::string::npos) {
+        if (++tally_.open_unconverged <= 5) tally_.unconverged.push_back(formula_text(world_, f) + "\n      " + e.what());
+        return std::nullopt;
+      }
       ADD_FAILURE() << "solve failed for " << formula_text(world_, f) << ": " << e.what();
       return std::nullopt;
     }
@@ -677,8 +912,24 @@ class Checker {
 
   const World& world_;
   PlanOptions options_;
+  OpenSettings open_;
   Tally tally_;
 };
+
+/// The checker over `count` generated formulas with a window [a, inf)
+/// each (FormulaGenerator::next_open; `open`: the chance of a window being one).
+Checker run_generated_open(const World& world, std::uint32_t seed, int count, int max_horizon, const std::string& title,
+                           OpenSettings settings = {}, double open = 0.35) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FormulaGenerator gen(world, seed, max_horizon, 2, open);
+  Checker checker(world, {}, settings);
+  for (int i = 0; i < count; ++i) {
+    auto [shape, f] = gen.next_open();
+    checker.check(shape, f);
+  }
+  checker.report(title, seconds_since(t0));
+  return checker;
+}
 
 /// The checker over `count` generated formulas (see FormulaGenerator).
 Checker run_generated(const World& world, std::uint32_t seed, int count, int max_horizon, const std::string& title,
@@ -706,6 +957,11 @@ Phi Or(Phi f, Phi g) { return lg::disj(std::move(f), std::move(g)); }
 Phi F(double lo, double hi, Phi f) { return lg::ev(ticks(lo), ticks(hi), std::move(f)); }
 Phi G(double lo, double hi, Phi f) { return lg::alw(ticks(lo), ticks(hi), std::move(f)); }
 Phi U(Phi f, double lo, double hi, Phi g) { return lg::until(ticks(lo), ticks(hi), std::move(f), std::move(g)); }
+// [lo, inf)
+Phi Finf(double lo, Phi f) { return lg::ev(ticks(lo), lg::kOpen, std::move(f)); }
+Phi Ginf(double lo, Phi f) { return lg::alw(ticks(lo), lg::kOpen, std::move(f)); }
+Phi Uinf(Phi f, double lo, Phi g) { return lg::until(ticks(lo), lg::kOpen, std::move(f), std::move(g)); }
+Phi Rinf(Phi f, double lo, Phi g) { return lg::release(ticks(lo), lg::kOpen, std::move(f), std::move(g)); }
 
 /// G[0,8] keep & F[0,4] (A & F[0,4] B): A first, then B within 4 s, `keep` throughout.
 Phi a_then_b(int keep) { return And(G(0, 8, at(keep)), F(0, 4, And(at(A), F(0, 4, at(B))))); }
@@ -746,10 +1002,31 @@ std::vector<std::pair<Shape, Phi>> fixed_plane_formulas() {
   };
 }
 
+/// Unbounded windows through each rule, 1-D (flat_line()).
+std::vector<std::pair<Shape, Phi>> fixed_open_formulas() {
+  return {
+      {Shape::plain, Finf(0, at(A))},                                          // reach, from as far as 5 s
+      {Shape::plain, Ginf(0, at(c))},                                          // avoid: stay put
+      {Shape::plain, Uinf(at(c), 0, at(p))},                                   // reach-avoid
+      {Shape::plain, Rinf(at(r), 0, at(arena))},                               // release
+      {Shape::plain, Finf(1, at(p))},                                          // a later start
+      {Shape::always_mixed, And(Ginf(0, at(obs)), Finf(0, at(B)))},            // reach-always-avoid, blocked from A
+      {Shape::always_mixed, And(G(0, 2, at(obs)), Finf(0, at(B)))},            // a finite G beside
+      {Shape::always_mixed, Or(Uinf(at(c), 0, at(p)), Ginf(0, at(c)))},        // the weak until
+      {Shape::nested, Finf(0, And(at(A), Finf(0, at(B))))},                    // A, then B, whenever
+      {Shape::nested, Finf(0, And(at(r), F(0, 1, at(p))))},                    // a finite window inside
+      {Shape::nested, F(0, 2, And(at(A), Finf(0, at(B))))},                    // ... and outside
+      {Shape::memory, And(Finf(0, at(A)), Finf(0, at(B)))},                    // both, in either order
+      {Shape::memory, And(Ginf(0, at(arena)), And(Finf(0, at(r)), F(0, 3, at(p))))},
+      {Shape::negation, Not(Finf(0, at(A)))},                                  // Lemma 2
+      {Shape::negation, Not(Or(Uinf(at(c), 0, at(p)), Ginf(0, at(c))))},
+  };
+}
+
 Checker run_fixed(const World& world, const std::vector<std::pair<Shape, Phi>>& formulas, const std::string& title,
-                  PlanOptions options = {}) {
+                  PlanOptions options = {}, OpenSettings open = {}) {
   const auto t0 = std::chrono::steady_clock::now();
-  Checker checker(world, options);
+  Checker checker(world, options, open);
   for (const auto& [shape, f] : formulas) checker.check(shape, f);
   checker.report(title, seconds_since(t0));
   return checker;
@@ -810,6 +1087,36 @@ TEST(LatticeGame, SearchEqualsPathEnumeration) {
   fmt::print("  {} (formula, start) pairs: search == enumeration\n", compared);
 }
 
+// The search confined to the box of a world flat beyond it (the lattice the
+// unbounded windows use) equals the literal enumeration of all paths,
+// unconfined: generated formulas with windows [a, inf), truncated 0.25 and
+// 0.5 past their finite horizon, from start points whose paths leave the box.
+TEST(LatticeGame, ConfinedSearchEqualsPathEnumeration) {
+  int compared = 0, confined = 0;
+  auto agree = [&](const World& w, int max_steps, int count, const std::vector<std::array<double, 2>>& starts) {
+    FormulaGenerator gen(w, 20240602u, max_steps / 2, 2, 0.4);
+    for (int i = 0; i < count;) {
+      auto [shape, open] = gen.next_open();
+      const int fh = lg::finite_horizon(open);
+      const Phi f = lg::truncate_open(open, fh + 2, fh + 4);
+      if (lg::horizon(f) > 2 * max_steps) continue;
+      ++i;
+      lg::LatticeGame game(f, w.preds, 2, w.dims, 4'000'000, w.flat);
+      for (const auto& s : starts) {
+        ASSERT_EQ(game.value(s[0], s[1]), lg::max_over_paths(f, w.preds, 2, w.dims, s[0], s[1]))
+            << w.name << " " << shape_name(shape) << ": " << formula_text(w, f) << " at " << s[0] << ", " << s[1];
+        ++compared;
+        confined += std::max(std::fabs(s[0]), std::fabs(s[1])) + lg::horizon(f) * lg::kTick > w.flat;
+      }
+    }
+  };
+  agree(flat_line(), 8, 160, {{-3, 0}, {-2, 0}, {0.5, 0}, {2.75, 0}, {3, 0}});
+  agree(flat_plane(), 4, 40, {{-2.25, 1.5}, {2, -2}, {0, 0}});
+  fmt::print("  {} (formula, start) pairs: confined search == enumeration ({} with paths leaving the box)\n",
+             compared, confined);
+  EXPECT_GT(confined, compared / 4);
+}
+
 // The seeded default run: the fixed shapes and generated formulas agree in
 // sign wherever the lattice value is decisive, and bound plans stay below.
 TEST(ExactnessChecker, FixedShapesAgree) {
@@ -845,6 +1152,53 @@ TEST(ExactnessChecker, NegativeControlNestedMin) {
   EXPECT_GE(checker.tally().disagreements.size(), 1u);
 }
 
+// Unbounded windows [a, inf) (Checker::check_open): the fixed shapes, and
+// generated formulas (a window not a point is [a, inf) with chance 0.35,
+// at least one per formula, at most two nested) through every shape the
+// generator has: reach-avoid, reach-always-avoid, nested targets, Lemma 2
+// negations, memory conjunctions. Refusals are counted (a nested target
+// beside an unbounded G, recurrence, ...); so are the cases with no
+// finite-horizon reference (lattice values at L and 2L differ) and the grid
+// solves that do not converge. Enough cases must be decided that the test
+// cannot pass vacuously.
+// The default run takes h = 0.25 for the generated ones (h = 0.125, and
+// twice the steps, costs several times as much; the slow run takes it).
+TEST(ExactnessChecker, UnboundedWindowsAgree) {
+  OpenSettings fine;
+  fine.finest_stride = 1;
+  const Tally fixed = run_fixed(flat_line(), fixed_open_formulas(), "fixed unbounded shapes", {}, fine).tally();
+  EXPECT_EQ(fixed.disagreements.size(), 0u) << "see the report above";
+  EXPECT_GE(fixed.compared, 12);
+  const Tally t = run_generated_open(flat_line(), 31u, 2000, 16, "generated, unbounded windows").tally();
+  EXPECT_EQ(t.disagreements.size(), 0u) << "see the report above";
+  EXPECT_GE(t.compared, 1500);
+  EXPECT_GE(t.decisive, 20000);
+  OpenSettings planar;  // 2-D: a shorter L (the box is 5 s across), a shorter longest solve
+  planar.length = 32;
+  planar.longer = 64;
+  planar.max_steps = 200;
+  planar.max_time = 16;
+  const Tally p = run_generated_open(flat_plane(), 41u, 16, 8, "generated, unbounded windows", planar).tally();
+  EXPECT_EQ(p.disagreements.size(), 0u) << "see the report above";
+  EXPECT_GE(p.compared, 8);
+}
+
+// The checker has teeth for unbounded windows: the same plans solved with
+// the planner's far end (finite horizon + 1) as a real end, not to
+// convergence (what a solver that ignored PlanStage::converge would give),
+// disagree with the lattice's converged values: on F[0,inf) A from x0 = 3
+// (V = 0.25; cut at 1 s: 0.25 - 4) and on generated formulas.
+TEST(ExactnessChecker, NegativeControlUnboundedCut) {
+  OpenSettings cut;
+  cut.drop_converge = true;
+  cut.finest_stride = 1;  // h = 0.125: the margin 0.175 leaves V = 0.25 decisive
+  const Tally fixed = run_fixed(flat_line(), {{Shape::plain, Finf(0, at(A))}}, "negative control", {}, cut).tally();
+  cut.finest_stride = 2;
+  EXPECT_GE(fixed.disagreements.size(), 1u);
+  const Tally t = run_generated_open(flat_line(), 37u, 60, 16, "negative control, generated unbounded", cut).tally();
+  EXPECT_GE(t.disagreements.size(), 1u);
+}
+
 #else
 
 // 20,000 formulas of horizon <= 4 (h = 0.125), 5,000 with windows in half
@@ -857,6 +1211,27 @@ TEST(ExactnessCheckerSlow, GeneratedFormulasAgree) {
   EXPECT_EQ(long_h.disagreements.size(), 0u) << "see the report above";
   const Tally planar = run_generated(plane(), 3001u, 600, 2 * plane().max_steps, "generated").tally();
   EXPECT_EQ(planar.disagreements.size(), 0u) << "see the report above";
+}
+
+// Unbounded windows: 1,500 1-D formulas with finite parts up to 4 s at
+// h = 0.125 where the lattice allows it, 6,000 up to 2 s at h = 0.25, and
+// 60 2-D ones.
+TEST(ExactnessCheckerSlow, UnboundedWindowsAgree) {
+  OpenSettings fine;
+  fine.finest_stride = 1;
+  const Tally t = run_generated_open(flat_line(), 4001u, 1500, 32, "generated, unbounded windows", fine).tally();
+  EXPECT_EQ(t.disagreements.size(), 0u) << "see the report above";
+  EXPECT_GE(t.compared, 1000);
+  const Tally many = run_generated_open(flat_line(), 4507u, 6000, 16, "generated, unbounded windows").tally();
+  EXPECT_EQ(many.disagreements.size(), 0u) << "see the report above";
+  EXPECT_GE(many.compared, 4500);
+  OpenSettings planar;
+  planar.length = 32;
+  planar.longer = 64;
+  planar.max_steps = 200;
+  planar.max_time = 16;
+  const Tally p = run_generated_open(flat_plane(), 5003u, 60, 8, "generated, unbounded windows", planar).tally();
+  EXPECT_EQ(p.disagreements.size(), 0u) << "see the report above";
 }
 
 #endif

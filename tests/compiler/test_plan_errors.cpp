@@ -115,6 +115,21 @@ TEST(NotExact, RecurrenceNeedsAClock) {
                     {10, 12, {"G needs a state formula inside", "nor a finite memory of achieved tasks (it needs a clock)"}});
 }
 
+// ... and over an unbounded window, which the message writes as it was written.
+TEST(NotExact, RecurrenceForeverNeedsAClock) {
+  expect_plan_error(kPrelude, "G[0,inf) F[0,1] p",
+                    {10, 12, {"`G[0,inf) F[0,1] p` is not exactly decomposable", "from every start time in [0,inf)",
+                              "(it needs a clock)"}});
+}
+
+// The ')' closing `[a, inf)` is no parenthesis: the refused member is
+// quoted and positioned as written.
+TEST(NotExact, UnboundedWindowsKeepTheQuoteInPlace) {
+  expect_plan_error(kPrelude, "(G[1,inf) (!p)) & (p R[0.5,inf) (!r))",
+                    {10, 12, {"`(G[1,inf) (!p)) & (p R[0.5,inf) (!r))` is not exactly decomposable",
+                              "but `p R[0.5,inf) !r` is neither"}});
+}
+
 // A conjunction member that is neither a G of a state formula nor a reach task.
 TEST(NotExact, ConjunctionMemberNeitherGNorReach) {
   expect_plan_error(kPrelude, "(p R[0,2] r) & F[0,3] p & F[0,3] r",
