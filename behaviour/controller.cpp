@@ -40,7 +40,20 @@ PlanController::PlanController(const Solution& solution, double duration)
   const SpecIR* spec = solution_.model().find_spec(plan_.spec);
   horizon_ = spec ? hjc::horizon(spec->formula) : 0.0;
   for (const auto& st : plan_.stages) horizon_ = std::max(horizon_, st.solve_once ? 0.0 : st.t1);
-  if (duration > 0.0) horizon_ = duration;
+  if (duration > 0.0) {
+    horizon_ = duration;
+  } else if (!std::isfinite(horizon_)) {
+    // an unbounded window: as long as its stages took to converge (past
+    // that, a longer game changed V by no more than the tolerance)
+    horizon_ = 0.0;
+    const auto& stored = solution_.data().stages;
+    for (std::size_t k = 0; k < plan_.stages.size(); ++k) {
+      const PlanStage& st = plan_.stages[k];
+      if (!st.solve_once) horizon_ = std::max(horizon_, st.converge ? st.t0 : st.t1);
+      if (st.converge && !st.solve_once && k < stored.size() && stored[k].converged)
+        horizon_ = std::max(horizon_, st.t0 + stored[k].converged->time);
+    }
+  }
   breakpoints_ = {0.0};
   if (std::isfinite(horizon_)) breakpoints_.push_back(horizon_);
   for (const auto& st : plan_.stages)

@@ -69,9 +69,11 @@ class PlanController {
   /// the solution has no spec.
   ///
   /// `duration` > 0: follow the plan on [0, duration] only. A spec with an
-  /// unbounded window [a, inf) looks at the whole future: without a duration
-  /// its horizon is inf (simulate() then asks for one). Its stages solved to
-  /// convergence hold their value at every t >= t0 (their t1 is inf here).
+  /// unbounded window [a, inf) looks at the whole future; without a duration
+  /// its horizon is its finite part plus the time its stages took to
+  /// converge (t0 + converged_after: a longer game changed V by no more
+  /// than the tolerance). Its stages solved to convergence hold their value
+  /// at every t >= t0 (their t1 is inf here).
   explicit PlanController(const Solution& solution, double duration = 0.0);
 
   const Plan& plan() const { return plan_; }

@@ -31,6 +31,7 @@ struct CertifyArgs {
   std::uint64_t seed = 1;
   std::size_t random = 3;
   std::string dt;
+  std::string duration;  // "": the spec's horizon (PlanController)
   int threads = 0;
   bool json = false;
   bool quiet = false;
@@ -151,9 +152,15 @@ void print_text(const Certificate& c, const CertifyOptions& opts, const Solution
 int run_certify(const CertifyArgs& args) {
   return run_guarded("certify", [&] {
     CertifyOptions opts = as_usage([&] { return options_from(args); });
+    const double duration = as_usage([&] {
+      if (args.duration.empty()) return 0.0;
+      const double d = parse_number(args.duration, "--duration");
+      if (!(d > 0)) throw std::invalid_argument(fmt::format("--duration: {} is not a positive time", args.duration));
+      return d;
+    });
     Solution sol = Solution::load(args.file);
     opts.error_margin = args.margin.empty() && sol.has_error_estimate();
-    PlanController controller(sol);
+    PlanController controller(sol, duration);
     const Model& model = sol.model();
     const std::string spec = sol.spec_name();
     const bool tty = ::isatty(2) != 0 && !args.quiet && !args.json;
@@ -188,6 +195,9 @@ void add_certify_command(CLI::App& app, ExitCode& code) {
   cmd->add_option("--seed", args->seed, "Seed of the states and random disturbances (default 1)");
   cmd->add_option("--random", args->random, "Random disturbances per state, besides the worst case (default 3)");
   cmd->add_option("--dt", args->dt, "The simulation step (default: the grid's CFL step)");
+  cmd->add_option("--duration", args->duration,
+                  "Simulate each state on [0, T] (default: the spec's horizon; for an unbounded window [a, inf), "
+                  "its finite part plus the time its stages took to converge)");
   cmd->add_option("--threads", args->threads, "Worker threads (default: every core)");
   cmd->add_flag("--json", args->json, "Print one JSON object (positive, negative, counterexamples)");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");

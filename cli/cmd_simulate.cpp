@@ -122,7 +122,8 @@ void add_simulate_command(CLI::App& app, ExitCode& code) {
                   "d[0], ...)");
   cmd->add_option("--dt", args->dt, "The step (default: the grid's CFL step)");
   cmd->add_option("--duration", args->duration,
-                  "Simulate on [0, T] (default: the spec's horizon; needed for an unbounded window [a, inf))");
+                  "Simulate on [0, T] (default: the spec's horizon; for an unbounded window [a, inf), its "
+                  "finite part plus the time its stages took to converge)");
   cmd->add_option("-o,--output", args->output, "Write the trace CSV here (t, states, u[i], d[k], V, stage)")
       ->check(non_empty_path());
   cmd->add_flag("--force", args->force, "Replace a read-only file at -o (a device or a folder never is)");

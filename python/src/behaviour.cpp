@@ -50,22 +50,22 @@ struct Controller {
 };
 
 /// Builds the solution's lazy parts (with the GIL held) and its controller.
-std::unique_ptr<PlanController> controller_for(const Solution& sol) {
+std::unique_ptr<PlanController> controller_for(const Solution& sol, double duration = 0.0) {
   (void)sol.model();
   (void)sol.dynamics();
   (void)sol.plan();
-  return std::make_unique<PlanController>(sol);
+  return std::make_unique<PlanController>(sol, duration);
 }
 
 /// The controller needs every stage's time history: refuse a Solution that
 /// holds V(., 0) only, saying where the rest is (the C++ message would ask
 /// for a compile with more snapshots).
-std::shared_ptr<Controller> make_controller(std::shared_ptr<const Solution> sol) {
+std::shared_ptr<Controller> make_controller(std::shared_ptr<const Solution> sol, double duration = 0.0) {
   if (!stages_in_memory(*sol))
     not_in_memory(fmt::format("the plan's stages of {} (the controller follows them)", sol->spec_name()),
                   path_of(pyb::cast(std::const_pointer_cast<Solution>(sol))));
   auto c = std::make_shared<Controller>();
-  c->controller = controller_for(*sol);
+  c->controller = controller_for(*sol, duration);
   c->solution = std::move(sol);
   return c;
 }
@@ -520,15 +520,19 @@ disturbance, value) at times that do not go back; each call first applies the ha
     ctl.start([3.0, 3.0])
     u = ctl.control(x, t)           # (nu,): the control to hold over the next step
     ctl.events                       # [{'t': ..., 'text': ...}, ...]: the hand-overs so far)")
-      .def(pyb::init([](std::shared_ptr<Solution> sol) { return make_controller(std::move(sol)); }),
-           pyb::arg("solution"),
+      .def(pyb::init([](std::shared_ptr<Solution> sol, double duration) {
+             return make_controller(std::move(sol), duration);
+           }),
+           pyb::arg("solution"), pyb::arg("duration") = 0.0,
            "Re-plans the spec `solution` was compiled from (a loaded file's spec text) and checks the plan "
-           "against its stages; ValueError when they differ or the solution has no spec.")
+           "against its stages; ValueError when they differ or the solution has no spec. `duration` > 0: "
+           "follow the plan on [0, duration] (for a spec with an unbounded window the default is its finite "
+           "part plus the time its stages took to converge).")
       .def_property_readonly("solution", [](const Controller& c) { return std::const_pointer_cast<Solution>(c.solution); })
       .def_property_readonly("plan", [](const Controller& c) { return std::make_shared<Plan>(c.controller->plan()); },
                              "The plan followed (a copy).")
       .def_property_readonly("horizon", [](const Controller& c) { return c.controller->horizon(); },
-                             "The spec's horizon: where the closed loop ends.")
+                             "The spec's horizon (or the duration asked for): where the closed loop ends.")
       .def_property_readonly(
           "breakpoints",
           [](const Controller& c) { return pyb::array_t<double>(pyb::cast(c.controller->breakpoints())); },

@@ -137,8 +137,8 @@ pyb::object compile_py(const pyb::handle& path, const std::optional<std::string>
                        const std::optional<double>& cfl, const pyb::handle& nodes, const pyb::handle& max_memory,
                        const std::optional<double>& every, const std::optional<std::string>& store_precision,
                        const std::optional<std::string>& precision, const std::optional<std::string>& bound,
-                       const std::optional<int>& clock_samples, const std::optional<bool>& error_estimate, bool quiet,
-                       pyb::object progress, pyb::object stop) {
+                       const std::optional<int>& clock_samples, const std::optional<bool>& error_estimate,
+                       const pyb::handle& converge, bool quiet, pyb::object progress, pyb::object stop) {
   CompileRequest request;
   request.spec_file = fspath(path);
   if (spec) request.spec = *spec;
@@ -172,6 +172,18 @@ pyb::object compile_py(const pyb::handle& path, const std::optional<std::string>
   }
   request.plan.clock_samples = clock_samples_of(clock_samples);
   request.solve.error_estimate = error_estimate;
+  if (!converge.is_none()) {  // {tolerance, window, max_time, band}: the solve block's converge settings
+    if (!pyb::isinstance<pyb::dict>(converge)) throw pyb::type_error("converge must be a dict or None");
+    for (auto item : converge.cast<pyb::dict>()) {
+      const std::string key = pyb::str(item.first).cast<std::string>();
+      const double v = item.second.cast<double>();
+      if (key == "tolerance") request.solve.converge_tolerance = v;
+      else if (key == "window") request.solve.converge_window = v;
+      else if (key == "max_time") request.solve.converge_max_time = v;
+      else if (key == "band") request.solve.converge_band = v;
+      else throw pyb::value_error("converge: unknown key '" + key + "' (tolerance, window, max_time, band)");
+    }
+  }
   if (!progress.is_none() && !PyCallable_Check(progress.ptr())) throw pyb::type_error("progress must be callable");
   if (!stop.is_none() && !PyCallable_Check(stop.ptr())) throw pyb::type_error("stop must be callable");
 
@@ -247,7 +259,8 @@ void bind_compile(pyb::module_& m) {
         pyb::arg("rk") = pyb::none(), pyb::arg("cfl") = pyb::none(), pyb::arg("nodes") = pyb::none(),
         pyb::arg("max_memory") = pyb::none(), pyb::arg("every") = pyb::none(),
         pyb::arg("store_precision") = pyb::none(), pyb::arg("precision") = pyb::none(), pyb::arg("bound") = pyb::none(),
-        pyb::arg("clock_samples") = pyb::none(), pyb::arg("error_estimate") = pyb::none(), pyb::arg("quiet") = false,
+        pyb::arg("clock_samples") = pyb::none(), pyb::arg("error_estimate") = pyb::none(),
+        pyb::arg("converge") = pyb::none(), pyb::arg("quiet") = false,
         pyb::arg("progress") = pyb::none(), pyb::arg("stop") = pyb::none(),
         R"(Compiles spec `spec` (default: the file's only one) of the .stl file `path` into its value function,
 as `hjc compile` does, and returns the Solution. The settings are the CLI's and override the spec's
@@ -260,7 +273,8 @@ as `hjc compile` does, and returns the Solution. The settings are the CLI's and 
   ('single', 'double'; default: precision's), bound ('under'), clock_samples (hand-over times per
   window of a nested target beside a running G, 1 to 4096; docs/exactness.md), error_estimate
   (True: also solve on a grid with half the nodes per axis and keep each node's error estimate,
-  Solution.error; `--error-estimate`)
+  Solution.error; `--error-estimate`), converge (a dict with any of tolerance, window, max_time,
+  band: how the stages of unbounded windows [a, inf) converge; docs/convergence.md)
   quiet: no progress; progress: a callable given an hjc.Progress (at most every 0.1 s and at the end
   of every stage) instead of the one line per stage on sys.stderr
   stop: a callable polled while solving; True stops it (hjc.Cancelled)

@@ -392,6 +392,19 @@ void bind_solution(pyb::module_& m) {
               d["t1"] = st.t1;
               d["bound"] = st.bound;
               d["answer_chain"] = st.answer_chain;
+              if (st.converged) {  // a stage of an unbounded window: t1 is inf
+                pyb::dict c;
+                c["converged_after"] = st.converged->time;
+                c["residual"] = st.converged->residual;
+                c["largest_change"] = st.converged->largest_change;
+                c["zero_set_settled_after"] = st.converged->zero_set_time;
+                c["tolerance"] = st.converged->tolerance;
+                c["window"] = st.converged->window;
+                c["band"] = st.converged->band;
+                d["converged"] = c;
+              } else {
+                d["converged"] = pyb::none();
+              }
               std::vector<double> ts;
               for (const auto& snap : st.snapshots) ts.push_back(snap.time);
               d["times"] = pyb::array_t<double>(pyb::cast(ts));
@@ -399,7 +412,9 @@ void bind_solution(pyb::module_& m) {
             }
             return out;
           },
-          "Every stage in solve order: name, description, slice t0..t1, bound, answer_chain, snapshot times.")
+          "Every stage in solve order: name, description, slice t0..t1, bound, answer_chain, snapshot times, "
+          "and `converged` (a dict: converged_after, residual, largest_change, zero_set_settled_after, "
+          "tolerance, window, band) for a stage of an unbounded window [t0, inf), else None.")
       .def_property_readonly("spec_name", &Solution::spec_name)
       .def_property_readonly("is_bound", &Solution::is_bound, "True when V is a sound under-approximation.")
       .def_property_readonly("spec_text", [](const Solution& s) { return s.data().spec_text; })

@@ -169,8 +169,9 @@ TEST(Unbounded, TheFileRoundTripsAndSimulates) {
   ASSERT_TRUE(st.converged);
   EXPECT_EQ(st.t1, hjc::rt::kInf);
   EXPECT_NEAR(sol.value({-1.0}, 30.0), 0.2, 1e-3);
+  // without a duration: as long as the stage took to converge
   hjc::PlanController unbounded(sol);
-  EXPECT_THROW((void)hjc::simulate(unbounded, {-1.0}), std::invalid_argument);
+  EXPECT_EQ(unbounded.horizon(), st.converged->time);
   hjc::PlanController controller(sol, 8.0);
   const auto sim = hjc::simulate(controller, {-1.0});
   const auto& t = sim.trace.column("t");
