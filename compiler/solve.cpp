@@ -124,6 +124,7 @@ rt::ValueFile file_layout(const Model& model, const Plan& plan, const ResolvedSe
                                  st.solve_once ? "; times relative to its start (solved once)" : "");
     vs.t0 = st.t0;
     vs.t1 = st.converge ? rt::kInf : st.t1;
+    vs.converges = st.converge;
     vs.bound = st.bound;
     vs.answer_chain = chain[st.id];
     if (st.memory_of) vs.memory = memory_label(plan.memories[*st.memory_of], st.memory);
@@ -218,6 +219,7 @@ class StreamedFile {
     stream_.commit(stop_requested);
   }
   void convergence(std::size_t stage, const rt::StageConvergence& c) { stream_.write_convergence(stage, c); }
+  void residual(std::size_t stage, const std::vector<double>& r) { stream_.write_residual(stage, r.data()); }
 
  private:
   rt::ValueFileStream stream_;
@@ -411,7 +413,12 @@ Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& set
                                .zero_set_time = c->zero_set_time,
                                .band = settings.converge.band,
                                .largest_change = c->largest_change};
-      if (file) file->convergence(ids[k], *vf.stages[ids[k]].converged);
+      if (file) {
+        file->convergence(ids[k], *vf.stages[ids[k]].converged);
+        file->residual(ids[k], c->residual_field);
+      } else {
+        vf.stages[ids[k]].residual = c->residual_field;
+      }
     }
     relay.unit_done(ids, gr);
   };

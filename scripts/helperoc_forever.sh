@@ -41,7 +41,7 @@ for cfl in 0.75 0.8; do
   start=$(date +%s.%N)
   "$hjc" compile specs/air3d_forever.stl --cfl "$cfl" -o "$tmp/hjc.h5" >"$tmp/hjc.log" 2>&1 \
     || { echo "helperoc_forever.sh: hjc failed:" >&2; cat "$tmp/hjc.log" >&2; exit 1; }
-  echo "  $(grep -m1 'converged after' "$tmp/hjc.log" | sed 's/^ *//'), $(echo "$(date +%s.%N) - $start" | bc) s wall"
+  printf "  %s, %.2f s wall\n" "$(grep -m1 "converged after" "$tmp/hjc.log" | sed "s/^ *//")" "$(echo "$(date +%s.%N) - $start" | bc)"
   "$py" - "$tmp/hjc.h5" "$tmp/hoc.txt" <<'PY'
 import sys
 import h5py

@@ -222,8 +222,8 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
     sol.steps += gr.steps;
     if (options.stage_value)
       for (std::size_t k = 0; k < ids.size(); ++k) options.stage_value(ids[k], gr.stages[k].value_t0);
+    if (options.unit_done) options.unit_done(ids, gr);  // before the results move on
     for (std::size_t k = 0; k < ids.size(); ++k) values.results[ids[k]] = std::move(gr.stages[k]);
-    if (options.unit_done) options.unit_done(ids, gr);
   }
   sol.answer = answer_field(plan, sol.grid, values);
   sol.stages = std::move(values.results);

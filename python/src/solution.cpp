@@ -401,6 +401,13 @@ void bind_solution(pyb::module_& m) {
                 c["tolerance"] = st.converged->tolerance;
                 c["window"] = st.converged->window;
                 c["band"] = st.converged->band;
+                if (!st.residual.empty()) {  // the change over the last window at each node, shaped as the grid
+                  std::vector<pyb::ssize_t> shape;
+                  for (const auto& a : s.axes()) shape.push_back(static_cast<pyb::ssize_t>(a.nodes));
+                  pyb::array_t<double> r(shape);
+                  std::copy(st.residual.begin(), st.residual.end(), r.mutable_data());
+                  c["residual_at_nodes"] = r;
+                }
                 d["converged"] = c;
               } else {
                 d["converged"] = pyb::none();
@@ -414,7 +421,8 @@ void bind_solution(pyb::module_& m) {
           },
           "Every stage in solve order: name, description, slice t0..t1, bound, answer_chain, snapshot times, "
           "and `converged` (a dict: converged_after, residual, largest_change, zero_set_settled_after, "
-          "tolerance, window, band) for a stage of an unbounded window [t0, inf), else None.")
+          "tolerance, window, band, residual_at_nodes: the change over the last window, shaped as the grid) "
+          "for a stage of an unbounded window [t0, inf), else None.")
       .def_property_readonly("spec_name", &Solution::spec_name)
       .def_property_readonly("is_bound", &Solution::is_bound, "True when V is a sound under-approximation.")
       .def_property_readonly("spec_text", [](const Solution& s) { return s.data().spec_text; })

@@ -37,6 +37,8 @@ def test_reach_forever_converges_to_the_exact_value(spec_file):
     c = stage["converged"]
     assert math.isinf(stage["t1"]) and c["tolerance"] == 1e-5 and c["window"] == 0.5
     assert c["residual"] <= 1e-5 and c["converged_after"] <= 100
+    r = c["residual_at_nodes"]
+    assert r.shape == (121,) and r.max() == pytest.approx(c["largest_change"], rel=1e-6)
 
 
 def test_the_closed_loop_runs_for_the_time_asked(spec_file):

@@ -37,8 +37,10 @@
 //                          achieved, "{a, b}" ("{}" for none); for a stage of
 //                          an unbounded window (t1 = inf, its one snapshot V at
 //                          every t >= t0) converge_tolerance, converge_window,
-//                          converged_after, residual, zero_set_settled_after
-//                          (docs/convergence.md)
+//                          converged_after, residual, largest_change,
+//                          zero_set_settled_after, converge_band (docs/convergence.md)
+//   /stages/<i>/residual   float32 [n_0, ..., n_{d-1}]  such a stage's change of V
+//                          over the last window at each node
 //   /stages/<i>/times      double[m_i] snapshot times (ascending; t0 included)
 //   /stages/<i>/values     float64 or float32 [m_i, n_0, ..., n_{d-1}]
 //
@@ -146,6 +148,11 @@ struct ValueStage {
   std::vector<ValueSnapshot> snapshots;  // ascending time; the first at t0
   std::string memory;  // memory construction: the achieved set, "{a, b}"; "" for other stages
   std::optional<StageConvergence> converged;  // solved to convergence (t1 = +inf)
+  /// A stage solved to convergence (known before the solve: a skeleton's
+  /// stage has the dataset): /stages/<i>/residual, float32, the change of V
+  /// over the last window at each node (`residual`, node_count values).
+  bool converges = false;
+  std::vector<double> residual;
 };
 
 /// Everything a value-function file holds.
@@ -239,6 +246,8 @@ class ValueFileStream {
   /// A stage of an unbounded window: how it converged (its attributes;
   /// one-process files only).
   void write_convergence(std::size_t stage, const StageConvergence& c);
+  /// ... and its residual at each node (a stage with `converges`).
+  void write_residual(std::size_t stage, const double* residual);
   /// Whether that snapshot was written already.
   bool written(std::size_t stage, double time) const;
   /// Closes the file and renames it into place. Every array must have been

@@ -56,6 +56,7 @@ struct ValueFileStream::Impl {
   virtual void write_errors(std::size_t stage, const std::vector<std::size_t>& rows,
                             const std::vector<const double*>& arrays);
   virtual void write_convergence(std::size_t stage, const StageConvergence& c);
+  virtual void write_residual(std::size_t stage, const double* residual);
   virtual void commit(const std::function<bool()>& stop_requested) = 0;
 };
 
@@ -68,6 +69,8 @@ inline constexpr std::size_t kAnswerDataset = static_cast<std::size_t>(-1);
 /// answer's beside /value, a stage's beside its values. Always float32.
 inline constexpr const char* kAnswerErrorDataset = "error";
 inline constexpr const char* kStageErrorDataset = "errors";
+/// A stage of an unbounded window: its change over the last window at each node. Float32.
+inline constexpr const char* kStageResidualDataset = "residual";
 
 /// The one-process writer (chunked, filtered arrays; value_file_write.cpp).
 std::unique_ptr<ValueFileStream::Impl> open_serial_stream(const std::string& path, const ValueFile& skeleton);

@@ -8,6 +8,7 @@
 // values, and stage slices and snapshot times in order.
 
 #include "runtime/io/h5.hpp"
+#include "runtime/io/value_file_layout.hpp"
 #include "runtime/io/input_path.hpp"
 
 #include <fmt/core.h>
@@ -110,6 +111,22 @@ void expect_errors(const Context& cx, const std::vector<double>& errors, const s
                           errors[i], i));
 }
 
+/// Stage `i`'s residual (a stage of an unbounded window): one array of the
+/// grid, finite and >= 0.
+void read_residual(const Context& cx, hid_t g, std::size_t i, std::size_t n, ValueStage& st) {
+  const std::string name = fmt::format("stages/{}/{}", i, kStageResidualDataset);
+  H5Id ds = open_dataset(cx, g, kStageResidualDataset);
+  expect_floats(cx, ds, name);
+  const auto dims = dataset_dims(cx, ds, name);
+  std::size_t count = 1;
+  for (auto d : dims) count *= d;
+  if (count != n) cx.fail(fmt::format("{} does not hold one array of the grid", name));
+  st.residual.resize(n);
+  cx.check(H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, st.residual.data()), "reading dataset",
+           name);
+  expect_errors(cx, st.residual, name);
+}
+
 /// The values (or, `errors`, their error estimates: dataset "errors") of
 /// stage `i` (group `g`, its snapshot times already in `st`): one snapshot
 /// at a time (a chunk each), converted to double whatever the stored
@@ -194,6 +211,10 @@ void read_stages(const Context& cx, hid_t f, std::size_t n, bool with_stages, Va
     if (with_stages) expect_memory(cx, arrays * static_cast<long double>(n) * sizeof(double), "the stages' snapshots");
     if (with_stages && !ts.empty()) read_stage_values(cx, g, i, n, st);
     if (with_stages && !ts.empty() && vf.error) read_stage_values(cx, g, i, n, st, /*errors=*/true);
+    if (H5Lexists(g, kStageResidualDataset, H5P_DEFAULT) > 0) {
+      st.converges = true;
+      if (with_stages) read_residual(cx, g, i, n, st);
+    }
     vf.stages.push_back(std::move(st));
   }
 }

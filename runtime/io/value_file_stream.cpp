@@ -86,6 +86,11 @@ void ValueFileStream::write_convergence(std::size_t stage, const StageConvergenc
   impl_->write_convergence(stage, c);
 }
 
+void ValueFileStream::write_residual(std::size_t stage, const double* residual) {
+  if (stage >= times_.size()) throw std::logic_error(fmt::format("{}: no stage {}", path_, stage));
+  impl_->write_residual(stage, residual);
+}
+
 void ValueFileStream::commit(const std::function<bool()>& stop_requested) {
   if (committed_) throw std::logic_error(fmt::format("{}: committed twice", path_));
   if (!answer_written_) throw std::logic_error(fmt::format("{}: the answer was not written", path_));

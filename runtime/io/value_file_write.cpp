@@ -22,6 +22,7 @@
 #include <functional>
 #include <stdexcept>
 #include <system_error>
+#include <map>
 #include <thread>
 #include <unistd.h>
 #include <fcntl.h>
@@ -199,6 +200,10 @@ void ValueFileStream::Impl::write_convergence(std::size_t, const StageConvergenc
   throw std::logic_error("a distributed value file holds no stage solved to convergence");
 }
 
+void ValueFileStream::Impl::write_residual(std::size_t, const double*) {
+  throw std::logic_error("a distributed value file holds no stage solved to convergence");
+}
+
 /// The group "stages": each stage's attributes, snapshot times and values (one chunk a snapshot or less).
 void write_stages(const Context& cx, hid_t f, const ValueFile& vf, const ArrayWriter& arrays_out) {
   H5Id stages = make_group(cx, f, "stages");
@@ -227,6 +232,7 @@ void write_stages(const Context& cx, hid_t f, const ValueFile& vf, const ArrayWr
       for (const auto& sn : st.snapshots) errors.push_back(sn.errors.data());
       arrays_out(g, kStageErrorDataset, errors, /*leading=*/true);
     }
+    if (st.converges) arrays_out(g, kStageResidualDataset, {st.residual.data()}, /*leading=*/false);
   }
 }
 
@@ -288,10 +294,13 @@ void validate_value_file(const std::string& path, const ValueFile& vf) {
   const std::size_t n = vf.piece ? vf.piece->nodes() : node_count(vf.axes);
   if (vf.answer.values.size() != n)
     bad(fmt::format("the answer has {} values, the grid {} nodes", vf.answer.values.size(), n));
-  for (const auto& st : vf.stages)
+  for (const auto& st : vf.stages) {
     for (const auto& sn : st.snapshots)
       if (sn.values.size() != n)
         bad(fmt::format("stage {} at t = {} has {} values, the grid {} nodes", st.name, sn.time, sn.values.size(), n));
+    if (st.converges && st.residual.size() != n)
+      bad(fmt::format("stage {}'s residual has {} values, the grid {} nodes", st.name, st.residual.size(), n));
+  }
   if (!vf.error) return;
   if (vf.piece) bad("a distributed solve's file holds no error estimate");
   const auto check_errors = [&](const std::vector<double>& e, const std::string& what) {
@@ -316,7 +325,7 @@ ArrayBytes array_bytes(const ValueFile& vf) {
   ArrayBytes a;
   a.nodes = node_count(vf.axes);
   a.elem = vf.single_precision ? sizeof(float) : sizeof(double);
-  for (const auto& st : vf.stages) a.arrays += st.snapshots.size();
+  for (const auto& st : vf.stages) a.arrays += st.snapshots.size() + (st.converges ? 1 : 0);
   a.raw = a.arrays * a.nodes * (a.elem + (vf.error ? sizeof(float) : 0));
   return a;
 }
@@ -401,8 +410,10 @@ class SerialStream final : public ValueFileStream::Impl {
         write_file_contents(cx_, f_, skeleton, [&](hid_t parent, const std::string& name,
                                                    const std::vector<const double*>& arrays, bool leading) {
           const bool error = name == kAnswerErrorDataset || name == kStageErrorDataset;
-          H5Id ds = create_value_arrays(cx_, parent, name, grid_, arrays.size(), leading, single_ || error);
-          if (error && !leading) answer_errors_ = std::move(ds);
+          const bool residual = name == kStageResidualDataset;  // of the stage whose values came last
+          H5Id ds = create_value_arrays(cx_, parent, name, grid_, arrays.size(), leading, single_ || error || residual);
+          if (residual) residuals_[stages_.size() - 1] = std::move(ds);
+          else if (error && !leading) answer_errors_ = std::move(ds);
           else if (error) stage_errors_.push_back(std::move(ds));
           else if (!leading) answer_ = std::move(ds);
           else stages_.push_back(std::move(ds));
@@ -444,6 +455,15 @@ class SerialStream final : public ValueFileStream::Impl {
                      arrays, /*single=*/true, pool_, budget());
   }
 
+  void write_residual(std::size_t stage, const double* residual) override {
+    QuietHdf5 quiet;
+    auto it = residuals_.find(stage);
+    if (it == residuals_.end())
+      throw std::logic_error(fmt::format("{}: stage {} has no residual dataset", cx_.path, stage));
+    write_value_rows(cx_, it->second.get(), fmt::format("stages/{}/{}", stage, kStageResidualDataset), grid_,
+                     /*leading=*/false, {0}, {residual}, /*single=*/true, pool_, budget());
+  }
+
   void write_convergence(std::size_t stage, const StageConvergence& c) override {
     QuietHdf5 quiet;
     const std::string name = fmt::format("stages/{}", stage);
@@ -459,6 +479,7 @@ class SerialStream final : public ValueFileStream::Impl {
       stages_.clear();
       answer_errors_.reset();
       stage_errors_.clear();
+      residuals_.clear();
       close_reserved(cx_, f_, fd_, dir_.string());
     }
     if (stop_requested && stop_requested()) throw ValueFileError(fmt::format("{}: interrupted; not written", cx_.path));
@@ -517,6 +538,7 @@ class SerialStream final : public ValueFileStream::Impl {
   int fd_ = -1;
   H5Id f_, answer_, answer_errors_;
   std::vector<H5Id> stages_, stage_errors_;
+  std::map<std::size_t, H5Id> residuals_;  // stage -> its residual dataset (stages of unbounded windows)
   bool committed_ = false;
 };
 
@@ -531,11 +553,13 @@ void write_value_file(const std::string& path, const ValueFile& file, const std:
   ValueFileStream out(path, file);
   out.write_answer(file.answer.values.data());
   if (file.error) out.write_answer_errors(file.answer.errors.data());
-  for (std::size_t i = 0; i < file.stages.size(); ++i)
+  for (std::size_t i = 0; i < file.stages.size(); ++i) {
     for (const auto& sn : file.stages[i].snapshots) {
       out.write_snapshot(i, sn.time, sn.values.data());
       if (file.error) out.write_snapshot_errors(i, sn.time, sn.errors.data());
     }
+    if (file.stages[i].converges) out.write_residual(i, file.stages[i].residual.data());
+  }
   out.commit(stop_requested);
 }
 

@@ -169,6 +169,10 @@ TEST(Unbounded, TheFileRoundTripsAndSimulates) {
   ASSERT_TRUE(st.converged);
   EXPECT_EQ(st.t1, hjc::rt::kInf);
   EXPECT_NEAR(sol.value({-1.0}, 30.0), 0.2, 1e-3);
+  // the residual at each node, float32 in the file: its largest is the reported one
+  ASSERT_EQ(st.residual.size(), sol.axes()[0].nodes);
+  EXPECT_NEAR(*std::max_element(st.residual.begin(), st.residual.end()), st.converged->largest_change,
+              1e-6 * st.converged->largest_change + 1e-12);
   // without a duration: as long as the stage took to converge
   hjc::PlanController unbounded(sol);
   EXPECT_EQ(unbounded.horizon(), st.converged->time);
