@@ -357,9 +357,6 @@ std::optional<estimate::CoarseReference> coarse_reference(const Model& model, co
 
 Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& settings, const SolveOptions& options) {
   const auto domain = subdomain(settings, options);
-  if (domain && plan.unbounded_end)
-    throw SolveFailure(fmt::format("spec '{}' has an unbounded window [a, inf), which is solved to convergence on one "
-                                   "process only for now: compile it without mpirun", plan.spec));
   // per rank: the largest part (halos included) decides, so that every rank refuses alike
   std::size_t part_nodes = 0;
   if (domain) {
@@ -417,7 +414,7 @@ Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& set
         file->convergence(ids[k], *vf.stages[ids[k]].converged);
         file->residual(ids[k], c->residual_field);
       } else {
-        vf.stages[ids[k]].residual = c->residual_field;
+        vf.stages[ids[k]].residual = kept(domain.get(), std::vector<double>(c->residual_field));
       }
     }
     relay.unit_done(ids, gr);

@@ -63,8 +63,10 @@ void create_value_dataset(const Context& cx, hid_t parent, const std::string& na
   H5Id dcpl(cx.check(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate"), H5Pclose);
   cx.check(H5Pset_alloc_time(dcpl, H5D_ALLOC_TIME_EARLY), "H5Pset_alloc_time", name);
   cx.check(H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER), "H5Pset_fill_time", name);
-  (void)make_dataset(cx, parent, name, vf.single_precision ? H5T_IEEE_F32LE : H5T_IEEE_F64LE,
-                     dataset_shape(vf, arrays, leading), dcpl);
+  // a residual is float32 whatever the values' precision, as the one-process writer stores it
+  const bool single = vf.single_precision || name == kStageResidualDataset;
+  (void)make_dataset(cx, parent, name, single ? H5T_IEEE_F32LE : H5T_IEEE_F64LE, dataset_shape(vf, arrays, leading),
+                     dcpl);
 }
 
 /// Phase 1 on rank 0: the layout, with the disk space reserved first.
@@ -182,6 +184,23 @@ class ParallelStream final : public ValueFileStream::Impl {
     }
     agree_or_throw(failed);
     committed_ = true;
+  }
+
+  /// A stage of an unbounded window: its attributes, collectively (every
+  /// rank holds the same figures: the solver reduced them over the ranks).
+  void write_convergence(std::size_t stage, const StageConvergence& c) override {
+    QuietHdf5 quiet;
+    const std::string name = fmt::format("stages/{}", stage);
+    H5Id g(cx_.check(H5Gopen2(f_, name.c_str(), H5P_DEFAULT), fmt::format("no group '{}'", name)), H5Gclose);
+    write_convergence_attrs(cx_, g, c);
+  }
+
+  /// ... and its residual, each rank its box.
+  void write_residual(std::size_t stage, const double* residual) override {
+    QuietHdf5 quiet;
+    const std::string name = fmt::format("stages/{}/{}", stage, kStageResidualDataset);
+    H5Id ds = open_value_dataset(name);
+    write_box(ds, name, /*answer=*/true, 0, residual);
   }
 
  private:

@@ -22,6 +22,7 @@
 #include <functional>
 #include <stdexcept>
 #include <system_error>
+#include <limits>
 #include <map>
 #include <thread>
 #include <unistd.h>
@@ -187,13 +188,23 @@ void write_grid(const Context& cx, hid_t f, const std::vector<Axis>& axes) {
 }
 
 void write_convergence_attrs(const Context& cx, hid_t stage_group, const StageConvergence& c) {
-  write_attr_num(cx, stage_group, "converge_tolerance", c.tolerance);
-  write_attr_num(cx, stage_group, "converge_window", c.window);
-  write_attr_num(cx, stage_group, "converged_after", c.time);
-  write_attr_num(cx, stage_group, "residual", c.residual);
-  write_attr_num(cx, stage_group, "zero_set_settled_after", c.zero_set_time);
-  write_attr_num(cx, stage_group, "largest_change", c.largest_change);
-  if (std::isfinite(c.band)) write_attr_num(cx, stage_group, "converge_band", c.band);
+  // created with the layout's placeholders (write_stages), written over in place after the solve
+  const auto put = [&](const char* name, double v) {
+    if (!has_attr(stage_group, name)) {
+      write_attr_num(cx, stage_group, name, v);
+      return;
+    }
+    H5Id attr(cx.check(H5Aopen(stage_group, name, H5P_DEFAULT), fmt::format("cannot open attribute '{}'", name)),
+              H5Aclose);
+    cx.check(H5Awrite(attr, H5T_NATIVE_DOUBLE, &v), "writing attribute", name);
+  };
+  put("converge_tolerance", c.tolerance);
+  put("converge_window", c.window);
+  put("converged_after", c.time);
+  put("residual", c.residual);
+  put("zero_set_settled_after", c.zero_set_time);
+  put("largest_change", c.largest_change);
+  put("converge_band", c.band);  // inf: every node
 }
 
 void ValueFileStream::Impl::write_convergence(std::size_t, const StageConvergence&) {
@@ -218,7 +229,13 @@ void write_stages(const Context& cx, hid_t f, const ValueFile& vf, const ArrayWr
     write_attr_num(cx, g, "bound", st.bound ? 1 : 0);
     write_attr_num(cx, g, "answer_chain", st.answer_chain ? 1 : 0);
     if (!st.memory.empty()) write_attr(cx, g, "memory", st.memory);
-    if (st.converged) write_convergence_attrs(cx, g, *st.converged);
+    // a stage that converges during a streamed solve gets its attributes in
+    // the layout, NaN until then: overwritten in place, they never grow the
+    // file past the layout's size (which a distributed writer cuts it to)
+    if (st.converged || st.converges) {
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      write_convergence_attrs(cx, g, st.converged.value_or(StageConvergence{nan, nan, nan, nan, nan, nan, nan}));
+    }
     std::vector<double> ts;
     std::vector<const double*> arrays;
     for (const auto& sn : st.snapshots) {

@@ -79,6 +79,16 @@ inline void expect_same_values(const std::string& one, const std::string& split,
           << what << ": stage " << s << " at t = " << a.stages[s].snapshots[i].time << " differs";
     }
   }
+  for (std::size_t s = 0; s < a.stages.size(); ++s) {  // a stage of an unbounded window: how it converged
+    ASSERT_EQ(a.stages[s].converged.has_value(), b.stages[s].converged.has_value()) << what << ", stage " << s;
+    if (!a.stages[s].converged) continue;
+    const auto &ca = *a.stages[s].converged, &cb = *b.stages[s].converged;
+    EXPECT_EQ(ca.time, cb.time) << what;
+    EXPECT_EQ(ca.residual, cb.residual) << what;
+    EXPECT_EQ(ca.largest_change, cb.largest_change) << what;
+    EXPECT_EQ(ca.zero_set_time, cb.zero_set_time) << what;
+    EXPECT_TRUE(same_bits(a.stages[s].residual, b.stages[s].residual)) << what << ": stage " << s << "'s residual";
+  }
   EXPECT_EQ(a.plan_json, b.plan_json) << what;
 }
 

@@ -85,6 +85,14 @@ TEST(MpiBitwise, SinglePrecisionAndTheOtherSchemes) {
   check({"air3d-upwind1", "air3d", "--nodes 21 --scheme upwind1 --rk 1", {{2, "1,2,1"}}});
 }
 
+// An unbounded window: every rank stops at the same checkpoint (the change
+// over a window is reduced over the ranks), the values, the residual and
+// the figures of how it converged are one process's.
+TEST(MpiBitwise, AStageSolvedToConvergence) {
+  // (on 21 nodes per axis the zero set never settles: 31 x 24 x 30 converges in 5 s)
+  check({"air3d-forever", "air3d_forever", "--nodes x=31,y=24,psi=30", {{2, "1,1,2"}, {3, ""}, {4, "2,2,1"}}});
+}
+
 TEST(MpiBitwise, SlowSpecsAtTheirOwnGrids) {
   check({"drone-full", "drone", "", {{2, ""}, {4, "2,2"}}});
   check({"air3d-full", "air3d", "", {{2, ""}, {4, "1,2,2"}}});
