@@ -185,31 +185,44 @@ double lipschitz(const hjc::Trace& tr) {
   return 2 * L + 0.5;
 }
 
-TEST(monitor_twin, RandomFormulasOnRandomTraces) {
-  Generator gen(20261217);
+/// What compare_with_twin counted.
+struct TwinCounts {
+  int compared = 0, finite = 0, unbounded = 0;
+};
+
+/// `formulas` random formulas of depth `depth` from `gen`, each on a fresh
+/// random trace ending at `until`, compared with the twin at t0 = 0 and 1.25.
+TwinCounts compare_with_twin(Generator& gen, int formulas, int depth, double until) {
   const std::string system =
       "system s { state { x in [-1, 1] nodes 3; y in [-1, 1] nodes 3 } dynamics { x' = 0; y' = 0 } }\n";
-  int compared = 0, finite = 0;
-  for (int k = 0; k < 600; ++k) {
-    const std::string text = gen.formula(4);
+  TwinCounts n;
+  for (int k = 0; k < formulas; ++k) {
+    const std::string text = gen.formula(depth);
     const hjc::Model m = hjc::build_model(hjc::parse_string(system + "spec s = " + text + "\n", "twin.stl").take());
-    const hjc::Trace tr = gen.trace();
+    const hjc::Trace tr = gen.trace(until);
     const Formula& f = m.specs[0].formula;
+    n.unbounded += hjc::has_unbounded(f) ? 1 : 0;
     const double tol = static_cast<double>(temporal_nodes(f)) * lipschitz(tr) * kDt + 1e-9;
     for (double t0 : {0.0, 1.25}) {
       const double want = twin(f, grid(t0), grid(t0), tr)[0];
       const double got = hjc::robustness(f, {"x", "y"}, tr, t0);
-      ++compared;
+      ++n.compared;
       if (std::isinf(want)) {
         EXPECT_EQ(got, want) << text << " at t = " << t0;
         continue;
       }
-      ++finite;
+      ++n.finite;
       EXPECT_NEAR(got, want, tol) << text << " at t = " << t0;
     }
   }
-  EXPECT_EQ(compared, 1200);
-  EXPECT_GT(finite, 900);  // the formulas are mostly not constant
+  return n;
+}
+
+TEST(monitor_twin, RandomFormulasOnRandomTraces) {
+  Generator gen(20261217);
+  const TwinCounts n = compare_with_twin(gen, 600, 4, 9.5);
+  EXPECT_EQ(n.compared, 1200);
+  EXPECT_GT(n.finite, 900);  // the formulas are mostly not constant
 }
 
 // Unbounded windows (about one interval in three [a, inf)) against the twin
@@ -219,31 +232,10 @@ TEST(monitor_twin, RandomFormulasOnRandomTraces) {
 TEST(monitor_twin, UnboundedFormulasOnRandomTraces) {
   Generator gen(20260314);
   gen.unbounded = true;
-  const std::string system =
-      "system s { state { x in [-1, 1] nodes 3; y in [-1, 1] nodes 3 } dynamics { x' = 0; y' = 0 } }\n";
-  int compared = 0, finite = 0, unbounded = 0;
-  for (int k = 0; k < 150; ++k) {
-    const std::string text = gen.formula(3);
-    const hjc::Model m = hjc::build_model(hjc::parse_string(system + "spec s = " + text + "\n", "twin.stl").take());
-    const hjc::Trace tr = gen.trace(6.5);
-    const Formula& f = m.specs[0].formula;
-    unbounded += hjc::has_unbounded(f) ? 1 : 0;
-    const double tol = static_cast<double>(temporal_nodes(f)) * lipschitz(tr) * kDt + 1e-9;
-    for (double t0 : {0.0, 1.25}) {
-      const double want = twin(f, grid(t0), grid(t0), tr)[0];
-      const double got = hjc::robustness(f, {"x", "y"}, tr, t0);
-      ++compared;
-      if (std::isinf(want)) {
-        EXPECT_EQ(got, want) << text << " at t = " << t0;
-        continue;
-      }
-      ++finite;
-      EXPECT_NEAR(got, want, tol) << text << " at t = " << t0;
-    }
-  }
-  EXPECT_EQ(compared, 300);
-  EXPECT_GT(unbounded, 50);  // the generator does make them
-  EXPECT_GT(finite, 200);
+  const TwinCounts n = compare_with_twin(gen, 150, 3, 6.5);
+  EXPECT_EQ(n.compared, 300);
+  EXPECT_GT(n.unbounded, 50);  // the generator does make them
+  EXPECT_GT(n.finite, 200);
 }
 
 // The same on one hand-made trace with samples exactly on the grid: every
