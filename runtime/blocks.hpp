@@ -83,6 +83,7 @@ struct BlockScratchT {
   std::size_t m_ghosts_hi_for = static_cast<std::size_t>(-1);
   HamiltonianScratchT<T> ham;
   std::vector<std::uint8_t> layer_mask;  // local bounds: one layer of axis 0
+  std::vector<double> edge_caps;         // ceilings beyond the ends, when computed per block (edge_bounds.hpp)
 
   // Every array starts on a 64-byte boundary (a cache line, one AVX-512
   // vector): the kernels' full-width loads and stores then never straddle

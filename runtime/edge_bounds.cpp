@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace hjc::rt {
 
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::size_t kLazyPiece = 512;  // face nodes per lazily computed run in ghost_range()
 
 // e extrapolated k cells out from the edge value e and inner neighbour n
 // (a non-finite slope, e.g. from an infinite tube, counts as 0)
@@ -72,19 +74,31 @@ void fold_ghosts(const T* __restrict e, const T* __restrict x, std::size_t step,
 
 }  // namespace
 
-std::size_t edge_bounds_doubles(const Grid& g, bool tubes_change) {
+std::size_t edge_bounds_doubles(const Grid& g, bool tubes_change, bool lazy) {
+  if (lazy && !tubes_change) return 0;
   std::size_t n = 0;
   for (int k = 0; k < g.dims(); ++k)
     if (g.boundary(k) != AxisBoundary::periodic) n += 2 * (4 + (tubes_change ? 8 : 0)) * face_size(g, k);
   return n;
 }
 
-EdgeBounds::EdgeBounds(const Grid& g, bool tubes_change)
-    : tubes_change_(tubes_change), lo_(static_cast<std::size_t>(g.dims())), hi_(static_cast<std::size_t>(g.dims())) {
+EdgeBounds::EdgeBounds(const Grid& g, bool tubes_change, bool lazy)
+    : tubes_change_(tubes_change),
+      lazy_(lazy && !tubes_change),
+      edge_(static_cast<std::size_t>(g.dims()), 0),
+      n_(static_cast<std::size_t>(g.dims())),
+      s_(static_cast<std::size_t>(g.dims())),
+      lo_(static_cast<std::size_t>(g.dims())),
+      hi_(static_cast<std::size_t>(g.dims())) {
   for (int k = 0; k < g.dims(); ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    n_[ku] = g.extent(k);
+    s_[ku] = g.stride(k);
     if (g.boundary(k) == AxisBoundary::periodic) continue;
+    edge_[ku] = 1;
+    if (lazy_) continue;
     const std::size_t m = face_size(g, k);
-    for (Face* f : {&lo_[static_cast<std::size_t>(k)], &hi_[static_cast<std::size_t>(k)]}) {
+    for (Face* f : {&lo_[ku], &hi_[ku]}) {
       for (auto& c : f->cap) c.assign(m, -kInf);
       f->base.assign(m, -kInf);
       if (!tubes_change) continue;
@@ -134,10 +148,18 @@ void for_face_runs(const Grid& g, int k, int end, F&& f) {
 }  // namespace
 
 void EdgeBounds::start(const Grid& g, TubeView l, const EdgeGhosts* l_ghosts, TubeView r, TubeView q) {
+  if (lazy_) {
+    if (l.values || (l_ghosts && !l_ghosts->empty()))
+      throw std::logic_error("EdgeBounds: lazy ceilings need a constant terminal");
+    r_ = r;
+    q_ = q;
+    l_ = l.value;
+    return;
+  }
   auto at = [](TubeView t, std::size_t i) { return t.values ? t.values[i] : t.value; };
   for (int k = 0; k < g.dims(); ++k) {
     const auto ku = static_cast<std::size_t>(k);
-    if (lo_[ku].base.empty()) continue;
+    if (!edge(k)) continue;
     for (int end = 0; end < 2; ++end) {
       Face& f = end == 0 ? lo_[ku] : hi_[ku];
       const auto* given = l_ghosts && !l_ghosts->empty() ? &(end == 0 ? l_ghosts->lo : l_ghosts->hi)[ku] : nullptr;
@@ -173,17 +195,17 @@ EdgeGhosts EdgeBounds::ghosts_of(const Grid& g, const T* v) const {
   out.hi.resize(hi_.size());
   for (int k = 0; k < g.dims(); ++k) {
     const auto ku = static_cast<std::size_t>(k);
-    if (lo_[ku].base.empty()) continue;
+    if (!edge(k)) continue;
+    std::vector<double> scratch;
     for (int end = 0; end < 2; ++end) {
-      const Face& f = end == 0 ? lo_[ku] : hi_[ku];
       auto& dst = (end == 0 ? out.lo : out.hi)[ku];
-      for (auto& a : dst) a.assign(f.base.size(), 0.0);
+      for (auto& a : dst) a.assign(face_size(g, k), 0.0);
       for_face_runs(g, k, end, [&](std::size_t at, std::size_t e, std::size_t x, std::size_t count) {
+        const EdgeCeiling c = ceiling_at(k, end, at, count, scratch, 0);
         for (std::size_t j = 0; j < count; ++j)
-          for (int c = 0; c < 3; ++c)
-            dst[static_cast<std::size_t>(c)][at + j] =
-                extrapolated_ghost(v[e + j], v[x + j], f.cap[c][at + j], ceiling_rise(f.cap[c][at + j], f.base[at + j]),
-                                   static_cast<double>(c + 1));
+          for (int i = 0; i < 3; ++i)
+            dst[static_cast<std::size_t>(i)][at + j] = extrapolated_ghost(
+                v[e + j], v[x + j], c.cap[i][j], ceiling_rise(c.cap[i][j], c.base[j]), static_cast<double>(i + 1));
       });
     }
   }
@@ -194,7 +216,7 @@ void EdgeBounds::absorb(const Grid& g, TubeView r, TubeView q) {
   if (!tubes_change_) return;
   for (int k = 0; k < g.dims(); ++k) {
     const auto ku = static_cast<std::size_t>(k);
-    if (lo_[ku].base.empty()) continue;
+    if (!edge(k)) continue;
     for (int end = 0; end < 2; ++end) {
       Face& f = end == 0 ? lo_[ku] : hi_[ku];
       for_face_runs(g, k, end, [&](std::size_t at, std::size_t e, std::size_t x, std::size_t count) {
@@ -212,9 +234,9 @@ template <class T>
 void EdgeBounds::ghost_range(const Grid& g, const T* v, std::size_t layer0, std::size_t layer1, double& lo,
                              double& hi) const {
   const int d = g.dims();
+  std::vector<double> scratch;
   for (int k = 0; k < d; ++k) {
-    const auto ku = static_cast<std::size_t>(k);
-    if (lo_[ku].base.empty()) continue;
+    if (!edge(k)) continue;
     const std::size_t n = g.extent(k), s = g.stride(k), outer = g.size() / (n * s);
     // faces of axis k: outer index o = (i_0 .. i_{k-1}); the slab owns the
     // o whose i_0 is in [layer0, layer1) (axis 0 itself: its ends, if owned)
@@ -228,13 +250,18 @@ void EdgeBounds::ghost_range(const Grid& g, const T* v, std::size_t layer0, std:
       if (k == 0 && d > 1 && !(end == 0 ? layer0 == 0 : layer1 == g.extent(0))) continue;
       if (k == 0 && d == 1 && layer0 != 0) continue;
       if (g.halo(k, end)) continue;  // a neighbouring rank's halo: not an edge
-      const Face& f = end == 0 ? lo_[ku] : hi_[ku];
       const std::size_t ie = end == 0 ? 0 : n - 1, ix = end == 0 ? 1 : n - 2;
       if (s == 1) {  // the last axis: one face node per outer index, at stride n
-        fold_ghosts(v + o0 * n + ie, v + o0 * n + ix, n, ceiling(f, o0), o1 - o0, lo, hi);
+        // (lazy ceilings in pieces, so that the scratch stays small)
+        const std::size_t piece = lazy_ ? kLazyPiece : o1 - o0;
+        for (std::size_t a = o0; a < o1; a += piece) {
+          const std::size_t count = std::min(piece, o1 - a);
+          fold_ghosts(v + a * n + ie, v + a * n + ix, n, ceiling_at(k, end, a, count, scratch, 0), count, lo, hi);
+        }
       } else {
         for (std::size_t o = o0; o < o1; ++o)
-          fold_ghosts(v + o * n * s + ie * s, v + o * n * s + ix * s, 1, ceiling(f, o * s), s, lo, hi);
+          fold_ghosts(v + o * n * s + ie * s, v + o * n * s + ix * s, 1, ceiling_at(k, end, o * s, s, scratch, 0), s,
+                      lo, hi);
       }
     }
   }
@@ -244,10 +271,91 @@ EdgeCeiling EdgeBounds::ceiling(const Face& f, std::size_t at) {
   return EdgeCeiling{{f.cap[0].data() + at, f.cap[1].data() + at, f.cap[2].data() + at}, f.base.data() + at};
 }
 
-EdgeRise EdgeBounds::rise(int k, std::size_t face) const {
+namespace {
+
+// The ceilings of `count` contiguous face nodes whose edge nodes are at
+// flat offsets e0 + i and inner neighbours at x0 + i, under a constant
+// terminal l (ghosts lk) and fixed tubes: what ceilings() gives, node by
+// node, in a loop without branches (`finite_or_zero` is extrapolate()'s
+// slope rule: s - s is 0 exactly when s is finite), so that it vectorizes.
+inline double finite_or_zero(double s) { return s - s == 0.0 ? s : 0.0; }
+
+template <bool RField, bool QField>
+void ceiling_run(TubeView r, TubeView q, double l, const double lk[3], std::size_t e0, std::size_t x0,
+                 std::size_t step, std::size_t count, double* __restrict c1, double* __restrict c2,
+                 double* __restrict c3, double* __restrict c0) {
+  const double* __restrict rv = r.values;
+  const double* __restrict qv = q.values;
+  const double l1 = lk[0], l2 = lk[1], l3 = lk[2];
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::size_t e = e0 + i * step, x = x0 + i * step;
+    const double re = RField ? rv[e] : r.value, rn = RField ? rv[x] : r.value;
+    const double qe = QField ? qv[e] : q.value, qn = QField ? qv[x] : q.value;
+    const double dr = finite_or_zero(re - rn), dq = finite_or_zero(qe - qn);
+    c0[i] = std::min(qe, std::max(re, l));
+    c1[i] = std::min(qe + 1.0 * dq, std::max(re + 1.0 * dr, l1));
+    c2[i] = std::min(qe + 2.0 * dq, std::max(re + 2.0 * dr, l2));
+    c3[i] = std::min(qe + 3.0 * dq, std::max(re + 3.0 * dr, l3));
+  }
+}
+
+// compute_ceilings for fixed kinds of r and q: the runs of one outer index
+// are contiguous in the grid (step 1); on the last axis (stride 1) each
+// run is one node, and the face is one run of step n instead
+template <bool RField, bool QField>
+void ceiling_runs(TubeView r, TubeView q, double l, const double lk[3], std::size_t n, std::size_t s,
+                  std::size_t ie, std::size_t ix, std::size_t face, std::size_t count, double* out) {
+  double* c1 = out;
+  double* c2 = out + count;
+  double* c3 = out + 2 * count;
+  double* c0 = out + 3 * count;
+  if (s == 1) {
+    ceiling_run<RField, QField>(r, q, l, lk, face * n + ie, face * n + ix, n, count, c1, c2, c3, c0);
+    return;
+  }
+  std::size_t o = face / s, j = face % s, done = 0;
+  while (done < count) {
+    const std::size_t m = std::min(count - done, s - j);
+    const std::size_t e = o * n * s + ie * s + j, x = o * n * s + ix * s + j;
+    ceiling_run<RField, QField>(r, q, l, lk, e, x, 1, m, c1 + done, c2 + done, c3 + done, c0 + done);
+    done += m;
+    j = 0;
+    ++o;
+  }
+}
+
+}  // namespace
+
+void EdgeBounds::compute_ceilings(int k, int end, std::size_t face, std::size_t count, double* out) const {
   const auto ku = static_cast<std::size_t>(k);
-  if (ku >= lo_.size() || lo_[ku].base.empty()) return {};
-  return EdgeRise{ceiling(lo_[ku], face), ceiling(hi_[ku], face)};
+  const std::size_t n = n_[ku], s = s_[ku];
+  const std::size_t ie = end == 0 ? 0 : n - 1, ix = end == 0 ? 1 : n - 2;
+  // l is a constant: its ghosts are what start() extrapolates from it
+  double lk[3];
+  for (int c = 0; c < 3; ++c) lk[c] = extrapolate(l_, l_, static_cast<double>(c + 1));
+  auto runs = r_.values ? (q_.values ? &ceiling_runs<true, true> : &ceiling_runs<true, false>)
+                        : (q_.values ? &ceiling_runs<false, true> : &ceiling_runs<false, false>);
+  runs(r_, q_, l_, lk, n, s, ie, ix, face, count, out);
+}
+
+EdgeCeiling EdgeBounds::ceiling_at(int k, int end, std::size_t face, std::size_t count, std::vector<double>& scratch,
+                                   std::size_t slot) const {
+  const auto ku = static_cast<std::size_t>(k);
+  if (!lazy_) return ceiling(end == 0 ? lo_[ku] : hi_[ku], face);
+  if (scratch.size() < 4 * count * (slot + 1)) scratch.resize(4 * count * (slot + 1));
+  double* p = scratch.data() + 4 * count * slot;
+  compute_ceilings(k, end, face, count, p);
+  return EdgeCeiling{{p, p + count, p + 2 * count}, p + 3 * count};
+}
+
+EdgeRise EdgeBounds::rise(int k, std::size_t face, std::size_t count, std::vector<double>& scratch, bool lo,
+                          bool hi) const {
+  if (!edge(k)) return {};
+  if (lazy_ && scratch.size() < 8 * count) scratch.resize(8 * count);  // both ends at once: no pointer moves
+  EdgeRise out;
+  if (lo) out.lo = ceiling_at(k, 0, face, count, scratch, 0);
+  if (hi) out.hi = ceiling_at(k, 1, face, count, scratch, 1);
+  return out;
 }
 
 template EdgeGhosts EdgeBounds::ghosts_of<double>(const Grid&, const double*) const;

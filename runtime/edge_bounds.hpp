@@ -19,6 +19,14 @@
 // at the edge node itself (q rising outward while r falls) that a linear
 // extrapolation of c_0 and c_1 would miss.
 //
+// A stage whose tubes are fixed (constants or fields held for the whole
+// solve) and whose terminal is a constant keeps no face arrays at all
+// (`lazy`): its ceilings never change, and rise() recomputes them from r, q
+// and l for the face nodes a block asks for, into the caller's scratch,
+// with the same operations, so V is the same bit for bit. That saves the
+// 64 / n_k bytes per node of each non-periodic axis k that the stored
+// ceilings cost (33 B/node on the quadrotor's 9 to 11 nodes per axis).
+//
 // Face layout: the node with flat index f has face index
 // (f / (n_k stride_k)) stride_k + f % stride_k on axis k (axis k removed,
 // row-major), so a block of the driver maps to a contiguous run of a face.
@@ -51,9 +59,10 @@ struct EdgeGhosts {
 };
 
 /// Doubles EdgeBounds holds for a grid (for memory estimates).
-/// (`tubes_change`: as the EdgeBounds constructor's: the running maxima and
-/// the terminal kept besides the ceilings, three times the doubles.)
-std::size_t edge_bounds_doubles(const Grid& g, bool tubes_change = true);
+/// (`tubes_change`, `lazy`: as the EdgeBounds constructor's: the running
+/// maxima and the terminal kept besides the ceilings, three times the
+/// doubles; lazy: none.)
+std::size_t edge_bounds_doubles(const Grid& g, bool tubes_change = true, bool lazy = false);
 
 class EdgeBounds {
  public:
@@ -61,8 +70,10 @@ class EdgeBounds {
   /// Every face starts with nothing claimable (ghosts held at the edge
   /// value). `tubes_change` keeps what absorb() needs (the tubes' running
   /// maxima and the terminal function at the faces); without it the
-  /// ceilings are fixed by start().
-  EdgeBounds(const Grid& g, bool tubes_change);
+  /// ceilings are fixed by start(). `lazy` (only without tubes_change, and
+  /// for a constant terminal): no face arrays; the ceilings are recomputed
+  /// from the tubes start() was given, which must stay alive and unchanged.
+  EdgeBounds(const Grid& g, bool tubes_change, bool lazy = false);
 
   /// The ceilings from the terminal function l (and, if it is a downstream
   /// stage's value, that stage's ghosts of it) and the tubes r, q at t1
@@ -85,9 +96,16 @@ class EdgeBounds {
   template <class T>
   EdgeGhosts ghosts_of(const Grid& g, const T* v) const;
 
-  /// Ceilings of axis k for the nodes whose face indices start at `face`
-  /// (contiguous); {} (no cap) on a periodic axis.
-  EdgeRise rise(int k, std::size_t face) const;
+  /// Ceilings of axis k for the `count` nodes whose face indices start at
+  /// `face` (contiguous); {} (no cap) on a periodic axis. Lazy bounds write
+  /// them into `scratch` (8 count doubles; the pointers are valid until its
+  /// next use), stored ones point into their faces. `lo`, `hi`: the ends
+  /// the caller reads (an end left out is {}: it must not be read).
+  EdgeRise rise(int k, std::size_t face, std::size_t count, std::vector<double>& scratch, bool lo = true,
+                bool hi = true) const;
+
+  /// Whether the ceilings are recomputed rather than stored.
+  bool lazy() const { return lazy_; }
 
  private:
   struct Face {
@@ -98,8 +116,19 @@ class EdgeBounds {
   };
   void derive(Face& f) const;
   static EdgeCeiling ceiling(const Face& f, std::size_t at);
-  bool tubes_change_ = false;
-  std::vector<Face> lo_, hi_;  // per axis; empty on periodic axes
+  bool edge(int k) const { return static_cast<std::size_t>(k) < edge_.size() && edge_[static_cast<std::size_t>(k)]; }
+  /// Lazy: c_1..c_3 and c_0 of face nodes [face, face + count) of one end
+  /// of axis k, computed from r_, q_ and l_ as start() would have stored them.
+  void compute_ceilings(int k, int end, std::size_t face, std::size_t count, double* out) const;
+  /// The ceilings of a run of face nodes, stored or (lazy) computed into scratch.
+  EdgeCeiling ceiling_at(int k, int end, std::size_t face, std::size_t count, std::vector<double>& scratch,
+                         std::size_t slot) const;
+  bool tubes_change_ = false, lazy_ = false;
+  std::vector<char> edge_;             // per axis: non-periodic (has faces)
+  std::vector<std::size_t> n_, s_;     // per axis: extent and stride (lazy)
+  TubeView r_, q_;                     // lazy: the fixed tubes
+  double l_ = 0.0;                     // lazy: the constant terminal
+  std::vector<Face> lo_, hi_;  // per axis; empty on periodic axes and when lazy
 };
 
 }  // namespace hjc::rt

@@ -82,7 +82,8 @@ void GroupSolver<T>::compile_stage(StageState& s, std::size_t index) {
 
   const std::size_t n = grid_.size();
   s.v.assign(n, T(0));  // the RK buffers come after the terminal (allocate_rk_buffers)
-  s.edges = EdgeBounds(grid_, !s.tubes_static);
+  // fixed tubes and a constant terminal: the ceilings are recomputed per block, no face arrays kept
+  s.edges = EdgeBounds(grid_, !s.tubes_static, s.tubes_static && st.terminal.kind == Source::Kind::constant);
 
   s.output_times = st.output_times;
   std::sort(s.output_times.begin(), s.output_times.end(), std::greater<>());

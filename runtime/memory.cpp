@@ -80,8 +80,9 @@ MemoryBreakdown memory_breakdown(const Grid& grid, const MemoryCounts& counts, c
     m.released = std::min(arr * counts.terminal_fields, rk);
   }
   const std::size_t changing = std::min(counts.changing_tubes, counts.stages);
+  const std::size_t lazy = std::min(counts.lazy_edges, counts.stages - changing);
   m.edges = (static_cast<std::uint64_t>(changing) * edge_bounds_doubles(grid, true) +
-             static_cast<std::uint64_t>(counts.stages - changing) * edge_bounds_doubles(grid, false)) *
+             static_cast<std::uint64_t>(counts.stages - changing - lazy) * edge_bounds_doubles(grid, false)) *
             sizeof(double);
   m.snapshots = arr * counts.snapshots;  // handed back in double (StageResult)
   if (settings.local_bounds)  // the binding and near masks
@@ -123,7 +124,11 @@ MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group,
   c.changing_tubes = 0;
   // as the solver decides it (group_setup.cpp, compile_stage): constant or fixed-field tubes are static
   auto fixed = [](const Source& s) { return s.kind == Source::Kind::constant || s.kind == Source::Kind::field; };
-  for (const Stage& st : group) c.changing_tubes += (fixed(st.target) && fixed(st.constraint)) ? 0 : 1;
+  for (const Stage& st : group) {
+    const bool still = fixed(st.target) && fixed(st.constraint);
+    c.changing_tubes += still ? 0 : 1;
+    c.lazy_edges += still && st.terminal.kind == Source::Kind::constant ? 1 : 0;  // no face arrays (edge_bounds.hpp)
+  }
   std::function<void(const Source&)> source = [&](const Source& s) {
     if (s.kind != Source::Kind::constant && s.kind != Source::Kind::stage_value) ++c.fields;
     if (s.args)

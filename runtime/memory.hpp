@@ -41,6 +41,9 @@ struct MemoryCounts {
   /// Of the stages, those whose target or constraint changes in time (their
   /// edge bounds keep the tubes' running maxima: edge_bounds_doubles); at most `stages`.
   std::size_t changing_tubes = static_cast<std::size_t>(-1);  ///< default: all of them
+  /// Of the others, those whose terminal is a constant: their edge bounds
+  /// recompute the ceilings per block and keep no face arrays.
+  std::size_t lazy_edges = 0;
   /// Of the fields, the stages' terminals; `terminals_released`: the solver
   /// frees them before it allocates the RK buffers (it owns the stages), so
   /// the two are never held at once.

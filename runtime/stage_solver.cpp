@@ -41,19 +41,26 @@ void GroupSolver<T>::block_derivatives(StageState& s, BlockScratch& sc, const T*
   for (int k = 0; k <= blocks_.m; ++k) {
     const std::size_t ik = m[static_cast<std::size_t>(k)], nk = grid_.extent(k);
     StencilRowsT<T> rows;
-    if (k == blocks_.m && grid_.boundary(k) != AxisBoundary::periodic && nk > 2 * kGhostWidth) {
+    // the ceilings beyond an end that the block's stencil reaches past
+    // (none on axis m where the ghost rows are kept from the block before)
+    const bool kept_m = k == blocks_.m && grid_.boundary(k) != AxisBoundary::periodic && nk > 2 * kGhostWidth;
+    const std::size_t lo_for = blk - ik, hi_for = blk + (nk - 1 - ik);  // axis m: the blocks at i_m = 0, n - 1
+    const bool need_lo = ik < kGhostWidth && !(kept_m && sc.m_ghosts_lo_for == lo_for);
+    const bool need_hi = ik + kGhostWidth >= nk && !(kept_m && sc.m_ghosts_hi_for == hi_for);
+    const EdgeRise rise = need_lo || need_hi
+                              ? s.edges.rise(k, face_index(grid_, k, off), len, sc.edge_caps, need_lo, need_hi)
+                              : EdgeRise{};
+    if (kept_m) {
       // consecutive blocks are consecutive rows of axis m: the ghost rows
       // beyond an end are the same for the three blocks next to it
-      const std::size_t lo_for = blk - ik, hi_for = blk + (nk - 1 - ik);  // the blocks at i_m = 0, n - 1
       const bool lo_kept = ik < kGhostWidth && sc.m_ghosts_lo_for == lo_for;
       const bool hi_kept = ik + kGhostWidth >= nk && sc.m_ghosts_hi_for == hi_for;
-      rows = stencil_rows_along_kept(vin, ik, nk, grid_.stride(k), len, grid_.boundary(k), sc.m_ghosts,
-                                     s.edges.rise(k, face_index(grid_, k, off)), lo_kept, hi_kept);
+      rows = stencil_rows_along_kept(vin, ik, nk, grid_.stride(k), len, grid_.boundary(k), sc.m_ghosts, rise,
+                                     lo_kept, hi_kept);
       if (ik < kGhostWidth) sc.m_ghosts_lo_for = lo_for;
       if (ik + kGhostWidth >= nk) sc.m_ghosts_hi_for = hi_for;
     } else {
-      rows = stencil_rows_along(vin, ik, nk, grid_.stride(k), len, grid_.boundary(k), sc.ghosts,
-                                s.edges.rise(k, face_index(grid_, k, off)));
+      rows = stencil_rows_along(vin, ik, nk, grid_.stride(k), len, grid_.boundary(k), sc.ghosts, rise);
     }
     if (k == blocks_.m && settings_.scheme == Scheme::weno5) {
       // consecutive blocks are consecutive rows of axis m: D+ here and D-
@@ -76,7 +83,8 @@ void GroupSolver<T>::block_derivatives(StageState& s, BlockScratch& sc, const T*
   for (int k = blocks_.m + 1; k < d; ++k) {
     const std::size_t outer = blocks_.outer[k], nk = grid_.extent(k), inner = grid_.stride(k);
     const std::size_t chunk = nk * inner, pchunk = (nk + 2 * kGhostWidth) * inner;
-    fill_padded_axis(vin, outer, nk, inner, grid_.boundary(k), sc.pad_in, s.edges.rise(k, face_index(grid_, k, off)));
+    fill_padded_axis(vin, outer, nk, inner, grid_.boundary(k), sc.pad_in,
+                     s.edges.rise(k, face_index(grid_, k, off), outer * inner, sc.edge_caps));
     if (settings_.scheme == Scheme::weno5) {  // writes the compact layout itself
       weno5_strided<T, true>(sc.pad_in + kGhostWidth * inner, outer, chunk, pchunk, inner, inv_dx[k], sc.p[k],
                              sc.right[k], sc.weno, sc.pad_left, sc.pad_right);

@@ -470,9 +470,14 @@ TEST(Errors, MemoryOverTheLimitIsRefusedWithTheFigure) {
   EXPECT_GE(need, 3u * 101 * 101 * 8);
   MemoryCounts counts;  // the same from counts: one stage, no fields, no snapshots, constant tubes
   counts.changing_tubes = 0;
+  counts.lazy_edges = 1;  // and a constant terminal: the edge bounds keep no face arrays
   EXPECT_EQ(estimate_memory_bytes(g, counts, set), need);
+  EXPECT_EQ(memory_breakdown(g, counts, set).edges, 0u);
+  counts.lazy_edges = 0;  // a terminal field: 4 doubles per node of each end face
+  EXPECT_EQ(memory_breakdown(g, counts, set).edges, 2u * 2 * 4 * 101 * 8);
+  EXPECT_EQ(estimate_memory_bytes(g, counts, set), need + 2u * 2 * 4 * 101 * 8);
   counts.fields = 2;
-  EXPECT_EQ(estimate_memory_bytes(g, counts, set), need + 2u * 101 * 101 * 8);
+  EXPECT_EQ(estimate_memory_bytes(g, counts, set), need + 2u * 2 * 4 * 101 * 8 + 2u * 101 * 101 * 8);
   // where the bytes go: the parts add up to the estimate, each part what it counts
   const MemoryBreakdown parts = memory_breakdown(g, counts, set);
   EXPECT_EQ(parts.total(), estimate_memory_bytes(g, counts, set));
