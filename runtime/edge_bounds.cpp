@@ -10,7 +10,7 @@ namespace hjc::rt {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr std::size_t kLazyPiece = 512;  // face nodes per lazily computed run in ghost_range()
+constexpr std::size_t kLazyPiece = 512;  // face nodes per lazily computed run in ghost_range(), ghosts_of()
 
 // e extrapolated k cells out from the edge value e and inner neighbour n
 // (a non-finite slope, e.g. from an infinite tube, counts as 0)
@@ -200,12 +200,17 @@ EdgeGhosts EdgeBounds::ghosts_of(const Grid& g, const T* v) const {
     for (int end = 0; end < 2; ++end) {
       auto& dst = (end == 0 ? out.lo : out.hi)[ku];
       for (auto& a : dst) a.assign(face_size(g, k), 0.0);
-      for_face_runs(g, k, end, [&](std::size_t at, std::size_t e, std::size_t x, std::size_t count) {
-        const EdgeCeiling c = ceiling_at(k, end, at, count, scratch, 0);
-        for (std::size_t j = 0; j < count; ++j)
-          for (int i = 0; i < 3; ++i)
-            dst[static_cast<std::size_t>(i)][at + j] = extrapolated_ghost(
-                v[e + j], v[x + j], c.cap[i][j], ceiling_rise(c.cap[i][j], c.base[j]), static_cast<double>(i + 1));
+      for_face_runs(g, k, end, [&](std::size_t at, std::size_t e, std::size_t x, std::size_t run) {
+        const std::size_t piece = lazy_ ? kLazyPiece : run;
+        for (std::size_t a = 0; a < run; a += piece) {
+          const std::size_t count = std::min(piece, run - a);
+          const EdgeCeiling c = ceiling_at(k, end, at + a, count, scratch, 0);
+          for (std::size_t j = 0; j < count; ++j)
+            for (int i = 0; i < 3; ++i)
+              dst[static_cast<std::size_t>(i)][at + a + j] =
+                  extrapolated_ghost(v[e + a + j], v[x + a + j], c.cap[i][j], ceiling_rise(c.cap[i][j], c.base[j]),
+                                     static_cast<double>(i + 1));
+        }
       });
     }
   }
@@ -259,9 +264,12 @@ void EdgeBounds::ghost_range(const Grid& g, const T* v, std::size_t layer0, std:
           fold_ghosts(v + a * n + ie, v + a * n + ix, n, ceiling_at(k, end, a, count, scratch, 0), count, lo, hi);
         }
       } else {
+        const std::size_t piece = lazy_ ? kLazyPiece : s;
         for (std::size_t o = o0; o < o1; ++o)
-          fold_ghosts(v + o * n * s + ie * s, v + o * n * s + ix * s, 1, ceiling_at(k, end, o * s, s, scratch, 0), s,
-                      lo, hi);
+          for (std::size_t a = 0; a < s; a += piece) {
+            const std::size_t count = std::min(piece, s - a), e = o * n * s + ie * s + a, x = o * n * s + ix * s + a;
+            fold_ghosts(v + e, v + x, 1, ceiling_at(k, end, o * s + a, count, scratch, 0), count, lo, hi);
+          }
       }
     }
   }

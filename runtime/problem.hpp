@@ -143,6 +143,11 @@ struct Stage {
   /// When l is a downstream stage's value: that stage's ghosts of it
   /// (StageResult::edge_ghosts), so the edges extend it as it was extended.
   std::shared_ptr<const EdgeGhosts> terminal_ghosts{};
+  /// Whether StageResult::edge_ghosts are made: some later stage reads this
+  /// stage's value as its terminal l. (They are 3 doubles per node of every
+  /// end face, made after the last step: 21 MiB on the quadrotor's gallery
+  /// grid, which nothing reads when no stage does.)
+  bool keep_edge_ghosts = true;
   /// ... and its step bounds (StageResult::step_bounds), which this stage's
   /// bounds then include: a stage split in time solves as the whole did.
   std::optional<StepBounds> terminal_bounds{};

@@ -489,7 +489,7 @@ GroupResult GroupSolver<T>::results(std::size_t steps, std::uint64_t need) {
     // freed first so that neither raises the peak above the solve's
     AlignedVector<T>().swap(s.w1);
     AlignedVector<T>().swap(s.w2);
-    sr.edge_ghosts = std::make_shared<const EdgeGhosts>(s.edges.ghosts_of(grid_, s.v.data()));
+    if (s.stage->keep_edge_ghosts) sr.edge_ghosts = std::make_shared<const EdgeGhosts>(s.edges.ghosts_of(grid_, s.v.data()));
     sr.step_bounds = StepBounds{s.bound_lo, s.bound_hi};
     sr.value_t0 = copy_out(s.v);
     AlignedVector<T>().swap(s.v);

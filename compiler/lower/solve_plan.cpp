@@ -180,6 +180,11 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
   StageValues values;
   values.results.resize(plan.stages.size());
   const std::vector<std::size_t> last = last_readers(lowered);
+  // the stages whose value some stage reads as its terminal l: only theirs need edge ghosts
+  std::vector<bool> read_as_terminal(plan.stages.size(), false);
+  for (const auto& unit : lowered.units)
+    for (const auto& s : unit.stages)
+      if (s.terminal_from && *s.terminal_from < read_as_terminal.size()) read_as_terminal[*s.terminal_from] = true;
 
   for (std::size_t u = 0; u < lowered.units.size(); ++u) {
     const LoweredUnit& unit = lowered.units[u];
@@ -191,6 +196,7 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
     for (const auto& s : unit.stages) {
       ids.push_back(s.id);
       stages.push_back(materialize(s, dynamics[s.dynamics], grid, values));
+      stages.back().keep_edge_ghosts = read_as_terminal[s.id];
     }
     // the values no later unit reads, once this unit's sources have them
     // (the stages hold what they read; the caller had each at its unit's end)

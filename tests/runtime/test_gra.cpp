@@ -162,6 +162,24 @@ TEST(Corollary1, SplittingAtAStepBoundaryChangesNothing) {
   EXPECT_EQ(whole.steps, a.steps + b.steps);
 }
 
+TEST(Corollary1, EdgeGhostsAreMadeOnlyForAStageThatIsReadAsATerminal) {
+  // they are what a downstream stage extends l with; a stage nobody reads
+  // that way skips them (3 doubles per end-face node) and solves the same
+  const ReferenceProblem P = reference_problem();
+  const Grid g = square_grid(41, 1.0);
+  Stage st = gra_stage(g, P, Task::reach_avoid);
+  st.t0 = 0.0;
+  st.t1 = 0.3;
+  const GroupResult kept = solve_stage(g, st);
+  ASSERT_TRUE(kept.stages[0].edge_ghosts);
+  ASSERT_EQ(kept.stages[0].edge_ghosts->lo.size(), 2u);
+  EXPECT_EQ(kept.stages[0].edge_ghosts->lo[0][2].size(), 41u);
+  st.keep_edge_ghosts = false;
+  const GroupResult skipped = solve_stage(g, st);
+  EXPECT_FALSE(skipped.stages[0].edge_ghosts);
+  EXPECT_EQ(skipped.stages[0].value_t0, kept.stages[0].value_t0);
+}
+
 // ---- lockstep groups -------------------------------------------------------
 
 // Stage 1 reaches stage 0's value tube: r1(x, s) = V0(x, s). For a reach
