@@ -24,6 +24,7 @@ add_library(hjc_compiler
   estimate/coarse_solve.cpp
   estimate/error_estimate.cpp
   estimate/morphology.cpp
+  estimate/observed_order.cpp
   model/constant.cpp
   model/model.cpp
   model/model_analysis.cpp

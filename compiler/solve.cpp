@@ -324,9 +324,9 @@ std::shared_ptr<const rt::Subdomain> subdomain(const ResolvedSettings& settings,
 
 namespace {
 
-/// The error estimate's coarse solve (settings.error_estimate), after the
-/// checks that it can run: one process, and the memory for both solves
-/// (the coarse one's snapshots are kept until the main solve is done).
+/// The error estimate's coarse solves (settings.error_estimate), after the
+/// checks that it can run: one process, and the memory for all solves
+/// (the coarse ones' snapshots are kept until the main solve is done).
 std::optional<estimate::CoarseReference> coarse_reference(const Model& model, const Plan& plan,
                                                           const ResolvedSettings& settings,
                                                           const SolveOptions& options, const rt::Subdomain* domain,
@@ -339,10 +339,12 @@ std::optional<estimate::CoarseReference> coarse_reference(const Model& model, co
   const ResolvedSettings coarse = estimate::coarse_settings(settings);  // throws std::invalid_argument: too few nodes
   const std::uint64_t limit = memory_limit(settings.solver.max_memory_bytes);
   const std::uint64_t need = estimate_solve_bytes(plan, settings, 0, streamed, &model);
-  const std::uint64_t more = estimate_solve_bytes(plan, coarse, 0, /*streamed=*/false, &model);
+  std::uint64_t more = estimate_solve_bytes(plan, coarse, 0, /*streamed=*/false, &model);
+  if (const auto third = estimate::coarser_settings(settings))
+    more += estimate_solve_bytes(plan, *third, 0, /*streamed=*/false, &model);
   if (limit && need <= limit && need + more > limit) {
     SolveFailure f(fmt::format("spec '{}' needs about {} with the error estimate (the solve {} and the coarser "
-                               "grid's {} with every snapshot kept), more than {} ({})",
+                               "grids' {} with every snapshot kept), more than {} ({})",
                                plan.spec, rt::format_bytes(need + more), rt::format_bytes(need),
                                rt::format_bytes(more),
                                settings.solver.max_memory_bytes ? "the memory limit" : "this machine's memory",

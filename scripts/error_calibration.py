@@ -13,7 +13,8 @@ and compares the estimate e stored in the file with the true error of V:
   story     specs/warehouse_story.stl at x0 = (3, 2.5, 9, 2.5): either 0.4,
             b_only -7, and -0.4 with B parked (warehouse_story_b_frozen.stl)
 
-For every grid it prints, as Markdown: the grid and the coarser one, the
+For every grid it prints, as Markdown: the grid and the coarser ones (the
+second solve's, and the third's that gives the observed order), the
 largest true error and the largest e, the share of the nodes where the true
 error is at most e, the median of e / |true error| over the nodes where the
 true error is above 1e-3, the share where |V| <= e (the verdict uncertain),
@@ -147,13 +148,18 @@ def row(label, coarse, V, e, err, covered_off=None):
           f"{median:.2f} ({int(big.sum())}) | {100 * np.mean(~certain):.1f}% | {wrong} | {off} |")
 
 
-HEADER = ("| grid | coarser grid | max true error | max e | true error <= e (nodes) | median e / true error "
+HEADER = ("| grid | coarser grids | max true error | max e | true error <= e (nodes) | median e / true error "
           "(nodes above 1e-3) | uncertain: abs V <= e | wrong sign where abs V > e | true error <= e (random points) |\n"
           "|---|---|---|---|---|---|---|---|---|")
 
 
 def coarse_text(nodes, periodic):
-    return " x ".join(str((n + 1) // 2) for n, p in zip(nodes, periodic))
+    """The coarser grid, and the third one where every axis of the coarser can be halved again."""
+    coarse = [(n + 1) // 2 for n in nodes]
+    text = " x ".join(str(n) for n in coarse)
+    if all(n >= (8 if p else 5) for n, p in zip(coarse, periodic)):
+        text += ", " + " x ".join(str((n + 1) // 2) for n in coarse)
+    return text
 
 
 def exact_problem(title, spec_text, spec_file, name, grids, exact, workdir, threads, horizon):
@@ -193,7 +199,7 @@ def air3d(workdir, threads, fine):
 
 def story(workdir, threads, fine):
     print("\n### The warehouse story at x0 = (3, 2.5, 9, 2.5)\n")
-    print("| grid | coarser grid | spec | exact | V(x0) | e(x0) | true error | true error <= e | verdict |\n"
+    print("| grid | coarser grids | spec | exact | V(x0) | e(x0) | true error | true error <= e | verdict |\n"
           "|---|---|---|---|---|---|---|---|---|")
     grids = [(21, 11), (31, 16)] + ([(41, 21)] if fine else [])
     cases = [("warehouse_story.stl", "either", 0.4), ("warehouse_story.stl", "b_only", -7.0),
@@ -207,8 +213,7 @@ def story(workdir, threads, fine):
                                           capture_output=True, text=True, check=True).stdout)
             v, e = r["value"], r["error"]
             label = name + (" (B parked)" if "frozen" in file else "")
-            print(f"| {nx} x {ny} x {nx} x {ny} | {(nx + 1) // 2} x {(ny + 1) // 2} x {(nx + 1) // 2} x "
-                  f"{(ny + 1) // 2} | {label} | {exact:g} | {v:.4f} | {e:.3g} | {abs(v - exact):.4f} | "
+            print(f"| {nx} x {ny} x {nx} x {ny} | {coarse_text([nx, ny, nx, ny], [False] * 4)} | {label} | {exact:g} | {v:.4f} | {e:.3g} | {abs(v - exact):.4f} | "
                   f"{'yes' if abs(v - exact) <= e else 'no'} | {r['verdict']} |")
 
 

@@ -3,6 +3,8 @@
 
 #include "compiler/estimate/coarse_grid.hpp"
 #include "compiler/estimate/error_estimate.hpp"
+#include "compiler/estimate/morphology.hpp"
+#include "compiler/estimate/observed_order.hpp"
 #include "compiler/solve.hpp"
 
 #include <fmt/format.h>
@@ -10,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace hjc::estimate {
 
@@ -19,6 +22,19 @@ ResolvedSettings coarse_settings(const ResolvedSettings& settings) {
   c.error_estimate = false;
   c.output_path.clear();
   return c;
+}
+
+std::optional<ResolvedSettings> coarser_settings(const ResolvedSettings& settings) {
+  const ResolvedSettings c = coarse_settings(settings);
+  try {
+    ResolvedSettings third = coarse_settings(c);
+    // 4^-d of the nodes: one thread is faster than several that meet at every step (the same values: the
+    // solver's are bitwise the same for any count)
+    third.solver.threads = 1;
+    return third;
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;  // an axis too small for a third grid: order 1
+  }
 }
 
 CoarseReference::CoarseReference(const Model& model, const Plan& plan, const ResolvedSettings& settings,
@@ -32,35 +48,90 @@ CoarseReference::CoarseReference(const Model& model, const Plan& plan, const Res
       q.coarse = true;
       report(q);
     };
+  if (const auto third = coarser_settings(settings)) {
+    try {
+      coarser_ = solve(model, plan, *third, o);
+    } catch (const SolveFailure& f) {
+      if (f.interrupted) throw;
+      coarser_.reset();  // a grid too coarse to solve on (NaN): the estimate has order 1, as without one
+    }
+  }
   coarse_ = solve(model, plan, coarse_settings(settings), o);
 }
 
-std::vector<double> CoarseReference::errors(std::span<const double> coarse, std::span<const double> fine) const {
+std::vector<double> CoarseReference::errors(std::span<const double> coarse, std::span<const double> coarser,
+                                            std::span<const double> fine) const {
   const auto carried = prolong(coarse_.axes(), coarse, fine_);
-  return estimate_error(fine_, fine, carried, precision_);
+  if (coarser.empty()) return estimate_error(fine_, fine, carried, precision_);
+  // D2 = |V_2h - I V_4h| on the coarser grid, closed there (2^-d of the work on the fine grid), then carried
+  auto d2 = prolong(coarser_->axes(), coarser, coarse_.axes());
+  for (std::size_t i = 0; i < d2.size(); ++i) d2[i] = std::abs(coarse[i] - d2[i]);
+  close(coarse_.axes(), d2, kCloseRadius);
+  return estimate_error(fine_, fine, carried, prolong(coarse_.axes(), d2, fine_), precision_);
 }
 
-std::vector<double> CoarseReference::stage_errors(std::size_t stage, double t, std::span<const double> fine) const {
-  const auto& stages = coarse_.data().stages;
-  if (stage >= stages.size()) throw std::logic_error(fmt::format("error estimate: no stage {} on the coarser grid", stage));
+namespace {
+
+/// The values of stage `stage`'s snapshot at time t in `s`.
+std::span<const double> snapshot_at(const Solution& s, std::size_t stage, double t, const char* which) {
+  const auto& stages = s.data().stages;
+  if (stage >= stages.size())
+    throw std::logic_error(fmt::format("error estimate: no stage {} on the {} grid", stage, which));
   for (const auto& sn : stages[stage].snapshots)
-    if (std::abs(sn.time - t) <= 1e-9 * std::max(1.0, std::abs(t))) return errors(sn.values, fine);
-  throw std::logic_error(fmt::format("error estimate: stage {} has no snapshot at t = {} on the coarser grid", stage, t));
+    if (std::abs(sn.time - t) <= 1e-9 * std::max(1.0, std::abs(t))) return sn.values;
+  throw std::logic_error(fmt::format("error estimate: stage {} has no snapshot at t = {} on the {} grid", stage, t, which));
+}
+
+/// The same on the third grid, or nothing where it has none (then that
+/// array's estimate has order 1, as without a third grid).
+std::span<const double> third_snapshot_at(const std::optional<Solution>& s, std::size_t stage, double t) {
+  if (!s) return {};
+  const auto& stages = s->data().stages;
+  if (stage >= stages.size()) return {};
+  for (const auto& sn : stages[stage].snapshots)
+    if (std::abs(sn.time - t) <= 1e-9 * std::max(1.0, std::abs(t))) return sn.values;
+  return {};
+}
+
+}  // namespace
+
+std::vector<double> CoarseReference::stage_errors(std::size_t stage, double t, std::span<const double> fine) const {
+  return errors(snapshot_at(coarse_, stage, t, "coarser"), third_snapshot_at(coarser_, stage, t), fine);
 }
 
 std::vector<double> CoarseReference::answer_errors(std::span<const double> fine) const {
-  return errors(coarse_.data().answer.values, fine);
+  return errors(coarse_.data().answer.values,
+                coarser_ ? std::span<const double>(coarser_->data().answer.values) : std::span<const double>{}, fine);
 }
 
-rt::ErrorEstimateInfo CoarseReference::info() const {
+namespace {
+
+std::string grid_text(const std::vector<rt::Axis>& axes) {
   std::vector<std::string> nodes;
-  for (const auto& a : coarse_.axes()) nodes.push_back(fmt::to_string(a.nodes));
+  for (const auto& a : axes) nodes.push_back(fmt::to_string(a.nodes));
+  return fmt::format("{}", fmt::join(nodes, " x "));
+}
+
+}  // namespace
+
+rt::ErrorEstimateInfo CoarseReference::info() const {
   rt::ErrorEstimateInfo i;
   i.order = kOrder;
-  i.method = fmt::format(
-      "Richardson (order {:g}) against the same plan solved on a {} grid: e = max({:g} x closing over 3^d nodes of "
-      "|V - V_coarse|, {:g} x the rise of V toward a non-periodic edge within {:g} nodes of it); docs/accuracy.md",
-      kOrder, fmt::join(nodes, " x "), kSafety, kEdgeRise, kEdgeNodes);
+  const std::string edge = fmt::format("{:g} x the rise of V toward a non-periodic edge within {:g} nodes of it",
+                                       kEdgeRise, kEdgeNodes);
+  if (coarser_)
+    i.method = fmt::format(
+        "Richardson with the order p observed per node against the same plan solved on a {} and a {} grid: e = "
+        "max({:g} x D / (2^p - 1), {}), D the closing over 3^d nodes of |V - V_coarse|, 2^p the same of "
+        "|V_coarse - V_coarser| over D, clamped to [{:g}, {:g}], {:g} where D is above V's rise over a node / {:g}; "
+        "the refinement advice assumes order {:g}; docs/accuracy.md",
+        grid_text(coarse_.axes()), grid_text(coarser_->axes()), kSafety, edge, std::exp2(kLowestOrder),
+        std::exp2(kHighestOrder), std::exp2(kLowestOrder), kFlatness, kOrder);
+  else
+    i.method = fmt::format(
+        "Richardson (order {:g}) against the same plan solved on a {} grid (too small for a third): e = max({:g} x "
+        "closing over 3^d nodes of |V - V_coarse|, {}); docs/accuracy.md",
+        kOrder, grid_text(coarse_.axes()), kSafety, edge);
   return i;
 }
 

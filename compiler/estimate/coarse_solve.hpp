@@ -1,16 +1,20 @@
 #pragma once
-// coarse_solve: the error estimate's second solve. The plan is solved once
-// more on the coarser grid (coarse_grid.hpp), before the main solve, and
-// kept in memory (2^-d of the main grid's nodes, half its time steps); each
-// value array the main solve stores (every stage's snapshots, V(., 0)) then
-// gets its error estimate from the coarse array at the same stage and time
-// (error_estimate.hpp), as the main solve hands it over.
+// coarse_solve: the error estimate's second and third solves. The plan is
+// solved once more on the coarser grid (coarse_grid.hpp) and, where every
+// axis can be coarsened again, a third time on the grid coarser again,
+// before the main solve, and both are kept in memory (2^-d and 4^-d of the
+// main grid's nodes, a half and a quarter of its time steps); each value
+// array the main solve stores (every stage's snapshots, V(., 0)) then gets
+// its error estimate from the coarse arrays at the same stage and time
+// (error_estimate.hpp: the third grid gives the order observed at each
+// node), as the main solve hands it over.
 
 #include "compiler/model/model.hpp"
 #include "compiler/plan/plan.hpp"
 #include "compiler/settings.hpp"
 #include "compiler/solution.hpp"
 
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -19,10 +23,12 @@ namespace hjc::estimate {
 class CoarseReference {
  public:
   /// Solves `plan` on the coarser grid of `settings` with the same scheme,
-  /// snapshot times and precision; of `options` only the stop request and
-  /// the progress (each report marked `coarse`) are used. Throws
-  /// std::invalid_argument when an axis is too small for a coarser grid,
-  /// SolveFailure as solve() does.
+  /// snapshot times and precision, and on the grid coarser again unless an
+  /// axis is too small for it or that solve fails (then the estimate has
+  /// order 1 everywhere);
+  /// of `options` only the stop request and the progress (each report
+  /// marked `coarse`) are used. Throws std::invalid_argument when an axis is
+  /// too small for a coarser grid, SolveFailure as solve() does.
   CoarseReference(const Model& model, const Plan& plan, const ResolvedSettings& settings, const SolveOptions& options);
 
   /// e of stage `stage`'s value array at time t (`fine`, on the main grid).
@@ -34,13 +40,20 @@ class CoarseReference {
   rt::ErrorEstimateInfo info() const;
   /// The coarser grid's axes.
   const std::vector<rt::Axis>& axes() const { return coarse_.axes(); }
-  /// Wall seconds of the coarse solve.
-  double solve_seconds() const { return coarse_.stats.wall_seconds; }
+  /// The third grid's axes; empty when the coarser grid cannot be coarsened again.
+  std::vector<rt::Axis> coarser_axes() const { return coarser_ ? coarser_->axes() : std::vector<rt::Axis>{}; }
+  /// Wall seconds of the coarse solves.
+  double solve_seconds() const {
+    return coarse_.stats.wall_seconds + (coarser_ ? coarser_->stats.wall_seconds : 0.0);
+  }
 
  private:
-  std::vector<double> errors(std::span<const double> coarse, std::span<const double> fine) const;
+  /// `coarse` and `coarser` the arrays of the same stage and time (`coarser` empty without a third grid).
+  std::vector<double> errors(std::span<const double> coarse, std::span<const double> coarser,
+                             std::span<const double> fine) const;
 
   Solution coarse_;
+  std::optional<Solution> coarser_;
   std::vector<rt::Axis> fine_;
   rt::Precision precision_;
 };
@@ -48,5 +61,8 @@ class CoarseReference {
 /// The settings of the coarse solve: `settings` on coarse_axes(), without
 /// an error estimate of its own.
 ResolvedSettings coarse_settings(const ResolvedSettings& settings);
+/// The settings of the third solve, coarse_settings() of coarse_settings();
+/// nullopt when an axis of the coarser grid is too small to coarsen again.
+std::optional<ResolvedSettings> coarser_settings(const ResolvedSettings& settings);
 
 }  // namespace hjc::estimate

@@ -2,6 +2,7 @@
 #include "compiler/estimate/error_estimate.hpp"
 
 #include "compiler/estimate/morphology.hpp"
+#include "compiler/estimate/observed_order.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -11,6 +12,8 @@
 #include <stdexcept>
 
 namespace hjc::estimate {
+
+static_assert(kOrder == kLowestOrder, "the refinement advice assumes the lowest order the estimate uses");
 
 double stored_error(double e) {
   if (!(e > 0)) return 0.0;
@@ -61,15 +64,25 @@ std::vector<double> edge_rise(std::span<const rt::Axis> axes, std::span<const do
 }  // namespace
 
 std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<const double> fine,
-                                   std::span<const double> coarse, rt::Precision precision) {
+                                   std::span<const double> coarse, std::span<const double> coarser_difference,
+                                   rt::Precision precision) {
   if (fine.size() != coarse.size()) throw std::invalid_argument("estimate_error: the two value arrays differ in size");
+  if (!coarser_difference.empty() && coarser_difference.size() != fine.size())
+    throw std::invalid_argument("estimate_error: the coarser grid's difference differs in size");
   std::vector<double> e(fine.size());
   double vmax = 0;
   for (std::size_t i = 0; i < fine.size(); ++i) {
-    e[i] = std::abs(fine[i] - coarse[i]) / (std::exp2(kOrder) - 1.0);
+    e[i] = std::abs(fine[i] - coarse[i]);
     vmax = std::max(vmax, std::abs(fine[i]));
   }
   close(axes, e, kCloseRadius);
+  if (coarser_difference.empty()) {
+    const double divisor = std::exp2(kLowestOrder) - 1.0;
+    for (double& x : e) x /= divisor;
+  } else {
+    const auto ratio = convergence_ratio(axes, fine, e, coarser_difference);  // 2^p
+    for (std::size_t i = 0; i < e.size(); ++i) e[i] /= ratio[i] - 1.0;
+  }
   const auto rise = edge_rise(axes, fine);
   const double eps = precision == rt::Precision::float32 ? static_cast<double>(std::numeric_limits<float>::epsilon())
                                                          : std::numeric_limits<double>::epsilon();
@@ -77,6 +90,11 @@ std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<con
   for (std::size_t i = 0; i < e.size(); ++i)
     e[i] = stored_error(std::max({kSafety * e[i], kEdgeRise * rise[i], floor}));
   return e;
+}
+
+std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<const double> fine,
+                                   std::span<const double> coarse, rt::Precision precision) {
+  return estimate_error(axes, fine, coarse, {}, precision);
 }
 
 }  // namespace hjc::estimate

@@ -1,15 +1,24 @@
 #pragma once
 // error_estimate: the estimate e(x) of the error of a value array V_h at
 // each node, from the same value on the coarser grid (coarse_grid.hpp)
-// carried to V_h's nodes, I V_2h. docs/accuracy.md ("Error bars") has what
-// it assumes, where it fails, and the calibration behind every constant.
+// carried to V_h's nodes, I V_2h, and, where the grid can be coarsened
+// twice, the difference of the coarser grid from the one coarser again,
+// D2 = |V_2h - I V_4h| carried to V_h's nodes. docs/accuracy.md ("Error
+// bars") has what it assumes, where it fails, and the calibration behind
+// every constant.
 //
-//   D    = |V_h - I V_2h|: Richardson with order 1, the order of the errors
-//          that matter for the sign of V (kinks, plateaus, edges): if
-//          V_h - V ~ C h, then V_h - V = (V_h - V_2h) / (2 - 1);
-//   e    = kSafety * close(D), the closing over boxes of 3^d nodes (a
+//   D    = close(|V_h - I V_2h|), the closing over boxes of 3^d nodes (a
 //          dilation, then an erosion, morphology.hpp) filling the dips
-//          where the difference changes sign without widening what it covers;
+//          where the difference changes sign without widening what it
+//          covers; D2 likewise, closed on the coarser grid (the same
+//          calibration as closing it on V_h's, at 2^-d of the work);
+//   2^p  = the observed convergence ratio D2 / D, clamped to [2, 4] where
+//          V's rise over a node is large against D and 2 elsewhere
+//          (observed_order.hpp): p = 1 on plateaus and kinks, whose errors
+//          decide the sign of V, and everywhere without D2 (an axis too
+//          small to coarsen twice);
+//   e    = kSafety * D / (2^p - 1): Richardson with the observed order,
+//          if V_h - V ~ C h^p then V_h - V = (V_h - V_2h) / (2^p - 1);
 //   e   >= kEdgeRise * w * (the rise of V_h over one node toward a
 //          non-periodic edge), w falling linearly from 1 at the edge to 0
 //          kEdgeNodes nodes in: V there is only as good as the task's
@@ -28,16 +37,22 @@
 
 namespace hjc::estimate {
 
-inline constexpr double kOrder = 1.0;          // p of e ~ h^p (Richardson; the refinement advice)
+inline constexpr double kOrder = 1.0;          // p of e ~ h^p the refinement advice assumes (the lowest observed)
 inline constexpr double kSafety = 1.25;        // over the Richardson estimate
 inline constexpr std::size_t kCloseRadius = 1; // nodes of the closing's box around a node
 inline constexpr double kEdgeRise = 2.0;       // times V's rise over one node toward an edge
-inline constexpr double kEdgeNodes = 6.0;      // nodes from an edge over which that term fades
+inline constexpr double kEdgeNodes = 8.0;      // nodes from an edge over which that term fades
 inline constexpr double kRoundingUlps = 64.0;  // the floor, in units of eps * max |V|
 inline constexpr int kStoredBits = 8;          // significant bits of the stored e
 
 /// e at every node of `axes` (row-major, like `fine`); `coarse` is the
-/// coarser grid's value at the same nodes (prolong()).
+/// coarser grid's value at the same nodes (prolong()), `coarser_difference`
+/// |V_2h - I V_4h| closed on the coarser grid and carried to the same
+/// nodes, or empty where there is no third grid (then p = 1 everywhere).
+std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<const double> fine,
+                                   std::span<const double> coarse, std::span<const double> coarser_difference,
+                                   rt::Precision precision);
+/// The same without a third grid: p = 1 (Richardson with order 1).
 std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<const double> fine,
                                    std::span<const double> coarse, rt::Precision precision);
 

@@ -40,8 +40,9 @@ def test_error_is_hjc_eval_s(drone, hjc_exe):
     single = sol.value([3.0, 3.0], with_error=True)
     assert isinstance(single, tuple) and all(isinstance(x, float) for x in single)
     assert sol.error([3.0, 3.0]) == single[1]
-    assert sol.error_estimate["order"] == 1.0
+    assert sol.error_estimate["order"] == 1.0  # the refinement advice's; e uses the order observed per node
     assert "Richardson" in sol.error_estimate["method"]
+    assert "order p observed per node" in sol.error_estimate["method"]
 
 
 def test_loaded_and_compiled_agree(drone):

@@ -1,12 +1,15 @@
 // The error estimate's pieces (compiler/estimate/): the coarser grid, values
 // carried from it to the finer nodes, the closing of the differences, the
-// stored rounding, and the estimator on arrays whose errors are known.
+// order observed from three grids, the stored rounding, and the estimator
+// on arrays whose errors are known.
 #include "compiler/estimate/coarse_grid.hpp"
 #include "compiler/estimate/error_estimate.hpp"
 #include "compiler/estimate/morphology.hpp"
+#include "compiler/estimate/observed_order.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -194,8 +197,9 @@ TEST(EstimateError, RisesNearAnEdgeThatVRisesToward) {
   const auto up = sampled(grid, [](double x, double) { return 0.5 * x; });  // rises 0.5 a node toward x = 30
   const auto e = hjc::estimate::estimate_error(grid, up, up, hjc::rt::Precision::float64);
   EXPECT_NEAR(e[30], est::kEdgeRise * 0.5, 1e-2);             // at the edge
-  EXPECT_NEAR(e[27], est::kEdgeRise * 0.5 * 0.5, 1e-2);       // 3 of 6 nodes in: half
-  EXPECT_LT(e[20], 1e-12);                                    // beyond 6 nodes: the floor only
+  const auto half = static_cast<std::size_t>(30 - est::kEdgeNodes / 2);
+  EXPECT_NEAR(e[half], est::kEdgeRise * 0.5 * 0.5, 1e-2);     // kEdgeNodes / 2 nodes in: half
+  EXPECT_LT(e[30 - static_cast<std::size_t>(est::kEdgeNodes) - 2], 1e-12);  // beyond kEdgeNodes: the floor only
   EXPECT_LT(e[0], 1e-12);                                     // V falls toward x = 0: nothing
 }
 
@@ -207,4 +211,126 @@ TEST(EstimateError, TheFloorFollowsThePrecisionVWasComputedIn) {
   EXPECT_GE(single, est::kRoundingUlps * std::numeric_limits<float>::epsilon() * 8.0);
   EXPECT_GE(dbl, est::kRoundingUlps * std::numeric_limits<double>::epsilon() * 8.0);
   EXPECT_GT(single, 1e6 * dbl);
+}
+
+namespace {
+
+/// V_h, V_2h and V_4h of V = 3x - 1 on [0, 2] (41, 21 and 11 nodes: each
+/// coarser grid every other node of the finer one) with the error
+/// c h^order (1 + x): multilinear in x, so that carrying values between the
+/// grids adds no error of its own. The result: the three grids, V_h, I
+/// V_2h, |V_2h - I V_4h| closed and carried to V_h's nodes (what
+/// estimate_error takes), and V_h's true error.
+struct Sequence {
+  std::vector<Axis> fine, coarse, coarser;
+  std::vector<double> v, carried, difference, error;
+};
+
+Sequence known_sequence(double order, double c) {
+  Sequence s;
+  s.fine = {{"x", 0, 2, 41, false}};
+  s.coarse = est::coarse_axes(s.fine);
+  s.coarser = est::coarse_axes(s.coarse);
+  auto level = [&](const std::vector<Axis>& g) {
+    const double h = g[0].spacing();
+    return sampled(g, [&](double x, double) { return 3 * x - 1 + c * std::pow(h, order) * (1 + x); });
+  };
+  s.v = level(s.fine);
+  const auto v2 = level(s.coarse), v4 = level(s.coarser);
+  s.carried = est::prolong(s.coarse, v2, s.fine);
+  auto d2 = est::prolong(s.coarser, v4, s.coarse);
+  for (std::size_t i = 0; i < d2.size(); ++i) d2[i] = std::abs(v2[i] - d2[i]);
+  est::close(s.coarse, d2, est::kCloseRadius);  // closed on the coarser grid, as CoarseReference does
+  s.difference = est::prolong(s.coarse, d2, s.fine);
+  const double h = s.fine[0].spacing();
+  s.error = sampled(s.fine, [&](double x, double) { return c * std::pow(h, order) * (1 + x); });
+  return s;
+}
+
+/// The closed |V_h - I V_2h| and the closed difference of the coarser grids, as estimate_error has them.
+std::pair<std::vector<double>, std::vector<double>> closed_differences(const Sequence& s) {
+  std::vector<double> d(s.v.size());
+  for (std::size_t i = 0; i < d.size(); ++i) d[i] = std::abs(s.v[i] - s.carried[i]);
+  est::close(s.fine, d, est::kCloseRadius);
+  return {d, s.difference};
+}
+
+}  // namespace
+
+// An error of exactly second order gives the ratio 4 between the two
+// grids' differences, p = 2; one of first order the ratio 2, p = 1; p stays
+// within [1, 2] whatever the ratio.
+TEST(ObservedOrder, IsTwoForASecondOrderSequenceAndOneForAFirstOrderOne) {
+  for (double order : {1.0, 1.5, 2.0, 3.0}) {
+    const auto s = known_sequence(order, 1.0);
+    const auto [d, d2] = closed_differences(s);
+    const auto p = est::observed_order(s.fine, s.v, d, d2);
+    const double want = std::clamp(order, est::kLowestOrder, est::kHighestOrder);
+    // from node 2 on: at an end the closing raises a rising difference to its neighbour's, on either grid
+    for (std::size_t i = 2; i + 1 < p.size(); ++i) EXPECT_NEAR(p[i], want, 0.02) << "order " << order << " node " << i;
+  }
+}
+
+// Where the difference is not small against V's rise over a node (a
+// plateau: V the same at every node), the ratio is not trusted: p = 1 even
+// for a ratio of 4.
+TEST(ObservedOrder, IsOneOnAPlateauWhateverTheRatio) {
+  const std::vector<Axis> grid{{"x", 0, 1, 21, false}};
+  const std::vector<double> flat(21, 0.98), d(21, 0.0166), d2(21, 4 * 0.0166);
+  for (double p : est::observed_order(grid, flat, d, d2)) EXPECT_DOUBLE_EQ(p, 1.0);
+  // the same differences where V rises 0.1 a node (more than kFlatness times D): p = 2
+  const auto rising = sampled(grid, [](double x, double) { return 2 * x; });
+  for (double p : est::observed_order(grid, rising, d, d2)) EXPECT_DOUBLE_EQ(p, 2.0);
+  // V = min(2x, 1): rising up to node 10, flat beyond; at the kink, node 10,
+  // V's rise over a node is 0.05 (>= kFlatness * D: p = 2), from node 11 on 0 (p = 1)
+  const auto kinked = sampled(grid, [](double x, double) { return std::min(2 * x, 1.0); });
+  const auto p = est::observed_order(grid, kinked, d, d2);
+  EXPECT_DOUBLE_EQ(p[5], 2.0);
+  EXPECT_DOUBLE_EQ(p[10], 2.0);
+  EXPECT_DOUBLE_EQ(p[11], 1.0);
+  EXPECT_DOUBLE_EQ(p[15], 1.0);
+}
+
+TEST(ObservedOrder, RiseIsTheLargestCentralDifferenceOverTheAxes) {
+  const std::vector<Axis> line{{"x", 0, 4, 5, false}};
+  const std::vector<double> v{0, 1, 3, 3, 2};
+  // central |differences|: 1 (one-sided), 1.5, 1, 0.5, 1 (one-sided)
+  EXPECT_EQ(est::rise_per_node(line, v), (std::vector<double>{1, 1.5, 1, 0.5, 1}));
+  // two axes, the second periodic (wrapping): the larger of the two at each node
+  const std::vector<Axis> grid{{"x", 0, 1, 3, false}, {"psi", 0, 1, 4, true}};
+  const std::vector<double> w{0, 1, 0, 3,  0, 0, 0, 0,  2, 2, 2, 2};  // x = 0, 1, 2; psi = 0..3 in each
+  const auto r = est::rise_per_node(grid, w);
+  EXPECT_EQ(r[0], 1.0);      // psi wraps: |w(0, 1) - w(0, 3)| / 2
+  EXPECT_EQ(r[3], 3.0);      // x, one-sided at x = 0: |w(1, 3) - w(0, 3)|
+  EXPECT_EQ(r[4 + 0], 1.0);  // x, central: |w(2, 0) - w(0, 0)| / 2
+  EXPECT_EQ(r[4 + 3], 0.5);
+  EXPECT_EQ(r[8 + 1], 2.0);  // x, one-sided at x = 2
+}
+
+// The estimator on a second-order sequence: e is the safety factor times
+// the true error (order 2 observed: D / 3), where Richardson with order 1,
+// the estimate without a third grid, is three times as large.
+TEST(EstimateError, WithAThirdGridIsTightOnASecondOrderError) {
+  const auto s = known_sequence(2.0, 1.0);
+  const auto e = est::estimate_error(s.fine, s.v, s.carried, s.difference, hjc::rt::Precision::float64);
+  const auto first = est::estimate_error(s.fine, s.v, s.carried, hjc::rt::Precision::float64);
+  for (std::size_t i = 1; i < 40 - static_cast<std::size_t>(est::kEdgeNodes); ++i) {  // away from the edge V rises toward (x = 2)
+    EXPECT_GE(e[i], s.error[i]) << i;
+    EXPECT_LE(e[i], 1.3 * s.error[i]) << i;                          // kSafety = 1.25, and the stored rounding
+    EXPECT_GT(first[i], 3.0 * s.error[i]) << i;                      // the order-1 estimate: the old constant
+    EXPECT_NEAR(first[i] / e[i], 3.0, 0.05) << i;
+  }
+}
+
+// On a first-order sequence the observed order is 1 and e covers the
+// error; dividing by 2^2 - 1, as a fixed order 2 would, does not.
+TEST(EstimateError, WithAThirdGridStillCoversAFirstOrderError) {
+  const auto s = known_sequence(1.0, 1.0);
+  const auto e = est::estimate_error(s.fine, s.v, s.carried, s.difference, hjc::rt::Precision::float64);
+  const auto [d, d2] = closed_differences(s);
+  for (std::size_t i = 1; i < 40 - static_cast<std::size_t>(est::kEdgeNodes); ++i) {
+    EXPECT_GE(e[i], s.error[i]) << i;
+    EXPECT_LE(e[i], 1.3 * s.error[i]) << i;
+    EXPECT_LT(est::kSafety * d[i] / 3.0, s.error[i]) << i;  // order 2 assumed: too small
+  }
 }

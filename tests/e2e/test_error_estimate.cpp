@@ -101,7 +101,8 @@ bool has_link(hid_t f, const char* name) { return H5Lexists(f, name, H5P_DEFAULT
 }  // namespace
 
 // The disk: V = min(0.5, 1.5 - |x|), a kink on |x| = 1 (docs/accuracy.md,
-// section 1). The calibration table's 81 x 81 row.
+// section 1). The calibration table's 81 x 81 row: the median was 4.14
+// with Richardson at order 1 everywhere, 3.31 with the observed order.
 TEST(ErrorEstimate, CoversTheDisksExactError) {
   const auto sol = solved(kDisk, "reach");
   ASSERT_TRUE(sol.has_error_estimate());
@@ -109,7 +110,7 @@ TEST(ErrorEstimate, CoversTheDisksExactError) {
   std::printf("disk 81^2: covered %.4f, median e / error %.2f, wrong signs %zu\n", c.covered, c.median_ratio,
               c.wrong_sign);
   EXPECT_GE(c.covered, 0.95);
-  EXPECT_LE(c.median_ratio, 5.0);
+  EXPECT_LE(c.median_ratio, 4.0);
   EXPECT_GE(c.median_ratio, 1.0);
   EXPECT_EQ(c.wrong_sign, 0u);
 }
@@ -133,6 +134,7 @@ TEST(ErrorEstimate, CoversCounterExampleOnesPlateau) {
 }
 
 // The double integrator G[0,5] |x| < 1: V = 1 - max(|x|, |x + v|v|/2|).
+// The median was 3.78 with order 1 everywhere, 2.47 with the observed order.
 TEST(ErrorEstimate, CoversTheDoubleIntegratorsExactError) {
   const auto sol = solved(kDoubleIntegrator, "stay");
   const auto c = calibrate(sol, [](const std::vector<double>& x) {
@@ -140,7 +142,7 @@ TEST(ErrorEstimate, CoversTheDoubleIntegratorsExactError) {
   });
   std::printf("double integrator 81^2: covered %.4f, median e / error %.2f\n", c.covered, c.median_ratio);
   EXPECT_GE(c.covered, 0.95);
-  EXPECT_LE(c.median_ratio, 5.0);
+  EXPECT_LE(c.median_ratio, 3.0);
   EXPECT_EQ(c.wrong_sign, 0u);
 }
 
@@ -185,6 +187,7 @@ TEST(ErrorEstimate, TheFileHoldsTheErrorsOnlyWithTheFlag) {
     EXPECT_TRUE(has_link(f, "error"));
     EXPECT_TRUE(has_link(f, "stages/0/errors"));
     EXPECT_GT(H5Aexists(f, "error_estimate"), 0);
+    EXPECT_GT(H5Aexists(f, "error_order"), 0);
     const hid_t ds = H5Dopen2(f, "error", H5P_DEFAULT);
     const hid_t type = H5Dget_type(ds);
     EXPECT_EQ(H5Tget_class(type), H5T_FLOAT);
@@ -194,8 +197,12 @@ TEST(ErrorEstimate, TheFileHoldsTheErrorsOnlyWithTheFlag) {
     H5Fclose(f);
   }
   const auto a = hjc::rt::read_value_file(with), b = hjc::rt::read_value_file(without);
-  EXPECT_TRUE(a.error.has_value());
+  ASSERT_TRUE(a.error.has_value());
   EXPECT_FALSE(b.error.has_value());
+  // the drone's 121 x 121 grid is coarsened twice: the order observed per node, from 61 x 61 and 31 x 31
+  EXPECT_NE(a.error->method.find("order p observed per node"), std::string::npos) << a.error->method;
+  EXPECT_NE(a.error->method.find("61 x 61 and a 31 x 31 grid"), std::string::npos) << a.error->method;
+  EXPECT_EQ(a.error->order, 1.0);  // the refinement advice's
   EXPECT_EQ(a.answer.values, b.answer.values);
   ASSERT_EQ(a.stages.size(), b.stages.size());
   for (std::size_t k = 0; k < a.stages.size(); ++k) {
@@ -357,4 +364,11 @@ TEST(ErrorEstimate, TheSolveBlockAndItsRefusals) {
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("axis x has 4 nodes: use at least 5"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "x.h5"));
+
+  // 7 nodes: a coarser grid of 4, but none coarser again: order 1 everywhere, and the file says so
+  hjc::SolveOptions o;
+  o.axis_nodes = {{"x", 7}};
+  const auto sol = solved(text, "gra", o);
+  ASSERT_TRUE(sol.has_error_estimate());
+  EXPECT_NE(sol.data().error->method.find("too small for a third"), std::string::npos) << sol.data().error->method;
 }

@@ -1,0 +1,55 @@
+// observed_order: the order observed from three grids (see observed_order.hpp).
+#include "compiler/estimate/observed_order.hpp"
+
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace hjc::estimate {
+
+std::vector<double> rise_per_node(std::span<const rt::Axis> axes, std::span<const double> v) {
+  std::vector<double> out(v.size(), 0.0);
+  const std::size_t d = axes.size();
+  for (std::size_t k = 0; k < d; ++k) {
+    const std::size_t n = axes[k].nodes;
+    if (n < 2) continue;
+    const bool periodic = axes[k].periodic;
+    std::size_t outer = 1, inner = 1;
+    for (std::size_t j = 0; j < k; ++j) outer *= axes[j].nodes;
+    for (std::size_t j = k + 1; j < d; ++j) inner *= axes[j].nodes;
+    for (std::size_t o = 0; o < outer; ++o)
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t a = i == 0 ? (periodic ? n - 1 : 0) : i - 1;
+        const std::size_t b = i + 1 == n ? (periodic ? 0 : n - 1) : i + 1;
+        const double span = periodic ? 2.0 : static_cast<double>(b - a);  // one-sided at an end
+        const double* va = v.data() + (o * n + a) * inner;
+        const double* vb = v.data() + (o * n + b) * inner;
+        double* dst = out.data() + (o * n + i) * inner;
+        for (std::size_t m = 0; m < inner; ++m) dst[m] = std::max(dst[m], std::abs(vb[m] - va[m]) / span);
+      }
+  }
+  return out;
+}
+
+std::vector<double> convergence_ratio(std::span<const rt::Axis> axes, std::span<const double> fine,
+                                      std::span<const double> d, std::span<const double> d2) {
+  if (fine.size() != d.size() || d.size() != d2.size())
+    throw std::invalid_argument("convergence_ratio: the arrays differ in size");
+  const double lowest = std::exp2(kLowestOrder), highest = std::exp2(kHighestOrder);
+  auto out = rise_per_node(axes, fine);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const bool trusted = kFlatness * d[i] <= out[i] && d[i] > 0;
+    out[i] = trusted ? std::clamp(d2[i] / d[i], lowest, highest) : lowest;
+  }
+  return out;
+}
+
+std::vector<double> observed_order(std::span<const rt::Axis> axes, std::span<const double> fine,
+                                   std::span<const double> d, std::span<const double> d2) {
+  auto p = convergence_ratio(axes, fine, d, d2);
+  for (double& x : p) x = std::log2(x);
+  return p;
+}
+
+}  // namespace hjc::estimate
