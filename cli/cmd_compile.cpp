@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -193,6 +194,19 @@ std::string time_step_check(const std::string& text) {
   if (text.empty() || *end != '\0' || !std::isfinite(v) || !(v > 0))
     return fmt::format("'{}' is not a time step > 0 (e.g. --every 0.1)", text);
   return {};
+}
+
+/// A finite number > 0 for the option that `example` shows (CLI11's
+/// PositiveNumber printed its range up to DBL_MAX in full, and called a
+/// word "not in range").
+std::function<std::string(const std::string&)> positive_number_check(std::string example) {
+  return [example = std::move(example)](const std::string& text) -> std::string {
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || !std::isfinite(v) || !(v > 0))
+      return fmt::format("'{}' is not a finite number > 0 (e.g. {})", text, example);
+    return {};
+  };
 }
 
 /// User + system CPU time of this process (all threads): on a shared machine
@@ -459,16 +473,16 @@ void add_compile_command(CLI::App& app, ExitCode& code) {
   cmd->add_option("--converge", args->converge,
                   "Unbounded windows [a, inf): converged once V changes by at most this over one window, at every "
                   "node (default 1e-4)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number_check("--converge 1e-4"));
   cmd->add_option("--converge-window", args->converge_window,
                   "... the window: seconds of solve time between the values compared (default 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number_check("--converge-window 1"));
   cmd->add_option("--converge-max-time", args->converge_max_time,
                   "... and the longest it may take, in seconds of solve time (default 100)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number_check("--converge-max-time 100"));
   cmd->add_option("--converge-band", args->converge_band,
                   "... and where the tolerance holds: at the nodes with |V| <= this (default: every node)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number_check("--converge-band 1"));
   cmd->add_option("--nodes", args->nodes, "Grid nodes: N for every axis, or name=N,... per axis")
       ->each([given = &args->nodes_given](const std::string&) { *given = true; });
   cmd->add_option("--max-memory", args->max_memory, "Refuse plans that need more memory (e.g. 512M, 8G)");

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <utility>
 
 using namespace hjc::test;
 
@@ -196,6 +197,46 @@ TEST(CliMistakes, GridAndThreadOptions) {
   EXPECT_EQ(r.rc, 1) << r.err;
   EXPECT_TRUE(has(r, "hjc compile: warning: --threads 100000 is more than this machine's ")) << r.err;
   EXPECT_TRUE(has(r, "cores: the threads beyond them only take turns on a core")) << r.err;
+}
+
+// The options of unbounded windows: a number that is not finite and > 0 is
+// refused with the option and an example, before any work; so is a
+// --duration of simulate and certify that is not a positive time.
+TEST(CliMistakes, ConvergenceAndDurationOptionsRefuseBadNumbers) {
+  auto dir = scratch_dir("mistakes_converge");
+  const auto forever = write(dir, "forever.stl", spec_text("", "0.5 - abs(x)", "G[0, inf) q"));
+  const std::string spec = shell_arg(forever) + " -q -o " + shell_arg(dir / "x.h5") + " ";
+  const std::pair<const char*, const char*> bad[] = {
+      {"--converge 0", "hjc compile: error: --converge: '0' is not a finite number > 0 (e.g. --converge 1e-4)\n"},
+      {"--converge abc", "hjc compile: error: --converge: 'abc' is not a finite number > 0 (e.g. --converge 1e-4)\n"},
+      {"--converge-window -2",
+       "hjc compile: error: --converge-window: '-2' is not a finite number > 0 (e.g. --converge-window 1)\n"},
+      {"--converge-max-time 1e400",
+       "hjc compile: error: --converge-max-time: '1e400' is not a finite number > 0 (e.g. --converge-max-time 100)\n"},
+      {"--converge-band nan",
+       "hjc compile: error: --converge-band: 'nan' is not a finite number > 0 (e.g. --converge-band 1)\n"},
+  };
+  for (const auto& [args, message] : bad) {
+    const auto r = run_hjc("compile " + spec + args, dir);
+    EXPECT_EQ(r.rc, 2) << args;
+    EXPECT_EQ(r.err, message) << args;
+    EXPECT_FALSE(fs::exists(dir / "x.h5")) << args;
+  }
+  // the same spec with good options compiles, and its file then refuses bad durations
+  auto r = run_hjc("compile " + spec + "--converge 1e-3 --converge-window 0.5 --converge-max-time 30", dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  for (const char* command : {"simulate", "certify"}) {
+    const std::string file = shell_arg(dir / "x.h5");
+    const std::string tail = std::string(command) == "simulate" ? " --from x=0 -o " + shell_arg(dir / "t.csv")
+                                                                : std::string(" --samples 4");
+    r = run_hjc(std::string(command) + " " + file + tail + " --duration 0", dir);
+    EXPECT_EQ(r.rc, 2) << r.err;
+    EXPECT_EQ(r.err, std::string("hjc ") + command + ": error: --duration: 0 is not a positive time\n");
+    r = run_hjc(std::string(command) + " " + file + tail + " --duration inf", dir);
+    EXPECT_EQ(r.rc, 2) << r.err;
+    EXPECT_EQ(r.err, std::string("hjc ") + command + ": error: --duration: 'inf' is not a finite number\n");
+  }
+  EXPECT_FALSE(fs::exists(dir / "t.csv"));
 }
 
 // `eval --at X=0,V=0` on states x, v: every unknown name, with the state
