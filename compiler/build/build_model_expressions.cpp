@@ -46,6 +46,14 @@ Val ModelBuilder::name(const ast::Expr& e) {
   if (auto it = preds_.find(n); it != preds_.end()) return sv(Expr::named(n, it->second, e.span), e.span);
   if (auto it = find_input(n)) return input_val(*it, std::nullopt, e);
   if (failed_.count(n)) throw Fatal{};  // its error is recorded
+  // a let that a constant param's value names, defined before it (`let c = 2`
+  // above the system, `param k = c`): the params are built before the lets,
+  // so its definition, a constant (validate() checked it), is evaluated here
+  if (const ast::Expr* def = constants_(n)) {
+    Val v = eval(*def);
+    if (v.kind == Val::Kind::scalar) v.s = Expr::named(n, v.s, e.span);
+    return v;
+  }
   unreachable("an undefined name or a parameter function used without (t)");
 }
 

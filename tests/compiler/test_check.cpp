@@ -36,6 +36,25 @@ TEST(Check, PatientAffineSplitAndJumps) {
   }
 }
 
+TEST(Check, AConstantParamMayNameALetDefinedBeforeIt) {
+  // `let c = 2` above the system, `param k = c + 1` in it: the params are
+  // built before the lets, and this once met an internal error
+  Model m = model_of(
+      "let c = 2\n"
+      "let half = c / 4\n"
+      "system s {\n"
+      "  param k = c + 1, j = k * half\n"
+      "  state { x in [-1, 1] nodes 21 }\n"
+      "  control u in [-1, 1]\n"
+      "  dynamics { x' = j * u }\n"
+      "}\n"
+      "pred p = 0.5 - abs(x)\n"
+      "spec a = F[0,1] p\n");
+  // x' = (c + 1) (c / 4) u = 1.5 u
+  EXPECT_NEAR(evaluate(m.system.g(0, 0), {0.3}, 0.0), 1.5, 1e-15);
+  EXPECT_TRUE(m.system.f0[0].is_constant(0));
+}
+
 TEST(Check, PiecewiseCoefficientsAreConstantOnEachSlice) {
   // omega(t) = 1 on [0,2), 0 on [2,4), ...: on each slice between jump times
   // G[D1][u0] = omega(t) is a constant (0 coefficients are skipped by the
