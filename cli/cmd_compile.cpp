@@ -301,12 +301,18 @@ void print_summary(const Compiled& c, double wall) {
              c.summary.v_max, 100.0 * c.summary.positive_share,
              c.summary.bound ? " (a sound under-approximation: --bound under)" : "");
   const auto& s = c.summary;
-  if (s.error)
+  if (s.error) {
+    const std::string grids =
+        s.error->coarser_nodes.empty()
+            ? fmt::format("against a {} grid", fmt::join(s.error->coarse_nodes, " x "))
+            : fmt::format("against {} and {} grids, at the order observed", fmt::join(s.error->coarse_nodes, " x "),
+                          fmt::join(s.error->coarser_nodes, " x "));
     fmt::print(stderr,
-               "error estimate of V(., 0) (against a {} grid solved in {}): largest {:.3g}, median {:.3g}; |V| <= e, "
-               "the sign uncertain at this resolution, on {:.1f}% of the grid\n",
-               fmt::join(s.error->coarse_nodes, " x "), format_seconds(s.error->coarse_seconds), s.error->max,
-               s.error->median, 100.0 * s.error->uncertain_share);
+               "error estimate of V(., 0) ({}, solved in {}): largest {:.3g}, median {:.3g}; |V| <= e, the sign "
+               "uncertain at this resolution, on {:.1f}% of the grid\n",
+               grids, format_seconds(s.error->coarse_seconds), s.error->max, s.error->median,
+               100.0 * s.error->uncertain_share);
+  }
   for (const auto& vs : c.solution.data().stages)
     if (vs.converged)
       fmt::print(stderr,
@@ -389,6 +395,7 @@ void print_summary_json(const Compiled& c, double wall) {
                   {"median", s.error->median},
                   {"uncertain_share", s.error->uncertain_share},
                   {"coarse_nodes", s.error->coarse_nodes},
+                  {"coarser_nodes", s.error->coarser_nodes},
                   {"coarse_seconds", s.error->coarse_seconds}};
   fmt::print("{}\n", j.dump());
 }

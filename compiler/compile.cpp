@@ -106,6 +106,7 @@ Summary summarize(const Solution& solution) {
     for (std::size_t i = 0; i < V.size(); ++i) uncertain += std::abs(V[i]) <= E[i] ? 1 : 0;
     es.uncertain_share = static_cast<double>(uncertain) / static_cast<double>(V.size());
     es.coarse_nodes = solution.stats.error_coarse_nodes;
+    es.coarser_nodes = solution.stats.error_coarser_nodes;
     es.coarse_seconds = solution.stats.error_coarse_seconds;
     s.error = std::move(es);
   }

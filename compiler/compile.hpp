@@ -47,6 +47,7 @@ struct ErrorSummary {
   double max = 0, median = 0;   // of e over the grid's nodes
   double uncertain_share = 0;   // of the nodes, |V| <= e: the sign is not settled at this resolution
   std::vector<std::size_t> coarse_nodes;  // the coarser grid it compared with
+  std::vector<std::size_t> coarser_nodes; // the one coarser again, for the observed order (empty: none, order 1)
   double coarse_seconds = 0;    // wall time of the coarse solves (that grid and, for the observed order, the one coarser again)
 };
 

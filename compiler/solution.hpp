@@ -51,6 +51,7 @@ struct SolveStats {
   // An error estimate: the coarser grid's nodes per axis and the wall
   // seconds of its solve (before the main one; not in wall_seconds).
   std::vector<std::size_t> error_coarse_nodes;
+  std::vector<std::size_t> error_coarser_nodes;  // the third grid (the observed order); empty without one
   double error_coarse_seconds = 0;
 };
 

@@ -438,6 +438,7 @@ Solution solve(const Model& model, const Plan& plan, const ResolvedSettings& set
   if (ref) {
     sol.stats.error_coarse_seconds = coarse_seconds;
     for (const auto& a : ref->axes()) sol.stats.error_coarse_nodes.push_back(a.nodes);
+    for (const auto& a : ref->coarser_axes()) sol.stats.error_coarser_nodes.push_back(a.nodes);
   }
   sol.stats.memory_nodes = ps.grid.size();
   if (domain) {

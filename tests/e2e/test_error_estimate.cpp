@@ -330,7 +330,9 @@ TEST(ErrorEstimate, TheCompileSummaryGivesItsFigures) {
   const std::string file = (dir / "drone.h5").string();
   auto r = run_hjc("compile " + spec_path("drone.stl") + " -o '" + file + "' --error-estimate --json", dir);
   ASSERT_EQ(r.rc, 0) << r.err;
-  EXPECT_NE(r.err.find("error estimate of V(., 0) (against a 61 x 61 grid"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("error estimate of V(., 0) (against 61 x 61 and 31 x 31 grids, at the order observed, solved in "),
+            std::string::npos)
+      << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const auto& e = j["error"];
   const auto sol = hjc::Solution::load(file);
@@ -342,6 +344,7 @@ TEST(ErrorEstimate, TheCompileSummaryGivesItsFigures) {
   for (std::size_t i = 0; i < V.size(); ++i) uncertain += std::abs(V[i]) <= E[i] ? 1 : 0;
   EXPECT_DOUBLE_EQ(e["uncertain_share"].get<double>(), static_cast<double>(uncertain) / static_cast<double>(V.size()));
   EXPECT_EQ(e["coarse_nodes"], nlohmann::json::array({61, 61}));
+  EXPECT_EQ(e["coarser_nodes"], nlohmann::json::array({31, 31}));
   r = run_hjc("compile " + spec_path("drone.stl") + " -o '" + file + "' --json -q", dir);
   EXPECT_EQ(nlohmann::json::parse(r.out).count("error"), 0u);
 }
