@@ -237,9 +237,8 @@ void EdgeBounds::absorb(const Grid& g, TubeView r, TubeView q) {
 
 template <class T>
 void EdgeBounds::ghost_range(const Grid& g, const T* v, std::size_t layer0, std::size_t layer1, double& lo,
-                             double& hi) const {
+                             double& hi, std::vector<double>& scratch) const {
   const int d = g.dims();
-  std::vector<double> scratch;
   for (int k = 0; k < d; ++k) {
     if (!edge(k)) continue;
     const std::size_t n = g.extent(k), s = g.stride(k), outer = g.size() / (n * s);
@@ -369,8 +368,8 @@ EdgeRise EdgeBounds::rise(int k, std::size_t face, std::size_t count, std::vecto
 template EdgeGhosts EdgeBounds::ghosts_of<double>(const Grid&, const double*) const;
 template EdgeGhosts EdgeBounds::ghosts_of<float>(const Grid&, const float*) const;
 template void EdgeBounds::ghost_range<double>(const Grid&, const double*, std::size_t, std::size_t, double&,
-                                              double&) const;
+                                              double&, std::vector<double>&) const;
 template void EdgeBounds::ghost_range<float>(const Grid&, const float*, std::size_t, std::size_t, double&,
-                                             double&) const;
+                                             double&, std::vector<double>&) const;
 
 }  // namespace hjc::rt

@@ -89,8 +89,10 @@ class EdgeBounds {
   /// ghosts of the nodes in layers [layer0, layer1) of axis 0 (a slab; a
   /// 1-D grid has the one layer 0), so that threads can share the work.
   /// (T: double or float, the solver's precision; the range is in double.)
+  /// `scratch`: lazy ceilings are computed into it (a worker's, reused).
   template <class T>
-  void ghost_range(const Grid& g, const T* v, std::size_t layer0, std::size_t layer1, double& lo, double& hi) const;
+  void ghost_range(const Grid& g, const T* v, std::size_t layer0, std::size_t layer1, double& lo, double& hi,
+                   std::vector<double>& scratch) const;
 
   /// The ghosts of v by boundary.hpp's rule under the current ceilings.
   template <class T>

@@ -165,7 +165,8 @@ void GroupSolver<T>::rk_stage(StageState& s, const T* in, T* out, double a, doub
   }
   // Before a slab's first block: its ghost ranges and near mask
   auto prework = [&](const Slab& slab, std::size_t si, std::size_t w) {
-    if (ghosts) s.edges.ghost_range(grid_, in, slab.begin, slab.end, ghosts->lo[si], ghosts->hi[si]);
+    if (ghosts)
+      s.edges.ghost_range(grid_, in, slab.begin, slab.end, ghosts->lo[si], ghosts->hi[si], scratch_[w].edge_caps);
     if (near) near_of_slab(s, slab, si, w);
   };
   // The blocks of layers [begin, end) of slab si on worker w for which
@@ -334,7 +335,7 @@ void GroupSolver<T>::step(StageState& s, double t, double dt, double t_new) {
     agree_on_bounds(s);  // the edges of every rank
   };
   if (rk.stages == 1) {
-    s.edges.ghost_range(grid_, s.v.data(), 0, layers_, ghosts.lo[0], ghosts.hi[0]);
+    s.edges.ghost_range(grid_, s.v.data(), 0, layers_, ghosts.lo[0], ghosts.hi[0], scratch_[0].edge_caps);
     fold_ghost_ranges();
   }
   proj.min.assign(slabs_.size(), kInfinity);

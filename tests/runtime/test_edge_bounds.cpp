@@ -96,15 +96,16 @@ TEST(EdgeBounds, LazyCeilingsAreTheStoredOnesBitForBit) {
       std::vector<double> finite = v;
       for (double& x : finite)
         if (!std::isfinite(x)) x = 0.1;
+      std::vector<double> scratch;
       double lo_s = kInf, hi_s = -kInf, lo_l = kInf, hi_l = -kInf;
-      stored.ghost_range(g, finite.data(), 0, g.extent(0), lo_s, hi_s);
-      lazy.ghost_range(g, finite.data(), 0, g.extent(0), lo_l, hi_l);
+      stored.ghost_range(g, finite.data(), 0, g.extent(0), lo_s, hi_s, scratch);
+      lazy.ghost_range(g, finite.data(), 0, g.extent(0), lo_l, hi_l, scratch);
       EXPECT_TRUE(same_bits(lo_s, lo_l) && same_bits(hi_s, hi_l)) << lo_s << " " << lo_l << " " << hi_s << " " << hi_l;
       // per slab as the threads share it
       for (std::size_t layer = 0; layer < g.extent(0); ++layer) {
         double a0 = kInf, a1 = -kInf, b0 = kInf, b1 = -kInf;
-        stored.ghost_range(g, finite.data(), layer, layer + 1, a0, a1);
-        lazy.ghost_range(g, finite.data(), layer, layer + 1, b0, b1);
+        stored.ghost_range(g, finite.data(), layer, layer + 1, a0, a1, scratch);
+        lazy.ghost_range(g, finite.data(), layer, layer + 1, b0, b1, scratch);
         EXPECT_TRUE(same_bits(a0, b0) && same_bits(a1, b1)) << "layer " << layer;
       }
       const EdgeGhosts gs = stored.ghosts_of(g, finite.data()), gl = lazy.ghosts_of(g, finite.data());
