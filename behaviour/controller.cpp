@@ -52,6 +52,9 @@ PlanController::PlanController(const Solution& solution, double duration)
       if (!st.solve_once) horizon_ = std::max(horizon_, st.converge ? st.t0 : st.t1);
       if (st.converge && !st.solve_once && k < stored.size() && stored[k].converged)
         horizon_ = std::max(horizon_, st.t0 + stored[k].converged->time);
+      // a recurrence: the solve time its value at clock 0 took to converge
+      if (st.recur && k < stored.size() && stored[k].converged)
+        horizon_ = std::max(horizon_, stored[k].converged->time);
     }
   }
   breakpoints_ = {0.0};
@@ -216,6 +219,18 @@ ControlMode PlanController::start(const std::vector<double>& x0, std::string* ch
   return m;
 }
 
+bool PlanController::recurrence_visit(const ControlTask& task, const std::vector<double>& x, double tau) const {
+  const PlanStage& st = plan_.stages[task.stage];
+  if (tau >= st.t1 - time_tolerance(tau)) return true;
+  const auto y = inside(x);
+  const double v = solution_.stage_value(task.stage, y, tau);
+  const Eigen::VectorXd g = solution_.stage_gradient(task.stage, y, tau);
+  double delta = 1e-9;
+  for (std::size_t k = 0; k < solution_.axes().size(); ++k)
+    delta += 0.5 * std::abs(g[static_cast<Eigen::Index>(k)]) * solution_.axes()[k].spacing();
+  return evaluate_in(st.target, x, tau) >= v - delta;
+}
+
 void PlanController::advance(ControlMode& mode, const std::vector<double>& x, double t,
                              std::vector<ControlEvent>* events) const {
   auto say = [&](std::string text) {
@@ -232,6 +247,20 @@ void PlanController::advance(ControlMode& mode, const std::vector<double>& x, do
       const double tau = std::clamp(tau_raw, st.t0, st.t1);
       if (task.finished) {
         if (tau_raw < st.t1 - tol) next.push_back(task);
+        continue;
+      }
+      if (st.recur) {
+        // A recurrence follows its clock c = tau: a visit (p, with V at clock 0 still to come, worth what V
+        // promises) restarts it, and so does c = T, where only a visit is left (docs/recurrence.md)
+        if (tau_raw > tol && recurrence_visit(task, x, tau)) {
+          if (tau_raw >= (st.t1 - st.t0) / static_cast<double>(std::max<std::size_t>(st.clock_steps, 1)) - tol)
+            say(fmt::format("visit after {:.4g} s of {} (clock limit {:g}): the clock restarts", tau_raw,
+                            stage_label(task.stage), st.t1));
+          next.push_back({task.stage, t});
+          changed = true;
+        } else {
+          next.push_back(task);
+        }
         continue;
       }
       // The target: stopping now is worth what V promises.

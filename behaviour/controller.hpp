@@ -26,6 +26,9 @@
 //     (the terminal function decides).
 //   * the control acts for the task whose value is smallest (the binding one
 //     of a conjunction; with one task, that task).
+//   * a recurrence (docs/recurrence.md) follows its own clock c = tau: a
+//     visit, min(p, V(x, 0)) >= V(x, tau) less half a cell, or c = T,
+//     restarts the clock (start = t).
 //   * outside the grid's box (the disturbance may push the state out) V is
 //     extended downward with the distance to the box (task_value).
 //
@@ -116,6 +119,10 @@ class PlanController {
 
  private:
   double stage_time(const ControlTask& task, double t) const;
+  /// A recurrence's clock is due to restart at (x, clock tau): a visit now,
+  /// min(p, V(x, 0)), is worth what V(x, tau) promises (within half a cell
+  /// of V's variation), or the clock has run out.
+  bool recurrence_visit(const ControlTask& task, const std::vector<double>& x, double tau) const;
   std::vector<double> inside(const std::vector<double>& x) const;
   /// An expression of the plan (a tube or terminal) at x and stage time tau:
   /// lockstep stage references are read at tau, fixed ones at their time;

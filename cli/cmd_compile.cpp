@@ -314,7 +314,19 @@ void print_summary(const Compiled& c, double wall) {
                100.0 * s.error->uncertain_share);
   }
   for (const auto& vs : c.solution.data().stages)
-    if (vs.converged)
+    if (vs.converged && std::isfinite(vs.t1))  // a recurrence (docs/recurrence.md)
+      fmt::print(stderr,
+                 "{}, the recurrence of period {:g} on {} clock nodes: its value at clock 0 converged after {:g} s of "
+                 "solve time (V(., 0) changed by at most {:.3g}{} over the last {:g} s, tolerance {:g}{}); its zero "
+                 "set settled after {:g} s\n",
+                 vs.name, vs.t1 - vs.t0, vs.snapshots.size(), vs.converged->time, vs.converged->residual,
+                 std::isfinite(vs.converged->band)
+                     ? fmt::format(" where |V| <= {:g}, {:.3g} at any node", vs.converged->band,
+                                   vs.converged->largest_change)
+                     : "",
+                 vs.converged->window, vs.converged->tolerance,
+                 std::isfinite(vs.converged->band) ? ", the band's nodes" : "", vs.converged->zero_set_time);
+    else if (vs.converged)
       fmt::print(stderr,
                  "{}, [{:g}, inf): converged after {:g} s of solve time (V changed by at most {:.3g}{} over the last "
                  "{:g} s, tolerance {:g}{}); its zero set settled after {:g} s\n",

@@ -55,6 +55,7 @@ add_library(hjc_compiler
   lower/memory_budget.cpp
   lower/preflight.cpp
   lower/solve_plan.cpp
+  lower/recurrence_clock.cpp
 )
 add_library(hjc::compiler ALIAS hjc_compiler)
 add_dependencies(hjc_compiler hjc_version_info)

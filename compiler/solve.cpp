@@ -85,6 +85,10 @@ PlanSolution run_plan(const Model& model, const Plan& plan, const DriverOptions&
 std::vector<double> file_times(const PlanStage& st, const ResolvedSettings& settings) {
   std::vector<double> ts{st.t0};
   if (st.converge) return ts;  // the limit: V at every t >= t0
+  if (st.recur) {  // V on the clock's nodes
+    for (double t : clock_times(st.t0, st.t1, st.clock_steps)) ts.push_back(t);
+    return ts;
+  }
   for (double t : snapshot_times(st.t0, st.t1, st.solve_once, settings.output_times, settings.output_every))
     if (std::abs(t - st.t0) > 1e-9) ts.push_back(t);
   std::sort(ts.begin(), ts.end());
@@ -120,11 +124,14 @@ rt::ValueFile file_layout(const Model& model, const Plan& plan, const ResolvedSe
     vs.name = fmt::format("stage {}", st.id + 1);
     const std::string slice =
         st.converge ? fmt::format("[{:g}, inf) (solved to convergence)", st.t0) : fmt::format("[{:g}, {:g}]", st.t0, st.t1);
-    vs.description = fmt::format("{} on {}: {} ({}){}", st.rule, slice, st.formula, st.result,
-                                 st.solve_once ? "; times relative to its start (solved once)" : "");
+    vs.description = fmt::format(
+        "{} on {}: {} ({}){}", st.rule, slice, st.formula, st.result,
+        st.recur        ? "; times are the clock c, the time since the last visit (docs/recurrence.md)"
+        : st.solve_once ? "; times relative to its start (solved once)"
+                        : "");
     vs.t0 = st.t0;
     vs.t1 = st.converge ? rt::kInf : st.t1;
-    vs.converges = st.converge;
+    vs.converges = st.converge || st.recur;  // both store how they converged, and the residual
     vs.bound = st.bound;
     vs.answer_chain = chain[st.id];
     if (st.memory_of) vs.memory = memory_label(plan.memories[*st.memory_of], st.memory);
@@ -283,7 +290,8 @@ class ProgressRelay {
 
  private:
   /// Where the stage's solve starts (lower.cpp: t0 + the longest time to converge).
-  double t1_of(const PlanStage& st) const { return st.converge ? st.t0 + converge_max_time_ : st.t1; }
+  /// (A recurrence reports its solve time passed the same way.)
+  double t1_of(const PlanStage& st) const { return st.converge || st.recur ? st.t0 + converge_max_time_ : st.t1; }
 
   SolveProgress report(std::size_t id, std::size_t group_size) const {
     SolveProgress p;

@@ -162,6 +162,22 @@ HJC_MESSAGE(always_of_temporal,
             "original state cannot remember, nor a finite memory of achieved tasks (it needs a clock)");
 HJC_MESSAGE(suggestion_g_stronger_formula,
             "suggestion: `G[{},{}] {}` is a stronger formula (it implies this one) that compiles exactly");
+HJC_MESSAGE(suggestion_recurrence_forever,
+            "suggestion: `G[0,inf) F[0,{}] {}` (visit it at least every that long, forever) is a stronger formula "
+            "that compiles exactly, through a clock (docs/recurrence.md)");
+HJC_MESSAGE(recurrence_late_start,
+            "a recurrence is solved from its first window on, and this one starts at {} > 0; only G[0,inf) F[0,T] S "
+            "is planned through the clock");
+HJC_MESSAGE(recurrence_body,
+            "inside G[0,inf) the clock rule needs F[0,T] S with S a state formula and 0 < T < inf (the clock c, the "
+            "time since S last held, must stay at most T), but it is `{}`");
+HJC_MESSAGE(recurrence_beside,
+            "beside a recurrence only state formulas and G[0,inf) S (S a state formula: the constraint of every "
+            "period) are planned, but `{}` is neither: the rest of the task would depend on the time, not on the "
+            "clock alone");
+HJC_MESSAGE(recurrence_two,
+            "two recurrences `{}` and `{}` need a clock each, and their product is not planned (one value function "
+            "over one clock axis)");
 HJC_MESSAGE(suggestion_equivalent_g_which, "suggestion: this is equivalent to `G[{},{}] {}`, which compiles exactly");
 HJC_MESSAGE(until_constraint_temporal,
             "the constraint (left of U) must be a state formula, but `{}` is temporal: a constraint tube must be "

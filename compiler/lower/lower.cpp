@@ -100,6 +100,10 @@ LoweredUnit lower_unit(const Model& model, const Plan& plan, const std::vector<s
     ls.t0 = s.t0;
     ls.t1 = s.converge ? s.t0 + settings.converge.max_time : s.t1;  // how long it may take to converge
     if (s.converge) ls.converge = settings.converge;
+    if (s.recur) {
+      ls.recur = settings.converge;
+      ls.clock_steps = s.clock_steps;
+    }
     auto it = std::find(slices.begin(), slices.end(), std::pair{ls.t0, ls.t1});
     ls.dynamics = static_cast<std::size_t>(it - slices.begin());
     if (it == slices.end()) {
@@ -111,7 +115,9 @@ LoweredUnit lower_unit(const Model& model, const Plan& plan, const std::vector<s
     ls.terminal = terminal(s.terminal, ls.t1);
     if (ls.terminal.kind == Kind::field && s.terminal->op == Op::stage_value && s.terminal->at)
       ls.terminal_from = s.terminal->index;
-    if (!s.converge)  // a converge stage keeps V at t0 only: the limit, for every t >= t0
+    if (s.recur)  // V on the clock's nodes
+      ls.output_times = clock_times(s.t0, s.t1, s.clock_steps);
+    else if (!s.converge)  // a converge stage keeps V at t0 only: the limit, for every t >= t0
       ls.output_times = snapshot_times(s.t0, s.t1, s.solve_once, settings.output_times, settings.output_every);
     u.stages.push_back(std::move(ls));
   }
@@ -119,6 +125,13 @@ LoweredUnit lower_unit(const Model& model, const Plan& plan, const std::vector<s
 }
 
 }  // namespace
+
+std::vector<double> clock_times(double t0, double t1, std::size_t steps) {
+  std::vector<double> ts;
+  const std::size_t k = std::max<std::size_t>(steps, 1);
+  for (std::size_t j = 1; j <= k; ++j) ts.push_back(t0 + (t1 - t0) * static_cast<double>(j) / static_cast<double>(k));
+  return ts;
+}
 
 std::vector<double> snapshot_times(double t0, double t1, bool solve_once, const std::vector<double>& times,
                                    std::optional<double> every) {

@@ -84,6 +84,11 @@ struct LoweredStage {
   std::optional<std::size_t> terminal_from;  // see the invariants above
   std::vector<double> output_times;          // snapshot_times() of the stage (none but t0 for a converge stage)
   std::optional<ConvergeSettings> converge;  // solved to convergence (PlanStage::converge)
+  /// A recurrence (PlanStage::recur): the driver solves it pass after pass,
+  /// its target reading its own previous V(., t0), until that converges
+  /// (these settings; the window is one period t1 - t0).
+  std::optional<ConvergeSettings> recur;
+  std::size_t clock_steps = 0;  // ... on the clock nodes j (t1 - t0) / clock_steps (output_times: j >= 1)
 };
 
 struct LoweredUnit {
@@ -116,6 +121,8 @@ struct LowerSettings {
 /// that would give a stage more than a million snapshots.
 std::vector<double> snapshot_times(double t0, double t1, bool solve_once, const std::vector<double>& times,
                                    std::optional<double> every);
+/// A recurrence's snapshot times: its clock nodes j (t1 - t0) / steps, j = 1..steps.
+std::vector<double> clock_times(double t0, double t1, std::size_t steps);
 
 /// Lowers `plan` (see the invariants above). Throws std::logic_error for a
 /// plan that breaks verify()'s invariants (a lockstep reference outside its

@@ -1,6 +1,7 @@
 // solve_plan: materialize each lowered unit and solve it (see solve_plan.hpp).
 #include "compiler/lower/solve_plan.hpp"
 
+#include "compiler/lower/recurrence_clock.hpp"
 #include "runtime/aligned.hpp"
 #include "runtime/communicator.hpp"
 
@@ -195,6 +196,7 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
     std::vector<rt::Stage> stages;
     for (const auto& s : unit.stages) {
       ids.push_back(s.id);
+      if (s.recur) continue;  // materialized per pass (below)
       stages.push_back(materialize(s, dynamics[s.dynamics], grid, values));
       stages.back().keep_edge_ghosts = read_as_terminal[s.id];
     }
@@ -221,7 +223,19 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
       };
     rt::GroupResult gr;
     try {
-      gr = rt::solve_group(sol.grid, std::move(stages), settings);  // it releases each terminal once read
+      if (unit.stages.size() == 1 && unit.stages[0].recur) {
+        // a recurrence: pass after pass, its target reading its own last V(., 0)
+        const LoweredStage& s = unit.stages[0];
+        const bool ghosts = read_as_terminal[s.id];
+        auto make = [&] {
+          rt::Stage st = materialize(s, dynamics[s.dynamics], grid, values);
+          st.keep_edge_ghosts = ghosts;
+          return st;
+        };
+        gr = solve_recurrence(sol.grid, make, values.results[s.id].value_t0, s.clock_steps, *s.recur, settings);
+      } else {
+        gr = rt::solve_group(sol.grid, std::move(stages), settings);  // it releases each terminal once read
+      }
     } catch (const rt::SolveError& e) {
       throw rt::SolveError(ids.at(std::min(e.stage(), ids.size() - 1)), e.what());
     }

@@ -14,6 +14,7 @@ std::string num(double v) { return fmt::format("{}", v); }
 
 /// "[t0, t1]", or "[t0, inf) (solved to convergence)" for the part of an unbounded window.
 std::string slice_text(const PlanStage& s) {
+  if (s.recur) return fmt::format("c in [0, {}], the clock (solved backward in time to convergence)", num(s.t1));
   return s.converge ? fmt::format("[{}, inf) (solved to convergence)", num(s.t0))
                     : fmt::format("[{}, {}]", num(s.t0), num(s.t1));
 }
@@ -63,9 +64,17 @@ std::string to_text(const Plan& p) {
   if (p.bound) out += "  UNDER-APPROXIMATION (--bound under): V here <= the value of the spec\n";
   for (auto& n : p.notes) out += fmt::format("  note: {}\n", n);
   if (!p.jump_times.empty()) out += fmt::format("  split at the jumps in t: {}\n", fmt::join(p.jump_times, ", "));
-  if (p.unbounded_end)
+  const bool converging = std::any_of(p.stages.begin(), p.stages.end(), [](const PlanStage& s) { return s.converge; });
+  if (p.unbounded_end && converging)
     out += "  unbounded windows: a stage on [t0, inf) is solved backward until V converges; a time-invariant "
            "problem's value there is that limit\n";
+  for (const PlanStage& s : p.stages)
+    if (s.recur)
+      out += fmt::format(
+          "  recurrence (stage {}): the state is extended by a clock c, the time since the last visit, on {} nodes in "
+          "[0, {}] (--clock-samples {}); V(x, c) is solved backward in time until V(x, 0) converges, and a visit counts "
+          "at the clock's nodes, so V is from below by what the controller gains between two (docs/recurrence.md)\n",
+          s.id + 1, s.clock_steps + 1, num(s.t1), s.clock_steps);
   for (const MemoryInfo& mi : p.memories) {
     out += fmt::format("  memory of {} reach tasks in `{}` ({} value functions V_m, m = the set of tasks achieved):\n",
                        mi.tasks.size(), mi.formula, 1u << mi.tasks.size());
@@ -84,8 +93,8 @@ std::string to_text(const Plan& p) {
                        p.stages.size() == 1 ? "" : "s");
   }
   for (auto& s : p.stages) {
-    out += fmt::format("  stage {}  t in {}{}{}{}\n", s.id + 1, slice_text(s),
-                       s.solve_once ? "  (relative time, solved once)" : "",
+    out += fmt::format("  stage {}  {}{}{}{}{}\n", s.id + 1, s.recur ? "" : "t in ", slice_text(s),
+                       s.solve_once && !s.recur ? "  (relative time, solved once)" : "",
                        s.group ? fmt::format("  lockstep group {}", *s.group + 1) : "", s.bound ? "  BOUND" : "");
     out += memory_line(p, s);
     out += fmt::format("    rule    {}\n", s.rule);
@@ -194,6 +203,7 @@ nlohmann::json to_json(const Plan& p) {
         {"bound", s.bound},
         {"solve_once", s.solve_once},
         {"converge", s.converge},
+        {"recur", s.recur},
         {"memory", memory_json(s)},
     });
   }
@@ -234,7 +244,9 @@ std::vector<std::string> verify(const Plan& p) {
       if (d.control || d.disturbance) err(fmt::format("stage {}: {} mentions an input", i + 1, what));
       std::function<void(const Expr&)> walk = [&](const Expr& x) {
         if (x->op == Op::stage_value) {
-          if (x->index >= i) err(fmt::format("stage {}: {} reads stage {}, not solved before", i + 1, what, x->index + 1));
+          if (x->index == i && s.recur && x->at && *x->at == s.t0 && lockstep_ok) {
+            // a recurrence's target reads its own V at clock 0 (the previous pass)
+          } else if (x->index >= i) err(fmt::format("stage {}: {} reads stage {}, not solved before", i + 1, what, x->index + 1));
           else if (x->at) {
             if (*x->at != p.stages[x->index].t0)
               err(fmt::format("stage {}: {} reads stage {} at t = {}, not at its t0 = {}", i + 1, what, x->index + 1,
@@ -253,6 +265,8 @@ std::vector<std::string> verify(const Plan& p) {
     check_refs(s.target, "r", true);
     check_refs(s.constraint, "q", false);
     check_refs(s.terminal, "l", false);
+    if (s.recur && (!s.solve_once || s.group || s.converge || s.downstream))
+      err(fmt::format("stage {}: a recurrence is solved once on its own, in relative time", i + 1));
     if (s.downstream && *s.downstream >= i) err(fmt::format("stage {}: downstream is not earlier", i + 1));
     if (s.memory_of && (*s.memory_of >= p.memories.size() ||
                         s.memory >> std::min<std::size_t>(p.memories[*s.memory_of].tasks.size(), 31) != 0))

@@ -61,6 +61,18 @@ struct PlanStage {
   /// inf, and the stage is solved backward until V converges; its value at
   /// t0 is that limit.
   bool converge = false;
+  /// Recurrence through a clock (docs/recurrence.md): `G[0,inf) F[0,T] p`.
+  /// The state is extended by the clock c in [0, T], the time since p last
+  /// held; the stage's times are c (its slice [0, T]). Its target
+  /// min(p, V_self(x, 0)) is the reset (a visit, the clock back at 0), the
+  /// only place a stage reads itself; V(x, c) is solved backward in time
+  /// on the clock's nodes until V(x, 0) converges
+  /// (compiler/lower/recurrence_clock.hpp). Reaching the target hands over
+  /// to itself with the clock reset.
+  bool recur = false;
+  /// A recurrence's clock steps per period (PlanOptions::clock_samples):
+  /// V is solved on the clock nodes j T / clock_steps, j = 0..clock_steps.
+  std::size_t clock_steps = 0;
   /// Memory construction (docs/memory.md): the stage is V_m of Plan::memories[*memory_of],
   /// m = `memory` (bit i: task i achieved); the G parts' W is V_m of a finished m.
   std::optional<std::size_t> memory_of;

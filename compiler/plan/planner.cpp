@@ -107,6 +107,11 @@ std::optional<ReachGroup> as_reach(const Formula& f) {
   return g;
 }
 
+/// G[a,inf) of a temporal formula: a recurrence (the clock rule).
+bool is_recurrence(const Formula& f) {
+  return f->kind == FormulaKind::always && f->interval.far_end && !is_state_formula(f->args[0]);
+}
+
 /// The GRA form: a disjunction of exactly an until / eventually and G[0,b] q.
 bool is_gra_form(const ReachGroup& rg) {
   bool has_g = std::any_of(rg.members.begin(), rg.members.end(),
@@ -190,7 +195,9 @@ class Planner {
       case FormulaKind::or_: return disjunction(f, fr);
       case FormulaKind::until:
       case FormulaKind::eventually: return until(f, fr);
-      case FormulaKind::always: return always({as_always(f)}, f, fr);
+      case FormulaKind::always:
+        if (is_recurrence(f)) return recurrence(f, {f}, f, fr);
+        return always({as_always(f)}, f, fr);
       case FormulaKind::release: return release(f, fr);
       default: return {state_expr(f)};
     }
@@ -230,6 +237,54 @@ class Planner {
     return {w.expr, deps(w.expr).stages, inner};
   }
 
+  /// G[0,inf) F[0,T] p, with the G[0,inf) S of `parts` (the temporal
+  /// operands of its conjunction, `rec` among them) as every period's
+  /// constraint: one stage on the clock c in [0, T], its target min(p,
+  /// V(x, c = 0)) read from its own previous pass (docs/recurrence.md).
+  Value recurrence(const Formula& rec, const std::vector<Formula>& parts, const Formula& src, Frame fr) {
+    if (rec->interval.lo != 0) fail(reasons::recurrence(rec, say<msg::recurrence_late_start>(rec->interval.lo)));
+    // G[0,inf) (S & F[0,T] p) is G[0,inf) S & G[0,inf) F[0,T] p
+    std::vector<Expr> qs;
+    Formula body = rec->args[0];
+    if (body->kind == FormulaKind::and_) {
+      auto [state, temporal] = split_state_temporal(body);
+      if (temporal.size() == 1) {
+        qs = std::move(state);
+        body = temporal[0];
+      }
+    }
+    if (body->kind != FormulaKind::eventually || body->interval.lo != 0 || !(body->interval.hi > 0) ||
+        body->interval.far_end || !is_state_formula(body->args[0]))
+      fail(reasons::recurrence(rec, say<msg::recurrence_body>(to_string(rec->args[0]))));
+    for (auto& t : parts) {
+      if (t == rec) continue;
+      if (is_recurrence(t)) fail(reasons::recurrence(src, say<msg::recurrence_two>(to_string(rec), to_string(t))));
+      if (t->kind != FormulaKind::always || t->interval.lo != 0 || !t->interval.far_end ||
+          !is_state_formula(t->args[0]))
+        fail(reasons::recurrence(src, say<msg::recurrence_beside>(to_string(t))));
+      qs.push_back(state_expr(t->args[0]));
+    }
+    PlanStage s;
+    s.t0 = 0;
+    s.t1 = body->interval.hi;
+    s.constraint = min(qs);
+    s.rule = rules::recurrence;
+    s.formula = to_string(src);
+    s.span = src->span;
+    s.recur = true;
+    s.clock_steps = std::max<std::size_t>(opt_.clock_samples, 1);
+    b_.plan.clock_samples = std::max(b_.plan.clock_samples, s.clock_steps);
+    const std::size_t id =
+        b_.add_stage(std::move(s), {"recurrence through the clock (docs/recurrence.md)", false, exact_because::recurrence}, fr);
+    PlanStage& st = b_.plan.stages[id];
+    st.solve_once = true;  // stage time is the clock, restarted at every visit
+    st.target = min(std::vector<Expr>{state_expr(body->args[0]), Expr::stage_value(id, 0.0)});
+    st.reads.push_back(id);
+    std::sort(st.reads.begin(), st.reads.end());
+    st.handover = {id};
+    return {Expr::stage_value(id, 0.0)};
+  }
+
   /// S1 R[a,b] S2: the dual (!S1) U[a,b] (!S2), every slice negated by Lemma 2.
   Value release(const Formula& f, Frame fr) {
     if (!is_state_formula(f->args[0]) || !is_state_formula(f->args[1])) fail(reasons::release_temporal(f));
@@ -266,6 +321,9 @@ class Planner {
   /// conjuncts alone, or with one reach task (reach-always-avoid).
   Value conjunction(const Formula& f, Frame fr) {
     return with_state_operands(f, fr, /*is_and=*/true, [&](const std::vector<Formula>& temporal) {
+      Formula tf = temporal.size() == f->args.size() ? f : formula::conj(temporal, f->span);
+      for (auto& t : temporal)
+        if (is_recurrence(t)) return recurrence(t, temporal, tf, fr);
       std::vector<GTerm> gs;
       std::vector<ReachGroup> tasks;
       std::vector<Formula> task_fs;
@@ -281,7 +339,6 @@ class Planner {
         tasks.push_back(std::move(*r));
         task_fs.push_back(t);
       }
-      Formula tf = temporal.size() == f->args.size() ? f : formula::conj(temporal, f->span);
       if (tasks.size() >= 2) return memory(f, tasks, task_fs, {(1u << tasks.size()) - 1}, std::move(gs), tf, fr);
       if (tasks.size() == 1) return reach_always_avoid(tasks[0], std::move(gs), tf, fr);
       return always(std::move(gs), tf, fr);

@@ -136,6 +136,8 @@ NotExact always_of_temporal(const Formula& g) {
     const auto& b = body->interval;
     n.suggestions.push_back(say<msg::suggestion_g_stronger_formula>(a.lo + b.lo,
         a.hi + b.lo, to_string(body->args[0])));
+    if (a.lo == 0 && b.lo == 0 && b.hi > 0 && !a.far_end)
+      n.suggestions.push_back(say<msg::suggestion_recurrence_forever>(b.hi, to_string(body->args[0])));
   } else if (body->kind == FormulaKind::always && is_state_formula(body->args[0])) {
     const auto& a = g->interval;
     const auto& b = body->interval;
@@ -216,6 +218,12 @@ NotExact nested_time_varying(const Formula& outer, const Formula& inner, const s
   NotExact n = reason(outer, rules::nested);
   n.why = say<msg::nested_time_varying>(to_string(inner), cause);
   n.suggestions.push_back(say<msg::suggestion_make_dynamics_predicates>());
+  return n;
+}
+
+NotExact recurrence(const Formula& where, std::string why) {
+  NotExact n = reason(where, rules::recurrence);
+  n.why = std::move(why);
   return n;
 }
 

@@ -63,6 +63,8 @@ inline constexpr const char* reach_always_avoid = "reach-always-avoid: G S & (S1
 inline constexpr const char* memory =
     "memory: conjunction of reach tasks, one GRA value V_m per set m of achieved tasks";
 inline constexpr const char* bound = "under-approximation: max(V1, V2) <= V[J1 | J2] (--bound under)";
+inline constexpr const char* recurrence =
+    "recurrence: G[0,inf) F[0,T] S through a clock c, the time since the last visit";
 }  // namespace rules
 
 /// Why a stage is exact: what its tubes combine and why that combination is
@@ -95,6 +97,10 @@ inline constexpr const char* memory =
     "the target max_i min(p_i, V_{m+i}(x, t)) pairs each claimed task's target p_i, a state function at the claim, "
     "with the value of the tasks still to do from there; the achieved sets worth keeping form a chain "
     "(docs/memory.md)";
+inline constexpr const char* recurrence =
+    "the target min(p, V(x, 0)) pairs a visit's p with V at clock 0, the value of every window still to come "
+    "from the visit (dynamic programming at each visit, the clock c' = 1 reset to 0 there); V(x, c) of "
+    "G[0,H] F[0,T] p decreases to its limit as H grows, which the solve follows to convergence (docs/recurrence.md)";
 inline constexpr const char* bound =
     "sound under-approximation: part of max(V1, V2) <= V[J1 | J2] (--bound under), or it reads such a part";
 }  // namespace exact_because
@@ -111,6 +117,9 @@ NotExact memory_temporal_target(const Formula& conj, const Formula& task, const 
 NotExact memory_dnf_shared(const Formula& disj, const Formula& member);
 NotExact conjunction_member(const Formula& conj, const Formula& member);
 NotExact nested_time_varying(const Formula& outer, const Formula& inner, const std::string& cause);
+/// A recurrence G[a,inf) Phi outside what the clock rule solves: `why`
+/// from grammar/messages.hpp's recurrence_* messages.
+NotExact recurrence(const Formula& where, std::string why);
 }  // namespace reasons
 
 }  // namespace hjc

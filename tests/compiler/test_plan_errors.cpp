@@ -115,11 +115,13 @@ TEST(NotExact, RecurrenceNeedsAClock) {
                     {10, 12, {"G needs a state formula inside", "nor a finite memory of achieved tasks (it needs a clock)"}});
 }
 
-// ... and over an unbounded window, which the message writes as it was written.
-TEST(NotExact, RecurrenceForeverNeedsAClock) {
-  expect_plan_error(kPrelude, "G[0,inf) F[0,1] p",
-                    {10, 12, {"`G[0,inf) F[0,1] p` is not exactly decomposable", "from every start time in [0,inf)",
-                              "(it needs a clock)"}});
+// Over an unbounded window the clock rule (docs/recurrence.md) takes
+// G[0,inf) F[0,T] S; a window that does not start at 0 is refused, quoted
+// and positioned as written.
+TEST(NotExact, RecurrenceForeverOutsideTheClockRule) {
+  expect_plan_error(kPrelude, "G[0,inf) F[1,2] p",
+                    {10, 12, {"`G[0,inf) F[1,2] p` is not exactly decomposable",
+                              "the clock rule needs F[0,T] S with S a state formula and 0 < T < inf"}});
 }
 
 // The ')' closing `[a, inf)` is no parenthesis: the refused member is

@@ -40,3 +40,5 @@ hjc_add_gtest(test_e2e_streamed_file LABELS e2e SOURCES test_streamed_file.cpp L
 # the error estimate: calibration against exact solutions, the file's datasets (none without the flag),
 # eval's verdicts, certify's margin, the compile summary, the solve block, the refusals
 hjc_add_gtest(test_e2e_error_estimate LABELS e2e numerics SOURCES test_error_estimate.cpp LIBS hjc::hjc HDF5::HDF5)
+# recurrence G[0,inf) F[0,T] p through a clock, against exact 1-D values
+hjc_add_gtest(test_e2e_recurrence LABELS e2e SOURCES test_recurrence.cpp LIBS hjc::hjc)
