@@ -54,7 +54,7 @@ Plan replan(const Solution& sol) {
   bool same = p.stages.size() == d.stages.size();
   for (std::size_t k = 0; same && k < p.stages.size(); ++k)
     same = std::abs(p.stages[k].t0 - d.stages[k].t0) <= 1e-9 &&
-           (p.stages[k].recur == (p.stages[k].recur && d.stages[k].converged.has_value())) &&
+           (!p.stages[k].recur || p.stages[k].recur_horizon || d.stages[k].converged.has_value()) &&
            (p.stages[k].converge ? d.stages[k].converged.has_value()  // [t0, inf): the file's t1 is inf
                                  : std::abs(p.stages[k].t1 - d.stages[k].t1) <= 1e-9);
   if (!same)

@@ -131,7 +131,7 @@ rt::ValueFile file_layout(const Model& model, const Plan& plan, const ResolvedSe
                         : "");
     vs.t0 = st.t0;
     vs.t1 = st.converge ? rt::kInf : st.t1;
-    vs.converges = st.converge || st.recur;  // both store how they converged, and the residual
+    vs.converges = st.converge || (st.recur && !st.recur_horizon);  // both store how they converged, and the residual
     vs.bound = st.bound;
     vs.answer_chain = chain[st.id];
     if (st.memory_of) vs.memory = memory_label(plan.memories[*st.memory_of], st.memory);
@@ -291,7 +291,10 @@ class ProgressRelay {
  private:
   /// Where the stage's solve starts (lower.cpp: t0 + the longest time to converge).
   /// (A recurrence reports its solve time passed the same way.)
-  double t1_of(const PlanStage& st) const { return st.converge || st.recur ? st.t0 + converge_max_time_ : st.t1; }
+  double t1_of(const PlanStage& st) const {
+    if (st.recur && st.recur_horizon) return st.t0 + *st.recur_horizon + st.t1;
+    return st.converge || st.recur ? st.t0 + converge_max_time_ : st.t1;
+  }
 
   SolveProgress report(std::size_t id, std::size_t group_size) const {
     SolveProgress p;

@@ -162,9 +162,6 @@ HJC_MESSAGE(always_of_temporal,
             "original state cannot remember, nor a finite memory of achieved tasks (it needs a clock)");
 HJC_MESSAGE(suggestion_g_stronger_formula,
             "suggestion: `G[{},{}] {}` is a stronger formula (it implies this one) that compiles exactly");
-HJC_MESSAGE(suggestion_recurrence_forever,
-            "suggestion: `G[0,inf) F[0,{}] {}` (visit it at least every that long, forever) is a stronger formula "
-            "that compiles exactly, through a clock (docs/recurrence.md)");
 HJC_MESSAGE(recurrence_late_start,
             "a recurrence is solved from its first window on, and this one starts at {} > 0; only G[0,inf) F[0,T] S "
             "is planned through the clock");
@@ -175,6 +172,12 @@ HJC_MESSAGE(recurrence_beside,
             "beside a recurrence only state formulas and G[0,inf) S (S a state formula: the constraint of every "
             "period) are planned, but `{}` is neither: the rest of the task would depend on the time, not on the "
             "clock alone");
+HJC_MESSAGE(recurrence_beside_finite,
+            "beside a recurrence over a finite window G[0,H] only state formulas are planned, but `{}` is not one "
+            "(G[0,inf) F[0,T] p takes G[0,inf) S beside it)");
+HJC_MESSAGE(recurrence_horizon_steps,
+            "the recurrence's window end H = {:g} is no whole number of clock steps T / K for any K up to 64 times "
+            "--clock-samples (T = {:g}): the clock's nodes could not land on it");
 HJC_MESSAGE(recurrence_two,
             "two recurrences `{}` and `{}` need a clock each, and their product is not planned (one value function "
             "over one clock axis)");

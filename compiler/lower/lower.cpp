@@ -103,6 +103,7 @@ LoweredUnit lower_unit(const Model& model, const Plan& plan, const std::vector<s
     if (s.recur) {
       ls.recur = settings.converge;
       ls.clock_steps = s.clock_steps;
+      ls.recur_horizon = s.recur_horizon;
     }
     auto it = std::find(slices.begin(), slices.end(), std::pair{ls.t0, ls.t1});
     ls.dynamics = static_cast<std::size_t>(it - slices.begin());

@@ -88,6 +88,7 @@ struct LoweredStage {
   /// its target reading its own previous V(., t0), until that converges
   /// (these settings; the window is one period t1 - t0).
   std::optional<ConvergeSettings> recur;
+  std::optional<double> recur_horizon;  // a finite recurrence's H (PlanStage::recur_horizon)
   std::size_t clock_steps = 0;  // ... on the clock nodes j (t1 - t0) / clock_steps (output_times: j >= 1)
 };
 

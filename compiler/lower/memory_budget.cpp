@@ -50,8 +50,15 @@ std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& set
   // Kept for the file: V(., 0) and, per stage, V(., t0) plus the output times in its slice.
   long double kept = 1;
   // (counted, not listed: a tiny `every` step must be refused here, not allocated)
+  // a recurrence (docs/recurrence.md): the clock's K + 1 rows throughout, and each block solves K of them in one group
+  std::size_t group = 1;
   for (const auto& st : plan.stages) {
     kept += 1;
+    if (st.recur) {
+      kept += static_cast<long double>(st.clock_steps) + 2;  // the rows, the reset, the checkpoint
+      group = std::max(group, std::max<std::size_t>(st.clock_steps, 1));
+      continue;  // its snapshots are the rows
+    }
     if (streamed) continue;  // the snapshots go to the file as they are computed
     if (!st.solve_once)
       for (double t : settings.output_times)
@@ -66,7 +73,6 @@ std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& set
   }
   // Working set of the largest group: per stage value + RK stages + derivative
   // scratch and its tubes (r, q); at least one stage.
-  std::size_t group = 1;
   for (const auto& g : plan.groups) group = std::max(group, g.stages.size());
   // V, its RK buffers and the scratch are in the solver's precision (half
   // the bytes in single); the tubes and the kept arrays stay double.
@@ -96,6 +102,11 @@ std::optional<std::string> memory_shortfall(const Plan& plan, const ResolvedSett
     memory += fmt::format("; a memory of {} tasks: 2^{} = {} value functions, up to {} of them in one lockstep group",
                           mi.tasks.size(), mi.tasks.size(), 1u << mi.tasks.size(), group);
   }
+  for (const auto& st : plan.stages)
+    if (st.recur)
+      memory += fmt::format("; a recurrence on {} clock nodes: V(x, c) is {} arrays of the grid, {} of them solved "
+                            "together (--clock-samples)",
+                            st.clock_steps + 1, st.clock_steps + 1, st.clock_steps);
   return fmt::format("spec '{}' needs about {}{} on a {} grid ({} stage{}{}), more than {} ({})", plan.spec,
                      rt::format_bytes(need), part_nodes ? " per rank" : "", fmt::join(dims, " x "), n,
                      n == 1 ? "" : "s", memory,

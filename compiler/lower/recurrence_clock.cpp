@@ -35,7 +35,8 @@ void reduce_max(const rt::SolverSettings& settings, std::span<double> figures) {
 
 rt::GroupResult solve_recurrence(const rt::Grid& grid, const std::function<rt::Stage()>& make,
                                  std::vector<double>& own, std::size_t clock_steps,
-                                 const ConvergeSettings& converge, const rt::SolverSettings& settings) {
+                                 std::optional<double> horizon, const ConvergeSettings& converge,
+                                 const rt::SolverSettings& settings) {
   const auto start = std::chrono::steady_clock::now();
   const std::size_t n = grid.size(), K = std::max<std::size_t>(clock_steps, 1);
   own.assign(n, kInf);
@@ -60,10 +61,12 @@ rt::GroupResult solve_recurrence(const rt::Grid& grid, const std::function<rt::S
   block.snapshot_sink = nullptr;
   std::size_t steps = 0, blocks = 0, rk_stages = 0;
   double solved = 0.0;  // solve time passed
-  // progress as a stage on [0, max_time] solved backward: t = max_time - the solve time passed
+  const std::size_t fixed_blocks = horizon ? static_cast<std::size_t>(std::llround((*horizon + period) / dc)) : 0;
+  const double span = horizon ? *horizon + period : converge.max_time;
+  // progress as a stage on [0, span] solved backward: t = max_time - the solve time passed
   if (settings.progress)
     block.progress = [&](std::size_t k, double t, std::size_t s) {
-      if (k == 0) settings.progress(0, std::max(0.0, converge.max_time - (solved + dc - t)), steps + s);
+      if (k == 0) settings.progress(0, std::max(0.0, span - (solved + dc - t)), steps + s);
     };
   const std::size_t window_blocks =
       std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(converge.window / dc - 1e-9)));
@@ -110,6 +113,10 @@ rt::GroupResult solve_recurrence(const rt::Grid& grid, const std::function<rt::S
         r.assign(n, -kInf);
       for (std::size_t i = 0; i < n; ++i) r[i] = std::min(q[i], std::max(r[i], reset[i]));
     }
+    if (horizon) {  // G[0,H]: exactly H + T
+      done = blocks >= fixed_blocks;
+      continue;
+    }
     if (blocks < K || blocks % window_blocks != 0) continue;  // the rows are from the far end until one period passed
     if (checkpoint.empty()) {
       checkpoint = rows[0];
@@ -137,11 +144,12 @@ rt::GroupResult solve_recurrence(const rt::Grid& grid, const std::function<rt::S
 
   rt::GroupResult res;
   res.steps = steps;
-  res.rk_stages = rk_stages;
+  res.rk_stages = rk_stages * K;  // every step updates K rows: node updates = nodes x steps x rk_stages
   res.memory_bytes = memory + static_cast<std::uint64_t>(K + 2) * n * sizeof(double);  // the rows beside a block's solve
   res.memory = breakdown;
   rt::StageResult out;
   out.steps = steps;
+  if (!horizon) {
   rt::StageResult::Convergence conv;
   conv.time = solved;
   conv.residual = last.banded;
@@ -150,6 +158,7 @@ rt::GroupResult solve_recurrence(const rt::Grid& grid, const std::function<rt::S
   conv.residual_field.resize(n);
   for (std::size_t i = 0; i < n; ++i) conv.residual_field[i] = std::fabs(rows[0][i] - checkpoint[i]);
   out.convergence = std::move(conv);
+  }
   // V(., c_j): the snapshots of the stage at its times (the clock), latest first
   for (std::size_t j = K; j >= 1; --j) {
     const double c = static_cast<double>(j) * dc;

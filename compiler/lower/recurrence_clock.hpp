@@ -29,6 +29,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <vector>
 
 namespace hjc {
@@ -40,9 +41,13 @@ namespace hjc {
 /// (stage index 0), and its progress the solve time passed. Returns the
 /// stage's result: value_t0 = row_0, outputs = rows K..1 (without a sink),
 /// its convergence filled in. Throws rt::SolveError (stage 0) when row_0
-/// has not converged within `converge.max_time`.
+/// has not converged within `converge.max_time`. With a `horizon` H (the
+/// finite G[0,H] F[0,T] p): exactly H + T of solve time, no convergence
+/// (none reported); at the far end every clock has been reset past H, so
+/// nothing is owed: the rows' start min(q, max p) is that value.
 rt::GroupResult solve_recurrence(const rt::Grid& grid, const std::function<rt::Stage()>& make,
                                  std::vector<double>& own, std::size_t clock_steps,
-                                 const ConvergeSettings& converge, const rt::SolverSettings& settings);
+                                 std::optional<double> horizon, const ConvergeSettings& converge,
+                                 const rt::SolverSettings& settings);
 
 }  // namespace hjc

@@ -14,6 +14,9 @@ std::string num(double v) { return fmt::format("{}", v); }
 
 /// "[t0, t1]", or "[t0, inf) (solved to convergence)" for the part of an unbounded window.
 std::string slice_text(const PlanStage& s) {
+  if (s.recur && s.recur_horizon)
+    return fmt::format("c in [0, {}], the clock (solved backward over {} s of time, H + T)", num(s.t1),
+                       num(*s.recur_horizon + s.t1));
   if (s.recur) return fmt::format("c in [0, {}], the clock (solved backward in time to convergence)", num(s.t1));
   return s.converge ? fmt::format("[{}, inf) (solved to convergence)", num(s.t0))
                     : fmt::format("[{}, {}]", num(s.t0), num(s.t1));
@@ -72,9 +75,11 @@ std::string to_text(const Plan& p) {
     if (s.recur)
       out += fmt::format(
           "  recurrence (stage {}): the state is extended by a clock c, the time since the last visit, on {} nodes in "
-          "[0, {}] (--clock-samples {}); V(x, c) is solved backward in time until V(x, 0) converges, and a visit counts "
-          "at the clock's nodes, so V is from below by what the controller gains between two (docs/recurrence.md)\n",
-          s.id + 1, s.clock_steps + 1, num(s.t1), s.clock_steps);
+          "[0, {}] (--clock-samples {}); V(x, c) is solved backward in time {}, and a visit counts at the clock's "
+          "nodes, so V is from below by what the controller gains between two (docs/recurrence.md)\n",
+          s.id + 1, s.clock_steps + 1, num(s.t1), s.clock_steps,
+          s.recur_horizon ? fmt::format("over H + T = {} s from where nothing is owed", num(*s.recur_horizon + s.t1))
+                          : std::string("until V(x, 0) converges"));
   for (const MemoryInfo& mi : p.memories) {
     out += fmt::format("  memory of {} reach tasks in `{}` ({} value functions V_m, m = the set of tasks achieved):\n",
                        mi.tasks.size(), mi.formula, 1u << mi.tasks.size());
@@ -204,6 +209,7 @@ nlohmann::json to_json(const Plan& p) {
         {"solve_once", s.solve_once},
         {"converge", s.converge},
         {"recur", s.recur},
+        {"recur_horizon", s.recur_horizon ? json(*s.recur_horizon) : json(nullptr)},
         {"memory", memory_json(s)},
     });
   }

@@ -73,6 +73,10 @@ struct PlanStage {
   /// A recurrence's clock steps per period (PlanOptions::clock_samples):
   /// V is solved on the clock nodes j T / clock_steps, j = 0..clock_steps.
   std::size_t clock_steps = 0;
+  /// A finite recurrence `G[0,H] F[0,T] p`: H. Its solve runs exactly H + T
+  /// of solve time from the far end, where nothing is owed (none: to
+  /// convergence, `G[0,inf)`).
+  std::optional<double> recur_horizon;
   /// Memory construction (docs/memory.md): the stage is V_m of Plan::memories[*memory_of],
   /// m = `memory` (bit i: task i achieved); the G parts' W is V_m of a finished m.
   std::optional<std::size_t> memory_of;

@@ -107,9 +107,13 @@ std::optional<ReachGroup> as_reach(const Formula& f) {
   return g;
 }
 
-/// G[a,inf) of a temporal formula: a recurrence (the clock rule).
+/// G[a,inf) of a temporal formula, or G[0,H] F[0,T] S: a recurrence (the clock rule).
 bool is_recurrence(const Formula& f) {
-  return f->kind == FormulaKind::always && f->interval.far_end && !is_state_formula(f->args[0]);
+  if (f->kind != FormulaKind::always || is_state_formula(f->args[0])) return false;
+  if (f->interval.far_end) return true;
+  const Formula& body = f->args[0];
+  return f->interval.lo == 0 && body->kind == FormulaKind::eventually && body->interval.lo == 0 &&
+         !body->interval.far_end && body->interval.hi > 0 && is_state_formula(body->args[0]);
 }
 
 /// The GRA form: a disjunction of exactly an until / eventually and G[0,b] q.
@@ -246,6 +250,10 @@ class Planner {
     // G[0,inf) (S & F[0,T] p) is G[0,inf) S & G[0,inf) F[0,T] p
     std::vector<Expr> qs;
     Formula body = rec->args[0];
+    const bool finite = !rec->interval.far_end;
+    if (finite)  // G[0,H] F[0,T] p alone: past H nothing more is owed, so no constraint may run on
+      for (auto& t : parts)
+        if (t != rec) fail(reasons::recurrence(src, say<msg::recurrence_beside_finite>(to_string(t))));
     if (body->kind == FormulaKind::and_) {
       auto [state, temporal] = split_state_temporal(body);
       if (temporal.size() == 1) {
@@ -273,9 +281,25 @@ class Planner {
     s.span = src->span;
     s.recur = true;
     s.clock_steps = std::max<std::size_t>(opt_.clock_samples, 1);
+    if (finite) {
+      // H a whole number of clock steps: the solve runs (H + T) / dc blocks
+      const double H = rec->interval.hi, T = s.t1;
+      std::size_t k = s.clock_steps;
+      auto whole = [&](std::size_t n) {
+        const double m = H * static_cast<double>(n) / T;
+        return std::fabs(m - std::round(m)) <= 1e-9 * std::max(1.0, m);
+      };
+      while (!whole(k) && k < 64 * s.clock_steps) ++k;
+      if (!whole(k)) fail(reasons::recurrence(rec, say<msg::recurrence_horizon_steps>(H, T)));
+      s.clock_steps = k;
+      s.recur_horizon = H;
+    }
     b_.plan.clock_samples = std::max(b_.plan.clock_samples, s.clock_steps);
     const std::size_t id =
-        b_.add_stage(std::move(s), {"recurrence through the clock (docs/recurrence.md)", false, exact_because::recurrence}, fr);
+        b_.add_stage(std::move(s),
+                     {"recurrence through the clock (docs/recurrence.md)", false,
+                      finite ? exact_because::recurrence_finite : exact_because::recurrence},
+                     fr);
     PlanStage& st = b_.plan.stages[id];
     st.solve_once = true;  // stage time is the clock, restarted at every visit
     st.target = min(std::vector<Expr>{state_expr(body->args[0]), Expr::stage_value(id, 0.0)});

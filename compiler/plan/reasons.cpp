@@ -136,8 +136,6 @@ NotExact always_of_temporal(const Formula& g) {
     const auto& b = body->interval;
     n.suggestions.push_back(say<msg::suggestion_g_stronger_formula>(a.lo + b.lo,
         a.hi + b.lo, to_string(body->args[0])));
-    if (a.lo == 0 && b.lo == 0 && b.hi > 0 && !a.far_end)
-      n.suggestions.push_back(say<msg::suggestion_recurrence_forever>(b.hi, to_string(body->args[0])));
   } else if (body->kind == FormulaKind::always && is_state_formula(body->args[0])) {
     const auto& a = g->interval;
     const auto& b = body->interval;

@@ -64,7 +64,7 @@ inline constexpr const char* memory =
     "memory: conjunction of reach tasks, one GRA value V_m per set m of achieved tasks";
 inline constexpr const char* bound = "under-approximation: max(V1, V2) <= V[J1 | J2] (--bound under)";
 inline constexpr const char* recurrence =
-    "recurrence: G[0,inf) F[0,T] S through a clock c, the time since the last visit";
+    "recurrence: G[0,H] F[0,T] S (H finite or inf) through a clock c, the time since the last visit";
 }  // namespace rules
 
 /// Why a stage is exact: what its tubes combine and why that combination is
@@ -101,6 +101,10 @@ inline constexpr const char* recurrence =
     "the target min(p, V(x, 0)) pairs a visit's p with V at clock 0, the value of every window still to come "
     "from the visit (dynamic programming at each visit, the clock c' = 1 reset to 0 there); V(x, c) of "
     "G[0,H] F[0,T] p decreases to its limit as H grows, which the solve follows to convergence (docs/recurrence.md)";
+inline constexpr const char* recurrence_finite =
+    "the target min(p, V(x, 0)) pairs a visit's p with V at clock 0, the value of every window still to come "
+    "from the visit (dynamic programming at each visit, the clock c' = 1 reset to 0 there); solved backward from "
+    "t = H + T, where every window has closed and nothing is owed (docs/recurrence.md)";
 inline constexpr const char* bound =
     "sound under-approximation: part of max(V1, V2) <= V[J1 | J2] (--bound under), or it reads such a part";
 }  // namespace exact_because

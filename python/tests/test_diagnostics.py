@@ -48,12 +48,12 @@ def test_check_error_points_at_the_unknown_name(scratch):
 
 
 def test_plan_error_says_why_not_decomposable():
-    text = SYSTEM + "pred p = x\nspec a = G[0,1] F[0,1] p\n"
+    text = SYSTEM + "pred p = x\nspec a = G[0,1] F[0.5,1] p\n"
     model = hjc.check(text)
     with pytest.raises(hjc.DiagnosticError) as e:
         hjc.plan(model, "a")
     msg = str(e.value)
-    assert "<string>:8:10: error: `G[0,1] F[0,1] p` is not exactly decomposable" in msg, msg
+    assert "<string>:8:10: error: `G[0,1] F[0.5,1] p` is not exactly decomposable" in msg, msg
     assert "^" in msg
 
 

@@ -20,7 +20,7 @@ system line {
 pred p = 1 - abs(x)
 pred far = x - 2
 spec reach = F[0,2] far
-spec nested = G[0,3] F[0,1] p
+spec nested = G[0,3] F[0.5,1] p
 """
 
 

@@ -38,7 +38,9 @@
 //                          an unbounded window (t1 = inf, its one snapshot V at
 //                          every t >= t0) converge_tolerance, converge_window,
 //                          converged_after, residual, largest_change,
-//                          zero_set_settled_after, converge_band (docs/convergence.md)
+//                          zero_set_settled_after, converge_band (docs/convergence.md);
+//                          a recurrence's stage (docs/recurrence.md) has them too, with
+//                          t1 = T finite: its times are the clock, its snapshots V(., c)
 //   /stages/<i>/residual   float32 [n_0, ..., n_{d-1}]  such a stage's change of V
 //                          over the last window at each node
 //   /stages/<i>/times      double[m_i] snapshot times (ascending; t0 included)

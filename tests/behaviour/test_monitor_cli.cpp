@@ -93,13 +93,14 @@ TEST(monitor_cli, Json) {
 
 TEST(monitor_cli, WorksForSpecsThePlannerRefuses) {
   auto dir = setup("refused");
-  write(dir / "nested.stl", std::string(kSystem) + "pred p = x > 0.5\nspec nested = G[0,2] F[0,1] p\n");
+  write(dir / "nested.stl", std::string(kSystem) + "pred p = x > 0.5\npred ok = x > -100\nspec nested = G[0,2] F[0,1] p & G[0,1] ok\n");
   auto r = run_hjc("compile " + q(dir / "nested.stl") + " -o " + q(dir / "n.h5"), dir);
   ASSERT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("not exactly decomposable"), std::string::npos) << r.err;
   r = run_hjc("monitor " + q(dir / "nested.stl") + " " + q(dir / "tr.csv") + " --json", dir);
   ASSERT_EQ(r.rc, 0) << r.err;
-  // min over tau in [0,2] of max x on [tau, tau+1], minus 0.5: the window [1.6, 2.6] (x = 0.2 at both ends)
+  // min over tau in [0,2] of max x on [tau, tau+1], minus 0.5: the window [1.6, 2.6] (x = 0.2 at both
+  // ends); the finite recurrence is refused for the G beside it, which holds by 100
   EXPECT_NEAR(nlohmann::json::parse(r.out)["robustness"].get<double>(), 0.2 - 0.5, 1e-12) << r.out;
 }
 

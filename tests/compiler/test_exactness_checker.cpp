@@ -565,6 +565,7 @@ struct Tally {
   // skipped as having no finite-horizon reference (the lattice values at
   // the two truncations differ) or as not converging on the grid
   int open = 0, open_unsettled = 0, open_unconverged = 0;
+  int recurrences = 0;  // compared plans with a recurrence stage (the clock rule, docs/recurrence.md)
   double converged_after_max = 0;        // the longest a converge stage took (solve time)
   std::vector<std::string> unsettled;    // the first few open_unsettled: formula, and where L and 2L differ
   std::vector<std::string> unconverged;  // the first few open_unconverged: formula, and the solver's message
@@ -733,6 +734,8 @@ class Checker {
     note_times(text, *plan, t0, t1);
     ++tally_.compared;
     ++tally_.compared_by_shape[shape];
+    if (std::any_of(plan->stages.begin(), plan->stages.end(), [](const PlanStage& st) { return st.recur; }))
+      ++tally_.recurrences;
     const double m = margin(f, stride);
     // the hand-over clock's step, over the window as the planner truncates it (to at most the finite horizon + 1)
     const double below =
@@ -754,10 +757,10 @@ class Checker {
                t.points, t.decisive);
     if (t.open > 0)
       fmt::print("  unbounded windows: {} formulas; skipped: {} lattice values unsettled (L = {} vs 2L = {}), {} not "
-                 "converged on the grid (max time {}){}; longest convergence {:.2f} s\n",
+                 "converged on the grid (max time {}){}; longest convergence {:.2f} s; {} recurrences compared\n",
                  t.open, t.open_unsettled, open_.length * lg::kTick, open_.longer * lg::kTick, t.open_unconverged,
                  open_.max_time, open_.drop_converge ? " [negative control: converge dropped]" : "",
-                 t.converged_after_max);
+                 t.converged_after_max, t.recurrences);
     for (const auto& u : t.unsettled) fmt::print("    unsettled: {}\n", u);
     for (const auto& u : t.unconverged) fmt::print("    not converged: {}\n", u);
     std::string shapes;
@@ -989,6 +992,9 @@ std::vector<std::pair<Shape, Phi>> fixed_line_formulas() {
       {Shape::disjunction, Or(F(0, 2, And(at(A), F(0, 1, at(r)))), And(G(0, 2, at(obs)), F(0, 2, at(B))))},
       {Shape::negation, Not(Or(U(at(c), 0, 2, at(p)), G(0, 2, at(c))))},
       {Shape::negation, Not(U(at(c), 1, 2, at(p)))},
+      {Shape::plain, G(0, 2, F(0, 1, at(p)))},                     // a finite recurrence (the clock, H + T)
+      {Shape::plain, G(0, 1.5, F(0, 0.5, at(r)))},
+      {Shape::plain, G(0, 2, F(0, 2, at(A)))},
   };
 }
 
@@ -1020,6 +1026,9 @@ std::vector<std::pair<Shape, Phi>> fixed_open_formulas() {
       {Shape::memory, And(Ginf(0, at(arena)), And(Finf(0, at(r)), F(0, 3, at(p))))},
       {Shape::negation, Not(Finf(0, at(A)))},                                  // Lemma 2
       {Shape::negation, Not(Or(Uinf(at(c), 0, at(p)), Ginf(0, at(c))))},
+      {Shape::plain, Ginf(0, F(0, 2, at(A)))},                                 // recurrence: A every 2 s (clock)
+      {Shape::plain, Ginf(0, F(0, 1, at(p)))},                                 // ... p every second
+      {Shape::always_mixed, And(Ginf(0, at(arena)), Ginf(0, F(0, 1, at(r))))}, // ... within the arena
   };
 }
 
@@ -1169,8 +1178,10 @@ TEST(ExactnessChecker, UnboundedWindowsAgree) {
   const Tally fixed = run_fixed(flat_line(), fixed_open_formulas(), "fixed unbounded shapes", {}, fine).tally();
   EXPECT_EQ(fixed.disagreements.size(), 0u) << "see the report above";
   EXPECT_GE(fixed.compared, 12);
+  EXPECT_GE(fixed.recurrences, 3);  // G[0,inf) F[0,T] S through the clock
   const Tally t = run_generated_open(flat_line(), 31u, 2000, 16, "generated, unbounded windows").tally();
   EXPECT_EQ(t.disagreements.size(), 0u) << "see the report above";
+  EXPECT_GE(t.recurrences, 1);
   EXPECT_GE(t.compared, 1500);
   EXPECT_GE(t.decisive, 20000);
   OpenSettings planar;  // 2-D: a shorter L (the box is 5 s across), a shorter longest solve

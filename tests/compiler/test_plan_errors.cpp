@@ -59,14 +59,14 @@ void expect_plan_error(const std::string& prelude, const std::string& spec, cons
 }
 
 TEST(NotExact, AlwaysOfEventually) {
-  expect_plan_error(kPrelude, "G[0,10] F[0,1] p",
+  expect_plan_error(kPrelude, "G[0,10] F[0.5,1] p",
                     {10, 12,
-                     {"`G[0,10] F[0,1] p` is not exactly decomposable", "G needs a state formula inside",
-                      "rule tried: always: G[a,b] S", "`G[0,10] p` is a stronger formula"}});
+                     {"`G[0,10] F[0.5,1] p` is not exactly decomposable", "G needs a state formula inside",
+                      "rule tried: always: G[a,b] S", "`G[0.5,10.5] p` is a stronger formula"}});
 }
 
 TEST(NotExact, AlwaysOfEventuallyInsideConjunction) {
-  expect_plan_error(kPrelude, "c & G[0,10] F[0,1] p", {10, 16, {"`G[0,10] F[0,1] p`", "G needs a state formula"}});
+  expect_plan_error(kPrelude, "c & G[0,10] F[0.5,1] p", {10, 16, {"`G[0,10] F[0.5,1] p`", "G needs a state formula"}});
 }
 
 TEST(NotExact, DisjunctionOfUntilsWithDifferentConstraints) {
@@ -111,7 +111,7 @@ TEST(NotExact, MemoryTaskWithTemporalTarget) {
 
 // Recurrence: G over an eventually needs a clock, and says so.
 TEST(NotExact, RecurrenceNeedsAClock) {
-  expect_plan_error(kPrelude, "G[0,4] F[0,1] p",
+  expect_plan_error(kPrelude, "G[0,4] F[0.5,1] p",
                     {10, 12, {"G needs a state formula inside", "nor a finite memory of achieved tasks (it needs a clock)"}});
 }
 
@@ -189,7 +189,7 @@ TEST(NotExact, BoundUnderDoesNotApplyToConjunctions) {
 TEST(NotExact, BoundUnderSaysWhyItDoesNotApply) {
   PlanOptions o;
   o.bound_under = true;
-  expect_plan_error(kPrelude, "G[0,10] F[0,1] p",
+  expect_plan_error(kPrelude, "G[0,10] F[0.5,1] p",
                     {10, 12, {"--bound under does not apply here", "not such a disjunction"}}, o);
   Model m = model_of(std::string(kPrelude) + "spec ok = c U[0,2] p\n", "ok.stl");
   Plan exact = plan(m, "ok", o);
@@ -248,7 +248,7 @@ namespace hjc::test {
 namespace {
 
 TEST(Classify, ExactOrWhyNot) {
-  Model m = model_of(std::string(kPrelude) + "spec ok = (c U[0,2] p) | G[0,2] c\nspec bad = G[0,10] F[0,1] p\n");
+  Model m = model_of(std::string(kPrelude) + "spec ok = (c U[0,2] p) | G[0,2] c\nspec bad = G[0,10] F[0.5,1] p\n");
   Classification ok = classify(m, "ok");
   EXPECT_TRUE(ok.exact);
   EXPECT_EQ(ok.stages, 1u);

@@ -46,6 +46,8 @@ pred p = 0.5 - abs(x)
 spec lap = G[0, inf) F[0, 1.75] p
 spec short = G[0, inf) F[0, 1] p
 spec first = F[0, 1.75] p
+spec laps = G[0, 7] F[0, 1.75] p
+spec one_visit = G[0, 0.5] F[0, 1.75] p
 solve { converge 1e-3 }
 )";
 constexpr double kRingDx = 0.02;
@@ -140,6 +142,25 @@ TEST(Recurrence, OnARingTheGapBackToTheTargetSetsTheValue) {
   EXPECT_GT(first_max, 0.45);
 }
 
+// The finite G[0,H] F[0,T] p: the same clock, solved over exactly H + T
+// from where nothing is owed. Over H = 7 (four laps) every lap's gap binds
+// as forever: V = 0.25 (the same 3 cells). Over H = 0.5 one visit in [0.5,
+// 1.75] covers every window, so from x = -1.25 (0 at speed 1 by 1.25) V =
+// 0.5: no recurrence value is that high.
+TEST(Recurrence, AFiniteWindowIsSolvedOverItsHorizon) {
+  const auto laps = compile(kRing, "laps", 128);
+  const auto once = compile(kRing, "one_visit", 128);
+  const auto& axis = laps.axes()[0];
+  for (std::size_t i = 0; i < axis.nodes; ++i) {
+    const double x = node(axis, i);
+    EXPECT_NEAR(laps.value({x}), 0.25, 3 * kRingDx) << "x = " << x;
+  }
+  EXPECT_NEAR(once.value({-1.25}), 0.5, 3 * kRingDx);
+  const auto& st = laps.data().stages.at(0);
+  EXPECT_FALSE(st.converged);  // no convergence: a fixed horizon
+  EXPECT_EQ(st.t1, 1.75);
+}
+
 // A problem that does not converge within converge_max_time stops with the
 // time and the residual, and no solution.
 TEST(Recurrence, NotConvergingInTimeIsAnErrorWithTheResidual) {
@@ -183,16 +204,16 @@ TEST(Recurrence, TheControllerRestartsTheClockAtEachVisit) {
 // What the clock rule does not take, each with its reason.
 TEST(Recurrence, ShapesOutsideTheClockRuleAreRefusedWithTheReason) {
   std::string text = kLine;
-  text += "spec finite = G[0, 5] F[0, 2] p\n";
+  text += "spec finite = G[0, 5] F[0.5, 2] p\n";
+  text += "spec finite_beside = G[0, 5] inside & G[0, 5] F[0, 2] p\n";
   text += "spec late = G[1, inf) F[0, 2] p\n";
   text += "spec window = G[0, inf) F[1, 2] p\n";
   text += "spec beside = G[0, 3] inside & G[0, inf) F[0, 2] p\n";
   text += "spec two = G[0, inf) F[0, 2] p & G[0, inf) F[0, 3] inside\n";
   const auto finite = refusal(text, "finite");
   EXPECT_NE(finite.message.find("it needs a clock"), std::string::npos) << finite.message;
-  bool suggested = false;
-  for (const auto& n : finite.notes) suggested = suggested || n.message.find("`G[0,inf) F[0,2] p`") != std::string::npos;
-  EXPECT_TRUE(suggested);
+  EXPECT_NE(refusal(text, "finite_beside").message.find("over a finite window G[0,H] only state formulas"),
+            std::string::npos);
   EXPECT_NE(refusal(text, "late").message.find("starts at 1 > 0"), std::string::npos);
   EXPECT_NE(refusal(text, "window").message.find("F[0,T] S with S a state formula"), std::string::npos);
   const auto beside = refusal(text, "beside");

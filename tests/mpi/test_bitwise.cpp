@@ -2,7 +2,7 @@
 // value array of the file, for P = 1..4, splits over one and two axes (the
 // chosen one and --ranks-per-axis), uneven runs (41 nodes over 3 ranks), a
 // split periodic axis, lockstep groups, memory conjunctions, Algorithm 1's
-// slices, single precision and each scheme. Small grids here; the *Slow*
+// slices, a recurrence's clock, single precision and each scheme. Small grids here; the *Slow*
 // cases run the specs at their own grids.
 #include "mpirun.hpp"
 
@@ -91,6 +91,13 @@ TEST(MpiBitwise, SinglePrecisionAndTheOtherSchemes) {
 TEST(MpiBitwise, AStageSolvedToConvergence) {
   // (on 21 nodes per axis the zero set never settles: 31 x 24 x 30 converges in 5 s)
   check({"air3d-forever", "air3d_forever", "--nodes x=31,y=24,psi=30", {{2, "1,1,2"}, {3, ""}, {4, "2,2,1"}}});
+}
+
+// A recurrence (docs/recurrence.md): the clock's rows are each rank's part,
+// solved block by block; the maximum of p and the change of V(x, 0) are
+// reduced over the ranks, so every rank stops at the same block.
+TEST(MpiBitwise, ARecurrenceOnItsClock) {
+  check({"patrol-forever", "patrol_forever", "--nodes 25", {{2, ""}, {3, ""}, {4, "2,2"}}});
 }
 
 TEST(MpiBitwise, SlowSpecsAtTheirOwnGrids) {
