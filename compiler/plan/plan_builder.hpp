@@ -110,6 +110,9 @@ struct Target {
 struct GTerm {
   double a = 0, b = 0;
   Expr s;
+  /// b is the planner's far end standing for inf (G[a, inf) s): what
+  /// remains of it at a hand-over is unbounded too (Slicer::target_for).
+  bool open = false;
 };
 
 /// Whether the window [a, b] (a < b) covers the slice [t0, t1].

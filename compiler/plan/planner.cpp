@@ -56,7 +56,7 @@ std::pair<std::vector<Expr>, std::vector<Formula>> split_state_temporal(const Fo
 /// Precondition of the always rule: G of a state formula.
 GTerm as_always(const Formula& g) {
   if (!is_state_formula(g->args[0])) fail(reasons::always_of_temporal(g));
-  return {g->interval.lo, g->interval.hi, state_expr(g->args[0])};
+  return {g->interval.lo, g->interval.hi, state_expr(g->args[0]), g->interval.far_end};
 }
 
 std::optional<ReachGroup> as_reach(const Formula& f);

@@ -42,16 +42,20 @@ struct Slicer {
     if (!tg.nested || c.clock_samples == 0) return tg;
     std::vector<Formula> parts =
         tg.nested->kind == FormulaKind::and_ ? tg.nested->args : std::vector<Formula>{tg.nested};
-    bool any = false;
+    bool any = false, moves = false;
     for (auto& g : c.avoid) {
       if (g.b <= t0) continue;  // over by the hand-over (at t0 itself the outer constraint holds it)
-      const double lo = std::max(g.a - t1, 0.0), hi = g.b - t0;
-      parts.push_back(formula::always(formula::pred(g.s, tg.nested->span), Interval{lo, hi, {}}, tg.nested->span));
+      const double lo = std::max(g.a - t1, 0.0);
+      // G[a, inf) leaves G[max(a - tau, 0), inf): the same for every tau of the slice once it has started
+      const double hi = g.open ? g.b : g.b - t0;
+      parts.push_back(formula::always(formula::pred(g.s, tg.nested->span), Interval{lo, hi, {}, g.open},
+                                      tg.nested->span));
       any = true;
+      moves = moves || !g.open || g.a > t0;
     }
     if (!any) return tg;
     carries = true;
-    sampled_out = sampled_out || t0 < t1;
+    sampled_out = sampled_out || (t0 < t1 && moves);
     return c.plan_nested(simplify(formula::conj(std::move(parts), tg.nested->span)));
   }
 
@@ -186,8 +190,10 @@ void add_clock_samples(Builder& b, const Chain& c, std::vector<double>& ends) {
   for (std::size_t i = 0; i < c.reach->branches.size(); ++i) {
     const Branch& br = c.reach->branches[i];
     if (!c.targets[i].nested || !(br.a < br.b)) continue;
+    // past it the remainder of every G is the same whatever the hand-over time: a finite G's end, or where
+    // an open one G[a, inf) has started (it leaves G[max(a - tau, 0), inf), G[0, inf) from a on)
     double g_end = br.a;
-    for (auto& g : c.avoid) g_end = std::max(g_end, g.b);
+    for (auto& g : c.avoid) g_end = std::max(g_end, g.open ? g.a : g.b);
     const double e = std::min(br.b, g_end);
     if (!(br.a < e)) continue;
     const double h = (e - br.a) / static_cast<double>(c.clock_samples);

@@ -1008,6 +1008,10 @@ std::vector<std::pair<Shape, Phi>> fixed_plane_formulas() {
   };
 }
 
+/// G[0,inf) obs & F[0,4] (A & F[0,4] B): A and B lie on either side of the
+/// obstacle |x| < 1, so what remains of the G after reaching A forbids B.
+Phi obstacle_forever() { return And(Ginf(0, at(obs)), F(0, 4, And(at(A), F(0, 4, at(B))))); }
+
 /// Unbounded windows through each rule, 1-D (flat_line()).
 std::vector<std::pair<Shape, Phi>> fixed_open_formulas() {
   return {
@@ -1026,6 +1030,9 @@ std::vector<std::pair<Shape, Phi>> fixed_open_formulas() {
       {Shape::memory, And(Ginf(0, at(arena)), And(Finf(0, at(r)), F(0, 3, at(p))))},
       {Shape::negation, Not(Finf(0, at(A)))},                                  // Lemma 2
       {Shape::negation, Not(Or(Uinf(at(c), 0, at(p)), Ginf(0, at(c))))},
+      {Shape::nested_under_g, obstacle_forever()},                             // beside an unbounded G: obs forever
+      {Shape::nested_under_g, And(Ginf(0, at(arena)), F(0, 2, And(at(r), F(0, 2, at(p)))))},
+      {Shape::nested_under_g, And(Ginf(1, at(c)), F(0, 2, And(at(q), F(0, 1, at(p)))))},  // a G that starts later
       {Shape::plain, Ginf(0, F(0, 2, at(A)))},                                 // recurrence: A every 2 s (clock)
       {Shape::plain, Ginf(0, F(0, 1, at(p)))},                                 // ... p every second
       {Shape::always_mixed, And(Ginf(0, at(arena)), Ginf(0, F(0, 1, at(r))))}, // ... within the arena
@@ -1159,14 +1166,21 @@ TEST(ExactnessChecker, NegativeControlNestedMin) {
   for (int i = 0; i < 300; ++i) checker.check(Shape::nested_under_g, gen.of_shape(Shape::nested_under_g));
   checker.report("negative control, generated nested-under-G", seconds_since(t0));
   EXPECT_GE(checker.tally().disagreements.size(), 1u);
+  // beside an unbounded G too: the nested target without G[0,inf) obs carried in crosses the obstacle
+  OpenSettings fine;
+  fine.finest_stride = 1;
+  const Tally open = run_fixed(flat_line(), {{Shape::nested_under_g, obstacle_forever()}},
+                               "negative control, beside an unbounded G", old_rule, fine).tally();
+  EXPECT_GE(open.disagreements.size(), 1u);
 }
 
 // Unbounded windows [a, inf) (Checker::check_open): the fixed shapes, and
 // generated formulas (a window not a point is [a, inf) with chance 0.35,
 // at least one per formula, at most two nested) through every shape the
 // generator has: reach-avoid, reach-always-avoid, nested targets, Lemma 2
-// negations, memory conjunctions. Refusals are counted (a nested target
-// beside an unbounded G, recurrence, ...); so are the cases with no
+// negations, memory conjunctions, nested targets beside an unbounded G,
+// recurrences. Refusals are counted (a temporal target in a memory, a
+// recurrence that starts later, ...); so are the cases with no
 // finite-horizon reference (lattice values at L and 2L differ) and the grid
 // solves that do not converge. Enough cases must be decided that the test
 // cannot pass vacuously.

@@ -236,3 +236,26 @@ TEST(Unbounded, Air3DForeverMatchesALongBoundedHorizon) {
   EXPECT_EQ(signs, 0u);
   EXPECT_LT(near, 5e-3);
 }
+
+// A nested target beside an unbounded G: what remains of G[0,inf) at the
+// hand-over is G[0,inf), carried into the nested target. On the line
+// (speed 0.5 against the worst disturbance), `G[0,inf) (1.1 - |x|) &
+// F[0,6] (a & F[0,5] b)` with a = 0.25 - |x + 1|, b = 0.25 - |x - 1|: from
+// x = 0 the controller visits a where a = safe (x = -0.925: 0.175), then b
+// likewise (x = 0.925, 4 s later), then goes back towards 0 and holds
+// (safe up to 1.1 forever). V(0) = 0.175; a kink of min(a, safe) costs
+// about a cell. The min of separately solved values would claim 0.25 (b at
+// its peak x = 1, where the G forever still asks 1.1 - 1 = 0.1 after).
+TEST(Unbounded, ANestedTargetBesideAnUnboundedGCarriesItIn) {
+  std::string text = kLine;
+  text += "pred safe = 1.1 - abs(x)\npred a = 0.25 - abs(x + 1)\npred b = 0.25 - abs(x - 1)\n";
+  text += "spec tour = G[0, inf) safe & F[0, 6] (a & F[0, 5] b)\n";
+  const auto plan = hjc::plan(model_of(text), "tour");
+  EXPECT_EQ(plan.clock_samples, 0u);  // no hand-over clock: the remainder is G[0,inf) for every hand-over
+  bool nested_converges = false;
+  for (const auto& st : plan.stages) nested_converges = nested_converges || (st.solve_once && st.converge);
+  EXPECT_TRUE(nested_converges);
+  const auto sol = compile(text, "tour");
+  EXPECT_NEAR(sol.value({0.0}), 0.175, kDx);
+  EXPECT_LT(sol.value({0.0}), 0.25 - kDx);
+}
