@@ -282,6 +282,29 @@ class FormulaGenerator {
     }
   }
 
+  /// A recurrence (docs/recurrence.md): G[0,inf) F[0,T] S, maybe with G[0,inf)
+  /// S' beside it, or the finite G[0,H] F[0,T] S; maybe beside a state formula.
+  Phi recurrence() {
+    const int T = units(1, 4);
+    Phi body = lg::ev(0, T, state());
+    Phi f;
+    if (chance(0.3)) {
+      const int H = units(1, 6);
+      f = lg::alw(0, H, body);
+    } else {
+      f = lg::alw(0, lg::kOpen, body);
+      if (chance(0.5)) {
+        Phi q = state();
+        f = lg::conj(lg::alw(0, lg::kOpen, q), f);
+      }
+    }
+    if (chance(0.3)) {
+      Phi s = state();
+      f = lg::conj(s, f);
+    }
+    return f;
+  }
+
   /// A formula of `shape` within the horizon (drawn again until it fits).
   Phi of_shape(Shape shape) {
     for (;;) {
@@ -640,6 +663,8 @@ class Checker {
     note_times(text, *plan, t0, t1);
     ++tally_.compared;
     ++tally_.compared_by_shape[shape];
+    if (std::any_of(plan->stages.begin(), plan->stages.end(), [](const PlanStage& st) { return st.recur; }))
+      ++tally_.recurrences;
     const double m = margin(f, stride);
     const double below = plan->clock_samples > 0
                              ? lg::longest_window(f) * lg::kTick / static_cast<double>(plan->clock_samples)
@@ -1172,6 +1197,23 @@ TEST(ExactnessChecker, NegativeControlNestedMin) {
   const Tally open = run_fixed(flat_line(), {{Shape::nested_under_g, obstacle_forever()}},
                                "negative control, beside an unbounded G", old_rule, fine).tally();
   EXPECT_GE(open.disagreements.size(), 1u);
+}
+
+// Recurrences through the clock (docs/recurrence.md), generated: unbounded
+// (solved to convergence, against the lattice truncated at two horizons)
+// and finite (H + T). The worlds let the controller stand still, so the
+// value is mostly the first window's; tests/e2e/test_recurrence.cpp has the
+// forced motion where it is not.
+TEST(ExactnessChecker, RecurrencesAgree) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FormulaGenerator gen(flat_line(), 53u, 16, 2, 0.35);
+  Checker checker(flat_line(), {}, {});
+  for (int i = 0; i < 120; ++i) checker.check(Shape::plain, gen.recurrence());
+  checker.report("generated recurrences", seconds_since(t0));
+  const Tally& t = checker.tally();
+  EXPECT_EQ(t.disagreements.size(), 0u) << "see the report above";
+  EXPECT_GE(t.compared, 90);
+  EXPECT_GE(t.recurrences, 60);
 }
 
 // Unbounded windows [a, inf) (Checker::check_open): the fixed shapes, and
