@@ -313,30 +313,24 @@ void print_summary(const Compiled& c, double wall) {
                grids, format_seconds(s.error->coarse_seconds), s.error->max, s.error->median,
                100.0 * s.error->uncertain_share);
   }
-  for (const auto& vs : c.solution.data().stages)
-    if (vs.converged && std::isfinite(vs.t1))  // a recurrence (docs/recurrence.md)
+  for (const auto& vs : c.solution.data().stages) {
+    if (!vs.converged) continue;
+    const rt::StageConvergence& cv = *vs.converged;
+    // what changed over the last window, and where the criterion looked
+    const std::string change = fmt::format(
+        "changed by at most {:.3g}{} over the last {:g} s, tolerance {:g}{}", cv.residual,
+        std::isfinite(cv.band) ? fmt::format(" where |V| <= {:g}, {:.3g} at any node", cv.band, cv.largest_change) : "",
+        cv.window, cv.tolerance, std::isfinite(cv.band) ? ", the band's nodes" : "");
+    if (std::isfinite(vs.t1))  // a recurrence (docs/recurrence.md)
       fmt::print(stderr,
                  "{}, the recurrence of period {:g} on {} clock nodes: its value at clock 0 converged after {:g} s of "
-                 "solve time (V(., 0) changed by at most {:.3g}{} over the last {:g} s, tolerance {:g}{}); its zero "
-                 "set settled after {:g} s\n",
-                 vs.name, vs.t1 - vs.t0, vs.snapshots.size(), vs.converged->time, vs.converged->residual,
-                 std::isfinite(vs.converged->band)
-                     ? fmt::format(" where |V| <= {:g}, {:.3g} at any node", vs.converged->band,
-                                   vs.converged->largest_change)
-                     : "",
-                 vs.converged->window, vs.converged->tolerance,
-                 std::isfinite(vs.converged->band) ? ", the band's nodes" : "", vs.converged->zero_set_time);
-    else if (vs.converged)
+                 "solve time (V(., 0) {}); its zero set settled after {:g} s\n",
+                 vs.name, vs.t1 - vs.t0, vs.snapshots.size(), cv.time, change, cv.zero_set_time);
+    else
       fmt::print(stderr,
-                 "{}, [{:g}, inf): converged after {:g} s of solve time (V changed by at most {:.3g}{} over the last "
-                 "{:g} s, tolerance {:g}{}); its zero set settled after {:g} s\n",
-                 vs.name, vs.t0, vs.converged->time, vs.converged->residual,
-                 std::isfinite(vs.converged->band)
-                     ? fmt::format(" where |V| <= {:g}, {:.3g} at any node", vs.converged->band,
-                                   vs.converged->largest_change)
-                     : "",
-                 vs.converged->window, vs.converged->tolerance,
-                 std::isfinite(vs.converged->band) ? ", the band's nodes" : "", vs.converged->zero_set_time);
+                 "{}, [{:g}, inf): converged after {:g} s of solve time (V {}); its zero set settled after {:g} s\n",
+                 vs.name, vs.t0, cv.time, change, cv.zero_set_time);
+  }
   fmt::print(stderr,
              "file: {}, {} value arrays{} (snapshots {}), computed in {} precision, stored as {}, {:.0f}% of their {} "
              "as float64\n",

@@ -65,7 +65,9 @@ Solution::Bracket Solution::stage_bracket(std::size_t k, double t) const {
   const auto& sn = st.snapshots;
   const double tol = kTimeTolerance * std::max(1.0, std::abs(t));
   // a stage of an unbounded window: its limit V(., t0) holds at every t >= t0
-  if (st.converged && !std::isfinite(st.t1) && t >= st.t0 - tol && !sn.empty() && !sn.front().values.empty()) return {&sn[0], &sn[0], 0.0};
+  // (a recurrence's stage, converged too, keeps its clock's snapshots: t1 finite)
+  if (st.converged && !std::isfinite(st.t1) && t >= st.t0 - tol && !sn.empty() && !sn.front().values.empty())
+    return {&sn[0], &sn[0], 0.0};
   for (std::size_t i = 0; i < sn.size(); ++i) {
     if (std::abs(sn[i].time - t) <= tol && !sn[i].values.empty()) return {&sn[i], &sn[i], 0.0};
     if (i + 1 < sn.size() && sn[i].time < t && t < sn[i + 1].time && !sn[i].values.empty() &&

@@ -63,7 +63,7 @@ rt::GroupResult solve_recurrence(const rt::Grid& grid, const std::function<rt::S
   double solved = 0.0;  // solve time passed
   const std::size_t fixed_blocks = horizon ? static_cast<std::size_t>(std::llround((*horizon + period) / dc)) : 0;
   const double span = horizon ? *horizon + period : converge.max_time;
-  // progress as a stage on [0, span] solved backward: t = max_time - the solve time passed
+  // progress as a stage on [0, span] solved backward: t = span - the solve time passed
   if (settings.progress)
     block.progress = [&](std::size_t k, double t, std::size_t s) {
       if (k == 0) settings.progress(0, std::max(0.0, span - (solved + dc - t)), steps + s);
@@ -149,15 +149,15 @@ rt::GroupResult solve_recurrence(const rt::Grid& grid, const std::function<rt::S
   res.memory = breakdown;
   rt::StageResult out;
   out.steps = steps;
-  if (!horizon) {
-  rt::StageResult::Convergence conv;
-  conv.time = solved;
-  conv.residual = last.banded;
-  conv.largest_change = last.largest;
-  conv.zero_set_time = zero_set_time;
-  conv.residual_field.resize(n);
-  for (std::size_t i = 0; i < n; ++i) conv.residual_field[i] = std::fabs(rows[0][i] - checkpoint[i]);
-  out.convergence = std::move(conv);
+  if (!horizon) {  // how it converged (a finite window has no such figures)
+    rt::StageResult::Convergence conv;
+    conv.time = solved;
+    conv.residual = last.banded;
+    conv.largest_change = last.largest;
+    conv.zero_set_time = zero_set_time;
+    conv.residual_field.resize(n);
+    for (std::size_t i = 0; i < n; ++i) conv.residual_field[i] = std::fabs(rows[0][i] - checkpoint[i]);
+    out.convergence = std::move(conv);
   }
   // V(., c_j): the snapshots of the stage at its times (the clock), latest first
   for (std::size_t j = K; j >= 1; --j) {

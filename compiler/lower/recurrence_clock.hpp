@@ -1,8 +1,8 @@
 #pragma once
 // recurrence_clock: the driver of a recurrence stage (PlanStage::recur,
 // docs/recurrence.md), `G[0,inf) F[0,T] p` with the constraint q of every
-// period, solved on the state extended by a clock c in [0, T], the time
-// since p last held.
+// period (or the finite `G[0,H] F[0,T] p`), solved on the state extended by
+// a clock c in [0, T], the time since p last held.
 //
 // V(x, c) is kept on the clock's nodes c_j = j dc, dc = T / K (K clock
 // steps, PlanStage::clock_steps): K + 1 rows of the grid. One backward

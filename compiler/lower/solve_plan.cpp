@@ -196,7 +196,7 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
     std::vector<rt::Stage> stages;
     for (const auto& s : unit.stages) {
       ids.push_back(s.id);
-      if (s.recur) continue;  // materialized per pass (below)
+      if (s.recur) continue;  // materialized per block of its clock (below)
       stages.push_back(materialize(s, dynamics[s.dynamics], grid, values));
       stages.back().keep_edge_ghosts = read_as_terminal[s.id];
     }
@@ -224,7 +224,7 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
     rt::GroupResult gr;
     try {
       if (unit.stages.size() == 1 && unit.stages[0].recur) {
-        // a recurrence: pass after pass, its target reading its own last V(., 0)
+        // a recurrence: block by block on its clock, its target (the reset) reading its own V(., 0)
         const LoweredStage& s = unit.stages[0];
         const bool ghosts = read_as_terminal[s.id];
         auto make = [&] {

@@ -243,8 +243,9 @@ class Planner {
 
   /// G[0,inf) F[0,T] p, with the G[0,inf) S of `parts` (the temporal
   /// operands of its conjunction, `rec` among them) as every period's
-  /// constraint: one stage on the clock c in [0, T], its target min(p,
-  /// V(x, c = 0)) read from its own previous pass (docs/recurrence.md).
+  /// constraint, or G[0,H] F[0,T] p alone: one stage on the clock c in
+  /// [0, T], its target min(p, V(x, c = 0)) the reset, a read of its own
+  /// value (docs/recurrence.md).
   Value recurrence(const Formula& rec, const std::vector<Formula>& parts, const Formula& src, Frame fr) {
     if (rec->interval.lo != 0) fail(reasons::recurrence(rec, say<msg::recurrence_late_start>(rec->interval.lo)));
     // G[0,inf) (S & F[0,T] p) is G[0,inf) S & G[0,inf) F[0,T] p
