@@ -287,6 +287,10 @@ HJC_MESSAGE(node_count_not_integer,
 HJC_MESSAGE(steps_over_limit,
             "the interval [{:g}, {:g}] needs at least {:.3g} time steps on this grid (a CFL step of at most {:.3g} s), "
             "more than the {:.0e} a solve may take: shorten the interval, or coarsen the grid (fewer nodes, --nodes)");
+HJC_MESSAGE(steps_over_limit_clock,
+            "the recurrence's clock steps of {:.3g} s (T = {:g} over --clock-samples {}) need at least {:.3g} time "
+            "steps before the solve may stop, more than the {:.0e} a solve may take: lengthen the window T, or take "
+            "fewer clock steps (--clock-samples)");
 HJC_MESSAGE(predicate_not_finite_everywhere,
             "predicate '{}' is {} at every node of the grid{}: a predicate's value (its robustness) must be a finite "
             "number");

@@ -105,6 +105,14 @@ double slice_steps(const PlanStage& st, const ResolvedSettings& settings, double
   const auto steps = [dt](double length) {
     return std::isfinite(dt) ? std::max(1.0, std::ceil(length / (dt * (1.0 + 1e-9)))) : 1.0;
   };
+  if (st.recur) {
+    // a recurrence (docs/recurrence.md): blocks of one clock step dc, each at least one step; at least one
+    // period and one window of them before it may stop (a finite window: exactly H + T)
+    const double dc = (st.t1 - st.t0) / static_cast<double>(std::max<std::size_t>(st.clock_steps, 1));
+    const double span = st.recur_horizon ? *st.recur_horizon + (st.t1 - st.t0)
+                                         : (st.t1 - st.t0) + std::max(settings.converge.window, dc);
+    return std::ceil(span / dc * (1 - 1e-12)) * steps(dc);
+  }
   std::vector<double> marks;
   try {
     marks = snapshot_times(st.t0, st.t1, st.solve_once, settings.output_times, settings.output_every);
@@ -181,7 +189,8 @@ StepEstimate estimate_steps(const Model& model, const Plan& plan, const Resolved
     least_rate = std::min(least_rate, rate);
     const double steps = slice_steps(*st, settings, rate > 0 ? cfl / rate : kInf);
     e.steps += steps;
-    e.node_updates += steps * nodes * settings.solver.rk_order * static_cast<double>(size);
+    const double rows = st->recur ? static_cast<double>(std::max<std::size_t>(st->clock_steps, 1)) : 1.0;
+    e.node_updates += steps * nodes * settings.solver.rk_order * static_cast<double>(size) * rows;
   }
   e.max_dt = least_rate > 0 && std::isfinite(least_rate) ? cfl / least_rate : kInf;
   e.seconds = e.node_updates / (kNodeUpdatesPerThreadSecond * e.threads);
@@ -217,6 +226,16 @@ std::optional<Diagnostic> step_refusal(const Model& model, const Plan& plan, con
   Diagnostic d;
   d.file = file_of(model);
   d.span = iv ? iv->span : plan.span;
+  for (const auto& st : plan.stages)  // a recurrence's clock alone over the limit: say so, at the spec
+    if (st.recur) {
+      const double steps = slice_steps(st, settings, e.max_dt);
+      if (steps > kMaxSolveSteps) {
+        d.span = st.span.valid() ? st.span : d.span;
+        d.message = say<msg::steps_over_limit_clock>((st.t1 - st.t0) / static_cast<double>(st.clock_steps),
+                                                     st.t1 - st.t0, st.clock_steps, steps, kMaxSolveSteps);
+        return d;
+      }
+    }
   d.message = say<msg::steps_over_limit>(iv ? iv->lo : 0.0, iv ? iv->hi : 0.0, e.steps, e.max_dt, kMaxSolveSteps);
   return d;
 }

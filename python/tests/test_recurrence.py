@@ -43,10 +43,11 @@ def test_simulate_restarts_the_clock_as_the_cli(visit, scratch, hjc_exe):
     sol, spec = visit
     path = scratch / "visit.h5"
     sol.save(path)
-    sim = hjc.simulate(sol, [1.5])
-    r = run([hjc_exe, "simulate", str(path), "--from", "x=1.5", "--json"])
+    sim = hjc.simulate(hjc.PlanController(sol, duration=8.0), [1.5])
+    r = run([hjc_exe, "simulate", str(path), "--from", "x=1.5", "--duration", "8", "--json"])
     assert r.returncode == 0, r.stderr
     cli = json.loads(r.stdout)
     assert sim.robustness == cli["robustness"] and sim.events == cli["events"]
     assert sim.satisfied and abs(sim.value_at_start - 0.5) <= 0.05
     assert any("the clock restarts" in e["text"] for e in sim.events)
+    assert len(sim) == cli["samples"] and abs(sim.t[-1] - 8.0) < 1e-9

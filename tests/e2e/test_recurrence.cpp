@@ -5,6 +5,8 @@
 // window's value alone (F[0,T] p, what a solver that ignored the reset
 // would give) is the negative control.
 #include "hjc/hjc.hpp"
+#include "compiler/lower/preflight.hpp"
+#include "compiler/settings.hpp"
 
 #include <gtest/gtest.h>
 
@@ -199,6 +201,30 @@ TEST(Recurrence, TheControllerRestartsTheClockAtEachVisit) {
   EXPECT_LE(longest, 2.0 + 1e-9);
   EXPECT_FALSE(sim.events.empty());
   EXPECT_NE(sim.events[0].text.find("the clock restarts"), std::string::npos) << sim.events[0].text;
+}
+
+// A clock step too short for a solve (T = 1e-6 over 16 steps: the first
+// window alone is 10^7 blocks) is refused before solving, at the interval,
+// not left to run; the same spec with T = 2 is not.
+TEST(Recurrence, AClockStepTooShortIsRefusedBeforeSolving) {
+  std::string text = kLine;
+  text += "spec tiny = G[0, inf) F[0, 0.000001] p\n";
+  const auto model = model_of(text);
+  for (const char* spec : {"tiny", "visit"}) {
+    const auto plan = hjc::plan(model, spec);
+    const auto refused = hjc::step_refusal(model, plan, hjc::resolve_settings(model, spec, {}));
+    if (std::string(spec) == "visit") {
+      EXPECT_FALSE(refused) << refused->message;
+      continue;
+    }
+    ASSERT_TRUE(refused);
+    EXPECT_NE(refused->message.find("the recurrence's clock steps of 6.25e-08 s (T = 1e-06 over --clock-samples 16) "
+                                    "need at least"),
+              std::string::npos)
+        << refused->message;
+    EXPECT_NE(refused->message.find("more than the 1e+07 a solve may take"), std::string::npos) << refused->message;
+    EXPECT_EQ(refused->span.line, 14u);  // the spec's line
+  }
 }
 
 // What the clock rule does not take, each with its reason.
