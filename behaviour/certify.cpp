@@ -1,5 +1,7 @@
 #include "behaviour/certify.hpp"
 
+#include "runtime/parallel.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -10,6 +12,7 @@
 #include <mutex>
 #include <optional>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
 
 namespace hjc {
@@ -107,6 +110,9 @@ Certificate certify(const PlanController& controller, const std::function<double
   (void)controller.solution().model();
   if (o.error_margin && !controller.solution().has_error_estimate())
     throw std::invalid_argument("certify: the error estimate as the margin needs a file compiled with --error-estimate");
+  if (o.threads > 0)
+    if (auto why = rt::thread_count_problem(o.threads, "certify: threads"); !why.empty())
+      throw std::invalid_argument(why);
   const double dt = o.dt > 0.0 ? o.dt : cfl_step(controller);
   CertifyOptions opts = o;
   opts.dt = dt;
@@ -136,7 +142,15 @@ Certificate certify(const PlanController& controller, const std::function<double
     }
   };
   std::vector<std::thread> pool;
-  for (unsigned k = 0; k < n_threads; ++k) pool.emplace_back(worker);
+  try {
+    for (unsigned k = 0; k < n_threads; ++k) pool.emplace_back(worker);
+  } catch (const std::system_error& e) {  // the machine refused a thread: stop the ones started, then say so
+    stop = true;
+    for (auto& th : pool) th.join();
+    throw std::runtime_error(fmt::format(
+        "could not start thread {} of {} ({}): the machine refused it; ask for fewer threads (--threads)",
+        pool.size() + 1, n_threads, e.what()));
+  }
   // The calling thread reports progress and asks whether to stop.
   Certificate c;
   for (;;) {

@@ -73,7 +73,9 @@ void add_bench_command(CLI::App& app, ExitCode& code) {
   auto [cmd, args] = add_command(app, code, run_bench);
   cmd->add_option("--problem", args->problem, "drone2d, air3d, robots4d or all")
       ->check(CLI::IsMember({"drone2d", "air3d", "robots4d", "all"}));
-  cmd->add_option("--threads", args->threads, "thread counts to run (e.g. --threads 1 2 4)")->delimiter(',');
+  cmd->add_option("--threads", args->threads, "thread counts to run (e.g. --threads 1 2 4)")
+      ->delimiter(',')
+      ->check(thread_count());
   cmd->add_option("--scheme", args->scheme, rt::scheme_list())->check(CLI::IsMember(scheme_choices()));
   cmd->add_option("--precision", args->precision, "double or single: what V is computed in")
       ->check(CLI::IsMember({"single", "double"}));

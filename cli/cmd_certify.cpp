@@ -198,7 +198,7 @@ void add_certify_command(CLI::App& app, ExitCode& code) {
   cmd->add_option("--duration", args->duration,
                   "Simulate each state on [0, T] (default: the spec's horizon; for an unbounded window [a, inf), "
                   "its finite part plus the time its stages took to converge)");
-  cmd->add_option("--threads", args->threads, "Worker threads (default: every core)");
+  cmd->add_option("--threads", args->threads, "Worker threads (default: every core)")->check(thread_count());
   cmd->add_flag("--json", args->json, "Print one JSON object (positive, negative, counterexamples)");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress bar");
 }

@@ -479,7 +479,9 @@ void add_compile_command(CLI::App& app, ExitCode& code) {
       ->check(non_empty_path());
   cmd->add_flag("--force", args->force, "Replace a read-only file at the output path (a device or a folder never is)");
   cmd->add_flag("--json", args->json, "Print the summary as one JSON object on stdout (with -q: that alone)");
-  cmd->add_option("--threads", args->threads, "Worker threads (default: the spec's `threads`, else all cores; results do not depend on it)");
+  cmd->add_option("--threads", args->threads,
+                  "Worker threads (default: the spec's `threads`, else all cores; results do not depend on it)")
+      ->check(thread_count());
   cmd->add_option("--scheme", args->scheme, "Spatial scheme")->check(CLI::IsMember(scheme_choices(/*best_first=*/true)));
   cmd->add_option("--rk", args->rk, "TVD Runge-Kutta order")->check(CLI::IsMember({1, 2, 3}));
   cmd->add_option("--cfl", args->cfl, "CFL number in (0, 1]")->check(CLI::Range(1e-6, 1.0));

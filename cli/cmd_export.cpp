@@ -140,7 +140,7 @@ void add_export_command(CLI::App& app, ExitCode& code) {
       ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 20));
   cmd->add_option("--max-rows", args->max_rows,
                   "Refuse a table of more rows (nodes x times) than this (default 1e7)");
-  cmd->add_option("--threads", args->threads, "Worker threads (default: every core)");
+  cmd->add_option("--threads", args->threads, "Worker threads (default: every core)")->check(thread_count());
   cmd->add_flag("--force", args->force, "Replace a read-only file at -o (a device or a folder never is)");
   cmd->add_flag("--json", args->json, "Print one JSON object (output, rows, nodes, times, stages, bytes)");
 }

@@ -7,6 +7,7 @@
 #include "compiler/build/build_model.hpp"
 #include "grammar/suggest.hpp"
 #include "grammar/source.hpp"
+#include "runtime/parallel.hpp"
 #include "runtime/problem.hpp"
 
 #include <fmt/core.h>
@@ -14,8 +15,10 @@
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <charconv>
 #include <csignal>
 #include <iterator>
+#include <limits>
 
 namespace hjc::cli {
 
@@ -185,6 +188,23 @@ CLI::Validator non_empty_path() {
   return CLI::Validator(
       [](std::string& path) { return path.empty() ? std::string("an empty path names no file") : std::string(); },
       "PATH");
+}
+
+CLI::Validator thread_count() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        long long n = 0;
+        const char* end = text.data() + text.size();
+        auto [at, ec] = std::from_chars(text.data(), end, n);
+        const bool huge = ec == std::errc::result_out_of_range && at == end && !text.starts_with('-');
+        if (!huge && (ec != std::errc() || at != end || n < 0))
+          return fmt::format("'{}' is not a thread count (1 or more; 0: the default)", text);
+        if (!huge && n == 0) return {};
+        std::string why = rt::thread_count_problem(huge ? std::numeric_limits<long long>::max() : n, "");
+        if (huge && !why.empty()) why.replace(0, why.find(' '), text);  // the number as written
+        return why;  // CLI11 names the option
+      },
+      "N");
 }
 
 void add_value_file(CLI::App& cmd, std::string& file) {

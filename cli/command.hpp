@@ -187,6 +187,9 @@ class SigintFlag {
 /// Refuses an empty path (`-o ""` would otherwise mean the default).
 CLI::Validator non_empty_path();
 
+/// --threads N: a count of threads, 0 (the default) or 1 to rt::kMaxThreads.
+CLI::Validator thread_count();
+
 /// The positional spec file (`name`: "file", "spec_file"; required).
 void add_spec_file(CLI::App& cmd, std::string& file, const char* name = "file");
 /// --spec NAME: "Which spec of the file (needed when it has several)".

@@ -1,6 +1,8 @@
 // settings: SolveOptions over the spec's `solve` blocks -> ResolvedSettings.
 #include "compiler/settings.hpp"
 
+#include "runtime/parallel.hpp"
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -62,6 +64,8 @@ void apply_block(const SolveBlock& b, ResolvedSettings& r, Pending& p) {
 /// The options over the blocks: the solver's numbers, then the snapshot rule.
 void apply_options(const SolveOptions& options, ResolvedSettings& r, Pending& p) {
   if (options.threads < 0) throw std::invalid_argument("threads must be positive");
+  if (options.threads > 0)
+    if (auto why = rt::thread_count_problem(options.threads, "threads"); !why.empty()) throw std::invalid_argument(why);
   r.solver.threads = options.threads > 0 ? options.threads : p.threads;
   if (options.scheme) r.solver.scheme = *options.scheme;
   if (options.rk_order) {

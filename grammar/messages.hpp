@@ -130,6 +130,9 @@ HJC_MESSAGE(every_follows_output,
             "unknown solve setting '{}'{}: the time between snapshots follows an output's file name (output \"v.h5\" "
             "every 0.1)");
 HJC_MESSAGE(threads_must_positive_integer, "threads must be a positive integer, not '{}'");
+HJC_MESSAGE(threads_over_limit,
+            "threads {} is more than the {} threads hjc starts (this machine has {} cores; the values do not depend on "
+            "the count)");
 HJC_MESSAGE(dissipation_global_local_not, "dissipation is 'global' or 'local', not '{}'");
 HJC_MESSAGE(store_single_or_double, "store is 'single' (float32 values in the file) or 'double', not '{}'");
 HJC_MESSAGE(precision_single_or_double, "precision is 'single' (V computed in float32) or 'double', not '{}'");

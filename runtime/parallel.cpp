@@ -1,9 +1,14 @@
 #include "runtime/parallel.hpp"
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
+#include <stdexcept>
+#include <system_error>
 
 #include <sched.h>
 
@@ -108,11 +113,37 @@ int spin_limit_from_environment() {
 
 }  // namespace
 
+std::string thread_count_problem(long long threads, std::string_view what) {
+  const std::string prefix = what.empty() ? std::string() : fmt::format("{}: ", what);
+  if (threads < 1) return fmt::format("{}{} is not a thread count (1 or more)", prefix, threads);
+  if (static_cast<unsigned long long>(threads) > kMaxThreads)
+    return fmt::format(
+        "{}{} is more than the {} threads hjc starts (this machine has {} cores; the values do not depend on the "
+        "count)",
+        prefix, threads, kMaxThreads, std::max(1u, std::thread::hardware_concurrency()));
+  return {};
+}
+
 ThreadPool::ThreadPool(std::size_t threads) : max_spin_us_(spin_limit_from_environment()) {
+  if (threads > kMaxThreads)
+    throw std::invalid_argument(thread_count_problem(
+        static_cast<long long>(std::min<std::size_t>(threads, std::numeric_limits<long long>::max())), "threads"));
   spin_us_.store(max_spin_us_, std::memory_order_relaxed);
   const std::size_t extra = threads > 1 ? threads - 1 : 0;
   workers_.reserve(extra);
-  for (std::size_t w = 0; w < extra; ++w) workers_.emplace_back([this, w] { loop(w + 1); });
+  try {
+    for (std::size_t w = 0; w < extra; ++w) workers_.emplace_back([this, w] { loop(w + 1); });
+  } catch (const std::system_error& e) {
+    // the destructor does not run for a constructor that throws: stop and join the ones started here
+    const std::size_t started = workers_.size();
+    stop_.store(true, std::memory_order_relaxed);
+    generation_.fetch_add(1, std::memory_order_release);
+    generation_.notify_all();
+    for (auto& t : workers_) t.join();
+    throw std::runtime_error(fmt::format(
+        "could not start thread {} of {} ({}): the machine refused it; ask for fewer threads (--threads)",
+        started + 2, threads, e.what()));
+  }
 }
 
 ThreadPool::~ThreadPool() {

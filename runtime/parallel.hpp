@@ -17,6 +17,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -37,6 +39,16 @@ std::vector<Slab> make_slabs(std::size_t n0, std::size_t parts, std::size_t halo
 /// when the costs are all zero or there is one slab.
 std::vector<Slab> balance_slabs(const std::vector<Slab>& slabs, const std::vector<double>& cost);
 
+/// The most threads a pool (or any other part of hjc) starts: a count past
+/// it is a mistake (a typo, a count of nodes), not a machine. The values
+/// never depend on the count, so nothing is lost by refusing one.
+inline constexpr std::size_t kMaxThreads = 1024;
+
+/// Why `threads` cannot be started: empty when 1 <= threads <= kMaxThreads.
+/// `what` names the setting the message starts with ("threads: ..."; empty:
+/// none, for a caller that names it itself).
+std::string thread_count_problem(long long threads, std::string_view what);
+
 /// A fixed set of worker threads running one batch of tasks at a time.
 /// run(k, f) calls f(task, worker) for task = 0..k-1, spread over the
 /// workers (the calling thread is worker 0) and returns when all are done.
@@ -54,6 +66,10 @@ std::vector<Slab> balance_slabs(const std::vector<Slab>& slabs, const std::vecto
 /// cores gets about the blocking pool's behaviour. The environment variable
 /// HJC_SPIN_MICROSECONDS replaces kSpinMicroseconds (0: never spin), for
 /// benchmarks that measure what spinning buys on a given machine.
+///
+/// The constructor throws std::invalid_argument for more than kMaxThreads,
+/// and std::runtime_error (having joined the workers it started) when the
+/// machine refuses a thread.
 class ThreadPool {
  public:
   explicit ThreadPool(std::size_t threads);

@@ -2,11 +2,13 @@
 #include "compiler/build/validate_internal.hpp"
 #include "compiler/model/solve_block.hpp"
 #include "grammar/suggest.hpp"
+#include "runtime/parallel.hpp"
 
 #include <fmt/core.h>
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 namespace hjc::validation {
 
@@ -55,6 +57,9 @@ void Validator::setting(const ast::Setting& st) {
       error(st.key_span, say<msg::unknown_solve_setting>(st.key, did_you_mean(st.key, known)));
   } else if (st.key == "threads" && !threads_from(st.value)) {
     error(st.value_span, say<msg::threads_must_positive_integer>(st.value));
+  } else if (st.key == "threads" && static_cast<std::size_t>(*threads_from(st.value)) > rt::kMaxThreads) {
+    error(st.value_span, say<msg::threads_over_limit>(*threads_from(st.value), rt::kMaxThreads,
+                                                      std::max(1u, std::thread::hardware_concurrency())));
   } else if (st.key == "dissipation" && !dissipation_named(st.value)) {
     error(st.value_span, say<msg::dissipation_global_local_not>(st.value));
   } else if (st.key == "rk" && !integrator_named("rk" + st.value)) {

@@ -10,7 +10,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
+#include <string>
 #include <utility>
 
 using namespace hjc::test;
@@ -257,4 +259,66 @@ TEST(CliMistakes, EvalNamesEveryUnknownStateWithItsCase) {
   r = run_hjc("simulate " + shell_arg(dir / "xv.h5") + " --from x=0,vel=0", dir);
   EXPECT_EQ(r.rc, 1);
   EXPECT_TRUE(has(r, "hjc simulate: error: unknown state 'vel'; the states are x, v\n")) << r.err;
+}
+
+// --threads and the spec's `threads`: a count past the 1024 hjc starts is
+// refused before any work, by name (the spec's at its place); one the
+// machine cannot start is an error, not std::terminate, and leaves no file.
+TEST(CliMistakes, ThreadCountsPastTheLimitAreRefusedByName) {
+  auto dir = scratch_dir("mistakes_threads");
+  const auto spec = write(dir, "a.stl", spec_text("", "0.5 - abs(x)", "F[0,1] p"));
+  const std::string over = " is more than the 1024 threads hjc starts (this machine has ";
+  auto r = run_hjc("compile " + shell_arg(spec) + " -q -o " + shell_arg(dir / "a.h5") + " --threads 5000", dir);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_EQ(r.err.rfind("hjc compile: error: --threads: 5000" + over, 0), 0u) << r.err;
+  r = run_hjc("compile " + shell_arg(spec) + " -q -o " + shell_arg(dir / "a.h5") + " --threads 99999999999999999999",
+              dir);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_EQ(r.err.rfind("hjc compile: error: --threads: 99999999999999999999" + over, 0), 0u) << r.err;
+  r = run_hjc("compile " + shell_arg(spec) + " -q -o " + shell_arg(dir / "a.h5") + " --threads 2x", dir);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_EQ(r.err, "hjc compile: error: --threads: '2x' is not a thread count (1 or more; 0: the default)\n");
+  EXPECT_FALSE(fs::exists(dir / "a.h5"));
+
+  // the spec's setting, at its place
+  const auto many = write(dir, "many.stl", spec_text("", "0.5 - abs(x)", "F[0,1] p") + "solve { threads 100000 }\n");
+  r = run_hjc("compile " + shell_arg(many) + " -q -o " + shell_arg(dir / "a.h5"), dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_TRUE(has(r, "many.stl:10:17: error: threads 100000" + over)) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "a.h5"));
+
+  // the commands that read a file
+  r = run_hjc("compile " + shell_arg(spec) + " -q -o " + shell_arg(dir / "a.h5"), dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const std::pair<std::string, std::string> readers[] = {
+      {"certify", "certify " + shell_arg(dir / "a.h5") + " --samples 4"},
+      {"export", "export " + shell_arg(dir / "a.h5") + " --controller -o " + shell_arg(dir / "t.csv")},
+      {"bench", "bench --problem drone2d"},
+  };
+  for (const auto& [name, args] : readers) {
+    r = run_hjc(args + " --threads " + (name == "bench" ? "1,5000" : "5000"), dir);
+    EXPECT_EQ(r.rc, 2) << name;
+    EXPECT_EQ(r.err.rfind("hjc " + name + ": error: --threads: 5000" + over, 0), 0u) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "t.csv"));
+
+#if !defined(__SANITIZE_ADDRESS__)  // (ASan reserves more address space than the limit leaves)
+  // 1000 threads' stacks in 400 MiB of address space: the machine refuses one
+  for (const std::string& cmd :
+       {"compile " + shell_arg(spec) + " -q -o " + shell_arg(dir / "b.h5") + " --threads 1000",
+        "export " + shell_arg(dir / "a.h5") + " --controller -o " + shell_arg(dir / "t.csv") + " --threads 1000",
+        "certify " + shell_arg(dir / "a.h5") + " --samples 2000 --threads 1000"}) {
+    const std::string line = "ulimit -v 409600; '" + std::string(HJC_EXE) + "' " + cmd + " >/dev/null 2>" +
+                             shell_arg(dir / "err.txt");
+    const int status = std::system(line.c_str());
+    ASSERT_TRUE(WIFEXITED(status)) << cmd;  // not a signal (std::terminate aborts)
+    EXPECT_EQ(WEXITSTATUS(status), 1) << cmd;
+    const std::string err = slurp(dir / "err.txt");
+    EXPECT_NE(err.find("error: could not start thread "), std::string::npos) << err;
+    EXPECT_NE(err.find(" of 1000 ("), std::string::npos) << err;
+    EXPECT_NE(err.find("ask for fewer threads (--threads)"), std::string::npos) << err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "b.h5"));
+  EXPECT_FALSE(fs::exists(dir / "t.csv"));
+#endif
 }

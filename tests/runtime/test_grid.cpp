@@ -14,9 +14,14 @@
 
 #include <atomic>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 #include <vector>
+
+#include <sys/resource.h>
 
 using namespace hjc::rt;
 using hjc::test::ghost_literal;
@@ -149,6 +154,49 @@ TEST(Parallel, SlabsCoverTheLayersAndThePoolRunsEveryTask) {
     });
     for (auto& h : hits) EXPECT_EQ(h.load(), 1);
   }
+}
+
+// A count past kMaxThreads is refused before any thread starts, with the
+// setting's name and the limit; 1 and kMaxThreads are counts.
+TEST(Parallel, ThreadCountsPastTheLimitAreRefusedByName) {
+  EXPECT_EQ(thread_count_problem(1, "--threads"), "");
+  EXPECT_EQ(thread_count_problem(static_cast<long long>(kMaxThreads), "--threads"), "");
+  const std::string over = thread_count_problem(static_cast<long long>(kMaxThreads) + 1, "--threads");
+  EXPECT_EQ(over.rfind("--threads: 1025 is more than the 1024 threads hjc starts (this machine has ", 0), 0u) << over;
+  EXPECT_EQ(thread_count_problem(0, "threads"), "threads: 0 is not a thread count (1 or more)");
+  EXPECT_EQ(thread_count_problem(-4, ""), "-4 is not a thread count (1 or more)");
+  try {
+    ThreadPool pool(kMaxThreads + 1);
+    FAIL() << "a pool of " << pool.size() << " threads started";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("1025 is more than the 1024"), std::string::npos) << e.what();
+  }
+}
+
+// A machine that refuses a thread (here: too little address space for the
+// stacks) gets an exception naming the thread, after the pool joined the
+// ones it started, instead of std::terminate. Run in a child process, whose
+// limit does not reach the test's own threads: its exit code says what
+// happened (0: the exception, with its words).
+[[noreturn]] void start_a_pool_within_256_mib() {
+  rlimit small{};
+  small.rlim_cur = small.rlim_max = std::size_t{256} << 20;  // 8 MiB stacks run out well before 1000
+  if (setrlimit(RLIMIT_AS, &small) != 0) std::_Exit(3);
+  try {
+    ThreadPool pool(1000);
+    std::_Exit(4);  // it started them all: the limit did not bite
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    std::_Exit(what.starts_with("could not start thread ") && what.find(" of 1000 (") != std::string::npos ? 0 : 5);
+  }
+}
+
+TEST(Parallel, APoolTheMachineRefusesThrowsAndJoinsTheThreadsItStarted) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer reserves more address space than the limit leaves";
+#else
+  EXPECT_EXIT(start_a_pool_within_256_mib(), ::testing::ExitedWithCode(0), "");
+#endif
 }
 
 // A thread's block scratch: every array on a 64-byte boundary (the kernels'
