@@ -110,6 +110,16 @@ Certificate certify(const PlanController& controller, const std::function<double
   (void)controller.solution().model();
   if (o.error_margin && !controller.solution().has_error_estimate())
     throw std::invalid_argument("certify: the error estimate as the margin needs a file compiled with --error-estimate");
+  if (o.samples > kMaxCertifySamples)
+    throw std::invalid_argument(fmt::format(
+        "certify: {} samples are more than the {} one run keeps (each sample's result is held until the tally); "
+        "run it in parts with other seeds",
+        o.samples, kMaxCertifySamples));
+  if (o.random_disturbances > kMaxRandomDisturbances)
+    throw std::invalid_argument(fmt::format(
+        "certify: {} random disturbances per sample are more than the {} certify runs (each is one more "
+        "closed-loop simulation)",
+        o.random_disturbances, kMaxRandomDisturbances));
   if (o.threads > 0)
     if (auto why = rt::thread_count_problem(o.threads, "certify: threads"); !why.empty())
       throw std::invalid_argument(why);

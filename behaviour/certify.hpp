@@ -23,6 +23,13 @@
 
 namespace hjc {
 
+/// The most samples one run keeps (each keeps its state and its traces'
+/// robustness until the tally), and the most random disturbances per sample
+/// (each is one more closed-loop simulation); past them certify() throws
+/// std::invalid_argument.
+inline constexpr std::size_t kMaxCertifySamples = 10'000'000;
+inline constexpr std::size_t kMaxRandomDisturbances = 10'000;
+
 struct CertifyOptions {
   std::size_t samples = 200;
   double margin = 0.0;        ///< |V| <= margin: not counted either way

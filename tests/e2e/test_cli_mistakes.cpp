@@ -264,7 +264,8 @@ TEST(CliMistakes, EvalNamesEveryUnknownStateWithItsCase) {
 // --threads and the spec's `threads`: a count past the 1024 hjc starts is
 // refused before any work, by name (the spec's at its place); one the
 // machine cannot start is an error, not std::terminate, and leaves no file.
-TEST(CliMistakes, ThreadCountsPastTheLimitAreRefusedByName) {
+// Likewise certify's sample counts past what one run keeps.
+TEST(CliMistakes, ThreadAndSampleCountsPastTheLimitsAreRefusedByName) {
   auto dir = scratch_dir("mistakes_threads");
   const auto spec = write(dir, "a.stl", spec_text("", "0.5 - abs(x)", "F[0,1] p"));
   const std::string over = " is more than the 1024 threads hjc starts (this machine has ";
@@ -301,6 +302,17 @@ TEST(CliMistakes, ThreadCountsPastTheLimitAreRefusedByName) {
     EXPECT_EQ(r.err.rfind("hjc " + name + ": error: --threads: 5000" + over, 0), 0u) << r.err;
   }
   EXPECT_FALSE(fs::exists(dir / "t.csv"));
+  // certify's other counts that would only exhaust memory (std::bad_alloc before)
+  r = run_hjc("certify " + shell_arg(dir / "a.h5") + " --samples 99999999999999", dir);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_EQ(r.err,
+            "hjc certify: error: --samples: 99999999999999 is more than the 10000000 one run keeps (each sample's "
+            "result is held until the tally); run it in parts with other --seed values\n");
+  r = run_hjc("certify " + shell_arg(dir / "a.h5") + " --random 99999999999", dir);
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_EQ(r.err,
+            "hjc certify: error: --random: 99999999999 is more than the 10000 random disturbances per sample certify "
+            "runs (each is one more closed-loop simulation)\n");
 
 #if !defined(__SANITIZE_ADDRESS__)  // (ASan reserves more address space than the limit leaves)
   // 1000 threads' stacks in 400 MiB of address space: the machine refuses one
