@@ -331,12 +331,19 @@ void print_summary(const Compiled& c, double wall) {
                  "{}, [{:g}, inf): converged after {:g} s of solve time (V {}); its zero set settled after {:g} s\n",
                  vs.name, vs.t0, cv.time, change, cv.zero_set_time);
   }
+  // a recurrence keeps its value at its clock's nodes, whatever the rule (docs/recurrence.md)
+  const auto recurrences = static_cast<std::size_t>(
+      std::count_if(c.plan.stages.begin(), c.plan.stages.end(), [](const PlanStage& st) { return st.recur; }));
+  std::string rule = c.settings.output_rule.empty() ? "at the stages' t0 only" : c.settings.output_rule;
+  if (recurrences > 0 && recurrences == c.plan.stages.size())
+    rule = "at the clock's nodes";
+  else if (recurrences > 0)
+    rule += "; the recurrence's at its clock's nodes";
   fmt::print(stderr,
              "file: {}, {} value arrays{} (snapshots {}), computed in {} precision, stored as {}, {:.0f}% of their {} "
              "as float64\n",
              rt::format_bytes(s.file_bytes), s.snapshots,
-             s.error ? " and as many float32 error arrays" : "",
-             c.settings.output_rule.empty() ? "at the stages' t0 only" : c.settings.output_rule,
+             s.error ? " and as many float32 error arrays" : "", rule,
              rt::to_string(c.settings.solver.precision), c.settings.single_precision ? "float32" : "float64",
              s.data_bytes ? 100.0 * static_cast<double>(s.file_bytes) / static_cast<double>(s.data_bytes) : 0.0,
              rt::format_bytes(s.data_bytes));

@@ -7,6 +7,7 @@
 #include "hjc/hjc.hpp"
 #include "compiler/lower/preflight.hpp"
 #include "compiler/settings.hpp"
+#include "run.hpp"
 
 #include <gtest/gtest.h>
 
@@ -225,6 +226,20 @@ TEST(Recurrence, AClockStepTooShortIsRefusedBeforeSolving) {
     EXPECT_NE(refused->message.find("more than the 1e+07 a solve may take"), std::string::npos) << refused->message;
     EXPECT_EQ(refused->span.line, 14u);  // the spec's line
   }
+}
+
+// The compile summary says where a recurrence's snapshots are: at its
+// clock's nodes (9 here, and V(., 0)), whatever --every asks (it named the
+// ignored rule before).
+TEST(Recurrence, TheSummarySaysTheSnapshotsAreAtTheClocksNodes) {
+  const auto dir = hjc::test::scratch_dir("recurrence_summary");
+  const auto r = hjc::test::run_hjc("compile '" + hjc::test::spec_path("patrol_forever.stl") +
+                                        "' --nodes 21 --clock-samples 8 --every 0.25 -o '" + (dir / "p.h5").string() + "'",
+                                    dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("on 9 clock nodes"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("10 value arrays (snapshots at the clock's nodes)"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("every 0.25"), std::string::npos) << r.err;
 }
 
 // What the clock rule does not take, each with its reason.
