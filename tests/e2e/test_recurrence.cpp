@@ -233,9 +233,11 @@ TEST(Recurrence, AClockStepTooShortIsRefusedBeforeSolving) {
 // ignored rule before).
 TEST(Recurrence, TheSummarySaysTheSnapshotsAreAtTheClocksNodes) {
   const auto dir = hjc::test::scratch_dir("recurrence_summary");
-  const auto r = hjc::test::run_hjc("compile '" + hjc::test::spec_path("patrol_forever.stl") +
-                                        "' --nodes 21 --clock-samples 8 --every 0.25 -o '" + (dir / "p.h5").string() + "'",
-                                    dir);
+  const std::string out = (dir / "p.h5").string();
+  const auto r = hjc::test::run_hjc(
+      "compile '" + hjc::test::spec_path("patrol_forever.stl") + "' --nodes 21 --clock-samples 8 --every 0.25 -o '" +
+          out + "'",
+      dir);
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.err.find("on 9 clock nodes"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("10 value arrays (snapshots at the clock's nodes)"), std::string::npos) << r.err;
