@@ -102,6 +102,21 @@ void tally(const std::vector<std::optional<SampleResult>>& results, const Certif
 
 }  // namespace
 
+std::string count_problem(std::size_t samples, std::size_t random, std::string_view samples_name,
+                          std::string_view random_name) {
+  if (samples > kMaxCertifySamples)
+    return fmt::format(
+        "{}: {} is more than the {} samples one run keeps (each sample's result is held until the tally); run it "
+        "in parts with other seeds",
+        samples_name, samples, kMaxCertifySamples);
+  if (random > kMaxRandomDisturbances)
+    return fmt::format(
+        "{}: {} is more than the {} random disturbances per sample certify runs (each is one more closed-loop "
+        "simulation)",
+        random_name, random, kMaxRandomDisturbances);
+  return {};
+}
+
 Certificate certify(const PlanController& controller, const std::function<double(const Trace&)>& robustness,
                     const CertifyOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -110,16 +125,9 @@ Certificate certify(const PlanController& controller, const std::function<double
   (void)controller.solution().model();
   if (o.error_margin && !controller.solution().has_error_estimate())
     throw std::invalid_argument("certify: the error estimate as the margin needs a file compiled with --error-estimate");
-  if (o.samples > kMaxCertifySamples)
-    throw std::invalid_argument(fmt::format(
-        "certify: {} samples are more than the {} one run keeps (each sample's result is held until the tally); "
-        "run it in parts with other seeds",
-        o.samples, kMaxCertifySamples));
-  if (o.random_disturbances > kMaxRandomDisturbances)
-    throw std::invalid_argument(fmt::format(
-        "certify: {} random disturbances per sample are more than the {} certify runs (each is one more "
-        "closed-loop simulation)",
-        o.random_disturbances, kMaxRandomDisturbances));
+  if (auto why = count_problem(o.samples, o.random_disturbances, "certify: samples", "certify: random");
+      !why.empty())
+    throw std::invalid_argument(why);
   if (o.threads > 0)
     if (auto why = rt::thread_count_problem(o.threads, "certify: threads"); !why.empty())
       throw std::invalid_argument(why);

@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace hjc {
@@ -29,6 +30,10 @@ namespace hjc {
 /// std::invalid_argument.
 inline constexpr std::size_t kMaxCertifySamples = 10'000'000;
 inline constexpr std::size_t kMaxRandomDisturbances = 10'000;
+/// Why `samples` or `random` is past its limit (empty when neither is),
+/// naming the settings as `samples_name` and `random_name` ("--samples").
+std::string count_problem(std::size_t samples, std::size_t random, std::string_view samples_name,
+                          std::string_view random_name);
 
 struct CertifyOptions {
   std::size_t samples = 200;

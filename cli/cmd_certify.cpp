@@ -61,16 +61,8 @@ CertifyOptions options_from(const CertifyArgs& args) {
     if (opts.dt <= 0) throw std::invalid_argument(fmt::format("--dt: {} is not a positive step", args.dt));
   }
   if (args.samples == 0) throw std::invalid_argument("--samples: needs at least 1");
-  if (args.samples > kMaxCertifySamples)
-    throw std::invalid_argument(fmt::format(
-        "--samples: {} is more than the {} one run keeps (each sample's result is held until the tally); run it in "
-        "parts with other --seed values",
-        args.samples, kMaxCertifySamples));
-  if (args.random > kMaxRandomDisturbances)
-    throw std::invalid_argument(fmt::format(
-        "--random: {} is more than the {} random disturbances per sample certify runs (each is one more closed-loop "
-        "simulation)",
-        args.random, kMaxRandomDisturbances));
+  if (auto why = count_problem(args.samples, args.random, "--samples", "--random"); !why.empty())
+    throw std::invalid_argument(why);
   if (args.threads < 0) throw std::invalid_argument(fmt::format("--threads: {} is negative", args.threads));
   return opts;
 }

@@ -103,8 +103,8 @@ def test_progress_and_stop(drone):
     ({"dt": 0.0}, "dt must be a positive step"),
     ({"threads": -1}, "threads: -1 is negative"),
     ({"random": -1}, "random: -1 is negative"),
-    ({"samples": 10**13}, "10000000000000 samples are more than the 10000000 one run keeps"),
-    ({"random": 10**6}, "1000000 random disturbances per sample are more than the 10000"),
+    ({"samples": 10**13}, "samples: 10000000000000 is more than the 10000000 samples one run keeps"),
+    ({"random": 10**6}, "random: 1000000 is more than the 10000 random disturbances per sample"),
     ({"threads": 5000}, "threads: 5000 is more than the 1024 threads hjc starts"),
 ])
 def test_option_errors(drone, kw, match):

@@ -194,10 +194,10 @@ TEST(CliMistakes, GridAndThreadOptions) {
             "hjc compile: error: --nodes: '' gives no node count (expected N for every axis, or name=N,... per axis)\n");
   EXPECT_FALSE(fs::exists(dir / "x.h5"));
   // (said before any work: here the output cannot be written)
-  r = run_hjc("compile " + shell_arg(spec_path("line.stl")) + " --spec gra -o /nonexistent-hjc-dir/x.h5 --threads 100000",
+  r = run_hjc("compile " + shell_arg(spec_path("line.stl")) + " --spec gra -o /nonexistent-hjc-dir/x.h5 --threads 1000",
               dir);
   EXPECT_EQ(r.rc, 1) << r.err;
-  EXPECT_TRUE(has(r, "hjc compile: warning: --threads 100000 is more than this machine's ")) << r.err;
+  EXPECT_TRUE(has(r, "hjc compile: warning: --threads 1000 is more than this machine's ")) << r.err;
   EXPECT_TRUE(has(r, "cores: the threads beyond them only take turns on a core")) << r.err;
 }
 
@@ -306,8 +306,8 @@ TEST(CliMistakes, ThreadAndSampleCountsPastTheLimitsAreRefusedByName) {
   r = run_hjc("certify " + shell_arg(dir / "a.h5") + " --samples 99999999999999", dir);
   EXPECT_EQ(r.rc, 2);
   EXPECT_EQ(r.err,
-            "hjc certify: error: --samples: 99999999999999 is more than the 10000000 one run keeps (each sample's "
-            "result is held until the tally); run it in parts with other --seed values\n");
+            "hjc certify: error: --samples: 99999999999999 is more than the 10000000 samples one run keeps (each "
+            "sample's result is held until the tally); run it in parts with other seeds\n");
   r = run_hjc("certify " + shell_arg(dir / "a.h5") + " --random 99999999999", dir);
   EXPECT_EQ(r.rc, 2);
   EXPECT_EQ(r.err,
