@@ -5,6 +5,7 @@
 // window's value alone (F[0,T] p, what a solver that ignored the reset
 // would give) is the negative control.
 #include "hjc/hjc.hpp"
+#include "model_text.hpp"
 #include "compiler/lower/preflight.hpp"
 #include "compiler/settings.hpp"
 #include "run.hpp"
@@ -55,7 +56,7 @@ solve { converge 1e-3 }
 )";
 constexpr double kRingDx = 0.02;
 
-hjc::Model model_of(const std::string& text) { return hjc::build_model(hjc::parse_string(text, "rec.stl").take()); }
+hjc::Model model_of(const std::string& text) { return hjc::test::model_of(text, "rec.stl"); }
 
 hjc::Solution compile(const std::string& text, const std::string& spec, std::size_t clock_steps) {
   const auto model = model_of(text);
@@ -67,13 +68,7 @@ hjc::Solution compile(const std::string& text, const std::string& spec, std::siz
 }
 
 hjc::Diagnostic refusal(const std::string& text, const std::string& spec) {
-  try {
-    (void)hjc::plan(model_of(text), spec);
-  } catch (const hjc::DiagnosticError& e) {
-    return e.diagnostics().at(0);
-  }
-  ADD_FAILURE() << spec << " was planned";
-  return {};
+  return hjc::test::refusal(text, spec, "rec.stl");
 }
 
 double node(const hjc::rt::Axis& a, std::size_t i) { return a.lo + static_cast<double>(i) * a.spacing(); }

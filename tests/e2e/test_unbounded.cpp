@@ -3,6 +3,7 @@
 // exact values of 1-D games (stated at each test), and a truncated window
 // as the negative control.
 #include "hjc/hjc.hpp"
+#include "model_text.hpp"
 
 #include <gtest/gtest.h>
 
@@ -34,7 +35,7 @@ spec stay_until = inside U[1, inf) pad
 )";
 constexpr double kDx = 0.05;
 
-hjc::Model model_of(const std::string& text) { return hjc::build_model(hjc::parse_string(text, "line.stl").take()); }
+hjc::Model model_of(const std::string& text) { return hjc::test::model_of(text, "line.stl"); }
 
 hjc::Solution compile(const std::string& text, const std::string& spec, hjc::SolveOptions opts = {}) {
   const auto model = model_of(text);
@@ -44,13 +45,7 @@ hjc::Solution compile(const std::string& text, const std::string& spec, hjc::Sol
 
 /// The diagnostic `plan` throws for `spec` of `text`.
 hjc::Diagnostic refusal(const std::string& text, const std::string& spec) {
-  try {
-    (void)hjc::plan(model_of(text), spec);
-  } catch (const hjc::DiagnosticError& e) {
-    return e.diagnostics().at(0);
-  }
-  ADD_FAILURE() << spec << " was planned";
-  return {};
+  return hjc::test::refusal(text, spec, "line.stl");
 }
 
 }  // namespace
