@@ -25,6 +25,7 @@ add_library(hjc_compiler
   estimate/error_estimate.cpp
   estimate/morphology.cpp
   estimate/observed_order.cpp
+  estimate/slab_estimate.cpp
   model/constant.cpp
   model/model.cpp
   model/model_analysis.cpp

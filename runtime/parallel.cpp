@@ -204,4 +204,14 @@ void ThreadPool::loop(std::size_t worker) {
   }
 }
 
+namespace {
+thread_local ThreadPool* t_lent = nullptr;
+}  // namespace
+
+ThreadPool* lent_pool() noexcept { return t_lent; }
+
+LendPool::LendPool(ThreadPool* pool) noexcept : previous_(t_lent) { t_lent = pool; }
+
+LendPool::~LendPool() { t_lent = previous_; }
+
 }  // namespace hjc::rt

@@ -105,4 +105,24 @@ class ThreadPool {
   std::atomic<int> spin_us_{kSpinMicroseconds};  // the current spin length (adaptive, see spin())
 };
 
+/// The pool a solver lends to the callback it is running (a snapshot sink):
+/// while the callback runs on the solver's calling thread, the pool's
+/// workers wait for the next step, and work the callback does may be run on
+/// them (ThreadPool::run from that same thread) instead of on threads of its
+/// own, which would contend with the waiting ones for the cores. Null on
+/// any other thread, or outside such a callback.
+ThreadPool* lent_pool() noexcept;
+
+/// Lends `pool` to what runs on this thread while it lives (lent_pool()).
+class LendPool {
+ public:
+  explicit LendPool(ThreadPool* pool) noexcept;
+  ~LendPool();
+  LendPool(const LendPool&) = delete;
+  LendPool& operator=(const LendPool&) = delete;
+
+ private:
+  ThreadPool* previous_;
+};
+
 }  // namespace hjc::rt

@@ -529,6 +529,7 @@ GroupResult GroupSolver<T>::solve() {
       s.outputs.push_back(Snapshot{t, copy_out(s.v)});
       return;
     }
+    const LendPool lend(pool_ ? &*pool_ : nullptr);  // the sink's work may run on the waiting workers
     if constexpr (std::is_same_v<T, double>) {
       settings_.snapshot_sink(s.index, t, std::span<const double>(s.v.data(), s.v.size()));
     } else {

@@ -58,8 +58,11 @@ std::vector<Weight> weights(const rt::Axis& c, const rt::Axis& f) {
 
 }  // namespace
 
-std::vector<double> prolong(std::span<const rt::Axis> from, std::span<const double> values,
-                            std::span<const rt::Axis> to) {
+namespace {
+
+/// prolong() with axis 0 taken at `layers0` (every layer of `to` when null).
+std::vector<double> carry(std::span<const rt::Axis> from, std::span<const double> values, std::span<const rt::Axis> to,
+                          const std::vector<std::size_t>* layers0) {
   const std::size_t d = from.size();
   if (to.size() != d || values.size() != rt::node_count(from))
     throw std::invalid_argument("prolong: the grids or the values do not match");
@@ -67,12 +70,25 @@ std::vector<double> prolong(std::span<const rt::Axis> from, std::span<const doub
   for (const auto& a : from) shape.push_back(a.nodes);
   std::vector<double> cur(values.begin(), values.end()), next;
   for (std::size_t k = 0; k < d; ++k) {
-    if (from[k].nodes == to[k].nodes) continue;  // same axis: nothing to carry over
-    const auto wk = weights(from[k], to[k]);
+    const bool pick = k == 0 && layers0 != nullptr;
+    if (from[k].nodes == to[k].nodes && !pick) continue;  // same axis: nothing to carry over
+    std::vector<Weight> wk;
+    if (from[k].nodes == to[k].nodes)
+      for (std::size_t i = 0; i < to[k].nodes; ++i) wk.push_back({i, i, 0.0});  // the same nodes: a copy
+    else
+      wk = weights(from[k], to[k]);
+    if (pick) {
+      std::vector<Weight> picked;
+      for (std::size_t i : *layers0) {
+        if (i >= wk.size()) throw std::invalid_argument("prolong: a layer beyond the axis");
+        picked.push_back(wk[i]);
+      }
+      wk.swap(picked);
+    }
     std::size_t outer = 1, inner = 1;
     for (std::size_t j = 0; j < k; ++j) outer *= shape[j];
     for (std::size_t j = k + 1; j < d; ++j) inner *= shape[j];
-    const std::size_t nin = shape[k], nout = to[k].nodes;
+    const std::size_t nin = shape[k], nout = wk.size();
     next.assign(outer * nout * inner, 0.0);
     for (std::size_t o = 0; o < outer; ++o)
       for (std::size_t i = 0; i < nout; ++i) {
@@ -89,6 +105,19 @@ std::vector<double> prolong(std::span<const rt::Axis> from, std::span<const doub
     shape[k] = nout;
   }
   return cur;
+}
+
+}  // namespace
+
+std::vector<double> prolong(std::span<const rt::Axis> from, std::span<const double> values,
+                            std::span<const rt::Axis> to) {
+  return carry(from, values, to, nullptr);
+}
+
+std::vector<double> prolong_layers(std::span<const rt::Axis> from, std::span<const double> values,
+                                   std::span<const rt::Axis> to, std::span<const std::size_t> layers0) {
+  const std::vector<std::size_t> layers(layers0.begin(), layers0.end());
+  return carry(from, values, to, &layers);
 }
 
 }  // namespace hjc::estimate

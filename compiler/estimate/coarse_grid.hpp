@@ -26,5 +26,10 @@ std::vector<rt::Axis> coarse_axes(std::span<const rt::Axis> fine);
 /// copied.
 std::vector<double> prolong(std::span<const rt::Axis> from, std::span<const double> values,
                             std::span<const rt::Axis> to);
+/// The same at the layers `layers0` of axis 0 of `to` only (its node
+/// indices, in that order, repeats allowed): the result has layers0.size()
+/// layers, each bitwise the layer of the whole prolong().
+std::vector<double> prolong_layers(std::span<const rt::Axis> from, std::span<const double> values,
+                                   std::span<const rt::Axis> to, std::span<const std::size_t> layers0);
 
 }  // namespace hjc::estimate

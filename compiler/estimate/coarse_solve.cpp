@@ -5,6 +5,7 @@
 #include "compiler/estimate/error_estimate.hpp"
 #include "compiler/estimate/morphology.hpp"
 #include "compiler/estimate/observed_order.hpp"
+#include "compiler/estimate/slab_estimate.hpp"
 #include "compiler/solve.hpp"
 
 #include <fmt/format.h>
@@ -57,17 +58,19 @@ CoarseReference::CoarseReference(const Model& model, const Plan& plan, const Res
     }
   }
   coarse_ = solve(model, plan, coarse_settings(settings), o);
+  if (settings.solver.threads > 1) pool_ = std::make_unique<rt::ThreadPool>(static_cast<std::size_t>(settings.solver.threads));
 }
 
 std::vector<double> CoarseReference::errors(std::span<const double> coarse, std::span<const double> coarser,
                                             std::span<const double> fine) const {
-  const auto carried = prolong(coarse_.axes(), coarse, fine_);
-  if (coarser.empty()) return estimate_error(fine_, fine, carried, precision_);
+  // the solver's own pool where it lends it (a snapshot handed over mid-solve), else this one
+  rt::ThreadPool* pool = rt::lent_pool() ? rt::lent_pool() : pool_.get();
+  if (coarser.empty()) return estimate_error_on_slabs(pool, fine_, fine, coarse_.axes(), coarse, {}, precision_);
   // D2 = |V_2h - I V_4h| on the coarser grid, closed there (2^-d of the work on the fine grid), then carried
   auto d2 = prolong(coarser_->axes(), coarser, coarse_.axes());
   for (std::size_t i = 0; i < d2.size(); ++i) d2[i] = std::abs(coarse[i] - d2[i]);
   close(coarse_.axes(), d2, kCloseRadius);
-  return estimate_error(fine_, fine, carried, prolong(coarse_.axes(), d2, fine_), precision_);
+  return estimate_error_on_slabs(pool, fine_, fine, coarse_.axes(), coarse, d2, precision_);
 }
 
 namespace {

@@ -7,13 +7,17 @@
 // array the main solve stores (every stage's snapshots, V(., 0)) then gets
 // its error estimate from the coarse arrays at the same stage and time
 // (error_estimate.hpp: the third grid gives the order observed at each
-// node), as the main solve hands it over.
+// node), as the main solve hands it over, by slabs on as many threads as
+// the solve has (slab_estimate.hpp).
 
 #include "compiler/model/model.hpp"
 #include "compiler/plan/plan.hpp"
 #include "compiler/settings.hpp"
 #include "compiler/solution.hpp"
 
+#include "runtime/parallel.hpp"
+
+#include <memory>
 #include <optional>
 #include <span>
 #include <vector>
@@ -54,6 +58,9 @@ class CoarseReference {
 
   Solution coarse_;
   std::optional<Solution> coarser_;
+  // the estimate of each array runs on threads of its own, as many as the solve's, in one batch by slabs
+  // (slab_estimate.hpp): it comes between the solve's steps, while the solve's threads wait
+  std::unique_ptr<rt::ThreadPool> pool_;
   std::vector<rt::Axis> fine_;
   rt::Precision precision_;
 };

@@ -32,18 +32,21 @@ namespace {
 
 /// The edge term: per non-periodic axis, V's rise over one node toward an
 /// end within kEdgeNodes of it (central differences, one-sided at the
-/// ends), weighted down linearly with the distance; the largest over the axes.
-std::vector<double> edge_rise(std::span<const rt::Axis> axes, std::span<const double> v) {
+/// ends), weighted down linearly with the distance; the largest over the
+/// axes. Axis 0 of a window counts the distance on the whole axis.
+std::vector<double> edge_rise(std::span<const rt::Axis> axes, std::span<const double> v, const Window* window) {
   std::vector<double> out(v.size(), 0.0);
   const std::size_t d = axes.size();
   for (std::size_t k = 0; k < d; ++k) {
     const std::size_t n = axes[k].nodes;
-    if (axes[k].periodic || n < 2) continue;
+    const bool whole = k != 0 || window == nullptr;
+    if ((whole ? axes[k].periodic : window->periodic) || n < 2) continue;
+    const std::size_t offset = whole ? 0 : window->offset, total = whole ? n : window->total;
     std::size_t outer = 1, inner = 1;
     for (std::size_t j = 0; j < k; ++j) outer *= axes[j].nodes;
     for (std::size_t j = k + 1; j < d; ++j) inner *= axes[j].nodes;
     for (std::size_t i = 0; i < n; ++i) {
-      const double from_lo = static_cast<double>(i), from_hi = static_cast<double>(n - 1 - i);
+      const double from_lo = static_cast<double>(offset + i), from_hi = static_cast<double>(total - 1 - (offset + i));
       const double w_lo = std::max(0.0, 1.0 - from_lo / kEdgeNodes), w_hi = std::max(0.0, 1.0 - from_hi / kEdgeNodes);
       if (w_lo == 0.0 && w_hi == 0.0) continue;
       const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 == n ? n - 1 : i + 1;
@@ -65,7 +68,7 @@ std::vector<double> edge_rise(std::span<const rt::Axis> axes, std::span<const do
 
 std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<const double> fine,
                                    std::span<const double> coarse, std::span<const double> coarser_difference,
-                                   rt::Precision precision) {
+                                   rt::Precision precision, const Window* window) {
   if (fine.size() != coarse.size()) throw std::invalid_argument("estimate_error: the two value arrays differ in size");
   if (!coarser_difference.empty() && coarser_difference.size() != fine.size())
     throw std::invalid_argument("estimate_error: the coarser grid's difference differs in size");
@@ -75,6 +78,7 @@ std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<con
     e[i] = std::abs(fine[i] - coarse[i]);
     vmax = std::max(vmax, std::abs(fine[i]));
   }
+  if (window) vmax = window->vmax;
   close(axes, e, kCloseRadius);
   if (coarser_difference.empty()) {
     const double divisor = std::exp2(kLowestOrder) - 1.0;
@@ -83,7 +87,7 @@ std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<con
     const auto ratio = convergence_ratio(axes, fine, e, coarser_difference);  // 2^p
     for (std::size_t i = 0; i < e.size(); ++i) e[i] /= ratio[i] - 1.0;
   }
-  const auto rise = edge_rise(axes, fine);
+  const auto rise = edge_rise(axes, fine, window);
   const double eps = precision == rt::Precision::float32 ? static_cast<double>(std::numeric_limits<float>::epsilon())
                                                          : std::numeric_limits<double>::epsilon();
   const double floor = kRoundingUlps * eps * vmax;

@@ -49,9 +49,22 @@ inline constexpr int kStoredBits = 8;          // significant bits of the stored
 /// coarser grid's value at the same nodes (prolong()), `coarser_difference`
 /// |V_2h - I V_4h| closed on the coarser grid and carried to the same
 /// nodes, or empty where there is no third grid (then p = 1 everywhere).
+/// Layers of axis 0 of a larger grid that the arrays hold (slab_estimate.hpp
+/// cuts the grid so): `axes[0]` is then the window's layers, not periodic;
+/// the edge term along axis 0 takes the whole axis's ends, and the floor the
+/// whole grid's largest |V|. The layers within 2 of a window's end that is
+/// not an end of the whole axis get wrong values (the closing and the
+/// differences see a cut there): the caller drops them.
+struct Window {
+  std::size_t offset = 0;  ///< the window's first layer on the whole axis 0 (unused when periodic)
+  std::size_t total = 0;   ///< the whole axis 0's nodes
+  bool periodic = false;   ///< the whole axis 0 is periodic: no edge term along it
+  double vmax = 0;         ///< the largest |V| over the whole grid
+};
+
 std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<const double> fine,
                                    std::span<const double> coarse, std::span<const double> coarser_difference,
-                                   rt::Precision precision);
+                                   rt::Precision precision, const Window* window = nullptr);
 /// The same without a third grid: p = 1 (Richardson with order 1).
 std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<const double> fine,
                                    std::span<const double> coarse, rt::Precision precision);

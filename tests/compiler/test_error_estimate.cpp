@@ -6,6 +6,8 @@
 #include "compiler/estimate/error_estimate.hpp"
 #include "compiler/estimate/morphology.hpp"
 #include "compiler/estimate/observed_order.hpp"
+#include "compiler/estimate/slab_estimate.hpp"
+#include "runtime/parallel.hpp"
 
 #include <gtest/gtest.h>
 
@@ -332,5 +334,105 @@ TEST(EstimateError, WithAThirdGridStillCoversAFirstOrderError) {
     EXPECT_GE(e[i], s.error[i]) << i;
     EXPECT_LE(e[i], 1.3 * s.error[i]) << i;
     EXPECT_LT(est::kSafety * d[i] / 3.0, s.error[i]) << i;  // order 2 assumed: too small
+  }
+}
+
+namespace {
+
+/// A field with smooth parts, kinks and a deterministic pseudo-random part
+/// at every node of `axes`.
+std::vector<double> rough(const std::vector<Axis>& axes, double phase) {
+  std::size_t n = 1;
+  for (const auto& a : axes) n *= a.nodes;
+  std::vector<double> out(n);
+  std::uint64_t s = 0x9e3779b97f4a7c15ull + static_cast<std::uint64_t>(phase * 1000);
+  for (std::size_t i = 0; i < n; ++i) {
+    s = s * 6364136223846793005ull + 1442695040888963407ull;
+    const double noise = static_cast<double>(s >> 11) * 0x1.0p-53 - 0.5;
+    const double x = static_cast<double>(i);
+    out[i] = std::sin(0.37 * x + phase) + std::abs(std::cos(0.011 * x)) + 0.02 * noise;
+  }
+  return out;
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (std::bit_cast<std::uint64_t>(a[i]) != std::bit_cast<std::uint64_t>(b[i])) return false;
+  return true;
+}
+
+}  // namespace
+
+// prolong_layers is the whole prolong's layers, bit for bit, in any order
+// and with repeats (a periodic axis 0 unrolled), where axis 0 is refined
+// and where it keeps its nodes.
+TEST(Prolong, AtChosenLayersIsTheWholeProlongsLayers) {
+  const std::vector<std::vector<Axis>> grids{
+      {{"x", -2, 2, 41, false}, {"y", 0, 1, 29, false}, {"psi", 0, 6, 24, true}},
+      {{"psi", 0, 6, 30, true}, {"x", -2, 2, 23, false}},
+  };
+  for (const auto& fine : grids) {
+    const auto coarse = est::coarse_axes(fine);
+    const auto vc = rough(coarse, 0.2);
+    const auto whole = est::prolong(coarse, vc, fine);
+    const std::size_t layer = whole.size() / fine[0].nodes;
+    const std::vector<std::size_t> layers{fine[0].nodes - 2, fine[0].nodes - 1, 0, 1, 2, 7, 7, 3};
+    const auto picked = est::prolong_layers(coarse, vc, fine, layers);
+    ASSERT_EQ(picked.size(), layers.size() * layer);
+    for (std::size_t k = 0; k < layers.size(); ++k) {
+      const std::vector<double> a(whole.begin() + static_cast<std::ptrdiff_t>(layers[k] * layer),
+                                  whole.begin() + static_cast<std::ptrdiff_t>((layers[k] + 1) * layer));
+      const std::vector<double> b(picked.begin() + static_cast<std::ptrdiff_t>(k * layer),
+                                  picked.begin() + static_cast<std::ptrdiff_t>((k + 1) * layer));
+      EXPECT_TRUE(same_bits(a, b)) << "layer " << layers[k];
+    }
+  }
+  // the same axis 0 on both grids: the layers are copies
+  const std::vector<Axis> from{{"x", 0, 1, 11, false}, {"y", 0, 1, 5, false}};
+  const std::vector<Axis> to{{"x", 0, 1, 11, false}, {"y", 0, 1, 9, false}};
+  const auto v = rough(from, 0.7);
+  const auto whole = est::prolong(from, v, to);
+  const std::vector<std::size_t> layers{4, 10};
+  const auto picked = est::prolong_layers(from, v, to, layers);
+  for (std::size_t k = 0; k < 2; ++k)
+    for (std::size_t m = 0; m < 9; ++m) EXPECT_EQ(picked[k * 9 + m], whole[layers[k] * 9 + m]);
+  EXPECT_THROW((void)est::prolong_layers(from, v, to, std::vector<std::size_t>{11}), std::invalid_argument);
+}
+
+// The estimate by slabs of axis 0 on a pool (a halo of 2 layers each side,
+// a periodic axis 0 unrolled) is bitwise the estimate over the whole grid:
+// for 2 to 4 threads, axis 0 periodic or not, with and without the third
+// grid's difference, in both precisions. The negative control: a halo of 1
+// layer, which the closing's two passes outrun, is not.
+TEST(EstimateError, BySlabsOnAPoolIsBitwiseTheWholeGridsEstimate) {
+  const std::vector<std::vector<Axis>> grids{
+      {{"x", -2, 2, 51, false}, {"y", 0, 1, 40, false}, {"psi", 0, 6, 50, true}},
+      {{"psi", 0, 6, 30, true}, {"x", -2, 2, 23, false}, {"y", 0, 1, 26, false}},
+      {{"x", -2, 2, 41, false}, {"y", 0, 1, 31, false}},
+      {{"a", 0, 1, 23, false}, {"b", 0, 1, 11, false}, {"c", 0, 1, 16, true}, {"d", 0, 1, 9, false}},
+  };
+  for (const auto& fine : grids) {
+    const auto coarse = est::coarse_axes(fine);
+    const auto v = rough(fine, 0.1);
+    const auto vc = rough(coarse, 0.2);
+    auto d2 = rough(coarse, 0.3);
+    for (double& x : d2) x = std::abs(x) * 0.01;
+    for (const auto precision : {hjc::rt::Precision::float64, hjc::rt::Precision::float32})
+      for (const bool third : {true, false}) {
+        const std::vector<double> none;
+        const auto& diff = third ? d2 : none;
+        const auto whole = third ? est::estimate_error(fine, v, est::prolong(coarse, vc, fine),
+                                                       est::prolong(coarse, d2, fine), precision)
+                                 : est::estimate_error(fine, v, est::prolong(coarse, vc, fine), precision);
+        EXPECT_TRUE(same_bits(whole, est::estimate_error_on_slabs(nullptr, fine, v, coarse, vc, diff, precision)));
+        for (std::size_t threads : {2u, 3u, 4u}) {
+          hjc::rt::ThreadPool pool(threads);
+          EXPECT_TRUE(same_bits(whole, est::estimate_error_on_slabs(&pool, fine, v, coarse, vc, diff, precision)))
+              << fine[0].name << " first, " << threads << " threads, third grid " << third;
+          EXPECT_FALSE(same_bits(whole, est::estimate_error_on_slabs(&pool, fine, v, coarse, vc, diff, precision, 1)))
+              << "a halo of 1 layer: " << fine[0].name << " first, " << threads << " threads";
+        }
+      }
   }
 }
