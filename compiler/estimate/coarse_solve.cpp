@@ -58,7 +58,8 @@ CoarseReference::CoarseReference(const Model& model, const Plan& plan, const Res
     }
   }
   coarse_ = solve(model, plan, coarse_settings(settings), o);
-  if (settings.solver.threads > 1) pool_ = std::make_unique<rt::ThreadPool>(static_cast<std::size_t>(settings.solver.threads));
+  if (settings.solver.threads > 1)
+    pool_ = std::make_unique<rt::ThreadPool>(static_cast<std::size_t>(settings.solver.threads));
 }
 
 std::vector<double> CoarseReference::errors(std::span<const double> coarse, std::span<const double> coarser,

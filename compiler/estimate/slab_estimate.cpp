@@ -32,7 +32,7 @@ std::vector<double> estimate_error_on_slabs(rt::ThreadPool* pool, std::span<cons
   const std::size_t parts = pool ? pool->size() : 1;
   const std::size_t n0 = fine_axes.empty() ? 0 : fine_axes[0].nodes;
   const bool periodic = !fine_axes.empty() && fine_axes[0].periodic;
-  // each slab at least 2 halos long (its window then never holds a layer twice on a periodic axis)
+  // each slab at least 2 halos and a layer long: a window then holds no layer twice on a periodic axis
   if (parts < 2 || n0 < parts * (2 * kSlabHalo + 1) || fine.size() != rt::node_count(fine_axes))
     return whole(fine_axes, fine, coarse_axes, coarse, coarser_difference, precision);
 

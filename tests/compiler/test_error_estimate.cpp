@@ -402,15 +402,17 @@ TEST(Prolong, AtChosenLayersIsTheWholeProlongsLayers) {
 
 // The estimate by slabs of axis 0 on a pool (a halo of 2 layers each side,
 // a periodic axis 0 unrolled) is bitwise the estimate over the whole grid:
-// for 2 to 4 threads, axis 0 periodic or not, with and without the third
-// grid's difference, in both precisions. The negative control: a halo of 1
-// layer, which the closing's two passes outrun, is not.
+// for 2 to 4 threads, on 1 to 4 axes, axis 0 periodic or not, with and
+// without the third grid's difference, in both precisions. The negative
+// control: a halo of 1 layer, which the closing's two passes outrun, is not.
 TEST(EstimateError, BySlabsOnAPoolIsBitwiseTheWholeGridsEstimate) {
   const std::vector<std::vector<Axis>> grids{
       {{"x", -2, 2, 51, false}, {"y", 0, 1, 40, false}, {"psi", 0, 6, 50, true}},
       {{"psi", 0, 6, 30, true}, {"x", -2, 2, 23, false}, {"y", 0, 1, 26, false}},
       {{"x", -2, 2, 41, false}, {"y", 0, 1, 31, false}},
       {{"a", 0, 1, 23, false}, {"b", 0, 1, 11, false}, {"c", 0, 1, 16, true}, {"d", 0, 1, 9, false}},
+      {{"x", 0, 1, 301, false}},
+      {{"th", 0, 6, 64, true}},
   };
   for (const auto& fine : grids) {
     const auto coarse = est::coarse_axes(fine);
@@ -430,8 +432,12 @@ TEST(EstimateError, BySlabsOnAPoolIsBitwiseTheWholeGridsEstimate) {
           hjc::rt::ThreadPool pool(threads);
           EXPECT_TRUE(same_bits(whole, est::estimate_error_on_slabs(&pool, fine, v, coarse, vc, diff, precision)))
               << fine[0].name << " first, " << threads << " threads, third grid " << third;
-          EXPECT_FALSE(same_bits(whole, est::estimate_error_on_slabs(&pool, fine, v, coarse, vc, diff, precision, 1)))
-              << "a halo of 1 layer: " << fine[0].name << " first, " << threads << " threads";
+          // (in 1-D a slab's end is one node, where a halo of 1 may happen to agree)
+          if (fine.size() > 1) {
+            EXPECT_FALSE(
+                same_bits(whole, est::estimate_error_on_slabs(&pool, fine, v, coarse, vc, diff, precision, 1)))
+                << "a halo of 1 layer: " << fine[0].name << " first, " << threads << " threads";
+          }
         }
       }
   }
