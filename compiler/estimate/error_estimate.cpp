@@ -15,19 +15,6 @@ namespace hjc::estimate {
 
 static_assert(kOrder == kLowestOrder, "the refinement advice assumes the lowest order the estimate uses");
 
-double stored_error(double e) {
-  if (!(e > 0)) return 0.0;
-  if (!(e < static_cast<double>(std::numeric_limits<float>::max()))) return std::numeric_limits<float>::max();
-  // positive floats order like their bits: the next float up is bits + 1
-  std::uint32_t bits = std::bit_cast<std::uint32_t>(static_cast<float>(e));
-  if (static_cast<double>(std::bit_cast<float>(bits)) < e) ++bits;
-  // keep kStoredBits significant bits (1 implicit + the leading mantissa bits), rounding up
-  constexpr std::uint32_t drop = (std::uint32_t{1} << (24 - kStoredBits)) - 1;
-  if (bits & drop) bits = (bits | drop) + 1;
-  const float f = std::bit_cast<float>(bits);
-  return std::isfinite(f) ? static_cast<double>(f) : static_cast<double>(std::numeric_limits<float>::max());
-}
-
 namespace {
 
 /// The edge term: per non-periodic axis, V's rise over one node toward an
@@ -80,19 +67,22 @@ std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<con
   }
   if (window) vmax = window->vmax;
   close(axes, e, kCloseRadius);
-  if (coarser_difference.empty()) {
-    const double divisor = std::exp2(kLowestOrder) - 1.0;
-    for (double& x : e) x /= divisor;
-  } else {
-    const auto ratio = convergence_ratio(axes, fine, e, coarser_difference);  // 2^p
-    for (std::size_t i = 0; i < e.size(); ++i) e[i] /= ratio[i] - 1.0;
-  }
-  const auto rise = edge_rise(axes, fine, window);
+  const auto edge = edge_rise(axes, fine, window);
   const double eps = precision == rt::Precision::float32 ? static_cast<double>(std::numeric_limits<float>::epsilon())
                                                          : std::numeric_limits<double>::epsilon();
   const double floor = kRoundingUlps * eps * vmax;
-  for (std::size_t i = 0; i < e.size(); ++i)
-    e[i] = stored_error(std::max({kSafety * e[i], kEdgeRise * rise[i], floor}));
+  // one pass: Richardson with 2^p (ratio_at, as convergence_ratio() gives it), then the edge term and the floor
+  if (coarser_difference.empty()) {
+    const double divisor = std::exp2(kLowestOrder) - 1.0;
+    for (std::size_t i = 0; i < e.size(); ++i)
+      e[i] = stored_error(std::max({kSafety * (e[i] / divisor), kEdgeRise * edge[i], floor}));
+  } else {
+    const auto rise = rise_per_node(axes, fine);
+    for (std::size_t i = 0; i < e.size(); ++i) {
+      const double d = e[i] / (ratio_at(e[i], coarser_difference[i], rise[i]) - 1.0);
+      e[i] = stored_error(std::max({kSafety * d, kEdgeRise * edge[i], floor}));
+    }
+  }
   return e;
 }
 

@@ -31,7 +31,11 @@
 #include "runtime/grid.hpp"
 #include "runtime/problem.hpp"
 
+#include <bit>
+#include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -71,6 +75,17 @@ std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<con
 
 /// `e` rounded up to the next float32 with kStoredBits significant bits
 /// (exactly representable in float32, never below e).
-double stored_error(double e);
+inline double stored_error(double e) {
+  if (!(e > 0)) return 0.0;
+  if (!(e < static_cast<double>(std::numeric_limits<float>::max()))) return std::numeric_limits<float>::max();
+  // positive floats order like their bits: the next float up is bits + 1
+  std::uint32_t bits = std::bit_cast<std::uint32_t>(static_cast<float>(e));
+  if (static_cast<double>(std::bit_cast<float>(bits)) < e) ++bits;
+  // keep kStoredBits significant bits (1 implicit + the leading mantissa bits), rounding up
+  constexpr std::uint32_t drop = (std::uint32_t{1} << (24 - kStoredBits)) - 1;
+  if (bits & drop) bits = (bits | drop) + 1;
+  const float f = std::bit_cast<float>(bits);
+  return std::isfinite(f) ? static_cast<double>(f) : static_cast<double>(std::numeric_limits<float>::max());
+}
 
 }  // namespace hjc::estimate

@@ -36,12 +36,8 @@ std::vector<double> convergence_ratio(std::span<const rt::Axis> axes, std::span<
                                       std::span<const double> d, std::span<const double> d2) {
   if (fine.size() != d.size() || d.size() != d2.size())
     throw std::invalid_argument("convergence_ratio: the arrays differ in size");
-  const double lowest = std::exp2(kLowestOrder), highest = std::exp2(kHighestOrder);
   auto out = rise_per_node(axes, fine);
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    const bool trusted = kFlatness * d[i] <= out[i] && d[i] > 0;
-    out[i] = trusted ? std::clamp(d2[i] / d[i], lowest, highest) : lowest;
-  }
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = ratio_at(d[i], d2[i], out[i]);
   return out;
 }
 

@@ -19,6 +19,8 @@
 
 #include "runtime/grid.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <span>
 #include <vector>
 
@@ -27,6 +29,14 @@ namespace hjc::estimate {
 inline constexpr double kLowestOrder = 1.0;   // p where the ratio is not trusted, or below 2
 inline constexpr double kHighestOrder = 2.0;  // the scheme's order in smooth regions: p never above it
 inline constexpr double kFlatness = 2.0;      // D at most V's rise over one node / kFlatness for p > 1
+
+/// 2^p at one node from its closed differences d, d2 and V's rise over a
+/// node there (convergence_ratio() node by node).
+inline double ratio_at(double d, double d2, double rise) {
+  const double lowest = std::exp2(kLowestOrder), highest = std::exp2(kHighestOrder);
+  const bool trusted = kFlatness * d <= rise && d > 0;
+  return trusted ? std::clamp(d2 / d, lowest, highest) : lowest;
+}
 
 /// 2^p at every node of `axes` (row-major): D2 / D clamped to [2^kLowestOrder,
 /// 2^kHighestOrder] where V's rise allows it, 2^kLowestOrder elsewhere.
