@@ -320,8 +320,9 @@ TEST(CliMistakes, ThreadAndSampleCountsPastTheLimitsAreRefusedByName) {
        {"compile " + shell_arg(spec) + " -q -o " + shell_arg(dir / "b.h5") + " --threads 1000",
         "export " + shell_arg(dir / "a.h5") + " --controller -o " + shell_arg(dir / "t.csv") + " --threads 1000",
         "certify " + shell_arg(dir / "a.h5") + " --samples 2000 --threads 1000"}) {
-    const std::string line = "ulimit -v 409600; '" + std::string(HJC_EXE) + "' " + cmd + " >/dev/null 2>" +
-                             shell_arg(dir / "err.txt");
+    // 8 MiB stacks (whatever the caller's limit): 1000 of them cannot fit
+    const std::string line = "ulimit -s 8192; ulimit -v 409600; '" + std::string(HJC_EXE) + "' " + cmd +
+                             " >/dev/null 2>" + shell_arg(dir / "err.txt");
     const int status = std::system(line.c_str());
     ASSERT_TRUE(WIFEXITED(status)) << cmd;  // not a signal (std::terminate aborts)
     EXPECT_EQ(WEXITSTATUS(status), 1) << cmd;

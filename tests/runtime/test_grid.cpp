@@ -14,6 +14,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <numbers>
@@ -22,6 +23,7 @@
 #include <vector>
 
 #include <sys/resource.h>
+#include <unistd.h>
 
 using namespace hjc::rt;
 using hjc::test::ghost_literal;
@@ -178,9 +180,16 @@ TEST(Parallel, ThreadCountsPastTheLimitAreRefusedByName) {
 // ones it started, instead of std::terminate. Run in a child process, whose
 // limit does not reach the test's own threads: its exit code says what
 // happened (0: the exception, with its words).
-[[noreturn]] void start_a_pool_within_256_mib() {
+[[noreturn]] void start_a_pool_within_32_more_mib() {
+  // the address space in use now, and 32 MiB more: 1000 stacks of any usual size (128 KiB to 8 MiB) do not fit
+  std::size_t pages = 0;
+  if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%zu", &pages) != 1) pages = 0;
+    std::fclose(f);
+  }
+  if (pages == 0) std::_Exit(6);
   rlimit small{};
-  small.rlim_cur = small.rlim_max = std::size_t{256} << 20;  // 8 MiB stacks run out well before 1000
+  small.rlim_cur = small.rlim_max = pages * static_cast<std::size_t>(sysconf(_SC_PAGESIZE)) + (std::size_t{32} << 20);
   if (setrlimit(RLIMIT_AS, &small) != 0) std::_Exit(3);
   try {
     ThreadPool pool(1000);
@@ -195,7 +204,7 @@ TEST(Parallel, APoolTheMachineRefusesThrowsAndJoinsTheThreadsItStarted) {
 #if defined(__SANITIZE_ADDRESS__)
   GTEST_SKIP() << "AddressSanitizer reserves more address space than the limit leaves";
 #else
-  EXPECT_EXIT(start_a_pool_within_256_mib(), ::testing::ExitedWithCode(0), "");
+  EXPECT_EXIT(start_a_pool_within_32_more_mib(), ::testing::ExitedWithCode(0), "");
 #endif
 }
 
