@@ -11,6 +11,7 @@ add_library(hjc_runtime
   grid.cpp
   hamiltonian.cpp
   block_coefficients.cpp
+  sub_field.cpp
   convergence.cpp
   input_set.cpp
   interpolate.cpp

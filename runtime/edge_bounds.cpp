@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 
@@ -156,7 +157,7 @@ void EdgeBounds::start(const Grid& g, TubeView l, const EdgeGhosts* l_ghosts, Tu
     l_ = l.value;
     return;
   }
-  auto at = [](TubeView t, std::size_t i) { return t.values ? t.values[i] : t.value; };
+  auto at = [](const TubeView& t, std::size_t i) { return tube_at(t, i); };
   for (int k = 0; k < g.dims(); ++k) {
     const auto ku = static_cast<std::size_t>(k);
     if (!edge(k)) continue;
@@ -219,16 +220,22 @@ EdgeGhosts EdgeBounds::ghosts_of(const Grid& g, const T* v) const {
 
 void EdgeBounds::absorb(const Grid& g, TubeView r, TubeView q) {
   if (!tubes_change_) return;
+  std::vector<double> spread;
   for (int k = 0; k < g.dims(); ++k) {
     const auto ku = static_cast<std::size_t>(k);
     if (!edge(k)) continue;
     for (int end = 0; end < 2; ++end) {
       Face& f = end == 0 ? lo_[ku] : hi_[ku];
       for_face_runs(g, k, end, [&](std::size_t at, std::size_t e, std::size_t x, std::size_t count) {
-        running_max(f.r_e.data() + at, r.values ? r.values + e : nullptr, r.value, count);
-        running_max(f.r_n.data() + at, r.values ? r.values + x : nullptr, r.value, count);
-        running_max(f.q_e.data() + at, q.values ? q.values + e : nullptr, q.value, count);
-        running_max(f.q_n.data() + at, q.values ? q.values + x : nullptr, q.value, count);
+        if (spread.size() < count) spread.resize(count);  // a sub field's run
+        auto run = [&](double* u, const TubeView& t, std::size_t from) {
+          const TubeView b = tube_block(t, from, count, spread.data());
+          running_max(u, b.values, b.value, count);
+        };
+        run(f.r_e.data() + at, r, e);
+        run(f.r_n.data() + at, r, x);
+        run(f.q_e.data() + at, q, e);
+        run(f.q_n.data() + at, q, x);
       });
       derive(f);
     }
@@ -331,6 +338,73 @@ void ceiling_runs(TubeView r, TubeView q, double l, const double lk[3], std::siz
   }
 }
 
+// A tube along one face of axis k: its value at the edge layer (e) and the
+// inner one (x) for the face node with face multi-index i (the grid without
+// axis k) is e[sum_j i_j m_j] (x alike). A constant has every m_j = 0.
+struct FaceTube {
+  const double *e = nullptr, *x = nullptr;
+  std::array<std::size_t, kMaxDims> m{};
+};
+
+FaceTube face_tube(const TubeView& t, int k, std::size_t ie, std::size_t ix, const std::vector<std::size_t>& strides) {
+  FaceTube f;
+  const int d = static_cast<int>(strides.size());
+  if (!t.values && !t.sub) {
+    f.e = f.x = &t.value;
+    return f;
+  }
+  auto stride = [&](int a) { return t.sub ? t.sub->sub_stride(a) : strides[static_cast<std::size_t>(a)]; };
+  const double* base = t.sub ? t.sub->data() : t.values;
+  f.e = base + ie * stride(k);
+  f.x = base + ix * stride(k);
+  for (int a = 0, j = 0; a < d; ++a)
+    if (a != k) f.m[static_cast<std::size_t>(j++)] = stride(a);
+  return f;
+}
+
+// ceiling_run's arithmetic for m face nodes along a row of the face grid,
+// the tubes read at steps rs and qs (kinds R, Q: 0 one value for the row,
+// 1 contiguous, 2 any step; fixed at compile time, so that the loop
+// vectorizes). With both 0 the row has one ceiling, filled.
+template <int R, int Q>
+[[gnu::always_inline]] inline void ceiling_row(const double* __restrict re, const double* __restrict rn, std::size_t rs,
+                 const double* __restrict qe, const double* __restrict qn, std::size_t qs, double l,
+                 const double lk[3], std::size_t m, double* __restrict c1, double* __restrict c2,
+                 double* __restrict c3, double* __restrict c0) {
+  const std::size_t count = R == 0 && Q == 0 ? 1 : m;
+  const std::size_t r_step = R == 0 ? 0 : R == 1 ? 1 : rs, q_step = Q == 0 ? 0 : Q == 1 ? 1 : qs;
+  const double l1 = lk[0], l2 = lk[1], l3 = lk[2];
+  for (std::size_t i = 0; i < count; ++i) {
+    const double r_e = re[i * r_step], r_n = rn[i * r_step], q_e = qe[i * q_step], q_n = qn[i * q_step];
+    const double dr = finite_or_zero(r_e - r_n), dq = finite_or_zero(q_e - q_n);
+    c0[i] = std::min(q_e, std::max(r_e, l));
+    c1[i] = std::min(q_e + 1.0 * dq, std::max(r_e + 1.0 * dr, l1));
+    c2[i] = std::min(q_e + 2.0 * dq, std::max(r_e + 2.0 * dr, l2));
+    c3[i] = std::min(q_e + 3.0 * dq, std::max(r_e + 3.0 * dr, l3));
+  }
+  if constexpr (R == 0 && Q == 0) {
+    const double v0 = c0[0], v1 = c1[0], v2 = c2[0], v3 = c3[0];
+    for (std::size_t i = 1; i < m; ++i) {
+      c0[i] = v0;
+      c1[i] = v1;
+      c2[i] = v2;
+      c3[i] = v3;
+    }
+  }
+}
+
+using CeilingRow = void (*)(const double*, const double*, std::size_t, const double*, const double*, std::size_t,
+                            double, const double[3], std::size_t, double*, double*, double*, double*);
+
+template <int R>
+CeilingRow ceiling_row_for(std::size_t qs) {
+  return qs == 0 ? &ceiling_row<R, 0> : qs == 1 ? &ceiling_row<R, 1> : &ceiling_row<R, 2>;
+}
+
+CeilingRow ceiling_row_for(std::size_t rs, std::size_t qs) {
+  return rs == 0 ? ceiling_row_for<0>(qs) : rs == 1 ? ceiling_row_for<1>(qs) : ceiling_row_for<2>(qs);
+}
+
 }  // namespace
 
 void EdgeBounds::compute_ceilings(int k, int end, std::size_t face, std::size_t count, double* out) const {
@@ -340,6 +414,66 @@ void EdgeBounds::compute_ceilings(int k, int end, std::size_t face, std::size_t 
   // l is a constant: its ghosts are what start() extrapolates from it
   double lk[3];
   for (int c = 0; c < 3; ++c) lk[c] = extrapolate(l_, l_, static_cast<double>(c + 1));
+  if (r_.sub || q_.sub) {
+    // a tube of some axes: the face's rows walked with the face multi-index,
+    // each tube read through its own strides (no copy, no division per row)
+    const std::size_t d = n_.size();
+    if (d < 2) {  // a 1-D grid's face is one node
+      const double re = tube_at(r_, ie), rn = tube_at(r_, ix), qe = tube_at(q_, ie), qn = tube_at(q_, ix);
+      ceiling_row<0, 0>(&re, &rn, 0, &qe, &qn, 0, l_, lk, count, out, out + count, out + 2 * count, out + 3 * count);
+      return;
+    }
+    const std::size_t last = d - 2;  // the face grid's axes
+    std::array<std::size_t, kMaxDims> ext{}, i{};
+    for (std::size_t a = 0, j = 0; a < d; ++a)
+      if (a != ku) ext[j++] = n_[a];
+    if (face <= UINT32_MAX) {  // a 32-bit division is several times faster
+      auto rest = static_cast<std::uint32_t>(face);
+      for (std::size_t j = d - 1; j-- > 0;) {
+        const auto e = static_cast<std::uint32_t>(ext[j]);
+        i[j] = rest % e;
+        rest /= e;
+      }
+    } else {
+      std::size_t rest = face;
+      for (std::size_t j = d - 1; j-- > 0;) {
+        i[j] = rest % ext[j];
+        rest /= ext[j];
+      }
+    }
+    const FaceTube r = face_tube(r_, k, ie, ix, s_), q = face_tube(q_, k, ie, ix, s_);
+    // the walk over the range's rows; `row` computes one (a template, so that
+    // the common row of one ceiling, both tubes constant along it, inlines)
+    auto walk = [&](auto&& row) {
+      std::size_t ro = 0, qo = 0, done = 0;  // the tubes' offsets at face multi-index i
+      for (std::size_t j = 0; j <= last; ++j) {
+        ro += i[j] * r.m[j];
+        qo += i[j] * q.m[j];
+      }
+      while (done < count) {
+        const std::size_t m = std::min(ext[last] - i[last], count - done);
+        row(r.e + ro, r.x + ro, r.m[last], q.e + qo, q.x + qo, q.m[last], l_, lk, m, out + done, out + count + done,
+            out + 2 * count + done, out + 3 * count + done);
+        done += m;
+        ro -= i[last] * r.m[last];
+        qo -= i[last] * q.m[last];
+        i[last] = 0;
+        for (std::size_t j = last; j-- > 0;) {  // the next row, carrying
+          ro += r.m[j];
+          qo += q.m[j];
+          if (++i[j] < ext[j]) break;
+          ro -= ext[j] * r.m[j];
+          qo -= ext[j] * q.m[j];
+          i[j] = 0;
+        }
+      }
+    };
+    if (r.m[last] == 0 && q.m[last] == 0)
+      walk([](auto... a) { ceiling_row<0, 0>(a...); });
+    else
+      walk(ceiling_row_for(r.m[last], q.m[last]));
+    return;
+  }
   auto runs = r_.values ? (q_.values ? &ceiling_runs<true, true> : &ceiling_runs<true, false>)
                         : (q_.values ? &ceiling_runs<false, true> : &ceiling_runs<false, false>);
   runs(r_, q_, l_, lk, n, s, ie, ix, face, count, out);

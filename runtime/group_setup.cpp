@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <thread>
 #include <type_traits>
 
@@ -74,7 +75,9 @@ void GroupSolver<T>::compile_stage(StageState& s, std::size_t index) {
       s.D.push_back(compile_source(d.D[i * d.nd + j], grid_, index, fmt::format("D[{}][{}]", i, j), true));
   s.r = compile_source(st.target, grid_, index, "target r", false);
   s.q = compile_source(st.constraint, grid_, index, "constraint q", false);
-  auto fixed = [](const Compiled& c) { return c.kind == Source::Kind::constant || c.kind == Source::Kind::field; };
+  auto fixed = [](const Compiled& c) {
+    return c.kind == Source::Kind::constant || c.kind == Source::Kind::field || c.kind == Source::Kind::sub_field;
+  };
   s.tubes_static = fixed(s.r) && fixed(s.q);
   for (const auto* v : {&s.f0, &s.G, &s.D})
     for (const auto& c : *v) s.coef_time_dependent |= c.kind == Source::Kind::time_field;
@@ -226,13 +229,22 @@ void GroupSolver<T>::update_alpha(StageState& s, double t, bool merge) {
   }
 }
 
+// A tube (or terminal) source at time t: its values over the grid, its
+// constant, or (a sub field) its layout.
+template <class T>
+TubeView GroupSolver<T>::tube_view(Compiled& c, double t, std::size_t stage) {
+  if (c.kind == Source::Kind::sub_field) return TubeView{nullptr, c.value, c.sub.get()};
+  return TubeView{tube_values(c, t, stage), c.value};
+}
+
 // The values of a tube (or terminal) source at time t over the grid;
-// nullptr for a constant (its value is c.value).
+// nullptr for a constant (its value is c.value). Not for a sub field (tube_view).
 template <class T>
 const double* GroupSolver<T>::tube_values(Compiled& c, double t, std::size_t stage) {
   switch (c.kind) {
     case Source::Kind::constant: return nullptr;
     case Source::Kind::field: return c.data;
+    case Source::Kind::sub_field: throw std::logic_error("tube_values: a sub field is read through tube_view");
     case Source::Kind::axis_field: break;  // compile_source refuses it for a tube
     case Source::Kind::time_field: evaluate_source(c, grid_, t, stage); return c.data;
     case Source::Kind::stage_value:
@@ -249,6 +261,19 @@ const double* GroupSolver<T>::tube_values(Compiled& c, double t, std::size_t sta
       const std::size_t n = c.buffer.size();
       double* __restrict out = c.buffer.data();
       for (std::size_t k = 0; k < c.args.size(); ++k) {
+        if (c.args[k].kind == Source::Kind::sub_field) {  // spread a piece at a time
+          constexpr std::size_t kPiece = 4096;
+          double piece[kPiece];
+          for (std::size_t at = 0; at < n; at += kPiece) {
+            const std::size_t m = std::min(kPiece, n - at);
+            c.args[k].sub->spread(at, m, piece);
+            double* __restrict o = out + at;
+            if (k == 0) std::copy_n(piece, m, o);
+            else if (is_min) for (std::size_t i = 0; i < m; ++i) o[i] = std::min(o[i], piece[i]);
+            else for (std::size_t i = 0; i < m; ++i) o[i] = std::max(o[i], piece[i]);
+          }
+          continue;
+        }
         const double* __restrict a = tube_values(c.args[k], t, stage);
         const double v = c.args[k].value;
         if (k == 0) {
@@ -309,22 +334,32 @@ void GroupSolver<T>::terminal(StageState& s) {
   const Stage& st = *s.stage;
   const double t1 = st.t1;
   const std::size_t n = grid_.size();
-  const double* r = tube_values(s.r, t1, s.index);
-  const double* q = tube_values(s.q, t1, s.index);
+  const TubeView rv = tube_view(s.r, t1, s.index), qv = tube_view(s.q, t1, s.index);
   Compiled l = compile_source(st.terminal, grid_, s.index, "terminal l", false);
   const double* lv = tube_values(l, t1, s.index);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double li = lv ? lv[i] : l.value;
-    const double ri = r ? r[i] : s.r.value;
-    const double qi = q ? q[i] : s.q.value;
-    s.v[i] = static_cast<T>(std::min(qi, std::max(ri, li)));
-  }
-  const TubeView rv{r, s.r.value}, qv{q, s.q.value};
+  // the grid a piece at a time, a sub field's tubes spread over each piece
+  constexpr std::size_t kPiece = 4096;
+  std::vector<double> spread(rv.sub || qv.sub ? 2 * kPiece : 0);
+  auto pieces = [&](auto&& f) {
+    for (std::size_t at = 0; at < n; at += kPiece) {
+      const std::size_t m = std::min(kPiece, n - at);
+      f(at, m, tube_block(rv, at, m, spread.data()), tube_block(qv, at, m, spread.data() + spread.size() / 2));
+    }
+  };
+  pieces([&](std::size_t at, std::size_t m, TubeView r, TubeView q) {
+    for (std::size_t j = 0; j < m; ++j) {
+      const double li = lv ? lv[at + j] : l.value;
+      const double ri = r.values ? r.values[j] : r.value;
+      const double qi = q.values ? q.values[j] : q.value;
+      s.v[at + j] = static_cast<T>(std::min(qi, std::max(ri, li)));
+    }
+  });
   s.edges.start(grid_, TubeView{lv, l.value}, st.terminal_ghosts.get(), rv, qv);
   s.bound_lo = kInfinity;
   s.bound_hi = -kInfinity;
   extend_range(s.v.data(), n, s.bound_lo, s.bound_hi);
-  if (s.tubes_static) fold_claims(rv, qv, n, s.bound_lo, s.bound_hi);  // every step would claim the same
+  if (s.tubes_static)  // every step would claim the same
+    pieces([&](std::size_t, std::size_t m, TubeView r, TubeView q) { fold_claims(r, q, m, s.bound_lo, s.bound_hi); });
   agree_on_bounds(s);  // every rank's part
   if (st.terminal_bounds) {  // the step bounds of the stage whose value l is (Corollary 1: a split changes nothing)
     s.bound_lo = std::min(s.bound_lo, st.terminal_bounds->lo);
@@ -333,7 +368,9 @@ void GroupSolver<T>::terminal(StageState& s) {
   if (settings_.local_bounds) {
     s.binding.assign(n, 0);
     s.near.assign(n, 0);
-    mark_binding(s.v.data(), n, rv, qv, s.binding.data());
+    pieces([&](std::size_t at, std::size_t m, TubeView r, TubeView q) {
+      mark_binding(s.v.data() + at, m, r, q, s.binding.data() + at);
+    });
     s.binding_changed.assign(slabs_.size(), 1);
   }
   if (domain_) {  // the first owned node over every rank, so that all ranks stop alike
@@ -354,7 +391,7 @@ void GroupSolver<T>::terminal(StageState& s) {
   }
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(s.v[i])) {
-      const double li = lv ? lv[i] : l.value, ri = r ? r[i] : s.r.value, qi = q ? q[i] : s.q.value;
+      const double li = lv ? lv[i] : l.value, ri = tube_at(rv, i), qi = tube_at(qv, i);
       const double exact = std::min(qi, std::max(ri, li));
       if (std::isfinite(exact))  // finite in double, beyond float's range
         throw SolveError(s.index, fmt::format("stage {} ('{}'): the terminal value min(q, max(r, l)) is {} at node {} "
@@ -412,6 +449,9 @@ std::uint64_t GroupSolver<T>::setup() {
     for (std::size_t w = 0; w < pool_->size(); ++w) wide_.emplace_back(blocks_);
   states_.resize(group_.size());
   for (std::size_t k = 0; k < group_.size(); ++k) compile_stage(states_[k], k);
+  // per worker, a block of each tube that is a sub field, spread for the projection (finish_block)
+  if (std::any_of(states_.begin(), states_.end(), [](const StageState& s) { return s.r.sub || s.q.sub; }))
+    tube_scratch_.assign(pool_->size(), std::vector<double>(2 * blocks_.len));
   return need;
 }
 
@@ -424,6 +464,7 @@ std::uint64_t GroupSolver<T>::setup() {
   template void GroupSolver<T>::build_hamiltonian(StageState&);                                   \
   template void GroupSolver<T>::update_alpha(StageState&, double, bool);                          \
   template const double* GroupSolver<T>::tube_values(Compiled&, double, std::size_t);             \
+  template TubeView GroupSolver<T>::tube_view(Compiled&, double, std::size_t);                   \
   template void GroupSolver<T>::terminal(StageState&);                                            \
   template void GroupSolver<T>::release_terminals();                                              \
   template void GroupSolver<T>::allocate_rk_buffers(StageState&);                                 \

@@ -111,6 +111,7 @@ class GroupSolver {
   void build_hamiltonian(StageState& s);
   void update_alpha(StageState& s, double t, bool merge = false);
   const double* tube_values(Compiled& c, double t, std::size_t stage);
+  TubeView tube_view(Compiled& c, double t, std::size_t stage);
   void terminal(StageState& s);
   struct Projection {
     TubeView r, q;
@@ -131,8 +132,8 @@ class GroupSolver {
                          const T* inv_dx);
   /// O: T, or double for a float solver (the block's values before they are stored).
   template <class O>
-  void finish_block(StageState& s, BlockScratch& sc, Projection& proj, std::size_t si, std::size_t off, O* o,
-                    double dt, const double* inv_dx);
+  void finish_block(StageState& s, BlockScratch& sc, Projection& proj, std::size_t si, std::size_t w,
+                    std::size_t off, O* o, double dt, const double* inv_dx);
   /// T = float: the coefficient fields' float copies, anew (after they were evaluated).
   void narrow_coefficients(StageState& s);
   void step(StageState& s, double t, double dt, double t_new);
@@ -175,6 +176,7 @@ class GroupSolver {
   std::vector<double> slab_seconds_;  // per slab: time in rk_stage since the last balance()
   std::vector<BlockScratch> scratch_;
   std::vector<WideScratch> wide_;  // T = float: per thread, double scratch (update_alpha, finish_block)
+  std::vector<std::vector<double>> tube_scratch_;  // per thread: r and q of a block, when one is a sub field
   BlockPlan blocks_;
   std::size_t layers_ = 0;
   DerivativeRowKernelT<T> kernel_ = nullptr;

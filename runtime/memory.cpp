@@ -73,7 +73,7 @@ MemoryBreakdown memory_breakdown(const Grid& grid, const MemoryCounts& counts, c
   m.values = value * counts.stages * (settings.rk_order >= 2 ? 3 : 2);  // v and the Runge-Kutta buffers
   // sources stay double; in single precision a coefficient field also has a
   // float copy for the Hamiltonian
-  m.fields = arr * counts.fields;
+  m.fields = arr * counts.fields + sizeof(double) * static_cast<std::uint64_t>(counts.sub_field_values);
   if (single) m.fields += nodes * sizeof(float) * counts.coefficient_fields;
   if (counts.terminals_released) {
     const std::uint64_t rk = value * counts.stages * (settings.rk_order >= 2 ? 2 : 1);
@@ -92,9 +92,10 @@ MemoryBreakdown memory_breakdown(const Grid& grid, const MemoryCounts& counts, c
     const std::uint64_t per_thread =
         single ? BlockScratchT<float>::values(grid.dims(), plan) * sizeof(float) + WideScratch::doubles(plan) * sizeof(double)
                : BlockScratch::values(grid.dims(), plan) * sizeof(double);
+    const std::uint64_t spread = counts.sub_fields ? 2 * plan.len * sizeof(double) : 0;  // tube_scratch_
     m.scratch = static_cast<std::uint64_t>(settings.threads > 0 ? static_cast<unsigned>(settings.threads)
                                                                 : std::max(1u, std::thread::hardware_concurrency())) *
-                per_thread;
+                (per_thread + spread);
   }
   return m;
 }
@@ -123,13 +124,20 @@ MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group,
   c.stages = group.size();
   c.changing_tubes = 0;
   // as the solver decides it (group_setup.cpp, compile_stage): constant or fixed-field tubes are static
-  auto fixed = [](const Source& s) { return s.kind == Source::Kind::constant || s.kind == Source::Kind::field; };
+  auto fixed = [](const Source& s) {
+    return s.kind == Source::Kind::constant || s.kind == Source::Kind::field || s.kind == Source::Kind::sub_field;
+  };
   for (const Stage& st : group) {
     const bool still = fixed(st.target) && fixed(st.constraint);
     c.changing_tubes += still ? 0 : 1;
     c.lazy_edges += still && st.terminal.kind == Source::Kind::constant ? 1 : 0;  // no face arrays (edge_bounds.hpp)
   }
   std::function<void(const Source&)> source = [&](const Source& s) {
+    if (s.kind == Source::Kind::sub_field) {  // the values of its axes only
+      c.sub_field_values += s.data ? s.data->size() : 0;
+      ++c.sub_fields;
+      return;
+    }
     if (s.kind != Source::Kind::constant && s.kind != Source::Kind::stage_value) ++c.fields;
     if (s.args)
       for (const Source& a : *s.args) source(a);

@@ -37,6 +37,10 @@ struct MemoryCounts {
   std::size_t stages = 1;       ///< stages solved together (a lockstep group)
   std::size_t fields = 0;       ///< field and time_field sources (coefficients, tubes, terminal), all stages
   std::size_t coefficient_fields = 0;  ///< of those, the coefficients (a float solver keeps a float copy of each)
+  /// Tubes that are fields of some axes (sub_field): the doubles they hold,
+  /// all stages; with any, each thread also spreads two blocks of them.
+  std::size_t sub_field_values = 0;
+  std::size_t sub_fields = 0;
   std::size_t snapshots = 0;    ///< distinct output times, summed over the stages
   /// Of the stages, those whose target or constraint changes in time (their
   /// edge bounds keep the tubes' running maxima: edge_bounds_doubles); at most `stages`.

@@ -23,11 +23,12 @@ double coefficient_value(const Source& s, const Grid& grid, double t, Read read,
       return read(buf);
     }
     case Source::Kind::stage_value:
+    case Source::Kind::sub_field:
     case Source::Kind::min_of:
     case Source::Kind::max_of:
     case Source::Kind::stage_field: break;
   }
-  throw std::invalid_argument("a stage value or min/max is not a coefficient");
+  throw std::invalid_argument("a stage value, a field of some axes or a min/max is not a coefficient");
 }
 
 template <class Read, class ReadAxis>

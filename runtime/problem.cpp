@@ -32,6 +32,14 @@ Source Source::axis_field(int axis, std::vector<double> values) {
   return s;
 }
 
+Source Source::sub_field(std::vector<int> axes, std::vector<double> values) {
+  Source s;
+  s.kind = Kind::sub_field;
+  s.axes = std::move(axes);
+  s.data = std::make_shared<const std::vector<double>>(std::move(values));
+  return s;
+}
+
 Source Source::time_field(FieldCallback f) {
   Source s;
   s.kind = Kind::time_field;

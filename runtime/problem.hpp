@@ -55,6 +55,11 @@ using StageFieldCallback = std::function<void(double t, std::span<const std::spa
 ///                that axis's extent(axis) values, one per node along it
 ///                (coefficients only; the Hamiltonian's kernels spread it
 ///                over each block, so it costs no array of the grid's size)
+///   sub_field    tubes only: a field that depends on some axes only
+///                (independent of t), `axes` (increasing): its values on the
+///                grid those axes span, row-major over them in axis order
+///                (sub_field.hpp); the solver spreads them over each block it
+///                projects, so it costs no array of the grid's size
 ///   time_field   a callback evaluated over the whole grid at each time the
 ///                solver needs (coefficients: every Runge-Kutta stage time,
 ///                and t - dt/2, t - dt for the CFL bound over the step: up to
@@ -70,11 +75,12 @@ using StageFieldCallback = std::function<void(double t, std::span<const std::spa
 ///                earlier stages of the group at the same t (any expression of
 ///                them, e.g. a composite lockstep target), once per step
 struct Source {
-  enum class Kind { constant, field, axis_field, time_field, stage_value, min_of, max_of, stage_field };
+  enum class Kind { constant, field, axis_field, time_field, stage_value, min_of, max_of, stage_field, sub_field };
   Kind kind = Kind::constant;
   double value = 0.0;                              ///< constant
   std::shared_ptr<const std::vector<double>> data; ///< field (Grid::size() values); axis_field (extent(axis))
   int axis = -1;                                   ///< axis_field: the axis it varies along
+  std::vector<int> axes;                           ///< sub_field: the axes it varies along (increasing)
   FieldCallback callback;                          ///< time_field
   std::size_t stage = 0;                           ///< stage_value: index in the group
   std::shared_ptr<const std::vector<Source>> args; ///< min_of / max_of: the operands
@@ -86,6 +92,9 @@ struct Source {
   static Source field(std::shared_ptr<const std::vector<double>> values);
   /// A coefficient that varies along `axis` only: values[i] at node i of that axis.
   static Source axis_field(int axis, std::vector<double> values);
+  /// A tube that varies along `axes` only (increasing): values row-major
+  /// over them, one per combination of their indices (sub_field.hpp).
+  static Source sub_field(std::vector<int> axes, std::vector<double> values);
   static Source time_field(FieldCallback f);
   static Source stage_value(std::size_t stage_index_in_group);
   /// Node-wise min / max; constant operands are folded (all constant: a constant).

@@ -7,6 +7,8 @@
 // double and are rounded to T where they set V, so that v == T(r) holds
 // exactly at a node the target set.
 
+#include "runtime/sub_field.hpp"
+
 #include <algorithm>
 #include <cstddef>
 
@@ -14,9 +16,27 @@ namespace hjc::rt {
 
 /// A tube as the projection reads it: values[i] or the scalar `value`.
 struct TubeView {
-  const double* values = nullptr;  ///< nullptr: the constant `value`
+  const double* values = nullptr;  ///< nullptr: the constant `value` (or `sub`)
   double value = 0.0;
+  /// Set (values null): a field of some axes, read through its layout. The
+  /// kernels below take arrays or constants only: a caller hands them a
+  /// block of it spread into scratch (tube_block).
+  const SubField* sub = nullptr;
 };
+
+/// The tube's value at node i.
+inline double tube_at(const TubeView& t, std::size_t i) {
+  return t.values ? t.values[i] : t.sub ? t.sub->at(i) : t.value;
+}
+
+/// The view of nodes [off, off + len) (its index 0 is node off): the array
+/// from off, the constant, or a sub field spread into `scratch` (len doubles).
+inline TubeView tube_block(const TubeView& t, std::size_t off, std::size_t len, double* scratch) {
+  if (t.values) return TubeView{t.values + off, t.value};
+  if (!t.sub) return t;
+  t.sub->spread(off, len, scratch);
+  return TubeView{scratch, t.value};
+}
 
 /// 1 when any of v[0..n) is NaN.
 template <class T>

@@ -65,6 +65,35 @@ Compiled compile_source(const Source& src, const Grid& grid, std::size_t stage, 
         }
       break;
     }
+    case Source::Kind::sub_field: {
+      if (coefficient)
+        throw SolveError(stage, fmt::format("stage {}: {} cannot be a field of some axes", stage, c.name));
+      std::size_t m = 1;
+      for (std::size_t j = 0; j < src.axes.size(); ++j) {
+        const int k = src.axes[j];
+        if (k < 0 || k >= grid.dims() || (j > 0 && src.axes[j - 1] >= k))
+          throw SolveError(stage, fmt::format("stage {}: {} varies along axes that are not increasing axes of the "
+                                              "grid's {}", stage, c.name, grid.dims()));
+        m *= grid.extent(k);
+      }
+      if (!src.data || src.data->size() != m)
+        throw SolveError(stage, fmt::format("stage {}: {} has {} values, its axes {} nodes", stage, c.name,
+                                            src.data ? src.data->size() : 0, m));
+      c.data = src.data->data();
+      c.sub = std::make_shared<const SubField>(grid, src.axes, *src.data);
+      for (std::size_t i = 0; i < m; ++i)
+        if (std::isnan(c.data[i])) {  // the same at every node with these indices: name the first such node
+          std::size_t flat = 0, rest = i;
+          for (std::size_t j = src.axes.size(); j-- > 0;) {
+            const std::size_t nk = grid.extent(src.axes[j]);
+            flat += (rest % nk) * grid.stride(src.axes[j]);
+            rest /= nk;
+          }
+          throw SolveError(stage, fmt::format("stage {}: {} is nan at node {} {}", stage, c.name, grid.whole_flat(flat),
+                                              where(grid, flat)));
+        }
+      break;
+    }
     case Source::Kind::time_field:
       if (!src.callback) throw SolveError(stage, fmt::format("stage {}: {} has no callback", stage, c.name));
       c.callback = src.callback;

@@ -7,9 +7,11 @@
 #include "runtime/grid.hpp"
 #include "runtime/problem.hpp"
 #include "runtime/solve_error.hpp"
+#include "runtime/sub_field.hpp"
 
 #include <cstddef>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -22,6 +24,9 @@ struct Compiled {
   Source::Kind kind = Source::Kind::constant;
   double value = 0.0;
   const double* data = nullptr;  // field, or the buffer of a time field; axis field: extent(axis) values
+  // sub field: its layout over the grid (data: its values); on the heap, so
+  // that the views of it (TubeView::sub) survive a move of the Compiled
+  std::shared_ptr<const SubField> sub;
   int axis = -1;                 // axis field: its axis
   std::vector<double> buffer;    // time field
   FieldCallback callback;

@@ -115,7 +115,7 @@ void GroupSolver<T>::block_derivatives(StageState& s, BlockScratch& sc, const T*
 template <class T>
 template <class O>
 void GroupSolver<T>::finish_block(StageState& s, BlockScratch& sc, Projection& proj, std::size_t si,
-                                  std::size_t off, O* o, double dt, const double* inv_dx) {
+                                  std::size_t w, std::size_t off, O* o, double dt, const double* inv_dx) {
   const std::size_t len = blocks_.len;
   std::size_t& first = proj.first_nan[si];  // the smallest: blocks may come in any order
   if (off < first && any_nan(o, len))
@@ -124,9 +124,9 @@ void GroupSolver<T>::finish_block(StageState& s, BlockScratch& sc, Projection& p
         first = off + j;
         break;
       }
-  TubeView r = proj.r, q = proj.q;
-  if (r.values) r.values += off;
-  if (q.values) q.values += off;
+  double* spread = tube_scratch_.empty() ? nullptr : tube_scratch_[w].data();  // a sub field's block
+  const TubeView r = tube_block(proj.r, off, len, spread);
+  const TubeView q = tube_block(proj.q, off, len, spread ? spread + len : nullptr);
   // the step bounds' clip, then the local bounds where some node is near a
   // binding one; the step bounds, the projection and the mark are one pass
   // (finish_values) unless the local bounds come between them
@@ -207,11 +207,11 @@ void GroupSolver<T>::rk_stage(StageState& s, const T* in, T* out, double a, doub
       }
       if constexpr (std::is_same_v<T, double>) {
         rk_combine(out + off, a, v0 + off, b, in + off, dt, sc.hhat, len);
-        if (proj != nullptr) finish_block(s, sc, *proj, si, off, out + off, dt, inv_dx);
+        if (proj != nullptr) finish_block(s, sc, *proj, si, w, off, out + off, dt, inv_dx);
       } else if (proj != nullptr) {  // the last RK stage: combined and finished in double
         double* wide = wide_[w].values;
         rk_combine_wide(wide, a, v0 + off, b, in + off, dt, sc.hhat, len);
-        finish_block(s, sc, *proj, si, off, wide, dt, inv_dx);
+        finish_block(s, sc, *proj, si, w, off, wide, dt, inv_dx);
         T* o = out + off;
         for (std::size_t j = 0; j < len; ++j) o[j] = static_cast<T>(wide[j]);
       } else {
@@ -350,8 +350,8 @@ void GroupSolver<T>::step(StageState& s, double t, double dt, double t_new) {
     if (last) {
       proj.lo = s.bound_lo;
       proj.hi = s.bound_hi;
-      proj.r = TubeView{tube_values(s.r, t_new, s.index), s.r.value};
-      proj.q = TubeView{tube_values(s.q, t_new, s.index), s.q.value};
+      proj.r = tube_view(s.r, t_new, s.index);
+      proj.q = tube_view(s.q, t_new, s.index);
       proj.first_nan.assign(slabs_.size(), static_cast<std::size_t>(-1));
     }
     const bool find_ghosts = k == 0 && !last;

@@ -71,6 +71,13 @@ std::optional<std::size_t> coefficient_axis(const LoweredSource& s, std::size_t 
   return d.states[0];
 }
 
+std::optional<std::vector<std::size_t>> tube_axes(const LoweredSource& s, std::size_t dims) {
+  if (s.kind != Kind::field || dims < 2) return std::nullopt;
+  ExprDeps d = deps(s.expr);
+  if (d.time || !d.stages.empty() || d.states.size() >= dims) return std::nullopt;
+  return std::move(d.states);
+}
+
 namespace {
 
 /// The units of a plan in solve order: each a list of stage ids.

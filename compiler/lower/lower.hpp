@@ -55,6 +55,12 @@ struct LoweredSource {
 /// runtime as rt::Source::axis_field, that axis's values alone.
 std::optional<std::size_t> coefficient_axis(const LoweredSource& s, std::size_t dims);
 
+/// A target or constraint that is a field of fewer than all `dims` state
+/// axes (no t, no stage value): those axes (sorted; none for a field of no
+/// state). It reaches the runtime as rt::Source::sub_field, its values on
+/// the grid those axes span.
+std::optional<std::vector<std::size_t>> tube_axes(const LoweredSource& s, std::size_t dims);
+
 /// The dynamics on one slice (the whole horizon when `slice` is empty).
 struct LoweredDynamics {
   std::optional<std::pair<double, double>> slice;

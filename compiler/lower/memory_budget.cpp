@@ -38,6 +38,36 @@ long double coefficient_arrays(const Model& model, const Plan& plan, const Resol
   }
 }
 
+/// The tubes (targets and constraints) of the unit with the most, in arrays
+/// of doubles: one of fewer than all axes is its values on those axes (a
+/// fraction of an array, tube_axes), any other one array (a constant too, a margin); 2 per stage of
+/// the largest group when the plan cannot be lowered.
+long double tube_arrays(const Model& model, const Plan& plan, const ResolvedSettings& settings, std::size_t group) {
+  try {
+    const LoweredPlan lowered = lower(model, plan, {settings.axes, settings.output_times, settings.output_every});
+    long double nodes = 1;
+    for (const auto& a : settings.axes) nodes *= static_cast<long double>(a.nodes);
+    auto arrays = [&](const LoweredSource& t) -> long double {
+      const auto axes = tube_axes(t, settings.axes.size());
+      if (!axes) return 1;
+      long double values = 1;
+      for (std::size_t k : *axes) values *= static_cast<long double>(settings.axes[k].nodes);
+      return values / nodes;
+    };
+    long double most = 0;
+    for (const auto& unit : lowered.units) {
+      long double sum = 0;
+      for (const auto& st : unit.stages)  // a recurrence: a group of its clock's rows, each with its own r and q
+        sum += st.recur ? 2.0L * static_cast<long double>(std::max<std::size_t>(st.clock_steps, 1))
+                        : arrays(st.target) + arrays(st.constraint);
+      most = std::max(most, sum);
+    }
+    return most;
+  } catch (const std::exception&) {
+    return 2.0L * static_cast<long double>(group);
+  }
+}
+
 }  // namespace
 
 std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& settings, std::size_t part_nodes,
@@ -72,12 +102,13 @@ std::uint64_t estimate_solve_bytes(const Plan& plan, const ResolvedSettings& set
     }
   }
   // Working set of the largest group: per stage value + RK stages + derivative
-  // scratch and its tubes (r, q); at least one stage.
+  // scratch, and its tubes (r, q); at least one stage.
   for (const auto& g : plan.groups) group = std::max(group, g.stages.size());
   // V, its RK buffers and the scratch are in the solver's precision (half
   // the bytes in single); the tubes and the kept arrays stay double.
   const long double value_ratio = settings.solver.precision == rt::Precision::float32 ? 0.5L : 1.0L;
-  const long double working = static_cast<long double>(group) * ((2 + settings.solver.rk_order) * value_ratio + 2);
+  const long double tubes = model ? tube_arrays(*model, plan, settings, group) : 2.0L * static_cast<long double>(group);
+  const long double working = static_cast<long double>(group) * (2 + settings.solver.rk_order) * value_ratio + tubes;
   const long double coefficients = model ? coefficient_arrays(*model, plan, settings) : 0.0L;
   const long double total = bytes_per_array * (kept + working + coefficients);
   if (total > static_cast<long double>(std::numeric_limits<std::uint64_t>::max()))

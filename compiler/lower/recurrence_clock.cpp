@@ -3,6 +3,7 @@
 
 #include "runtime/communicator.hpp"
 #include "runtime/convergence.hpp"
+#include "runtime/sub_field.hpp"
 
 #include <fmt/format.h>
 
@@ -19,10 +20,12 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// A time-invariant tube's values at every node (a constant or a field).
-std::vector<double> values_of(const rt::Source& s, std::size_t n, const char* what) {
+/// A time-invariant tube's values at every node (a constant, a field, or a field of some axes).
+std::vector<double> values_of(const rt::Source& s, const rt::Grid& grid, const char* what) {
+  const std::size_t n = grid.size();
   if (s.kind == rt::Source::Kind::constant) return std::vector<double>(n, s.value);
   if (s.kind == rt::Source::Kind::field && s.data && s.data->size() == n) return *s.data;
+  if (s.kind == rt::Source::Kind::sub_field && s.data) return rt::spread_whole(rt::SubField(grid, s.axes, *s.data), n);
   throw std::logic_error(fmt::format("recurrence: its {} must be a constant or a field", what));
 }
 
@@ -42,11 +45,11 @@ rt::GroupResult solve_recurrence(const rt::Grid& grid, const std::function<rt::S
   own.assign(n, kInf);
   rt::Stage tmpl = make();  // its target is p (min(p, +inf))
   const double period = tmpl.t1 - tmpl.t0, dc = period / static_cast<double>(K);
-  const std::vector<double> q = values_of(tmpl.constraint, n, "constraint");
+  const std::vector<double> q = values_of(tmpl.constraint, grid, "constraint");
   // rows start at min(q, max p): above the value, below "nothing asked"
   double top = -kInf;
   {
-    const std::vector<double> p = values_of(tmpl.target, n, "target");
+    const std::vector<double> p = values_of(tmpl.target, grid, "target");
     for (double v : p)
       if (std::isfinite(v)) top = std::max(top, v);
     double figure[1] = {top};
@@ -104,7 +107,7 @@ rt::GroupResult solve_recurrence(const rt::Grid& grid, const std::function<rt::S
     rows[0] = std::move(gr.stages[0].value_t0);
     own = rows[0];
     const rt::Stage reset_stage = make();
-    const std::vector<double> reset = values_of(reset_stage.target, n, "target");
+    const std::vector<double> reset = values_of(reset_stage.target, grid, "target");
     for (std::size_t j = 1; j <= K; ++j) {
       std::vector<double>& r = rows[j];
       if (j < K)

@@ -4,6 +4,7 @@
 #include "compiler/lower/recurrence_clock.hpp"
 #include "runtime/aligned.hpp"
 #include "runtime/communicator.hpp"
+#include "runtime/sub_field.hpp"
 
 #include <fmt/format.h>
 
@@ -123,6 +124,30 @@ rt::Source coefficient(const LoweredSource& s, const std::shared_ptr<const rt::G
   return materialize(s, grid, none);
 }
 
+/// A target or constraint: a field of the axes it reads where it reads
+/// fewer than all (rt::Source::sub_field: its values on the grid those axes
+/// span, not one per node), evaluated, as axis_source does, on the grid with
+/// two nodes on every other axis, so that each is the whole grid's value at
+/// those indices, bit for bit.
+rt::Source tube(const LoweredSource& s, const std::shared_ptr<const rt::Grid>& grid, const StageValues& values) {
+  const auto spanned = tube_axes(s, static_cast<std::size_t>(grid->dims()));
+  if (!spanned) return materialize(s, grid, values);
+  std::vector<int> axes;
+  for (std::size_t k : *spanned) axes.push_back(static_cast<int>(k));
+  rt::GridPart part = grid->part();
+  for (int k = 0; k < grid->dims(); ++k)
+    if (std::find(axes.begin(), axes.end(), k) == axes.end()) {
+      const auto ku = static_cast<std::size_t>(k);
+      part.origin[ku] = 0;
+      part.extent[ku] = 2;
+      part.halo_lo[ku] = part.halo_hi[ku] = false;
+    }
+  const rt::Grid g(grid->axes(), part);
+  std::vector<double> all(g.size());
+  evaluate_field(s.expr, g, s.at, values, all);
+  return rt::Source::sub_field(axes, rt::sub_values(g, axes, all));
+}
+
 }  // namespace
 
 std::shared_ptr<const rt::Dynamics> materialize(const LoweredDynamics& lowered, const System& system,
@@ -149,8 +174,8 @@ rt::Stage materialize(const LoweredStage& s, std::shared_ptr<const rt::Dynamics>
   st.t0 = s.t0;
   st.t1 = s.t1;
   st.dynamics = std::move(dynamics);
-  st.target = materialize(s.target, grid, values);
-  st.constraint = materialize(s.constraint, grid, values);
+  st.target = tube(s.target, grid, values);
+  st.constraint = tube(s.constraint, grid, values);
   st.terminal = materialize(s.terminal, grid, values);
   // a downstream stage's value is extended beyond the edges as that stage
   // extended it (runtime/edge_bounds.hpp), and its step bounds carry over

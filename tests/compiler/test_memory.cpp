@@ -8,6 +8,7 @@
 #include "helpers.hpp"
 
 #include <cmath>
+#include <cstring>
 
 namespace hjc::test {
 namespace {
@@ -129,6 +130,56 @@ spec a = F[0,1] p
   // streamed: of the 41 default snapshots only V(., t0) is kept, besides V(., 0)
   ASSERT_EQ(snapshot_times(0, 1, false, {}, rs.output_every).size(), 41u);
   EXPECT_EQ(estimate_solve_bytes(pl, rs, 0, true), plain - 40 * arr);
+}
+
+}  // namespace
+}  // namespace hjc::test
+
+namespace hjc::test {
+namespace {
+
+// A target or constraint that reads fewer than all the axes is solved as
+// its values on those axes (rt::Source::sub_field): V is bitwise that of the
+// same tube read as a grid array (here made to read v too, by v - v, which
+// is 0 exactly), and the estimate counts its values instead of an array.
+TEST(Memory, ATubeOfFewerAxesIsItsValuesOnThemAndSolvesAlike) {
+  const std::string system = R"(
+system di {
+  state { x in [-2, 2] nodes 41
+          v in [-2, 2] nodes 31 }
+  control u in [-1, 1]
+  dynamics { x' = v
+             v' = u }
+}
+pred pad = 0.5 - abs(x) - abs(v)
+)";
+  Model few = model_of(system + "pred walls = 1.5 - abs(x)\nspec s = walls U[0,1.5] pad\n");
+  Model all = model_of(system + "pred walls = 1.5 - abs(x) + (v - v)\nspec s = walls U[0,1.5] pad\n");
+  const Plan pf = plan(few, "s"), pa = plan(all, "s");
+  ResolvedSettings rs = resolve_settings(few, "s", SolveOptions{.threads = 2});
+  const LoweredPlan lf = lower(few, pf, {rs.axes, {}, {}}), la = lower(all, pa, {rs.axes, {}, {}});
+  ASSERT_EQ(lf.units.size(), 1u);
+  const LoweredStage &sf = lf.units[0].stages[0], &sa = la.units[0].stages[0];
+  EXPECT_EQ(tube_axes(sf.constraint, 2), std::vector<std::size_t>{0});
+  EXPECT_FALSE(tube_axes(sa.constraint, 2));  // reads v too
+  EXPECT_FALSE(tube_axes(sf.target, 2));      // reads both axes: a grid array
+  // the estimate: the walls are 41 values instead of an array of 41 x 31
+  const long double arr = 41.0L * 31 * 8;
+  EXPECT_EQ(estimate_solve_bytes(pa, rs, 0, false, &all) - estimate_solve_bytes(pf, rs, 0, false, &few),
+            static_cast<std::uint64_t>(arr - 41.0L * 8));
+  DriverOptions o;
+  o.solver.threads = 2;
+  o.output_times = {0.5, 1.0};
+  const PlanSolution a = solve_plan(all, pa, o), f = solve_plan(few, pf, o);
+  ASSERT_EQ(a.answer.size(), f.answer.size());
+  EXPECT_EQ(std::memcmp(a.answer.data(), f.answer.data(), a.answer.size() * sizeof(double)), 0);
+  ASSERT_EQ(a.stages[0].outputs.size(), f.stages[0].outputs.size());
+  for (std::size_t k = 0; k < a.stages[0].outputs.size(); ++k)
+    EXPECT_EQ(a.stages[0].outputs[k].values, f.stages[0].outputs[k].values) << k;
+  // negative control: a wall 1e-9 further in changes V
+  Model moved = model_of(system + "pred walls = 1.5 - 1e-9 - abs(x)\nspec s = walls U[0,1.5] pad\n");
+  const PlanSolution m = solve_plan(moved, plan(moved, "s"), o);
+  EXPECT_NE(std::memcmp(m.answer.data(), f.answer.data(), f.answer.size() * sizeof(double)), 0);
 }
 
 }  // namespace

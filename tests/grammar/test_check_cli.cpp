@@ -111,9 +111,10 @@ TEST(CheckCli, HugeGridWarnsWithTheMemoryEstimate) {
   for (const char* cmd : {"check", "plan"}) {
     auto r = run_hjc(std::string(cmd) + " \"" + path + "\"");
     EXPECT_EQ(r.exit_code, 0) << cmd << "\n" << r.output;
-    // 9 arrays of 10^12 doubles: 7 working, V(., 0) and V1(., 0); `hjc compile` writes the 40
+    // 8 arrays of 10^12 doubles: 6 working (V, the RK buffers, the target r), V(., 0) and V1(., 0),
+    // and the constraint p, which reads x only: its 10^6 values; `hjc compile` writes the 40
     // other default snapshots (every 2/40) to the file as they are computed
-    EXPECT_NE(r.output.find(":3:5: warning: spec 'a' needs about 65.48 TiB on a 1000000 x 1000000 grid (1 stage), "
+    EXPECT_NE(r.output.find(":3:5: warning: spec 'a' needs about 58.21 TiB on a 1000000 x 1000000 grid (1 stage), "
                             "more than this machine's memory"),
               std::string::npos)
         << cmd << "\n" << r.output;

@@ -1,0 +1,82 @@
+// sub_field: a tube on some of the grid's axes, read at the grid's nodes (see sub_field.hpp).
+#include "runtime/sub_field.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace hjc::rt {
+
+SubField::SubField(const Grid& grid, std::span<const int> axes, std::span<const double> values)
+    : data_(values.data()), size_(values.size()), dims_(grid.dims()) {
+  for (int k = 0; k < dims_; ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    extent_[ku] = grid.extent(k);
+    stride_[ku] = grid.stride(k);
+  }
+  std::size_t count = 1;
+  for (std::size_t j = axes.size(); j-- > 0;) {
+    const int k = axes[j];
+    if (k < 0 || k >= dims_ || (j + 1 < axes.size() && axes[j + 1] <= k))
+      throw std::invalid_argument("SubField: the axes must be increasing and within the grid");
+    sub_stride_[static_cast<std::size_t>(k)] = count;
+    count *= extent_[static_cast<std::size_t>(k)];
+  }
+  if (count != values.size())
+    throw std::invalid_argument("SubField: the values are not one per node of the spanned axes");
+}
+
+void SubField::spread(std::size_t off, std::size_t len, double* out) const {
+  if (len == 0) return;
+  const std::size_t last = static_cast<std::size_t>(dims_ - 1);
+  std::array<std::size_t, kMaxDims> i{};
+  std::size_t outer = 0;  // the sub index of the row's axes before the last
+  for (std::size_t k = 0; k <= last; ++k) {
+    i[k] = (off / stride_[k]) % extent_[k];
+    if (k < last) outer += i[k] * sub_stride_[k];
+  }
+  std::size_t done = 0;
+  while (done < len) {
+    // one run along the last axis (stride 1): copied when it is spanned (sub stride 1), else one value
+    const std::size_t s = outer + i[last] * sub_stride_[last];
+    const std::size_t m = std::min(extent_[last] - i[last], len - done);
+    if (sub_stride_[last] != 0)
+      std::copy_n(data_ + s, m, out + done);
+    else
+      std::fill_n(out + done, m, data_[s]);
+    done += m;
+    i[last] += m;
+    if (i[last] < extent_[last]) break;  // the range ended within the row
+    i[last] = 0;
+    for (std::size_t k = last; k-- > 0;) {  // the next row, carrying
+      outer += sub_stride_[k];
+      if (++i[k] < extent_[k]) break;
+      outer -= extent_[k] * sub_stride_[k];
+      i[k] = 0;
+    }
+  }
+}
+
+std::vector<double> sub_values(const Grid& grid, std::span<const int> axes, std::span<const double> whole) {
+  std::size_t count = 1;
+  for (int k : axes) count *= grid.extent(k);
+  std::vector<double> out(count);
+  // node j of the sub grid: its indices along the spanned axes, 0 along the others
+  for (std::size_t j = 0; j < count; ++j) {
+    std::size_t rest = j, flat = 0;
+    for (std::size_t m = axes.size(); m-- > 0;) {
+      const std::size_t n = grid.extent(axes[m]);
+      flat += (rest % n) * grid.stride(axes[m]);
+      rest /= n;
+    }
+    out[j] = whole[flat];
+  }
+  return out;
+}
+
+std::vector<double> spread_whole(const SubField& f, std::size_t nodes) {
+  std::vector<double> out(nodes);
+  f.spread(0, nodes, out.data());
+  return out;
+}
+
+}  // namespace hjc::rt
