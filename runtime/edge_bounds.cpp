@@ -367,10 +367,11 @@ FaceTube face_tube(const TubeView& t, int k, std::size_t ie, std::size_t ix, con
 // 1 contiguous, 2 any step; fixed at compile time, so that the loop
 // vectorizes). With both 0 the row has one ceiling, filled.
 template <int R, int Q>
-[[gnu::always_inline]] inline void ceiling_row(const double* __restrict re, const double* __restrict rn, std::size_t rs,
-                 const double* __restrict qe, const double* __restrict qn, std::size_t qs, double l,
-                 const double lk[3], std::size_t m, double* __restrict c1, double* __restrict c2,
-                 double* __restrict c3, double* __restrict c0) {
+[[gnu::always_inline]] inline void ceiling_row(const double* __restrict re, const double* __restrict rn,
+                                               std::size_t rs, const double* __restrict qe,
+                                               const double* __restrict qn, std::size_t qs, double l,
+                                               const double lk[3], std::size_t m, double* __restrict c1,
+                                               double* __restrict c2, double* __restrict c3, double* __restrict c0) {
   const std::size_t count = R == 0 && Q == 0 ? 1 : m;
   const std::size_t r_step = R == 0 ? 0 : R == 1 ? 1 : rs, q_step = Q == 0 ? 0 : Q == 1 ? 1 : qs;
   const double l1 = lk[0], l2 = lk[1], l3 = lk[2];

@@ -336,7 +336,8 @@ void GroupSolver<T>::terminal(StageState& s) {
   const std::size_t n = grid_.size();
   const TubeView rv = tube_view(s.r, t1, s.index), qv = tube_view(s.q, t1, s.index);
   Compiled l = compile_source(st.terminal, grid_, s.index, "terminal l", false);
-  const double* lv = tube_values(l, t1, s.index);
+  if (l.sub) l.buffer = spread_whole(*l.sub, n);  // read once, at every node: spread whole (freed with l)
+  const double* lv = l.sub ? l.buffer.data() : tube_values(l, t1, s.index);
   // the grid a piece at a time, a sub field's tubes spread over each piece
   constexpr std::size_t kPiece = 4096;
   std::vector<double> spread(rv.sub || qv.sub ? 2 * kPiece : 0);

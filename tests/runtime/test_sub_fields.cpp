@@ -144,7 +144,8 @@ std::vector<double> solve_car(const Car& c, bool sub, Edges edges, const SolverS
       g, {0, 1}, [](auto x) { return 0.6 - std::hypot(x[0] - 1.5, x[1]); }, sub, perturb);
   Source q = tube(g, {1}, [](auto x) { return 1.7 - std::abs(x[1]); }, sub);
   Source l = Source::constant(-kInf);
-  if (edges == Edges::stored) l = Source::field(sample(g, [](auto x) { return -std::hypot(x[0], x[1]); }));
+  if (edges == Edges::stored)  // a terminal of x and y (spread whole when it is a sub field)
+    l = tube(g, {0, 1}, [](auto x) { return -std::hypot(x[0], x[1]); }, sub);
   if (edges == Edges::absorbing)  // a constraint that changes in time beside the fixed one: min of the two
     q = Source::min_of({q, Source::time_field([&g](double t, std::span<double> out) {
                           for (std::size_t i = 0; i < out.size(); ++i)
