@@ -338,22 +338,42 @@ void GroupSolver<T>::terminal(StageState& s) {
   Compiled l = compile_source(st.terminal, grid_, s.index, "terminal l", false);
   if (l.sub) l.buffer = spread_whole(*l.sub, n);  // read once, at every node: spread whole (freed with l)
   const double* lv = l.sub ? l.buffer.data() : tube_values(l, t1, s.index);
-  // the grid a piece at a time, a sub field's tubes spread over each piece
-  constexpr std::size_t kPiece = 4096;
-  std::vector<double> spread(rv.sub || qv.sub ? 2 * kPiece : 0);
+  // the grid a piece at a time where a tube is a sub field, spread over
+  // each piece; otherwise in one piece
+  const bool sub = rv.sub || qv.sub;
+  const std::size_t piece = sub ? std::size_t{4096} : std::max<std::size_t>(n, 1);
+  std::vector<double> spread(sub ? 2 * piece : 0);
   auto pieces = [&](auto&& f) {
-    for (std::size_t at = 0; at < n; at += kPiece) {
-      const std::size_t m = std::min(kPiece, n - at);
+    for (std::size_t at = 0; at < n; at += piece) {
+      const std::size_t m = std::min(piece, n - at);
       f(at, m, tube_block(rv, at, m, spread.data()), tube_block(qv, at, m, spread.data() + spread.size() / 2));
     }
   };
   pieces([&](std::size_t at, std::size_t m, TubeView r, TubeView q) {
-    for (std::size_t j = 0; j < m; ++j) {
-      const double li = lv ? lv[at + j] : l.value;
-      const double ri = r.values ? r.values[j] : r.value;
-      const double qi = q.values ? q.values[j] : q.value;
-      s.v[at + j] = static_cast<T>(std::min(qi, std::max(ri, li)));
-    }
+    // locals: a store to V must not make the loop reload l's constant (a double it may alias)
+    const double* __restrict lp = lv ? lv + at : nullptr;
+    const double* __restrict rp = r.values;
+    const double* __restrict qp = q.values;
+    const double lc = l.value, rc = r.value, qc = q.value;
+    T* __restrict v = s.v.data() + at;
+    // each of l, r, q an array or a constant, chosen outside the loop (a test
+    // per node made it a chain of masked loads through a spilled register)
+    auto loop = [&]<bool L, bool R, bool Q>() {
+      for (std::size_t j = 0; j < m; ++j) {
+        const double li = L ? lp[j] : lc, ri = R ? rp[j] : rc, qi = Q ? qp[j] : qc;
+        v[j] = static_cast<T>(std::min(qi, std::max(ri, li)));
+      }
+    };
+    auto with_q = [&]<bool L, bool R>() {
+      if (qp) loop.template operator()<L, R, true>();
+      else loop.template operator()<L, R, false>();
+    };
+    auto with_r = [&]<bool L>() {
+      if (rp) with_q.template operator()<L, true>();
+      else with_q.template operator()<L, false>();
+    };
+    if (lp) with_r.template operator()<true>();
+    else with_r.template operator()<false>();
   });
   s.edges.start(grid_, TubeView{lv, l.value}, st.terminal_ghosts.get(), rv, qv);
   s.bound_lo = kInfinity;
