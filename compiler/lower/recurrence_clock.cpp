@@ -37,6 +37,7 @@ void reduce_max(const rt::SolverSettings& settings, std::span<double> figures) {
 }  // namespace
 
 rt::GroupResult solve_recurrence(const rt::Grid& grid, const std::function<rt::Stage()>& make,
+                                 const std::function<rt::Source()>& target,
                                  std::vector<double>& own, std::size_t clock_steps,
                                  std::optional<double> horizon, const ConvergeSettings& converge,
                                  const rt::SolverSettings& settings) {
@@ -106,8 +107,7 @@ rt::GroupResult solve_recurrence(const rt::Grid& grid, const std::function<rt::S
     // the shift (row j from row j + 1), then the reset min(p, row_0) at every clock but 0
     rows[0] = std::move(gr.stages[0].value_t0);
     own = rows[0];
-    const rt::Stage reset_stage = make();
-    const std::vector<double> reset = values_of(reset_stage.target, grid, "target");
+    const std::vector<double> reset = values_of(target(), grid, "target");
     for (std::size_t j = 1; j <= K; ++j) {
       std::vector<double>& r = rows[j];
       if (j < K)

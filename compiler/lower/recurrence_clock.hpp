@@ -36,7 +36,8 @@ namespace hjc {
 
 /// Solves the recurrence whose runtime stage `make` materializes from the
 /// current `own` (row_0, which its target min(p, row_0) reads; `make` is
-/// called with own = +inf first, for p, then per block for the reset).
+/// called once, with own = +inf, for p), and `target` its target alone
+/// (per block, for the reset: the stage's other sources are not read there).
 /// `settings`' snapshot sink gets rows K..1 at clock times c_j at the end
 /// (stage index 0), and its progress the solve time passed. Returns the
 /// stage's result: value_t0 = row_0, outputs = rows K..1 (without a sink),
@@ -46,6 +47,7 @@ namespace hjc {
 /// (none reported); at the far end every clock has been reset past H, so
 /// nothing is owed: the rows' start min(q, max p) is that value.
 rt::GroupResult solve_recurrence(const rt::Grid& grid, const std::function<rt::Stage()>& make,
+                                 const std::function<rt::Source()>& target,
                                  std::vector<double>& own, std::size_t clock_steps,
                                  std::optional<double> horizon, const ConvergeSettings& converge,
                                  const rt::SolverSettings& settings);

@@ -257,7 +257,9 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
           st.keep_edge_ghosts = ghosts;
           return st;
         };
-        gr = solve_recurrence(sol.grid, make, values.results[s.id].value_t0, s.clock_steps, s.recur_horizon, *s.recur, settings);
+        auto target = [&] { return tube(s.target, grid, values); };
+        gr = solve_recurrence(sol.grid, make, target, values.results[s.id].value_t0, s.clock_steps, s.recur_horizon,
+                              *s.recur, settings);
       } else {
         gr = rt::solve_group(sol.grid, std::move(stages), settings);  // it releases each terminal once read
       }
