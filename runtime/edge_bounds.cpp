@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <limits>
 #include <stdexcept>
 
@@ -428,19 +427,10 @@ void EdgeBounds::compute_ceilings(int k, int end, std::size_t face, std::size_t 
     std::array<std::size_t, kMaxDims> ext{}, i{};
     for (std::size_t a = 0, j = 0; a < d; ++a)
       if (a != ku) ext[j++] = n_[a];
-    if (face <= UINT32_MAX) {  // a 32-bit division is several times faster
-      auto rest = static_cast<std::uint32_t>(face);
-      for (std::size_t j = d - 1; j-- > 0;) {
-        const auto e = static_cast<std::uint32_t>(ext[j]);
-        i[j] = rest % e;
-        rest /= e;
-      }
-    } else {
-      std::size_t rest = face;
-      for (std::size_t j = d - 1; j-- > 0;) {
-        i[j] = rest % ext[j];
-        rest /= ext[j];
-      }
+    std::size_t rest = face;  // the range's first face multi-index (once per call; the rows carry it on)
+    for (std::size_t j = d - 1; j-- > 0;) {
+      i[j] = rest % ext[j];
+      rest /= ext[j];
     }
     const FaceTube r = face_tube(r_, k, ie, ix, s_), q = face_tube(q_, k, ie, ix, s_);
     // the walk over the range's rows; `row` computes one (a template, so that

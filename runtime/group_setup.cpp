@@ -260,6 +260,12 @@ const double* GroupSolver<T>::tube_values(Compiled& c, double t, std::size_t sta
       const bool is_min = c.kind == Source::Kind::min_of;
       const std::size_t n = c.buffer.size();
       double* __restrict out = c.buffer.data();
+      // operand k's m values at o: the first copied, the others folded in
+      auto fold = [is_min](std::size_t k, double* __restrict o, const double* __restrict a, std::size_t m) {
+        if (k == 0) std::copy_n(a, m, o);
+        else if (is_min) for (std::size_t i = 0; i < m; ++i) o[i] = std::min(o[i], a[i]);
+        else for (std::size_t i = 0; i < m; ++i) o[i] = std::max(o[i], a[i]);
+      };
       for (std::size_t k = 0; k < c.args.size(); ++k) {
         if (c.args[k].kind == Source::Kind::sub_field) {  // spread a piece at a time
           constexpr std::size_t kPiece = 4096;
@@ -267,25 +273,16 @@ const double* GroupSolver<T>::tube_values(Compiled& c, double t, std::size_t sta
           for (std::size_t at = 0; at < n; at += kPiece) {
             const std::size_t m = std::min(kPiece, n - at);
             c.args[k].sub->spread(at, m, piece);
-            double* __restrict o = out + at;
-            if (k == 0) std::copy_n(piece, m, o);
-            else if (is_min) for (std::size_t i = 0; i < m; ++i) o[i] = std::min(o[i], piece[i]);
-            else for (std::size_t i = 0; i < m; ++i) o[i] = std::max(o[i], piece[i]);
+            fold(k, out + at, piece, m);
           }
           continue;
         }
         const double* __restrict a = tube_values(c.args[k], t, stage);
         const double v = c.args[k].value;
-        if (k == 0) {
-          if (a) std::copy(a, a + n, out);
-          else std::fill(out, out + n, v);
-        } else if (is_min) {
-          if (a) for (std::size_t i = 0; i < n; ++i) out[i] = std::min(out[i], a[i]);
-          else for (std::size_t i = 0; i < n; ++i) out[i] = std::min(out[i], v);
-        } else {
-          if (a) for (std::size_t i = 0; i < n; ++i) out[i] = std::max(out[i], a[i]);
-          else for (std::size_t i = 0; i < n; ++i) out[i] = std::max(out[i], v);
-        }
+        if (a) fold(k, out, a, n);
+        else if (k == 0) std::fill(out, out + n, v);
+        else if (is_min) for (std::size_t i = 0; i < n; ++i) out[i] = std::min(out[i], v);
+        else for (std::size_t i = 0; i < n; ++i) out[i] = std::max(out[i], v);
       }
       return out;
     }
@@ -350,7 +347,6 @@ void GroupSolver<T>::terminal(StageState& s) {
     }
   };
   pieces([&](std::size_t at, std::size_t m, TubeView r, TubeView q) {
-    // locals: a store to V must not make the loop reload l's constant (a double it may alias)
     const double* __restrict lp = lv ? lv + at : nullptr;
     const double* __restrict rp = r.values;
     const double* __restrict qp = q.values;

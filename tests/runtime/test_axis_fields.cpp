@@ -70,10 +70,6 @@ std::vector<double> solve(const Grid& g, bool as_axis_fields, const SolverSettin
   return solve_stage(g, st, s).stages[0].value_t0;
 }
 
-bool bitwise_equal(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
-
 struct Case {
   Precision precision;
   Dissipation dissipation;

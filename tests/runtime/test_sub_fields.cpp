@@ -97,10 +97,6 @@ TEST(SubFieldLayout, AxesMustBeIncreasingAndTheValuesOnePerNodeOfThem) {
 
 // ---- solves ----------------------------------------------------------------
 
-bool bitwise_equal(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
-
 // f(x) at the nodes of `axes`, as a sub field or spread over the grid
 Source tube(const Grid& g, std::vector<int> axes, const std::function<double(std::span<const double>)>& f, bool sub,
             bool perturb = false) {
