@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <tuple>
 
 namespace hjc::rt {
 
@@ -345,15 +346,16 @@ struct FaceTube {
   std::array<std::size_t, kMaxDims> m{};
 };
 
-FaceTube face_tube(const TubeView& t, int k, std::size_t ie, std::size_t ix, const std::vector<std::size_t>& strides) {
+FaceTube face_tube(const TubeView& t, int k, std::size_t ie, std::size_t ix, const std::vector<std::size_t>& strides,
+                   std::size_t part = 0) {
   FaceTube f;
   const int d = static_cast<int>(strides.size());
   if (!t.values && !t.sub) {
     f.e = f.x = &t.value;
     return f;
   }
-  auto stride = [&](int a) { return t.sub ? t.sub->sub_stride(a) : strides[static_cast<std::size_t>(a)]; };
-  const double* base = t.sub ? t.sub->data() : t.values;
+  auto stride = [&](int a) { return t.sub ? t.sub->sub_stride(a, part) : strides[static_cast<std::size_t>(a)]; };
+  const double* base = t.sub ? t.sub->data(part) : t.values;
   f.e = base + ie * stride(k);
   f.x = base + ix * stride(k);
   for (int a = 0, j = 0; a < d; ++a)
@@ -405,6 +407,69 @@ CeilingRow ceiling_row_for(std::size_t rs, std::size_t qs) {
   return rs == 0 ? ceiling_row_for<0>(qs) : rs == 1 ? ceiling_row_for<1>(qs) : ceiling_row_for<2>(qs);
 }
 
+// The parts of a tube along one face (face_tube's, one per part of a fold;
+// one for an array or a constant) and whether they are folded by min. On
+// the stack: the lazy ceilings make one per range of face nodes.
+struct FaceParts {
+  std::array<FaceTube, SubField::kMaxParts> parts;
+  std::size_t count = 0;
+  bool is_min = true;
+};
+
+FaceParts face_parts(const TubeView& t, int k, std::size_t ie, std::size_t ix, const std::vector<std::size_t>& strides) {
+  FaceParts f;
+  f.count = t.sub ? t.sub->parts() : 1;
+  f.is_min = t.sub ? t.sub->is_min() : true;
+  for (std::size_t p = 0; p < f.count; ++p) f.parts[p] = face_tube(t, k, ie, ix, strides, p);
+  return f;
+}
+
+// out[i] = v[i * step] (first part) or folded into out by min or max, for
+// i < m; the step a template kind (0: one value, 1: contiguous, 2: any), so
+// that the loops vectorize.
+template <int Step>
+void fold_row(const double* __restrict v, std::size_t step, bool first, bool is_min, std::size_t m,
+              double* __restrict out) {
+  const std::size_t st = Step == 0 ? 0 : Step == 1 ? 1 : step;
+  if (first)
+    for (std::size_t i = 0; i < m; ++i) out[i] = v[i * st];
+  else if (is_min)
+    for (std::size_t i = 0; i < m; ++i) out[i] = std::min(out[i], v[i * st]);
+  else
+    for (std::size_t i = 0; i < m; ++i) out[i] = std::max(out[i], v[i * st]);
+}
+
+// A folded tube's values at the edge layer (out_e) and the inner one (out_x)
+// for the `count` face nodes from face multi-index i0 (extents ext, the
+// face grid's last axis `last`): part by part in their order, each walked
+// row by row at its own strides, as SubField::at folds them.
+void fold_face(const FaceParts& t, const std::array<std::size_t, kMaxDims>& i0,
+               const std::array<std::size_t, kMaxDims>& ext, std::size_t last, std::size_t count, double* out_e,
+               double* out_x) {
+  for (std::size_t p = 0; p < t.count; ++p) {
+    const FaceTube& f = t.parts[p];
+    const std::size_t step = f.m[last];
+    auto row = step == 0 ? &fold_row<0> : step == 1 ? &fold_row<1> : &fold_row<2>;
+    std::array<std::size_t, kMaxDims> i = i0;
+    std::size_t at = 0, done = 0;
+    for (std::size_t j = 0; j <= last; ++j) at += i[j] * f.m[j];
+    while (done < count) {
+      const std::size_t m = std::min(ext[last] - i[last], count - done);
+      row(f.e + at, step, p == 0, t.is_min, m, out_e + done);
+      row(f.x + at, step, p == 0, t.is_min, m, out_x + done);
+      done += m;
+      at -= i[last] * step;
+      i[last] = 0;
+      for (std::size_t j = last; j-- > 0;) {  // the next row, carrying
+        at += f.m[j];
+        if (++i[j] < ext[j]) break;
+        at -= ext[j] * f.m[j];
+        i[j] = 0;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void EdgeBounds::compute_ceilings(int k, int end, std::size_t face, std::size_t count, double* out) const {
@@ -431,6 +496,10 @@ void EdgeBounds::compute_ceilings(int k, int end, std::size_t face, std::size_t 
     for (std::size_t j = d - 1; j-- > 0;) {
       i[j] = rest % ext[j];
       rest /= ext[j];
+    }
+    if ((r_.sub && r_.sub->parts() > 1) || (q_.sub && q_.sub->parts() > 1)) {
+      folded_ceilings(k, ie, ix, i, ext, count, lk, out);
+      return;
     }
     const FaceTube r = face_tube(r_, k, ie, ix, s_), q = face_tube(q_, k, ie, ix, s_);
     // the walk over the range's rows; `row` computes one (a template, so that
@@ -468,6 +537,27 @@ void EdgeBounds::compute_ceilings(int k, int end, std::size_t face, std::size_t 
   auto runs = r_.values ? (q_.values ? &ceiling_runs<true, true> : &ceiling_runs<true, false>)
                         : (q_.values ? &ceiling_runs<false, true> : &ceiling_runs<false, false>);
   runs(r_, q_, l_, lk, n, s, ie, ix, face, count, out);
+}
+
+// compute_ceilings where a tube is a fold of sub fields: each tube's values
+// at the edge and inner layers of the range, folded part by part into
+// buffers (one set per thread, reused; a constant tube stays one value),
+// then the same row arithmetic over the range at once.
+void EdgeBounds::folded_ceilings(int k, std::size_t ie, std::size_t ix, const std::array<std::size_t, kMaxDims>& i,
+                                 const std::array<std::size_t, kMaxDims>& ext, std::size_t count, const double lk[3],
+                                 double* out) const {
+  const std::size_t last = n_.size() - 2;
+  thread_local std::vector<double> tubes;
+  if (tubes.size() < 4 * count) tubes.resize(4 * count);
+  // a tube's edge and inner values over the range, and the step they are read at
+  auto values = [&](const TubeView& t, double* e, double* x) {
+    if (!t.values && !t.sub) return std::tuple<const double*, const double*, std::size_t>{&t.value, &t.value, 0};
+    fold_face(face_parts(t, k, ie, ix, s_), i, ext, last, count, e, x);
+    return std::tuple<const double*, const double*, std::size_t>{e, x, 1};
+  };
+  const auto [re, rn, rs] = values(r_, tubes.data(), tubes.data() + count);
+  const auto [qe, qn, qs] = values(q_, tubes.data() + 2 * count, tubes.data() + 3 * count);
+  ceiling_row_for(rs, qs)(re, rn, rs, qe, qn, qs, l_, lk, count, out, out + count, out + 2 * count, out + 3 * count);
 }
 
 EdgeCeiling EdgeBounds::ceiling_at(int k, int end, std::size_t face, std::size_t count, std::vector<double>& scratch,

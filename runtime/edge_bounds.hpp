@@ -122,6 +122,11 @@ class EdgeBounds {
   /// Lazy: c_1..c_3 and c_0 of face nodes [face, face + count) of one end
   /// of axis k, computed from r_, q_ and l_ as start() would have stored them.
   void compute_ceilings(int k, int end, std::size_t face, std::size_t count, double* out) const;
+  /// compute_ceilings where r or q is a fold of sub fields (its values
+  /// folded part by part); i: the range's first face multi-index, ext: the face's extents.
+  void folded_ceilings(int k, std::size_t ie, std::size_t ix, const std::array<std::size_t, kMaxDims>& i,
+                       const std::array<std::size_t, kMaxDims>& ext, std::size_t count, const double lk[3],
+                       double* out) const;
   /// The ceilings of a run of face nodes, stored or (lazy) computed into scratch.
   EdgeCeiling ceiling_at(int k, int end, std::size_t face, std::size_t count, std::vector<double>& scratch,
                          std::size_t slot) const;

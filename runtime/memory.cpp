@@ -125,7 +125,8 @@ MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group,
   c.changing_tubes = 0;
   // as the solver decides it (group_setup.cpp, compile_stage): constant or fixed-field tubes are static
   auto fixed = [](const Source& s) {
-    return s.kind == Source::Kind::constant || s.kind == Source::Kind::field || s.kind == Source::Kind::sub_field;
+    return s.kind == Source::Kind::constant || s.kind == Source::Kind::field || s.kind == Source::Kind::sub_field ||
+           is_sub_fold(s);
   };
   for (const Stage& st : group) {
     const bool still = fixed(st.target) && fixed(st.constraint);
@@ -135,6 +136,11 @@ MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group,
   std::function<void(const Source&)> source = [&](const Source& s) {
     if (s.kind == Source::Kind::sub_field) {  // the values of its axes only
       c.sub_field_values += s.data ? s.data->size() : 0;
+      ++c.sub_fields;
+      return;
+    }
+    if (is_sub_fold(s)) {  // its operands' values, no buffer of the grid
+      for (const Source& a : *s.args) c.sub_field_values += a.data ? a.data->size() : 0;
       ++c.sub_fields;
       return;
     }

@@ -1,5 +1,7 @@
 #include "runtime/problem.hpp"
 
+#include "runtime/sub_field.hpp"
+
 #include <algorithm>
 #include <stdexcept>
 #include <string>
@@ -86,6 +88,13 @@ Source Source::stage_field(std::vector<std::size_t> reads, StageFieldCallback f)
   s.reads = std::move(reads);
   s.stage_callback = std::move(f);
   return s;
+}
+
+bool is_sub_fold(const Source& s) {
+  if ((s.kind != Source::Kind::min_of && s.kind != Source::Kind::max_of) || !s.args || s.args->empty() ||
+      s.args->size() > SubField::kMaxParts)
+    return false;
+  return std::all_of(s.args->begin(), s.args->end(), [](const Source& a) { return a.kind == Source::Kind::sub_field; });
 }
 
 Source Source::min_of(std::vector<Source> operands) { return fold(std::move(operands), true); }

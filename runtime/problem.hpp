@@ -70,7 +70,11 @@ using StageFieldCallback = std::function<void(double t, std::span<const std::spa
 ///   min_of, max_of  tubes and terminal only: the node-wise min / max of
 ///                other sources at the same t (e.g. the reach-always-avoid
 ///                target r = min(S2(x, t), W(x, t)) with W a stage value);
-///                evaluated once per step over the whole grid
+///                evaluated once per step over the whole grid, except a min
+///                or max of sub fields only (is_sub_fold): that one is kept
+///                as its operands and folded over each block the solver
+///                reads, as a sub field is spread (the warehouse's target
+///                max(rA, rB): two fields of two axes, no array of the grid)
 ///   stage_field  tubes and terminal only: a callback that reads the values of
 ///                earlier stages of the group at the same t (any expression of
 ///                them, e.g. a composite lockstep target), once per step
@@ -105,6 +109,11 @@ struct Source {
   bool is_constant() const { return kind == Kind::constant; }
   bool is_zero() const { return kind == Kind::constant && value == 0.0; }
 };
+
+/// A min_of / max_of whose operands are all sub fields, at most
+/// SubField::kMaxParts of them (sub_field.hpp's fold): fixed in time, and
+/// costing their values only.
+bool is_sub_fold(const Source& s);
 
 /// Control- and disturbance-affine dynamics  x' = f0(x,t) + G(x,t) u + D(x,t) d,
 /// u in U (maximizer), d in D (minimizer). Sizes: f0 has n sources, G has

@@ -110,6 +110,14 @@ Compiled compile_source(const Source& src, const Grid& grid, std::size_t stage, 
         throw SolveError(stage, fmt::format("stage {}: {} is a min/max of nothing", stage, c.name));
       for (std::size_t k = 0; k < src.args->size(); ++k)
         c.args.push_back(compile_source((*src.args)[k], grid, stage, fmt::format("{} operand {}", c.name, k), false));
+      if (is_sub_fold(src)) {  // kept as its operands, folded a block at a time: a sub field of several parts
+        std::vector<SubField> parts;
+        for (const Compiled& a : c.args) parts.push_back(*a.sub);
+        c.sub = std::make_shared<const SubField>(SubField::fold(src.kind == Source::Kind::min_of, parts));
+        c.kind = Source::Kind::sub_field;
+        c.args.clear();  // the operands' views live on in c.sub (their values are the Source's)
+        break;
+      }
       c.buffer.assign(n, 0.0);
       c.data = c.buffer.data();
       break;

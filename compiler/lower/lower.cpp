@@ -2,6 +2,7 @@
 #include "compiler/lower/lower.hpp"
 
 #include "compiler/lower/field.hpp"
+#include "runtime/sub_field.hpp"
 
 #include <fmt/format.h>
 
@@ -76,6 +77,25 @@ std::optional<std::vector<std::size_t>> tube_axes(const LoweredSource& s, std::s
   ExprDeps d = deps(s.expr);
   if (d.time || !d.stages.empty() || d.states.size() >= dims) return std::nullopt;
   return std::move(d.states);
+}
+
+std::optional<TubeFold> tube_fold(const LoweredSource& s, std::size_t dims) {
+  if (s.kind != Kind::field || dims < 2 || tube_axes(s, dims)) return std::nullopt;
+  Expr e = s.expr;
+  while (e->op == Op::named) e = e->args[0];
+  if ((e->op != Op::min && e->op != Op::max) || e->args.size() < 2 || e->args.size() > rt::SubField::kMaxParts)
+    return std::nullopt;
+  TubeFold f;
+  f.is_min = e->op == Op::min;
+  for (const Expr& a : e->args) {
+    LoweredSource o = s;
+    o.expr = a;
+    auto axes = tube_axes(o, dims);
+    if (!axes || axes->empty()) return std::nullopt;  // reads every axis, or none (a constant, t)
+    f.operands.push_back(a);
+    f.axes.push_back(std::move(*axes));
+  }
+  return f;
 }
 
 namespace {

@@ -61,6 +61,19 @@ std::optional<std::size_t> coefficient_axis(const LoweredSource& s, std::size_t 
 /// the grid those axes span.
 std::optional<std::vector<std::size_t>> tube_axes(const LoweredSource& s, std::size_t dims);
 
+/// A target or constraint that reads every axis but is a min or max of
+/// operands that each read some and fewer than all of them (no t, no stage
+/// value), at most rt::SubField::kMaxParts: the warehouse's max(rA, rB),
+/// rA of A's position and rB of B's. It reaches the runtime as
+/// rt::Source::min_of / max_of of sub fields, one per operand in order (the
+/// fold the field evaluator makes, so the same doubles).
+struct TubeFold {
+  bool is_min = true;
+  std::vector<Expr> operands;
+  std::vector<std::vector<std::size_t>> axes;  // per operand, as tube_axes gives them
+};
+std::optional<TubeFold> tube_fold(const LoweredSource& s, std::size_t dims);
+
 /// The dynamics on one slice (the whole horizon when `slice` is empty).
 struct LoweredDynamics {
   std::optional<std::pair<double, double>> slice;

@@ -40,19 +40,27 @@ long double coefficient_arrays(const Model& model, const Plan& plan, const Resol
 
 /// The tubes (targets and constraints) of the unit with the most, in arrays
 /// of doubles: one of fewer than all axes is its values on those axes (a
-/// fraction of an array, tube_axes), any other one array (a constant too, a margin); 2 per stage of
+/// fraction of an array, tube_axes; a min or max of such, tube_fold: the sum of its operands'), any
+/// other one array (a constant too, a margin); 2 per stage of
 /// the largest group when the plan cannot be lowered.
 long double tube_arrays(const Model& model, const Plan& plan, const ResolvedSettings& settings, std::size_t group) {
   try {
     const LoweredPlan lowered = lower(model, plan, {settings.axes, settings.output_times, settings.output_every});
     long double nodes = 1;
     for (const auto& a : settings.axes) nodes *= static_cast<long double>(a.nodes);
-    auto arrays = [&](const LoweredSource& t) -> long double {
-      const auto axes = tube_axes(t, settings.axes.size());
-      if (!axes) return 1;
+    auto share = [&](const std::vector<std::size_t>& axes) {
       long double values = 1;
-      for (std::size_t k : *axes) values *= static_cast<long double>(settings.axes[k].nodes);
+      for (std::size_t k : axes) values *= static_cast<long double>(settings.axes[k].nodes);
       return values / nodes;
+    };
+    auto arrays = [&](const LoweredSource& t) -> long double {
+      if (const auto axes = tube_axes(t, settings.axes.size())) return share(*axes);
+      if (const auto fold = tube_fold(t, settings.axes.size())) {
+        long double sum = 0;
+        for (const auto& axes : fold->axes) sum += share(axes);
+        return sum;
+      }
+      return 1;
     };
     long double most = 0;
     for (const auto& unit : lowered.units) {

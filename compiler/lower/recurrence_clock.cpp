@@ -20,12 +20,17 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// A time-invariant tube's values at every node (a constant, a field, or a field of some axes).
+/// A time-invariant tube's values at every node (a constant, a field, a field of some axes or a min or max of such).
 std::vector<double> values_of(const rt::Source& s, const rt::Grid& grid, const char* what) {
   const std::size_t n = grid.size();
   if (s.kind == rt::Source::Kind::constant) return std::vector<double>(n, s.value);
   if (s.kind == rt::Source::Kind::field && s.data && s.data->size() == n) return *s.data;
   if (s.kind == rt::Source::Kind::sub_field && s.data) return rt::spread_whole(rt::SubField(grid, s.axes, *s.data), n);
+  if (rt::is_sub_fold(s)) {  // a min or max of sub fields: folded as the solver folds it
+    std::vector<rt::SubField> parts;
+    for (const rt::Source& a : *s.args) parts.push_back(rt::SubField(grid, a.axes, *a.data));
+    return rt::spread_whole(rt::SubField::fold(s.kind == rt::Source::Kind::min_of, parts), n);
+  }
   throw std::logic_error(fmt::format("recurrence: its {} must be a constant or a field", what));
 }
 

@@ -124,16 +124,14 @@ rt::Source coefficient(const LoweredSource& s, const std::shared_ptr<const rt::G
   return materialize(s, grid, none);
 }
 
-/// A target or constraint: a field of the axes it reads where it reads
-/// fewer than all (rt::Source::sub_field: its values on the grid those axes
-/// span, not one per node), evaluated, as axis_source does, on the grid with
-/// two nodes on every other axis, so that each is the whole grid's value at
-/// those indices, bit for bit.
-rt::Source tube(const LoweredSource& s, const std::shared_ptr<const rt::Grid>& grid, const StageValues& values) {
-  const auto spanned = tube_axes(s, static_cast<std::size_t>(grid->dims()));
-  if (!spanned) return materialize(s, grid, values);
+/// A field of the axes `spanned` (rt::Source::sub_field: its values on the
+/// grid those axes span, not one per node), evaluated, as axis_source does,
+/// on the grid with two nodes on every other axis, so that each is the whole
+/// grid's value at those indices, bit for bit.
+rt::Source sub_source(const LoweredSource& s, const std::vector<std::size_t>& spanned,
+                      const std::shared_ptr<const rt::Grid>& grid, const StageValues& values) {
   std::vector<int> axes;
-  for (std::size_t k : *spanned) axes.push_back(static_cast<int>(k));
+  for (std::size_t k : spanned) axes.push_back(static_cast<int>(k));
   rt::GridPart part = grid->part();
   for (int k = 0; k < grid->dims(); ++k)
     if (std::find(axes.begin(), axes.end(), k) == axes.end()) {
@@ -146,6 +144,25 @@ rt::Source tube(const LoweredSource& s, const std::shared_ptr<const rt::Grid>& g
   std::vector<double> all(g.size());
   evaluate_field(s.expr, g, s.at, values, all);
   return rt::Source::sub_field(axes, rt::sub_values(g, axes, all));
+}
+
+/// A target or constraint: a field of the axes it reads where it reads
+/// fewer than all (tube_axes), a min or max of such fields where its
+/// operands do (tube_fold: the solver folds them a block at a time), else
+/// an array of the grid.
+rt::Source tube(const LoweredSource& s, const std::shared_ptr<const rt::Grid>& grid, const StageValues& values) {
+  const auto dims = static_cast<std::size_t>(grid->dims());
+  if (const auto spanned = tube_axes(s, dims)) return sub_source(s, *spanned, grid, values);
+  if (const auto fold = tube_fold(s, dims)) {
+    std::vector<rt::Source> parts;
+    for (std::size_t k = 0; k < fold->operands.size(); ++k) {
+      LoweredSource o = s;
+      o.expr = fold->operands[k];
+      parts.push_back(sub_source(o, fold->axes[k], grid, values));
+    }
+    return fold->is_min ? rt::Source::min_of(std::move(parts)) : rt::Source::max_of(std::move(parts));
+  }
+  return materialize(s, grid, values);
 }
 
 }  // namespace

@@ -182,5 +182,59 @@ pred pad = 0.5 - abs(x) - abs(v)
   EXPECT_NE(std::memcmp(m.answer.data(), f.answer.data(), f.answer.size() * sizeof(double)), 0);
 }
 
+// A target that reads every axis as the max of operands that each read
+// fewer (rt::Source::max_of of sub fields, kept as its parts): V is bitwise
+// that of the same max read as a grid array (an operand made to read v too),
+// and the estimate counts the operands' values instead of an array.
+TEST(Memory, AMaxOfTubesOfFewerAxesIsItsOperandsValuesAndSolvesAlike) {
+  const std::string system = R"(
+system di {
+  state { x in [-2, 2] nodes 41
+          v in [-2, 2] nodes 31 }
+  control u in [-1, 1]
+  dynamics { x' = v
+             v' = u }
+}
+pred pb = 0.3 - abs(v + 1)
+pred walls = 1.5 - abs(x)
+)";
+  const std::string spec = "spec s = walls U[0,1.5] (pa | pb)\n";
+  Model few = model_of(system + "pred pa = 0.3 - abs(x - 1)\n" + spec);
+  Model all = model_of(system + "pred pa = 0.3 - abs(x - 1) + (v - v)\n" + spec);
+  const Plan pf = plan(few, "s"), pa = plan(all, "s");
+  ResolvedSettings rs = resolve_settings(few, "s", SolveOptions{.threads = 2});
+  const LoweredPlan lf = lower(few, pf, {rs.axes, {}, {}}), la = lower(all, pa, {rs.axes, {}, {}});
+  ASSERT_EQ(lf.units.size(), 1u);
+  const LoweredStage &sf = lf.units[0].stages[0], &sa = la.units[0].stages[0];
+  EXPECT_FALSE(tube_axes(sf.target, 2));
+  const auto fold = tube_fold(sf.target, 2);
+  ASSERT_TRUE(fold);
+  EXPECT_FALSE(fold->is_min);
+  EXPECT_EQ(fold->axes, (std::vector<std::vector<std::size_t>>{{0}, {1}}));
+  EXPECT_FALSE(tube_fold(sa.target, 2));  // an operand reads both axes: a grid array
+  EXPECT_FALSE(tube_fold(sf.constraint, 2));  // reads x alone: a sub field (tube_axes), not a fold
+  // the estimate: 41 + 31 values instead of an array of 41 x 31
+  const long double arr = 41.0L * 31 * 8;
+  EXPECT_EQ(estimate_solve_bytes(pa, rs, 0, false, &all) - estimate_solve_bytes(pf, rs, 0, false, &few),
+            static_cast<std::uint64_t>(arr - (41.0L + 31.0L) * 8));
+  DriverOptions o;
+  o.solver.threads = 2;
+  o.output_times = {0.5, 1.0};
+  const PlanSolution a = solve_plan(all, pa, o), f = solve_plan(few, pf, o);
+  ASSERT_EQ(a.answer.size(), f.answer.size());
+  EXPECT_EQ(std::memcmp(a.answer.data(), f.answer.data(), a.answer.size() * sizeof(double)), 0);
+  ASSERT_EQ(a.stages[0].outputs.size(), f.stages[0].outputs.size());
+  for (std::size_t k = 0; k < a.stages[0].outputs.size(); ++k)
+    EXPECT_EQ(std::memcmp(a.stages[0].outputs[k].values.data(), f.stages[0].outputs[k].values.data(),
+                          a.stages[0].outputs[k].values.size() * sizeof(double)),
+              0)
+        << k;
+  // negative control: the second operand 1e-9 higher changes V
+  Model moved = model_of(system + "pred pa = 0.3 - abs(x - 1)\n" +
+                         "pred pb2 = 0.3 + 1e-9 - abs(v + 1)\nspec s = walls U[0,1.5] (pa | pb2)\n");
+  const PlanSolution m = solve_plan(moved, plan(moved, "s"), o);
+  EXPECT_NE(std::memcmp(m.answer.data(), f.answer.data(), f.answer.size() * sizeof(double)), 0);
+}
+
 }  // namespace
 }  // namespace hjc::test

@@ -3,8 +3,9 @@
 // such tubes against the same tubes as whole-grid fields, V bitwise the
 // same (both precisions, 1 and 2 threads, the edge bounds lazy, stored and
 // absorbing changing tubes, a min of sources, blocks across and inside the
-// block plan's axes); the memory they cost; bad sub fields refused. A
-// negative control shows the comparison can fail.
+// block plan's axes); folds of them (a min or max of sub fields, kept as
+// their parts) likewise; the memory they cost; bad sub fields refused. A
+// negative control shows each comparison can fail.
 
 #include "bench/problems.hpp"
 #include "runtime/blocks.hpp"
@@ -85,6 +86,76 @@ TEST(SubFieldLayout, NodesAndBlocksReadTheLiteralValues) {
   EXPECT_EQ(subsets, 4u + 8u + 16u + 32u);
 }
 
+TEST(SubFieldLayout, FoldsReadTheLiteralMinOrMaxOfTheirParts) {
+  // random parts (some axes each, the same axes twice too) folded by min and
+  // by max: at() and spread() against the literal left fold of the parts'
+  // whole-grid values; the values include exact ties and signed zeros, where
+  // the order of the fold decides the bits
+  std::mt19937 rng(11);
+  std::size_t folds = 0;
+  for (int d = 2; d <= 5; ++d) {
+    std::vector<Axis> ax;
+    for (int k = 0; k < d; ++k)
+      ax.push_back(Axis{"x" + std::to_string(k), -1, 1, 3 + static_cast<std::size_t>((k * 2 + d) % 3), false});
+    const Grid g(ax);
+    for (int trial = 0; trial < 12; ++trial) {
+      const std::size_t count = std::uniform_int_distribution<std::size_t>(2, 5)(rng);
+      const bool is_min = trial % 2 == 0;
+      std::vector<std::vector<double>> values(count);
+      std::vector<SubField> parts;
+      std::vector<double> whole;
+      for (std::size_t p = 0; p < count; ++p) {
+        std::vector<int> axes;
+        for (int k = 0; k < d; ++k)
+          if (std::uniform_int_distribution<int>(0, 2)(rng) == 0) axes.push_back(k);
+        if (axes.empty()) axes.push_back(std::uniform_int_distribution<int>(0, d - 1)(rng));
+        values[p].resize(count_of(g, axes));
+        for (double& v : values[p]) {
+          const int pick = std::uniform_int_distribution<int>(0, 5)(rng);
+          v = pick == 0 ? 0.0 : pick == 1 ? -0.0 : pick == 2 ? 0.25 : std::uniform_real_distribution<double>(-1, 1)(rng);
+        }
+        parts.emplace_back(g, axes, values[p]);
+        const std::vector<double> w = literal_whole(g, axes, values[p]);
+        if (p == 0) whole = w;
+        else
+          for (std::size_t i = 0; i < whole.size(); ++i) whole[i] = is_min ? std::min(whole[i], w[i]) : std::max(whole[i], w[i]);
+      }
+      const SubField f = SubField::fold(is_min, parts);
+      ASSERT_EQ(f.parts(), count);
+      std::size_t stored = 0;
+      for (const auto& v : values) stored += v.size();
+      EXPECT_EQ(f.size(), stored);
+      for (std::size_t i = 0; i < g.size(); ++i) {
+        const double a = f.at(i);
+        ASSERT_EQ(std::memcmp(&a, &whole[i], sizeof a), 0) << d << " " << trial << " " << i;
+      }
+      EXPECT_TRUE(bitwise_equal(spread_whole(f, g.size()), whole));
+      std::vector<double> out(g.size());
+      for (int t = 0; t < 20; ++t) {
+        const std::size_t off = std::uniform_int_distribution<std::size_t>(0, g.size() - 1)(rng);
+        const std::size_t len = std::uniform_int_distribution<std::size_t>(0, g.size() - off)(rng);
+        f.spread(off, len, out.data());
+        EXPECT_TRUE(bitwise_equal(std::vector<double>(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(len)),
+                                  std::vector<double>(whole.begin() + static_cast<std::ptrdiff_t>(off),
+                                                      whole.begin() + static_cast<std::ptrdiff_t>(off + len))));
+      }
+      ++folds;
+    }
+  }
+  EXPECT_EQ(folds, 48u);
+  // a fold is of single fields of one grid, 1 to kMaxParts of them
+  const Grid g({Axis{"x", 0, 1, 5, false}, Axis{"y", 0, 1, 6, false}});
+  const std::vector<double> v(5, 0.0);
+  const std::vector<int> x{0};
+  const SubField one(g, x, v);
+  EXPECT_THROW(SubField::fold(true, {}), std::invalid_argument);
+  EXPECT_THROW(SubField::fold(true, std::vector<SubField>(SubField::kMaxParts + 1, one)), std::invalid_argument);
+  const SubField two = SubField::fold(false, std::vector<SubField>{one, one});
+  EXPECT_THROW(SubField::fold(true, std::vector<SubField>{one, two}), std::invalid_argument);
+  const Grid other({Axis{"x", 0, 1, 5, false}, Axis{"y", 0, 1, 7, false}});
+  EXPECT_THROW(SubField::fold(true, std::vector<SubField>{one, SubField(other, x, v)}), std::invalid_argument);
+}
+
 TEST(SubFieldLayout, AxesMustBeIncreasingAndTheValuesOnePerNodeOfThem) {
   const Grid g({Axis{"x", 0, 1, 5, false}, Axis{"y", 0, 1, 6, false}});
   const std::vector<double> v(5, 0.0);
@@ -134,11 +205,41 @@ Car car(std::size_t nx, std::size_t ny, std::size_t nth) {
 
 enum class Edges { lazy, stored, absorbing };
 
-std::vector<double> solve_car(const Car& c, bool sub, Edges edges, const SolverSettings& s, bool perturb = false) {
+// The min or max of tubes of some axes: as a fold of sub fields (Source::
+// min_of / max_of of them, kept as its parts), or as the whole-grid field of
+// the literal fold, node by node in the operands' order.
+Source fold_tube(const Grid& g, bool is_min, const std::vector<std::pair<std::vector<int>, double (*)(std::span<const double>)>>& ops,
+                 bool sub, bool perturb = false) {
+  std::vector<Source> parts;
+  std::vector<double> whole;
+  for (std::size_t k = 0; k < ops.size(); ++k) {
+    Source p = tube(g, ops[k].first, ops[k].second, true, perturb && k == 0);
+    const std::vector<double> w = literal_whole(g, p.axes, *p.data);
+    if (k == 0) whole = w;
+    else
+      for (std::size_t i = 0; i < w.size(); ++i) whole[i] = is_min ? std::min(whole[i], w[i]) : std::max(whole[i], w[i]);
+    parts.push_back(std::move(p));
+  }
+  if (!sub) return Source::field(std::move(whole));
+  return is_min ? Source::min_of(std::move(parts)) : Source::max_of(std::move(parts));
+}
+
+std::vector<double> solve_car(const Car& c, bool sub, Edges edges, const SolverSettings& s, bool perturb = false,
+                              bool fold = false) {
   const Grid& g = c.grid;
-  const Source r = tube(
+  Source r = tube(
       g, {0, 1}, [](auto x) { return 0.6 - std::hypot(x[0] - 1.5, x[1]); }, sub, perturb);
   Source q = tube(g, {1}, [](auto x) { return 1.7 - std::abs(x[1]); }, sub);
+  if (fold) {  // r: either of two strips, one of x and one of y; q: a min of a tube of y and one of x
+    r = fold_tube(g, false,
+                  {{{0}, [](std::span<const double> x) { return 0.4 - std::abs(x[0] - 1.5); }},
+                   {{1}, [](std::span<const double> x) { return 0.3 - std::abs(x[1] + 1.0); }}},
+                  sub, perturb);
+    q = fold_tube(g, true,
+                  {{{1}, [](std::span<const double> x) { return 1.7 - std::abs(x[1]); }},
+                   {{0}, [](std::span<const double> x) { return 2.8 - std::abs(x[0]); }}},
+                  sub);
+  }
   Source l = Source::constant(-kInf);
   if (edges == Edges::stored)  // a terminal of x and y (spread whole when it is a sub field)
     l = tube(g, {0, 1}, [](auto x) { return -std::hypot(x[0], x[1]); }, sub);
@@ -175,6 +276,21 @@ TEST_P(SubFields, SolveAsTheWholeGridFieldsDo) {
   EXPECT_FALSE(bitwise_equal(whole, solve_car(problem, true, c.edges, s, /*perturb=*/true)));
 }
 
+// Folds of sub fields (min_of / max_of of them, SubField::fold): the same
+// solves, r and q each a fold of two, against the whole-grid fields of the
+// literal folds.
+TEST_P(SubFields, FoldsSolveAsTheWholeGridFieldsDo) {
+  const Case c = GetParam();
+  SolverSettings s;
+  s.precision = c.precision;
+  s.threads = c.threads;
+  const Car problem = car(25, 21, 16);
+  const auto whole = solve_car(problem, false, c.edges, s, false, true);
+  const auto fold = solve_car(problem, true, c.edges, s, false, true);
+  EXPECT_TRUE(bitwise_equal(whole, fold));
+  EXPECT_FALSE(bitwise_equal(whole, solve_car(problem, true, c.edges, s, /*perturb=*/true, true)));
+}
+
 INSTANTIATE_TEST_SUITE_P(All, SubFields,
                          ::testing::Values(Case{Precision::float64, 1, Edges::lazy},
                                            Case{Precision::float64, 2, Edges::stored},
@@ -202,6 +318,33 @@ TEST(SubFieldsBlocks, TubesOfAxesAcrossAndInsideTheBlocks) {
   EXPECT_TRUE(bitwise_equal(solve(false), solve(true)));
 }
 
+TEST(SubFieldsBlocks, FoldsOfAxesAcrossAndInsideTheBlocks) {
+  // as above, r the max of tubes of (0) and (3), q the min of (1, 2) and (2);
+  // the edge bounds lazy, so the ceilings fold the faces' rows part by part
+  const Grid g({Axis{"a", -2, 2, 9, false}, Axis{"b", -2, 2, 8, false}, Axis{"c", -2, 2, 60, false},
+                Axis{"d", -2, 2, 60, false}});
+  auto dyn = std::make_shared<Dynamics>(Dynamics::zeros(4, 4, 0));
+  for (int k = 0; k < 4; ++k) dyn->g(static_cast<std::size_t>(k), static_cast<std::size_t>(k)) = Source::constant(1.0);
+  dyn->U.factors = {SetFactor::ball(0, {0, 0, 0, 0}, 1.0)};
+  auto solve = [&](bool sub, bool perturb) {
+    const Source r = fold_tube(g, false,
+                               {{{0}, [](std::span<const double> x) { return 0.5 - std::abs(x[0] - 1); }},
+                                {{3}, [](std::span<const double> x) { return 0.4 - std::abs(x[3] + 0.5); }}},
+                               sub, perturb);
+    const Source q = fold_tube(g, true,
+                               {{{1, 2}, [](std::span<const double> x) { return 1.5 - std::abs(x[1]) - 0.1 * x[2]; }},
+                                {{2}, [](std::span<const double> x) { return 1.8 - std::abs(x[2] - 0.3); }}},
+                               sub);
+    Stage st{"reach", 0, 0.3, dyn, r, q, Source::constant(-kInf), {}};
+    SolverSettings s;
+    s.threads = 2;
+    return solve_stage(g, st, s).stages[0].value_t0;
+  };
+  const auto whole = solve(false, false);
+  EXPECT_TRUE(bitwise_equal(whole, solve(true, false)));
+  EXPECT_FALSE(bitwise_equal(whole, solve(true, true)));
+}
+
 TEST(SubFieldsMemory, ATubeOfSomeAxesCostsItsValuesNotAnArrayOfTheGrid) {
   const Car c = car(25, 21, 16);
   auto stage = [&](bool sub) {
@@ -217,6 +360,23 @@ TEST(SubFieldsMemory, ATubeOfSomeAxesCostsItsValuesNotAnArrayOfTheGrid) {
   EXPECT_EQ(a.fields, 4 * c.grid.size() * sizeof(double));
   EXPECT_EQ(b.fields, (2 * c.grid.size() + 25 * 21 + 21) * sizeof(double));
   EXPECT_GT(b.scratch, a.scratch);  // each thread spreads two blocks of them
+}
+
+TEST(SubFieldsMemory, AFoldCostsItsPartsValuesAndTooManyPartsAnArray) {
+  const Car c = car(25, 21, 16);
+  SolverSettings s;
+  s.threads = 1;
+  auto fields = [&](Source r) {
+    const Stage st{"reach", 0, 0.7, c.dyn, std::move(r), Source::constant(1.0), Source::constant(-kInf), {}};
+    return memory_breakdown(c.grid, std::span<const Stage>(&st, 1), s).fields;
+  };
+  auto part = [&](std::vector<int> axes) { return tube(c.grid, axes, [](auto x) { return x[0] - x[1]; }, true); };
+  const std::uint64_t dynamics = 2 * c.grid.size() * sizeof(double);
+  EXPECT_EQ(fields(Source::max_of({part({0}), part({1})})), dynamics + (25 + 21) * sizeof(double));
+  // more parts than a fold holds: an array of the grid, as any other min or max
+  std::vector<Source> many(SubField::kMaxParts + 1, part({0}));
+  EXPECT_EQ(fields(Source::max_of(many)), dynamics + c.grid.size() * sizeof(double) +
+                                              (SubField::kMaxParts + 1) * 25 * sizeof(double));
 }
 
 TEST(SubFieldsErrors, WrongSizesAxesAndNaNAreRefusedByName) {
@@ -235,6 +395,9 @@ TEST(SubFieldsErrors, WrongSizesAxesAndNaNAreRefusedByName) {
   bad[2] = std::nan("");
   EXPECT_THAT([&] { solve_with(Source::sub_field({1}, bad)); },
               ThrowsMessage<SolveError>(HasSubstr("target r is nan at node 16 (x=-3, y=-0.666667")));
+  EXPECT_THAT([&] { solve_with(Source::max_of({Source::sub_field({0}, std::vector<double>(9, 0.0)),
+                                               Source::sub_field({1}, bad)})); },
+              ThrowsMessage<SolveError>(HasSubstr("target r operand 1 is nan at node 16 (x=-3, y=-0.666667")));
   auto d = std::make_shared<Dynamics>(*c.dyn);
   d->f0[0] = Source::sub_field({0}, std::vector<double>(9, 1.0));
   Stage st{"s", 0, 0.1, d, Source::constant(-kInf), Source::constant(1.0), Source::constant(1.0), {}};
