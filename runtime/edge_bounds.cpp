@@ -407,23 +407,6 @@ CeilingRow ceiling_row_for(std::size_t rs, std::size_t qs) {
   return rs == 0 ? ceiling_row_for<0>(qs) : rs == 1 ? ceiling_row_for<1>(qs) : ceiling_row_for<2>(qs);
 }
 
-// The parts of a tube along one face (face_tube's, one per part of a fold;
-// one for an array or a constant) and whether they are folded by min. On
-// the stack: the lazy ceilings make one per range of face nodes.
-struct FaceParts {
-  std::array<FaceTube, SubField::kMaxParts> parts;
-  std::size_t count = 0;
-  bool is_min = true;
-};
-
-FaceParts face_parts(const TubeView& t, int k, std::size_t ie, std::size_t ix, const std::vector<std::size_t>& strides) {
-  FaceParts f;
-  f.count = t.sub ? t.sub->parts() : 1;
-  f.is_min = t.sub ? t.sub->is_min() : true;
-  for (std::size_t p = 0; p < f.count; ++p) f.parts[p] = face_tube(t, k, ie, ix, strides, p);
-  return f;
-}
-
 // out[i] = v[i * step] (first part) or folded into out by min or max, for
 // i < m; the step a template kind (0: one value, 1: contiguous, 2: any), so
 // that the loops vectorize.
@@ -440,14 +423,17 @@ void fold_row(const double* __restrict v, std::size_t step, bool first, bool is_
 }
 
 // A folded tube's values at the edge layer (out_e) and the inner one (out_x)
-// for the `count` face nodes from face multi-index i0 (extents ext, the
-// face grid's last axis `last`): part by part in their order, each walked
-// row by row at its own strides, as SubField::at folds them.
-void fold_face(const FaceParts& t, const std::array<std::size_t, kMaxDims>& i0,
-               const std::array<std::size_t, kMaxDims>& ext, std::size_t last, std::size_t count, double* out_e,
-               double* out_x) {
-  for (std::size_t p = 0; p < t.count; ++p) {
-    const FaceTube& f = t.parts[p];
+// of axis k (layers ie, ix) for the `count` face nodes from face
+// multi-index i0 (extents ext, the face grid's last axis `last`): part by
+// part in their order, each walked row by row at its own strides
+// (face_tube), as SubField::at folds them.
+void fold_face(const TubeView& t, int k, std::size_t ie, std::size_t ix, const std::vector<std::size_t>& strides,
+               const std::array<std::size_t, kMaxDims>& i0, const std::array<std::size_t, kMaxDims>& ext,
+               std::size_t last, std::size_t count, double* out_e, double* out_x) {
+  const std::size_t parts = t.sub ? t.sub->parts() : 1;
+  const bool is_min = t.sub ? t.sub->is_min() : true;
+  for (std::size_t p = 0; p < parts; ++p) {
+    const FaceTube f = face_tube(t, k, ie, ix, strides, p);
     const std::size_t step = f.m[last];
     auto row = step == 0 ? &fold_row<0> : step == 1 ? &fold_row<1> : &fold_row<2>;
     std::array<std::size_t, kMaxDims> i = i0;
@@ -455,8 +441,8 @@ void fold_face(const FaceParts& t, const std::array<std::size_t, kMaxDims>& i0,
     for (std::size_t j = 0; j <= last; ++j) at += i[j] * f.m[j];
     while (done < count) {
       const std::size_t m = std::min(ext[last] - i[last], count - done);
-      row(f.e + at, step, p == 0, t.is_min, m, out_e + done);
-      row(f.x + at, step, p == 0, t.is_min, m, out_x + done);
+      row(f.e + at, step, p == 0, is_min, m, out_e + done);
+      row(f.x + at, step, p == 0, is_min, m, out_x + done);
       done += m;
       at -= i[last] * step;
       i[last] = 0;
@@ -552,7 +538,7 @@ void EdgeBounds::folded_ceilings(int k, std::size_t ie, std::size_t ix, const st
   // a tube's edge and inner values over the range, and the step they are read at
   auto values = [&](const TubeView& t, double* e, double* x) {
     if (!t.values && !t.sub) return std::tuple<const double*, const double*, std::size_t>{&t.value, &t.value, 0};
-    fold_face(face_parts(t, k, ie, ix, s_), i, ext, last, count, e, x);
+    fold_face(t, k, ie, ix, s_, i, ext, last, count, e, x);
     return std::tuple<const double*, const double*, std::size_t>{e, x, 1};
   };
   const auto [re, rn, rs] = values(r_, tubes.data(), tubes.data() + count);
