@@ -123,10 +123,13 @@ spec a = F[0,1] p
   ResolvedSettings rs = resolve_settings(m, "a", SolveOptions{.threads = 1});
   const std::uint64_t arr = 101 * 8;
   const std::uint64_t plain = estimate_solve_bytes(pl, rs);
-  EXPECT_EQ(estimate_solve_bytes(pl, rs, 0, false, &m), plain + 2 * arr);  // G = cos(x), f0 = 0.5 sin(x)
+  // with the model: G = cos(x) and f0 = 0.5 sin(x) are two arrays more, and
+  // the constraint, the constant +inf, one less than the 2 tubes per stage
+  // the plan alone counts
+  EXPECT_EQ(estimate_solve_bytes(pl, rs, 0, false, &m), plain + 2 * arr - arr);
   ResolvedSettings single = rs;
   single.solver.precision = rt::Precision::float32;
-  EXPECT_EQ(estimate_solve_bytes(pl, single, 0, false, &m), estimate_solve_bytes(pl, single) + 3 * arr);
+  EXPECT_EQ(estimate_solve_bytes(pl, single, 0, false, &m), estimate_solve_bytes(pl, single) + 3 * arr - arr);
   // streamed: of the 41 default snapshots only V(., t0) is kept, besides V(., 0)
   ASSERT_EQ(snapshot_times(0, 1, false, {}, rs.output_every).size(), 41u);
   EXPECT_EQ(estimate_solve_bytes(pl, rs, 0, true), plain - 40 * arr);
