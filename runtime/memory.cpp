@@ -144,7 +144,11 @@ MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group,
       ++c.sub_fields;
       return;
     }
-    if (s.kind != Source::Kind::constant && s.kind != Source::Kind::stage_value) ++c.fields;
+    // a stage value is that stage's V, except in single precision: widened
+    // to double into a buffer of its own (group_setup.cpp, tube_values)
+    if (s.kind != Source::Kind::constant &&
+        (s.kind != Source::Kind::stage_value || settings.precision == Precision::float32))
+      ++c.fields;
     if (s.args)
       for (const Source& a : *s.args) source(a);
   };

@@ -40,7 +40,7 @@ long double coefficient_arrays(const Model& model, const Plan& plan, const Resol
 
 /// The tubes (targets and constraints) of the unit with the most, in arrays
 /// of doubles, as the solver keeps them (runtime/memory.cpp): a constant or
-/// a stage value none; one of fewer than all axes its values on those axes
+/// (in double) a stage value none; one of fewer than all axes its values on those axes
 /// (a fraction of an array, tube_axes); a min or max of such the sum of its
 /// operands' (tube_fold); any other one array. 2 per stage of the largest
 /// group when the plan cannot be lowered.
@@ -61,8 +61,10 @@ long double tube_arrays(const Model& model, const Plan& plan, const ResolvedSett
         for (const auto& axes : fold->axes) sum += share(axes);
         return sum;
       }
-      // a constant, or another stage's V read in lockstep: no array of its own
-      if (t.kind == LoweredSource::Kind::constant || t.kind == LoweredSource::Kind::stage_value) return 0;
+      // a constant, or another stage's V read in lockstep (in double: in
+      // single precision it is widened into an array): no array of its own
+      if (t.kind == LoweredSource::Kind::constant) return 0;
+      if (t.kind == LoweredSource::Kind::stage_value && settings.solver.precision != rt::Precision::float32) return 0;
       return 1;
     };
     long double most = 0;
