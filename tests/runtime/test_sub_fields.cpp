@@ -112,13 +112,17 @@ TEST(SubFieldLayout, FoldsReadTheLiteralMinOrMaxOfTheirParts) {
         values[p].resize(count_of(g, axes));
         for (double& v : values[p]) {
           const int pick = std::uniform_int_distribution<int>(0, 5)(rng);
-          v = pick == 0 ? 0.0 : pick == 1 ? -0.0 : pick == 2 ? 0.25 : std::uniform_real_distribution<double>(-1, 1)(rng);
+          v = pick == 0   ? 0.0
+              : pick == 1 ? -0.0
+              : pick == 2 ? 0.25
+                          : std::uniform_real_distribution<double>(-1, 1)(rng);
         }
         parts.emplace_back(g, axes, values[p]);
         const std::vector<double> w = literal_whole(g, axes, values[p]);
         if (p == 0) whole = w;
         else
-          for (std::size_t i = 0; i < whole.size(); ++i) whole[i] = is_min ? std::min(whole[i], w[i]) : std::max(whole[i], w[i]);
+          for (std::size_t i = 0; i < whole.size(); ++i)
+            whole[i] = is_min ? std::min(whole[i], w[i]) : std::max(whole[i], w[i]);
       }
       const SubField f = SubField::fold(is_min, parts);
       ASSERT_EQ(f.parts(), count);
@@ -208,8 +212,9 @@ enum class Edges { lazy, stored, absorbing };
 // The min or max of tubes of some axes: as a fold of sub fields (Source::
 // min_of / max_of of them, kept as its parts), or as the whole-grid field of
 // the literal fold, node by node in the operands' order.
-Source fold_tube(const Grid& g, bool is_min, const std::vector<std::pair<std::vector<int>, double (*)(std::span<const double>)>>& ops,
-                 bool sub, bool perturb = false) {
+using Operand = std::pair<std::vector<int>, double (*)(std::span<const double>)>;  // its axes, its function
+
+Source fold_tube(const Grid& g, bool is_min, const std::vector<Operand>& ops, bool sub, bool perturb = false) {
   std::vector<Source> parts;
   std::vector<double> whole;
   for (std::size_t k = 0; k < ops.size(); ++k) {
@@ -217,7 +222,8 @@ Source fold_tube(const Grid& g, bool is_min, const std::vector<std::pair<std::ve
     const std::vector<double> w = literal_whole(g, p.axes, *p.data);
     if (k == 0) whole = w;
     else
-      for (std::size_t i = 0; i < w.size(); ++i) whole[i] = is_min ? std::min(whole[i], w[i]) : std::max(whole[i], w[i]);
+      for (std::size_t i = 0; i < w.size(); ++i)
+        whole[i] = is_min ? std::min(whole[i], w[i]) : std::max(whole[i], w[i]);
     parts.push_back(std::move(p));
   }
   if (!sub) return Source::field(std::move(whole));
