@@ -66,3 +66,14 @@ target_include_directories(hjc_compiler PUBLIC
 target_link_libraries(hjc_compiler PUBLIC hjc::grammar hjc::runtime fmt::fmt nlohmann_json::nlohmann_json)
 target_link_libraries(hjc_compiler PUBLIC Eigen3::Eigen)  # Solution::gradient/control
 hjc_set_warnings(hjc_compiler)
+# The error estimate's passes over the value arrays (docs/accuracy.md, "What
+# it costs"): without trapping math GCC turns their selects (the observed
+# order's clamp, the rounding of e to a float32 of 8 bits) into vector
+# blends, and the native tuning gives them the machine's widest vectors.
+# No contraction, so that every value is what the scalar code computes.
+set(hjc_estimate_options -fno-trapping-math -ffp-contract=off -fno-math-errno)
+if(HJC_NATIVE)
+  list(APPEND hjc_estimate_options -march=native)
+endif()
+set_source_files_properties(estimate/error_estimate.cpp estimate/observed_order.cpp estimate/morphology.cpp
+  PROPERTIES COMPILE_OPTIONS "${hjc_estimate_options}")

@@ -37,13 +37,20 @@ std::vector<double> edge_rise(std::span<const rt::Axis> axes, std::span<const do
       const double w_lo = std::max(0.0, 1.0 - from_lo / kEdgeNodes), w_hi = std::max(0.0, 1.0 - from_hi / kEdgeNodes);
       if (w_lo == 0.0 && w_hi == 0.0) continue;
       const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 == n ? n - 1 : i + 1;
-      const double span = static_cast<double>(b - a);
+      // b - a is 1 or 2, so a product by its inverse is exactly the quotient
+      const double inv = 1.0 / static_cast<double>(b - a);
       for (std::size_t o = 0; o < outer; ++o) {
         const std::size_t base = o * n * inner;
+        const double* __restrict va = v.data() + base + a * inner;
+        const double* __restrict vb = v.data() + base + b * inner;
+        double* __restrict dst = out.data() + base + i * inner;
         for (std::size_t m = 0; m < inner; ++m) {
-          const double slope = (v[base + b * inner + m] - v[base + a * inner + m]) / span;  // per node, toward hi
-          double& e = out[base + i * inner + m];
-          e = std::max({e, w_hi * slope, -w_lo * slope});
+          const double slope = (vb[m] - va[m]) * inv;  // per node, toward hi
+          double e = dst[m];  // std::max({e, w_hi * slope, -w_lo * slope}), as selects
+          const double up = w_hi * slope, down = -w_lo * slope;
+          e = e < up ? up : e;
+          e = e < down ? down : e;
+          dst[m] = e;
         }
       }
     }
@@ -72,15 +79,24 @@ std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<con
                                                          : std::numeric_limits<double>::epsilon();
   const double floor = kRoundingUlps * eps * vmax;
   // one pass: Richardson with 2^p (ratio_at, as convergence_ratio() gives it), then the edge term and the floor
+  // (std::max({a, b, c}) as selects: the first largest, so that the loops vectorize)
+  auto largest = [](double a, double b, double c) {
+    a = a < b ? b : a;
+    return a < c ? c : a;
+  };
+  double* __restrict ep = e.data();
+  const double* __restrict edge_p = edge.data();
   if (coarser_difference.empty()) {
     const double divisor = std::exp2(kLowestOrder) - 1.0;
     for (std::size_t i = 0; i < e.size(); ++i)
-      e[i] = stored_error(std::max({kSafety * (e[i] / divisor), kEdgeRise * edge[i], floor}));
+      ep[i] = stored_error(largest(kSafety * (ep[i] / divisor), kEdgeRise * edge_p[i], floor));
   } else {
     const auto rise = rise_per_node(axes, fine);
+    const double* __restrict d2 = coarser_difference.data();
+    const double* __restrict rp = rise.data();
     for (std::size_t i = 0; i < e.size(); ++i) {
-      const double d = e[i] / (ratio_at(e[i], coarser_difference[i], rise[i]) - 1.0);
-      e[i] = stored_error(std::max({kSafety * d, kEdgeRise * edge[i], floor}));
+      const double d = ep[i] / (ratio_at(ep[i], d2[i], rp[i]) - 1.0);
+      ep[i] = stored_error(largest(kSafety * d, kEdgeRise * edge_p[i], floor));
     }
   }
   return e;

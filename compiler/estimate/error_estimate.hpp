@@ -76,16 +76,20 @@ std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<con
 /// `e` rounded up to the next float32 with kStoredBits significant bits
 /// (exactly representable in float32, never below e).
 inline double stored_error(double e) {
-  if (!(e > 0)) return 0.0;
-  if (!(e < static_cast<double>(std::numeric_limits<float>::max()))) return std::numeric_limits<float>::max();
+  // written as selects, so that a loop over the nodes vectorizes: 0 for
+  // e <= 0 or NaN, the largest float from it up, else e rounded up
+  constexpr double top = static_cast<double>(std::numeric_limits<float>::max());
+  const bool positive = e > 0, below_top = e < top;
+  const double x = positive & below_top ? e : 1.0;  // what is rounded (1: a value in range, unused)
   // positive floats order like their bits: the next float up is bits + 1
-  std::uint32_t bits = std::bit_cast<std::uint32_t>(static_cast<float>(e));
-  if (static_cast<double>(std::bit_cast<float>(bits)) < e) ++bits;
+  std::uint32_t bits = std::bit_cast<std::uint32_t>(static_cast<float>(x));
+  bits += static_cast<double>(std::bit_cast<float>(bits)) < x ? 1u : 0u;
   // keep kStoredBits significant bits (1 implicit + the leading mantissa bits), rounding up
   constexpr std::uint32_t drop = (std::uint32_t{1} << (24 - kStoredBits)) - 1;
-  if (bits & drop) bits = (bits | drop) + 1;
+  bits = (bits & drop) != 0 ? (bits | drop) + 1 : bits;
   const float f = std::bit_cast<float>(bits);
-  return std::isfinite(f) ? static_cast<double>(f) : static_cast<double>(std::numeric_limits<float>::max());
+  const double rounded = f <= std::numeric_limits<float>::max() ? static_cast<double>(f) : top;  // not inf
+  return !positive ? 0.0 : !below_top ? top : rounded;
 }
 
 }  // namespace hjc::estimate

@@ -23,10 +23,12 @@ std::vector<double> rise_per_node(std::span<const rt::Axis> axes, std::span<cons
         const std::size_t a = i == 0 ? (periodic ? n - 1 : 0) : i - 1;
         const std::size_t b = i + 1 == n ? (periodic ? 0 : n - 1) : i + 1;
         const double span = periodic ? 2.0 : static_cast<double>(b - a);  // one-sided at an end
-        const double* va = v.data() + (o * n + a) * inner;
-        const double* vb = v.data() + (o * n + b) * inner;
-        double* dst = out.data() + (o * n + i) * inner;
-        for (std::size_t m = 0; m < inner; ++m) dst[m] = std::max(dst[m], std::abs(vb[m] - va[m]) / span);
+        // span is 1 or 2, so a product by 1 / span is exactly the quotient (and no division per node)
+        const double inv = 1.0 / span;
+        const double* __restrict va = v.data() + (o * n + a) * inner;
+        const double* __restrict vb = v.data() + (o * n + b) * inner;
+        double* __restrict dst = out.data() + (o * n + i) * inner;
+        for (std::size_t m = 0; m < inner; ++m) dst[m] = std::max(dst[m], std::abs(vb[m] - va[m]) * inv);
       }
   }
   return out;

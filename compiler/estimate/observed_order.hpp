@@ -34,8 +34,12 @@ inline constexpr double kFlatness = 2.0;      // D at most V's rise over one nod
 /// node there (convergence_ratio() node by node).
 inline double ratio_at(double d, double d2, double rise) {
   const double lowest = std::exp2(kLowestOrder), highest = std::exp2(kHighestOrder);
-  const bool trusted = kFlatness * d <= rise && d > 0;
-  return trusted ? std::clamp(d2 / d, lowest, highest) : lowest;
+  const bool trusted = (kFlatness * d <= rise) & (d > 0);  // & not &&: no branch
+  // std::clamp(d2 / d, lowest, highest) where trusted, written as selects so
+  // that a loop over the nodes vectorizes (the same values)
+  const double q = d2 / d;
+  const double clamped = q < lowest ? lowest : highest < q ? highest : q;
+  return trusted ? clamped : lowest;
 }
 
 /// 2^p at every node of `axes` (row-major): D2 / D clamped to [2^kLowestOrder,
