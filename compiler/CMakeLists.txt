@@ -75,5 +75,5 @@ set(hjc_estimate_options -fno-trapping-math -ffp-contract=off -fno-math-errno)
 if(HJC_NATIVE)
   list(APPEND hjc_estimate_options -march=native)
 endif()
-set_source_files_properties(estimate/error_estimate.cpp estimate/observed_order.cpp estimate/morphology.cpp
-  PROPERTIES COMPILE_OPTIONS "${hjc_estimate_options}")
+set_source_files_properties(estimate/coarse_grid.cpp estimate/error_estimate.cpp estimate/morphology.cpp
+  estimate/observed_order.cpp PROPERTIES COMPILE_OPTIONS "${hjc_estimate_options}")
