@@ -48,10 +48,14 @@ std::size_t SubField::size() const {
 }
 
 void SubField::spread(std::size_t off, std::size_t len, double* out) const {
-  for (std::size_t p = 0; p < parts_.size(); ++p) spread_part(parts_[p], p == 0, off, len, out);
+  spread_part<Fold::copy>(parts_[0], off, len, out);
+  for (std::size_t p = 1; p < parts_.size(); ++p)
+    if (is_min_) spread_part<Fold::min>(parts_[p], off, len, out);
+    else spread_part<Fold::max>(parts_[p], off, len, out);
 }
 
-void SubField::spread_part(const Part& p, bool first, std::size_t off, std::size_t len, double* __restrict out) const {
+template <SubField::Fold F>
+void SubField::spread_part(const Part& p, std::size_t off, std::size_t len, double* __restrict out) const {
   if (len == 0) return;
   const std::size_t last = static_cast<std::size_t>(dims_ - 1);
   std::array<std::size_t, kMaxDims> i{};
@@ -61,7 +65,6 @@ void SubField::spread_part(const Part& p, bool first, std::size_t off, std::size
     if (k < last) outer += i[k] * p.sub_stride[k];
   }
   const double* __restrict data = p.data;
-  const bool is_min = is_min_;
   std::size_t done = 0;
   while (done < len) {
     // one run along the last axis (stride 1): its values when it is spanned (sub stride 1), else one value
@@ -70,13 +73,13 @@ void SubField::spread_part(const Part& p, bool first, std::size_t off, std::size
     double* __restrict o = out + done;
     const double* __restrict a = data + s;
     if (p.sub_stride[last] != 0) {
-      if (first) std::copy_n(a, m, o);
-      else if (is_min) for (std::size_t j = 0; j < m; ++j) o[j] = std::min(o[j], a[j]);
+      if constexpr (F == Fold::copy) std::copy_n(a, m, o);
+      else if constexpr (F == Fold::min) for (std::size_t j = 0; j < m; ++j) o[j] = std::min(o[j], a[j]);
       else for (std::size_t j = 0; j < m; ++j) o[j] = std::max(o[j], a[j]);
     } else {
       const double v = *a;
-      if (first) std::fill_n(o, m, v);
-      else if (is_min) for (std::size_t j = 0; j < m; ++j) o[j] = std::min(o[j], v);
+      if constexpr (F == Fold::copy) std::fill_n(o, m, v);
+      else if constexpr (F == Fold::min) for (std::size_t j = 0; j < m; ++j) o[j] = std::min(o[j], v);
       else for (std::size_t j = 0; j < m; ++j) o[j] = std::max(o[j], v);
     }
     done += m;

@@ -83,8 +83,10 @@ class SubField {
     }
     return p.data[s];
   }
-  /// Part p over [off, off + len): copied into out (first) or folded into it.
-  void spread_part(const Part& p, bool first, std::size_t off, std::size_t len, double* out) const;
+  /// Part p over [off, off + len): copied into out, or folded into it by min or max.
+  enum class Fold { copy, min, max };
+  template <Fold F>
+  void spread_part(const Part& p, std::size_t off, std::size_t len, double* out) const;
 
   std::vector<Part> parts_{Part{}};
   bool is_min_ = true;
