@@ -333,7 +333,7 @@ void print_summary(const Compiled& c, double wall) {
   }
   // a recurrence keeps its value at its clock's nodes, whatever the rule (docs/recurrence.md)
   const auto recurrences = static_cast<std::size_t>(
-      std::count_if(c.plan.stages.begin(), c.plan.stages.end(), [](const PlanStage& st) { return st.recur; }));
+      std::count_if(c.plan.stages.begin(), c.plan.stages.end(), [](const PlanStage& ps) { return ps.recur; }));
   std::string rule = c.settings.output_rule.empty() ? "at the stages' t0 only" : c.settings.output_rule;
   if (recurrences > 0 && recurrences == c.plan.stages.size())
     rule = "at the clock's nodes";

@@ -197,7 +197,9 @@ TEST(Figure, MemoryDrawsTheValueOfThatMemoryState) {
     for (std::size_t j = 0; j < f.value.ys.size(); ++j) {
       const double want = sol.stage_value(*k, {f.value.xs[i], f.value.ys[j]}, 0.0);
       // (the heat map clamps to the colour range)
-      if (std::isfinite(want)) EXPECT_DOUBLE_EQ(f.value.at(i, j), std::clamp(want, f.vmin, f.vmax)) << i << " " << j;
+      if (std::isfinite(want)) {
+        EXPECT_DOUBLE_EQ(f.value.at(i, j), std::clamp(want, f.vmin, f.vmax)) << i << " " << j;
+      }
       differ += f.value.at(i, j) != none.value.at(i, j) ? 1 : 0;
     }
   EXPECT_GT(differ, 0u);  // V_{goal} is not the spec's V_{}

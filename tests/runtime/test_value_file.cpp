@@ -41,9 +41,9 @@ ValueFile example() {
   vf.axes = {{"x", -1.0, 1.0, 5, false}, {"psi", 0.0, 2.0, 4, true}};
   vf.answer = {0.0, field(0)};
   ValueStage late{"until_late", "GRA(r=R2, q=Sq) on [2, 3]", 2.0, 3.0, true, true,
-                  {{2.0, field(500)}, {3.0, field(1000)}}, "{a, b}"};
+                  {{2.0, field(500)}, {3.0, field(1000)}}, "{a, b}", {}, false, {}};
   ValueStage early{"until_early", "GRA(r=max(R1,R2), q=Sq, l=V1(., 2)) on [0, 2]", 0.0, 2.0, false, true,
-                   {{0.0, field(0)}}, ""};
+                   {{0.0, field(0)}}, "", {}, false, {}};
   vf.stages = {early, late};
   vf.output_times = {3.0};
   vf.spec_name = "gra";

@@ -37,8 +37,8 @@ ValueFile example() {
     return v;
   };
   vf.answer = {0.0, field(0)};
-  ValueStage late{"late", "GRA(r=R2, q=Sq) on [2, 3]", 2.0, 3.0, true, true, {{2.0, field(5)}, {3.0, field(10)}}, ""};
-  ValueStage early{"early", "GRA(r=R1, q=Sq, l=V1(., 2)) on [0, 2]", 0.0, 2.0, false, true, {{0.0, field(0)}}, ""};
+  ValueStage late{"late", "GRA(r=R2, q=Sq) on [2, 3]", 2.0, 3.0, true, true, {{2.0, field(5)}, {3.0, field(10)}}, "", {}, false, {}};
+  ValueStage early{"early", "GRA(r=R1, q=Sq, l=V1(., 2)) on [0, 2]", 0.0, 2.0, false, true, {{0.0, field(0)}}, "", {}, false, {}};
   vf.stages = {early, late};
   vf.output_times = {3.0};
   vf.spec_name = "gra";
