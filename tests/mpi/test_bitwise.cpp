@@ -2,12 +2,14 @@
 // value array of the file, for P = 1..4, splits over one and two axes (the
 // chosen one and --ranks-per-axis), uneven runs (41 nodes over 3 ranks), a
 // split periodic axis, lockstep groups, memory conjunctions, Algorithm 1's
-// slices, a recurrence's clock, single precision and each scheme. Small grids here; the *Slow*
-// cases run the specs at their own grids.
+// slices, a recurrence's clock, folds of tubes of fewer axes, single
+// precision and each scheme. Small grids here; the *Slow* cases run the
+// specs at their own grids.
 #include "mpirun.hpp"
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
@@ -30,13 +32,14 @@ struct Case {
 void check(const Case& c) {
   const auto dir = scratch("bitwise-" + c.name);
   const std::string one = (dir / "one.h5").string();
-  const ShellRun r1 = shell(hjc("compile " + quoted(spec(c.spec)) + " -o " + quoted(one) + " --threads 2 -q " + c.args));
+  const std::string file = c.spec.find('/') != std::string::npos ? c.spec : spec(c.spec);  // a path, or a gallery spec
+  const ShellRun r1 = shell(hjc("compile " + quoted(file) + " -o " + quoted(one) + " --threads 2 -q " + c.args));
   ASSERT_EQ(r1.exit_code, 0) << r1.output;
   for (const Split& s : c.splits) {
     const std::string split = (dir / ("p" + std::to_string(s.ranks) + "-" + s.per_axis + ".h5")).string();
     const std::string what = c.name + " on " + std::to_string(s.ranks) + " ranks" +
                              (s.per_axis.empty() ? "" : " split " + s.per_axis);
-    const ShellRun r = shell(mpirun(s.ranks, "compile " + quoted(spec(c.spec)) + " -o " + quoted(split) + " --threads 1 " +
+    const ShellRun r = shell(mpirun(s.ranks, "compile " + quoted(file) + " -o " + quoted(split) + " --threads 1 " +
                                             c.args + (s.per_axis.empty() ? "" : " --ranks-per-axis " + s.per_axis)));
     ASSERT_EQ(r.exit_code, 0) << what << "\n" << r.output;
     if (s.ranks > 1) {  // rank 0 alone speaks, and says how the grid was split
@@ -69,6 +72,37 @@ TEST(MpiBitwise, ThreeDimensionsWithTheSplitPeriodicAxis) {
 TEST(MpiBitwise, FourDimensionsOverOneAndTwoAxes) {
   // the unit-stride axis split too (a rank's rows are then shorter than one process's)
   check({"warehouse", "warehouse", "--nodes 11", {{2, ""}, {2, "1,1,1,2"}, {3, "1,1,3,1"}, {4, "1,2,1,2"}}});
+}
+
+// Targets and constraints that are a min or max of tubes of fewer axes
+// (kept as their operands, each evaluated on a rank's part), under a
+// constant terminal: the lazy edge ceilings fold the faces' values part by
+// part on every rank's faces.
+TEST(MpiBitwise, FoldsOfTubesOfFewerAxes) {
+  const auto dir = scratch("bitwise-folds-spec");
+  const std::string file = (dir / "folds.stl").string();
+  std::ofstream(file) << R"(system two_robots {
+  state {
+    ax in [0, 20] nodes 11
+    ay in [0, 4]  nodes 11
+    bx in [0, 20] nodes 11
+    by in [0, 4]  nodes 11
+  }
+  control uA[2] in ball(0, 1.0)
+  control uB[2] in ball(0, 0.5)
+  disturbance d[4] in ball(0, 0.2)
+  dynamics {
+    ax' = uA[0] + d[0]
+    ay' = uA[1] + d[1]
+    bx' = uB[0] + d[2]
+    by' = uB[1] + d[3]
+  }
+}
+pred rA = 1.0 - norm(ax - 19.5, ay - 2)
+pred rB = 1.0 - norm(bx - 19.5, by - 2)
+spec either = (min(ay - 0.5, 3.5 - ay) > 0 & min(by - 0.5, 3.5 - by) > 0) U[0,6] (rA | rB)
+)";
+  check({"folds", file, "", {{2, ""}, {3, "1,1,3,1"}, {4, "2,1,1,2"}, {3, "1,1,1,3"}}});
 }
 
 TEST(MpiBitwise, LockstepGroups) {
