@@ -141,12 +141,8 @@ spec a = F[0,1] p
 namespace hjc::test {
 namespace {
 
-// A target or constraint that reads fewer than all the axes is solved as
-// its values on those axes (rt::Source::sub_field): V is bitwise that of the
-// same tube read as a grid array (here made to read v too, by v - v, which
-// is 0 exactly), and the estimate counts its values instead of an array.
-TEST(Memory, ATubeOfFewerAxesIsItsValuesOnThemAndSolvesAlike) {
-  const std::string system = R"(
+// The double integrator on 41 x 31 nodes: the system of the two tests below.
+const std::string kDoubleIntegrator = R"(
 system di {
   state { x in [-2, 2] nodes 41
           v in [-2, 2] nodes 31 }
@@ -154,8 +150,33 @@ system di {
   dynamics { x' = v
              v' = u }
 }
-pred pad = 0.5 - abs(x) - abs(v)
 )";
+
+DriverOptions two_snapshots() {
+  DriverOptions o;
+  o.solver.threads = 2;
+  o.output_times = {0.5, 1.0};
+  return o;
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+// V(., 0) and every snapshot of the first stage, bit for bit.
+void expect_same_solution(const PlanSolution& a, const PlanSolution& f) {
+  EXPECT_TRUE(same_bits(a.answer, f.answer));
+  ASSERT_EQ(a.stages[0].outputs.size(), f.stages[0].outputs.size());
+  for (std::size_t k = 0; k < a.stages[0].outputs.size(); ++k)
+    EXPECT_TRUE(same_bits(a.stages[0].outputs[k].values, f.stages[0].outputs[k].values)) << k;
+}
+
+// A target or constraint that reads fewer than all the axes is solved as
+// its values on those axes (rt::Source::sub_field): V is bitwise that of the
+// same tube read as a grid array (here made to read v too, by v - v, which
+// is 0 exactly), and the estimate counts its values instead of an array.
+TEST(Memory, ATubeOfFewerAxesIsItsValuesOnThemAndSolvesAlike) {
+  const std::string system = kDoubleIntegrator + "pred pad = 0.5 - abs(x) - abs(v)\n";
   Model few = model_of(system + "pred walls = 1.5 - abs(x)\nspec s = walls U[0,1.5] pad\n");
   Model all = model_of(system + "pred walls = 1.5 - abs(x) + (v - v)\nspec s = walls U[0,1.5] pad\n");
   const Plan pf = plan(few, "s"), pa = plan(all, "s");
@@ -170,19 +191,12 @@ pred pad = 0.5 - abs(x) - abs(v)
   const long double arr = 41.0L * 31 * 8;
   EXPECT_EQ(estimate_solve_bytes(pa, rs, 0, false, &all) - estimate_solve_bytes(pf, rs, 0, false, &few),
             static_cast<std::uint64_t>(arr - 41.0L * 8));
-  DriverOptions o;
-  o.solver.threads = 2;
-  o.output_times = {0.5, 1.0};
+  const DriverOptions o = two_snapshots();
   const PlanSolution a = solve_plan(all, pa, o), f = solve_plan(few, pf, o);
-  ASSERT_EQ(a.answer.size(), f.answer.size());
-  EXPECT_EQ(std::memcmp(a.answer.data(), f.answer.data(), a.answer.size() * sizeof(double)), 0);
-  ASSERT_EQ(a.stages[0].outputs.size(), f.stages[0].outputs.size());
-  for (std::size_t k = 0; k < a.stages[0].outputs.size(); ++k)
-    EXPECT_EQ(a.stages[0].outputs[k].values, f.stages[0].outputs[k].values) << k;
+  expect_same_solution(a, f);
   // negative control: a wall 1e-9 further in changes V
   Model moved = model_of(system + "pred walls = 1.5 - 1e-9 - abs(x)\nspec s = walls U[0,1.5] pad\n");
-  const PlanSolution m = solve_plan(moved, plan(moved, "s"), o);
-  EXPECT_NE(std::memcmp(m.answer.data(), f.answer.data(), f.answer.size() * sizeof(double)), 0);
+  EXPECT_FALSE(same_bits(solve_plan(moved, plan(moved, "s"), o).answer, f.answer));
 }
 
 // A target that reads every axis as the max of operands that each read
@@ -190,17 +204,7 @@ pred pad = 0.5 - abs(x) - abs(v)
 // that of the same max read as a grid array (an operand made to read v too),
 // and the estimate counts the operands' values instead of an array.
 TEST(Memory, AMaxOfTubesOfFewerAxesIsItsOperandsValuesAndSolvesAlike) {
-  const std::string system = R"(
-system di {
-  state { x in [-2, 2] nodes 41
-          v in [-2, 2] nodes 31 }
-  control u in [-1, 1]
-  dynamics { x' = v
-             v' = u }
-}
-pred pb = 0.3 - abs(v + 1)
-pred walls = 1.5 - abs(x)
-)";
+  const std::string system = kDoubleIntegrator + "pred pb = 0.3 - abs(v + 1)\npred walls = 1.5 - abs(x)\n";
   const std::string spec = "spec s = walls U[0,1.5] (pa | pb)\n";
   Model few = model_of(system + "pred pa = 0.3 - abs(x - 1)\n" + spec);
   Model all = model_of(system + "pred pa = 0.3 - abs(x - 1) + (v - v)\n" + spec);
@@ -220,23 +224,13 @@ pred walls = 1.5 - abs(x)
   const long double arr = 41.0L * 31 * 8;
   EXPECT_EQ(estimate_solve_bytes(pa, rs, 0, false, &all) - estimate_solve_bytes(pf, rs, 0, false, &few),
             static_cast<std::uint64_t>(arr - (41.0L + 31.0L) * 8));
-  DriverOptions o;
-  o.solver.threads = 2;
-  o.output_times = {0.5, 1.0};
+  const DriverOptions o = two_snapshots();
   const PlanSolution a = solve_plan(all, pa, o), f = solve_plan(few, pf, o);
-  ASSERT_EQ(a.answer.size(), f.answer.size());
-  EXPECT_EQ(std::memcmp(a.answer.data(), f.answer.data(), a.answer.size() * sizeof(double)), 0);
-  ASSERT_EQ(a.stages[0].outputs.size(), f.stages[0].outputs.size());
-  for (std::size_t k = 0; k < a.stages[0].outputs.size(); ++k)
-    EXPECT_EQ(std::memcmp(a.stages[0].outputs[k].values.data(), f.stages[0].outputs[k].values.data(),
-                          a.stages[0].outputs[k].values.size() * sizeof(double)),
-              0)
-        << k;
+  expect_same_solution(a, f);
   // negative control: the second operand 1e-9 higher changes V
   Model moved = model_of(system + "pred pa = 0.3 - abs(x - 1)\n" +
                          "pred pb2 = 0.3 + 1e-9 - abs(v + 1)\nspec s = walls U[0,1.5] (pa | pb2)\n");
-  const PlanSolution m = solve_plan(moved, plan(moved, "s"), o);
-  EXPECT_NE(std::memcmp(m.answer.data(), f.answer.data(), f.answer.size() * sizeof(double)), 0);
+  EXPECT_FALSE(same_bits(solve_plan(moved, plan(moved, "s"), o).answer, f.answer));
 }
 
 }  // namespace
