@@ -51,6 +51,7 @@ find_package(CLI11 REQUIRED)          # command-line parsing of `hjc`
 find_package(nlohmann_json 3 REQUIRED) # plan JSON, `hjc eval --json`
 include(HjcMpi)                        # HJC_WITH_MPI: MPI and parallel HDF5, or serial HDF5
 find_package(ZLIB REQUIRED)           # deflate of the value arrays (libhdf5-dev depends on zlib1g-dev)
+include(HjcHdf5Link)                   # hjc_hdf5: the executable links HDF5's static archive, the rest the shared one
 
 include(HjcSanitize)                   # HJC_SANITIZE: the flags, and the tests' environment
 

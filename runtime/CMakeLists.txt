@@ -48,7 +48,9 @@ target_link_libraries(hjc_runtime PUBLIC fmt::fmt Threads::Threads)
 # paths) instead of HDF5::HDF5: find_package(hjc) then needs no FindHDF5,
 # which fails in a consumer without the C language and would overwrite the
 # HDF5_* variables of a consumer that found HDF5 itself.
-target_link_libraries(hjc_runtime PRIVATE $<BUILD_INTERFACE:HDF5::HDF5> "$<INSTALL_INTERFACE:${HDF5_C_LIBRARIES}>")
+# In the build, hjc_hdf5 (cmake/HjcHdf5Link.cmake): the shared library, or the
+# static archive for an executable that asks for it.
+target_link_libraries(hjc_runtime PRIVATE $<BUILD_INTERFACE:hjc_hdf5> "$<INSTALL_INTERFACE:${HDF5_C_LIBRARIES}>")
 # zlib: io/chunk_filter.cpp deflates the value-array chunks itself (on several threads)
 target_link_libraries(hjc_runtime PRIVATE ZLIB::ZLIB)
 hjc_set_warnings(hjc_runtime)
