@@ -15,3 +15,18 @@ if(TARGET hjc-accuracy)
                        PASS_REGULAR_EXPRESSION "--threads needs a whole number")
   hjc_test_environment(accuracy_study.RejectsUnknownPart accuracy_study.RejectsBadThreads)
 endif()
+# The executable links HDF5's static archive (cmake/HjcHdf5Link.cmake): it
+# loads neither HDF5's shared library nor the S3 driver's libcurl and
+# OpenSSL; the same check on a test program that links the shared HDF5
+# finds them (the negative control: the check can fail).
+if(hjc_hdf5_archive AND TARGET hjc)
+  find_program(HJC_LDD ldd)
+  if(HJC_LDD)
+    add_test(NAME Cli.TheExecutableLoadsNoSharedHdf5NorItsS3Libraries COMMAND ${HJC_LDD} $<TARGET_FILE:hjc>)
+    set_tests_properties(Cli.TheExecutableLoadsNoSharedHdf5NorItsS3Libraries PROPERTIES LABELS unit
+                         PASS_REGULAR_EXPRESSION "libc\\.so" FAIL_REGULAR_EXPRESSION "libhdf5|libcurl|libcrypto")
+    add_test(NAME Cli.NegativeControlASharedHdf5ProgramLoadsThem COMMAND ${HJC_LDD} $<TARGET_FILE:test_value_file>)
+    set_tests_properties(Cli.NegativeControlASharedHdf5ProgramLoadsThem PROPERTIES LABELS unit
+                         PASS_REGULAR_EXPRESSION "libcurl")
+  endif()
+endif()
