@@ -39,7 +39,21 @@ void add_eval_command(CLI::App& app, ExitCode& code);
 void add_export_command(CLI::App& app, ExitCode& code);
 void add_monitor_command(CLI::App& app, ExitCode& code);
 void add_plan_command(CLI::App& app, ExitCode& code);
-void add_plot_command(CLI::App& app, ExitCode& code);
+void add_plot_command(CLI::App& app, ExitCode& code);  // hjc-plot's: it draws (cmd_plot.cpp)
+/// hjc's `plot`: listed, and handed to hjc-plot with the command line `argv` (cmd_plot_launch.cpp).
+void add_plot_command(CLI::App& app, ExitCode& code, char** argv);
+/// Replaces this process with hjc-plot, the program beside this one, on
+/// `argv` (`hjc plot ...` as typed); returns only when it cannot be run
+/// (the message printed, exit 1).
+int run_plot_program(char** argv);
+
+/// What both programs (`hjc`, hjc-plot) set up before their command line is
+/// read: the allocator, HDF5's exit, SIGXFSZ, the temporary files' signal
+/// handlers (cli/process.cpp).
+void set_up_process();
+/// Parses the command line and runs the command; main()'s exit code
+/// (usage errors, --help, --version and internal errors worded alike).
+int parse_and_run(CLI::App& app, ExitCode& code, int argc, char** argv);
 void add_simulate_command(CLI::App& app, ExitCode& code);
 
 /// Adds the subcommand Args::name (its help line: Args::description): its

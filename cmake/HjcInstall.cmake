@@ -7,7 +7,7 @@
 #   lib/libhjc_{grammar,compiler,runtime,behaviour}.a
 #   lib/cmake/hjc/hjcConfig.cmake, hjcConfigVersion.cmake, hjcTargets.cmake
 #   lib/pkgconfig/hjc.pc                for pkg-config (relocatable)
-#   bin/hjc
+#   bin/hjc, bin/hjc-plot (`hjc plot`, which hjc runs from beside it)
 #   lib/python3.X/site-packages/hjc/    the Python module (python/, when built)
 # Installed targets: hjc::grammar, hjc::compiler, hjc::runtime, hjc::behaviour and the umbrella
 # hjc::hjc over them (INSTALL_INTERFACE include dirs: include and include/hjc,
@@ -36,6 +36,9 @@ install(TARGETS ${hjc_exported}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS hjc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET hjc-plot)
+  install(TARGETS hjc-plot RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})  # `hjc plot`: run from beside hjc
+endif()
 
 # Headers keep their folder: include/hjc/<folder>/<file>.hpp. The internal
 # headers of a pass (its working state: *_internal.hpp, the planner's

@@ -17,16 +17,22 @@ if(TARGET hjc-accuracy)
 endif()
 # The executable links HDF5's static archive (cmake/HjcHdf5Link.cmake): it
 # loads neither HDF5's shared library nor the S3 driver's libcurl and
-# OpenSSL; the same check on a test program that links the shared HDF5
-# finds them (the negative control: the check can fail).
+# OpenSSL, nor PLplot (hjc-plot draws); the same check on a test program
+# that links the shared HDF5 finds them, and on hjc-plot PLplot (the
+# negative controls: the check can fail).
 if(hjc_hdf5_archive AND TARGET hjc)
   find_program(HJC_LDD ldd)
   if(HJC_LDD)
-    add_test(NAME Cli.TheExecutableLoadsNoSharedHdf5NorItsS3Libraries COMMAND ${HJC_LDD} $<TARGET_FILE:hjc>)
-    set_tests_properties(Cli.TheExecutableLoadsNoSharedHdf5NorItsS3Libraries PROPERTIES LABELS unit
-                         PASS_REGULAR_EXPRESSION "libc\\.so" FAIL_REGULAR_EXPRESSION "libhdf5|libcurl|libcrypto")
+    add_test(NAME Cli.TheExecutableLoadsNoSharedHdf5NorItsS3LibrariesNorPlplot COMMAND ${HJC_LDD} $<TARGET_FILE:hjc>)
+    set_tests_properties(Cli.TheExecutableLoadsNoSharedHdf5NorItsS3LibrariesNorPlplot PROPERTIES LABELS unit
+                         PASS_REGULAR_EXPRESSION "libc\\.so" FAIL_REGULAR_EXPRESSION "libhdf5|libcurl|libcrypto|libplplot")
     add_test(NAME Cli.NegativeControlASharedHdf5ProgramLoadsThem COMMAND ${HJC_LDD} $<TARGET_FILE:test_value_file>)
     set_tests_properties(Cli.NegativeControlASharedHdf5ProgramLoadsThem PROPERTIES LABELS unit
                          PASS_REGULAR_EXPRESSION "libcurl")
+    if(TARGET hjc-plot)
+      add_test(NAME Cli.NegativeControlHjcPlotLoadsPlplot COMMAND ${HJC_LDD} $<TARGET_FILE:hjc-plot>)
+      set_tests_properties(Cli.NegativeControlHjcPlotLoadsPlplot PROPERTIES LABELS unit
+                           PASS_REGULAR_EXPRESSION "libplplot" FAIL_REGULAR_EXPRESSION "libcurl")
+    endif()
   endif()
 endif()
