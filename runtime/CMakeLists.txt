@@ -61,6 +61,13 @@ hjc_set_numeric_flags(hjc_runtime)
 # box splits the unit-stride axis then differed from one process. Without
 # contraction each node's arithmetic is the same wherever it falls.
 set_source_files_properties(local_bounds.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# The edge ceilings, stored or recomputed per block (lazy, traced), must be
+# the same bit for bit whichever loop computes them: without contraction a
+# vectorized loop rounds as its scalar twin does, and without trapping math
+# GCC turns their selects (a non-finite slope counts as 0, min, max) into
+# blends, so that the lazy ceilings' loops vectorize (they were scalar, a
+# compare and branch per value).
+set_source_files_properties(edge_bounds.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-trapping-math")
 
 # hjc::mpi: the rt::Communicator over MPI (runtime/mpi/), with MPI only.
 # Parallel HDF5 (the only HDF5 of an MPI build, cmake/HjcMpi.cmake) writes

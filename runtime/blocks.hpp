@@ -57,6 +57,27 @@ struct BlockPlan {
   }
 };
 
+/// The axes (per axis, nonzero) whose edge ceilings lazy bounds under a
+/// traced terminal store all the same (EdgeBounds::store_axes): every axis
+/// but the blocks' axis m. Along axis m the ghost rows are kept from block
+/// to block, so its ceilings are asked for once per face run and RK stage,
+/// in runs of a whole block; an axis before m has every block within 3
+/// layers of an end ask for the same run three times, and an axis inside
+/// the blocks has each block ask for a few face nodes, so that recomputing
+/// theirs cost the warehouse 9% of its time (runtime/README.md).
+inline std::vector<char> traced_stored_axes(const Grid& g) {
+  const BlockPlan plan(g);
+  std::vector<char> out(static_cast<std::size_t>(g.dims()), 1);
+  if (plan.m >= 0) out[static_cast<std::size_t>(plan.m)] = 0;
+  return out;
+}
+
+/// Whether traced ceilings pay: axis m has faces (it is not periodic).
+inline bool traced_ceilings_pay(const Grid& g) {
+  const BlockPlan plan(g);
+  return g.dims() >= 2 && plan.m >= 0 && g.boundary(plan.m) != AxisBoundary::periodic;
+}
+
 /// What one thread needs to process one block, in the solver's precision T.
 template <class T>
 struct BlockScratchT {

@@ -1,6 +1,8 @@
 #include "runtime/edge_bounds.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -75,8 +77,27 @@ void fold_ghosts(const T* __restrict e, const T* __restrict x, std::size_t step,
 
 }  // namespace
 
-std::size_t edge_bounds_doubles(const Grid& g, bool tubes_change, bool lazy) {
-  if (lazy && !tubes_change) return 0;
+std::size_t traced_ghosts_doubles(const Grid& g) {
+  std::size_t n = 0;
+  for (int k = 0; k < g.dims(); ++k)
+    if (g.boundary(k) != AxisBoundary::periodic) n += 2 * 2 * face_size(g, k);
+  return n;
+}
+
+std::size_t edge_bounds_doubles(const Grid& g, bool tubes_change, bool lazy, bool traced,
+                                const std::vector<char>& stored_axes) {
+  if (lazy && !tubes_change) {
+    if (!traced) return 0;
+    // a stored axis: its ceilings (4 per face node, both ends); a recomputed
+    // one: the terminal's two face layers (start() keeps only those)
+    std::size_t n = 0;
+    for (int k = 0; k < g.dims(); ++k)
+      if (g.boundary(k) != AxisBoundary::periodic) {
+        const bool store = static_cast<std::size_t>(k) < stored_axes.size() && stored_axes[static_cast<std::size_t>(k)];
+        n += 2 * (store ? 4 : 2) * face_size(g, k);
+      }
+    return n;
+  }
   std::size_t n = 0;
   for (int k = 0; k < g.dims(); ++k)
     if (g.boundary(k) != AxisBoundary::periodic) n += 2 * (4 + (tubes_change ? 8 : 0)) * face_size(g, k);
@@ -148,29 +169,68 @@ void for_face_runs(const Grid& g, int k, int end, F&& f) {
 
 }  // namespace
 
-void EdgeBounds::start(const Grid& g, TubeView l, const EdgeGhosts* l_ghosts, TubeView r, TubeView q) {
+namespace {
+
+// Whether traced ghosts are of a grid of these face sizes.
+bool traced_fits(const Grid& g, const EdgeGhosts& t) {
+  if (t.lo_layers.size() != static_cast<std::size_t>(g.dims()) || t.hi_layers.size() != t.lo_layers.size()) return false;
+  for (int k = 0; k < g.dims(); ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    const std::size_t m = g.boundary(k) == AxisBoundary::periodic ? 0 : face_size(g, k);
+    for (const auto* layers : {&t.lo_layers[ku], &t.hi_layers[ku]})
+      for (const auto& v : *layers)
+        if (v.size() != m) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void EdgeBounds::start(const Grid& g, TubeView l, std::shared_ptr<const EdgeGhosts> l_ghosts, TubeView r,
+                       TubeView q) {
+  if (l_ghosts && l_ghosts->traced() && !traced_fits(g, *l_ghosts))
+    throw std::logic_error("EdgeBounds: the terminal's traced ghosts are of another grid");
   if (lazy_) {
-    if (l.values || (l_ghosts && !l_ghosts->empty()))
-      throw std::logic_error("EdgeBounds: lazy ceilings need a constant terminal");
+    const bool traced = l_ghosts && l_ghosts->traced();
+    if ((l.values && !traced) || (l_ghosts && !l_ghosts->empty() && !traced))
+      throw std::logic_error("EdgeBounds: lazy ceilings need a constant terminal or one with traced ghosts");
     r_ = r;
     q_ = q;
     l_ = l.value;
-    return;
+    trace_ = traced ? l_ghosts : nullptr;
+    if (!trace_) return;
+    // the axes whose ceilings are stored all the same (store_axes)
+    for (int k = 0; k < g.dims(); ++k)
+      if (edge(k) && stored(k))
+        for (Face* f : {&lo_[static_cast<std::size_t>(k)], &hi_[static_cast<std::size_t>(k)]}) {
+          for (auto& c : f->cap) c.assign(face_size(g, k), -kInf);
+          f->base.assign(face_size(g, k), -kInf);
+        }
   }
   auto at = [](const TubeView& t, std::size_t i) { return tube_at(t, i); };
+  std::vector<double> traced_lk, scratch;  // a run's ghosts of a traced terminal
   for (int k = 0; k < g.dims(); ++k) {
     const auto ku = static_cast<std::size_t>(k);
-    if (!edge(k)) continue;
+    if (!edge(k) || (lazy_ && !stored(k))) continue;
     for (int end = 0; end < 2; ++end) {
       Face& f = end == 0 ? lo_[ku] : hi_[ku];
-      const auto* given = l_ghosts && !l_ghosts->empty() ? &(end == 0 ? l_ghosts->lo : l_ghosts->hi)[ku] : nullptr;
+      const bool traced = l_ghosts && l_ghosts->traced();
+      const auto* given = l_ghosts && !l_ghosts->empty() && !traced ? &(end == 0 ? l_ghosts->lo : l_ghosts->hi)[ku]
+                                                                    : nullptr;
       if (given && (*given)[0].size() != f.base.size()) given = nullptr;
       for_face_runs(g, k, end, [&](std::size_t fa, std::size_t e, std::size_t x, std::size_t count) {
+        if (traced) {
+          traced_lk.resize(3 * count);
+          scratch.resize(4 * count);
+          l_ghosts->ghosts(k, end, fa, count, traced_lk.data(), scratch.data());
+        }
         for (std::size_t j = 0; j < count; ++j) {
           const double le = at(l, e + j), ln = at(l, x + j);
           double lk[3];
           for (int c = 0; c < 3; ++c)
-            lk[c] = given ? (*given)[static_cast<std::size_t>(c)][fa + j] : extrapolate(le, ln, static_cast<double>(c + 1));
+            lk[c] = traced  ? traced_lk[static_cast<std::size_t>(c) * count + j]
+                    : given ? (*given)[static_cast<std::size_t>(c)][fa + j]
+                            : extrapolate(le, ln, static_cast<double>(c + 1));
           const double re = at(r, e + j), rn = at(r, x + j), qe = at(q, e + j), qn = at(q, x + j);
           double cap[3];
           ceilings(re, rn, qe, qn, le, lk, cap, f.base[fa + j]);
@@ -186,6 +246,23 @@ void EdgeBounds::start(const Grid& g, TubeView l, const EdgeGhosts* l_ghosts, Tu
         }
       });
     }
+  }
+  if (lazy_ && trace_) {
+    // the terminal's layers of the recomputed axes only: the stored axes'
+    // are read once, above, and the traced stage's ghosts are released
+    // with the terminal
+    auto kept = std::make_shared<EdgeGhosts>();
+    kept->bounds = trace_->bounds;
+    kept->fields = trace_->fields;
+    kept->lo_layers.resize(trace_->lo_layers.size());
+    kept->hi_layers.resize(trace_->hi_layers.size());
+    for (int k = 0; k < g.dims(); ++k)
+      if (edge(k) && !stored(k)) {
+        const auto ku = static_cast<std::size_t>(k);
+        kept->lo_layers[ku] = trace_->lo_layers[ku];
+        kept->hi_layers[ku] = trace_->hi_layers[ku];
+      }
+    trace_ = std::move(kept);
   }
 }
 
@@ -456,12 +533,53 @@ void fold_face(const TubeView& t, int k, std::size_t ie, std::size_t ix, const s
   }
 }
 
+// traced_ceilings' pass over `count` face nodes: r, q (this stage's tubes)
+// and r1, q1 (the traced stage's) at the edge (e) and inner (n) layers, the
+// traced stage's constant terminal l1 and its ghosts l1k, l's face layers
+// le, lx; out: c_1..c_3, c_0 of this stage.
+void traced_run(const double* __restrict re, const double* __restrict rn, const double* __restrict qe,
+                const double* __restrict qn, const double* __restrict r1e, const double* __restrict r1n,
+                const double* __restrict q1e, const double* __restrict q1n, double l1, const double l1k[3],
+                const double* __restrict le, const double* __restrict lx, std::size_t count,
+                double* __restrict out) {
+  double* __restrict c1 = out;
+  double* __restrict c2 = out + count;
+  double* __restrict c3 = out + 2 * count;
+  double* __restrict c0 = out + 3 * count;
+  const double m1 = l1k[0], m2 = l1k[1], m3 = l1k[2];
+  for (std::size_t j = 0; j < count; ++j) {
+    // the traced stage's ceilings (ceiling_row)
+    const double a_re = r1e[j], a_rn = r1n[j], a_qe = q1e[j], a_qn = q1n[j];
+    const double a_dr = finite_or_zero(a_re - a_rn), a_dq = finite_or_zero(a_qe - a_qn);
+    const double b0 = std::min(a_qe, std::max(a_re, l1));
+    const double b1 = std::min(a_qe + 1.0 * a_dq, std::max(a_re + 1.0 * a_dr, m1));
+    const double b2 = std::min(a_qe + 2.0 * a_dq, std::max(a_re + 2.0 * a_dr, m2));
+    const double b3 = std::min(a_qe + 3.0 * a_dq, std::max(a_re + 3.0 * a_dr, m3));
+    // l's ghosts (EdgeGhosts::ghosts)
+    const double e = le[j], x = lx[j];
+    const double g1 = extrapolated_ghost(e, x, b1, ceiling_rise(b1, b0), 1.0);
+    const double g2 = extrapolated_ghost(e, x, b2, ceiling_rise(b2, b0), 2.0);
+    const double g3 = extrapolated_ghost(e, x, b3, ceiling_rise(b3, b0), 3.0);
+    // this stage's ceilings (ceiling_row, l per node)
+    const double r_e = re[j], r_n = rn[j], q_e = qe[j], q_n = qn[j];
+    const double dr = finite_or_zero(r_e - r_n), dq = finite_or_zero(q_e - q_n);
+    c0[j] = std::min(q_e, std::max(r_e, e));
+    c1[j] = std::min(q_e + 1.0 * dq, std::max(r_e + 1.0 * dr, g1));
+    c2[j] = std::min(q_e + 2.0 * dq, std::max(r_e + 2.0 * dr, g2));
+    c3[j] = std::min(q_e + 3.0 * dq, std::max(r_e + 3.0 * dr, g3));
+  }
+}
+
 }  // namespace
 
 void EdgeBounds::compute_ceilings(int k, int end, std::size_t face, std::size_t count, double* out) const {
   const auto ku = static_cast<std::size_t>(k);
   const std::size_t n = n_[ku], s = s_[ku];
   const std::size_t ie = end == 0 ? 0 : n - 1, ix = end == 0 ? 1 : n - 2;
+  if (trace_) {
+    traced_ceilings(k, ie, ix, face, count, out);
+    return;
+  }
   // l is a constant: its ghosts are what start() extrapolates from it
   double lk[3];
   for (int c = 0; c < 3; ++c) lk[c] = extrapolate(l_, l_, static_cast<double>(c + 1));
@@ -546,10 +664,169 @@ void EdgeBounds::folded_ceilings(int k, std::size_t ie, std::size_t ix, const st
   ceiling_row_for(rs, qs)(re, rn, rs, qe, qn, qs, l_, lk, count, out, out + count, out + 2 * count, out + 3 * count);
 }
 
+// The ceilings under a terminal with traced ghosts, in one pass: the
+// traced stage's ceilings (its tubes, its constant terminal), l's ghosts
+// from them and from l's face layers (EdgeGhosts::ghosts), then this
+// stage's ceilings with l per node; each step with the arithmetic of
+// ceiling_row and extrapolated_ghost, so that the values are theirs bit for
+// bit. The tubes are read along the face (fold_face, any kind of tube) into
+// runs first; a tube both stages read is read once.
+void EdgeBounds::traced_ceilings(int k, std::size_t ie, std::size_t ix, std::size_t face, std::size_t count,
+                                 double* out) const {
+  const auto ku = static_cast<std::size_t>(k);
+  const int end = ie == 0 ? 0 : 1;
+  const EdgeBounds& down = *trace_->bounds;
+  thread_local std::vector<double> buf;
+  if (buf.size() < 8 * count) buf.resize(8 * count);
+  const auto& layers = (end == 0 ? trace_->lo_layers : trace_->hi_layers)[ku];
+  const double* le = layers[0].data() + face;
+  const double* lx = layers[1].data() + face;
+  const std::size_t d = n_.size();
+  std::array<std::size_t, kMaxDims> ext{}, i{};
+  if (d >= 2) {
+    for (std::size_t a = 0, j = 0; a < d; ++a)
+      if (a != ku) ext[j++] = n_[a];
+    std::size_t rest = face;
+    for (std::size_t j = d - 1; j-- > 0;) {
+      i[j] = rest % ext[j];
+      rest /= ext[j];
+    }
+  }
+  // a tube's values at the edge and inner layers of the range (a constant: filled)
+  auto values = [&](const TubeView& t, double* e, double* x) {
+    if (!t.values && !t.sub) {
+      std::fill_n(e, count, t.value);
+      std::fill_n(x, count, t.value);
+    } else if (d < 2) {  // a 1-D grid's face is one node
+      e[0] = tube_at(t, ie);
+      x[0] = tube_at(t, ix);
+    } else {
+      fold_face(t, k, ie, ix, s_, i, ext, d - 2, count, e, x);
+    }
+  };
+  auto same = [](const TubeView& a, const TubeView& b) {
+    return a.values == b.values && a.sub == b.sub && (a.values || a.sub || std::bit_cast<std::uint64_t>(a.value) ==
+                                                                              std::bit_cast<std::uint64_t>(b.value));
+  };
+  double* t = buf.data();
+  values(r_, t, t + count);
+  values(q_, t + 2 * count, t + 3 * count);
+  const double* r1 = t;
+  const double* q1 = t + 2 * count;
+  if (!same(down.r_, r_)) {
+    values(down.r_, t + 4 * count, t + 5 * count);
+    r1 = t + 4 * count;
+  }
+  if (!same(down.q_, q_)) {
+    values(down.q_, t + 6 * count, t + 7 * count);
+    q1 = t + 6 * count;
+  }
+  double l1k[3];
+  for (int c = 0; c < 3; ++c) l1k[c] = extrapolate(down.l_, down.l_, static_cast<double>(c + 1));
+  traced_run(t, t + count, t + 2 * count, t + 3 * count, r1, r1 + count, q1, q1 + count, down.l_, l1k, le, lx, count,
+             out);
+}
+
+void EdgeBounds::ceilings_into(int k, int end, std::size_t face, std::size_t count, double* out) const {
+  const auto ku = static_cast<std::size_t>(k);
+  if (lazy_ && !stored(k)) {
+    compute_ceilings(k, end, face, count, out);
+    return;
+  }
+  const Face& f = end == 0 ? lo_[ku] : hi_[ku];
+  for (int c = 0; c < 3; ++c) std::copy_n(f.cap[c].data() + face, count, out + static_cast<std::size_t>(c) * count);
+  std::copy_n(f.base.data() + face, count, out + 3 * count);
+}
+
+template <class T>
+EdgeGhosts EdgeBounds::traced_ghosts_of(const Grid& g, const T* v,
+                                        std::vector<std::shared_ptr<const std::vector<double>>> fields,
+                                        std::vector<std::shared_ptr<const void>> keep) const {
+  if (!lazy_ || trace_) throw std::logic_error("EdgeBounds: traced ghosts need lazy ceilings of a constant terminal");
+  EdgeGhosts out;
+  auto copy = std::make_shared<EdgeBounds>(*this);
+  copy->keep_ = std::move(keep);
+  for (const auto& f : fields) copy->keep_.push_back(f);
+  out.bounds = std::move(copy);
+  out.fields = std::move(fields);
+  out.lo_layers.resize(static_cast<std::size_t>(g.dims()));
+  out.hi_layers.resize(static_cast<std::size_t>(g.dims()));
+  for (int k = 0; k < g.dims(); ++k) {
+    if (!edge(k)) continue;
+    for (int end = 0; end < 2; ++end) {
+      auto& layers = (end == 0 ? out.lo_layers : out.hi_layers)[static_cast<std::size_t>(k)];
+      for (auto& a : layers) a.assign(face_size(g, k), 0.0);
+      for_face_runs(g, k, end, [&](std::size_t at, std::size_t e, std::size_t x, std::size_t run) {
+        for (std::size_t j = 0; j < run; ++j) {
+          layers[0][at + j] = static_cast<double>(v[e + j]);
+          layers[1][at + j] = static_cast<double>(v[x + j]);
+        }
+      });
+    }
+  }
+  return out;
+}
+
+void EdgeGhosts::ghosts(int axis, int end, std::size_t face, std::size_t count, double* out, double* scratch) const {
+  const auto ku = static_cast<std::size_t>(axis);
+  if (!traced()) {
+    const auto& g = (end == 0 ? lo : hi)[ku];
+    for (std::size_t c = 0; c < 3; ++c) std::copy_n(g[c].data() + face, count, out + c * count);
+    return;
+  }
+  const auto& layers = (end == 0 ? lo_layers : hi_layers)[ku];
+  const double* __restrict e = layers[0].data() + face;
+  const double* __restrict x = layers[1].data() + face;
+  bounds->ceilings_into(axis, end, face, count, scratch);
+  const double* c0 = scratch + 3 * count;
+  for (std::size_t c = 0; c < 3; ++c) {
+    const double* ck = scratch + c * count;
+    double* o = out + c * count;
+    const double kk = static_cast<double>(c + 1);
+    for (std::size_t j = 0; j < count; ++j) o[j] = extrapolated_ghost(e[j], x[j], ck[j], ceiling_rise(ck[j], c0[j]), kk);
+  }
+}
+
+std::size_t EdgeGhosts::doubles() const {
+  std::size_t n = 0;
+  for (const auto* side : {&lo, &hi})
+    for (const auto& a : *side)
+      for (const auto& v : a) n += v.size();
+  for (const auto* side : {&lo_layers, &hi_layers})
+    for (const auto& a : *side)
+      for (const auto& v : a) n += v.size();
+  return n;
+}
+
+EdgeGhosts stored_ghosts(const Grid& g, const EdgeGhosts& traced) {
+  if (!traced.traced()) return traced;
+  EdgeGhosts out;
+  out.lo.resize(traced.lo_layers.size());
+  out.hi.resize(traced.hi_layers.size());
+  std::vector<double> ghosts, scratch;
+  for (int k = 0; k < g.dims(); ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    if (g.boundary(k) == AxisBoundary::periodic) continue;
+    const std::size_t m = face_size(g, k);
+    for (int end = 0; end < 2; ++end) {
+      auto& dst = (end == 0 ? out.lo : out.hi)[ku];
+      for (auto& a : dst) a.assign(m, 0.0);
+      for (std::size_t at = 0; at < m; at += kLazyPiece) {
+        const std::size_t count = std::min(kLazyPiece, m - at);
+        ghosts.resize(3 * count);
+        scratch.resize(4 * count);
+        traced.ghosts(k, end, at, count, ghosts.data(), scratch.data());
+        for (std::size_t c = 0; c < 3; ++c) std::copy_n(ghosts.data() + c * count, count, dst[c].data() + at);
+      }
+    }
+  }
+  return out;
+}
+
 EdgeCeiling EdgeBounds::ceiling_at(int k, int end, std::size_t face, std::size_t count, std::vector<double>& scratch,
                                    std::size_t slot) const {
   const auto ku = static_cast<std::size_t>(k);
-  if (!lazy_) return ceiling(end == 0 ? lo_[ku] : hi_[ku], face);
+  if (!lazy_ || stored(k)) return ceiling(end == 0 ? lo_[ku] : hi_[ku], face);
   if (scratch.size() < 4 * count * (slot + 1)) scratch.resize(4 * count * (slot + 1));
   double* p = scratch.data() + 4 * count * slot;
   compute_ceilings(k, end, face, count, p);
@@ -566,6 +843,12 @@ EdgeRise EdgeBounds::rise(int k, std::size_t face, std::size_t count, std::vecto
   return out;
 }
 
+template EdgeGhosts EdgeBounds::traced_ghosts_of<double>(const Grid&, const double*,
+                                                          std::vector<std::shared_ptr<const std::vector<double>>>,
+                                                          std::vector<std::shared_ptr<const void>>) const;
+template EdgeGhosts EdgeBounds::traced_ghosts_of<float>(const Grid&, const float*,
+                                                         std::vector<std::shared_ptr<const std::vector<double>>>,
+                                                         std::vector<std::shared_ptr<const void>>) const;
 template EdgeGhosts EdgeBounds::ghosts_of<double>(const Grid&, const double*) const;
 template EdgeGhosts EdgeBounds::ghosts_of<float>(const Grid&, const float*) const;
 template void EdgeBounds::ghost_range<double>(const Grid&, const double*, std::size_t, std::size_t, double&,

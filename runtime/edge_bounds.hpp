@@ -27,6 +27,16 @@
 // 64 / n_k bytes per node of each non-periodic axis k that the stored
 // ceilings cost (33 B/node on the quadrotor's 9 to 11 nodes per axis).
 //
+// Such a stage hands its value on with traced ghosts (EdgeGhosts::traced):
+// its value at the edge layer and the inner layer of each end face, and its
+// lazy ceilings, from which any ghost is recomputed. That is 2 doubles per
+// face node instead of 3, and a stage that reads it as its terminal with
+// fixed tubes of its own is lazy too: its ceilings come from its tubes and
+// the traced ghosts of l, and it keeps those 2 doubles per face node instead
+// of 4 (the warehouse's second stage: 4.6 B/node instead of 9.2). One level
+// only: a stage whose terminal is traced hands its own value on with stored
+// ghosts, so a ceiling never costs more than two stages' arithmetic.
+//
 // Face layout: the node with flat index f has face index
 // (f / (n_k stride_k)) stride_k + f % stride_k on axis k (axis k removed,
 // row-major), so a block of the driver maps to a contiguous run of a face.
@@ -37,6 +47,7 @@
 
 #include <array>
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 namespace hjc::rt {
@@ -50,19 +61,48 @@ inline std::size_t face_index(const Grid& g, int k, std::size_t f) {
 /// Number of nodes of one end face of axis k.
 inline std::size_t face_size(const Grid& g, int k) { return g.size() / g.extent(k); }
 
+class EdgeBounds;
+
 /// The ghost values of a field beyond the end faces, k = 1..3 cells out, as
-/// the stage that computed it extended it: lo[axis][k - 1][face node] (and
-/// hi alike); empty vectors on periodic axes.
+/// the stage that computed it extended it. Stored: lo[axis][k - 1][face node]
+/// (and hi alike); empty vectors on periodic axes. Traced (`bounds` set):
+/// the field's values at the edge layer and the inner layer of each end face,
+/// lo_layers[axis][0 or 1][face node] (hi alike), and that stage's lazy
+/// ceilings, from which ghosts() recomputes them bit for bit.
 struct EdgeGhosts {
   std::vector<std::array<std::vector<double>, 3>> lo, hi;
-  bool empty() const { return lo.empty(); }
+  std::shared_ptr<const EdgeBounds> bounds;
+  std::vector<std::array<std::vector<double>, 2>> lo_layers, hi_layers;
+  /// Traced: the fields of the grid that the ceilings read (the stage's
+  /// tubes; they stay alive as long as these ghosts do).
+  std::vector<std::shared_ptr<const std::vector<double>>> fields;
+
+  bool empty() const { return lo.empty() && !bounds; }
+  bool traced() const { return bounds != nullptr; }
+  /// The ghosts c = 1..3 cells out, out[(c - 1) count + j], of face nodes
+  /// [face, face + count) of end `end` (0 low, 1 high) of axis `axis`, stored
+  /// or traced; `scratch`: 4 count doubles for the traced ceilings.
+  void ghosts(int axis, int end, std::size_t face, std::size_t count, double* out, double* scratch) const;
+  /// The doubles held (face arrays; not the fields).
+  std::size_t doubles() const;
 };
+
+/// Stored ghosts with the values of traced ones (for a reader that would
+/// otherwise keep the traced stage's fields alive).
+EdgeGhosts stored_ghosts(const Grid& g, const EdgeGhosts& traced);
 
 /// Doubles EdgeBounds holds for a grid (for memory estimates).
 /// (`tubes_change`, `lazy`: as the EdgeBounds constructor's: the running
 /// maxima and the terminal kept besides the ceilings, three times the
-/// doubles; lazy: none.)
-std::size_t edge_bounds_doubles(const Grid& g, bool tubes_change = true, bool lazy = false);
+/// doubles; lazy: none, or with a traced terminal (`traced`) the 2 doubles
+/// per face node of its traced ghosts, which it holds.)
+/// With a traced terminal, `stored_axes` are those whose ceilings are stored
+/// all the same (EdgeBounds::store_axes).
+std::size_t edge_bounds_doubles(const Grid& g, bool tubes_change = true, bool lazy = false, bool traced = false,
+                                const std::vector<char>& stored_axes = {});
+
+/// The doubles of traced ghosts (EdgeGhosts::traced) on a grid.
+std::size_t traced_ghosts_doubles(const Grid& g);
 
 class EdgeBounds {
  public:
@@ -71,14 +111,16 @@ class EdgeBounds {
   /// value). `tubes_change` keeps what absorb() needs (the tubes' running
   /// maxima and the terminal function at the faces); without it the
   /// ceilings are fixed by start(). `lazy` (only without tubes_change, and
-  /// for a constant terminal): no face arrays; the ceilings are recomputed
-  /// from the tubes start() was given, which must stay alive and unchanged.
+  /// for a constant terminal or one with traced ghosts): no face arrays; the
+  /// ceilings are recomputed from the tubes start() was given, which must
+  /// stay alive and unchanged, and the terminal's traced ghosts.
   EdgeBounds(const Grid& g, bool tubes_change, bool lazy = false);
 
   /// The ceilings from the terminal function l (and, if it is a downstream
   /// stage's value, that stage's ghosts of it) and the tubes r, q at t1
-  /// (values over the grid, or constants).
-  void start(const Grid& g, TubeView l, const EdgeGhosts* l_ghosts, TubeView r, TubeView q);
+  /// (values over the grid, or constants). Lazy bounds keep traced ghosts
+  /// (their l is then that stage's value, whose face layers they hold).
+  void start(const Grid& g, TubeView l, std::shared_ptr<const EdgeGhosts> l_ghosts, TubeView r, TubeView q);
   /// R <- max(R, r), Q <- max(Q, q) at the edge nodes and their
   /// neighbours, then the ceilings anew (only with tubes_change).
   void absorb(const Grid& g, TubeView r, TubeView q);
@@ -108,6 +150,24 @@ class EdgeBounds {
 
   /// Whether the ceilings are recomputed rather than stored.
   bool lazy() const { return lazy_; }
+  /// Whether they are recomputed from a terminal's traced ghosts.
+  bool traced_terminal() const { return trace_ != nullptr; }
+  /// Under a traced terminal, the axes (per axis, nonzero) whose ceilings
+  /// start() stores all the same: those whose ceilings the blocks ask for
+  /// several times a stage (blocks.hpp: traced_stored_axes). Before start().
+  void store_axes(std::vector<char> axes) { stored_axes_ = std::move(axes); }
+
+  /// Traced ghosts of v (lazy bounds of a constant terminal only): v's face
+  /// layers and a copy of these bounds, which keeps `fields` (what its tube
+  /// views point into, also held by `keep`) alive.
+  template <class T>
+  EdgeGhosts traced_ghosts_of(const Grid& g, const T* v,
+                              std::vector<std::shared_ptr<const std::vector<double>>> fields,
+                              std::vector<std::shared_ptr<const void>> keep) const;
+
+  /// c_1..c_3 and c_0 of face nodes [face, face + count) of end `end` of
+  /// axis k into out (4 count doubles: c_1 first), stored or computed.
+  void ceilings_into(int k, int end, std::size_t face, std::size_t count, double* out) const;
 
  private:
   struct Face {
@@ -119,6 +179,9 @@ class EdgeBounds {
   void derive(Face& f) const;
   static EdgeCeiling ceiling(const Face& f, std::size_t at);
   bool edge(int k) const { return static_cast<std::size_t>(k) < edge_.size() && edge_[static_cast<std::size_t>(k)]; }
+  bool stored(int k) const {
+    return trace_ && static_cast<std::size_t>(k) < stored_axes_.size() && stored_axes_[static_cast<std::size_t>(k)];
+  }
   /// Lazy: c_1..c_3 and c_0 of face nodes [face, face + count) of one end
   /// of axis k, computed from r_, q_ and l_ as start() would have stored them.
   void compute_ceilings(int k, int end, std::size_t face, std::size_t count, double* out) const;
@@ -126,6 +189,9 @@ class EdgeBounds {
   /// folded part by part); i: the range's first face multi-index, ext: the face's extents.
   void folded_ceilings(int k, std::size_t ie, std::size_t ix, const std::array<std::size_t, kMaxDims>& i,
                        const std::array<std::size_t, kMaxDims>& ext, std::size_t count, const double lk[3],
+                       double* out) const;
+  /// compute_ceilings under a terminal with traced ghosts (trace_).
+  void traced_ceilings(int k, std::size_t ie, std::size_t ix, std::size_t face, std::size_t count,
                        double* out) const;
   /// The ceilings of a run of face nodes, stored or (lazy) computed into scratch.
   EdgeCeiling ceiling_at(int k, int end, std::size_t face, std::size_t count, std::vector<double>& scratch,
@@ -135,6 +201,9 @@ class EdgeBounds {
   std::vector<std::size_t> n_, s_;     // per axis: extent and stride (lazy)
   TubeView r_, q_;                     // lazy: the fixed tubes
   double l_ = 0.0;                     // lazy: the constant terminal
+  std::shared_ptr<const EdgeGhosts> trace_;  // lazy: the terminal's traced ghosts (l_ then unused)
+  std::vector<std::shared_ptr<const void>> keep_;  // a copy's: what r_ and q_ point into
+  std::vector<char> stored_axes_;                  // store_axes()
   std::vector<Face> lo_, hi_;  // per axis; empty on periodic axes and when lazy
 };
 

@@ -85,8 +85,11 @@ void GroupSolver<T>::compile_stage(StageState& s, std::size_t index) {
 
   const std::size_t n = grid_.size();
   s.v.assign(n, T(0));  // the RK buffers come after the terminal (allocate_rk_buffers)
-  // fixed tubes and a constant terminal: the ceilings are recomputed per block, no face arrays kept
-  s.edges = EdgeBounds(grid_, !s.tubes_static, s.tubes_static && st.terminal.kind == Source::Kind::constant);
+  // fixed tubes and a constant terminal, or one with traced ghosts: the
+  // ceilings are recomputed per block, no face arrays kept
+  const bool traced = st.terminal_ghosts && st.terminal_ghosts->traced() && traced_ceilings_pay(grid_);
+  s.edges = EdgeBounds(grid_, !s.tubes_static, s.tubes_static && (st.terminal.kind == Source::Kind::constant || traced));
+  if (traced) s.edges.store_axes(traced_stored_axes(grid_));
 
   s.output_times = st.output_times;
   std::sort(s.output_times.begin(), s.output_times.end(), std::greater<>());
@@ -371,7 +374,7 @@ void GroupSolver<T>::terminal(StageState& s) {
     if (lp) with_r.template operator()<true>();
     else with_r.template operator()<false>();
   });
-  s.edges.start(grid_, TubeView{lv, l.value}, st.terminal_ghosts.get(), rv, qv);
+  s.edges.start(grid_, TubeView{lv, l.value}, st.terminal_ghosts, rv, qv);
   s.bound_lo = kInfinity;
   s.bound_hi = -kInfinity;
   extend_range(s.v.data(), n, s.bound_lo, s.bound_hi);

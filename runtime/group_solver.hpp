@@ -113,6 +113,8 @@ class GroupSolver {
   const double* tube_values(Compiled& c, double t, std::size_t stage);
   TubeView tube_view(Compiled& c, double t, std::size_t stage);
   void terminal(StageState& s);
+  /// StageResult::edge_ghosts of a solved stage (traced where it can).
+  EdgeGhosts edge_ghosts_of(const StageState& s) const;
   struct Projection {
     TubeView r, q;
     double lo = -kInfinity, hi = kInfinity;  // the step's bounds (see "Bounds" below)

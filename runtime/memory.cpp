@@ -81,8 +81,11 @@ MemoryBreakdown memory_breakdown(const Grid& grid, const MemoryCounts& counts, c
   }
   const std::size_t changing = std::min(counts.changing_tubes, counts.stages);
   const std::size_t lazy = std::min(counts.lazy_edges, counts.stages - changing);
+  const std::size_t traced = std::min(counts.traced_edges, counts.stages - changing - lazy);
   m.edges = (static_cast<std::uint64_t>(changing) * edge_bounds_doubles(grid, true) +
-             static_cast<std::uint64_t>(counts.stages - changing - lazy) * edge_bounds_doubles(grid, false)) *
+             static_cast<std::uint64_t>(counts.stages - changing - lazy - traced) * edge_bounds_doubles(grid, false) +
+             static_cast<std::uint64_t>(traced) *
+                 edge_bounds_doubles(grid, false, true, true, traced_stored_axes(grid))) *
             sizeof(double);
   m.snapshots = arr * counts.snapshots;  // handed back in double (StageResult)
   if (settings.local_bounds)  // the binding and near masks
@@ -132,6 +135,10 @@ MemoryBreakdown memory_breakdown(const Grid& grid, std::span<const Stage> group,
     const bool still = fixed(st.target) && fixed(st.constraint);
     c.changing_tubes += still ? 0 : 1;
     c.lazy_edges += still && st.terminal.kind == Source::Kind::constant ? 1 : 0;  // no face arrays (edge_bounds.hpp)
+    c.traced_edges += still && st.terminal.kind != Source::Kind::constant && st.terminal_ghosts &&
+                              st.terminal_ghosts->traced() && traced_ceilings_pay(grid)
+                          ? 1
+                          : 0;
   }
   std::function<void(const Source&)> source = [&](const Source& s) {
     if (s.kind == Source::Kind::sub_field) {  // the values of its axes only

@@ -48,6 +48,11 @@ struct MemoryCounts {
   /// Of the others, those whose terminal is a constant: their edge bounds
   /// recompute the ceilings per block and keep no face arrays.
   std::size_t lazy_edges = 0;
+  /// Of the others, those whose terminal comes with traced ghosts (a lazy
+  /// stage's value, edge_bounds.hpp) where they pay: their ceilings are
+  /// stored on every axis but the blocks' axis m, whose terminal face layers
+  /// they keep instead (traced_stored_axes).
+  std::size_t traced_edges = 0;
   /// Of the fields, the stages' terminals; `terminals_released`: the solver
   /// frees them before it allocates the RK buffers (it owns the stages), so
   /// the two are never held at once.

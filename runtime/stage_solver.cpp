@@ -411,6 +411,24 @@ void GroupSolver<T>::step(StageState& s, double t, double dt, double t_new) {
                                             s.index, s.stage->name, t_new, at, where(grid_, at)));
 }
 
+// What a stage hands on to one that reads its value as the terminal l:
+// traced ghosts where its ceilings are lazy under a constant terminal (V's
+// face layers; the ceilings' tubes stay alive with them), stored ones
+// otherwise (edge_bounds.hpp).
+template <class T>
+EdgeGhosts GroupSolver<T>::edge_ghosts_of(const StageState& s) const {
+  if (!s.edges.lazy() || s.edges.traced_terminal()) return s.edges.ghosts_of(grid_, s.v.data());
+  std::vector<std::shared_ptr<const std::vector<double>>> fields;
+  std::vector<std::shared_ptr<const void>> keep;
+  for (const Source* src : {&s.stage->target, &s.stage->constraint}) {
+    if (src->kind == Source::Kind::field) fields.push_back(src->data);
+    else if (src->kind != Source::Kind::constant) keep.push_back(std::make_shared<const Source>(*src));
+  }
+  for (const Compiled* c : {&s.r, &s.q})
+    if (c->sub) keep.push_back(c->sub);
+  return s.edges.traced_ghosts_of(grid_, s.v.data(), std::move(fields), std::move(keep));
+}
+
 // Work split by measured cost: the slabs' boundaries move toward equal time
 // (a slab with more nodes near binding ones, or with a grid end, costs
 // more), so that no thread waits for the other at the end of every RK
@@ -490,7 +508,7 @@ GroupResult GroupSolver<T>::results(std::size_t steps, std::uint64_t need) {
     // freed first so that neither raises the peak above the solve's
     AlignedVector<T>().swap(s.w1);
     AlignedVector<T>().swap(s.w2);
-    if (s.stage->keep_edge_ghosts) sr.edge_ghosts = std::make_shared<const EdgeGhosts>(s.edges.ghosts_of(grid_, s.v.data()));
+    if (s.stage->keep_edge_ghosts) sr.edge_ghosts = std::make_shared<const EdgeGhosts>(edge_ghosts_of(s));
     sr.step_bounds = StepBounds{s.bound_lo, s.bound_hi};
     sr.value_t0 = copy_out(s.v);
     AlignedVector<T>().swap(s.v);

@@ -146,11 +146,45 @@ rt::Source sub_source(const LoweredSource& s, const std::vector<std::size_t>& sp
   return rt::Source::sub_field(axes, rt::sub_values(g, axes, all));
 }
 
+/// The arrays of the grid that targets and constraints evaluate to, so that
+/// stages that read the same one share it: the same expression (the same
+/// node of the model) at the same time, or at any time where it reads no t,
+/// and no stage value. The warehouse's collision constraint q is one array
+/// for both of its stages: the first one's traced ghosts (edge_bounds.hpp)
+/// still hold it when the second is materialized, and the second's lazy
+/// ceilings then read both stages' tubes without a copy.
+class FieldCache {
+ public:
+  std::shared_ptr<const std::vector<double>> find(const LoweredSource& s) const {
+    if (!shareable(s)) return nullptr;
+    for (const Entry& e : entries_)
+      if (e.node == s.expr.ref().get() && (e.timeless || e.at == s.at))
+        if (auto d = e.data.lock()) return d;
+    return nullptr;
+  }
+  void add(const LoweredSource& s, const std::shared_ptr<const std::vector<double>>& data) {
+    if (!shareable(s) || !data) return;
+    std::erase_if(entries_, [](const Entry& e) { return e.data.expired(); });
+    entries_.push_back(Entry{s.expr.ref().get(), s.at, !deps(s.expr).time, data});
+  }
+
+ private:
+  struct Entry {
+    const ExprNode* node;
+    double at;
+    bool timeless;
+    std::weak_ptr<const std::vector<double>> data;
+  };
+  static bool shareable(const LoweredSource& s) { return s.kind == Kind::field && deps(s.expr).stages.empty(); }
+  std::vector<Entry> entries_;
+};
+
 /// A target or constraint: a field of the axes it reads where it reads
 /// fewer than all (tube_axes), a min or max of such fields where its
 /// operands do (tube_fold: the solver folds them a block at a time), else
-/// an array of the grid.
-rt::Source tube(const LoweredSource& s, const std::shared_ptr<const rt::Grid>& grid, const StageValues& values) {
+/// an array of the grid (one per expression, with a cache).
+rt::Source tube(const LoweredSource& s, const std::shared_ptr<const rt::Grid>& grid, const StageValues& values,
+                FieldCache* cache = nullptr) {
   const auto dims = static_cast<std::size_t>(grid->dims());
   if (const auto spanned = tube_axes(s, dims)) return sub_source(s, *spanned, grid, values);
   if (const auto fold = tube_fold(s, dims)) {
@@ -162,8 +196,26 @@ rt::Source tube(const LoweredSource& s, const std::shared_ptr<const rt::Grid>& g
     }
     return fold->is_min ? rt::Source::min_of(std::move(parts)) : rt::Source::max_of(std::move(parts));
   }
-  return materialize(s, grid, values);
+  if (cache)
+    if (auto shared = cache->find(s)) return rt::Source::field(std::move(shared));
+  rt::Source out = materialize(s, grid, values);
+  if (cache && out.kind == rt::Source::Kind::field) cache->add(s, out.data);
+  return out;
 }
+
+/// Whether a stage may keep the traced ghosts of its terminal: every field
+/// of the grid they hold is one of its own tubes. Otherwise they would keep
+/// the traced stage's fields alive beside the stage's own.
+bool shares_fields(const rt::Stage& st, const rt::EdgeGhosts& g) {
+  return std::all_of(g.fields.begin(), g.fields.end(), [&](const auto& f) {
+    return (st.target.kind == rt::Source::Kind::field && st.target.data == f) ||
+           (st.constraint.kind == rt::Source::Kind::field && st.constraint.data == f);
+  });
+}
+
+rt::Stage materialize_stage(const LoweredStage& s, std::shared_ptr<const rt::Dynamics> dynamics,
+                            const std::shared_ptr<const rt::Grid>& grid, const StageValues& values,
+                            FieldCache* cache);
 
 }  // namespace
 
@@ -186,13 +238,21 @@ std::shared_ptr<const rt::Dynamics> runtime_dynamics(const System& system, const
 
 rt::Stage materialize(const LoweredStage& s, std::shared_ptr<const rt::Dynamics> dynamics,
                       const std::shared_ptr<const rt::Grid>& grid, const StageValues& values) {
+  return materialize_stage(s, std::move(dynamics), grid, values, nullptr);
+}
+
+namespace {
+
+rt::Stage materialize_stage(const LoweredStage& s, std::shared_ptr<const rt::Dynamics> dynamics,
+                            const std::shared_ptr<const rt::Grid>& grid, const StageValues& values,
+                            FieldCache* cache) {
   rt::Stage st;
   st.name = fmt::format("stage {}", s.id + 1);
   st.t0 = s.t0;
   st.t1 = s.t1;
   st.dynamics = std::move(dynamics);
-  st.target = tube(s.target, grid, values);
-  st.constraint = tube(s.constraint, grid, values);
+  st.target = tube(s.target, grid, values, cache);
+  st.constraint = tube(s.constraint, grid, values, cache);
   st.terminal = materialize(s.terminal, grid, values);
   // a downstream stage's value is extended beyond the edges as that stage
   // extended it (runtime/edge_bounds.hpp), and its step bounds carry over
@@ -200,11 +260,24 @@ rt::Stage materialize(const LoweredStage& s, std::shared_ptr<const rt::Dynamics>
     const rt::StageResult& down = values.results[*s.terminal_from];
     st.terminal_ghosts = down.edge_ghosts;
     st.terminal_bounds = down.step_bounds;
+    // traced ghosts that would keep the downstream stage's fields alive
+    // beside this stage's own: stored ones instead
+    if (st.terminal_ghosts && st.terminal_ghosts->traced() && !shares_fields(st, *st.terminal_ghosts))
+      st.terminal_ghosts = std::make_shared<const rt::EdgeGhosts>(rt::stored_ghosts(*grid, *st.terminal_ghosts));
   }
   st.output_times = s.output_times;
   if (s.converge) st.converge = rt::Stage::Convergence{s.converge->tolerance, s.converge->window, s.converge->band};
   return st;
 }
+
+/// A result's traced ghosts as stored ones (once no stage keeps them
+/// traced: they would keep that stage's fields alive).
+void store_ghosts(rt::StageResult& r, const rt::Grid& grid) {
+  if (r.edge_ghosts && r.edge_ghosts->traced())
+    r.edge_ghosts = std::make_shared<const rt::EdgeGhosts>(rt::stored_ghosts(grid, *r.edge_ghosts));
+}
+
+}  // namespace
 
 std::vector<double> answer_field(const Plan& plan, const rt::Grid& grid, const StageValues& values) {
   std::vector<double> out(grid.size());
@@ -229,6 +302,7 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
     for (const auto& s : unit.stages)
       if (s.terminal_from && *s.terminal_from < read_as_terminal.size()) read_as_terminal[*s.terminal_from] = true;
 
+  FieldCache cache;
   for (std::size_t u = 0; u < lowered.units.size(); ++u) {
     const LoweredUnit& unit = lowered.units[u];
     // the dynamics restricted to the unit's slices; released with the unit
@@ -239,9 +313,14 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
     for (const auto& s : unit.stages) {
       ids.push_back(s.id);
       if (s.recur) continue;  // materialized per block of its clock (below)
-      stages.push_back(materialize(s, dynamics[s.dynamics], grid, values));
+      stages.push_back(materialize_stage(s, dynamics[s.dynamics], grid, values, &cache));
       stages.back().keep_edge_ghosts = read_as_terminal[s.id];
     }
+    // traced ghosts that no stage of this unit keeps traced are stored from here on
+    for (auto& r : values.results)
+      if (r.edge_ghosts && r.edge_ghosts->traced() &&
+          std::none_of(stages.begin(), stages.end(), [&](const rt::Stage& st) { return st.terminal_ghosts == r.edge_ghosts; }))
+        store_ghosts(r, sol.grid);
     // the values no later unit reads, once this unit's sources have them
     // (the stages hold what they read; the caller had each at its unit's end)
     if (!options.keep_stage_values) {
@@ -270,7 +349,7 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
         const LoweredStage& s = unit.stages[0];
         const bool ghosts = read_as_terminal[s.id];
         auto make = [&] {
-          rt::Stage st = materialize(s, dynamics[s.dynamics], grid, values);
+          rt::Stage st = materialize_stage(s, dynamics[s.dynamics], grid, values, &cache);
           st.keep_edge_ghosts = ghosts;
           return st;
         };
@@ -288,6 +367,9 @@ PlanSolution solve_plan(const Model& model, const Plan& plan, const DriverOption
       for (std::size_t k = 0; k < ids.size(); ++k) options.stage_value(ids[k], gr.stages[k].value_t0);
     if (options.unit_done) options.unit_done(ids, gr);  // before the results move on
     for (std::size_t k = 0; k < ids.size(); ++k) values.results[ids[k]] = std::move(gr.stages[k]);
+    // the traced ghosts no later unit reads: stored, so that they release their stage's fields
+    for (std::size_t k = 0; k < last.size(); ++k)
+      if (last[k] <= u) store_ghosts(values.results[k], sol.grid);
   }
   sol.answer = answer_field(plan, sol.grid, values);
   sol.stages = std::move(values.results);

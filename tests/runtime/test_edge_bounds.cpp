@@ -5,12 +5,15 @@
 // negative control that must tell them apart.
 #include "runtime/edge_bounds.hpp"
 
+#include "runtime/blocks.hpp"
+
 #include <gtest/gtest.h>
 
 #include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -35,6 +38,13 @@ std::vector<double> tube(const Grid& g, unsigned seed) {
 
 bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
 
+// How many of two lists' values differ in their bits.
+std::size_t differing(const std::vector<double>& a, const std::vector<double>& b) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) n += same_bits(a[i], b[i]) ? 0 : 1;
+  return n;
+}
+
 // Every ceiling the block loop can ask for, as one list (both ends, c_1..c_3, c_0).
 std::vector<double> all_ceilings(const Grid& g, const EdgeBounds& e) {
   std::vector<double> out, scratch;
@@ -55,6 +65,27 @@ std::vector<double> all_ceilings(const Grid& g, const EdgeBounds& e) {
     }
   }
   return out;
+}
+
+// What the solver derives from two bounds alike, bit for bit: the ghosts'
+// range of v per slab (one layer each, as threads share it) and a later
+// stage's ghosts of v.
+void expect_same_readings(const Grid& g, const EdgeBounds& a, const EdgeBounds& b, const std::vector<double>& v) {
+  std::vector<double> scratch;
+  for (std::size_t layer = 0; layer < g.extent(0); ++layer) {
+    double a0 = kInf, a1 = -kInf, b0 = kInf, b1 = -kInf;
+    a.ghost_range(g, v.data(), layer, layer + 1, a0, a1, scratch);
+    b.ghost_range(g, v.data(), layer, layer + 1, b0, b1, scratch);
+    EXPECT_TRUE(same_bits(a0, b0) && same_bits(a1, b1)) << "layer " << layer;
+  }
+  const EdgeGhosts ga = a.ghosts_of(g, v.data()), gb = b.ghosts_of(g, v.data());
+  ASSERT_EQ(ga.lo.size(), gb.lo.size());
+  for (std::size_t k = 0; k < ga.lo.size(); ++k)
+    for (int i = 0; i < 3; ++i) {
+      ASSERT_EQ(ga.lo[k][i].size(), gb.lo[k][i].size());
+      for (std::size_t j = 0; j < ga.lo[k][i].size(); ++j)
+        EXPECT_TRUE(same_bits(ga.lo[k][i][j], gb.lo[k][i][j]) && same_bits(ga.hi[k][i][j], gb.hi[k][i][j]));
+    }
 }
 
 struct Case {
@@ -101,21 +132,7 @@ TEST(EdgeBounds, LazyCeilingsAreTheStoredOnesBitForBit) {
       stored.ghost_range(g, finite.data(), 0, g.extent(0), lo_s, hi_s, scratch);
       lazy.ghost_range(g, finite.data(), 0, g.extent(0), lo_l, hi_l, scratch);
       EXPECT_TRUE(same_bits(lo_s, lo_l) && same_bits(hi_s, hi_l)) << lo_s << " " << lo_l << " " << hi_s << " " << hi_l;
-      // per slab as the threads share it
-      for (std::size_t layer = 0; layer < g.extent(0); ++layer) {
-        double a0 = kInf, a1 = -kInf, b0 = kInf, b1 = -kInf;
-        stored.ghost_range(g, finite.data(), layer, layer + 1, a0, a1, scratch);
-        lazy.ghost_range(g, finite.data(), layer, layer + 1, b0, b1, scratch);
-        EXPECT_TRUE(same_bits(a0, b0) && same_bits(a1, b1)) << "layer " << layer;
-      }
-      const EdgeGhosts gs = stored.ghosts_of(g, finite.data()), gl = lazy.ghosts_of(g, finite.data());
-      ASSERT_EQ(gs.lo.size(), gl.lo.size());
-      for (std::size_t k = 0; k < gs.lo.size(); ++k)
-        for (int i = 0; i < 3; ++i) {
-          ASSERT_EQ(gs.lo[k][i].size(), gl.lo[k][i].size());
-          for (std::size_t j = 0; j < gs.lo[k][i].size(); ++j)
-            EXPECT_TRUE(same_bits(gs.lo[k][i][j], gl.lo[k][i][j]) && same_bits(gs.hi[k][i][j], gl.hi[k][i][j]));
-        }
+      expect_same_readings(g, stored, lazy, finite);
     }
   }
 }
@@ -133,10 +150,7 @@ TEST(EdgeBounds, NegativeControlOneTubeValueAtAnEdgeChangesTheCeilings) {
   moved[0] -= 0.5;  // node (0, 0, 0, 0): on the low faces of x, y and z
   EdgeBounds stored(g, false);
   stored.start(g, TubeView{nullptr, kInf}, nullptr, TubeView{nullptr, -kInf}, TubeView{moved.data(), 0.0});
-  const auto a = all_ceilings(g, stored), b = all_ceilings(g, lazy);
-  std::size_t differ = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) differ += same_bits(a[i], b[i]) ? 0 : 1;
-  EXPECT_GT(differ, 0u);
+  EXPECT_GT(differing(all_ceilings(g, stored), all_ceilings(g, lazy)), 0u);
 }
 
 TEST(EdgeBounds, LazyBoundsKeepNoFaceArrays) {
@@ -147,6 +161,92 @@ TEST(EdgeBounds, LazyBoundsKeepNoFaceArrays) {
   EXPECT_EQ(edge_bounds_doubles(c.grid, true, true), edge_bounds_doubles(c.grid, true, false));
   EdgeBounds lazy(c.grid, false, true);
   EXPECT_THROW(lazy.start(c.grid, TubeView{c.r.data(), 0.0}, nullptr, TubeView{}, TubeView{}), std::logic_error);
+}
+
+
+// Traced ghosts (edge_bounds.hpp): a lazy stage hands its value on as its
+// face layers and its ceilings; a stage reading that value as its terminal,
+// with fixed tubes, recomputes its ceilings through both (on the axes it
+// does not store). Against the stored path, ceilings from the stage's
+// stored ghosts of the same value: bit for bit, through every way the
+// solver reads them, for every mix of stored and recomputed axes.
+TEST(EdgeBounds, TracedCeilingsAreTheStoredOnesBitForBit) {
+  const Case c = make_case();
+  const Grid& g = c.grid;
+  std::vector<double> v = tube(g, 7);
+  for (double& x : v)
+    if (!std::isfinite(x)) x = 0.3;
+  const std::vector<double> r2 = tube(g, 8), q2 = tube(g, 9);
+  const std::vector<std::vector<char>> layouts = {{0, 0, 0, 0}, {1, 0, 1, 0}, {0, 1, 0, 1}, traced_stored_axes(g)};
+  std::size_t compared = 0;
+  for (int kinds = 0; kinds < 16; ++kinds) {
+    // the traced stage's tubes (bits 0, 1) and this stage's (bits 2, 3): fields or constants
+    const TubeView r1 = kinds & 1 ? TubeView{c.r.data(), 0.0} : TubeView{nullptr, -0.75};
+    const TubeView q1 = kinds & 2 ? TubeView{c.q.data(), 0.0} : TubeView{nullptr, 1.5};
+    const TubeView r = kinds & 4 ? TubeView{r2.data(), 0.0} : TubeView{nullptr, -0.25};
+    const TubeView q = kinds & 8 ? TubeView{q2.data(), 0.0} : TubeView{nullptr, 0.75};
+    EdgeBounds down(g, false, true);
+    down.start(g, TubeView{nullptr, -kInf}, nullptr, r1, q1);
+    auto traced = std::make_shared<const EdgeGhosts>(down.traced_ghosts_of(g, v.data(), {}, {}));
+    auto stored = std::make_shared<const EdgeGhosts>(down.ghosts_of(g, v.data()));
+    ASSERT_TRUE(traced->traced());
+    ASSERT_FALSE(stored->traced());
+    // the traced ghosts, stored, are the stage's own
+    const EdgeGhosts again = stored_ghosts(g, *traced);
+    for (std::size_t k = 0; k < stored->lo.size(); ++k)
+      for (int i = 0; i < 3; ++i)
+        for (std::size_t j = 0; j < stored->lo[k][i].size(); ++j)
+          ASSERT_TRUE(same_bits(stored->lo[k][i][j], again.lo[k][i][j]) &&
+                      same_bits(stored->hi[k][i][j], again.hi[k][i][j]));
+    EdgeBounds from_stored(g, false);
+    from_stored.start(g, TubeView{v.data(), 0.0}, stored, r, q);
+    const auto a = all_ceilings(g, from_stored);
+    for (const auto& layout : layouts) {
+      EdgeBounds lazy(g, false, true);
+      lazy.store_axes(layout);
+      lazy.start(g, TubeView{v.data(), 0.0}, traced, r, q);
+      ASSERT_TRUE(lazy.traced_terminal());
+      const auto b = all_ceilings(g, lazy);
+      ASSERT_EQ(a.size(), b.size());
+      EXPECT_EQ(differing(a, b), 0u) << "kinds " << kinds;
+      compared += a.size();
+      expect_same_readings(g, from_stored, lazy, v);
+    }
+  }
+  EXPECT_GT(compared, 0u);
+}
+
+TEST(EdgeBounds, NegativeControlTracedCeilingsOfAnotherValueDiffer) {
+  // the comparison above must be able to fail: the traced ghosts of a value
+  // that differs at the edge nodes against the stored ghosts of the original
+  const Case c = make_case();
+  const Grid& g = c.grid;
+  std::vector<double> v = tube(g, 7);
+  for (double& x : v)
+    if (!std::isfinite(x)) x = 0.3;
+  EdgeBounds down(g, false, true);
+  down.start(g, TubeView{nullptr, -kInf}, nullptr, TubeView{c.r.data(), 0.0}, TubeView{nullptr, kInf});
+  std::vector<double> moved = v;
+  for (double& x : moved) x += 0.5;  // every node, so every face's l rises
+  auto traced = std::make_shared<const EdgeGhosts>(down.traced_ghosts_of(g, moved.data(), {}, {}));
+  auto stored = std::make_shared<const EdgeGhosts>(down.ghosts_of(g, v.data()));
+  EdgeBounds from_stored(g, false), lazy(g, false, true);
+  from_stored.start(g, TubeView{v.data(), 0.0}, stored, TubeView{nullptr, -kInf}, TubeView{nullptr, kInf});
+  lazy.start(g, TubeView{v.data(), 0.0}, traced, TubeView{nullptr, -kInf}, TubeView{nullptr, kInf});
+  EXPECT_GT(differing(all_ceilings(g, from_stored), all_ceilings(g, lazy)), 0u);
+}
+
+TEST(EdgeBounds, TracedCeilingsKeepTheLayersOfTheRecomputedAxesOnly) {
+  const Case c = make_case();
+  const Grid& g = c.grid;
+  const std::vector<char> axes = traced_stored_axes(g);
+  const std::size_t traced = edge_bounds_doubles(g, false, true, true, axes), stored = edge_bounds_doubles(g, false);
+  // axis m (the blocks' axis) keeps 2 face layers per end instead of 4 ceilings
+  const BlockPlan plan(g);
+  ASSERT_GE(plan.m, 0);
+  ASSERT_EQ(axes[static_cast<std::size_t>(plan.m)], 0);
+  EXPECT_EQ(stored - traced, 2 * 2 * face_size(g, plan.m));
+  EXPECT_EQ(edge_bounds_doubles(g, false, true, true, {}), traced_ghosts_doubles(g));
 }
 
 }  // namespace

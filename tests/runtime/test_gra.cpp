@@ -172,12 +172,51 @@ TEST(Corollary1, EdgeGhostsAreMadeOnlyForAStageThatIsReadAsATerminal) {
   st.t1 = 0.3;
   const GroupResult kept = solve_stage(g, st);
   ASSERT_TRUE(kept.stages[0].edge_ghosts);
-  ASSERT_EQ(kept.stages[0].edge_ghosts->lo.size(), 2u);
+  ASSERT_EQ(kept.stages[0].edge_ghosts->lo.size(), 2u);  // stored: its tubes change, its ceilings are not lazy
   EXPECT_EQ(kept.stages[0].edge_ghosts->lo[0][2].size(), 41u);
   st.keep_edge_ghosts = false;
   const GroupResult skipped = solve_stage(g, st);
   EXPECT_FALSE(skipped.stages[0].edge_ghosts);
   EXPECT_EQ(skipped.stages[0].value_t0, kept.stages[0].value_t0);
+}
+
+TEST(Corollary1, TracedGhostsSolveTheDownstreamStageAsStoredOnesDo) {
+  // A stage with fixed tubes and a constant terminal hands its value on with
+  // traced ghosts (edge_bounds.hpp); the stage that reads that value as its
+  // terminal recomputes the ceilings of the blocks' axis from them. V is the
+  // same bit for bit as with the stored ghosts of the same value, with fewer
+  // bytes of edge bounds.
+  const ReferenceProblem P = reference_problem();
+  const Grid g = square_grid(41, 1.0);
+  Stage late = gra_stage(g, P, Task::reach);
+  late.terminal = Source::constant(-kInf);
+  late.constraint = Source::field(sample(g, [&](auto x) { return P.q(x[0], x[1], 0.0); }));
+  late.t0 = 0.3;
+  late.t1 = 0.6;
+  late.output_times = {};
+  const GroupResult a = solve_stage(g, late);
+  ASSERT_TRUE(a.stages[0].edge_ghosts);
+  ASSERT_TRUE(a.stages[0].edge_ghosts->traced());
+  Stage early = late;
+  early.t0 = 0.0;
+  early.t1 = 0.3;
+  early.terminal = Source::field(a.stages[0].value_t0);
+  early.terminal_bounds = a.stages[0].step_bounds;
+  early.terminal_ghosts = a.stages[0].edge_ghosts;
+  const GroupResult traced = solve_stage(g, early);
+  early.terminal_ghosts = std::make_shared<const EdgeGhosts>(stored_ghosts(g, *a.stages[0].edge_ghosts));
+  const GroupResult stored = solve_stage(g, early);
+  const auto& vt = traced.stages[0].value_t0;
+  const auto& vs = stored.stages[0].value_t0;
+  ASSERT_EQ(vt.size(), vs.size());
+  EXPECT_EQ(std::memcmp(vt.data(), vs.data(), vt.size() * sizeof(double)), 0);
+  EXPECT_LT(traced.memory.edges, stored.memory.edges);
+  // and the value at t = 0.3 hands over as it did: the split solves as the whole
+  Stage whole = late;
+  whole.t0 = 0.0;
+  whole.output_times = {0.3};  // its steps land on the split too
+  const GroupResult w = solve_stage(g, whole);
+  EXPECT_LE(max_abs_diff(vt, w.stages[0].value_t0), 1e-13);
 }
 
 // ---- lockstep groups -------------------------------------------------------
