@@ -64,7 +64,7 @@ struct BlockPlan {
 /// in runs of a whole block; an axis before m has every block within 3
 /// layers of an end ask for the same run three times, and an axis inside
 /// the blocks has each block ask for a few face nodes, so that recomputing
-/// theirs cost the warehouse 9% of its time (runtime/README.md).
+/// theirs cost the warehouse 9% of its time (docs/scale.md, "Edge bounds").
 inline std::vector<char> traced_stored_axes(const Grid& g) {
   const BlockPlan plan(g);
   std::vector<char> out(static_cast<std::size_t>(g.dims()), 1);

@@ -787,17 +787,6 @@ void EdgeGhosts::ghosts(int axis, int end, std::size_t face, std::size_t count, 
   }
 }
 
-std::size_t EdgeGhosts::doubles() const {
-  std::size_t n = 0;
-  for (const auto* side : {&lo, &hi})
-    for (const auto& a : *side)
-      for (const auto& v : a) n += v.size();
-  for (const auto* side : {&lo_layers, &hi_layers})
-    for (const auto& a : *side)
-      for (const auto& v : a) n += v.size();
-  return n;
-}
-
 EdgeGhosts stored_ghosts(const Grid& g, const EdgeGhosts& traced) {
   if (!traced.traced()) return traced;
   EdgeGhosts out;

@@ -31,11 +31,14 @@
 // its value at the edge layer and the inner layer of each end face, and its
 // lazy ceilings, from which any ghost is recomputed. That is 2 doubles per
 // face node instead of 3, and a stage that reads it as its terminal with
-// fixed tubes of its own is lazy too: its ceilings come from its tubes and
-// the traced ghosts of l, and it keeps those 2 doubles per face node instead
-// of 4 (the warehouse's second stage: 4.6 B/node instead of 9.2). One level
-// only: a stage whose terminal is traced hands its own value on with stored
-// ghosts, so a ceiling never costs more than two stages' arithmetic.
+// fixed tubes of its own is lazy too along the blocks' axis m: there its
+// ceilings come from its tubes and the traced ghosts of l, and it keeps
+// those 2 doubles per face node instead of 4; its other axes' ceilings are
+// stored (store_axes; blocks.hpp, traced_stored_axes: recomputing them cost
+// the warehouse 9% of its time). The warehouse's second stage: 7.7 B/node
+// of edges instead of 9.2. One level only: a stage whose terminal is traced
+// hands its own value on with stored ghosts, so a ceiling never costs more
+// than two stages' arithmetic.
 //
 // Face layout: the node with flat index f has face index
 // (f / (n_k stride_k)) stride_k + f % stride_k on axis k (axis k removed,
@@ -83,8 +86,6 @@ struct EdgeGhosts {
   /// [face, face + count) of end `end` (0 low, 1 high) of axis `axis`, stored
   /// or traced; `scratch`: 4 count doubles for the traced ceilings.
   void ghosts(int axis, int end, std::size_t face, std::size_t count, double* out, double* scratch) const;
-  /// The doubles held (face arrays; not the fields).
-  std::size_t doubles() const;
 };
 
 /// Stored ghosts with the values of traced ones (for a reader that would

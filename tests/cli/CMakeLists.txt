@@ -36,3 +36,11 @@ if(hjc_hdf5_archive AND TARGET hjc)
     endif()
   endif()
 endif()
+# `hjc plot` hands over to hjc-plot beside hjc (cli/cmd_plot_launch.cpp);
+# without it, the error names the program it looked for.
+if(TARGET hjc-plot)
+  add_test(NAME Cli.PlotWithoutHjcPlotBesideSaysWhatItLookedFor
+           COMMAND ${CMAKE_COMMAND} -DHJC=$<TARGET_FILE:hjc> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/lonely
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/plot_without_helper.cmake)
+  set_tests_properties(Cli.PlotWithoutHjcPlotBesideSaysWhatItLookedFor PROPERTIES LABELS "unit;error")
+endif()
