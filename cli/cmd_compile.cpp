@@ -304,7 +304,7 @@ void print_summary(const Compiled& c, double wall) {
   if (s.error) {
     const std::string grids =
         s.error->coarser_nodes.empty()
-            ? fmt::format("against a {} grid", fmt::join(s.error->coarse_nodes, " x "))
+            ? fmt::format("against a {} grid, at order 1: no third grid", fmt::join(s.error->coarse_nodes, " x "))
             : fmt::format("against {} and {} grids, at the order observed", fmt::join(s.error->coarse_nodes, " x "),
                           fmt::join(s.error->coarser_nodes, " x "));
     fmt::print(stderr,

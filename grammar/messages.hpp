@@ -305,6 +305,10 @@ HJC_MESSAGE(stencil_needs_nodes,
             "node's derivative reads values extrapolated beyond the grid's ends, so V is not meaningful; use at least "
             "{} nodes{}");
 HJC_MESSAGE(stencil_narrower_schemes, ", or a scheme that reads fewer: {}");
+HJC_MESSAGE(estimate_stencil_needs_nodes,
+            "state '{}' has {} nodes on the error estimate's coarser grid ({} here, (n + 1) / 2 there), fewer than "
+            "the {} the {} scheme reads around a node: the coarser grid's V is not meaningful, and so is the error "
+            "bar e computed from it; use at least {} nodes for --error-estimate");
 
 // ---- solve blocks (compiler/model/solve_block.cpp)
 HJC_MESSAGE(internal_error_unvalidated_solve, "internal error: unvalidated {} '{}' in a solve block");

@@ -136,6 +136,16 @@ Scheme parse_scheme(const std::string& name) {
   throw std::invalid_argument("unknown scheme '" + name + "' (expected " + scheme_list() + ")");
 }
 
+std::size_t stencil_reach(Scheme s) {
+  switch (s) {
+    case Scheme::upwind1: return 1;
+    case Scheme::eno2: return 2;
+    case Scheme::eno3:
+    case Scheme::weno5: return 3;
+  }
+  return 3;
+}
+
 const char* to_string(Scheme s) {
   for (const auto& n : scheme_names())
     if (n.scheme == s) return n.name.data();  // the table's literals end in '\0'

@@ -246,6 +246,10 @@ std::string scheme_list();
 /// scheme 'NAME' (expected upwind1, eno2, eno3 or weno5)".
 Scheme parse_scheme(const std::string& name);
 const char* to_string(Scheme s);
+/// The nodes the scheme reads on each side of a node for its derivative
+/// (upwind1 1, eno2 2, eno3 and weno5 3): an axis needs 2 * that + 1 nodes
+/// for a derivative that reads no value extrapolated beyond both ends.
+std::size_t stencil_reach(Scheme s);
 
 /// Parses "double" | "single"; throws std::invalid_argument.
 Precision parse_precision(const std::string& name);

@@ -154,10 +154,11 @@ HEADER = ("| grid | coarser grids | max true error | max e | true error <= e (no
 
 
 def coarse_text(nodes, periodic):
-    """The coarser grid, and the third one where every axis of the coarser can be halved again."""
+    """The coarser grid, and the third one where every axis of the coarser can be halved again into at least the
+    7 nodes weno5 reads around a node (else there is none: order 1)."""
     coarse = [(n + 1) // 2 for n in nodes]
     text = " x ".join(str(n) for n in coarse)
-    if all(n >= (8 if p else 5) for n, p in zip(coarse, periodic)):
+    if all(n >= (8 if p else 5) and (n + 1) // 2 >= 7 for n, p in zip(coarse, periodic)):
         text += ", " + " x ".join(str((n + 1) // 2) for n in coarse)
     return text
 

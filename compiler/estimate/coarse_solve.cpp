@@ -29,6 +29,11 @@ std::optional<ResolvedSettings> coarser_settings(const ResolvedSettings& setting
   const ResolvedSettings c = coarse_settings(settings);
   try {
     ResolvedSettings third = coarse_settings(c);
+    // a third grid narrower than the scheme's stencil reads values extrapolated past both ends at every node
+    // (what the stencil warning calls not meaningful): its ratio would say nothing of the order, so order 1
+    const std::size_t need = 2 * rt::stencil_reach(settings.solver.scheme) + 1;
+    for (const auto& a : third.axes)
+      if (a.nodes < need) return std::nullopt;
     // 4^-d of the nodes: one thread is faster than several that meet at every step (the same values: the
     // solver's are bitwise the same for any count)
     third.solver.threads = 1;
@@ -133,8 +138,9 @@ rt::ErrorEstimateInfo CoarseReference::info() const {
         std::exp2(kHighestOrder), std::exp2(kLowestOrder), kFlatness, kOrder);
   else
     i.method = fmt::format(
-        "Richardson (order {:g}) against the same plan solved on a {} grid (too small for a third): e = max({:g} x "
-        "closing over 3^d nodes of |V - V_coarse|, {}); docs/accuracy.md",
+        "Richardson (order {:g}) against the same plan solved on a {} grid (none coarser: an axis too small for a "
+        "third grid, or for the scheme's stencil there): e = max({:g} x closing over 3^d nodes of |V - V_coarse|, "
+        "{}); docs/accuracy.md",
         kOrder, grid_text(coarse_.axes()), kSafety, edge);
   return i;
 }

@@ -69,7 +69,9 @@ class CoarseReference {
 /// an error estimate of its own.
 ResolvedSettings coarse_settings(const ResolvedSettings& settings);
 /// The settings of the third solve, coarse_settings() of coarse_settings();
-/// nullopt when an axis of the coarser grid is too small to coarsen again.
+/// nullopt when an axis of the coarser grid is too small to coarsen again,
+/// or when an axis of the third grid has fewer nodes than the scheme's
+/// stencil reads (rt::stencil_reach: 7 for weno5).
 std::optional<ResolvedSettings> coarser_settings(const ResolvedSettings& settings);
 
 }  // namespace hjc::estimate

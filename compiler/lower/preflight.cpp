@@ -2,6 +2,7 @@
 // warnings of a solve before it starts (see preflight.hpp).
 #include "compiler/lower/preflight.hpp"
 
+#include "compiler/estimate/coarse_grid.hpp"
 #include "compiler/lower/field.hpp"
 #include "compiler/lower/lower.hpp"
 #include "compiler/settings.hpp"
@@ -287,24 +288,16 @@ std::optional<Diagnostic> predicate_refusal(const Model& model, const Plan& plan
 }
 
 std::vector<Diagnostic> stencil_warnings(const Model& model, const ResolvedSettings& settings) {
-  const auto reach = [](rt::Scheme s) -> std::size_t {
-    switch (s) {
-      case rt::Scheme::upwind1: return 1;
-      case rt::Scheme::eno2: return 2;
-      case rt::Scheme::eno3:
-      case rt::Scheme::weno5: return 3;
-    }
-    return 3;
-  };
   const rt::Scheme scheme = settings.solver.scheme;
-  const std::size_t width = reach(scheme), need = 2 * width + 1;
+  const std::size_t width = rt::stencil_reach(scheme), need = 2 * width + 1;
   std::vector<Diagnostic> out;
   for (std::size_t k = 0; k < settings.axes.size(); ++k) {
     const auto& a = settings.axes[k];
     if (a.nodes >= need) continue;
     std::vector<std::string> fits;  // the schemes that read fewer nodes than there are
     for (const auto& [name, s] : rt::scheme_names())
-      if (2 * reach(s) + 1 <= a.nodes) fits.push_back(fmt::format("{} ({} nodes)", name, 2 * reach(s) + 1));
+      if (2 * rt::stencil_reach(s) + 1 <= a.nodes)
+        fits.push_back(fmt::format("{} ({} nodes)", name, 2 * rt::stencil_reach(s) + 1));
     Diagnostic d;
     d.severity = Severity::warning;
     d.file = file_of(model);
@@ -315,6 +308,26 @@ std::vector<Diagnostic> stencil_warnings(const Model& model, const ResolvedSetti
     d.message = say<msg::stencil_needs_nodes>(
         a.name, a.nodes, need, rt::to_string(scheme), width, need,
         fits.empty() ? std::string() : say<msg::stencil_narrower_schemes>(fmt::format("{}", fmt::join(fits, ", "))));
+    out.push_back(std::move(d));
+  }
+  if (!settings.error_estimate) return out;
+  std::vector<rt::Axis> coarse;
+  try {
+    coarse = estimate::coarse_axes(settings.axes);
+  } catch (const std::invalid_argument&) {
+    return out;  // too few nodes for a coarser grid at all: the solve refuses it by name
+  }
+  for (std::size_t k = 0; k < coarse.size(); ++k) {
+    if (coarse[k].nodes >= need || settings.axes[k].nodes < need) continue;  // fine, or warned of above
+    Diagnostic d;
+    d.severity = Severity::warning;
+    d.file = file_of(model);
+    if (k < model.system.states.size()) {
+      const auto& st = model.system.states[k];
+      d.span = st.nodes == settings.axes[k].nodes && st.nodes_span.valid() ? st.nodes_span : st.span;
+    }
+    d.message = say<msg::estimate_stencil_needs_nodes>(coarse[k].name, coarse[k].nodes, settings.axes[k].nodes, need,
+                                                       rt::to_string(scheme), 2 * need - 1);
     out.push_back(std::move(d));
   }
   return out;

@@ -66,7 +66,9 @@ std::optional<Diagnostic> step_refusal(const Model& model, const Plan& plan, con
 std::optional<Diagnostic> predicate_refusal(const Model& model, const Plan& plan, const ResolvedSettings& settings);
 
 /// A warning at every state axis with fewer nodes than the derivative of
-/// the settings' scheme reads around a node (2 x its ghost width + 1).
+/// the settings' scheme reads around a node (2 x its ghost width + 1); with
+/// the error estimate, also at every axis whose coarser grid has fewer
+/// (the grid itself having enough): e is computed from that grid's V.
 std::vector<Diagnostic> stencil_warnings(const Model& model, const ResolvedSettings& settings);
 
 }  // namespace hjc

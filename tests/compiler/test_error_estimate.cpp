@@ -3,6 +3,7 @@
 // order observed from three grids, the stored rounding, and the estimator
 // on arrays whose errors are known.
 #include "compiler/estimate/coarse_grid.hpp"
+#include "compiler/estimate/coarse_solve.hpp"
 #include "compiler/estimate/error_estimate.hpp"
 #include "compiler/estimate/morphology.hpp"
 #include "compiler/estimate/observed_order.hpp"
@@ -62,6 +63,31 @@ TEST(CoarseGrid, TooFewNodesForACoarserGridAreAClearError) {
   }
   EXPECT_THROW((void)est::coarse_axes(std::vector<Axis>{{"psi", 0, 1, 7, true}}), std::invalid_argument);
   EXPECT_NO_THROW((void)est::coarse_axes(std::vector<Axis>{{"x", 0, 1, 5, false}, {"psi", 0, 1, 8, true}}));
+}
+
+// The third grid (the order observed) is dropped where an axis of it is
+// narrower than the scheme's stencil, which would read values extrapolated
+// past both ends at every node: 41 x 21 nodes give 21 x 11 and 11 x 6, and
+// weno5 reads 7, so there is none (order 1); eno2 reads 5, so it keeps it;
+// 41 x 25 give 11 x 7 under weno5, enough.
+TEST(CoarseGrid, NoThirdGridNarrowerThanTheSchemesStencil) {
+  hjc::ResolvedSettings s;
+  s.axes = {{"x", 0, 1, 41, false}, {"y", 0, 1, 21, false}};
+  s.solver.threads = 2;
+  s.solver.scheme = hjc::rt::Scheme::weno5;
+  EXPECT_FALSE(est::coarser_settings(s));
+  s.solver.scheme = hjc::rt::Scheme::eno2;
+  const auto eno2 = est::coarser_settings(s);
+  ASSERT_TRUE(eno2);
+  EXPECT_EQ(eno2->axes[1].nodes, 6u);
+  EXPECT_EQ(eno2->solver.threads, 1);
+  s.solver.scheme = hjc::rt::Scheme::weno5;
+  s.axes[1].nodes = 25;
+  const auto weno5 = est::coarser_settings(s);
+  ASSERT_TRUE(weno5);
+  EXPECT_EQ(weno5->axes[0].nodes, 11u);
+  EXPECT_EQ(weno5->axes[1].nodes, 7u);
+  EXPECT_EQ(est::coarse_settings(s).axes[1].nodes, 13u);
 }
 
 // Multilinear interpolation reproduces a multilinear function exactly: on

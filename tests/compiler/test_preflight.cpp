@@ -201,5 +201,34 @@ TEST(Preflight, AxesCoarserThanTheStencilWarn) {
   EXPECT_EQ(at(ws[2]), "5:5");  // not the 7 written there: the axis
 }
 
+// With the error estimate, e comes from V on a grid of (n + 1) / 2 nodes per
+// axis: an axis whose coarser grid is narrower than the stencil warns at
+// its node count (the 11 nodes of y give 6), naming the nodes that do; the
+// same spec without the estimate, or with 13 nodes (7 on the coarser grid),
+// (and z with 13) does not; an axis already warned of is not warned of twice.
+TEST(Preflight, AnErrorEstimateOnACoarserGridNarrowerThanTheStencilWarns) {
+  const std::string text =
+      "system s {\n  state {\n    x in [-1, 1] nodes 41\n    y in [-1, 1] nodes 11\n    z in [-1, 1] nodes 5\n  }\n"
+      "  control u in [-1, 1]\n  dynamics { x' = u\n y' = u\n z' = u }\n}\npred p = 1 - abs(x)\nspec a = F[0,1] p\n";
+  Planned p = planned(text, {.threads = 1, .error_estimate = true});
+  auto ws = stencil_warnings(p.model, p.settings);
+  ASSERT_EQ(ws.size(), 2u);
+  EXPECT_NE(ws[0].message.find("state 'z' has 5 nodes, fewer than the 7"), std::string::npos) << ws[0].message;
+  EXPECT_EQ(ws[1].severity, Severity::warning);
+  EXPECT_EQ(at(ws[1]), "4:24");
+  EXPECT_EQ(ws[1].message,
+            "state 'y' has 6 nodes on the error estimate's coarser grid (11 here, (n + 1) / 2 there), fewer than the "
+            "7 the weno5 scheme reads around a node: the coarser grid's V is not meaningful, and so is the error bar "
+            "e computed from it; use at least 13 nodes for --error-estimate");
+  Planned without = planned(text);
+  EXPECT_EQ(stencil_warnings(without.model, without.settings).size(), 1u);  // no estimate: z only
+  Planned enough = planned(text, {.threads = 1, .axis_nodes = {{"y", 13}, {"z", 13}}, .error_estimate = true});
+  EXPECT_TRUE(stencil_warnings(enough.model, enough.settings).empty());
+  // eno2 reads 5: 9 nodes (5 on the coarser grid) are enough
+  Planned eno2 =
+      planned(text, {.threads = 1, .scheme = rt::Scheme::eno2, .axis_nodes = {{"y", 9}, {"z", 9}}, .error_estimate = true});
+  EXPECT_TRUE(stencil_warnings(eno2.model, eno2.settings).empty());
+}
+
 }  // namespace
 }  // namespace hjc::test

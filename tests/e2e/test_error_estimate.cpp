@@ -373,5 +373,5 @@ TEST(ErrorEstimate, TheSolveBlockAndItsRefusals) {
   o.axis_nodes = {{"x", 7}};
   const auto sol = solved(text, "gra", o);
   ASSERT_TRUE(sol.has_error_estimate());
-  EXPECT_NE(sol.data().error->method.find("too small for a third"), std::string::npos) << sol.data().error->method;
+  EXPECT_NE(sol.data().error->method.find("too small for a third grid"), std::string::npos) << sol.data().error->method;
 }
