@@ -17,11 +17,25 @@
 
 namespace hjc::estimate {
 
+namespace {
+
+std::string grid_text(const std::vector<rt::Axis>& axes) {
+  std::vector<std::string> nodes;
+  for (const auto& a : axes) nodes.push_back(fmt::to_string(a.nodes));
+  return fmt::format("{}", fmt::join(nodes, " x "));
+}
+
+}  // namespace
+
 ResolvedSettings coarse_settings(const ResolvedSettings& settings) {
   ResolvedSettings c = settings;
   c.axes = coarse_axes(settings.axes);
   c.error_estimate = false;
   c.output_path.clear();
+  // an unbounded window converges to the tolerance at the grid's own precision: a grid of twice the spacing has
+  // about twice the error (first order, the least of its schemes), and its V may keep moving by more than the finer
+  // grid's tolerance where that one has settled (Air3D forever: 0.0014 on 26 x 20 x 25 after 60 s, against 0.001)
+  c.converge.tolerance *= 2;
   return c;
 }
 
@@ -62,7 +76,18 @@ CoarseReference::CoarseReference(const Model& model, const Plan& plan, const Res
       coarser_.reset();  // a grid too coarse to solve on (NaN): the estimate has order 1, as without one
     }
   }
-  coarse_ = solve(model, plan, coarse_settings(settings), o);
+  const ResolvedSettings coarse = coarse_settings(settings);
+  try {
+    coarse_ = solve(model, plan, coarse, o);
+  } catch (const SolveFailure& f) {
+    if (f.interrupted) throw;
+    // the same failure, said of the grid it happened on: the main grid may well solve
+    SolveFailure named(fmt::format("the error estimate's coarser grid ({}) failed, before the main grid's solve: "
+                                   "{}; compile without --error-estimate for V alone",
+                                   grid_text(coarse.axes), f.what()));
+    named.memory = f.memory;
+    throw named;
+  }
   if (settings.solver.threads > 1)
     pool_ = std::make_unique<rt::ThreadPool>(static_cast<std::size_t>(settings.solver.threads));
 }
@@ -112,16 +137,6 @@ std::vector<double> CoarseReference::answer_errors(std::span<const double> fine)
   return errors(coarse_.data().answer.values,
                 coarser_ ? std::span<const double>(coarser_->data().answer.values) : std::span<const double>{}, fine);
 }
-
-namespace {
-
-std::string grid_text(const std::vector<rt::Axis>& axes) {
-  std::vector<std::string> nodes;
-  for (const auto& a : axes) nodes.push_back(fmt::to_string(a.nodes));
-  return fmt::format("{}", fmt::join(nodes, " x "));
-}
-
-}  // namespace
 
 rt::ErrorEstimateInfo CoarseReference::info() const {
   rt::ErrorEstimateInfo i;

@@ -226,7 +226,8 @@ TEST(Preflight, AnErrorEstimateOnACoarserGridNarrowerThanTheStencilWarns) {
   EXPECT_TRUE(stencil_warnings(enough.model, enough.settings).empty());
   // eno2 reads 5: 9 nodes (5 on the coarser grid) are enough
   Planned eno2 =
-      planned(text, {.threads = 1, .scheme = rt::Scheme::eno2, .axis_nodes = {{"y", 9}, {"z", 9}}, .error_estimate = true});
+      planned(text, {.threads = 1, .scheme = rt::Scheme::eno2, .axis_nodes = {{"y", 9}, {"z", 9}},
+                     .error_estimate = true});
   EXPECT_TRUE(stencil_warnings(eno2.model, eno2.settings).empty());
 }
 

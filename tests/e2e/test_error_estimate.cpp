@@ -5,6 +5,7 @@
 // summary, the spec's `error estimate`, and the refusals.
 #include "hjc/hjc.hpp"
 
+#include "compiler/estimate/coarse_solve.hpp"
 #include "run.hpp"
 
 #include <fmt/format.h>
@@ -14,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
@@ -374,4 +376,57 @@ TEST(ErrorEstimate, TheSolveBlockAndItsRefusals) {
   const auto sol = solved(text, "gra", o);
   ASSERT_TRUE(sol.has_error_estimate());
   EXPECT_NE(sol.data().error->method.find("too small for a third grid"), std::string::npos) << sol.data().error->method;
+}
+
+// An unbounded window converges on the coarser grids to their own precision:
+// twice the tolerance per halving of the nodes. Air3D forever converges on
+// its grid after 4 s at 0.001, where 26 x 20 x 25 still moves by 0.0014 after
+// 60 s (the longest it may take): with the finer grid's tolerance the whole
+// compile failed.
+TEST(ErrorEstimate, AnUnboundedWindowConvergesOnTheCoarserGridsAtTheirOwnPrecision) {
+  hjc::ResolvedSettings s;
+  s.axes = {{"x", 0, 1, 41, false}};
+  s.converge.tolerance = 1e-3;
+  EXPECT_DOUBLE_EQ(hjc::estimate::coarse_settings(s).converge.tolerance, 2e-3);
+  ASSERT_TRUE(hjc::estimate::coarser_settings(s));
+  EXPECT_DOUBLE_EQ(hjc::estimate::coarser_settings(s)->converge.tolerance, 4e-3);
+
+  const auto dir = scratch_dir("error_estimate_forever");
+  const auto r = run_hjc("compile " + spec_path("air3d_forever.stl") + " --error-estimate -o '" +
+                             (dir / "f.h5").string() + "'",
+                         dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("error estimate of V(., 0) (against 26 x 20 x 25 and 13 x 10 x 13 grids"), std::string::npos)
+      << r.err;
+  EXPECT_TRUE(fs::exists(dir / "f.h5"));
+}
+
+// A failure on the coarser grid alone (here a target that is NaN at a node
+// of 20 that none of 40 is, x = 1/19) is said of that grid, with the way
+// out; the main grid solves the same spec, and no file is left.
+TEST(ErrorEstimate, AFailureOnTheCoarserGridNamesIt) {
+  const std::string text =
+      "system s {\n  state {\n    x in [0, 1] nodes 40\n  }\n  control u in [-1, 1]\n  dynamics { x' = u }\n}\n"
+      "pred p = (0.5 - abs(x - 0.5)) * ((x - 1/19) / (x - 1/19))\nspec a = F[0,1] p\n";
+  auto model = hjc::build_model(hjc::parse_string(text, "nan.stl").take());
+  const auto plan = hjc::plan(model, "a");
+  EXPECT_NO_THROW((void)hjc::solve(model, plan, {.threads = 1}));
+  try {
+    (void)solved(text, "a");
+    FAIL() << "the coarser grid's NaN passed";
+  } catch (const hjc::SolveFailure& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind("the error estimate's coarser grid (20) failed, before the main grid's solve: ", 0), 0u) << m;
+    EXPECT_NE(m.find("target r is -nan at node 1 (x=0.0526316)"), std::string::npos) << m;
+    EXPECT_NE(m.find("compile without --error-estimate for V alone"), std::string::npos) << m;
+    EXPECT_FALSE(e.interrupted);
+  }
+  const auto dir = scratch_dir("error_estimate_coarse_nan");
+  std::ofstream(dir / "nan.stl") << text;
+  const std::string args =
+      "compile '" + (dir / "nan.stl").string() + "' --error-estimate -o '" + (dir / "n.h5").string() + "'";
+  const auto r = run_hjc(args, dir);
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("the error estimate's coarser grid (20) failed"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "n.h5"));
 }
