@@ -143,20 +143,21 @@ rt::ErrorEstimateInfo CoarseReference::info() const {
   i.order = kOrder;
   const std::string edge = fmt::format("{:g} x the rise of V toward a non-periodic edge within {:g} nodes of it",
                                        kEdgeRise, kEdgeNodes);
+  const std::size_t box = 2 * kCloseRadius + 1;
   if (coarser_)
     i.method = fmt::format(
         "Richardson with the order p observed per node against the same plan solved on a {} and a {} grid: e = "
-        "max({:g} x D / (2^p - 1), {}), D the closing over 3^d nodes of |V - V_coarse|, 2^p the same of "
+        "max({:g} x D / (2^p - 1), {}), D the closing over {}^d nodes of |V - V_coarse|, 2^p the same of "
         "|V_coarse - V_coarser| over D, clamped to [{:g}, {:g}], {:g} where D is above V's rise over a node / {:g}; "
         "the refinement advice assumes order {:g}; docs/accuracy.md",
-        grid_text(coarse_.axes()), grid_text(coarser_->axes()), kSafety, edge, std::exp2(kLowestOrder),
+        grid_text(coarse_.axes()), grid_text(coarser_->axes()), kSafety, edge, box, std::exp2(kLowestOrder),
         std::exp2(kHighestOrder), std::exp2(kLowestOrder), kFlatness, kOrder);
   else
     i.method = fmt::format(
         "Richardson (order {:g}) against the same plan solved on a {} grid (none coarser: an axis too small for a "
-        "third grid, or for the scheme's stencil there): e = max({:g} x closing over 3^d nodes of |V - V_coarse|, "
+        "third grid, or for the scheme's stencil there): e = max({:g} x closing over {}^d nodes of |V - V_coarse|, "
         "{}); docs/accuracy.md",
-        kOrder, grid_text(coarse_.axes()), kSafety, edge);
+        kOrder, grid_text(coarse_.axes()), kSafety, box, edge);
   return i;
 }
 

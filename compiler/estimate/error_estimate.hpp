@@ -7,7 +7,7 @@
 // bars") has what it assumes, where it fails, and the calibration behind
 // every constant.
 //
-//   D    = close(|V_h - I V_2h|), the closing over boxes of 3^d nodes (a
+//   D    = close(|V_h - I V_2h|), the closing over boxes of 5^d nodes (a
 //          dilation, then an erosion, morphology.hpp) filling the dips
 //          where the difference changes sign without widening what it
 //          covers; D2 likewise, closed on the coarser grid (the same
@@ -43,8 +43,8 @@ namespace hjc::estimate {
 
 inline constexpr double kOrder = 1.0;          // p of e ~ h^p the refinement advice assumes (the lowest observed)
 inline constexpr double kSafety = 1.25;        // over the Richardson estimate
-inline constexpr std::size_t kCloseRadius = 1; // nodes of the closing's box around a node
-inline constexpr double kEdgeRise = 2.0;       // times V's rise over one node toward an edge
+inline constexpr std::size_t kCloseRadius = 2; // nodes of the closing's box around a node (5^d)
+inline constexpr double kEdgeRise = 1.75;      // times V's rise over one node toward an edge
 inline constexpr double kEdgeNodes = 8.0;      // nodes from an edge over which that term fades
 inline constexpr double kRoundingUlps = 64.0;  // the floor, in units of eps * max |V|
 inline constexpr int kStoredBits = 8;          // significant bits of the stored e

@@ -151,7 +151,7 @@ TEST(Morphology, BoxesInTwoDimensionsAndAcrossAPeriodicSeam) {
 // three dimensions, against the box taken node by node.
 TEST(Morphology, IsTheBoxExtremumNodeByNode) {
   for (bool periodic_last : {false, true})
-    for (std::size_t radius : {1u, 2u}) {
+    for (std::size_t radius : {1u, 2u, 3u}) {
       const std::vector<Axis> grid{{"a", 0, 1, 5, false}, {"b", 0, 1, 6, true}, {"c", 0, 1, 7, periodic_last}};
       std::vector<double> v(5 * 6 * 7);
       for (std::size_t i = 0; i < v.size(); ++i) v[i] = std::sin(1.7 * static_cast<double>(i * i % 97));
@@ -179,6 +179,25 @@ TEST(Morphology, IsTheBoxExtremumNodeByNode) {
             EXPECT_EQ(up[(i * 6 + j) * 7 + k], box(i, j, k, true)) << i << j << k << " r " << radius;
             EXPECT_EQ(down[(i * 6 + j) * 7 + k], box(i, j, k, false)) << i << j << k << " r " << radius;
           }
+    }
+}
+
+// A line no longer than the box (3 nodes, radius 2; 2 nodes): every node's
+// box is the whole line, wrapped or not.
+TEST(Morphology, ALineShorterThanTheBoxIsOneBox) {
+  for (bool periodic : {false, true})
+    for (std::size_t n : {2u, 3u, 4u}) {
+      const std::vector<Axis> line{{"x", 0, 1, n, periodic}};
+      std::vector<double> v(n);
+      for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<double>((i * 7) % 5);
+      const double top = *std::max_element(v.begin(), v.end()), low = *std::min_element(v.begin(), v.end());
+      std::vector<double> up = v, down = v;
+      est::dilate(line, up, 4);
+      est::erode(line, down, 4);
+      for (std::size_t i = 0; i < n; ++i) {
+        EXPECT_EQ(up[i], top) << n << " " << periodic << " " << i;
+        EXPECT_EQ(down[i], low) << n << " " << periodic << " " << i;
+      }
     }
 }
 
@@ -294,8 +313,10 @@ TEST(ObservedOrder, IsTwoForASecondOrderSequenceAndOneForAFirstOrderOne) {
     const auto [d, d2] = closed_differences(s);
     const auto p = est::observed_order(s.fine, s.v, d, d2);
     const double want = std::clamp(order, est::kLowestOrder, est::kHighestOrder);
-    // from node 2 on: at an end the closing raises a rising difference to its neighbour's, on either grid
-    for (std::size_t i = 2; i + 1 < p.size(); ++i) EXPECT_NEAR(p[i], want, 0.02) << "order " << order << " node " << i;
+    // from node 2 x kCloseRadius on: within that of an end the closing raises a rising difference to its
+    // neighbours', on either grid
+    for (std::size_t i = 2 * est::kCloseRadius; i + est::kCloseRadius < p.size(); ++i)
+      EXPECT_NEAR(p[i], want, 0.02) << "order " << order << " node " << i;
   }
 }
 
@@ -342,7 +363,8 @@ TEST(EstimateError, WithAThirdGridIsTightOnASecondOrderError) {
   const auto s = known_sequence(2.0, 1.0);
   const auto e = est::estimate_error(s.fine, s.v, s.carried, s.difference, hjc::rt::Precision::float64);
   const auto first = est::estimate_error(s.fine, s.v, s.carried, hjc::rt::Precision::float64);
-  for (std::size_t i = 1; i < 40 - static_cast<std::size_t>(est::kEdgeNodes); ++i) {  // away from the edge V rises toward (x = 2)
+  // away from the edge V rises toward (x = 2), and from the closing's reach of the other end
+  for (std::size_t i = 2 * est::kCloseRadius; i < 40 - static_cast<std::size_t>(est::kEdgeNodes); ++i) {
     EXPECT_GE(e[i], s.error[i]) << i;
     EXPECT_LE(e[i], 1.3 * s.error[i]) << i;                          // kSafety = 1.25, and the stored rounding
     EXPECT_GT(first[i], 3.0 * s.error[i]) << i;                      // the order-1 estimate: the old constant
@@ -426,11 +448,13 @@ TEST(Prolong, AtChosenLayersIsTheWholeProlongsLayers) {
   EXPECT_THROW((void)est::prolong_layers(from, v, to, std::vector<std::size_t>{11}), std::invalid_argument);
 }
 
-// The estimate by slabs of axis 0 on a pool (a halo of 2 layers each side,
-// a periodic axis 0 unrolled) is bitwise the estimate over the whole grid:
-// for 2 to 4 threads, on 1 to 4 axes, axis 0 periodic or not, with and
-// without the third grid's difference, in both precisions. The negative
-// control: a halo of 1 layer, which the closing's two passes outrun, is not.
+// The estimate by slabs of axis 0 on a pool (a halo of kSlabHalo = 2 x
+// kCloseRadius layers each side, a periodic axis 0 unrolled) is bitwise the
+// estimate over the whole grid: for 2 to 4 threads, on 1 to 4 axes, axis 0
+// periodic or not, with and without the third grid's difference, in both
+// precisions. The negative control: a halo of one layer less, which the
+// closing's two passes outrun, is not (where axis 0 is long enough for
+// slabs at all: else the estimate runs over the whole grid).
 TEST(EstimateError, BySlabsOnAPoolIsBitwiseTheWholeGridsEstimate) {
   const std::vector<std::vector<Axis>> grids{
       {{"x", -2, 2, 51, false}, {"y", 0, 1, 40, false}, {"psi", 0, 6, 50, true}},
@@ -458,11 +482,12 @@ TEST(EstimateError, BySlabsOnAPoolIsBitwiseTheWholeGridsEstimate) {
           hjc::rt::ThreadPool pool(threads);
           EXPECT_TRUE(same_bits(whole, est::estimate_error_on_slabs(&pool, fine, v, coarse, vc, diff, precision)))
               << fine[0].name << " first, " << threads << " threads, third grid " << third;
-          // (in 1-D a slab's end is one node, where a halo of 1 may happen to agree)
-          if (fine.size() > 1) {
-            EXPECT_FALSE(
-                same_bits(whole, est::estimate_error_on_slabs(&pool, fine, v, coarse, vc, diff, precision, 1)))
-                << "a halo of 1 layer: " << fine[0].name << " first, " << threads << " threads";
+          // (in 1-D a slab's end is one node, where a short halo may happen to agree)
+          if (fine.size() > 1 && fine[0].nodes >= threads * (2 * est::kSlabHalo + 1)) {
+            EXPECT_FALSE(same_bits(whole, est::estimate_error_on_slabs(&pool, fine, v, coarse, vc, diff, precision,
+                                                                       est::kSlabHalo - 1)))
+                << "a halo of " << est::kSlabHalo - 1 << " layers: " << fine[0].name << " first, " << threads
+                << " threads";
           }
         }
       }

@@ -430,3 +430,24 @@ TEST(ErrorEstimate, AFailureOnTheCoarserGridNamesIt) {
   EXPECT_NE(r.err.find("the error estimate's coarser grid (20) failed"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "n.h5"));
 }
+
+// The warehouse story with B parked (docs/accuracy.md, section 4: exact
+// V(x0) = -0.4) at 21 x 11 x 21 x 11 nodes, where the lane beside B is
+// narrower than two cells of ay: V(x0) = -0.580, 0.180 below, and the two
+// grids (21 and 11 nodes) agree there within 0.06. The closing over 5^d
+// nodes takes the difference from where they do not, and covers it (the
+// closing over 3^d gave e = 0.119); the verdict stays right.
+TEST(ErrorEstimate, CoversTheParkedRobotsLaneOnTheStorysCoarseGrid) {
+  const auto dir = scratch_dir("error_estimate_story");
+  const auto file = dir / "parked.h5";
+  const auto r = run_hjc("compile " + spec_path("warehouse_story_b_frozen.stl") +
+                             " --spec either --nodes ax=21,ay=11,bx=21,by=11 --every 60 --error-estimate -q -o '" +
+                             file.string() + "'",
+                         dir);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto j = eval_json(file, "ax=3,ay=2.5,bx=9,by=2.5", dir);
+  const double v = j["value"], e = j["error"];
+  EXPECT_GT(std::abs(v - -0.4), 0.15) << v;  // the coarse grid's error this test is about
+  EXPECT_GE(e, std::abs(v - -0.4)) << "V = " << v << " e = " << e;
+  EXPECT_EQ(j["verdict"], "unsatisfiable");
+}
