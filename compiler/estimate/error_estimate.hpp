@@ -9,14 +9,16 @@
 //
 //   D    = close(|V_h - I V_2h|), the closing over boxes of 5^d nodes (a
 //          dilation, then an erosion, morphology.hpp) filling the dips
-//          where the difference changes sign without widening what it
-//          covers; D2 likewise, closed on the coarser grid (the same
-//          calibration as closing it on V_h's, at 2^-d of the work);
+//          where the difference changes sign, or where the two grids miss
+//          V alike over a few nodes, without widening what it covers; D2
+//          likewise, closed over 5^d nodes of the coarser grid (2^-d of
+//          the work of closing it on V_h's nodes);
 //   2^p  = the observed convergence ratio D2 / D, clamped to [2, 4] where
 //          V's rise over a node is large against D and 2 elsewhere
 //          (observed_order.hpp): p = 1 on plateaus and kinks, whose errors
 //          decide the sign of V, and everywhere without D2 (an axis too
-//          small to coarsen twice);
+//          small to coarsen twice, or the third grid narrower than the
+//          scheme's stencil);
 //   e    = kSafety * D / (2^p - 1): Richardson with the observed order,
 //          if V_h - V ~ C h^p then V_h - V = (V_h - V_2h) / (2^p - 1);
 //   e   >= kEdgeRise * w * (the rise of V_h over one node toward a

@@ -6,9 +6,10 @@
 // as a Window, and keeps its own layers: the closing's dilation and erosion
 // each reach kCloseRadius layers, the differences of the order and the edge
 // term one, so 2 x kCloseRadius layers of halo give every kept layer exactly
-// the value of the estimate over the whole grid, bit for bit. A periodic axis 0 is unrolled into the
-// window. One batch per array: the passes of the estimate are each too short
-// (0.1 ms on Air3D's grid) for the pool's wake-ups to pay per pass.
+// the value of the estimate over the whole grid, bit for bit. A periodic
+// axis 0 is unrolled into the window. One batch per array: the passes of the
+// estimate are each too short (0.1 ms on Air3D's grid) for the pool's
+// wake-ups to pay per pass.
 
 #include "compiler/estimate/error_estimate.hpp"
 #include "runtime/grid.hpp"
