@@ -276,4 +276,59 @@ TEST(GridEdges, Air3DMatchesALargerDomain) {
   EXPECT_LE(c.share_over_half, 0.05);
   EXPECT_GE(c.sign_agreement, 0.9995);
 }
+
+// The error estimate's calibration on Air3D's own grid (docs/accuracy.md,
+// section 7): against the larger domain with half the spacing, the true
+// error is at most e at 95% of the nodes or more, the median of e / true
+// error where that is above 1e-3 is at most 5, and no node with |V| > e
+// has the wrong sign. Both bars bind: 0.8 e covers less than 95%, and 1.1 e
+// has a median above 5.
+TEST(GridEdges, Air3DErrorBarsAgainstALargerDomain) {
+  std::ifstream in(std::string(HJC_SOURCE_DIR) + "/specs/air3d.stl");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto big = text;
+  big.replace(big.find("x   in [-6, 20]"), 15, "x   in [-26, 40]");
+  big.replace(big.find("y   in [-10, 10]"), 16, "y   in [-30, 30]");
+  hjc::SolveOptions small_opts, big_opts;
+  small_opts.error_estimate = true;
+  small_opts.output_times = std::vector<double>{};
+  big_opts.axis_nodes = {{"x", 255}, {"y", 235}, {"psi", 100}};
+  big_opts.output_times = std::vector<double>{};
+  const auto a = compile(text, "avoid", small_opts);
+  const auto b = compile(big, "avoid", big_opts);
+  ASSERT_TRUE(a.has_error_estimate());
+  const auto& ax = a.axes();
+  const auto& v = a.data().answer.values;
+  const auto& e = a.data().answer.errors;
+  ASSERT_EQ(e.size(), v.size());
+  auto coord = [](const hjc::rt::Axis& x, std::size_t m) { return x.lo + x.spacing() * static_cast<double>(m); };
+  std::vector<double> error(v.size());
+  std::size_t flat = 0;
+  for (std::size_t i = 0; i < ax[0].nodes; ++i)
+    for (std::size_t j = 0; j < ax[1].nodes; ++j)
+      for (std::size_t k = 0; k < ax[2].nodes; ++k, ++flat)
+        error[flat] = v[flat] - b.value({coord(ax[0], i), coord(ax[1], j), coord(ax[2], k)});
+  auto coverage = [&](double scale) {
+    std::size_t in = 0;
+    for (std::size_t n = 0; n < v.size(); ++n) in += std::fabs(error[n]) <= scale * e[n] ? 1 : 0;
+    return static_cast<double>(in) / static_cast<double>(v.size());
+  };
+  auto median = [&](double scale) {
+    std::vector<double> ratio;
+    for (std::size_t n = 0; n < v.size(); ++n)
+      if (std::fabs(error[n]) > 1e-3) ratio.push_back(scale * e[n] / std::fabs(error[n]));
+    std::nth_element(ratio.begin(), ratio.begin() + static_cast<std::ptrdiff_t>(ratio.size() / 2), ratio.end());
+    return ratio[ratio.size() / 2];
+  };
+  std::size_t wrong = 0;
+  for (std::size_t n = 0; n < v.size(); ++n)
+    if (std::fabs(v[n]) > e[n] && (v[n] > 0) != (v[n] - error[n] > 0)) ++wrong;
+  std::printf("air3d 51x40x50 error bars: covered %.4f, median e / error %.3f, wrong signs %zu\n", coverage(1.0),
+              median(1.0), wrong);
+  EXPECT_GE(coverage(1.0), 0.95);
+  EXPECT_LE(median(1.0), 5.0);
+  EXPECT_EQ(wrong, 0u);
+  EXPECT_LT(coverage(0.8), 0.95);  // the negative controls: each bar binds
+  EXPECT_GT(median(1.1), 5.0);
+}
 #endif
