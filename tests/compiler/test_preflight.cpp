@@ -203,9 +203,10 @@ TEST(Preflight, AxesCoarserThanTheStencilWarn) {
 
 // With the error estimate, e comes from V on a grid of (n + 1) / 2 nodes per
 // axis: an axis whose coarser grid is narrower than the stencil warns at
-// its node count (the 11 nodes of y give 6), naming the nodes that do; the
-// same spec without the estimate, or with 13 nodes (7 on the coarser grid),
-// (and z with 13) does not; an axis already warned of is not warned of twice.
+// its node count (the 11 nodes of y give 6), naming the nodes that do. The
+// same spec without the estimate, or with 13 nodes on y and z (7 on the
+// coarser grid), does not; an axis already warned of (z, 5 nodes) is not
+// warned of twice.
 TEST(Preflight, AnErrorEstimateOnACoarserGridNarrowerThanTheStencilWarns) {
   const std::string text =
       "system s {\n  state {\n    x in [-1, 1] nodes 41\n    y in [-1, 1] nodes 11\n    z in [-1, 1] nodes 5\n  }\n"

@@ -23,8 +23,8 @@ hjc_add_gtest(test_e2e_nested_under_g LABELS e2e SOURCES test_nested_under_g_cli
 hjc_add_gtest(test_e2e_edges LABELS e2e numerics SOURCES test_edges_and_kinks.cpp LIBS hjc::hjc)
 # unbounded windows [a, inf): solved to convergence, against exact 1-D values
 hjc_add_gtest(test_e2e_unbounded LABELS e2e SOURCES test_unbounded.cpp LIBS hjc::hjc)
-# the same file with the full-size Air3D domain comparisons: V, and its error bars against half the spacing
-# (about a minute and two)
+# the same file with the full-size Air3D domain comparisons: V (about 10 s), and its error bars against half the
+# spacing (about 2 minutes)
 hjc_add_gtest(test_e2e_edges_slow LABELS e2e numerics slow SOURCES test_edges_and_kinks.cpp LIBS hjc::hjc
               FILTER "GridEdges.Air3DMatchesALargerDomain:GridEdges.Air3DErrorBarsAgainstALargerDomain")
 target_compile_definitions(test_e2e_edges_slow PRIVATE HJC_EDGES_SLOW=1)
