@@ -15,6 +15,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -219,12 +220,18 @@ struct DomainComparison {
   double mean_abs = 0, share_over_half = 0, sign_agreement = 0;
 };
 
-DomainComparison air3d_against_larger_domain(int nx, int ny, int npsi, int big_nx, int big_ny) {
+/// specs/air3d.stl, and the same on [-26, 40] x [-30, 30].
+std::pair<std::string, std::string> air3d_texts() {
   std::ifstream in(std::string(HJC_SOURCE_DIR) + "/specs/air3d.stl");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   auto big = text;
   big.replace(big.find("x   in [-6, 20]"), 15, "x   in [-26, 40]");
   big.replace(big.find("y   in [-10, 10]"), 16, "y   in [-30, 30]");
+  return {std::move(text), std::move(big)};
+}
+
+DomainComparison air3d_against_larger_domain(int nx, int ny, int npsi, int big_nx, int big_ny) {
+  const auto [text, big] = air3d_texts();
   hjc::SolveOptions small_opts, big_opts;
   small_opts.axis_nodes = {{"x", nx}, {"y", ny}, {"psi", npsi}};
   big_opts.axis_nodes = {{"x", big_nx}, {"y", big_ny}, {"psi", npsi}};
@@ -284,11 +291,7 @@ TEST(GridEdges, Air3DMatchesALargerDomain) {
 // has the wrong sign. Both bars bind: 0.8 e covers less than 95%, and 1.1 e
 // has a median above 5.
 TEST(GridEdges, Air3DErrorBarsAgainstALargerDomain) {
-  std::ifstream in(std::string(HJC_SOURCE_DIR) + "/specs/air3d.stl");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  auto big = text;
-  big.replace(big.find("x   in [-6, 20]"), 15, "x   in [-26, 40]");
-  big.replace(big.find("y   in [-10, 10]"), 16, "y   in [-30, 30]");
+  const auto [text, big] = air3d_texts();
   hjc::SolveOptions small_opts, big_opts;
   small_opts.error_estimate = true;
   small_opts.output_times = std::vector<double>{};
