@@ -211,24 +211,26 @@ class StreamedFile {
   void snapshot(std::size_t stage, double t, std::span<const double> values) {
     // V(., t0) comes with the unit's end (stage_value), the same values
     if (std::abs(t - plan_.stages[stage].t0) <= 1e-9) return;
-    stream_.write_snapshot(stage, t, values.data());
-    if (reference_) stream_.write_snapshot_errors(stage, t, reference_->stage_errors(stage, t, values).data());
+    write(stage, t, values);
   }
-  void stage_value(std::size_t stage, std::span<const double> value_t0) {
-    const double t0 = plan_.stages[stage].t0;
-    stream_.write_snapshot(stage, t0, value_t0.data());
-    if (reference_) stream_.write_snapshot_errors(stage, t0, reference_->stage_errors(stage, t0, value_t0).data());
-  }
+  void stage_value(std::size_t stage, std::span<const double> value_t0) { write(stage, plan_.stages[stage].t0, value_t0); }
   void finish(std::span<const double> answer, std::span<const double> errors,
               const std::function<bool()>& stop_requested) {
-    stream_.write_answer(answer.data());
-    if (reference_) stream_.write_answer_errors(errors.data());
+    if (reference_) stream_.write_answer(answer.data(), errors.data());
+    else stream_.write_answer(answer.data());
     stream_.commit(stop_requested);
   }
   void convergence(std::size_t stage, const rt::StageConvergence& c) { stream_.write_convergence(stage, c); }
   void residual(std::size_t stage, const std::vector<double>& r) { stream_.write_residual(stage, r.data()); }
 
  private:
+  /// The snapshot and, with an estimate, its e: computed first, then both chunks compressed in one batch
+  void write(std::size_t stage, double t, std::span<const double> values) {
+    if (!reference_) return stream_.write_snapshot(stage, t, values.data());
+    const auto errors = reference_->stage_errors(stage, t, values);
+    stream_.write_snapshot(stage, t, values.data(), errors.data());
+  }
+
   rt::ValueFileStream stream_;
   const Plan& plan_;
   const estimate::CoarseReference* reference_;

@@ -73,8 +73,10 @@ void shuffle(const unsigned char* bytes, std::size_t count, std::size_t padded, 
 }
 
 /// Deflate of the `elem` byte planes of `shuffled` (each `padded` bytes, the
-/// first `count` the values) into `out`, in one stream.
-void deflate_planes(ChunkBytes& shuffled, std::size_t count, std::size_t padded, std::size_t elem, ChunkBytes& out) {
+/// first `count` the values) into `out`, in one stream, the planes of
+/// `stored_planes` stored.
+void deflate_planes(ChunkBytes& shuffled, std::size_t count, std::size_t padded, std::size_t elem,
+                    unsigned stored_planes, ChunkBytes& out) {
   // One deflate stream; each byte plane is either deflated or stored, by a
   // sample of it (plane_deflates): the low mantissa bytes of doubles are
   // close to random, and deflating them was most of the time for a few
@@ -107,7 +109,8 @@ void deflate_planes(ChunkBytes& shuffled, std::size_t count, std::size_t padded,
   for (std::size_t b = 0; b < elem; ++b) {
     unsigned char* plane = shuffled.data.get() + b * plane_bytes;
     const bool last = b + 1 == elem;
-    feed(plane, count, plane_deflates(plane, count) ? kDeflateLevel : 0, last && padded == count);
+    const bool deflated = (stored_planes >> b & 1u) == 0 && plane_deflates(plane, count);
+    feed(plane, count, deflated ? kDeflateLevel : 0, last && padded == count);
     feed(plane + count, padded - count, kDeflateLevel, last && padded != count);
   }
   out.resize(zs.total_out);
@@ -117,7 +120,8 @@ void deflate_planes(ChunkBytes& shuffled, std::size_t count, std::size_t padded,
 
 }  // namespace
 
-void filtered_chunk(const double* src, std::size_t count, std::size_t padded, bool single, ChunkBytes& out) {
+void filtered_chunk(const double* src, std::size_t count, std::size_t padded, bool single, ChunkBytes& out,
+                    unsigned stored_planes) {
   thread_local std::vector<float> floats;
   thread_local ChunkBytes shuffled;
   const std::size_t elem = single ? sizeof(float) : sizeof(double);
@@ -128,12 +132,13 @@ void filtered_chunk(const double* src, std::size_t count, std::size_t padded, bo
     bytes = reinterpret_cast<const unsigned char*>(floats.data());
   }
   shuffle(bytes, count, padded, elem, shuffled);
-  deflate_planes(shuffled, count, padded, elem, out);
+  deflate_planes(shuffled, count, padded, elem, stored_planes, out);
 }
 
-void filter_chunks(std::span<const ChunkSource> chunks, bool single, ThreadPool& pool,
-                   const std::function<void(std::size_t index, const ChunkBytes& bytes)>& sink) {
-  const std::size_t batch = 2 * pool.size();
+void filter_chunks(std::span<const ChunkSource> chunks, ThreadPool& pool,
+                   const std::function<void(std::size_t index, const ChunkBytes& bytes)>& sink,
+                   std::size_t per_thread) {
+  const std::size_t batch = std::max<std::size_t>(1, per_thread) * pool.size();
   std::vector<ChunkBytes> done(batch);
   for (std::size_t first = 0; first < chunks.size(); first += batch) {
     const std::size_t count = std::min(batch, chunks.size() - first);
@@ -142,7 +147,7 @@ void filter_chunks(std::span<const ChunkSource> chunks, bool single, ThreadPool&
     pool.run(count, [&](std::size_t i, std::size_t) {
       try {
         const ChunkSource& c = chunks[first + i];
-        filtered_chunk(c.values, c.count, c.padded, single, done[i]);
+        filtered_chunk(c.values, c.count, c.padded, c.single, done[i], c.stored_planes);
       } catch (const std::exception& e) {
         std::lock_guard lock(mu);
         error = e.what();

@@ -46,24 +46,33 @@ class ChunkFilterError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// One chunk: `count` values from `values`, padded with zeros to `padded` (>= count).
+/// One chunk: `count` values from `values`, padded with zeros to `padded`
+/// (>= count), stored as float (`single`) or double; the byte planes whose
+/// bits are set in `stored_planes` (bit b: plane b) are stored, never
+/// deflated (a plane known not to pay), the others as filtered_chunk decides.
 struct ChunkSource {
   const double* values = nullptr;
   std::size_t count = 0;
   std::size_t padded = 0;
+  bool single = false;
+  unsigned stored_planes = 0;
 };
 
 /// Shuffle then deflate of one chunk, its values stored as float (`single`)
-/// or double; the result replaces `out`. Throws ChunkFilterError when zlib fails.
-void filtered_chunk(const double* src, std::size_t count, std::size_t padded, bool single, ChunkBytes& out);
+/// or double, the planes of `stored_planes` stored; the result replaces
+/// `out`. Throws ChunkFilterError when zlib fails.
+void filtered_chunk(const double* src, std::size_t count, std::size_t padded, bool single, ChunkBytes& out,
+                    unsigned stored_planes = 0);
 
-/// Filters `chunks` on `pool`, in batches of two per thread (the filtered
-/// bytes in flight stay small), and hands each chunk's bytes to
-/// `sink(index, bytes)` on the calling thread, in index order, a batch once
-/// it is all filtered. Throws ChunkFilterError (what(): zlib's or the
+/// Filters `chunks` on `pool`, in batches of `per_thread` chunks a thread
+/// (the filtered bytes in flight stay small), and hands each chunk's bytes
+/// to `sink(index, bytes)` on the calling thread, in index order, a batch
+/// once it is all filtered. Throws ChunkFilterError (what(): zlib's or the
 /// allocator's message) when a chunk of a batch fails, before that batch
-/// reaches the sink; what `sink` throws goes through unchanged.
-void filter_chunks(std::span<const ChunkSource> chunks, bool single, ThreadPool& pool,
-                   const std::function<void(std::size_t index, const ChunkBytes& bytes)>& sink);
+/// reaches the sink; what `sink` throws goes through unchanged. The bytes
+/// and their order do not depend on the batches, only the time does.
+void filter_chunks(std::span<const ChunkSource> chunks, ThreadPool& pool,
+                   const std::function<void(std::size_t index, const ChunkBytes& bytes)>& sink,
+                   std::size_t per_thread = 2);
 
 }  // namespace hjc::rt

@@ -245,6 +245,12 @@ class ValueFileStream {
   /// `error` set: every one is written before commit()).
   void write_snapshot_errors(std::size_t stage, double time, const double* errors);
   void write_answer_errors(const double* errors);
+  /// A snapshot and its error array at once, and the answer and its: the
+  /// same file as write_snapshot() then write_snapshot_errors(), its chunks
+  /// compressed on the writer's threads together (faster where one array
+  /// alone leaves a thread idle).
+  void write_snapshot(std::size_t stage, double time, const double* values, const double* errors);
+  void write_answer(const double* values, const double* errors);
   /// A stage of an unbounded window: how it converged (its attributes;
   /// one-process files only).
   void write_convergence(std::size_t stage, const StageConvergence& c);

@@ -55,6 +55,9 @@ struct ValueFileStream::Impl {
                      const std::vector<const double*>& arrays) = 0;
   virtual void write_errors(std::size_t stage, const std::vector<std::size_t>& rows,
                             const std::vector<const double*>& arrays);
+  /// write() and write_errors() of the same rows, their chunks compressed together where the writer can.
+  virtual void write_with_errors(std::size_t stage, const std::vector<std::size_t>& rows,
+                                 const std::vector<const double*>& arrays, const std::vector<const double*>& errors);
   virtual void write_convergence(std::size_t stage, const StageConvergence& c);
   virtual void write_residual(std::size_t stage, const double* residual);
   virtual void commit(const std::function<bool()>& stop_requested) = 0;

@@ -73,6 +73,21 @@ void ValueFileStream::write_snapshot_errors(std::size_t stage, double time, cons
   errors_written_[stage][row] = true;
 }
 
+void ValueFileStream::write_snapshot(std::size_t stage, double time, const double* values, const double* errors) {
+  if (!with_errors_) throw std::logic_error(fmt::format("{}: the file's layout has no error arrays", path_));
+  const std::size_t row = row_of(stage, time);
+  impl_->write_with_errors(stage, {row}, {values}, {errors});
+  written_[stage][row] = true;
+  errors_written_[stage][row] = true;
+}
+
+void ValueFileStream::write_answer(const double* values, const double* errors) {
+  if (!with_errors_) throw std::logic_error(fmt::format("{}: the file's layout has no error arrays", path_));
+  impl_->write_with_errors(kAnswerDataset, {0}, {values}, {errors});
+  answer_written_ = true;
+  answer_errors_written_ = true;
+}
+
 void ValueFileStream::write_answer_errors(const double* errors) {
   if (!with_errors_) throw std::logic_error(fmt::format("{}: the file's layout has no error arrays", path_));
   impl_->write_errors(kAnswerDataset, {0}, {errors});

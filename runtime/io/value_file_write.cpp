@@ -12,7 +12,7 @@
 #include "runtime/io/value_file_layout.hpp"
 #include "runtime/parallel.hpp"
 
-#include <fmt/core.h>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -50,8 +50,9 @@ namespace {
 
 constexpr std::size_t kChunkBytes = std::size_t{256} << 10;
 
-/// Where one chunk comes from: array `array`, layers [layer, layer + layers) of axis 0.
+/// Where one chunk comes from: array `array` of write `write`, layers [layer, layer + layers) of axis 0.
 struct ChunkTask {
+  std::size_t write = 0;
   std::size_t array = 0;
   std::size_t layer = 0;
   std::size_t layers = 0;
@@ -107,38 +108,82 @@ H5Id create_value_arrays(const Context& cx, hid_t parent, const std::string& nam
   return make_value_dataset(cx, parent, name, single ? H5T_IEEE_F32LE : H5T_IEEE_F64LE, dims, chunk, rows == 0);
 }
 
-/// Writes `arrays` (each node_count(grid) values) as rows `rows` of the
-/// dataset `ds` (the one array of a dataset without a leading axis when
-/// `leading` is false), their chunks filtered on `pool`.
+/// Arrays to write into one dataset: `arrays` (each node_count(grid)
+/// values) as rows `rows` of `ds` (the one array of a dataset without a
+/// leading axis when `leading` is false), stored as float (`single`) or double.
+struct RowsWrite {
+  hid_t ds = -1;
+  std::string name;
+  bool leading = false;
+  std::vector<std::size_t> rows;
+  std::vector<const double*> arrays;
+  bool single = false;
+  unsigned stored_planes = 0;
+};
+
+/// The error arrays' plane of leading mantissa bits is stored, not deflated.
+/// e keeps kStoredBits = 8 significant bits, so its float32 has two zero
+/// byte planes (bytes 0 and 1), one of the exponent (byte 3) that shrinks to
+/// about 8%, and byte 2, the leading mantissa bits below the exponent's last,
+/// which shrinks to about 60% at five times the cost of the other three
+/// together (Air3D's snapshot on one thread: 2.0 ms of the error chunks'
+/// deflate, against 5-6 ms for V's). Stored, it costs a copy; Air3D's file
+/// is 4.8% larger.
+constexpr unsigned kErrorStoredPlanes = 1u << 2;
+
+/// Writes each of `writes`, their chunks filtered on `pool` together, two a
+/// thread for each write: arrays written together (a snapshot and its error
+/// estimate) keep every thread busy where the chunks of one would leave a
+/// thread idle (the drone's snapshot is one chunk). The chunks reach HDF5 in
+/// the order of `writes`, each write's in its own order.
+void write_value_rows(const Context& cx, const std::vector<hsize_t>& grid, const std::vector<RowsWrite>& writes,
+                      ThreadPool& pool, const std::function<void(std::size_t)>& before_chunk) {
+  std::vector<ChunkShape> shapes;
+  std::vector<ChunkTask> tasks;
+  std::vector<ChunkSource> sources;
+  for (std::size_t w = 0; w < writes.size(); ++w) {
+    const RowsWrite& rw = writes[w];
+    const ChunkShape c = shapes.emplace_back(chunk_shape(cx, rw.name, grid, rw.single));
+    for (std::size_t a = 0; a < rw.arrays.size(); ++a)
+      for (std::size_t l = 0; l < c.n0; l += c.per_chunk) {
+        tasks.push_back({w, a, l, std::min(c.per_chunk, c.n0 - l)});
+        sources.push_back({rw.arrays[a] + l * c.layer, tasks.back().layers * c.layer, c.per_chunk * c.layer, rw.single,
+                           rw.stored_planes});
+      }
+  }
+  ChunkBytes sealed;  // the filtered bytes and their checksum (the pipeline's last filter)
+  std::size_t current = 0;  // the write whose chunk fails, for the message
+  try {
+    filter_chunks(
+        sources, pool,
+        [&](std::size_t i, const ChunkBytes& bytes) {
+          const ChunkTask& t = tasks[i];
+          const RowsWrite& rw = writes[current = t.write];
+          std::vector<hsize_t> offset;
+          if (rw.leading) offset.push_back(rw.rows[t.array]);
+          offset.push_back(t.layer);
+          offset.resize(grid.size() + (rw.leading ? 1 : 0), 0);
+          sealed.resize(bytes.size + 4);
+          std::memcpy(sealed.data.get(), bytes.data.get(), bytes.size);
+          append_fletcher32(sealed.data.get(), bytes.size);
+          if (before_chunk) before_chunk(sealed.size);
+          cx.check(H5Dwrite_chunk(rw.ds, H5P_DEFAULT, 0, offset.data(), sealed.size, sealed.data.get()),
+                   "writing dataset", rw.name);
+        },
+        2 * writes.size());
+  } catch (const ChunkFilterError& e) {
+    // a batch that fails has not reached the sink: name the datasets it may hold
+    std::vector<std::string> names;
+    for (std::size_t w = current; w < writes.size(); ++w) names.push_back("'" + writes[w].name + "'");
+    cx.fail(fmt::format("compressing dataset {}: {}", fmt::join(names, " or "), e.what()));
+  }
+}
+
+/// One write of rows into one dataset.
 void write_value_rows(const Context& cx, hid_t ds, const std::string& name, const std::vector<hsize_t>& grid,
                       bool leading, const std::vector<std::size_t>& rows, const std::vector<const double*>& arrays,
                       bool single, ThreadPool& pool, const std::function<void(std::size_t)>& before_chunk) {
-  const ChunkShape c = chunk_shape(cx, name, grid, single);
-  const std::size_t d = grid.size() + (leading ? 1 : 0);
-  std::vector<ChunkTask> tasks;
-  std::vector<ChunkSource> sources;
-  for (std::size_t a = 0; a < arrays.size(); ++a)
-    for (std::size_t l = 0; l < c.n0; l += c.per_chunk) tasks.push_back({a, l, std::min(c.per_chunk, c.n0 - l)});
-  for (const ChunkTask& t : tasks)
-    sources.push_back({arrays[t.array] + t.layer * c.layer, t.layers * c.layer, c.per_chunk * c.layer});
-  ChunkBytes sealed;  // the filtered bytes and their checksum (the pipeline's last filter)
-  try {
-    filter_chunks(sources, single, pool, [&](std::size_t i, const ChunkBytes& bytes) {
-      const ChunkTask& t = tasks[i];
-      std::vector<hsize_t> offset;
-      if (leading) offset.push_back(rows[t.array]);
-      offset.push_back(t.layer);
-      offset.resize(d, 0);
-      sealed.resize(bytes.size + 4);
-      std::memcpy(sealed.data.get(), bytes.data.get(), bytes.size);
-      append_fletcher32(sealed.data.get(), bytes.size);
-      if (before_chunk) before_chunk(sealed.size);
-      cx.check(H5Dwrite_chunk(ds, H5P_DEFAULT, 0, offset.data(), sealed.size, sealed.data.get()), "writing dataset",
-               name);
-    });
-  } catch (const ChunkFilterError& e) {
-    cx.fail(fmt::format("compressing dataset '{}': {}", name, e.what()));
-  }
+  write_value_rows(cx, grid, {RowsWrite{ds, name, leading, rows, arrays, single}}, pool, before_chunk);
 }
 
 }  // namespace
@@ -389,6 +434,13 @@ void ValueFileStream::Impl::write_errors(std::size_t, const std::vector<std::siz
   throw std::logic_error("this value-file writer stores no error estimate");
 }
 
+void ValueFileStream::Impl::write_with_errors(std::size_t stage, const std::vector<std::size_t>& rows,
+                                              const std::vector<const double*>& arrays,
+                                              const std::vector<const double*>& errors) {
+  write(stage, rows, arrays);
+  write_errors(stage, rows, errors);
+}
+
 namespace {
 
 /// The one-process stream: the file is created under its temporary name
@@ -463,13 +515,21 @@ class SerialStream final : public ValueFileStream::Impl {
   void write_errors(std::size_t stage, const std::vector<std::size_t>& rows,
                     const std::vector<const double*>& arrays) override {
     QuietHdf5 quiet;
+    write_value_rows(cx_, grid_, {errors_write(stage, rows, arrays)}, pool_, budget());
+  }
+
+  void write_with_errors(std::size_t stage, const std::vector<std::size_t>& rows,
+                         const std::vector<const double*>& arrays,
+                         const std::vector<const double*>& errors) override {
+    QuietHdf5 quiet;
     const bool answer = stage == kAnswerDataset;
-    if (answer ? answer_errors_.get() < 0 : stage >= stage_errors_.size())
-      throw std::logic_error(fmt::format("{}: the file's layout has no error arrays", cx_.path));
-    const std::string name = answer ? std::string(kAnswerErrorDataset)
-                                    : fmt::format("stages/{}/{}", stage, kStageErrorDataset);
-    write_value_rows(cx_, answer ? answer_errors_.get() : stage_errors_[stage].get(), name, grid_, !answer, rows,
-                     arrays, /*single=*/true, pool_, budget());
+    RowsWrite values{answer ? answer_.get() : stages_.at(stage).get(),
+                     answer ? std::string("value") : fmt::format("stages/{}/values", stage),
+                     !answer,
+                     rows,
+                     arrays,
+                     single_};
+    write_value_rows(cx_, grid_, {std::move(values), errors_write(stage, rows, errors)}, pool_, budget());
   }
 
   void write_residual(std::size_t stage, const double* residual) override {
@@ -531,6 +591,21 @@ class SerialStream final : public ValueFileStream::Impl {
     }
   }
 
+  /// The write of `arrays` as the error rows `rows` of stage `stage` (or of the answer).
+  RowsWrite errors_write(std::size_t stage, const std::vector<std::size_t>& rows,
+                         const std::vector<const double*>& arrays) const {
+    const bool answer = stage == kAnswerDataset;
+    if (answer ? answer_errors_.get() < 0 : stage >= stage_errors_.size())
+      throw std::logic_error(fmt::format("{}: the file's layout has no error arrays", cx_.path));
+    return RowsWrite{answer ? answer_errors_.get() : stage_errors_[stage].get(),
+                     answer ? std::string(kAnswerErrorDataset) : fmt::format("stages/{}/{}", stage, kStageErrorDataset),
+                     !answer,
+                     rows,
+                     arrays,
+                     /*single=*/true,
+                     kErrorStoredPlanes};
+  }
+
   /// Under a file size limit: each chunk is counted before HDF5 writes it,
   /// with room kept for HDF5's structures, so that no write meets EFBIG
   /// (HDF5 never meets a failed write); a file that will not fit is then a
@@ -568,12 +643,12 @@ std::unique_ptr<ValueFileStream::Impl> open_serial_stream(const std::string& pat
 void write_value_file(const std::string& path, const ValueFile& file, const std::function<bool()>& stop_requested) {
   validate_value_file(path, file);
   ValueFileStream out(path, file);
-  out.write_answer(file.answer.values.data());
-  if (file.error) out.write_answer_errors(file.answer.errors.data());
+  if (file.error) out.write_answer(file.answer.values.data(), file.answer.errors.data());
+  else out.write_answer(file.answer.values.data());
   for (std::size_t i = 0; i < file.stages.size(); ++i) {
     for (const auto& sn : file.stages[i].snapshots) {
-      out.write_snapshot(i, sn.time, sn.values.data());
-      if (file.error) out.write_snapshot_errors(i, sn.time, sn.errors.data());
+      if (file.error) out.write_snapshot(i, sn.time, sn.values.data(), sn.errors.data());
+      else out.write_snapshot(i, sn.time, sn.values.data());
     }
     if (file.stages[i].converges) out.write_residual(i, file.stages[i].residual.data());
   }

@@ -2,7 +2,8 @@
 // chunks, inflated again with zlib's own inflate and unshuffled by a literal
 // loop, must give back the values' bytes (float64, or their float32
 // conversion) followed by zero padding; filter_chunks on 1 and 2 threads
-// gives the same bytes as filtered_chunk, in index order.
+// gives the same bytes as filtered_chunk, in index order, for chunks of
+// either precision together and batches of any size.
 
 #include "runtime/io/chunk_filter.hpp"
 #include "runtime/parallel.hpp"
@@ -121,7 +122,7 @@ TEST(ChunkFilter, ChunksOnOneAndTwoThreadsAreFilteredChunkInOrder) {
     for (const std::vector<double>* data : inputs) {
       std::vector<ChunkSource> sources;
       for (std::size_t c = 0; c < chunks; ++c)
-        sources.push_back({data->data() + c * per, c + 1 < chunks ? per : last, per});
+        sources.push_back({data->data() + c * per, c + 1 < chunks ? per : last, per, single});
       std::vector<ChunkBytes> direct(chunks);
       for (std::size_t c = 0; c < chunks; ++c)
         filtered_chunk(sources[c].values, sources[c].count, sources[c].padded, single, direct[c]);
@@ -129,7 +130,7 @@ TEST(ChunkFilter, ChunksOnOneAndTwoThreadsAreFilteredChunkInOrder) {
         ThreadPool pool(threads);
         std::vector<std::size_t> order;
         std::vector<ChunkBytes> got(chunks);
-        filter_chunks(sources, single, pool, [&](std::size_t i, const ChunkBytes& bytes) {
+        filter_chunks(sources, pool, [&](std::size_t i, const ChunkBytes& bytes) {
           order.push_back(i);
           got[i].resize(bytes.size);
           std::memcpy(got[i].data.get(), bytes.data.get(), bytes.size);
@@ -145,18 +146,66 @@ TEST(ChunkFilter, ChunksOnOneAndTwoThreadsAreFilteredChunkInOrder) {
     }
 }
 
+TEST(ChunkFilter, APlaneMarkedStoredIsStoredAndStillRoundTrips) {
+  // constant values: every plane deflates to a few bytes, unless marked stored
+  const std::size_t n = 20000;
+  const std::vector<double> ones(n, 0.75);
+  for (const bool single : {false, true}) {
+    const std::size_t elem = single ? sizeof(float) : sizeof(double);
+    ChunkBytes deflated, one_stored, all_stored;
+    filtered_chunk(ones.data(), n, n, single, deflated);
+    filtered_chunk(ones.data(), n, n, single, one_stored, 1u << 2);
+    filtered_chunk(ones.data(), n, n, single, all_stored, (1u << elem) - 1);
+    EXPECT_LT(deflated.size, n / 20);
+    // a stored plane costs its bytes (and deflate's 5 a 64 KiB block); the deflated ones almost nothing
+    EXPECT_GE(one_stored.size, n);
+    EXPECT_LT(one_stored.size, n + n / 20);
+    EXPECT_GE(all_stored.size, n * elem);
+    for (const ChunkBytes* c : {&deflated, &one_stored, &all_stored}) expect_round_trip(ones, n, n, single, *c);
+  }
+}
+
+TEST(ChunkFilter, ChunksOfBothPrecisionsInAnyBatchesAreFilteredChunkInOrder) {
+  // a snapshot's chunks and its error array's (float32, a plane stored) in one call, as the value-file writer
+  // hands them over, in batches of 1, 2 and 4 a thread
+  const auto values = smooth_doubles(9000);
+  std::vector<ChunkSource> sources;
+  for (std::size_t c = 0; c < 3; ++c) sources.push_back({values.data() + c * 3000, 3000, 3000, false, 0});
+  for (std::size_t c = 0; c < 2; ++c) sources.push_back({values.data() + c * 5000, std::size_t{c ? 4000u : 5000u}, 5000, true, 4});
+  std::vector<ChunkBytes> direct(sources.size());
+  for (std::size_t c = 0; c < sources.size(); ++c)
+    filtered_chunk(sources[c].values, sources[c].count, sources[c].padded, sources[c].single, direct[c],
+                   sources[c].stored_planes);
+  for (const std::size_t threads : {1u, 2u})
+    for (const std::size_t per_thread : {1u, 2u, 4u}) {
+      ThreadPool pool(threads);
+      std::vector<std::size_t> order;
+      filter_chunks(
+          sources, pool,
+          [&](std::size_t i, const ChunkBytes& bytes) {
+            order.push_back(i);
+            ChunkBytes got;
+            got.resize(bytes.size);
+            std::memcpy(got.data.get(), bytes.data.get(), bytes.size);
+            EXPECT_TRUE(same_bytes(got, direct[i])) << "chunk " << i << ", " << threads << " threads";
+          },
+          per_thread);
+      EXPECT_EQ(order, (std::vector<std::size_t>{0, 1, 2, 3, 4})) << threads << " threads, " << per_thread;
+    }
+}
+
 TEST(ChunkFilter, WhatTheSinkThrowsGoesThrough) {
   const auto values = smooth_doubles(1000);
   const std::vector<ChunkSource> sources{{values.data(), 500, 500}, {values.data() + 500, 500, 500}};
   ThreadPool pool(2);
   std::size_t calls = 0;
-  EXPECT_THROW(filter_chunks(sources, false, pool,
+  EXPECT_THROW(filter_chunks(sources, pool,
                              [&](std::size_t, const ChunkBytes&) {
                                ++calls;
                                throw std::logic_error("sink");
                              }),
                std::logic_error);
   EXPECT_EQ(calls, 1u);
-  filter_chunks({}, false, pool, [&](std::size_t, const ChunkBytes&) { ++calls; });  // no chunks: no call
+  filter_chunks({}, pool, [&](std::size_t, const ChunkBytes&) { ++calls; });  // no chunks: no call
   EXPECT_EQ(calls, 1u);
 }

@@ -302,6 +302,96 @@ TEST(ValueFile, InterruptedWriteLeavesNothingAndKeepsTheOldFile) {
   EXPECT_EQ(s, "old");
 }
 
+namespace {
+
+/// Every stored chunk of dataset `name` in `path`: its filtered bytes, in the order of the chunk index.
+std::vector<std::vector<unsigned char>> stored_chunks(const std::string& path, const char* name) {
+  std::vector<std::vector<unsigned char>> out;
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
+  const hid_t space = H5Dget_space(ds);
+  hsize_t count = 0;
+  EXPECT_GE(H5Dget_num_chunks(ds, space, &count), 0);
+  for (hsize_t i = 0; i < count; ++i) {
+    hsize_t offset[4] = {}, size = 0;
+    unsigned mask = 0;
+    haddr_t addr = 0;
+    EXPECT_GE(H5Dget_chunk_info(ds, space, i, offset, &mask, &addr, &size), 0);
+    std::vector<unsigned char> bytes(size);
+    uint32_t filters = 0;
+    EXPECT_GE(H5Dread_chunk(ds, H5P_DEFAULT, offset, &filters, bytes.data()), 0);
+    out.push_back(std::move(bytes));
+  }
+  H5Sclose(space);
+  H5Dclose(ds);
+  H5Fclose(f);
+  return out;
+}
+
+}  // namespace
+
+// A snapshot and its error array written in one call (their chunks
+// compressed together, as a compile with an error estimate writes them)
+// store the chunks that two calls store, byte for byte; the grid has two
+// chunks of values per snapshot, one of errors.
+TEST(ValueFile, ASnapshotWrittenWithItsErrorsStoresTheChunksOfTwoWrites) {
+  const auto dir = scratch("with_errors");
+  ValueFile vf;
+  vf.axes = {{"x", -1.0, 1.0, 150, false}, {"y", 0.0, 2.0, 300, false}};
+  const std::size_t n = 150 * 300;
+  auto wave = [&](double phase, double scale) {
+    std::vector<double> v(n);
+    for (std::size_t i = 0; i < n; ++i) v[i] = scale * (1.5 + std::sin(0.01 * static_cast<double>(i) + phase));
+    return v;
+  };
+  vf.answer = {0.0, wave(0, 1)};
+  vf.answer.errors = wave(0.5, 0.25);
+  ValueStage st{"reach", "GRA(r=R) on [0, 1]", 0.0, 1.0, true, true, {}, "", {}, false, {}};
+  st.snapshots = {{0.0, wave(0, 1)}, {1.0, wave(1, 1)}};
+  st.snapshots[0].errors = wave(0.5, 0.25);
+  st.snapshots[1].errors = wave(1.5, 0.125);
+  vf.stages = {st};
+  vf.error = ErrorEstimateInfo{"test", 1.0};
+  vf.hjc_version = "9.9.9";
+  const std::string together = (dir / "together.h5").string(), apart = (dir / "apart.h5").string();
+  {
+    ValueFileStream out(together, vf);
+    out.write_answer(vf.answer.values.data(), vf.answer.errors.data());
+    for (const auto& sn : st.snapshots) out.write_snapshot(0, sn.time, sn.values.data(), sn.errors.data());
+    out.commit();
+  }
+  {
+    ValueFileStream out(apart, vf);
+    out.write_answer(vf.answer.values.data());
+    out.write_answer_errors(vf.answer.errors.data());
+    for (const auto& sn : st.snapshots) {
+      out.write_snapshot(0, sn.time, sn.values.data());
+      out.write_snapshot_errors(0, sn.time, sn.errors.data());
+    }
+    out.commit();
+  }
+  // 256 KiB chunks: 109 rows of x of float64 values (two chunks a snapshot), 218 of float32 errors (one)
+  const std::pair<const char*, std::size_t> datasets[] = {
+      {"value", 2}, {"error", 1}, {"stages/0/values", 4}, {"stages/0/errors", 2}};
+  for (const auto& [name, chunks] : datasets) {
+    const auto a = stored_chunks(together, name), b = stored_chunks(apart, name);
+    EXPECT_EQ(a.size(), chunks) << name;
+    EXPECT_EQ(a, b) << name;
+  }
+  const ValueFile back = read_value_file(together);
+  EXPECT_EQ(back.stages[0].snapshots[1].values, wave(1, 1));
+  // the errors are float32 in the file
+  const auto errors = wave(1.5, 0.125);
+  for (std::size_t i = 0; i < n; ++i)
+    ASSERT_EQ(back.stages[0].snapshots[1].errors[i], static_cast<double>(static_cast<float>(errors[i])));
+  // a file without error arrays has no such call
+  ValueFile plain = vf;
+  plain.error.reset();
+  ValueFileStream out((dir / "plain.h5").string(), plain);
+  EXPECT_THROW(out.write_snapshot(0, 0.0, st.snapshots[0].values.data(), st.snapshots[0].errors.data()),
+               std::logic_error);
+}
+
 TEST(ValueFile, UnwritableDirectoryIsAClearError) {
   try {
     write_value_file("/nonexistent-dir/out.h5", example());
