@@ -60,6 +60,26 @@ std::vector<Weight> weights(const rt::Axis& c, const rt::Axis& f) {
 
 namespace {
 
+/// One axis of carry() where it is the last (unit stride): each line of `nin`
+/// values of `cur` to `w.size()` values of `next`, node i the weighted
+/// mean of the two it falls between (a copy where its weight is 0).
+void carry_lines(const std::vector<Weight>& w, const std::vector<double>& cur, std::size_t nin,
+                 std::vector<double>& next) {
+  const std::size_t nout = w.size();
+  std::vector<std::size_t> lo(nout), hi(nout);
+  std::vector<double> wt(nout);
+  for (std::size_t i = 0; i < nout; ++i) lo[i] = w[i].lo, hi[i] = w[i].hi, wt[i] = w[i].w;
+  const std::size_t lines = cur.size() / nin;
+  for (std::size_t l = 0; l < lines; ++l) {
+    const double* __restrict in = cur.data() + l * nin;
+    double* __restrict out = next.data() + l * nout;
+    for (std::size_t i = 0; i < nout; ++i) {
+      const double a = in[lo[i]], b = in[hi[i]], x = wt[i];
+      out[i] = x == 0.0 ? a : (1.0 - x) * a + x * b;  // a select: 0 x b is not always 0 (b infinite)
+    }
+  }
+}
+
 /// prolong() with axis 0 taken at `layers0` (every layer of `to` when null).
 std::vector<double> carry(std::span<const rt::Axis> from, std::span<const double> values, std::span<const rt::Axis> to,
                           const std::vector<std::size_t>* layers0) {
@@ -90,6 +110,12 @@ std::vector<double> carry(std::span<const rt::Axis> from, std::span<const double
     for (std::size_t j = k + 1; j < d; ++j) inner *= shape[j];
     const std::size_t nin = shape[k], nout = wk.size();
     next.assign(outer * nout * inner, 0.0);
+    if (inner == 1) {  // the last axis: a line at a time, in one pass that vectorizes (the same values)
+      carry_lines(wk, cur, nin, next);
+      cur.swap(next);
+      shape[k] = nout;
+      continue;
+    }
     for (std::size_t o = 0; o < outer; ++o)
       for (std::size_t i = 0; i < nout; ++i) {
         const Weight& w = wk[i];

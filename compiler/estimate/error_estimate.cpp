@@ -67,12 +67,13 @@ std::vector<double> estimate_error(std::span<const rt::Axis> axes, std::span<con
   if (!coarser_difference.empty() && coarser_difference.size() != fine.size())
     throw std::invalid_argument("estimate_error: the coarser grid's difference differs in size");
   std::vector<double> e(fine.size());
+  for (std::size_t i = 0; i < fine.size(); ++i) e[i] = std::abs(fine[i] - coarse[i]);
+  // a window's floor is of the whole grid's largest |V| (NaN ignored, as std::max does)
   double vmax = 0;
-  for (std::size_t i = 0; i < fine.size(); ++i) {
-    e[i] = std::abs(fine[i] - coarse[i]);
-    vmax = std::max(vmax, std::abs(fine[i]));
-  }
-  if (window) vmax = window->vmax;
+  if (window)
+    vmax = window->vmax;
+  else
+    for (double v : fine) vmax = std::max(vmax, std::abs(v));
   close(axes, e, kCloseRadius);
   const auto edge = edge_rise(axes, fine, window);
   const double eps = precision == rt::Precision::float32 ? static_cast<double>(std::numeric_limits<float>::epsilon())

@@ -8,6 +8,28 @@
 
 namespace hjc::estimate {
 
+namespace {
+
+/// rise_per_node() along the last axis (unit stride): each line's interior
+/// in one pass that vectorizes, its two ends one-sided (or wrapped).
+void rise_along_last_axis(const rt::Axis& a, std::span<const double> v, std::vector<double>& out) {
+  const std::size_t n = a.nodes;
+  for (std::size_t base = 0; base < v.size(); base += n) {
+    const double* __restrict line = v.data() + base;
+    double* __restrict dst = out.data() + base;
+    for (std::size_t i = 1; i + 1 < n; ++i) dst[i] = std::max(dst[i], std::abs(line[i + 1] - line[i - 1]) * 0.5);
+    if (a.periodic) {
+      dst[0] = std::max(dst[0], std::abs(line[1] - line[n - 1]) * 0.5);
+      dst[n - 1] = std::max(dst[n - 1], std::abs(line[0] - line[n - 2]) * 0.5);
+    } else {
+      dst[0] = std::max(dst[0], std::abs(line[1] - line[0]));
+      dst[n - 1] = std::max(dst[n - 1], std::abs(line[n - 1] - line[n - 2]));
+    }
+  }
+}
+
+}  // namespace
+
 std::vector<double> rise_per_node(std::span<const rt::Axis> axes, std::span<const double> v) {
   std::vector<double> out(v.size(), 0.0);
   const std::size_t d = axes.size();
@@ -18,6 +40,11 @@ std::vector<double> rise_per_node(std::span<const rt::Axis> axes, std::span<cons
     std::size_t outer = 1, inner = 1;
     for (std::size_t j = 0; j < k; ++j) outer *= axes[j].nodes;
     for (std::size_t j = k + 1; j < d; ++j) inner *= axes[j].nodes;
+    // the last axis a line at a time (the same values: a span of 2 is a product by 0.5, of 1 the difference)
+    if (inner == 1 && n >= 3) {
+      rise_along_last_axis(axes[k], v, out);
+      continue;
+    }
     for (std::size_t o = 0; o < outer; ++o)
       for (std::size_t i = 0; i < n; ++i) {
         const std::size_t a = i == 0 ? (periodic ? n - 1 : 0) : i - 1;

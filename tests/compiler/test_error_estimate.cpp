@@ -122,6 +122,68 @@ TEST(Prolong, WrapsAPeriodicAxis) {
   for (std::size_t i = 0; i < want.size(); ++i) EXPECT_DOUBLE_EQ(carried[i], want[i]) << i;
 }
 
+// The literal twin of prolong(): one axis after another, each fine node of
+// the axis the weighted mean of the two coarse nodes it falls between (a
+// copy on a shared node), node by node over the whole array.
+std::vector<double> prolong_literally(const std::vector<Axis>& from, std::vector<double> v, const std::vector<Axis>& to) {
+  std::vector<std::size_t> shape;
+  for (const auto& a : from) shape.push_back(a.nodes);
+  for (std::size_t k = 0; k < from.size(); ++k) {
+    if (from[k].nodes == to[k].nodes) continue;
+    std::vector<std::size_t> out_shape = shape;
+    out_shape[k] = to[k].nodes;
+    std::size_t total = 1, inner = 1;
+    for (std::size_t n : out_shape) total *= n;
+    for (std::size_t j = k + 1; j < shape.size(); ++j) inner *= shape[j];
+    std::vector<double> out(total);
+    for (std::size_t idx = 0; idx < total; ++idx) {
+      const std::size_t i = idx / inner % out_shape[k], o = idx / inner / out_shape[k], m = idx % inner;
+      double s = static_cast<double>(i) * to[k].spacing() / from[k].spacing();
+      if (std::abs(s - std::round(s)) <= 1e-9 * std::max(1.0, s)) s = std::round(s);
+      const std::size_t n = from[k].nodes;
+      std::size_t lo, hi;
+      if (from[k].periodic) {
+        s = std::fmod(s, static_cast<double>(n));
+        lo = static_cast<std::size_t>(std::floor(s));
+        hi = (lo + 1) % n;
+      } else {
+        lo = std::min(static_cast<std::size_t>(std::floor(s)), n - 2);
+        hi = lo + 1;
+      }
+      const double w = s - static_cast<double>(lo);
+      const double a = v[(o * n + lo) * inner + m], b = v[(o * n + hi) * inner + m];
+      out[idx] = w == 0.0 ? a : (1.0 - w) * a + w * b;
+    }
+    v.swap(out);
+    shape = out_shape;
+  }
+  return v;
+}
+
+TEST(Prolong, IsItsLiteralTwinNodeByNode) {
+  // odd and even counts, the last axis periodic or not or of one node, and values with infinities
+  for (const bool periodic_last : {false, true})
+    for (const std::size_t last : {9u, 10u, 16u}) {
+      const std::vector<Axis> fine{{"a", 0, 1, 7, false}, {"b", 0, 1, 8, true}, {"c", 0, 2, last, periodic_last}};
+      const auto coarse = est::coarse_axes(fine);
+      std::vector<double> v(hjc::rt::node_count(coarse));
+      for (std::size_t i = 0; i < v.size(); ++i) v[i] = std::sin(1.3 * static_cast<double>(i * i % 89));
+      v[5] = std::numeric_limits<double>::infinity();
+      v[17] = -std::numeric_limits<double>::infinity();
+      const auto want = prolong_literally(coarse, v, fine);
+      const auto got = est::prolong(coarse, v, fine);
+      ASSERT_EQ(got.size(), want.size());
+      for (std::size_t i = 0; i < want.size(); ++i)
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(got[i]), std::bit_cast<std::uint64_t>(want[i]))
+            << "node " << i << ", last axis " << last << (periodic_last ? " periodic" : "");
+    }
+  // one axis: the last is the first
+  const std::vector<Axis> line{{"x", 0, 1, 11, false}};
+  const auto coarse = est::coarse_axes(line);
+  const std::vector<double> v{0.5, -1, 2, 7, 3, 0.25};
+  EXPECT_EQ(est::prolong(coarse, v, line), prolong_literally(coarse, v, line));
+}
+
 TEST(Morphology, ClosingFillsADipWithoutWideningWhatIsLarge) {
   const std::vector<Axis> line{{"x", 0, 1, 11, false}};
   //                      0  1  2  3  4  5  6  7  8  9  10
@@ -354,6 +416,39 @@ TEST(ObservedOrder, RiseIsTheLargestCentralDifferenceOverTheAxes) {
   EXPECT_EQ(r[4 + 0], 1.0);  // x, central: |w(2, 0) - w(0, 0)| / 2
   EXPECT_EQ(r[4 + 3], 0.5);
   EXPECT_EQ(r[8 + 1], 2.0);  // x, one-sided at x = 2
+}
+
+TEST(ObservedOrder, RiseIsItsLiteralTwinNodeByNode) {
+  // each node's central |difference| over each axis (one-sided at a non-periodic end, wrapped on a periodic one),
+  // the largest over the axes; the last axis of 3 to 7 nodes, periodic or not
+  for (const bool periodic_last : {false, true})
+    for (const std::size_t last : {3u, 4u, 7u}) {
+      const std::vector<Axis> grid{{"a", 0, 1, 5, false}, {"b", 0, 1, 6, true}, {"c", 0, 1, last, periodic_last}};
+      const std::size_t n[3] = {5, 6, last};
+      std::vector<double> v(5 * 6 * last);
+      for (std::size_t i = 0; i < v.size(); ++i) v[i] = std::sin(1.7 * static_cast<double>(i * i % 97));
+      const auto at = [&](std::size_t i, std::size_t j, std::size_t k) { return v[(i * 6 + j) * last + k]; };
+      const auto r = est::rise_per_node(grid, v);
+      for (std::size_t i = 0; i < 5; ++i)
+        for (std::size_t j = 0; j < 6; ++j)
+          for (std::size_t k = 0; k < last; ++k) {
+            double want = 0;
+            const std::size_t node[3] = {i, j, k};
+            for (std::size_t axis = 0; axis < 3; ++axis) {
+              std::size_t lo[3] = {i, j, k}, hi[3] = {i, j, k};
+              const std::size_t c = node[axis], m = n[axis];
+              double span = 2;
+              if (grid[axis].periodic) {
+                lo[axis] = (c + m - 1) % m, hi[axis] = (c + 1) % m;
+              } else {
+                lo[axis] = c == 0 ? 0 : c - 1, hi[axis] = c + 1 == m ? m - 1 : c + 1;
+                span = static_cast<double>(hi[axis] - lo[axis]);
+              }
+              want = std::max(want, std::abs(at(hi[0], hi[1], hi[2]) - at(lo[0], lo[1], lo[2])) / span);
+            }
+            EXPECT_EQ(r[(i * 6 + j) * last + k], want) << i << " " << j << " " << k << ", last axis " << last;
+          }
+    }
 }
 
 // The estimator on a second-order sequence: e is the safety factor times
