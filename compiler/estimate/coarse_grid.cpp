@@ -109,7 +109,7 @@ std::vector<double> carry(std::span<const rt::Axis> from, std::span<const double
     for (std::size_t j = 0; j < k; ++j) outer *= shape[j];
     for (std::size_t j = k + 1; j < d; ++j) inner *= shape[j];
     const std::size_t nin = shape[k], nout = wk.size();
-    next.assign(outer * nout * inner, 0.0);
+    next.resize(outer * nout * inner);  // every value is written below: no need to clear what a pass left
     if (inner == 1) {  // the last axis: a line at a time, in one pass that vectorizes (the same values)
       carry_lines(wk, cur, nin, next);
       cur.swap(next);

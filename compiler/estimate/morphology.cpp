@@ -16,11 +16,11 @@ namespace {
 /// `radius`, the one written kept in cache while they are read, and the
 /// inner loops vectorize.
 template <class Pick>
-void filter(std::span<const rt::Axis> axes, std::vector<double>& values, std::size_t radius, Pick pick,
-            std::size_t axis_count) {
+void filter(std::span<const rt::Axis> axes, std::vector<double>& values, std::vector<double>& out,
+            std::size_t radius, Pick pick, std::size_t axis_count) {
   if (radius == 0) return;
   const std::size_t d = axes.size();
-  std::vector<double> out(values.size());
+  out.resize(values.size());
   std::vector<const double*> rows;
   for (std::size_t k = 0; k < axis_count; ++k) {
     const std::size_t n = axes[k].nodes;
@@ -74,12 +74,13 @@ void line_interior(const double* __restrict v, double* __restrict w, std::size_t
 /// of an end one by one (wrapped on a periodic axis); `filter` for the
 /// other axes.
 template <class Pick>
-void filter_last_axis(std::span<const rt::Axis> axes, std::vector<double>& values, std::size_t radius, Pick pick) {
+void filter_last_axis(std::span<const rt::Axis> axes, std::vector<double>& values, std::vector<double>& out,
+                      std::size_t radius, Pick pick) {
   const rt::Axis& a = axes.back();
   const std::size_t n = a.nodes;
   if (n < 2) return;
   const std::size_t r = std::min(radius, n - 1);
-  std::vector<double> out(values.size());
+  out.resize(values.size());
   for (std::size_t base = 0; base < values.size(); base += n) {
     const double* __restrict v = values.data() + base;
     double* __restrict w = out.data() + base;
@@ -114,26 +115,36 @@ void filter_last_axis(std::span<const rt::Axis> axes, std::vector<double>& value
   values.swap(out);
 }
 
+/// `scratch` takes turns with `values` as the output of a pass (its values
+/// on entry do not matter; each pass writes every node): one buffer for
+/// all passes of a closing.
 template <class Pick>
-void box_filter(std::span<const rt::Axis> axes, std::vector<double>& values, std::size_t radius, Pick pick) {
+void box_filter(std::span<const rt::Axis> axes, std::vector<double>& values, std::vector<double>& scratch,
+                std::size_t radius, Pick pick) {
   if (radius == 0 || axes.empty()) return;
-  filter(axes, values, radius, pick, axes.size() - 1);  // the leading axes: whole rows of the last one at a time
-  filter_last_axis(axes, values, radius, pick);
+  filter(axes, values, scratch, radius, pick, axes.size() - 1);  // the leading axes: whole rows of the last one
+  filter_last_axis(axes, values, scratch, radius, pick);
 }
+
+constexpr auto kLarger = [](double a, double b) { return std::max(a, b); };
+constexpr auto kSmaller = [](double a, double b) { return std::min(a, b); };
 
 }  // namespace
 
 void dilate(std::span<const rt::Axis> axes, std::vector<double>& values, std::size_t radius) {
-  box_filter(axes, values, radius, [](double a, double b) { return std::max(a, b); });
+  std::vector<double> scratch;
+  box_filter(axes, values, scratch, radius, kLarger);
 }
 
 void erode(std::span<const rt::Axis> axes, std::vector<double>& values, std::size_t radius) {
-  box_filter(axes, values, radius, [](double a, double b) { return std::min(a, b); });
+  std::vector<double> scratch;
+  box_filter(axes, values, scratch, radius, kSmaller);
 }
 
 void close(std::span<const rt::Axis> axes, std::vector<double>& values, std::size_t radius) {
-  dilate(axes, values, radius);
-  erode(axes, values, radius);
+  std::vector<double> scratch;
+  box_filter(axes, values, scratch, radius, kLarger);
+  box_filter(axes, values, scratch, radius, kSmaller);
 }
 
 }  // namespace hjc::estimate

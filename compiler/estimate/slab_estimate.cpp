@@ -65,9 +65,9 @@ std::vector<double> estimate_error_on_slabs(rt::ThreadPool* pool, std::span<cons
       std::vector<rt::Axis> axes(fine_axes.begin(), fine_axes.end());
       axes[0].nodes = layers.size();
       axes[0].periodic = false;
-      std::vector<double> v(layers.size() * layer);
-      for (std::size_t k = 0; k < layers.size(); ++k)
-        std::copy_n(fine.data() + layers[k] * layer, layer, v.data() + k * layer);
+      std::vector<double> v;
+      v.reserve(layers.size() * layer);
+      for (std::size_t k : layers) v.insert(v.end(), fine.begin() + k * layer, fine.begin() + (k + 1) * layer);
       const auto carried = prolong_layers(coarse_axes, coarse, fine_axes, layers);
       const auto d2 = coarser_difference.empty()
                           ? std::vector<double>{}
