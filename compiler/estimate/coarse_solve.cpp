@@ -36,6 +36,9 @@ ResolvedSettings coarse_settings(const ResolvedSettings& settings) {
   // about twice the error (first order, the least of its schemes), and its V may keep moving by more than the finer
   // grid's tolerance where that one has settled (Air3D forever: 0.0014 on 26 x 20 x 25 after 60 s, against 0.001)
   c.converge.tolerance *= 2;
+  // a grid this small solves faster on one thread than on several that meet at every step (the same values: the
+  // solver's are bitwise the same for any count)
+  if (rt::node_count(c.axes) < kOneThreadNodes) c.solver.threads = 1;
   return c;
 }
 
@@ -48,8 +51,7 @@ std::optional<ResolvedSettings> coarser_settings(const ResolvedSettings& setting
     const std::size_t need = 2 * rt::stencil_reach(settings.solver.scheme) + 1;
     for (const auto& a : third.axes)
       if (a.nodes < need) return std::nullopt;
-    // 4^-d of the nodes: one thread is faster than several that meet at every step (the same values: the
-    // solver's are bitwise the same for any count)
+    // 4^-d of the nodes: one thread is faster than several that meet at every step (as above)
     third.solver.threads = 1;
     return third;
   } catch (const std::invalid_argument&) {

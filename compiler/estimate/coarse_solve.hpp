@@ -65,8 +65,15 @@ class CoarseReference {
   rt::Precision precision_;
 };
 
+/// A coarser grid of fewer nodes than this solves on one thread: the
+/// drone's 61 x 61 (3,721 nodes) took 0.026 s with its 31 x 31 on one
+/// thread, against 0.036 s on two (medians of 15 compiles); Air3D's
+/// 26 x 20 x 25 (13,000) is faster on two (compiled alone: 0.107 s
+/// against 0.129 s on one).
+inline constexpr std::size_t kOneThreadNodes = 8192;
+
 /// The settings of the coarse solve: `settings` on coarse_axes(), without
-/// an error estimate of its own.
+/// an error estimate of its own, on one thread below kOneThreadNodes nodes.
 ResolvedSettings coarse_settings(const ResolvedSettings& settings);
 /// The settings of the third solve, coarse_settings() of coarse_settings();
 /// nullopt when an axis of the coarser grid is too small to coarsen again,

@@ -90,6 +90,24 @@ TEST(CoarseGrid, NoThirdGridNarrowerThanTheSchemesStencil) {
   EXPECT_EQ(est::coarse_settings(s).axes[1].nodes, 13u);
 }
 
+// A coarser grid of fewer than kOneThreadNodes nodes solves on one thread;
+// a larger one on the compile's threads; the third grid always on one.
+TEST(CoarseGrid, ASmallCoarserGridSolvesOnOneThread) {
+  hjc::ResolvedSettings s;
+  s.solver.threads = 2;
+  s.axes = {{"px", 0, 1, 121, false}, {"py", 0, 1, 121, false}};  // the drone: 61 x 61 = 3,721 coarse nodes
+  EXPECT_EQ(est::coarse_settings(s).solver.threads, 1);
+  s.axes = {{"x", 0, 1, 51, false}, {"y", 0, 1, 40, false}, {"psi", 0, 1, 50, true}};  // Air3D: 26 x 20 x 25
+  EXPECT_EQ(est::coarse_settings(s).solver.threads, 2);
+  ASSERT_TRUE(est::coarser_settings(s));
+  EXPECT_EQ(est::coarser_settings(s)->solver.threads, 1);
+  // at the threshold
+  s.axes = {{"x", 0, 1, 255, false}, {"y", 0, 1, 127, false}};  // 128 x 64 = 8,192: not fewer
+  EXPECT_EQ(est::coarse_settings(s).solver.threads, 2);
+  s.axes[0].nodes = 253;  // 127 x 64 = 8,128
+  EXPECT_EQ(est::coarse_settings(s).solver.threads, 1);
+}
+
 // Multilinear interpolation reproduces a multilinear function exactly: on
 // an odd axis (shared nodes copied), an even one (interpolated) and a
 // periodic one (wrapped, here with a function periodic on it).
