@@ -213,7 +213,9 @@ class StreamedFile {
     if (std::abs(t - plan_.stages[stage].t0) <= 1e-9) return;
     write(stage, t, values);
   }
-  void stage_value(std::size_t stage, std::span<const double> value_t0) { write(stage, plan_.stages[stage].t0, value_t0); }
+  void stage_value(std::size_t stage, std::span<const double> value_t0) {
+    write(stage, plan_.stages[stage].t0, value_t0);
+  }
   void finish(std::span<const double> answer, std::span<const double> errors,
               const std::function<bool()>& stop_requested) {
     if (reference_) stream_.write_answer(answer.data(), errors.data());

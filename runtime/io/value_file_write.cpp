@@ -138,12 +138,11 @@ constexpr unsigned kErrorStoredPlanes = 1u << 2;
 /// the order of `writes`, each write's in its own order.
 void write_value_rows(const Context& cx, const std::vector<hsize_t>& grid, const std::vector<RowsWrite>& writes,
                       ThreadPool& pool, const std::function<void(std::size_t)>& before_chunk) {
-  std::vector<ChunkShape> shapes;
   std::vector<ChunkTask> tasks;
   std::vector<ChunkSource> sources;
   for (std::size_t w = 0; w < writes.size(); ++w) {
     const RowsWrite& rw = writes[w];
-    const ChunkShape c = shapes.emplace_back(chunk_shape(cx, rw.name, grid, rw.single));
+    const ChunkShape c = chunk_shape(cx, rw.name, grid, rw.single);
     for (std::size_t a = 0; a < rw.arrays.size(); ++a)
       for (std::size_t l = 0; l < c.n0; l += c.per_chunk) {
         tasks.push_back({w, a, l, std::min(c.per_chunk, c.n0 - l)});

@@ -143,7 +143,8 @@ TEST(Prolong, WrapsAPeriodicAxis) {
 // The literal twin of prolong(): one axis after another, each fine node of
 // the axis the weighted mean of the two coarse nodes it falls between (a
 // copy on a shared node), node by node over the whole array.
-std::vector<double> prolong_literally(const std::vector<Axis>& from, std::vector<double> v, const std::vector<Axis>& to) {
+std::vector<double> prolong_literally(const std::vector<Axis>& from, std::vector<double> v,
+                                      const std::vector<Axis>& to) {
   std::vector<std::size_t> shape;
   for (const auto& a : from) shape.push_back(a.nodes);
   for (std::size_t k = 0; k < from.size(); ++k) {

@@ -171,7 +171,8 @@ TEST(ChunkFilter, ChunksOfBothPrecisionsInAnyBatchesAreFilteredChunkInOrder) {
   const auto values = smooth_doubles(9000);
   std::vector<ChunkSource> sources;
   for (std::size_t c = 0; c < 3; ++c) sources.push_back({values.data() + c * 3000, 3000, 3000, false, 0});
-  for (std::size_t c = 0; c < 2; ++c) sources.push_back({values.data() + c * 5000, std::size_t{c ? 4000u : 5000u}, 5000, true, 4});
+  for (std::size_t c = 0; c < 2; ++c)
+    sources.push_back({values.data() + c * 5000, std::size_t{c ? 4000u : 5000u}, 5000, true, 4});
   std::vector<ChunkBytes> direct(sources.size());
   for (std::size_t c = 0; c < sources.size(); ++c)
     filtered_chunk(sources[c].values, sources[c].count, sources[c].padded, sources[c].single, direct[c],
